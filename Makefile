@@ -1,0 +1,31 @@
+# Two entry points (README): `make reproduce` and `make test`.
+# Each creates .venv when missing and installs the project into it.
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed
+
+.PHONY: venv test reproduce reproduce-quick bench clean
+
+$(STAMP): pyproject.toml
+	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e ".[test]"
+	@touch $(STAMP)
+
+venv: $(STAMP)
+
+test: $(STAMP)
+	MUJOCO_GL=egl $(BIN)/python -m pytest
+
+reproduce: $(STAMP)
+	MUJOCO_GL=egl $(BIN)/sea reproduce --out results
+
+reproduce-quick: $(STAMP)
+	MUJOCO_GL=egl $(BIN)/sea reproduce --quick --out results
+
+bench: $(STAMP)
+	@for b in benchmarks/bench_*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done
+
+clean:
+	rm -rf $(VENV) results build *.egg-info
