@@ -1,0 +1,32 @@
+"""Controllers of the simulated SEA: feedforwards, impedance/PD control, passivity checks.
+
+Plain numpy/scipy; no MuJoCo and no GP classes (a GP enters only as a
+``predict_one`` callable and a duck-typed kernel expansion). Sign conventions: theta
+in rad (0 hanging down, +CCW), torques in N m positive in +theta, port power
+P = tau_ext theta_dot in W flowing into the actuator system, energies in J.
+"""
+from .errors import (ControllerError, ExpansionMismatchError, FeatureMismatchError,
+                     GainError, SignalError, UnknownFeedforwardError)
+from .feedforward import (FEEDFORWARD_NAMES, AnalyticGravity, Feedforward,
+                          GPFeedforward, NoFeedforward, ViscousOvercompensation,
+                          evaluate_feedforward, make_feedforward)
+from .impedance import ImpedanceController, PDPositionController
+from .passivity import (ObserverResult, PassivityObserver, PassivityVerdict,
+                        cumulative_energy, passivity_observer, port_power,
+                        storage_check)
+from .potential import (erf_potential, expansion_potential, expansion_torque,
+                        paper_potential_as_printed, potential_lower_bound,
+                        validate_expansion)
+
+__all__ = [
+    "ControllerError", "ExpansionMismatchError", "FeatureMismatchError", "GainError",
+    "SignalError", "UnknownFeedforwardError",
+    "FEEDFORWARD_NAMES", "AnalyticGravity", "Feedforward", "GPFeedforward",
+    "NoFeedforward", "ViscousOvercompensation", "evaluate_feedforward",
+    "make_feedforward",
+    "ImpedanceController", "PDPositionController",
+    "ObserverResult", "PassivityObserver", "PassivityVerdict", "cumulative_energy",
+    "passivity_observer", "port_power", "storage_check",
+    "erf_potential", "expansion_potential", "expansion_torque",
+    "paper_potential_as_printed", "potential_lower_bound", "validate_expansion",
+]

@@ -1,0 +1,168 @@
+"""Load-side impedance controller and the PD position controller used for identification.
+
+Both are callables ``ctrl(t [s], theta [rad], theta_dot [rad/s]) -> tau_des [N m]``:
+the desired load-side (spring) torque handed to the SEA's inner torque loop, positive
+in the +theta direction. They run at 1 kHz in a Python loop, so the scalar path uses
+floats and ``math`` only.
+"""
+from __future__ import annotations
+
+import math
+from typing import Callable, Optional
+
+import numpy as np
+
+from .errors import GainError
+from .feedforward import Feedforward, NoFeedforward
+
+__all__ = ["ImpedanceController", "PDPositionController"]
+
+
+def _gain(value: float, what: str, *, positive: bool = False) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise GainError(f"{what} must be a number, got {value!r}") from None
+    if not math.isfinite(v):
+        raise GainError(f"{what} must be finite, got {v!r}")
+    if positive and v <= 0.0:
+        raise GainError(f"{what} must be > 0, got {v}")
+    if v < 0.0:
+        raise GainError(
+            f"{what} must be >= 0, got {v}: a negative gain renders an active "
+            "(energy-producing) element; use a non-negative value")
+    return v
+
+
+class ImpedanceController:
+    """tau_des = K_imp (theta_0 - theta) - B_imp theta_dot + tau_ff(theta, theta_dot).
+
+    Paper Sec. V: tau = tau_ff(theta) + tau_imp(theta, theta_dot). Units: K_imp
+    N m/rad, B_imp N m s/rad, theta_0 rad, tau_max N m (symmetric saturation of the
+    command), k_spring N m/rad (the series spring, used only to reject K_imp that a
+    series-elastic actuator cannot render passively).
+
+    The virtual spring stores ``potential(theta) = K_imp/2 (theta - theta_0)^2`` (J);
+    ``total_potential`` adds the feedforward's potential when it has one. These are
+    the controller parts of the storage function of Sec. V and hold while the
+    command is not saturated (``n_saturated`` counts saturated calls).
+    """
+
+    def __init__(self, K_imp: float, B_imp: float, theta_0: float = 0.0,
+                 feedforward: Optional[Feedforward] = None, k_spring: float = 30.0,
+                 tau_max: float = 5.0) -> None:
+        self.K_imp = _gain(K_imp, "K_imp (N m/rad)")
+        self.B_imp = _gain(B_imp, "B_imp (N m s/rad)")
+        self.k_spring = _gain(k_spring, "k_spring (N m/rad)", positive=True)
+        self.tau_max = _gain(tau_max, "tau_max (N m)", positive=True)
+        try:
+            self.theta_0 = float(theta_0)
+        except (TypeError, ValueError):
+            raise GainError(f"theta_0 must be an angle in rad, got {theta_0!r}") from None
+        if not math.isfinite(self.theta_0):
+            raise GainError(f"theta_0 must be finite, got {self.theta_0!r}")
+        if self.K_imp >= self.k_spring:
+            # Vallery et al. 2008 (IEEE Robot. Autom. Mag., "Compliant actuation of
+            # rehabilitation robots"): under a passive torque loop a SEA renders a
+            # pure stiffness passively only up to the stiffness of its spring.
+            raise GainError(
+                f"K_imp = {self.K_imp} N m/rad is not below the series spring stiffness "
+                f"k_s = {self.k_spring} N m/rad: a series-elastic actuator cannot "
+                "passively render a stiffness above its spring; lower K_imp")
+        if feedforward is None:
+            feedforward = NoFeedforward()
+        if not callable(feedforward) or not hasattr(feedforward, "name"):
+            raise GainError(
+                "feedforward must be a callable ff(theta, theta_dot) -> N m with a "
+                "`name` attribute (see controllers.feedforward)")
+        self.feedforward = feedforward
+        self.n_saturated = 0
+        self.last_tau_ff = 0.0
+
+    @property
+    def name(self) -> str:
+        """Name of the feedforward in use (``FEEDFORWARD_NAMES``)."""
+        return self.feedforward.name
+
+    def __call__(self, t: float, theta: float, theta_dot: float) -> float:
+        """Desired load-side torque (N m) at time t (s), angle theta (rad), rate theta_dot (rad/s)."""
+        tau_ff = self.feedforward(theta, theta_dot)
+        self.last_tau_ff = tau_ff
+        tau = self.K_imp * (self.theta_0 - theta) - self.B_imp * theta_dot + tau_ff
+        if tau > self.tau_max:
+            self.n_saturated += 1
+            return self.tau_max
+        if tau < -self.tau_max:
+            self.n_saturated += 1
+            return -self.tau_max
+        return tau
+
+    def potential(self, theta: np.ndarray) -> np.ndarray:
+        """Virtual-spring energy K_imp/2 (theta - theta_0)^2 (J); theta in rad, any shape."""
+        d = np.asarray(theta, dtype=float) - self.theta_0
+        return 0.5 * self.K_imp * d * d
+
+    def total_potential(self, theta: np.ndarray) -> Optional[np.ndarray]:
+        """Controller potential (J): virtual spring plus feedforward potential.
+
+        ``None`` when the feedforward has no potential (it depends on theta_dot, e.g.
+        ``gp-sgn`` or ``viscous-overcomp``): then no controller storage function of
+        this form exists.
+        """
+        ff_potential = getattr(self.feedforward, "potential", None)
+        if ff_potential is None:
+            return None
+        return self.potential(theta) + np.asarray(ff_potential(theta), dtype=float)
+
+    def __repr__(self) -> str:
+        return (f"ImpedanceController(K_imp={self.K_imp}, B_imp={self.B_imp}, "
+                f"theta_0={self.theta_0}, feedforward={self.feedforward!r}, "
+                f"k_spring={self.k_spring}, tau_max={self.tau_max})")
+
+
+class PDPositionController:
+    """High-gain PD on the load angle for identification (paper Sec. VI).
+
+    tau_des = Kp (theta_ref(t) - theta) + Kd (theta_dot_ref(t) - theta_dot), saturated
+    at +-tau_max. Kp N m/rad, Kd N m s/rad, theta_ref: t (s) -> rad, theta_dot_ref:
+    t (s) -> rad/s. When ``theta_dot_ref`` is None it is the central difference of
+    theta_ref over 1e-4 s, so the D term damps the tracking error rather than the
+    motion itself (which would lag a moving reference by Kd/Kp seconds).
+    There is no feedforward: the identification data must show the raw load torque.
+    """
+
+    _DT_DIFF = 1e-4  # s; central-difference step for theta_dot_ref
+
+    def __init__(self, Kp: float, Kd: float, theta_ref: Callable[[float], float],
+                 theta_dot_ref: Optional[Callable[[float], float]] = None,
+                 tau_max: float = 5.0) -> None:
+        self.Kp = _gain(Kp, "Kp (N m/rad)", positive=True)
+        self.Kd = _gain(Kd, "Kd (N m s/rad)")
+        self.tau_max = _gain(tau_max, "tau_max (N m)", positive=True)
+        if not callable(theta_ref):
+            raise GainError("theta_ref must be a callable t (s) -> theta (rad)")
+        if theta_dot_ref is not None and not callable(theta_dot_ref):
+            raise GainError("theta_dot_ref must be None or a callable t (s) -> rad/s")
+        self.theta_ref = theta_ref
+        self.theta_dot_ref = theta_dot_ref
+        self.n_saturated = 0
+
+    def __call__(self, t: float, theta: float, theta_dot: float) -> float:
+        """Desired load-side torque (N m) at time t (s), angle theta (rad), rate theta_dot (rad/s)."""
+        ref = self.theta_ref(t)
+        if self.theta_dot_ref is None:
+            h = self._DT_DIFF
+            ref_dot = (self.theta_ref(t + h) - self.theta_ref(t - h)) / (2.0 * h)
+        else:
+            ref_dot = self.theta_dot_ref(t)
+        tau = self.Kp * (ref - theta) + self.Kd * (ref_dot - theta_dot)
+        if tau > self.tau_max:
+            self.n_saturated += 1
+            return self.tau_max
+        if tau < -self.tau_max:
+            self.n_saturated += 1
+            return -self.tau_max
+        return tau
+
+    def __repr__(self) -> str:
+        return f"PDPositionController(Kp={self.Kp}, Kd={self.Kd}, tau_max={self.tau_max})"

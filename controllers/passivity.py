@@ -1,0 +1,235 @@
+"""Port power, port energy and passivity verdicts (paper Sec. V, VI-D; DESIGN.md 3).
+
+Sign convention: the port is the load/environment interface. ``tau_ext`` (N m) is the
+torque the environment applies to the load, positive in +theta; P = tau_ext theta_dot
+(W) is the power flowing *into* the actuator-plus-controller system, and
+E(t) = integral_0^t P (J) the energy it has received. A passive system with storage
+S(x) >= 0 satisfies S(t) - S(0) <= E(t) (the stored energy can only grow by what the
+port supplied), and hence the textbook E(t) >= -S(0).
+
+DESIGN.md section 2: E(t) >= -S(0) alone misses mild over-compensation because
+Coulomb friction dissipates what the controller injects; the storage form
+E(t) >= S(t) - S(0) - tol, with S the physical energy (kinetic, gravity, spring) plus
+the controller's potential, is the verdict. Both are reported.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+from scipy.integrate import cumulative_trapezoid
+
+from .errors import SignalError
+
+__all__ = [
+    "port_power",
+    "cumulative_energy",
+    "ObserverResult",
+    "passivity_observer",
+    "PassivityObserver",
+    "PassivityVerdict",
+    "storage_check",
+]
+
+
+def _series(x: np.ndarray, what: str) -> np.ndarray:
+    a = np.asarray(x, dtype=float)
+    if a.ndim != 1:
+        raise SignalError(f"{what} must be a 1-D time series, got shape {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise SignalError(f"{what} contains NaN or inf; check the recording")
+    return a
+
+
+def _time(t: np.ndarray) -> np.ndarray:
+    t = _series(t, "t (s)")
+    if t.size < 1:
+        raise SignalError("t (s) is empty; pass at least one sample")
+    if t.size > 1 and not np.all(np.diff(t) > 0.0):
+        raise SignalError("t (s) must be strictly increasing; sort or deduplicate samples")
+    return t
+
+
+def _same_length(t: np.ndarray, x: np.ndarray, what: str) -> None:
+    if x.shape != t.shape:
+        raise SignalError(f"{what} has {x.size} samples but t has {t.size}; they must match")
+
+
+def port_power(tau_ext: np.ndarray, theta_dot: np.ndarray) -> np.ndarray:
+    """Power into the system at the load port, P = tau_ext theta_dot (W).
+
+    tau_ext: environment torque on the load (N m, +theta positive); theta_dot: rad/s.
+    """
+    tau_ext = _series(tau_ext, "tau_ext (N m)")
+    theta_dot = _series(theta_dot, "theta_dot (rad/s)")
+    if tau_ext.shape != theta_dot.shape:
+        raise SignalError(
+            f"tau_ext has {tau_ext.size} samples but theta_dot has {theta_dot.size}; "
+            "they must be sampled together")
+    return tau_ext * theta_dot
+
+
+def cumulative_energy(t: np.ndarray, power: np.ndarray) -> np.ndarray:
+    """Port energy E(t) = integral_0^t P (J) by the trapezoid rule, E(t[0]) = 0."""
+    t = _time(t)
+    power = _series(power, "power (W)")
+    _same_length(t, power, "power (W)")
+    return cumulative_trapezoid(power, t, initial=0.0)
+
+
+@dataclass(frozen=True)
+class ObserverResult:
+    """Outcome of the time-domain passivity observer (Ryu & Hannaford 2002).
+
+    energy: E_obs(k) (J) per sample; active: mask of samples where
+    E_obs + initial_storage < -tol; passive: no such sample; min_energy: min E_obs
+    (J); first_active_time: time (s) of the first flagged sample or None;
+    initial_storage, tol: J.
+    """
+
+    energy: np.ndarray
+    active: np.ndarray
+    passive: bool
+    min_energy: float
+    first_active_time: Optional[float]
+    initial_storage: float
+    tol: float
+
+
+def passivity_observer(t: np.ndarray, power: np.ndarray, initial_storage: float = 0.0,
+                       tol: float = 1e-9) -> ObserverResult:
+    """Vectorised passivity observer over a recording.
+
+    Ryu & Hannaford 2002 (IEEE Trans. Robot. Autom.), passivity observer: E_obs(n) = sum_{k<=n} P(k) dT. With non-uniform
+    sampling dT is taken as t_k - t_{k-1} (backward rectangle, causal, E_obs(0) = 0:
+    the observer uses only the current and past samples, as it would online). The
+    system is flagged active at sample n where E_obs(n) < -initial_storage - tol,
+    i.e. where more energy has left the port than was initially stored.
+    """
+    t = _time(t)
+    power = _series(power, "power (W)")
+    _same_length(t, power, "power (W)")
+    initial_storage = float(initial_storage)
+    tol = float(tol)
+    if not (math.isfinite(initial_storage) and initial_storage >= 0.0):
+        raise SignalError(f"initial_storage must be a finite energy >= 0 J, got {initial_storage}")
+    if not (math.isfinite(tol) and tol >= 0.0):
+        raise SignalError(f"tol must be a finite energy >= 0 J, got {tol}")
+    dt = np.diff(t, prepend=t[0])
+    energy = np.cumsum(power * dt)
+    active = energy + initial_storage < -tol
+    # The result is frozen; make its arrays read-only too.
+    energy.setflags(write=False)
+    active.setflags(write=False)
+    idx = np.flatnonzero(active)
+    return ObserverResult(
+        energy=energy, active=active, passive=idx.size == 0,
+        min_energy=float(energy.min()),
+        first_active_time=float(t[idx[0]]) if idx.size else None,
+        initial_storage=initial_storage, tol=tol)
+
+
+class PassivityObserver:
+    """Online (sample-by-sample) form of ``passivity_observer`` (Ryu & Hannaford 2002).
+
+    ``update(power [W], dt [s])`` adds P dt to E_obs and returns it (J); ``active``
+    is True once E_obs + initial_storage < -tol has happened. No passivity
+    controller (the paper's variable damper) is applied: this only observes.
+    """
+
+    def __init__(self, initial_storage: float = 0.0, tol: float = 1e-9) -> None:
+        if not (math.isfinite(initial_storage) and initial_storage >= 0.0):
+            raise SignalError(f"initial_storage must be a finite energy >= 0 J, got {initial_storage}")
+        if not (math.isfinite(tol) and tol >= 0.0):
+            raise SignalError(f"tol must be a finite energy >= 0 J, got {tol}")
+        self.initial_storage = float(initial_storage)
+        self.tol = float(tol)
+        self.energy = 0.0
+        self.min_energy = 0.0
+        self.active = False
+
+    def update(self, power: float, dt: float) -> float:
+        """Accumulate one sample; returns E_obs (J)."""
+        self.energy += power * dt
+        if self.energy < self.min_energy:
+            self.min_energy = self.energy
+        if self.energy + self.initial_storage < -self.tol:
+            self.active = True
+        return self.energy
+
+
+@dataclass(frozen=True)
+class PassivityVerdict:
+    """Storage-based passivity verdict (DESIGN.md section 3).
+
+    passive: E(t) >= S(t) - S(0) - tol at every sample;
+    min_energy: min_t E(t) (J);
+    min_margin: min_t [E(t) - (S(t) - S(0))] (J), negative when stored energy grew
+      by more than the port supplied;
+    worst_time: time (s) of min_margin;
+    tol: J;
+    textbook_passive: E(t) >= -(S(0) - S_lb) - tol at every sample, S_lb the lower
+      bound that makes S - S_lb >= 0;
+    textbook_min_margin: min_t [E(t) + S(0) - S_lb] (J);
+    storage_lower_bound: S_lb (J).
+    """
+
+    passive: bool
+    min_energy: float
+    min_margin: float
+    worst_time: float
+    tol: float
+    textbook_passive: bool
+    textbook_min_margin: float
+    storage_lower_bound: float
+
+
+def storage_check(t: np.ndarray, port_energy: np.ndarray, storage: np.ndarray,
+                  tol: float, storage_lower_bound: Optional[float] = None
+                  ) -> PassivityVerdict:
+    """Passivity verdict from port energy E(t) (J) and storage S(t) (J) along a run.
+
+    Passive iff E(t) >= S(t) - S(0) - tol for all t: dissipation inequality
+    S(t) - S(0) <= integral_0^t P (paper Sec. V, S_dot <= theta_dot tau_int).
+    ``tol`` (J) absorbs integration and sampling error and must be stated with the
+    result, so it has no default.
+
+    The textbook form E(t) >= -S(0) assumes S >= 0; S is shifted by
+    ``storage_lower_bound`` (J; default min(0, min_t S(t)), the smallest shift that
+    makes the recorded S non-negative; pass the analytic bound, e.g.
+    ``potential_lower_bound``, when S can go lower off this trajectory).
+    """
+    t = _time(t)
+    port_energy = _series(port_energy, "port_energy (J)")
+    storage = _series(storage, "storage (J)")
+    _same_length(t, port_energy, "port_energy (J)")
+    _same_length(t, storage, "storage (J)")
+    tol = float(tol)
+    if not (math.isfinite(tol) and tol >= 0.0):
+        raise SignalError(f"tol must be a finite energy >= 0 J, got {tol}")
+    if storage_lower_bound is None:
+        s_lb = min(0.0, float(storage.min()))
+    else:
+        s_lb = float(storage_lower_bound)
+        if not math.isfinite(s_lb):
+            raise SignalError(f"storage_lower_bound must be finite, got {s_lb}")
+        if s_lb > float(storage.min()) + tol:
+            raise SignalError(
+                f"storage_lower_bound {s_lb:.6g} J is above the recorded storage minimum "
+                f"{float(storage.min()):.6g} J, so it is not a lower bound; fix it or omit it")
+    margin = port_energy - (storage - storage[0])
+    k = int(np.argmin(margin))
+    textbook_margin = port_energy + (storage[0] - s_lb)
+    textbook_min = float(textbook_margin.min())
+    return PassivityVerdict(
+        passive=bool(margin[k] >= -tol),
+        min_energy=float(port_energy.min()),
+        min_margin=float(margin[k]),
+        worst_time=float(t[k]),
+        tol=tol,
+        textbook_passive=bool(textbook_min >= -tol),
+        textbook_min_margin=textbook_min,
+        storage_lower_bound=s_lb,
+    )

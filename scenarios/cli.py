@@ -1,0 +1,115 @@
+"""The ``sea`` command: ``sea run SCENARIO``, ``sea reproduce``, ``sea view``.
+
+Bad input ends with a one-line message on stderr and exit status 2, never a
+traceback; an unexpected failure exits 1 with its message.
+"""
+from __future__ import annotations
+
+import argparse
+import importlib
+import subprocess
+import sys
+from pathlib import Path
+from types import ModuleType
+
+from .common import Progress, UsageError
+
+__all__ = ["SCENARIOS", "main", "run_scenario"]
+
+#: Scenario name -> module under scenarios/ (each is also ``python -m scenarios.NAME``).
+SCENARIOS = {
+    "identify": "identify",
+    "classify": "classify",
+    "zero-impedance": "zero_impedance",
+    "stiffness": "stiffness",
+    "passivity": "passivity",
+}
+
+
+def _user_errors() -> tuple[type[BaseException], ...]:
+    import learning
+    from controllers import ControllerError
+    from testbed import ModelError
+
+    return (UsageError, ModelError, learning.DatasetError, getattr(learning, "ModelError", UsageError), ControllerError,
+            FileNotFoundError)
+
+
+def load(name: str) -> ModuleType:
+    if name not in SCENARIOS:
+        raise UsageError(f"unknown scenario {name!r}; choose one of: {', '.join(SCENARIOS)}")
+    return importlib.import_module(f"scenarios.{SCENARIOS[name]}")
+
+
+def run_scenario(module: ModuleType, argv: list[str] | None, *, progress: Progress | None = None) -> int:
+    """Parse ``argv`` for one scenario module and run it, reporting errors as one line."""
+    from .common import base_parser
+
+    parser = base_parser(module.NAME, (module.__doc__ or "").strip().splitlines()[0])
+    module.add_arguments(parser)
+    args = parser.parse_args(argv)
+    try:
+        module.execute(args, progress or Progress(module.NAME))
+    except _user_errors() as exc:
+        print(f"sea run {module.NAME}: error: {exc}", file=sys.stderr)
+        return 2
+    except Exception as exc:  # noqa: BLE001 - one line, not a traceback, for any failure
+        print(f"sea run {module.NAME}: failed: {type(exc).__name__}: {exc}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    p = argparse.ArgumentParser(prog="sea", description=(
+        "Simulated series-elastic actuator testbed: reproduce Haninger & Tomizuka's "
+        "identification, classification and impedance experiments."))
+    sub = p.add_subparsers(dest="command", metavar="COMMAND")
+    r = sub.add_parser("run", help="run one scenario", add_help=False)
+    r.add_argument("scenario", nargs="?", help=" | ".join(SCENARIOS))
+    rp = sub.add_parser("reproduce", help="run every scenario and write REPORT.md")
+    rp.add_argument("--out", type=Path, default=Path("results"), help="output directory (default results)")
+    rp.add_argument("--quick", action="store_true", help="short runs (CI)")
+    rp.add_argument("--seed", type=int, default=0, help="seed (default 0)")
+    v = sub.add_parser("view", help="open a scenario's recording.rrd in the Rerun viewer")
+    v.add_argument("path", type=Path, help="a scenario output directory or an .rrd file")
+    sub.add_parser("list", help="list the scenarios")
+
+    if argv[:1] == ["run"]:
+        if len(argv) < 2 or argv[1] in ("-h", "--help"):
+            print("usage: sea run SCENARIO [--seed N] [--out DIR] [--quick] ...\n\nscenarios: "
+                  + ", ".join(SCENARIOS) + "\n\n'sea run SCENARIO --help' lists a scenario's options.")
+            return 0 if len(argv) >= 2 else 2
+        try:
+            module = load(argv[1])
+        except UsageError as exc:
+            print(f"sea run: error: {exc}", file=sys.stderr)
+            return 2
+        return run_scenario(module, argv[2:])
+    args = p.parse_args(argv)
+    if args.command == "reproduce":
+        from .reproduce import reproduce
+        try:
+            reproduce(args.out, quick=args.quick, seed=args.seed)
+        except _user_errors() as exc:
+            print(f"sea reproduce: error: {exc}", file=sys.stderr)
+            return 2
+        except Exception as exc:  # noqa: BLE001
+            print(f"sea reproduce: failed: {type(exc).__name__}: {exc}", file=sys.stderr)
+            return 1
+        return 0
+    if args.command == "view":
+        path = args.path / "recording.rrd" if args.path.is_dir() else args.path
+        if not path.is_file():
+            print(f"sea view: error: no recording at {str(path)!r}", file=sys.stderr)
+            return 2
+        return subprocess.call([sys.executable, "-m", "rerun", str(path)])
+    if args.command == "list":
+        print("\n".join(SCENARIOS))
+        return 0
+    p.print_help()
+    return 0 if argv else 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,569 @@
+"""Rerun recording helpers for the scenarios (presentation only).
+
+This module only *presents* results that were computed elsewhere: it writes
+time series and a 3D view of the series-elastic actuator into a Rerun
+``.rrd`` file, builds a default viewer layout (blueprint), and reads scalar
+series back for CI checks.  It performs no numerics beyond converting times to
+integer nanoseconds and decimating arrays for the 3D view.
+
+Conventions
+-----------
+* Time is logged on the duration timeline ``"sim_time"``; input times are in
+  seconds (float) and are converted exactly once with
+  ``np.round(t * 1e9).astype(np.int64)`` so that every series logged from the
+  same time array joins exactly on the same integer nanoseconds.
+* Angles are in radians, lengths in metres, torques in N·m (the caller's units
+  are passed through unchanged).
+* World frame: right-handed, z up.  The hinge axis is world ``-y`` through the
+  origin; a link angle ``theta`` puts the link tip at
+  ``(L sin theta, 0, -L cos theta)`` (``theta = 0`` hangs straight down).
+
+Rerun 0.41 notes (checked against the installed SDK)
+---------------------------------------------------
+* ``rr.TimeColumn(..., duration=float_array)`` *truncates* ``t * 1e9``; an
+  ``int64`` array would also be multiplied by 1e9.  We therefore always pass a
+  ``timedelta64[ns]`` array, which is taken as-is.
+* A fresh ``rr.RecordingStream`` buffers everything in memory until a sink is
+  set; ``RecordingStream.save`` forwards the buffer to the file, so the layout
+  can be decided at save time.
+* Reading back: ``rerun.chunk.RrdReader(path).stream()`` yields ``Chunk`` objects
+  (``entity_path``, ``is_static``, ``to_record_batch()``); the record batch has
+  a ``"sim_time"`` ``duration[ns]`` column and a ``"Scalars:scalars"``
+  ``list<double>`` column.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import pathlib
+import tempfile
+import uuid
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+import rerun as rr
+import rerun.blueprint as rrb
+
+__all__ = [
+    "TIMELINE",
+    "Recording",
+    "default_blueprint",
+    "read_scalars",
+    "entity_paths",
+    "decimation_indices",
+    "to_ns",
+]
+
+TIMELINE = "sim_time"
+"""Name of the Rerun duration timeline all data is logged on."""
+
+_SCALARS_COMPONENT = "Scalars:scalars"
+
+# Geometry of the drawing (metres).
+_ROTOR_RADIUS = 0.04
+_ROTOR_Y = 0.05
+_MALLET_RADIUS = 0.015
+_PROBE_RADIUS = 0.008
+_AXIS_HALF_LENGTH = 0.08
+
+
+def to_ns(t: np.ndarray) -> np.ndarray:
+    """Convert times in seconds (float array) to integer nanoseconds (int64)."""
+    return np.round(np.asarray(t, dtype=np.float64) * 1e9).astype(np.int64)
+
+
+def _time_column(t_ns: np.ndarray) -> rr.TimeColumn:
+    """Build a ``sim_time`` column from int64 nanoseconds (exact, no rescaling)."""
+    return rr.TimeColumn(TIMELINE, duration=np.asarray(t_ns, dtype=np.int64).astype("timedelta64[ns]"))
+
+
+def decimation_indices(t: np.ndarray, max_rate_hz: float) -> np.ndarray:
+    """Indices of a uniform-stride subset of ``t`` (seconds) with rate <= ``max_rate_hz`` (Hz).
+
+    The stride is chosen from the median sample period, so for uniformly
+    sampled data consecutive kept samples are at least ``1 / max_rate_hz``
+    seconds apart.  The first sample is always kept.
+    """
+    t = np.asarray(t, dtype=np.float64)
+    n = t.shape[0]
+    if n <= 1 or not np.isfinite(max_rate_hz) or max_rate_hz <= 0:
+        return np.arange(n)
+    dt = float(np.median(np.diff(t)))
+    if dt <= 0:
+        return np.arange(n)
+    stride = max(1, math.ceil(1.0 / (max_rate_hz * dt) - 1e-6))
+    return np.arange(0, n, stride)
+
+
+def _quat_about_minus_y(angle: np.ndarray) -> np.ndarray:
+    """Quaternions (x, y, z, w) of a rotation by ``angle`` (rad) about world -y."""
+    half = 0.5 * np.asarray(angle, dtype=np.float64)
+    q = np.zeros((half.shape[0], 4), dtype=np.float64)
+    q[:, 1] = -np.sin(half)
+    q[:, 3] = np.cos(half)
+    return q
+
+
+def _circle_xz(radius: float, n: int = 48) -> np.ndarray:
+    """Closed polyline of a circle of ``radius`` (m) in the local x-z plane."""
+    a = np.linspace(0.0, 2.0 * np.pi, n + 1)
+    return np.stack([radius * np.sin(a), np.zeros_like(a), -radius * np.cos(a)], axis=1)
+
+
+class Recording:
+    """A Rerun recording of one scenario run, written to a single ``.rrd`` file.
+
+    Wraps a dedicated :class:`rerun.RecordingStream` (not the global one), so
+    several recordings can be written in one process.  Data is buffered in
+    memory until :meth:`save`.  Can be used as a context manager (the stream is
+    disconnected on exit; nothing is written unless :meth:`save` was called).
+    """
+
+    def __init__(self, application_id: str, recording_name: str | None = None) -> None:
+        self.application_id = application_id
+        self.recording_name = recording_name
+        self._rec = rr.RecordingStream(
+            application_id=application_id,
+            recording_id=uuid.uuid4(),
+            send_properties=True,
+        )
+        if recording_name is not None:
+            self._rec.send_recording_name(recording_name)
+        self._scalar_paths: list[str] = []
+        self._has_world = False
+        self._text_paths: list[str] = []
+        self._saved: pathlib.Path | None = None
+
+    # -- context manager -------------------------------------------------
+    def __enter__(self) -> Recording:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def close(self) -> None:
+        """Disconnect the underlying stream (drops unsaved data)."""
+        try:
+            self._rec.disconnect()
+        except Exception:  # pragma: no cover - best effort on teardown
+            pass
+
+    @property
+    def stream(self) -> rr.RecordingStream:
+        """The underlying :class:`rerun.RecordingStream` (for custom logging)."""
+        return self._rec
+
+    @property
+    def scalar_paths(self) -> list[str]:
+        """Entity paths logged with :meth:`scalars`, in first-logged order."""
+        return list(self._scalar_paths)
+
+    def _check_open(self) -> None:
+        if self._saved is not None:
+            raise RuntimeError(f"Recording already saved to {self._saved}; create a new Recording")
+
+    # -- time series -----------------------------------------------------
+    def scalars(
+        self,
+        path: str,
+        t: np.ndarray,
+        values: np.ndarray,
+        *,
+        name: str | Sequence[str] | None = None,
+        color: Any = None,
+    ) -> None:
+        """Log a scalar time series (or several lines) under entity ``path``.
+
+        Parameters
+        ----------
+        path:
+            Entity path, e.g. ``"/theta"`` or ``"/passivity/gp/energy"``.
+        t:
+            Sample times in seconds, shape ``(n,)``; converted to int ns exactly.
+        values:
+            Values in the caller's units, shape ``(n,)`` or ``(n, k)`` for ``k``
+            lines under one entity.
+        name:
+            Legend name (``str``) or one name per line (sequence of ``k``).
+            Defaults to the last path segment (suffixed ``[i]`` for ``k > 1``).
+        color:
+            One RGB(A) colour, or ``k`` colours for ``k`` lines; ``None`` lets the
+            viewer choose.
+        """
+        self._check_open()
+        t_ns = to_ns(t)
+        v = np.asarray(values, dtype=np.float64)
+        if v.ndim not in (1, 2) or v.shape[0] != t_ns.shape[0]:
+            raise ValueError(
+                f"scalars({path!r}): values shape {v.shape} incompatible with t shape {t_ns.shape}; "
+                "expected (n,) or (n, k)"
+            )
+        k = 1 if v.ndim == 1 else v.shape[1]
+        leaf = path.rstrip("/").rsplit("/", 1)[-1] or path
+        if name is None:
+            names: list[str] = [leaf] if k == 1 else [f"{leaf}[{i}]" for i in range(k)]
+        elif isinstance(name, str):
+            names = [name] if k == 1 else [f"{name}[{i}]" for i in range(k)]
+        else:
+            names = [str(s) for s in name]
+            if len(names) != k:
+                raise ValueError(f"scalars({path!r}): {len(names)} names for {k} lines")
+        style: dict[str, Any] = {"names": names}
+        if color is not None:
+            c = np.asarray(color)
+            if c.ndim == 1:
+                c = np.tile(c, (k, 1))
+            style["colors"] = c
+        self._rec.log(path, rr.SeriesLines(**style), static=True)
+        self._rec.send_columns(
+            path,
+            indexes=[_time_column(t_ns)],
+            columns=rr.Scalars.columns(scalars=v),
+        )
+        if path not in self._scalar_paths:
+            self._scalar_paths.append(path)
+
+    # -- 3D view ---------------------------------------------------------
+    def actuator_world(
+        self,
+        t: np.ndarray,
+        theta: np.ndarray,
+        theta_motor: np.ndarray,
+        *,
+        mallet_pos: np.ndarray | None = None,
+        probe_pos: np.ndarray | None = None,
+        link_length: float = 0.15,
+        contact_radius: float = 0.12,
+        max_rate_hz: float = 60.0,
+    ) -> None:
+        """Log an animated 3D view of the actuator under ``/world``.
+
+        Parameters
+        ----------
+        t:
+            Sample times in seconds, shape ``(n,)``.
+        theta:
+            Load-link angle in rad, shape ``(n,)`` (0 = hanging down, positive
+            swings the tip towards +x; rotation about world -y).
+        theta_motor:
+            Motor (rotor) angle in rad, shape ``(n,)``, same convention; the
+            rotor indicator line vs. the link shows the spring deflection.
+        mallet_pos:
+            Mallet centre in world metres, shape ``(n, 3)``; NaN rows hide it.
+        probe_pos:
+            Probe position in world metres, shape ``(n, 3)``; NaN rows hide it.
+        link_length:
+            Link length L in m.
+        contact_radius:
+            Radius (m) of the contact site along the link.
+        max_rate_hz:
+            Maximum frame rate (Hz) of the 3D entities; arrays are decimated.
+
+        Entities: ``/world`` (view coordinates), ``/world/base``,
+        ``/world/axis`` (static), ``/world/link`` (animated transform) with
+        ``/world/link/bar`` and ``/world/link/contact_site``, ``/world/rotor``
+        (animated transform) with ``/world/rotor/ring`` and
+        ``/world/rotor/indicator``, ``/world/mallet``, ``/world/probe``.
+        """
+        self._check_open()
+        rec = self._rec
+        t = np.asarray(t, dtype=np.float64)
+        theta = np.asarray(theta, dtype=np.float64)
+        theta_motor = np.asarray(theta_motor, dtype=np.float64)
+        n = t.shape[0]
+        if theta.shape != (n,) or theta_motor.shape != (n,):
+            raise ValueError("actuator_world: t, theta, theta_motor must all have shape (n,)")
+        idx = decimation_indices(t, max_rate_hz)
+        t_ns = to_ns(t[idx])
+        m = idx.shape[0]
+
+        # Static scene.
+        rec.log("/world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+        L = float(link_length)
+        rec.log(
+            "/world/base",
+            rr.Boxes3D(
+                centers=[[0.0, -0.03, 0.06], [0.0, -0.03, -(L + 0.05)]],
+                half_sizes=[[0.03, 0.01, 0.08], [0.12, 0.04, 0.005]],
+                colors=[[110, 110, 120], [80, 80, 90]],
+                fill_mode="solid",
+            ),
+            static=True,
+        )
+        rec.log(
+            "/world/axis",
+            rr.LineStrips3D(
+                [[[0.0, -_AXIS_HALF_LENGTH, 0.0], [0.0, _AXIS_HALF_LENGTH, 0.0]]],
+                radii=0.004,
+                colors=[[200, 200, 200]],
+                labels=["hinge axis (-y)"],
+            ),
+            static=True,
+        )
+
+        # Load link: rotates about -y; static geometry in the link frame.
+        rec.log(
+            "/world/link/bar",
+            rr.LineStrips3D([[[0.0, 0.0, 0.0], [0.0, 0.0, -L]]], radii=0.006, colors=[[230, 150, 40]]),
+            static=True,
+        )
+        rec.log(
+            "/world/link/contact_site",
+            rr.Points3D([[0.0, 0.0, -float(contact_radius)]], radii=0.007, colors=[[240, 60, 60]]),
+            static=True,
+        )
+        rec.send_columns(
+            "/world/link",
+            indexes=[_time_column(t_ns)],
+            columns=rr.Transform3D.columns(quaternion=_quat_about_minus_y(theta[idx])),
+        )
+
+        # Motor rotor: disc/ring at y = +0.05 with an indicator line.
+        rec.log(
+            "/world/rotor/ring",
+            rr.LineStrips3D([_circle_xz(_ROTOR_RADIUS)], radii=0.003, colors=[[70, 130, 220]]),
+            static=True,
+        )
+        rec.log(
+            "/world/rotor/indicator",
+            rr.LineStrips3D([[[0.0, 0.0, 0.0], [0.0, 0.0, -_ROTOR_RADIUS]]], radii=0.004, colors=[[40, 220, 255]]),
+            static=True,
+        )
+        rec.send_columns(
+            "/world/rotor",
+            indexes=[_time_column(t_ns)],
+            columns=rr.Transform3D.columns(
+                translation=np.tile([0.0, _ROTOR_Y, 0.0], (m, 1)),
+                quaternion=_quat_about_minus_y(theta_motor[idx]),
+            ),
+        )
+
+        if mallet_pos is not None:
+            self._moving_sphere("/world/mallet", t_ns, mallet_pos, idx, n, _MALLET_RADIUS, (150, 90, 60))
+        if probe_pos is not None:
+            self._moving_sphere("/world/probe", t_ns, probe_pos, idx, n, _PROBE_RADIUS, (80, 220, 120))
+        self._has_world = True
+
+    def _moving_sphere(
+        self,
+        path: str,
+        t_ns: np.ndarray,
+        pos: np.ndarray,
+        idx: np.ndarray,
+        n: int,
+        radius: float,
+        color: tuple[int, int, int],
+    ) -> None:
+        """Log a sphere of ``radius`` (m) following ``pos[idx]`` (m); NaN rows -> hidden."""
+        p = np.asarray(pos, dtype=np.float64)
+        if p.shape != (n, 3):
+            raise ValueError(f"{path}: position array must have shape ({n}, 3), got {p.shape}")
+        p = p[idx]
+        visible = np.all(np.isfinite(p), axis=1)
+        self._rec.log(path, rr.Points3D.from_fields(radii=[radius], colors=[color]), static=True)
+        cols = rr.Points3D.columns(positions=p[visible].reshape(-1, 3)).partition(visible.astype(np.int64))
+        self._rec.send_columns(path, indexes=[_time_column(t_ns)], columns=cols)
+
+    # -- text --------------------------------------------------------------
+    def text(self, path: str, markdown: str) -> None:
+        """Log a static markdown :class:`rerun.TextDocument` at ``path`` (e.g. a summary)."""
+        self._check_open()
+        self._rec.log(path, rr.TextDocument(markdown, media_type=rr.MediaType.MARKDOWN), static=True)
+        if path not in self._text_paths:
+            self._text_paths.append(path)
+
+    # -- output ------------------------------------------------------------
+    def save(self, path: str | os.PathLike, blueprint: Any = None) -> pathlib.Path:
+        """Write the recording to ``path`` atomically and return the resolved path.
+
+        The data is streamed into a temporary file in the destination directory,
+        which is then moved over ``path`` with :func:`os.replace`.  If
+        ``blueprint`` is ``None``, :func:`default_blueprint` of the logged scalar
+        paths is embedded.  No viewer is spawned.  A recording can be saved once.
+
+        Raises
+        ------
+        OSError
+            If the destination directory does not exist or is not writable (no
+            temporary file is left behind).
+        """
+        self._check_open()
+        dest = pathlib.Path(path).expanduser().resolve()
+        if blueprint is None:
+            blueprint = default_blueprint(
+                self._scalar_paths, has_world=self._has_world, text_paths=self._text_paths
+            )
+        try:
+            fd, tmp_name = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=".tmp", dir=dest.parent)
+        except OSError as exc:
+            raise type(exc)(
+                exc.errno, f"cannot write recording to {dest}: {exc.strerror or exc}", str(dest.parent)
+            ) from exc
+        os.close(fd)
+        tmp = pathlib.Path(tmp_name)
+        _chmod_like_new_file(tmp)
+        try:
+            self._rec.save(tmp, default_blueprint=blueprint)
+            self._rec.flush()
+            self._rec.disconnect()
+            if tmp.stat().st_size == 0:
+                raise OSError(f"rerun wrote an empty file for {dest}")
+            os.replace(tmp, dest)
+        except BaseException:
+            tmp.unlink(missing_ok=True)
+            raise
+        self._saved = dest
+        return dest
+
+
+def _chmod_like_new_file(p: pathlib.Path) -> None:
+    """Give ``p`` the permissions of a normally created file (mkstemp makes it 0600)."""
+    umask = os.umask(0)
+    os.umask(umask)
+    try:
+        os.chmod(p, 0o666 & ~umask)
+    except OSError:  # pragma: no cover - permissions are cosmetic
+        pass
+
+
+# ---------------------------------------------------------------------------
+# Blueprint
+# ---------------------------------------------------------------------------
+
+_GROUP_TITLES = {
+    "theta": "Angles θ [rad]",
+    "tau": "Torques τ [N·m]",
+    "power": "Power [W]",
+    "energy": "Energy [J]",
+}
+
+
+def _group_key(path: str) -> str:
+    """Group key of a scalar entity path (see :func:`default_blueprint`)."""
+    parts = [p for p in path.split("/") if p]
+    if not parts:
+        return "/"
+    leaf = parts[-1].lower()
+    for key in ("theta", "tau", "power", "energy"):
+        if leaf.startswith(key):
+            return key
+    return parts[0]
+
+
+def default_blueprint(
+    scalar_paths: list[str],
+    *,
+    has_world: bool = True,
+    text_paths: Sequence[str] = (),
+) -> rrb.Blueprint:
+    """Default viewer layout: 3D ``/world`` on the left, stacked time series on the right.
+
+    Scalar paths are grouped by their last segment: ``theta*`` (angles),
+    ``tau*`` (torques incl. ``/tau_ext``), ``power*`` and ``energy*`` each get
+    one TimeSeriesView (so ``/energy`` and ``/passivity/gp/energy`` are
+    compared in one view); other paths are grouped by their first segment.
+    Views appear in the order theta, tau, power, energy, then others by first
+    appearance.  The time panel shows the ``sim_time`` timeline.
+    """
+    groups: dict[str, list[str]] = {}
+    for p in scalar_paths:
+        groups.setdefault(_group_key(p), []).append(p)
+    order = [k for k in ("theta", "tau", "power", "energy") if k in groups]
+    order += [k for k in groups if k not in order]
+    series = [
+        rrb.TimeSeriesView(origin="/", contents=list(groups[k]), name=_GROUP_TITLES.get(k, k))
+        for k in order
+    ]
+    left: list[Any] = []
+    if has_world:
+        left.append(rrb.Spatial3DView(origin="/world", name="Actuator"))
+    left += [rrb.TextDocumentView(origin=p, name=p.rsplit("/", 1)[-1] or p) for p in text_paths]
+    panes: list[Any] = []
+    if left:
+        panes.append(left[0] if len(left) == 1 else rrb.Vertical(*left, row_shares=[3] + [1] * (len(left) - 1)))
+    if series:
+        panes.append(rrb.Vertical(*series))
+    if not panes:
+        root: Any = rrb.Spatial3DView(origin="/")
+    elif len(panes) == 1:
+        root = panes[0]
+    else:
+        root = rrb.Horizontal(*panes, column_shares=[2, 3])
+    return rrb.Blueprint(root, rrb.TimePanel(timeline=TIMELINE), collapse_panels=False)
+
+
+# ---------------------------------------------------------------------------
+# Reading back
+# ---------------------------------------------------------------------------
+
+
+def _chunks(path: str | os.PathLike) -> Any:
+    """Iterate the chunks of the first recording store of ``path``."""
+    from rerun.chunk import RrdReader
+
+    p = pathlib.Path(path)
+    if not p.is_file():
+        raise FileNotFoundError(f"no recording at {p}")
+    return RrdReader(p).stream()
+
+
+def entity_paths(path: str | os.PathLike) -> list[str]:
+    """Sorted entity paths present in the recording at ``path`` (excluding ``/__properties``)."""
+    out = {c.entity_path for c in _chunks(path)}
+    return sorted(e for e in out if not e.startswith("/__properties"))
+
+
+def _normalize_entity(entity: str) -> str:
+    return "/" + entity.strip("/")
+
+
+def read_scalars(path: str | os.PathLike, entity: str) -> tuple[np.ndarray, np.ndarray]:
+    """Read back the ``Scalars`` series of ``entity`` from the ``.rrd`` at ``path``.
+
+    Returns
+    -------
+    (t_ns, values):
+        ``t_ns`` int64 nanoseconds on ``sim_time``, sorted ascending; ``values``
+        float64 of shape ``(n,)``, or ``(n, k)`` if ``k > 1`` lines were logged.
+
+    Raises
+    ------
+    KeyError
+        If ``entity`` has no Scalars data; the message lists the available
+        entity paths.
+    """
+    want = _normalize_entity(entity)
+    ts: list[np.ndarray] = []
+    vals: list[np.ndarray] = []
+    lens: list[np.ndarray] = []
+    seen: set[str] = set()
+    for chunk in _chunks(path):
+        ep = chunk.entity_path
+        seen.add(ep)
+        if ep != want or chunk.is_static:
+            continue
+        rb = chunk.to_record_batch()
+        names = rb.schema.names
+        if _SCALARS_COMPONENT not in names or TIMELINE not in names:
+            continue
+        tcol = rb.column(TIMELINE)
+        ts.append(np.asarray(tcol.cast("int64").to_numpy(zero_copy_only=False), dtype=np.int64))
+        scol = rb.column(_SCALARS_COMPONENT)
+        offsets = scol.offsets.to_numpy()
+        lens.append(np.diff(offsets))
+        flat = scol.values.to_numpy(zero_copy_only=False)
+        vals.append(np.asarray(flat[offsets[0] : offsets[-1]], dtype=np.float64))
+    if not ts:
+        avail = sorted(e for e in seen if not e.startswith("/__properties"))
+        raise KeyError(f"no Scalars for entity {want!r} in {path}; available entity paths: {avail}")
+    t_ns = np.concatenate(ts)
+    row_len = np.concatenate(lens)
+    flat_v = np.concatenate(vals)
+    k = int(row_len[0]) if row_len.size else 1
+    if not np.all(row_len == k):
+        raise ValueError(f"{want}: ragged Scalars rows (lengths {np.unique(row_len)})")
+    v = flat_v.reshape(-1, k) if k != 1 else flat_v
+    order = np.argsort(t_ns, kind="stable")
+    return t_ns[order], v[order]

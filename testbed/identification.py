@@ -1,0 +1,114 @@
+"""The paper's identification protocol, from a 1 kHz trajectory to 20 Hz samples.
+
+Section VI of the paper and DESIGN.md section 3: high-gain PD position control
+following a slow reference over the whole range of motion in both directions, a
+person pushing now and then.  The learner sees only what a real rig measures:
+theta_dot and theta_ddot come from filtering the quantised load encoder, tau from the
+noisy spring-torque sensor.  Ground truth (never shown to the learner) is the mean
+|tau_ext| of the contact-site force sensor over each 20 Hz sample window.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.signal import savgol_filter
+
+from .loop import Trajectory
+
+__all__ = ["ExplorationReference", "LabelThresholds", "IdentificationSamples", "downsample"]
+
+
+@dataclass(frozen=True)
+class ExplorationReference:
+    """theta_ref(t) = amplitude sin(2 pi t / period): quasi-static sweeps, rad.
+
+    With ``period = duration / passes`` every region is crossed ``2 passes`` times,
+    ``passes`` in each direction.
+    """
+
+    amplitude: float = 1.3
+    period: float = 8.25
+
+    def __post_init__(self):
+        if not 0 < self.amplitude <= 1.5:
+            raise ValueError(f"reference amplitude must be in (0, 1.5] rad (range of motion), got {self.amplitude}")
+        if not self.period > 0:
+            raise ValueError(f"reference period must be positive, got {self.period} s")
+
+    def __call__(self, t: float) -> float:
+        return self.amplitude * math.sin(2.0 * math.pi * t / self.period)
+
+    def velocity(self, t: float) -> float:
+        w = 2.0 * math.pi / self.period
+        return self.amplitude * w * math.cos(w * t)
+
+
+@dataclass(frozen=True)
+class LabelThresholds:
+    """Ground-truth labelling of a 20 Hz sample by its mean |tau_ext| (N m).
+
+    Below ``unperturbed``: 0; above ``perturbed``: 1 ("significant external force");
+    in between: -1, ambiguous, reported but left out of the confusion matrix.
+    """
+
+    unperturbed: float = 0.02
+    perturbed: float = 0.05
+
+    def __post_init__(self):
+        if not 0 <= self.unperturbed <= self.perturbed:
+            raise ValueError("label thresholds need 0 <= unperturbed <= perturbed (N m), "
+                             f"got {self.unperturbed}, {self.perturbed}")
+
+    def label(self, tau_ext_abs_mean: np.ndarray) -> np.ndarray:
+        x = np.asarray(tau_ext_abs_mean)
+        return np.where(x < self.unperturbed, 0, np.where(x > self.perturbed, 1, -1)).astype(float)
+
+
+@dataclass(frozen=True)
+class IdentificationSamples:
+    """20 Hz samples: the arrays of the dataset contract (DESIGN.md section 5), SI units."""
+
+    t: np.ndarray
+    theta: np.ndarray
+    theta_dot: np.ndarray
+    theta_ddot: np.ndarray
+    tau: np.ndarray
+    tau_ext: np.ndarray
+    label: np.ndarray
+    meta: dict = field(default_factory=dict)
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        return {k: getattr(self, k) for k in ("t", "theta", "theta_dot", "theta_ddot", "tau", "tau_ext", "label")}
+
+
+def downsample(traj: Trajectory, *, rate_hz: float = 20.0, filter_window: float = 0.101,
+               thresholds: LabelThresholds = LabelThresholds()) -> IdentificationSamples:
+    """Filter the measured signals and sample them at ``rate_hz``.
+
+    theta_dot and theta_ddot: Savitzky-Golay derivatives (cubic, ``filter_window`` s)
+    of the quantised load encoder; tau: the same smoother on the torque sensor, so all
+    channels see the same delay (none: the filter is centred, identification is
+    offline).  Each sample sits at the centre of its window; ``tau_ext`` is the
+    window's mean |tau_ext| (N m) and ``label`` follows from ``thresholds``.
+    """
+    dt = traj.dt
+    per = int(round(1.0 / (rate_hz * dt)))
+    if per < 1 or abs(per * dt * rate_hz - 1.0) > 1e-9:
+        raise ValueError(f"rate {rate_hz} Hz is not an integer division of the {1 / dt:.0f} Hz control rate")
+    n_win = len(traj) // per
+    if n_win < 2:
+        raise ValueError(f"trajectory of {len(traj) * dt:.2f} s gives fewer than 2 samples at {rate_hz} Hz")
+    w = int(round(filter_window / dt)) | 1
+    th = savgol_filter(traj.theta_meas, w, 3, deriv=0)
+    thd = savgol_filter(traj.theta_meas, w, 3, deriv=1, delta=dt)
+    thdd = savgol_filter(traj.theta_meas, w, 3, deriv=2, delta=dt)
+    tau = savgol_filter(traj.tau_meas, w, 3, deriv=0)
+    idx = np.arange(n_win) * per + per // 2
+    ext = np.abs(traj.tau_ext[: n_win * per]).reshape(n_win, per).mean(axis=1)
+    meta = dict(rate_hz=rate_hz, filter="savgol cubic", filter_window_s=w * dt,
+                label_thresholds_Nm=dict(unperturbed=thresholds.unperturbed, perturbed=thresholds.perturbed),
+                tau_ext="mean |tau_ext| over each sample window (N m)")
+    return IdentificationSamples(t=traj.t[idx].copy(), theta=th[idx], theta_dot=thd[idx], theta_ddot=thdd[idx],
+                                 tau=tau[idx], tau_ext=ext, label=thresholds.label(ext), meta=meta)

@@ -1,0 +1,125 @@
+"""Loading and validating the actuator model file.
+
+The rig needs a handful of named elements; a model file from elsewhere (another
+actuator, a modified copy) is accepted as long as it has them.  Errors name the file
+and the missing element so the user can fix the model, not read a traceback.
+"""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+
+__all__ = ["DEFAULT_MODEL_PATH", "REQUIRED", "ModelError", "ModelIds", "load_model"]
+
+DEFAULT_MODEL_PATH = Path(__file__).resolve().parent.parent / "models" / "actuator.xml"
+
+#: Elements the rig resolves by name, by MuJoCo object type.
+REQUIRED: dict[str, tuple[str, ...]] = {
+    "joint": ("motor", "load", "mallet"),
+    "body": ("load", "pad", "mallet", "probe"),
+    "site": ("contact",),
+    "sensor": ("contact_force", "contact_torque"),
+    "tendon": ("spring",),
+    "actuator": ("motor",),
+    "equality": ("probe_coupling",),
+    "geom": ("mallet_head", "striker"),
+}
+
+
+class ModelError(ValueError):
+    """The model file is missing, does not compile, or lacks a required element."""
+
+
+@dataclass(frozen=True)
+class ModelIds:
+    """Ids and addresses resolved once from the names in :data:`REQUIRED`."""
+
+    motor_qpos: int
+    load_qpos: int
+    motor_dof: int
+    load_dof: int
+    mallet_qpos: int  # first of 7 (pos, quat)
+    mallet_dof: int  # first of 6
+    load_body: int
+    pad_body: int
+    mallet_body: int
+    probe_mocap: int
+    contact_site: int
+    force_adr: int  # 3 values, site frame
+    torque_adr: int  # 3 values, site frame
+    spring_tendon: int
+    motor_actuator: int
+    probe_eq: int
+
+
+def _id(model: mujoco.MjModel, kind: str, name: str, path: str) -> int:
+    obj = getattr(mujoco.mjtObj, f"mjOBJ_{kind.upper()}")
+    i = mujoco.mj_name2id(model, obj, name)
+    if i < 0:
+        raise ModelError(
+            f"model {path!r} lacks the {kind} {name!r}; the rig needs "
+            + ", ".join(f"{k} {n!r}" for k, ns in REQUIRED.items() for n in ns)
+        )
+    return i
+
+
+def load_model(path: str | os.PathLike | None = None) -> tuple[mujoco.MjModel, ModelIds]:
+    """Compile an actuator MJCF file and resolve the rig's element ids.
+
+    Parameters
+    ----------
+    path : path to an MJCF file; default :data:`DEFAULT_MODEL_PATH`.
+
+    Raises
+    ------
+    ModelError : the file is missing or unreadable, does not compile (the MuJoCo
+        message is included), or lacks an element of :data:`REQUIRED`.
+    """
+    p = Path(path) if path is not None else DEFAULT_MODEL_PATH
+    if not p.is_file():
+        raise ModelError(f"model file not found: {str(p)!r}")
+    try:
+        model = mujoco.MjModel.from_xml_path(str(p))
+    except ValueError as exc:  # MuJoCo reports XML and compile errors as ValueError
+        msg = " ".join(str(exc).split())
+        raise ModelError(f"model file {str(p)!r} does not compile: {msg}") from None
+    s = str(p)
+    for kind, names in REQUIRED.items():
+        for name in names:
+            _id(model, kind, name, s)
+    joint = lambda n: _id(model, "joint", n, s)  # noqa: E731
+    for n in ("motor", "load"):
+        if model.jnt_type[joint(n)] != mujoco.mjtJoint.mjJNT_HINGE:
+            raise ModelError(f"model {s!r}: joint {n!r} must be a hinge")
+    if model.jnt_type[joint("mallet")] != mujoco.mjtJoint.mjJNT_FREE:
+        raise ModelError(f"model {s!r}: joint 'mallet' must be a free joint")
+    probe = _id(model, "body", "probe", s)
+    if model.body_mocapid[probe] < 0:
+        raise ModelError(f"model {s!r}: body 'probe' must be a mocap body (mocap=\"true\")")
+    force = _id(model, "sensor", "contact_force", s)
+    torque = _id(model, "sensor", "contact_torque", s)
+    if model.sensor_type[force] != mujoco.mjtSensor.mjSENS_FORCE or \
+            model.sensor_type[torque] != mujoco.mjtSensor.mjSENS_TORQUE:
+        raise ModelError(f"model {s!r}: 'contact_force'/'contact_torque' must be force/torque sensors")
+    ids = ModelIds(
+        motor_qpos=int(model.jnt_qposadr[joint("motor")]),
+        load_qpos=int(model.jnt_qposadr[joint("load")]),
+        motor_dof=int(model.jnt_dofadr[joint("motor")]),
+        load_dof=int(model.jnt_dofadr[joint("load")]),
+        mallet_qpos=int(model.jnt_qposadr[joint("mallet")]),
+        mallet_dof=int(model.jnt_dofadr[joint("mallet")]),
+        load_body=_id(model, "body", "load", s),
+        pad_body=_id(model, "body", "pad", s),
+        mallet_body=_id(model, "body", "mallet", s),
+        probe_mocap=int(model.body_mocapid[probe]),
+        contact_site=_id(model, "site", "contact", s),
+        force_adr=int(model.sensor_adr[force]),
+        torque_adr=int(model.sensor_adr[torque]),
+        spring_tendon=_id(model, "tendon", "spring", s),
+        motor_actuator=_id(model, "actuator", "motor", s),
+        probe_eq=_id(model, "equality", "probe_coupling", s),
+    )
+    return model, ids

@@ -1,0 +1,149 @@
+"""What the environment does to the rig: a hand, a mallet, a probe.
+
+Each source is a plain description (an immutable schedule) made up front and seeded;
+the loop in :mod:`testbed.loop` turns it into forces at the contact site.  Ground
+truth of what was applied is kept with the schedule.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["HandEpisode", "HandPerturbation", "MalletThrow", "random_strikes", "ProbeDrive"]
+
+
+@dataclass(frozen=True)
+class HandEpisode:
+    """One push: onset (s), duration (s), amplitude (N m about the axis, signed)."""
+
+    onset: float
+    duration: float
+    amplitude: float
+
+
+@dataclass(frozen=True)
+class HandPerturbation:
+    """A simulated hand pushing the contact site perpendicular to the link.
+
+    Each episode rises and falls smoothly (raised-cosine ramps of ``ramp`` s, or a
+    third of the episode if shorter) so that it looks like a person, not a step.
+    """
+
+    episodes: tuple[HandEpisode, ...]
+    ramp: float = 0.15
+
+    @classmethod
+    def random(cls, duration: float, rng: np.random.Generator, *,
+               fraction: tuple[float, float] = (0.25, 0.35),
+               episode_duration: tuple[float, float] = (0.3, 1.5),
+               amplitude: tuple[float, float] = (0.1, 0.8),
+               quiet_start: float = 1.0, ramp: float = 0.15) -> "HandPerturbation":
+        """Random episodes over ``duration`` s covering a share of time in ``fraction``.
+
+        DESIGN.md section 3: random onset, duration 0.3-1.5 s, 0.1-0.8 N m, about
+        25-35 % of the time.  Draws until the share falls in ``fraction`` (at most
+        200 tries) so short runs keep the protocol's proportion.
+        """
+        if not duration > 0:
+            raise ValueError(f"duration must be positive, got {duration} s")
+        lo, hi = episode_duration
+        mean_share = float(np.mean(fraction))
+        mean_len = 0.5 * (lo + hi)
+        mean_gap = mean_len * (1.0 - mean_share) / mean_share
+        best = None
+        for _ in range(200):
+            eps, t = [], quiet_start + rng.uniform(0, mean_gap)
+            while True:
+                d = rng.uniform(lo, hi)
+                if t + d > duration - 0.5:
+                    break
+                a = rng.uniform(*amplitude) * rng.choice((-1.0, 1.0))
+                eps.append(HandEpisode(float(t), float(d), float(a)))
+                t += d + rng.uniform(0.3 * mean_gap, 1.7 * mean_gap)
+            share = sum(e.duration for e in eps) / duration
+            cand = cls(tuple(eps), ramp)
+            if fraction[0] <= share <= fraction[1]:
+                return cand
+            if best is None or abs(share - mean_share) < abs(best[0] - mean_share):
+                best = (share, cand)
+        return best[1]
+
+    def torque(self, t: np.ndarray) -> np.ndarray:
+        """Applied torque about the axis at times t (s), N m."""
+        t = np.asarray(t, dtype=float)
+        out = np.zeros_like(t)
+        for e in self.episodes:
+            r = min(self.ramp, e.duration / 3.0)
+            s = t - e.onset
+            inside = (s >= 0) & (s <= e.duration)
+            w = np.ones_like(t)
+            rise, fall = s < r, s > e.duration - r
+            w[rise] = 0.5 - 0.5 * np.cos(np.pi * s[rise] / r)
+            w[fall] = 0.5 - 0.5 * np.cos(np.pi * (e.duration - s[fall]) / r)
+            out += np.where(inside, e.amplitude * w, 0.0)
+        return out
+
+    @property
+    def share(self) -> float:
+        """Fraction of [0, end of last episode] spent pushing (for summaries)."""
+        if not self.episodes:
+            return 0.0
+        end = self.episodes[-1].onset + self.episodes[-1].duration
+        return sum(e.duration for e in self.episodes) / end
+
+
+@dataclass(frozen=True)
+class MalletThrow:
+    """A mallet strike on the striker.
+
+    At ``t`` (s) the mallet appears ``standoff`` m from the striker face on the side
+    ``side`` (+1 strikes towards positive theta) moving at ``speed`` m/s along the
+    link's tangent; it is parked out of reach again ``flight`` s later.
+    """
+
+    t: float
+    speed: float
+    side: float = 1.0
+    standoff: float = 0.02
+    flight: float = 0.25
+
+    def __post_init__(self):
+        if not self.speed > 0:
+            raise ValueError(f"mallet speed must be positive, got {self.speed} m/s")
+        if self.side not in (1.0, -1.0):
+            raise ValueError(f"mallet side must be +1 or -1, got {self.side}")
+
+
+def random_strikes(duration: float, rng: np.random.Generator, *, n: int,
+                   speed: tuple[float, float] = (1.0, 3.0), start: float = 0.5,
+                   min_gap: float = 0.6) -> tuple[MalletThrow, ...]:
+    """``n`` strikes at random instants in [start, duration - 0.5] s, at least
+    ``min_gap`` s apart, random side and speed (DESIGN.md section 2: 1-3 m/s)."""
+    span = duration - 0.5 - start - (n - 1) * min_gap
+    if n < 1 or span <= 0:
+        raise ValueError(f"cannot fit {n} strikes {min_gap} s apart into {duration} s")
+    times = start + np.sort(rng.uniform(0, span, n)) + min_gap * np.arange(n)
+    return tuple(MalletThrow(float(t), float(rng.uniform(*speed)), float(rng.choice((-1.0, 1.0))))
+                 for t in times)
+
+
+@dataclass(frozen=True)
+class ProbeDrive:
+    """A position-driven probe pinned to the contact site.
+
+    ``theta`` is the probe's angle about the axis at each control step (rad); the
+    loop activates the coupling at the first step and moves the probe along the
+    circle of the contact site.  The interaction torque is what the contact-site
+    force sensor reads.
+    """
+
+    theta: np.ndarray = field(repr=False)
+
+    def __post_init__(self):
+        th = np.asarray(self.theta, dtype=float)
+        if th.ndim != 1 or not np.all(np.isfinite(th)):
+            raise ValueError("probe trajectory must be a finite 1-D array of angles (rad)")
+        th = th.copy()
+        th.flags.writeable = False
+        object.__setattr__(self, "theta", th)

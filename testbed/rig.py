@@ -1,0 +1,216 @@
+"""The simulated actuator as a rig: a MuJoCo physics wrapper with named readouts.
+
+Ids are resolved once (:func:`testbed.model.load_model`); readouts are in SI units and
+named from the physics.  True-state readouts are ground truth for tests and
+summaries; what a controller sees goes through :class:`testbed.sensors.SensorModel`
+inside :func:`testbed.loop.run`.
+"""
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+
+from .friction import LoadFriction
+from .model import ModelError, ModelIds, load_model
+from .sensors import SensorModel
+from .torque_loop import TorqueLoopGains
+
+__all__ = ["Rig", "RigConfig"]
+
+#: Where the mallet waits between throws (world m): out of the link's reach.
+MALLET_PARK = (0.5, 0.0, 0.3)
+
+
+@dataclass(frozen=True)
+class RigConfig:
+    """Everything about the rig that is not in the model file."""
+
+    friction: LoadFriction | None = None  # None: built from the model's m g r
+    sensors: SensorModel = field(default_factory=SensorModel)
+    torque_loop: TorqueLoopGains = field(default_factory=TorqueLoopGains)
+
+
+class Rig:
+    """One simulated actuator.
+
+    Parameters
+    ----------
+    model_path : MJCF file; default ``models/actuator.xml``.
+    config : friction, sensor and torque-loop parameters.
+    """
+
+    def __init__(self, model_path: str | os.PathLike | None = None, config: RigConfig | None = None):
+        self.model, self.ids = load_model(model_path)
+        self.data = mujoco.MjData(self.model)
+        m, ids = self.model, self.ids
+        self.model_path = str(model_path) if model_path is not None else None
+        self.dt = float(m.opt.timestep)
+        self.k_spring = float(m.tendon_stiffness[ids.spring_tendon])
+        if not self.k_spring > 0:
+            raise ModelError("tendon 'spring' needs a positive stiffness (the series spring)")
+        lo, hi = m.actuator_ctrlrange[ids.motor_actuator]
+        self.tau_max = float(min(-lo, hi)) if m.actuator_ctrllimited[ids.motor_actuator] else 1e9
+        self._key_home = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, "home")
+        self._armature0 = m.dof_armature.copy()
+        # Geometry at the reference pose qpos0, for m g r and the contact-site lever.
+        d = self.data
+        mujoco.mj_forward(m, d)
+        jl = m.dof_jntid[ids.load_dof]
+        self.axis = d.xaxis[jl].copy()
+        self.anchor = d.xanchor[jl].copy()
+        com = d.subtree_com[ids.load_body] - self.anchor
+        self.load_mass = float(m.body_subtreemass[ids.load_body])
+        g = float(np.linalg.norm(m.opt.gravity))
+        self.mgr = self.load_mass * g * float(np.linalg.norm(com - np.dot(com, self.axis) * self.axis))
+        lever = d.xipos[ids.pad_body] - self.anchor
+        self.contact_radius = float(np.linalg.norm(lever - np.dot(lever, self.axis) * self.axis))
+        self.load_inertia = self._load_inertia()
+        self._lever0 = m.body_pos[ids.pad_body].copy()
+        cfg = config or RigConfig()
+        self.config = RigConfig(friction=cfg.friction or LoadFriction(mgr=self.mgr),
+                                sensors=cfg.sensors, torque_loop=cfg.torque_loop)
+        # tau_ext = c . [force; torque] with the readings in the site frame: the sensor
+        # reads what the pad exerts on the link, minus the external load on the pad,
+        # so the external torque about the axis is -(a x p) . F - a . T in world terms.
+        R = d.site_xmat[ids.contact_site].reshape(3, 3)  # site -> world
+        p = d.site_xpos[ids.contact_site] - self.anchor
+        c_force = -(R.T @ np.cross(self.axis, p))
+        c_torque = -(R.T @ self.axis)
+        c = np.concatenate([c_force, c_torque])
+        adr = [ids.force_adr + k for k in range(3)] + [ids.torque_adr + k for k in range(3)]
+        self._tau_ext_terms = tuple((a, float(ci)) for a, ci in zip(adr, c) if abs(ci) > 1e-12)
+        self.reset()
+
+    # ---------------------------------------------------------------- set-up
+    def _load_inertia(self) -> float:
+        """Load inertia about the axis, kg m^2 (from the joint-space mass matrix)."""
+        M = np.zeros((self.model.nv, self.model.nv))
+        mujoco.mj_fullM(self.model, self.data, M)  # mujoco 4: mjData.qM is gone
+        return float(M[self.ids.load_dof, self.ids.load_dof])
+
+    def reset(self, theta: float = 0.0, theta_motor: float | None = None) -> None:
+        """Home keyframe, load at rest at ``theta`` (rad).
+
+        The motor angle defaults to the one whose spring torque holds gravity, so the
+        rig starts in equilibrium.
+        """
+        m, d, ids = self.model, self.data, self.ids
+        if self._key_home >= 0:
+            mujoco.mj_resetDataKeyframe(m, d, self._key_home)
+        else:
+            mujoco.mj_resetData(m, d)
+        d.qpos[ids.load_qpos] = theta
+        if theta_motor is None:
+            theta_motor = theta + self.mgr * math.sin(theta) / self.k_spring
+        d.qpos[ids.motor_qpos] = theta_motor
+        self.park_mallet()
+        d.eq_active[ids.probe_eq] = 0
+        self.place_probe(theta)
+        mujoco.mj_forward(m, d)
+
+    def park_mallet(self) -> None:
+        """Put the mallet at rest out of reach."""
+        d, a = self.data, self.ids.mallet_qpos
+        d.qpos[a:a + 3] = MALLET_PARK
+        d.qpos[a + 3:a + 7] = (1.0, 0.0, 0.0, 0.0)
+        d.qvel[self.ids.mallet_dof:self.ids.mallet_dof + 6] = 0.0
+
+    def contact_point(self, theta: float) -> np.ndarray:
+        """World position (m) of the contact site's centre at load angle theta (rad)."""
+        # Rotate the reference lever (theta = 0) about the axis (Rodrigues).
+        v, a = self._lever0, self.axis
+        c, s = math.cos(theta), math.sin(theta)
+        return self.anchor + v * c + np.cross(a, v) * s + a * np.dot(a, v) * (1 - c)
+
+    def tangent(self, theta: float) -> np.ndarray:
+        """Unit tangent (world) of the contact site's circle at theta (rad)."""
+        t = np.cross(self.axis, self.contact_point(theta) - self.anchor)
+        return t / np.linalg.norm(t)
+
+    def place_probe(self, theta: float) -> None:
+        """Move the probe to the contact site's point at angle theta (rad)."""
+        self.data.mocap_pos[self.ids.probe_mocap] = self.contact_point(theta)
+
+    def throw_mallet(self, speed: float, side: float = 1.0, standoff: float = 0.02) -> None:
+        """Launch the mallet at the striker from ``side`` (+1: pushes towards +theta)."""
+        m, d, ids = self.model, self.data, self.ids
+        theta = self.theta()
+        tan = self.tangent(theta)
+        reach = float(m.geom_size[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "mallet_head")][0])
+        reach += float(m.geom_size[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "striker")][0])
+        start = self.data.xipos[ids.pad_body] - side * tan * (reach + standoff)
+        a, v = ids.mallet_qpos, ids.mallet_dof
+        # The free joint's position is the body frame; the head is at its origin.
+        d.qpos[a:a + 3] = start
+        d.qpos[a + 3:a + 7] = (1.0, 0.0, 0.0, 0.0)
+        d.qvel[v:v + 3] = side * speed * tan
+        d.qvel[v + 3:v + 6] = 0.0
+
+    def clamp(self, joint: str, clamped: bool = True) -> None:
+        """Clamp (or release) the ``"motor"`` or ``"load"`` joint (tests, bench checks).
+
+        A clamp is an overwhelming armature (1e9 kg m^2): the joint stays where it is
+        while every force path stays the same, which a constraint would change.
+        """
+        dofs = {"motor": self.ids.motor_dof, "load": self.ids.load_dof}
+        if joint not in dofs:
+            raise ValueError(f"can clamp 'motor' or 'load', not {joint!r}")
+        dof = dofs[joint]
+        self.model.dof_armature[dof] = 1e9 if clamped else self._armature0[dof]
+        # mujoco 4 caches the constant part of the mass matrix (dof_M0): recompute it
+        mujoco.mj_setConst(self.model, self.data)
+
+    # -------------------------------------------------------------- readouts
+    @property
+    def time(self) -> float:
+        """Simulation time, s."""
+        return float(self.data.time)
+
+    def theta(self) -> float:
+        """Load angle, rad (0 hanging down, positive counter-clockwise from the front)."""
+        return float(self.data.qpos[self.ids.load_qpos])
+
+    def theta_dot(self) -> float:
+        """Load angular velocity, rad/s."""
+        return float(self.data.qvel[self.ids.load_dof])
+
+    def theta_motor(self) -> float:
+        """Motor (rotor) angle, rad, same convention as theta."""
+        return float(self.data.qpos[self.ids.motor_qpos])
+
+    def spring_torque(self) -> float:
+        """True spring torque on the load, k_s (theta_motor - theta), N m."""
+        return self.k_spring * (self.theta_motor() - self.theta())
+
+    def tau_ext(self) -> float:
+        """Ground-truth external torque about the axis from the contact-site sensor, N m.
+
+        Valid after ``mj_forward``/``mj_step`` (sensors are computed there).
+        """
+        sd = self.data.sensordata
+        return sum(c * sd[a] for a, c in self._tau_ext_terms)
+
+    def gravity_torque(self, theta: float | np.ndarray) -> float | np.ndarray:
+        """Gravity torque on the load, -m g r sin(theta), N m."""
+        return -self.mgr * np.sin(theta)
+
+    def energy(self) -> tuple[float, float]:
+        """(potential, kinetic) energy of the whole model, J: gravity + spring, motion.
+
+        Relative to the model's reference: potential includes the mallet's gravity,
+        which ``gravcomp`` cancels in the dynamics; see :func:`testbed.loop.run`.
+        """
+        e = self.data.energy
+        return float(e[0]), float(e[1])
+
+    def warnings(self) -> dict[str, int]:
+        """MuJoCo warnings raised so far, by name (empty when clean)."""
+        out = {}
+        for i, w in enumerate(self.data.warning):
+            if w.number:
+                out[mujoco.mjtWarning(i).name] = int(w.number)
+        return out

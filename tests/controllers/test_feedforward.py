@@ -1,0 +1,123 @@
+"""Feedforward implementations, the registry and its errors."""
+import math
+
+import numpy as np
+import pytest
+
+from controllers import (FEEDFORWARD_NAMES, AnalyticGravity, ExpansionMismatchError,
+                         FeatureMismatchError, Feedforward, GPFeedforward, NoFeedforward,
+                         UnknownFeedforwardError, ViscousOvercompensation,
+                         evaluate_feedforward, make_feedforward)
+
+from .conftest import Expansion, expansion_predictor
+
+
+def test_names_and_protocol(expansion):
+    ffs = [NoFeedforward(), AnalyticGravity(0.7), ViscousOvercompensation(),
+           GPFeedforward(expansion_predictor(expansion, 3), 3, expansion=expansion),
+           GPFeedforward(expansion_predictor(expansion, 4), 4, use_sgn=True)]
+    assert sorted(f.name for f in ffs) == sorted(FEEDFORWARD_NAMES)
+    for f in ffs:
+        assert isinstance(f, Feedforward)
+        assert isinstance(f(0.3, 0.1), float)
+
+
+def test_analytic_gravity_value_and_potential():
+    ff = AnalyticGravity(mgr=0.716, mass_error=0.10)
+    assert ff(0.5, 3.0) == pytest.approx(1.1 * 0.716 * math.sin(0.5))
+    th = np.linspace(-1.5, 1.5, 41)
+    h = 1e-5
+    dU = (ff.potential(th + h) - ff.potential(th - h)) / (2 * h)
+    np.testing.assert_allclose(dU, -evaluate_feedforward(ff, th), atol=1e-8)
+    assert ff.potential(np.array(0.0)) == 0.0
+
+
+def test_viscous_overcompensation_injects_power():
+    ff = ViscousOvercompensation()
+    assert ff.beta_hat == 0.4
+    assert ff.potential is None
+    for v in (-2.0, -0.1, 0.3, 1.0):
+        assert ff(0.2, v) * v > 0.0
+
+
+def test_gp_position_only_ignores_velocity(expansion):
+    ff = GPFeedforward(expansion_predictor(expansion, 3), 3, expansion=expansion)
+    assert ff.name == "gp"
+    assert ff(0.3, 5.0) == ff(0.3, -5.0) == ff(0.3, 0.0)
+    assert ff.potential is not None
+
+
+def test_gp_sgn_feature_with_deadband(expansion):
+    seen = []
+    ff = GPFeedforward(expansion_predictor(expansion, 4, seen), 4, use_sgn=True,
+                       sgn_deadband=0.02)
+    assert ff.name == "gp-sgn"
+    for v in (0.5, -0.5, 0.01, -0.019, 0.0, 0.021, -0.03):
+        ff(0.1, v)
+    assert seen == [1.0, -1.0, 0.0, 0.0, 0.0, 1.0, -1.0]
+    assert ff.potential is None  # depends on theta_dot: no potential
+
+
+def test_gp_reuses_buffer(expansion):
+    ids = set()
+    base = expansion_predictor(expansion, 3)
+
+    def predict_one(x):
+        ids.add(id(x))
+        return base(x)
+
+    ff = GPFeedforward(predict_one, 3)
+    for th in np.linspace(-1, 1, 10):
+        ff(float(th), 0.0)
+    assert len(ids) == 1
+
+
+def test_feature_count_mismatch_errors(expansion):
+    with pytest.raises(FeatureMismatchError, match="does not match the feedforward"):
+        GPFeedforward(expansion_predictor(expansion, 4), 4, use_sgn=False)
+    with pytest.raises(FeatureMismatchError, match="does not match the feedforward"):
+        GPFeedforward(expansion_predictor(expansion, 3), 3, use_sgn=True)
+    with pytest.raises(FeatureMismatchError, match="'gp-sgn'"):
+        make_feedforward("gp", predict_one=lambda x: 0.0, n_features=4)
+    with pytest.raises(FeatureMismatchError, match="integer"):
+        GPFeedforward(lambda x: 0.0, 3.5)
+    with pytest.raises(FeatureMismatchError, match="callable"):
+        GPFeedforward(None, 3)
+
+
+def test_expansion_must_reproduce_the_predictor(expansion):
+    wrong = Expansion(expansion.centers, expansion.weights * 1.01, expansion.lengthscale,
+                      expansion.offset)
+    with pytest.raises(ExpansionMismatchError, match="does not reproduce"):
+        GPFeedforward(expansion_predictor(expansion, 3), 3, expansion=wrong)
+    # opting out is possible, explicitly
+    GPFeedforward(expansion_predictor(expansion, 3), 3, expansion=wrong,
+                  check_expansion=False)
+    with pytest.raises(ExpansionMismatchError, match="lacks attribute"):
+        GPFeedforward(expansion_predictor(expansion, 3), 3, expansion=object())
+
+
+def test_registry_builds_each_name(expansion):
+    assert make_feedforward("none").name == "none"
+    assert make_feedforward("analytic", mgr=0.7).mass_error == 0.10
+    assert make_feedforward("viscous-overcomp", beta_hat=0.3).beta_hat == 0.3
+    gp = make_feedforward("gp", predict_one=expansion_predictor(expansion, 3),
+                          n_features=3, expansion=expansion)
+    assert gp.name == "gp" and gp.potential is not None
+    gps = make_feedforward("gp-sgn", predict_one=expansion_predictor(expansion, 4),
+                           n_features=4)
+    assert gps.name == "gp-sgn"
+
+
+def test_registry_errors_list_valid_names():
+    with pytest.raises(UnknownFeedforwardError) as info:
+        make_feedforward("gravity")
+    msg = str(info.value)
+    assert "'gravity'" in msg
+    for name in FEEDFORWARD_NAMES:
+        assert name in msg
+    assert isinstance(info.value, ValueError)
+    with pytest.raises(UnknownFeedforwardError, match="bad arguments"):
+        make_feedforward("analytic", mass=0.7)
+    with pytest.raises(UnknownFeedforwardError, match="use_sgn"):
+        make_feedforward("gp", predict_one=lambda x: 0.0, n_features=3, use_sgn=True)
