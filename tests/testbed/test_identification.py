@@ -1,0 +1,62 @@
+"""The identification protocol: coverage, labels, filtering, determinism."""
+import numpy as np
+import pytest
+
+from scenarios.identify import identify
+
+
+@pytest.fixture(scope="module")
+def ident():
+    return identify(seed=0)
+
+
+def test_covers_range_of_motion_both_directions(ident):
+    _, traj, samples, _ = ident
+    assert traj.theta.min() < -1.2 and traj.theta.max() > 1.2
+    # both directions, each over most of the range
+    for sign in (1, -1):
+        moving = sign * traj.theta_dot > 0.1
+        assert moving.mean() > 0.3
+        assert np.ptp(traj.theta[moving]) > 2.2
+    assert traj.meta["warnings"] == {}
+
+
+def test_paper_sized_dataset_with_labels(ident):
+    _, _, s, hand = ident
+    assert len(s.t) == 330  # 16.5 s at 20 Hz, as in the paper
+    assert np.allclose(np.diff(s.t), 0.05)
+    share = np.mean(s.label == 1)
+    assert 0.2 < share < 0.4  # DESIGN.md: pushed about 25-35 % of the time
+    assert 0.25 <= hand.share <= 0.35
+    assert np.all(np.isin(s.label, (-1, 0, 1)))
+
+
+def test_filtered_derivatives_match_truth(ident):
+    """theta_dot / theta_ddot come from the encoder only; compare with the simulator's truth."""
+    _, traj, s, _ = ident
+    idx = np.searchsorted(traj.t, s.t)
+    err = s.theta_dot - traj.theta_dot[idx]
+    assert np.sqrt(np.mean(err[5:-5] ** 2)) < 0.02  # rad/s against ~1 rad/s sweeps
+    acc_true = np.gradient(traj.theta_dot, traj.t)
+    # compare with the same smoothing scale: a 0.1 s moving average of the true acceleration
+    k = np.ones(101) / 101
+    acc_smooth = np.convolve(acc_true, k, mode="same")
+    err = s.theta_ddot - acc_smooth[idx]
+    assert np.median(np.abs(err[5:-5])) < 0.2
+
+
+def test_labels_follow_the_force_sensor(ident):
+    _, traj, s, _ = ident
+    assert np.all(s.tau_ext[s.label == 0] < 0.02)
+    assert np.all(s.tau_ext[s.label == 1] > 0.05)
+    # perturbed samples really deviate from the unperturbed torque trend
+    assert np.mean(np.abs(s.tau_ext[s.label == 1])) > 0.1
+
+
+def test_same_seed_same_dataset_bit_for_bit(ident):
+    _, _, s0, _ = ident
+    _, _, s1, _ = identify(seed=0)
+    for k, v in s0.arrays().items():
+        assert np.array_equal(v, s1.arrays()[k]), k
+    _, _, s2, _ = identify(seed=1)
+    assert not np.array_equal(s0.tau, s2.tau)
