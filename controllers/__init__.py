@@ -30,3 +30,8 @@ __all__ = [
     "erf_potential", "expansion_potential", "expansion_torque",
     "paper_potential_as_printed", "potential_lower_bound", "validate_expansion",
 ]
+from .evaluation import (PortEnergy, RenderedStiffness, port_energy_check, rendered_stiffness, rms_over,  # noqa: E402
+                         step_energy, step_power)
+
+__all__ += ["PortEnergy", "RenderedStiffness", "port_energy_check", "rendered_stiffness", "rms_over",
+            "step_energy", "step_power"]

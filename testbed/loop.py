@@ -38,7 +38,7 @@ CHANNELS = (
     ("theta", "rad"), ("theta_dot", "rad/s"), ("theta_motor", "rad"), ("theta_motor_dot", "rad/s"),
     ("theta_meas", "rad"), ("theta_dot_meas", "rad/s"), ("tau_spring", "N m"), ("tau_meas", "N m"),
     ("tau_des", "N m"), ("u", "N m"), ("tau_ext", "N m"), ("tau_hand", "N m"),
-    ("friction_level", "N m"), ("energy_potential", "J"), ("energy_kinetic", "J"), ("probe_theta", "rad"),
+    ("friction_level", "N m"), ("probe_theta", "rad"),
 )
 
 
@@ -53,7 +53,6 @@ class Trajectory:
     tau_ext : ground-truth external torque from the contact-site sensor (N m)
     tau_hand : torque the simulated hand applied (N m)
     friction_level : the load's dry-friction bound at that step (N m)
-    energy_potential, energy_kinetic : MuJoCo's energies less the mallet's (J)
     probe_theta : the probe's angle when coupled, NaN otherwise (rad)
     mallet_pos : (n, 3) world position of the mallet head in flight, NaN when parked (m)
     """
@@ -72,8 +71,6 @@ class Trajectory:
     tau_ext: np.ndarray
     tau_hand: np.ndarray
     friction_level: np.ndarray
-    energy_potential: np.ndarray
-    energy_kinetic: np.ndarray
     probe_theta: np.ndarray
     mallet_pos: np.ndarray
     meta: dict = field(default_factory=dict)
@@ -126,7 +123,6 @@ def run(rig: Rig, controller: Controller, duration: float, *, seed: int = 0,
     xfrc = d.xfrc_applied.reshape(-1)
     sd = d.sensordata
     floss = m.dof_frictionloss
-    energy = d.energy
     lq, mq, ld, md, act = ids.load_qpos, ids.motor_qpos, ids.load_dof, ids.motor_dof, ids.motor_actuator
     fx, fy, fz = 6 * ids.pad_body, 6 * ids.pad_body + 1, 6 * ids.pad_body + 2
     ax, ay, az = (float(v) for v in rig.axis)
@@ -151,16 +147,10 @@ def run(rig: Rig, controller: Controller, duration: float, *, seed: int = 0,
     pm = ids.probe_mocap
     probe_th = probe.theta.tolist() if probe is not None else None
     lever0 = rig.model.body_pos[ids.pad_body].copy()
-    # mallet bookkeeping: energy of the free mallet is subtracted from the logs
-    mallet_body = ids.mallet_body
-    mallet_mass = float(m.body_subtreemass[mallet_body])
-    gvec = m.opt.gravity
-    xpos_mallet = d.xpos[mallet_body]
-    mv = ids.mallet_dof
+    xpos_mallet = d.xpos[ids.mallet_body]
     next_throw = 0
     park_at = math.inf
     mallet_log = np.full((n, 3), np.nan)
-    e_park = -mallet_mass * float(gvec @ xpos_mallet)  # mallet's gravity energy when parked
 
     log = np.empty((n, len(CHANNELS)))
     th_meas = floor(qpos[lq] * qinv + 0.5) * q
@@ -223,22 +213,16 @@ def run(rig: Rig, controller: Controller, duration: float, *, seed: int = 0,
             rig.park_mallet()
             park_at = math.inf
         thmd = qvel.item(md)
-        if park_at != math.inf:
-            mallet_log[i] = xpos_mallet
-            # the mallet is environment, not actuator: take its energy out of the logs
-            vm = qvel[mv:mv + 3]
-            e_mallet_k = 0.5 * mallet_mass * float(vm @ vm)
-            e_mallet_p = -mallet_mass * float(gvec @ xpos_mallet)
-        else:
-            e_mallet_k, e_mallet_p = 0.0, e_park
 
         mj_step(m, d)
 
         tau_ext = sd.item(a0) * c0 + sd.item(a1) * c1
         for a_, c_ in more:
             tau_ext += sd.item(a_) * c_
+        if park_at != math.inf:
+            mallet_log[i] = xpos_mallet  # after the step: the teleport is visible in xpos
         log[i] = (th, thd, thm, thmd, th_meas, thd_f, k * (thm - th), tau_meas, tau_des, u,
-                  tau_ext, th_tau, fl, energy.item(0) - e_mallet_p, energy.item(1) - e_mallet_k, pt)
+                  tau_ext, th_tau, fl, pt)
         if i % report_every == 0:
             if not math.isfinite(th):
                 raise SimulationError(f"simulation diverged at t = {t:.3f} s (theta = {th})")

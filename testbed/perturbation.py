@@ -139,6 +139,8 @@ class ProbeDrive:
     """
 
     theta: np.ndarray = field(repr=False)
+    #: True on the constant-velocity stretches (cruise) of a :meth:`sweep`.
+    cruise: np.ndarray | None = field(default=None, repr=False)
 
     def __post_init__(self):
         th = np.asarray(self.theta, dtype=float)
@@ -147,3 +149,40 @@ class ProbeDrive:
         th = th.copy()
         th.flags.writeable = False
         object.__setattr__(self, "theta", th)
+        if self.cruise is not None:
+            c = np.asarray(self.cruise, dtype=bool).copy()
+            if c.shape != th.shape:
+                raise ValueError("probe cruise mask must have one entry per step")
+            c.flags.writeable = False
+            object.__setattr__(self, "cruise", c)
+
+    @classmethod
+    def sweep(cls, waypoints: tuple[float, ...], speed: float, dt: float, *,
+              ramp: float = 0.2, dwell: float = 0.3) -> "ProbeDrive":
+        """Move through ``waypoints`` (rad) at ``speed`` (rad/s), trapezoidal velocity.
+
+        Each leg accelerates over ``ramp`` s, cruises at constant speed, decelerates;
+        ``dwell`` s at rest before the first leg and at every waypoint.  ``cruise``
+        marks the constant-velocity stretches (what the zero-impedance metric uses).
+        """
+        if not speed > 0:
+            raise ValueError(f"probe speed must be positive, got {speed} rad/s")
+        if len(waypoints) < 2:
+            raise ValueError("a sweep needs at least two waypoints")
+        th, cr = [np.full(int(round(dwell / dt)), float(waypoints[0]))], [np.zeros(int(round(dwell / dt)), bool)]
+        for a, b in zip(waypoints[:-1], waypoints[1:]):
+            dist = abs(b - a)
+            r = min(ramp, dist / speed)  # short legs never reach full speed
+            t_leg = dist / speed + r
+            t = np.arange(int(np.ceil(t_leg / dt)) + 1) * dt
+            t = np.minimum(t, t_leg)
+            # distance covered under a trapezoid: ramps of r s, cruise in between
+            s = np.where(t < r, 0.5 * speed * t**2 / r,
+                         np.where(t <= t_leg - r, speed * (t - 0.5 * r),
+                                  dist - 0.5 * speed * (t_leg - t) ** 2 / r))
+            th.append(a + np.sign(b - a) * s)
+            cr.append((t >= r) & (t <= t_leg - r))
+            n_d = int(round(dwell / dt))
+            th.append(np.full(n_d, float(b)))
+            cr.append(np.zeros(n_d, bool))
+        return cls(np.concatenate(th), np.concatenate(cr))

@@ -69,6 +69,11 @@ class Rig:
         lever = d.xipos[ids.pad_body] - self.anchor
         self.contact_radius = float(np.linalg.norm(lever - np.dot(lever, self.axis) * self.axis))
         self.load_inertia = self._load_inertia()
+        M = np.zeros((m.nv, m.nv))
+        mujoco.mj_fullM(m, d, M)
+        pair = [ids.motor_dof, ids.load_dof]
+        #: 2x2 joint-space inertia of (motor, load), kg m^2; constant for coaxial hinges
+        self.actuator_inertia = M[np.ix_(pair, pair)].copy()
         self._lever0 = m.body_pos[ids.pad_body].copy()
         cfg = config or RigConfig()
         self.config = RigConfig(friction=cfg.friction or LoadFriction(mgr=self.mgr),
@@ -86,6 +91,32 @@ class Rig:
         self.reset()
 
     # ---------------------------------------------------------------- set-up
+    def actuator_energy(self, theta, theta_dot, theta_motor, theta_motor_dot) -> np.ndarray:
+        """Physical energy of the actuator (rotor, spring, load), J; arrays or floats.
+
+        Kinetic 1/2 qdot' M qdot with the constant 2x2 inertia of the two coaxial hinges,
+        spring 1/2 k_s (theta_motor - theta)^2, gravity m g r (1 - cos theta) (1-DOF: the
+        load's centre of mass turns in a vertical plane).  Mallet and probe are
+        environment and not included.
+        """
+        qm, ql = np.broadcast_arrays(np.asarray(theta_motor_dot, float), np.asarray(theta_dot, float))
+        M = self.actuator_inertia
+        rotor = 0.5 * M[0, 0] * qm ** 2 + M[0, 1] * qm * ql
+        return rotor + self.storage_energy(theta, theta_dot, theta_motor)
+
+    def storage_energy(self, theta, theta_dot, theta_motor) -> np.ndarray:
+        """The physical part of the port's storage function, J: load kinetic, gravity, spring.
+
+        The rotor's kinetic energy is left out: under torque control the motor puts it
+        in and takes it out (it lies inside the torque source, not behind the port).
+        Counting it flags a passive impedance controller active by 0.05-0.07 J per
+        mallet strike, the energy the motor spends to make the rotor follow the load.
+        """
+        M = self.actuator_inertia
+        defl = np.asarray(theta_motor, float) - np.asarray(theta, float)
+        return (0.5 * M[1, 1] * np.asarray(theta_dot, float) ** 2 + 0.5 * self.k_spring * defl ** 2
+                + self.mgr * (1.0 - np.cos(theta)))
+
     def _load_inertia(self) -> float:
         """Load inertia about the axis, kg m^2 (from the joint-space mass matrix)."""
         M = np.zeros((self.model.nv, self.model.nv))
@@ -197,15 +228,6 @@ class Rig:
     def gravity_torque(self, theta: float | np.ndarray) -> float | np.ndarray:
         """Gravity torque on the load, -m g r sin(theta), N m."""
         return -self.mgr * np.sin(theta)
-
-    def energy(self) -> tuple[float, float]:
-        """(potential, kinetic) energy of the whole model, J: gravity + spring, motion.
-
-        Relative to the model's reference: potential includes the mallet's gravity,
-        which ``gravcomp`` cancels in the dynamics; see :func:`testbed.loop.run`.
-        """
-        e = self.data.energy
-        return float(e[0]), float(e[1])
 
     def warnings(self) -> dict[str, int]:
         """MuJoCo warnings raised so far, by name (empty when clean)."""
