@@ -31,7 +31,7 @@ def _user_errors() -> tuple[type[BaseException], ...]:
     from controllers import ControllerError
     from testbed import ModelError
 
-    return (UsageError, ModelError, learning.DatasetError, getattr(learning, "ModelError", UsageError), ControllerError,
+    return (UsageError, ModelError, learning.DatasetError, learning.ModelError, ControllerError,
             FileNotFoundError)
 
 

@@ -18,7 +18,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-__all__ = ["UsageError", "base_parser", "prepare_out_dir", "write_json", "save_figure",
+__all__ = ["UsageError", "atomic_write", "base_parser", "prepare_out_dir", "write_json", "save_figure",
            "versions", "Progress", "to_jsonable"]
 
 
@@ -50,7 +50,7 @@ def prepare_out_dir(path: Path | str) -> Path:
     return p
 
 
-def _atomic(path: Path, write: Callable[[str], None]) -> Path:
+def atomic_write(path: Path, write: Callable[[str], None]) -> Path:
     path = Path(path)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     os.close(fd)
@@ -88,7 +88,7 @@ def to_jsonable(obj: Any) -> Any:
 def write_json(path: Path, obj: Any) -> Path:
     """Atomic, indented JSON (NaN/inf become null)."""
     text = json.dumps(to_jsonable(obj), indent=2, allow_nan=False) + "\n"
-    return _atomic(path, lambda tmp: Path(tmp).write_text(text))
+    return atomic_write(path, lambda tmp: Path(tmp).write_text(text))
 
 
 def save_figure(fig, path: Path) -> Path:
@@ -96,7 +96,7 @@ def save_figure(fig, path: Path) -> Path:
     import matplotlib.pyplot as plt
 
     try:
-        return _atomic(path, lambda tmp: fig.savefig(tmp, format="png", dpi=120, bbox_inches="tight"))
+        return atomic_write(path, lambda tmp: fig.savefig(tmp, format="png", dpi=120, bbox_inches="tight"))
     finally:
         plt.close(fig)
 

@@ -121,3 +121,29 @@ def test_registry_errors_list_valid_names():
         make_feedforward("analytic", mass=0.7)
     with pytest.raises(UnknownFeedforwardError, match="use_sgn"):
         make_feedforward("gp", predict_one=lambda x: 0.0, n_features=3, use_sgn=True)
+
+
+def test_tabulated_feedforward_matches_exact_gp(expansion):
+    from controllers import TabulatedFeedforward
+
+    exact = GPFeedforward(expansion_predictor(expansion, 3), 3, expansion=expansion)
+    table = TabulatedFeedforward(exact)
+    rng = np.random.default_rng(7)
+    for th in rng.uniform(-1.99, 1.99, 500):
+        assert table(float(th), 0.3) == pytest.approx(exact(float(th), 0.3), abs=1e-9)
+    # outside the table: the exact feedforward, not an extrapolation
+    assert table(2.5, 0.0) == exact(2.5, 0.0)
+    assert table.potential is exact.potential and table.name == "gp"
+
+
+def test_tabulated_gp_sgn_follows_the_sign_class(expansion):
+    from controllers import TabulatedFeedforward
+
+    base = expansion_predictor(expansion, 4)
+    coulomb = 0.1  # N m per unit of the sgn feature: each class is a different function
+    exact = GPFeedforward(lambda x: base(x) + coulomb * x[3], 4, use_sgn=True)
+    table = TabulatedFeedforward(exact)
+    for v in (-0.5, -0.01, 0.0, 0.01, 0.5):  # inside and outside the deadband
+        for th in (-1.2, 0.05, 0.9):
+            assert table(th, v) == pytest.approx(exact(th, v), abs=1e-9)
+    assert table(0.3, 0.5) - table(0.3, -0.5) == pytest.approx(2 * coulomb, abs=1e-9)

@@ -1,0 +1,98 @@
+"""Impedance control with the GP feedforward: step rate, feedforward cost, reproduce time.
+
+Run on demand: ``.venv/bin/python benchmarks/bench_control.py [--no-reproduce]``.
+In one process, interleaved: a bare mj_step loop, the rig loop under the impedance
+controller with no feedforward, and with the position-only GP feedforward fitted on
+a 330-sample identification dataset; the feedforward's own cost per call; and the
+wall time of ``sea reproduce --quick`` in a subprocess.  Medians and ratios
+(shared, noisy machine).
+"""
+from __future__ import annotations
+
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import mujoco
+
+from controllers import GPFeedforward, ImpedanceController, NoFeedforward, TabulatedFeedforward
+from learning import Dataset, GaussianProcess, make_features
+from scenarios.identify import identify
+from testbed import Rig, run
+
+STEPS = 10_000
+REPEATS = 7
+
+
+def fitted_gp() -> GaussianProcess:
+    _, _, s, _ = identify(seed=0)
+    ds = Dataset(meta={}, **s.arrays())
+    X = make_features(ds, "nominal")
+    return GaussianProcess(feature_names=("theta", "theta_dot", "theta_ddot")).fit(X, ds.tau)
+
+
+def loop_rate(rig: Rig, ff) -> float:
+    ctrl = ImpedanceController(3.5, 0.1, 0.0, ff)
+    t0 = time.perf_counter()
+    run(rig, ctrl, STEPS * rig.dt, theta0=0.3)
+    return STEPS / (time.perf_counter() - t0)
+
+
+def bare_rate(rig: Rig) -> float:
+    rig.reset(0.3)
+    m, d = rig.model, rig.data
+    t0 = time.perf_counter()
+    for _ in range(STEPS):
+        mujoco.mj_step(m, d)
+    return STEPS / (time.perf_counter() - t0)
+
+
+def ff_cost_us(ff, n: int = 50_000) -> float:
+    t0 = time.perf_counter()
+    for i in range(n):
+        ff(0.001 * (i % 1000) - 0.5, 0.3)
+    return 1e6 * (time.perf_counter() - t0) / n
+
+
+def main() -> None:
+    gp = fitted_gp()
+    rig = Rig()
+    exact = GPFeedforward(gp.predict_one, 3, expansion=gp.position_expansion())
+    ff_gp = TabulatedFeedforward(exact)  # what the scenarios run
+    bare, none, with_gp, with_exact, cost_gp, cost_exact, cost_none = [], [], [], [], [], [], []
+    for _ in range(REPEATS):
+        bare.append(bare_rate(rig))
+        none.append(loop_rate(rig, NoFeedforward()))
+        with_gp.append(loop_rate(rig, ff_gp))
+        with_exact.append(loop_rate(rig, exact))
+        cost_gp.append(ff_cost_us(ff_gp))
+        cost_exact.append(ff_cost_us(exact))
+        cost_none.append(ff_cost_us(NoFeedforward()))
+    b, n0, g, ge = (statistics.median(x) for x in (bare, none, with_gp, with_exact))
+    per_step_us = 1e6 * (1 / g - 1 / n0)
+    print(f"GP: n = {len(gp.y_train_)} training samples, 3 features")
+    print(f"{'loop':<40}{'median steps/s':>16}{'x real time (1 kHz)':>22}")
+    print(f"{'bare mj_step':<40}{b:>16,.0f}{b / 1000:>22.1f}")
+    print(f"{'rig + impedance, no feedforward':<40}{n0:>16,.0f}{n0 / 1000:>22.1f}")
+    print(f"{'rig + impedance + GP feedforward':<40}{g:>16,.0f}{g / 1000:>22.1f}   (target >= 50x)")
+    print(f"{'  ... exact kernel sum each step':<40}{ge:>16,.0f}{ge / 1000:>22.1f}")
+    print(f"ratio GP loop / bare = {g / b:.2f}; GP loop / no-feedforward loop = {g / n0:.2f}")
+    print(f"feedforward added per control step (loop difference): {per_step_us:.2f} us   (target < 5 us)")
+    print(f"  (exact kernel sum: {1e6 * (1 / ge - 1 / n0):.2f} us; spline table error {ff_gp.max_table_error:.1e} N m)")
+    print(f"call alone, median: table {statistics.median(cost_gp):.2f} us, exact GPFeedforward "
+          f"{statistics.median(cost_exact):.2f} us, NoFeedforward {statistics.median(cost_none):.2f} us")
+    if "--no-reproduce" not in sys.argv:
+        with tempfile.TemporaryDirectory() as tmp:
+            t0 = time.perf_counter()
+            r = subprocess.run([sys.executable, "-m", "scenarios.cli", "reproduce", "--quick", "--out", tmp],
+                               capture_output=True, text=True, cwd=Path(__file__).resolve().parent.parent)
+            wall = time.perf_counter() - t0
+            status = "ok" if r.returncode == 0 else f"FAILED: {r.stderr.strip()[-300:]}"
+        print(f"sea reproduce --quick: {wall:.1f} s wall   (target < 60 s) [{status}]")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,110 @@
+"""Speed of the learning package (run on demand: .venv/bin/python benchmarks/bench_learning.py).
+
+On synthetic rig-like data (tests/learning/conftest.py generator, augmented
+features):
+
+* median wall time of the full multimodal fit (DisturbanceSEM, default settings)
+  at n = 330 and n = 1000, next to one scikit-learn GaussianProcessRegressor fit
+  with its optimizer on the same data (ratio printed);
+* single-point prediction latency of GaussianProcess.predict_one (median of many
+  calls, microseconds) next to scikit-learn's predict on one point.
+
+Targets: full fit at n = 330 under 2 s; predict_one under 10 us at n = 330.
+"""
+from __future__ import annotations
+
+import os
+import statistics
+import sys
+import time
+import warnings
+
+import numpy as np
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, ROOT)
+
+from sklearn.exceptions import ConvergenceWarning  # noqa: E402
+from sklearn.gaussian_process import GaussianProcessRegressor  # noqa: E402
+from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel  # noqa: E402
+
+from learning import FEATURE_SETS, DisturbanceSEM, confusion, make_features  # noqa: E402
+from tests.learning.conftest import make_two_mode_dataset  # noqa: E402
+
+FIT_TARGET_S = 2.0
+PREDICT_TARGET_US = 10.0
+
+
+def _median_time(fn, repeats):
+    ts = []
+    out = None
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        out = fn()
+        ts.append(time.perf_counter() - t0)
+    return statistics.median(ts), out
+
+
+def _sklearn_fit(X, y):
+    Xs = (X - X.mean(0)) / np.where(X.std(0) > 0, X.std(0), 1.0)
+    kernel = ConstantKernel() * RBF(np.ones(X.shape[1])) + WhiteKernel(0.01)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        return GaussianProcessRegressor(kernel, normalize_y=True).fit(Xs, y), Xs
+
+
+def _per_call_us(fn, x, n_calls=20000, batch=500):
+    fn(x)
+    per = []
+    for _ in range(n_calls // batch):
+        t0 = time.perf_counter()
+        for _ in range(batch):
+            fn(x)
+        per.append((time.perf_counter() - t0) / batch * 1e6)
+    return statistics.median(per)
+
+
+def main() -> int:
+    rows = []
+    sem330 = None
+    for n, repeats in ((330, 3), (1000, 1)):
+        ds = make_two_mode_dataset(seed=0, n=n, n_periods=n / 360.0)
+        X = make_features(ds, "augmented")
+        y = ds.tau
+        t_sem, sem = _median_time(
+            lambda: DisturbanceSEM(feature_names=FEATURE_SETS["augmented"]).fit(X, y), repeats)
+        t_sk, _ = _median_time(lambda: _sklearn_fit(X, y), repeats)
+        c = confusion(sem.labels_, ds.label)
+        rows.append((n, t_sem, t_sk, c))
+        if n == 330:
+            sem330, X330 = sem, X
+
+    gp = sem330.gp_
+    Xn = X330[sem330.labels_ == 0]
+    sk_model, _ = _sklearn_fit(Xn, gp.y_train_)
+    x = X330[7].copy()
+    xs = ((x - Xn.mean(0)) / np.where(Xn.std(0) > 0, Xn.std(0), 1.0))[None, :]
+    us_one = _per_call_us(gp.predict_one, x)
+    us_sk = _per_call_us(lambda z: sk_model.predict(z), xs, n_calls=4000, batch=200)
+    assert abs(gp.predict_one(x) - gp.predict(x[None, :], return_var=False)[0]) < 1e-9
+
+    print("learning benchmark (synthetic two-mode data, augmented features)")
+    print(f"{'quantity':44s} {'ours':>10s} {'sklearn':>10s} {'ratio':>8s} {'target':>10s}")
+    for n, t_sem, t_sk, c in rows:
+        tgt = f"< {FIT_TARGET_S:.0f} s" if n == 330 else "-"
+        ok = "" if n != 330 else ("  ok" if t_sem < FIT_TARGET_S else "  MISSED")
+        print(f"{'full multimodal fit, n=%d (s)' % n:44s} {t_sem:10.2f} {t_sk:10.2f} "
+              f"{t_sem / t_sk:8.1f} {tgt:>10s}{ok}")
+        print(f"{'   kept / caught on this data':44s} {c.unperturbed_kept_rate:10.3f} "
+              f"{c.perturbed_caught_rate:10.3f}")
+    ok = "  ok" if us_one < PREDICT_TARGET_US else "  MISSED"
+    print(f"{'single-point predict, n=%d (us)' % gp.X_train_.shape[0]:44s} {us_one:10.2f} "
+          f"{us_sk:10.1f} {us_one / us_sk:8.3f} {'< 10 us':>10s}{ok}")
+    print("(sklearn column: one GaussianProcessRegressor fit with its optimizer on all "
+          "samples / GaussianProcessRegressor.predict on one point; SEM fit uses "
+          "blas_threads=1)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

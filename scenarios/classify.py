@@ -1,0 +1,220 @@
+"""``sea run classify``: separate perturbed samples and fit the inverse dynamics
+(paper Sections IV-V, VI-A/B; DESIGN.md sections 1 and 4).
+
+Without ``--dataset`` it runs ``identify`` first.  Fits the multimodal GP
+(disturbance model, Stochastic EM) on the nominal state (theta, theta_dot,
+theta_ddot) and on the augmented state (+ sgn(theta_dot)), writes both models
+(``model.npz``, ``model_sgn.npz``), the confusion matrix against ground truth when
+the dataset has labels, the baselines on the same data, held-out torque error with
+and without the sgn feature, figures (paper Figs. 5, 6, 7) and ``recording.rrd``.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from learning import (FEATURE_SETS, Dataset, ResidualThresholdBaseline, SingleGPBaseline, classify,
+                      confusion, load_dataset, make_features, save_dataset, save_model)
+
+from .common import Progress, UsageError, prepare_out_dir, save_figure, versions, write_json
+from .recording import Recording
+
+NAME = "classify"
+__all__ = ["NAME", "add_arguments", "execute", "main", "PAPER"]
+
+#: The paper's result (Section VI-A), the numbers to beat.
+PAPER = dict(unperturbed_kept=192, unperturbed_total=235, perturbed_kept=14, perturbed_total=92,
+             unperturbed_kept_rate=192 / 235, perturbed_caught_rate=78 / 92,
+             table_I=dict(lengthscale=0.42, sigma_y=0.05, sigma_n=0.14, sigma_d=0.07))
+FEATURES = {"nominal": "model.npz", "augmented": "model_sgn.npz"}
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--dataset", type=Path, default=None,
+                   help="a dataset .npz of the contract in DESIGN.md section 5 (default: run identify first)")
+    p.add_argument("--features", choices=tuple(FEATURES), default="augmented",
+                   help="state whose classification is the headline result (default augmented: "
+                        "sgn(theta_dot) lets the GP follow Coulomb friction, paper VI-B)")
+
+
+def _heldout_set(ds: Dataset, args, progress) -> tuple[Dataset | None, str]:
+    """An unperturbed test set the model never saw: a fresh clean simulator run when the
+    data came from this testbed, none otherwise (the dataset is all we have)."""
+    if ds.meta.get("source") != "sea-testbed identify":
+        return None, "none: the dataset did not come from this testbed"
+    from .identify import identify
+
+    _, _, s, _ = identify(seed=int(ds.meta.get("seed", args.seed)) + 10_000, perturb=False,
+                          duration=float(ds.meta.get("duration_s", 16.5)), model=args.model,
+                          progress=progress.stage("classify: held-out identification"))
+    return Dataset(meta={}, **s.arrays()), "independent unperturbed identification run (seed + 10000)"
+
+
+def _rmse(gp, X, y) -> float:
+    return float(np.sqrt(np.mean((gp.predict(X, return_var=False) - y) ** 2)))
+
+
+def _fig5(ds: Dataset, res, path: Path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(3, 1, figsize=(11, 8), sharex=True)
+    lab = res.labels
+    for v, c, n in ((0, "tab:green", "nominal"), (1, "tab:red", "perturbed")):
+        m = lab == v
+        ax[0].plot(ds.t[m], ds.tau[m], "o", ms=3, color=c, label=f"classified {n} ({m.sum()})")
+    ax[0].set_ylabel("tau [N m]")
+    ax[0].set_title("Classification of the identification samples (paper Fig. 5)")
+    if ds.label is not None:
+        for v, c, n in ((0, "tab:green", "unperturbed"), (1, "tab:red", "perturbed"), (-1, "tab:orange", "ambiguous")):
+            m = ds.label == v
+            ax[1].plot(ds.t[m], ds.tau[m], "o", ms=3, color=c, label=f"ground truth {n} ({m.sum()})")
+        wrong = ((ds.label == 0) & (lab == 1)) | ((ds.label == 1) & (lab == 0))
+        ax[1].plot(ds.t[wrong], ds.tau[wrong], "kx", ms=6, label=f"misclassified ({wrong.sum()})")
+    ax[1].set_ylabel("tau [N m]")
+    ax[2].plot(ds.t, res.membership, lw=1, label="P(perturbed)")
+    if ds.tau_ext is not None:
+        ax[2].plot(ds.t, np.abs(ds.tau_ext), lw=1, color="k", alpha=0.6, label="|tau_ext| (force sensor) [N m]")
+    ax[2].set_xlabel("time [s]")
+    for a in ax:
+        a.grid(alpha=0.3)
+        a.legend(fontsize=8, loc="upper right")
+    save_figure(fig, path)
+
+
+def _fig_model(ds: Dataset, res, title: str, path: Path):
+    """The regressed model over theta at constant velocities (paper Figs. 6 and 7)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    gp, fs = res.gp, res.feature_set
+    nominal = res.labels == 0
+    fig, ax = plt.subplots(figsize=(9, 5.5))
+    up, down = nominal & (ds.theta_dot > 0), nominal & (ds.theta_dot < 0)
+    ax.plot(ds.theta[up], ds.tau[up], "^", ms=3, color="tab:blue", alpha=0.6, label="nominal samples, theta_dot > 0")
+    ax.plot(ds.theta[down], ds.tau[down], "v", ms=3, color="tab:orange", alpha=0.6, label="nominal samples, theta_dot < 0")
+    th = np.linspace(ds.theta.min(), ds.theta.max(), 200)
+    v = float(np.median(np.abs(ds.theta_dot)))
+    for vel, c in ((v, "tab:blue"), (-v, "tab:orange"), (0.0, "k")):
+        cols = [th, np.full_like(th, vel), np.zeros_like(th)]
+        if fs == "augmented":
+            cols.append(np.full_like(th, np.sign(vel)))
+        mu, var = gp.predict(np.column_stack(cols))
+        sd = np.sqrt(var)
+        ax.plot(th, mu, color=c, lw=2, label=f"GP mean, theta_dot = {vel:+.2f} rad/s, theta_ddot = 0")
+        ax.fill_between(th, mu - 2 * sd, mu + 2 * sd, color=c, alpha=0.15)
+    ax.set_xlabel("theta [rad]")
+    ax.set_ylabel("tau [N m]")
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    save_figure(fig, path)
+
+
+def _record(path: Path, ds: Dataset, res):
+    rec = Recording("sea-classify")
+    rec.scalars("/theta", ds.t, ds.theta, name="theta")
+    rec.scalars("/tau", ds.t, ds.tau, name="tau (spring torque)")
+    if ds.tau_ext is not None:
+        rec.scalars("/tau_ext", ds.t, ds.tau_ext, name="|tau_ext| window mean")
+    rec.scalars("/membership", ds.t, res.membership, name="P(perturbed)")
+    rec.scalars("/labels/classified", ds.t, res.labels.astype(float), name="classified (1 = perturbed)")
+    if ds.label is not None:
+        rec.scalars("/labels/ground_truth", ds.t, ds.label, name="ground truth (-1 ambiguous)")
+    mu = res.gp.predict(make_features(ds, res.feature_set), return_var=False)
+    rec.scalars("/tau_model", ds.t, mu, name="GP mean")
+    rec.actuator_world(ds.t, ds.theta, ds.theta, max_rate_hz=20.0)
+    return rec.save(path)
+
+
+def execute(args: argparse.Namespace, progress: Progress) -> dict:
+    out = prepare_out_dir(args.out or Path("results") / NAME)
+    features = getattr(args, "features", "augmented")
+    if args.dataset is not None:
+        ds = load_dataset(args.dataset)  # DatasetError names the problem
+        source = str(args.dataset)
+    else:
+        from . import identify as ident
+
+        progress.note("no --dataset: running identify first")
+        ident.execute(argparse.Namespace(seed=args.seed, out=out / "identify", quick=args.quick, model=args.model,
+                                         duration=None, passes=2, amplitude=1.3, no_perturbation=False), progress)
+        source = str(out / "identify" / "dataset.npz")
+        ds = load_dataset(source)
+    results, timing = {}, {}
+    for fs in FEATURES:
+        t0 = time.perf_counter()
+        results[fs] = classify(ds, fs, seed=args.seed)
+        timing[fs] = time.perf_counter() - t0
+        save_model(out / FEATURES[fs], results[fs].gp, extra=dict(feature_set=fs, dataset=source))
+        c = results[fs].confusion
+        if c is not None:
+            progress.note(f"classify {fs:>9}: kept {c.unperturbed_kept}/{c.unperturbed_total}, "
+                          f"caught {c.perturbed_total - c.perturbed_kept}/{c.perturbed_total} ({timing[fs]:.1f} s)")
+    head = results[features]
+
+    # baselines on the same data and features
+    X = make_features(ds, features)
+    names = FEATURE_SETS[features]
+    single = SingleGPBaseline(feature_names=names).fit(X, ds.tau)
+    resid = ResidualThresholdBaseline(feature_names=names).fit(X, ds.tau)
+    baselines = {"single_gp_no_separation": single, "residual_threshold_2.5_sigma": resid}
+
+    test, test_kind = _heldout_set(ds, args, progress)
+    heldout = None
+    if test is not None:
+        heldout = dict(test_set=test_kind, samples=len(test.t),
+                       rmse_nominal_state=_rmse(results["nominal"].gp, make_features(test, "nominal"), test.tau),
+                       rmse_augmented_state=_rmse(results["augmented"].gp, make_features(test, "augmented"), test.tau),
+                       rmse_single_gp_no_separation=_rmse(single.gp_, make_features(test, features), test.tau),
+                       rmse_residual_threshold=_rmse(resid.gp_, make_features(test, features), test.tau))
+
+    _fig5(ds, head, out / "fig5_classification.png")
+    _fig_model(ds, results["nominal"], "Regressed model, nominal state x = [theta, theta_dot, theta_ddot] (paper Fig. 6)",
+               out / "fig6_model_nominal.png")
+    _fig_model(ds, results["augmented"],
+               "Regressed model, augmented state x = [theta, theta_dot, theta_ddot, sgn(theta_dot)] (paper Fig. 7)",
+               out / "fig7_model_augmented.png")
+    _record(out / "recording.rrd", ds, head)
+
+    def conf_dict(labels):
+        return None if ds.label is None else confusion(labels, ds.label).as_dict()
+
+    hp = head.hyperparameters
+    summary = dict(
+        scenario=NAME, seed=args.seed, dataset=source, samples=len(ds.t), features=features,
+        confusion=conf_dict(head.labels),
+        confusion_by_features={fs: conf_dict(r.labels) for fs, r in results.items()},
+        hyperparameters=dict(
+            lengthscale=[l_["physical"] for l_ in hp["lengthscale"]],
+            sigma_y=hp["sigma_y"]["physical"], sigma_n=hp["sigma_n"]["physical"], sigma_d=hp["sigma_d"]["physical"],
+            feature_names=list(FEATURE_SETS[features]), detail=hp,
+            units="lengthscale in each feature's unit (rad, rad/s, rad/s^2, -); sigma_y, sigma_n, sigma_d "
+                  "standard deviations in N m; kernel sigma_y^2 exp(-1/2 sum (dx/l)^2) + sigma_n^2 delta "
+                  "on standardised inputs (paper's l = sqrt(2) x ours)"),
+        hyperparameters_by_features={fs: r.hyperparameters for fs, r in results.items()},
+        baselines={n: dict(confusion=conf_dict(b.labels_)) for n, b in baselines.items()},
+        heldout_torque_rmse_Nm=heldout,
+        sampler=dict(chains=[vars(c) if hasattr(c, "__dict__") else c for c in head.sem.chains_],
+                     iterations=len(head.trace)),
+        fit_time_s=timing, paper=PAPER,
+        files=dict(models=FEATURES, figures=["fig5_classification.png", "fig6_model_nominal.png",
+                                             "fig7_model_augmented.png"], recording="recording.rrd"),
+        versions=versions())
+    write_json(out / "summary.json", summary)
+    return summary
+
+
+def main(argv: list[str] | None = None) -> int:
+    from .cli import run_scenario
+    return run_scenario(sys.modules[__name__], argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

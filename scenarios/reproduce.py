@@ -1,0 +1,141 @@
+"""``sea reproduce``: the whole paper in one command, with a report.
+
+identify -> classify -> zero-impedance, stiffness, passivity, each into
+``OUT/NAME/``, then ``OUT/REPORT.md``: every figure and our numbers beside the
+paper's (DESIGN.md section 1, claims C1-C7).
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import time
+from pathlib import Path
+
+from .common import Progress, atomic_write, prepare_out_dir, versions, write_json
+
+__all__ = ["reproduce", "report_markdown"]
+
+ORDER = ("identify", "classify", "zero-impedance", "stiffness", "passivity")
+
+
+def _ns(**kw) -> argparse.Namespace:
+    base = dict(seed=0, out=None, quick=False, model=None)
+    base.update(kw)
+    return argparse.Namespace(**base)
+
+
+def reproduce(out: Path, *, quick: bool = False, seed: int = 0, progress: Progress | None = None) -> dict:
+    """Run every scenario; returns {name: summary}; writes ``REPORT.md``."""
+    from . import classify, identify, passivity, stiffness, zero_impedance
+
+    out = prepare_out_dir(out)
+    progress = progress or Progress("reproduce")
+    summaries, wall = {}, {}
+    t_all = time.perf_counter()
+
+    def step(name, module, **kw):
+        t0 = time.perf_counter()
+        progress.note(f"== {name}")
+        summaries[name] = module.execute(_ns(seed=seed, out=out / name, quick=quick, **kw), progress)
+        wall[name] = time.perf_counter() - t0
+
+    step("identify", identify, duration=None, passes=2, amplitude=1.3, no_perturbation=False)
+    step("classify", classify, dataset=out / "identify" / "dataset.npz", features="augmented")
+    models = dict(gp_model=out / "classify" / "model.npz", gp_sgn_model=out / "classify" / "model_sgn.npz")
+    step("zero-impedance", zero_impedance, feedforward="all", speed=zero_impedance.SPEED, cycles=None, **models)
+    step("stiffness", stiffness, feedforward="all", k_imp=stiffness.K_IMP, b_imp=stiffness.B_IMP, theta_0=0.0,
+         cycles=None, **models)
+    step("passivity", passivity, feedforward="all", strikes=None, sequences=None, tol=passivity.TOL, **models)
+    wall["total"] = time.perf_counter() - t_all
+    text = report_markdown(summaries, wall, quick=quick, seed=seed)
+    atomic_write(out / "REPORT.md", lambda tmp: Path(tmp).write_text(text))
+    write_json(out / "reproduce.json", dict(wall_time_s=wall, quick=quick, seed=seed, versions=versions()))
+    progress.note(f"reproduce: done in {wall['total']:.1f} s -> {out / 'REPORT.md'}")
+    return summaries
+
+
+def _pct(x: float) -> str:
+    return f"{100 * x:.1f} %"
+
+
+def report_markdown(s: dict, wall: dict, *, quick: bool, seed: int) -> str:
+    """REPORT.md from the scenario summaries (presentation only)."""
+    from .classify import PAPER
+
+    c = s["classify"]["confusion"]
+    hp = s["classify"]["hyperparameters"]
+    zi = s["zero-impedance"]["feedforward"]
+    st = s["stiffness"]["feedforward"]
+    pa = s["passivity"]["feedforward"]
+    ho = s["classify"]["heldout_torque_rmse_Nm"]
+    base = s["classify"]["baselines"]
+    lines = [
+        "# Reproduction report: Haninger & Tomizuka, nonparametric inverse dynamics for interactive robots",
+        "",
+        f"Simulated series-elastic actuator (`models/actuator.xml`), seed {seed}"
+        + (", **quick mode** (shorter runs)" if quick else "") + f". Wall time {wall['total']:.1f} s.",
+        "Every number below is read from the scenarios' `summary.json`; units N m, rad, J.",
+        "",
+        "## Claims beside the paper",
+        "",
+        "| # | claim | paper | this testbed |",
+        "|---|---|---|---|",
+    ]
+    if c is not None:
+        kept = c["unperturbed_kept"] / c["unperturbed_total"]
+        caught = (c["perturbed_total"] - c["perturbed_kept"]) / c["perturbed_total"]
+        lines.append(
+            f"| C1 | perturbed samples separated (features: {s['classify']['features']}) | "
+            f"{PAPER['unperturbed_kept']}/{PAPER['unperturbed_total']} kept ({_pct(PAPER['unperturbed_kept_rate'])}), "
+            f"{PAPER['perturbed_kept']}/{PAPER['perturbed_total']} perturbed kept ({_pct(PAPER['perturbed_caught_rate'])} caught) | "
+            f"{c['unperturbed_kept']}/{c['unperturbed_total']} kept ({_pct(kept)}), "
+            f"{c['perturbed_kept']}/{c['perturbed_total']} perturbed kept ({_pct(caught)} caught) |")
+    ls = ", ".join(f"{v:.3g}" for v in hp["lengthscale"])
+    lines.append(f"| C2 | GP parameters (Table I) | l = .42, sigma_y = .05, sigma_n = .14, Sigma_d = .07 "
+                 f"(normalisation not stated) | l = [{ls}] ({', '.join(hp['feature_names'])}), sigma_y = "
+                 f"{hp['sigma_y']:.3g} N m, sigma_n = {hp['sigma_n']:.3g} N m, sigma_d = {hp['sigma_d']:.3g} N m "
+                 "(standard deviations, physical units) |")
+    if ho:
+        lines.append(f"| C3 | sgn(theta_dot) feature helps with Coulomb friction | qualitative | held-out torque "
+                     f"RMSE {ho['rmse_nominal_state']:.4f} N m without, {ho['rmse_augmented_state']:.4f} N m with |")
+    lines.append("| C4 | GP renders zero impedance better than no model | qualitative | RMS interaction torque: "
+                 + ", ".join(f"{n} {v['rms_interaction_torque']:.3f}" for n, v in zi.items()) + " N m |")
+    lines.append("| C5 | GP renders K_imp = 3.5 better | qualitative | slope (RMS line error): "
+                 + ", ".join(f"{n} {v['stiffness_slope']:.2f} ({v['rms_line_error']:.3f})" for n, v in st.items())
+                 + " |")
+    lines.append("| C6 | passive under mallet impacts | qualitative | "
+                 + ", ".join(f"{n}: {'passive' if v['passive'] else 'ACTIVE'} (min margin {v['min_margin']:.2g} J)"
+                             for n, v in pa.items()) + f"; tol {s['passivity']['tol_J']} J |")
+    g = pa.get("gp")
+    if g:
+        lines.append(f"| C7 | position-only GP feedforward is passive (storage function) | proof | storage "
+                     f"E(t) >= S(t) - S(0) - tol held on every sequence: {g['passive']}; S includes the erf potential: "
+                     f"{g['storage_includes_feedforward_potential']} |")
+    lines += ["", "## Classification (paper Fig. 5)", ""]
+    if c is not None:
+        lines += ["| method | unperturbed kept | perturbed caught |", "|---|---|---|"]
+        for fs, cc in s["classify"]["confusion_by_features"].items():
+            lines.append(f"| multimodal GP, {fs} state | {cc['unperturbed_kept']}/{cc['unperturbed_total']} "
+                         f"({_pct(cc['unperturbed_kept_rate'])}) | {cc['perturbed_total'] - cc['perturbed_kept']}/"
+                         f"{cc['perturbed_total']} ({_pct(cc['perturbed_caught_rate'])}) |")
+        for n, b in base.items():
+            cc = b["confusion"]
+            lines.append(f"| baseline: {n} | {cc['unperturbed_kept']}/{cc['unperturbed_total']} "
+                         f"({_pct(cc['unperturbed_kept_rate'])}) | {cc['perturbed_total'] - cc['perturbed_kept']}/"
+                         f"{cc['perturbed_total']} ({_pct(cc['perturbed_caught_rate'])}) |")
+    if ho:
+        lines += ["", f"Held-out torque RMSE on {ho['test_set']} ({ho['samples']} samples): nominal state "
+                      f"{ho['rmse_nominal_state']:.4f}, augmented {ho['rmse_augmented_state']:.4f}, one GP on all "
+                      f"data {ho['rmse_single_gp_no_separation']:.4f}, residual threshold "
+                      f"{ho['rmse_residual_threshold']:.4f} N m."]
+    lines += ["", "![Fig. 5](classify/fig5_classification.png)", "",
+              "![Fig. 6](classify/fig6_model_nominal.png)", "", "![Fig. 7](classify/fig7_model_augmented.png)", "",
+              "## Identification run", "", "![identification](identify/identification.png)", "",
+              "## Zero impedance (paper Fig. 8)", "", "![Fig. 8](zero-impedance/zero_impedance.png)", "",
+              "## Pure stiffness K_imp = 3.5 (paper Fig. 9)", "", "![Fig. 9](stiffness/stiffness.png)", "",
+              "## Impulse passivity (paper Fig. 10)", "", "![Fig. 10](passivity/passivity.png)", "",
+              "![margins](passivity/passivity_margins.png)", "",
+              "## Wall time", "", "| scenario | s |", "|---|---|"]
+    lines += [f"| {k} | {v:.1f} |" for k, v in wall.items()]
+    lines += ["", "Recordings: `sea view DIR/NAME` opens `DIR/NAME/recording.rrd` in the Rerun viewer.", ""]
+    return "\n".join(lines)
