@@ -139,8 +139,8 @@
     <!-- Probe: a position-driven (mocap) body that the rendering experiments couple
          stiffly to the contact site through the equality below. -->
     <body name="probe" mocap="true" pos="0 0 -0.12">
-      <geom name="probe_tip" class="visual" type="sphere" size="0.01" material="probe"
-            contype="0" conaffinity="0"/>
+      <!-- massless: a mocap body's mass would only show up in data.energy -->
+      <geom name="probe_tip" class="visual" type="sphere" size="0.01" material="probe" density="0"/>
     </body>
   </worldbody>
 

@@ -130,7 +130,24 @@ def test_random_excitation_no_warnings_no_nan():
     strikes = (MalletThrow(2.0, 2.5, 1.0), MalletThrow(4.0, 3.0, -1.0))
     tr = run(rig, lambda t, th, thd: float(np.interp(t, tk, knots)), 6.0, hand=hand, mallet=strikes)
     assert tr.meta["warnings"] == {}
-    for name in ("theta", "theta_motor", "tau_ext", "u", "energy_kinetic"):
+    for name in ("theta", "theta_motor", "tau_ext", "u", "theta_motor_dot"):
         assert np.all(np.isfinite(getattr(tr, name)))
     assert np.max(np.abs(tr.theta)) > 0.5  # the excitation really moved it
     assert np.max(np.abs(tr.theta)) < 1.8  # the joint limits held
+
+
+def test_actuator_energy_equals_mujoco_energy(rig):
+    """The rig's energy bookkeeping (used by the passivity storage) against MuJoCo's own."""
+    m, d = rig.model, rig.data
+    for theta, theta_m, v, vm in ((0.4, 0.5, 1.3, -2.0), (-1.1, -1.0, -0.4, 0.7)):
+        rig.reset(theta, theta_m)
+        d.qvel[rig.ids.load_dof], d.qvel[rig.ids.motor_dof] = v, vm
+        mujoco.mj_forward(m, d)
+        e_mj = d.energy[0] + d.energy[1]
+        rig.reset(0.0, 0.0)
+        mujoco.mj_forward(m, d)
+        e0 = d.energy[0] + d.energy[1]  # reference: the parked mallet's constant potential
+        assert rig.actuator_energy(theta, v, theta_m, vm) == pytest.approx(e_mj - e0, abs=1e-9)
+        # the storage leaves out exactly the rotor's kinetic energy
+        rotor = 0.5 * rig.actuator_inertia[0, 0] * vm ** 2
+        assert rig.storage_energy(theta, v, theta_m) == pytest.approx(e_mj - e0 - rotor, abs=1e-9)
