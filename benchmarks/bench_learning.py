@@ -85,6 +85,8 @@ def main() -> int:
     x = X330[7].copy()
     xs = ((x - Xn.mean(0)) / np.where(Xn.std(0) > 0, Xn.std(0), 1.0))[None, :]
     us_one = _per_call_us(gp.predict_one, x)
+    gp_all = sem330.initial_gp_  # GP on all 330 samples
+    us_all = _per_call_us(gp_all.predict_one, x)
     us_sk = _per_call_us(lambda z: sk_model.predict(z), xs, n_calls=4000, batch=200)
     assert abs(gp.predict_one(x) - gp.predict(x[None, :], return_var=False)[0]) < 1e-9
 
@@ -100,6 +102,9 @@ def main() -> int:
     ok = "  ok" if us_one < PREDICT_TARGET_US else "  MISSED"
     print(f"{'single-point predict, n=%d (us)' % gp.X_train_.shape[0]:44s} {us_one:10.2f} "
           f"{us_sk:10.1f} {us_one / us_sk:8.3f} {'< 10 us':>10s}{ok}")
+    ok = "  ok" if us_all < PREDICT_TARGET_US else "  MISSED"
+    print(f"{'single-point predict, n=%d (us)' % gp_all.X_train_.shape[0]:44s} {us_all:10.2f} "
+          f"{'':>10s} {'':>8s} {'< 10 us':>10s}{ok}")
     print("(sklearn column: one GaussianProcessRegressor fit with its optimizer on all "
           "samples / GaussianProcessRegressor.predict on one point; SEM fit uses "
           "blas_threads=1)")

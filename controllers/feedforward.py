@@ -177,6 +177,16 @@ class GPFeedforward:
     ``predict_one`` to ``expansion_atol`` N m, so a storage function can never be
     built from a model other than the one being run.
 
+    ``branch_speed`` v (rad/s, default 0: the paper's literal x = (theta, 0, 0)):
+    evaluate the model on the branches the identification data actually cover,
+    x = (theta, +-v, 0[, +-1]), instead of at theta_dot = 0, where quasi-static sweeps
+    leave no data and an SE kernel reverts towards its mean (measured on the
+    simulated rig: 0.07-0.26 N m RMS from gravity at theta_dot = 0, against
+    0.01-0.09 N m for the branch average).  ``gp`` returns the average of the two
+    branches, still a function of theta alone, so the potential argument holds (a
+    kernel sum in theta at fixed other inputs); ``gp-sgn`` returns the branch of
+    sgn(theta_dot), and the average inside the deadband.
+
     The feature vector is a preallocated buffer reused on every call (1 kHz loop);
     ``predict_one`` must not keep a reference to it.
     """
@@ -184,7 +194,7 @@ class GPFeedforward:
     def __init__(self, predict_one: Callable[[np.ndarray], float], n_features: int,
                  expansion: Any = None, use_sgn: bool = False,
                  sgn_deadband: float = 0.02, check_expansion: bool = True,
-                 expansion_atol: float = 1e-6) -> None:
+                 expansion_atol: float = 1e-6, branch_speed: float = 0.0) -> None:
         if not callable(predict_one):
             raise FeatureMismatchError(
                 f"predict_one must be callable x -> tau (N m), got {type(predict_one).__name__}")
@@ -192,7 +202,14 @@ class GPFeedforward:
             raise FeatureMismatchError(f"n_features must be an integer, got {n_features!r}")
         n_features = int(n_features)
         self.use_sgn = bool(use_sgn)
+        self.branch_speed = _finite(branch_speed, "branch_speed (rad/s)")
+        if self.branch_speed < 0.0:
+            raise GainError(f"branch_speed must be >= 0 rad/s, got {self.branch_speed}")
         expected = 4 if self.use_sgn else 3
+        # a position-only feedforward may come from either model: with a sgn feature
+        # its two branches carry sgn = +-1
+        if not self.use_sgn and n_features == 4 and self.branch_speed > 0.0:
+            expected = 4
         if n_features != expected:
             other = "gp" if n_features == 3 else ("gp-sgn" if n_features == 4 else None)
             hint = (f"use feedforward {other!r} with this model" if other
@@ -207,8 +224,14 @@ class GPFeedforward:
         if self.sgn_deadband < 0.0:
             raise GainError(f"sgn_deadband must be >= 0 rad/s, got {self.sgn_deadband}")
         self._predict_one = predict_one
-        # Preallocated feature buffer: velocity and acceleration slots stay 0 forever.
+        # Preallocated feature buffers: the acceleration slot stays 0 forever; the
+        # velocity (and sgn) slots hold the branch each buffer evaluates.
         self._x = np.zeros(n_features, dtype=float)
+        self._xp = np.zeros(n_features, dtype=float)
+        self._xm = np.zeros(n_features, dtype=float)
+        self._xp[1], self._xm[1] = self.branch_speed, -self.branch_speed
+        if n_features == 4:
+            self._xp[3], self._xm[3] = 1.0, -1.0
         self.expansion = expansion
         self._expansion_params = None
         self.potential: Optional[Callable[[np.ndarray], np.ndarray]] = None
@@ -232,6 +255,14 @@ class GPFeedforward:
                 "length scale convention exp(-d^2/(2 l^2))), or pass check_expansion=False")
 
     def __call__(self, theta: float, theta_dot: float) -> float:
+        if self.branch_speed > 0.0:
+            xp, xm = self._xp, self._xm
+            xp[0] = xm[0] = theta
+            if self.use_sgn and theta_dot > self.sgn_deadband:
+                return float(self._predict_one(xp))
+            if self.use_sgn and theta_dot < -self.sgn_deadband:
+                return float(self._predict_one(xm))
+            return 0.5 * (float(self._predict_one(xp)) + float(self._predict_one(xm)))
         x = self._x
         x[0] = theta
         if self.use_sgn:
@@ -249,7 +280,7 @@ class GPFeedforward:
 
     def __repr__(self) -> str:
         return (f"GPFeedforward(n_features={self.n_features}, use_sgn={self.use_sgn}, "
-                f"expansion={'yes' if self.expansion is not None else 'no'})")
+                f"branch_speed={self.branch_speed}, expansion={'yes' if self.expansion is not None else 'no'})")
 
 
 # name -> (class, arguments implied by the name)

@@ -92,8 +92,13 @@ def learned_models(args: argparse.Namespace, out: Path, names: tuple[str, ...], 
     return models
 
 
-def make_feedforward_for(name: str, models: dict):
-    """The feedforward object for a name (the learned ones wrap the GP's fast path)."""
+def make_feedforward_for(name: str, models: dict, *, branch_evaluation: bool = True):
+    """The feedforward object for a name (the learned ones wrap the GP's fast path).
+
+    ``branch_evaluation``: evaluate the GP on the data's motion branches at their
+    median speed (``controllers.GPFeedforward``, ``branch_speed``) instead of the
+    paper's literal theta_dot = 0, which lies between the branches with no data.
+    """
     if name == "none":
         return NoFeedforward()
     if name == "analytic":
@@ -101,10 +106,12 @@ def make_feedforward_for(name: str, models: dict):
     if name == "viscous-overcomp":
         return ViscousOvercompensation(VISCOUS_BETA_HAT)
     gp = models[name][0]
+    v = gp.branch_speed() if branch_evaluation else 0.0
     if name == "gp":
-        exact = GPFeedforward(gp.predict_one, gp.n_features_in_, expansion=gp.position_expansion())
+        expansion = gp.branch_average_expansion(v) if v > 0 else gp.position_expansion()
+        exact = GPFeedforward(gp.predict_one, gp.n_features_in_, expansion=expansion, branch_speed=v)
     else:
-        exact = GPFeedforward(gp.predict_one, gp.n_features_in_, use_sgn=True)
+        exact = GPFeedforward(gp.predict_one, gp.n_features_in_, use_sgn=True, branch_speed=v)
     # 1 kHz fast path: a spline table checked against the exact mean to 1e-9 N m
     return TabulatedFeedforward(exact)
 

@@ -92,11 +92,19 @@ def execute(args: argparse.Namespace, progress: Progress) -> dict:
                              slope_loading_up=fit.slope_up, slope_moving_down=fit.slope_down,
                              friction_band=0.5 * (fit.offset_up - fit.offset_down), warnings=traj.meta["warnings"])
         progress.note(f"stiffness {name:>10}: slope {fit.slope:.3f} N m/rad, RMS line error {fit.rms_line_error:.4f} N m")
+    variants = {}
+    if "gp" in names:  # the paper's literal evaluation at theta_dot = 0, for comparison
+        traj, use, _ = stiffness_run(rig, make_feedforward_for("gp", models, branch_evaluation=False),
+                                     K_imp=args.k_imp, B_imp=args.b_imp, theta_0=args.theta_0, cycles=cycles,
+                                     seed=args.seed)
+        fit = rendered_stiffness(traj.theta, traj.tau_ext, traj.theta_dot, K_ideal=args.k_imp,
+                                 theta_0=args.theta_0, use=use)
+        variants["gp-zero-velocity"] = dict(stiffness_slope=fit.slope, rms_line_error=fit.rms_line_error)
     save_figure(_figure(results, args.k_imp, args.theta_0), out / "stiffness.png")
     main_name = "gp" if "gp" in results else names[0]
     extra = {f"/feedforward/{n}/tau_ext": (r[0].t, r[0].tau_ext, f"tau_ext ({n})") for n, r in results.items()}
     record(out / "recording.rrd", results[main_name][0], app="sea-stiffness", extra=extra)
-    summary = dict(scenario=NAME, seed=args.seed, feedforward=metrics, recorded_run=main_name,
+    summary = dict(scenario=NAME, seed=args.seed, feedforward=metrics, variants=variants, recorded_run=main_name,
                    protocol=dict(K_imp=args.k_imp, B_imp=args.b_imp, theta_0=args.theta_0, amplitude_rad=AMPLITUDE,
                                  probe_speed_rad_s=SPEED, cycles=cycles,
                                  metric="slope of tau_ext vs theta, branches by direction of motion fitted apart "

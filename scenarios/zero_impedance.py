@@ -95,12 +95,17 @@ def execute(args: argparse.Namespace, progress: Progress) -> dict:
                              max_abs_interaction_torque=float(np.max(np.abs(traj.tau_ext[mask]))),
                              warnings=traj.meta["warnings"])
         progress.note(f"zero-impedance {name:>10}: RMS interaction torque {rms:.4f} N m")
+    variants = {}
+    if "gp" in names:  # the paper's literal evaluation at theta_dot = 0, for comparison
+        traj, mask, _ = zero_impedance_run(rig, make_feedforward_for("gp", models, branch_evaluation=False),
+                                           speed=args.speed, cycles=cycles, seed=args.seed)
+        variants["gp-zero-velocity"] = dict(rms_interaction_torque=rms_over(traj.tau_ext, mask))
     save_figure(_figure(results), out / "zero_impedance.png")
     main_name = "gp" if "gp" in results else names[0]
     traj = results[main_name][0]
     extra = {f"/feedforward/{n}/tau_ext": (r[0].t, r[0].tau_ext, f"tau_ext ({n})") for n, r in results.items()}
     record(out / "recording.rrd", traj, app="sea-zero-impedance", extra=extra)
-    summary = dict(scenario=NAME, seed=args.seed, feedforward=metrics, recorded_run=main_name,
+    summary = dict(scenario=NAME, seed=args.seed, feedforward=metrics, variants=variants, recorded_run=main_name,
                    protocol=dict(K_imp=0.0, B_imp=0.0, probe_speed_rad_s=args.speed, range_rad=[-RANGE, RANGE],
                                  cycles=cycles, settle_s=SETTLE,
                                  metric="RMS of tau_ext over constant-velocity stretches (N m)"),

@@ -1,0 +1,267 @@
+"""The identification dataset file contract (DESIGN.md section 5).
+
+A dataset is one ``.npz`` file, read with ``np.load(path, allow_pickle=False)``, holding
+1-D float arrays of equal length sampled at (nominally) 20 Hz:
+
+=============  ======  =====================================================
+name           unit    meaning
+=============  ======  =====================================================
+``t``          s       sample time, strictly increasing
+``theta``      rad     load angle
+``theta_dot``  rad/s   load angular velocity
+``theta_ddot`` rad/s^2 load angular acceleration
+``tau``        N m     spring (actuator) torque on the load
+``tau_ext``    N m     optional: ground-truth external torque
+``label``      --      optional: 0 unperturbed, 1 perturbed, -1 ambiguous
+``meta``       --      0-d string array holding a JSON object
+=============  ======  =====================================================
+
+Nothing here assumes the data came from this project's simulator: any rig that
+writes these arrays is accepted (``meta`` may be ``{}``).
+"""
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+import zipfile
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "Dataset",
+    "DatasetError",
+    "load_dataset",
+    "save_dataset",
+    "REQUIRED_ARRAYS",
+    "OPTIONAL_ARRAYS",
+    "MIN_SAMPLES",
+]
+
+REQUIRED_ARRAYS = ("t", "theta", "theta_dot", "theta_ddot", "tau")
+OPTIONAL_ARRAYS = ("tau_ext", "label")
+#: Fewest samples a dataset may hold: a GP with a +-5-sample leave-window-out
+#: emission needs several windows' worth of data to say anything.
+MIN_SAMPLES = 20
+
+
+class DatasetError(ValueError):
+    """A dataset file or array set violates the contract in DESIGN.md section 5."""
+
+
+def _as_1d_float(name: str, value: Any) -> np.ndarray:
+    arr = np.asarray(value)
+    if arr.dtype == object:
+        raise DatasetError(
+            f"array '{name}' has dtype object; store it as a plain float array "
+            "(np.asarray(x, dtype=float))"
+        )
+    if arr.ndim != 1:
+        raise DatasetError(
+            f"array '{name}' must be 1-D but has shape {arr.shape}; flatten it or "
+            "store one signal per array"
+        )
+    try:
+        arr = arr.astype(np.float64)
+    except (TypeError, ValueError) as exc:
+        raise DatasetError(
+            f"array '{name}' (dtype {arr.dtype}) cannot be converted to float: {exc}"
+        ) from None
+    bad = int(np.count_nonzero(~np.isfinite(arr)))
+    if bad:
+        raise DatasetError(
+            f"array '{name}' has {bad} non-finite value(s) (NaN or inf); drop or "
+            "interpolate those samples before saving"
+        )
+    return arr
+
+
+@dataclass(frozen=True)
+class Dataset:
+    """One identification run (arrays in SI units, see module docstring).
+
+    Constructing a ``Dataset`` validates it; arrays are stored as float64 copies
+    (``label`` as int64) and are read-only.
+    """
+
+    t: np.ndarray
+    theta: np.ndarray
+    theta_dot: np.ndarray
+    theta_ddot: np.ndarray
+    tau: np.ndarray
+    tau_ext: np.ndarray | None = None
+    label: np.ndarray | None = None
+    meta: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        arrays: dict[str, np.ndarray] = {}
+        for name in REQUIRED_ARRAYS:
+            arrays[name] = _as_1d_float(name, getattr(self, name))
+        if self.tau_ext is not None:
+            arrays["tau_ext"] = _as_1d_float("tau_ext", self.tau_ext)
+        if self.label is not None:
+            lab = _as_1d_float("label", self.label)
+            if not np.all(np.isin(lab, (-1.0, 0.0, 1.0))):
+                bad = np.unique(lab[~np.isin(lab, (-1.0, 0.0, 1.0))])
+                raise DatasetError(
+                    f"array 'label' holds values {bad[:5].tolist()} outside "
+                    "{-1, 0, 1}; use 0 unperturbed, 1 perturbed, -1 ambiguous"
+                )
+            arrays["label"] = lab.astype(np.int64)
+        lengths = {name: a.shape[0] for name, a in arrays.items()}
+        if len(set(lengths.values())) != 1:
+            ref = lengths["t"]
+            odd = {k: v for k, v in lengths.items() if v != ref}
+            raise DatasetError(
+                f"arrays must have equal length: 't' has {ref} samples but "
+                + ", ".join(f"'{k}' has {v}" for k, v in odd.items())
+                + "; resample them onto one time base"
+            )
+        n = lengths["t"]
+        if n < MIN_SAMPLES:
+            raise DatasetError(
+                f"dataset has {n} samples but at least {MIN_SAMPLES} are needed; "
+                "record a longer run"
+            )
+        if np.any(np.diff(arrays["t"]) <= 0):
+            raise DatasetError(
+                "array 't' must be strictly increasing; sort the samples by time "
+                "and drop duplicates"
+            )
+        if not isinstance(self.meta, dict):
+            raise DatasetError(
+                f"meta must be a dict (a JSON object), got {type(self.meta).__name__}"
+            )
+        try:
+            meta = json.loads(json.dumps(self.meta))
+        except (TypeError, ValueError) as exc:
+            raise DatasetError(
+                f"meta is not JSON-serialisable ({exc}); keep it to str/number/list/dict"
+            ) from None
+        for name, arr in arrays.items():
+            arr.setflags(write=False)
+            object.__setattr__(self, name, arr)
+        object.__setattr__(self, "meta", meta)
+
+    @property
+    def n_samples(self) -> int:
+        """Number of samples."""
+        return int(self.t.shape[0])
+
+    def subset(self, index: np.ndarray) -> "Dataset":
+        """Return a new ``Dataset`` holding the samples ``index`` (mask or indices)."""
+        idx = np.asarray(index)
+        return Dataset(
+            t=self.t[idx],
+            theta=self.theta[idx],
+            theta_dot=self.theta_dot[idx],
+            theta_ddot=self.theta_ddot[idx],
+            tau=self.tau[idx],
+            tau_ext=None if self.tau_ext is None else self.tau_ext[idx],
+            label=None if self.label is None else self.label[idx],
+            meta=dict(self.meta),
+        )
+
+
+def load_dataset(path: str | os.PathLike) -> Dataset:
+    """Read and validate a dataset ``.npz`` file (DESIGN.md section 5).
+
+    Raises
+    ------
+    DatasetError
+        With a message naming the problem (missing file, not an npz, corrupted,
+        pickled arrays, missing/odd arrays, non-finite values, too few samples,
+        bad labels, bad ``meta``).
+    """
+    path = os.fspath(path)
+    if not os.path.exists(path):
+        raise DatasetError(f"dataset file '{path}' does not exist; check the path")
+    if os.path.isdir(path):
+        raise DatasetError(f"'{path}' is a directory; pass the .npz dataset file")
+    if not zipfile.is_zipfile(path):
+        raise DatasetError(
+            f"'{path}' is not an .npz (zip) file; write it with numpy.savez or "
+            "learning.save_dataset"
+        )
+    try:
+        with np.load(path, allow_pickle=False) as npz:
+            names = set(npz.files)
+            missing = [n for n in REQUIRED_ARRAYS if n not in names]
+            if missing:
+                raise DatasetError(
+                    f"dataset '{path}' lacks required array(s) {missing}; it needs "
+                    f"{list(REQUIRED_ARRAYS)} (see DESIGN.md section 5)"
+                )
+            arrays = {n: npz[n] for n in REQUIRED_ARRAYS + OPTIONAL_ARRAYS if n in names}
+            meta_raw = npz["meta"] if "meta" in names else None
+    except DatasetError:
+        raise
+    except ValueError as exc:
+        if "pickle" in str(exc).lower():
+            raise DatasetError(
+                f"dataset '{path}' holds pickled object arrays, which are refused "
+                "for safety; save plain float arrays and meta as a JSON string"
+            ) from None
+        raise DatasetError(f"dataset '{path}' could not be read: {exc}") from None
+    except (OSError, EOFError, zipfile.BadZipFile, KeyError) as exc:
+        raise DatasetError(
+            f"dataset '{path}' is corrupted or truncated ({type(exc).__name__}: {exc}); "
+            "re-create it"
+        ) from None
+    meta: dict = {}
+    if meta_raw is not None:
+        if meta_raw.dtype.kind not in ("U", "S") or meta_raw.ndim != 0:
+            raise DatasetError(
+                f"'meta' in '{path}' must be a 0-d string array holding JSON, got "
+                f"dtype {meta_raw.dtype} shape {meta_raw.shape}"
+            )
+        text = meta_raw.item()
+        if isinstance(text, bytes):
+            text = text.decode("utf-8", errors="replace")
+        try:
+            meta = json.loads(text) if text.strip() else {}
+        except json.JSONDecodeError as exc:
+            raise DatasetError(
+                f"'meta' in '{path}' is not valid JSON ({exc}); store json.dumps(dict)"
+            ) from None
+        if not isinstance(meta, dict):
+            raise DatasetError(
+                f"'meta' in '{path}' must be a JSON object, got {type(meta).__name__}"
+            )
+    return Dataset(meta=meta, **arrays)
+
+
+def save_dataset(path: str | os.PathLike, dataset: Dataset) -> None:
+    """Write ``dataset`` to ``path`` (.npz) atomically.
+
+    The file is written under a temporary name in the destination directory and
+    moved into place with ``os.replace``; on any failure nothing is left at
+    ``path`` and no temporary file remains.
+    """
+    if not isinstance(dataset, Dataset):
+        raise DatasetError(
+            f"save_dataset needs a learning.Dataset, got {type(dataset).__name__}; "
+            "build one with Dataset(t=..., theta=..., ...)"
+        )
+    path = os.fspath(path)
+    directory = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(directory):
+        raise DatasetError(f"directory '{directory}' does not exist; create it first")
+    arrays = {n: np.asarray(getattr(dataset, n), dtype=np.float64) for n in REQUIRED_ARRAYS}
+    if dataset.tau_ext is not None:
+        arrays["tau_ext"] = np.asarray(dataset.tau_ext, dtype=np.float64)
+    if dataset.label is not None:
+        arrays["label"] = np.asarray(dataset.label, dtype=np.float64)  # contract: float arrays
+    arrays["meta"] = np.array(json.dumps(dataset.meta))
+    fd, tmp = tempfile.mkstemp(prefix=".tmp_dataset_", suffix=".npz", dir=directory)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            np.savez(fh, **arrays)
+        os.chmod(tmp, 0o644)  # mkstemp makes 0600; a result file is for others to read
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise

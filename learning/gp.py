@@ -1,0 +1,641 @@
+"""Exact Gaussian-process regression with a squared-exponential ARD kernel.
+
+Kernel (Rasmussen & Williams, "Gaussian Processes for Machine Learning", eq. 5.1
+with eq. 2.31's noise), in *standardised* inputs z and outputs:
+
+    k(z, z') = sigma_y^2 exp(-1/2 sum_j (z_j - z'_j)^2 / l_j^2) + sigma_n^2 delta(z, z')
+
+``sigma_y`` and ``sigma_n`` are STANDARD DEVIATIONS (not variances) and ``l_j`` is the
+R&W length scale. The paper (Sec. V) writes exp(-|x - x'|^2 / l^2), i.e. without the
+1/2, so  paper l = sqrt(2) * our l.
+
+Scaling. ``fit`` standardises each input column with the training mean and standard
+deviation (population std; a constant column gets scale 1) and the output with its
+mean and std; the GP has zero prior mean in standardised output units. Both scalers
+are stored (``x_mean_``, ``x_scale_``, ``y_mean_``, ``y_scale_``). Hyperparameters
+are reported in standardised units and in physical units: ``l_j * x_scale_j`` (unit
+of feature j), ``sigma_y * y_scale`` and ``sigma_n * y_scale`` (N m for torque).
+
+Cholesky jitter policy. K is factorised as is; if that fails and ``jitter=True``,
+the factorisation is retried adding eps * mean(diag K) * I for eps = 1e-10, 1e-9,
+..., 1e-6 (the value used is ``jitter_``); if all fail, ``CholeskyError`` is raised
+naming the likely cause (duplicated inputs with sigma_n near zero).
+
+Hyperparameters are optimised in log space within bounds by L-BFGS-B with analytic
+gradients, either of the log marginal likelihood (R&W eq. 5.8, gradient eq. 5.9)
+or of the leave-one-out predictive log likelihood (R&W eq. 5.10-5.13, the paper's
+Sec. IV-C objective).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+from scipy.linalg import cho_solve, cholesky, solve_triangular
+from scipy.linalg.lapack import dpotri
+from scipy.optimize import minimize
+from scipy.spatial.distance import cdist
+
+from .features import FEATURE_UNITS
+
+__all__ = [
+    "GaussianProcess",
+    "PositionExpansion",
+    "CholeskyError",
+    "DEFAULT_LENGTHSCALE_BOUNDS",
+    "JITTER_STEPS",
+]
+
+#: Bounds on the length scales in STANDARDISED input units, per feature name.
+#: DESIGN.md section 4: without lower bounds on the velocity, acceleration and sign
+#: length scales, maximum likelihood shrinks them until perturbed episodes are
+#: absorbed into the nominal model. The same happens through theta when a region is
+#: visited only once per direction (measured here: theta scales of 0.05-0.1 absorbed
+#: whole episodes), so theta is bounded too, at 0.3 std (about 0.3 rad for a +-1.3
+#: rad sweep: gravity and load-dependent friction are smooth on that scale).
+#: Unknown feature names get the theta bound.
+DEFAULT_LENGTHSCALE_BOUNDS: dict[str, tuple[float, float]] = {
+    "theta": (0.3, 100.0),
+    "theta_dot": (0.5, 100.0),
+    "theta_ddot": (0.5, 100.0),
+    "sgn_theta_dot": (0.5, 100.0),
+}
+_FALLBACK_BOUNDS = (0.3, 100.0)
+#: Relative jitter levels tried, times mean(diag K).
+JITTER_STEPS = (1e-10, 1e-9, 1e-8, 1e-7, 1e-6)
+_LOG_2PI = math.log(2.0 * math.pi)
+
+
+class CholeskyError(np.linalg.LinAlgError):
+    """The kernel matrix could not be factorised even with the jitter policy."""
+
+
+@dataclass(frozen=True)
+class PositionExpansion:
+    """The GP mean along x = (theta, 0, 0[, 0]) as a 1-D kernel expansion.
+
+    ``mean(theta) = offset + sum_i weights[i] exp(-(theta - centers[i])^2 /
+    (2 lengthscale^2))`` exactly, with ``centers`` (rad, shape (n,)), ``weights``
+    (N m, shape (n,)), ``lengthscale`` (rad) and ``offset`` (N m). Used for the
+    erf storage potential of paper Sec. V (1-DOF: any function of theta is
+    conservative; this does not carry over to several joints).
+    """
+
+    centers: np.ndarray
+    weights: np.ndarray
+    lengthscale: float
+    offset: float
+
+    def __call__(self, theta: np.ndarray | float) -> np.ndarray:
+        """Evaluate the expansion at ``theta`` (rad), returning N m."""
+        th = np.asarray(theta, dtype=float)
+        d = (th[..., None] - self.centers) / self.lengthscale
+        return self.offset + np.exp(-0.5 * d * d) @ self.weights
+
+
+def _check_bounds(b, name: str) -> tuple[float, float]:
+    lo, hi = float(b[0]), float(b[1])
+    if not (0.0 < lo <= hi and math.isfinite(hi)):
+        raise ValueError(
+            f"{name} must be (low, high) with 0 < low <= high < inf, got {b!r}"
+        )
+    return lo, hi
+
+
+class GaussianProcess:
+    """Exact GP regressor, SE-ARD kernel in R&W convention (see module docstring).
+
+    Parameters
+    ----------
+    lengthscale : float or sequence
+        Initial (or, with ``optimizer=None``, fixed) length scales, standardised units.
+    sigma_y, sigma_n : float
+        Initial/fixed signal and noise standard deviations, standardised units.
+    lengthscale_bounds : None, (low, high) or sequence of (low, high)
+        Bounds on the length scales (standardised units). None: per feature name
+        from ``DEFAULT_LENGTHSCALE_BOUNDS``.
+    sigma_y_bounds, sigma_n_bounds : (low, high)
+        Bounds on sigma_y and sigma_n (standardised units).
+    objective : "marginal" or "loo"
+        Log marginal likelihood (R&W eq. 5.8) or leave-one-out predictive log
+        likelihood (R&W eq. 5.10-5.11).
+    optimizer : "L-BFGS-B" or None
+        None keeps the given hyperparameters (clipped to nothing: they are used as is).
+    n_restarts : int
+        Extra optimiser starts drawn log-uniformly within the bounds.
+    max_iter : int
+        L-BFGS-B iteration limit per start.
+    jitter : bool
+        Apply the jitter policy of the module docstring when Cholesky fails.
+    feature_names : sequence of str, optional
+        Names of the input columns (used for default bounds and reporting).
+    random_state : int or numpy.random.Generator, optional
+        Seed for the restarts.
+    """
+
+    def __init__(
+        self,
+        lengthscale: float | Sequence[float] = 1.0,
+        sigma_y: float = 1.0,
+        sigma_n: float = 0.1,
+        *,
+        lengthscale_bounds=None,
+        sigma_y_bounds: tuple[float, float] = (1e-2, 1e2),
+        sigma_n_bounds: tuple[float, float] = (1e-3, 1e1),
+        objective: str = "marginal",
+        optimizer: str | None = "L-BFGS-B",
+        n_restarts: int = 0,
+        max_iter: int = 200,
+        jitter: bool = True,
+        feature_names: Sequence[str] | None = None,
+        random_state=None,
+    ) -> None:
+        self.lengthscale = lengthscale
+        self.sigma_y = sigma_y
+        self.sigma_n = sigma_n
+        self.lengthscale_bounds = lengthscale_bounds
+        self.sigma_y_bounds = sigma_y_bounds
+        self.sigma_n_bounds = sigma_n_bounds
+        self.objective = objective
+        self.optimizer = optimizer
+        self.n_restarts = n_restarts
+        self.max_iter = max_iter
+        self.jitter = jitter
+        self.feature_names = feature_names
+        self.random_state = random_state
+
+    # ------------------------------------------------------------------ set-up
+    def _resolve_feature_names(self, d: int) -> tuple[str, ...]:
+        if self.feature_names is None:
+            return tuple(f"x{j}" for j in range(d))
+        names = tuple(str(s) for s in self.feature_names)
+        if len(names) != d:
+            raise ValueError(
+                f"feature_names has {len(names)} entries but X has {d} columns; "
+                "pass one name per column"
+            )
+        return names
+
+    def _resolve_bounds(self, names: Sequence[str]) -> np.ndarray:
+        d = len(names)
+        lb = self.lengthscale_bounds
+        if lb is None:
+            ls_b = [DEFAULT_LENGTHSCALE_BOUNDS.get(n, _FALLBACK_BOUNDS) for n in names]
+        else:
+            arr = np.asarray(lb, dtype=float)
+            if arr.shape == (2,):
+                ls_b = [tuple(arr)] * d
+            elif arr.shape == (d, 2):
+                ls_b = [tuple(r) for r in arr]
+            else:
+                raise ValueError(
+                    f"lengthscale_bounds must be (low, high) or one pair per feature "
+                    f"({d}), got shape {arr.shape}"
+                )
+        ls_b = [_check_bounds(b, "lengthscale_bounds") for b in ls_b]
+        sy = _check_bounds(self.sigma_y_bounds, "sigma_y_bounds")
+        sn = _check_bounds(self.sigma_n_bounds, "sigma_n_bounds")
+        return np.log(np.array(ls_b + [sy, sn], dtype=float))
+
+    def _initial_log_params(self, d: int) -> np.ndarray:
+        ls = np.broadcast_to(np.asarray(self.lengthscale, dtype=float), (d,)).copy()
+        vals = np.concatenate([ls, [float(self.sigma_y), float(self.sigma_n)]])
+        if np.any(~np.isfinite(vals)) or np.any(vals <= 0):
+            raise ValueError(
+                f"lengthscale, sigma_y and sigma_n must be positive and finite, got "
+                f"lengthscale={self.lengthscale!r}, sigma_y={self.sigma_y!r}, "
+                f"sigma_n={self.sigma_n!r}"
+            )
+        return np.log(vals)
+
+    @staticmethod
+    def _validate_xy(X, y) -> tuple[np.ndarray, np.ndarray]:
+        X = np.asarray(X, dtype=float)
+        y = np.asarray(y, dtype=float)
+        if X.ndim != 2:
+            raise ValueError(f"X must be 2-D (n_samples, n_features), got shape {X.shape}")
+        if y.ndim != 1 or y.shape[0] != X.shape[0]:
+            raise ValueError(
+                f"y must be 1-D with one value per row of X ({X.shape[0]}), got shape "
+                f"{y.shape}"
+            )
+        if X.shape[0] < 2:
+            raise ValueError("a GP needs at least 2 training samples")
+        if not (np.all(np.isfinite(X)) and np.all(np.isfinite(y))):
+            raise ValueError("X and y must be finite; remove NaN/inf samples first")
+        return X, y
+
+    # ------------------------------------------------------------ linear algebra
+    def _factor(self, K: np.ndarray) -> tuple[np.ndarray, float]:
+        """Lower Cholesky factor of K with the jitter policy; returns (L, jitter)."""
+        try:
+            return cholesky(K, lower=True, check_finite=False), 0.0
+        except np.linalg.LinAlgError:
+            pass
+        if self.jitter:
+            scale = float(np.mean(np.diag(K)))
+            for eps in JITTER_STEPS:
+                try:
+                    Kj = K + (eps * scale) * np.eye(K.shape[0])
+                    return cholesky(Kj, lower=True, check_finite=False), eps * scale
+                except np.linalg.LinAlgError:
+                    continue
+        raise CholeskyError(
+            "kernel matrix is not positive definite"
+            + (f" even with jitter up to {JITTER_STEPS[-1]:g} x mean diagonal" if self.jitter else " (jitter disabled)")
+            + "; likely duplicated or near-identical inputs with sigma_n near zero: "
+            "raise sigma_n (or its lower bound sigma_n_bounds), remove duplicate "
+            "samples, or enable jitter=True"
+        )
+
+    @staticmethod
+    def _inverse_from_cholesky(L: np.ndarray) -> np.ndarray:
+        """K^-1 from its lower Cholesky factor (LAPACK dpotri), symmetrised."""
+        inv, info = dpotri(L, lower=1)
+        if info != 0:
+            raise CholeskyError(
+                f"LAPACK dpotri failed (info={info}); the kernel matrix is singular: "
+                "raise sigma_n or remove duplicate samples"
+            )
+        # dpotri fills the lower triangle; the input's strict upper triangle is 0
+        full = inv + inv.T
+        full[np.diag_indices_from(full)] *= 0.5
+        return full
+
+    @staticmethod
+    def _se(A: np.ndarray, B: np.ndarray, ls: np.ndarray, sf: float) -> np.ndarray:
+        """sigma_y^2 exp(-1/2 |a - b|^2_{diag(l)^-2}) (R&W eq. 5.1), noise-free."""
+        return (sf * sf) * np.exp(-0.5 * cdist(A / ls, B / ls, "sqeuclidean"))
+
+    @staticmethod
+    def _pairwise_sq(Xs: np.ndarray) -> np.ndarray:
+        """(d, n, n) squared differences per input dimension, reused by every
+        objective evaluation of one fit (they do not depend on the hyperparameters)."""
+        return np.stack([(Xs[:, j:j + 1] - Xs[:, j]) ** 2 for j in range(Xs.shape[1])])
+
+    def _objective(self, log_params: np.ndarray, Xs: np.ndarray, ys: np.ndarray,
+                   objective: str, eval_gradient: bool, diff2: np.ndarray | None = None):
+        d = Xs.shape[1]
+        ls = np.exp(log_params[:d])
+        sf = math.exp(log_params[d])
+        sn = math.exp(log_params[d + 1])
+        n = Xs.shape[0]
+        if diff2 is None:
+            diff2 = self._pairwise_sq(Xs)
+        inv_l2 = 1.0 / (ls * ls)
+        Kf = np.tensordot(inv_l2, diff2, axes=1)
+        Kf *= -0.5
+        np.exp(Kf, out=Kf)
+        Kf *= sf * sf
+        K = Kf.copy()
+        K[np.diag_indices_from(K)] += sn * sn
+        L, _ = self._factor(K)
+        alpha = cho_solve((L, True), ys, check_finite=False)
+        if objective == "marginal":
+            # R&W eq. 5.8 (Algorithm 2.1): -1/2 y^T K^-1 y - 1/2 log|K| - n/2 log 2pi
+            value = -0.5 * ys @ alpha - np.sum(np.log(np.diag(L))) - 0.5 * n * _LOG_2PI
+            if not eval_gradient:
+                return value
+            Kinv = self._inverse_from_cholesky(L)
+            W = np.outer(alpha, alpha)
+            W -= Kinv  # R&W eq. 5.9: dL/dtheta_j = 1/2 tr((aa^T - K^-1) dK/dtheta_j)
+            trace_w = float(np.trace(W))
+            W *= Kf
+            grad = np.empty(d + 2)
+            # dK/dlog l_j = Kf * diff2_j / l_j^2
+            grad[:d] = 0.5 * inv_l2 * np.tensordot(diff2, W, axes=([1, 2], [0, 1]))
+            grad[d] = np.sum(W)  # dK/dlog sigma_y = 2 Kf
+            grad[d + 1] = sn * sn * trace_w  # dK/dlog sigma_n = 2 sn^2 I
+            return value, grad
+        if objective == "loo":
+            Kinv = self._inverse_from_cholesky(L)
+            kd = np.diag(Kinv).copy()
+            # R&W eq. 5.12: mu_i = y_i - alpha_i / Kinv_ii, s2_i = 1 / Kinv_ii
+            # R&W eq. 5.10-5.11: sum_i log p(y_i | X, y_-i)
+            value = np.sum(0.5 * np.log(kd) - 0.5 * alpha * alpha / kd) - 0.5 * n * _LOG_2PI
+            if not eval_gradient:
+                return value
+            grad = np.empty(d + 2)
+
+            def _g(dK: np.ndarray) -> float:
+                # R&W eq. 5.13 with Z_j = K^-1 dK/dtheta_j
+                Za = Kinv @ (dK @ alpha)
+                ZK_diag = np.sum((Kinv @ dK) * Kinv, axis=1)
+                return float(np.sum((alpha * Za - 0.5 * (1.0 + alpha * alpha / kd) * ZK_diag) / kd))
+
+            for j in range(d):
+                grad[j] = _g(Kf * diff2[j] * inv_l2[j])
+            grad[d] = _g(2.0 * Kf)
+            grad[d + 1] = _g(2.0 * sn * sn * np.eye(n))
+            return value, grad
+        raise ValueError(f"objective must be 'marginal' or 'loo', got {objective!r}")
+
+    # --------------------------------------------------------------------- fit
+    def fit(self, X, y) -> "GaussianProcess":
+        """Fit to inputs ``X`` (n, d) (feature units) and targets ``y`` (n,) (N m).
+
+        Standardises X and y, optimises the log hyperparameters (unless
+        ``optimizer=None``) and factorises the kernel matrix. Returns self.
+        """
+        X, y = self._validate_xy(X, y)
+        if self.objective not in ("marginal", "loo"):
+            raise ValueError(f"objective must be 'marginal' or 'loo', got {self.objective!r}")
+        if self.optimizer not in (None, "L-BFGS-B"):
+            raise ValueError(f"optimizer must be 'L-BFGS-B' or None, got {self.optimizer!r}")
+        n, d = X.shape
+        names = self._resolve_feature_names(d)
+        x_mean = X.mean(axis=0)
+        x_scale = X.std(axis=0)
+        x_scale[x_scale <= 0] = 1.0
+        y_mean = float(y.mean())
+        y_scale = float(y.std())
+        if y_scale <= 0:
+            y_scale = 1.0
+        Xs = (X - x_mean) / x_scale
+        ys = (y - y_mean) / y_scale
+        log_bounds = self._resolve_bounds(names)
+        p0 = self._initial_log_params(d)
+        n_evals = 0
+        converged = True
+        if self.optimizer is None:
+            best = p0
+        else:
+            rng = np.random.default_rng(self.random_state)
+            starts = [np.clip(p0, log_bounds[:, 0], log_bounds[:, 1])]
+            for _ in range(int(self.n_restarts)):
+                starts.append(rng.uniform(log_bounds[:, 0], log_bounds[:, 1]))
+            best, best_val = None, -np.inf
+
+            diff2 = self._pairwise_sq(Xs)
+
+            def neg(p):
+                try:
+                    v, g = self._objective(p, Xs, ys, self.objective, True, diff2)
+                except CholeskyError:
+                    return 1e25, np.zeros_like(p)
+                return -v, -g
+
+            for s in starts:
+                res = minimize(neg, s, jac=True, method="L-BFGS-B",
+                               bounds=log_bounds, options={"maxiter": int(self.max_iter)})
+                n_evals += int(res.nfev)
+                if -res.fun > best_val:
+                    best, best_val, converged = res.x, -res.fun, bool(res.success)
+        self._set_state(X, y, x_mean, x_scale, y_mean, y_scale, np.asarray(best, float), names)
+        self.log_bounds_ = log_bounds
+        self.n_evals_ = n_evals
+        self.converged_ = converged
+        return self
+
+    def _set_state(self, X, y, x_mean, x_scale, y_mean, y_scale, log_params, names) -> None:
+        """Store training data, scalers, hyperparameters and the factorisation."""
+        d = X.shape[1]
+        self.X_train_ = np.array(X, dtype=float)
+        self.y_train_ = np.array(y, dtype=float)
+        self.x_mean_ = np.array(x_mean, dtype=float)
+        self.x_scale_ = np.array(x_scale, dtype=float)
+        self.y_mean_ = float(y_mean)
+        self.y_scale_ = float(y_scale)
+        self.feature_names_ = tuple(names)
+        self.n_features_in_ = d
+        self.log_params_ = np.array(log_params, dtype=float)
+        self.lengthscale_ = np.exp(self.log_params_[:d])
+        self.sigma_y_ = float(np.exp(self.log_params_[d]))
+        self.sigma_n_ = float(np.exp(self.log_params_[d + 1]))
+        self._Xs = (self.X_train_ - self.x_mean_) / self.x_scale_
+        self._ys = (self.y_train_ - self.y_mean_) / self.y_scale_
+        K = self._se(self._Xs, self._Xs, self.lengthscale_, self.sigma_y_)
+        K[np.diag_indices_from(K)] += self.sigma_n_ ** 2
+        self.L_, self.jitter_ = self._factor(K)
+        self.alpha_ = cho_solve((self.L_, True), self._ys, check_finite=False)
+        self._Kinv = None
+        # predict_one precomputation: exponent a_i.b - |a_i|^2/2 - |b|^2/2 as one
+        # mat-vec with A_aug = [a_i, -|a_i|^2/2, 1], b_aug = [b, 1, -|b|^2/2].
+        A = self._Xs / self.lengthscale_
+        self._A_aug = np.ascontiguousarray(
+            np.column_stack([A, -0.5 * np.sum(A * A, axis=1), np.ones(A.shape[0])]))
+        self._w1 = self.alpha_ * self.sigma_y_ ** 2
+        self._p_inv = 1.0 / (self.x_scale_ * self.lengthscale_)
+        self._b = np.zeros(d + 2)
+        self._b[d] = 1.0
+        self._b_head = self._b[:d]
+        self._e = np.empty(A.shape[0])
+        self._d = d
+
+    def _check_fitted(self) -> None:
+        if not hasattr(self, "alpha_"):
+            raise ValueError("this GaussianProcess is not fitted yet; call fit(X, y) first")
+
+    def _scale_x(self, X) -> np.ndarray:
+        X = np.asarray(X, dtype=float)
+        if X.ndim == 1:
+            X = X[None, :]
+        if X.ndim != 2 or X.shape[1] != self.n_features_in_:
+            raise ValueError(
+                f"X must have shape (n, {self.n_features_in_}) (features "
+                f"{list(self.feature_names_)}), got {X.shape}"
+            )
+        return (X - self.x_mean_) / self.x_scale_
+
+    # ----------------------------------------------------------------- predict
+    def predict(self, X, return_var: bool = True, include_noise: bool = False):
+        """Posterior mean (N m) and variance (N m^2) at ``X`` (R&W eq. 2.25-2.26).
+
+        ``include_noise=True`` adds sigma_n^2: the predictive variance of a new
+        measurement rather than of the latent function.
+        """
+        self._check_fitted()
+        Zs = self._scale_x(X)
+        Ks = self._se(self._Xs, Zs, self.lengthscale_, self.sigma_y_)  # (n, q)
+        mean = self.y_mean_ + self.y_scale_ * (Ks.T @ self.alpha_)
+        if not return_var:
+            return mean
+        V = solve_triangular(self.L_, Ks, lower=True, check_finite=False)
+        var = self.sigma_y_ ** 2 - np.sum(V * V, axis=0)
+        var = np.maximum(var, 0.0)
+        if include_noise:
+            var = var + self.sigma_n_ ** 2
+        return mean, var * self.y_scale_ ** 2
+
+    def predict_one(self, x) -> float:
+        """Posterior mean (N m) at one input ``x`` (d,), fast path (no variance).
+
+        Uses the precomputed weights alpha and pre-scaled training inputs with
+        preallocated buffers (not thread-safe).
+        """
+        b = self._b
+        np.subtract(x, self.x_mean_, out=self._b_head)
+        np.multiply(self._b_head, self._p_inv, out=self._b_head)
+        b[self._d + 1] = -0.5 * float(np.dot(self._b_head, self._b_head))
+        e = self._e
+        np.dot(self._A_aug, b, out=e)
+        np.exp(e, out=e)
+        return self.y_mean_ + self.y_scale_ * float(np.dot(e, self._w1))
+
+    def precision_matrix(self) -> np.ndarray:
+        """K^-1 of the training set, standardised output units (cached)."""
+        self._check_fitted()
+        if self._Kinv is None:
+            self._Kinv = self._inverse_from_cholesky(self.L_)
+        return self._Kinv
+
+    def predict_excluding(self, X, exclude, include_noise: bool = True):
+        """Mean (N m) and variance (N m^2) at each row of ``X`` from the training set
+        without the training indices in the matching row of ``exclude``.
+
+        ``exclude`` is an int array (q, w), padded with -1. From one factorisation:
+        with P = K^-1, u = P k(X_train, x) and S the excluded set, the GP on the
+        remaining points R has K_RR^-1 = P_RR - P_RS P_SS^-1 P_SR (block inverse),
+        hence mean = k^T alpha - u_S^T P_SS^-1 alpha_S and
+        var = sigma_y^2 - k^T u + u_S^T P_SS^-1 u_S (+ sigma_n^2).
+        With S = {i} and x = x_i this is R&W eq. 5.12.
+        """
+        self._check_fitted()
+        Zs = self._scale_x(X)
+        ex = np.asarray(exclude, dtype=np.int64)
+        if ex.ndim != 2 or ex.shape[0] != Zs.shape[0]:
+            raise ValueError(
+                f"exclude must have shape (n_queries={Zs.shape[0]}, w), got {ex.shape}"
+            )
+        n = self.alpha_.shape[0]
+        if np.any(ex >= n) or np.any(ex < -1):
+            raise ValueError(f"exclude indices must lie in [0, {n}) or be -1 (padding)")
+        P = self.precision_matrix()
+        Ks = self._se(self._Xs, Zs, self.lengthscale_, self.sigma_y_)  # (n, q)
+        U = P @ Ks
+        mean = Ks.T @ self.alpha_
+        var = self.sigma_y_ ** 2 - np.sum(Ks * U, axis=0)
+        w = ex.shape[1]
+        if w > 0:
+            valid = ex >= 0
+            idx = np.where(valid, ex, 0)
+            qi = np.arange(Zs.shape[0])[:, None]
+            M = P[idx[:, :, None], idx[:, None, :]]
+            vv = valid[:, :, None] & valid[:, None, :]
+            eye = np.broadcast_to(np.eye(w, dtype=bool), M.shape)
+            M = np.where(vv, M, eye.astype(float))
+            a_S = np.where(valid, self.alpha_[idx], 0.0)
+            u_S = np.where(valid, U[idx, qi], 0.0)
+            rhs = np.stack([a_S, u_S], axis=2)
+            sol = np.linalg.solve(M, rhs)  # batched P_SS^-1 [alpha_S, u_S]
+            mean = mean - np.sum(u_S * sol[:, :, 0], axis=1)
+            var = var + np.sum(u_S * sol[:, :, 1], axis=1)
+        var = np.maximum(var, 0.0)
+        if include_noise:
+            var = var + self.sigma_n_ ** 2
+        return self.y_mean_ + self.y_scale_ * mean, var * self.y_scale_ ** 2
+
+    def loo_mean_var(self):
+        """Closed-form leave-one-out predictive mean (N m) and variance (N m^2) of
+        each training target (R&W eq. 5.12), from one factorisation."""
+        self._check_fitted()
+        kd = np.diag(self.precision_matrix())
+        mu = self._ys - self.alpha_ / kd
+        return self.y_mean_ + self.y_scale_ * mu, self.y_scale_ ** 2 / kd
+
+    def log_marginal_likelihood(self, theta=None, eval_gradient: bool = False):
+        """Log marginal likelihood (R&W eq. 5.8) in standardised output units.
+
+        ``theta`` are log hyperparameters [log l_1..log l_d, log sigma_y, log sigma_n]
+        (standardised units); None uses the fitted ones. With ``eval_gradient`` also
+        returns the gradient w.r.t. theta (R&W eq. 5.9).
+        """
+        self._check_fitted()
+        p = self.log_params_ if theta is None else np.asarray(theta, dtype=float)
+        return self._objective(p, self._Xs, self._ys, "marginal", eval_gradient)
+
+    def loo_log_likelihood(self, theta=None, eval_gradient: bool = False):
+        """Leave-one-out predictive log likelihood (R&W eq. 5.10-5.11, gradient eq.
+        5.13) in standardised output units; ``theta`` as in log_marginal_likelihood."""
+        self._check_fitted()
+        p = self.log_params_ if theta is None else np.asarray(theta, dtype=float)
+        return self._objective(p, self._Xs, self._ys, "loo", eval_gradient)
+
+    # ------------------------------------------------------------- reporting
+    def hyperparameters(self) -> dict:
+        """Fitted hyperparameters in standardised and physical units."""
+        self._check_fitted()
+        ls_phys = self.lengthscale_ * self.x_scale_
+        return {
+            "convention": (
+                "k = sigma_y^2 exp(-1/2 sum_j (x_j - x'_j)^2 / l_j^2) + sigma_n^2 delta "
+                "(R&W); sigma_y, sigma_n are standard deviations; 'standardised' is in "
+                "units of the training std of each input / of tau; paper l = sqrt(2) l"
+            ),
+            "lengthscale": [
+                {
+                    "feature": name,
+                    "standardised": float(self.lengthscale_[j]),
+                    "physical": float(ls_phys[j]),
+                    "paper_convention_physical": float(math.sqrt(2.0) * ls_phys[j]),
+                    "unit": FEATURE_UNITS.get(name, "feature unit"),
+                }
+                for j, name in enumerate(self.feature_names_)
+            ],
+            "sigma_y": {
+                "standardised": self.sigma_y_,
+                "physical": self.sigma_y_ * self.y_scale_,
+                "unit": "N m",
+            },
+            "sigma_n": {
+                "standardised": self.sigma_n_,
+                "physical": self.sigma_n_ * self.y_scale_,
+                "unit": "N m",
+            },
+            "x_mean": self.x_mean_.tolist(),
+            "x_scale": self.x_scale_.tolist(),
+            "y_mean": self.y_mean_,
+            "y_scale": self.y_scale_,
+        }
+
+    def branch_average_expansion(self, speed: float) -> PositionExpansion:
+        """Mean of the two motion branches, 1/2 [f(theta, +v, 0[, +1]) + f(theta, -v, 0[, -1])].
+
+        Features must be (theta, theta_dot, theta_ddot[, sgn(theta_dot)]).  A function
+        of theta alone (the feedforward ``gp`` of ``controllers``): the two expansions
+        of :meth:`position_expansion` side by side with half weights.
+        """
+        self._check_fitted()
+        if self.n_features_in_ not in (3, 4):
+            raise ValueError("branch_average_expansion needs features (theta, theta_dot, theta_ddot[, sgn])")
+        tail = [1.0] if self.n_features_in_ == 4 else []
+        ep = self.position_expansion(at=[0.0, speed, 0.0] + tail)
+        em = self.position_expansion(at=[0.0, -speed, 0.0] + [-t for t in tail])
+        return PositionExpansion(centers=np.concatenate([ep.centers, em.centers]),
+                                 weights=0.5 * np.concatenate([ep.weights, em.weights]),
+                                 lengthscale=ep.lengthscale, offset=ep.offset)
+
+    def branch_speed(self) -> float:
+        """Median |theta_dot| of the training inputs (rad/s): where the data's branches lie."""
+        self._check_fitted()
+        return float(np.median(np.abs(self.X_train_[:, 1])))
+
+    def position_expansion(self, position_index: int = 0, at=None) -> PositionExpansion:
+        """The mean at x = (theta, others) as a 1-D SE expansion in theta.
+
+        ``at`` gives the other features' values in physical units (a full-length
+        vector whose position entry is ignored); default all 0, i.e. x = (theta, 0,
+        ..., 0).  Their kernel factors and the input/output scaling are folded into
+        the weights: with z_0 = (at - x_mean)/x_scale, weights_i = y_scale sigma_y^2
+        alpha_i prod_{j != p} exp(-(z_ij - z_0j)^2 / (2 l_j^2)), centers = training
+        theta, lengthscale = l_p x_scale_p (rad), offset = y_mean (N m).
+        """
+        self._check_fitted()
+        p = int(position_index)
+        at = np.zeros(self.n_features_in_) if at is None else np.asarray(at, dtype=float)
+        if at.shape != (self.n_features_in_,):
+            raise ValueError(f"'at' needs {self.n_features_in_} feature values, got shape {at.shape}")
+        z0 = (at - self.x_mean_) / self.x_scale_
+        others = [j for j in range(self.n_features_in_) if j != p]
+        logf = np.zeros(self._Xs.shape[0])
+        for j in others:
+            logf -= 0.5 * ((self._Xs[:, j] - z0[j]) / self.lengthscale_[j]) ** 2
+        weights = self.y_scale_ * self.sigma_y_ ** 2 * self.alpha_ * np.exp(logf)
+        return PositionExpansion(
+            centers=self.X_train_[:, p].copy(),
+            weights=weights,
+            lengthscale=float(self.lengthscale_[p] * self.x_scale_[p]),
+            offset=float(self.y_mean_),
+        )

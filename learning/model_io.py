@@ -1,0 +1,122 @@
+"""A non-pickle file format for a fitted ``GaussianProcess``.
+
+Format (``MODEL_FORMAT``, version ``MODEL_FORMAT_VERSION``): one ``.npz`` read with
+``allow_pickle=False`` holding
+
+* ``X_train`` (n, d) float64: training inputs in feature units (physical);
+* ``y_train`` (n,) float64: training targets, N m;
+* ``x_mean``, ``x_scale`` (d,) and ``y_mean``, ``y_scale`` (0-d): the scalers;
+* ``log_params`` (d + 2,): [log l_1..log l_d, log sigma_y, log sigma_n] in
+  standardised units (R&W kernel convention, see ``learning.gp``);
+* ``meta``: 0-d string, a JSON object with ``format`` (= ``MODEL_FORMAT``),
+  ``version``, ``feature_names``, ``hyperparameters`` (human-readable, both units),
+  ``objective`` and free-form ``extra``.
+
+Loading refactorises the kernel matrix from these arrays, so the loaded model
+predicts exactly as the saved one up to rounding.
+"""
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+import zipfile
+
+import numpy as np
+
+from .gp import GaussianProcess
+
+__all__ = ["save_model", "load_model", "ModelError", "MODEL_FORMAT", "MODEL_FORMAT_VERSION"]
+
+MODEL_FORMAT = "sea-testbed.learning.GaussianProcess"
+MODEL_FORMAT_VERSION = 1
+_ARRAYS = ("X_train", "y_train", "x_mean", "x_scale", "y_mean", "y_scale", "log_params")
+
+
+class ModelError(ValueError):
+    """A model file is missing, corrupt, of another format, or inconsistent."""
+
+
+def save_model(path: str | os.PathLike, gp: GaussianProcess, extra: dict | None = None) -> None:
+    """Write the fitted ``gp`` to ``path`` (.npz) atomically (temporary file in the
+    same directory, then ``os.replace``); nothing is written on failure."""
+    if not isinstance(gp, GaussianProcess) or not hasattr(gp, "alpha_"):
+        raise ModelError("save_model needs a fitted learning.GaussianProcess; call fit first")
+    path = os.fspath(path)
+    directory = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(directory):
+        raise ModelError(f"directory '{directory}' does not exist; create it first")
+    meta = {
+        "format": MODEL_FORMAT,
+        "version": MODEL_FORMAT_VERSION,
+        "feature_names": list(gp.feature_names_),
+        "objective": gp.objective,
+        "hyperparameters": gp.hyperparameters(),
+        "extra": extra or {},
+    }
+    try:
+        meta_text = json.dumps(meta)
+    except (TypeError, ValueError) as exc:
+        raise ModelError(f"'extra' must be JSON-serialisable: {exc}") from None
+    arrays = {
+        "X_train": gp.X_train_, "y_train": gp.y_train_, "x_mean": gp.x_mean_,
+        "x_scale": gp.x_scale_, "y_mean": np.array(gp.y_mean_),
+        "y_scale": np.array(gp.y_scale_), "log_params": gp.log_params_,
+        "meta": np.array(meta_text),
+    }
+    fd, tmp = tempfile.mkstemp(prefix=".tmp_model_", suffix=".npz", dir=directory)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            np.savez(fh, **arrays)
+        os.chmod(tmp, 0o644)  # mkstemp makes 0600; a result file is for others to read
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def load_model(path: str | os.PathLike) -> GaussianProcess:
+    """Read a model written by ``save_model``; raises ``ModelError`` with the reason."""
+    path = os.fspath(path)
+    if not os.path.isfile(path):
+        raise ModelError(f"model file '{path}' does not exist; check the path")
+    if not zipfile.is_zipfile(path):
+        raise ModelError(f"'{path}' is not a model .npz file; write it with learning.save_model")
+    try:
+        with np.load(path, allow_pickle=False) as npz:
+            missing = [n for n in _ARRAYS + ("meta",) if n not in npz.files]
+            if missing:
+                raise ModelError(
+                    f"'{path}' lacks {missing}; it is not a {MODEL_FORMAT} file (a dataset?)"
+                )
+            arr = {n: np.asarray(npz[n], dtype=float) for n in _ARRAYS}
+            meta = json.loads(str(npz["meta"].item()))
+    except ModelError:
+        raise
+    except (ValueError, OSError, EOFError, zipfile.BadZipFile, KeyError, TypeError) as exc:
+        raise ModelError(
+            f"model file '{path}' is corrupted or unreadable ({type(exc).__name__}: {exc}); "
+            "re-create it with save_model"
+        ) from None
+    if not isinstance(meta, dict) or meta.get("format") != MODEL_FORMAT:
+        raise ModelError(f"'{path}' is not a {MODEL_FORMAT} file (meta.format mismatch)")
+    if meta.get("version") != MODEL_FORMAT_VERSION:
+        raise ModelError(
+            f"'{path}' has model format version {meta.get('version')!r}; this code reads "
+            f"version {MODEL_FORMAT_VERSION}: re-create the model"
+        )
+    X, y = arr["X_train"], arr["y_train"]
+    d = X.shape[1] if X.ndim == 2 else -1
+    names = meta.get("feature_names", [])
+    if (X.ndim != 2 or y.shape != (X.shape[0],) or arr["x_mean"].shape != (d,)
+            or arr["x_scale"].shape != (d,) or arr["log_params"].shape != (d + 2,)
+            or len(names) != d):
+        raise ModelError(f"'{path}' has inconsistent array shapes; re-create it with save_model")
+    if not all(np.all(np.isfinite(a)) for a in arr.values()):
+        raise ModelError(f"'{path}' holds non-finite values; re-create it with save_model")
+    gp = GaussianProcess(objective=meta.get("objective", "marginal"), optimizer=None,
+                         feature_names=names)
+    gp._set_state(X, y, arr["x_mean"], arr["x_scale"], float(arr["y_mean"]),
+                  float(arr["y_scale"]), arr["log_params"], names)
+    return gp

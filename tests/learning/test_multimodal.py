@@ -1,0 +1,159 @@
+"""Stochastic-EM separation (paper Sec. IV-V) on synthetic rig-like two-mode data.
+
+Measured while writing (defaults, augmented features, conftest generator, n = 360,
+one period; sampler seed 0): dataset seeds 0-9 kept 0.985 mean / 0.949 min, caught
+0.962 mean / 0.794 min. The dataset used here (seed 0) gave kept 265/269, caught
+87/87. The assertions leave margin for BLAS rounding differences across machines.
+"""
+import itertools
+
+import numpy as np
+import pytest
+
+from learning import (FEATURE_SETS, DisturbanceSEM, SingleGPBaseline, classify, confusion,
+                      ffbs_two_state, gibbs_two_state, heldout_rmse, make_features,
+                      window_exclusions)
+
+
+@pytest.fixture(scope="module")
+def fits(two_mode_dataset):
+    X = make_features(two_mode_dataset, "augmented")
+    y = two_mode_dataset.tau
+    mk = lambda seed: DisturbanceSEM(feature_names=FEATURE_SETS["augmented"],  # noqa: E731
+                                     random_state=seed).fit(X, y)
+    return {"a": mk(0), "a_again": mk(0), "b": mk(1)}
+
+
+def test_recovers_labels(fits, two_mode_dataset):
+    c = confusion(fits["a"].labels_, two_mode_dataset.label)
+    assert c.unperturbed_total > 200 and c.perturbed_total > 50
+    assert c.unperturbed_kept_rate >= 0.90
+    assert c.perturbed_caught_rate >= 0.90
+
+
+def test_labels_are_contiguous_blocks(fits, two_mode_dataset):
+    truth = (two_mode_dataset.label != 0).astype(int)
+    true_switches = int(np.count_nonzero(np.diff(truth)))
+    switches = int(np.count_nonzero(np.diff(fits["a"].labels_)))
+    assert switches <= true_switches + 6
+
+
+def test_seeds_agree(fits):
+    agree = np.mean(fits["a"].labels_ == fits["b"].labels_)
+    assert agree > 0.95
+
+
+def test_same_seed_same_result(fits):
+    a, b = fits["a"], fits["a_again"]
+    np.testing.assert_array_equal(a.labels_, b.labels_)
+    np.testing.assert_array_equal(a.membership_, b.membership_)
+    assert len(a.trace_) == len(b.trace_)
+    for s, t in zip(a.trace_, b.trace_):
+        np.testing.assert_array_equal(s.labels, t.labels)
+        assert s.log_likelihood == t.log_likelihood and s.sigma_d == t.sigma_d
+
+
+def test_fitted_state(fits, two_mode_dataset):
+    sem = fits["a"]
+    n = two_mode_dataset.n_samples
+    assert sem.labels_.shape == (n,) and set(np.unique(sem.labels_)) <= {0, 1}
+    assert np.all((sem.membership_ >= 0) & (sem.membership_ <= 1))
+    np.testing.assert_array_equal(sem.labels_, (sem.membership_ > 0.5).astype(np.int8))
+    assert sem.gp_.X_train_.shape[0] == int(np.count_nonzero(sem.labels_ == 0))
+    assert sem.sigma_d_bounds_[0] <= sem.sigma_d_ <= sem.sigma_d_bounds_[1]
+    assert len(sem.chains_) == 3 and sum(c.selected for c in sem.chains_) == 1
+    best = max(sem.chains_, key=lambda c: c.objective)
+    assert best.selected and best.chain == sem.best_chain_
+    assert {it.chain for it in sem.trace_} == {0, 1, 2}
+    # true perturbations are 0.1-0.8 N m: sigma_d must be of that order
+    assert 0.1 < sem.sigma_d_ < 1.0
+
+
+def test_separation_beats_single_gp_on_heldout(fits, two_mode_dataset, make_dataset):
+    """What separation buys: held-out error on unperturbed samples of fresh data."""
+    X = make_features(two_mode_dataset, "augmented")
+    single = SingleGPBaseline(feature_names=FEATURE_SETS["augmented"]).fit(X, two_mode_dataset.tau)
+    test = make_dataset(seed=101)
+    e_sem = heldout_rmse(fits["a"].gp_, test, "augmented")
+    e_single = heldout_rmse(single.gp_, test, "augmented")
+    assert e_sem < 0.7 * e_single
+
+
+def _exact_marginals(ll0, ll1, pi):
+    n = len(ll0)
+    p1 = np.zeros(n)
+    Z = 0.0
+    for w in itertools.product((0, 1), repeat=n):
+        w = np.array(w)
+        lp = np.log(0.5) + np.sum(np.where(w[1:] == w[:-1], np.log(pi), np.log(1 - pi)))
+        lp += np.sum(np.where(w == 1, ll1, ll0))
+        p = np.exp(lp)
+        Z += p
+        p1 += p * w
+    return p1 / Z
+
+
+@pytest.mark.parametrize("sampler", ["ffbs", "gibbs"])
+def test_label_samplers_match_exact_marginals(sampler):
+    rng = np.random.default_rng(0)
+    ll0 = rng.normal(0, 1.5, 8)
+    ll1 = rng.normal(0, 1.5, 8)
+    pi = 0.8
+    exact = _exact_marginals(ll0, ll1, pi)
+    draws = []
+    w = np.zeros(8, np.int8)
+    for _ in range(6000):
+        if sampler == "ffbs":
+            w = ffbs_two_state(ll0, ll1, pi, rng)
+        else:
+            w = gibbs_two_state(w, ll0, ll1, pi, rng)
+        draws.append(w)
+    emp = np.mean(draws, axis=0)
+    np.testing.assert_allclose(emp, exact, atol=0.03)
+
+
+def test_sticky_prior_gives_blocks():
+    rng = np.random.default_rng(1)
+    ll0 = rng.normal(0, 1, 300)
+    ll1 = rng.normal(0, 1, 300)
+    sticky = ffbs_two_state(ll0, ll1, 0.99, rng)
+    loose = ffbs_two_state(ll0, ll1, 0.5, rng)
+    assert np.count_nonzero(np.diff(sticky)) < np.count_nonzero(np.diff(loose)) / 5
+
+
+def test_window_exclusions():
+    nominal = np.array([1, 1, 0, 1, 1, 0, 1], bool)
+    ex = window_exclusions(nominal, 1)
+    # nominal subset indices: sample 0->0, 1->1, 3->2, 4->3, 6->4
+    assert ex.shape == (7, 3)
+    assert ex[0].tolist() == [-1, 0, 1]
+    assert ex[2].tolist() == [1, -1, 2]
+    assert ex[6].tolist() == [-1, 4, -1]
+
+
+def test_classify_result(two_mode_dataset):
+    res = classify(two_mode_dataset, feature_set="nominal", seed=0, n_iter=6, burn_in=3,
+                   inits=("threshold",))
+    hp = res.hyperparameters
+    assert set(hp) >= {"lengthscale", "sigma_y", "sigma_n", "sigma_d"}
+    assert [d["feature"] for d in hp["lengthscale"]] == list(FEATURE_SETS["nominal"])
+    for d in hp["lengthscale"]:
+        assert d["physical"] > 0 and d["standardised"] > 0
+    assert hp["sigma_d"]["physical"] == pytest.approx(res.sem.sigma_d_)
+    assert res.confusion.unperturbed_total == int(np.count_nonzero(two_mode_dataset.label == 0))
+    assert len(res.trace) == 6
+    with pytest.raises(ValueError, match="unknown feature_set"):
+        classify(two_mode_dataset, feature_set="foo")
+
+
+def test_config_errors(two_mode_dataset):
+    X = make_features(two_mode_dataset, "nominal")
+    y = two_mode_dataset.tau
+    with pytest.raises(ValueError, match="pi must lie"):
+        DisturbanceSEM(pi=1.0).fit(X, y)
+    with pytest.raises(ValueError, match="burn_in < n_iter"):
+        DisturbanceSEM(n_iter=3, burn_in=3).fit(X, y)
+    with pytest.raises(ValueError, match="inits"):
+        DisturbanceSEM(inits=("magic",)).fit(X, y)
+    with pytest.raises(ValueError, match="too few"):
+        DisturbanceSEM().fit(X[:30], y[:30])
