@@ -100,15 +100,20 @@ def _fig_model(ds: Dataset, res, title: str, path: Path):
     ax.plot(ds.theta[up], ds.tau[up], "^", ms=3, color="tab:blue", alpha=0.6, label="nominal samples, theta_dot > 0")
     ax.plot(ds.theta[down], ds.tau[down], "v", ms=3, color="tab:orange", alpha=0.6, label="nominal samples, theta_dot < 0")
     th = np.linspace(ds.theta.min(), ds.theta.max(), 200)
-    v = float(np.median(np.abs(ds.theta_dot)))
+    v = gp.branch_speed()
+    branches = []
     for vel, c in ((v, "tab:blue"), (-v, "tab:orange"), (0.0, "k")):
         cols = [th, np.full_like(th, vel), np.zeros_like(th)]
         if fs == "augmented":
             cols.append(np.full_like(th, np.sign(vel)))
         mu, var = gp.predict(np.column_stack(cols))
         sd = np.sqrt(var)
+        branches.append(mu)
         ax.plot(th, mu, color=c, lw=2, label=f"GP mean, theta_dot = {vel:+.2f} rad/s, theta_ddot = 0")
         ax.fill_between(th, mu - 2 * sd, mu + 2 * sd, color=c, alpha=0.15)
+    ax.plot(th, 0.5 * (branches[0] + branches[1]), "k--", lw=1.5,
+            label="branch average: the position-only feedforward 'gp'" if fs == "nominal"
+            else "branch average (position only); 'gp-sgn' follows each branch")
     ax.set_xlabel("theta [rad]")
     ax.set_ylabel("tau [N m]")
     ax.set_title(title)

@@ -125,9 +125,9 @@ def report_markdown(s: dict, wall: dict, *, quick: bool, seed: int) -> str:
                          f"{cc['perturbed_total']} ({_pct(cc['perturbed_caught_rate'])}) |")
     if ho:
         lines += ["", f"Held-out torque RMSE on {ho['test_set']} ({ho['samples']} samples): nominal state "
-                      f"{ho['rmse_nominal_state']:.4f}, augmented {ho['rmse_augmented_state']:.4f}, one GP on all "
-                      f"data {ho['rmse_single_gp_no_separation']:.4f}, residual threshold "
-                      f"{ho['rmse_residual_threshold']:.4f} N m."]
+                      f"{ho['rmse_nominal_state']:.4f}, augmented {ho['rmse_augmented_state']:.4f}; baselines on the "
+                      f"{s['classify']['features']} state: one GP on all data {ho['rmse_single_gp_no_separation']:.4f}, "
+                      f"residual threshold {ho['rmse_residual_threshold']:.4f} N m."]
     lines += ["", "![Fig. 5](classify/fig5_classification.png)", "",
               "![Fig. 6](classify/fig6_model_nominal.png)", "", "![Fig. 7](classify/fig7_model_augmented.png)", "",
               "## Identification run", "", "![identification](identify/identification.png)", "",
