@@ -110,15 +110,16 @@ class PortEnergy:
     verdict: PassivityVerdict
 
 
-def port_energy_check(t, tau_ext, theta, theta_dot, physical_energy, controller_potential, tau_spring,
-                      *, tol: float) -> PortEnergy:
+def port_energy_check(t, tau_ext, theta_dot, physical_energy, controller_potential, tau_spring,
+                      *, tol: float, storage_lower_bound: float | None = None) -> PortEnergy:
     """Storage-based passivity check of one run (DESIGN.md section 3).
 
     Passive iff E(t) >= S(t) - S(0) - tol for all t: the energy stored can only grow
     by what the port supplied.  ``controller_potential`` is the controller's
     potential U(theta) along the run (J), or None when it has none (a velocity
     feedforward): then S is the physical energy alone, and energy the controller
-    injects shows up as a negative margin.
+    injects shows up as a negative margin.  ``storage_lower_bound`` (J) is a bound
+    of S over the state space for the textbook form E(t) >= -(S(0) - bound).
     """
     t = np.asarray(t, float)
     P = step_power(tau_ext, theta_dot)
@@ -128,5 +129,5 @@ def port_energy_check(t, tau_ext, theta, theta_dot, physical_energy, controller_
         S = S + np.asarray(controller_potential, float)
     margin = E - (S - S[0])
     Pa = step_power(tau_spring, theta_dot)
-    verdict = storage_check(t, E, S, tol)
+    verdict = storage_check(t, E, S, tol, storage_lower_bound=storage_lower_bound)
     return PortEnergy(P, E, S, margin, Pa, step_energy(t, Pa), verdict)

@@ -11,7 +11,8 @@ name           unit    meaning
 ``theta_dot``  rad/s   load angular velocity
 ``theta_ddot`` rad/s^2 load angular acceleration
 ``tau``        N m     spring (actuator) torque on the load
-``tau_ext``    N m     optional: ground-truth external torque
+``tau_ext``    N m     optional: ground-truth external torque (this testbed
+                       writes the signed mean over each sample window)
 ``label``      --      optional: 0 unperturbed, 1 perturbed, -1 ambiguous
 ``meta``       --      0-d string array holding a JSON object
 =============  ======  =====================================================
@@ -42,9 +43,9 @@ __all__ = [
 
 REQUIRED_ARRAYS = ("t", "theta", "theta_dot", "theta_ddot", "tau")
 OPTIONAL_ARRAYS = ("tau_ext", "label")
-#: Fewest samples a dataset may hold: a GP with a +-5-sample leave-window-out
-#: emission needs several windows' worth of data to say anything.
-MIN_SAMPLES = 20
+#: Fewest samples a dataset may hold: the classifier's +-5-sample leave-window-out
+#: emission needs four windows' worth of data, 4 (2 * 5 + 1) = 44 (DisturbanceSEM).
+MIN_SAMPLES = 44
 
 
 class DatasetError(ValueError):

@@ -17,20 +17,43 @@ from pathlib import Path
 
 import numpy as np
 
-from learning import (FEATURE_SETS, Dataset, ResidualThresholdBaseline, SingleGPBaseline, classify,
-                      confusion, load_dataset, make_features, save_dataset, save_model)
+from learning import (FEATURE_SETS, Dataset, DatasetError, ResidualThresholdBaseline, SingleGPBaseline,
+                      classify, confusion, load_dataset, make_features, save_model)
 
 from .common import Progress, UsageError, prepare_out_dir, save_figure, versions, write_json
 from .recording import Recording
 
 NAME = "classify"
-__all__ = ["NAME", "add_arguments", "execute", "main", "PAPER"]
+__all__ = ["NAME", "add_arguments", "execute", "main", "PAPER", "sampling", "unseen_datasets"]
 
 #: The paper's result (Section VI-A), the numbers to beat.
 PAPER = dict(unperturbed_kept=192, unperturbed_total=235, perturbed_kept=14, perturbed_total=92,
              unperturbed_kept_rate=192 / 235, perturbed_caught_rate=78 / 92,
              table_I=dict(lengthscale=0.42, sigma_y=0.05, sigma_n=0.14, sigma_d=0.07))
 FEATURES = {"nominal": "model.npz", "augmented": "model_sgn.npz"}
+#: The classifier's time constants, in seconds so that any sample rate works: the
+#: leave-window-out half width (+-5 samples at 20 Hz) and the label prior's
+#: persistence (pi = 0.95 per 20 Hz sample, about one switch per second).
+WINDOW_S = 0.25
+PI_20HZ = 0.95
+
+
+def sampling(ds: Dataset) -> dict:
+    """Sample period, leave-window-out width and label prior for this dataset's rate.
+
+    Raises DatasetError for non-uniform sampling or too short a record.
+    """
+    dt = np.diff(ds.t)
+    h = float(np.median(dt))
+    if np.max(np.abs(dt - h)) > 0.05 * h:
+        raise DatasetError(f"dataset time 't' is not uniformly sampled (steps {dt.min():.4g}-{dt.max():.4g} s); "
+                           "resample it to a fixed rate first")
+    window = max(1, int(round(WINDOW_S / h)))
+    n_min = 4 * (2 * window + 1)
+    if len(ds.t) < n_min:
+        raise DatasetError(f"dataset has {len(ds.t)} samples at {1 / h:.4g} Hz; the classifier needs at least "
+                           f"{n_min} ({n_min * h:.1f} s) for its +-{WINDOW_S} s leave-window-out emission")
+    return dict(rate_hz=1.0 / h, window_samples=window, pi=float(PI_20HZ ** (20.0 * h)))
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -49,9 +72,36 @@ def _heldout_set(ds: Dataset, args, progress) -> tuple[Dataset | None, str]:
     from .identify import identify
 
     _, _, s, _ = identify(seed=int(ds.meta.get("seed", args.seed)) + 10_000, perturb=False,
-                          duration=float(ds.meta.get("duration_s", 16.5)), model=args.model,
+                          duration=float(ds.meta.get("duration_s", 16.5)), passes=int(ds.meta.get("passes", 2)),
+                          amplitude=float(ds.meta.get("amplitude_rad", 1.3)), model=args.model,
                           progress=progress.stage("classify: held-out identification"))
     return Dataset(meta={}, **s.arrays()), "independent unperturbed identification run (seed + 10000)"
+
+
+def unseen_datasets(seeds, *, features: str = "augmented", model=None, progress=None) -> dict:
+    """Claim C1 on identification runs the learner's defaults were not tuned on.
+
+    The defaults were tuned on identify seeds 0-7; pass seeds outside that range.
+    Returns per-seed confusion counts and the mean, min and max of both rates.
+    """
+    from .identify import identify
+
+    rows = []
+    for seed in seeds:
+        _, _, s, _ = identify(seed=int(seed), model=model)
+        ds = Dataset(meta={}, **s.arrays())
+        c = classify(ds, features, seed=0).confusion
+        rows.append(dict(seed=int(seed), **c.as_dict()))
+        if progress is not None:
+            progress.note(f"classify unseen seed {seed}: kept {c.unperturbed_kept}/{c.unperturbed_total}, "
+                          f"caught {c.perturbed_total - c.perturbed_kept}/{c.perturbed_total}")
+    kept = np.array([r["unperturbed_kept_rate"] for r in rows])
+    caught = np.array([r["perturbed_caught_rate"] for r in rows])
+    beat = (kept > PAPER["unperturbed_kept_rate"]) & (caught > PAPER["perturbed_caught_rate"])
+    return dict(features=features, seeds=[int(x) for x in seeds], per_seed=rows,
+                kept_rate=dict(mean=float(kept.mean()), min=float(kept.min()), max=float(kept.max())),
+                caught_rate=dict(mean=float(caught.mean()), min=float(caught.min()), max=float(caught.max())),
+                datasets_beating_paper_on_both=int(beat.sum()))
 
 
 def _rmse(gp, X, y) -> float:
@@ -127,7 +177,7 @@ def _record(path: Path, ds: Dataset, res):
     rec.scalars("/theta", ds.t, ds.theta, name="theta")
     rec.scalars("/tau", ds.t, ds.tau, name="tau (spring torque)")
     if ds.tau_ext is not None:
-        rec.scalars("/tau_ext", ds.t, ds.tau_ext, name="|tau_ext| window mean")
+        rec.scalars("/tau_ext", ds.t, ds.tau_ext, name="tau_ext (window mean)")
     rec.scalars("/membership", ds.t, res.membership, name="P(perturbed)")
     rec.scalars("/labels/classified", ds.t, res.labels.astype(float), name="classified (1 = perturbed)")
     if ds.label is not None:
@@ -152,10 +202,11 @@ def execute(args: argparse.Namespace, progress: Progress) -> dict:
                                          duration=None, passes=2, amplitude=1.3, no_perturbation=False), progress)
         source = str(out / "identify" / "dataset.npz")
         ds = load_dataset(source)
+    rate = sampling(ds)
     results, timing = {}, {}
     for fs in FEATURES:
         t0 = time.perf_counter()
-        results[fs] = classify(ds, fs, seed=args.seed)
+        results[fs] = classify(ds, fs, seed=args.seed, window=rate["window_samples"], pi=rate["pi"])
         timing[fs] = time.perf_counter() - t0
         save_model(out / FEATURES[fs], results[fs].gp, extra=dict(feature_set=fs, dataset=source))
         c = results[fs].confusion
@@ -168,7 +219,7 @@ def execute(args: argparse.Namespace, progress: Progress) -> dict:
     X = make_features(ds, features)
     names = FEATURE_SETS[features]
     single = SingleGPBaseline(feature_names=names).fit(X, ds.tau)
-    resid = ResidualThresholdBaseline(feature_names=names).fit(X, ds.tau)
+    resid = ResidualThresholdBaseline(feature_names=names, window=rate["window_samples"]).fit(X, ds.tau)
     baselines = {"single_gp_no_separation": single, "residual_threshold_2.5_sigma": resid}
 
     test, test_kind = _heldout_set(ds, args, progress)
@@ -194,7 +245,9 @@ def execute(args: argparse.Namespace, progress: Progress) -> dict:
     hp = head.hyperparameters
     summary = dict(
         scenario=NAME, seed=args.seed, dataset=source, samples=len(ds.t), features=features,
-        confusion=conf_dict(head.labels),
+        sampling=rate, confusion=conf_dict(head.labels),
+        label_thresholds_Nm=ds.meta.get("label_thresholds_Nm", "not stated by the dataset"),
+        ambiguous_samples_left_out=None if ds.label is None else int(np.sum(ds.label == -1)),
         confusion_by_features={fs: conf_dict(r.labels) for fs, r in results.items()},
         hyperparameters=dict(
             lengthscale=[l_["physical"] for l_ in hp["lengthscale"]],

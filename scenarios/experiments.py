@@ -134,8 +134,8 @@ def controller_potential(ctrl: ImpedanceController, theta: np.ndarray) -> tuple[
 
 
 def physical_energy(rig: Rig, traj) -> np.ndarray:
-    """Physical part of the storage function along a run (load kinetic, gravity, spring), J.
+    """Physical part of the storage function along a run (load kinetic + gravity), J.
 
-    See :meth:`testbed.Rig.storage_energy` for why the rotor's kinetic energy is out.
+    See :meth:`testbed.Rig.storage_energy` for why the SEA's internal energy is out.
     """
-    return rig.storage_energy(traj.theta, traj.theta_dot, traj.theta_motor)
+    return rig.storage_energy(traj.theta, traj.theta_dot)

@@ -47,6 +47,10 @@ def identify(*, seed: int = 0, duration: float = DEFAULT_DURATION, passes: int =
     """Run the identification protocol; returns (rig, trajectory, samples, hand)."""
     if not (math.isfinite(duration) and duration > 0):
         raise UsageError(f"--duration must be a positive number of seconds, got {duration}")
+    from learning import MIN_SAMPLES
+    if duration < MIN_SAMPLES / 20.0:
+        raise UsageError(f"--duration {duration} s gives fewer than {MIN_SAMPLES} samples at 20 Hz, "
+                         f"the fewest the classifier accepts; use at least {MIN_SAMPLES / 20.0} s")
     if passes < 1:
         raise UsageError(f"--passes must be at least 1, got {passes}")
     if not 0 < amplitude <= 1.5:
@@ -102,6 +106,7 @@ def record(path: Path, traj, samples=None, *, app="sea-identify", extra=None) ->
         rec.scalars(p, t, v, name=name)
     probe_pos = None
     if np.any(np.isfinite(traj.probe_theta)):
+        # the viewer's frame: axis along -y through the origin (scenarios.recording)
         r = traj.meta["contact_radius"]
         pt = traj.probe_theta
         probe_pos = np.stack([r * np.sin(pt), np.zeros_like(pt), -r * np.cos(pt)], axis=1)
@@ -138,7 +143,7 @@ def execute(args: argparse.Namespace, progress: Progress) -> dict:
         duration_s=duration, label_counts=labels,
         label_thresholds_Nm=samples.meta["label_thresholds_Nm"],
         perturbation=dict(episodes=len(hand.episodes) if hand else 0,
-                          share_of_time=hand.share if hand else 0.0,
+                          share_of_time=hand.share_of(duration) if hand else 0.0,
                           amplitude_range_Nm=[0.1, 0.8], duration_range_s=[0.3, 1.5]),
         coverage=pd_cov,
         parameters=dict(pd_kp=PD_KP, pd_kd=PD_KD, passes=args.passes, amplitude_rad=args.amplitude,

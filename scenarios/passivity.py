@@ -4,12 +4,13 @@ Impedance control (K_imp = 3.5, B_imp = 0.1 N m s/rad) with each feedforward whi
 rubber mallet strikes the contact site many times at random instants, sides and
 speeds (1-3 m/s).  Port power P = tau_ext theta_dot and energy E(t) = integral of P;
 the verdict is the storage form E(t) >= S(t) - S(0) - tol (DESIGN.md section 3), S
-the physical energy behind the port (load kinetic, gravity, spring; the rotor's
-kinetic energy is supplied by the motor inside the torque source, see
-``testbed.Rig.storage_energy``) plus the controller's potential (virtual spring and, for ``gp``, the erf potential of the
+the load's energy behind an ideal torque source (kinetic + gravity: the SEA's rotor
+and spring are inside the source, see ``testbed.Rig.storage_energy``) plus the
+controller's potential (virtual spring and, for ``gp``, the erf potential of the
 position-only feedforward, paper Section V with DESIGN.md section 4's correction).
-``viscous-overcomp`` (tau_ff = 0.4 theta_dot, far above the true 0.01) must come out
-active; ``gp`` passive on every strike sequence.
+The textbook form E(t) >= -(S(0) - min S) is reported too, with min S bounded over
+the whole joint range, not the run.  ``viscous-overcomp`` (tau_ff = 0.4 theta_dot,
+far above the true 0.01) must come out active; ``gp`` passive on every sequence.
 """
 from __future__ import annotations
 
@@ -45,14 +46,19 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--tol", type=float, default=TOL, help=f"passivity tolerance in J (default {TOL})")
 
 
-def passivity_run(rig: Rig, ff, strikes, duration: float, *, seed: int = 0, tol: float = TOL):
-    """One strike sequence; returns (trajectory, PortEnergy, potential_includes_feedforward)."""
-    ctrl = impedance(rig, K_IMP, B_IMP, 0.0, ff)
+def passivity_run(rig: Rig, ff, strikes, duration: float, *, seed: int = 0, tol: float = TOL,
+                  K_imp: float = K_IMP, B_imp: float = B_IMP):
+    """One strike sequence; returns (trajectory, PortEnergy, potential_includes_feedforward, n_saturated)."""
+    ctrl = impedance(rig, K_imp, B_imp, 0.0, ff)
     traj = run(rig, ctrl, duration, seed=seed, mallet=strikes)
     U, with_ff = controller_potential(ctrl, traj.theta)
-    pe = port_energy_check(traj.t, traj.tau_ext, traj.theta, traj.theta_dot, physical_energy(rig, traj), U,
-                           traj.tau_spring, tol=tol)
-    return traj, pe, with_ff
+    # S >= min of the controller potential over the joint range (the physical part is >= 0)
+    lo, hi = rig.theta_limits
+    U_range, _ = controller_potential(ctrl, np.linspace(lo, hi, 2001))
+    pe = port_energy_check(traj.t, traj.tau_ext, traj.theta_dot, physical_energy(rig, traj), U,
+                           traj.tau_spring, tol=tol, storage_lower_bound=min(0.0, float(U_range.min())))
+    saturated = int(np.count_nonzero(np.abs(traj.u) >= rig.tau_max)) + ctrl.n_saturated
+    return traj, pe, with_ff, saturated
 
 
 def _figures(runs, out):
@@ -61,7 +67,7 @@ def _figures(runs, out):
     import matplotlib.pyplot as plt
 
     name = "gp" if "gp" in runs else next(iter(runs))
-    traj, pe, _ = runs[name][0]
+    traj, pe, _, _ = runs[name][0]
     fig, ax = plt.subplots(3, 1, figsize=(10, 8), sharex=True)
     ax[0].plot(traj.t, traj.tau_ext, lw=0.8, color="k")
     ax[0].set_ylabel("tau_ext [N m]")
@@ -81,7 +87,7 @@ def _figures(runs, out):
 
     fig, ax = plt.subplots(figsize=(10, 4.5))
     for n, seqs in runs.items():
-        for k, (tr, p, _) in enumerate(seqs):
+        for k, (tr, p, _, _) in enumerate(seqs):
             ax.plot(tr.t, p.margin, lw=1, color=f"C{list(runs).index(n)}", label=n if k == 0 else None)
     ax.axhline(-runs[name][0][1].verdict.tol, color="r", ls="--", lw=1, label="-tol")
     ax.set_yscale("symlog", linthresh=0.05)
@@ -96,7 +102,7 @@ def _figures(runs, out):
 def _record(path, runs):
     rec = Recording("sea-passivity")
     name = "gp" if "gp" in runs else next(iter(runs))
-    traj, pe, _ = runs[name][0]
+    traj, pe, _, _ = runs[name][0]
     rec.scalars("/power", traj.t, pe.power, name=f"port power ({name})")
     rec.scalars("/energy", traj.t, pe.energy, name=f"port energy ({name})")
     rec.scalars("/storage", traj.t, pe.storage - pe.storage[0], name="S(t) - S(0)")
@@ -105,7 +111,7 @@ def _record(path, runs):
     rec.scalars("/tau", traj.t, traj.tau_meas, name="spring torque (sensor)")
     rec.scalars("/tau_ext", traj.t, traj.tau_ext, name="tau_ext (force sensor)")
     for n, seqs in runs.items():
-        tr, p, _ = seqs[0]
+        tr, p, _, _ = seqs[0]
         rec.scalars(f"/feedforward/{n}/power", tr.t, p.power, name=f"power ({n})")
         rec.scalars(f"/feedforward/{n}/energy", tr.t, p.energy, name=f"energy ({n})")
         rec.scalars(f"/feedforward/{n}/margin", tr.t, p.margin, name=f"margin ({n})")
@@ -135,7 +141,7 @@ def execute(args: argparse.Namespace, progress: Progress) -> dict:
         for k, strikes in enumerate(sequences):
             ff = make_feedforward_for(name, models)
             runs[name].append(passivity_run(rig, ff, strikes, duration, seed=args.seed + k, tol=args.tol))
-        verdicts = [pe.verdict for _, pe, _ in runs[name]]
+        verdicts = [pe.verdict for _, pe, _, _ in runs[name]]
         metrics[name] = dict(
             passive=all(v.passive for v in verdicts),
             min_energy=min(v.min_energy for v in verdicts),
@@ -144,9 +150,11 @@ def execute(args: argparse.Namespace, progress: Progress) -> dict:
             per_sequence=[dict(passive=v.passive, min_energy=v.min_energy, min_margin=v.min_margin,
                                worst_time=v.worst_time) for v in verdicts],
             storage_includes_feedforward_potential=runs[name][0][2],
-            storage_min=min(float(pe.storage.min() - pe.storage[0]) for _, pe, _ in runs[name]),
-            max_abs_theta=max(float(np.max(np.abs(tr.theta))) for tr, _, _ in runs[name]),
-            warnings=[tr.meta["warnings"] for tr, _, _ in runs[name]])
+            textbook_min_margin=min(v.textbook_min_margin for v in verdicts),
+            storage_lower_bound=verdicts[0].storage_lower_bound,
+            saturated_steps=[sat for _, _, _, sat in runs[name]],
+            max_abs_theta=max(float(np.max(np.abs(tr.theta))) for tr, _, _, _ in runs[name]),
+            warnings=[tr.meta["warnings"] for tr, _, _, _ in runs[name]])
         progress.note(f"passivity {name:>16}: passive={metrics[name]['passive']} "
                       f"min margin {metrics[name]['min_margin']:.4f} J")
     _figures(runs, out)
@@ -156,6 +164,9 @@ def execute(args: argparse.Namespace, progress: Progress) -> dict:
                                  sequences=n_seq, duration_s=duration, mallet_speed_m_s=[1.0, 3.0],
                                  viscous_beta_hat=VISCOUS_BETA_HAT,
                                  verdict="passive iff E(t) >= S(t) - S(0) - tol for all t on every sequence",
+                                 storage="load kinetic + gravity + virtual spring + feedforward potential "
+                                         "(erf form for gp; none for gp-sgn and viscous-overcomp, whose "
+                                         "verdict is then a conservative heuristic)",
                                  strikes=[[dict(t=s.t, speed=s.speed, side=s.side) for s in seq] for seq in sequences]),
                    models={n: str(p) for n, (_, p) in models.items()},
                    units=dict(energy="J", power="W", torque="N m"),

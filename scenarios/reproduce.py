@@ -41,6 +41,11 @@ def reproduce(out: Path, *, quick: bool = False, seed: int = 0, progress: Progre
 
     step("identify", identify, duration=None, passes=2, amplitude=1.3, no_perturbation=False)
     step("classify", classify, dataset=out / "identify" / "dataset.npz", features="augmented")
+    t0 = time.perf_counter()
+    seeds = range(100, 102 if quick else 110)  # the learner was tuned on seeds 0-7
+    summaries["classify-unseen"] = classify.unseen_datasets(seeds, progress=progress)
+    write_json(out / "classify" / "unseen_datasets.json", summaries["classify-unseen"])
+    wall["classify-unseen"] = time.perf_counter() - t0
     models = dict(gp_model=out / "classify" / "model.npz", gp_sgn_model=out / "classify" / "model_sgn.npz")
     step("zero-impedance", zero_impedance, feedforward="all", speed=zero_impedance.SPEED, cycles=None, **models)
     step("stiffness", stiffness, feedforward="all", k_imp=stiffness.K_IMP, b_imp=stiffness.B_IMP, theta_0=0.0,
@@ -81,11 +86,20 @@ def report_markdown(s: dict, wall: dict, *, quick: bool, seed: int) -> str:
         "| # | claim | paper | this testbed |",
         "|---|---|---|---|",
     ]
+    u = s.get("classify-unseen")
+    if u:
+        lines.append(
+            f"| C1 | perturbed samples separated, on {len(u['seeds'])} identification runs the method never saw "
+            f"(seeds {u['seeds'][0]}-{u['seeds'][-1]}; {u['features']} state) | {_pct(PAPER['unperturbed_kept_rate'])} kept, "
+            f"{_pct(PAPER['perturbed_caught_rate'])} caught | kept {_pct(u['kept_rate']['mean'])} mean "
+            f"[{_pct(u['kept_rate']['min'])}, {_pct(u['kept_rate']['max'])}], caught {_pct(u['caught_rate']['mean'])} "
+            f"mean [{_pct(u['caught_rate']['min'])}, {_pct(u['caught_rate']['max'])}]; "
+            f"{u['datasets_beating_paper_on_both']} of {len(u['seeds'])} beat the paper on both rates |")
     if c is not None:
         kept = c["unperturbed_kept"] / c["unperturbed_total"]
         caught = (c["perturbed_total"] - c["perturbed_kept"]) / c["perturbed_total"]
         lines.append(
-            f"| C1 | perturbed samples separated (features: {s['classify']['features']}) | "
+            f"| C1 | the same, on this run's dataset (seed {seed}; seeds 0-7 were used for tuning) | "
             f"{PAPER['unperturbed_kept']}/{PAPER['unperturbed_total']} kept ({_pct(PAPER['unperturbed_kept_rate'])}), "
             f"{PAPER['perturbed_kept']}/{PAPER['perturbed_total']} perturbed kept ({_pct(PAPER['perturbed_caught_rate'])} caught) | "
             f"{c['unperturbed_kept']}/{c['unperturbed_total']} kept ({_pct(kept)}), "

@@ -75,8 +75,9 @@ def _figure(results):
 
 def execute(args: argparse.Namespace, progress: Progress) -> dict:
     names = feedforward_names(args.feedforward, RENDER_FEEDFORWARDS)
-    if not args.speed > 0:
-        raise UsageError(f"--speed must be positive, got {args.speed} rad/s")
+    if not 0 < args.speed <= 2.0:
+        raise UsageError(f"--speed must be in (0, 2] rad/s (faster leaves no constant-velocity stretch "
+                         f"over the range), got {args.speed}")
     cycles = args.cycles if args.cycles is not None else (1 if args.quick else 2)
     if cycles < 1:
         raise UsageError(f"--cycles must be at least 1, got {cycles}")

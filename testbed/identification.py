@@ -75,8 +75,9 @@ class IdentificationSamples:
     theta_dot: np.ndarray
     theta_ddot: np.ndarray
     tau: np.ndarray
-    tau_ext: np.ndarray
+    tau_ext: np.ndarray  # signed mean over each sample window, N m
     label: np.ndarray
+    tau_ext_abs: np.ndarray  # mean |tau_ext| over each window (what labels follow), N m
     meta: dict = field(default_factory=dict)
 
     def arrays(self) -> dict[str, np.ndarray]:
@@ -91,7 +92,8 @@ def downsample(traj: Trajectory, *, rate_hz: float = 20.0, filter_window: float 
     of the quantised load encoder; tau: the same smoother on the torque sensor, so all
     channels see the same delay (none: the filter is centred, identification is
     offline).  Each sample sits at the centre of its window; ``tau_ext`` is the
-    window's mean |tau_ext| (N m) and ``label`` follows from ``thresholds``.
+    window's mean tau_ext and ``tau_ext_abs`` its mean |tau_ext| (N m), from which
+    ``label`` follows with ``thresholds``.
     """
     dt = traj.dt
     per = int(round(1.0 / (rate_hz * dt)))
@@ -106,9 +108,11 @@ def downsample(traj: Trajectory, *, rate_hz: float = 20.0, filter_window: float 
     thdd = savgol_filter(traj.theta_meas, w, 3, deriv=2, delta=dt)
     tau = savgol_filter(traj.tau_meas, w, 3, deriv=0)
     idx = np.arange(n_win) * per + per // 2
-    ext = np.abs(traj.tau_ext[: n_win * per]).reshape(n_win, per).mean(axis=1)
+    windows = traj.tau_ext[: n_win * per].reshape(n_win, per)
+    ext_abs = np.abs(windows).mean(axis=1)
     meta = dict(rate_hz=rate_hz, filter="savgol cubic", filter_window_s=w * dt,
                 label_thresholds_Nm=dict(unperturbed=thresholds.unperturbed, perturbed=thresholds.perturbed),
-                tau_ext="mean |tau_ext| over each sample window (N m)")
+                tau_ext="signed mean of tau_ext over each sample window (N m); labels follow the mean |tau_ext|")
     return IdentificationSamples(t=traj.t[idx].copy(), theta=th[idx], theta_dot=thd[idx], theta_ddot=thdd[idx],
-                                 tau=tau[idx], tau_ext=ext, label=thresholds.label(ext), meta=meta)
+                                 tau=tau[idx], tau_ext=windows.mean(axis=1), label=thresholds.label(ext_abs),
+                                 tau_ext_abs=ext_abs, meta=meta)

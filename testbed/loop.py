@@ -177,6 +177,7 @@ def run(rig: Rig, controller: Controller, duration: float, *, seed: int = 0,
         u = loop(tau_des, tau_meas)
         ctrl[act] = u
         # --- plant parts MuJoCo cannot express: position/velocity-dependent dry friction
+        # (LoadFriction.level inlined: a method call here costs 5 % of the step rate)
         v = thd * fvs
         fl = (fc0 + fc1 * abs(fmgr * sin(th))) * (1.0 + fsr * exp(-v * v))
         floss[ld] = fl

@@ -84,13 +84,9 @@ class HandPerturbation:
             out += np.where(inside, e.amplitude * w, 0.0)
         return out
 
-    @property
-    def share(self) -> float:
-        """Fraction of [0, end of last episode] spent pushing (for summaries)."""
-        if not self.episodes:
-            return 0.0
-        end = self.episodes[-1].onset + self.episodes[-1].duration
-        return sum(e.duration for e in self.episodes) / end
+    def share_of(self, duration: float) -> float:
+        """Fraction of a run of ``duration`` s spent pushing (what :meth:`random` targets)."""
+        return sum(e.duration for e in self.episodes) / duration
 
 
 @dataclass(frozen=True)

@@ -68,14 +68,12 @@ class Rig:
         self.mgr = self.load_mass * g * float(np.linalg.norm(com - np.dot(com, self.axis) * self.axis))
         lever = d.xipos[ids.pad_body] - self.anchor
         self.contact_radius = float(np.linalg.norm(lever - np.dot(lever, self.axis) * self.axis))
-        self.load_inertia = self._load_inertia()
-        M = np.zeros((m.nv, m.nv))
-        mujoco.mj_fullM(m, d, M)
-        pair = [ids.motor_dof, ids.load_dof]
-        #: 2x2 joint-space inertia of (motor, load), kg m^2; constant for coaxial hinges
-        self.actuator_inertia = M[np.ix_(pair, pair)].copy()
+        self._refresh_inertia()
         self._lever0 = m.body_pos[ids.pad_body].copy()
         cfg = config or RigConfig()
+        if cfg.friction is not None and type(cfg.friction) is not LoadFriction:
+            # testbed.loop inlines LoadFriction.level in the 1 kHz step: a subclass's law would be ignored
+            raise TypeError("RigConfig.friction must be a LoadFriction (the loop inlines its law)")
         self.config = RigConfig(friction=cfg.friction or LoadFriction(mgr=self.mgr),
                                 sensors=cfg.sensors, torque_loop=cfg.torque_loop)
         # tau_ext = c . [force; torque] with the readings in the site frame: the sensor
@@ -102,26 +100,33 @@ class Rig:
         qm, ql = np.broadcast_arrays(np.asarray(theta_motor_dot, float), np.asarray(theta_dot, float))
         M = self.actuator_inertia
         rotor = 0.5 * M[0, 0] * qm ** 2 + M[0, 1] * qm * ql
-        return rotor + self.storage_energy(theta, theta_dot, theta_motor)
+        spring = 0.5 * self.k_spring * (np.asarray(theta_motor, float) - np.asarray(theta, float)) ** 2
+        return rotor + spring + self.storage_energy(theta, theta_dot)
 
-    def storage_energy(self, theta, theta_dot, theta_motor) -> np.ndarray:
-        """The physical part of the port's storage function, J: load kinetic, gravity, spring.
+    def storage_energy(self, theta, theta_dot) -> np.ndarray:
+        """The physical part of the port's storage function, J: load kinetic + gravity.
 
-        The rotor's kinetic energy is left out: under torque control the motor puts it
-        in and takes it out (it lies inside the torque source, not behind the port).
-        Counting it flags a passive impedance controller active by 0.05-0.07 J per
-        mallet strike, the energy the motor spends to make the rotor follow the load.
+        The storage of the load behind an ideal torque source (paper Section V: S =
+        1/2 M theta_dot^2 + V_g + the feedforward's potential).  The SEA's own energy,
+        rotor kinetic and spring, lies inside the torque source: the motor puts it in
+        and takes it out.  Counting the rotor's flags a passive impedance controller
+        active by 0.05-0.07 J per mallet strike; the torque loop's tracking error that
+        remains is what the verdict's tolerance absorbs (measured: 1e-4 J).
         """
         M = self.actuator_inertia
-        defl = np.asarray(theta_motor, float) - np.asarray(theta, float)
-        return (0.5 * M[1, 1] * np.asarray(theta_dot, float) ** 2 + 0.5 * self.k_spring * defl ** 2
-                + self.mgr * (1.0 - np.cos(theta)))
+        return 0.5 * M[1, 1] * np.asarray(theta_dot, float) ** 2 + self.mgr * (1.0 - np.cos(theta))
 
-    def _load_inertia(self) -> float:
-        """Load inertia about the axis, kg m^2 (from the joint-space mass matrix)."""
+    def _refresh_inertia(self) -> None:
+        """Load inertia and the 2x2 (motor, load) inertia, kg m^2, from the mass matrix.
+
+        Constant for coaxial hinges; recomputed after :meth:`clamp` changes an armature.
+        """
+        mujoco.mj_forward(self.model, self.data)
         M = np.zeros((self.model.nv, self.model.nv))
         mujoco.mj_fullM(self.model, self.data, M)  # mujoco 4: mjData.qM is gone
-        return float(M[self.ids.load_dof, self.ids.load_dof])
+        pair = [self.ids.motor_dof, self.ids.load_dof]
+        self.actuator_inertia = M[np.ix_(pair, pair)].copy()
+        self.load_inertia = float(M[self.ids.load_dof, self.ids.load_dof])
 
     def reset(self, theta: float = 0.0, theta_motor: float | None = None) -> None:
         """Home keyframe, load at rest at ``theta`` (rad).
@@ -194,6 +199,14 @@ class Rig:
         self.model.dof_armature[dof] = 1e9 if clamped else self._armature0[dof]
         # mujoco 4 caches the constant part of the mass matrix (dof_M0): recompute it
         mujoco.mj_setConst(self.model, self.data)
+        self._refresh_inertia()
+
+    @property
+    def theta_limits(self) -> tuple[float, float]:
+        """Joint limits of the load, rad (the range the state can reach)."""
+        j = self.model.dof_jntid[self.ids.load_dof]
+        lo, hi = self.model.jnt_range[j]
+        return (float(lo), float(hi)) if self.model.jnt_limited[j] else (-math.pi, math.pi)
 
     # -------------------------------------------------------------- readouts
     @property

@@ -9,7 +9,7 @@ from learning import (MIN_SAMPLES, Dataset, DatasetError, augmented_features,
                       load_dataset, make_features, nominal_features, save_dataset)
 
 
-def _arrays(n=40):
+def _arrays(n=48):
     t = np.arange(n) / 20.0
     return {"t": t, "theta": np.sin(t), "theta_dot": np.cos(t), "theta_ddot": -np.sin(t),
             "tau": 0.7 * np.sin(t)}
@@ -37,12 +37,12 @@ def test_foreign_dataset_without_optional_arrays(tmp_path):
     assert ds.tau_ext is None and ds.label is None and ds.meta == {}
     # meta may be absent altogether
     ds2 = load_dataset(_write(tmp_path / "nometa.npz", **_arrays()))
-    assert ds2.n_samples == 40
+    assert ds2.n_samples == 48
 
 
 def test_float_labels_accepted(tmp_path):
     a = _arrays()
-    p = _write(tmp_path / "f.npz", **a, label=np.tile([0.0, 1.0, -1.0, 0.0], 10))
+    p = _write(tmp_path / "f.npz", **a, label=np.tile([0.0, 1.0, -1.0, 0.0], 12))
     assert load_dataset(p).label.tolist()[:4] == [0, 1, -1, 0]
 
 
@@ -50,7 +50,7 @@ def test_features():
     ds = Dataset(**_arrays())
     Xn = nominal_features(ds)
     Xa = augmented_features(ds)
-    assert Xn.shape == (40, 3) and Xa.shape == (40, 4)
+    assert Xn.shape == (48, 3) and Xa.shape == (48, 4)
     np.testing.assert_array_equal(Xa[:, 3], np.sign(ds.theta_dot))
     np.testing.assert_array_equal(make_features(ds, "nominal"), Xn)
     with pytest.raises(ValueError, match="unknown feature_set"):
@@ -60,7 +60,7 @@ def test_features():
 @pytest.mark.parametrize("bad,match", [
     ("nan", r"'tau' has 2 non-finite"),
     ("inf", r"'theta' has 1 non-finite"),
-    ("unequal", r"'theta_dot' has 39"),
+    ("unequal", r"'theta_dot' has 47"),
     ("short", rf"at least {MIN_SAMPLES}"),
     ("missing", r"lacks required array\(s\) \['theta_ddot'\]"),
     ("2d", r"'theta' must be 1-D"),
@@ -84,7 +84,7 @@ def test_bad_arrays(tmp_path, bad, match):
     elif bad == "2d":
         a["theta"] = np.stack([a["theta"], a["theta"]], axis=1)
     elif bad == "label":
-        extra["label"] = np.full(40, 2.0)
+        extra["label"] = np.full(48, 2.0)
     elif bad == "meta":
         extra["meta"] = np.array("{not json")
     elif bad == "time":
@@ -118,7 +118,7 @@ def test_corrupted_npz(tmp_path):
 
 def test_pickled_object_array(tmp_path):
     a = _arrays()
-    a["tau"] = np.array([object()] * 40, dtype=object)
+    a["tau"] = np.array([object()] * 48, dtype=object)
     p = tmp_path / "pickled.npz"
     np.savez(p, **a)
     with pytest.raises(DatasetError, match="pickled object arrays"):

@@ -81,7 +81,7 @@ def test_passivity_recording_equals_computed_arrays(reproduced):
     proto = s["passivity"]["protocol"]
     strikes = tuple(MalletThrow(d["t"], d["speed"], d["side"]) for d in proto["strikes"][0])
     models = {"gp": (load_model(out / "classify" / "model.npz"), None)}
-    traj, pe, _ = passivity.passivity_run(Rig(), make_feedforward_for("gp", models), strikes,
+    traj, pe, _, _ = passivity.passivity_run(Rig(), make_feedforward_for("gp", models), strikes,
                                           proto["duration_s"], seed=0, tol=s["passivity"]["tol_J"])
     for entity, values in (("/power", pe.power), ("/energy", pe.energy)):
         t_ns, v = read_scalars(rrd, entity)

@@ -27,7 +27,7 @@ def test_paper_sized_dataset_with_labels(ident):
     assert np.allclose(np.diff(s.t), 0.05)
     share = np.mean(s.label == 1)
     assert 0.2 < share < 0.4  # DESIGN.md: pushed about 25-35 % of the time
-    assert 0.25 <= hand.share <= 0.35
+    assert 0.25 <= hand.share_of(16.5) <= 0.35
     assert np.all(np.isin(s.label, (-1, 0, 1)))
 
 
@@ -46,11 +46,21 @@ def test_filtered_derivatives_match_truth(ident):
 
 
 def test_labels_follow_the_force_sensor(ident):
-    _, traj, s, _ = ident
-    assert np.all(s.tau_ext[s.label == 0] < 0.02)
-    assert np.all(s.tau_ext[s.label == 1] > 0.05)
-    # perturbed samples really deviate from the unperturbed torque trend
-    assert np.mean(np.abs(s.tau_ext[s.label == 1])) > 0.1
+    """Labels against the 1 kHz force sensor, recomputed here from the trajectory."""
+    _, traj, s, hand = ident
+    per = 50
+    n = len(s.t)
+    ext_abs = np.abs(traj.tau_ext[: n * per]).reshape(n, per).mean(axis=1)
+    hand_abs = np.abs(traj.tau_hand[: n * per]).reshape(n, per).mean(axis=1)
+    # the force sensor agrees with what the hand applied (the 1 g pad aside)
+    assert np.max(np.abs(ext_abs - hand_abs)) < 2e-3
+    assert np.array_equal(s.label == 1, ext_abs > 0.05)
+    assert np.array_equal(s.label == 0, ext_abs < 0.02)
+    # every hand episode shows up as perturbed samples
+    for e in hand.episodes:
+        inside = (s.t > e.onset + 0.2) & (s.t < e.onset + e.duration - 0.2)
+        assert np.all(s.label[inside] == 1)
+    assert np.allclose(s.tau_ext, traj.tau_ext[: n * per].reshape(n, per).mean(axis=1))
 
 
 def test_same_seed_same_dataset_bit_for_bit(ident):

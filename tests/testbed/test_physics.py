@@ -148,6 +148,16 @@ def test_actuator_energy_equals_mujoco_energy(rig):
         mujoco.mj_forward(m, d)
         e0 = d.energy[0] + d.energy[1]  # reference: the parked mallet's constant potential
         assert rig.actuator_energy(theta, v, theta_m, vm) == pytest.approx(e_mj - e0, abs=1e-9)
-        # the storage leaves out exactly the rotor's kinetic energy
-        rotor = 0.5 * rig.actuator_inertia[0, 0] * vm ** 2
-        assert rig.storage_energy(theta, v, theta_m) == pytest.approx(e_mj - e0 - rotor, abs=1e-9)
+        # the storage leaves out exactly the SEA's internal energy: rotor motion, spring
+        internal = 0.5 * rig.actuator_inertia[0, 0] * vm ** 2 + 0.5 * rig.k_spring * (theta_m - theta) ** 2
+        assert rig.storage_energy(theta, v) == pytest.approx(e_mj - e0 - internal, abs=1e-9)
+
+
+def test_loop_applies_the_friction_law(rig):
+    """The 1 kHz loop inlines LoadFriction.level; it must be the same law at every step."""
+    hand = HandPerturbation.random(3.0, np.random.default_rng(2))
+    tr = run(rig, lambda t, th, thd: 2.0 * (0.8 * math.sin(2 * t) - th), 3.0, hand=hand)
+    law = rig.config.friction
+    expected = np.array([law.level(a, b) for a, b in zip(tr.theta, tr.theta_dot)])
+    assert np.allclose(tr.friction_level, expected, rtol=1e-12, atol=0)
+    assert np.ptp(tr.friction_level) > 0.05  # it really varied with position and speed
