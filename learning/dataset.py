@@ -256,7 +256,12 @@ def save_dataset(path: str | os.PathLike, dataset: Dataset) -> None:
     if dataset.label is not None:
         arrays["label"] = np.asarray(dataset.label, dtype=np.float64)  # contract: float arrays
     arrays["meta"] = np.array(json.dumps(dataset.meta))
-    fd, tmp = tempfile.mkstemp(prefix=".tmp_dataset_", suffix=".npz", dir=directory)
+    atomic_savez(path, arrays)
+
+
+def atomic_savez(path: str, arrays: dict) -> None:
+    """np.savez to a temporary name in the destination directory, then os.replace."""
+    fd, tmp = tempfile.mkstemp(prefix=".tmp_", suffix=".npz", dir=os.path.dirname(os.path.abspath(path)))
     try:
         with os.fdopen(fd, "wb") as fh:
             np.savez(fh, **arrays)

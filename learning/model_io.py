@@ -19,11 +19,11 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 import zipfile
 
 import numpy as np
 
+from .dataset import atomic_savez
 from .gp import GaussianProcess
 
 __all__ = ["save_model", "load_model", "ModelError", "MODEL_FORMAT", "MODEL_FORMAT_VERSION"]
@@ -64,16 +64,7 @@ def save_model(path: str | os.PathLike, gp: GaussianProcess, extra: dict | None 
         "y_scale": np.array(gp.y_scale_), "log_params": gp.log_params_,
         "meta": np.array(meta_text),
     }
-    fd, tmp = tempfile.mkstemp(prefix=".tmp_model_", suffix=".npz", dir=directory)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            np.savez(fh, **arrays)
-        os.chmod(tmp, 0o644)  # mkstemp makes 0600; a result file is for others to read
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    atomic_savez(path, arrays)
 
 
 def load_model(path: str | os.PathLike) -> GaussianProcess:
