@@ -253,8 +253,8 @@ class DisturbanceSEM:
     hyper_refit_iters : int or None
         Re-optimise the nominal GP's hyperparameters in the first this many
         iterations of each chain (None: ``burn_in``); later iterations keep them
-        and only refactorise on the new nominal set, so the post-burn-in draws are
-        a Markov chain at fixed Theta.
+        and only refactorise on the new nominal set, so after burn-in the kernel
+        hyperparameters are fixed (sigma_d is still refitted every iteration).
     hyper_max_samples : int
         Hyperparameters are optimised on a random subset of at most this many
         samples of the partition (seeded); the emissions always use the whole
@@ -316,7 +316,7 @@ class DisturbanceSEM:
 
     def _validate(self, X, y):
         if not (0.5 < float(self.pi) < 1.0):
-            raise ValueError(f"pi must lie in (0.5, 1), got {self.pi!r}; 0.9 is a good default")
+            raise ValueError(f"pi must lie in (0.5, 1), got {self.pi!r}; 0.95 (the default) suits 20 Hz data")
         if int(self.window) < 0:
             raise ValueError(f"window must be >= 0 samples, got {self.window!r}")
         if not (0 <= int(self.burn_in) < int(self.n_iter)):
