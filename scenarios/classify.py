@@ -126,6 +126,8 @@ def _fig5(ds: Dataset, res, path: Path):
             ax[1].plot(ds.t[m], ds.tau[m], "o", ms=3, color=c, label=f"ground truth {n} ({m.sum()})")
         wrong = ((ds.label == 0) & (lab == 1)) | ((ds.label == 1) & (lab == 0))
         ax[1].plot(ds.t[wrong], ds.tau[wrong], "kx", ms=6, label=f"misclassified ({wrong.sum()})")
+    else:
+        ax[1].plot(ds.t, ds.tau, "o", ms=3, color="0.6", label="no ground truth in this dataset")
     ax[1].set_ylabel("tau [N m]")
     ax[2].plot(ds.t, res.membership, lw=1, label="P(perturbed)")
     if ds.tau_ext is not None:
