@@ -30,3 +30,27 @@ def test_non_uniform_time_is_refused():
 def test_too_short_for_the_window_at_a_high_rate():
     with pytest.raises(DatasetError, match="needs at least 204"):
         sampling(_ds(np.arange(150) * 0.01))
+
+
+def test_classify_a_foreign_dataset_end_to_end(reproduced, tmp_path):
+    """Only the required arrays, no meta, no ground truth: models and figures, no confusion."""
+    import argparse
+    import json
+
+    from learning import load_dataset, load_model, save_dataset
+    from scenarios import classify
+    from scenarios.common import Progress
+
+    out, _ = reproduced
+    src = load_dataset(out / "identify" / "dataset.npz")
+    foreign = tmp_path / "other_rig.npz"
+    save_dataset(foreign, Dataset(t=src.t + 100.0, theta=src.theta, theta_dot=src.theta_dot,
+                                  theta_ddot=src.theta_ddot, tau=src.tau, meta={}))
+    args = argparse.Namespace(seed=0, out=tmp_path / "o", quick=True, model=None, dataset=foreign,
+                              features="augmented")
+    summary = classify.execute(args, Progress("test", enabled=False))
+    assert summary["confusion"] is None and summary["heldout_torque_rmse_Nm"] is None
+    assert json.loads((tmp_path / "o" / "summary.json").read_text())["samples"] == len(src.t)
+    gp = load_model(tmp_path / "o" / "model_sgn.npz")
+    assert gp.n_features_in_ == 4 and np.all(np.isfinite(gp.predict(gp.X_train_[:5], return_var=False)))
+    assert (tmp_path / "o" / "fig5_classification.png").is_file()
