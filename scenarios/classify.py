@@ -220,8 +220,11 @@ def execute(args: argparse.Namespace, progress: Progress) -> dict:
     # baselines on the same data and features
     X = make_features(ds, features)
     names = FEATURE_SETS[features]
-    single = SingleGPBaseline(feature_names=names).fit(X, ds.tau)
-    resid = ResidualThresholdBaseline(feature_names=names, window=rate["window_samples"]).fit(X, ds.tau)
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(1):  # as in DisturbanceSEM: one BLAS thread, same rounding on any machine
+        single = SingleGPBaseline(feature_names=names).fit(X, ds.tau)
+        resid = ResidualThresholdBaseline(feature_names=names, window=rate["window_samples"]).fit(X, ds.tau)
     baselines = {"single_gp_no_separation": single, "residual_threshold_2.5_sigma": resid}
 
     test, test_kind = _heldout_set(ds, args, progress)
