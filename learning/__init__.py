@@ -31,3 +31,6 @@ __all__ = [
     "SingleGPBaseline", "ResidualThresholdBaseline",
     "confusion", "Confusion", "heldout_rmse",
 ]
+from .kmodes import MultimodalSEM, ffbs_k_state  # noqa: E402  (K modes, paper Sec. IV)
+
+__all__ += ["MultimodalSEM", "ffbs_k_state"]
