@@ -13,18 +13,13 @@ from typing import Callable, Optional
 import numpy as np
 
 from .errors import GainError
-from .feedforward import Feedforward, NoFeedforward
+from .feedforward import Feedforward, NoFeedforward, _finite
 
 __all__ = ["ImpedanceController", "PDPositionController"]
 
 
 def _gain(value: float, what: str, *, positive: bool = False) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise GainError(f"{what} must be a number, got {value!r}") from None
-    if not math.isfinite(v):
-        raise GainError(f"{what} must be finite, got {v!r}")
+    v = _finite(value, what)
     if positive and v <= 0.0:
         raise GainError(f"{what} must be > 0, got {v}")
     if v < 0.0:

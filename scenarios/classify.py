@@ -20,7 +20,8 @@ import numpy as np
 from learning import (FEATURE_SETS, Dataset, DatasetError, ResidualThresholdBaseline, SingleGPBaseline,
                       classify, confusion, load_dataset, make_features, save_model)
 
-from .common import Progress, UsageError, prepare_out_dir, save_figure, versions, write_json
+from .cli import scenario_main
+from .common import Progress, prepare_out_dir, save_figure, versions, write_json
 from .recording import Recording
 
 NAME = "classify"
@@ -274,9 +275,7 @@ def execute(args: argparse.Namespace, progress: Progress) -> dict:
     return summary
 
 
-def main(argv: list[str] | None = None) -> int:
-    from .cli import run_scenario
-    return run_scenario(sys.modules[__name__], argv)
+main = scenario_main(__name__)
 
 
 if __name__ == "__main__":

@@ -14,7 +14,7 @@ from types import ModuleType
 
 from .common import Progress, UsageError
 
-__all__ = ["SCENARIOS", "main", "run_scenario"]
+__all__ = ["SCENARIOS", "main", "run_scenario", "scenario_main"]
 
 #: Scenario name -> module under scenarios/ (each is also ``python -m scenarios.NAME``).
 SCENARIOS = {
@@ -57,6 +57,14 @@ def run_scenario(module: ModuleType, argv: list[str] | None, *, progress: Progre
         print(f"sea run {module.NAME}: failed: {type(exc).__name__}: {exc}", file=sys.stderr)
         return 1
     return 0
+
+
+def scenario_main(module_name: str):
+    """The ``main(argv)`` of a scenario module, for ``python -m scenarios.NAME``."""
+    def main(argv: list[str] | None = None) -> int:
+        return run_scenario(sys.modules[module_name], argv)
+
+    return main
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -20,7 +20,8 @@ from learning import Dataset, save_dataset
 from testbed import (ExplorationReference, HandPerturbation, LabelThresholds, Rig, downsample,
                      run)
 
-from .common import Progress, UsageError, base_parser, prepare_out_dir, save_figure, versions, write_json
+from .cli import scenario_main
+from .common import Progress, UsageError, prepare_out_dir, save_figure, versions, write_json
 from .recording import Recording
 
 NAME = "identify"
@@ -156,9 +157,7 @@ def execute(args: argparse.Namespace, progress: Progress) -> dict:
     return summary
 
 
-def main(argv: list[str] | None = None) -> int:
-    from .cli import run_scenario
-    return run_scenario(sys.modules[__name__], argv)
+main = scenario_main(__name__)
 
 
 if __name__ == "__main__":

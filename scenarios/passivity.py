@@ -23,6 +23,7 @@ import numpy as np
 from controllers import port_energy_check
 from testbed import Rig, random_strikes, run
 
+from .cli import scenario_main
 from .common import Progress, UsageError, prepare_out_dir, save_figure, versions, write_json
 from .experiments import (PASSIVITY_FEEDFORWARDS, VISCOUS_BETA_HAT, add_feedforward_arguments,
                           controller_potential, feedforward_names, impedance, learned_models,
@@ -176,9 +177,7 @@ def execute(args: argparse.Namespace, progress: Progress) -> dict:
     return summary
 
 
-def main(argv: list[str] | None = None) -> int:
-    from .cli import run_scenario
-    return run_scenario(sys.modules[__name__], argv)
+main = scenario_main(__name__)
 
 
 if __name__ == "__main__":

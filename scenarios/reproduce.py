@@ -7,7 +7,6 @@ paper's (DESIGN.md section 1, claims C1-C7).
 from __future__ import annotations
 
 import argparse
-import os
 import time
 from pathlib import Path
 

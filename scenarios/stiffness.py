@@ -16,6 +16,7 @@ import numpy as np
 from controllers import rendered_stiffness
 from testbed import ProbeDrive, Rig, run
 
+from .cli import scenario_main
 from .common import Progress, UsageError, prepare_out_dir, save_figure, versions, write_json
 from .experiments import (RENDER_FEEDFORWARDS, add_feedforward_arguments, feedforward_names, impedance,
                           learned_models, make_feedforward_for)
@@ -116,9 +117,7 @@ def execute(args: argparse.Namespace, progress: Progress) -> dict:
     return summary
 
 
-def main(argv: list[str] | None = None) -> int:
-    from .cli import run_scenario
-    return run_scenario(sys.modules[__name__], argv)
+main = scenario_main(__name__)
 
 
 if __name__ == "__main__":

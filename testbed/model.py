@@ -53,6 +53,8 @@ class ModelIds:
     spring_tendon: int
     motor_actuator: int
     probe_eq: int
+    mallet_head_geom: int
+    striker_geom: int
 
 
 def _id(model: mujoco.MjModel, kind: str, name: str, path: str) -> int:
@@ -121,5 +123,7 @@ def load_model(path: str | os.PathLike | None = None) -> tuple[mujoco.MjModel, M
         spring_tendon=_id(model, "tendon", "spring", s),
         motor_actuator=_id(model, "actuator", "motor", s),
         probe_eq=_id(model, "equality", "probe_coupling", s),
+        mallet_head_geom=_id(model, "geom", "mallet_head", s),
+        striker_geom=_id(model, "geom", "striker", s),
     )
     return model, ids

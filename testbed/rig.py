@@ -15,7 +15,7 @@ import mujoco
 import numpy as np
 
 from .friction import LoadFriction
-from .model import ModelError, ModelIds, load_model
+from .model import ModelError, load_model
 from .sensors import SensorModel
 from .torque_loop import TorqueLoopGains
 
@@ -70,6 +70,8 @@ class Rig:
         self.contact_radius = float(np.linalg.norm(lever - np.dot(lever, self.axis) * self.axis))
         self._refresh_inertia()
         self._lever0 = m.body_pos[ids.pad_body].copy()
+        # centre distance of mallet head and striker at contact along the tangent (m)
+        self._strike_reach = float(m.geom_size[ids.mallet_head_geom][0] + m.geom_size[ids.striker_geom][0])
         cfg = config or RigConfig()
         if cfg.friction is not None and type(cfg.friction) is not LoadFriction:
             # testbed.loop inlines LoadFriction.level in the 1 kHz step: a subclass's law would be ignored
@@ -173,12 +175,10 @@ class Rig:
 
     def throw_mallet(self, speed: float, side: float = 1.0, standoff: float = 0.02) -> None:
         """Launch the mallet at the striker from ``side`` (+1: pushes towards +theta)."""
-        m, d, ids = self.model, self.data, self.ids
+        d, ids = self.data, self.ids
         theta = self.theta()
         tan = self.tangent(theta)
-        reach = float(m.geom_size[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "mallet_head")][0])
-        reach += float(m.geom_size[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "striker")][0])
-        start = self.data.xipos[ids.pad_body] - side * tan * (reach + standoff)
+        start = self.data.xipos[ids.pad_body] - side * tan * (self._strike_reach + standoff)
         a, v = ids.mallet_qpos, ids.mallet_dof
         # The free joint's position is the body frame; the head is at its origin.
         d.qpos[a:a + 3] = start

@@ -1,5 +1,4 @@
 """End-to-end: `sea reproduce --quick`, the paper's verdicts, files and recordings."""
-import argparse
 import json
 
 import numpy as np

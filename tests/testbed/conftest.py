@@ -1,11 +1,10 @@
 import mujoco
 import numpy as np
-import pytest
 
 
 def frictionless(rig):
     """Remove every friction and damping term from the rig's model, in place."""
-    m, ids = rig.model, rig.ids
+    m = rig.model
     m.dof_frictionloss[:] = 0.0
     m.dof_damping[:] = 0.0
     m.tendon_damping[:] = 0.0
@@ -34,10 +33,3 @@ def dominant_frequency(t, x):
     # linear interpolation of the crossing instants
     tc = t[idx] - x[idx] * (t[idx + 1] - t[idx]) / (x[idx + 1] - x[idx])
     return 0.5 / np.mean(np.diff(tc))
-
-
-@pytest.fixture
-def mjrig():
-    from testbed import Rig
-
-    return Rig()

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from testbed import Rig, TorqueLoop, TorqueLoopGains, run
+from testbed import TorqueLoop, TorqueLoopGains, run
 
 # Design (testbed/torque_loop.py): ~8 ms rise, <1 % overshoot on a clamped load.
 RISE_MAX_S = 0.012
