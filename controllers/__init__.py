@@ -7,13 +7,14 @@ P = tau_ext theta_dot in W flowing into the actuator system, energies in J.
 """
 from .errors import (ControllerError, ExpansionMismatchError, FeatureMismatchError,
                      GainError, SignalError, UnknownFeedforwardError)
-from .feedforward import (FEEDFORWARD_NAMES, AnalyticGravity, Feedforward,
+from .feedforward import (FEEDFORWARD_NAMES, AnalyticGravity, CoulombOvercompensation, Feedforward,
                           GPFeedforward, NoFeedforward, TabulatedFeedforward, ViscousOvercompensation,
                           evaluate_feedforward, make_feedforward)
 from .impedance import ImpedanceController, PDPositionController
-from .passivity import (ObserverResult, PassivityObserver, PassivityVerdict,
-                        cumulative_energy, passivity_observer, port_power,
-                        storage_check)
+from .guard import GUARD_NAMES, EnergyTank, TankHistory
+from .passivity import (IntervalVerdict, ObserverResult, PassivityObserver, PassivityVerdict,
+                        RingDownVerdict, cumulative_energy, interval_check, passivity_observer,
+                        port_power, ring_down_check, storage_check)
 from .potential import (erf_potential, expansion_potential, expansion_torque,
                         paper_potential_as_printed, potential_lower_bound,
                         validate_expansion)
@@ -21,12 +22,14 @@ from .potential import (erf_potential, expansion_potential, expansion_torque,
 __all__ = [
     "ControllerError", "ExpansionMismatchError", "FeatureMismatchError", "GainError",
     "SignalError", "UnknownFeedforwardError",
-    "FEEDFORWARD_NAMES", "AnalyticGravity", "Feedforward", "GPFeedforward", "TabulatedFeedforward",
+    "FEEDFORWARD_NAMES", "AnalyticGravity", "CoulombOvercompensation", "Feedforward", "GPFeedforward", "TabulatedFeedforward",
     "NoFeedforward", "ViscousOvercompensation", "evaluate_feedforward",
     "make_feedforward",
     "ImpedanceController", "PDPositionController",
-    "ObserverResult", "PassivityObserver", "PassivityVerdict", "cumulative_energy",
-    "passivity_observer", "port_power", "storage_check",
+    "GUARD_NAMES", "EnergyTank", "TankHistory",
+    "IntervalVerdict", "ObserverResult", "PassivityObserver", "PassivityVerdict", "RingDownVerdict",
+    "cumulative_energy", "interval_check", "passivity_observer", "port_power", "ring_down_check",
+    "storage_check",
     "erf_potential", "expansion_potential", "expansion_torque",
     "paper_potential_as_printed", "potential_lower_bound", "validate_expansion",
 ]

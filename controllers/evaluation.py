@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .passivity import PassivityVerdict, storage_check
+from .passivity import IntervalVerdict, PassivityVerdict, interval_check, storage_check
 
 __all__ = ["RenderedStiffness", "rms_over", "rendered_stiffness", "PortEnergy", "port_energy_check",
            "step_power", "step_energy"]
@@ -98,7 +98,10 @@ class PortEnergy:
     (:func:`step_power`); energy : J, E(t) = integral of P (:func:`step_energy`); storage : J, S(t) (physical energy plus the
     controller's potentials); margin : J, E(t) - (S(t) - S(0)), what was dissipated;
     actuator_power : W, tau theta_dot, the paper's power into the load from the
-    actuator (Fig. 10); verdict : :class:`PassivityVerdict`.
+    actuator (Fig. 10); verdict : :class:`PassivityVerdict` (from t = 0, and the
+    textbook form); interval : the dissipation inequality over every interval;
+    strict : the output-strict form with the damping the impedance law promises
+    (:func:`controllers.interval_check`).
     """
 
     power: np.ndarray
@@ -108,18 +111,25 @@ class PortEnergy:
     actuator_power: np.ndarray
     actuator_energy: np.ndarray
     verdict: PassivityVerdict
+    interval: IntervalVerdict
+    strict: IntervalVerdict
 
 
 def port_energy_check(t, tau_ext, theta_dot, physical_energy, controller_potential, tau_spring,
-                      *, tol: float, storage_lower_bound: float | None = None) -> PortEnergy:
-    """Storage-based passivity check of one run (DESIGN.md section 3).
+                      *, tol: float, storage_lower_bound: float | None = None, damping: float = 0.0,
+                      extra_storage=None) -> PortEnergy:
+    """Storage-based passivity checks of one run.
 
-    Passive iff E(t) >= S(t) - S(0) - tol for all t: the energy stored can only grow
-    by what the port supplied.  ``controller_potential`` is the controller's
-    potential U(theta) along the run (J), or None when it has none (a velocity
-    feedforward): then S is the physical energy alone, and energy the controller
-    injects shows up as a negative margin.  ``storage_lower_bound`` (J) is a bound
-    of S over the state space for the textbook form E(t) >= -(S(0) - bound).
+    The energy stored can only grow by what the port supplied: E(t2) - E(t1) >=
+    S(t2) - S(t1) - tol over every interval (``interval``), and by ``damping``
+    (N m s/rad, the damping the law promises) times integral theta_dot^2 less
+    (``strict``); ``verdict`` keeps the t = 0 form and the textbook bound.
+    ``controller_potential`` is the controller's potential U(theta) along the run
+    (J), or None when it has none: then S is the physical energy alone, and energy
+    the controller injects shows up as a negative margin.  ``extra_storage`` (J per
+    sample) adds a controller state's energy, e.g. an energy tank's level.
+    ``storage_lower_bound`` (J) is a bound of S over the state space for the
+    textbook form E(t) >= -(S(0) - bound).
     """
     t = np.asarray(t, float)
     P = step_power(tau_ext, theta_dot)
@@ -127,7 +137,11 @@ def port_energy_check(t, tau_ext, theta_dot, physical_energy, controller_potenti
     S = np.asarray(physical_energy, float).copy()
     if controller_potential is not None:
         S = S + np.asarray(controller_potential, float)
+    if extra_storage is not None:
+        S = S + np.asarray(extra_storage, float)
     margin = E - (S - S[0])
     Pa = step_power(tau_spring, theta_dot)
     verdict = storage_check(t, E, S, tol, storage_lower_bound=storage_lower_bound)
-    return PortEnergy(P, E, S, margin, Pa, step_energy(t, Pa), verdict)
+    interval = interval_check(t, E, S, tol)
+    strict = interval_check(t, E, S, tol, damping=damping, theta_dot=theta_dot)
+    return PortEnergy(P, E, S, margin, Pa, step_energy(t, Pa), verdict, interval, strict)

@@ -8,14 +8,21 @@ A feedforward is any callable object ``ff(theta, theta_dot) -> tau_ff`` with a
 * ``tau_ff`` load-side torque (N m, positive in the +theta direction) that the
   controller adds to its command.
 
-It also has a ``potential`` attribute: ``None`` when the torque depends on
-``theta_dot`` (then no potential exists and the passivity argument of Sec. V does
-not apply), otherwise a callable ``potential(theta: ndarray) -> ndarray`` (J) with
+Every feedforward splits into a position part and a residual,
 
-    U(theta) = -integral_0^theta tau_ff(s) ds,   so  tau_ff = -dU/dtheta,  U(0) = 0,
+    tau_ff(theta, theta_dot) = p(theta) + r(theta, theta_dot),
 
-which enters the closed-loop storage function. On this 1-DOF joint any function of
-theta has such a potential; for several joints that is not true in general.
+``position_part(theta) -> p`` (N m) and ``has_residual`` (False when r is
+identically 0).  ``potential`` is ``None`` or a callable
+``potential(theta: ndarray) -> ndarray`` (J), the potential of the position part,
+
+    U(theta) = -integral_0^theta p(s) ds,   so  p = -dU/dtheta,  U(0) = 0,
+
+which enters the closed-loop storage function.  The residual (the velocity- or
+sgn-dependent part: friction compensation) has no potential; the work it does is
+what a passivity verdict must see and what ``controllers.guard`` rations.  On this
+1-DOF joint any function of theta has a potential; for several joints that is not
+true in general.
 
 Feedforwards are called at the 1 kHz control rate from a Python loop, so the
 scalar paths use ``math`` and preallocated buffers rather than fresh numpy arrays.
@@ -37,6 +44,7 @@ __all__ = [
     "NoFeedforward",
     "AnalyticGravity",
     "ViscousOvercompensation",
+    "CoulombOvercompensation",
     "GPFeedforward",
     "TabulatedFeedforward",
     "FEEDFORWARD_NAMES",
@@ -45,21 +53,25 @@ __all__ = [
 ]
 
 FEEDFORWARD_NAMES: tuple[str, ...] = ("none", "analytic", "gp", "gp-sgn",
-                                      "viscous-overcomp")
+                                      "viscous-overcomp", "coulomb-overcomp")
 
 
 @runtime_checkable
 class Feedforward(Protocol):
     """Interface: ``ff(theta [rad], theta_dot [rad/s]) -> tau_ff [N m]``.
 
-    ``potential`` is ``None`` or a callable theta (rad, array) -> U (J) with
-    tau_ff = -dU/dtheta and U(0) = 0.
+    ``position_part(theta)`` is p(theta) (N m); ``has_residual`` says whether
+    tau_ff - p can be non-zero; ``potential`` is ``None`` or a callable theta (rad,
+    array) -> U (J) with p = -dU/dtheta and U(0) = 0.
     """
 
     name: str
+    has_residual: bool
     potential: Optional[Callable[[np.ndarray], np.ndarray]]
 
     def __call__(self, theta: float, theta_dot: float) -> float: ...
+
+    def position_part(self, theta: float) -> float: ...
 
 
 def _finite(value: Any, what: str) -> float:
@@ -76,8 +88,12 @@ class NoFeedforward:
     """tau_ff = 0 (name ``"none"``); its potential is identically zero."""
 
     name = "none"
+    has_residual = False
 
     def __call__(self, theta: float, theta_dot: float) -> float:
+        return 0.0
+
+    def position_part(self, theta: float) -> float:
         return 0.0
 
     def potential(self, theta: np.ndarray) -> np.ndarray:
@@ -101,6 +117,7 @@ class AnalyticGravity:
     """
 
     name = "analytic"
+    has_residual = False
 
     def __init__(self, mgr: float, mass_error: float = 0.10) -> None:
         self.mgr = _finite(mgr, "AnalyticGravity mgr (N m)")
@@ -115,6 +132,9 @@ class AnalyticGravity:
         self._gain = (1.0 + self.mass_error) * self.mgr
 
     def __call__(self, theta: float, theta_dot: float) -> float:
+        return self._gain * math.sin(theta)
+
+    def position_part(self, theta: float) -> float:
         return self._gain * math.sin(theta)
 
     def potential(self, theta: np.ndarray) -> np.ndarray:
@@ -133,11 +153,11 @@ class ViscousOvercompensation:
     beta_hat theta_dot^2 >= 0; once beta_hat exceeds the true viscous coefficient
     (0.01 N m s/rad here) plus the rendered damping, energy grows without bound. It
     exists so the passivity check can be shown to catch an active controller
-    (DESIGN.md: use a clearly active 0.3-0.5 N m s/rad). It has no potential.
+    (use a clearly active 0.3-0.5 N m s/rad).  All of it is residual: p = 0, U = 0.
     """
 
     name = "viscous-overcomp"
-    potential = None
+    has_residual = True
 
     def __init__(self, beta_hat: float = 0.4) -> None:
         self.beta_hat = _finite(beta_hat, "ViscousOvercompensation beta_hat (N m s/rad)")
@@ -149,8 +169,58 @@ class ViscousOvercompensation:
     def __call__(self, theta: float, theta_dot: float) -> float:
         return self.beta_hat * theta_dot
 
+    def position_part(self, theta: float) -> float:
+        return 0.0
+
+    def potential(self, theta: np.ndarray) -> np.ndarray:
+        """U(theta) = 0 J (the position part is zero)."""
+        return np.zeros_like(np.asarray(theta, dtype=float))
+
     def __repr__(self) -> str:
         return f"ViscousOvercompensation(beta_hat={self.beta_hat!r})"
+
+
+class CoulombOvercompensation:
+    """Gravity plus a Coulomb friction compensation c sgn(theta_dot) (name ``"coulomb-overcomp"``).
+
+    tau_ff = mgr sin(theta) + c sgn(theta_dot), sgn taken as 0 inside |theta_dot| <
+    ``sgn_deadband`` rad/s (as ``gp-sgn``: at rest the measured velocity is noise).
+    The position part is the gravity term (U = -mgr (1 - cos theta)); the residual
+    c sgn(theta_dot) injects c |theta_dot| W whenever the load moves.  With c above
+    the load's true dry friction (0.05-0.16 N m on the simulated rig) this is the
+    classic over-compensation that makes an interaction controller self-oscillate
+    (Bona and Indri 2005, "Friction compensation in robotics: an overview", IEEE
+    CDC-ECC); it exists so the passivity verdict can be shown to catch it.
+    """
+
+    name = "coulomb-overcomp"
+    has_residual = True
+
+    def __init__(self, mgr: float, c: float = 0.2, sgn_deadband: float = 0.02) -> None:
+        self.mgr = _finite(mgr, "CoulombOvercompensation mgr (N m)")
+        self.c = _finite(c, "CoulombOvercompensation c (N m)")
+        self.sgn_deadband = _finite(sgn_deadband, "sgn_deadband (rad/s)")
+        if self.c < 0.0 or self.mgr < 0.0 or self.sgn_deadband < 0.0:
+            raise GainError(f"CoulombOvercompensation needs mgr, c and sgn_deadband >= 0, got "
+                            f"mgr={self.mgr}, c={self.c}, sgn_deadband={self.sgn_deadband}")
+
+    def __call__(self, theta: float, theta_dot: float) -> float:
+        tau = self.mgr * math.sin(theta)
+        if theta_dot > self.sgn_deadband:
+            return tau + self.c
+        if theta_dot < -self.sgn_deadband:
+            return tau - self.c
+        return tau
+
+    def position_part(self, theta: float) -> float:
+        return self.mgr * math.sin(theta)
+
+    def potential(self, theta: np.ndarray) -> np.ndarray:
+        """U(theta) = -mgr (1 - cos theta) J, the gravity term's potential."""
+        return -self.mgr * (1.0 - np.cos(np.asarray(theta, dtype=float)))
+
+    def __repr__(self) -> str:
+        return f"CoulombOvercompensation(mgr={self.mgr!r}, c={self.c!r}, sgn_deadband={self.sgn_deadband!r})"
 
 
 class GPFeedforward:
@@ -166,13 +236,14 @@ class GPFeedforward:
       the Coulomb-friction feature of paper Sec. VI-C. sgn is taken as 0 inside
       |theta_dot| < ``sgn_deadband`` (rad/s): at rest the measured velocity is noise,
       and a raw sign would flip the friction compensation every sample (chatter,
-      and a torque that does work against the sensor noise). This feedforward
-      depends on theta_dot, so it has no potential and no passivity guarantee.
+      and a torque that does work against the sensor noise).  Its position part is
+      the deadband value (the branch average below); the rest, the learned Coulomb
+      band, is a residual with no potential and no passivity guarantee.
 
     ``expansion`` (optional, duck-typed: ``centers`` rad, ``weights`` N m,
     ``lengthscale`` rad, ``offset`` N m) describes the position-only mean as
-    offset + sum_i w_i exp(-(theta - c_i)^2 / (2 l^2)); for ``"gp"`` it provides
-    ``potential`` (erf form, ``controllers.potential``). With ``check_expansion`` the
+    offset + sum_i w_i exp(-(theta - c_i)^2 / (2 l^2)); it provides ``potential``
+    (erf form, ``controllers.potential``) of the position part. With ``check_expansion`` the
     constructor verifies at a few angles in +-1.5 rad that the expansion reproduces
     ``predict_one`` to ``expansion_atol`` N m, so a storage function can never be
     built from a model other than the one being run.
@@ -219,6 +290,7 @@ class GPFeedforward:
                 f"{'gp-sgn' if self.use_sgn else 'gp'} needs a model with {expected} "
                 f"input features but this one has {n_features}; {hint}")
         self.name = "gp-sgn" if self.use_sgn else "gp"
+        self.has_residual = self.use_sgn
         self.n_features = n_features
         self.sgn_deadband = _finite(sgn_deadband, "sgn_deadband (rad/s)")
         if self.sgn_deadband < 0.0:
@@ -237,19 +309,22 @@ class GPFeedforward:
         self.potential: Optional[Callable[[np.ndarray], np.ndarray]] = None
         if expansion is not None:
             self._expansion_params = validate_expansion(expansion)
-            if not self.use_sgn:
-                if check_expansion:
-                    self._check_expansion(float(expansion_atol))
-                self.potential = self._potential
+            if check_expansion:
+                self._check_expansion(float(expansion_atol))
+            self.potential = self._potential
+
+    def position_part(self, theta: float) -> float:
+        """p(theta) (N m): the value at theta_dot = 0 (for gp-sgn: inside the deadband)."""
+        return self(theta, 0.0)
 
     def _check_expansion(self, atol: float) -> None:
         thetas = np.linspace(-1.5, 1.5, 7)
-        from_model = np.array([self(float(th), 0.0) for th in thetas])
+        from_model = np.array([self.position_part(float(th)) for th in thetas])
         from_expansion = expansion_torque(thetas, *self._expansion_params)
         err = float(np.max(np.abs(from_model - from_expansion)))
         if not err <= atol:
             raise ExpansionMismatchError(
-                f"the kernel expansion does not reproduce predict_one at x = (theta, 0, 0): "
+                f"the kernel expansion does not reproduce the position part p(theta) = ff(theta, 0): "
                 f"max difference {err:.3g} N m over theta in [-1.5, 1.5] rad exceeds "
                 f"{atol:.3g} N m; export the expansion from the same model (and the same "
                 "length scale convention exp(-d^2/(2 l^2))), or pass check_expansion=False")
@@ -290,6 +365,7 @@ _FACTORIES: dict[str, tuple[type, dict[str, Any]]] = {
     "gp": (GPFeedforward, {"use_sgn": False}),
     "gp-sgn": (GPFeedforward, {"use_sgn": True}),
     "viscous-overcomp": (ViscousOvercompensation, {}),
+    "coulomb-overcomp": (CoulombOvercompensation, {}),
 }
 
 
@@ -299,7 +375,8 @@ def make_feedforward(name: str, **kwargs: Any) -> Feedforward:
     kwargs go to the constructor: ``analytic`` needs ``mgr`` (N m) and takes
     ``mass_error``; ``gp``/``gp-sgn`` need ``predict_one`` and ``n_features`` and take
     ``expansion``, ``sgn_deadband``, ``check_expansion``, ``expansion_atol``;
-    ``viscous-overcomp`` takes ``beta_hat`` (N m s/rad). ``use_sgn`` is implied by
+    ``viscous-overcomp`` takes ``beta_hat`` (N m s/rad); ``coulomb-overcomp`` needs
+    ``mgr`` (N m) and takes ``c`` (N m) and ``sgn_deadband``. ``use_sgn`` is implied by
     the name and may not be passed.
     """
     if name not in _FACTORIES:
@@ -354,6 +431,7 @@ class TabulatedFeedforward:
             raise GainError(f"bad table range {theta_range} / step {step} rad")
         self.exact = exact
         self.name = exact.name
+        self.has_residual = exact.has_residual
         self.potential = exact.potential
         self.sgn_deadband = exact.sgn_deadband
         self.use_sgn = exact.use_sgn
@@ -391,6 +469,15 @@ class TabulatedFeedforward:
             c = self._tm
         else:
             c = self._t0
+        dx = theta - self._grid[i]
+        return ((c[0][i] * dx + c[1][i]) * dx + c[2][i]) * dx + c[3][i]
+
+    def position_part(self, theta: float) -> float:
+        """p(theta) from the deadband table (class 0), N m."""
+        i = int((theta - self._lo) * self._inv_h)
+        if not 0 <= i < self._n:
+            return self.exact.position_part(theta)
+        c = self._t0
         dx = theta - self._grid[i]
         return ((c[0][i] * dx + c[1][i]) * dx + c[2][i]) * dx + c[3][i]
 

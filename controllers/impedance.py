@@ -71,6 +71,10 @@ class ImpedanceController:
                 "feedforward must be a callable ff(theta, theta_dot) -> N m with a "
                 "`name` attribute (see controllers.feedforward)")
         self.feedforward = feedforward
+        # a guard that watches the port (controllers.guard) gets the loop's measurements
+        observe = getattr(feedforward, "observe_port", None)
+        if observe is not None:
+            self.observe_port = observe
         self.n_saturated = 0
         self.last_tau_ff = 0.0
 
@@ -98,11 +102,12 @@ class ImpedanceController:
         return 0.5 * self.K_imp * d * d
 
     def total_potential(self, theta: np.ndarray) -> Optional[np.ndarray]:
-        """Controller potential (J): virtual spring plus feedforward potential.
+        """Controller potential (J): virtual spring plus the potential of the
+        feedforward's position part.
 
-        ``None`` when the feedforward has no potential (it depends on theta_dot, e.g.
-        ``gp-sgn`` or ``viscous-overcomp``): then no controller storage function of
-        this form exists.
+        ``None`` when the feedforward provides no potential (a GP feedforward built
+        without its kernel expansion, a user's callable).  The feedforward's residual
+        (``has_residual``) has no potential whatever: its work is not stored here.
         """
         ff_potential = getattr(self.feedforward, "potential", None)
         if ff_potential is None:

@@ -31,6 +31,10 @@ __all__ = [
     "PassivityObserver",
     "PassivityVerdict",
     "storage_check",
+    "IntervalVerdict",
+    "interval_check",
+    "RingDownVerdict",
+    "ring_down_check",
 ]
 
 
@@ -233,3 +237,128 @@ def storage_check(t: np.ndarray, port_energy: np.ndarray, storage: np.ndarray,
         textbook_min_margin=textbook_min,
         storage_lower_bound=s_lb,
     )
+
+
+@dataclass(frozen=True)
+class IntervalVerdict:
+    """The dissipation inequality checked over every interval of a run.
+
+    passive: max_violation <= tol;
+    max_violation: max over t1 <= t2 of [S(t2) - S(t1)] - [E(t2) - E(t1)]
+      + delta integral_t1^t2 theta_dot^2 (J); 0 when no interval violates it;
+    t1, t2: the worst interval (s);
+    damping: delta (N m s/rad), 0 for plain passivity, > 0 for output-strict;
+    tol: J.
+    """
+
+    passive: bool
+    max_violation: float
+    t1: float
+    t2: float
+    damping: float
+    tol: float
+
+
+def interval_check(t: np.ndarray, port_energy: np.ndarray, storage: np.ndarray, tol: float, *,
+                   damping: float = 0.0, theta_dot: Optional[np.ndarray] = None) -> IntervalVerdict:
+    """Dissipation inequality over every interval, in O(n).
+
+    Passive on the run iff for all t1 <= t2
+
+        S(t2) - S(t1) <= E(t2) - E(t1) - delta integral_t1^t2 theta_dot^2 dt + tol,
+
+    E the port energy (J), S the storage (J).  With delta = 0 this is Willems'
+    dissipation inequality for the supply rate tau_ext theta_dot (Willems 1972,
+    "Dissipative dynamical systems", Arch. Rational Mech. Anal. 45, eq. (2)), taken
+    over every interval rather than from t = 0 only: energy a run dissipated early
+    (a strike absorbed by friction) cannot hide energy injected later.  With delta >
+    0 it is output strict passivity with output theta_dot (Khalil, Nonlinear
+    Systems, 3rd ed., Def. 6.3: u y >= dS/dt + delta y^2): the loop must dissipate
+    at least delta theta_dot^2 beyond what it stores.  Take delta = B_imp, the
+    damping the impedance law promises.  Then a feedforward may spend the plant's
+    own friction and nothing of the promised damping, and a self-sustained
+    oscillation, which stores nothing new while integral theta_dot^2 grows without
+    bound, fails within a few periods however lossy the plant is (an OSP system
+    with a zero-state-observable storage is asymptotically stable, Khalil Lemma 6.7).
+
+    The violation is the largest drop of the margin m(t) = E(t) - (S(t) - S(0)) -
+    delta integral_0^t theta_dot^2: max_{t1 <= t2} m(t1) - m(t2), a running maximum.
+    ``theta_dot`` (rad/s) is needed when ``damping`` > 0; its integral uses the
+    trapezoid rule.
+    """
+    t = _time(t)
+    port_energy = _series(port_energy, "port_energy (J)")
+    storage = _series(storage, "storage (J)")
+    _same_length(t, port_energy, "port_energy (J)")
+    _same_length(t, storage, "storage (J)")
+    tol, damping = float(tol), float(damping)
+    if not (math.isfinite(tol) and tol >= 0.0):
+        raise SignalError(f"tol must be a finite energy >= 0 J, got {tol}")
+    if not (math.isfinite(damping) and damping >= 0.0):
+        raise SignalError(f"damping must be a finite N m s/rad >= 0, got {damping}")
+    margin = port_energy - (storage - storage[0])
+    if damping > 0.0:
+        if theta_dot is None:
+            raise SignalError("an output-strict check (damping > 0) needs theta_dot (rad/s)")
+        theta_dot = _series(theta_dot, "theta_dot (rad/s)")
+        _same_length(t, theta_dot, "theta_dot (rad/s)")
+        margin = margin - damping * cumulative_trapezoid(theta_dot * theta_dot, t, initial=0.0)
+    peak = np.maximum.accumulate(margin)
+    drop = peak - margin
+    k2 = int(np.argmax(drop))
+    k1 = int(np.argmax(margin[: k2 + 1]))
+    worst = float(drop[k2])
+    return IntervalVerdict(passive=bool(worst <= tol), max_violation=worst, t1=float(t[k1]),
+                           t2=float(t[k2]), damping=damping, tol=tol)
+
+
+@dataclass(frozen=True)
+class RingDownVerdict:
+    """A free ring-down (no contact): does the motion decay, and is energy ever made?
+
+    passive: ``dissipation.passive`` and (``decayed`` or damping == 0);
+    decayed: the kinetic energy stays below ``floor`` over the last ``window`` s;
+    settle_time: first time (s) after which the kinetic energy stays below
+      ``floor``, or None;
+    final_kinetic: max kinetic energy over the last ``window`` s (J);
+    dissipation: the output-strict interval check with the promised damping;
+    floor: J; window: s.
+    """
+
+    passive: bool
+    decayed: bool
+    settle_time: Optional[float]
+    final_kinetic: float
+    dissipation: IntervalVerdict
+    floor: float
+    window: float
+
+
+def ring_down_check(t: np.ndarray, port_energy: np.ndarray, storage: np.ndarray, kinetic: np.ndarray,
+                    theta_dot: np.ndarray, *, damping: float, tol: float, floor: float,
+                    window: float) -> RingDownVerdict:
+    """Verdict on a free ring-down from a displaced state.
+
+    Active when energy is made over some interval beyond the promised damping
+    (:func:`interval_check` with ``damping``), or, for a law that promises damping
+    (``damping`` > 0), when the kinetic energy (J) has not fallen below ``floor`` to
+    stay over the last ``window`` s: a law with delta > 0 cannot keep a free load
+    moving (integral theta_dot^2 would grow without bound), so motion that does not
+    decay is energy the loop makes.  A lossless system (damping 0, S constant)
+    keeps moving and is not active.
+    """
+    kinetic = _series(kinetic, "kinetic energy (J)")
+    t = _time(t)
+    _same_length(t, kinetic, "kinetic energy (J)")
+    if not (math.isfinite(floor) and floor > 0.0 and math.isfinite(window) and 0.0 < window < t[-1] - t[0]):
+        raise SignalError(f"floor must be > 0 J and window inside the run, got floor={floor}, window={window}")
+    diss = interval_check(t, port_energy, storage, tol, damping=damping, theta_dot=theta_dot)
+    above = np.flatnonzero(kinetic >= floor)
+    settle = None if above.size and above[-1] == t.size - 1 else (
+        float(t[above[-1] + 1]) if above.size else float(t[0]))
+    tail = t >= t[-1] - window
+    final = float(kinetic[tail].max())
+    decayed = final < floor
+    return RingDownVerdict(passive=bool(diss.passive and (decayed or diss.damping == 0.0)), decayed=bool(decayed),
+                           settle_time=settle, final_kinetic=final, dissipation=diss, floor=float(floor),
+                           window=float(window))

@@ -13,20 +13,36 @@ from pathlib import Path
 
 import numpy as np
 
-from controllers import (AnalyticGravity, FEEDFORWARD_NAMES, GPFeedforward, ImpedanceController,
-                         NoFeedforward, TabulatedFeedforward, ViscousOvercompensation)
+from controllers import (GUARD_NAMES, AnalyticGravity, CoulombOvercompensation, EnergyTank, FEEDFORWARD_NAMES,
+                         GPFeedforward, ImpedanceController, NoFeedforward, TabulatedFeedforward,
+                         ViscousOvercompensation)
 from testbed import Rig
 
 from .common import UsageError
 
 __all__ = ["RENDER_FEEDFORWARDS", "PASSIVITY_FEEDFORWARDS", "DESIGN_MGR", "ANALYTIC_MASS_ERROR",
-           "VISCOUS_BETA_HAT", "add_feedforward_arguments", "feedforward_names", "learned_models",
-           "make_feedforward_for", "controller_potential", "physical_energy"]
+           "VISCOUS_BETA_HAT", "COULOMB_C", "DESIGN_INERTIA", "TANK_CAPACITY", "TANK_EFFICIENCY",
+           "add_feedforward_arguments", "add_guard_argument", "feedforward_names", "guard_names",
+           "configurations", "check_guards", "RESIDUAL_FEEDFORWARDS", "learned_models", "make_feedforward_for", "guarded", "controller_potential",
+           "physical_energy", "overcomp_value"]
 
 RENDER_FEEDFORWARDS = ("none", "analytic", "gp", "gp-sgn")
-PASSIVITY_FEEDFORWARDS = RENDER_FEEDFORWARDS + ("viscous-overcomp",)
+PASSIVITY_FEEDFORWARDS = RENDER_FEEDFORWARDS + ("viscous-overcomp", "coulomb-overcomp")
+#: Feedforwards with a velocity-dependent residual (``has_residual``): what a guard wraps.
+RESIDUAL_FEEDFORWARDS = ("gp-sgn", "viscous-overcomp", "coulomb-overcomp")
 #: m g r from the design values (0.73 kg, 0.10 m), what a lab would compute by hand.
 DESIGN_MGR = 0.73 * 9.81 * 0.10
+#: Load inertia about the axis from the design values (models/actuator.xml), kg m^2.
+DESIGN_INERTIA = 7.8e-3
+#: Over-compensated Coulomb friction, N m: above the load's true dry friction near
+#: theta = 0 (0.05 N m, 0.065 N m static), so the loop self-oscillates.
+COULOMB_C = 0.2
+#: Energy tank (controllers.guard): capacity (and initial budget), J, and the share
+#: of the measured load-side dissipation it credits.  0.05 J keeps gp-sgn's
+#: transparency (stiffness line error 0.041 against 0.045 N m at 0.02 J) and lets a
+#: ring-down settle within 2 s (docs/passivity.md).
+TANK_CAPACITY = 0.05
+TANK_EFFICIENCY = 0.9
 #: A realistic parameter error of the hand-made model: 10 % on the mass.
 ANALYTIC_MASS_ERROR = 0.10
 #: Over-compensated viscous friction, N m s/rad: far above the true 0.01 + B_imp, so
@@ -43,6 +59,73 @@ def add_feedforward_arguments(p: argparse.ArgumentParser, allowed: tuple[str, ..
                    help="learned model on the nominal state (classify's model.npz); default: run classify first")
     p.add_argument("--gp-sgn-model", type=Path, default=None,
                    help="learned model on the augmented state (classify's model_sgn.npz)")
+
+
+def add_guard_argument(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--guard", default=None,
+                   help="passivity guard(s) for feedforwards with a velocity-dependent residual: none, tank, "
+                        "or a comma-separated list (default: each such feedforward with and without the energy "
+                        "tank, the guarded one reported as NAME+tank; position-only ones run unguarded)")
+
+
+#: What no --guard means: both, wherever a guard applies.
+DEFAULT_GUARDS = ("none", "tank")
+
+
+def guard_names(arg: str | None) -> tuple[str, ...]:
+    """Parse --guard (None: ``DEFAULT_GUARDS``); an unknown guard is a usage error listing the valid ones."""
+    if arg is None:
+        return DEFAULT_GUARDS
+    names = tuple(n.strip() for n in str(arg).split(",") if n.strip())
+    bad = [n for n in names if n not in GUARD_NAMES]
+    if bad or not names:
+        raise UsageError(f"unknown guard {', '.join(map(repr, bad)) or repr(arg)}; choose from: "
+                         f"{', '.join(GUARD_NAMES)} (or a comma-separated list)")
+    return names
+
+
+def overcomp_value(arg) -> float | None:
+    """Parse --overcomp (N m for coulomb-overcomp, N m s/rad for viscous-overcomp)."""
+    if arg is None:
+        return None
+    v = float(arg)
+    if not (np.isfinite(v) and v >= 0.0):
+        raise UsageError(f"--overcomp must be a finite number >= 0 (c in N m for coulomb-overcomp, beta_hat in "
+                         f"N m s/rad for viscous-overcomp), got {arg}")
+    return v
+
+
+def check_guards(names: tuple[str, ...], arg: str | None) -> None:
+    """A guard wraps only feedforwards with a residual; asking for one (``--guard``
+    given) when none of the chosen feedforwards has one is a usage error, raised
+    before anything runs."""
+    if arg is not None and "tank" in guard_names(arg) and not any(n in RESIDUAL_FEEDFORWARDS for n in names):
+        raise UsageError(f"--guard tank: {', '.join(names)} {'is' if len(names) == 1 else 'are'} position-only "
+                         "(a potential and nothing for a tank to guard); guard one of "
+                         f"{', '.join(RESIDUAL_FEEDFORWARDS)}, or use --guard none")
+
+
+def configurations(names: tuple[str, ...], guards: tuple[str, ...], models: dict, rig: Rig,
+                   overcomp: float | None = None) -> dict:
+    """Label -> factory of a fresh feedforward, for every name and guard asked for.
+
+    Position-only feedforwards run unguarded whatever ``guards`` says; the others
+    once per guard (``NAME`` and ``NAME+tank``).  Factories, because a guard has
+    state: every run gets a new one.
+    """
+    out = {}
+    for n in names:
+        if "none" in guards or n not in RESIDUAL_FEEDFORWARDS:
+            out[n] = lambda n=n: make_feedforward_for(n, models, overcomp=overcomp)
+        if "tank" in guards and n in RESIDUAL_FEEDFORWARDS:
+            out[f"{n}+tank"] = lambda n=n: guarded(make_feedforward_for(n, models, overcomp=overcomp), rig)
+    return out
+
+
+def guarded(ff, rig: Rig) -> EnergyTank:
+    """The energy-tank guard around ``ff`` with the load's design values."""
+    return EnergyTank(ff, dt=rig.dt, load_inertia=DESIGN_INERTIA, mgr=DESIGN_MGR, capacity=TANK_CAPACITY,
+                      efficiency=TANK_EFFICIENCY)
 
 
 def feedforward_names(arg: str, allowed: tuple[str, ...]) -> tuple[str, ...]:
@@ -92,8 +175,11 @@ def learned_models(args: argparse.Namespace, out: Path, names: tuple[str, ...], 
     return models
 
 
-def make_feedforward_for(name: str, models: dict, *, branch_evaluation: bool = True):
+def make_feedforward_for(name: str, models: dict, *, branch_evaluation: bool = True, overcomp: float | None = None):
     """The feedforward object for a name (the learned ones wrap the GP's fast path).
+
+    ``overcomp``: c (N m) of ``coulomb-overcomp`` or beta_hat (N m s/rad) of
+    ``viscous-overcomp`` instead of the defaults ``COULOMB_C``, ``VISCOUS_BETA_HAT``.
 
     ``branch_evaluation``: evaluate the GP on the data's motion branches at their
     median speed (``controllers.GPFeedforward``, ``branch_speed``) instead of the
@@ -104,14 +190,17 @@ def make_feedforward_for(name: str, models: dict, *, branch_evaluation: bool = T
     if name == "analytic":
         return AnalyticGravity(DESIGN_MGR, mass_error=ANALYTIC_MASS_ERROR)
     if name == "viscous-overcomp":
-        return ViscousOvercompensation(VISCOUS_BETA_HAT)
+        return ViscousOvercompensation(VISCOUS_BETA_HAT if overcomp is None else overcomp)
+    if name == "coulomb-overcomp":
+        return CoulombOvercompensation(DESIGN_MGR, COULOMB_C if overcomp is None else overcomp)
     gp = models[name][0]
     v = gp.branch_speed() if branch_evaluation else 0.0
     if name == "gp":
         expansion = gp.branch_average_expansion(v) if v > 0 else gp.position_expansion()
         exact = GPFeedforward(gp.predict_one, gp.n_features_in_, expansion=expansion, branch_speed=v)
-    else:
-        exact = GPFeedforward(gp.predict_one, gp.n_features_in_, use_sgn=True, branch_speed=v)
+    else:  # the position part is the deadband value: the branch average, or sgn = 0 when literal
+        expansion = gp.branch_average_expansion(v) if v > 0 else gp.position_expansion()
+        exact = GPFeedforward(gp.predict_one, gp.n_features_in_, expansion=expansion, use_sgn=True, branch_speed=v)
     # 1 kHz fast path: a spline table checked against the exact mean to 1e-9 N m
     return TabulatedFeedforward(exact)
 
@@ -124,9 +213,10 @@ def impedance(rig: Rig, K_imp: float, B_imp: float, theta_0: float, ff) -> Imped
 def controller_potential(ctrl: ImpedanceController, theta: np.ndarray) -> tuple[np.ndarray, bool]:
     """U(theta) of the controller along a run (J), and whether it includes the feedforward.
 
-    A feedforward that depends on theta_dot (gp-sgn, viscous-overcomp) has no
-    potential: then only the virtual spring's is counted, and whatever energy the
-    feedforward injects shows up as a negative passivity margin.
+    The feedforward's part is the potential of its position part; its residual
+    (gp-sgn's Coulomb band, the over-compensations) has none, so the energy it
+    injects shows up as a negative passivity margin.  A feedforward without a
+    potential (a user's callable) leaves only the virtual spring's.
     """
     theta = np.asarray(theta)
     total = ctrl.total_potential(theta)

@@ -1,74 +1,212 @@
-"""``sea run passivity``: impulse passivity under mallet strikes (paper Fig. 10).
+"""``sea run passivity``: is each impedance controller passive? (paper Fig. 10, Sec. VI)
 
-Impedance control (K_imp = 3.5, B_imp = 0.1 N m s/rad) with each feedforward while a
-rubber mallet strikes the contact site many times at random instants, sides and
-speeds (1-3 m/s).  Port power P = tau_ext theta_dot and energy E(t) = integral of P;
-the verdict is the storage form E(t) >= S(t) - S(0) - tol (DESIGN.md section 3), S
-the load's energy behind an ideal torque source (kinetic + gravity: the SEA's rotor
-and spring are inside the source, see ``testbed.Rig.storage_energy``) plus the
-controller's potential (virtual spring and, for ``gp``, the erf potential of the
-position-only feedforward, paper Section V with DESIGN.md section 4's correction).
-The textbook form E(t) >= -(S(0) - min S) is reported too, with min S bounded over
-the whole joint range, not the run.  ``viscous-overcomp`` (tau_ff = 0.4 theta_dot,
-far above the true 0.01) must come out active; ``gp`` passive on every sequence.
+Impedance control (K_imp = 3.5, B_imp = 0.1 N m s/rad) with each feedforward, each
+feedforward with a residual also behind the energy-tank guard (``NAME+tank``), in
+three kinds of run (docs/passivity.md):
+
+* mallet strikes: many random strike sequences (speeds 1-3 m/s);
+* a wall: a stiff one-sided spring-damper pushes the load slowly to +1 rad, lets go,
+  then to -1 rad, lets go; the port energy is measured at the contact;
+* free ring-downs from displaced states and speeds, nothing touching the load.
+
+On each run, with E(t) the port energy (tau_ext theta_dot integrated) and S(t) the
+storage (the load's kinetic and gravity energy behind an ideal torque source, the
+virtual spring, the potential of the feedforward's position part, and a guard's
+tank), two interval checks (``controllers.interval_check``): the dissipation
+inequality S(t2) - S(t1) <= E(t2) - E(t1) + tol over every interval, and its
+output-strict form with half the damping the law promises, B_imp / 2 integral
+theta_dot^2 less (the other half is the torque loop's margin, ``STRICT_SHARE``).  A ring-down must also decay.  The verdict is passive only when every check
+on every run passes, and the summary says which failed.  The t = 0 form and the
+textbook bound of the earlier verdict are kept in the summary for comparison.
+
+C7: on the wall run the position-only ``gp`` is checked again with wrong storage
+potentials (the paper's printed formula, the sign-flipped erf potential, none):
+the correct erf potential must pass and each wrong one fail.
 """
 from __future__ import annotations
 
 import argparse
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from controllers import port_energy_check
-from testbed import Rig, random_strikes, run
+from controllers import (TankHistory, erf_potential, paper_potential_as_printed, port_energy_check,
+                         ring_down_check, validate_expansion)
+from controllers.evaluation import PortEnergy
+from testbed import Rig, Trajectory, Wall, random_strikes, run
 
 from .cli import scenario_main
 from .common import Progress, UsageError, prepare_out_dir, save_figure, versions, write_json
-from .experiments import (PASSIVITY_FEEDFORWARDS, VISCOUS_BETA_HAT, add_feedforward_arguments,
-                          controller_potential, feedforward_names, impedance, learned_models,
-                          make_feedforward_for, physical_energy)
+from .experiments import (COULOMB_C, PASSIVITY_FEEDFORWARDS, TANK_CAPACITY, TANK_EFFICIENCY, VISCOUS_BETA_HAT,
+                          add_feedforward_arguments, add_guard_argument, check_guards, configurations,
+                          controller_potential, feedforward_names, guard_names, impedance, learned_models,
+                          overcomp_value, physical_energy)
 from .recording import Recording
 
 NAME = "passivity"
-__all__ = ["NAME", "add_arguments", "execute", "main", "passivity_run", "TOL"]
+__all__ = ["NAME", "add_arguments", "execute", "main", "passivity_run", "wall_schedule", "ring_down",
+           "c7_check", "PassivityRun", "TOL", "RING_DOWN_STATES", "STRICT_SHARE"]
 
 K_IMP, B_IMP = 3.5, 0.1
 #: J. Absorbs the torque loop's lag behind tau_des during a strike (the controller's
-#: potential assumes tau_des is applied exactly) and trapezoid integration error.
+#: potential assumes tau_des is applied exactly) and the integration error.
 TOL = 0.01
+#: The output-strict checks ask for this share of B_imp: the SEA's torque loop lags
+#: tau_des by a few ms, which costs about 0.02 N m s/rad of the promised 0.1 at the
+#: 3.4 Hz mode and more at impact speeds (measured: with no feedforward, released
+#: by the wall from 1 rad at 15 rad/s, the loop falls 0.04 J short of the full
+#: B_imp over 65 ms and passes at half of it by 0.4 J; docs/passivity.md).
+STRICT_SHARE = 0.5
+#: Free ring-downs: (theta_0 rad, theta_dot_0 rad/s), each RING_DOWN_S long.
+RING_DOWN_STATES = ((0.2, 0.0), (0.5, 0.0), (-0.3, 1.5), (0.0, -3.0))
+RING_DOWN_S = 6.0
+#: A ring-down has decayed when the load's kinetic energy stays below RING_FLOOR J
+#: over the last RING_WINDOW s (1e-5 J: 0.05 rad/s; a self-oscillation here carries
+#: 1e-3 J or more).
+RING_FLOOR, RING_WINDOW = 1e-5, 1.0
+#: The wall: 200 N m/rad, 0.5 N m s/rad, pushing at 0.3 rad/s to +-1 rad.
+WALL_DEPTH, WALL_SPEED = 1.0, 0.3
+
+
+@dataclass(frozen=True)
+class PassivityRun:
+    """One run: trajectory, port energy with its verdicts, the guard's history (or
+    None), and the number of saturated steps."""
+
+    traj: Trajectory
+    energy: PortEnergy
+    tank: TankHistory | None
+    saturated: int
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     add_feedforward_arguments(p, PASSIVITY_FEEDFORWARDS)
+    add_guard_argument(p)
+    p.add_argument("--overcomp", default=None,
+                   help=f"c in N m for coulomb-overcomp (default {COULOMB_C}) and beta_hat in N m s/rad for "
+                        f"viscous-overcomp (default {VISCOUS_BETA_HAT})")
     p.add_argument("--strikes", type=int, default=None, help="strikes per sequence (default 24, --quick 8)")
     p.add_argument("--sequences", type=int, default=None,
-                   help="independent random strike sequences per feedforward (default 3, --quick 2)")
+                   help="independent random strike sequences per feedforward (default 10, --quick 3)")
     p.add_argument("--tol", type=float, default=TOL, help=f"passivity tolerance in J (default {TOL})")
 
 
-def passivity_run(rig: Rig, ff, strikes, duration: float, *, seed: int = 0, tol: float = TOL,
-                  K_imp: float = K_IMP, B_imp: float = B_IMP):
-    """One strike sequence; returns (trajectory, PortEnergy, potential_includes_feedforward, n_saturated)."""
+def passivity_run(rig: Rig, ff, duration: float, *, strikes=(), wall: Wall | None = None, theta0: float = 0.0,
+                  theta_dot0: float = 0.0, seed: int = 0, tol: float = TOL, K_imp: float = K_IMP,
+                  B_imp: float = B_IMP) -> PassivityRun:
+    """One run under impedance control with ``ff`` and its passivity checks."""
     ctrl = impedance(rig, K_imp, B_imp, 0.0, ff)
-    traj = run(rig, ctrl, duration, seed=seed, mallet=strikes)
-    U, with_ff = controller_potential(ctrl, traj.theta)
-    # S >= min of the controller potential over the joint range (the physical part is >= 0)
+    traj = run(rig, ctrl, duration, seed=seed, mallet=strikes, wall=wall, theta0=theta0, theta_dot0=theta_dot0)
+    U, _ = controller_potential(ctrl, traj.theta)
+    history = ff.history() if hasattr(ff, "history") else None
+    tank = None if history is None else history.tank
+    # S >= min of the controller's potential over the joint range (the physical part is >= 0)
     lo, hi = rig.theta_limits
     U_range, _ = controller_potential(ctrl, np.linspace(lo, hi, 2001))
-    pe = port_energy_check(traj.t, traj.tau_ext, traj.theta_dot, physical_energy(rig, traj), U,
-                           traj.tau_spring, tol=tol, storage_lower_bound=min(0.0, float(U_range.min())))
+    bound = min(0.0, float(U_range.min())) + (0.0 if tank is None else min(0.0, float(tank.min())))
+    pe = port_energy_check(traj.t, traj.tau_ext, traj.theta_dot, physical_energy(rig, traj), U, traj.tau_spring,
+                           tol=tol, storage_lower_bound=bound, damping=STRICT_SHARE * B_imp, extra_storage=tank)
     saturated = int(np.count_nonzero(np.abs(traj.u) >= rig.tau_max)) + ctrl.n_saturated
-    return traj, pe, with_ff, saturated
+    return PassivityRun(traj, pe, history, saturated)
 
 
-def _figures(runs, out):
+def wall_schedule(rig: Rig) -> Wall:
+    """Push to +WALL_DEPTH, release, push to -WALL_DEPTH, release (12 s)."""
+    leg = dict(speed=WALL_SPEED, hold=0.3, after=2.0)
+    return (Wall.push_and_release(rig.dt, side=-1.0, start=-0.1, depth=WALL_DEPTH, **leg)
+            + Wall.push_and_release(rig.dt, side=1.0, start=0.1, depth=-WALL_DEPTH, **leg))
+
+
+def ring_down(rig: Rig, ff, theta0: float, theta_dot0: float, *, tol: float = TOL):
+    """A free ring-down; returns (PassivityRun, RingDownVerdict)."""
+    pr = passivity_run(rig, ff, RING_DOWN_S, theta0=theta0, theta_dot0=theta_dot0, tol=tol)
+    tr = pr.traj
+    kinetic = 0.5 * rig.load_inertia * tr.theta_dot ** 2
+    v = ring_down_check(tr.t, pr.energy.energy, pr.energy.storage, kinetic, tr.theta_dot, damping=STRICT_SHARE * B_IMP,
+                        tol=tol, floor=RING_FLOOR, window=RING_WINDOW)
+    return pr, v
+
+
+def c7_check(rig: Rig, gp, pr: PassivityRun, tol: float) -> dict:
+    """The wall run of ``gp`` checked with the correct and three wrong storage potentials."""
+    from controllers import interval_check
+
+    expansion = gp.branch_average_expansion(gp.branch_speed())
+    centers, weights, ls, offset = validate_expansion(expansion)
+    th = pr.traj.theta
+    spring = 0.5 * K_IMP * th ** 2
+    physical = physical_energy(rig, pr.traj)
+    correct = erf_potential(th, centers, weights, ls, offset)
+    sigma_y = float(gp.sigma_y_ * gp.y_scale_)
+    printed = paper_potential_as_printed(th, centers, weights, ls, sigma_y)
+    variants = {"erf (correct)": correct, "paper as printed": printed - printed[0],
+                "sign-flipped": -correct, "none": np.zeros_like(th)}
+    out = {}
+    for name, U in variants.items():
+        v = interval_check(pr.traj.t, pr.energy.energy, physical + spring + U, tol)
+        out[name] = dict(passive=v.passive, max_violation_J=v.max_violation, worst_interval_s=[v.t1, v.t2],
+                         max_abs_potential_J=float(np.max(np.abs(U))))
+    return out
+
+
+def _verdict(strike_runs, wall_run, rings) -> dict:
+    checks = {
+        "strikes: dissipation over every interval": all(r.energy.interval.passive for r in strike_runs),
+        "strikes: output-strict with B_imp / 2": all(r.energy.strict.passive for r in strike_runs),
+        "wall: dissipation over every interval": wall_run.energy.interval.passive,
+        "wall: output-strict with B_imp / 2": wall_run.energy.strict.passive,
+        "ring-down: decays, no energy made": all(v.passive for _, v in rings),
+    }
+    failed = [k for k, ok in checks.items() if not ok]
+    return dict(passive=not failed, decided_by=failed or ["every check passed"], checks=checks)
+
+
+def _metrics(strike_runs, wall_run, rings) -> dict:
+    verdicts = [r.energy.verdict for r in strike_runs]
+    out = _verdict(strike_runs, wall_run, rings)
+    out.update(
+        max_interval_violation=max(r.energy.interval.max_violation for r in strike_runs),
+        max_strict_violation=max(r.energy.strict.max_violation for r in strike_runs),
+        min_energy=min(v.min_energy for v in verdicts),
+        min_margin=min(v.min_margin for v in verdicts),
+        t0_passive=all(v.passive for v in verdicts),
+        textbook_passive=all(v.textbook_passive for v in verdicts),
+        textbook_min_margin=min(v.textbook_min_margin for v in verdicts),
+        storage_lower_bound=verdicts[0].storage_lower_bound,
+        per_sequence=[dict(passive=r.energy.interval.passive and r.energy.strict.passive,
+                           interval_violation=r.energy.interval.max_violation,
+                           strict_violation=r.energy.strict.max_violation,
+                           t0_min_margin=r.energy.verdict.min_margin,
+                           worst_interval_s=[r.energy.strict.t1, r.energy.strict.t2]) for r in strike_runs],
+        wall=dict(interval_violation=wall_run.energy.interval.max_violation,
+                  strict_violation=wall_run.energy.strict.max_violation,
+                  max_abs_theta=float(np.max(np.abs(wall_run.traj.theta)))),
+        ring_down=[dict(theta_0=th0, theta_dot_0=thd0, passive=v.passive, decayed=v.decayed,
+                        settle_time_s=v.settle_time, final_kinetic_J=v.final_kinetic,
+                        strict_violation=v.dissipation.max_violation,
+                        rms_theta_dot_last_s=float(np.sqrt(np.mean(pr.traj.theta_dot[pr.traj.t >= RING_DOWN_S - 1] ** 2))))
+                   for (th0, thd0), (pr, v) in zip(RING_DOWN_STATES, rings)],
+        saturated_steps=[r.saturated for r in strike_runs],
+        max_abs_theta=max(float(np.max(np.abs(r.traj.theta))) for r in strike_runs),
+        warnings=[r.traj.meta["warnings"] for r in strike_runs])
+    tanks = [r.tank for r in strike_runs if r.tank is not None]
+    if tanks:
+        out["guard"] = dict(kind="tank", capacity_J=TANK_CAPACITY, efficiency=TANK_EFFICIENCY,
+                            min_tank_J=min(float(h.tank.min()) for h in tanks),
+                            mean_scale=float(np.mean([h.scale.mean() for h in tanks])))
+    return out
+
+
+def _figures(runs, walls, rings, c7, out):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     name = "gp" if "gp" in runs else next(iter(runs))
-    traj, pe, _, _ = runs[name][0]
+    pr = runs[name][0]
+    traj, pe = pr.traj, pr.energy
     fig, ax = plt.subplots(3, 1, figsize=(10, 8), sharex=True)
     ax[0].plot(traj.t, traj.tau_ext, lw=0.8, color="k")
     ax[0].set_ylabel("tau_ext [N m]")
@@ -81,29 +219,92 @@ def _figures(runs, out):
     ax[2].plot(traj.t, pe.margin, label="dissipated E - (S - S(0))")
     ax[2].set_ylabel("energy [J]")
     ax[2].set_xlabel("time [s]")
+    for a in ax[1:]:
+        a.legend(fontsize=8, loc="upper left")
     for a in ax:
         a.grid(alpha=0.3)
-        a.legend(fontsize=8, loc="upper left") if a is not ax[0] else None
     save_figure(fig, out / "passivity.png")
 
+    # the output-strict margin: any drop below its running maximum is energy the loop made
     fig, ax = plt.subplots(figsize=(10, 4.5))
-    for n, seqs in runs.items():
-        for k, (tr, p, _, _) in enumerate(seqs):
-            ax.plot(tr.t, p.margin, lw=1, color=f"C{list(runs).index(n)}", label=n if k == 0 else None)
-    ax.axhline(-runs[name][0][1].verdict.tol, color="r", ls="--", lw=1, label="-tol")
-    ax.set_yscale("symlog", linthresh=0.05)
+    for i, (n, seqs) in enumerate(runs.items()):
+        r = seqs[0]
+        tr = r.traj
+        m = r.energy.margin - STRICT_SHARE * B_IMP * np.concatenate([[0.0], np.cumsum(0.5 * (tr.theta_dot[1:] ** 2 + tr.theta_dot[:-1] ** 2) * np.diff(tr.t))])
+        ax.plot(tr.t, m - np.maximum.accumulate(m), lw=1, color=f"C{i % 10}",
+                ls="-" if "+" not in n else "--", label=f"{n}: worst {r.energy.strict.max_violation:.3f} J")
+    ax.axhline(-TOL, color="r", ls=":", lw=1, label="-tol")
+    ax.set_yscale("symlog", linthresh=0.01)
     ax.set_xlabel("time [s]")
-    ax.set_ylabel("E(t) - (S(t) - S(0)) [J]")
-    ax.set_title("Passivity margin per feedforward, every strike sequence (negative = active)")
+    ax.set_ylabel("margin below its running max [J]")
+    ax.set_title("Output-strict margin E - dS - B_imp/2 int theta_dot^2, first strike sequence (below -tol = active)")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=7, ncol=2)
     save_figure(fig, out / "passivity_margins.png")
 
+    fig, ax = plt.subplots(2, 1, figsize=(10, 7), sharex=True)
+    for i, (n, rr_) in enumerate(rings.items()):
+        pr, v = rr_[0]
+        ls = "-" if "+" not in n else "--"
+        ax[0].plot(pr.traj.t, pr.traj.theta, lw=1, ls=ls, color=f"C{i % 10}",
+                   label=f"{n}: {'decays' if v.decayed else 'does not decay'}")
+        ax[1].plot(pr.traj.t, np.maximum(pr.energy.storage - pr.energy.storage.min(), 1e-9), lw=1, ls=ls,
+                   color=f"C{i % 10}")
+    th0, thd0 = RING_DOWN_STATES[0]
+    ax[0].set_title(f"Free ring-down from theta = {th0} rad, theta_dot = {thd0} rad/s (no contact)")
+    ax[0].set_ylabel("theta [rad]")
+    ax[1].set_yscale("log")
+    ax[1].set_ylabel("S(t) - min S [J]")
+    ax[1].set_xlabel("time [s]")
+    ax[0].legend(fontsize=7, ncol=2)
+    for a in ax:
+        a.grid(alpha=0.3)
+    save_figure(fig, out / "ringdown.png")
 
-def _record(path, runs):
+    guarded = [n for n in runs if runs[n][0].tank is not None]
+    if guarded:
+        fig, ax = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
+        for i, n in enumerate(guarded):
+            r = runs[n][0]
+            ax[0].plot(r.traj.t, r.tank.tank, lw=1, color=f"C{i}", label=n)
+            ax[1].plot(r.traj.t, r.tank.scale, lw=0.8, color=f"C{i}")
+        ax[0].axhline(TANK_CAPACITY, color="k", ls=":", lw=1, label="capacity")
+        ax[0].set_ylabel("tank [J]")
+        ax[0].set_title("Energy tank during the first strike sequence")
+        ax[1].set_ylabel("residual scale alpha")
+        ax[1].set_xlabel("time [s]")
+        ax[0].legend(fontsize=8)
+        for a in ax:
+            a.grid(alpha=0.3)
+        save_figure(fig, out / "tank.png")
+
+    if c7 is not None:
+        wr, checks = c7
+        fig, ax = plt.subplots(2, 1, figsize=(10, 6))
+        ax[0].plot(wr.traj.t, wr.traj.theta, color="k", lw=1, label="theta")
+        ax[0].plot(wr.traj.t, np.where(wr.traj.tau_wall != 0, wr.traj.theta, np.nan), color="r", lw=2,
+                   label="in contact with the wall")
+        ax[0].set_ylabel("theta [rad]")
+        ax[0].set_xlabel("time [s]")
+        ax[0].set_title("C7: the wall pushes the load to +-1 rad and lets go (gp feedforward)")
+        ax[0].legend(fontsize=8)
+        for name, d in checks.items():
+            ax[1].bar(name, d["max_violation_J"], color="g" if d["passive"] else "r")
+        ax[1].axhline(TOL, color="k", ls=":", label="tol")
+        ax[1].set_ylabel("worst interval violation [J]")
+        ax[1].legend(fontsize=8)
+        for a in ax:
+            a.grid(alpha=0.3)
+        ax[1].set_xlabel("storage potential used (green: passes, red: fails)")
+        fig.tight_layout()
+        save_figure(fig, out / "c7_wall.png")
+
+
+def _record(path, runs, walls):
     rec = Recording("sea-passivity")
     name = "gp" if "gp" in runs else next(iter(runs))
-    traj, pe, _, _ = runs[name][0]
+    r = runs[name][0]
+    traj, pe = r.traj, r.energy
     rec.scalars("/power", traj.t, pe.power, name=f"port power ({name})")
     rec.scalars("/energy", traj.t, pe.energy, name=f"port energy ({name})")
     rec.scalars("/storage", traj.t, pe.storage - pe.storage[0], name="S(t) - S(0)")
@@ -112,10 +313,19 @@ def _record(path, runs):
     rec.scalars("/tau", traj.t, traj.tau_meas, name="spring torque (sensor)")
     rec.scalars("/tau_ext", traj.t, traj.tau_ext, name="tau_ext (force sensor)")
     for n, seqs in runs.items():
-        tr, p, _, _ = seqs[0]
+        tr, p = seqs[0].traj, seqs[0].energy
         rec.scalars(f"/feedforward/{n}/power", tr.t, p.power, name=f"power ({n})")
         rec.scalars(f"/feedforward/{n}/energy", tr.t, p.energy, name=f"energy ({n})")
         rec.scalars(f"/feedforward/{n}/margin", tr.t, p.margin, name=f"margin ({n})")
+    guarded = [n for n in runs if runs[n][0].tank is not None]
+    if guarded:
+        g = "gp-sgn+tank" if "gp-sgn+tank" in guarded else guarded[0]
+        h, tr = runs[g][0].tank, runs[g][0].traj
+        rec.scalars("/guard/tank", tr.t, h.tank, name=f"tank level ({g}), J")
+        rec.scalars("/guard/scale", tr.t, h.scale, name=f"residual scale ({g})")
+    w = walls[name]
+    rec.scalars("/wall/theta", w.traj.t, w.traj.theta, name=f"theta, wall run ({name})")
+    rec.scalars("/wall/tau_ext", w.traj.t, w.traj.tau_ext, name="tau_ext, wall run")
     rec.actuator_world(traj.t, traj.theta, traj.theta_motor, mallet_pos=traj.mallet_pos,
                        contact_radius=traj.meta["contact_radius"])
     return rec.save(path)
@@ -123,8 +333,11 @@ def _record(path, runs):
 
 def execute(args: argparse.Namespace, progress: Progress) -> dict:
     names = feedforward_names(args.feedforward, PASSIVITY_FEEDFORWARDS)
+    guards = guard_names(getattr(args, "guard", None))
+    check_guards(names, getattr(args, "guard", None))
+    overcomp = overcomp_value(getattr(args, "overcomp", None))
     n_strikes = args.strikes if args.strikes is not None else (8 if args.quick else 24)
-    n_seq = args.sequences if args.sequences is not None else (2 if args.quick else 3)
+    n_seq = args.sequences if args.sequences is not None else (3 if args.quick else 10)
     if n_strikes < 1 or n_seq < 1:
         raise UsageError("--strikes and --sequences must be at least 1")
     if not args.tol >= 0:
@@ -133,45 +346,49 @@ def execute(args: argparse.Namespace, progress: Progress) -> dict:
     rig = Rig(args.model)
     out = prepare_out_dir(args.out or Path("results") / NAME)
     models = learned_models(args, out, names, progress)
+    configs = configurations(names, guards, models, rig, overcomp)
     rng = np.random.default_rng(args.seed)
     sequences = [random_strikes(duration, np.random.default_rng(rng.integers(2**31)), n=n_strikes)
                  for _ in range(n_seq)]
-    runs, metrics = {}, {}
-    for name in names:
-        runs[name] = []
-        for k, strikes in enumerate(sequences):
-            ff = make_feedforward_for(name, models)
-            runs[name].append(passivity_run(rig, ff, strikes, duration, seed=args.seed + k, tol=args.tol))
-        verdicts = [pe.verdict for _, pe, _, _ in runs[name]]
-        metrics[name] = dict(
-            passive=all(v.passive for v in verdicts),
-            min_energy=min(v.min_energy for v in verdicts),
-            min_margin=min(v.min_margin for v in verdicts),
-            textbook_passive=all(v.textbook_passive for v in verdicts),
-            per_sequence=[dict(passive=v.passive, min_energy=v.min_energy, min_margin=v.min_margin,
-                               worst_time=v.worst_time) for v in verdicts],
-            storage_includes_feedforward_potential=runs[name][0][2],
-            textbook_min_margin=min(v.textbook_min_margin for v in verdicts),
-            storage_lower_bound=verdicts[0].storage_lower_bound,
-            saturated_steps=[sat for _, _, _, sat in runs[name]],
-            max_abs_theta=max(float(np.max(np.abs(tr.theta))) for tr, _, _, _ in runs[name]),
-            warnings=[tr.meta["warnings"] for tr, _, _, _ in runs[name]])
-        progress.note(f"passivity {name:>16}: passive={metrics[name]['passive']} "
-                      f"min margin {metrics[name]['min_margin']:.4f} J")
-    _figures(runs, out)
-    _record(out / "recording.rrd", runs)
-    summary = dict(scenario=NAME, seed=args.seed, feedforward=metrics, tol_J=args.tol,
+    wall = wall_schedule(rig)
+    runs, walls, rings, metrics = {}, {}, {}, {}
+    for label, make in configs.items():
+        runs[label] = [passivity_run(rig, make(), duration, strikes=strikes, seed=args.seed + k, tol=args.tol)
+                       for k, strikes in enumerate(sequences)]
+        walls[label] = passivity_run(rig, make(), len(wall.theta) * rig.dt, wall=wall, seed=args.seed,
+                                     tol=args.tol)
+        rings[label] = [ring_down(rig, make(), th0, thd0, tol=args.tol) for th0, thd0 in RING_DOWN_STATES]
+        metrics[label] = _metrics(runs[label], walls[label], rings[label])
+        m = metrics[label]
+        progress.note(f"passivity {label:>22}: {'passive' if m['passive'] else 'ACTIVE'} "
+                      f"({'; '.join(m['decided_by'])})")
+    c7 = None
+    if "gp" in walls:
+        c7 = c7_check(rig, models["gp"][0], walls["gp"], args.tol)
+    _figures(runs, walls, rings, None if c7 is None else (walls["gp"], c7), out)
+    _record(out / "recording.rrd", runs, walls)
+    figures = ["passivity.png", "passivity_margins.png", "ringdown.png"]
+    figures += ["tank.png"] if any(r[0].tank is not None for r in runs.values()) else []
+    figures += ["c7_wall.png"] if c7 is not None else []
+    summary = dict(scenario=NAME, seed=args.seed, feedforward=metrics, tol_J=args.tol, c7=c7,
                    protocol=dict(K_imp=K_IMP, B_imp=B_IMP, theta_0=0.0, strikes_per_sequence=n_strikes,
                                  sequences=n_seq, duration_s=duration, mallet_speed_m_s=[1.0, 3.0],
-                                 viscous_beta_hat=VISCOUS_BETA_HAT,
-                                 verdict="passive iff E(t) >= S(t) - S(0) - tol for all t on every sequence",
-                                 storage="load kinetic + gravity + virtual spring + feedforward potential "
-                                         "(erf form for gp; none for gp-sgn and viscous-overcomp, whose "
-                                         "verdict is then a conservative heuristic)",
+                                 viscous_beta_hat=VISCOUS_BETA_HAT if overcomp is None else overcomp,
+                                 coulomb_c=COULOMB_C if overcomp is None else overcomp, guards=list(guards),
+                                 tank=dict(capacity_J=TANK_CAPACITY, efficiency=TANK_EFFICIENCY),
+                                 wall=dict(depth_rad=WALL_DEPTH, speed_rad_s=WALL_SPEED, k=wall.k, b=wall.b),
+                                 ring_down=dict(states=[list(s) for s in RING_DOWN_STATES], duration_s=RING_DOWN_S,
+                                                floor_J=RING_FLOOR, window_s=RING_WINDOW),
+                                 verdict="passive iff, on every strike sequence and the wall run, "
+                                         "S(t2) - S(t1) <= E(t2) - E(t1) + tol and S(t2) - S(t1) <= E(t2) - E(t1) "
+                                         "- B_imp / 2 int theta_dot^2 + tol for all t1 < t2, and every free ring-down "
+                                         "decays with no energy made (docs/passivity.md)",
+                                 storage="load kinetic + gravity + virtual spring + potential of the feedforward's "
+                                         "position part (erf form for gp and gp-sgn) + the guard's tank level",
                                  strikes=[[dict(t=s.t, speed=s.speed, side=s.side) for s in seq] for seq in sequences]),
                    models={n: str(p) for n, (_, p) in models.items()},
                    units=dict(energy="J", power="W", torque="N m"),
-                   files=dict(figures=["passivity.png", "passivity_margins.png"], recording="recording.rrd"),
+                   files=dict(figures=figures, recording="recording.rrd"),
                    versions=versions())
     write_json(out / "summary.json", summary)
     return summary

@@ -46,10 +46,12 @@ def reproduce(out: Path, *, quick: bool = False, seed: int = 0, progress: Progre
     write_json(out / "classify" / "unseen_datasets.json", summaries["classify-unseen"])
     wall["classify-unseen"] = time.perf_counter() - t0
     models = dict(gp_model=out / "classify" / "model.npz", gp_sgn_model=out / "classify" / "model_sgn.npz")
-    step("zero-impedance", zero_impedance, feedforward="all", speed=zero_impedance.SPEED, cycles=None, **models)
-    step("stiffness", stiffness, feedforward="all", k_imp=stiffness.K_IMP, b_imp=stiffness.B_IMP, theta_0=0.0,
+    step("zero-impedance", zero_impedance, feedforward="all", guard=None, speed=zero_impedance.SPEED,
          cycles=None, **models)
-    step("passivity", passivity, feedforward="all", strikes=None, sequences=None, tol=passivity.TOL, **models)
+    step("stiffness", stiffness, feedforward="all", guard=None, k_imp=stiffness.K_IMP,
+         b_imp=stiffness.B_IMP, theta_0=0.0, cycles=None, **models)
+    step("passivity", passivity, feedforward="all", guard=None, overcomp=None, strikes=None,
+         sequences=None, tol=passivity.TOL, **models)
     wall["total"] = time.perf_counter() - t_all
     text = report_markdown(summaries, wall, quick=quick, seed=seed)
     atomic_write(out / "REPORT.md", lambda tmp: Path(tmp).write_text(text))
@@ -116,14 +118,35 @@ def report_markdown(s: dict, wall: dict, *, quick: bool, seed: int) -> str:
     lines.append("| C5 | GP renders K_imp = 3.5 better | qualitative | slope (RMS line error): "
                  + ", ".join(f"{n} {v['stiffness_slope']:.2f} ({v['rms_line_error']:.3f})" for n, v in st.items())
                  + " |")
-    lines.append("| C6 | passive under mallet impacts | qualitative | "
-                 + ", ".join(f"{n}: {'passive' if v['passive'] else 'ACTIVE'} (min margin {v['min_margin']:.2g} J)"
-                             for n, v in pa.items()) + f"; tol {s['passivity']['tol_J']} J |")
-    g = pa.get("gp")
-    if g:
-        lines.append(f"| C7 | position-only GP feedforward is passive (storage function) | proof | storage "
-                     f"E(t) >= S(t) - S(0) - tol held on every sequence: {g['passive']}; S includes the erf potential: "
-                     f"{g['storage_includes_feedforward_potential']} |")
+    pp = s["passivity"]["protocol"]
+    lines.append(f"| C6 | passive under mallet impacts | qualitative | {pp['sequences']} strike sequences x "
+                 f"{pp['strikes_per_sequence']} strikes, a wall push-and-release, {len(pp['ring_down']['states'])} free "
+                 "ring-downs; passive only if every interval check and ring-down passes (tol "
+                 f"{s['passivity']['tol_J']} J): "
+                 + ", ".join(f"{n}: {'passive' if v['passive'] else 'ACTIVE'}" for n, v in pa.items()) + " |")
+    c7 = s["passivity"].get("c7")
+    if c7:
+        lines.append("| C7 | position-only GP feedforward is passive (storage function) | proof | wall run to +-1 rad, "
+                     "dissipation over every interval with the storage potential: "
+                     + ", ".join(f"{n} {'passes' if v['passive'] else 'fails'} ({v['max_violation_J']:.3g} J)"
+                                 for n, v in c7.items()) + " |")
+    lines += ["", "## Passivity verdicts (which check decided)", "",
+              "| feedforward | verdict | decided by | worst strike interval (J) | worst output-strict (J) | "
+              "ring-downs decayed |", "|---|---|---|---|---|---|"]
+    for n, v in pa.items():
+        rd = v["ring_down"]
+        lines.append(f"| {n} | {'passive' if v['passive'] else 'ACTIVE'} | {'; '.join(v['decided_by'])} | "
+                     f"{v['max_interval_violation']:.3g} | {v['max_strict_violation']:.3g} | "
+                     f"{sum(r['decayed'] for r in rd)}/{len(rd)} |")
+    guarded = [n for n in zi if "+" in n]
+    if guarded:
+        lines += ["", "## Transparency kept by the guard", "",
+                  "| feedforward | zero-impedance RMS torque (N m) | stiffness RMS line error (N m) |", "|---|---|---|"]
+        for n in guarded:
+            plain = n.split("+")[0]
+            lines.append(f"| {plain} unguarded / {n} | {zi[plain]['rms_interaction_torque']:.3f} / "
+                         f"{zi[n]['rms_interaction_torque']:.3f} | {st[plain]['rms_line_error']:.3f} / "
+                         f"{st[n]['rms_line_error']:.3f} |")
     lines += ["", "## Classification (paper Fig. 5)", ""]
     if c is not None:
         lines += ["| method | unperturbed kept | perturbed caught |", "|---|---|---|"]
@@ -147,7 +170,8 @@ def report_markdown(s: dict, wall: dict, *, quick: bool, seed: int) -> str:
               "## Zero impedance (paper Fig. 8)", "", "![Fig. 8](zero-impedance/zero_impedance.png)", "",
               "## Pure stiffness K_imp = 3.5 (paper Fig. 9)", "", "![Fig. 9](stiffness/stiffness.png)", "",
               "## Impulse passivity (paper Fig. 10)", "", "![Fig. 10](passivity/passivity.png)", "",
-              "![margins](passivity/passivity_margins.png)", "",
+              "![margins](passivity/passivity_margins.png)", "", "![ring-downs](passivity/ringdown.png)", "",
+              "![tank](passivity/tank.png)", "", "![C7](passivity/c7_wall.png)", "",
               "## Wall time", "", "| scenario | s |", "|---|---|"]
     lines += [f"| {k} | {v:.1f} |" for k, v in wall.items()]
     lines += ["", "Recordings: `sea view DIR/NAME` opens `DIR/NAME/recording.rrd` in the Rerun viewer.", ""]

@@ -18,8 +18,9 @@ from testbed import ProbeDrive, Rig, run
 
 from .cli import scenario_main
 from .common import Progress, UsageError, prepare_out_dir, save_figure, versions, write_json
-from .experiments import (RENDER_FEEDFORWARDS, add_feedforward_arguments, feedforward_names, impedance,
-                          learned_models, make_feedforward_for)
+from .experiments import (RENDER_FEEDFORWARDS, add_feedforward_arguments, add_guard_argument, check_guards,
+                          configurations, feedforward_names, guard_names, impedance, learned_models,
+                          make_feedforward_for)
 from .identify import record
 
 NAME = "stiffness"
@@ -33,6 +34,7 @@ SPEED = 0.2  # rad/s: slow, so inertia and damping stay small against K (theta -
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     add_feedforward_arguments(p, RENDER_FEEDFORWARDS)
+    add_guard_argument(p)
     p.add_argument("--k-imp", type=float, default=K_IMP, help=f"rendered stiffness in N m/rad (default {K_IMP})")
     p.add_argument("--b-imp", type=float, default=B_IMP, help=f"rendered damping in N m s/rad (default {B_IMP})")
     p.add_argument("--theta-0", type=float, default=0.0, help="rest angle in rad (default 0)")
@@ -71,6 +73,8 @@ def _figure(results, K_imp, theta_0):
 
 def execute(args: argparse.Namespace, progress: Progress) -> dict:
     names = feedforward_names(args.feedforward, RENDER_FEEDFORWARDS)
+    guards = guard_names(getattr(args, "guard", None))
+    check_guards(names, getattr(args, "guard", None))
     cycles = args.cycles if args.cycles is not None else (1 if args.quick else 2)
     if cycles < 1:
         raise UsageError(f"--cycles must be at least 1, got {cycles}")
@@ -80,9 +84,9 @@ def execute(args: argparse.Namespace, progress: Progress) -> dict:
     impedance(rig, args.k_imp, args.b_imp, args.theta_0, None)  # validate gains before any output
     out = prepare_out_dir(args.out or Path("results") / NAME)
     models = learned_models(args, out, names, progress)
-    results, metrics = {}, {}
-    for name in names:
-        ff = make_feedforward_for(name, models)
+    results, metrics, guard_logs = {}, {}, {}
+    for name, make in configurations(names, guards, models, rig).items():
+        ff = make()
         traj, use, _ = stiffness_run(rig, ff, K_imp=args.k_imp, B_imp=args.b_imp, theta_0=args.theta_0,
                                      cycles=cycles, seed=args.seed)
         fit = rendered_stiffness(traj.theta, traj.tau_ext, traj.theta_dot, K_ideal=args.k_imp,
@@ -92,6 +96,13 @@ def execute(args: argparse.Namespace, progress: Progress) -> dict:
                              stiffness_relative_error=fit.error / args.k_imp, rms_line_error=fit.rms_line_error,
                              slope_loading_up=fit.slope_up, slope_moving_down=fit.slope_down,
                              friction_band=0.5 * (fit.offset_up - fit.offset_down), warnings=traj.meta["warnings"])
+        if hasattr(ff, "history"):  # a guard: how much of the residual it let through
+            h = ff.history()
+            guard_logs[name] = (traj.t, h)
+            metrics[name]["guard"] = dict(kind="tank", min_tank_J=float(h.tank.min()), mean_scale=float(h.scale.mean()))
+            base = name.split("+")[0]
+            if base in metrics:
+                metrics[name]["unguarded"] = {k: metrics[base][k] for k in metrics[base] if k.startswith(("rms", "stiff"))}
         progress.note(f"stiffness {name:>10}: slope {fit.slope:.3f} N m/rad, RMS line error {fit.rms_line_error:.4f} N m")
     variants = {}
     if "gp" in names:  # the paper's literal evaluation at theta_dot = 0, for comparison
@@ -104,6 +115,9 @@ def execute(args: argparse.Namespace, progress: Progress) -> dict:
     save_figure(_figure(results, args.k_imp, args.theta_0), out / "stiffness.png")
     main_name = "gp" if "gp" in results else names[0]
     extra = {f"/feedforward/{n}/tau_ext": (r[0].t, r[0].tau_ext, f"tau_ext ({n})") for n, r in results.items()}
+    for n, (t, h) in list(guard_logs.items())[:1]:
+        extra["/guard/tank"] = (t, h.tank, f"tank level ({n}), J")
+        extra["/guard/scale"] = (t, h.scale, f"residual scale ({n})")
     record(out / "recording.rrd", results[main_name][0], app="sea-stiffness", extra=extra)
     summary = dict(scenario=NAME, seed=args.seed, feedforward=metrics, variants=variants, recorded_run=main_name,
                    protocol=dict(K_imp=args.k_imp, B_imp=args.b_imp, theta_0=args.theta_0, amplitude_rad=AMPLITUDE,

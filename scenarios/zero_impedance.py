@@ -18,8 +18,9 @@ from testbed import ProbeDrive, Rig, run
 
 from .cli import scenario_main
 from .common import Progress, UsageError, prepare_out_dir, save_figure, versions, write_json
-from .experiments import (RENDER_FEEDFORWARDS, add_feedforward_arguments, feedforward_names, impedance,
-                          learned_models, make_feedforward_for)
+from .experiments import (RENDER_FEEDFORWARDS, add_feedforward_arguments, add_guard_argument, check_guards,
+                          configurations, feedforward_names, guard_names, impedance, learned_models,
+                          make_feedforward_for)
 from .identify import record
 
 NAME = "zero-impedance"
@@ -32,6 +33,7 @@ SETTLE = 0.3  # s after reaching cruise left out of the metric (the probe coupli
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     add_feedforward_arguments(p, RENDER_FEEDFORWARDS)
+    add_guard_argument(p)
     p.add_argument("--speed", type=float, default=SPEED, help=f"probe speed in rad/s (default {SPEED})")
     p.add_argument("--cycles", type=int, default=None, help="back-and-forth sweeps (default 2, --quick 1)")
 
@@ -76,6 +78,8 @@ def _figure(results):
 
 def execute(args: argparse.Namespace, progress: Progress) -> dict:
     names = feedforward_names(args.feedforward, RENDER_FEEDFORWARDS)
+    guards = guard_names(getattr(args, "guard", None))
+    check_guards(names, getattr(args, "guard", None))
     if not 0 < args.speed <= 2.0:
         raise UsageError(f"--speed must be in (0, 2] rad/s (faster leaves no constant-velocity stretch "
                          f"over the range), got {args.speed}")
@@ -85,9 +89,9 @@ def execute(args: argparse.Namespace, progress: Progress) -> dict:
     out = prepare_out_dir(args.out or Path("results") / NAME)
     rig = Rig(args.model)
     models = learned_models(args, out, names, progress)
-    results, metrics = {}, {}
-    for name in names:
-        ff = make_feedforward_for(name, models)
+    results, metrics, guard_logs = {}, {}, {}
+    for name, make in configurations(names, guards, models, rig).items():
+        ff = make()
         traj, mask, _ = zero_impedance_run(rig, ff, speed=args.speed, cycles=cycles, seed=args.seed)
         rms = rms_over(traj.tau_ext, mask)
         results[name] = (traj, mask, rms)
@@ -96,6 +100,13 @@ def execute(args: argparse.Namespace, progress: Progress) -> dict:
                              rms_moving_up=rms_over(traj.tau_ext, up), rms_moving_down=rms_over(traj.tau_ext, down),
                              max_abs_interaction_torque=float(np.max(np.abs(traj.tau_ext[mask]))),
                              warnings=traj.meta["warnings"])
+        if hasattr(ff, "history"):  # a guard: how much of the residual it let through
+            h = ff.history()
+            guard_logs[name] = (traj.t, h)
+            metrics[name]["guard"] = dict(kind="tank", min_tank_J=float(h.tank.min()), mean_scale=float(h.scale.mean()))
+            base = name.split("+")[0]
+            if base in metrics:
+                metrics[name]["unguarded"] = {k: metrics[base][k] for k in metrics[base] if k.startswith(("rms", "stiff"))}
         progress.note(f"zero-impedance {name:>10}: RMS interaction torque {rms:.4f} N m")
     variants = {}
     if "gp" in names:  # the paper's literal evaluation at theta_dot = 0, for comparison
@@ -106,6 +117,9 @@ def execute(args: argparse.Namespace, progress: Progress) -> dict:
     main_name = "gp" if "gp" in results else names[0]
     traj = results[main_name][0]
     extra = {f"/feedforward/{n}/tau_ext": (r[0].t, r[0].tau_ext, f"tau_ext ({n})") for n, r in results.items()}
+    for n, (t, h) in list(guard_logs.items())[:1]:
+        extra["/guard/tank"] = (t, h.tank, f"tank level ({n}), J")
+        extra["/guard/scale"] = (t, h.scale, f"residual scale ({n})")
     record(out / "recording.rrd", traj, app="sea-zero-impedance", extra=extra)
     summary = dict(scenario=NAME, seed=args.seed, feedforward=metrics, variants=variants, recorded_run=main_name,
                    protocol=dict(K_imp=0.0, B_imp=0.0, probe_speed_rad_s=args.speed, range_rad=[-RANGE, RANGE],

@@ -15,7 +15,7 @@ from typing import Callable, Protocol, Sequence
 import mujoco
 import numpy as np
 
-from .perturbation import HandPerturbation, MalletThrow, ProbeDrive
+from .perturbation import HandPerturbation, MalletThrow, ProbeDrive, Wall
 from .rig import Rig
 from .sensors import lowpass_coefficient
 from .torque_loop import TorqueLoop
@@ -38,7 +38,7 @@ CHANNELS = (
     ("theta", "rad"), ("theta_dot", "rad/s"), ("theta_motor", "rad"), ("theta_motor_dot", "rad/s"),
     ("theta_meas", "rad"), ("theta_dot_meas", "rad/s"), ("tau_spring", "N m"), ("tau_meas", "N m"),
     ("tau_des", "N m"), ("u", "N m"), ("tau_ext", "N m"), ("tau_hand", "N m"),
-    ("friction_level", "N m"), ("probe_theta", "rad"),
+    ("friction_level", "N m"), ("probe_theta", "rad"), ("tau_wall", "N m"),
 )
 
 
@@ -52,6 +52,7 @@ class Trajectory:
     tau_des : controller output (N m); u : motor torque command after the torque loop (N m)
     tau_ext : ground-truth external torque from the contact-site sensor (N m)
     tau_hand : torque the simulated hand applied (N m)
+    tau_wall : torque the wall environment applied (N m), 0 without a wall
     friction_level : the load's dry-friction bound at that step (N m)
     probe_theta : the probe's angle when coupled, NaN otherwise (rad)
     mallet_pos : (n, 3) world position of the mallet head in flight, NaN when parked (m)
@@ -72,6 +73,7 @@ class Trajectory:
     tau_hand: np.ndarray
     friction_level: np.ndarray
     probe_theta: np.ndarray
+    tau_wall: np.ndarray
     mallet_pos: np.ndarray
     meta: dict = field(default_factory=dict)
 
@@ -84,10 +86,16 @@ class Trajectory:
 
 
 def run(rig: Rig, controller: Controller, duration: float, *, seed: int = 0,
-        theta0: float = 0.0, hand: HandPerturbation | None = None,
-        mallet: Sequence[MalletThrow] = (), probe: ProbeDrive | None = None,
+        theta0: float = 0.0, theta_dot0: float = 0.0, hand: HandPerturbation | None = None,
+        mallet: Sequence[MalletThrow] = (), probe: ProbeDrive | None = None, wall: Wall | None = None,
         progress: Callable[[float], None] | None = None) -> Trajectory:
-    """Run ``controller`` on the rig for ``duration`` s from rest at ``theta0`` rad.
+    """Run ``controller`` on the rig for ``duration`` s from ``theta0`` rad, ``theta_dot0`` rad/s.
+
+    The motor starts where its spring holds gravity and turns with the load, so the
+    spring is unloaded dynamically.  A controller with an ``observe_port(tau_meas,
+    tau_ext, tau_des)`` method gets, before each call, the measured spring torque,
+    the contact-site sensor's reading over the previous step and the previous
+    command (N m).
 
     Parameters
     ----------
@@ -95,6 +103,8 @@ def run(rig: Rig, controller: Controller, duration: float, *, seed: int = 0,
     mallet : strikes, in any order.
     probe : a probe pinned to the contact site, driven along ``probe.theta``
         (one angle per control step; must have at least ``duration / dt`` entries).
+    wall : a one-sided spring-damper wall at the contact site (``Wall``), one angle
+        per control step (NaN: absent); at least ``duration / dt`` entries.
     progress : called with the completed fraction about every simulated second.
     seed : seeds the torque-sensor noise.
     """
@@ -110,9 +120,13 @@ def run(rig: Rig, controller: Controller, duration: float, *, seed: int = 0,
     hand_tau = (hand.torque(t_grid) if hand is not None else np.zeros(n)).tolist()
     if probe is not None and len(probe.theta) < n:
         raise ValueError(f"probe trajectory has {len(probe.theta)} steps, the run needs {n}")
+    if wall is not None and len(wall.theta) < n:
+        raise ValueError(f"wall trajectory has {len(wall.theta)} steps, the run needs {n}")
+    if not math.isfinite(theta_dot0):
+        raise ValueError(f"theta_dot0 must be finite, got {theta_dot0!r}")
     throws = sorted(mallet, key=lambda s: s.t)
 
-    rig.reset(theta0)
+    rig.reset(theta0, theta_dot=theta_dot0)
     if probe is not None:
         rig.place_probe(float(probe.theta[0]))
         d.eq_active[ids.probe_eq] = 1
@@ -159,7 +173,16 @@ def run(rig: Rig, controller: Controller, duration: float, *, seed: int = 0,
     thd_f = 0.0
     loop.reset(k * (thm_meas - th_meas))
     report_every = max(1, int(round(1.0 / dt)))
-    hand_on = hand is not None
+    hand_on = hand is not None or wall is not None
+    if wall is not None:
+        wall_th = wall.theta[:n].tolist()
+        wall_sd = wall.side[:n].tolist()
+        wall_v = (np.diff(np.nan_to_num(wall.theta[:n]), prepend=np.nan_to_num(wall.theta[0])) * rate)
+        wall_v[~np.isfinite(wall.theta[:n])] = 0.0
+        wall_v = wall_v.tolist()
+        wk, wb = float(wall.k), float(wall.b)
+    observe_port = getattr(controller, "observe_port", None)
+    tau_ext, tau_des = rig.tau_ext(), 0.0
 
     for i in range(n):
         t = i * dt
@@ -173,6 +196,8 @@ def run(rig: Rig, controller: Controller, duration: float, *, seed: int = 0,
         thd_f += av * ((th_meas - th_prev) * rate - thd_f)
         th_prev = th_meas
         # --- control
+        if observe_port is not None:
+            observe_port(tau_meas, tau_ext, tau_des)
         tau_des = controller(t, th_meas, thd_f)
         u = loop(tau_des, tau_meas)
         ctrl[act] = u
@@ -184,17 +209,27 @@ def run(rig: Rig, controller: Controller, duration: float, *, seed: int = 0,
         # --- environment
         if hand_on:
             th_tau = hand_tau[i]
-            if th_tau != 0.0:
+            tw_tau = 0.0
+            if wall is not None:
+                ws = wall_sd[i]
+                if ws != 0.0:  # Wall.torque inlined
+                    pen = ws * (th - wall_th[i])
+                    if pen > 0.0:
+                        f_w = wk * pen + wb * ws * (thd - wall_v[i])
+                        if f_w > 0.0:
+                            tw_tau = -ws * f_w
+            tot = th_tau + tw_tau
+            if tot != 0.0:
                 # force perpendicular to the lever, |F| = tau / r, at the pad's COM
                 px, py, pz = xipos_pad[0] - anchor[0], xipos_pad[1] - anchor[1], xipos_pad[2] - anchor[2]
-                s = th_tau / r2
+                s = tot / r2
                 xfrc[fx] = s * (ay * pz - az * py)
                 xfrc[fy] = s * (az * px - ax * pz)
                 xfrc[fz] = s * (ax * py - ay * px)
             else:
                 xfrc[fx] = xfrc[fy] = xfrc[fz] = 0.0
         else:
-            th_tau = 0.0
+            th_tau = tw_tau = 0.0
         if probe_th is not None:
             pt = probe_th[i]
             c, s_ = cos(pt), sin(pt)
@@ -223,7 +258,7 @@ def run(rig: Rig, controller: Controller, duration: float, *, seed: int = 0,
         if park_at != math.inf:
             mallet_log[i] = xpos_mallet  # after the step: the teleport is visible in xpos
         log[i] = (th, thd, thm, thmd, th_meas, thd_f, k * (thm - th), tau_meas, tau_des, u,
-                  tau_ext, th_tau, fl, pt)
+                  tau_ext, th_tau, fl, pt, tw_tau)
         if i % report_every == 0:
             if not math.isfinite(th):
                 raise SimulationError(f"simulation diverged at t = {t:.3f} s (theta = {th})")
@@ -242,5 +277,6 @@ def run(rig: Rig, controller: Controller, duration: float, *, seed: int = 0,
         a.flags.writeable = False
     meta = dict(dt=dt, k_spring=k, mgr=rig.mgr, load_inertia=rig.load_inertia,
                 contact_radius=rig.contact_radius, seed=int(seed), theta0=float(theta0),
+                theta_dot0=float(theta_dot0),
                 warnings=rig.warnings(), model_path=rig.model_path)
     return Trajectory(meta=meta, **cols)

@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["HandEpisode", "HandPerturbation", "MalletThrow", "random_strikes", "ProbeDrive"]
+__all__ = ["HandEpisode", "HandPerturbation", "MalletThrow", "random_strikes", "ProbeDrive", "Wall"]
 
 
 @dataclass(frozen=True)
@@ -182,3 +182,77 @@ class ProbeDrive:
             th.append(np.full(n_d, float(b)))
             cr.append(np.zeros(n_d, bool))
         return cls(np.concatenate(th), np.concatenate(cr))
+
+
+@dataclass(frozen=True)
+class Wall:
+    """A moving one-sided spring-damper wall at the contact site (a coupled environment).
+
+    Per control step: ``theta`` is the wall's angle about the axis (rad; NaN where
+    there is no wall) and ``side`` which side of the load it is on (+1: the wall is
+    at larger angles and pushes towards -theta; -1: the mirror image).  In contact,
+    with penetration p = side (theta - theta_wall) > 0, the wall's torque on the load is
+
+        tau_wall = -side * max(0, k p + b side (theta_dot - theta_dot_wall))      [N m]
+
+    with stiffness ``k`` (N m/rad) and damping ``b`` (N m s/rad) about the axis: it
+    pushes and never pulls, like a real wall.  The loop applies it at the contact
+    pad, so the contact-site sensor measures it in ``tau_ext``.  (The probe's
+    connect equality cannot play this part: it is bilateral.)
+    """
+
+    theta: np.ndarray = field(repr=False)
+    side: np.ndarray = field(repr=False)
+    k: float = 200.0
+    b: float = 0.5
+
+    def __post_init__(self):
+        th = np.array(self.theta, dtype=float)
+        sd = np.array(np.broadcast_to(self.side, th.shape), dtype=float)
+        if th.ndim != 1 or th.size < 2:
+            raise ValueError("wall trajectory must be a 1-D array of angles (rad), NaN where there is no wall")
+        if not np.all(np.isin(sd[np.isfinite(th)], (1.0, -1.0))):
+            raise ValueError("wall side must be +1 or -1 wherever the wall is present")
+        if not (np.isfinite(self.k) and self.k > 0 and np.isfinite(self.b) and self.b >= 0):
+            raise ValueError(f"wall stiffness must be > 0 and damping >= 0, got k = {self.k}, b = {self.b}")
+        sd[~np.isfinite(th)] = 0.0
+        for a in (th, sd):
+            a.flags.writeable = False
+        object.__setattr__(self, "theta", th)
+        object.__setattr__(self, "side", sd)
+
+    @classmethod
+    def push_and_release(cls, dt: float, *, side: float, start: float, depth: float, speed: float = 0.3,
+                         hold: float = 0.3, after: float = 2.0, k: float = 200.0, b: float = 0.5) -> "Wall":
+        """One leg: the wall comes from ``start`` (rad, clear of the load on ``side``),
+        pushes the load to ``depth`` (rad) at ``speed`` rad/s, holds ``hold`` s, then
+        vanishes (the load is released) and the load is left free for ``after`` s.
+        """
+        if not speed > 0:
+            raise ValueError(f"wall speed must be positive, got {speed} rad/s")
+        if side not in (1.0, -1.0) or side * (start - depth) <= 0:
+            raise ValueError(f"a wall on side {side:+g} must move from start {start} towards -side to depth {depth}")
+        n_move = int(np.ceil(abs(depth - start) / speed / dt)) + 1
+        n_hold, n_after = int(round(hold / dt)), int(round(after / dt))
+        th = np.concatenate([np.linspace(start, depth, n_move), np.full(n_hold, float(depth)),
+                             np.full(n_after, np.nan)])
+        return cls(th, np.full(th.shape, float(side)), float(k), float(b))
+
+    def __add__(self, other: "Wall") -> "Wall":
+        """This schedule, then ``other``'s (same k and b)."""
+        if (other.k, other.b) != (self.k, self.b):
+            raise ValueError("joined wall schedules must have the same k and b")
+        return Wall(np.concatenate([self.theta, other.theta]), np.concatenate([self.side, other.side]),
+                    self.k, self.b)
+
+    def torque(self, i: int, theta: float, theta_dot: float, dt: float) -> float:
+        """Wall torque on the load at step i (N m); the loop inlines the same law."""
+        tw = self.theta[i]
+        if not np.isfinite(tw):
+            return 0.0
+        s = self.side[i]
+        prev = self.theta[i - 1] if i > 0 and np.isfinite(self.theta[i - 1]) else tw
+        p = s * (theta - tw)
+        if p <= 0.0:
+            return 0.0
+        return -s * max(0.0, self.k * p + self.b * s * (theta_dot - (tw - prev) / dt))

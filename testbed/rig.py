@@ -130,11 +130,11 @@ class Rig:
         self.actuator_inertia = M[np.ix_(pair, pair)].copy()
         self.load_inertia = float(M[self.ids.load_dof, self.ids.load_dof])
 
-    def reset(self, theta: float = 0.0, theta_motor: float | None = None) -> None:
-        """Home keyframe, load at rest at ``theta`` (rad).
+    def reset(self, theta: float = 0.0, theta_motor: float | None = None, theta_dot: float = 0.0) -> None:
+        """Home keyframe, load at ``theta`` (rad) moving at ``theta_dot`` (rad/s).
 
         The motor angle defaults to the one whose spring torque holds gravity, so the
-        rig starts in equilibrium.
+        rig starts in equilibrium; the motor turns with the load (spring unloaded).
         """
         m, d, ids = self.model, self.data, self.ids
         if self._key_home >= 0:
@@ -145,6 +145,7 @@ class Rig:
         if theta_motor is None:
             theta_motor = theta + self.mgr * math.sin(theta) / self.k_spring
         d.qpos[ids.motor_qpos] = theta_motor
+        d.qvel[ids.load_dof] = d.qvel[ids.motor_dof] = theta_dot
         self.park_mallet()
         d.eq_active[ids.probe_eq] = 0
         self.place_probe(theta)

@@ -24,9 +24,10 @@ def test_viscous_overcompensation_is_flagged_active():
     ctrl = ImpedanceController(K_imp=3.5, B_imp=0.1, theta_0=0.0,
                                feedforward=ViscousOvercompensation(0.4))
     run = simulate_load(ctrl, t_end=3.0)
-    # no feedforward potential exists: storage is physical energy + virtual spring
-    assert ctrl.total_potential(run.theta) is None
-    S = _physical_energy(run) + ctrl.potential(run.theta)
+    # all of it is residual: the feedforward's position part and potential are zero,
+    # so the storage is physical energy + virtual spring
+    np.testing.assert_array_equal(ctrl.total_potential(run.theta), ctrl.potential(run.theta))
+    S = _physical_energy(run) + ctrl.total_potential(run.theta)
     verdict = storage_check(run.t, _port_energy(run), S, tol=TOL)
     assert not verdict.passive
     assert verdict.min_margin < -0.05

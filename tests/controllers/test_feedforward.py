@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from controllers import (FEEDFORWARD_NAMES, AnalyticGravity, ExpansionMismatchError,
+from controllers import (FEEDFORWARD_NAMES, AnalyticGravity, CoulombOvercompensation, ExpansionMismatchError,
                          FeatureMismatchError, Feedforward, GPFeedforward, NoFeedforward,
                          UnknownFeedforwardError, ViscousOvercompensation,
                          evaluate_feedforward, make_feedforward)
@@ -13,13 +13,42 @@ from .conftest import Expansion, expansion_predictor
 
 
 def test_names_and_protocol(expansion):
-    ffs = [NoFeedforward(), AnalyticGravity(0.7), ViscousOvercompensation(),
+    ffs = [NoFeedforward(), AnalyticGravity(0.7), ViscousOvercompensation(), CoulombOvercompensation(0.7, 0.2),
            GPFeedforward(expansion_predictor(expansion, 3), 3, expansion=expansion),
-           GPFeedforward(expansion_predictor(expansion, 4), 4, use_sgn=True)]
+           GPFeedforward(expansion_predictor(expansion, 4), 4, use_sgn=True, expansion=expansion)]
     assert sorted(f.name for f in ffs) == sorted(FEEDFORWARD_NAMES)
     for f in ffs:
         assert isinstance(f, Feedforward)
         assert isinstance(f(0.3, 0.1), float)
+
+
+@pytest.mark.parametrize("which", ["none", "analytic", "viscous", "coulomb", "gp", "gp-sgn"])
+def test_position_part_has_the_potential_and_the_rest_is_residual(expansion, which):
+    """tau_ff = p(theta) + r: -dU/dtheta = p at 41 angles; r = 0 exactly when has_residual is False,
+    and r != 0 somewhere when it is True."""
+    ff = {"none": NoFeedforward(), "analytic": AnalyticGravity(0.7), "viscous": ViscousOvercompensation(0.3),
+          "coulomb": CoulombOvercompensation(0.7, 0.2),
+          "gp": GPFeedforward(expansion_predictor(expansion, 3), 3, expansion=expansion),
+          "gp-sgn": GPFeedforward(lambda x, f=expansion_predictor(expansion, 4): f(x) + 0.1 * x[3], 4,
+                                  use_sgn=True, expansion=expansion)}[which]  # a 0.1 N m Coulomb band
+    th = np.linspace(-1.5, 1.5, 41)
+    h = 1e-5
+    dU = (ff.potential(th + h) - ff.potential(th - h)) / (2 * h)
+    p = np.array([ff.position_part(float(x)) for x in th])
+    np.testing.assert_allclose(-dU, p, atol=1e-7)
+    r = np.array([[ff(float(x), v) - ff.position_part(float(x)) for v in (-1.0, -0.01, 0.0, 0.5)] for x in th])
+    if ff.has_residual:
+        assert np.max(np.abs(r)) > 1e-3
+        assert np.all(r[:, 1:3] == 0.0) or which == "viscous"  # nothing inside the sgn deadband
+    else:
+        assert np.all(r == 0.0)
+
+
+def test_coulomb_overcompensation_injects_c_per_rad():
+    ff = CoulombOvercompensation(0.716, c=0.2)
+    for v in (-2.0, -0.1, 0.3, 1.0):
+        assert (ff(0.4, v) - ff.position_part(0.4)) * v == pytest.approx(0.2 * abs(v))
+    assert ff(0.4, 0.01) == ff.position_part(0.4) == pytest.approx(0.716 * math.sin(0.4))
 
 
 def test_analytic_gravity_value_and_potential():
@@ -35,7 +64,7 @@ def test_analytic_gravity_value_and_potential():
 def test_viscous_overcompensation_injects_power():
     ff = ViscousOvercompensation()
     assert ff.beta_hat == 0.4
-    assert ff.potential is None
+    assert ff.has_residual and ff.position_part(0.7) == 0.0
     for v in (-2.0, -0.1, 0.3, 1.0):
         assert ff(0.2, v) * v > 0.0
 
@@ -55,7 +84,7 @@ def test_gp_sgn_feature_with_deadband(expansion):
     for v in (0.5, -0.5, 0.01, -0.019, 0.0, 0.021, -0.03):
         ff(0.1, v)
     assert seen == [1.0, -1.0, 0.0, 0.0, 0.0, 1.0, -1.0]
-    assert ff.potential is None  # depends on theta_dot: no potential
+    assert ff.potential is None and ff.has_residual  # built without an expansion: no potential
 
 
 def test_gp_reuses_buffer(expansion):

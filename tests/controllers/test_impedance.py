@@ -48,8 +48,9 @@ def test_potentials():
     np.testing.assert_allclose(ctrl.potential(th), 1.75 * (th - 0.3) ** 2)
     np.testing.assert_allclose(ctrl.total_potential(th),
                                1.75 * (th - 0.3) ** 2 - 0.7 * (1 - np.cos(th)))
+    # all of the viscous over-compensation is residual: only the virtual spring stores
     active = ImpedanceController(K_imp=3.5, B_imp=0.1, feedforward=ViscousOvercompensation())
-    assert active.total_potential(th) is None
+    np.testing.assert_allclose(active.total_potential(th), 1.75 * th ** 2)
 
 
 def test_total_potential_gradient_is_minus_static_torque():

@@ -1,4 +1,5 @@
-"""The storage check flips where linear theory says the loop turns active.
+"""The dissipation inequality over every interval flips where linear theory says the
+loop turns active.
 
 Impedance K_imp = 3.5, B_imp = 0.1 on a load with 0.01 N m s/rad viscous friction,
 plus a feedforward beta_hat theta_dot: the net damping B_imp + 0.01 - beta_hat changes
@@ -19,10 +20,10 @@ def strikes():
 
 @pytest.mark.parametrize("beta_hat, passive", [(0.08, True), (0.14, False)])
 def test_verdict_at_the_damping_boundary(strikes, beta_hat, passive):
-    _, pe, with_ff, _ = passivity_run(Rig(), ViscousOvercompensation(beta_hat), strikes, 12.0)
-    assert not with_ff  # a velocity feedforward has no potential
-    assert pe.verdict.passive is passive
+    pe = passivity_run(Rig(), ViscousOvercompensation(beta_hat), 12.0, strikes=strikes).energy
+    assert pe.interval.passive is passive
+    assert pe.verdict.passive is passive  # the t = 0 form agrees here: the injection grows without bound
     if passive:
-        assert pe.verdict.min_margin > -TOL / 10  # not a near miss
+        assert pe.interval.max_violation < TOL / 10  # not a near miss
     else:
-        assert pe.verdict.min_margin < -10 * TOL
+        assert pe.interval.max_violation > 10 * TOL
