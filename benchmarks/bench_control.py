@@ -1,11 +1,12 @@
-"""Impedance control with the GP feedforward: step rate, feedforward cost, reproduce time.
+"""Impedance control with the GP feedforward: step rate, feedforward and guard cost, reproduce time.
 
 Run on demand: ``.venv/bin/python benchmarks/bench_control.py [--no-reproduce]``.
 In one process, interleaved: a bare mj_step loop, the rig loop under the impedance
 controller with no feedforward, and with the position-only GP feedforward fitted on
-a 330-sample identification dataset; the feedforward's own cost per call; and the
-wall time of ``sea reproduce --quick`` in a subprocess.  Medians and ratios
-(shared, noisy machine).
+a 330-sample identification dataset; the sgn feedforward with and without the
+energy-tank guard (``controllers.guard``, target: the guard adds < 2 us per step);
+the feedforward's own cost per call; and the wall time of ``sea reproduce --quick``
+in a subprocess.  Medians and ratios (shared, noisy machine).
 """
 from __future__ import annotations
 
@@ -18,7 +19,7 @@ from pathlib import Path
 
 import mujoco
 
-from controllers import GPFeedforward, ImpedanceController, NoFeedforward, TabulatedFeedforward
+from controllers import EnergyTank, GPFeedforward, ImpedanceController, NoFeedforward, TabulatedFeedforward
 from learning import Dataset, GaussianProcess, make_features
 from scenarios.identify import identify
 from testbed import Rig, run
@@ -27,14 +28,20 @@ STEPS = 10_000
 REPEATS = 7
 
 
-def fitted_gp() -> GaussianProcess:
+def fitted_gps() -> tuple[GaussianProcess, GaussianProcess]:
+    """GPs on the nominal and the augmented (sgn) state of one identification run."""
     _, _, s, _ = identify(seed=0)
     ds = Dataset(meta={}, **s.arrays())
-    X = make_features(ds, "nominal")
-    return GaussianProcess(feature_names=("theta", "theta_dot", "theta_ddot")).fit(X, ds.tau)
+    nominal = GaussianProcess(feature_names=("theta", "theta_dot", "theta_ddot")).fit(
+        make_features(ds, "nominal"), ds.tau)
+    augmented = GaussianProcess(feature_names=("theta", "theta_dot", "theta_ddot", "sgn_theta_dot")).fit(
+        make_features(ds, "augmented"), ds.tau)
+    return nominal, augmented
 
 
 def loop_rate(rig: Rig, ff) -> float:
+    if callable(ff) and not hasattr(ff, "name"):
+        ff = ff()  # a factory: a guard has state, so each run gets a fresh one
     ctrl = ImpedanceController(3.5, 0.1, 0.0, ff)
     t0 = time.perf_counter()
     run(rig, ctrl, STEPS * rig.dt, theta0=0.3)
@@ -58,20 +65,31 @@ def ff_cost_us(ff, n: int = 50_000) -> float:
 
 
 def main() -> None:
-    gp = fitted_gp()
+    gp, gp_sgn = fitted_gps()
     rig = Rig()
     exact = GPFeedforward(gp.predict_one, 3, expansion=gp.position_expansion())
     ff_gp = TabulatedFeedforward(exact)  # what the scenarios run
+    v = gp_sgn.branch_speed()
+    ff_sgn = TabulatedFeedforward(GPFeedforward(gp_sgn.predict_one, 4, use_sgn=True, branch_speed=v,
+                                                expansion=gp_sgn.branch_average_expansion(v)))
+
+    def tank():
+        return EnergyTank(ff_sgn, dt=rig.dt, load_inertia=7.8e-3, mgr=0.73 * 9.81 * 0.10, capacity=0.05)
+
     bare, none, with_gp, with_exact, cost_gp, cost_exact, cost_none = [], [], [], [], [], [], []
+    with_sgn, with_tank = [], []
     for _ in range(REPEATS):
         bare.append(bare_rate(rig))
         none.append(loop_rate(rig, NoFeedforward()))
         with_gp.append(loop_rate(rig, ff_gp))
         with_exact.append(loop_rate(rig, exact))
+        with_sgn.append(loop_rate(rig, ff_sgn))
+        with_tank.append(loop_rate(rig, tank))
         cost_gp.append(ff_cost_us(ff_gp))
         cost_exact.append(ff_cost_us(exact))
         cost_none.append(ff_cost_us(NoFeedforward()))
     b, n0, g, ge = (statistics.median(x) for x in (bare, none, with_gp, with_exact))
+    gs, gt = statistics.median(with_sgn), statistics.median(with_tank)
     per_step_us = 1e6 * (1 / g - 1 / n0)
     print(f"GP: n = {len(gp.y_train_)} training samples, 3 features")
     print(f"{'loop':<40}{'median steps/s':>16}{'x real time (1 kHz)':>22}")
@@ -82,6 +100,11 @@ def main() -> None:
     print(f"ratio GP loop / bare = {g / b:.2f}; GP loop / no-feedforward loop = {g / n0:.2f}")
     print(f"feedforward added per control step (loop difference): {per_step_us:.2f} us   (target < 5 us)")
     print(f"  (exact kernel sum: {1e6 * (1 / ge - 1 / n0):.2f} us; spline table error {ff_gp.max_table_error:.1e} N m)")
+    print(f"{'rig + impedance + gp-sgn':<40}{gs:>16,.0f}{gs / 1000:>22.1f}")
+    print(f"{'rig + impedance + gp-sgn+tank (guard)':<40}{gt:>16,.0f}{gt / 1000:>22.1f}")
+    print(f"guard: ratio guarded / unguarded loop = {gt / gs:.2f}; added per control step "
+          f"{1e6 * (1 / gt - 1 / gs):.2f} us (target < 2 us); range over repeats "
+          f"{1e6 * (1 / max(with_tank) - 1 / min(with_sgn)):.2f} to {1e6 * (1 / min(with_tank) - 1 / max(with_sgn)):.2f} us")
     print(f"call alone, median: table {statistics.median(cost_gp):.2f} us, exact GPFeedforward "
           f"{statistics.median(cost_exact):.2f} us, NoFeedforward {statistics.median(cost_none):.2f} us")
     if "--no-reproduce" not in sys.argv:

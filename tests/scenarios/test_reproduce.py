@@ -33,11 +33,12 @@ def test_summary_contract_keys(reproduced):
     z = json.loads((out / "zero-impedance" / "summary.json").read_text())["feedforward"]
     s = json.loads((out / "stiffness" / "summary.json").read_text())["feedforward"]
     p = json.loads((out / "passivity" / "summary.json").read_text())["feedforward"]
-    assert set(z) == set(s) == {"none", "analytic", "gp", "gp-sgn"}
-    assert set(p) == {"none", "analytic", "gp", "gp-sgn", "viscous-overcomp"}
+    assert set(z) == set(s) == {"none", "analytic", "gp", "gp-sgn", "gp-sgn+tank"}
+    assert set(p) == {"none", "analytic", "gp", "gp-sgn", "viscous-overcomp", "coulomb-overcomp",
+                      "gp-sgn+tank", "viscous-overcomp+tank", "coulomb-overcomp+tank"}
     assert all("rms_interaction_torque" in v for v in z.values())
     assert all({"stiffness_slope", "rms_line_error"} <= set(v) for v in s.values())
-    assert all(isinstance(v["passive"], bool) and "min_energy" in v for v in p.values())
+    assert all(isinstance(v["passive"], bool) and "min_energy" in v and v["decided_by"] for v in p.values())
 
 
 def test_gp_lowers_zero_impedance_torque(reproduced):
@@ -60,9 +61,25 @@ def test_passivity_verdicts(reproduced):
     _, s = reproduced
     p = s["passivity"]["feedforward"]
     assert all(q["passive"] for q in p["gp"]["per_sequence"])  # every strike sequence
-    assert p["gp"]["storage_includes_feedforward_potential"]  # the erf potential is in S
-    assert not p["viscous-overcomp"]["passive"]
-    assert p["none"]["passive"] and p["analytic"]["passive"]
+    for name in ("none", "analytic", "gp", "gp-sgn+tank", "viscous-overcomp+tank", "coulomb-overcomp+tank"):
+        assert p[name]["passive"], (name, p[name]["decided_by"])
+    for name in ("gp-sgn", "viscous-overcomp", "coulomb-overcomp"):
+        assert not p[name]["passive"], name
+        assert p[name]["decided_by"] != ["every check passed"]
+    # gp-sgn keeps oscillating after a release: the ring-down decides, not the strikes' t = 0 margin
+    assert not any(r["decayed"] for r in p["gp-sgn"]["ring_down"])
+    assert p["gp-sgn"]["t0_passive"]  # the old verdict called it passive
+
+
+def test_guard_keeps_the_transparency_of_gp_sgn(reproduced):
+    """Issue 7: zero-impedance RMS torque and stiffness line error of gp-sgn+tank <= 0.05 N m."""
+    _, s = reproduced
+    z, st = s["zero-impedance"]["feedforward"], s["stiffness"]["feedforward"]
+    assert z["gp-sgn+tank"]["rms_interaction_torque"] <= 0.05
+    assert st["gp-sgn+tank"]["rms_line_error"] <= 0.05
+    # ... which the position-only gp does not reach
+    assert z["gp"]["rms_interaction_torque"] > 0.1 and st["gp"]["rms_line_error"] > 0.1
+    assert z["gp-sgn+tank"]["unguarded"]["rms_interaction_torque"] == z["gp-sgn"]["rms_interaction_torque"]
 
 
 def test_passivity_recording_equals_computed_arrays(reproduced):
@@ -80,12 +97,17 @@ def test_passivity_recording_equals_computed_arrays(reproduced):
     proto = s["passivity"]["protocol"]
     strikes = tuple(MalletThrow(d["t"], d["speed"], d["side"]) for d in proto["strikes"][0])
     models = {"gp": (load_model(out / "classify" / "model.npz"), None)}
-    traj, pe, _, _ = passivity.passivity_run(Rig(), make_feedforward_for("gp", models), strikes,
-                                          proto["duration_s"], seed=0, tol=s["passivity"]["tol_J"])
+    pr = passivity.passivity_run(Rig(), make_feedforward_for("gp", models), proto["duration_s"], strikes=strikes,
+                                 seed=0, tol=s["passivity"]["tol_J"])
+    traj, pe = pr.traj, pr.energy
     for entity, values in (("/power", pe.power), ("/energy", pe.energy)):
         t_ns, v = read_scalars(rrd, entity)
         assert np.array_equal(t_ns, np.round(traj.t * 1e9).astype(np.int64))
         assert np.array_equal(v, values)
+    # the guard's tank and scale are recorded
+    assert {"/guard/tank", "/guard/scale"} <= set(paths)
+    _, tank = read_scalars(rrd, "/guard/tank")
+    assert tank.max() <= passivity.TANK_CAPACITY + 1e-12 and tank.min() > -0.01
 
 
 @pytest.mark.parametrize("name", ["identify", "classify", "zero-impedance", "stiffness"])

@@ -1,0 +1,121 @@
+"""Issue 7's checks on the simulated rig: the verdict catches what oscillates on its own,
+passes what is passive, the guard makes the active ones passive, and C7 is shown by a
+run that can fail."""
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from controllers import CoulombOvercompensation, NoFeedforward, ViscousOvercompensation
+from scenarios.experiments import DESIGN_MGR, guarded, make_feedforward_for
+from scenarios.passivity import RING_DOWN_STATES, ring_down
+from testbed import Rig
+
+
+@pytest.fixture(scope="module")
+def rig():
+    return Rig()
+
+
+@pytest.mark.parametrize("c", [0.1, 0.2, 0.3])
+def test_ring_down_of_coulomb_overcompensation_is_active(rig, c):
+    _, v = ring_down(rig, CoulombOvercompensation(DESIGN_MGR, c), 0.2, 0.0)
+    assert not v.passive and not v.decayed
+    assert v.final_kinetic > 1e-4  # a real self-oscillation, not a near miss of the floor
+    assert not v.dissipation.passive  # and the output-strict bound sees the energy it makes
+
+
+def test_ring_down_of_viscous_overcompensation_is_active(rig):
+    _, v = ring_down(rig, ViscousOvercompensation(0.14), 0.2, 0.0)
+    assert not v.passive and v.dissipation.max_violation > 1.0
+
+
+@pytest.mark.parametrize("state", RING_DOWN_STATES)
+def test_ring_down_without_feedforward_passes(rig, state):
+    _, v = ring_down(rig, NoFeedforward(), *state)
+    assert v.passive and v.decayed and v.settle_time < 3.0
+
+
+def test_ring_down_with_the_learned_gp_passes_and_gp_sgn_does_not(rig, reproduced):
+    from learning import load_model
+
+    out, _ = reproduced
+    models = {"gp": (load_model(out / "classify" / "model.npz"), None),
+              "gp-sgn": (load_model(out / "classify" / "model_sgn.npz"), None)}
+    for state in RING_DOWN_STATES:
+        _, v = ring_down(rig, make_feedforward_for("gp", models), *state)
+        assert v.passive and v.decayed, state
+    _, v = ring_down(rig, make_feedforward_for("gp-sgn", models), 0.2, 0.0)
+    assert not v.passive and not v.decayed
+    pr, v = ring_down(rig, guarded(make_feedforward_for("gp-sgn", models), rig), 0.2, 0.0)
+    assert v.passive and v.decayed
+    assert pr.tank is not None and pr.tank.tank.max() <= 0.05 + 1e-12
+
+
+def test_guarded_coulomb_overcompensation_decays(rig):
+    for state in RING_DOWN_STATES:
+        pr, v = ring_down(rig, guarded(CoulombOvercompensation(DESIGN_MGR, 0.3), rig), *state)
+        assert v.passive and v.decayed and v.settle_time < 3.0, state
+        assert pr.tank.scale.min() < 1.0  # the guard did act
+
+
+def _sea(*args, cwd):
+    return subprocess.run([sys.executable, "-m", "scenarios.cli", *args], cwd=cwd, capture_output=True, text=True)
+
+
+@pytest.fixture(scope="module")
+def full_run(reproduced, tmp_path_factory):
+    """The issue's command, full length (10 sequences of 24 strikes)."""
+    out, _ = reproduced
+    d = tmp_path_factory.mktemp("passivity-full") / "o"
+    r = _sea("run", "passivity", "--feedforward", "none,gp,gp-sgn,coulomb-overcomp", "--overcomp", "0.2",
+             "--guard", "none,tank", "--sequences", "10", "--gp-model", str(out / "classify" / "model.npz"),
+             "--gp-sgn-model", str(out / "classify" / "model_sgn.npz"), "--out", str(d), cwd=d.parent)
+    assert r.returncode == 0, r.stderr
+    return d, json.loads((d / "summary.json").read_text())
+
+
+def test_full_run_verdicts(full_run):
+    d, s = full_run
+    f = s["feedforward"]
+    assert set(f) == {"none", "gp", "gp-sgn", "gp-sgn+tank", "coulomb-overcomp", "coulomb-overcomp+tank"}
+    assert s["protocol"]["sequences"] == 10 and s["protocol"]["coulomb_c"] == 0.2
+    assert not f["coulomb-overcomp"]["passive"] and not f["gp-sgn"]["passive"]
+    for name in ("none", "gp", "gp-sgn+tank", "coulomb-overcomp+tank"):
+        assert f[name]["passive"], (name, f[name]["decided_by"])
+    seqs = f["gp-sgn+tank"]["per_sequence"]
+    assert len(seqs) == 10 and all(q["passive"] for q in seqs)
+    assert all(r["decayed"] for r in f["gp-sgn+tank"]["ring_down"])
+    for name in ("ringdown.png", "tank.png", "c7_wall.png", "passivity_margins.png"):
+        assert (d / name).is_file()
+
+
+def test_c7_correct_potential_passes_and_each_wrong_one_fails(full_run):
+    _, s = full_run
+    c7 = s["c7"]
+    assert c7["erf (correct)"]["passive"]
+    for wrong in ("paper as printed", "sign-flipped", "none"):
+        assert not c7[wrong]["passive"], wrong
+        assert c7[wrong]["max_violation_J"] > 10 * s["tol_J"]
+    assert s["feedforward"]["gp"]["wall"]["max_abs_theta"] > 0.9  # the excursion that makes the potential matter
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--overcomp", "-0.1"], "--overcomp must be a finite number >= 0"),
+    (["--overcomp", "nan"], "--overcomp must be a finite number >= 0"),
+    (["--guard", "magic"], "unknown guard 'magic'"),
+    (["--feedforward", "none,analytic", "--guard", "tank"], "position-only"),
+])
+def test_bad_guard_input(tmp_path, args, message):
+    r = _sea("run", "passivity", *args, "--out", str(tmp_path / "o"), cwd=tmp_path)
+    assert r.returncode == 2 and message in r.stderr, r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr
+    assert not (tmp_path / "o").exists()
+
+
+def test_bad_guard_input_on_rendering(tmp_path):
+    r = _sea("run", "zero-impedance", "--feedforward", "gp", "--guard", "tank", "--out", str(tmp_path / "o"),
+             cwd=tmp_path)
+    assert r.returncode == 2 and "position-only" in r.stderr and not (tmp_path / "o").exists()
