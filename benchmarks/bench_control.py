@@ -102,9 +102,9 @@ def main() -> None:
     print(f"  (exact kernel sum: {1e6 * (1 / ge - 1 / n0):.2f} us; spline table error {ff_gp.max_table_error:.1e} N m)")
     print(f"{'rig + impedance + gp-sgn':<40}{gs:>16,.0f}{gs / 1000:>22.1f}")
     print(f"{'rig + impedance + gp-sgn+tank (guard)':<40}{gt:>16,.0f}{gt / 1000:>22.1f}")
+    paired = sorted(1e6 * (1 / t_ - 1 / s_) for s_, t_ in zip(with_sgn, with_tank))  # interleaved pairs
     print(f"guard: ratio guarded / unguarded loop = {gt / gs:.2f}; added per control step "
-          f"{1e6 * (1 / gt - 1 / gs):.2f} us (target < 2 us); range over repeats "
-          f"{1e6 * (1 / max(with_tank) - 1 / min(with_sgn)):.2f} to {1e6 * (1 / min(with_tank) - 1 / max(with_sgn)):.2f} us")
+          f"{1e6 * (1 / gt - 1 / gs):.2f} us (target < 2 us); paired repeats {paired[0]:.2f} to {paired[-1]:.2f} us")
     print(f"call alone, median: table {statistics.median(cost_gp):.2f} us, exact GPFeedforward "
           f"{statistics.median(cost_exact):.2f} us, NoFeedforward {statistics.median(cost_none):.2f} us")
     if "--no-reproduce" not in sys.argv:

@@ -472,6 +472,23 @@ class TabulatedFeedforward:
         dx = theta - self._grid[i]
         return ((c[0][i] * dx + c[1][i]) * dx + c[2][i]) * dx + c[3][i]
 
+    def split(self, theta: float, theta_dot: float) -> tuple[float, float]:
+        """(p(theta), r(theta, theta_dot)) in N m from one table lookup (the guard's fast path)."""
+        i = int((theta - self._lo) * self._inv_h)
+        if not 0 <= i < self._n:
+            p = self.exact.position_part(theta)
+            return p, self.exact(theta, theta_dot) - p
+        dx = theta - self._grid[i]
+        c = self._t0
+        p = ((c[0][i] * dx + c[1][i]) * dx + c[2][i]) * dx + c[3][i]
+        if self.use_sgn and theta_dot > self.sgn_deadband:
+            c = self._tp
+        elif self.use_sgn and theta_dot < -self.sgn_deadband:
+            c = self._tm
+        else:
+            return p, 0.0
+        return p, ((c[0][i] * dx + c[1][i]) * dx + c[2][i]) * dx + c[3][i] - p
+
     def position_part(self, theta: float) -> float:
         """p(theta) from the deadband table (class 0), N m."""
         i = int((theta - self._lo) * self._inv_h)

@@ -91,6 +91,8 @@ class EnergyTank:
                             "nothing for a tank to guard; guard a feedforward with a residual "
                             "(gp-sgn, coulomb-overcomp, viscous-overcomp)")
         self.feedforward = feedforward
+        split = getattr(feedforward, "split", None)
+        self._split = split if split is not None else self._generic_split
         self.name = f"{feedforward.name}+tank"
         self.has_residual = False  # what is left of the residual is paid for from the tank
         self.potential = getattr(feedforward, "potential", None)
@@ -138,36 +140,40 @@ class EnergyTank:
     def position_part(self, theta: float) -> float:
         return self.feedforward.position_part(theta)
 
+    def _generic_split(self, theta: float, theta_dot: float) -> tuple[float, float]:
+        p = self.feedforward.position_part(theta)
+        return p, self.feedforward(theta, theta_dot) - p
+
     def __call__(self, theta: float, theta_dot: float) -> float:
         tau_s, tau_ext, tau_des = self._obs
         T = self.tank
+        dt, J, mgr = self.dt, self.load_inertia, self.mgr
         if self._theta is None:
             v = theta_dot
-            H = 0.5 * self.load_inertia * v * v + self.mgr * (1.0 - math.cos(theta))
+            H = 0.5 * J * v * v + mgr * (1.0 - math.cos(theta))
         else:
             # velocity at this sample from the encoder difference (a filtered estimate
             # lags an impact and would book its kinetic energy as dissipation); work over
             # the last step with its torques held and the mean of the end velocities
-            v = (theta - self._theta) / self.dt
-            H = 0.5 * self.load_inertia * v * v + self.mgr * (1.0 - math.cos(theta))
-            ds = 0.5 * (self._v + v) * self.dt
+            v = (theta - self._theta) / dt
+            H = 0.5 * J * v * v + mgr * (1.0 - math.cos(theta))
+            ds = 0.5 * (self._v + v) * dt
             # energy the load side dissipated over the last step (work in, less stored);
             # errors of the estimate (nominal J and mgr, encoder steps) are a state
             # function and telescope: a negative estimate is carried as a debt
-            self._pending += (self._tau_s + tau_ext) * ds - (H - self._H)
-            if self._pending > 0.0:
-                T += self.efficiency * self._pending
-                self._pending = 0.0
+            pending = self._pending + (self._tau_s + tau_ext) * ds - (H - self._H)
+            if pending > 0.0:
+                T += self.efficiency * pending
+                pending = 0.0
+            self._pending = pending
             # the actuator's work beyond the conservative, damped part of the command:
             # the guarded residual, the passivity damping, and the torque loop's lag
-            T -= (self._tau_s - (tau_des - self._guard_torque)) * ds
+            T -= (self._tau_s - tau_des + self._guard_torque) * ds
             if T > self.capacity:
                 T = self.capacity
-        self._v = v
-        self._theta, self._H, self._tau_s = theta, H, tau_s
-        p = self.feedforward.position_part(theta)
-        r = self.feedforward(theta, theta_dot) - p
-        spend = r * theta_dot * self.dt  # J this step's residual would inject
+        self._theta, self._v, self._H, self._tau_s = theta, v, H, tau_s
+        p, r = self._split(theta, theta_dot)
+        spend = r * theta_dot * dt  # J this step's residual would inject
         a = 1.0
         if spend > 0.0:
             if T < self.reserve:
@@ -178,7 +184,7 @@ class EnergyTank:
         if T < 0.0:
             # Ryu-Hannaford passivity controller: a damper that drains the deficit
             # (what the torque loop's lag put in while the tank was empty)
-            w = theta_dot * theta_dot * self.dt
+            w = theta_dot * theta_dot * dt
             beta = self.max_damping if self.max_damping * w <= -T else -T / w
             g -= beta * theta_dot
         self.tank = T

@@ -176,3 +176,19 @@ def test_tabulated_gp_sgn_follows_the_sign_class(expansion):
         for th in (-1.2, 0.05, 0.9):
             assert table(th, v) == pytest.approx(exact(th, v), abs=1e-9)
     assert table(0.3, 0.5) - table(0.3, -0.5) == pytest.approx(2 * coulomb, abs=1e-9)
+
+
+def test_tabulated_split_is_position_part_and_residual(expansion):
+    """The guard's one-lookup split equals (position_part, ff - position_part) of the exact model,
+    in and outside the table."""
+    from controllers import TabulatedFeedforward
+
+    base = expansion_predictor(expansion, 4)
+    exact = GPFeedforward(lambda x: base(x) + 0.1 * x[3], 4, use_sgn=True, expansion=expansion)
+    table = TabulatedFeedforward(exact)
+    for th in (-2.4, -1.2, 0.05, 0.9, 2.3):
+        for v in (-0.5, -0.01, 0.0, 0.5):
+            p, r = table.split(th, v)
+            assert p == pytest.approx(exact.position_part(th), abs=1e-9)
+            assert r == pytest.approx(exact(th, v) - exact.position_part(th), abs=1e-9)
+            assert r == (0.0 if abs(v) <= 0.02 else r) and (abs(r) == pytest.approx(0.1, abs=1e-9) or abs(v) <= 0.02)
