@@ -79,6 +79,11 @@ class EnergyTank:
     linearly to 0, so the residual fades rather than switching off.
     """
 
+    #: Steps of residual spending the tank must hold before it lets a step's worth
+    #: through: the SEA torque loop settles in about 8 ms, so a command cut now still
+    #: acts for several steps (measured: with 1, an impact overdrew the tank by 0.16 J).
+    HORIZON = 10
+
     def __init__(self, feedforward, *, dt: float, load_inertia: float, mgr: float,
                  capacity: float = 0.02, initial: float | None = None, efficiency: float = 0.9,
                  reserve: float = 0.005, max_damping: float = 0.1) -> None:
@@ -173,7 +178,11 @@ class EnergyTank:
                 T = self.capacity
         self._theta, self._v, self._H, self._tau_s = theta, v, H, tau_s
         p, r = self._split(theta, theta_dot)
-        spend = r * theta_dot * dt  # J this step's residual would inject
+        # J this step's residual would inject; the encoder's step velocity v leads the
+        # filtered theta_dot through an impact, so take whichever predicts more
+        # filtered theta_dot through an impact, so take whichever predicts more; and the
+        # torque loop takes HORIZON steps to deliver a command, so budget that many
+        spend = r * (theta_dot if r * theta_dot > r * v else v) * dt * self.HORIZON
         a = 1.0
         if spend > 0.0:
             if T < self.reserve:

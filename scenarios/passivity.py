@@ -253,8 +253,9 @@ def _figures(runs, walls, rings, c7, out):
     th0, thd0 = RING_DOWN_STATES[0]
     ax[0].set_title(f"Free ring-down from theta = {th0} rad, theta_dot = {thd0} rad/s (no contact)")
     ax[0].set_ylabel("theta [rad]")
+    ax[0].set_ylim(-0.3, 0.3)  # a runaway (viscous-overcomp) leaves the frame for the joint limits
     ax[1].set_yscale("log")
-    ax[1].set_ylabel("S(t) - min S [J]")
+    ax[1].set_ylabel("S(t) - min S [J] (load, controller, tank)")
     ax[1].set_xlabel("time [s]")
     ax[0].legend(fontsize=7, ncol=2)
     for a in ax:
@@ -289,7 +290,10 @@ def _figures(runs, walls, rings, c7, out):
         ax[0].set_title("C7: the wall pushes the load to +-1 rad and lets go (gp feedforward)")
         ax[0].legend(fontsize=8)
         for name, d in checks.items():
-            ax[1].bar(name, d["max_violation_J"], color="g" if d["passive"] else "r")
+            val = max(d["max_violation_J"], 1e-7)
+            ax[1].bar(name, val, color="g" if d["passive"] else "r")
+            ax[1].text(name, val * 1.3, f"{d['max_violation_J']:.2g} J", ha="center", fontsize=8)
+        ax[1].set_yscale("log")
         ax[1].axhline(TOL, color="k", ls=":", label="tol")
         ax[1].set_ylabel("worst interval violation [J]")
         ax[1].legend(fontsize=8)
