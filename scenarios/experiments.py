@@ -40,7 +40,7 @@ COULOMB_C = 0.2
 #: Energy tank (controllers.guard): capacity (and initial budget), J, and the share
 #: of the measured load-side dissipation it credits.  0.05 J keeps gp-sgn's
 #: transparency (stiffness line error 0.041 against 0.045 N m at 0.02 J) and lets a
-#: ring-down settle within 2 s (docs/passivity.md).
+#: ring-down settle within 3 s (docs/passivity.md).
 TANK_CAPACITY = 0.05
 TANK_EFFICIENCY = 0.9
 #: A realistic parameter error of the hand-made model: 10 % on the mass.

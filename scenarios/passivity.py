@@ -57,7 +57,7 @@ TOL = 0.01
 #: tau_des by a few ms, which costs about 0.02 N m s/rad of the promised 0.1 at the
 #: 3.4 Hz mode and more at impact speeds (measured: with no feedforward, released
 #: by the wall from 1 rad at 15 rad/s, the loop falls 0.04 J short of the full
-#: B_imp over 65 ms and passes at half of it by 0.4 J; docs/passivity.md).
+#: B_imp over 65 ms and has 0.53 J to spare at half of it; docs/passivity.md).
 STRICT_SHARE = 0.5
 #: Free ring-downs: (theta_0 rad, theta_dot_0 rad/s), each RING_DOWN_S long.
 RING_DOWN_STATES = ((0.2, 0.0), (0.5, 0.0), (-0.3, 1.5), (0.0, -3.0))

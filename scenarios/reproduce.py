@@ -147,6 +147,19 @@ def report_markdown(s: dict, wall: dict, *, quick: bool, seed: int) -> str:
             lines.append(f"| {plain} unguarded / {n} | {zi[plain]['rms_interaction_torque']:.3f} / "
                          f"{zi[n]['rms_interaction_torque']:.3f} | {st[plain]['rms_line_error']:.3f} / "
                          f"{st[n]['rms_line_error']:.3f} |")
+    if {"gp", "analytic", "gp-sgn"} <= set(zi) and {"gp", "analytic", "gp-sgn"} <= set(st):
+        lines += ["", "**Plainly:** the position-only `gp` (the feedforward the passivity argument of Sec. VI covers) "
+                  f"renders zero impedance with {zi['gp']['rms_interaction_torque']:.3f} N m against "
+                  f"{zi['analytic']['rms_interaction_torque']:.3f} N m for the analytic gravity model with a 10 % mass "
+                  f"error, and the stiffness with a {st['gp']['rms_line_error']:.3f} against "
+                  f"{st['analytic']['rms_line_error']:.3f} N m line error: "
+                  + ("no better than the hand-made model. " if zi['gp']['rms_interaction_torque'] >= zi['analytic']['rms_interaction_torque']
+                     else "slightly better than the hand-made model. ")
+                  + f"All of the gain beyond it comes from `gp-sgn` ({zi['gp-sgn']['rms_interaction_torque']:.3f} / "
+                  f"{st['gp-sgn']['rms_line_error']:.3f} N m), whose learned Coulomb band makes the loop "
+                  + ("active (it keeps oscillating after a release)" if not pa.get("gp-sgn", {}).get("passive", True) else "passive here")
+                  + (f"; behind the energy tank it stays passive at {zi['gp-sgn+tank']['rms_interaction_torque']:.3f} / "
+                     f"{st['gp-sgn+tank']['rms_line_error']:.3f} N m." if "gp-sgn+tank" in zi and "gp-sgn+tank" in st else ".")]
     lines += ["", "## Classification (paper Fig. 5)", ""]
     if c is not None:
         lines += ["| method | unperturbed kept | perturbed caught |", "|---|---|---|"]
