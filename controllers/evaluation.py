@@ -69,7 +69,7 @@ class RenderedStiffness:
 def rendered_stiffness(theta: np.ndarray, tau_ext: np.ndarray, theta_dot: np.ndarray, *,
                        K_ideal: float, theta_0: float = 0.0, min_speed: float = 0.02,
                        use: np.ndarray | None = None) -> RenderedStiffness:
-    """Fit the loading/unloading branches apart and average (DESIGN.md section 2).
+    """Fit the loading/unloading branches apart and average (docs/design.md section 3).
 
     One fit through all samples is biased by the stick segments at reversals, so
     samples slower than ``min_speed`` rad/s are left out and each direction of

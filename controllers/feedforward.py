@@ -1,4 +1,4 @@
-"""Feedforward torque models added to the impedance command (paper Sec. V).
+"""Feedforward torque models added to the impedance command (paper Sec. VI).
 
 A feedforward is any callable object ``ff(theta, theta_dot) -> tau_ff`` with a
 ``name`` attribute:
@@ -149,7 +149,7 @@ class AnalyticGravity:
 class ViscousOvercompensation:
     """Deliberately active feedforward tau_ff = beta_hat theta_dot (name ``"viscous-overcomp"``).
 
-    Paper Sec. V: a viscous-friction "compensation" beta_hat theta_dot injects power
+    Paper Sec. VI: a viscous-friction "compensation" beta_hat theta_dot injects power
     beta_hat theta_dot^2 >= 0; once beta_hat exceeds the true viscous coefficient
     (0.01 N m s/rad here) plus the rendered damping, energy grows without bound. It
     exists so the passivity check can be shown to catch an active controller
@@ -230,10 +230,10 @@ class GPFeedforward:
     load torque (N m) at a feature vector x. ``n_features`` is its input dimension.
 
     * ``use_sgn=False`` (``"gp"``, n_features 3): evaluate at x = (theta, 0, 0), i.e.
-      velocity and acceleration set to zero. Paper Sec. V: only a feedforward that
+      velocity and acceleration set to zero. Paper Sec. VI: only a feedforward that
       depends on theta alone has a potential, which the passivity proof needs.
     * ``use_sgn=True`` (``"gp-sgn"``, n_features 4): x = (theta, 0, 0, sgn(theta_dot)),
-      the Coulomb-friction feature of paper Sec. VI-C. sgn is taken as 0 inside
+      the Coulomb-friction feature of paper Sec. VII-B. sgn is taken as 0 inside
       |theta_dot| < ``sgn_deadband`` (rad/s): at rest the measured velocity is noise,
       and a raw sign would flip the friction compensation every sample (chatter,
       and a torque that does work against the sensor noise).  Its position part is

@@ -32,14 +32,14 @@ def _gain(value: float, what: str, *, positive: bool = False) -> float:
 class ImpedanceController:
     """tau_des = K_imp (theta_0 - theta) - B_imp theta_dot + tau_ff(theta, theta_dot).
 
-    Paper Sec. V: tau = tau_ff(theta) + tau_imp(theta, theta_dot). Units: K_imp
+    Paper Sec. VI: tau = tau_ff(theta) + tau_imp(theta, theta_dot). Units: K_imp
     N m/rad, B_imp N m s/rad, theta_0 rad, tau_max N m (symmetric saturation of the
     command), k_spring N m/rad (the series spring, used only to reject K_imp that a
     series-elastic actuator cannot render passively).
 
     The virtual spring stores ``potential(theta) = K_imp/2 (theta - theta_0)^2`` (J);
     ``total_potential`` adds the feedforward's potential when it has one. These are
-    the controller parts of the storage function of Sec. V and hold while the
+    the controller parts of the storage function of Sec. VI and hold while the
     command is not saturated (``n_saturated`` counts saturated calls).
     """
 
@@ -121,7 +121,7 @@ class ImpedanceController:
 
 
 class PDPositionController:
-    """High-gain PD on the load angle for identification (paper Sec. VI).
+    """High-gain PD on the load angle for identification (paper Sec. VII).
 
     tau_des = Kp (theta_ref(t) - theta) + Kd (theta_dot_ref(t) - theta_dot), saturated
     at +-tau_max. Kp N m/rad, Kd N m s/rad, theta_ref: t (s) -> rad, theta_dot_ref:

@@ -1,4 +1,4 @@
-"""Port power, port energy and passivity verdicts (paper Sec. V, VI-D; DESIGN.md 3).
+"""Port power, port energy and passivity verdicts (paper Sec. VI, VII-D; docs/passivity.md).
 
 Sign convention: the port is the load/environment interface. ``tau_ext`` (N m) is the
 torque the environment applies to the load, positive in +theta; P = tau_ext theta_dot
@@ -7,10 +7,12 @@ E(t) = integral_0^t P (J) the energy it has received. A passive system with stor
 S(x) >= 0 satisfies S(t) - S(0) <= E(t) (the stored energy can only grow by what the
 port supplied), and hence the textbook E(t) >= -S(0).
 
-DESIGN.md section 2: E(t) >= -S(0) alone misses mild over-compensation because
-Coulomb friction dissipates what the controller injects; the storage form
-E(t) >= S(t) - S(0) - tol, with S the physical energy (kinetic, gravity, spring) plus
-the controller's potential, is the verdict. Both are reported.
+E(t) >= -S(0) alone misses mild over-compensation because Coulomb friction
+dissipates what the controller injects; the storage form E(t) >= S(t) - S(0) - tol
+from t = 0 (``storage_check``) misses injection after early dissipation.  The verdict
+(docs/passivity.md) uses ``interval_check`` over every interval, with and without an
+output-strict term, and ``ring_down_check``; the t = 0 and textbook forms are kept for
+comparison.
 """
 from __future__ import annotations
 
@@ -166,7 +168,7 @@ class PassivityObserver:
 
 @dataclass(frozen=True)
 class PassivityVerdict:
-    """Storage-based passivity verdict (DESIGN.md section 3).
+    """Storage-based passivity verdict (the t = 0 form; docs/passivity.md).
 
     passive: E(t) >= S(t) - S(0) - tol at every sample;
     min_energy: min_t E(t) (J);
@@ -196,7 +198,7 @@ def storage_check(t: np.ndarray, port_energy: np.ndarray, storage: np.ndarray,
     """Passivity verdict from port energy E(t) (J) and storage S(t) (J) along a run.
 
     Passive iff E(t) >= S(t) - S(0) - tol for all t: dissipation inequality
-    S(t) - S(0) <= integral_0^t P (paper Sec. V, S_dot <= theta_dot tau_int).
+    S(t) - S(0) <= integral_0^t P (paper Sec. VI, S_dot <= theta_dot tau_int).
     ``tol`` (J) absorbs integration and sampling error and must be stated with the
     result, so it has no default.
 

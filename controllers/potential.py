@@ -1,7 +1,7 @@
-"""Storage potential of a position-only GP feedforward (DESIGN.md section 4).
+"""Storage potential of a position-only GP feedforward (docs/design.md section 4).
 
 The feedforward torque of a GP evaluated at x = (theta, 0, 0) is, once the training
-set is fixed, a kernel expansion in theta alone (paper Sec. V, eq. for tau_ff):
+set is fixed, a kernel expansion in theta alone (paper Sec. VI, eq. for tau_ff):
 
     tau_ff(theta) = offset + sum_i w_i exp(-(theta - c_i)^2 / (2 l^2))      [N m]
 
@@ -16,7 +16,7 @@ giving
                  + sum_i w_i l sqrt(pi/2) (erf((theta - c_i)/(sqrt2 l))
                                            - erf((0 - c_i)/(sqrt2 l)))],  U(0) = 0.
 
-The paper's printed E(x) (Sec. V) is *not* an antiderivative of the kernel: it puts
+The paper's printed E(x) (Sec. VI) is *not* an antiderivative of the kernel: it puts
 the squared distance inside erf, so each term is even about its centre and its
 derivative vanishes at the centre, exactly where the kernel peaks. It is kept here
 only as ``paper_potential_as_printed`` so a test can show that.
@@ -104,7 +104,7 @@ def erf_potential(theta: np.ndarray, centers: np.ndarray, weights: np.ndarray,
     """Potential U(theta) (J) of the expansion, with U(0) = 0 and dU/dtheta = -tau_ff.
 
     Uses the erf antiderivative of the unnormalised Gaussian (module docstring;
-    DESIGN.md section 4), not the paper's printed E(x). theta in rad, any shape.
+    docs/design.md section 4), not the paper's printed E(x). theta in rad, any shape.
     """
     theta = np.asarray(theta, dtype=float)
     scale = _SQRT2 * lengthscale
@@ -125,7 +125,7 @@ def potential_lower_bound(expansion: Any, theta_max: float) -> float:
 
     U >= -(|offset| theta_max + sum_i |w_i| l sqrt(2 pi)): each erf difference is at
     most 2 in magnitude, times l sqrt(pi/2). Finite for any finite range, which is
-    the boundedness the passivity argument of paper Sec. V needs.
+    the boundedness the passivity argument of paper Sec. VI needs.
     """
     centers, weights, lengthscale, offset = validate_expansion(expansion)
     if not (math.isfinite(theta_max) and theta_max >= 0.0):
@@ -138,7 +138,7 @@ def potential_lower_bound(expansion: Any, theta_max: float) -> float:
 def paper_potential_as_printed(theta: np.ndarray, centers: np.ndarray,
                                weights: np.ndarray, lengthscale: float,
                                sigma_y: float) -> np.ndarray:
-    """The paper's Sec. V storage term E(theta) K y, exactly as printed (it is wrong).
+    """The paper's Sec. VI storage term E(theta) K y, exactly as printed (it is wrong).
 
     E_i(x) = sqrt(2 pi) sigma_y^-1 l^2 erf(-(x - x_i)^2 / (l^2 sqrt 2)); the paper
     claims dE/dx = K_t with K_t,i = sigma_y exp(-(x - x_i)^2 / l^2). It is not: E_i

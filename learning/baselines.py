@@ -1,4 +1,4 @@
-"""Baselines for perturbation separation on the same data (DESIGN.md section 1, C1).
+"""Baselines for perturbation separation on the same data (docs/design.md section 1, C1).
 
 * ``SingleGPBaseline``: one GP on all samples, no perturbed mode (labels all 0);
   comparing its held-out error with the separated model's says what separation buys.

@@ -1,4 +1,4 @@
-"""One-call classification of a dataset (paper Sec. VI-A), for scenarios and CLI."""
+"""One-call classification of a dataset (paper Sec. VII-A), for scenarios and CLI."""
 from __future__ import annotations
 
 from dataclasses import dataclass

@@ -1,4 +1,4 @@
-"""The identification dataset file contract (DESIGN.md section 5).
+"""The identification dataset file contract (docs/design.md section 5).
 
 A dataset is one ``.npz`` file, read with ``np.load(path, allow_pickle=False)``, holding
 1-D float arrays of equal length sampled at (nominally) 20 Hz:
@@ -49,7 +49,7 @@ MIN_SAMPLES = 44
 
 
 class DatasetError(ValueError):
-    """A dataset file or array set violates the contract in DESIGN.md section 5."""
+    """A dataset file or array set violates the contract in docs/design.md section 5."""
 
 
 def _as_1d_float(name: str, value: Any) -> np.ndarray:
@@ -167,7 +167,7 @@ class Dataset:
 
 
 def load_dataset(path: str | os.PathLike) -> Dataset:
-    """Read and validate a dataset ``.npz`` file (DESIGN.md section 5).
+    """Read and validate a dataset ``.npz`` file (docs/design.md section 5).
 
     Raises
     ------
@@ -193,7 +193,7 @@ def load_dataset(path: str | os.PathLike) -> Dataset:
             if missing:
                 raise DatasetError(
                     f"dataset '{path}' lacks required array(s) {missing}; it needs "
-                    f"{list(REQUIRED_ARRAYS)} (see DESIGN.md section 5)"
+                    f"{list(REQUIRED_ARRAYS)} (see docs/design.md section 5)"
                 )
             arrays = {n: npz[n] for n in REQUIRED_ARRAYS + OPTIONAL_ARRAYS if n in names}
             meta_raw = npz["meta"] if "meta" in names else None

@@ -2,10 +2,10 @@
 
 ``nominal``:   x = [theta (rad), theta_dot (rad/s), theta_ddot (rad/s^2)]
 ``augmented``: x = [theta, theta_dot, theta_ddot, sgn(theta_dot) (-)]; the sign
-feature lets a smooth GP express the Coulomb-friction step (paper Sec. VI-B).
+feature lets a smooth GP express the Coulomb-friction step (paper Sec. VII-B).
 
 The position is always column 0, which ``GaussianProcess.position_expansion`` relies
-on (the passivity storage function is a function of theta alone, paper Sec. V).
+on (the passivity storage function is a function of theta alone, paper Sec. VI).
 """
 from __future__ import annotations
 

@@ -6,7 +6,7 @@ with eq. 2.31's noise), in *standardised* inputs z and outputs:
     k(z, z') = sigma_y^2 exp(-1/2 sum_j (z_j - z'_j)^2 / l_j^2) + sigma_n^2 delta(z, z')
 
 ``sigma_y`` and ``sigma_n`` are STANDARD DEVIATIONS (not variances) and ``l_j`` is the
-R&W length scale. The paper (Sec. V) writes exp(-|x - x'|^2 / l^2), i.e. without the
+R&W length scale. The paper (Sec. VI) writes exp(-|x - x'|^2 / l^2), i.e. without the
 1/2, so  paper l = sqrt(2) * our l.
 
 Scaling. ``fit`` standardises each input column with the training mean and standard
@@ -49,7 +49,7 @@ __all__ = [
 ]
 
 #: Bounds on the length scales in STANDARDISED input units, per feature name.
-#: DESIGN.md section 4: without lower bounds on the velocity, acceleration and sign
+#: docs/design.md section 4: without lower bounds on the velocity, acceleration and sign
 #: length scales, maximum likelihood shrinks them until perturbed episodes are
 #: absorbed into the nominal model. The same happens through theta when a region is
 #: visited only once per direction (measured here: theta scales of 0.05-0.1 absorbed
@@ -79,7 +79,7 @@ class PositionExpansion:
     ``mean(theta) = offset + sum_i weights[i] exp(-(theta - centers[i])^2 /
     (2 lengthscale^2))`` exactly, with ``centers`` (rad, shape (n,)), ``weights``
     (N m, shape (n,)), ``lengthscale`` (rad) and ``offset`` (N m). Used for the
-    erf storage potential of paper Sec. V (1-DOF: any function of theta is
+    erf storage potential of paper Sec. VI (1-DOF: any function of theta is
     conservative; this does not carry over to several joints).
     """
 

@@ -1,4 +1,4 @@
-"""Classification and regression metrics against ground truth (paper Sec. VI-A)."""
+"""Classification and regression metrics against ground truth (paper Sec. VII-A)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -14,7 +14,7 @@ __all__ = ["Confusion", "confusion", "heldout_rmse"]
 
 @dataclass(frozen=True)
 class Confusion:
-    """Counts in the paper's form (Sec. VI-A: "192 of 235 unperturbed kept").
+    """Counts in the paper's form (Sec. VII-A: "192 of 235 unperturbed kept").
 
     "Kept" means predicted nominal (label 0). Ambiguous true labels (-1) are
     excluded from every count.

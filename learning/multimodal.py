@@ -11,7 +11,7 @@ where mu_t, Sigma_t are the predictive mean and variance (noise included) of the
 p(w_t | w_{t-1}) = pi if w_t = w_{t-1} else 1 - pi (Sec. IV-B), a two-state Markov
 chain; p(w_0) = 1/2.
 
-Deviations from the paper, with reasons (DESIGN.md section 4):
+Deviations from the paper, with reasons (docs/design.md section 4):
 
 * Emission by leave-window-out: mu_t, Sigma_t come from the GP trained on the
   nominal samples *outside* t - window .. t + window (``window`` samples each side,
@@ -231,7 +231,7 @@ class DisturbanceSEM:
     pi : float
         Stay probability of the label time prior (paper Sec. IV-B). 0.95 (mean
         block 1 s at 20 Hz): on the synthetic rig data it beat 0.9 (kept/caught
-        0.991/0.996 vs 0.965/0.900, 8 held-out seeds); DESIGN.md section 4 notes
+        0.991/0.996 vs 0.965/0.900, 8 held-out seeds); docs/design.md section 4 notes
         that 0.99 locks wrong blocks in.
     window : int
         Leave-window-out half width in samples (5 at 20 Hz = +-0.25 s).

@@ -1,5 +1,5 @@
 """``sea run classify``: separate perturbed samples and fit the inverse dynamics
-(paper Sections IV-V, VI-A/B; DESIGN.md sections 1 and 4).
+(paper Sections IV-V, VII-A/B; docs/design.md sections 1 and 4).
 
 Without ``--dataset`` it runs ``identify`` first.  Fits the multimodal GP
 (disturbance model, Stochastic EM) on the nominal state (theta, theta_dot,
@@ -27,7 +27,7 @@ from .recording import Recording
 NAME = "classify"
 __all__ = ["NAME", "add_arguments", "execute", "main", "PAPER", "sampling", "unseen_datasets"]
 
-#: The paper's result (Section VI-A), the numbers to beat.
+#: The paper's result (Section VII-A), the numbers to beat.
 PAPER = dict(unperturbed_kept=192, unperturbed_total=235, perturbed_kept=14, perturbed_total=92,
              unperturbed_kept_rate=192 / 235, perturbed_caught_rate=78 / 92,
              table_I=dict(lengthscale=0.42, sigma_y=0.05, sigma_n=0.14, sigma_d=0.07))
@@ -59,7 +59,7 @@ def sampling(ds: Dataset) -> dict:
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--dataset", type=Path, default=None,
-                   help="a dataset .npz of the contract in DESIGN.md section 5 (default: run identify first)")
+                   help="a dataset .npz of the contract in docs/design.md section 5 (default: run identify first)")
     p.add_argument("--features", choices=tuple(FEATURES), default="augmented",
                    help="state whose classification is the headline result (default augmented: "
                         "sgn(theta_dot) lets the GP follow Coulomb friction, paper VI-B)")

@@ -46,7 +46,7 @@ TANK_EFFICIENCY = 0.9
 #: A realistic parameter error of the hand-made model: 10 % on the mass.
 ANALYTIC_MASS_ERROR = 0.10
 #: Over-compensated viscous friction, N m s/rad: far above the true 0.01 + B_imp, so
-#: clearly active (DESIGN.md section 2: use 0.3-0.5).
+#: clearly active (docs/design.md section 2: use 0.3-0.5).
 VISCOUS_BETA_HAT = 0.4
 MODEL_FILES = {"gp": "model.npz", "gp-sgn": "model_sgn.npz"}
 MODEL_FEATURES = {"gp": 3, "gp-sgn": 4}

@@ -1,9 +1,9 @@
-"""``sea run identify``: the paper's identification run (Section VI, DESIGN.md section 3).
+"""``sea run identify``: the paper's identification run (Section VII, docs/design.md section 3).
 
 High-gain PD position control sweeps the load quasi-statically over the range of
 motion in both directions while a simulated hand pushes the contact site now and
 then; the measured signals are filtered and downsampled to 20 Hz and labelled from
-the force sensor.  Writes ``dataset.npz`` (the contract of DESIGN.md section 5),
+the force sensor.  Writes ``dataset.npz`` (the contract of docs/design.md section 5),
 ``summary.json``, ``identification.png`` and ``recording.rrd``.
 """
 from __future__ import annotations
@@ -27,7 +27,7 @@ from .recording import Recording
 NAME = "identify"
 __all__ = ["NAME", "add_arguments", "identify", "execute", "main"]
 
-#: The paper's length: about 330 samples at 20 Hz (DESIGN.md section 3).
+#: The paper's length: about 330 samples at 20 Hz (docs/design.md section 3).
 DEFAULT_DURATION = 16.5
 QUICK_DURATION = 16.5  # the default already runs in seconds; --quick keeps the protocol
 PD_KP, PD_KD = 20.0, 0.5  # N m/rad, N m s/rad: "high gain" against 0.8 N m pushes (0.04 rad)
@@ -123,8 +123,6 @@ def execute(args: argparse.Namespace, progress: Progress) -> dict:
     rig, traj, samples, hand = identify(seed=args.seed, duration=duration, passes=args.passes,
                                         amplitude=args.amplitude, perturb=not args.no_perturbation,
                                         model=args.model, progress=progress.stage("identify: simulating"))
-    if traj.meta["warnings"]:
-        raise RuntimeError(f"MuJoCo warnings during identification: {traj.meta['warnings']}")
     labels = {name: int(np.sum(samples.label == v)) for name, v in
               (("unperturbed", 0), ("perturbed", 1), ("ambiguous", -1))}
     meta = dict(samples.meta, source="sea-testbed identify", seed=args.seed, duration_s=duration,

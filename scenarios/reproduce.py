@@ -2,7 +2,7 @@
 
 identify -> classify -> zero-impedance, stiffness, passivity, each into
 ``OUT/NAME/``, then ``OUT/REPORT.md``: every figure and our numbers beside the
-paper's (DESIGN.md section 1, claims C1-C7).
+paper's (docs/design.md section 1, claims C1-C7).
 """
 from __future__ import annotations
 

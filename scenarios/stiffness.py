@@ -2,7 +2,7 @@
 
 The probe moves the load slowly to +-0.6 rad about theta_0 and back; the rendered
 stiffness is the slope of interaction torque against angle, the loading and
-unloading branches fitted apart and averaged (DESIGN.md section 3), with its error
+unloading branches fitted apart and averaged (docs/design.md section 3), with its error
 against 3.5 and the RMS distance from the ideal line, per feedforward.
 """
 from __future__ import annotations
@@ -27,7 +27,7 @@ NAME = "stiffness"
 __all__ = ["NAME", "add_arguments", "execute", "main", "stiffness_run"]
 
 K_IMP = 3.5  # N m/rad, the paper's Fig. 9
-B_IMP = 0.1  # N m s/rad: K_imp = 3.5 with B_imp = 0 is linearly unstable (DESIGN.md section 2)
+B_IMP = 0.1  # N m s/rad: K_imp = 3.5 with B_imp = 0 is linearly unstable (docs/design.md section 2)
 AMPLITUDE = 0.6  # rad about theta_0
 SPEED = 0.2  # rad/s: slow, so inertia and damping stay small against K (theta - theta_0)
 

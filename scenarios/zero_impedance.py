@@ -1,4 +1,4 @@
-"""``sea run zero-impedance``: render zero impedance (paper Fig. 8, DESIGN.md section 3).
+"""``sea run zero-impedance``: render zero impedance (paper Fig. 8, docs/design.md section 3).
 
 K_imp = 0: a probe pinned to the contact site drives the load back and forth at a
 constant angular velocity over the range of motion; the interaction torque it feels
@@ -26,7 +26,7 @@ from .identify import record
 NAME = "zero-impedance"
 __all__ = ["NAME", "add_arguments", "execute", "main", "zero_impedance_run"]
 
-SPEED = 0.5  # rad/s, DESIGN.md section 2 (+-0.5 rad/s)
+SPEED = 0.5  # rad/s, docs/design.md section 3 (+-0.5 rad/s)
 RANGE = 1.2  # rad: sweeps over +-1.2, inside the +-1.5 range of motion
 SETTLE = 0.3  # s after reaching cruise left out of the metric (the probe coupling's transient)
 

@@ -1,6 +1,6 @@
 """Load-joint dry friction that MuJoCo's ``frictionloss`` cannot express alone.
 
-DESIGN.md section 2: Coulomb level f_c(theta) = c0 + c1 |m g r sin theta| (friction
+docs/design.md section 2: Coulomb level f_c(theta) = c0 + c1 |m g r sin theta| (friction
 grows with the bearing load, so it depends on position), a static level of about
 1.3 f_c that decays to f_c above a Stribeck velocity of about 0.1 rad/s.  The rig
 writes :meth:`LoadFriction.level` into ``model.dof_frictionloss`` every step, so the

@@ -1,6 +1,6 @@
 """The paper's identification protocol, from a 1 kHz trajectory to 20 Hz samples.
 
-Section VI of the paper and DESIGN.md section 3: high-gain PD position control
+Section VII of the paper and docs/design.md section 3: high-gain PD position control
 following a slow reference over the whole range of motion in both directions, a
 person pushing now and then.  The learner sees only what a real rig measures:
 theta_dot and theta_ddot come from filtering the quantised load encoder, tau from the
@@ -68,7 +68,7 @@ class LabelThresholds:
 
 @dataclass(frozen=True)
 class IdentificationSamples:
-    """20 Hz samples: the arrays of the dataset contract (DESIGN.md section 5), SI units."""
+    """20 Hz samples: the arrays of the dataset contract (docs/design.md section 5), SI units."""
 
     t: np.ndarray
     theta: np.ndarray

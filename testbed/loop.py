@@ -20,7 +20,7 @@ from .rig import Rig
 from .sensors import lowpass_coefficient
 from .torque_loop import TorqueLoop
 
-__all__ = ["Controller", "Trajectory", "SimulationError", "run", "CHANNELS"]
+__all__ = ["Controller", "Trajectory", "SimulationError", "PhysicsError", "run", "CHANNELS"]
 
 
 class Controller(Protocol):
@@ -31,6 +31,23 @@ class Controller(Protocol):
 
 class SimulationError(RuntimeError):
     """The simulation diverged (non-finite state)."""
+
+
+class PhysicsError(SimulationError):
+    """MuJoCo raised a warning (as dm_control does: a warned step is not physics).
+
+    MuJoCo answers a bad state or control (NaN, huge accelerations) with a warning and
+    often a silent reset of the state; a run that goes on after one is not a result.
+    """
+
+
+def _check_warnings(rig: Rig, since: float, until: float) -> None:
+    found = rig.warnings()
+    if found:
+        names = ", ".join(f"{k} x{v}" for k, v in found.items())
+        raise PhysicsError(f"MuJoCo warning {names} between t = {since:.3f} and {until:.3f} s: the run is "
+                           "not physics (a NaN or runaway command, or gains the timestep cannot integrate); "
+                           "check the controller's output and gains")
 
 
 #: Logged channels, in column order, with units.
@@ -262,11 +279,13 @@ def run(rig: Rig, controller: Controller, duration: float, *, seed: int = 0,
         if i % report_every == 0:
             if not math.isfinite(th):
                 raise SimulationError(f"simulation diverged at t = {t:.3f} s (theta = {th})")
+            _check_warnings(rig, max(0.0, t - 1.0), t)
             if progress is not None:
                 progress(i / n)
     if not np.all(np.isfinite(log[:, :11])):
         bad = int(np.argmax(~np.all(np.isfinite(log[:, :11]), axis=1)))
         raise SimulationError(f"simulation diverged at t = {bad * dt:.3f} s")
+    _check_warnings(rig, max(0.0, (n - report_every) * dt), n * dt)
     if progress is not None:
         progress(1.0)
 

@@ -41,7 +41,7 @@ class HandPerturbation:
                quiet_start: float = 1.0, ramp: float = 0.15) -> "HandPerturbation":
         """Random episodes over ``duration`` s covering a share of time in ``fraction``.
 
-        DESIGN.md section 3: random onset, duration 0.3-1.5 s, 0.1-0.8 N m, about
+        docs/design.md section 3: random onset, duration 0.3-1.5 s, 0.1-0.8 N m, about
         25-35 % of the time.  Draws until the share falls in ``fraction`` (at most
         200 tries) so short runs keep the protocol's proportion.
         """
@@ -115,7 +115,7 @@ def random_strikes(duration: float, rng: np.random.Generator, *, n: int,
                    speed: tuple[float, float] = (1.0, 3.0), start: float = 0.5,
                    min_gap: float = 0.6) -> tuple[MalletThrow, ...]:
     """``n`` strikes at random instants in [start, duration - 0.5] s, at least
-    ``min_gap`` s apart, random side and speed (DESIGN.md section 2: 1-3 m/s)."""
+    ``min_gap`` s apart, random side and speed (docs/design.md section 2: 1-3 m/s)."""
     span = duration - 0.5 - start - (n - 1) * min_gap
     if n < 1 or span <= 0:
         raise ValueError(f"cannot fit {n} strikes {min_gap} s apart into {duration} s")

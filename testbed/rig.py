@@ -108,7 +108,7 @@ class Rig:
     def storage_energy(self, theta, theta_dot) -> np.ndarray:
         """The physical part of the port's storage function, J: load kinetic + gravity.
 
-        The storage of the load behind an ideal torque source (paper Section V: S =
+        The storage of the load behind an ideal torque source (paper Section VI: S =
         1/2 M theta_dot^2 + V_g + the feedforward's potential).  The SEA's own energy,
         rotor kinetic and spring, lies inside the torque source: the motor puts it in
         and takes it out.  Counting the rotor's flags a passive impedance controller

@@ -1,6 +1,6 @@
 """Sensor models of the rig: what a real controller gets to see.
 
-Encoders are quantised (DESIGN.md section 2: at 2^14 counts/rev one count of spring
+Encoders are quantised (docs/design.md section 2: at 2^14 counts/rev one count of spring
 deflection is 0.0115 N m, so 2^18 is the default), the spring torque is computed from
 the two quantised encoders as a real SEA torque sensor does, plus white noise.
 Velocity is never measured: it is a filtered difference of the load encoder.

@@ -1,7 +1,7 @@
 """The inner SEA spring-torque loop.
 
 u = tau_des + Kp (tau_des - tau_s) - Kd d(tau_s)/dt, the derivative of the measured
-spring torque taken through a first-order filter (DESIGN.md section 2: at 50 Hz the
+spring torque taken through a first-order filter (docs/design.md section 2: at 50 Hz the
 sensor noise stays out of the motor; at 200 Hz it becomes 0.3 N m of chatter).
 With the load clamped, the motor-side closed loop is second order,
   (J_m / k_s) tau'' + (b_m / k_s + Kd) tau' + (1 + Kp) tau = (1 + Kp) tau_des,

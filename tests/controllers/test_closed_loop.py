@@ -34,7 +34,7 @@ def test_viscous_overcompensation_is_flagged_active():
     assert verdict.worst_time > 0.3  # after the push, as the oscillation grows
     # The port only ever supplied energy here (a push, then nothing), so the textbook
     # E(t) >= -S(0) is satisfied although the loop runs away: why the verdict uses
-    # the storage form (DESIGN.md section 2).
+    # the storage form (docs/passivity.md).
     assert verdict.textbook_passive
 
 
@@ -50,7 +50,7 @@ def test_exact_gravity_with_damping_is_passive():
 
 
 def test_position_only_gp_feedforward_is_passive(expansion):
-    """Paper Sec. V / DESIGN C7: zero rendered stiffness, a learned gravity-like GP."""
+    """Paper Sec. VI / claim C7: zero rendered stiffness, a learned gravity-like GP."""
     ff = GPFeedforward(expansion_predictor(expansion, 3), 3, expansion=expansion)
     ctrl = ImpedanceController(K_imp=0.0, B_imp=0.1, theta_0=0.0, feedforward=ff)
     run = simulate_load(ctrl, t_end=2.0)

@@ -1,4 +1,4 @@
-"""The erf storage potential of the position-only GP feedforward (DESIGN.md section 4)."""
+"""The erf storage potential of the position-only GP feedforward (docs/design.md section 4)."""
 import numpy as np
 import pytest
 

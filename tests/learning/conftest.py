@@ -1,6 +1,6 @@
 """Fixtures for the learning tests: a synthetic two-mode dataset that mimics the rig.
 
-``make_two_mode_dataset`` imitates the identification protocol of DESIGN.md section 3
+``make_two_mode_dataset`` imitates the identification protocol of docs/design.md section 3
 at 20 Hz: theta a slow sinusoid over +-1.3 rad (``n_periods`` full periods, so each
 region is passed 2 * n_periods times), analytic theta_dot and theta_ddot, and
 

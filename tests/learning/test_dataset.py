@@ -1,4 +1,4 @@
-"""Dataset file contract (DESIGN.md section 5): round trip and clear errors."""
+"""Dataset file contract (docs/design.md section 5): round trip and clear errors."""
 import json
 import os
 

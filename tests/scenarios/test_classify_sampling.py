@@ -1,4 +1,4 @@
-"""classify accepts datasets from other rigs at other rates (DESIGN.md section 5)."""
+"""classify accepts datasets from other rigs at other rates (docs/design.md section 5)."""
 import numpy as np
 import pytest
 

@@ -1,4 +1,4 @@
-"""The learned feedforwards built from real classify output (paper Section V)."""
+"""The learned feedforwards built from real classify output (paper Section VI)."""
 import numpy as np
 import pytest
 
@@ -14,7 +14,7 @@ def models(reproduced):
 
 
 def test_erf_potential_derivative_is_minus_the_gp_feedforward(models):
-    """DESIGN.md section 4: dU/dtheta = -tau_ff for the learned, position-only GP."""
+    """docs/design.md section 4: dU/dtheta = -tau_ff for the learned, position-only GP."""
     ff = make_feedforward_for("gp", models)
     th = np.linspace(-1.4, 1.4, 57)
     h = 1e-5

@@ -119,3 +119,29 @@ def test_bad_guard_input_on_rendering(tmp_path):
     r = _sea("run", "zero-impedance", "--feedforward", "gp", "--guard", "tank", "--out", str(tmp_path / "o"),
              cwd=tmp_path)
     assert r.returncode == 2 and "position-only" in r.stderr and not (tmp_path / "o").exists()
+
+
+class _NaNAbove:
+    """A planted instability: the feedforward commands NaN once the load passes 0.05 rad."""
+
+    name, has_residual = "nan-above", False
+
+    def __call__(self, theta, theta_dot):
+        return float("nan") if theta > 0.05 else 0.0
+
+    def position_part(self, theta):
+        return 0.0
+
+    def potential(self, theta):
+        return 0.0 * theta
+
+
+def test_a_mujoco_warning_raises_physics_error_in_a_scenario(rig):
+    """MuJoCo answers a NaN command with a warning and zeroes it; the run must not go on as if
+    nothing happened (dm_control raises PhysicsError on any warning)."""
+    from testbed import PhysicsError
+
+    with pytest.raises(PhysicsError, match="mjWARN_BADCTRL"):
+        ring_down(rig, _NaNAbove(), 0.2, 0.0)
+    _, v = ring_down(rig, NoFeedforward(), 0.2, 0.0)  # the same run without the plant passes
+    assert v.passive

@@ -26,7 +26,7 @@ def test_paper_sized_dataset_with_labels(ident):
     assert len(s.t) == 330  # 16.5 s at 20 Hz, as in the paper
     assert np.allclose(np.diff(s.t), 0.05)
     share = np.mean(s.label == 1)
-    assert 0.2 < share < 0.4  # DESIGN.md: pushed about 25-35 % of the time
+    assert 0.2 < share < 0.4  # docs/design.md section 3: pushed about 25-35 % of the time
     assert 0.25 <= hand.share_of(16.5) <= 0.35
     assert np.all(np.isin(s.label, (-1, 0, 1)))
 

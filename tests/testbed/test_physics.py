@@ -11,7 +11,7 @@ from tests.testbed.conftest import dominant_frequency, free_oscillation, frictio
 
 
 def test_reference_numbers(rig):
-    # DESIGN.md section 2: 0.73 kg, COM 0.10 m, inertia about 7.8e-3, k_s 30, contact 0.12 m
+    # docs/design.md section 2: 0.73 kg, COM 0.10 m, inertia about 7.8e-3, k_s 30, contact 0.12 m
     assert rig.load_mass == pytest.approx(0.73, rel=1e-9)
     assert rig.mgr == pytest.approx(0.73 * 9.81 * 0.10, rel=1e-4)
     assert rig.load_inertia == pytest.approx(7.8e-3, rel=0.01)
