@@ -24,7 +24,7 @@ __all__ = ["RENDER_FEEDFORWARDS", "PASSIVITY_FEEDFORWARDS", "DESIGN_MGR", "ANALY
            "VISCOUS_BETA_HAT", "COULOMB_C", "DESIGN_INERTIA", "TANK_CAPACITY", "TANK_EFFICIENCY",
            "add_feedforward_arguments", "add_guard_argument", "feedforward_names", "guard_names",
            "configurations", "check_guards", "RESIDUAL_FEEDFORWARDS", "learned_models", "make_feedforward_for", "guarded", "controller_potential",
-           "physical_energy", "overcomp_value"]
+           "physical_energy", "overcomp_value", "note_guard"]
 
 RENDER_FEEDFORWARDS = ("none", "analytic", "gp", "gp-sgn")
 PASSIVITY_FEEDFORWARDS = RENDER_FEEDFORWARDS + ("viscous-overcomp", "coulomb-overcomp")
@@ -120,6 +120,20 @@ def configurations(names: tuple[str, ...], guards: tuple[str, ...], models: dict
         if "tank" in guards and n in RESIDUAL_FEEDFORWARDS:
             out[f"{n}+tank"] = lambda n=n: guarded(make_feedforward_for(n, models, overcomp=overcomp), rig)
     return out
+
+
+def note_guard(name: str, ff, t: np.ndarray, metrics: dict, logs: dict) -> None:
+    """For a guarded run: its tank history into ``logs`` (for the recording) and, in
+    ``metrics[name]``, how much of the residual it let through and the unguarded run's
+    figures beside them (``unguarded``)."""
+    if not hasattr(ff, "history"):
+        return
+    h = ff.history()
+    logs[name] = (t, h)
+    metrics[name]["guard"] = dict(kind="tank", min_tank_J=float(h.tank.min()), mean_scale=float(h.scale.mean()))
+    plain = name.split("+")[0]
+    if plain in metrics:
+        metrics[name]["unguarded"] = {k: v for k, v in metrics[plain].items() if k.startswith(("rms", "stiff"))}
 
 
 def guarded(ff, rig: Rig) -> EnergyTank:

@@ -20,7 +20,7 @@ from .cli import scenario_main
 from .common import Progress, UsageError, prepare_out_dir, save_figure, versions, write_json
 from .experiments import (RENDER_FEEDFORWARDS, add_feedforward_arguments, add_guard_argument, check_guards,
                           configurations, feedforward_names, guard_names, impedance, learned_models,
-                          make_feedforward_for)
+                          make_feedforward_for, note_guard)
 from .identify import record
 
 NAME = "stiffness"
@@ -96,13 +96,7 @@ def execute(args: argparse.Namespace, progress: Progress) -> dict:
                              stiffness_relative_error=fit.error / args.k_imp, rms_line_error=fit.rms_line_error,
                              slope_loading_up=fit.slope_up, slope_moving_down=fit.slope_down,
                              friction_band=0.5 * (fit.offset_up - fit.offset_down), warnings=traj.meta["warnings"])
-        if hasattr(ff, "history"):  # a guard: how much of the residual it let through
-            h = ff.history()
-            guard_logs[name] = (traj.t, h)
-            metrics[name]["guard"] = dict(kind="tank", min_tank_J=float(h.tank.min()), mean_scale=float(h.scale.mean()))
-            base = name.split("+")[0]
-            if base in metrics:
-                metrics[name]["unguarded"] = {k: metrics[base][k] for k in metrics[base] if k.startswith(("rms", "stiff"))}
+        note_guard(name, ff, traj.t, metrics, guard_logs)
         progress.note(f"stiffness {name:>10}: slope {fit.slope:.3f} N m/rad, RMS line error {fit.rms_line_error:.4f} N m")
     variants = {}
     if "gp" in names:  # the paper's literal evaluation at theta_dot = 0, for comparison

@@ -20,7 +20,7 @@ from .cli import scenario_main
 from .common import Progress, UsageError, prepare_out_dir, save_figure, versions, write_json
 from .experiments import (RENDER_FEEDFORWARDS, add_feedforward_arguments, add_guard_argument, check_guards,
                           configurations, feedforward_names, guard_names, impedance, learned_models,
-                          make_feedforward_for)
+                          make_feedforward_for, note_guard)
 from .identify import record
 
 NAME = "zero-impedance"
@@ -100,13 +100,7 @@ def execute(args: argparse.Namespace, progress: Progress) -> dict:
                              rms_moving_up=rms_over(traj.tau_ext, up), rms_moving_down=rms_over(traj.tau_ext, down),
                              max_abs_interaction_torque=float(np.max(np.abs(traj.tau_ext[mask]))),
                              warnings=traj.meta["warnings"])
-        if hasattr(ff, "history"):  # a guard: how much of the residual it let through
-            h = ff.history()
-            guard_logs[name] = (traj.t, h)
-            metrics[name]["guard"] = dict(kind="tank", min_tank_J=float(h.tank.min()), mean_scale=float(h.scale.mean()))
-            base = name.split("+")[0]
-            if base in metrics:
-                metrics[name]["unguarded"] = {k: metrics[base][k] for k in metrics[base] if k.startswith(("rms", "stiff"))}
+        note_guard(name, ff, traj.t, metrics, guard_logs)
         progress.note(f"zero-impedance {name:>10}: RMS interaction torque {rms:.4f} N m")
     variants = {}
     if "gp" in names:  # the paper's literal evaluation at theta_dot = 0, for comparison
