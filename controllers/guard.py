@@ -81,8 +81,9 @@ class EnergyTank:
 
     #: Steps of residual spending the tank must hold before it lets a step's worth
     #: through: the SEA torque loop settles in about 8 ms, so a command cut now still
-    #: acts for several steps (measured: with 1, an impact overdrew the tank by 0.16 J).
-    HORIZON = 10
+    #: acts for several steps (measured on viscous-overcomp+tank: with 1 step an impact
+    #: overdrew the tank by 0.16 J, with 10 by 0.0075 J, with 20 by 0.0064 J).
+    HORIZON = 20
 
     def __init__(self, feedforward, *, dt: float, load_inertia: float, mgr: float,
                  capacity: float = 0.02, initial: float | None = None, efficiency: float = 0.9,

@@ -47,7 +47,7 @@ from .recording import Recording
 
 NAME = "passivity"
 __all__ = ["NAME", "add_arguments", "execute", "main", "passivity_run", "wall_schedule", "ring_down",
-           "c7_check", "PassivityRun", "TOL", "RING_DOWN_STATES", "STRICT_SHARE"]
+           "c7_check", "verdict", "PassivityRun", "TOL", "RING_DOWN_STATES", "STRICT_SHARE"]
 
 K_IMP, B_IMP = 3.5, 0.1
 #: J. Absorbs the torque loop's lag behind tau_des during a strike (the controller's
@@ -105,7 +105,9 @@ def passivity_run(rig: Rig, ff, duration: float, *, strikes=(), wall: Wall | Non
     # S >= min of the controller's potential over the joint range (the physical part is >= 0)
     lo, hi = rig.theta_limits
     U_range, _ = controller_potential(ctrl, np.linspace(lo, hi, 2001))
-    bound = min(0.0, float(U_range.min())) + (0.0 if tank is None else min(0.0, float(tank.min())))
+    bound = min(0.0, float(U_range.min()))  # the tank's part is >= 0 by design, which the verdict checks
+    if tank is not None and tank.min() < bound - tol:
+        bound = None  # an overdrawn tank: the textbook form falls back to the recorded minimum
     pe = port_energy_check(traj.t, traj.tau_ext, traj.theta_dot, physical_energy(rig, traj), U, traj.tau_spring,
                            tol=tol, storage_lower_bound=bound, damping=STRICT_SHARE * B_imp, extra_storage=tank)
     saturated = int(np.count_nonzero(np.abs(traj.u) >= rig.tau_max)) + ctrl.n_saturated
@@ -119,39 +121,48 @@ def wall_schedule(rig: Rig) -> Wall:
             + Wall.push_and_release(rig.dt, side=1.0, start=0.1, depth=-WALL_DEPTH, **leg))
 
 
-def ring_down(rig: Rig, ff, theta0: float, theta_dot0: float, *, tol: float = TOL):
+def ring_down(rig: Rig, ff, theta0: float, theta_dot0: float, *, tol: float = TOL, K_imp: float = K_IMP,
+              B_imp: float = B_IMP):
     """A free ring-down; returns (PassivityRun, RingDownVerdict)."""
-    pr = passivity_run(rig, ff, RING_DOWN_S, theta0=theta0, theta_dot0=theta_dot0, tol=tol)
+    pr = passivity_run(rig, ff, RING_DOWN_S, theta0=theta0, theta_dot0=theta_dot0, tol=tol, K_imp=K_imp,
+                       B_imp=B_imp)
     tr = pr.traj
     kinetic = 0.5 * rig.load_inertia * tr.theta_dot ** 2
-    v = ring_down_check(tr.t, pr.energy.energy, pr.energy.storage, kinetic, tr.theta_dot, damping=STRICT_SHARE * B_IMP,
-                        tol=tol, floor=RING_FLOOR, window=RING_WINDOW)
+    v = ring_down_check(tr.t, pr.energy.energy, pr.energy.storage, kinetic, tr.theta_dot,
+                        damping=STRICT_SHARE * B_imp, tol=tol, floor=RING_FLOOR, window=RING_WINDOW)
     return pr, v
 
 
-def c7_check(rig: Rig, gp, pr: PassivityRun, tol: float) -> dict:
-    """The wall run of ``gp`` checked with the correct and three wrong storage potentials."""
+def c7_check(ff, pr: PassivityRun, gp, tol: float) -> dict:
+    """The wall run of the position-only ``ff`` (built from ``gp``) checked again with its
+    storage potential swapped for the paper's printed formula, the sign-flipped erf
+    potential, and none; the run's own storage is the correct case."""
     from controllers import interval_check
 
-    expansion = gp.branch_average_expansion(gp.branch_speed())
-    centers, weights, ls, offset = validate_expansion(expansion)
     th = pr.traj.theta
-    spring = 0.5 * K_IMP * th ** 2
-    physical = physical_energy(rig, pr.traj)
-    correct = erf_potential(th, centers, weights, ls, offset)
-    sigma_y = float(gp.sigma_y_ * gp.y_scale_)
-    printed = paper_potential_as_printed(th, centers, weights, ls, sigma_y)
-    variants = {"erf (correct)": correct, "paper as printed": printed - printed[0],
-                "sign-flipped": -correct, "none": np.zeros_like(th)}
+    correct = ff.potential(th)
+    rest = pr.energy.storage - correct  # load, virtual spring: the part that stays
+    centers, weights, ls, _ = validate_expansion(gp.branch_average_expansion(ff.exact.branch_speed)
+                                                 if ff.exact.branch_speed > 0 else gp.position_expansion())
+    printed = paper_potential_as_printed(th, centers, weights, ls, float(gp.sigma_y_ * gp.y_scale_))
+    variants = {"erf (correct)": correct, "paper as printed": printed, "sign-flipped": -correct,
+                "none": np.zeros_like(th)}
     out = {}
     for name, U in variants.items():
-        v = interval_check(pr.traj.t, pr.energy.energy, physical + spring + U, tol)
+        v = interval_check(pr.traj.t, pr.energy.energy, rest + U, tol)
         out[name] = dict(passive=v.passive, max_violation_J=v.max_violation, worst_interval_s=[v.t1, v.t2],
                          max_abs_potential_J=float(np.max(np.abs(U))))
     return out
 
 
-def _verdict(strike_runs, wall_run, rings) -> dict:
+def _tank_floor(strike_runs, wall_run, rings) -> float | None:
+    """The lowest tank level over every run (J), None when unguarded."""
+    tanks = [r.tank.tank for r in [*strike_runs, wall_run, *(pr for pr, _ in rings)] if r.tank is not None]
+    return min(float(t.min()) for t in tanks) if tanks else None
+
+
+def verdict(strike_runs, wall_run, rings, tol: float) -> dict:
+    """passive, decided_by (the failed checks) and every check, over a feedforward's runs."""
     checks = {
         "strikes: dissipation over every interval": all(r.energy.interval.passive for r in strike_runs),
         "strikes: output-strict with B_imp / 2": all(r.energy.strict.passive for r in strike_runs),
@@ -159,13 +170,18 @@ def _verdict(strike_runs, wall_run, rings) -> dict:
         "wall: output-strict with B_imp / 2": wall_run.energy.strict.passive,
         "ring-down: decays, no energy made": all(v.passive for _, v in rings),
     }
+    floor = _tank_floor(strike_runs, wall_run, rings)
+    if floor is not None:
+        # S + T is a storage only while T >= 0: a guard that lets its tank run into debt
+        # balances its books whatever it lets through
+        checks["guard: tank never below -tol"] = floor >= -tol
     failed = [k for k, ok in checks.items() if not ok]
     return dict(passive=not failed, decided_by=failed or ["every check passed"], checks=checks)
 
 
-def _metrics(strike_runs, wall_run, rings) -> dict:
+def _metrics(strike_runs, wall_run, rings, tol: float) -> dict:
     verdicts = [r.energy.verdict for r in strike_runs]
-    out = _verdict(strike_runs, wall_run, rings)
+    out = verdict(strike_runs, wall_run, rings, tol)
     out.update(
         max_interval_violation=max(r.energy.interval.max_violation for r in strike_runs),
         max_strict_violation=max(r.energy.strict.max_violation for r in strike_runs),
@@ -194,8 +210,8 @@ def _metrics(strike_runs, wall_run, rings) -> dict:
     tanks = [r.tank for r in strike_runs if r.tank is not None]
     if tanks:
         out["guard"] = dict(kind="tank", capacity_J=TANK_CAPACITY, efficiency=TANK_EFFICIENCY,
-                            min_tank_J=min(float(h.tank.min()) for h in tanks),
-                            mean_scale=float(np.mean([h.scale.mean() for h in tanks])))
+                            min_tank_J=_tank_floor(strike_runs, wall_run, rings),
+                            mean_scale_strikes=float(np.mean([h.scale.mean() for h in tanks])))
     return out
 
 
@@ -362,13 +378,13 @@ def execute(args: argparse.Namespace, progress: Progress) -> dict:
         walls[label] = passivity_run(rig, make(), len(wall.theta) * rig.dt, wall=wall, seed=args.seed,
                                      tol=args.tol)
         rings[label] = [ring_down(rig, make(), th0, thd0, tol=args.tol) for th0, thd0 in RING_DOWN_STATES]
-        metrics[label] = _metrics(runs[label], walls[label], rings[label])
+        metrics[label] = _metrics(runs[label], walls[label], rings[label], args.tol)
         m = metrics[label]
         progress.note(f"passivity {label:>22}: {'passive' if m['passive'] else 'ACTIVE'} "
                       f"({'; '.join(m['decided_by'])})")
     c7 = None
     if "gp" in walls:
-        c7 = c7_check(rig, models["gp"][0], walls["gp"], args.tol)
+        c7 = c7_check(configs["gp"](), walls["gp"], models["gp"][0], args.tol)
     _figures(runs, walls, rings, None if c7 is None else (walls["gp"], c7), out)
     _record(out / "recording.rrd", runs, walls)
     figures = ["passivity.png", "passivity_margins.png", "ringdown.png"]

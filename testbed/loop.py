@@ -194,8 +194,9 @@ def run(rig: Rig, controller: Controller, duration: float, *, seed: int = 0,
     if wall is not None:
         wall_th = wall.theta[:n].tolist()
         wall_sd = wall.side[:n].tolist()
-        wall_v = (np.diff(np.nan_to_num(wall.theta[:n]), prepend=np.nan_to_num(wall.theta[0])) * rate)
-        wall_v[~np.isfinite(wall.theta[:n])] = 0.0
+        # the wall's speed; 0 where it (re)appears, as in Wall.torque
+        wall_v = np.diff(wall.theta[:n], prepend=wall.theta[0]) * rate
+        wall_v[~np.isfinite(wall_v)] = 0.0
         wall_v = wall_v.tolist()
         wk, wb = float(wall.k), float(wall.b)
     observe_port = getattr(controller, "observe_port", None)

@@ -76,20 +76,24 @@ def test_bad_signals_are_refused():
         ring_down_check(t, t, t, t, t, damping=0.0, tol=0.01, floor=1e-5, window=5.0)
 
 
-def _free_load(guard, v0=0.5, steps=4000, dt=1e-3, J=7.8e-3):
-    """A frictionless load (no gravity) behind an ideal torque source: J theta'' = tau_des,
-    semi-implicit Euler; nothing dissipates, so the guard has nothing to credit.
-    Returns the work the residual did (J)."""
-    theta, v, tau_des, spent = 0.2, v0, 0.0, 0.0
+def _load(guard, *, friction=0.0, v0=0.5, steps=4000, dt=1e-3, J=7.8e-3):
+    """A load (no gravity, Coulomb ``friction`` N m) behind a torque source that applies each
+    command one step late, semi-implicit Euler, with the loop's timing: the guard sees, before
+    step k, the torque acting during step k and the previous command.  Returns the work the
+    applied residual did and the energy friction took (J)."""
+    theta, v, applied, applied_r, spent, dissipated = 0.2, v0, 0.0, 0.0, 0.0, 0.0
     for _ in range(steps):
-        guard.observe_port(tau_des, 0.0, tau_des)
+        guard.observe_port(applied, 0.0, applied)
         tau_des = guard(theta, v)
-        r = tau_des - guard.position_part(theta)
-        v_next = v + tau_des / J * dt
-        spent += r * 0.5 * (v + v_next) * dt
+        f = -friction * np.sign(v)
+        v_next = v + (applied + f) / J * dt
+        ds = 0.5 * (v + v_next) * dt
+        spent += applied_r * ds
+        dissipated -= f * ds
         v = v_next
         theta += v * dt
-    return spent
+        applied, applied_r = tau_des, tau_des - guard.position_part(theta - v * dt)
+    return spent, dissipated
 
 
 @pytest.mark.parametrize("ff", [CoulombOvercompensation(0.0, 0.3), ViscousOvercompensation(0.4)])
@@ -97,9 +101,9 @@ def test_tank_lets_the_residual_spend_only_its_budget(ff):
     """With nothing dissipated the residual may do at most the initial budget of work;
     unguarded it would do 0.3 N m x 8+ rad or grow the speed without bound."""
     guard = EnergyTank(ff, dt=1e-3, load_inertia=7.8e-3, mgr=0.0, capacity=0.05)
-    spent = _free_load(guard)
-    assert spent <= 0.05 + 1e-6
-    assert spent > 0.045  # and it does use the budget: transparency while it lasts
+    spent, _ = _load(guard)
+    assert spent <= 0.05 + 1e-3
+    assert spent > 0.04  # and it does use the budget: transparency while it lasts
     h = guard.history()
     assert h.scale[0] == 1.0 and h.scale[-1000:].mean() < 0.15
     assert h.tank.min() > -0.005  # a step whose spend was mispredicted; the damper pays it back
@@ -113,6 +117,19 @@ def test_tank_lets_the_residual_spend_only_its_budget(ff):
         v = v_next
         theta += v * 1e-3
     assert unguarded > 1.0
+
+
+@pytest.mark.parametrize("eta", [0.0, 0.9])
+def test_tank_spends_at_most_its_budget_and_its_share_of_what_friction_took(eta):
+    """A 0.3 N m Coulomb compensation on a load with 0.1 N m of friction: with efficiency eta
+    the residual does at most T_0 + eta x (friction's dissipation); eta = 0 leaves the budget
+    alone, whatever the plant.  Unguarded, it would overpower the friction and run away."""
+    ff = CoulombOvercompensation(0.0, 0.3)
+    guard = EnergyTank(ff, dt=1e-3, load_inertia=7.8e-3, mgr=0.0, capacity=0.05, efficiency=eta)
+    spent, dissipated = _load(guard, friction=0.1, steps=6000)
+    assert dissipated > 0.05
+    assert spent <= 0.05 + eta * dissipated + 2e-3
+    assert spent > 0.03 + 0.8 * eta * dissipated  # and it does pass that share on
 
 
 def test_tank_credits_measured_dissipation_at_its_efficiency():

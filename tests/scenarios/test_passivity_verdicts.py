@@ -145,3 +145,39 @@ def test_a_mujoco_warning_raises_physics_error_in_a_scenario(rig):
         ring_down(rig, _NaNAbove(), 0.2, 0.0)
     _, v = ring_down(rig, NoFeedforward(), 0.2, 0.0)  # the same run without the plant passes
     assert v.passive
+
+
+def test_a_tank_that_only_keeps_books_is_caught(rig):
+    """A planted fake guard: it keeps the tank's books but lets the whole residual through,
+    with no capacity.  S + T then balances whatever it does, so the strike and wall checks
+    pass; the tank running into debt is what shows it (and the ring-down)."""
+    from controllers import EnergyTank
+    from scenarios.passivity import RING_DOWN_STATES, TOL, passivity_run, verdict, wall_schedule
+    from testbed import random_strikes
+
+    class BookkeepingOnly(EnergyTank):
+        def __call__(self, theta, theta_dot):
+            super().__call__(theta, theta_dot)
+            p, r = self._split(theta, theta_dot)
+            self._guard_torque = r
+            self._log_a[-1], self._log_r[-1] = 1.0, r
+            return p + r
+
+    def fake():
+        return BookkeepingOnly(CoulombOvercompensation(DESIGN_MGR, 0.2), dt=rig.dt, load_inertia=7.8e-3,
+                               mgr=DESIGN_MGR, capacity=1e9, initial=0.05)
+
+    strikes = [passivity_run(rig, fake(), 10.6, strikes=random_strikes(10.6, np.random.default_rng(k), n=8))
+               for k in range(2)]
+    wall = wall_schedule(rig)
+    w = passivity_run(rig, fake(), len(wall.theta) * rig.dt, wall=wall)
+    rings = [ring_down(rig, fake(), *s) for s in RING_DOWN_STATES[:2]]
+    v = verdict(strikes, w, rings, TOL)
+    assert not v["passive"]
+    assert "guard: tank never below -tol" in v["decided_by"]
+    assert v["checks"]["strikes: dissipation over every interval"]  # the books alone balance
+    assert min(float(r.tank.tank.min()) for r in strikes) < -0.5
+    # the real guard on the same runs keeps its tank
+    real = [passivity_run(rig, guarded(CoulombOvercompensation(DESIGN_MGR, 0.2), rig), 10.6,
+                          strikes=random_strikes(10.6, np.random.default_rng(k), n=8)) for k in range(2)]
+    assert min(float(r.tank.tank.min()) for r in real) > -TOL
