@@ -161,3 +161,26 @@ def test_loop_applies_the_friction_law(rig):
     expected = np.array([law.level(a, b) for a, b in zip(tr.theta, tr.theta_dot)])
     assert np.allclose(tr.friction_level, expected, rtol=1e-12, atol=0)
     assert np.ptp(tr.friction_level) > 0.05  # it really varied with position and speed
+
+
+def test_loop_applies_the_wall_law_and_the_sensor_sees_it(rig):
+    """The loop inlines Wall.torque; the same law at every step (including where a second
+    push begins), and the contact-site sensor measures it as tau_ext."""
+    from testbed import Wall
+
+    wall = (Wall.push_and_release(rig.dt, side=-1.0, start=-0.1, depth=0.6, speed=0.5, after=0.8)
+            + Wall.push_and_release(rig.dt, side=1.0, start=0.1, depth=-0.6, speed=0.5, after=0.8))
+    ctrl = lambda t, th, thd: -3.5 * th - 0.1 * thd  # noqa: E731
+    tr = run(rig, ctrl, len(wall.theta) * rig.dt, wall=wall)
+    expected = np.array([wall.torque(i, a, b, rig.dt) for i, (a, b) in enumerate(zip(tr.theta, tr.theta_dot))])
+    assert np.allclose(tr.tau_wall, expected, rtol=0, atol=1e-12)
+    assert tr.tau_wall.min() < -1.5 and tr.tau_wall.max() > 1.5  # both pushes happened, each way
+    assert np.max(np.abs(tr.theta)) > 0.55
+    contact = np.abs(tr.tau_wall) > 0.2
+    assert np.allclose(tr.tau_ext[contact], tr.tau_wall[contact], atol=5e-3)  # the pad's weight
+
+
+def test_run_starts_at_the_given_speed(rig):
+    tr = run(rig, lambda t, th, thd: 0.0, 0.01, theta0=0.3, theta_dot0=-1.2)
+    assert tr.theta[0] == pytest.approx(0.3) and tr.theta_dot[0] == pytest.approx(-1.2)
+    assert tr.theta_motor_dot[0] == pytest.approx(-1.2)  # the motor turns with the load
