@@ -20,8 +20,8 @@ from pathlib import Path
 import mujoco
 
 from controllers import EnergyTank, GPFeedforward, ImpedanceController, NoFeedforward, TabulatedFeedforward
-from learning import Dataset, GaussianProcess, make_features
-from scenarios.identify import identify
+from learning import GaussianProcess, make_features
+from scenarios.identify import IdentifyConfig, run_identify
 from testbed import Rig, run
 
 STEPS = 10_000
@@ -30,8 +30,7 @@ REPEATS = 7
 
 def fitted_gps() -> tuple[GaussianProcess, GaussianProcess]:
     """GPs on the nominal and the augmented (sgn) state of one identification run."""
-    _, _, s, _ = identify(seed=0)
-    ds = Dataset(meta={}, **s.arrays())
+    ds = run_identify(IdentifyConfig(seed=0)).dataset
     nominal = GaussianProcess(feature_names=("theta", "theta_dot", "theta_ddot")).fit(
         make_features(ds, "nominal"), ds.tau)
     augmented = GaussianProcess(feature_names=("theta", "theta_dot", "theta_ddot", "sgn_theta_dot")).fit(

@@ -13,8 +13,8 @@ import time
 
 import numpy as np
 
-from learning import FEATURE_SETS, Dataset, ResidualThresholdBaseline, classify, confusion, make_features
-from scenarios.identify import identify
+from learning import FEATURE_SETS, ResidualThresholdBaseline, classify, confusion, make_features
+from scenarios.identify import IdentifyConfig, run_identify
 
 PAPER_KEPT, PAPER_CAUGHT = 192 / 235, 78 / 92
 
@@ -26,8 +26,7 @@ def main() -> None:
     times = []
     print(f"{'seed':>5} {'features':>18} {'kept':>9} {'caught':>9}")
     for seed in range(first, first + n):
-        _, _, s, _ = identify(seed=seed)
-        ds = Dataset(meta={}, **s.arrays())
+        ds = run_identify(IdentifyConfig(seed=seed)).dataset
         for fs in ("nominal", "augmented"):
             t0 = time.perf_counter()
             c = classify(ds, fs, seed=0).confusion

@@ -13,19 +13,23 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from learning import (FEATURE_SETS, Dataset, DatasetError, ResidualThresholdBaseline, SingleGPBaseline,
-                      classify, confusion, load_dataset, make_features, save_model)
+from learning import (FEATURE_SETS, ClassificationResult, Dataset, DatasetError, ResidualThresholdBaseline,
+                      SingleGPBaseline, classify, confusion, heldout_rmse, load_dataset, make_features, save_model)
 
-from .cli import scenario_main
-from .common import Progress, prepare_out_dir, save_figure, versions, write_json
+from . import identify as identify_scenario
+from .adapter import scenario_main
+from .common import Progress, UsageError, prepare_out_dir, save_figure, versions, write_json
+from .identify import IdentifyConfig, IdentifyResult, run_identify
 from .recording import Recording
 
 NAME = "classify"
-__all__ = ["NAME", "add_arguments", "execute", "main", "PAPER", "sampling", "unseen_datasets"]
+__all__ = ["NAME", "ClassifyConfig", "ClassifyResult", "run_classify", "present", "config_from_args",
+           "add_arguments", "execute", "main", "PAPER", "sampling", "unseen_datasets"]
 
 #: The paper's result (Section VII-A), the numbers to beat.
 PAPER = dict(unperturbed_kept=192, unperturbed_total=235, perturbed_kept=14, perturbed_total=92,
@@ -37,6 +41,45 @@ FEATURES = {"nominal": "model.npz", "augmented": "model_sgn.npz"}
 #: persistence (pi = 0.95 per 20 Hz sample, about one switch per second).
 WINDOW_S = 0.25
 PI_20HZ = 0.95
+#: The held-out run's seed is the dataset's plus this, so it never repeats a training run.
+HELDOUT_SEED_OFFSET = 10_000
+
+
+@dataclass(frozen=True)
+class ClassifyConfig:
+    """seed : the sampler's (and, without a dataset, the identification run's) seed;
+    dataset : a dataset file of docs/design.md section 5, or None to run identify
+    first; features : the state whose classification is the headline; model : MJCF
+    file for the identification and held-out runs (None: default)."""
+
+    seed: int = 0
+    dataset: Path | None = None
+    features: str = "augmented"
+    model: Path | None = None
+
+    def __post_init__(self):
+        if self.features not in FEATURES:
+            raise UsageError(f"--features must be one of {', '.join(FEATURES)}, got {self.features!r}")
+
+
+@dataclass(frozen=True)
+class ClassifyResult:
+    """Both feature sets' fits on one dataset, the baselines, held-out errors (N m)."""
+
+    config: ClassifyConfig
+    dataset: Dataset = field(repr=False)
+    source: str
+    identify: IdentifyResult | None = field(repr=False)
+    rate: dict
+    fits: dict[str, ClassificationResult] = field(repr=False)
+    baselines: dict = field(repr=False)
+    heldout: dict | None
+    timing: dict
+
+    @property
+    def head(self) -> ClassificationResult:
+        """The fit on the headline feature set."""
+        return self.fits[self.config.features]
 
 
 def sampling(ds: Dataset) -> dict:
@@ -65,18 +108,19 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                         "sgn(theta_dot) lets the GP follow Coulomb friction, paper VI-B)")
 
 
-def _heldout_set(ds: Dataset, args, progress) -> tuple[Dataset | None, str]:
+def _heldout_set(ds: Dataset, config: ClassifyConfig, progress) -> tuple[Dataset | None, str]:
     """An unperturbed test set the model never saw: a fresh clean simulator run when the
     data came from this testbed, none otherwise (the dataset is all we have)."""
     if ds.meta.get("source") != "sea-testbed identify":
         return None, "none: the dataset did not come from this testbed"
-    from .identify import identify
-
-    _, _, s, _ = identify(seed=int(ds.meta.get("seed", args.seed)) + 10_000, perturb=False,
-                          duration=float(ds.meta.get("duration_s", 16.5)), passes=int(ds.meta.get("passes", 2)),
-                          amplitude=float(ds.meta.get("amplitude_rad", 1.3)), model=args.model,
-                          progress=progress.stage("classify: held-out identification"))
-    return Dataset(meta={}, **s.arrays()), "independent unperturbed identification run (seed + 10000)"
+    d = IdentifyConfig()
+    cfg = IdentifyConfig(seed=int(ds.meta.get("seed", config.seed)) + HELDOUT_SEED_OFFSET, perturb=False,
+                         duration=float(ds.meta.get("duration_s", d.duration)),
+                         passes=int(ds.meta.get("passes", d.passes)),
+                         amplitude=float(ds.meta.get("amplitude_rad", d.amplitude)), model=config.model)
+    stage = progress.stage("classify: held-out identification") if progress is not None else None
+    return (run_identify(cfg, stage).dataset,
+            f"independent unperturbed identification run (seed + {HELDOUT_SEED_OFFSET})")
 
 
 def unseen_datasets(seeds, *, features: str = "augmented", model=None, progress=None) -> dict:
@@ -85,12 +129,9 @@ def unseen_datasets(seeds, *, features: str = "augmented", model=None, progress=
     The defaults were tuned on identify seeds 0-7; pass seeds outside that range.
     Returns per-seed confusion counts and the mean, min and max of both rates.
     """
-    from .identify import identify
-
     rows = []
     for seed in seeds:
-        _, _, s, _ = identify(seed=int(seed), model=model)
-        ds = Dataset(meta={}, **s.arrays())
+        ds = run_identify(IdentifyConfig(seed=int(seed), model=model)).dataset
         c = classify(ds, features, seed=0).confusion
         rows.append(dict(seed=int(seed), **c.as_dict()))
         if progress is not None:
@@ -103,10 +144,6 @@ def unseen_datasets(seeds, *, features: str = "augmented", model=None, progress=
                 kept_rate=dict(mean=float(kept.mean()), min=float(kept.min()), max=float(kept.max())),
                 caught_rate=dict(mean=float(caught.mean()), min=float(caught.min()), max=float(caught.max())),
                 datasets_beating_paper_on_both=int(beat.sum()))
-
-
-def _rmse(gp, X, y) -> float:
-    return float(np.sqrt(np.mean((gp.predict(X, return_var=False) - y) ** 2)))
 
 
 def _fig5(ds: Dataset, res, path: Path):
@@ -191,56 +228,76 @@ def _record(path: Path, ds: Dataset, res):
     return rec.save(path)
 
 
-def execute(args: argparse.Namespace, progress: Progress) -> dict:
-    out = prepare_out_dir(args.out or Path("results") / NAME)
-    features = getattr(args, "features", "augmented")
-    if args.dataset is not None:
-        ds = load_dataset(args.dataset)  # DatasetError names the problem
-        source = str(args.dataset)
+def run_classify(config: ClassifyConfig, progress: Progress | None = None) -> ClassifyResult:
+    """Classify (and fit) on both feature sets, with baselines and held-out errors; no files."""
+    ident = None
+    if config.dataset is not None:
+        ds, source = load_dataset(config.dataset), str(config.dataset)  # DatasetError names the problem
     else:
-        from . import identify as ident
-
-        progress.note("no --dataset: running identify first")
-        ident.execute(argparse.Namespace(seed=args.seed, out=out / "identify", quick=args.quick, model=args.model,
-                                         duration=None, passes=2, amplitude=1.3, no_perturbation=False), progress)
-        source = str(out / "identify" / "dataset.npz")
-        ds = load_dataset(source)
+        if progress is not None:
+            progress.note("no --dataset: running identify first")
+        ident = run_identify(IdentifyConfig(seed=config.seed, model=config.model),
+                             progress.stage("identify: simulating") if progress is not None else None)
+        ds, source = ident.dataset, "identify/dataset.npz"
     rate = sampling(ds)
-    results, timing = {}, {}
+    fits, timing = {}, {}
     for fs in FEATURES:
         t0 = time.perf_counter()
-        results[fs] = classify(ds, fs, seed=args.seed, window=rate["window_samples"], pi=rate["pi"])
+        fits[fs] = classify(ds, fs, seed=config.seed, window=rate["window_samples"], pi=rate["pi"])
         timing[fs] = time.perf_counter() - t0
-        save_model(out / FEATURES[fs], results[fs].gp, extra=dict(feature_set=fs, dataset=source))
-        c = results[fs].confusion
-        if c is not None:
+        c = fits[fs].confusion
+        if c is not None and progress is not None:
             progress.note(f"classify {fs:>9}: kept {c.unperturbed_kept}/{c.unperturbed_total}, "
                           f"caught {c.perturbed_total - c.perturbed_kept}/{c.perturbed_total} ({timing[fs]:.1f} s)")
-    head = results[features]
+    baselines = _baselines(ds, config.features, rate)
+    test, kind = _heldout_set(ds, config, progress)
+    heldout = None
+    if test is not None:
+        single, resid = baselines["single_gp_no_separation"], baselines["residual_threshold_2.5_sigma"]
+        heldout = dict(test_set=kind, samples=len(test.t),
+                       rmse_nominal_state=heldout_rmse(fits["nominal"].gp, test, "nominal"),
+                       rmse_augmented_state=heldout_rmse(fits["augmented"].gp, test, "augmented"),
+                       rmse_single_gp_no_separation=heldout_rmse(single.gp_, test, config.features),
+                       rmse_residual_threshold=heldout_rmse(resid.gp_, test, config.features))
+    return ClassifyResult(config, ds, source, ident, rate, fits, baselines, heldout, timing)
 
-    # baselines on the same data and features
-    X = make_features(ds, features)
-    names = FEATURE_SETS[features]
+
+def _baselines(ds: Dataset, features: str, rate: dict) -> dict:
     from threadpoolctl import threadpool_limits
 
+    X, names = make_features(ds, features), FEATURE_SETS[features]
     with threadpool_limits(1):  # as in DisturbanceSEM: one BLAS thread, same rounding on any machine
         single = SingleGPBaseline(feature_names=names).fit(X, ds.tau)
         resid = ResidualThresholdBaseline(feature_names=names, window=rate["window_samples"]).fit(X, ds.tau)
-    baselines = {"single_gp_no_separation": single, "residual_threshold_2.5_sigma": resid}
+    return {"single_gp_no_separation": single, "residual_threshold_2.5_sigma": resid}
 
-    test, test_kind = _heldout_set(ds, args, progress)
-    heldout = None
-    if test is not None:
-        heldout = dict(test_set=test_kind, samples=len(test.t),
-                       rmse_nominal_state=_rmse(results["nominal"].gp, make_features(test, "nominal"), test.tau),
-                       rmse_augmented_state=_rmse(results["augmented"].gp, make_features(test, "augmented"), test.tau),
-                       rmse_single_gp_no_separation=_rmse(single.gp_, make_features(test, features), test.tau),
-                       rmse_residual_threshold=_rmse(resid.gp_, make_features(test, features), test.tau))
 
+def _hyperparameter_summary(head: ClassificationResult, features: str) -> dict:
+    hp = head.hyperparameters
+    return dict(
+        lengthscale=[l_["physical"] for l_ in hp["lengthscale"]],
+        sigma_y=hp["sigma_y"]["physical"], sigma_n=hp["sigma_n"]["physical"], sigma_d=hp["sigma_d"]["physical"],
+        feature_names=list(FEATURE_SETS[features]), detail=hp,
+        units="lengthscale in each feature's unit (rad, rad/s, rad/s^2, -); sigma_y, sigma_n, sigma_d "
+              "standard deviations in N m; kernel sigma_y^2 exp(-1/2 sum (dx/l)^2) + sigma_n^2 delta "
+              "on standardised inputs (paper's l = sqrt(2) x ours)")
+
+
+def present(result: ClassifyResult, out: Path, progress: Progress | None = None) -> dict:
+    """Write the model files, Figs. 5-7, recording.rrd and summary.json (and, when
+    identify ran first, its files under ``out/identify``); returns the summary."""
+    cfg, ds, head = result.config, result.dataset, result.head
+    source = result.source
+    if result.identify is not None:
+        identify_scenario.present(result.identify, prepare_out_dir(out / "identify"), progress)
+        source = str(out / "identify" / "dataset.npz")
+    for fs, r in result.fits.items():
+        save_model(out / FEATURES[fs], r.gp, extra=dict(feature_set=fs, dataset=source))
     _fig5(ds, head, out / "fig5_classification.png")
-    _fig_model(ds, results["nominal"], "Regressed model, nominal state x = [theta, theta_dot, theta_ddot] (paper Fig. 6)",
+    _fig_model(ds, result.fits["nominal"],
+               "Regressed model, nominal state x = [theta, theta_dot, theta_ddot] (paper Fig. 6)",
                out / "fig6_model_nominal.png")
-    _fig_model(ds, results["augmented"],
+    _fig_model(ds, result.fits["augmented"],
                "Regressed model, augmented state x = [theta, theta_dot, theta_ddot, sgn(theta_dot)] (paper Fig. 7)",
                out / "fig7_model_augmented.png")
     _record(out / "recording.rrd", ds, head)
@@ -248,31 +305,37 @@ def execute(args: argparse.Namespace, progress: Progress) -> dict:
     def conf_dict(labels):
         return None if ds.label is None else confusion(labels, ds.label).as_dict()
 
-    hp = head.hyperparameters
     summary = dict(
-        scenario=NAME, seed=args.seed, dataset=source, samples=len(ds.t), features=features,
-        sampling=rate, confusion=conf_dict(head.labels),
+        scenario=NAME, seed=cfg.seed, dataset=source, samples=len(ds.t), features=cfg.features,
+        sampling=result.rate, confusion=conf_dict(head.labels),
         label_thresholds_Nm=ds.meta.get("label_thresholds_Nm", "not stated by the dataset"),
         ambiguous_samples_left_out=None if ds.label is None else int(np.sum(ds.label == -1)),
-        confusion_by_features={fs: conf_dict(r.labels) for fs, r in results.items()},
-        hyperparameters=dict(
-            lengthscale=[l_["physical"] for l_ in hp["lengthscale"]],
-            sigma_y=hp["sigma_y"]["physical"], sigma_n=hp["sigma_n"]["physical"], sigma_d=hp["sigma_d"]["physical"],
-            feature_names=list(FEATURE_SETS[features]), detail=hp,
-            units="lengthscale in each feature's unit (rad, rad/s, rad/s^2, -); sigma_y, sigma_n, sigma_d "
-                  "standard deviations in N m; kernel sigma_y^2 exp(-1/2 sum (dx/l)^2) + sigma_n^2 delta "
-                  "on standardised inputs (paper's l = sqrt(2) x ours)"),
-        hyperparameters_by_features={fs: r.hyperparameters for fs, r in results.items()},
-        baselines={n: dict(confusion=conf_dict(b.labels_)) for n, b in baselines.items()},
-        heldout_torque_rmse_Nm=heldout,
+        confusion_by_features={fs: conf_dict(r.labels) for fs, r in result.fits.items()},
+        hyperparameters=_hyperparameter_summary(head, cfg.features),
+        hyperparameters_by_features={fs: r.hyperparameters for fs, r in result.fits.items()},
+        baselines={n: dict(confusion=conf_dict(b.labels_)) for n, b in result.baselines.items()},
+        heldout_torque_rmse_Nm=result.heldout,
         sampler=dict(chains=[vars(c) if hasattr(c, "__dict__") else c for c in head.sem.chains_],
                      iterations=len(head.trace)),
-        fit_time_s=timing, paper=PAPER,
+        fit_time_s=result.timing, paper=PAPER,
         files=dict(models=FEATURES, figures=["fig5_classification.png", "fig6_model_nominal.png",
                                              "fig7_model_augmented.png"], recording="recording.rrd"),
         versions=versions())
     write_json(out / "summary.json", summary)
     return summary
+
+
+def config_from_args(args: argparse.Namespace) -> ClassifyConfig:
+    return ClassifyConfig(seed=args.seed, dataset=args.dataset, features=getattr(args, "features", "augmented"),
+                          model=args.model)
+
+
+def execute(args: argparse.Namespace, progress: Progress) -> dict:
+    config = config_from_args(args)
+    if config.dataset is not None:
+        load_dataset(config.dataset)  # a bad dataset is refused before the out dir exists
+    out = prepare_out_dir(args.out or Path("results") / NAME)
+    return present(run_classify(config, progress), out, progress)
 
 
 main = scenario_main(__name__)

@@ -12,7 +12,8 @@ import sys
 from pathlib import Path
 from types import ModuleType
 
-from .common import Progress, UsageError
+from .adapter import run_scenario, scenario_main, user_errors
+from .common import UsageError
 
 __all__ = ["SCENARIOS", "main", "run_scenario", "scenario_main"]
 
@@ -26,45 +27,10 @@ SCENARIOS = {
 }
 
 
-def _user_errors() -> tuple[type[BaseException], ...]:
-    import learning
-    from controllers import ControllerError
-    from testbed import ModelError
-
-    return (UsageError, ModelError, learning.DatasetError, learning.ModelError, ControllerError,
-            FileNotFoundError)
-
-
 def load(name: str) -> ModuleType:
     if name not in SCENARIOS:
         raise UsageError(f"unknown scenario {name!r}; choose one of: {', '.join(SCENARIOS)}")
     return importlib.import_module(f"scenarios.{SCENARIOS[name]}")
-
-
-def run_scenario(module: ModuleType, argv: list[str] | None, *, progress: Progress | None = None) -> int:
-    """Parse ``argv`` for one scenario module and run it, reporting errors as one line."""
-    from .common import base_parser
-
-    parser = base_parser(module.NAME, (module.__doc__ or "").strip().splitlines()[0])
-    module.add_arguments(parser)
-    args = parser.parse_args(argv)
-    try:
-        module.execute(args, progress or Progress(module.NAME))
-    except _user_errors() as exc:
-        print(f"sea run {module.NAME}: error: {exc}", file=sys.stderr)
-        return 2
-    except Exception as exc:  # noqa: BLE001 - one line, not a traceback, for any failure
-        print(f"sea run {module.NAME}: failed: {type(exc).__name__}: {exc}", file=sys.stderr)
-        return 1
-    return 0
-
-
-def scenario_main(module_name: str):
-    """The ``main(argv)`` of a scenario module, for ``python -m scenarios.NAME``."""
-    def main(argv: list[str] | None = None) -> int:
-        return run_scenario(sys.modules[module_name], argv)
-
-    return main
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -99,7 +65,7 @@ def main(argv: list[str] | None = None) -> int:
         from .reproduce import reproduce
         try:
             reproduce(args.out, quick=args.quick, seed=args.seed)
-        except _user_errors() as exc:
+        except user_errors() as exc:
             print(f"sea reproduce: error: {exc}", file=sys.stderr)
             return 2
         except Exception as exc:  # noqa: BLE001

@@ -9,6 +9,7 @@ The learned models come from ``classify`` (``model.npz`` on the nominal state fo
 from __future__ import annotations
 
 import argparse
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -16,15 +17,16 @@ import numpy as np
 from controllers import (GUARD_NAMES, AnalyticGravity, CoulombOvercompensation, EnergyTank, FEEDFORWARD_NAMES,
                          GPFeedforward, ImpedanceController, NoFeedforward, TabulatedFeedforward,
                          ViscousOvercompensation)
-from testbed import Rig
+from testbed import Rig, Trajectory
 
-from .common import UsageError
+from .common import UsageError, prepare_out_dir
 
 __all__ = ["RENDER_FEEDFORWARDS", "PASSIVITY_FEEDFORWARDS", "DESIGN_MGR", "ANALYTIC_MASS_ERROR",
            "VISCOUS_BETA_HAT", "COULOMB_C", "DESIGN_INERTIA", "TANK_CAPACITY", "TANK_EFFICIENCY",
            "add_feedforward_arguments", "add_guard_argument", "feedforward_names", "guard_names",
            "configurations", "check_guards", "RESIDUAL_FEEDFORWARDS", "learned_models", "make_feedforward_for", "guarded", "controller_potential",
-           "physical_energy", "overcomp_value", "note_guard"]
+           "physical_energy", "overcomp_value", "note_guard", "ExperimentConfig", "experiment_config_from_args",
+           "write_models", "RenderRun", "RenderResult", "render_all", "guard_extra"]
 
 RENDER_FEEDFORWARDS = ("none", "analytic", "gp", "gp-sgn")
 PASSIVITY_FEEDFORWARDS = RENDER_FEEDFORWARDS + ("viscous-overcomp", "coulomb-overcomp")
@@ -50,6 +52,8 @@ ANALYTIC_MASS_ERROR = 0.10
 VISCOUS_BETA_HAT = 0.4
 MODEL_FILES = {"gp": "model.npz", "gp-sgn": "model_sgn.npz"}
 MODEL_FEATURES = {"gp": 3, "gp-sgn": 4}
+#: classify's feature set behind each learned feedforward.
+MODEL_SETS = {"gp": "nominal", "gp-sgn": "augmented"}
 
 
 def add_feedforward_arguments(p: argparse.ArgumentParser, allowed: tuple[str, ...]) -> None:
@@ -155,38 +159,140 @@ def feedforward_names(arg: str, allowed: tuple[str, ...]) -> tuple[str, ...]:
     return names
 
 
-def learned_models(args: argparse.Namespace, out: Path, names: tuple[str, ...], progress) -> dict:
-    """Load (or make, by running classify) the GP models the chosen feedforwards need."""
-    need = [n for n in names if n in MODEL_FILES]
-    if not need:
-        return {}
+@dataclass(frozen=True)
+class ExperimentConfig:
+    """What the three impedance experiments share (SI units).
+
+    feedforward : names, comma-separated, or "all" (the experiment's list); guard :
+    ``--guard`` as given (None: both, where a guard applies); gp_model, gp_sgn_model :
+    classify's model files (None: run classify first); seed, quick, model (MJCF).
+    """
+
+    feedforward: str = "all"
+    guard: str | None = None
+    gp_model: Path | None = None
+    gp_sgn_model: Path | None = None
+    seed: int = 0
+    quick: bool = False
+    model: Path | None = None
+
+    #: The feedforwards this experiment offers (set by each subclass).
+    ALLOWED = RENDER_FEEDFORWARDS
+
+    def __post_init__(self):
+        check_guards(self.names, self.guard)  # also refuses unknown names and guards
+        for flag, path in (("--gp-model", self.gp_model), ("--gp-sgn-model", self.gp_sgn_model)):
+            if path is not None and not Path(path).is_file():
+                raise UsageError(f"{flag}: no model file at {str(path)!r}")
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return feedforward_names(self.feedforward, self.ALLOWED)
+
+    @property
+    def guards(self) -> tuple[str, ...]:
+        return guard_names(self.guard)
+
+
+def experiment_config_from_args(args: argparse.Namespace) -> dict:
+    """The ``ExperimentConfig`` fields from parsed arguments, for a subclass to complete."""
+    return dict(feedforward=args.feedforward, guard=getattr(args, "guard", None), gp_model=args.gp_model,
+                gp_sgn_model=args.gp_sgn_model, seed=args.seed, quick=args.quick, model=args.model)
+
+
+def learned_models(config: ExperimentConfig, progress=None):
+    """The GP models the chosen feedforwards need: (models, classify result or None).
+
+    ``models`` maps "gp" / "gp-sgn" to (GaussianProcess, model file or None); a model
+    not given as a file is fitted by running classify in memory (path None; its files
+    are written by :func:`write_models`).  No files are written here.
+    """
     from learning import load_model
 
-    paths = {"gp": args.gp_model, "gp-sgn": args.gp_sgn_model}
-    for n in need:
-        if paths[n] is not None and not Path(paths[n]).is_file():
-            raise UsageError(f"--{n}-model: no model file at {str(paths[n])!r}")
-    missing = [n for n in need if paths[n] is None]
-    if missing:
-        from . import classify
+    need = [n for n in config.names if n in MODEL_FILES]
+    given = {"gp": config.gp_model, "gp-sgn": config.gp_sgn_model}
+    made = None
+    if any(given[n] is None for n in need):
+        from .classify import ClassifyConfig, run_classify
 
-        cdir = out / "classify"
-        progress.note(f"no learned model given: running classify first into {cdir}")
-        classify.execute(argparse.Namespace(seed=args.seed, out=cdir, quick=args.quick, model=args.model,
-                                            dataset=None), progress)
-        for n in missing:
-            paths[n] = cdir / MODEL_FILES[n]
+        if progress is not None:
+            progress.note("no learned model given: running classify first")
+        made = run_classify(ClassifyConfig(seed=config.seed, model=config.model), progress)
     models = {}
     for n in need:
-        gp = load_model(paths[n])
+        if given[n] is None:
+            models[n] = (made.fits[MODEL_SETS[n]].gp, None)  # None: made here, written by write_models
+            continue
+        gp = load_model(given[n])
         if gp.n_features_in_ != MODEL_FEATURES[n]:
             raise UsageError(
-                f"model file {str(paths[n])!r} has {gp.n_features_in_} features {gp.feature_names_}, but the "
+                f"model file {str(given[n])!r} has {gp.n_features_in_} features {gp.feature_names_}, but the "
                 f"'{n}' feedforward needs {MODEL_FEATURES[n]} "
                 f"({'theta, theta_dot, theta_ddot, sgn(theta_dot)' if n == 'gp-sgn' else 'theta, theta_dot, theta_ddot'}); "
                 f"pass classify's {MODEL_FILES[n]}")
-        models[n] = (gp, Path(paths[n]))
-    return models
+        models[n] = (gp, Path(given[n]))
+    return models, made
+
+
+def write_models(models: dict, made, out: Path, progress=None) -> dict:
+    """Present the classify run an experiment made (into ``out/classify``); returns
+    name -> model file path for the summary."""
+    if made is not None:
+        from . import classify
+
+        classify.present(made, prepare_out_dir(out / "classify"), progress)
+    return {n: str(out / "classify" / MODEL_FILES[n] if p is None else p) for n, (_, p) in models.items()}
+
+
+@dataclass(frozen=True)
+class RenderRun:
+    """One rendering run: its trajectory, the samples its metric used, its metrics."""
+
+    traj: Trajectory = field(repr=False)
+    used: np.ndarray = field(repr=False)
+    metrics: dict
+
+
+@dataclass(frozen=True)
+class RenderResult:
+    """A rendering experiment: one run per feedforward label (``NAME``, ``NAME+tank``),
+    the paper's literal ``gp`` variant, the guards' histories, the models used."""
+
+    config: ExperimentConfig
+    runs: dict[str, RenderRun] = field(repr=False)
+    variants: dict
+    guard_logs: dict = field(repr=False)
+    models: dict = field(repr=False)
+    classify: object = field(repr=False)
+
+
+def render_all(config: ExperimentConfig, one_run, variant_keys: tuple[str, ...], progress=None,
+               describe=None) -> RenderResult:
+    """The rendering skeleton: every feedforward (and guard) through ``one_run(rig, ff)
+    -> (trajectory, used mask, metrics)``, then the paper's literal ``gp`` at theta_dot
+    = 0 as a variant (its ``variant_keys``)."""
+    rig = Rig(config.model)
+    models, made = learned_models(config, progress)
+    runs, metrics, logs = {}, {}, {}
+    for name, make in configurations(config.names, config.guards, models, rig).items():
+        ff = make()
+        traj, used, metrics[name] = one_run(rig, ff)
+        note_guard(name, ff, traj.t, metrics, logs)
+        runs[name] = RenderRun(traj, used, metrics[name])
+        if progress is not None and describe is not None:
+            progress.note(describe(name, metrics[name]))
+    variants = {}
+    if "gp" in config.names:  # the paper's literal evaluation at theta_dot = 0, for comparison
+        _, _, m = one_run(rig, make_feedforward_for("gp", models, branch_evaluation=False))
+        variants["gp-zero-velocity"] = {k: m[k] for k in variant_keys}
+    return RenderResult(config, runs, variants, logs, models, made)
+
+
+def guard_extra(result) -> dict:
+    """The first guarded run's tank and scale for the recording (/guard/tank, /guard/scale)."""
+    for n, (t, h) in list(result.guard_logs.items())[:1]:
+        return {"/guard/tank": (t, h.tank, f"tank level ({n}), J"), "/guard/scale": (t, h.scale, f"residual scale ({n})")}
+    return {}
 
 
 def make_feedforward_for(name: str, models: dict, *, branch_evaluation: bool = True, overcomp: float | None = None):
@@ -209,12 +315,10 @@ def make_feedforward_for(name: str, models: dict, *, branch_evaluation: bool = T
         return CoulombOvercompensation(DESIGN_MGR, COULOMB_C if overcomp is None else overcomp)
     gp = models[name][0]
     v = gp.branch_speed() if branch_evaluation else 0.0
-    if name == "gp":
-        expansion = gp.branch_average_expansion(v) if v > 0 else gp.position_expansion()
-        exact = GPFeedforward(gp.predict_one, gp.n_features_in_, expansion=expansion, branch_speed=v)
-    else:  # the position part is the deadband value: the branch average, or sgn = 0 when literal
-        expansion = gp.branch_average_expansion(v) if v > 0 else gp.position_expansion()
-        exact = GPFeedforward(gp.predict_one, gp.n_features_in_, expansion=expansion, use_sgn=True, branch_speed=v)
+    # the position part: the branch average, or theta_dot = 0 (and sgn = 0) when literal
+    expansion = gp.branch_average_expansion(v) if v > 0 else gp.position_expansion()
+    exact = GPFeedforward(gp.predict_one, gp.n_features_in_, expansion=expansion, use_sgn=name == "gp-sgn",
+                          branch_speed=v)
     # 1 kHz fast path: a spline table checked against the exact mean to 1e-9 N m
     return TabulatedFeedforward(exact)
 

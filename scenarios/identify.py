@@ -11,21 +11,23 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from controllers import PDPositionController
 from learning import Dataset, save_dataset
-from testbed import (ExplorationReference, HandPerturbation, LabelThresholds, Rig, downsample,
-                     run)
+from testbed import (ExplorationReference, HandPerturbation, IdentificationSamples, LabelThresholds, Rig,
+                     Trajectory, downsample, run)
 
-from .cli import scenario_main
+from .adapter import scenario_main
 from .common import Progress, UsageError, prepare_out_dir, save_figure, versions, write_json
 from .recording import Recording
 
 NAME = "identify"
-__all__ = ["NAME", "add_arguments", "identify", "execute", "main"]
+__all__ = ["NAME", "IdentifyConfig", "IdentifyResult", "run_identify", "present", "config_from_args",
+           "add_arguments", "execute", "main", "record"]
 
 #: The paper's length: about 330 samples at 20 Hz (docs/design.md section 3).
 DEFAULT_DURATION = 16.5
@@ -33,37 +35,90 @@ QUICK_DURATION = 16.5  # the default already runs in seconds; --quick keeps the 
 PD_KP, PD_KD = 20.0, 0.5  # N m/rad, N m s/rad: "high gain" against 0.8 N m pushes (0.04 rad)
 
 
+#: Sweep amplitude (rad) of the exploration reference: inside the +-1.5 rad range.
+AMPLITUDE = 1.3
+PASSES = 2
+
+
+@dataclass(frozen=True)
+class IdentifyConfig:
+    """The identification protocol (docs/design.md section 3); SI units.
+
+    seed : every random draw (hand episodes, sensor noise); duration : s; passes : full
+    sweeps of the range; amplitude : rad; perturb : hand pushes on or off; model :
+    MJCF file (None: the default model).
+    """
+
+    seed: int = 0
+    duration: float = DEFAULT_DURATION
+    passes: int = PASSES
+    amplitude: float = AMPLITUDE
+    perturb: bool = True
+    model: Path | None = None
+
+    def __post_init__(self):
+        from learning import MIN_SAMPLES
+
+        if not (isinstance(self.seed, int) and self.seed >= 0):
+            raise UsageError(f"--seed must be a non-negative integer, got {self.seed!r}")
+        if not (math.isfinite(self.duration) and self.duration > 0):
+            raise UsageError(f"--duration must be a positive number of seconds, got {self.duration}")
+        if self.duration < MIN_SAMPLES / 20.0:
+            raise UsageError(f"--duration {self.duration} s gives fewer than {MIN_SAMPLES} samples at 20 Hz, "
+                             f"the fewest the classifier accepts; use at least {MIN_SAMPLES / 20.0} s")
+        if self.passes < 1:
+            raise UsageError(f"--passes must be at least 1, got {self.passes}")
+        if not 0 < self.amplitude <= 1.5:
+            raise UsageError(f"--amplitude must be in (0, 1.5] rad (the range of motion), got {self.amplitude}")
+
+
+@dataclass(frozen=True)
+class IdentifyResult:
+    """One identification run: the 1 kHz trajectory, the 20 Hz samples, the hand's
+    schedule (None without pushes), the dataset of the file contract and the plant's
+    values (SI units)."""
+
+    config: IdentifyConfig
+    traj: Trajectory = field(repr=False)
+    samples: IdentificationSamples = field(repr=False)
+    hand: HandPerturbation | None
+    dataset: Dataset = field(repr=False)
+    plant: dict
+    torque_loop: dict
+
+
+def run_identify(config: IdentifyConfig, progress=None) -> IdentifyResult:
+    """Run the identification protocol (no files written)."""
+    rig = Rig(config.model)
+    ref = ExplorationReference(amplitude=config.amplitude, period=config.duration / config.passes)
+    pd = PDPositionController(PD_KP, PD_KD, ref, ref.velocity, tau_max=rig.tau_max)
+    rng = np.random.default_rng(config.seed)
+    hand = HandPerturbation.random(config.duration, rng) if config.perturb else None
+    traj = run(rig, pd, config.duration, seed=int(rng.integers(2**31)), hand=hand, progress=progress)
+    samples = downsample(traj, thresholds=LabelThresholds())
+    plant = dict(mgr_Nm=rig.mgr, k_spring_Nm_per_rad=rig.k_spring, load_inertia_kgm2=rig.load_inertia,
+                 contact_radius_m=rig.contact_radius)
+    meta = dict(samples.meta, source="sea-testbed identify", seed=config.seed, duration_s=config.duration,
+                passes=config.passes, amplitude_rad=config.amplitude, perturbed=config.perturb,
+                model=str(config.model) if config.model else "models/actuator.xml", plant=plant)
+    return IdentifyResult(config, traj, samples, hand, Dataset(meta=meta, **samples.arrays()), plant,
+                          dict(kp=rig.config.torque_loop.kp, kd=rig.config.torque_loop.kd))
+
+
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--duration", type=float, default=None,
                    help=f"identification length in s (default {DEFAULT_DURATION}: about 330 samples at 20 Hz)")
-    p.add_argument("--passes", type=int, default=2,
-                   help="full sweeps of the range of motion (default 2: each region crossed twice each way)")
-    p.add_argument("--amplitude", type=float, default=1.3, help="sweep amplitude in rad (default 1.3)")
+    p.add_argument("--passes", type=int, default=PASSES,
+                   help=f"full sweeps of the range of motion (default {PASSES}: each region crossed twice each way)")
+    p.add_argument("--amplitude", type=float, default=AMPLITUDE,
+                   help=f"sweep amplitude in rad (default {AMPLITUDE})")
     p.add_argument("--no-perturbation", action="store_true", help="no hand pushes (for a clean dataset)")
 
 
-def identify(*, seed: int = 0, duration: float = DEFAULT_DURATION, passes: int = 2,
-             amplitude: float = 1.3, perturb: bool = True, model: Path | None = None,
-             progress=None):
-    """Run the identification protocol; returns (rig, trajectory, samples, hand)."""
-    if not (math.isfinite(duration) and duration > 0):
-        raise UsageError(f"--duration must be a positive number of seconds, got {duration}")
-    from learning import MIN_SAMPLES
-    if duration < MIN_SAMPLES / 20.0:
-        raise UsageError(f"--duration {duration} s gives fewer than {MIN_SAMPLES} samples at 20 Hz, "
-                         f"the fewest the classifier accepts; use at least {MIN_SAMPLES / 20.0} s")
-    if passes < 1:
-        raise UsageError(f"--passes must be at least 1, got {passes}")
-    if not 0 < amplitude <= 1.5:
-        raise UsageError(f"--amplitude must be in (0, 1.5] rad (the range of motion), got {amplitude}")
-    rig = Rig(model)
-    ref = ExplorationReference(amplitude=amplitude, period=duration / passes)
-    pd = PDPositionController(PD_KP, PD_KD, ref, ref.velocity, tau_max=rig.tau_max)
-    rng = np.random.default_rng(seed)
-    hand = HandPerturbation.random(duration, rng) if perturb else None
-    traj = run(rig, pd, duration, seed=int(rng.integers(2**31)), hand=hand, progress=progress)
-    samples = downsample(traj, thresholds=LabelThresholds())
-    return rig, traj, samples, hand
+def config_from_args(args: argparse.Namespace) -> IdentifyConfig:
+    duration = args.duration if args.duration is not None else (QUICK_DURATION if args.quick else DEFAULT_DURATION)
+    return IdentifyConfig(seed=args.seed, duration=duration, passes=args.passes, amplitude=args.amplitude,
+                          perturb=not args.no_perturbation, model=args.model)
 
 
 def _figure(traj, samples):
@@ -117,42 +172,38 @@ def record(path: Path, traj, samples=None, *, app="sea-identify", extra=None) ->
     return rec.save(path)
 
 
-def execute(args: argparse.Namespace, progress: Progress) -> dict:
-    out = prepare_out_dir(args.out or Path("results") / NAME)
-    duration = args.duration if args.duration is not None else (QUICK_DURATION if args.quick else DEFAULT_DURATION)
-    rig, traj, samples, hand = identify(seed=args.seed, duration=duration, passes=args.passes,
-                                        amplitude=args.amplitude, perturb=not args.no_perturbation,
-                                        model=args.model, progress=progress.stage("identify: simulating"))
+def present(result: IdentifyResult, out: Path, progress: Progress | None = None) -> dict:
+    """Write dataset.npz, identification.png, recording.rrd and summary.json; returns the summary."""
+    cfg, traj, samples, hand = result.config, result.traj, result.samples, result.hand
     labels = {name: int(np.sum(samples.label == v)) for name, v in
               (("unperturbed", 0), ("perturbed", 1), ("ambiguous", -1))}
-    meta = dict(samples.meta, source="sea-testbed identify", seed=args.seed, duration_s=duration,
-                passes=args.passes, amplitude_rad=args.amplitude,
-                model=str(args.model) if args.model else "models/actuator.xml",
-                plant=dict(mgr_Nm=rig.mgr, k_spring_Nm_per_rad=rig.k_spring,
-                           load_inertia_kgm2=rig.load_inertia, contact_radius_m=rig.contact_radius))
-    ds = Dataset(meta=meta, **samples.arrays())
-    save_dataset(out / "dataset.npz", ds)
+    save_dataset(out / "dataset.npz", result.dataset)
     save_figure(_figure(traj, samples), out / "identification.png")
     record(out / "recording.rrd", traj, samples)
-    pd_cov = dict(theta_min=float(traj.theta.min()), theta_max=float(traj.theta.max()),
-                  time_moving_positive=float(np.mean(traj.theta_dot > 0.05)),
-                  time_moving_negative=float(np.mean(traj.theta_dot < -0.05)))
+    coverage = dict(theta_min=float(traj.theta.min()), theta_max=float(traj.theta.max()),
+                    time_moving_positive=float(np.mean(traj.theta_dot > 0.05)),
+                    time_moving_negative=float(np.mean(traj.theta_dot < -0.05)))
     summary = dict(
-        scenario=NAME, seed=args.seed, samples=len(samples.t), rate_hz=samples.meta["rate_hz"],
-        duration_s=duration, label_counts=labels,
-        label_thresholds_Nm=samples.meta["label_thresholds_Nm"],
+        scenario=NAME, seed=cfg.seed, samples=len(samples.t), rate_hz=samples.meta["rate_hz"],
+        duration_s=cfg.duration, label_counts=labels, label_thresholds_Nm=samples.meta["label_thresholds_Nm"],
         perturbation=dict(episodes=len(hand.episodes) if hand else 0,
-                          share_of_time=hand.share_of(duration) if hand else 0.0,
+                          share_of_time=hand.share_of(cfg.duration) if hand else 0.0,
                           amplitude_range_Nm=[0.1, 0.8], duration_range_s=[0.3, 1.5]),
-        coverage=pd_cov,
-        parameters=dict(pd_kp=PD_KP, pd_kd=PD_KD, passes=args.passes, amplitude_rad=args.amplitude,
-                        **meta["plant"], torque_loop=dict(kp=rig.config.torque_loop.kp, kd=rig.config.torque_loop.kd)),
+        coverage=coverage,
+        parameters=dict(pd_kp=PD_KP, pd_kd=PD_KD, passes=cfg.passes, amplitude_rad=cfg.amplitude,
+                        **result.plant, torque_loop=result.torque_loop),
         files=dict(dataset="dataset.npz", figure="identification.png", recording="recording.rrd"),
-        versions=versions(),
-    )
+        versions=versions())
     write_json(out / "summary.json", summary)
-    progress.note(f"identify: {len(samples.t)} samples ({labels}) -> {out}")
+    if progress is not None:
+        progress.note(f"identify: {len(samples.t)} samples ({labels}) -> {out}")
     return summary
+
+
+def execute(args: argparse.Namespace, progress: Progress) -> dict:
+    config = config_from_args(args)  # validates before anything is written
+    out = prepare_out_dir(args.out or Path("results") / NAME)
+    return present(run_identify(config, progress.stage("identify: simulating")), out, progress)
 
 
 main = scenario_main(__name__)

@@ -27,26 +27,27 @@ from __future__ import annotations
 
 import argparse
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from controllers import (TankHistory, erf_potential, paper_potential_as_printed, port_energy_check,
+from controllers import (TankHistory, paper_potential_as_printed, port_energy_check,
                          ring_down_check, validate_expansion)
 from controllers.evaluation import PortEnergy
 from testbed import Rig, Trajectory, Wall, random_strikes, run
 
-from .cli import scenario_main
+from .adapter import scenario_main
 from .common import Progress, UsageError, prepare_out_dir, save_figure, versions, write_json
 from .experiments import (COULOMB_C, PASSIVITY_FEEDFORWARDS, TANK_CAPACITY, TANK_EFFICIENCY, VISCOUS_BETA_HAT,
-                          add_feedforward_arguments, add_guard_argument, check_guards, configurations,
-                          controller_potential, feedforward_names, guard_names, impedance, learned_models,
-                          overcomp_value, physical_energy)
+                          ExperimentConfig, add_feedforward_arguments, add_guard_argument, configurations,
+                          controller_potential, experiment_config_from_args, impedance, learned_models,
+                          overcomp_value, physical_energy, write_models)
 from .recording import Recording
 
 NAME = "passivity"
-__all__ = ["NAME", "add_arguments", "execute", "main", "passivity_run", "wall_schedule", "ring_down",
+__all__ = ["NAME", "PassivityConfig", "PassivityResult", "run_passivity", "present", "config_from_args",
+           "add_arguments", "execute", "main", "passivity_run", "wall_schedule", "ring_down",
            "c7_check", "verdict", "PassivityRun", "TOL", "RING_DOWN_STATES", "STRICT_SHARE"]
 
 K_IMP, B_IMP = 3.5, 0.1
@@ -351,50 +352,96 @@ def _record(path, runs, walls):
     return rec.save(path)
 
 
-def execute(args: argparse.Namespace, progress: Progress) -> dict:
-    names = feedforward_names(args.feedforward, PASSIVITY_FEEDFORWARDS)
-    guards = guard_names(getattr(args, "guard", None))
-    check_guards(names, getattr(args, "guard", None))
-    overcomp = overcomp_value(getattr(args, "overcomp", None))
-    n_strikes = args.strikes if args.strikes is not None else (8 if args.quick else 24)
-    n_seq = args.sequences if args.sequences is not None else (3 if args.quick else 10)
-    if n_strikes < 1 or n_seq < 1:
-        raise UsageError("--strikes and --sequences must be at least 1")
-    if not args.tol >= 0:
-        raise UsageError(f"--tol must be >= 0 J, got {args.tol}")
-    duration = 1.0 + 1.2 * n_strikes  # s: about one strike every 1.2 s
-    rig = Rig(args.model)
-    out = prepare_out_dir(args.out or Path("results") / NAME)
-    models = learned_models(args, out, names, progress)
-    configs = configurations(names, guards, models, rig, overcomp)
-    rng = np.random.default_rng(args.seed)
-    sequences = [random_strikes(duration, np.random.default_rng(rng.integers(2**31)), n=n_strikes)
-                 for _ in range(n_seq)]
-    wall = wall_schedule(rig)
+@dataclass(frozen=True)
+class PassivityConfig(ExperimentConfig):
+    """Impedance K_IMP, B_IMP with each feedforward (and guard) under ``sequences``
+    random strike sequences of ``strikes`` strikes (None: 10 x 24, --quick 3 x 8), the
+    wall run and the free ring-downs; ``overcomp`` is c (N m) of coulomb-overcomp and
+    beta_hat (N m s/rad) of viscous-overcomp; ``tol`` J."""
+
+    ALLOWED = PASSIVITY_FEEDFORWARDS
+    overcomp: float | None = None
+    strikes: int | None = None
+    sequences: int | None = None
+    tol: float = TOL
+
+    def __post_init__(self):
+        super().__post_init__()
+        overcomp_value(self.overcomp)
+        if self.n_strikes < 1 or self.n_sequences < 1:
+            raise UsageError("--strikes and --sequences must be at least 1")
+        if not self.tol >= 0:
+            raise UsageError(f"--tol must be >= 0 J, got {self.tol}")
+
+    @property
+    def n_strikes(self) -> int:
+        return self.strikes if self.strikes is not None else (8 if self.quick else 24)
+
+    @property
+    def n_sequences(self) -> int:
+        return self.sequences if self.sequences is not None else (3 if self.quick else 10)
+
+    @property
+    def duration(self) -> float:
+        return 1.0 + 1.2 * self.n_strikes  # s: about one strike every 1.2 s
+
+
+@dataclass(frozen=True)
+class PassivityResult:
+    """Per feedforward label: the strike runs, the wall run, the ring-downs and the
+    metrics with the verdict; the strike sequences; C7 on the wall run of ``gp``."""
+
+    config: PassivityConfig
+    runs: dict = field(repr=False)
+    walls: dict = field(repr=False)
+    rings: dict = field(repr=False)
+    metrics: dict
+    sequences: list = field(repr=False)
+    wall: Wall = field(repr=False)
+    c7: dict | None
+    models: dict = field(repr=False)
+    classify: object = field(repr=False)
+
+
+def run_passivity(config: PassivityConfig, progress: Progress | None = None) -> PassivityResult:
+    """Every feedforward (and guard) through strikes, the wall and ring-downs; no files."""
+    overcomp = config.overcomp
+    rig = Rig(config.model)
+    models, made = learned_models(config, progress)
+    configs = configurations(config.names, config.guards, models, rig, overcomp)
+    rng = np.random.default_rng(config.seed)
+    sequences = [random_strikes(config.duration, np.random.default_rng(rng.integers(2**31)), n=config.n_strikes)
+                 for _ in range(config.n_sequences)]
+    wall, tol = wall_schedule(rig), config.tol
     runs, walls, rings, metrics = {}, {}, {}, {}
     for label, make in configs.items():
-        runs[label] = [passivity_run(rig, make(), duration, strikes=strikes, seed=args.seed + k, tol=args.tol)
+        runs[label] = [passivity_run(rig, make(), config.duration, strikes=strikes, seed=config.seed + k, tol=tol)
                        for k, strikes in enumerate(sequences)]
-        walls[label] = passivity_run(rig, make(), len(wall.theta) * rig.dt, wall=wall, seed=args.seed,
-                                     tol=args.tol)
-        rings[label] = [ring_down(rig, make(), th0, thd0, tol=args.tol) for th0, thd0 in RING_DOWN_STATES]
-        metrics[label] = _metrics(runs[label], walls[label], rings[label], args.tol)
-        m = metrics[label]
-        progress.note(f"passivity {label:>22}: {'passive' if m['passive'] else 'ACTIVE'} "
-                      f"({'; '.join(m['decided_by'])})")
-    c7 = None
-    if "gp" in walls:
-        c7 = c7_check(configs["gp"](), walls["gp"], models["gp"][0], args.tol)
-    _figures(runs, walls, rings, None if c7 is None else (walls["gp"], c7), out)
+        walls[label] = passivity_run(rig, make(), len(wall.theta) * rig.dt, wall=wall, seed=config.seed, tol=tol)
+        rings[label] = [ring_down(rig, make(), th0, thd0, tol=tol) for th0, thd0 in RING_DOWN_STATES]
+        metrics[label] = m = _metrics(runs[label], walls[label], rings[label], tol)
+        if progress is not None:
+            progress.note(f"passivity {label:>22}: {'passive' if m['passive'] else 'ACTIVE'} "
+                          f"({'; '.join(m['decided_by'])})")
+    c7 = c7_check(configs["gp"](), walls["gp"], models["gp"][0], tol) if "gp" in walls else None
+    return PassivityResult(config, runs, walls, rings, metrics, sequences, wall, c7, models, made)
+
+
+def present(result: PassivityResult, out: Path, progress: Progress | None = None) -> dict:
+    """Write the figures, recording.rrd and summary.json; returns the summary."""
+    cfg, runs, walls, c7, wall = result.config, result.runs, result.walls, result.c7, result.wall
+    overcomp, sequences, metrics = cfg.overcomp, result.sequences, result.metrics
+    models = write_models(result.models, result.classify, out, progress)
+    _figures(runs, walls, result.rings, None if c7 is None else (walls["gp"], c7), out)
     _record(out / "recording.rrd", runs, walls)
     figures = ["passivity.png", "passivity_margins.png", "ringdown.png"]
     figures += ["tank.png"] if any(r[0].tank is not None for r in runs.values()) else []
     figures += ["c7_wall.png"] if c7 is not None else []
-    summary = dict(scenario=NAME, seed=args.seed, feedforward=metrics, tol_J=args.tol, c7=c7,
-                   protocol=dict(K_imp=K_IMP, B_imp=B_IMP, theta_0=0.0, strikes_per_sequence=n_strikes,
-                                 sequences=n_seq, duration_s=duration, mallet_speed_m_s=[1.0, 3.0],
+    summary = dict(scenario=NAME, seed=cfg.seed, feedforward=metrics, tol_J=cfg.tol, c7=c7,
+                   protocol=dict(K_imp=K_IMP, B_imp=B_IMP, theta_0=0.0, strikes_per_sequence=cfg.n_strikes,
+                                 sequences=cfg.n_sequences, duration_s=cfg.duration, mallet_speed_m_s=[1.0, 3.0],
                                  viscous_beta_hat=VISCOUS_BETA_HAT if overcomp is None else overcomp,
-                                 coulomb_c=COULOMB_C if overcomp is None else overcomp, guards=list(guards),
+                                 coulomb_c=COULOMB_C if overcomp is None else overcomp, guards=list(cfg.guards),
                                  tank=dict(capacity_J=TANK_CAPACITY, efficiency=TANK_EFFICIENCY),
                                  wall=dict(depth_rad=WALL_DEPTH, speed_rad_s=WALL_SPEED, k=wall.k, b=wall.b),
                                  ring_down=dict(states=[list(s) for s in RING_DOWN_STATES], duration_s=RING_DOWN_S,
@@ -406,12 +453,25 @@ def execute(args: argparse.Namespace, progress: Progress) -> dict:
                                  storage="load kinetic + gravity + virtual spring + potential of the feedforward's "
                                          "position part (erf form for gp and gp-sgn) + the guard's tank level",
                                  strikes=[[dict(t=s.t, speed=s.speed, side=s.side) for s in seq] for seq in sequences]),
-                   models={n: str(p) for n, (_, p) in models.items()},
+                   models=models,
                    units=dict(energy="J", power="W", torque="N m"),
                    files=dict(figures=figures, recording="recording.rrd"),
                    versions=versions())
     write_json(out / "summary.json", summary)
     return summary
+
+
+
+
+def config_from_args(args: argparse.Namespace) -> PassivityConfig:
+    return PassivityConfig(**experiment_config_from_args(args), overcomp=overcomp_value(getattr(args, "overcomp", None)),
+                           strikes=args.strikes, sequences=args.sequences, tol=args.tol)
+
+
+def execute(args: argparse.Namespace, progress: Progress) -> dict:
+    config = config_from_args(args)  # every bad input is refused here, before any output
+    out = prepare_out_dir(args.out or Path("results") / NAME)
+    return present(run_passivity(config, progress), out, progress)
 
 
 main = scenario_main(__name__)

@@ -6,52 +6,46 @@ paper's (docs/design.md section 1, claims C1-C7).
 """
 from __future__ import annotations
 
-import argparse
 import time
 from pathlib import Path
 
+from . import classify, identify, passivity, stiffness, zero_impedance
 from .common import Progress, atomic_write, prepare_out_dir, versions, write_json
 
-__all__ = ["reproduce", "report_markdown"]
+__all__ = ["reproduce", "report_markdown", "UNSEEN_SEEDS"]
 
 ORDER = ("identify", "classify", "zero-impedance", "stiffness", "passivity")
-
-
-def _ns(**kw) -> argparse.Namespace:
-    base = dict(seed=0, out=None, quick=False, model=None)
-    base.update(kw)
-    return argparse.Namespace(**base)
+#: Identification seeds the classifier's defaults were not tuned on (tuning used 0-7).
+UNSEEN_SEEDS, QUICK_UNSEEN_SEEDS = range(100, 110), range(100, 102)
 
 
 def reproduce(out: Path, *, quick: bool = False, seed: int = 0, progress: Progress | None = None) -> dict:
     """Run every scenario; returns {name: summary}; writes ``REPORT.md``."""
-    from . import classify, identify, passivity, stiffness, zero_impedance
-
     out = prepare_out_dir(out)
     progress = progress or Progress("reproduce")
     summaries, wall = {}, {}
     t_all = time.perf_counter()
 
-    def step(name, module, **kw):
+    def step(name, module, run, config):
         t0 = time.perf_counter()
         progress.note(f"== {name}")
-        summaries[name] = module.execute(_ns(seed=seed, out=out / name, quick=quick, **kw), progress)
+        summaries[name] = module.present(run(config, progress), prepare_out_dir(out / name), progress)
         wall[name] = time.perf_counter() - t0
 
-    step("identify", identify, duration=None, passes=2, amplitude=1.3, no_perturbation=False)
-    step("classify", classify, dataset=out / "identify" / "dataset.npz", features="augmented")
+    step("identify", identify, identify.run_identify, identify.IdentifyConfig(seed=seed))
+    step("classify", classify, classify.run_classify,
+         classify.ClassifyConfig(seed=seed, dataset=out / "identify" / "dataset.npz"))
     t0 = time.perf_counter()
-    seeds = range(100, 102 if quick else 110)  # the learner was tuned on seeds 0-7
+    seeds = QUICK_UNSEEN_SEEDS if quick else UNSEEN_SEEDS
     summaries["classify-unseen"] = classify.unseen_datasets(seeds, progress=progress)
     write_json(out / "classify" / "unseen_datasets.json", summaries["classify-unseen"])
     wall["classify-unseen"] = time.perf_counter() - t0
-    models = dict(gp_model=out / "classify" / "model.npz", gp_sgn_model=out / "classify" / "model_sgn.npz")
-    step("zero-impedance", zero_impedance, feedforward="all", guard=None, speed=zero_impedance.SPEED,
-         cycles=None, **models)
-    step("stiffness", stiffness, feedforward="all", guard=None, k_imp=stiffness.K_IMP,
-         b_imp=stiffness.B_IMP, theta_0=0.0, cycles=None, **models)
-    step("passivity", passivity, feedforward="all", guard=None, overcomp=None, strikes=None,
-         sequences=None, tol=passivity.TOL, **models)
+    models = dict(gp_model=out / "classify" / "model.npz", gp_sgn_model=out / "classify" / "model_sgn.npz",
+                  seed=seed, quick=quick)
+    step("zero-impedance", zero_impedance, zero_impedance.run_zero_impedance,
+         zero_impedance.ZeroImpedanceConfig(**models))
+    step("stiffness", stiffness, stiffness.run_stiffness, stiffness.StiffnessConfig(**models))
+    step("passivity", passivity, passivity.run_passivity, passivity.PassivityConfig(**models))
     wall["total"] = time.perf_counter() - t_all
     text = report_markdown(summaries, wall, quick=quick, seed=seed)
     atomic_write(out / "REPORT.md", lambda tmp: Path(tmp).write_text(text))

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -16,32 +17,59 @@ import numpy as np
 from controllers import rendered_stiffness
 from testbed import ProbeDrive, Rig, run
 
-from .cli import scenario_main
+from .adapter import scenario_main
 from .common import Progress, UsageError, prepare_out_dir, save_figure, versions, write_json
-from .experiments import (RENDER_FEEDFORWARDS, add_feedforward_arguments, add_guard_argument, check_guards,
-                          configurations, feedforward_names, guard_names, impedance, learned_models,
-                          make_feedforward_for, note_guard)
+from .experiments import (ExperimentConfig, RenderResult, add_feedforward_arguments, add_guard_argument,
+                          experiment_config_from_args, guard_extra, impedance, render_all, write_models)
 from .identify import record
 
 NAME = "stiffness"
-__all__ = ["NAME", "add_arguments", "execute", "main", "stiffness_run"]
+__all__ = ["NAME", "StiffnessConfig", "run_stiffness", "present", "config_from_args", "add_arguments", "execute",
+           "main", "stiffness_run"]
 
 K_IMP = 3.5  # N m/rad, the paper's Fig. 9
 B_IMP = 0.1  # N m s/rad: K_imp = 3.5 with B_imp = 0 is linearly unstable (docs/design.md section 2)
 AMPLITUDE = 0.6  # rad about theta_0
 SPEED = 0.2  # rad/s: slow, so inertia and damping stay small against K (theta - theta_0)
+RANGE = 1.5  # rad: the range of motion the sweep must stay inside
+CYCLES, QUICK_CYCLES = 2, 1
+
+
+@dataclass(frozen=True)
+class StiffnessConfig(ExperimentConfig):
+    """Impedance K_imp (N m/rad), B_imp (N m s/rad) about theta_0 (rad); the probe at
+    SPEED rad/s to +-AMPLITUDE about theta_0 and back, ``cycles`` times (None: 2,
+    --quick 1)."""
+
+    K_imp: float = K_IMP
+    B_imp: float = B_IMP
+    theta_0: float = 0.0
+    cycles: int | None = None
+
+    def __post_init__(self):
+        super().__post_init__()
+        if self.n_cycles < 1:
+            raise UsageError(f"--cycles must be at least 1, got {self.cycles}")
+        if abs(self.theta_0) + AMPLITUDE > RANGE:
+            raise UsageError(f"--theta-0 {self.theta_0} +- {AMPLITUDE} rad leaves the +-{RANGE} rad range of motion")
+        impedance(Rig(self.model), self.K_imp, self.B_imp, self.theta_0, None)  # refuses K_imp >= k_s
+
+    @property
+    def n_cycles(self) -> int:
+        return self.cycles if self.cycles is not None else (QUICK_CYCLES if self.quick else CYCLES)
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    add_feedforward_arguments(p, RENDER_FEEDFORWARDS)
+    add_feedforward_arguments(p, StiffnessConfig.ALLOWED)
     add_guard_argument(p)
     p.add_argument("--k-imp", type=float, default=K_IMP, help=f"rendered stiffness in N m/rad (default {K_IMP})")
     p.add_argument("--b-imp", type=float, default=B_IMP, help=f"rendered damping in N m s/rad (default {B_IMP})")
     p.add_argument("--theta-0", type=float, default=0.0, help="rest angle in rad (default 0)")
-    p.add_argument("--cycles", type=int, default=None, help="sweeps -0.6 -> +0.6 -> -0.6 (default 2, --quick 1)")
+    p.add_argument("--cycles", type=int, default=None,
+                   help=f"sweeps -0.6 -> +0.6 -> -0.6 (default {CYCLES}, --quick {QUICK_CYCLES})")
 
 
-def stiffness_run(rig: Rig, ff, *, K_imp=K_IMP, B_imp=B_IMP, theta_0=0.0, cycles=2, seed=0):
+def stiffness_run(rig: Rig, ff, *, K_imp=K_IMP, B_imp=B_IMP, theta_0=0.0, cycles=CYCLES, seed=0):
     """One run; returns (trajectory, samples used for the fit, controller)."""
     lo, hi = theta_0 - AMPLITUDE, theta_0 + AMPLITUDE
     ctrl = impedance(rig, K_imp, B_imp, theta_0, ff)  # refuses K_imp >= k_s before anything runs
@@ -52,7 +80,24 @@ def stiffness_run(rig: Rig, ff, *, K_imp=K_IMP, B_imp=B_IMP, theta_0=0.0, cycles
     return traj, use, ctrl
 
 
-def _figure(results, K_imp, theta_0):
+def run_stiffness(config: StiffnessConfig, progress: Progress | None = None) -> RenderResult:
+    """Every feedforward (and guard) rendering the stiffness; no files written."""
+    def one(rig, ff):
+        traj, use, _ = stiffness_run(rig, ff, K_imp=config.K_imp, B_imp=config.B_imp, theta_0=config.theta_0,
+                                     cycles=config.n_cycles, seed=config.seed)
+        fit = rendered_stiffness(traj.theta, traj.tau_ext, traj.theta_dot, K_ideal=config.K_imp,
+                                 theta_0=config.theta_0, use=use)
+        return traj, use, dict(stiffness_slope=fit.slope, stiffness_error=fit.error,
+                               stiffness_relative_error=fit.error / config.K_imp, rms_line_error=fit.rms_line_error,
+                               slope_loading_up=fit.slope_up, slope_moving_down=fit.slope_down,
+                               friction_band=0.5 * (fit.offset_up - fit.offset_down), warnings=traj.meta["warnings"])
+
+    return render_all(config, one, ("stiffness_slope", "rms_line_error"), progress,
+                      lambda n, m: f"stiffness {n:>12}: slope {m['stiffness_slope']:.3f} N m/rad, "
+                                   f"RMS line error {m['rms_line_error']:.4f} N m")
+
+
+def _figure(runs, K_imp, theta_0):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -60,9 +105,10 @@ def _figure(results, K_imp, theta_0):
     fig, ax = plt.subplots(figsize=(7.5, 6))
     x = np.linspace(theta_0 - AMPLITUDE, theta_0 + AMPLITUDE, 2)
     ax.plot(x, K_imp * (x - theta_0), "k--", lw=1.5, label=f"ideal K = {K_imp}")
-    for name, (traj, use, fit) in results.items():
+    for name, r in runs.items():
+        traj, use, m = r.traj, r.used, r.metrics
         ax.plot(traj.theta[use], traj.tau_ext[use], lw=0.8,
-                label=f"{name}: slope {fit.slope:.2f}, RMS line error {fit.rms_line_error:.3f} N m")
+                label=f"{name}: slope {m['stiffness_slope']:.2f}, RMS line error {m['rms_line_error']:.3f} N m")
     ax.set_xlabel("theta [rad]")
     ax.set_ylabel("interaction torque tau_ext [N m]")
     ax.grid(alpha=0.3)
@@ -71,58 +117,36 @@ def _figure(results, K_imp, theta_0):
     return fig
 
 
-def execute(args: argparse.Namespace, progress: Progress) -> dict:
-    names = feedforward_names(args.feedforward, RENDER_FEEDFORWARDS)
-    guards = guard_names(getattr(args, "guard", None))
-    check_guards(names, getattr(args, "guard", None))
-    cycles = args.cycles if args.cycles is not None else (1 if args.quick else 2)
-    if cycles < 1:
-        raise UsageError(f"--cycles must be at least 1, got {cycles}")
-    if abs(args.theta_0) + AMPLITUDE > 1.5:
-        raise UsageError(f"--theta-0 {args.theta_0} +- {AMPLITUDE} rad leaves the +-1.5 rad range of motion")
-    rig = Rig(args.model)
-    impedance(rig, args.k_imp, args.b_imp, args.theta_0, None)  # validate gains before any output
-    out = prepare_out_dir(args.out or Path("results") / NAME)
-    models = learned_models(args, out, names, progress)
-    results, metrics, guard_logs = {}, {}, {}
-    for name, make in configurations(names, guards, models, rig).items():
-        ff = make()
-        traj, use, _ = stiffness_run(rig, ff, K_imp=args.k_imp, B_imp=args.b_imp, theta_0=args.theta_0,
-                                     cycles=cycles, seed=args.seed)
-        fit = rendered_stiffness(traj.theta, traj.tau_ext, traj.theta_dot, K_ideal=args.k_imp,
-                                 theta_0=args.theta_0, use=use)
-        results[name] = (traj, use, fit)
-        metrics[name] = dict(stiffness_slope=fit.slope, stiffness_error=fit.error,
-                             stiffness_relative_error=fit.error / args.k_imp, rms_line_error=fit.rms_line_error,
-                             slope_loading_up=fit.slope_up, slope_moving_down=fit.slope_down,
-                             friction_band=0.5 * (fit.offset_up - fit.offset_down), warnings=traj.meta["warnings"])
-        note_guard(name, ff, traj.t, metrics, guard_logs)
-        progress.note(f"stiffness {name:>10}: slope {fit.slope:.3f} N m/rad, RMS line error {fit.rms_line_error:.4f} N m")
-    variants = {}
-    if "gp" in names:  # the paper's literal evaluation at theta_dot = 0, for comparison
-        traj, use, _ = stiffness_run(rig, make_feedforward_for("gp", models, branch_evaluation=False),
-                                     K_imp=args.k_imp, B_imp=args.b_imp, theta_0=args.theta_0, cycles=cycles,
-                                     seed=args.seed)
-        fit = rendered_stiffness(traj.theta, traj.tau_ext, traj.theta_dot, K_ideal=args.k_imp,
-                                 theta_0=args.theta_0, use=use)
-        variants["gp-zero-velocity"] = dict(stiffness_slope=fit.slope, rms_line_error=fit.rms_line_error)
-    save_figure(_figure(results, args.k_imp, args.theta_0), out / "stiffness.png")
-    main_name = "gp" if "gp" in results else names[0]
-    extra = {f"/feedforward/{n}/tau_ext": (r[0].t, r[0].tau_ext, f"tau_ext ({n})") for n, r in results.items()}
-    for n, (t, h) in list(guard_logs.items())[:1]:
-        extra["/guard/tank"] = (t, h.tank, f"tank level ({n}), J")
-        extra["/guard/scale"] = (t, h.scale, f"residual scale ({n})")
-    record(out / "recording.rrd", results[main_name][0], app="sea-stiffness", extra=extra)
-    summary = dict(scenario=NAME, seed=args.seed, feedforward=metrics, variants=variants, recorded_run=main_name,
-                   protocol=dict(K_imp=args.k_imp, B_imp=args.b_imp, theta_0=args.theta_0, amplitude_rad=AMPLITUDE,
-                                 probe_speed_rad_s=SPEED, cycles=cycles,
+def present(result: RenderResult, out: Path, progress: Progress | None = None) -> dict:
+    """Write stiffness.png, recording.rrd and summary.json; returns the summary."""
+    cfg = result.config
+    models = write_models(result.models, result.classify, out, progress)
+    save_figure(_figure(result.runs, cfg.K_imp, cfg.theta_0), out / "stiffness.png")
+    main_name = "gp" if "gp" in result.runs else next(iter(result.runs))
+    extra = {f"/feedforward/{n}/tau_ext": (r.traj.t, r.traj.tau_ext, f"tau_ext ({n})") for n, r in result.runs.items()}
+    extra.update(guard_extra(result))
+    record(out / "recording.rrd", result.runs[main_name].traj, app="sea-stiffness", extra=extra)
+    summary = dict(scenario=NAME, seed=cfg.seed, feedforward={n: r.metrics for n, r in result.runs.items()},
+                   variants=result.variants, recorded_run=main_name,
+                   protocol=dict(K_imp=cfg.K_imp, B_imp=cfg.B_imp, theta_0=cfg.theta_0, amplitude_rad=AMPLITUDE,
+                                 probe_speed_rad_s=SPEED, cycles=cfg.n_cycles,
                                  metric="slope of tau_ext vs theta, branches by direction of motion fitted apart "
                                         "and averaged; RMS of tau_ext - K (theta - theta_0)"),
-                   models={n: str(p) for n, (_, p) in models.items()},
-                   units=dict(stiffness="N m/rad", torque="N m", angle="rad"),
+                   models=models, units=dict(stiffness="N m/rad", torque="N m", angle="rad"),
                    files=dict(figure="stiffness.png", recording="recording.rrd"), versions=versions())
     write_json(out / "summary.json", summary)
     return summary
+
+
+def config_from_args(args: argparse.Namespace) -> StiffnessConfig:
+    return StiffnessConfig(**experiment_config_from_args(args), K_imp=args.k_imp, B_imp=args.b_imp,
+                           theta_0=args.theta_0, cycles=args.cycles)
+
+
+def execute(args: argparse.Namespace, progress: Progress) -> dict:
+    config = config_from_args(args)  # every bad input is refused here, before any output
+    out = prepare_out_dir(args.out or Path("results") / NAME)
+    return present(run_stiffness(config, progress), out, progress)
 
 
 main = scenario_main(__name__)

@@ -6,7 +6,7 @@ used.  benchmarks/eval_classification.py runs the same check over 20 seeds.
 import numpy as np
 import pytest
 
-from learning import Dataset, classify
+from learning import classify
 
 PAPER_KEPT, PAPER_CAUGHT = 192 / 235, 78 / 92  # 81.7 %, 84.8 %
 SEEDS = (200, 201, 202)
@@ -14,12 +14,12 @@ SEEDS = (200, 201, 202)
 
 @pytest.fixture(scope="module")
 def results():
-    from scenarios.identify import identify
+    from scenarios.identify import IdentifyConfig, run_identify
 
     out = []
     for seed in SEEDS:
-        _, _, s, _ = identify(seed=seed)
-        out.append(classify(Dataset(meta={}, **s.arrays()), "augmented", seed=0).confusion)
+        ds = run_identify(IdentifyConfig(seed=seed)).dataset
+        out.append(classify(ds, "augmented", seed=0).confusion)
     return out
 
 

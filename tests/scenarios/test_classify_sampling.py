@@ -34,21 +34,20 @@ def test_too_short_for_the_window_at_a_high_rate():
 
 def test_classify_a_foreign_dataset_end_to_end(reproduced, tmp_path):
     """Only the required arrays, no meta, no ground truth: models and figures, no confusion."""
-    import argparse
     import json
 
     from learning import load_dataset, load_model, save_dataset
     from scenarios import classify
-    from scenarios.common import Progress
 
     out, _ = reproduced
     src = load_dataset(out / "identify" / "dataset.npz")
     foreign = tmp_path / "other_rig.npz"
     save_dataset(foreign, Dataset(t=src.t + 100.0, theta=src.theta, theta_dot=src.theta_dot,
                                   theta_ddot=src.theta_ddot, tau=src.tau, meta={}))
-    args = argparse.Namespace(seed=0, out=tmp_path / "o", quick=True, model=None, dataset=foreign,
-                              features="augmented")
-    summary = classify.execute(args, Progress("test", enabled=False))
+    result = classify.run_classify(classify.ClassifyConfig(dataset=foreign))
+    assert result.identify is None and result.heldout is None and result.head.confusion is None
+    (tmp_path / "o").mkdir()
+    summary = classify.present(result, tmp_path / "o")
     assert summary["confusion"] is None and summary["heldout_torque_rmse_Nm"] is None
     assert json.loads((tmp_path / "o" / "summary.json").read_text())["samples"] == len(src.t)
     gp = load_model(tmp_path / "o" / "model_sgn.npz")

@@ -2,16 +2,16 @@
 import numpy as np
 import pytest
 
-from scenarios.identify import identify
+from scenarios.identify import IdentifyConfig, run_identify
 
 
 @pytest.fixture(scope="module")
 def ident():
-    return identify(seed=0)
+    return run_identify(IdentifyConfig(seed=0))
 
 
 def test_covers_range_of_motion_both_directions(ident):
-    _, traj, samples, _ = ident
+    traj = ident.traj
     assert traj.theta.min() < -1.2 and traj.theta.max() > 1.2
     # both directions, each over most of the range
     for sign in (1, -1):
@@ -22,7 +22,7 @@ def test_covers_range_of_motion_both_directions(ident):
 
 
 def test_paper_sized_dataset_with_labels(ident):
-    _, _, s, hand = ident
+    s, hand = ident.samples, ident.hand
     assert len(s.t) == 330  # 16.5 s at 20 Hz, as in the paper
     assert np.allclose(np.diff(s.t), 0.05)
     share = np.mean(s.label == 1)
@@ -33,7 +33,7 @@ def test_paper_sized_dataset_with_labels(ident):
 
 def test_filtered_derivatives_match_truth(ident):
     """theta_dot / theta_ddot come from the encoder only; compare with the simulator's truth."""
-    _, traj, s, _ = ident
+    traj, s = ident.traj, ident.samples
     idx = np.searchsorted(traj.t, s.t)
     err = s.theta_dot - traj.theta_dot[idx]
     assert np.sqrt(np.mean(err[5:-5] ** 2)) < 0.02  # rad/s against ~1 rad/s sweeps
@@ -47,7 +47,7 @@ def test_filtered_derivatives_match_truth(ident):
 
 def test_labels_follow_the_force_sensor(ident):
     """Labels against the 1 kHz force sensor, recomputed here from the trajectory."""
-    _, traj, s, hand = ident
+    traj, s, hand = ident.traj, ident.samples, ident.hand
     per = 50
     n = len(s.t)
     ext_abs = np.abs(traj.tau_ext[: n * per]).reshape(n, per).mean(axis=1)
@@ -64,9 +64,9 @@ def test_labels_follow_the_force_sensor(ident):
 
 
 def test_same_seed_same_dataset_bit_for_bit(ident):
-    _, _, s0, _ = ident
-    _, _, s1, _ = identify(seed=0)
+    s0 = ident.samples
+    s1 = run_identify(IdentifyConfig(seed=0)).samples
     for k, v in s0.arrays().items():
         assert np.array_equal(v, s1.arrays()[k]), k
-    _, _, s2, _ = identify(seed=1)
+    s2 = run_identify(IdentifyConfig(seed=1)).samples
     assert not np.array_equal(s0.tau, s2.tau)

@@ -1,0 +1,52 @@
+"""The thin argparse adapter every scenario module shares, and the one-line error rule.
+
+A scenario module defines ``NAME``, ``add_arguments(parser)`` and ``execute(args,
+progress)`` (which builds the scenario's config, calls its ``run_*`` and its
+presenter).  This module knows no scenario by name, so scenario modules import it
+and ``scenarios.cli`` imports both, with no import circle.
+
+Bad input ends with a one-line message on stderr and exit status 2, never a
+traceback; an unexpected failure exits 1 with its message.
+"""
+from __future__ import annotations
+
+import sys
+from types import ModuleType
+
+from .common import Progress, UsageError, base_parser
+
+__all__ = ["user_errors", "run_scenario", "scenario_main"]
+
+
+def user_errors() -> tuple[type[BaseException], ...]:
+    """The exceptions that mean bad input (exit status 2)."""
+    import learning
+    from controllers import ControllerError
+    from testbed import ModelError
+
+    return (UsageError, ModelError, learning.DatasetError, learning.ModelError, ControllerError,
+            FileNotFoundError)
+
+
+def run_scenario(module: ModuleType, argv: list[str] | None, *, progress: Progress | None = None) -> int:
+    """Parse ``argv`` for one scenario module and run it, reporting errors as one line."""
+    parser = base_parser(module.NAME, (module.__doc__ or "").strip().splitlines()[0])
+    module.add_arguments(parser)
+    args = parser.parse_args(argv)
+    try:
+        module.execute(args, progress or Progress(module.NAME))
+    except user_errors() as exc:
+        print(f"sea run {module.NAME}: error: {exc}", file=sys.stderr)
+        return 2
+    except Exception as exc:  # noqa: BLE001 - one line, not a traceback, for any failure
+        print(f"sea run {module.NAME}: failed: {type(exc).__name__}: {exc}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def scenario_main(module_name: str):
+    """The ``main(argv)`` of a scenario module, for ``python -m scenarios.NAME``."""
+    def main(argv: list[str] | None = None) -> int:
+        return run_scenario(sys.modules[module_name], argv)
+
+    return main
