@@ -29,7 +29,23 @@ def _gain(value: float, what: str, *, positive: bool = False) -> float:
     return v
 
 
-class ImpedanceController:
+class _Saturating:
+    """The command's symmetric limit +-tau_max (N m), counted in ``n_saturated``."""
+
+    tau_max: float
+    n_saturated: int
+
+    def _saturate(self, tau: float) -> float:
+        if tau > self.tau_max:
+            self.n_saturated += 1
+            return self.tau_max
+        if tau < -self.tau_max:
+            self.n_saturated += 1
+            return -self.tau_max
+        return tau
+
+
+class ImpedanceController(_Saturating):
     """tau_des = K_imp (theta_0 - theta) - B_imp theta_dot + tau_ff(theta, theta_dot).
 
     Paper Sec. VI: tau = tau_ff(theta) + tau_imp(theta, theta_dot). Units: K_imp
@@ -87,14 +103,7 @@ class ImpedanceController:
         """Desired load-side torque (N m) at time t (s), angle theta (rad), rate theta_dot (rad/s)."""
         tau_ff = self.feedforward(theta, theta_dot)
         self.last_tau_ff = tau_ff
-        tau = self.K_imp * (self.theta_0 - theta) - self.B_imp * theta_dot + tau_ff
-        if tau > self.tau_max:
-            self.n_saturated += 1
-            return self.tau_max
-        if tau < -self.tau_max:
-            self.n_saturated += 1
-            return -self.tau_max
-        return tau
+        return self._saturate(self.K_imp * (self.theta_0 - theta) - self.B_imp * theta_dot + tau_ff)
 
     def potential(self, theta: np.ndarray) -> np.ndarray:
         """Virtual-spring energy K_imp/2 (theta - theta_0)^2 (J); theta in rad, any shape."""
@@ -120,7 +129,7 @@ class ImpedanceController:
                 f"k_spring={self.k_spring}, tau_max={self.tau_max})")
 
 
-class PDPositionController:
+class PDPositionController(_Saturating):
     """High-gain PD on the load angle for identification (paper Sec. VII).
 
     tau_des = Kp (theta_ref(t) - theta) + Kd (theta_dot_ref(t) - theta_dot), saturated
@@ -155,14 +164,7 @@ class PDPositionController:
             ref_dot = (self.theta_ref(t + h) - self.theta_ref(t - h)) / (2.0 * h)
         else:
             ref_dot = self.theta_dot_ref(t)
-        tau = self.Kp * (ref - theta) + self.Kd * (ref_dot - theta_dot)
-        if tau > self.tau_max:
-            self.n_saturated += 1
-            return self.tau_max
-        if tau < -self.tau_max:
-            self.n_saturated += 1
-            return -self.tau_max
-        return tau
+        return self._saturate(self.Kp * (ref - theta) + self.Kd * (ref_dot - theta_dot))
 
     def __repr__(self) -> str:
         return f"PDPositionController(Kp={self.Kp}, Kd={self.Kd}, tau_max={self.tau_max})"

@@ -1,21 +1,25 @@
 """The thin argparse adapter every scenario module shares, and the one-line error rule.
 
-A scenario module defines ``NAME``, ``add_arguments(parser)`` and ``execute(args,
-progress)`` (which builds the scenario's config, calls its ``run_*`` and its
-presenter).  This module knows no scenario by name, so scenario modules import it
-and ``scenarios.cli`` imports both, with no import circle.
+A scenario module defines ``NAME``, ``add_arguments(parser)``,
+``config_from_args(args) -> config`` (which refuses bad input), ``RUN(config,
+progress) -> result`` (its ``run_NAME``: numerics, no files) and ``present(result,
+out, progress) -> summary`` (files, figures, recording).  :func:`execute` is the one
+way they are put together.  This module knows no scenario by name, so scenario
+modules import it and ``scenarios.cli`` imports both, with no import circle.
 
 Bad input ends with a one-line message on stderr and exit status 2, never a
 traceback; an unexpected failure exits 1 with its message.
 """
 from __future__ import annotations
 
+import argparse
 import sys
+from pathlib import Path
 from types import ModuleType
 
-from .common import Progress, UsageError, base_parser
+from .common import Progress, UsageError, base_parser, prepare_out_dir
 
-__all__ = ["user_errors", "run_scenario", "scenario_main"]
+__all__ = ["user_errors", "execute", "run_scenario", "scenario_main"]
 
 
 def user_errors() -> tuple[type[BaseException], ...]:
@@ -28,13 +32,21 @@ def user_errors() -> tuple[type[BaseException], ...]:
             FileNotFoundError)
 
 
+def execute(module: ModuleType, args: argparse.Namespace, progress: Progress) -> dict:
+    """Config from the arguments (bad input refused before any output), the out dir,
+    the run, the presenter; returns the summary."""
+    config = module.config_from_args(args)
+    out = prepare_out_dir(args.out or Path("results") / module.NAME)
+    return module.present(module.RUN(config, progress), out, progress)
+
+
 def run_scenario(module: ModuleType, argv: list[str] | None, *, progress: Progress | None = None) -> int:
     """Parse ``argv`` for one scenario module and run it, reporting errors as one line."""
     parser = base_parser(module.NAME, (module.__doc__ or "").strip().splitlines()[0])
     module.add_arguments(parser)
     args = parser.parse_args(argv)
     try:
-        module.execute(args, progress or Progress(module.NAME))
+        execute(module, args, progress or Progress(module.NAME))
     except user_errors() as exc:
         print(f"sea run {module.NAME}: error: {exc}", file=sys.stderr)
         return 2

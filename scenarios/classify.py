@@ -29,7 +29,7 @@ from .recording import Recording
 
 NAME = "classify"
 __all__ = ["NAME", "ClassifyConfig", "ClassifyResult", "run_classify", "present", "config_from_args",
-           "add_arguments", "execute", "main", "PAPER", "sampling", "unseen_datasets"]
+           "add_arguments", "RUN", "main", "PAPER", "sampling", "unseen_datasets"]
 
 #: The paper's result (Section VII-A), the numbers to beat.
 PAPER = dict(unperturbed_kept=192, unperturbed_total=235, perturbed_kept=14, perturbed_total=92,
@@ -60,6 +60,8 @@ class ClassifyConfig:
     def __post_init__(self):
         if self.features not in FEATURES:
             raise UsageError(f"--features must be one of {', '.join(FEATURES)}, got {self.features!r}")
+        if self.dataset is not None:
+            load_dataset(self.dataset)  # a bad dataset is refused before anything runs (DatasetError)
 
 
 @dataclass(frozen=True)
@@ -330,12 +332,7 @@ def config_from_args(args: argparse.Namespace) -> ClassifyConfig:
                           model=args.model)
 
 
-def execute(args: argparse.Namespace, progress: Progress) -> dict:
-    config = config_from_args(args)
-    if config.dataset is not None:
-        load_dataset(config.dataset)  # a bad dataset is refused before the out dir exists
-    out = prepare_out_dir(args.out or Path("results") / NAME)
-    return present(run_classify(config, progress), out, progress)
+RUN = run_classify
 
 
 main = scenario_main(__name__)

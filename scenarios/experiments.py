@@ -26,7 +26,7 @@ __all__ = ["RENDER_FEEDFORWARDS", "PASSIVITY_FEEDFORWARDS", "DESIGN_MGR", "ANALY
            "add_feedforward_arguments", "add_guard_argument", "feedforward_names", "guard_names",
            "configurations", "check_guards", "RESIDUAL_FEEDFORWARDS", "learned_models", "make_feedforward_for", "guarded", "controller_potential",
            "physical_energy", "overcomp_value", "note_guard", "ExperimentConfig", "experiment_config_from_args",
-           "write_models", "RenderRun", "RenderResult", "render_all", "guard_extra"]
+           "write_models", "RenderRun", "RenderResult", "render_all", "guard_extra", "present_rendering"]
 
 RENDER_FEEDFORWARDS = ("none", "analytic", "gp", "gp-sgn")
 PASSIVITY_FEEDFORWARDS = RENDER_FEEDFORWARDS + ("viscous-overcomp", "coulomb-overcomp")
@@ -286,6 +286,26 @@ def render_all(config: ExperimentConfig, one_run, variant_keys: tuple[str, ...],
         _, _, m = one_run(rig, make_feedforward_for("gp", models, branch_evaluation=False))
         variants["gp-zero-velocity"] = {k: m[k] for k in variant_keys}
     return RenderResult(config, runs, variants, logs, models, made)
+
+
+def present_rendering(result: RenderResult, out: Path, *, name: str, figure, figure_file: str, protocol: dict,
+                      units: dict, progress=None) -> dict:
+    """The rendering experiments' presenter: models, the figure, recording.rrd (the gp
+    run, every run's tau_ext, the guard) and summary.json; returns the summary."""
+    from .common import save_figure, versions, write_json
+    from .identify import record
+
+    models = write_models(result.models, result.classify, out, progress)
+    save_figure(figure, out / figure_file)
+    main_name = "gp" if "gp" in result.runs else next(iter(result.runs))
+    extra = {f"/feedforward/{n}/tau_ext": (r.traj.t, r.traj.tau_ext, f"tau_ext ({n})") for n, r in result.runs.items()}
+    extra.update(guard_extra(result))
+    record(out / "recording.rrd", result.runs[main_name].traj, app=f"sea-{name}", extra=extra)
+    summary = dict(scenario=name, seed=result.config.seed, feedforward={n: r.metrics for n, r in result.runs.items()},
+                   variants=result.variants, recorded_run=main_name, protocol=protocol, models=models, units=units,
+                   files=dict(figure=figure_file, recording="recording.rrd"), versions=versions())
+    write_json(out / "summary.json", summary)
+    return summary
 
 
 def guard_extra(result) -> dict:

@@ -22,12 +22,12 @@ from testbed import (ExplorationReference, HandPerturbation, IdentificationSampl
                      Trajectory, downsample, run)
 
 from .adapter import scenario_main
-from .common import Progress, UsageError, prepare_out_dir, save_figure, versions, write_json
+from .common import Progress, UsageError, save_figure, versions, write_json
 from .recording import Recording
 
 NAME = "identify"
 __all__ = ["NAME", "IdentifyConfig", "IdentifyResult", "run_identify", "present", "config_from_args",
-           "add_arguments", "execute", "main", "record"]
+           "add_arguments", "RUN", "main", "record"]
 
 #: The paper's length: about 330 samples at 20 Hz (docs/design.md section 3).
 DEFAULT_DURATION = 16.5
@@ -200,10 +200,7 @@ def present(result: IdentifyResult, out: Path, progress: Progress | None = None)
     return summary
 
 
-def execute(args: argparse.Namespace, progress: Progress) -> dict:
-    config = config_from_args(args)  # validates before anything is written
-    out = prepare_out_dir(args.out or Path("results") / NAME)
-    return present(run_identify(config, progress.stage("identify: simulating")), out, progress)
+RUN = run_identify
 
 
 main = scenario_main(__name__)

@@ -38,7 +38,7 @@ from controllers.evaluation import PortEnergy
 from testbed import Rig, Trajectory, Wall, random_strikes, run
 
 from .adapter import scenario_main
-from .common import Progress, UsageError, prepare_out_dir, save_figure, versions, write_json
+from .common import Progress, UsageError, save_figure, versions, write_json
 from .experiments import (COULOMB_C, PASSIVITY_FEEDFORWARDS, TANK_CAPACITY, TANK_EFFICIENCY, VISCOUS_BETA_HAT,
                           ExperimentConfig, add_feedforward_arguments, add_guard_argument, configurations,
                           controller_potential, experiment_config_from_args, impedance, learned_models,
@@ -47,7 +47,7 @@ from .recording import Recording
 
 NAME = "passivity"
 __all__ = ["NAME", "PassivityConfig", "PassivityResult", "run_passivity", "present", "config_from_args",
-           "add_arguments", "execute", "main", "passivity_run", "wall_schedule", "ring_down",
+           "add_arguments", "RUN", "main", "passivity_run", "wall_schedule", "ring_down",
            "c7_check", "verdict", "PassivityRun", "TOL", "RING_DOWN_STATES", "STRICT_SHARE"]
 
 K_IMP, B_IMP = 3.5, 0.1
@@ -217,8 +217,19 @@ def _metrics(strike_runs, wall_run, rings, tol: float) -> dict:
 
 
 def _figures(runs, walls, rings, c7, out):
+    """Every figure of the passivity scenario (presentation only)."""
     import matplotlib
     matplotlib.use("Agg")
+    _fig_strikes(runs, out)
+    _fig_margins(runs, out)
+    _fig_ringdown(rings, out)
+    _fig_tank(runs, out)
+    if c7 is not None:
+        _fig_c7(*c7, out)
+
+
+def _fig_strikes(runs, out):
+    """One strike sequence of gp (or the first): tau_ext, power, energy (paper Fig. 10)."""
     import matplotlib.pyplot as plt
 
     name = "gp" if "gp" in runs else next(iter(runs))
@@ -242,6 +253,10 @@ def _figures(runs, walls, rings, c7, out):
         a.grid(alpha=0.3)
     save_figure(fig, out / "passivity.png")
 
+
+def _fig_margins(runs, out):
+    import matplotlib.pyplot as plt
+
     # the output-strict margin: any drop below its running maximum is energy the loop made
     fig, ax = plt.subplots(figsize=(10, 4.5))
     for i, (n, seqs) in enumerate(runs.items()):
@@ -258,6 +273,10 @@ def _figures(runs, walls, rings, c7, out):
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, ncol=2)
     save_figure(fig, out / "passivity_margins.png")
+
+
+def _fig_ringdown(rings, out):
+    import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(2, 1, figsize=(10, 7), sharex=True)
     for i, (n, rr_) in enumerate(rings.items()):
@@ -279,6 +298,10 @@ def _figures(runs, walls, rings, c7, out):
         a.grid(alpha=0.3)
     save_figure(fig, out / "ringdown.png")
 
+
+def _fig_tank(runs, out):
+    import matplotlib.pyplot as plt
+
     guarded = [n for n in runs if runs[n][0].tank is not None]
     if guarded:
         fig, ax = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
@@ -296,29 +319,33 @@ def _figures(runs, walls, rings, c7, out):
             a.grid(alpha=0.3)
         save_figure(fig, out / "tank.png")
 
-    if c7 is not None:
-        wr, checks = c7
-        fig, ax = plt.subplots(2, 1, figsize=(10, 6))
-        ax[0].plot(wr.traj.t, wr.traj.theta, color="k", lw=1, label="theta")
-        ax[0].plot(wr.traj.t, np.where(wr.traj.tau_wall != 0, wr.traj.theta, np.nan), color="r", lw=2,
-                   label="in contact with the wall")
-        ax[0].set_ylabel("theta [rad]")
-        ax[0].set_xlabel("time [s]")
-        ax[0].set_title("C7: the wall pushes the load to +-1 rad and lets go (gp feedforward)")
-        ax[0].legend(fontsize=8)
-        for name, d in checks.items():
-            val = max(d["max_violation_J"], 1e-7)
-            ax[1].bar(name, val, color="g" if d["passive"] else "r")
-            ax[1].text(name, val * 1.3, f"{d['max_violation_J']:.2g} J", ha="center", fontsize=8)
-        ax[1].set_yscale("log")
-        ax[1].axhline(TOL, color="k", ls=":", label="tol")
-        ax[1].set_ylabel("worst interval violation [J]")
-        ax[1].legend(fontsize=8)
-        for a in ax:
-            a.grid(alpha=0.3)
-        ax[1].set_xlabel("storage potential used (green: passes, red: fails)")
-        fig.tight_layout()
-        save_figure(fig, out / "c7_wall.png")
+
+def _fig_c7(wr, checks, out):
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(2, 1, figsize=(10, 6))
+    ax[0].plot(wr.traj.t, wr.traj.theta, color="k", lw=1, label="theta")
+    ax[0].plot(wr.traj.t, np.where(wr.traj.tau_wall != 0, wr.traj.theta, np.nan), color="r", lw=2,
+               label="in contact with the wall")
+    ax[0].set_ylabel("theta [rad]")
+    ax[0].set_xlabel("time [s]")
+    ax[0].set_title("C7: the wall pushes the load to +-1 rad and lets go (gp feedforward)")
+    ax[0].legend(fontsize=8)
+    for name, d in checks.items():
+        val = max(d["max_violation_J"], 1e-7)
+        ax[1].bar(name, val, color="g" if d["passive"] else "r")
+        ax[1].text(name, val * 1.3, f"{d['max_violation_J']:.2g} J", ha="center", fontsize=8)
+    ax[1].set_yscale("log")
+    ax[1].axhline(TOL, color="k", ls=":", label="tol")
+    ax[1].set_ylabel("worst interval violation [J]")
+    ax[1].legend(fontsize=8)
+    for a in ax:
+        a.grid(alpha=0.3)
+    ax[1].set_xlabel("storage potential used (green: passes, red: fails)")
+    fig.tight_layout()
+    save_figure(fig, out / "c7_wall.png")
+
+
 
 
 def _record(path, runs, walls):
@@ -468,10 +495,7 @@ def config_from_args(args: argparse.Namespace) -> PassivityConfig:
                            strikes=args.strikes, sequences=args.sequences, tol=args.tol)
 
 
-def execute(args: argparse.Namespace, progress: Progress) -> dict:
-    config = config_from_args(args)  # every bad input is refused here, before any output
-    out = prepare_out_dir(args.out or Path("results") / NAME)
-    return present(run_passivity(config, progress), out, progress)
+RUN = run_passivity
 
 
 main = scenario_main(__name__)

@@ -240,26 +240,12 @@ class Recording:
     ) -> None:
         """Log an animated 3D view of the actuator under ``/world``.
 
-        Parameters
-        ----------
-        t:
-            Sample times in seconds, shape ``(n,)``.
-        theta:
-            Load-link angle in rad, shape ``(n,)`` (0 = hanging down, positive
-            swings the tip towards +x; rotation about world -y).
-        theta_motor:
-            Motor (rotor) angle in rad, shape ``(n,)``, same convention; the
-            rotor indicator line vs. the link shows the spring deflection.
-        mallet_pos:
-            Mallet centre in world metres, shape ``(n, 3)``; NaN rows hide it.
-        probe_pos:
-            Probe position in world metres, shape ``(n, 3)``; NaN rows hide it.
-        link_length:
-            Link length L in m.
-        contact_radius:
-            Radius (m) of the contact site along the link.
-        max_rate_hz:
-            Maximum frame rate (Hz) of the 3D entities; arrays are decimated.
+        t : sample times (s), shape (n,); theta : load-link angle (rad; 0 hanging down,
+        positive swings the tip towards +x, about world -y); theta_motor : rotor angle
+        (rad), same convention (its indicator against the link shows the spring
+        deflection); mallet_pos, probe_pos : world positions (m), shape (n, 3), NaN
+        rows hide them; link_length, contact_radius : m; max_rate_hz : the largest
+        frame rate of the 3D entities (arrays are decimated).
 
         Entities: ``/world`` (view coordinates), ``/world/base``,
         ``/world/axis`` (static), ``/world/link`` (animated transform) with
@@ -269,9 +255,7 @@ class Recording:
         """
         self._check_open()
         rec = self._rec
-        t = np.asarray(t, dtype=np.float64)
-        theta = np.asarray(theta, dtype=np.float64)
-        theta_motor = np.asarray(theta_motor, dtype=np.float64)
+        t, theta, theta_motor = (np.asarray(a, dtype=np.float64) for a in (t, theta, theta_motor))
         n = t.shape[0]
         if theta.shape != (n,) or theta_motor.shape != (n,):
             raise ValueError("actuator_world: t, theta, theta_motor must all have shape (n,)")
@@ -279,9 +263,32 @@ class Recording:
         t_ns = to_ns(t[idx])
         m = idx.shape[0]
 
-        # Static scene.
+        self._static_bench(float(link_length), float(contact_radius))
+        rec.send_columns(
+            "/world/link",
+            indexes=[_time_column(t_ns)],
+            columns=rr.Transform3D.columns(quaternion=_quat_about_minus_y(theta[idx])),
+        )
+        rec.send_columns(
+            "/world/rotor",
+            indexes=[_time_column(t_ns)],
+            columns=rr.Transform3D.columns(
+                translation=np.tile([0.0, _ROTOR_Y, 0.0], (m, 1)),
+                quaternion=_quat_about_minus_y(theta_motor[idx]),
+            ),
+        )
+
+        if mallet_pos is not None:
+            self._moving_sphere("/world/mallet", t_ns, mallet_pos, idx, n, _MALLET_RADIUS, (150, 90, 60))
+        if probe_pos is not None:
+            self._moving_sphere("/world/probe", t_ns, probe_pos, idx, n, _PROBE_RADIUS, (80, 220, 120))
+        self._has_world = True
+
+    def _static_bench(self, L: float, contact_radius: float) -> None:
+        """The parts of /world that do not move: base, axis, and the link's and rotor's
+        geometry in their own frames (the transforms animate them)."""
+        rec = self._rec
         rec.log("/world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
-        L = float(link_length)
         rec.log(
             "/world/base",
             rr.Boxes3D(
@@ -302,49 +309,17 @@ class Recording:
             ),
             static=True,
         )
-
-        # Load link: rotates about -y; static geometry in the link frame.
-        rec.log(
-            "/world/link/bar",
-            rr.LineStrips3D([[[0.0, 0.0, 0.0], [0.0, 0.0, -L]]], radii=0.006, colors=[[230, 150, 40]]),
-            static=True,
-        )
-        rec.log(
-            "/world/link/contact_site",
-            rr.Points3D([[0.0, 0.0, -float(contact_radius)]], radii=0.007, colors=[[240, 60, 60]]),
-            static=True,
-        )
-        rec.send_columns(
-            "/world/link",
-            indexes=[_time_column(t_ns)],
-            columns=rr.Transform3D.columns(quaternion=_quat_about_minus_y(theta[idx])),
-        )
-
-        # Motor rotor: disc/ring at y = +0.05 with an indicator line.
-        rec.log(
-            "/world/rotor/ring",
-            rr.LineStrips3D([_circle_xz(_ROTOR_RADIUS)], radii=0.003, colors=[[70, 130, 220]]),
-            static=True,
-        )
-        rec.log(
-            "/world/rotor/indicator",
-            rr.LineStrips3D([[[0.0, 0.0, 0.0], [0.0, 0.0, -_ROTOR_RADIUS]]], radii=0.004, colors=[[40, 220, 255]]),
-            static=True,
-        )
-        rec.send_columns(
-            "/world/rotor",
-            indexes=[_time_column(t_ns)],
-            columns=rr.Transform3D.columns(
-                translation=np.tile([0.0, _ROTOR_Y, 0.0], (m, 1)),
-                quaternion=_quat_about_minus_y(theta_motor[idx]),
-            ),
-        )
-
-        if mallet_pos is not None:
-            self._moving_sphere("/world/mallet", t_ns, mallet_pos, idx, n, _MALLET_RADIUS, (150, 90, 60))
-        if probe_pos is not None:
-            self._moving_sphere("/world/probe", t_ns, probe_pos, idx, n, _PROBE_RADIUS, (80, 220, 120))
-        self._has_world = True
+        # load link: rotates about -y; rotor: a ring at y = +0.05 with an indicator line
+        rec.log("/world/link/bar",
+                rr.LineStrips3D([[[0.0, 0.0, 0.0], [0.0, 0.0, -L]]], radii=0.006, colors=[[230, 150, 40]]),
+                static=True)
+        rec.log("/world/link/contact_site",
+                rr.Points3D([[0.0, 0.0, -contact_radius]], radii=0.007, colors=[[240, 60, 60]]), static=True)
+        rec.log("/world/rotor/ring",
+                rr.LineStrips3D([_circle_xz(_ROTOR_RADIUS)], radii=0.003, colors=[[70, 130, 220]]), static=True)
+        rec.log("/world/rotor/indicator",
+                rr.LineStrips3D([[[0.0, 0.0, 0.0], [0.0, 0.0, -_ROTOR_RADIUS]]], radii=0.004,
+                                colors=[[40, 220, 255]]), static=True)
 
     def _moving_sphere(
         self,

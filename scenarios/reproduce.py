@@ -26,15 +26,14 @@ def reproduce(out: Path, *, quick: bool = False, seed: int = 0, progress: Progre
     summaries, wall = {}, {}
     t_all = time.perf_counter()
 
-    def step(name, module, run, config):
+    def step(name, module, config):
         t0 = time.perf_counter()
         progress.note(f"== {name}")
-        summaries[name] = module.present(run(config, progress), prepare_out_dir(out / name), progress)
+        summaries[name] = module.present(module.RUN(config, progress), prepare_out_dir(out / name), progress)
         wall[name] = time.perf_counter() - t0
 
-    step("identify", identify, identify.run_identify, identify.IdentifyConfig(seed=seed))
-    step("classify", classify, classify.run_classify,
-         classify.ClassifyConfig(seed=seed, dataset=out / "identify" / "dataset.npz"))
+    step("identify", identify, identify.IdentifyConfig(seed=seed))
+    step("classify", classify, classify.ClassifyConfig(seed=seed, dataset=out / "identify" / "dataset.npz"))
     t0 = time.perf_counter()
     seeds = QUICK_UNSEEN_SEEDS if quick else UNSEEN_SEEDS
     summaries["classify-unseen"] = classify.unseen_datasets(seeds, progress=progress)
@@ -42,10 +41,9 @@ def reproduce(out: Path, *, quick: bool = False, seed: int = 0, progress: Progre
     wall["classify-unseen"] = time.perf_counter() - t0
     models = dict(gp_model=out / "classify" / "model.npz", gp_sgn_model=out / "classify" / "model_sgn.npz",
                   seed=seed, quick=quick)
-    step("zero-impedance", zero_impedance, zero_impedance.run_zero_impedance,
-         zero_impedance.ZeroImpedanceConfig(**models))
-    step("stiffness", stiffness, stiffness.run_stiffness, stiffness.StiffnessConfig(**models))
-    step("passivity", passivity, passivity.run_passivity, passivity.PassivityConfig(**models))
+    step("zero-impedance", zero_impedance, zero_impedance.ZeroImpedanceConfig(**models))
+    step("stiffness", stiffness, stiffness.StiffnessConfig(**models))
+    step("passivity", passivity, passivity.PassivityConfig(**models))
     wall["total"] = time.perf_counter() - t_all
     text = report_markdown(summaries, wall, quick=quick, seed=seed)
     atomic_write(out / "REPORT.md", lambda tmp: Path(tmp).write_text(text))
@@ -60,15 +58,16 @@ def _pct(x: float) -> str:
 
 def report_markdown(s: dict, wall: dict, *, quick: bool, seed: int) -> str:
     """REPORT.md from the scenario summaries (presentation only)."""
-    from .classify import PAPER
+    lines = (_claims(s, wall, quick=quick, seed=seed) + _passivity_table(s) + _transparency(s)
+             + _classification(s) + _figures_and_wall_time(wall))
+    return "\n".join(lines)
 
-    c = s["classify"]["confusion"]
+
+def _claims(s: dict, wall: dict, *, quick: bool, seed: int) -> list[str]:
+    """The header and the table of claims C1-C7 beside the paper's."""
     hp = s["classify"]["hyperparameters"]
-    zi = s["zero-impedance"]["feedforward"]
-    st = s["stiffness"]["feedforward"]
-    pa = s["passivity"]["feedforward"]
-    ho = s["classify"]["heldout_torque_rmse_Nm"]
-    base = s["classify"]["baselines"]
+    zi, st = s["zero-impedance"]["feedforward"], s["stiffness"]["feedforward"]
+    pa, ho = s["passivity"]["feedforward"], s["classify"]["heldout_torque_rmse_Nm"]
     lines = [
         "# Reproduction report: Haninger & Tomizuka, nonparametric inverse dynamics for interactive robots",
         "",
@@ -81,24 +80,7 @@ def report_markdown(s: dict, wall: dict, *, quick: bool, seed: int) -> str:
         "| # | claim | paper | this testbed |",
         "|---|---|---|---|",
     ]
-    u = s.get("classify-unseen")
-    if u:
-        lines.append(
-            f"| C1 | perturbed samples separated, on {len(u['seeds'])} identification runs the method never saw "
-            f"(seeds {u['seeds'][0]}-{u['seeds'][-1]}; {u['features']} state) | {_pct(PAPER['unperturbed_kept_rate'])} kept, "
-            f"{_pct(PAPER['perturbed_caught_rate'])} caught | kept {_pct(u['kept_rate']['mean'])} mean "
-            f"[{_pct(u['kept_rate']['min'])}, {_pct(u['kept_rate']['max'])}], caught {_pct(u['caught_rate']['mean'])} "
-            f"mean [{_pct(u['caught_rate']['min'])}, {_pct(u['caught_rate']['max'])}]; "
-            f"{u['datasets_beating_paper_on_both']} of {len(u['seeds'])} beat the paper on both rates |")
-    if c is not None:
-        kept = c["unperturbed_kept"] / c["unperturbed_total"]
-        caught = (c["perturbed_total"] - c["perturbed_kept"]) / c["perturbed_total"]
-        lines.append(
-            f"| C1 | the same, on this run's dataset (seed {seed}; seeds 0-7 were used for tuning) | "
-            f"{PAPER['unperturbed_kept']}/{PAPER['unperturbed_total']} kept ({_pct(PAPER['unperturbed_kept_rate'])}), "
-            f"{PAPER['perturbed_kept']}/{PAPER['perturbed_total']} perturbed kept ({_pct(PAPER['perturbed_caught_rate'])} caught) | "
-            f"{c['unperturbed_kept']}/{c['unperturbed_total']} kept ({_pct(kept)}), "
-            f"{c['perturbed_kept']}/{c['perturbed_total']} perturbed kept ({_pct(caught)} caught) |")
+    lines += _c1_rows(s, seed)
     ls = ", ".join(f"{v:.3g}" for v in hp["lengthscale"])
     lines.append(f"| C2 | GP parameters (Table I) | l = .42, sigma_y = .05, sigma_n = .14, Sigma_d = .07 "
                  f"(normalisation not stated) | l = [{ls}] ({', '.join(hp['feature_names'])}), sigma_y = "
@@ -124,6 +106,40 @@ def report_markdown(s: dict, wall: dict, *, quick: bool, seed: int) -> str:
                      "dissipation over every interval with the storage potential: "
                      + ", ".join(f"{n} {'passes' if v['passive'] else 'fails'} ({v['max_violation_J']:.3g} J)"
                                  for n, v in c7.items()) + " |")
+    return lines
+
+
+def _c1_rows(s: dict, seed: int) -> list[str]:
+    """Claim C1 on unseen identification runs and on this run's dataset."""
+    from .classify import PAPER
+
+    c = s["classify"]["confusion"]
+    lines = []
+    u = s.get("classify-unseen")
+    if u:
+        lines.append(
+            f"| C1 | perturbed samples separated, on {len(u['seeds'])} identification runs the method never saw "
+            f"(seeds {u['seeds'][0]}-{u['seeds'][-1]}; {u['features']} state) | {_pct(PAPER['unperturbed_kept_rate'])} kept, "
+            f"{_pct(PAPER['perturbed_caught_rate'])} caught | kept {_pct(u['kept_rate']['mean'])} mean "
+            f"[{_pct(u['kept_rate']['min'])}, {_pct(u['kept_rate']['max'])}], caught {_pct(u['caught_rate']['mean'])} "
+            f"mean [{_pct(u['caught_rate']['min'])}, {_pct(u['caught_rate']['max'])}]; "
+            f"{u['datasets_beating_paper_on_both']} of {len(u['seeds'])} beat the paper on both rates |")
+    if c is not None:
+        kept = c["unperturbed_kept"] / c["unperturbed_total"]
+        caught = (c["perturbed_total"] - c["perturbed_kept"]) / c["perturbed_total"]
+        lines.append(
+            f"| C1 | the same, on this run's dataset (seed {seed}; seeds 0-7 were used for tuning) | "
+            f"{PAPER['unperturbed_kept']}/{PAPER['unperturbed_total']} kept ({_pct(PAPER['unperturbed_kept_rate'])}), "
+            f"{PAPER['perturbed_kept']}/{PAPER['perturbed_total']} perturbed kept ({_pct(PAPER['perturbed_caught_rate'])} caught) | "
+            f"{c['unperturbed_kept']}/{c['unperturbed_total']} kept ({_pct(kept)}), "
+            f"{c['perturbed_kept']}/{c['perturbed_total']} perturbed kept ({_pct(caught)} caught) |")
+    return lines
+
+
+def _passivity_table(s: dict) -> list[str]:
+    """Which check decided each passivity verdict."""
+    pa = s["passivity"]["feedforward"]
+    lines = []
     lines += ["", "## Passivity verdicts (which check decided)", "",
               "| feedforward | verdict | decided by | worst strike interval (J) | worst output-strict (J) | "
               "ring-downs decayed |", "|---|---|---|---|---|---|"]
@@ -132,6 +148,14 @@ def report_markdown(s: dict, wall: dict, *, quick: bool, seed: int) -> str:
         lines.append(f"| {n} | {'passive' if v['passive'] else 'ACTIVE'} | {'; '.join(v['decided_by'])} | "
                      f"{v['max_interval_violation']:.3g} | {v['max_strict_violation']:.3g} | "
                      f"{sum(r['decayed'] for r in rd)}/{len(rd)} |")
+    return lines
+
+
+def _transparency(s: dict) -> list[str]:
+    """The guard's transparency, and plainly how gp compares with analytic."""
+    zi, st = s["zero-impedance"]["feedforward"], s["stiffness"]["feedforward"]
+    pa = s["passivity"]["feedforward"]
+    lines = []
     guarded = [n for n in zi if "+" in n]
     if guarded:
         lines += ["", "## Transparency kept by the guard", "",
@@ -154,6 +178,13 @@ def report_markdown(s: dict, wall: dict, *, quick: bool, seed: int) -> str:
                   + ("active (it keeps oscillating after a release)" if not pa.get("gp-sgn", {}).get("passive", True) else "passive here")
                   + (f"; behind the energy tank it stays passive at {zi['gp-sgn+tank']['rms_interaction_torque']:.3f} / "
                      f"{st['gp-sgn+tank']['rms_line_error']:.3f} N m." if "gp-sgn+tank" in zi and "gp-sgn+tank" in st else ".")]
+    return lines
+
+
+def _classification(s: dict) -> list[str]:
+    """Fig. 5's confusion counts for the method and the baselines, held-out errors."""
+    c, ho, base = (s["classify"][k] for k in ("confusion", "heldout_torque_rmse_Nm", "baselines"))
+    lines = []
     lines += ["", "## Classification (paper Fig. 5)", ""]
     if c is not None:
         lines += ["| method | unperturbed kept | perturbed caught |", "|---|---|---|"]
@@ -171,6 +202,11 @@ def report_markdown(s: dict, wall: dict, *, quick: bool, seed: int) -> str:
                       f"{ho['rmse_nominal_state']:.4f}, augmented {ho['rmse_augmented_state']:.4f}; baselines on the "
                       f"{s['classify']['features']} state: one GP on all data {ho['rmse_single_gp_no_separation']:.4f}, "
                       f"residual threshold {ho['rmse_residual_threshold']:.4f} N m."]
+    return lines
+
+
+def _figures_and_wall_time(wall: dict) -> list[str]:
+    lines = []
     lines += ["", "![Fig. 5](classify/fig5_classification.png)", "",
               "![Fig. 6](classify/fig6_model_nominal.png)", "", "![Fig. 7](classify/fig7_model_augmented.png)", "",
               "## Identification run", "", "![identification](identify/identification.png)", "",
@@ -182,4 +218,4 @@ def report_markdown(s: dict, wall: dict, *, quick: bool, seed: int) -> str:
               "## Wall time", "", "| scenario | s |", "|---|---|"]
     lines += [f"| {k} | {v:.1f} |" for k, v in wall.items()]
     lines += ["", "Recordings: `sea view DIR/NAME` opens `DIR/NAME/recording.rrd` in the Rerun viewer.", ""]
-    return "\n".join(lines)
+    return lines

@@ -18,13 +18,12 @@ from controllers import rendered_stiffness
 from testbed import ProbeDrive, Rig, run
 
 from .adapter import scenario_main
-from .common import Progress, UsageError, prepare_out_dir, save_figure, versions, write_json
+from .common import Progress, UsageError
 from .experiments import (ExperimentConfig, RenderResult, add_feedforward_arguments, add_guard_argument,
-                          experiment_config_from_args, guard_extra, impedance, render_all, write_models)
-from .identify import record
+                          experiment_config_from_args, impedance, present_rendering, render_all)
 
 NAME = "stiffness"
-__all__ = ["NAME", "StiffnessConfig", "run_stiffness", "present", "config_from_args", "add_arguments", "execute",
+__all__ = ["NAME", "StiffnessConfig", "run_stiffness", "present", "config_from_args", "add_arguments", "RUN",
            "main", "stiffness_run"]
 
 K_IMP = 3.5  # N m/rad, the paper's Fig. 9
@@ -120,22 +119,13 @@ def _figure(runs, K_imp, theta_0):
 def present(result: RenderResult, out: Path, progress: Progress | None = None) -> dict:
     """Write stiffness.png, recording.rrd and summary.json; returns the summary."""
     cfg = result.config
-    models = write_models(result.models, result.classify, out, progress)
-    save_figure(_figure(result.runs, cfg.K_imp, cfg.theta_0), out / "stiffness.png")
-    main_name = "gp" if "gp" in result.runs else next(iter(result.runs))
-    extra = {f"/feedforward/{n}/tau_ext": (r.traj.t, r.traj.tau_ext, f"tau_ext ({n})") for n, r in result.runs.items()}
-    extra.update(guard_extra(result))
-    record(out / "recording.rrd", result.runs[main_name].traj, app="sea-stiffness", extra=extra)
-    summary = dict(scenario=NAME, seed=cfg.seed, feedforward={n: r.metrics for n, r in result.runs.items()},
-                   variants=result.variants, recorded_run=main_name,
-                   protocol=dict(K_imp=cfg.K_imp, B_imp=cfg.B_imp, theta_0=cfg.theta_0, amplitude_rad=AMPLITUDE,
-                                 probe_speed_rad_s=SPEED, cycles=cfg.n_cycles,
-                                 metric="slope of tau_ext vs theta, branches by direction of motion fitted apart "
-                                        "and averaged; RMS of tau_ext - K (theta - theta_0)"),
-                   models=models, units=dict(stiffness="N m/rad", torque="N m", angle="rad"),
-                   files=dict(figure="stiffness.png", recording="recording.rrd"), versions=versions())
-    write_json(out / "summary.json", summary)
-    return summary
+    protocol = dict(K_imp=cfg.K_imp, B_imp=cfg.B_imp, theta_0=cfg.theta_0, amplitude_rad=AMPLITUDE,
+                    probe_speed_rad_s=SPEED, cycles=cfg.n_cycles,
+                    metric="slope of tau_ext vs theta, branches by direction of motion fitted apart "
+                           "and averaged; RMS of tau_ext - K (theta - theta_0)")
+    return present_rendering(result, out, name=NAME, figure=_figure(result.runs, cfg.K_imp, cfg.theta_0),
+                             figure_file="stiffness.png", protocol=protocol,
+                             units=dict(stiffness="N m/rad", torque="N m", angle="rad"), progress=progress)
 
 
 def config_from_args(args: argparse.Namespace) -> StiffnessConfig:
@@ -143,10 +133,7 @@ def config_from_args(args: argparse.Namespace) -> StiffnessConfig:
                            theta_0=args.theta_0, cycles=args.cycles)
 
 
-def execute(args: argparse.Namespace, progress: Progress) -> dict:
-    config = config_from_args(args)  # every bad input is refused here, before any output
-    out = prepare_out_dir(args.out or Path("results") / NAME)
-    return present(run_stiffness(config, progress), out, progress)
+RUN = run_stiffness
 
 
 main = scenario_main(__name__)

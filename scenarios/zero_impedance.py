@@ -18,14 +18,13 @@ from controllers import rms_over
 from testbed import ProbeDrive, Rig, run
 
 from .adapter import scenario_main
-from .common import Progress, UsageError, prepare_out_dir, save_figure, versions, write_json
+from .common import Progress, UsageError
 from .experiments import (ExperimentConfig, RenderResult, add_feedforward_arguments, add_guard_argument,
-                          experiment_config_from_args, guard_extra, impedance, render_all, write_models)
-from .identify import record
+                          experiment_config_from_args, impedance, present_rendering, render_all)
 
 NAME = "zero-impedance"
 __all__ = ["NAME", "ZeroImpedanceConfig", "run_zero_impedance", "present", "config_from_args", "add_arguments",
-           "execute", "main", "zero_impedance_run"]
+           "RUN", "main", "zero_impedance_run"]
 
 SPEED = 0.5  # rad/s, docs/design.md section 3 (+-0.5 rad/s)
 RANGE = 1.2  # rad: sweeps over +-1.2, inside the +-1.5 range of motion
@@ -122,31 +121,18 @@ def _figure(runs, speed):
 def present(result: RenderResult, out: Path, progress: Progress | None = None) -> dict:
     """Write zero_impedance.png, recording.rrd and summary.json; returns the summary."""
     cfg = result.config
-    models = write_models(result.models, result.classify, out, progress)
-    save_figure(_figure(result.runs, cfg.speed), out / "zero_impedance.png")
-    main_name = "gp" if "gp" in result.runs else next(iter(result.runs))
-    extra = {f"/feedforward/{n}/tau_ext": (r.traj.t, r.traj.tau_ext, f"tau_ext ({n})") for n, r in result.runs.items()}
-    extra.update(guard_extra(result))
-    record(out / "recording.rrd", result.runs[main_name].traj, app="sea-zero-impedance", extra=extra)
-    summary = dict(scenario=NAME, seed=cfg.seed, feedforward={n: r.metrics for n, r in result.runs.items()},
-                   variants=result.variants, recorded_run=main_name,
-                   protocol=dict(K_imp=0.0, B_imp=0.0, probe_speed_rad_s=cfg.speed, range_rad=[-RANGE, RANGE],
-                                 cycles=cfg.n_cycles, settle_s=SETTLE,
-                                 metric="RMS of tau_ext over constant-velocity stretches (N m)"),
-                   models=models, units=dict(torque="N m", angle="rad"),
-                   files=dict(figure="zero_impedance.png", recording="recording.rrd"), versions=versions())
-    write_json(out / "summary.json", summary)
-    return summary
+    protocol = dict(K_imp=0.0, B_imp=0.0, probe_speed_rad_s=cfg.speed, range_rad=[-RANGE, RANGE],
+                    cycles=cfg.n_cycles, settle_s=SETTLE, metric="RMS of tau_ext over constant-velocity stretches (N m)")
+    return present_rendering(result, out, name=NAME, figure=_figure(result.runs, cfg.speed),
+                             figure_file="zero_impedance.png", protocol=protocol,
+                             units=dict(torque="N m", angle="rad"), progress=progress)
 
 
 def config_from_args(args: argparse.Namespace) -> ZeroImpedanceConfig:
     return ZeroImpedanceConfig(**experiment_config_from_args(args), speed=args.speed, cycles=args.cycles)
 
 
-def execute(args: argparse.Namespace, progress: Progress) -> dict:
-    config = config_from_args(args)  # every bad input is refused here, before any output
-    out = prepare_out_dir(args.out or Path("results") / NAME)
-    return present(run_zero_impedance(config, progress), out, progress)
+RUN = run_zero_impedance
 
 
 main = scenario_main(__name__)
