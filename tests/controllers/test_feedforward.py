@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from controllers import (FEEDFORWARD_NAMES, AnalyticGravity, CoulombOvercompensation, ExpansionMismatchError,
-                         FeatureMismatchError, Feedforward, GPFeedforward, NoFeedforward,
+                         FeatureMismatchError, GPFeedforward, NoFeedforward,
                          UnknownFeedforwardError, ViscousOvercompensation,
                          evaluate_feedforward, make_feedforward)
 
@@ -17,9 +17,8 @@ def test_names_and_protocol(expansion):
            GPFeedforward(expansion_predictor(expansion, 3), 3, expansion=expansion),
            GPFeedforward(expansion_predictor(expansion, 4), 4, use_sgn=True, expansion=expansion)]
     assert sorted(f.name for f in ffs) == sorted(FEEDFORWARD_NAMES)
-    for f in ffs:
-        assert isinstance(f, Feedforward)
-        assert isinstance(f(0.3, 0.1), float)
+    for f in ffs:  # the 1 kHz path works in plain floats and math, not numpy scalars
+        assert type(f(0.3, 0.1)) is float and type(f.position_part(0.3)) is float, f.name
 
 
 @pytest.mark.parametrize("which", ["none", "analytic", "viscous", "coulomb", "gp", "gp-sgn"])

@@ -232,8 +232,14 @@ def test_default_blueprint_grouping():
         "energy": ["/energy", "/passivity/gp/energy"],
         "foo": ["/foo/x"],
     }
-    bp = default_blueprint(["/theta", "/power"], has_world=False)
-    assert bp is not None
+    # no world: one column of time series, in the order theta, power
+    root = default_blueprint(["/power", "/theta"], has_world=False).root_container
+    assert type(root).__name__ == "Vertical"
+    assert [type(c).__name__ for c in root.contents] == ["TimeSeriesView", "TimeSeriesView"]
+    assert [c.name for c in root.contents] == ["Angles θ [rad]", "Power [W]"]
+    # with the world: the 3D view beside the series
+    root = default_blueprint(["/theta", "/power"], has_world=True).root_container
+    assert [type(c).__name__ for c in root.contents] == ["Spatial3DView", "Vertical"]
 
 
 def test_custom_blueprint_save_verifies(tmp_path):
