@@ -24,12 +24,13 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 import zipfile
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+
+from .files import atomic_write
 
 __all__ = [
     "Dataset",
@@ -260,14 +261,9 @@ def save_dataset(path: str | os.PathLike, dataset: Dataset) -> None:
 
 
 def atomic_savez(path: str, arrays: dict) -> None:
-    """np.savez to a temporary name in the destination directory, then os.replace."""
-    fd, tmp = tempfile.mkstemp(prefix=".tmp_", suffix=".npz", dir=os.path.dirname(os.path.abspath(path)))
-    try:
-        with os.fdopen(fd, "wb") as fh:
+    """np.savez through the one atomic writer (``learning.files.atomic_write``)."""
+    def write(tmp: str) -> None:
+        with open(tmp, "wb") as fh:  # a file object: np.savez would append .npz to a name
             np.savez(fh, **arrays)
-        os.chmod(tmp, 0o644)  # mkstemp makes 0600; a result file is for others to read
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+
+    atomic_write(path, write)

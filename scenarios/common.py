@@ -14,9 +14,11 @@ import tempfile
 import time
 from importlib import metadata
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
+
+from learning.files import atomic_write
 
 __all__ = ["UsageError", "atomic_write", "base_parser", "prepare_out_dir", "write_json", "save_figure",
            "versions", "Progress", "to_jsonable"]
@@ -48,21 +50,6 @@ def prepare_out_dir(path: Path | str) -> Path:
     except OSError as exc:
         raise UsageError(f"cannot write to output directory {str(p)!r}: {exc.strerror or exc}") from None
     return p
-
-
-def atomic_write(path: Path, write: Callable[[str], None]) -> Path:
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    os.close(fd)
-    try:
-        write(tmp)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return path
 
 
 def to_jsonable(obj: Any) -> Any:

@@ -37,7 +37,6 @@ from __future__ import annotations
 import math
 import os
 import pathlib
-import tempfile
 import uuid
 from collections.abc import Sequence
 from typing import Any
@@ -45,6 +44,8 @@ from typing import Any
 import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
+
+from learning.files import atomic_write
 
 __all__ = [
     "TIMELINE",
@@ -370,37 +371,20 @@ class Recording:
             blueprint = default_blueprint(
                 self._scalar_paths, has_world=self._has_world, text_paths=self._text_paths
             )
-        try:
-            fd, tmp_name = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=".tmp", dir=dest.parent)
-        except OSError as exc:
-            raise type(exc)(
-                exc.errno, f"cannot write recording to {dest}: {exc.strerror or exc}", str(dest.parent)
-            ) from exc
-        os.close(fd)
-        tmp = pathlib.Path(tmp_name)
-        _chmod_like_new_file(tmp)
-        try:
+        def write(tmp: str) -> None:
             self._rec.save(tmp, default_blueprint=blueprint)
             self._rec.flush()
             self._rec.disconnect()
-            if tmp.stat().st_size == 0:
+            if os.path.getsize(tmp) == 0:
                 raise OSError(f"rerun wrote an empty file for {dest}")
-            os.replace(tmp, dest)
-        except BaseException:
-            tmp.unlink(missing_ok=True)
-            raise
+
+        try:
+            atomic_write(dest, write)
+        except OSError as exc:
+            raise type(exc)(exc.errno, f"cannot write recording to {dest}: {exc.strerror or exc}",
+                            str(dest.parent)) from exc
         self._saved = dest
         return dest
-
-
-def _chmod_like_new_file(p: pathlib.Path) -> None:
-    """Give ``p`` the permissions of a normally created file (mkstemp makes it 0600)."""
-    umask = os.umask(0)
-    os.umask(umask)
-    try:
-        os.chmod(p, 0o666 & ~umask)
-    except OSError:  # pragma: no cover - permissions are cosmetic
-        pass
 
 
 # ---------------------------------------------------------------------------
