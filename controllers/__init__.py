@@ -12,9 +12,8 @@ from .feedforward import (FEEDFORWARD_NAMES, AnalyticGravity, CoulombOvercompens
                           evaluate_feedforward, make_feedforward)
 from .impedance import ImpedanceController, PDPositionController
 from .guard import GUARD_NAMES, EnergyTank, TankHistory
-from .passivity import (IntervalVerdict, ObserverResult, PassivityObserver, PassivityVerdict,
-                        RingDownVerdict, cumulative_energy, interval_check, passivity_observer,
-                        port_power, ring_down_check, storage_check)
+from .passivity import (IntervalVerdict, PassivityVerdict, RingDownVerdict, interval_check, ring_down_check,
+                        step_energy, step_power, storage_check)
 from .potential import (erf_potential, expansion_potential, expansion_torque,
                         paper_potential_as_printed, potential_lower_bound,
                         validate_expansion)
@@ -27,14 +26,11 @@ __all__ = [
     "make_feedforward",
     "ImpedanceController", "PDPositionController",
     "GUARD_NAMES", "EnergyTank", "TankHistory",
-    "IntervalVerdict", "ObserverResult", "PassivityObserver", "PassivityVerdict", "RingDownVerdict",
-    "cumulative_energy", "interval_check", "passivity_observer", "port_power", "ring_down_check",
-    "storage_check",
+    "IntervalVerdict", "PassivityVerdict", "RingDownVerdict", "interval_check", "ring_down_check",
+    "step_energy", "step_power", "storage_check",
     "erf_potential", "expansion_potential", "expansion_torque",
     "paper_potential_as_printed", "potential_lower_bound", "validate_expansion",
 ]
-from .evaluation import (PortEnergy, RenderedStiffness, port_energy_check, rendered_stiffness, rms_over,  # noqa: E402
-                         step_energy, step_power)
+from .evaluation import PortEnergy, RenderedStiffness, port_energy_check, rendered_stiffness, rms_over  # noqa: E402
 
-__all__ += ["PortEnergy", "RenderedStiffness", "port_energy_check", "rendered_stiffness", "rms_over",
-            "step_energy", "step_power"]
+__all__ += ["PortEnergy", "RenderedStiffness", "port_energy_check", "rendered_stiffness", "rms_over"]

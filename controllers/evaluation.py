@@ -11,30 +11,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .passivity import IntervalVerdict, PassivityVerdict, interval_check, storage_check
+from .passivity import IntervalVerdict, PassivityVerdict, interval_check, step_energy, step_power, storage_check
 
-__all__ = ["RenderedStiffness", "rms_over", "rendered_stiffness", "PortEnergy", "port_energy_check",
-           "step_power", "step_energy"]
-
-
-def step_power(torque: np.ndarray, theta_dot: np.ndarray) -> np.ndarray:
-    """Power of a torque held over each simulation step, W.
-
-    The torque logged at step i acts over [t_i, t_i+1] while the velocity goes from
-    theta_dot[i] to theta_dot[i+1]; the work it does on the kinetic energy is exactly
-    torque * (theta_dot[i] + theta_dot[i+1]) / 2 * dt.  Sampling P = tau theta_dot at
-    t_i instead misses a mallet strike, whose impulse lasts a few steps and meets a
-    load at rest (seen: 0.07 J lost per strike).
-    """
-    torque, theta_dot = np.asarray(torque, float), np.asarray(theta_dot, float)
-    v_next = np.append(theta_dot[1:], theta_dot[-1])
-    return torque * 0.5 * (theta_dot + v_next)
-
-
-def step_energy(t: np.ndarray, power: np.ndarray) -> np.ndarray:
-    """E(t_i) = sum over steps j < i of P_j dt_j, J (E(t_0) = 0)."""
-    dt = np.diff(np.asarray(t, float))
-    return np.concatenate([[0.0], np.cumsum(np.asarray(power, float)[:-1] * dt)])
+__all__ = ["RenderedStiffness", "rms_over", "rendered_stiffness", "PortEnergy", "port_energy_check"]
 
 
 def rms_over(x: np.ndarray, mask: np.ndarray) -> float:

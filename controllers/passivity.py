@@ -26,11 +26,8 @@ from scipy.integrate import cumulative_trapezoid
 from .errors import SignalError
 
 __all__ = [
-    "port_power",
-    "cumulative_energy",
-    "ObserverResult",
-    "passivity_observer",
-    "PassivityObserver",
+    "step_power",
+    "step_energy",
     "PassivityVerdict",
     "storage_check",
     "IntervalVerdict",
@@ -63,107 +60,33 @@ def _same_length(t: np.ndarray, x: np.ndarray, what: str) -> None:
         raise SignalError(f"{what} has {x.size} samples but t has {t.size}; they must match")
 
 
-def port_power(tau_ext: np.ndarray, theta_dot: np.ndarray) -> np.ndarray:
-    """Power into the system at the load port, P = tau_ext theta_dot (W).
+def step_power(torque: np.ndarray, theta_dot: np.ndarray) -> np.ndarray:
+    """Power of a torque held over each step (W): torque_i (theta_dot_i + theta_dot_i+1) / 2.
 
-    tau_ext: environment torque on the load (N m, +theta positive); theta_dot: rad/s.
+    The torque logged at sample i acts over [t_i, t_i+1] (a digital controller and the
+    simulator hold it: zero-order hold) while the velocity goes from theta_dot_i to
+    theta_dot_i+1; the work it does is then torque_i times the distance, (theta_dot_i +
+    theta_dot_i+1) / 2 dt for a linear change of speed: exact for the simulator's
+    semi-implicit step, O(dt^3) per step otherwise.  Sampling P = tau theta_dot at t_i
+    instead misses a mallet strike, whose impulse lasts a few steps and meets a load at
+    rest (seen: 0.07 J lost per strike).  The last sample repeats its own velocity.
     """
-    tau_ext = _series(tau_ext, "tau_ext (N m)")
+    torque = _series(torque, "torque (N m)")
     theta_dot = _series(theta_dot, "theta_dot (rad/s)")
-    if tau_ext.shape != theta_dot.shape:
-        raise SignalError(
-            f"tau_ext has {tau_ext.size} samples but theta_dot has {theta_dot.size}; "
-            "they must be sampled together")
-    return tau_ext * theta_dot
+    if torque.shape != theta_dot.shape:
+        raise SignalError(f"torque has {torque.size} samples but theta_dot has {theta_dot.size}; "
+                          "they must be sampled together")
+    v_next = np.append(theta_dot[1:], theta_dot[-1])
+    return torque * 0.5 * (theta_dot + v_next)
 
 
-def cumulative_energy(t: np.ndarray, power: np.ndarray) -> np.ndarray:
-    """Port energy E(t) = integral_0^t P (J) by the trapezoid rule, E(t[0]) = 0."""
+def step_energy(t: np.ndarray, power: np.ndarray) -> np.ndarray:
+    """E(t_i) = sum over steps j < i of P_j (t_j+1 - t_j) (J), E(t_0) = 0: the energy of
+    :func:`step_power` up to each sample."""
     t = _time(t)
     power = _series(power, "power (W)")
     _same_length(t, power, "power (W)")
-    return cumulative_trapezoid(power, t, initial=0.0)
-
-
-@dataclass(frozen=True)
-class ObserverResult:
-    """Outcome of the time-domain passivity observer (Ryu & Hannaford 2002).
-
-    energy: E_obs(k) (J) per sample; active: mask of samples where
-    E_obs + initial_storage < -tol; passive: no such sample; min_energy: min E_obs
-    (J); first_active_time: time (s) of the first flagged sample or None;
-    initial_storage, tol: J.
-    """
-
-    energy: np.ndarray
-    active: np.ndarray
-    passive: bool
-    min_energy: float
-    first_active_time: Optional[float]
-    initial_storage: float
-    tol: float
-
-
-def passivity_observer(t: np.ndarray, power: np.ndarray, initial_storage: float = 0.0,
-                       tol: float = 1e-9) -> ObserverResult:
-    """Vectorised passivity observer over a recording.
-
-    Ryu & Hannaford 2002 (IEEE Trans. Robot. Autom.), passivity observer: E_obs(n) = sum_{k<=n} P(k) dT. With non-uniform
-    sampling dT is taken as t_k - t_{k-1} (backward rectangle, causal, E_obs(0) = 0:
-    the observer uses only the current and past samples, as it would online). The
-    system is flagged active at sample n where E_obs(n) < -initial_storage - tol,
-    i.e. where more energy has left the port than was initially stored.
-    """
-    t = _time(t)
-    power = _series(power, "power (W)")
-    _same_length(t, power, "power (W)")
-    initial_storage = float(initial_storage)
-    tol = float(tol)
-    if not (math.isfinite(initial_storage) and initial_storage >= 0.0):
-        raise SignalError(f"initial_storage must be a finite energy >= 0 J, got {initial_storage}")
-    if not (math.isfinite(tol) and tol >= 0.0):
-        raise SignalError(f"tol must be a finite energy >= 0 J, got {tol}")
-    dt = np.diff(t, prepend=t[0])
-    energy = np.cumsum(power * dt)
-    active = energy + initial_storage < -tol
-    # The result is frozen; make its arrays read-only too.
-    energy.setflags(write=False)
-    active.setflags(write=False)
-    idx = np.flatnonzero(active)
-    return ObserverResult(
-        energy=energy, active=active, passive=idx.size == 0,
-        min_energy=float(energy.min()),
-        first_active_time=float(t[idx[0]]) if idx.size else None,
-        initial_storage=initial_storage, tol=tol)
-
-
-class PassivityObserver:
-    """Online (sample-by-sample) form of ``passivity_observer`` (Ryu & Hannaford 2002).
-
-    ``update(power [W], dt [s])`` adds P dt to E_obs and returns it (J); ``active``
-    is True once E_obs + initial_storage < -tol has happened. No passivity
-    controller (the paper's variable damper) is applied: this only observes.
-    """
-
-    def __init__(self, initial_storage: float = 0.0, tol: float = 1e-9) -> None:
-        if not (math.isfinite(initial_storage) and initial_storage >= 0.0):
-            raise SignalError(f"initial_storage must be a finite energy >= 0 J, got {initial_storage}")
-        if not (math.isfinite(tol) and tol >= 0.0):
-            raise SignalError(f"tol must be a finite energy >= 0 J, got {tol}")
-        self.initial_storage = float(initial_storage)
-        self.tol = float(tol)
-        self.energy = 0.0
-        self.min_energy = 0.0
-        self.active = False
-
-    def update(self, power: float, dt: float) -> float:
-        """Accumulate one sample; returns E_obs (J)."""
-        self.energy += power * dt
-        if self.energy < self.min_energy:
-            self.min_energy = self.energy
-        if self.energy + self.initial_storage < -self.tol:
-            self.active = True
-        return self.energy
+    return np.concatenate([[0.0], np.cumsum(power[:-1] * np.diff(t))])
 
 
 @dataclass(frozen=True)

@@ -73,7 +73,9 @@ def simulate_load(controller, t_end: float = 3.0, dt: float = 2e-4,
     """RK4 of J theta'' = tau_des - mgr sin(theta) - b theta' + tau_ext.
 
     An ideal torque source (no spring or torque loop), controller evaluated inside
-    every RK stage so the only discretisation error is the integrator's.
+    every RK stage so the only discretisation error is the integrator's; the push
+    tau_ext is held over each step (as the rig's environment is), so its work is what
+    ``controllers.step_power`` integrates.
     """
     n = int(round(t_end / dt)) + 1
     t = np.arange(n) * dt
@@ -82,19 +84,19 @@ def simulate_load(controller, t_end: float = 3.0, dt: float = 2e-4,
     te = np.array([push(ti) for ti in t])
     th[0], om[0] = theta0, 0.0
 
-    def acc(ti, x, v):
-        return (controller(ti, x, v) - MGR * math.sin(x) - B_LOAD * v + push(ti)) / J_LOAD
+    def acc(ti, x, v, held):
+        return (controller(ti, x, v) - MGR * math.sin(x) - B_LOAD * v + held) / J_LOAD
 
     x, v = theta0, 0.0
     for k in range(n - 1):
-        ti = t[k]
-        a1 = acc(ti, x, v)
+        ti, held = t[k], te[k]
+        a1 = acc(ti, x, v, held)
         x2, v2 = x + 0.5 * dt * v, v + 0.5 * dt * a1
-        a2 = acc(ti + 0.5 * dt, x2, v2)
+        a2 = acc(ti + 0.5 * dt, x2, v2, held)
         x3, v3 = x + 0.5 * dt * v2, v + 0.5 * dt * a2
-        a3 = acc(ti + 0.5 * dt, x3, v3)
+        a3 = acc(ti + 0.5 * dt, x3, v3, held)
         x4, v4 = x + dt * v3, v + dt * a3
-        a4 = acc(ti + dt, x4, v4)
+        a4 = acc(ti + dt, x4, v4, held)
         x += dt / 6.0 * (v + 2 * v2 + 2 * v3 + v4)
         v += dt / 6.0 * (a1 + 2 * a2 + 2 * a3 + a4)
         th[k + 1], om[k + 1] = x, v

@@ -3,12 +3,11 @@ check separates a passive feedforward from a deliberately active one."""
 import numpy as np
 
 from controllers import (AnalyticGravity, GPFeedforward, ImpedanceController,
-                         ViscousOvercompensation, cumulative_energy, port_power,
-                         storage_check)
+                         ViscousOvercompensation, step_energy, step_power, storage_check)
 
 from .conftest import J_LOAD, MGR, expansion_predictor, simulate_load
 
-TOL = 1e-4  # J: integration + trapezoid error is orders of magnitude below this
+TOL = 1e-4  # J: RK4 and the held-torque work are orders of magnitude more accurate than this
 
 
 def _physical_energy(run):
@@ -17,7 +16,7 @@ def _physical_energy(run):
 
 
 def _port_energy(run):
-    return cumulative_energy(run.t, port_power(run.tau_ext, run.theta_dot))
+    return step_energy(run.t, step_power(run.tau_ext, run.theta_dot))
 
 
 def test_viscous_overcompensation_is_flagged_active():

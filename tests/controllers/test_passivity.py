@@ -1,76 +1,74 @@
-"""Port energy, the passivity observer and the storage-based verdict on known systems."""
+"""The energy integrator and the storage-based verdicts on systems with a known answer.
+
+The mass-spring-damper is driven by a force held over each step (zero-order hold, as a
+digital controller and the simulator apply it) and discretised exactly
+(``scipy.signal.cont2discrete``), so the port energy has a closed form to compare with.
+"""
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
+from scipy.signal import cont2discrete
 
-from controllers import (PassivityObserver, SignalError, cumulative_energy,
-                         passivity_observer, port_power, storage_check)
+from controllers import SignalError, interval_check, step_energy, step_power, storage_check
 
-M, K = 1.0, 10.0
+M, K, DT = 1.0, 10.0, 5e-4
 
 
-def _force_profile(seed, t_end=6.0):
+def _zoh_msd(b, force, steps=12000):
+    """m x'' + b x' + k x = F_k held over [t_k, t_k+1], from rest, exact; ``force(k, v_k)``."""
+    A = np.array([[0.0, 1.0], [-K / M, -b / M]])
+    Ad, Bd, *_ = cont2discrete((A, np.array([[0.0], [1.0 / M]]), np.eye(2), np.zeros((2, 1))), DT, method="zoh")
+    y = np.zeros(2)
+    x, v, F = np.empty(steps + 1), np.empty(steps + 1), np.empty(steps + 1)
+    for k in range(steps + 1):
+        x[k], v[k] = y
+        F[k] = force(k, y[1])
+        y = Ad @ y + Bd[:, 0] * F[k]
+    return DT * np.arange(steps + 1), x, v, F
+
+
+def _random_force(seed):
     rng = np.random.default_rng(seed)
-    knots = np.linspace(0.0, t_end, 61)
-    values = rng.normal(0.0, 2.0, knots.size)
-    values[0] = 0.0
-    return lambda t: float(np.interp(t, knots, values))
+    knots = rng.normal(0.0, 2.0, 61)
+    knots[0] = 0.0
+    return lambda k, v: float(np.interp(k * DT, np.linspace(0.0, 6.0, 61), knots))
 
 
-def _msd(b, force, t_end=6.0, n=12001):
-    """Mass-spring-damper m x'' + b x' + k x = F(t) from rest."""
-    t = np.linspace(0.0, t_end, n)
-    sol = solve_ivp(lambda ti, y: [y[1], (force(ti) - b * y[1] - K * y[0]) / M],
-                    (0.0, t_end), [0.0, 0.0], t_eval=t, rtol=1e-10, atol=1e-12,
-                    max_step=0.01)
-    x, v = sol.y
-    F = np.array([force(ti) for ti in t])
-    return t, x, v, F
+def test_step_energy_is_the_work_of_a_held_force_exactly():
+    """A free mass under held forces: the step form equals the kinetic energy gained."""
+    rng = np.random.default_rng(1)
+    F = rng.normal(0.0, 1.0, 400)
+    v = np.concatenate([[0.0], np.cumsum(F[:-1] * DT / M)])  # exact for a held force
+    E = step_energy(DT * np.arange(400), step_power(F, v))
+    np.testing.assert_allclose(E, 0.5 * M * v ** 2, atol=1e-12)
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_passive_mass_spring_damper(seed):
-    force = _force_profile(seed)
-    t, x, v, F = _msd(0.5, force)
-    P = port_power(F, v)
-    E = cumulative_energy(t, P)
+    t, x, v, F = _zoh_msd(0.5, _random_force(seed))
+    E = step_energy(t, step_power(F, v))
     S = 0.5 * M * v ** 2 + 0.5 * K * x ** 2
-    obs = passivity_observer(t, P, initial_storage=0.0, tol=1e-6)
-    assert obs.passive and not obs.active.any()
-    assert obs.min_energy >= -1e-6
-    verdict = storage_check(t, E, S, tol=1e-6)
-    assert verdict.passive and verdict.textbook_passive
-    assert verdict.min_margin >= -1e-6
-    assert verdict.tol == 1e-6
-    # and the margin is the dissipated energy, which is strictly positive at the end
-    assert E[-1] - S[-1] > 0.01
+    verdict = storage_check(t, E, S, tol=1e-5)
+    assert verdict.passive and verdict.textbook_passive and verdict.tol == 1e-5
+    assert interval_check(t, E, S, tol=1e-5).passive
+    # output-strict with the damping it has (0.5), not with more
+    assert interval_check(t, E, S, tol=1e-5, damping=0.45, theta_dot=v).passive
+    assert not interval_check(t, E, S, tol=1e-5, damping=0.6, theta_dot=v).passive
+    # and the margin is the dissipated energy, b integral v^2
+    dissipated = 0.5 * np.sum(0.5 * (v[1:] ** 2 + v[:-1] ** 2) * DT)
+    assert E[-1] - S[-1] == pytest.approx(dissipated, rel=1e-3)
 
 
 def test_active_negative_damper_is_flagged():
-    force = _force_profile(5)
-    b_sys = -0.5
-
-    # Random push for 1 s, then a passive environment (a damper c = 0.2 on the port)
-    # that absorbs the energy the active system generates.
-    def env(t, v):
-        return force(t) if t < 1.0 else -0.2 * v
-
-    t = np.linspace(0.0, 6.0, 12001)
-    sol = solve_ivp(lambda ti, y: [y[1], (env(ti, y[1]) - b_sys * y[1] - K * y[0]) / M],
-                    (0.0, 6.0), [0.0, 0.0], t_eval=t, rtol=1e-10, atol=1e-12,
-                    max_step=0.01)
-    x, v = sol.y
-    F = np.array([env(ti, vi) for ti, vi in zip(t, v)])
-    P = port_power(F, v)
-    E = cumulative_energy(t, P)
+    """A negative damper pushed for 1 s, then held by a passive environment (a damper on the
+    port) that absorbs what it makes: the port only ever supplies energy at first."""
+    force = _random_force(5)
+    t, x, v, F = _zoh_msd(-0.5, lambda k, vk: force(k, vk) if k * DT < 1.0 else -0.2 * vk)
+    E = step_energy(t, step_power(F, v))
     S = 0.5 * M * v ** 2 + 0.5 * K * x ** 2
-    obs = passivity_observer(t, P, tol=1e-3)
-    assert not obs.passive and obs.first_active_time is not None
-    assert obs.first_active_time > 0.0
     verdict = storage_check(t, E, S, tol=1e-3)
-    assert not verdict.passive
-    assert verdict.min_margin < -0.1
+    assert not verdict.passive and verdict.min_margin < -0.1
     assert not verdict.textbook_passive
+    assert not interval_check(t, E, S, tol=1e-3).passive
 
 
 def test_storage_check_catches_growth_the_textbook_form_misses():
@@ -85,34 +83,16 @@ def test_storage_check_catches_growth_the_textbook_form_misses():
     assert v.min_energy == 0.0
 
 
-def test_online_observer_matches_vectorised():
-    rng = np.random.default_rng(0)
-    t = np.cumsum(rng.uniform(0.5e-3, 1.5e-3, 500))
-    P = rng.normal(-0.01, 1.0, t.size)
-    res = passivity_observer(t, P, initial_storage=0.05, tol=1e-3)
-    obs = PassivityObserver(initial_storage=0.05, tol=1e-3)
-    energies = [obs.update(p, dt) for p, dt in zip(P, np.diff(t, prepend=t[0]))]
-    np.testing.assert_allclose(energies, res.energy)
-    assert obs.active == (not res.passive)
-    assert obs.min_energy == pytest.approx(min(0.0, res.min_energy))
-
-
-def test_cumulative_energy_starts_at_zero_and_integrates():
-    t = np.linspace(0.0, 2.0, 2001)
-    E = cumulative_energy(t, 3.0 * np.ones_like(t))
-    assert E[0] == 0.0 and E[-1] == pytest.approx(6.0)
-
-
 def test_bad_signals_raise():
     t = np.linspace(0.0, 1.0, 5)
     with pytest.raises(SignalError, match="must match"):
-        cumulative_energy(t, np.ones(4))
+        step_energy(t, np.ones(4))
     with pytest.raises(SignalError, match="strictly increasing"):
-        cumulative_energy(t[::-1], np.ones(5))
+        step_energy(t[::-1], np.ones(5))
     with pytest.raises(SignalError, match="NaN"):
-        port_power(np.array([1.0, np.nan]), np.ones(2))
+        step_power(np.array([1.0, np.nan]), np.ones(2))
     with pytest.raises(SignalError, match="sampled together"):
-        port_power(np.ones(3), np.ones(2))
+        step_power(np.ones(3), np.ones(2))
     with pytest.raises(SignalError, match="tol"):
         storage_check(t, np.zeros(5), np.zeros(5), tol=-1.0)
     with pytest.raises(SignalError, match="not a lower bound"):
