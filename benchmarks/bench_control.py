@@ -19,8 +19,9 @@ from pathlib import Path
 
 import mujoco
 
-from controllers import EnergyTank, GPFeedforward, ImpedanceController, NoFeedforward, TabulatedFeedforward
+from controllers import GPFeedforward, ImpedanceController, NoFeedforward, TabulatedFeedforward
 from learning import GaussianProcess, make_features
+from scenarios.experiments import guarded
 from scenarios.identify import IdentifyConfig, run_identify
 from testbed import Rig, run
 
@@ -73,7 +74,7 @@ def main() -> None:
                                                 expansion=gp_sgn.branch_average_expansion(v)))
 
     def tank():
-        return EnergyTank(ff_sgn, dt=rig.dt, load_inertia=7.8e-3, mgr=0.73 * 9.81 * 0.10, capacity=0.05)
+        return guarded(ff_sgn, rig)  # what the scenarios run
 
     bare, none, with_gp, with_exact, cost_gp, cost_exact, cost_none = [], [], [], [], [], [], []
     with_sgn, with_tank = [], []

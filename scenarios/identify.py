@@ -36,7 +36,7 @@ PD_KP, PD_KD = 20.0, 0.5  # N m/rad, N m s/rad: "high gain" against 0.8 N m push
 
 
 #: Sweep amplitude (rad) of the exploration reference: inside the +-1.5 rad range.
-AMPLITUDE = 1.3
+AMPLITUDE = ExplorationReference.amplitude
 PASSES = 2
 
 

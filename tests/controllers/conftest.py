@@ -8,7 +8,9 @@ from dataclasses import dataclass
 import numpy as np
 import pytest
 
-MGR = 0.73 * 9.81 * 0.10   # N m, m g r of the reference load (docs/design.md section 2)
+from scenarios.experiments import DESIGN_MGR
+
+MGR = DESIGN_MGR           # N m, m g r of the reference load (docs/design.md section 2)
 J_LOAD = 7.8e-3            # kg m^2
 B_LOAD = 0.01              # N m s/rad, load viscous friction
 

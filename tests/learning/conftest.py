@@ -21,9 +21,10 @@ import numpy as np
 import pytest
 
 from learning import Dataset
+from scenarios.experiments import DESIGN_MGR
 
 J = 7.8e-3
-MGR = 0.73 * 9.81 * 0.10
+MGR = DESIGN_MGR
 UNPERTURBED_BELOW = 0.01  # N m
 PERTURBED_ABOVE = 0.05  # N m
 FS = 20.0

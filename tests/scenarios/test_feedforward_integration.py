@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from learning import load_model
-from scenarios.experiments import make_feedforward_for
+from scenarios.experiments import DESIGN_MGR, make_feedforward_for
 
 
 @pytest.fixture(scope="module")
@@ -40,7 +40,7 @@ def test_gp_feedforward_approximates_gravity(models):
     ff = make_feedforward_for("gp", models)
     th = np.linspace(-1.2, 1.2, 25)
     tau = np.array([ff(float(t), 0.0) for t in th])
-    assert np.sqrt(np.mean((tau - 0.73 * 9.81 * 0.10 * np.sin(th)) ** 2)) < 0.1
+    assert np.sqrt(np.mean((tau - DESIGN_MGR * np.sin(th)) ** 2)) < 0.1
 
 
 def test_gp_sgn_feedforward_learns_the_coulomb_band(models):
@@ -48,6 +48,6 @@ def test_gp_sgn_feedforward_learns_the_coulomb_band(models):
     ff = make_feedforward_for("gp-sgn", models)
     th = np.linspace(-1.0, 1.0, 21)
     band = np.array([ff(float(t), 0.5) - ff(float(t), -0.5) for t in th]) / 2
-    f_c = 0.05 + 0.15 * np.abs(0.73 * 9.81 * 0.10 * np.sin(th))
+    f_c = 0.05 + 0.15 * np.abs(DESIGN_MGR * np.sin(th))
     assert np.median(band / f_c) == pytest.approx(1.0, abs=0.5)
     assert np.all(band > 0)
