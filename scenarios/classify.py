@@ -23,7 +23,7 @@ from learning import (FEATURE_SETS, ClassificationResult, Dataset, DatasetError,
 
 from . import identify as identify_scenario
 from .adapter import scenario_main
-from .common import Progress, UsageError, prepare_out_dir, save_figure, versions, write_json
+from .common import Progress, UsageError, check_seed, prepare_out_dir, save_figure, versions, write_json
 from .identify import IdentifyConfig, IdentifyResult, run_identify
 from .recording import Recording
 
@@ -58,6 +58,7 @@ class ClassifyConfig:
     model: Path | None = None
 
     def __post_init__(self):
+        check_seed(self.seed)
         if self.features not in FEATURES:
             raise UsageError(f"--features must be one of {', '.join(FEATURES)}, got {self.features!r}")
         if self.dataset is not None:

@@ -20,12 +20,18 @@ import numpy as np
 
 from learning.files import atomic_write
 
-__all__ = ["UsageError", "atomic_write", "base_parser", "prepare_out_dir", "write_json", "save_figure",
+__all__ = ["UsageError", "check_seed", "atomic_write", "base_parser", "prepare_out_dir", "write_json", "save_figure",
            "versions", "Progress", "to_jsonable"]
 
 
 class UsageError(ValueError):
     """Bad input from the command line: reported as one line, exit status 2."""
+
+
+def check_seed(seed) -> None:
+    """A seed is a non-negative integer (numpy's generators refuse anything else)."""
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise UsageError(f"--seed must be a non-negative integer, got {seed!r}")
 
 
 def base_parser(name: str, description: str) -> argparse.ArgumentParser:

@@ -19,7 +19,7 @@ from controllers import (GUARD_NAMES, AnalyticGravity, CoulombOvercompensation, 
                          ViscousOvercompensation)
 from testbed import Rig, Trajectory
 
-from .common import UsageError, prepare_out_dir
+from .common import UsageError, check_seed, prepare_out_dir
 
 __all__ = ["RENDER_FEEDFORWARDS", "PASSIVITY_FEEDFORWARDS", "DESIGN_MGR", "ANALYTIC_MASS_ERROR",
            "VISCOUS_BETA_HAT", "COULOMB_C", "DESIGN_INERTIA", "TANK_CAPACITY", "TANK_EFFICIENCY",
@@ -180,6 +180,7 @@ class ExperimentConfig:
     ALLOWED = RENDER_FEEDFORWARDS
 
     def __post_init__(self):
+        check_seed(self.seed)
         check_guards(self.names, self.guard)  # also refuses unknown names and guards
         for flag, path in (("--gp-model", self.gp_model), ("--gp-sgn-model", self.gp_sgn_model)):
             if path is not None and not Path(path).is_file():

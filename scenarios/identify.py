@@ -22,7 +22,7 @@ from testbed import (ExplorationReference, HandPerturbation, IdentificationSampl
                      Trajectory, downsample, run)
 
 from .adapter import scenario_main
-from .common import Progress, UsageError, save_figure, versions, write_json
+from .common import Progress, UsageError, check_seed, save_figure, versions, write_json
 from .recording import Recording
 
 NAME = "identify"
@@ -59,8 +59,7 @@ class IdentifyConfig:
     def __post_init__(self):
         from learning import MIN_SAMPLES
 
-        if not (isinstance(self.seed, int) and self.seed >= 0):
-            raise UsageError(f"--seed must be a non-negative integer, got {self.seed!r}")
+        check_seed(self.seed)
         if not (math.isfinite(self.duration) and self.duration > 0):
             raise UsageError(f"--duration must be a positive number of seconds, got {self.duration}")
         if self.duration < MIN_SAMPLES / 20.0:

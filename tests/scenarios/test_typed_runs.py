@@ -61,6 +61,8 @@ def test_run_passivity(tmp_path, monkeypatch):
     (lambda: IdentifyConfig(duration=-1.0), "--duration"),
     (lambda: IdentifyConfig(seed=-5), "--seed"),
     (lambda: ClassifyConfig(features="magic"), "--features"),
+    (lambda: ClassifyConfig(seed=-5), "--seed"),
+    (lambda: StiffnessConfig(seed=-5), "--seed"),
     (lambda: ZeroImpedanceConfig(speed=5.0), "--speed"),
     (lambda: ZeroImpedanceConfig(feedforward="viscous-overcomp"), "unknown feedforward"),
     (lambda: StiffnessConfig(K_imp=31.0), "series spring stiffness"),
