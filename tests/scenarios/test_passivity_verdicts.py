@@ -136,11 +136,12 @@ class _NaNAbove:
         return 0.0 * theta
 
 
-def test_a_mujoco_warning_raises_physics_error_in_a_scenario(rig):
+def test_a_mujoco_warning_raises_physics_error_in_a_scenario(rig, tmp_path, monkeypatch):
     """MuJoCo answers a NaN command with a warning and zeroes it; the run must not go on as if
     nothing happened (dm_control raises PhysicsError on any warning)."""
     from testbed import PhysicsError
 
+    monkeypatch.chdir(tmp_path)  # MuJoCo writes its warning to MUJOCO_LOG.TXT in the working directory
     with pytest.raises(PhysicsError, match="mjWARN_BADCTRL"):
         ring_down(rig, _NaNAbove(), 0.2, 0.0)
     _, v = ring_down(rig, NoFeedforward(), 0.2, 0.0)  # the same run without the plant passes
