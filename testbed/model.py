@@ -1,8 +1,10 @@
-"""Loading and validating the actuator model file.
+"""Loading and validating the rig's model file.
 
-The rig needs a handful of named elements; a model file from elsewhere (another
-actuator, a modified copy) is accepted as long as it has them.  Errors name the file
-and the missing element so the user can fix the model, not read a traceback.
+The model is a scene, MuJoCo Menagerie style: ``models/scene.xml`` includes the
+actuator alone (``models/actuator.xml``) and adds the bench (mallet, probe).  The rig
+needs a handful of named elements; a model file from elsewhere (another actuator, a
+modified copy) is accepted as long as it has them.  Errors name the file and the
+missing element so the user can fix the model, not read a traceback.
 """
 from __future__ import annotations
 
@@ -14,11 +16,11 @@ import mujoco
 
 __all__ = ["DEFAULT_MODEL_PATH", "REQUIRED", "ModelError", "ModelIds", "load_model"]
 
-DEFAULT_MODEL_PATH = Path(__file__).resolve().parent.parent / "models" / "actuator.xml"
+DEFAULT_MODEL_PATH = Path(__file__).resolve().parent.parent / "models" / "scene.xml"
 
 #: Elements the rig resolves by name, by MuJoCo object type.
 REQUIRED: dict[str, tuple[str, ...]] = {
-    "joint": ("motor", "load", "mallet"),
+    "joint": ("motor_joint", "load_joint", "mallet_joint"),
     "body": ("load", "pad", "mallet", "probe"),
     "site": ("contact",),
     "sensor": ("contact_force", "contact_torque"),
@@ -27,6 +29,10 @@ REQUIRED: dict[str, tuple[str, ...]] = {
     "equality": ("probe_coupling",),
     "geom": ("mallet_head", "striker"),
 }
+
+#: Elements that the bench (a scene file) adds around the actuator.
+_BENCH = {("joint", "mallet_joint"), ("body", "mallet"), ("body", "probe"),
+          ("equality", "probe_coupling"), ("geom", "mallet_head")}
 
 
 class ModelError(ValueError):
@@ -61,15 +67,17 @@ def _id(model: mujoco.MjModel, kind: str, name: str, path: str) -> int:
     obj = getattr(mujoco.mjtObj, f"mjOBJ_{kind.upper()}")
     i = mujoco.mj_name2id(model, obj, name)
     if i < 0:
+        hint = ("; an actuator file alone has no bench: load a scene that includes it, "
+                "like models/scene.xml" if (kind, name) in _BENCH else "")
         raise ModelError(
             f"model {path!r} lacks the {kind} {name!r}; the rig needs "
-            + ", ".join(f"{k} {n!r}" for k, ns in REQUIRED.items() for n in ns)
+            + ", ".join(f"{k} {n!r}" for k, ns in REQUIRED.items() for n in ns) + hint
         )
     return i
 
 
 def load_model(path: str | os.PathLike | None = None) -> tuple[mujoco.MjModel, ModelIds]:
-    """Compile an actuator MJCF file and resolve the rig's element ids.
+    """Compile a scene MJCF file and resolve the rig's element ids.
 
     Parameters
     ----------
@@ -93,11 +101,11 @@ def load_model(path: str | os.PathLike | None = None) -> tuple[mujoco.MjModel, M
         for name in names:
             _id(model, kind, name, s)
     joint = lambda n: _id(model, "joint", n, s)  # noqa: E731
-    for n in ("motor", "load"):
+    for n in ("motor_joint", "load_joint"):
         if model.jnt_type[joint(n)] != mujoco.mjtJoint.mjJNT_HINGE:
             raise ModelError(f"model {s!r}: joint {n!r} must be a hinge")
-    if model.jnt_type[joint("mallet")] != mujoco.mjtJoint.mjJNT_FREE:
-        raise ModelError(f"model {s!r}: joint 'mallet' must be a free joint")
+    if model.jnt_type[joint("mallet_joint")] != mujoco.mjtJoint.mjJNT_FREE:
+        raise ModelError(f"model {s!r}: joint 'mallet_joint' must be a free joint")
     probe = _id(model, "body", "probe", s)
     if model.body_mocapid[probe] < 0:
         raise ModelError(f"model {s!r}: body 'probe' must be a mocap body (mocap=\"true\")")
@@ -107,12 +115,12 @@ def load_model(path: str | os.PathLike | None = None) -> tuple[mujoco.MjModel, M
             model.sensor_type[torque] != mujoco.mjtSensor.mjSENS_TORQUE:
         raise ModelError(f"model {s!r}: 'contact_force'/'contact_torque' must be force/torque sensors")
     ids = ModelIds(
-        motor_qpos=int(model.jnt_qposadr[joint("motor")]),
-        load_qpos=int(model.jnt_qposadr[joint("load")]),
-        motor_dof=int(model.jnt_dofadr[joint("motor")]),
-        load_dof=int(model.jnt_dofadr[joint("load")]),
-        mallet_qpos=int(model.jnt_qposadr[joint("mallet")]),
-        mallet_dof=int(model.jnt_dofadr[joint("mallet")]),
+        motor_qpos=int(model.jnt_qposadr[joint("motor_joint")]),
+        load_qpos=int(model.jnt_qposadr[joint("load_joint")]),
+        motor_dof=int(model.jnt_dofadr[joint("motor_joint")]),
+        load_dof=int(model.jnt_dofadr[joint("load_joint")]),
+        mallet_qpos=int(model.jnt_qposadr[joint("mallet_joint")]),
+        mallet_dof=int(model.jnt_dofadr[joint("mallet_joint")]),
         load_body=_id(model, "body", "load", s),
         pad_body=_id(model, "body", "pad", s),
         mallet_body=_id(model, "body", "mallet", s),

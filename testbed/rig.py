@@ -39,7 +39,8 @@ class Rig:
 
     Parameters
     ----------
-    model_path : MJCF file; default ``models/actuator.xml``.
+    model_path : MJCF scene file; default ``models/scene.xml`` (the actuator of
+        ``models/actuator.xml`` on its bench).
     config : friction, sensor and torque-loop parameters.
     """
 

@@ -19,24 +19,37 @@ def test_malformed_model_file(tmp_path):
         Rig(p)
 
 
-@pytest.mark.parametrize("element, replacement, kind", [
-    ('<site name="contact"', '<site name="elsewhere"', "site 'contact'"),
-    ('<joint name="load" class="load_joint"/>', '<joint name="hinge" class="load_joint"/>', "joint 'load'"),
-    ('<force name="contact_force" site="contact"/>', '', "sensor 'contact_force'"),
+MODELS = DEFAULT_MODEL_PATH.parent  # scene.xml includes actuator.xml from its own directory
+
+
+@pytest.mark.parametrize("file, element, replacement, kind", [
+    ("actuator.xml", '<site name="contact"', '<site name="elsewhere"', "site 'contact'"),
+    ("actuator.xml", '<joint name="load_joint" class="load_hinge"/>', '<joint name="hinge" class="load_hinge"/>',
+     "joint 'load_joint'"),
+    ("actuator.xml", '<force name="contact_force" site="contact"/>', '', "sensor 'contact_force'"),
+    ("scene.xml", '<freejoint name="mallet_joint"/>', '<freejoint name="free"/>', "joint 'mallet_joint'"),
 ])
-def test_model_lacking_required_element(tmp_path, element, replacement, kind):
-    text = DEFAULT_MODEL_PATH.read_text()
-    assert element in text
-    text = text.replace(element, replacement)
-    # keep the file compiling: references follow the renamed element
-    if "hinge" in replacement:
-        text = text.replace('joint="load"', 'joint="hinge"')
-    if "elsewhere" in replacement:
-        text = text.replace('site="contact"', 'site="elsewhere"')
-    p = tmp_path / "partial.xml"
-    p.write_text(text)
+def test_model_lacking_required_element(tmp_path, file, element, replacement, kind):
+    for name in ("actuator.xml", "scene.xml"):
+        text = (MODELS / name).read_text()
+        if name == file:
+            assert element in text
+            text = text.replace(element, replacement)
+            # keep the file compiling: references follow the renamed element
+            if "hinge" in replacement:
+                text = text.replace('joint="load_joint"', 'joint="hinge"')
+            if "elsewhere" in replacement:
+                text = text.replace('site="contact"', 'site="elsewhere"')
+        (tmp_path / name).write_text(text)
     with pytest.raises(ModelError, match=f"lacks the {kind}"):
-        Rig(p)
+        Rig(tmp_path / "scene.xml")
+
+
+def test_actuator_file_alone_names_the_scene():
+    """The actuator file is the robot alone: the error says which file has the bench."""
+    with pytest.raises(ModelError, match=r"lacks the joint 'mallet_joint'.*load a scene that includes it, "
+                                         r"like models/scene\.xml"):
+        Rig(MODELS / "actuator.xml")
 
 
 @pytest.mark.parametrize("duration", [-1.0, 0.0, float("nan")])
