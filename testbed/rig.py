@@ -21,15 +21,12 @@ from .torque_loop import TorqueLoopGains
 
 __all__ = ["Rig", "RigConfig"]
 
-#: Where the mallet waits between throws (world m): out of the link's reach.
-MALLET_PARK = (0.5, 0.0, 0.3)
-
 
 @dataclass(frozen=True)
 class RigConfig:
     """Everything about the rig that is not in the model file."""
 
-    friction: LoadFriction | None = None  # None: built from the model's m g r
+    friction: LoadFriction | None = None  # None: built from the model (floor f_c(0), m g r)
     sensors: SensorModel = field(default_factory=SensorModel)
     torque_loop: TorqueLoopGains = field(default_factory=TorqueLoopGains)
 
@@ -73,23 +70,41 @@ class Rig:
         self._lever0 = m.body_pos[ids.pad_body].copy()
         # centre distance of mallet head and striker at contact along the tangent (m)
         self._strike_reach = float(m.geom_size[ids.mallet_head_geom][0] + m.geom_size[ids.striker_geom][0])
+        #: Where the mallet waits between throws (world m): the scene's mallet pose, qpos0.
+        self.mallet_park = tuple(float(x) for x in m.qpos0[ids.mallet_qpos:ids.mallet_qpos + 3])
+        self._mallet_rest = m.qpos0[ids.mallet_qpos:ids.mallet_qpos + 7].copy()  # pos + quat
         cfg = config or RigConfig()
         if cfg.friction is not None and type(cfg.friction) is not LoadFriction:
             # testbed.loop inlines LoadFriction.level in the 1 kHz step: a subclass's law would be ignored
             raise TypeError("RigConfig.friction must be a LoadFriction (the loop inlines its law)")
-        self.config = RigConfig(friction=cfg.friction or LoadFriction(mgr=self.mgr),
-                                sensors=cfg.sensors, torque_loop=cfg.torque_loop)
-        # tau_ext = c . [force; torque] with the readings in the site frame: the sensor
-        # reads what the pad exerts on the link, minus the external load on the pad,
-        # so the external torque about the axis is -(a x p) . F - a . T in world terms.
+        # the law's floor is the model's frictionloss of the load joint, its m g r the model's
+        self.config = RigConfig(friction=(cfg.friction or LoadFriction()).resolved(
+            c0=float(m.dof_frictionloss[ids.load_dof]), mgr=self.mgr),
+            sensors=cfg.sensors, torque_loop=cfg.torque_loop)
+        #: tau_ext = sum(c * data.sensordata[a] for a, c in tau_ext_terms): the sensor
+        #: addresses and coefficients (N m per N, N m per N m) of the external torque.
+        self.tau_ext_terms: tuple[tuple[int, float], ...] = self._tau_ext_terms_at_qpos0()
+        # push_pad's views and constants, as Python floats for its per-step use
+        self._pad_force = d.xfrc_applied[ids.pad_body]
+        self._pad_xipos = d.xipos[ids.pad_body]
+        self._anchor_xyz = tuple(float(x) for x in self.anchor)
+        self._axis_xyz = tuple(float(x) for x in self.axis)
+        self._lever_sq = self.contact_radius ** 2
+        self.reset()
+
+    def _tau_ext_terms_at_qpos0(self) -> tuple[tuple[int, float], ...]:
+        """tau_ext = c . [force; torque] with the readings in the site frame.
+
+        The sensor reads what the pad exerts on the link, minus the external load on the
+        pad, so the external torque about the axis is -(a x p) . F - a . T in world
+        terms; the site turns with the link, so c is the same at every angle.
+        """
+        d, ids = self.data, self.ids
         R = d.site_xmat[ids.contact_site].reshape(3, 3)  # site -> world
         p = d.site_xpos[ids.contact_site] - self.anchor
-        c_force = -(R.T @ np.cross(self.axis, p))
-        c_torque = -(R.T @ self.axis)
-        c = np.concatenate([c_force, c_torque])
+        c = np.concatenate([-(R.T @ np.cross(self.axis, p)), -(R.T @ self.axis)])
         adr = [ids.force_adr + k for k in range(3)] + [ids.torque_adr + k for k in range(3)]
-        self._tau_ext_terms = tuple((a, float(ci)) for a, ci in zip(adr, c) if abs(ci) > 1e-12)
-        self.reset()
+        return tuple((a, float(ci)) for a, ci in zip(adr, c) if abs(ci) > 1e-12)
 
     # ---------------------------------------------------------------- set-up
     def actuator_energy(self, theta, theta_dot, theta_motor, theta_motor_dot) -> np.ndarray:
@@ -153,17 +168,23 @@ class Rig:
         mujoco.mj_forward(m, d)
 
     def park_mallet(self) -> None:
-        """Put the mallet at rest out of reach."""
+        """Put the mallet at rest out of reach, at :attr:`mallet_park` (the scene's pose)."""
         d, a = self.data, self.ids.mallet_qpos
-        d.qpos[a:a + 3] = MALLET_PARK
-        d.qpos[a + 3:a + 7] = (1.0, 0.0, 0.0, 0.0)
+        d.qpos[a:a + 7] = self._mallet_rest
         d.qvel[self.ids.mallet_dof:self.ids.mallet_dof + 6] = 0.0
 
     def contact_point(self, theta: float) -> np.ndarray:
         """World position (m) of the contact site's centre at load angle theta (rad)."""
+        return self.contact_points((theta,))[0]
+
+    def contact_points(self, theta) -> np.ndarray:
+        """World positions (m), shape (n, 3), of the contact site's centre at the load
+        angles ``theta`` (rad, a sequence of n): a probe schedule's targets at once."""
+        # cos/sin from math, the same function for a single point and for a schedule
+        c = np.array([math.cos(x) for x in theta]).reshape(-1, 1)
+        s = np.array([math.sin(x) for x in theta]).reshape(-1, 1)
         # Rotate the reference lever (theta = 0) about the axis (Rodrigues).
         v, a = self._lever0, self.axis
-        c, s = math.cos(theta), math.sin(theta)
         return self.anchor + v * c + np.cross(a, v) * s + a * np.dot(a, v) * (1 - c)
 
     def tangent(self, theta: float) -> np.ndarray:
@@ -174,6 +195,25 @@ class Rig:
     def place_probe(self, theta: float) -> None:
         """Move the probe to the contact site's point at angle theta (rad)."""
         self.data.mocap_pos[self.ids.probe_mocap] = self.contact_point(theta)
+
+    def push_pad(self, tau: float) -> None:
+        """Push the contact pad with the torque ``tau`` about the axis (N m; 0 lets go).
+
+        The force is perpendicular to the lever, |F| = tau / r, at the pad's centre of
+        mass (``xfrc_applied``), with the lever of the last ``mj_forward``/``mj_step``;
+        the contact-site sensor measures it.  It acts until the next call or reset.
+        Cheap enough to call every physics step (the hand and the wall do).
+        """
+        f = self._pad_force
+        if tau == 0.0:
+            f[0] = f[1] = f[2] = 0.0
+            return
+        p, (ox, oy, oz), (ax, ay, az) = self._pad_xipos, self._anchor_xyz, self._axis_xyz
+        px, py, pz = p.item(0) - ox, p.item(1) - oy, p.item(2) - oz
+        s = tau / self._lever_sq
+        f[0] = s * (ay * pz - az * py)
+        f[1] = s * (az * px - ax * pz)
+        f[2] = s * (ax * py - ay * px)
 
     def throw_mallet(self, speed: float, side: float = 1.0, standoff: float = 0.02) -> None:
         """Launch the mallet at the striker from ``side`` (+1: pushes towards +theta)."""
@@ -238,7 +278,7 @@ class Rig:
         Valid after ``mj_forward``/``mj_step`` (sensors are computed there).
         """
         sd = self.data.sensordata
-        return sum(c * sd[a] for a, c in self._tau_ext_terms)
+        return sum(c * sd[a] for a, c in self.tau_ext_terms)
 
     def gravity_torque(self, theta: float | np.ndarray) -> float | np.ndarray:
         """Gravity torque on the load, -m g r sin(theta), N m."""
