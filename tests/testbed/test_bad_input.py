@@ -69,7 +69,8 @@ def test_cli_negative_duration_clear_error_nothing_written(tmp_path):
     assert r.returncode == 2
     assert "--duration must be a positive" in r.stderr
     assert "Traceback" not in r.stderr
-    assert not any(out.glob("*")) if out.exists() else True
+    # nothing written: no file anywhere under the working directory, out/ included
+    assert [p for p in tmp_path.rglob("*") if not p.is_dir()] == []
 
 
 def test_cli_unwritable_out_dir(tmp_path):
