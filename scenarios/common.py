@@ -41,7 +41,7 @@ def base_parser(name: str, description: str) -> argparse.ArgumentParser:
     p.add_argument("--out", type=Path, default=None, help=f"output directory (default results/{name})")
     p.add_argument("--quick", action="store_true", help="shorter run for CI and smoke checks")
     p.add_argument("--model", type=Path, default=None,
-                   help="actuator MJCF file (default models/actuator.xml)")
+                   help="MJCF scene file (default models/scene.xml, which includes models/actuator.xml)")
     return p
 
 

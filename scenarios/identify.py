@@ -99,7 +99,7 @@ def run_identify(config: IdentifyConfig, progress=None) -> IdentifyResult:
                  contact_radius_m=rig.contact_radius)
     meta = dict(samples.meta, source="sea-testbed identify", seed=config.seed, duration_s=config.duration,
                 passes=config.passes, amplitude_rad=config.amplitude, perturbed=config.perturb,
-                model=str(config.model) if config.model else "models/actuator.xml", plant=plant)
+                model=str(config.model) if config.model else "models/scene.xml", plant=plant)
     return IdentifyResult(config, traj, samples, hand, Dataset(meta=meta, **samples.arrays()), plant,
                           dict(kp=rig.config.torque_loop.kp, kd=rig.config.torque_loop.kd))
 

@@ -71,7 +71,7 @@ def _claims(s: dict, wall: dict, *, quick: bool, seed: int) -> list[str]:
     lines = [
         "# Reproduction report: Haninger & Tomizuka, nonparametric inverse dynamics for interactive robots",
         "",
-        f"Simulated series-elastic actuator (`models/actuator.xml`), seed {seed}"
+        f"Simulated series-elastic actuator (`models/scene.xml` with `models/actuator.xml`), seed {seed}"
         + (", **quick mode** (shorter runs)" if quick else "") + f". Wall time {wall['total']:.1f} s.",
         "Every number below is read from the scenarios' `summary.json`; units N m, rad, J.",
         "",
