@@ -26,7 +26,8 @@ __all__ = ["RENDER_FEEDFORWARDS", "PASSIVITY_FEEDFORWARDS", "DESIGN_MGR", "ANALY
            "add_feedforward_arguments", "add_guard_argument", "feedforward_names", "guard_names",
            "configurations", "check_guards", "RESIDUAL_FEEDFORWARDS", "learned_models", "make_feedforward_for", "guarded", "controller_potential",
            "physical_energy", "overcomp_value", "note_guard", "ExperimentConfig", "experiment_config_from_args",
-           "write_models", "RenderRun", "RenderResult", "render_all", "guard_extra", "present_rendering"]
+           "write_models", "RenderRun", "RenderResult", "render_all", "guard_extra", "present_rendering",
+           "SweepConfig", "add_sweep_arguments"]
 
 RENDER_FEEDFORWARDS = ("none", "analytic", "gp", "gp-sgn")
 PASSIVITY_FEEDFORWARDS = RENDER_FEEDFORWARDS + ("viscous-overcomp", "coulomb-overcomp")
@@ -193,6 +194,33 @@ class ExperimentConfig:
     @property
     def guards(self) -> tuple[str, ...]:
         return guard_names(self.guard)
+
+
+@dataclass(frozen=True)
+class SweepConfig(ExperimentConfig):
+    """A rendering experiment whose probe sweeps back and forth ``cycles`` times
+    (None: CYCLES, --quick QUICK_CYCLES)."""
+
+    cycles: int | None = None
+
+    CYCLES, QUICK_CYCLES = 2, 1
+
+    def __post_init__(self):
+        super().__post_init__()
+        if self.n_cycles < 1:
+            raise UsageError(f"--cycles must be at least 1, got {self.cycles}")
+
+    @property
+    def n_cycles(self) -> int:
+        return self.cycles if self.cycles is not None else (self.QUICK_CYCLES if self.quick else self.CYCLES)
+
+
+def add_sweep_arguments(p: argparse.ArgumentParser, allowed: tuple[str, ...], what: str) -> None:
+    """--feedforward, --guard and --cycles of a sweeping rendering experiment."""
+    add_feedforward_arguments(p, allowed)
+    add_guard_argument(p)
+    p.add_argument("--cycles", type=int, default=None,
+                   help=f"{what} (default {SweepConfig.CYCLES}, --quick {SweepConfig.QUICK_CYCLES})")
 
 
 def experiment_config_from_args(args: argparse.Namespace) -> dict:

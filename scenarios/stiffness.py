@@ -19,8 +19,8 @@ from testbed import ProbeDrive, Rig, run
 
 from .adapter import scenario_main
 from .common import Progress, UsageError
-from .experiments import (ExperimentConfig, RenderResult, add_feedforward_arguments, add_guard_argument,
-                          experiment_config_from_args, impedance, present_rendering, render_all)
+from .experiments import (RenderResult, SweepConfig, add_sweep_arguments, experiment_config_from_args, impedance,
+                          present_rendering, render_all)
 
 NAME = "stiffness"
 __all__ = ["NAME", "StiffnessConfig", "run_stiffness", "present", "config_from_args", "add_arguments", "RUN",
@@ -31,44 +31,32 @@ B_IMP = 0.1  # N m s/rad: K_imp = 3.5 with B_imp = 0 is linearly unstable (docs/
 AMPLITUDE = 0.6  # rad about theta_0
 SPEED = 0.2  # rad/s: slow, so inertia and damping stay small against K (theta - theta_0)
 RANGE = 1.5  # rad: the range of motion the sweep must stay inside
-CYCLES, QUICK_CYCLES = 2, 1
 
 
 @dataclass(frozen=True)
-class StiffnessConfig(ExperimentConfig):
+class StiffnessConfig(SweepConfig):
     """Impedance K_imp (N m/rad), B_imp (N m s/rad) about theta_0 (rad); the probe at
-    SPEED rad/s to +-AMPLITUDE about theta_0 and back, ``cycles`` times (None: 2,
-    --quick 1)."""
+    SPEED rad/s to +-AMPLITUDE about theta_0 and back, ``cycles`` times."""
 
     K_imp: float = K_IMP
     B_imp: float = B_IMP
     theta_0: float = 0.0
-    cycles: int | None = None
 
     def __post_init__(self):
         super().__post_init__()
-        if self.n_cycles < 1:
-            raise UsageError(f"--cycles must be at least 1, got {self.cycles}")
         if abs(self.theta_0) + AMPLITUDE > RANGE:
             raise UsageError(f"--theta-0 {self.theta_0} +- {AMPLITUDE} rad leaves the +-{RANGE} rad range of motion")
         impedance(Rig(self.model), self.K_imp, self.B_imp, self.theta_0, None)  # refuses K_imp >= k_s
 
-    @property
-    def n_cycles(self) -> int:
-        return self.cycles if self.cycles is not None else (QUICK_CYCLES if self.quick else CYCLES)
-
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    add_feedforward_arguments(p, StiffnessConfig.ALLOWED)
-    add_guard_argument(p)
+    add_sweep_arguments(p, StiffnessConfig.ALLOWED, "sweeps -0.6 -> +0.6 -> -0.6")
     p.add_argument("--k-imp", type=float, default=K_IMP, help=f"rendered stiffness in N m/rad (default {K_IMP})")
     p.add_argument("--b-imp", type=float, default=B_IMP, help=f"rendered damping in N m s/rad (default {B_IMP})")
     p.add_argument("--theta-0", type=float, default=0.0, help="rest angle in rad (default 0)")
-    p.add_argument("--cycles", type=int, default=None,
-                   help=f"sweeps -0.6 -> +0.6 -> -0.6 (default {CYCLES}, --quick {QUICK_CYCLES})")
 
 
-def stiffness_run(rig: Rig, ff, *, K_imp=K_IMP, B_imp=B_IMP, theta_0=0.0, cycles=CYCLES, seed=0):
+def stiffness_run(rig: Rig, ff, *, K_imp=K_IMP, B_imp=B_IMP, theta_0=0.0, cycles=SweepConfig.CYCLES, seed=0):
     """One run; returns (trajectory, samples used for the fit, controller)."""
     lo, hi = theta_0 - AMPLITUDE, theta_0 + AMPLITUDE
     ctrl = impedance(rig, K_imp, B_imp, theta_0, ff)  # refuses K_imp >= k_s before anything runs

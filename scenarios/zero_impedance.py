@@ -19,8 +19,8 @@ from testbed import ProbeDrive, Rig, run
 
 from .adapter import scenario_main
 from .common import Progress, UsageError
-from .experiments import (ExperimentConfig, RenderResult, add_feedforward_arguments, add_guard_argument,
-                          experiment_config_from_args, impedance, present_rendering, render_all)
+from .experiments import (RenderResult, SweepConfig, add_sweep_arguments, experiment_config_from_args, impedance,
+                          present_rendering, render_all)
 
 NAME = "zero-impedance"
 __all__ = ["NAME", "ZeroImpedanceConfig", "run_zero_impedance", "present", "config_from_args", "add_arguments",
@@ -29,39 +29,28 @@ __all__ = ["NAME", "ZeroImpedanceConfig", "run_zero_impedance", "present", "conf
 SPEED = 0.5  # rad/s, docs/design.md section 3 (+-0.5 rad/s)
 RANGE = 1.2  # rad: sweeps over +-1.2, inside the +-1.5 range of motion
 SETTLE = 0.3  # s after reaching cruise left out of the metric (the probe coupling's transient)
-CYCLES, QUICK_CYCLES = 2, 1
 
 
 @dataclass(frozen=True)
-class ZeroImpedanceConfig(ExperimentConfig):
+class ZeroImpedanceConfig(SweepConfig):
     """K_imp = B_imp = 0; the probe at +-``speed`` rad/s over +-RANGE rad, ``cycles``
-    back-and-forth sweeps (None: 2, --quick 1)."""
+    back-and-forth sweeps."""
 
     speed: float = SPEED
-    cycles: int | None = None
 
     def __post_init__(self):
         super().__post_init__()
         if not 0 < self.speed <= 2.0:
             raise UsageError(f"--speed must be in (0, 2] rad/s (faster leaves no constant-velocity stretch "
                              f"over the range), got {self.speed}")
-        if self.n_cycles < 1:
-            raise UsageError(f"--cycles must be at least 1, got {self.cycles}")
-
-    @property
-    def n_cycles(self) -> int:
-        return self.cycles if self.cycles is not None else (QUICK_CYCLES if self.quick else CYCLES)
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    add_feedforward_arguments(p, ZeroImpedanceConfig.ALLOWED)
-    add_guard_argument(p)
+    add_sweep_arguments(p, ZeroImpedanceConfig.ALLOWED, "back-and-forth sweeps")
     p.add_argument("--speed", type=float, default=SPEED, help=f"probe speed in rad/s (default {SPEED})")
-    p.add_argument("--cycles", type=int, default=None,
-                   help=f"back-and-forth sweeps (default {CYCLES}, --quick {QUICK_CYCLES})")
 
 
-def zero_impedance_run(rig: Rig, ff, *, speed: float = SPEED, cycles: int = CYCLES, seed: int = 0):
+def zero_impedance_run(rig: Rig, ff, *, speed: float = SPEED, cycles: int = SweepConfig.CYCLES, seed: int = 0):
     """One run; returns (trajectory, metric mask, controller)."""
     waypoints = (-RANGE,) + (RANGE, -RANGE) * cycles
     probe = ProbeDrive.sweep(waypoints, speed, rig.dt)
