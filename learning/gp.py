@@ -1,7 +1,8 @@
 """Exact Gaussian-process regression with a squared-exponential ARD kernel.
 
-Kernel (Rasmussen & Williams, "Gaussian Processes for Machine Learning", eq. 5.1
-with eq. 2.31's noise), in *standardised* inputs z and outputs:
+Kernel: ``learning.kernels`` (Rasmussen & Williams, "Gaussian Processes for Machine
+Learning" (R&W), eq. 5.1 with eq. 2.31's noise), in *standardised* inputs z and
+outputs:
 
     k(z, z') = sigma_y^2 exp(-1/2 sum_j (z_j - z'_j)^2 / l_j^2) + sigma_n^2 delta(z, z')
 
@@ -36,9 +37,10 @@ import numpy as np
 from scipy.linalg import cho_solve, cholesky, solve_triangular
 from scipy.linalg.lapack import dpotri
 from scipy.optimize import minimize
-from scipy.spatial.distance import cdist
 
 from .features import FEATURE_UNITS
+from .kernels import (pairwise_sq_diffs, se_ard, se_ard_gradients, se_ard_gram,
+                      se_ard_half_trace_gradient)
 
 __all__ = [
     "GaussianProcess",
@@ -264,31 +266,17 @@ class GaussianProcess:
         full[np.diag_indices_from(full)] *= 0.5
         return full
 
-    @staticmethod
-    def _se(A: np.ndarray, B: np.ndarray, ls: np.ndarray, sf: float) -> np.ndarray:
-        """sigma_y^2 exp(-1/2 |a - b|^2_{diag(l)^-2}) (R&W eq. 5.1), noise-free."""
-        return (sf * sf) * np.exp(-0.5 * cdist(A / ls, B / ls, "sqeuclidean"))
-
-    @staticmethod
-    def _pairwise_sq(Xs: np.ndarray) -> np.ndarray:
-        """(d, n, n) squared differences per input dimension, reused by every
-        objective evaluation of one fit (they do not depend on the hyperparameters)."""
-        return np.stack([(Xs[:, j:j + 1] - Xs[:, j]) ** 2 for j in range(Xs.shape[1])])
-
     def _objective(self, log_params: np.ndarray, Xs: np.ndarray, ys: np.ndarray,
                    objective: str, eval_gradient: bool, diff2: np.ndarray | None = None):
+        """Objective value [and gradient w.r.t. the log hyperparameters], standardised units."""
         d = Xs.shape[1]
         ls = np.exp(log_params[:d])
         sf = math.exp(log_params[d])
         sn = math.exp(log_params[d + 1])
         n = Xs.shape[0]
         if diff2 is None:
-            diff2 = self._pairwise_sq(Xs)
-        inv_l2 = 1.0 / (ls * ls)
-        Kf = np.tensordot(inv_l2, diff2, axes=1)
-        Kf *= -0.5
-        np.exp(Kf, out=Kf)
-        Kf *= sf * sf
+            diff2 = pairwise_sq_diffs(Xs)
+        Kf = se_ard_gram(diff2, ls, sf)
         K = Kf.copy()
         K[np.diag_indices_from(K)] += sn * sn
         L, _ = self._factor(K)
@@ -301,14 +289,7 @@ class GaussianProcess:
             Kinv = self._inverse_from_cholesky(L)
             W = np.outer(alpha, alpha)
             W -= Kinv  # R&W eq. 5.9: dL/dtheta_j = 1/2 tr((aa^T - K^-1) dK/dtheta_j)
-            trace_w = float(np.trace(W))
-            W *= Kf
-            grad = np.empty(d + 2)
-            # dK/dlog l_j = Kf * diff2_j / l_j^2
-            grad[:d] = 0.5 * inv_l2 * np.tensordot(diff2, W, axes=([1, 2], [0, 1]))
-            grad[d] = np.sum(W)  # dK/dlog sigma_y = 2 Kf
-            grad[d + 1] = sn * sn * trace_w  # dK/dlog sigma_n = 2 sn^2 I
-            return value, grad
+            return value, se_ard_half_trace_gradient(W, Kf, diff2, ls, sn)
         if objective == "loo":
             Kinv = self._inverse_from_cholesky(L)
             kd = np.diag(Kinv).copy()
@@ -325,10 +306,8 @@ class GaussianProcess:
                 ZK_diag = np.sum((Kinv @ dK) * Kinv, axis=1)
                 return float(np.sum((alpha * Za - 0.5 * (1.0 + alpha * alpha / kd) * ZK_diag) / kd))
 
-            for j in range(d):
-                grad[j] = _g(Kf * diff2[j] * inv_l2[j])
-            grad[d] = _g(2.0 * Kf)
-            grad[d + 1] = _g(2.0 * sn * sn * np.eye(n))
+            for j, dK in enumerate(se_ard_gradients(Kf, diff2, ls, sn)):
+                grad[j] = _g(dK)
             return value, grad
         raise ValueError(f"objective must be 'marginal' or 'loo', got {objective!r}")
 
@@ -368,7 +347,7 @@ class GaussianProcess:
                 starts.append(rng.uniform(log_bounds[:, 0], log_bounds[:, 1]))
             best, best_val = None, -np.inf
 
-            diff2 = self._pairwise_sq(Xs)
+            diff2 = pairwise_sq_diffs(Xs)
 
             def neg(p):
                 try:
@@ -406,7 +385,7 @@ class GaussianProcess:
         self.sigma_n_ = float(np.exp(self.log_params_[d + 1]))
         self._Xs = (self.X_train_ - self.x_mean_) / self.x_scale_
         self._ys = (self.y_train_ - self.y_mean_) / self.y_scale_
-        K = self._se(self._Xs, self._Xs, self.lengthscale_, self.sigma_y_)
+        K = se_ard(self._Xs, self._Xs, self.lengthscale_, self.sigma_y_)
         K[np.diag_indices_from(K)] += self.sigma_n_ ** 2
         self.L_, self.jitter_ = self._factor(K)
         self.alpha_ = cho_solve((self.L_, True), self._ys, check_finite=False)
@@ -448,7 +427,7 @@ class GaussianProcess:
         """
         self._check_fitted()
         Zs = self._scale_x(X)
-        Ks = self._se(self._Xs, Zs, self.lengthscale_, self.sigma_y_)  # (n, q)
+        Ks = se_ard(self._Xs, Zs, self.lengthscale_, self.sigma_y_)  # (n, q)
         mean = self.y_mean_ + self.y_scale_ * (Ks.T @ self.alpha_)
         if not return_var:
             return mean
@@ -503,7 +482,7 @@ class GaussianProcess:
         if np.any(ex >= n) or np.any(ex < -1):
             raise ValueError(f"exclude indices must lie in [0, {n}) or be -1 (padding)")
         P = self.precision_matrix()
-        Ks = self._se(self._Xs, Zs, self.lengthscale_, self.sigma_y_)  # (n, q)
+        Ks = se_ard(self._Xs, Zs, self.lengthscale_, self.sigma_y_)  # (n, q)
         U = P @ Ks
         mean = Ks.T @ self.alpha_
         var = self.sigma_y_ ** 2 - np.sum(Ks * U, axis=0)

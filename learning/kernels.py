@@ -1,0 +1,96 @@
+"""The squared-exponential ARD kernel and its gradient (R&W convention).
+
+Rasmussen & Williams, "Gaussian Processes for Machine Learning" (R&W), eq. 5.1
+with eq. 2.31's noise term, in standardised inputs z:
+
+    k(z, z') = sigma_y^2 exp(-1/2 sum_j (z_j - z'_j)^2 / l_j^2) + sigma_n^2 delta(z, z')
+
+``sigma_y`` and ``sigma_n`` are standard deviations, ``l_j`` the R&W length scales
+(the paper's Sec. VI writes exp(-|x - x'|^2 / l^2), so paper l = sqrt(2) * R&W l).
+The functions here return the noise-free part ``Kf``; the noise term is added on
+the diagonal by the caller.
+
+Gradients are taken with respect to the LOG hyperparameters
+theta = [log l_1 .. log l_d, log sigma_y, log sigma_n]:
+
+    dK/dlog l_j     = Kf * (z_j - z'_j)^2 / l_j^2
+    dK/dlog sigma_y = 2 Kf
+    dK/dlog sigma_n = 2 sigma_n^2 I
+"""
+from __future__ import annotations
+
+from typing import Iterator
+
+import numpy as np
+from scipy.spatial.distance import cdist
+
+__all__ = [
+    "se_ard",
+    "pairwise_sq_diffs",
+    "se_ard_gram",
+    "se_ard_gradients",
+    "se_ard_half_trace_gradient",
+]
+
+
+def se_ard(A: np.ndarray, B: np.ndarray, lengthscale: np.ndarray, sigma_y: float) -> np.ndarray:
+    """Noise-free cross-covariance sigma_y^2 exp(-1/2 |a - b|^2_{diag(l)^-2}) (R&W eq. 5.1).
+
+    ``A`` (m, d) and ``B`` (q, d) in standardised input units, ``lengthscale`` (d,)
+    in the same units, ``sigma_y`` in standardised output units; returns (m, q).
+    """
+    sf = sigma_y
+    ls = lengthscale
+    return (sf * sf) * np.exp(-0.5 * cdist(A / ls, B / ls, "sqeuclidean"))
+
+
+def pairwise_sq_diffs(Xs: np.ndarray) -> np.ndarray:
+    """(d, n, n) squared differences (z_ij - z_kj)^2 per input dimension j.
+
+    They do not depend on the hyperparameters, so one fit computes them once and
+    reuses them in every objective evaluation (``se_ard_gram``, ``se_ard_gradients``).
+    """
+    return np.stack([(Xs[:, j:j + 1] - Xs[:, j]) ** 2 for j in range(Xs.shape[1])])
+
+
+def se_ard_gram(diff2: np.ndarray, lengthscale: np.ndarray, sigma_y: float) -> np.ndarray:
+    """Noise-free Gram matrix Kf (n, n) of R&W eq. 5.1 from ``pairwise_sq_diffs``."""
+    inv_l2 = 1.0 / (lengthscale * lengthscale)
+    Kf = np.tensordot(inv_l2, diff2, axes=1)
+    Kf *= -0.5
+    np.exp(Kf, out=Kf)
+    Kf *= sigma_y * sigma_y
+    return Kf
+
+
+def se_ard_gradients(Kf: np.ndarray, diff2: np.ndarray, lengthscale: np.ndarray,
+                     sigma_n: float) -> Iterator[np.ndarray]:
+    """Yield dK/dtheta_j (n, n) for theta = [log l_1..log l_d, log sigma_y, log sigma_n].
+
+    One matrix at a time (d + 2 of them), so that a caller contracting each with
+    its own algebra (R&W eq. 5.13) never holds them all. See the module docstring.
+    """
+    inv_l2 = 1.0 / (lengthscale * lengthscale)
+    for j in range(diff2.shape[0]):
+        yield Kf * diff2[j] * inv_l2[j]
+    yield 2.0 * Kf
+    yield 2.0 * sigma_n * sigma_n * np.eye(Kf.shape[0])
+
+
+def se_ard_half_trace_gradient(W: np.ndarray, Kf: np.ndarray, diff2: np.ndarray,
+                               lengthscale: np.ndarray, sigma_n: float) -> np.ndarray:
+    """1/2 tr(W dK/dtheta_j) for every log hyperparameter theta_j, shape (d + 2,).
+
+    ``W`` (n, n) symmetric; with W = alpha alpha^T - K^-1 this is the gradient of
+    the log marginal likelihood (R&W eq. 5.9). Contracted without forming the
+    dK/dtheta_j: tr(W (Kf o D_j)) / l_j^2 = sum(D_j o (W o Kf)) / l_j^2.
+    """
+    d = diff2.shape[0]
+    inv_l2 = 1.0 / (lengthscale * lengthscale)
+    trace_w = float(np.trace(W))
+    WK = W * Kf
+    grad = np.empty(d + 2)
+    grad[:d] = 0.5 * inv_l2 * np.tensordot(diff2, WK, axes=([1, 2], [0, 1]))
+    grad[d] = np.sum(WK)  # dK/dlog sigma_y = 2 Kf
+    grad[d + 1] = sigma_n * sigma_n * trace_w  # dK/dlog sigma_n = 2 sigma_n^2 I
+    return grad
