@@ -92,7 +92,9 @@ def expansion_torque(theta: np.ndarray, centers: np.ndarray, weights: np.ndarray
                      lengthscale: float, offset: float) -> np.ndarray:
     """Position-only mean tau_ff(theta) = offset + sum_i w_i exp(-(theta-c_i)^2/(2 l^2)).
 
-    theta in rad (any shape); returns N m with the shape of theta.
+    theta in rad (any shape); returns N m with the shape of theta. The one
+    implementation of this formula: ``learning.PositionExpansion`` evaluates with it
+    (numpy only, so ``controllers`` needs nothing from ``learning``).
     """
     theta = np.asarray(theta, dtype=float)
     d = (theta[..., None] - centers) / lengthscale

@@ -10,8 +10,8 @@ from .dataset import (MIN_SAMPLES, OPTIONAL_ARRAYS, REQUIRED_ARRAYS, Dataset,
                       DatasetError, load_dataset, save_dataset)
 from .features import (FEATURE_SETS, FEATURE_UNITS, augmented_features,
                        make_features, nominal_features)
-from .gp import (DEFAULT_LENGTHSCALE_BOUNDS, CholeskyError, GaussianProcess,
-                 PositionExpansion)
+from .expansions import PositionExpansion
+from .gp import DEFAULT_LENGTHSCALE_BOUNDS, CholeskyError, GaussianProcess
 from .metrics import Confusion, confusion, heldout_rmse
 from .model_io import MODEL_FORMAT, MODEL_FORMAT_VERSION, ModelError, load_model, save_model
 from .multimodal import (INITIALISATIONS, ChainSummary, DisturbanceSEM, SEMIteration,

@@ -8,7 +8,8 @@ outputs:
 
 ``sigma_y`` and ``sigma_n`` are STANDARD DEVIATIONS (not variances) and ``l_j`` is the
 R&W length scale. The paper (Sec. VI) writes exp(-|x - x'|^2 / l^2), i.e. without the
-1/2, so  paper l = sqrt(2) * our l.
+1/2, so  paper l = sqrt(2) * our l. The 1-D expansions of the mean handed to the
+controllers are in ``learning.expansions``.
 
 Scaling. ``fit`` standardises each input column with the training mean and standard
 deviation (population std; a constant column gets scale 1) and the output with its
@@ -30,7 +31,6 @@ Sec. IV-C objective).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
@@ -38,13 +38,14 @@ from scipy.linalg import cho_solve, cholesky, solve_triangular
 from scipy.linalg.lapack import dpotri
 from scipy.optimize import minimize
 
+from .expansions import (PositionExpansion, branch_average_expansion, branch_speed,
+                         position_expansion)
 from .features import FEATURE_UNITS
 from .kernels import (pairwise_sq_diffs, se_ard, se_ard_gradients, se_ard_gram,
                       se_ard_half_trace_gradient)
 
 __all__ = [
     "GaussianProcess",
-    "PositionExpansion",
     "CholeskyError",
     "DEFAULT_LENGTHSCALE_BOUNDS",
     "JITTER_STEPS",
@@ -72,29 +73,6 @@ _LOG_2PI = math.log(2.0 * math.pi)
 
 class CholeskyError(np.linalg.LinAlgError):
     """The kernel matrix could not be factorised even with the jitter policy."""
-
-
-@dataclass(frozen=True)
-class PositionExpansion:
-    """The GP mean along x = (theta, 0, 0[, 0]) as a 1-D kernel expansion.
-
-    ``mean(theta) = offset + sum_i weights[i] exp(-(theta - centers[i])^2 /
-    (2 lengthscale^2))`` exactly, with ``centers`` (rad, shape (n,)), ``weights``
-    (N m, shape (n,)), ``lengthscale`` (rad) and ``offset`` (N m). Used for the
-    erf storage potential of paper Sec. VI (1-DOF: any function of theta is
-    conservative; this does not carry over to several joints).
-    """
-
-    centers: np.ndarray
-    weights: np.ndarray
-    lengthscale: float
-    offset: float
-
-    def __call__(self, theta: np.ndarray | float) -> np.ndarray:
-        """Evaluate the expansion at ``theta`` (rad), returning N m."""
-        th = np.asarray(theta, dtype=float)
-        d = (th[..., None] - self.centers) / self.lengthscale
-        return self.offset + np.exp(-0.5 * d * d) @ self.weights
 
 
 def _check_bounds(b, name: str) -> tuple[float, float]:
@@ -569,52 +547,20 @@ class GaussianProcess:
             "y_scale": self.y_scale_,
         }
 
+    # ------------------------------------------------------------ expansions
     def branch_average_expansion(self, speed: float) -> PositionExpansion:
-        """Mean of the two motion branches, 1/2 [f(theta, +v, 0[, +1]) + f(theta, -v, 0[, -1])].
-
-        Features must be (theta, theta_dot, theta_ddot[, sgn(theta_dot)]).  A function
-        of theta alone (the feedforward ``gp`` of ``controllers``): the two expansions
-        of :meth:`position_expansion` side by side with half weights.
-        """
+        """Mean of the +-``speed`` (rad/s) motion branches as a function of theta
+        (``learning.expansions.branch_average_expansion``)."""
         self._check_fitted()
-        if self.n_features_in_ not in (3, 4):
-            raise ValueError("branch_average_expansion needs features (theta, theta_dot, theta_ddot[, sgn])")
-        tail = [1.0] if self.n_features_in_ == 4 else []
-        ep = self.position_expansion(at=[0.0, speed, 0.0] + tail)
-        em = self.position_expansion(at=[0.0, -speed, 0.0] + [-t for t in tail])
-        return PositionExpansion(centers=np.concatenate([ep.centers, em.centers]),
-                                 weights=0.5 * np.concatenate([ep.weights, em.weights]),
-                                 lengthscale=ep.lengthscale, offset=ep.offset)
+        return branch_average_expansion(self, speed)
 
     def branch_speed(self) -> float:
         """Median |theta_dot| of the training inputs (rad/s): where the data's branches lie."""
         self._check_fitted()
-        return float(np.median(np.abs(self.X_train_[:, 1])))
+        return branch_speed(self)
 
     def position_expansion(self, position_index: int = 0, at=None) -> PositionExpansion:
-        """The mean at x = (theta, others) as a 1-D SE expansion in theta.
-
-        ``at`` gives the other features' values in physical units (a full-length
-        vector whose position entry is ignored); default all 0, i.e. x = (theta, 0,
-        ..., 0).  Their kernel factors and the input/output scaling are folded into
-        the weights: with z_0 = (at - x_mean)/x_scale, weights_i = y_scale sigma_y^2
-        alpha_i prod_{j != p} exp(-(z_ij - z_0j)^2 / (2 l_j^2)), centers = training
-        theta, lengthscale = l_p x_scale_p (rad), offset = y_mean (N m).
-        """
+        """The mean at x = (theta, others) as a 1-D SE expansion in theta, ``at`` the
+        other features in physical units (``learning.expansions.position_expansion``)."""
         self._check_fitted()
-        p = int(position_index)
-        at = np.zeros(self.n_features_in_) if at is None else np.asarray(at, dtype=float)
-        if at.shape != (self.n_features_in_,):
-            raise ValueError(f"'at' needs {self.n_features_in_} feature values, got shape {at.shape}")
-        z0 = (at - self.x_mean_) / self.x_scale_
-        others = [j for j in range(self.n_features_in_) if j != p]
-        logf = np.zeros(self._Xs.shape[0])
-        for j in others:
-            logf -= 0.5 * ((self._Xs[:, j] - z0[j]) / self.lengthscale_[j]) ** 2
-        weights = self.y_scale_ * self.sigma_y_ ** 2 * self.alpha_ * np.exp(logf)
-        return PositionExpansion(
-            centers=self.X_train_[:, p].copy(),
-            weights=weights,
-            lengthscale=float(self.lengthscale_[p] * self.x_scale_[p]),
-            offset=float(self.y_mean_),
-        )
+        return position_expansion(self, position_index, at)

@@ -58,3 +58,15 @@ def test_paper_formula_as_printed_is_not_an_antiderivative(expansion):
     dE0 = (paper_potential_as_printed(np.array(h), one, np.ones(1), l, 1.0)
            - paper_potential_as_printed(np.array(-h), one, np.ones(1), l, 1.0)) / (2 * h)
     assert abs(float(dE0[()])) < 1e-6
+
+
+def test_controllers_import_neither_learning_nor_mujoco():
+    """The controllers read a duck-typed expansion; learning evaluates its
+    PositionExpansion with controllers.expansion_torque, not the other way round."""
+    import subprocess
+    import sys
+    code = ("import sys, controllers; "
+            "bad = [m for m in sys.modules if m.split('.')[0] in ('learning', 'mujoco', 'testbed')]; "
+            "print(bad); sys.exit(1 if bad else 0)")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout + r.stderr

@@ -1,0 +1,103 @@
+"""The GP mean as a 1-D kernel expansion in theta, for the controllers (paper Sec. VI).
+
+Along x = (theta, others fixed) the posterior mean of an SE-ARD GP is
+
+    mean(theta) = offset + sum_i w_i exp(-(theta - c_i)^2 / (2 l^2))      [N m]
+
+with centres c_i (rad), weights w_i (N m), one length scale l (rad) and an offset
+(N m). ``PositionExpansion`` holds those four; its evaluation is the controllers'
+own ``controllers.potential.expansion_torque`` (numpy only), so the formula the
+feedforward and the storage potential rest on exists once. ``controllers`` does not
+import ``learning``: it reads any object with these four attributes.
+
+1-DOF: on a single joint every function of theta is conservative, so the erf
+potential of ``controllers.potential`` exists; this does not carry over to several
+joints.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from controllers.potential import expansion_torque
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .gp import GaussianProcess
+
+__all__ = ["PositionExpansion", "position_expansion", "branch_average_expansion",
+           "branch_speed"]
+
+
+@dataclass(frozen=True)
+class PositionExpansion:
+    """The GP mean along x = (theta, 0, 0[, 0]) as a 1-D kernel expansion.
+
+    ``mean(theta) = offset + sum_i weights[i] exp(-(theta - centers[i])^2 /
+    (2 lengthscale^2))`` exactly, with ``centers`` (rad, shape (n,)), ``weights``
+    (N m, shape (n,)), ``lengthscale`` (rad) and ``offset`` (N m). Used for the
+    erf storage potential of paper Sec. VI (1-DOF: any function of theta is
+    conservative; this does not carry over to several joints).
+    """
+
+    centers: np.ndarray
+    weights: np.ndarray
+    lengthscale: float
+    offset: float
+
+    def __call__(self, theta: np.ndarray | float) -> np.ndarray:
+        """Evaluate the expansion at ``theta`` (rad), returning N m."""
+        return expansion_torque(theta, self.centers, self.weights, self.lengthscale, self.offset)
+
+
+def position_expansion(gp: "GaussianProcess", position_index: int = 0, at=None) -> PositionExpansion:
+    """The mean of fitted ``gp`` at x = (theta, others) as a 1-D SE expansion in theta.
+
+    ``at`` gives the other features' values in physical units (a full-length
+    vector whose position entry is ignored); default all 0, i.e. x = (theta, 0,
+    ..., 0).  Their kernel factors and the input/output scaling are folded into
+    the weights: with z_0 = (at - x_mean)/x_scale, weights_i = y_scale sigma_y^2
+    alpha_i prod_{j != p} exp(-(z_ij - z_0j)^2 / (2 l_j^2)), centers = training
+    theta, lengthscale = l_p x_scale_p (rad), offset = y_mean (N m).
+    """
+    d = gp.n_features_in_
+    p = int(position_index)
+    at = np.zeros(d) if at is None else np.asarray(at, dtype=float)
+    if at.shape != (d,):
+        raise ValueError(f"'at' needs {d} feature values, got shape {at.shape}")
+    Xs = (gp.X_train_ - gp.x_mean_) / gp.x_scale_
+    z0 = (at - gp.x_mean_) / gp.x_scale_
+    logf = np.zeros(Xs.shape[0])
+    for j in (j for j in range(d) if j != p):
+        logf -= 0.5 * ((Xs[:, j] - z0[j]) / gp.lengthscale_[j]) ** 2
+    weights = gp.y_scale_ * gp.sigma_y_ ** 2 * gp.alpha_ * np.exp(logf)
+    return PositionExpansion(
+        centers=gp.X_train_[:, p].copy(),
+        weights=weights,
+        lengthscale=float(gp.lengthscale_[p] * gp.x_scale_[p]),
+        offset=float(gp.y_mean_),
+    )
+
+
+def branch_average_expansion(gp: "GaussianProcess", speed: float) -> PositionExpansion:
+    """Mean of the two motion branches, 1/2 [f(theta, +v, 0[, +1]) + f(theta, -v, 0[, -1])].
+
+    Features must be (theta, theta_dot, theta_ddot[, sgn(theta_dot)]); ``speed`` v
+    in rad/s.  A function of theta alone (the feedforward ``gp`` of
+    ``controllers``): the two expansions of ``position_expansion`` side by side
+    with half weights.
+    """
+    if gp.n_features_in_ not in (3, 4):
+        raise ValueError("branch_average_expansion needs features (theta, theta_dot, theta_ddot[, sgn])")
+    tail = [1.0] if gp.n_features_in_ == 4 else []
+    ep = position_expansion(gp, at=[0.0, speed, 0.0] + tail)
+    em = position_expansion(gp, at=[0.0, -speed, 0.0] + [-t for t in tail])
+    return PositionExpansion(centers=np.concatenate([ep.centers, em.centers]),
+                             weights=0.5 * np.concatenate([ep.weights, em.weights]),
+                             lengthscale=ep.lengthscale, offset=ep.offset)
+
+
+def branch_speed(gp: "GaussianProcess") -> float:
+    """Median |theta_dot| of the training inputs (rad/s): where the data's branches lie."""
+    return float(np.median(np.abs(gp.X_train_[:, 1])))
