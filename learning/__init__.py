@@ -1,8 +1,10 @@
 """learning: GP inverse-dynamics models with perturbation separation (paper Sec. IV-V).
 
-Modules: ``dataset`` (file contract), ``features``, ``gp`` (exact GP, R&W kernel
-convention), ``model_io`` (model file), ``multimodal`` (stochastic-EM separation),
-``baselines``, ``metrics``, ``classify`` (one-call front end).
+Modules: ``dataset`` (file contract), ``features``, ``kernels`` (SE-ARD kernel and
+gradient, R&W convention), ``hyperparameters`` (the kernel's value object), ``gp``
+(exact GP), ``expansions`` (the GP mean as a 1-D expansion for the controllers),
+``model_io`` (model file), ``multimodal`` (stochastic-EM separation), ``kmodes`` (K
+modes), ``baselines``, ``metrics``, ``classify`` (one-call front end).
 """
 from .baselines import ResidualThresholdBaseline, SingleGPBaseline
 from .classify import ClassificationResult, classify, sem_hyperparameters
@@ -12,6 +14,7 @@ from .features import (FEATURE_SETS, FEATURE_UNITS, augmented_features,
                        make_features, nominal_features)
 from .expansions import PositionExpansion
 from .gp import DEFAULT_LENGTHSCALE_BOUNDS, CholeskyError, GaussianProcess
+from .hyperparameters import Hyperparameters
 from .metrics import Confusion, confusion, heldout_rmse
 from .model_io import MODEL_FORMAT, MODEL_FORMAT_VERSION, ModelError, load_model, save_model
 from .multimodal import (INITIALISATIONS, ChainSummary, DisturbanceSEM, SEMIteration,
@@ -24,6 +27,7 @@ __all__ = [
     "FEATURE_SETS", "FEATURE_UNITS", "nominal_features", "augmented_features",
     "make_features",
     "GaussianProcess", "PositionExpansion", "CholeskyError", "DEFAULT_LENGTHSCALE_BOUNDS",
+    "Hyperparameters",
     "save_model", "load_model", "ModelError", "MODEL_FORMAT", "MODEL_FORMAT_VERSION",
     "DisturbanceSEM", "SEMIteration", "ChainSummary", "INITIALISATIONS",
     "ffbs_two_state", "gibbs_two_state", "leave_window_out", "window_exclusions",

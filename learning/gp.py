@@ -8,8 +8,9 @@ outputs:
 
 ``sigma_y`` and ``sigma_n`` are STANDARD DEVIATIONS (not variances) and ``l_j`` is the
 R&W length scale. The paper (Sec. VI) writes exp(-|x - x'|^2 / l^2), i.e. without the
-1/2, so  paper l = sqrt(2) * our l. The 1-D expansions of the mean handed to the
-controllers are in ``learning.expansions``.
+1/2, so  paper l = sqrt(2) * our l. The fitted values are one ``Hyperparameters``
+(``hyperparameters_``); the 1-D expansions of the mean handed to the controllers are
+in ``learning.expansions``.
 
 Scaling. ``fit`` standardises each input column with the training mean and standard
 deviation (population std; a constant column gets scale 1) and the output with its
@@ -40,7 +41,7 @@ from scipy.optimize import minimize
 
 from .expansions import (PositionExpansion, branch_average_expansion, branch_speed,
                          position_expansion)
-from .features import FEATURE_UNITS
+from .hyperparameters import Hyperparameters, split_log_params
 from .kernels import (pairwise_sq_diffs, se_ard, se_ard_gradients, se_ard_gram,
                       se_ard_half_trace_gradient)
 
@@ -179,16 +180,17 @@ class GaussianProcess:
         sn = _check_bounds(self.sigma_n_bounds, "sigma_n_bounds")
         return np.log(np.array(ls_b + [sy, sn], dtype=float))
 
-    def _initial_log_params(self, d: int) -> np.ndarray:
-        ls = np.broadcast_to(np.asarray(self.lengthscale, dtype=float), (d,)).copy()
-        vals = np.concatenate([ls, [float(self.sigma_y), float(self.sigma_n)]])
-        if np.any(~np.isfinite(vals)) or np.any(vals <= 0):
+    def _initial_hyperparameters(self, names: Sequence[str]) -> Hyperparameters:
+        ls = np.broadcast_to(np.asarray(self.lengthscale, dtype=float), (len(names),))
+        try:
+            return Hyperparameters(lengthscale=ls, sigma_y=self.sigma_y, sigma_n=self.sigma_n,
+                                   feature_names=names)
+        except ValueError:
             raise ValueError(
                 f"lengthscale, sigma_y and sigma_n must be positive and finite, got "
                 f"lengthscale={self.lengthscale!r}, sigma_y={self.sigma_y!r}, "
                 f"sigma_n={self.sigma_n!r}"
-            )
-        return np.log(vals)
+            ) from None
 
     @staticmethod
     def _validate_xy(X, y) -> tuple[np.ndarray, np.ndarray]:
@@ -248,9 +250,10 @@ class GaussianProcess:
                    objective: str, eval_gradient: bool, diff2: np.ndarray | None = None):
         """Objective value [and gradient w.r.t. the log hyperparameters], standardised units."""
         d = Xs.shape[1]
-        ls = np.exp(log_params[:d])
-        sf = math.exp(log_params[d])
-        sn = math.exp(log_params[d + 1])
+        log_l, log_sy, log_sn = split_log_params(log_params)
+        ls = np.exp(log_l)
+        sf = math.exp(log_sy)
+        sn = math.exp(log_sn)
         n = Xs.shape[0]
         if diff2 is None:
             diff2 = pairwise_sq_diffs(Xs)
@@ -313,7 +316,7 @@ class GaussianProcess:
         Xs = (X - x_mean) / x_scale
         ys = (y - y_mean) / y_scale
         log_bounds = self._resolve_bounds(names)
-        p0 = self._initial_log_params(d)
+        p0 = self._initial_hyperparameters(names).to_log_params()
         n_evals = 0
         converged = True
         if self.optimizer is None:
@@ -340,13 +343,14 @@ class GaussianProcess:
                 n_evals += int(res.nfev)
                 if -res.fun > best_val:
                     best, best_val, converged = res.x, -res.fun, bool(res.success)
-        self._set_state(X, y, x_mean, x_scale, y_mean, y_scale, np.asarray(best, float), names)
+        hp = Hyperparameters.from_log_params(np.asarray(best, float), names)
+        self._set_state(X, y, x_mean, x_scale, y_mean, y_scale, hp)
         self.log_bounds_ = log_bounds
         self.n_evals_ = n_evals
         self.converged_ = converged
         return self
 
-    def _set_state(self, X, y, x_mean, x_scale, y_mean, y_scale, log_params, names) -> None:
+    def _set_state(self, X, y, x_mean, x_scale, y_mean, y_scale, hp: Hyperparameters) -> None:
         """Store training data, scalers, hyperparameters and the factorisation."""
         d = X.shape[1]
         self.X_train_ = np.array(X, dtype=float)
@@ -355,14 +359,19 @@ class GaussianProcess:
         self.x_scale_ = np.array(x_scale, dtype=float)
         self.y_mean_ = float(y_mean)
         self.y_scale_ = float(y_scale)
-        self.feature_names_ = tuple(names)
+        self.feature_names_ = hp.feature_names
         self.n_features_in_ = d
-        self.log_params_ = np.array(log_params, dtype=float)
-        self.lengthscale_ = np.exp(self.log_params_[:d])
-        self.sigma_y_ = float(np.exp(self.log_params_[d]))
-        self.sigma_n_ = float(np.exp(self.log_params_[d + 1]))
+        self.hyperparameters_ = hp
+        self.log_params_ = hp.to_log_params()
+        self.lengthscale_ = hp.lengthscale
+        self.sigma_y_ = hp.sigma_y
+        self.sigma_n_ = hp.sigma_n
         self._Xs = (self.X_train_ - self.x_mean_) / self.x_scale_
         self._ys = (self.y_train_ - self.y_mean_) / self.y_scale_
+        self._set_factorisation(d)
+
+    def _set_factorisation(self, d: int) -> None:
+        """Cholesky factor, alpha = K^-1 y and the predict_one buffers."""
         K = se_ard(self._Xs, self._Xs, self.lengthscale_, self.sigma_y_)
         K[np.diag_indices_from(K)] += self.sigma_n_ ** 2
         self.L_, self.jitter_ = self._factor(K)
@@ -527,7 +536,7 @@ class GaussianProcess:
                     "standardised": float(self.lengthscale_[j]),
                     "physical": float(ls_phys[j]),
                     "paper_convention_physical": float(math.sqrt(2.0) * ls_phys[j]),
-                    "unit": FEATURE_UNITS.get(name, "feature unit"),
+                    "unit": self.hyperparameters_.units[j],
                 }
                 for j, name in enumerate(self.feature_names_)
             ],

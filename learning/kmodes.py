@@ -87,6 +87,7 @@ import numpy as np
 from scipy.special import logsumexp
 
 from .gp import GaussianProcess
+from .hyperparameters import Hyperparameters
 from .multimodal import window_exclusions
 
 try:  # optional, installed with scikit-learn
@@ -367,15 +368,15 @@ class MultimodalSEM:
         return X, y, K
 
     # ------------------------------------------------------------------ GPs
-    def _fit_gp(self, X, y, log_params, optimise: bool, max_iter: int) -> GaussianProcess:
-        d = X.shape[1]
+    def _fit_gp(self, X, y, start: Hyperparameters | None, optimise: bool,
+                max_iter: int) -> GaussianProcess:
+        """GP on (X, y) from hyperparameters ``start`` (None: the GP defaults),
+        optimised when ``optimise`` else kept."""
         opts = dict(self.gp_options or {})
         opts.setdefault("feature_names", self.feature_names)
         opts.setdefault("sigma_n_bounds", (0.02, 10.0))
-        if log_params is not None:
-            opts["lengthscale"] = np.exp(log_params[:d])
-            opts["sigma_y"] = float(np.exp(log_params[d]))
-            opts["sigma_n"] = float(np.exp(log_params[d + 1]))
+        if start is not None:
+            opts.update(start.as_kwargs())
         opts["optimizer"] = "L-BFGS-B" if optimise else None
         opts["max_iter"] = int(max_iter)
         return GaussianProcess(**opts).fit(X, y)
@@ -394,14 +395,14 @@ class MultimodalSEM:
         return ll
 
     # ----------------------------------------------------------------- chain
-    def _run_chain(self, chain, labels, X, y, K, log_params0, rng):
+    def _run_chain(self, chain, labels, X, y, K, hyper0: Hyperparameters, rng):
         n = X.shape[0]
         logA = _log_transition(K, float(self.pi))
         minm = int(self.min_mode_samples)
         refit = int(self.burn_in if self.hyper_refit_iters is None else self.hyper_refit_iters)
         gps = [None] * K
         masks = [None] * K
-        lps = [log_params0.copy() for _ in range(K)]
+        hps = [hyper0] * K  # immutable: shared until a mode is refitted
         records, counts_sum, objs = [], np.zeros((n, K)), []
         labels = labels.astype(np.int64).copy()
         for it in range(int(self.n_iter)):
@@ -410,9 +411,9 @@ class MultimodalSEM:
                 if np.count_nonzero(m) >= minm or gps[k] is None:
                     if np.count_nonzero(m) < 2:  # cannot happen after a valid init
                         raise RuntimeError("mode without samples and without a previous GP")
-                    gps[k] = self._fit_gp(X[m], y[m], lps[k], it < refit, int(self.hyper_max_iter))
+                    gps[k] = self._fit_gp(X[m], y[m], hps[k], it < refit, int(self.hyper_max_iter))
                     masks[k] = m
-                    lps[k] = gps[k].log_params_
+                    hps[k] = gps[k].hyperparameters_
                 # else: too few samples, keep the previous GP and its training mask
             ll = self._emissions(gps, masks, X, y)
             obj = float(np.sum(ll[np.arange(n), labels]) + _log_prior(labels, logA))
@@ -428,7 +429,7 @@ class MultimodalSEM:
                 objs.append(obj)
             labels = new
         memb = counts_sum / (int(self.n_iter) - int(self.burn_in))
-        return records, memb, float(np.mean(objs)), lps, gps, masks
+        return records, memb, float(np.mean(objs)), hps, gps, masks
 
     # ------------------------------------------------------------------- fit
     def fit(self, X, y) -> "MultimodalSEM":
@@ -475,17 +476,17 @@ class MultimodalSEM:
             if np.min(np.bincount(lab, minlength=K)) < int(self.min_mode_samples):
                 lab = np.minimum((np.arange(n) * K) // n, K - 1)
             inits.append(lab.astype(np.int64))
-        results = [self._run_chain(c, lab, X, y, K, gp_all.log_params_, rng)
+        results = [self._run_chain(c, lab, X, y, K, gp_all.hyperparameters_, rng)
                    for c, lab in enumerate(inits)]
         best = int(np.argmax([res[2] for res in results]))
-        records_best, memb, _, lps, gps, masks = results[best]
+        records_best, memb, _, hps, gps, masks = results[best]
         labels = np.argmax(memb, axis=1)
         # final GPs on the final partition (a too-small mode keeps its chain GP)
         final = []
         for k in range(K):
             m = labels == k
             if np.count_nonzero(m) >= int(self.min_mode_samples):
-                final.append(self._fit_gp(X[m], y[m], lps[k], True, 200))
+                final.append(self._fit_gp(X[m], y[m], hps[k], True, 200))
             else:
                 final.append(gps[k])
         # label switching: order modes by ascending mean of y

@@ -7,7 +7,8 @@ Format (``MODEL_FORMAT``, version ``MODEL_FORMAT_VERSION``): one ``.npz`` read w
 * ``y_train`` (n,) float64: training targets, N m;
 * ``x_mean``, ``x_scale`` (d,) and ``y_mean``, ``y_scale`` (0-d): the scalers;
 * ``log_params`` (d + 2,): [log l_1..log l_d, log sigma_y, log sigma_n] in
-  standardised units (R&W kernel convention, see ``learning.gp``);
+  standardised units (R&W kernel convention, see ``learning.kernels``; read with
+  ``Hyperparameters.from_log_params``);
 * ``meta``: 0-d string, a JSON object with ``format`` (= ``MODEL_FORMAT``),
   ``version``, ``feature_names``, ``hyperparameters`` (human-readable, both units),
   ``objective`` and free-form ``extra``.
@@ -25,6 +26,7 @@ import numpy as np
 
 from .dataset import atomic_savez
 from .gp import GaussianProcess
+from .hyperparameters import Hyperparameters
 
 __all__ = ["save_model", "load_model", "ModelError", "MODEL_FORMAT", "MODEL_FORMAT_VERSION"]
 
@@ -109,5 +111,5 @@ def load_model(path: str | os.PathLike) -> GaussianProcess:
     gp = GaussianProcess(objective=meta.get("objective", "marginal"), optimizer=None,
                          feature_names=names)
     gp._set_state(X, y, arr["x_mean"], arr["x_scale"], float(arr["y_mean"]),
-                  float(arr["y_scale"]), arr["log_params"], names)
+                  float(arr["y_scale"]), Hyperparameters.from_log_params(arr["log_params"], names))
     return gp

@@ -69,6 +69,7 @@ import numpy as np
 from scipy.optimize import minimize_scalar
 
 from .gp import GaussianProcess
+from .hyperparameters import Hyperparameters
 
 try:  # optional: installed with scikit-learn, not a hard dependency
     from threadpoolctl import threadpool_limits as _threadpool_limits
@@ -342,37 +343,34 @@ class DisturbanceSEM:
             raise ValueError("X and y must be finite; remove NaN/inf samples first")
         return X, y
 
-    def _make_gp(self, log_params, d, optimise: bool, max_iter: int) -> GaussianProcess:
+    def _make_gp(self, start: Hyperparameters | None, optimise: bool,
+                 max_iter: int) -> GaussianProcess:
         opts = dict(self.gp_options or {})
         opts.setdefault("feature_names", self.feature_names)
         opts.setdefault("sigma_n_bounds", (float(self.sigma_n_floor), 10.0))
-        if log_params is not None:
-            opts["lengthscale"] = np.exp(log_params[:d])
-            opts["sigma_y"] = float(np.exp(log_params[d]))
-            opts["sigma_n"] = float(np.exp(log_params[d + 1]))
+        if start is not None:
+            opts.update(start.as_kwargs())
         return GaussianProcess(objective=self.objective,
                                optimizer="L-BFGS-B" if optimise else None,
                                max_iter=max_iter, **opts)
 
-    def _fit_gp(self, X, y, log_params, optimise: bool, max_iter: int,
+    def _fit_gp(self, X, y, start: Hyperparameters | None, optimise: bool, max_iter: int,
                 rng: np.random.Generator) -> GaussianProcess:
-        """Nominal GP on (X, y): hyperparameters optimised (on at most
-        ``hyper_max_samples`` random samples) when ``optimise``, else kept."""
-        d = X.shape[1]
+        """Nominal GP on (X, y) from hyperparameters ``start`` (None: GP defaults):
+        optimised (on at most ``hyper_max_samples`` random samples) when
+        ``optimise``, else kept."""
         n = X.shape[0]
         cap = int(self.hyper_max_samples)
         if not optimise or n <= cap:
-            return self._make_gp(log_params, d, optimise, max_iter).fit(X, y)
+            return self._make_gp(start, optimise, max_iter).fit(X, y)
         sub = np.sort(rng.choice(n, size=cap, replace=False))
-        g = self._make_gp(log_params, d, True, max_iter).fit(X[sub], y[sub])
+        g = self._make_gp(start, True, max_iter).fit(X[sub], y[sub])
         # carry the physical hyperparameters over to the full set's scalers
         xs = X.std(axis=0)
         xs[xs <= 0] = 1.0
         ys = float(y.std()) or 1.0
-        lp = g.log_params_.copy()
-        lp[:d] += np.log(g.x_scale_ / xs)
-        lp[d:] += math.log(g.y_scale_ / ys)
-        return self._make_gp(lp, d, False, max_iter).fit(X, y)
+        hp = g.hyperparameters_.rescaled(g.x_scale_ / xs, g.y_scale_ / ys)
+        return self._make_gp(hp, False, max_iter).fit(X, y)
 
     def _fit_sigma_d(self, r, var, bounds, current):
         if r.shape[0] == 0:
@@ -386,11 +384,11 @@ class DisturbanceSEM:
                               options={"xatol": 1e-3})
         return float(math.exp(res.x))
 
-    def _run_chain(self, chain, init_labels, init_name, X, y, log_params0, sd0,
+    def _run_chain(self, chain, init_labels, init_name, X, y, hyper0, sd0,
                    sd_bounds, rng, min_nominal):
         n, d = X.shape
         labels = init_labels.astype(np.int8).copy()
-        log_params = log_params0.copy()
+        hyper = hyper0
         sd = sd0
         trace = []
         samples = []
@@ -398,9 +396,9 @@ class DisturbanceSEM:
         refit_iters = int(self.burn_in if self.hyper_refit_iters is None else self.hyper_refit_iters)
         for it in range(int(self.n_iter)):
             nom = labels == 0
-            gp = self._fit_gp(X[nom], y[nom], log_params, it < refit_iters,
+            gp = self._fit_gp(X[nom], y[nom], hyper, it < refit_iters,
                               int(self.hyper_max_iter), rng)
-            log_params = gp.log_params_
+            hyper = gp.hyperparameters_
             mu, var = leave_window_out(gp, X, nom, int(self.window))
             r = y - mu
             pert = ~nom
@@ -424,7 +422,7 @@ class DisturbanceSEM:
                 samples.append(new)
                 objectives.append(obj)
             labels = new
-        return trace, np.mean(samples, axis=0), float(np.mean(objectives)), log_params, sd
+        return trace, np.mean(samples, axis=0), float(np.mean(objectives)), hyper, sd
 
     def fit(self, X, y) -> "DisturbanceSEM":
         """Separate perturbed samples of ``X`` (n, d) (feature units, time-ordered)
@@ -475,17 +473,17 @@ class DisturbanceSEM:
                 init = thr
             else:
                 init = _random_blocks(n, max(window, 1), rng)
-            ctrace, memb, obj, lp, sd = self._run_chain(
-                c, init, name, X, y, gp_all.log_params_, sd0, sd_bounds, rng, min_nominal)
+            ctrace, memb, obj, hp, sd = self._run_chain(
+                c, init, name, X, y, gp_all.hyperparameters_, sd0, sd_bounds, rng, min_nominal)
             trace.extend(ctrace)
-            results.append((name, memb, obj, lp, sd, ctrace))
+            results.append((name, memb, obj, hp, sd, ctrace))
         best = int(np.argmax([res[2] for res in results]))
-        name, memb, obj, lp, sd, ctrace = results[best]
+        name, memb, obj, hp, sd, ctrace = results[best]
         labels = (memb > 0.5).astype(np.int8)
         if np.count_nonzero(labels == 0) < min_nominal:
             labels = np.zeros(n, np.int8)
         nom = labels == 0
-        gp = self._fit_gp(X[nom], y[nom], lp, True, 200, rng)
+        gp = self._fit_gp(X[nom], y[nom], hp, True, 200, rng)
         mu, var = leave_window_out(gp, X, nom, window)
         sd = self._fit_sigma_d((y - mu)[~nom], var[~nom], sd_bounds, sd)
         self.chains_ = tuple(

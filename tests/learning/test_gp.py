@@ -86,7 +86,7 @@ def test_predict_excluding_equals_explicit_refit(smooth_regression_data):
         keep = np.setdiff1d(np.arange(X.shape[0]), exclude[q][exclude[q] >= 0])
         ref = GaussianProcess(lengthscale=LS, sigma_y=SY, sigma_n=SN, optimizer=None)
         ref._set_state(X[keep], y[keep], gp.x_mean_, gp.x_scale_, gp.y_mean_, gp.y_scale_,
-                       gp.log_params_, gp.feature_names_)
+                       gp.hyperparameters_)
         m_ref, v_ref = ref.predict(Xq[q:q + 1], include_noise=True)
         assert mean[q] == pytest.approx(m_ref[0], rel=1e-8, abs=1e-10)
         assert var[q] == pytest.approx(v_ref[0], rel=1e-7)
@@ -201,3 +201,27 @@ def test_input_errors(smooth_regression_data):
     gp = fixed_gp(X, y)
     with pytest.raises(ValueError, match="shape"):
         gp.predict(np.zeros((2, 4)))
+
+
+def test_hyperparameters_value_object(smooth_regression_data):
+    import dataclasses
+
+    from learning import Hyperparameters
+    X, y = smooth_regression_data
+    gp = GaussianProcess(feature_names=("theta", "theta_dot", "w")).fit(X, y)
+    hp = gp.hyperparameters_
+    # the log vector round-trips bit for bit, and the values are those the GP uses
+    assert np.array_equal(hp.to_log_params(), gp.log_params_)
+    assert np.array_equal(hp.lengthscale, gp.lengthscale_) and hp.sigma_n == gp.sigma_n_
+    assert hp.units == ("rad", "rad/s", "feature unit")
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        hp.sigma_y = 1.0
+    with pytest.raises(ValueError):
+        hp.lengthscale[0] = 1.0
+    assert Hyperparameters.from_log_params(gp.log_params_, hp.feature_names) == hp
+    r = hp.rescaled(np.array([2.0, 1.0, 0.5]), 4.0)
+    np.testing.assert_allclose(r.lengthscale, hp.lengthscale * [2.0, 1.0, 0.5], rtol=1e-14)
+    assert r.sigma_y == pytest.approx(4.0 * hp.sigma_y, rel=1e-14)
+    with pytest.raises(ValueError, match="positive and finite"):
+        Hyperparameters(lengthscale=[1.0, -1.0], sigma_y=1.0, sigma_n=0.1, feature_names=("a", "b"))
+
