@@ -350,6 +350,36 @@ class GaussianProcess:
         self.converged_ = converged
         return self
 
+    @classmethod
+    def from_state(cls, X_train, y_train, *, x_mean, x_scale, y_mean: float, y_scale: float,
+                   hyperparameters: Hyperparameters, objective: str = "marginal",
+                   jitter: bool = True) -> "GaussianProcess":
+        """A fitted GP from stored state, without optimisation (e.g. a model file).
+
+        ``X_train`` (n, d) in feature units and ``y_train`` (n,) in N m; the scalers
+        ``x_mean``, ``x_scale`` (d,) in feature units and ``y_mean``, ``y_scale`` in
+        N m; ``hyperparameters`` in the standardised units those scalers define (its
+        feature names become ``feature_names_``). The kernel matrix is refactorised,
+        so the GP predicts as the one the state was taken from, up to rounding.
+        """
+        hp = hyperparameters
+        if not isinstance(hp, Hyperparameters):
+            raise TypeError(f"hyperparameters must be a learning.Hyperparameters, got "
+                            f"{type(hp).__name__}; build one with Hyperparameters.from_log_params")
+        gp = cls(**hp.as_kwargs(), objective=objective, optimizer=None, jitter=jitter,
+                 feature_names=hp.feature_names)
+        X, y = cls._validate_xy(X_train, y_train)
+        d = X.shape[1]
+        xm, xs = np.asarray(x_mean, dtype=float), np.asarray(x_scale, dtype=float)
+        if hp.n_features != d or xm.shape != (d,) or xs.shape != (d,):
+            raise ValueError(
+                f"X_train has {d} columns but hyperparameters have {hp.n_features} length "
+                f"scales, x_mean shape {xm.shape}, x_scale shape {xs.shape}; pass one per column")
+        if not (np.all(xs > 0) and float(y_scale) > 0):
+            raise ValueError("x_scale and y_scale must be positive (a constant column has scale 1)")
+        gp._set_state(X, y, xm, xs, y_mean, y_scale, hp)
+        return gp
+
     def _set_state(self, X, y, x_mean, x_scale, y_mean, y_scale, hp: Hyperparameters) -> None:
         """Store training data, scalers, hyperparameters and the factorisation."""
         d = X.shape[1]

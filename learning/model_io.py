@@ -108,8 +108,11 @@ def load_model(path: str | os.PathLike) -> GaussianProcess:
         raise ModelError(f"'{path}' has inconsistent array shapes; re-create it with save_model")
     if not all(np.all(np.isfinite(a)) for a in arr.values()):
         raise ModelError(f"'{path}' holds non-finite values; re-create it with save_model")
-    gp = GaussianProcess(objective=meta.get("objective", "marginal"), optimizer=None,
-                         feature_names=names)
-    gp._set_state(X, y, arr["x_mean"], arr["x_scale"], float(arr["y_mean"]),
-                  float(arr["y_scale"]), Hyperparameters.from_log_params(arr["log_params"], names))
-    return gp
+    try:
+        hp = Hyperparameters.from_log_params(arr["log_params"], feature_names=names)
+        return GaussianProcess.from_state(
+            X, y, x_mean=arr["x_mean"], x_scale=arr["x_scale"], y_mean=float(arr["y_mean"]),
+            y_scale=float(arr["y_scale"]), hyperparameters=hp,
+            objective=meta.get("objective", "marginal"))
+    except ValueError as exc:  # CholeskyError is a LinAlgError, hence a ValueError
+        raise ModelError(f"'{path}' holds an unusable model ({exc}); re-create it with save_model") from None

@@ -84,9 +84,9 @@ def test_predict_excluding_equals_explicit_refit(smooth_regression_data):
     mean, var = gp.predict_excluding(Xq, exclude, include_noise=True)
     for q in range(3):
         keep = np.setdiff1d(np.arange(X.shape[0]), exclude[q][exclude[q] >= 0])
-        ref = GaussianProcess(lengthscale=LS, sigma_y=SY, sigma_n=SN, optimizer=None)
-        ref._set_state(X[keep], y[keep], gp.x_mean_, gp.x_scale_, gp.y_mean_, gp.y_scale_,
-                       gp.hyperparameters_)
+        ref = GaussianProcess.from_state(X[keep], y[keep], x_mean=gp.x_mean_, x_scale=gp.x_scale_,
+                                         y_mean=gp.y_mean_, y_scale=gp.y_scale_,
+                                         hyperparameters=gp.hyperparameters_)
         m_ref, v_ref = ref.predict(Xq[q:q + 1], include_noise=True)
         assert mean[q] == pytest.approx(m_ref[0], rel=1e-8, abs=1e-10)
         assert var[q] == pytest.approx(v_ref[0], rel=1e-7)
@@ -225,3 +225,17 @@ def test_hyperparameters_value_object(smooth_regression_data):
     with pytest.raises(ValueError, match="positive and finite"):
         Hyperparameters(lengthscale=[1.0, -1.0], sigma_y=1.0, sigma_n=0.1, feature_names=("a", "b"))
 
+
+def test_from_state_reproduces_the_fitted_gp(smooth_regression_data):
+    X, y = smooth_regression_data
+    gp = GaussianProcess(objective="loo").fit(X, y)
+    back = GaussianProcess.from_state(gp.X_train_, gp.y_train_, x_mean=gp.x_mean_,
+                                      x_scale=gp.x_scale_, y_mean=gp.y_mean_,
+                                      y_scale=gp.y_scale_, hyperparameters=gp.hyperparameters_,
+                                      objective=gp.objective)
+    np.testing.assert_array_equal(back.alpha_, gp.alpha_)
+    np.testing.assert_array_equal(back.log_params_, gp.log_params_)
+    with pytest.raises(ValueError, match="one per column"):
+        GaussianProcess.from_state(X[:, :2], y, x_mean=gp.x_mean_, x_scale=gp.x_scale_,
+                                   y_mean=gp.y_mean_, y_scale=gp.y_scale_,
+                                   hyperparameters=gp.hyperparameters_)
