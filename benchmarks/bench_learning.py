@@ -88,7 +88,7 @@ def main() -> int:
     gp_all = sem330.initial_gp_  # GP on all 330 samples
     us_all = _per_call_us(gp_all.predict_one, x)
     us_sk = _per_call_us(lambda z: sk_model.predict(z), xs, n_calls=4000, batch=200)
-    assert abs(gp.predict_one(x) - gp.predict(x[None, :], return_var=False)[0]) < 1e-9
+    assert abs(gp.predict_one(x) - gp.predict(x[None, :])[0]) < 1e-9
 
     print("learning benchmark (synthetic two-mode data, augmented features)")
     print(f"{'quantity':44s} {'ours':>10s} {'sklearn':>10s} {'ratio':>8s} {'target':>10s}")

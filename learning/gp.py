@@ -436,11 +436,12 @@ class GaussianProcess:
         return (X - self.x_mean_) / self.x_scale_
 
     # ----------------------------------------------------------------- predict
-    def predict(self, X, return_var: bool = True, include_noise: bool = False):
-        """Posterior mean (N m) and variance (N m^2) at ``X`` (R&W eq. 2.25-2.26).
+    def predict(self, X, return_var: bool = False, include_noise: bool = False):
+        """Posterior mean (N m) at ``X`` (n, d); with ``return_var=True`` the tuple
+        (mean, variance (N m^2)) (R&W eq. 2.25-2.26).
 
-        ``include_noise=True`` adds sigma_n^2: the predictive variance of a new
-        measurement rather than of the latent function.
+        ``include_noise=True`` adds sigma_n^2 to the variance: the predictive
+        variance of a new measurement rather than of the latent function.
         """
         self._check_fitted()
         Zs = self._scale_x(X)

@@ -515,8 +515,9 @@ class MultimodalSEM:
         self.initial_gp_ = gp_all
         return self
 
-    def predict(self, X, mode: int, return_var: bool = True):
-        """Posterior mean (N m) [and variance, N m^2] of mode ``mode``'s GP at ``X``."""
+    def predict(self, X, mode: int, return_var: bool = False):
+        """Posterior mean (N m) of mode ``mode``'s GP at ``X``; with ``return_var=True``
+        the tuple (mean, variance (N m^2))."""
         if not hasattr(self, "gps_"):
             raise ValueError("this MultimodalSEM is not fitted yet; call fit(X, y) first")
         if not (0 <= int(mode) < self.n_modes_):

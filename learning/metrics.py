@@ -81,5 +81,5 @@ def heldout_rmse(gp: GaussianProcess, ds_test: Dataset, feature_set: str) -> flo
         mask = ds_test.label == 0
     if not np.any(mask):
         raise ValueError("ds_test has no unperturbed (label 0) samples to score on")
-    err = gp.predict(X[mask], return_var=False) - ds_test.tau[mask]
+    err = gp.predict(X[mask]) - ds_test.tau[mask]
     return float(np.sqrt(np.mean(err * err)))

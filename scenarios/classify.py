@@ -106,7 +106,7 @@ def unseen_datasets(seeds, *, features: str = "augmented", model=None, progress=
 
 
 def _rmse(gp, X, y) -> float:
-    return float(np.sqrt(np.mean((gp.predict(X, return_var=False) - y) ** 2)))
+    return float(np.sqrt(np.mean((gp.predict(X) - y) ** 2)))
 
 
 def _fig5(ds: Dataset, res, path: Path):
@@ -159,7 +159,7 @@ def _fig_model(ds: Dataset, res, title: str, path: Path):
         cols = [th, np.full_like(th, vel), np.zeros_like(th)]
         if fs == "augmented":
             cols.append(np.full_like(th, np.sign(vel)))
-        mu, var = gp.predict(np.column_stack(cols))
+        mu, var = gp.predict(np.column_stack(cols), return_var=True)
         sd = np.sqrt(var)
         branches.append(mu)
         ax.plot(th, mu, color=c, lw=2, label=f"GP mean, theta_dot = {vel:+.2f} rad/s, theta_ddot = 0")
@@ -185,7 +185,7 @@ def _record(path: Path, ds: Dataset, res):
     rec.scalars("/labels/classified", ds.t, res.labels.astype(float), name="classified (1 = perturbed)")
     if ds.label is not None:
         rec.scalars("/labels/ground_truth", ds.t, ds.label, name="ground truth (-1 ambiguous)")
-    mu = res.gp.predict(make_features(ds, res.feature_set), return_var=False)
+    mu = res.gp.predict(make_features(ds, res.feature_set))
     rec.scalars("/tau_model", ds.t, mu, name="GP mean")
     rec.actuator_world(ds.t, ds.theta, ds.theta, max_rate_hz=20.0)
     return rec.save(path)

@@ -46,5 +46,5 @@ def test_heldout_rmse_closed_form(smooth_regression_data, two_mode_dataset):
     X = make_features(ds, "nominal")
     keep = ds.label == 0
     gp = GaussianProcess(lengthscale=1.0, sigma_y=1.0, sigma_n=0.1, optimizer=None).fit(X[keep], ds.tau[keep])
-    ref = np.sqrt(np.mean((gp.predict(X[keep], return_var=False) - ds.tau[keep]) ** 2))
+    ref = np.sqrt(np.mean((gp.predict(X[keep]) - ds.tau[keep]) ** 2))
     assert heldout_rmse(gp, ds, "nominal") == pytest.approx(ref)

@@ -30,11 +30,11 @@ def test_posterior_equals_sklearn(smooth_regression_data):
     sk = sklearn_peer(gp, X, y)
     rng = np.random.default_rng(1)
     Xq = rng.uniform(-1.5, 1.5, size=(25, 3)) * np.array([1.3, 0.5, 0.2])
-    mean, var = gp.predict(Xq, include_noise=True)  # sklearn's variance includes WhiteKernel
+    mean, var = gp.predict(Xq, return_var=True, include_noise=True)  # sklearn's variance includes WhiteKernel
     m_sk, s_sk = sk.predict((Xq - gp.x_mean_) / gp.x_scale_, return_std=True)
     np.testing.assert_allclose(mean, m_sk, rtol=1e-8, atol=1e-12)
     np.testing.assert_allclose(var, s_sk ** 2, rtol=1e-8, atol=1e-14)
-    _, var_f = gp.predict(Xq, include_noise=False)
+    _, var_f = gp.predict(Xq, return_var=True, include_noise=False)
     np.testing.assert_allclose(var - var_f, (SN * gp.y_scale_) ** 2, rtol=1e-10)
 
 
@@ -87,7 +87,7 @@ def test_predict_excluding_equals_explicit_refit(smooth_regression_data):
         ref = GaussianProcess.from_state(X[keep], y[keep], x_mean=gp.x_mean_, x_scale=gp.x_scale_,
                                          y_mean=gp.y_mean_, y_scale=gp.y_scale_,
                                          hyperparameters=gp.hyperparameters_)
-        m_ref, v_ref = ref.predict(Xq[q:q + 1], include_noise=True)
+        m_ref, v_ref = ref.predict(Xq[q:q + 1], return_var=True, include_noise=True)
         assert mean[q] == pytest.approx(m_ref[0], rel=1e-8, abs=1e-10)
         assert var[q] == pytest.approx(v_ref[0], rel=1e-7)
 
@@ -150,7 +150,7 @@ def test_predict_one_equals_predict(smooth_regression_data):
     gp = GaussianProcess().fit(X, y)
     rng = np.random.default_rng(7)
     Xq = np.vstack([X[:5], rng.uniform(-2, 2, size=(20, 3))])
-    ref = gp.predict(Xq, return_var=False)
+    ref = gp.predict(Xq)
     got = np.array([gp.predict_one(x) for x in Xq])
     np.testing.assert_allclose(got, ref, rtol=1e-10, atol=1e-12)
 
@@ -171,7 +171,7 @@ def test_position_expansion_reproduces_mean(d):
     Xq = np.column_stack([th] + [np.zeros_like(th)] * (d - 1))
     direct = exp.offset + np.exp(
         -(th[:, None] - exp.centers) ** 2 / (2 * exp.lengthscale ** 2)) @ exp.weights
-    np.testing.assert_allclose(direct, gp.predict(Xq, return_var=False), rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(direct, gp.predict(Xq), rtol=1e-10, atol=1e-12)
     np.testing.assert_allclose(exp(th), direct, rtol=1e-12)
     assert exp.centers.shape == (n,) and exp.weights.shape == (n,)
     assert exp.lengthscale == pytest.approx(0.8 * theta.std())

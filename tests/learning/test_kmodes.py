@@ -149,8 +149,8 @@ def test_each_gp_predicts_its_own_regime(two_regimes):
     assert sorted(mapping) == [0, 1]
     for k, regime in enumerate(mapping):
         sel = labh == regime
-        own = np.sqrt(np.mean((sem.gps_[k].predict(Xh[sel], return_var=False) - yh[sel]) ** 2))
-        other = np.sqrt(np.mean((sem.gps_[1 - k].predict(Xh[sel], return_var=False) - yh[sel]) ** 2))
+        own = np.sqrt(np.mean((sem.gps_[k].predict(Xh[sel]) - yh[sel]) ** 2))
+        other = np.sqrt(np.mean((sem.gps_[1 - k].predict(Xh[sel]) - yh[sel]) ** 2))
         assert own < 0.5 * other, (k, own, other)
 
 

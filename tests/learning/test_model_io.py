@@ -19,8 +19,8 @@ def test_round_trip(tmp_path, fitted, smooth_regression_data):
     p = tmp_path / "m.npz"
     save_model(p, fitted, extra={"feature_set": "nominal"})
     gp = load_model(p)
-    m0, v0 = fitted.predict(X)
-    m1, v1 = gp.predict(X)
+    m0, v0 = fitted.predict(X, return_var=True)
+    m1, v1 = gp.predict(X, return_var=True)
     np.testing.assert_allclose(m1, m0, rtol=1e-12, atol=1e-14)
     np.testing.assert_allclose(v1, v0, rtol=1e-10, atol=1e-16)
     assert gp.feature_names_ == fitted.feature_names_

@@ -52,5 +52,5 @@ def test_classify_a_foreign_dataset_end_to_end(reproduced, tmp_path):
     assert summary["confusion"] is None and summary["heldout_torque_rmse_Nm"] is None
     assert json.loads((tmp_path / "o" / "summary.json").read_text())["samples"] == len(src.t)
     gp = load_model(tmp_path / "o" / "model_sgn.npz")
-    assert gp.n_features_in_ == 4 and np.all(np.isfinite(gp.predict(gp.X_train_[:5], return_var=False)))
+    assert gp.n_features_in_ == 4 and np.all(np.isfinite(gp.predict(gp.X_train_[:5])))
     assert (tmp_path / "o" / "fig5_classification.png").is_file()

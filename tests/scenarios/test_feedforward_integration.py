@@ -30,7 +30,7 @@ def test_gp_feedforward_is_the_gp_mean_on_its_branches(models):
     v = gp.branch_speed()
     th = np.linspace(-1.2, 1.2, 25)
     z = np.zeros_like(th)
-    mean = 0.5 * (gp.predict(np.c_[th, z + v, z], return_var=False) + gp.predict(np.c_[th, z - v, z], return_var=False))
+    mean = 0.5 * (gp.predict(np.c_[th, z + v, z]) + gp.predict(np.c_[th, z - v, z]))
     got = np.array([ff(float(t), 0.7) for t in th])  # position only: the velocity is ignored
     assert np.max(np.abs(got - mean)) < 1e-8
 
