@@ -67,6 +67,7 @@ from typing import Sequence
 
 import numpy as np
 from scipy.optimize import minimize_scalar
+from scipy.stats import median_abs_deviation
 
 from .gp import GaussianProcess
 from .hyperparameters import Hyperparameters
@@ -125,10 +126,17 @@ class ChainSummary:
     selected: bool
 
 
+#: MAD -> standard deviation of a normal distribution, rounded as the published
+#: results were computed. scipy's scale="normal" uses 1/Phi^-1(3/4) = 1.482602...,
+#: which moves residual_scale_, the sigma_d bounds and the SEM objective by ~3e-7
+#: relative (measured, docs/learning.md); kept at 1.4826 so no result changes.
+MAD_TO_STD = 1.4826
+
+
 def robust_scale(r: np.ndarray) -> float:
-    """1.4826 x median absolute deviation: a std estimate robust to outliers."""
-    r = np.asarray(r, dtype=float)
-    return float(1.4826 * np.median(np.abs(r - np.median(r))))
+    """``MAD_TO_STD`` x median absolute deviation (``scipy.stats.median_abs_deviation``):
+    a standard-deviation estimate robust to outliers, in the unit of ``r``."""
+    return float(MAD_TO_STD * median_abs_deviation(np.asarray(r, dtype=float)))
 
 
 def window_exclusions(nominal: np.ndarray, window: int) -> np.ndarray:
