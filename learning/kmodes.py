@@ -147,9 +147,10 @@ def ffbs_k_state(loglik, pi: float, rng, return_logZ: bool = False, size: int | 
     la = np.empty((n, K))
     la[0] = ll[0] - math.log(K)
     for t in range(1, n):
-        M = la[t - 1][:, None] + logA  # (j, k)
-        m = M.max(axis=0)
-        la[t] = ll[t] + m + np.log(np.exp(M - m).sum(axis=0))
+        # log-sum-exp over j of (j, k) with numpy's ufunc, not scipy.special.logsumexp:
+        # this runs n times per draw and scipy's costs ~95 us a call against 0.7 us
+        # (K = 2, measured; docs/learning.md)
+        la[t] = ll[t] + np.logaddexp.reduce(la[t - 1][:, None] + logA, axis=0)
     logZ = float(logsumexp(la[-1]))
     S = 1 if size is None else int(size)
     u = rng.random((S, n))
