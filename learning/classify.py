@@ -62,8 +62,13 @@ def classify(dataset: Dataset, feature_set: str = "nominal", seed: int = 0,
     """Separate perturbed samples of ``dataset`` with ``DisturbanceSEM``.
 
     ``feature_set`` is "nominal" or "augmented" (adds sgn(theta_dot), paper Sec.
-    VI-B); ``seed`` seeds the sampler; ``config`` goes to ``DisturbanceSEM``.
+    VII-B); ``seed`` seeds the sampler (the scenario CLI's ``--seed``; passed on as
+    the estimator's ``random_state``, the scikit-learn name every estimator
+    constructor in ``learning`` uses); ``config`` goes to ``DisturbanceSEM``.
     """
+    if "random_state" in config:
+        raise TypeError("classify takes seed=..., which it passes to DisturbanceSEM as "
+                        "random_state; do not pass random_state too")
     if not isinstance(dataset, Dataset):
         raise TypeError(f"classify needs a learning.Dataset, got {type(dataset).__name__}")
     if feature_set not in FEATURE_SETS:

@@ -144,6 +144,8 @@ def test_classify_result(two_mode_dataset):
     assert len(res.trace) == 6
     with pytest.raises(ValueError, match="unknown feature_set"):
         classify(two_mode_dataset, feature_set="foo")
+    with pytest.raises(TypeError, match="takes seed="):
+        classify(two_mode_dataset, random_state=1)
 
 
 def test_config_errors(two_mode_dataset):
