@@ -186,6 +186,14 @@ def load_dataset(path: str | os.PathLike) -> Dataset:
             f"'{path}' is not an .npz (zip) file; write it with numpy.savez or "
             "learning.save_dataset"
         )
+    arrays, meta_raw = _read_arrays(path)
+    meta = {} if meta_raw is None else _parse_meta(meta_raw, path)
+    return Dataset(meta=meta, **arrays)
+
+
+def _read_arrays(path: str) -> tuple[dict, np.ndarray | None]:
+    """The contract's arrays and the raw ``meta`` array (None if absent) of an .npz,
+    read with ``allow_pickle=False``; DatasetError naming the problem otherwise."""
     try:
         with np.load(path, allow_pickle=False) as npz:
             names = set(npz.files)
@@ -211,27 +219,30 @@ def load_dataset(path: str | os.PathLike) -> Dataset:
             f"dataset '{path}' is corrupted or truncated ({type(exc).__name__}: {exc}); "
             "re-create it"
         ) from None
-    meta: dict = {}
-    if meta_raw is not None:
-        if meta_raw.dtype.kind not in ("U", "S") or meta_raw.ndim != 0:
-            raise DatasetError(
-                f"'meta' in '{path}' must be a 0-d string array holding JSON, got "
-                f"dtype {meta_raw.dtype} shape {meta_raw.shape}"
-            )
-        text = meta_raw.item()
-        if isinstance(text, bytes):
-            text = text.decode("utf-8", errors="replace")
-        try:
-            meta = json.loads(text) if text.strip() else {}
-        except json.JSONDecodeError as exc:
-            raise DatasetError(
-                f"'meta' in '{path}' is not valid JSON ({exc}); store json.dumps(dict)"
-            ) from None
-        if not isinstance(meta, dict):
-            raise DatasetError(
-                f"'meta' in '{path}' must be a JSON object, got {type(meta).__name__}"
-            )
-    return Dataset(meta=meta, **arrays)
+    return arrays, meta_raw
+
+
+def _parse_meta(meta_raw: np.ndarray, path: str) -> dict:
+    """The JSON object held by a 0-d string array ``meta`` ({} for an empty string)."""
+    if meta_raw.dtype.kind not in ("U", "S") or meta_raw.ndim != 0:
+        raise DatasetError(
+            f"'meta' in '{path}' must be a 0-d string array holding JSON, got "
+            f"dtype {meta_raw.dtype} shape {meta_raw.shape}"
+        )
+    text = meta_raw.item()
+    if isinstance(text, bytes):
+        text = text.decode("utf-8", errors="replace")
+    try:
+        meta = json.loads(text) if text.strip() else {}
+    except json.JSONDecodeError as exc:
+        raise DatasetError(
+            f"'meta' in '{path}' is not valid JSON ({exc}); store json.dumps(dict)"
+        ) from None
+    if not isinstance(meta, dict):
+        raise DatasetError(
+            f"'meta' in '{path}' must be a JSON object, got {type(meta).__name__}"
+        )
+    return meta
 
 
 def save_dataset(path: str | os.PathLike, dataset: Dataset) -> None:
