@@ -1,7 +1,7 @@
 """Storage potential of a position-only GP feedforward (docs/design.md section 4).
 
 The feedforward torque of a GP evaluated at x = (theta, 0, 0) is, once the training
-set is fixed, a kernel expansion in theta alone (paper Sec. VI, eq. for tau_ff):
+set is fixed, a kernel expansion in theta alone (paper Sec. VI, eq. (27)):
 
     tau_ff(theta) = offset + sum_i w_i exp(-(theta - c_i)^2 / (2 l^2))      [N m]
 

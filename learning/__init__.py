@@ -4,7 +4,8 @@ Modules: ``dataset`` (file contract), ``features``, ``kernels`` (SE-ARD kernel a
 gradient, R&W convention), ``hyperparameters`` (the kernel's value object), ``gp``
 (exact GP), ``expansions`` (the GP mean as a 1-D expansion for the controllers),
 ``model_io`` (model file), ``multimodal`` (stochastic-EM separation), ``kmodes`` (K
-modes), ``baselines``, ``metrics``, ``classify`` (one-call front end).
+modes), ``baselines``, ``metrics``, ``classify`` (one-call front end). The
+measurements behind the defaults: docs/learning.md.
 """
 from .baselines import ResidualThresholdBaseline, SingleGPBaseline
 from .classify import ClassificationResult, classify, sem_hyperparameters

@@ -1,4 +1,4 @@
-"""Feature maps from a dataset to GP inputs (paper Sec. IV and VI-B).
+"""Feature maps from a dataset to GP inputs (paper Sec. IV and VII-B).
 
 ``nominal``:   x = [theta (rad), theta_dot (rad/s), theta_ddot (rad/s^2)]
 ``augmented``: x = [theta, theta_dot, theta_ddot, sgn(theta_dot) (-)]; the sign

@@ -7,7 +7,7 @@ outputs:
     k(z, z') = sigma_y^2 exp(-1/2 sum_j (z_j - z'_j)^2 / l_j^2) + sigma_n^2 delta(z, z')
 
 ``sigma_y`` and ``sigma_n`` are STANDARD DEVIATIONS (not variances) and ``l_j`` is the
-R&W length scale. The paper (Sec. VI) writes exp(-|x - x'|^2 / l^2), i.e. without the
+R&W length scale. The paper (Sec. VI, eq. (26)) writes exp(-|x - x'|^2 / l^2), i.e. without the
 1/2, so  paper l = sqrt(2) * our l. The fitted values are one ``Hyperparameters``
 (``hyperparameters_``); the 1-D expansions of the mean handed to the controllers are
 in ``learning.expansions``.
@@ -53,13 +53,11 @@ __all__ = [
 ]
 
 #: Bounds on the length scales in STANDARDISED input units, per feature name.
-#: docs/design.md section 4: without lower bounds on the velocity, acceleration and sign
-#: length scales, maximum likelihood shrinks them until perturbed episodes are
-#: absorbed into the nominal model. The same happens through theta when a region is
-#: visited only once per direction (measured here: theta scales of 0.05-0.1 absorbed
-#: whole episodes), so theta is bounded too, at 0.3 std (about 0.3 rad for a +-1.3
-#: rad sweep: gravity and load-dependent friction are smooth on that scale).
-#: Unknown feature names get the theta bound.
+#: Without lower bounds, maximum likelihood shrinks the length scales until perturbed
+#: episodes are absorbed into the nominal model (docs/design.md section 4; through
+#: theta too, where a region is visited once per direction: docs/learning.md). 0.3 std
+#: of theta is about 0.3 rad for a +-1.3 rad sweep: gravity and load-dependent
+#: friction are smooth on that scale. Unknown feature names get the theta bound.
 DEFAULT_LENGTHSCALE_BOUNDS: dict[str, tuple[float, float]] = {
     "theta": (0.3, 100.0),
     "theta_dot": (0.5, 100.0),

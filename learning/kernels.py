@@ -6,7 +6,8 @@ with eq. 2.31's noise term, in standardised inputs z:
     k(z, z') = sigma_y^2 exp(-1/2 sum_j (z_j - z'_j)^2 / l_j^2) + sigma_n^2 delta(z, z')
 
 ``sigma_y`` and ``sigma_n`` are standard deviations, ``l_j`` the R&W length scales
-(the paper's Sec. VI writes exp(-|x - x'|^2 / l^2), so paper l = sqrt(2) * R&W l).
+(the paper's Sec. VI, eq. (26), writes exp(-|x - x'|^2 / l^2), so paper l = sqrt(2) *
+R&W l).
 The functions here return the noise-free part ``Kf``; the noise term is added on
 the diagonal by the caller.
 

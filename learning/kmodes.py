@@ -2,7 +2,7 @@
 
 Model (paper Sec. IV-A). The load switches between K dynamic modes,
 tau = f_k(theta_ddot, theta_dot, theta), k = 1..K. Each sample t has a latent label
-w_t and (paper eq. after "each data point takes the following distribution")
+w_t and (paper Sec. IV-A, eqs. (8)-(9))
 
     p(tau_t | x_t, w_t = k, Theta) = GP(x_t, D_k, Theta_k) = N(mu_t^k, Sigma_t^k)
 
@@ -18,12 +18,12 @@ is more likely than any particular switch.
 
 Algorithm: Stochastic EM (paper Sec. IV-A, Celeux & Diebolt 1992), alternating
 
-* a label draw w^(n) ~ q(w | D, Theta^(n)) (paper eq. exp_dist). Instead of the
-  single-site Gibbs sweep of paper eq. Gibbler, the whole sequence is drawn by
+* a label draw w^(n) ~ q(w | D, Theta^(n)) (paper Sec. IV-A, eq. (11)). Instead of
+  the single-site Gibbs sweep of paper Sec. IV-B, eq. (15), the whole sequence is drawn by
   forward filtering, backward sampling (``ffbs_k_state``) with the emissions held
   fixed for the sweep, which is an exact draw from the chain posterior under those
   emissions;
-* a per-mode refit (paper eq. exp_lik_SEM): each mode's GP is refitted on the
+* a per-mode refit (paper Sec. IV-C, eq. (19)): each mode's GP is refitted on the
   partition D_k induced by w^(n). During the first ``hyper_refit_iters`` iterations
   (default ``burn_in``) its hyperparameters maximise the log marginal likelihood of
   D_k (R&W eq. 5.8, warm-started from the previous iteration; the paper's Sec. IV-C
@@ -43,7 +43,7 @@ one factorisation per mode (``GaussianProcess.predict_excluding``, block inverse
 Difference from the disturbance model (``learning.multimodal.DisturbanceSEM``, paper
 Sec. V): there both modes share ONE GP (the nominal one, fitted on the nominal
 samples) and the perturbed mode only adds an i.i.d. variance Sigma_d =
-sigma_d^2 to it (paper eq. pert_dyn); here every mode has its OWN independent GP
+sigma_d^2 to it (paper Sec. V, eq. (22)); here every mode has its OWN independent GP
 with its own hyperparameters and its own partition, so the modes may differ in any
 smooth function of the state (e.g. a payload change: different mass and inertia).
 
@@ -58,12 +58,11 @@ Implementation choices, stated:
   with sin(theta) of one sign), but not when the residual changes sign with the
   state (gravity difference on a sweep through theta = 0): then it mixes the modes
   into partitions that a GP can still fit, a fixed point SEM does not leave
-  (measured: recovery 0.50-0.56 on 5 such datasets).
+  (recoveries measured for both starts: docs/learning.md).
   (2) "linear": labels of a sticky mixture of K linear regressions on [1, z]
   (standardised inputs) fitted by the same SEM loop (OLS per mode, FFBS labels),
   best of 8 seeded random-segment starts; a linear model cannot fit those wrong
-  partitions (measured: recovery 0.997-1.0 on the same 5 datasets, after the GP
-  chain).
+  partitions.
   A residual cluster smaller than ``min_mode_samples`` falls back to equal-count
   residual quantiles. ``n_restarts`` adds chains from random time segments.
 * A mode whose partition drops below ``min_mode_samples`` keeps its previous GP
@@ -128,8 +127,8 @@ def ffbs_k_state(loglik, pi: float, rng, return_logZ: bool = False, size: int | 
     pi if equal else (1 - pi)/(K - 1) (paper Sec. IV-B generalised to K modes).
     Forward filtering in log space, log a_t(k) = loglik[t, k] + logsumexp_j(log
     a_{t-1}(j) + log A[j, k]), then backward sampling w_t ~ a_t(j) A[j, w_{t+1}],
-    which is an exact draw from p(w | tau) under fixed emissions (paper eq.
-    exp_dist for fixed Theta). ``size``: number of independent draws from one forward
+    which is an exact draw from p(w | tau) under fixed emissions (paper Sec. IV-A,
+    eq. (11), for fixed Theta). ``size``: number of independent draws from one forward
     pass, returned as (size, n); None gives one draw (n,). With ``return_logZ`` also
     returns log sum_w p(tau | w) p(w), the forward log normaliser.
     """
@@ -147,9 +146,8 @@ def ffbs_k_state(loglik, pi: float, rng, return_logZ: bool = False, size: int | 
     la = np.empty((n, K))
     la[0] = ll[0] - math.log(K)
     for t in range(1, n):
-        # log-sum-exp over j of (j, k) with numpy's ufunc, not scipy.special.logsumexp:
-        # this runs n times per draw and scipy's costs ~95 us a call against 0.7 us
-        # (K = 2, measured; docs/learning.md)
+        # log-sum-exp over j of (j, k) with numpy's ufunc: this runs n times per draw,
+        # where scipy.special.logsumexp is over 100x slower (docs/learning.md)
         la[t] = ll[t] + np.logaddexp.reduce(la[t - 1][:, None] + logA, axis=0)
     logZ = float(logsumexp(la[-1]))
     S = 1 if size is None else int(size)

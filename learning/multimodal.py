@@ -1,6 +1,6 @@
 """Separating perturbed from nominal samples: stochastic EM (paper Sec. IV-V).
 
-Model (paper eq. pert_dyn, Sec. V). Each sample t has a latent label w_t (0 nominal,
+Model (paper Sec. V, eq. (22)). Each sample t has a latent label w_t (0 nominal,
 1 perturbed) and
 
     tau_t | w_t = 0  ~  N(mu_t, Sigma_t)
@@ -8,7 +8,7 @@ Model (paper eq. pert_dyn, Sec. V). Each sample t has a latent label w_t (0 nomi
 
 where mu_t, Sigma_t are the predictive mean and variance (noise included) of the
 *nominal* GP. The labels follow the paper's time prior
-p(w_t | w_{t-1}) = pi if w_t = w_{t-1} else 1 - pi (Sec. IV-B), a two-state Markov
+p(w_t | w_{t-1}) = pi if w_t = w_{t-1} else 1 - pi (Sec. IV-B, eq. (16)), a two-state Markov
 chain; p(w_0) = 1/2.
 
 Deviations from the paper, with reasons (docs/design.md section 4):
@@ -29,7 +29,7 @@ Deviations from the paper, with reasons (docs/design.md section 4):
   (``DEFAULT_LENGTHSCALE_BOUNDS``). ``objective="loo"`` gives the paper's choice.
 * sigma_d (a standard deviation, N m) maximises the full Gaussian log likelihood of
   the perturbed-labelled residuals, sum_t log N(r_t; 0, Sigma_t + sigma_d^2), a 1-D
-  bounded search (paper Sec. V-A prints only the quadratic term, whose maximiser is
+  bounded search (paper Sec. V-A, eq. (24), has only the quadratic term, whose maximiser is
   sigma_d -> infinity; the log-determinant term is needed).
 * Several chains start from different labels (all nominal, a residual threshold,
   random blocks); the chain with the highest mean complete-data objective
@@ -39,24 +39,8 @@ Deviations from the paper, with reasons (docs/design.md section 4):
 Samples are assumed consecutive in time at a uniform rate (the time prior and the
 window are in samples).
 
-Measured with the defaults (kept = unperturbed labelled nominal, caught = perturbed
-labelled perturbed; ambiguous samples excluded):
-
-* 8 datasets from this project's simulated rig (``scenarios.identify`` seeds 0-7,
-  330 samples): augmented features kept 0.957 mean (0.943 min), caught 0.965
-  (0.930); nominal features kept 0.908 (0.865), caught 0.927 (0.884). Label
-  agreement between sampler seeds 0 and 1: 0.987 (augmented), 0.966 (nominal).
-* synthetic generator of tests/learning/conftest.py (n = 360, one sweep period,
-  25-35 % perturbed), dataset seeds 0-9, augmented: kept 0.985 (0.949), caught
-  0.962 (0.794).
-
-Nominal features lose samples at motion reversals, where the Coulomb step in
-theta_dot is not representable under the velocity length-scale bound. What still
-fails: a low-amplitude (0.1 N m) episode over a region visited only once in that
-direction, and chains that absorb a long episode early (``n_iter=48`` fixed the one
-such case examined, at twice the cost). Single-site Gibbs mixed worse (kept 0.907 /
-caught 0.890 on 5 synthetic datasets where FFBS gave 0.982 / 0.925); the paper's
-leave-one-out hyperparameter objective gave 0.867 / 0.442 and was 3x slower.
+Measured separation rates with the defaults, the cases that still fail and the
+alternatives tried (single-site Gibbs, the leave-one-out objective): docs/learning.md.
 """
 from __future__ import annotations
 
@@ -126,10 +110,8 @@ class ChainSummary:
     selected: bool
 
 
-#: MAD -> standard deviation of a normal distribution, rounded as the published
-#: results were computed. scipy's scale="normal" uses 1/Phi^-1(3/4) = 1.482602...,
-#: which moves residual_scale_, the sigma_d bounds and the SEM objective by ~3e-7
-#: relative (measured, docs/learning.md); kept at 1.4826 so no result changes.
+#: MAD -> standard deviation of a normal distribution, rounded as the results were
+#: computed; scipy's scale="normal" (1/Phi^-1(3/4)) would move them (docs/learning.md).
 MAD_TO_STD = 1.4826
 
 
@@ -204,7 +186,7 @@ def ffbs_two_state(ll0: np.ndarray, ll1: np.ndarray, pi: float,
 
 def gibbs_two_state(labels: np.ndarray, ll0: np.ndarray, ll1: np.ndarray, pi: float,
                     rng: np.random.Generator) -> np.ndarray:
-    """One single-site Gibbs sweep (paper eq. Gibbler) over the two-state chain with
+    """One single-site Gibbs sweep (paper Sec. IV-B, eq. (15)) over the two-state chain with
     emissions held fixed for the sweep."""
     w = labels.astype(np.int8).tolist()
     n = len(w)
@@ -238,10 +220,8 @@ class DisturbanceSEM:
     Parameters
     ----------
     pi : float
-        Stay probability of the label time prior (paper Sec. IV-B). 0.95 (mean
-        block 1 s at 20 Hz): on the synthetic rig data it beat 0.9 (kept/caught
-        0.991/0.996 vs 0.965/0.900, 8 held-out seeds); docs/design.md section 4 notes
-        that 0.99 locks wrong blocks in.
+        Stay probability of the label time prior (paper Sec. IV-B, eq. (16)), in
+        (0.5, 1); 0.95 is a mean block of 1 s at 20 Hz (why 0.95: docs/learning.md).
     window : int
         Leave-window-out half width in samples (5 at 20 Hz = +-0.25 s).
     n_iter, burn_in : int
@@ -271,15 +251,13 @@ class DisturbanceSEM:
     sigma_n_floor : float
         Lower bound on the nominal GP's sigma_n in standardised units (x std(tau);
         0.02 is about 0.01 N m on the rig), unless ``gp_options`` sets
-        ``sigma_n_bounds``. Without it sigma_n fell to ~0.001 N m on simulated rig
-        data and unmodelled detail (Stribeck friction at reversals) was flagged as
-        perturbation; on 4 held-out simulated datasets the floor raised kept/caught
-        from 0.950/0.941 to 0.958/0.965 (augmented) and 0.902/0.886 to 0.919/0.936
-        (nominal), and seed agreement from 0.974 to 0.987.
+        ``sigma_n_bounds``. It keeps unmodelled detail (Stribeck friction at
+        reversals) from being flagged as perturbation; measurements:
+        docs/learning.md.
     blas_threads : int or None
         BLAS threads during ``fit`` (via threadpoolctl when installed; None leaves
-        the process setting). The matrices are small (n ~ 300): on a shared
-        2-core machine 2 BLAS threads made the fit 2.6x slower than 1.
+        the process setting). The matrices are small (n ~ 300), so 1 is faster
+        than more (docs/learning.md).
     feature_names : sequence of str, optional
     random_state : int or numpy.random.Generator
     """
