@@ -1,13 +1,16 @@
 """Exact Gaussian-process regression with a squared-exponential ARD kernel.
 
-Kernel (Rasmussen & Williams, "Gaussian Processes for Machine Learning", eq. 5.1
-with eq. 2.31's noise), in *standardised* inputs z and outputs:
+Kernel: ``learning.kernels`` (Rasmussen & Williams, "Gaussian Processes for Machine
+Learning" (R&W), eq. 5.1 with eq. 2.31's noise), in *standardised* inputs z and
+outputs:
 
     k(z, z') = sigma_y^2 exp(-1/2 sum_j (z_j - z'_j)^2 / l_j^2) + sigma_n^2 delta(z, z')
 
 ``sigma_y`` and ``sigma_n`` are STANDARD DEVIATIONS (not variances) and ``l_j`` is the
-R&W length scale. The paper (Sec. VI) writes exp(-|x - x'|^2 / l^2), i.e. without the
-1/2, so  paper l = sqrt(2) * our l.
+R&W length scale. The paper (Sec. VI, eq. (26)) writes exp(-|x - x'|^2 / l^2), i.e. without the
+1/2, so  paper l = sqrt(2) * our l. The fitted values are one ``Hyperparameters``
+(``hyperparameters_``); the 1-D expansions of the mean handed to the controllers are
+in ``learning.expansions``.
 
 Scaling. ``fit`` standardises each input column with the training mean and standard
 deviation (population std; a constant column gets scale 1) and the output with its
@@ -29,33 +32,32 @@ Sec. IV-C objective).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
 from scipy.linalg import cho_solve, cholesky, solve_triangular
 from scipy.linalg.lapack import dpotri
 from scipy.optimize import minimize
-from scipy.spatial.distance import cdist
 
-from .features import FEATURE_UNITS
+from .expansions import (PositionExpansion, branch_average_expansion, branch_speed,
+                         position_expansion)
+from .hyperparameters import Hyperparameters, split_log_params
+from .kernels import (pairwise_sq_diffs, se_ard, se_ard_gradients, se_ard_gram,
+                      se_ard_half_trace_gradient)
 
 __all__ = [
     "GaussianProcess",
-    "PositionExpansion",
     "CholeskyError",
     "DEFAULT_LENGTHSCALE_BOUNDS",
     "JITTER_STEPS",
 ]
 
 #: Bounds on the length scales in STANDARDISED input units, per feature name.
-#: docs/design.md section 4: without lower bounds on the velocity, acceleration and sign
-#: length scales, maximum likelihood shrinks them until perturbed episodes are
-#: absorbed into the nominal model. The same happens through theta when a region is
-#: visited only once per direction (measured here: theta scales of 0.05-0.1 absorbed
-#: whole episodes), so theta is bounded too, at 0.3 std (about 0.3 rad for a +-1.3
-#: rad sweep: gravity and load-dependent friction are smooth on that scale).
-#: Unknown feature names get the theta bound.
+#: Without lower bounds, maximum likelihood shrinks the length scales until perturbed
+#: episodes are absorbed into the nominal model (docs/design.md section 4; through
+#: theta too, where a region is visited once per direction: docs/learning.md). 0.3 std
+#: of theta is about 0.3 rad for a +-1.3 rad sweep: gravity and load-dependent
+#: friction are smooth on that scale. Unknown feature names get the theta bound.
 DEFAULT_LENGTHSCALE_BOUNDS: dict[str, tuple[float, float]] = {
     "theta": (0.3, 100.0),
     "theta_dot": (0.5, 100.0),
@@ -70,29 +72,6 @@ _LOG_2PI = math.log(2.0 * math.pi)
 
 class CholeskyError(np.linalg.LinAlgError):
     """The kernel matrix could not be factorised even with the jitter policy."""
-
-
-@dataclass(frozen=True)
-class PositionExpansion:
-    """The GP mean along x = (theta, 0, 0[, 0]) as a 1-D kernel expansion.
-
-    ``mean(theta) = offset + sum_i weights[i] exp(-(theta - centers[i])^2 /
-    (2 lengthscale^2))`` exactly, with ``centers`` (rad, shape (n,)), ``weights``
-    (N m, shape (n,)), ``lengthscale`` (rad) and ``offset`` (N m). Used for the
-    erf storage potential of paper Sec. VI (1-DOF: any function of theta is
-    conservative; this does not carry over to several joints).
-    """
-
-    centers: np.ndarray
-    weights: np.ndarray
-    lengthscale: float
-    offset: float
-
-    def __call__(self, theta: np.ndarray | float) -> np.ndarray:
-        """Evaluate the expansion at ``theta`` (rad), returning N m."""
-        th = np.asarray(theta, dtype=float)
-        d = (th[..., None] - self.centers) / self.lengthscale
-        return self.offset + np.exp(-0.5 * d * d) @ self.weights
 
 
 def _check_bounds(b, name: str) -> tuple[float, float]:
@@ -199,16 +178,17 @@ class GaussianProcess:
         sn = _check_bounds(self.sigma_n_bounds, "sigma_n_bounds")
         return np.log(np.array(ls_b + [sy, sn], dtype=float))
 
-    def _initial_log_params(self, d: int) -> np.ndarray:
-        ls = np.broadcast_to(np.asarray(self.lengthscale, dtype=float), (d,)).copy()
-        vals = np.concatenate([ls, [float(self.sigma_y), float(self.sigma_n)]])
-        if np.any(~np.isfinite(vals)) or np.any(vals <= 0):
+    def _initial_hyperparameters(self, names: Sequence[str]) -> Hyperparameters:
+        ls = np.broadcast_to(np.asarray(self.lengthscale, dtype=float), (len(names),))
+        try:
+            return Hyperparameters(lengthscale=ls, sigma_y=self.sigma_y, sigma_n=self.sigma_n,
+                                   feature_names=names)
+        except ValueError:
             raise ValueError(
                 f"lengthscale, sigma_y and sigma_n must be positive and finite, got "
                 f"lengthscale={self.lengthscale!r}, sigma_y={self.sigma_y!r}, "
                 f"sigma_n={self.sigma_n!r}"
-            )
-        return np.log(vals)
+            ) from None
 
     @staticmethod
     def _validate_xy(X, y) -> tuple[np.ndarray, np.ndarray]:
@@ -264,31 +244,18 @@ class GaussianProcess:
         full[np.diag_indices_from(full)] *= 0.5
         return full
 
-    @staticmethod
-    def _se(A: np.ndarray, B: np.ndarray, ls: np.ndarray, sf: float) -> np.ndarray:
-        """sigma_y^2 exp(-1/2 |a - b|^2_{diag(l)^-2}) (R&W eq. 5.1), noise-free."""
-        return (sf * sf) * np.exp(-0.5 * cdist(A / ls, B / ls, "sqeuclidean"))
-
-    @staticmethod
-    def _pairwise_sq(Xs: np.ndarray) -> np.ndarray:
-        """(d, n, n) squared differences per input dimension, reused by every
-        objective evaluation of one fit (they do not depend on the hyperparameters)."""
-        return np.stack([(Xs[:, j:j + 1] - Xs[:, j]) ** 2 for j in range(Xs.shape[1])])
-
     def _objective(self, log_params: np.ndarray, Xs: np.ndarray, ys: np.ndarray,
                    objective: str, eval_gradient: bool, diff2: np.ndarray | None = None):
+        """Objective value [and gradient w.r.t. the log hyperparameters], standardised units."""
         d = Xs.shape[1]
-        ls = np.exp(log_params[:d])
-        sf = math.exp(log_params[d])
-        sn = math.exp(log_params[d + 1])
+        log_l, log_sy, log_sn = split_log_params(log_params)
+        ls = np.exp(log_l)
+        sf = math.exp(log_sy)
+        sn = math.exp(log_sn)
         n = Xs.shape[0]
         if diff2 is None:
-            diff2 = self._pairwise_sq(Xs)
-        inv_l2 = 1.0 / (ls * ls)
-        Kf = np.tensordot(inv_l2, diff2, axes=1)
-        Kf *= -0.5
-        np.exp(Kf, out=Kf)
-        Kf *= sf * sf
+            diff2 = pairwise_sq_diffs(Xs)
+        Kf = se_ard_gram(diff2, ls, sf)
         K = Kf.copy()
         K[np.diag_indices_from(K)] += sn * sn
         L, _ = self._factor(K)
@@ -301,14 +268,7 @@ class GaussianProcess:
             Kinv = self._inverse_from_cholesky(L)
             W = np.outer(alpha, alpha)
             W -= Kinv  # R&W eq. 5.9: dL/dtheta_j = 1/2 tr((aa^T - K^-1) dK/dtheta_j)
-            trace_w = float(np.trace(W))
-            W *= Kf
-            grad = np.empty(d + 2)
-            # dK/dlog l_j = Kf * diff2_j / l_j^2
-            grad[:d] = 0.5 * inv_l2 * np.tensordot(diff2, W, axes=([1, 2], [0, 1]))
-            grad[d] = np.sum(W)  # dK/dlog sigma_y = 2 Kf
-            grad[d + 1] = sn * sn * trace_w  # dK/dlog sigma_n = 2 sn^2 I
-            return value, grad
+            return value, se_ard_half_trace_gradient(W, Kf, diff2, ls, sn)
         if objective == "loo":
             Kinv = self._inverse_from_cholesky(L)
             kd = np.diag(Kinv).copy()
@@ -325,10 +285,8 @@ class GaussianProcess:
                 ZK_diag = np.sum((Kinv @ dK) * Kinv, axis=1)
                 return float(np.sum((alpha * Za - 0.5 * (1.0 + alpha * alpha / kd) * ZK_diag) / kd))
 
-            for j in range(d):
-                grad[j] = _g(Kf * diff2[j] * inv_l2[j])
-            grad[d] = _g(2.0 * Kf)
-            grad[d + 1] = _g(2.0 * sn * sn * np.eye(n))
+            for j, dK in enumerate(se_ard_gradients(Kf, diff2, ls, sn)):
+                grad[j] = _g(dK)
             return value, grad
         raise ValueError(f"objective must be 'marginal' or 'loo', got {objective!r}")
 
@@ -356,7 +314,7 @@ class GaussianProcess:
         Xs = (X - x_mean) / x_scale
         ys = (y - y_mean) / y_scale
         log_bounds = self._resolve_bounds(names)
-        p0 = self._initial_log_params(d)
+        p0 = self._initial_hyperparameters(names).to_log_params()
         n_evals = 0
         converged = True
         if self.optimizer is None:
@@ -368,7 +326,7 @@ class GaussianProcess:
                 starts.append(rng.uniform(log_bounds[:, 0], log_bounds[:, 1]))
             best, best_val = None, -np.inf
 
-            diff2 = self._pairwise_sq(Xs)
+            diff2 = pairwise_sq_diffs(Xs)
 
             def neg(p):
                 try:
@@ -383,13 +341,44 @@ class GaussianProcess:
                 n_evals += int(res.nfev)
                 if -res.fun > best_val:
                     best, best_val, converged = res.x, -res.fun, bool(res.success)
-        self._set_state(X, y, x_mean, x_scale, y_mean, y_scale, np.asarray(best, float), names)
+        hp = Hyperparameters.from_log_params(np.asarray(best, float), names)
+        self._set_state(X, y, x_mean, x_scale, y_mean, y_scale, hp)
         self.log_bounds_ = log_bounds
         self.n_evals_ = n_evals
         self.converged_ = converged
         return self
 
-    def _set_state(self, X, y, x_mean, x_scale, y_mean, y_scale, log_params, names) -> None:
+    @classmethod
+    def from_state(cls, X_train, y_train, *, x_mean, x_scale, y_mean: float, y_scale: float,
+                   hyperparameters: Hyperparameters, objective: str = "marginal",
+                   jitter: bool = True) -> "GaussianProcess":
+        """A fitted GP from stored state, without optimisation (e.g. a model file).
+
+        ``X_train`` (n, d) in feature units and ``y_train`` (n,) in N m; the scalers
+        ``x_mean``, ``x_scale`` (d,) in feature units and ``y_mean``, ``y_scale`` in
+        N m; ``hyperparameters`` in the standardised units those scalers define (its
+        feature names become ``feature_names_``). The kernel matrix is refactorised,
+        so the GP predicts as the one the state was taken from, up to rounding.
+        """
+        hp = hyperparameters
+        if not isinstance(hp, Hyperparameters):
+            raise TypeError(f"hyperparameters must be a learning.Hyperparameters, got "
+                            f"{type(hp).__name__}; build one with Hyperparameters.from_log_params")
+        gp = cls(**hp.as_kwargs(), objective=objective, optimizer=None, jitter=jitter,
+                 feature_names=hp.feature_names)
+        X, y = cls._validate_xy(X_train, y_train)
+        d = X.shape[1]
+        xm, xs = np.asarray(x_mean, dtype=float), np.asarray(x_scale, dtype=float)
+        if hp.n_features != d or xm.shape != (d,) or xs.shape != (d,):
+            raise ValueError(
+                f"X_train has {d} columns but hyperparameters have {hp.n_features} length "
+                f"scales, x_mean shape {xm.shape}, x_scale shape {xs.shape}; pass one per column")
+        if not (np.all(xs > 0) and float(y_scale) > 0):
+            raise ValueError("x_scale and y_scale must be positive (a constant column has scale 1)")
+        gp._set_state(X, y, xm, xs, y_mean, y_scale, hp)
+        return gp
+
+    def _set_state(self, X, y, x_mean, x_scale, y_mean, y_scale, hp: Hyperparameters) -> None:
         """Store training data, scalers, hyperparameters and the factorisation."""
         d = X.shape[1]
         self.X_train_ = np.array(X, dtype=float)
@@ -398,15 +387,20 @@ class GaussianProcess:
         self.x_scale_ = np.array(x_scale, dtype=float)
         self.y_mean_ = float(y_mean)
         self.y_scale_ = float(y_scale)
-        self.feature_names_ = tuple(names)
+        self.feature_names_ = hp.feature_names
         self.n_features_in_ = d
-        self.log_params_ = np.array(log_params, dtype=float)
-        self.lengthscale_ = np.exp(self.log_params_[:d])
-        self.sigma_y_ = float(np.exp(self.log_params_[d]))
-        self.sigma_n_ = float(np.exp(self.log_params_[d + 1]))
+        self.hyperparameters_ = hp
+        self.log_params_ = hp.to_log_params()
+        self.lengthscale_ = hp.lengthscale
+        self.sigma_y_ = hp.sigma_y
+        self.sigma_n_ = hp.sigma_n
         self._Xs = (self.X_train_ - self.x_mean_) / self.x_scale_
         self._ys = (self.y_train_ - self.y_mean_) / self.y_scale_
-        K = self._se(self._Xs, self._Xs, self.lengthscale_, self.sigma_y_)
+        self._set_factorisation(d)
+
+    def _set_factorisation(self, d: int) -> None:
+        """Cholesky factor, alpha = K^-1 y and the predict_one buffers."""
+        K = se_ard(self._Xs, self._Xs, self.lengthscale_, self.sigma_y_)
         K[np.diag_indices_from(K)] += self.sigma_n_ ** 2
         self.L_, self.jitter_ = self._factor(K)
         self.alpha_ = cho_solve((self.L_, True), self._ys, check_finite=False)
@@ -440,15 +434,16 @@ class GaussianProcess:
         return (X - self.x_mean_) / self.x_scale_
 
     # ----------------------------------------------------------------- predict
-    def predict(self, X, return_var: bool = True, include_noise: bool = False):
-        """Posterior mean (N m) and variance (N m^2) at ``X`` (R&W eq. 2.25-2.26).
+    def predict(self, X, return_var: bool = False, include_noise: bool = False):
+        """Posterior mean (N m) at ``X`` (n, d); with ``return_var=True`` the tuple
+        (mean, variance (N m^2)) (R&W eq. 2.25-2.26).
 
-        ``include_noise=True`` adds sigma_n^2: the predictive variance of a new
-        measurement rather than of the latent function.
+        ``include_noise=True`` adds sigma_n^2 to the variance: the predictive
+        variance of a new measurement rather than of the latent function.
         """
         self._check_fitted()
         Zs = self._scale_x(X)
-        Ks = self._se(self._Xs, Zs, self.lengthscale_, self.sigma_y_)  # (n, q)
+        Ks = se_ard(self._Xs, Zs, self.lengthscale_, self.sigma_y_)  # (n, q)
         mean = self.y_mean_ + self.y_scale_ * (Ks.T @ self.alpha_)
         if not return_var:
             return mean
@@ -503,7 +498,7 @@ class GaussianProcess:
         if np.any(ex >= n) or np.any(ex < -1):
             raise ValueError(f"exclude indices must lie in [0, {n}) or be -1 (padding)")
         P = self.precision_matrix()
-        Ks = self._se(self._Xs, Zs, self.lengthscale_, self.sigma_y_)  # (n, q)
+        Ks = se_ard(self._Xs, Zs, self.lengthscale_, self.sigma_y_)  # (n, q)
         U = P @ Ks
         mean = Ks.T @ self.alpha_
         var = self.sigma_y_ ** 2 - np.sum(Ks * U, axis=0)
@@ -570,7 +565,7 @@ class GaussianProcess:
                     "standardised": float(self.lengthscale_[j]),
                     "physical": float(ls_phys[j]),
                     "paper_convention_physical": float(math.sqrt(2.0) * ls_phys[j]),
-                    "unit": FEATURE_UNITS.get(name, "feature unit"),
+                    "unit": self.hyperparameters_.units[j],
                 }
                 for j, name in enumerate(self.feature_names_)
             ],
@@ -590,52 +585,20 @@ class GaussianProcess:
             "y_scale": self.y_scale_,
         }
 
+    # ------------------------------------------------------------ expansions
     def branch_average_expansion(self, speed: float) -> PositionExpansion:
-        """Mean of the two motion branches, 1/2 [f(theta, +v, 0[, +1]) + f(theta, -v, 0[, -1])].
-
-        Features must be (theta, theta_dot, theta_ddot[, sgn(theta_dot)]).  A function
-        of theta alone (the feedforward ``gp`` of ``controllers``): the two expansions
-        of :meth:`position_expansion` side by side with half weights.
-        """
+        """Mean of the +-``speed`` (rad/s) motion branches as a function of theta
+        (``learning.expansions.branch_average_expansion``)."""
         self._check_fitted()
-        if self.n_features_in_ not in (3, 4):
-            raise ValueError("branch_average_expansion needs features (theta, theta_dot, theta_ddot[, sgn])")
-        tail = [1.0] if self.n_features_in_ == 4 else []
-        ep = self.position_expansion(at=[0.0, speed, 0.0] + tail)
-        em = self.position_expansion(at=[0.0, -speed, 0.0] + [-t for t in tail])
-        return PositionExpansion(centers=np.concatenate([ep.centers, em.centers]),
-                                 weights=0.5 * np.concatenate([ep.weights, em.weights]),
-                                 lengthscale=ep.lengthscale, offset=ep.offset)
+        return branch_average_expansion(self, speed)
 
     def branch_speed(self) -> float:
         """Median |theta_dot| of the training inputs (rad/s): where the data's branches lie."""
         self._check_fitted()
-        return float(np.median(np.abs(self.X_train_[:, 1])))
+        return branch_speed(self)
 
     def position_expansion(self, position_index: int = 0, at=None) -> PositionExpansion:
-        """The mean at x = (theta, others) as a 1-D SE expansion in theta.
-
-        ``at`` gives the other features' values in physical units (a full-length
-        vector whose position entry is ignored); default all 0, i.e. x = (theta, 0,
-        ..., 0).  Their kernel factors and the input/output scaling are folded into
-        the weights: with z_0 = (at - x_mean)/x_scale, weights_i = y_scale sigma_y^2
-        alpha_i prod_{j != p} exp(-(z_ij - z_0j)^2 / (2 l_j^2)), centers = training
-        theta, lengthscale = l_p x_scale_p (rad), offset = y_mean (N m).
-        """
+        """The mean at x = (theta, others) as a 1-D SE expansion in theta, ``at`` the
+        other features in physical units (``learning.expansions.position_expansion``)."""
         self._check_fitted()
-        p = int(position_index)
-        at = np.zeros(self.n_features_in_) if at is None else np.asarray(at, dtype=float)
-        if at.shape != (self.n_features_in_,):
-            raise ValueError(f"'at' needs {self.n_features_in_} feature values, got shape {at.shape}")
-        z0 = (at - self.x_mean_) / self.x_scale_
-        others = [j for j in range(self.n_features_in_) if j != p]
-        logf = np.zeros(self._Xs.shape[0])
-        for j in others:
-            logf -= 0.5 * ((self._Xs[:, j] - z0[j]) / self.lengthscale_[j]) ** 2
-        weights = self.y_scale_ * self.sigma_y_ ** 2 * self.alpha_ * np.exp(logf)
-        return PositionExpansion(
-            centers=self.X_train_[:, p].copy(),
-            weights=weights,
-            lengthscale=float(self.lengthscale_[p] * self.x_scale_[p]),
-            offset=float(self.y_mean_),
-        )
+        return position_expansion(self, position_index, at)

@@ -2,7 +2,7 @@
 
 Model (paper Sec. IV-A). The load switches between K dynamic modes,
 tau = f_k(theta_ddot, theta_dot, theta), k = 1..K. Each sample t has a latent label
-w_t and (paper eq. after "each data point takes the following distribution")
+w_t and (paper Sec. IV-A, eqs. (8)-(9))
 
     p(tau_t | x_t, w_t = k, Theta) = GP(x_t, D_k, Theta_k) = N(mu_t^k, Sigma_t^k)
 
@@ -18,12 +18,12 @@ is more likely than any particular switch.
 
 Algorithm: Stochastic EM (paper Sec. IV-A, Celeux & Diebolt 1992), alternating
 
-* a label draw w^(n) ~ q(w | D, Theta^(n)) (paper eq. exp_dist). Instead of the
-  single-site Gibbs sweep of paper eq. Gibbler, the whole sequence is drawn by
+* a label draw w^(n) ~ q(w | D, Theta^(n)) (paper Sec. IV-A, eq. (11)). Instead of
+  the single-site Gibbs sweep of paper Sec. IV-B, eq. (15), the whole sequence is drawn by
   forward filtering, backward sampling (``ffbs_k_state``) with the emissions held
   fixed for the sweep, which is an exact draw from the chain posterior under those
   emissions;
-* a per-mode refit (paper eq. exp_lik_SEM): each mode's GP is refitted on the
+* a per-mode refit (paper Sec. IV-C, eq. (19)): each mode's GP is refitted on the
   partition D_k induced by w^(n). During the first ``hyper_refit_iters`` iterations
   (default ``burn_in``) its hyperparameters maximise the log marginal likelihood of
   D_k (R&W eq. 5.8, warm-started from the previous iteration; the paper's Sec. IV-C
@@ -43,7 +43,7 @@ one factorisation per mode (``GaussianProcess.predict_excluding``, block inverse
 Difference from the disturbance model (``learning.multimodal.DisturbanceSEM``, paper
 Sec. V): there both modes share ONE GP (the nominal one, fitted on the nominal
 samples) and the perturbed mode only adds an i.i.d. variance Sigma_d =
-sigma_d^2 to it (paper eq. pert_dyn); here every mode has its OWN independent GP
+sigma_d^2 to it (paper Sec. V, eq. (22)); here every mode has its OWN independent GP
 with its own hyperparameters and its own partition, so the modes may differ in any
 smooth function of the state (e.g. a payload change: different mass and inertia).
 
@@ -58,12 +58,11 @@ Implementation choices, stated:
   with sin(theta) of one sign), but not when the residual changes sign with the
   state (gravity difference on a sweep through theta = 0): then it mixes the modes
   into partitions that a GP can still fit, a fixed point SEM does not leave
-  (measured: recovery 0.50-0.56 on 5 such datasets).
+  (recoveries measured for both starts: docs/learning.md).
   (2) "linear": labels of a sticky mixture of K linear regressions on [1, z]
   (standardised inputs) fitted by the same SEM loop (OLS per mode, FFBS labels),
   best of 8 seeded random-segment starts; a linear model cannot fit those wrong
-  partitions (measured: recovery 0.997-1.0 on the same 5 datasets, after the GP
-  chain).
+  partitions.
   A residual cluster smaller than ``min_mode_samples`` falls back to equal-count
   residual quantiles. ``n_restarts`` adds chains from random time segments.
 * A mode whose partition drops below ``min_mode_samples`` keeps its previous GP
@@ -87,6 +86,7 @@ import numpy as np
 from scipy.special import logsumexp
 
 from .gp import GaussianProcess
+from .hyperparameters import Hyperparameters
 from .multimodal import window_exclusions
 
 try:  # optional, installed with scikit-learn
@@ -127,8 +127,8 @@ def ffbs_k_state(loglik, pi: float, rng, return_logZ: bool = False, size: int | 
     pi if equal else (1 - pi)/(K - 1) (paper Sec. IV-B generalised to K modes).
     Forward filtering in log space, log a_t(k) = loglik[t, k] + logsumexp_j(log
     a_{t-1}(j) + log A[j, k]), then backward sampling w_t ~ a_t(j) A[j, w_{t+1}],
-    which is an exact draw from p(w | tau) under fixed emissions (paper eq.
-    exp_dist for fixed Theta). ``size``: number of independent draws from one forward
+    which is an exact draw from p(w | tau) under fixed emissions (paper Sec. IV-A,
+    eq. (11), for fixed Theta). ``size``: number of independent draws from one forward
     pass, returned as (size, n); None gives one draw (n,). With ``return_logZ`` also
     returns log sum_w p(tau | w) p(w), the forward log normaliser.
     """
@@ -146,9 +146,9 @@ def ffbs_k_state(loglik, pi: float, rng, return_logZ: bool = False, size: int | 
     la = np.empty((n, K))
     la[0] = ll[0] - math.log(K)
     for t in range(1, n):
-        M = la[t - 1][:, None] + logA  # (j, k)
-        m = M.max(axis=0)
-        la[t] = ll[t] + m + np.log(np.exp(M - m).sum(axis=0))
+        # log-sum-exp over j of (j, k) with numpy's ufunc: this runs n times per draw,
+        # where scipy.special.logsumexp is over 100x slower (docs/learning.md)
+        la[t] = ll[t] + np.logaddexp.reduce(la[t - 1][:, None] + logA, axis=0)
     logZ = float(logsumexp(la[-1]))
     S = 1 if size is None else int(size)
     u = rng.random((S, n))
@@ -367,15 +367,15 @@ class MultimodalSEM:
         return X, y, K
 
     # ------------------------------------------------------------------ GPs
-    def _fit_gp(self, X, y, log_params, optimise: bool, max_iter: int) -> GaussianProcess:
-        d = X.shape[1]
+    def _fit_gp(self, X, y, start: Hyperparameters | None, optimise: bool,
+                max_iter: int) -> GaussianProcess:
+        """GP on (X, y) from hyperparameters ``start`` (None: the GP defaults),
+        optimised when ``optimise`` else kept."""
         opts = dict(self.gp_options or {})
         opts.setdefault("feature_names", self.feature_names)
         opts.setdefault("sigma_n_bounds", (0.02, 10.0))
-        if log_params is not None:
-            opts["lengthscale"] = np.exp(log_params[:d])
-            opts["sigma_y"] = float(np.exp(log_params[d]))
-            opts["sigma_n"] = float(np.exp(log_params[d + 1]))
+        if start is not None:
+            opts.update(start.as_kwargs())
         opts["optimizer"] = "L-BFGS-B" if optimise else None
         opts["max_iter"] = int(max_iter)
         return GaussianProcess(**opts).fit(X, y)
@@ -394,14 +394,14 @@ class MultimodalSEM:
         return ll
 
     # ----------------------------------------------------------------- chain
-    def _run_chain(self, chain, labels, X, y, K, log_params0, rng):
+    def _run_chain(self, chain, labels, X, y, K, hyper0: Hyperparameters, rng):
         n = X.shape[0]
         logA = _log_transition(K, float(self.pi))
         minm = int(self.min_mode_samples)
         refit = int(self.burn_in if self.hyper_refit_iters is None else self.hyper_refit_iters)
         gps = [None] * K
         masks = [None] * K
-        lps = [log_params0.copy() for _ in range(K)]
+        hps = [hyper0] * K  # immutable: shared until a mode is refitted
         records, counts_sum, objs = [], np.zeros((n, K)), []
         labels = labels.astype(np.int64).copy()
         for it in range(int(self.n_iter)):
@@ -410,9 +410,9 @@ class MultimodalSEM:
                 if np.count_nonzero(m) >= minm or gps[k] is None:
                     if np.count_nonzero(m) < 2:  # cannot happen after a valid init
                         raise RuntimeError("mode without samples and without a previous GP")
-                    gps[k] = self._fit_gp(X[m], y[m], lps[k], it < refit, int(self.hyper_max_iter))
+                    gps[k] = self._fit_gp(X[m], y[m], hps[k], it < refit, int(self.hyper_max_iter))
                     masks[k] = m
-                    lps[k] = gps[k].log_params_
+                    hps[k] = gps[k].hyperparameters_
                 # else: too few samples, keep the previous GP and its training mask
             ll = self._emissions(gps, masks, X, y)
             obj = float(np.sum(ll[np.arange(n), labels]) + _log_prior(labels, logA))
@@ -428,7 +428,7 @@ class MultimodalSEM:
                 objs.append(obj)
             labels = new
         memb = counts_sum / (int(self.n_iter) - int(self.burn_in))
-        return records, memb, float(np.mean(objs)), lps, gps, masks
+        return records, memb, float(np.mean(objs)), hps, gps, masks
 
     # ------------------------------------------------------------------- fit
     def fit(self, X, y) -> "MultimodalSEM":
@@ -475,17 +475,17 @@ class MultimodalSEM:
             if np.min(np.bincount(lab, minlength=K)) < int(self.min_mode_samples):
                 lab = np.minimum((np.arange(n) * K) // n, K - 1)
             inits.append(lab.astype(np.int64))
-        results = [self._run_chain(c, lab, X, y, K, gp_all.log_params_, rng)
+        results = [self._run_chain(c, lab, X, y, K, gp_all.hyperparameters_, rng)
                    for c, lab in enumerate(inits)]
         best = int(np.argmax([res[2] for res in results]))
-        records_best, memb, _, lps, gps, masks = results[best]
+        records_best, memb, _, hps, gps, masks = results[best]
         labels = np.argmax(memb, axis=1)
         # final GPs on the final partition (a too-small mode keeps its chain GP)
         final = []
         for k in range(K):
             m = labels == k
             if np.count_nonzero(m) >= int(self.min_mode_samples):
-                final.append(self._fit_gp(X[m], y[m], lps[k], True, 200))
+                final.append(self._fit_gp(X[m], y[m], hps[k], True, 200))
             else:
                 final.append(gps[k])
         # label switching: order modes by ascending mean of y
@@ -514,8 +514,9 @@ class MultimodalSEM:
         self.initial_gp_ = gp_all
         return self
 
-    def predict(self, X, mode: int, return_var: bool = True):
-        """Posterior mean (N m) [and variance, N m^2] of mode ``mode``'s GP at ``X``."""
+    def predict(self, X, mode: int, return_var: bool = False):
+        """Posterior mean (N m) of mode ``mode``'s GP at ``X``; with ``return_var=True``
+        the tuple (mean, variance (N m^2))."""
         if not hasattr(self, "gps_"):
             raise ValueError("this MultimodalSEM is not fitted yet; call fit(X, y) first")
         if not (0 <= int(mode) < self.n_modes_):

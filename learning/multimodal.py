@@ -1,6 +1,6 @@
 """Separating perturbed from nominal samples: stochastic EM (paper Sec. IV-V).
 
-Model (paper eq. pert_dyn, Sec. V). Each sample t has a latent label w_t (0 nominal,
+Model (paper Sec. V, eq. (22)). Each sample t has a latent label w_t (0 nominal,
 1 perturbed) and
 
     tau_t | w_t = 0  ~  N(mu_t, Sigma_t)
@@ -8,7 +8,7 @@ Model (paper eq. pert_dyn, Sec. V). Each sample t has a latent label w_t (0 nomi
 
 where mu_t, Sigma_t are the predictive mean and variance (noise included) of the
 *nominal* GP. The labels follow the paper's time prior
-p(w_t | w_{t-1}) = pi if w_t = w_{t-1} else 1 - pi (Sec. IV-B), a two-state Markov
+p(w_t | w_{t-1}) = pi if w_t = w_{t-1} else 1 - pi (Sec. IV-B, eq. (16)), a two-state Markov
 chain; p(w_0) = 1/2.
 
 Deviations from the paper, with reasons (docs/design.md section 4):
@@ -29,7 +29,7 @@ Deviations from the paper, with reasons (docs/design.md section 4):
   (``DEFAULT_LENGTHSCALE_BOUNDS``). ``objective="loo"`` gives the paper's choice.
 * sigma_d (a standard deviation, N m) maximises the full Gaussian log likelihood of
   the perturbed-labelled residuals, sum_t log N(r_t; 0, Sigma_t + sigma_d^2), a 1-D
-  bounded search (paper Sec. V-A prints only the quadratic term, whose maximiser is
+  bounded search (paper Sec. V-A, eq. (24), has only the quadratic term, whose maximiser is
   sigma_d -> infinity; the log-determinant term is needed).
 * Several chains start from different labels (all nominal, a residual threshold,
   random blocks); the chain with the highest mean complete-data objective
@@ -39,24 +39,8 @@ Deviations from the paper, with reasons (docs/design.md section 4):
 Samples are assumed consecutive in time at a uniform rate (the time prior and the
 window are in samples).
 
-Measured with the defaults (kept = unperturbed labelled nominal, caught = perturbed
-labelled perturbed; ambiguous samples excluded):
-
-* 8 datasets from this project's simulated rig (``scenarios.identify`` seeds 0-7,
-  330 samples): augmented features kept 0.957 mean (0.943 min), caught 0.965
-  (0.930); nominal features kept 0.908 (0.865), caught 0.927 (0.884). Label
-  agreement between sampler seeds 0 and 1: 0.987 (augmented), 0.966 (nominal).
-* synthetic generator of tests/learning/conftest.py (n = 360, one sweep period,
-  25-35 % perturbed), dataset seeds 0-9, augmented: kept 0.985 (0.949), caught
-  0.962 (0.794).
-
-Nominal features lose samples at motion reversals, where the Coulomb step in
-theta_dot is not representable under the velocity length-scale bound. What still
-fails: a low-amplitude (0.1 N m) episode over a region visited only once in that
-direction, and chains that absorb a long episode early (``n_iter=48`` fixed the one
-such case examined, at twice the cost). Single-site Gibbs mixed worse (kept 0.907 /
-caught 0.890 on 5 synthetic datasets where FFBS gave 0.982 / 0.925); the paper's
-leave-one-out hyperparameter objective gave 0.867 / 0.442 and was 3x slower.
+Measured separation rates with the defaults, the cases that still fail and the
+alternatives tried (single-site Gibbs, the leave-one-out objective): docs/learning.md.
 """
 from __future__ import annotations
 
@@ -67,8 +51,10 @@ from typing import Sequence
 
 import numpy as np
 from scipy.optimize import minimize_scalar
+from scipy.stats import median_abs_deviation
 
 from .gp import GaussianProcess
+from .hyperparameters import Hyperparameters
 
 try:  # optional: installed with scikit-learn, not a hard dependency
     from threadpoolctl import threadpool_limits as _threadpool_limits
@@ -124,10 +110,15 @@ class ChainSummary:
     selected: bool
 
 
+#: MAD -> standard deviation of a normal distribution, rounded as the results were
+#: computed; scipy's scale="normal" (1/Phi^-1(3/4)) would move them (docs/learning.md).
+MAD_TO_STD = 1.4826
+
+
 def robust_scale(r: np.ndarray) -> float:
-    """1.4826 x median absolute deviation: a std estimate robust to outliers."""
-    r = np.asarray(r, dtype=float)
-    return float(1.4826 * np.median(np.abs(r - np.median(r))))
+    """``MAD_TO_STD`` x median absolute deviation (``scipy.stats.median_abs_deviation``):
+    a standard-deviation estimate robust to outliers, in the unit of ``r``."""
+    return float(MAD_TO_STD * median_abs_deviation(np.asarray(r, dtype=float)))
 
 
 def window_exclusions(nominal: np.ndarray, window: int) -> np.ndarray:
@@ -195,7 +186,7 @@ def ffbs_two_state(ll0: np.ndarray, ll1: np.ndarray, pi: float,
 
 def gibbs_two_state(labels: np.ndarray, ll0: np.ndarray, ll1: np.ndarray, pi: float,
                     rng: np.random.Generator) -> np.ndarray:
-    """One single-site Gibbs sweep (paper eq. Gibbler) over the two-state chain with
+    """One single-site Gibbs sweep (paper Sec. IV-B, eq. (15)) over the two-state chain with
     emissions held fixed for the sweep."""
     w = labels.astype(np.int8).tolist()
     n = len(w)
@@ -229,10 +220,8 @@ class DisturbanceSEM:
     Parameters
     ----------
     pi : float
-        Stay probability of the label time prior (paper Sec. IV-B). 0.95 (mean
-        block 1 s at 20 Hz): on the synthetic rig data it beat 0.9 (kept/caught
-        0.991/0.996 vs 0.965/0.900, 8 held-out seeds); docs/design.md section 4 notes
-        that 0.99 locks wrong blocks in.
+        Stay probability of the label time prior (paper Sec. IV-B, eq. (16)), in
+        (0.5, 1); 0.95 is a mean block of 1 s at 20 Hz (why 0.95: docs/learning.md).
     window : int
         Leave-window-out half width in samples (5 at 20 Hz = +-0.25 s).
     n_iter, burn_in : int
@@ -262,15 +251,13 @@ class DisturbanceSEM:
     sigma_n_floor : float
         Lower bound on the nominal GP's sigma_n in standardised units (x std(tau);
         0.02 is about 0.01 N m on the rig), unless ``gp_options`` sets
-        ``sigma_n_bounds``. Without it sigma_n fell to ~0.001 N m on simulated rig
-        data and unmodelled detail (Stribeck friction at reversals) was flagged as
-        perturbation; on 4 held-out simulated datasets the floor raised kept/caught
-        from 0.950/0.941 to 0.958/0.965 (augmented) and 0.902/0.886 to 0.919/0.936
-        (nominal), and seed agreement from 0.974 to 0.987.
+        ``sigma_n_bounds``. It keeps unmodelled detail (Stribeck friction at
+        reversals) from being flagged as perturbation; measurements:
+        docs/learning.md.
     blas_threads : int or None
         BLAS threads during ``fit`` (via threadpoolctl when installed; None leaves
-        the process setting). The matrices are small (n ~ 300): on a shared
-        2-core machine 2 BLAS threads made the fit 2.6x slower than 1.
+        the process setting). The matrices are small (n ~ 300), so 1 is faster
+        than more (docs/learning.md).
     feature_names : sequence of str, optional
     random_state : int or numpy.random.Generator
     """
@@ -342,37 +329,34 @@ class DisturbanceSEM:
             raise ValueError("X and y must be finite; remove NaN/inf samples first")
         return X, y
 
-    def _make_gp(self, log_params, d, optimise: bool, max_iter: int) -> GaussianProcess:
+    def _make_gp(self, start: Hyperparameters | None, optimise: bool,
+                 max_iter: int) -> GaussianProcess:
         opts = dict(self.gp_options or {})
         opts.setdefault("feature_names", self.feature_names)
         opts.setdefault("sigma_n_bounds", (float(self.sigma_n_floor), 10.0))
-        if log_params is not None:
-            opts["lengthscale"] = np.exp(log_params[:d])
-            opts["sigma_y"] = float(np.exp(log_params[d]))
-            opts["sigma_n"] = float(np.exp(log_params[d + 1]))
+        if start is not None:
+            opts.update(start.as_kwargs())
         return GaussianProcess(objective=self.objective,
                                optimizer="L-BFGS-B" if optimise else None,
                                max_iter=max_iter, **opts)
 
-    def _fit_gp(self, X, y, log_params, optimise: bool, max_iter: int,
+    def _fit_gp(self, X, y, start: Hyperparameters | None, optimise: bool, max_iter: int,
                 rng: np.random.Generator) -> GaussianProcess:
-        """Nominal GP on (X, y): hyperparameters optimised (on at most
-        ``hyper_max_samples`` random samples) when ``optimise``, else kept."""
-        d = X.shape[1]
+        """Nominal GP on (X, y) from hyperparameters ``start`` (None: GP defaults):
+        optimised (on at most ``hyper_max_samples`` random samples) when
+        ``optimise``, else kept."""
         n = X.shape[0]
         cap = int(self.hyper_max_samples)
         if not optimise or n <= cap:
-            return self._make_gp(log_params, d, optimise, max_iter).fit(X, y)
+            return self._make_gp(start, optimise, max_iter).fit(X, y)
         sub = np.sort(rng.choice(n, size=cap, replace=False))
-        g = self._make_gp(log_params, d, True, max_iter).fit(X[sub], y[sub])
+        g = self._make_gp(start, True, max_iter).fit(X[sub], y[sub])
         # carry the physical hyperparameters over to the full set's scalers
         xs = X.std(axis=0)
         xs[xs <= 0] = 1.0
         ys = float(y.std()) or 1.0
-        lp = g.log_params_.copy()
-        lp[:d] += np.log(g.x_scale_ / xs)
-        lp[d:] += math.log(g.y_scale_ / ys)
-        return self._make_gp(lp, d, False, max_iter).fit(X, y)
+        hp = g.hyperparameters_.rescaled(g.x_scale_ / xs, g.y_scale_ / ys)
+        return self._make_gp(hp, False, max_iter).fit(X, y)
 
     def _fit_sigma_d(self, r, var, bounds, current):
         if r.shape[0] == 0:
@@ -386,11 +370,11 @@ class DisturbanceSEM:
                               options={"xatol": 1e-3})
         return float(math.exp(res.x))
 
-    def _run_chain(self, chain, init_labels, init_name, X, y, log_params0, sd0,
+    def _run_chain(self, chain, init_labels, init_name, X, y, hyper0, sd0,
                    sd_bounds, rng, min_nominal):
         n, d = X.shape
         labels = init_labels.astype(np.int8).copy()
-        log_params = log_params0.copy()
+        hyper = hyper0
         sd = sd0
         trace = []
         samples = []
@@ -398,9 +382,9 @@ class DisturbanceSEM:
         refit_iters = int(self.burn_in if self.hyper_refit_iters is None else self.hyper_refit_iters)
         for it in range(int(self.n_iter)):
             nom = labels == 0
-            gp = self._fit_gp(X[nom], y[nom], log_params, it < refit_iters,
+            gp = self._fit_gp(X[nom], y[nom], hyper, it < refit_iters,
                               int(self.hyper_max_iter), rng)
-            log_params = gp.log_params_
+            hyper = gp.hyperparameters_
             mu, var = leave_window_out(gp, X, nom, int(self.window))
             r = y - mu
             pert = ~nom
@@ -424,7 +408,7 @@ class DisturbanceSEM:
                 samples.append(new)
                 objectives.append(obj)
             labels = new
-        return trace, np.mean(samples, axis=0), float(np.mean(objectives)), log_params, sd
+        return trace, np.mean(samples, axis=0), float(np.mean(objectives)), hyper, sd
 
     def fit(self, X, y) -> "DisturbanceSEM":
         """Separate perturbed samples of ``X`` (n, d) (feature units, time-ordered)
@@ -475,17 +459,17 @@ class DisturbanceSEM:
                 init = thr
             else:
                 init = _random_blocks(n, max(window, 1), rng)
-            ctrace, memb, obj, lp, sd = self._run_chain(
-                c, init, name, X, y, gp_all.log_params_, sd0, sd_bounds, rng, min_nominal)
+            ctrace, memb, obj, hp, sd = self._run_chain(
+                c, init, name, X, y, gp_all.hyperparameters_, sd0, sd_bounds, rng, min_nominal)
             trace.extend(ctrace)
-            results.append((name, memb, obj, lp, sd, ctrace))
+            results.append((name, memb, obj, hp, sd, ctrace))
         best = int(np.argmax([res[2] for res in results]))
-        name, memb, obj, lp, sd, ctrace = results[best]
+        name, memb, obj, hp, sd, ctrace = results[best]
         labels = (memb > 0.5).astype(np.int8)
         if np.count_nonzero(labels == 0) < min_nominal:
             labels = np.zeros(n, np.int8)
         nom = labels == 0
-        gp = self._fit_gp(X[nom], y[nom], lp, True, 200, rng)
+        gp = self._fit_gp(X[nom], y[nom], hp, True, 200, rng)
         mu, var = leave_window_out(gp, X, nom, window)
         sd = self._fit_sigma_d((y - mu)[~nom], var[~nom], sd_bounds, sd)
         self.chains_ = tuple(

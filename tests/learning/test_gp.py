@@ -30,11 +30,11 @@ def test_posterior_equals_sklearn(smooth_regression_data):
     sk = sklearn_peer(gp, X, y)
     rng = np.random.default_rng(1)
     Xq = rng.uniform(-1.5, 1.5, size=(25, 3)) * np.array([1.3, 0.5, 0.2])
-    mean, var = gp.predict(Xq, include_noise=True)  # sklearn's variance includes WhiteKernel
+    mean, var = gp.predict(Xq, return_var=True, include_noise=True)  # sklearn's variance includes WhiteKernel
     m_sk, s_sk = sk.predict((Xq - gp.x_mean_) / gp.x_scale_, return_std=True)
     np.testing.assert_allclose(mean, m_sk, rtol=1e-8, atol=1e-12)
     np.testing.assert_allclose(var, s_sk ** 2, rtol=1e-8, atol=1e-14)
-    _, var_f = gp.predict(Xq, include_noise=False)
+    _, var_f = gp.predict(Xq, return_var=True, include_noise=False)
     np.testing.assert_allclose(var - var_f, (SN * gp.y_scale_) ** 2, rtol=1e-10)
 
 
@@ -84,10 +84,10 @@ def test_predict_excluding_equals_explicit_refit(smooth_regression_data):
     mean, var = gp.predict_excluding(Xq, exclude, include_noise=True)
     for q in range(3):
         keep = np.setdiff1d(np.arange(X.shape[0]), exclude[q][exclude[q] >= 0])
-        ref = GaussianProcess(lengthscale=LS, sigma_y=SY, sigma_n=SN, optimizer=None)
-        ref._set_state(X[keep], y[keep], gp.x_mean_, gp.x_scale_, gp.y_mean_, gp.y_scale_,
-                       gp.log_params_, gp.feature_names_)
-        m_ref, v_ref = ref.predict(Xq[q:q + 1], include_noise=True)
+        ref = GaussianProcess.from_state(X[keep], y[keep], x_mean=gp.x_mean_, x_scale=gp.x_scale_,
+                                         y_mean=gp.y_mean_, y_scale=gp.y_scale_,
+                                         hyperparameters=gp.hyperparameters_)
+        m_ref, v_ref = ref.predict(Xq[q:q + 1], return_var=True, include_noise=True)
         assert mean[q] == pytest.approx(m_ref[0], rel=1e-8, abs=1e-10)
         assert var[q] == pytest.approx(v_ref[0], rel=1e-7)
 
@@ -150,7 +150,7 @@ def test_predict_one_equals_predict(smooth_regression_data):
     gp = GaussianProcess().fit(X, y)
     rng = np.random.default_rng(7)
     Xq = np.vstack([X[:5], rng.uniform(-2, 2, size=(20, 3))])
-    ref = gp.predict(Xq, return_var=False)
+    ref = gp.predict(Xq)
     got = np.array([gp.predict_one(x) for x in Xq])
     np.testing.assert_allclose(got, ref, rtol=1e-10, atol=1e-12)
 
@@ -171,7 +171,7 @@ def test_position_expansion_reproduces_mean(d):
     Xq = np.column_stack([th] + [np.zeros_like(th)] * (d - 1))
     direct = exp.offset + np.exp(
         -(th[:, None] - exp.centers) ** 2 / (2 * exp.lengthscale ** 2)) @ exp.weights
-    np.testing.assert_allclose(direct, gp.predict(Xq, return_var=False), rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(direct, gp.predict(Xq), rtol=1e-10, atol=1e-12)
     np.testing.assert_allclose(exp(th), direct, rtol=1e-12)
     assert exp.centers.shape == (n,) and exp.weights.shape == (n,)
     assert exp.lengthscale == pytest.approx(0.8 * theta.std())
@@ -201,3 +201,41 @@ def test_input_errors(smooth_regression_data):
     gp = fixed_gp(X, y)
     with pytest.raises(ValueError, match="shape"):
         gp.predict(np.zeros((2, 4)))
+
+
+def test_hyperparameters_value_object(smooth_regression_data):
+    import dataclasses
+
+    from learning import Hyperparameters
+    X, y = smooth_regression_data
+    gp = GaussianProcess(feature_names=("theta", "theta_dot", "w")).fit(X, y)
+    hp = gp.hyperparameters_
+    # the log vector round-trips bit for bit, and the values are those the GP uses
+    assert np.array_equal(hp.to_log_params(), gp.log_params_)
+    assert np.array_equal(hp.lengthscale, gp.lengthscale_) and hp.sigma_n == gp.sigma_n_
+    assert hp.units == ("rad", "rad/s", "feature unit")
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        hp.sigma_y = 1.0
+    with pytest.raises(ValueError):
+        hp.lengthscale[0] = 1.0
+    assert Hyperparameters.from_log_params(gp.log_params_, hp.feature_names) == hp
+    r = hp.rescaled(np.array([2.0, 1.0, 0.5]), 4.0)
+    np.testing.assert_allclose(r.lengthscale, hp.lengthscale * [2.0, 1.0, 0.5], rtol=1e-14)
+    assert r.sigma_y == pytest.approx(4.0 * hp.sigma_y, rel=1e-14)
+    with pytest.raises(ValueError, match="positive and finite"):
+        Hyperparameters(lengthscale=[1.0, -1.0], sigma_y=1.0, sigma_n=0.1, feature_names=("a", "b"))
+
+
+def test_from_state_reproduces_the_fitted_gp(smooth_regression_data):
+    X, y = smooth_regression_data
+    gp = GaussianProcess(objective="loo").fit(X, y)
+    back = GaussianProcess.from_state(gp.X_train_, gp.y_train_, x_mean=gp.x_mean_,
+                                      x_scale=gp.x_scale_, y_mean=gp.y_mean_,
+                                      y_scale=gp.y_scale_, hyperparameters=gp.hyperparameters_,
+                                      objective=gp.objective)
+    np.testing.assert_array_equal(back.alpha_, gp.alpha_)
+    np.testing.assert_array_equal(back.log_params_, gp.log_params_)
+    with pytest.raises(ValueError, match="one per column"):
+        GaussianProcess.from_state(X[:, :2], y, x_mean=gp.x_mean_, x_scale=gp.x_scale_,
+                                   y_mean=gp.y_mean_, y_scale=gp.y_scale_,
+                                   hyperparameters=gp.hyperparameters_)
