@@ -17,6 +17,8 @@ Ground-truth labels: 0 where |d| < UNPERTURBED_BELOW, 1 where |d| > PERTURBED_AB
 """
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 
@@ -109,3 +111,26 @@ def smooth_regression_data():
 def make_dataset():
     """The generator itself, for tests needing fresh held-out datasets."""
     return make_two_mode_dataset
+
+
+def _exact_marginals(ll: np.ndarray, pi: float):
+    """Label marginals and log normaliser of a K-state sticky chain by enumerating every
+    sequence (small n only): uniform start, stay with probability pi, else switch to one
+    of the K - 1 others; ``ll`` (n, K) per-sample log-likelihoods."""
+    n, K = ll.shape
+    logA = np.full((K, K), np.log((1 - pi) / (K - 1)))
+    np.fill_diagonal(logA, np.log(pi))
+    seqs = np.array(list(itertools.product(range(K), repeat=n)))
+    lj = -np.log(K) + ll[np.arange(n), seqs].sum(axis=1) + logA[seqs[:, :-1], seqs[:, 1:]].sum(axis=1)
+    logZ = np.logaddexp.reduce(lj)
+    p = np.exp(lj - logZ)
+    marg = np.zeros((n, K))
+    for k in range(K):
+        marg[:, k] = ((seqs == k) * p[:, None]).sum(axis=0)
+    return marg, logZ
+
+
+@pytest.fixture
+def exact_marginals():
+    """The enumeration of every label sequence (``_exact_marginals``), for the samplers' tests."""
+    return _exact_marginals

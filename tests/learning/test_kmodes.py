@@ -15,6 +15,7 @@ fails (see the initialisation note in learning/kmodes.py). Measured while writin
 1.0, 1.0, 1.0 and K = 3 1.000 on all 5 (residual start only: 0.50-0.56); about 2 s per
 fit. The assertions leave margin for BLAS rounding across machines.
 """
+import dataclasses
 import itertools
 
 import numpy as np
@@ -58,25 +59,11 @@ def recovery(pred, truth, K):
 
 
 # --------------------------------------------------------------------- FFBS
-def _exact_marginals(ll, pi):
-    n, K = ll.shape
-    logA = np.full((K, K), np.log((1 - pi) / (K - 1)))
-    np.fill_diagonal(logA, np.log(pi))
-    seqs = np.array(list(itertools.product(range(K), repeat=n)))
-    lj = -np.log(K) + ll[np.arange(n), seqs].sum(axis=1) + logA[seqs[:, :-1], seqs[:, 1:]].sum(axis=1)
-    logZ = np.logaddexp.reduce(lj)
-    p = np.exp(lj - logZ)
-    marg = np.zeros((n, K))
-    for k in range(K):
-        marg[:, k] = ((seqs == k) * p[:, None]).sum(axis=0)
-    return marg, logZ
-
-
-def test_ffbs_matches_enumeration():
+def test_ffbs_matches_enumeration(exact_marginals):
     rng = np.random.default_rng(3)
     n, K, pi = 6, 3, 0.7
     ll = rng.normal(0.0, 1.5, size=(n, K))
-    marg, logZ = _exact_marginals(ll, pi)
+    marg, logZ = exact_marginals(ll, pi)
     draw_rng = np.random.default_rng(0)
     n_draws = 20000
     W = ffbs_k_state(ll, pi, draw_rng, size=n_draws)
@@ -169,7 +156,7 @@ def test_fitted_state(two_regimes):
     rec = sem.trace_[-1]
     assert rec.labels.shape == (n,) and sum(rec.counts) == n
     assert np.isfinite(rec.log_likelihood)
-    with pytest.raises(Exception):
+    with pytest.raises(dataclasses.FrozenInstanceError):
         rec.iteration = 0  # frozen record
 
 

@@ -5,7 +5,6 @@ one period; sampler seed 0): dataset seeds 0-9 kept 0.985 mean / 0.949 min, caug
 0.962 mean / 0.794 min. The dataset used here (seed 0) gave kept 265/269, caught
 87/87. The assertions leave margin for BLAS rounding differences across machines.
 """
-import itertools
 
 import numpy as np
 import pytest
@@ -79,27 +78,13 @@ def test_separation_beats_single_gp_on_heldout(fits, two_mode_dataset, make_data
     assert e_sem < 0.7 * e_single
 
 
-def _exact_marginals(ll0, ll1, pi):
-    n = len(ll0)
-    p1 = np.zeros(n)
-    Z = 0.0
-    for w in itertools.product((0, 1), repeat=n):
-        w = np.array(w)
-        lp = np.log(0.5) + np.sum(np.where(w[1:] == w[:-1], np.log(pi), np.log(1 - pi)))
-        lp += np.sum(np.where(w == 1, ll1, ll0))
-        p = np.exp(lp)
-        Z += p
-        p1 += p * w
-    return p1 / Z
-
-
 @pytest.mark.parametrize("sampler", ["ffbs", "gibbs"])
-def test_label_samplers_match_exact_marginals(sampler):
+def test_label_samplers_match_exact_marginals(sampler, exact_marginals):
     rng = np.random.default_rng(0)
     ll0 = rng.normal(0, 1.5, 8)
     ll1 = rng.normal(0, 1.5, 8)
     pi = 0.8
-    exact = _exact_marginals(ll0, ll1, pi)
+    exact = exact_marginals(np.column_stack([ll0, ll1]), pi)[0][:, 1]  # P(perturbed)
     draws = []
     w = np.zeros(8, np.int8)
     for _ in range(6000):
