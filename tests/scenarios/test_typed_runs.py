@@ -79,11 +79,16 @@ def test_configs_refuse_bad_input_when_built(make, message):
 
 
 def _imports(path: Path, package: str) -> set[str]:
-    """Modules of the four packages that ``path`` imports anywhere (also inside functions)."""
+    """Modules of the four packages that ``path`` imports anywhere (also inside functions),
+    leaving out ``if TYPE_CHECKING:`` blocks."""
     tree = ast.parse(path.read_text())
     me = f"{package}.{path.stem}"
+    typing_only = {id(n) for block in ast.walk(tree) if isinstance(block, ast.If)
+                   and getattr(block.test, "id", None) == "TYPE_CHECKING" for n in ast.walk(block)}
     out = set()
     for node in ast.walk(tree):
+        if id(node) in typing_only:  # annotations only: no import at run time
+            continue
         if isinstance(node, ast.Import):
             out |= {a.name for a in node.names}
         elif isinstance(node, ast.ImportFrom):
