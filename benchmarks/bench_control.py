@@ -44,7 +44,7 @@ def loop_rate(rig: Rig, ff) -> float:
         ff = ff()  # a factory: a guard has state, so each run gets a fresh one
     ctrl = ImpedanceController(3.5, 0.1, 0.0, ff)
     t0 = time.perf_counter()
-    run(rig, ctrl, STEPS * rig.dt, theta0=0.3)
+    run(rig, ctrl, STEPS * rig.dt, theta_init=0.3)
     return STEPS / (time.perf_counter() - t0)
 
 

@@ -101,7 +101,7 @@ def run_identify(config: IdentifyConfig, progress=None) -> IdentifyResult:
                 passes=config.passes, amplitude_rad=config.amplitude, perturbed=config.perturb,
                 model=str(config.model) if config.model else "models/scene.xml", plant=plant)
     return IdentifyResult(config, traj, samples, hand, Dataset(meta=meta, **samples.arrays()), plant,
-                          dict(kp=rig.config.torque_loop.kp, kd=rig.config.torque_loop.kd))
+                          dict(Kp=rig.config.torque_loop.Kp, Kd=rig.config.torque_loop.Kd))
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

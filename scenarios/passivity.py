@@ -94,12 +94,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--tol", type=float, default=TOL, help=f"passivity tolerance in J (default {TOL})")
 
 
-def passivity_run(rig: Rig, ff, duration: float, *, strikes=(), wall: Wall | None = None, theta0: float = 0.0,
-                  theta_dot0: float = 0.0, seed: int = 0, tol: float = TOL, K_imp: float = K_IMP,
+def passivity_run(rig: Rig, ff, duration: float, *, strikes=(), wall: Wall | None = None, theta_init: float = 0.0,
+                  theta_dot_init: float = 0.0, seed: int = 0, tol: float = TOL, K_imp: float = K_IMP,
                   B_imp: float = B_IMP) -> PassivityRun:
     """One run under impedance control with ``ff`` and its passivity checks."""
     ctrl = impedance(rig, K_imp, B_imp, 0.0, ff)
-    traj = run(rig, ctrl, duration, seed=seed, mallet=strikes, wall=wall, theta0=theta0, theta_dot0=theta_dot0)
+    traj = run(rig, ctrl, duration, seed=seed, mallet=strikes, wall=wall, theta_init=theta_init, theta_dot_init=theta_dot_init)
     U, _ = controller_potential(ctrl, traj.theta)
     history = ff.history() if hasattr(ff, "history") else None
     tank = None if history is None else history.tank
@@ -122,10 +122,10 @@ def wall_schedule(rig: Rig) -> Wall:
             + Wall.push_and_release(rig.dt, side=1.0, start=0.1, depth=-WALL_DEPTH, **leg))
 
 
-def ring_down(rig: Rig, ff, theta0: float, theta_dot0: float, *, tol: float = TOL, K_imp: float = K_IMP,
+def ring_down(rig: Rig, ff, theta_init: float, theta_dot_init: float, *, tol: float = TOL, K_imp: float = K_IMP,
               B_imp: float = B_IMP):
     """A free ring-down; returns (PassivityRun, RingDownVerdict)."""
-    pr = passivity_run(rig, ff, RING_DOWN_S, theta0=theta0, theta_dot0=theta_dot0, tol=tol, K_imp=K_imp,
+    pr = passivity_run(rig, ff, RING_DOWN_S, theta_init=theta_init, theta_dot_init=theta_dot_init, tol=tol, K_imp=K_imp,
                        B_imp=B_imp)
     tr = pr.traj
     kinetic = 0.5 * rig.load_inertia * tr.theta_dot ** 2

@@ -61,7 +61,7 @@ def stiffness_run(rig: Rig, ff, *, K_imp=K_IMP, B_imp=B_IMP, theta_0=0.0, cycles
     lo, hi = theta_0 - AMPLITUDE, theta_0 + AMPLITUDE
     ctrl = impedance(rig, K_imp, B_imp, theta_0, ff)  # refuses K_imp >= k_s before anything runs
     probe = ProbeDrive.sweep((theta_0, hi) + (lo, hi) * cycles + (theta_0,), SPEED, rig.dt, ramp=0.3)
-    traj = run(rig, ctrl, len(probe.theta) * rig.dt, seed=seed, theta0=theta_0, probe=probe)
+    traj = run(rig, ctrl, len(probe.theta) * rig.dt, seed=seed, theta_init=theta_0, probe=probe)
     use = np.ones(len(traj), bool)
     use[: int(round(1.0 / rig.dt))] = False  # first second: the coupling settles
     return traj, use, ctrl

@@ -55,7 +55,7 @@ def zero_impedance_run(rig: Rig, ff, *, speed: float = SPEED, cycles: int = Swee
     waypoints = (-RANGE,) + (RANGE, -RANGE) * cycles
     probe = ProbeDrive.sweep(waypoints, speed, rig.dt)
     ctrl = impedance(rig, 0.0, 0.0, 0.0, ff)
-    traj = run(rig, ctrl, len(probe.theta) * rig.dt, seed=seed, theta0=-RANGE, probe=probe)
+    traj = run(rig, ctrl, len(probe.theta) * rig.dt, seed=seed, theta_init=-RANGE, probe=probe)
     # constant-velocity stretches, less a settling time after each reaches cruise
     cruise = probe.cruise[: len(traj)]
     start = np.flatnonzero(np.diff(cruise.astype(int)) == 1) + 1

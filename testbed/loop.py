@@ -131,10 +131,10 @@ def compute_n_steps(control_dt: float, physics_dt: float) -> int:
 
 
 def run(rig: Rig, controller: Controller, duration: float, *, seed: int = 0,
-        theta0: float = 0.0, theta_dot0: float = 0.0, hand: HandPerturbation | None = None,
+        theta_init: float = 0.0, theta_dot_init: float = 0.0, hand: HandPerturbation | None = None,
         mallet: Sequence[MalletThrow] = (), probe: ProbeDrive | None = None, wall: Wall | None = None,
         progress: Callable[[float], None] | None = None, control_dt: float | None = None) -> Trajectory:
-    """Run ``controller`` on the rig for ``duration`` s from ``theta0`` rad, ``theta_dot0`` rad/s.
+    """Run ``controller`` on the rig for ``duration`` s from ``theta_init`` rad, ``theta_dot_init`` rad/s.
 
     The motor starts where its spring holds gravity and turns with the load, so the
     spring is unloaded dynamically.  A controller with an ``observe_port(tau_meas,
@@ -167,19 +167,19 @@ def run(rig: Rig, controller: Controller, duration: float, *, seed: int = 0,
         raise ValueError(f"probe trajectory has {len(probe.theta)} steps, the run needs {n}")
     if wall is not None and len(wall.theta) < n:
         raise ValueError(f"wall trajectory has {len(wall.theta)} steps, the run needs {n}")
-    if not math.isfinite(theta_dot0):
-        raise ValueError(f"theta_dot0 must be finite, got {theta_dot0!r}")
+    if not math.isfinite(theta_dot_init):
+        raise ValueError(f"theta_dot_init must be finite, got {theta_dot_init!r}")
     noise = rig.config.sensors.torque_noise(n, np.random.default_rng(seed)).tolist()  # floats index fast
     env = _environment(rig, n, n_sub, hand, mallet, probe, wall)
 
-    rig.reset(theta0, theta_dot=theta_dot0)
+    rig.reset(theta_init, theta_dot=theta_dot_init)
     if probe is not None:
         rig.place_probe(float(probe.theta[0]))
         rig.data.eq_active[rig.ids.probe_eq] = 1
     mujoco.mj_forward(rig.model, rig.data)
     rows, mallet_pos = _loop(rig, controller, n, n_sub, noise, env, progress)
-    trajectory = _trajectory(rig, rows, mallet_pos, env, dt, dict(seed=int(seed), theta0=float(theta0),
-                                                                  theta_dot0=float(theta_dot0)))
+    trajectory = _trajectory(rig, rows, mallet_pos, env, dt, dict(seed=int(seed), theta_init=float(theta_init),
+                                                                  theta_dot_init=float(theta_dot_init)))
     if progress is not None:
         progress(1.0)
     return trajectory

@@ -27,18 +27,18 @@ class TorqueLoopGains:
 
     Attributes
     ----------
-    kp : -, proportional gain on the torque error.
-    kd : s, derivative gain on the measured spring torque (N m per N m/s).
+    Kp : -, proportional gain on the torque error.
+    Kd : s, derivative gain on the measured spring torque (N m per N m/s).
     derivative_cutoff_hz : Hz, low-pass on the torque derivative.
     """
 
-    kp: float = 8.0
-    kd: float = 0.06
+    Kp: float = 8.0
+    Kd: float = 0.06
     derivative_cutoff_hz: float = 50.0
 
     def __post_init__(self):
-        if self.kp < 0 or self.kd < 0:
-            raise ValueError(f"torque-loop gains must be >= 0, got kp={self.kp}, kd={self.kd}")
+        if self.Kp < 0 or self.Kd < 0:
+            raise ValueError(f"torque-loop gains must be >= 0, got Kp={self.Kp}, Kd={self.Kd}")
         if not self.derivative_cutoff_hz > 0:
             raise ValueError("derivative_cutoff_hz must be positive")
 
@@ -46,14 +46,14 @@ class TorqueLoopGains:
 class TorqueLoop:
     """Stateful discrete torque loop at the control period ``dt`` (s)."""
 
-    __slots__ = ("kp", "kd", "a", "rate", "u_max", "_tau_prev", "_dtau")
+    __slots__ = ("Kp", "Kd", "a", "rate", "tau_max", "_tau_prev", "_dtau")
 
-    def __init__(self, gains: TorqueLoopGains, dt: float, u_max: float):
-        self.kp = float(gains.kp)
-        self.kd = float(gains.kd)
+    def __init__(self, gains: TorqueLoopGains, dt: float, tau_max: float):
+        self.Kp = float(gains.Kp)
+        self.Kd = float(gains.Kd)
         self.a = lowpass_coefficient(gains.derivative_cutoff_hz, dt)
         self.rate = 1.0 / dt
-        self.u_max = float(u_max)
+        self.tau_max = float(tau_max)
         self.reset(0.0)
 
     def reset(self, tau_s: float) -> None:
@@ -65,5 +65,5 @@ class TorqueLoop:
         """Motor torque command (N m, saturated) for a desired and a measured spring torque."""
         self._dtau += self.a * ((tau_s - self._tau_prev) * self.rate - self._dtau)
         self._tau_prev = tau_s
-        u = tau_des + self.kp * (tau_des - tau_s) - self.kd * self._dtau
-        return math.copysign(self.u_max, u) if abs(u) > self.u_max else u
+        u = tau_des + self.Kp * (tau_des - tau_s) - self.Kd * self._dtau
+        return math.copysign(self.tau_max, u) if abs(u) > self.tau_max else u

@@ -71,7 +71,7 @@ def push(t: float, amplitude: float = 0.5, t_on: float = 0.1, width: float = 0.2
 
 
 def simulate_load(controller, t_end: float = 3.0, dt: float = 2e-4,
-                  theta0: float = 0.0) -> Run:
+                  theta_init: float = 0.0) -> Run:
     """RK4 of J theta'' = tau_des - mgr sin(theta) - b theta' + tau_ext.
 
     An ideal torque source (no spring or torque loop), controller evaluated inside
@@ -84,12 +84,12 @@ def simulate_load(controller, t_end: float = 3.0, dt: float = 2e-4,
     th = np.empty(n)
     om = np.empty(n)
     te = np.array([push(ti) for ti in t])
-    th[0], om[0] = theta0, 0.0
+    th[0], om[0] = theta_init, 0.0
 
     def acc(ti, x, v, held):
         return (controller(ti, x, v) - MGR * math.sin(x) - B_LOAD * v + held) / J_LOAD
 
-    x, v = theta0, 0.0
+    x, v = theta_init, 0.0
     for k in range(n - 1):
         ti, held = t[k], te[k]
         a1 = acc(ti, x, v, held)

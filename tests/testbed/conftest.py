@@ -11,12 +11,12 @@ def frictionless(rig):
     return rig
 
 
-def free_oscillation(rig, theta0, theta_motor0, duration, integrator=None):
+def free_oscillation(rig, theta_init, theta_motor_init, duration, integrator=None):
     """Step MuJoCo alone (no controller, no rig friction) from rest; returns t, theta, theta_motor, energy."""
     m, d, ids = rig.model, rig.data, rig.ids
     if integrator is not None:
         m.opt.integrator = integrator
-    rig.reset(theta0, theta_motor0)
+    rig.reset(theta_init, theta_motor_init)
     n = int(round(duration / m.opt.timestep))
     out = np.empty((n, 4))
     for i in range(n):

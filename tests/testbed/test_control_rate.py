@@ -22,7 +22,7 @@ def _open_loop_rig():
     """Zero torque-loop gains: u = tau_des, so a zero controller leaves the motor free and
     the command does not depend on the sensors (or on the control rate)."""
     return Rig(config=RigConfig(friction=LoadFriction(c0=1e-12, c1=0.0),
-                                torque_loop=TorqueLoopGains(kp=0.0, kd=0.0)))
+                                torque_loop=TorqueLoopGains(Kp=0.0, Kd=0.0)))
 
 
 def test_500_hz_control_is_the_1_khz_physics_sampled():
@@ -32,7 +32,7 @@ def test_500_hz_control_is_the_1_khz_physics_sampled():
     runs = {}
     for control_dt in (None, 0.002):
         rig = _open_loop_rig()
-        runs[control_dt] = run(rig, lambda t, th, thd: 0.0, 1.0, theta0=0.3, theta_dot0=0.5,
+        runs[control_dt] = run(rig, lambda t, th, thd: 0.0, 1.0, theta_init=0.3, theta_dot_init=0.5,
                                hand=hand, control_dt=control_dt)
     fast, slow = runs[None], runs[0.002]
     assert fast.dt == 0.001 and slow.dt == 0.002 and slow.meta["physics_dt"] == 0.001
@@ -48,7 +48,7 @@ def test_500_hz_control_free_oscillation_matches_closed_form():
     """Frictionless, zero torque: the low mode of the 2x2 M^-1 K eigenproblem (rotor on the
     spring behind the pendulum load), seen through 500 Hz samples."""
     rig = frictionless(_open_loop_rig())
-    tr = run(rig, lambda t, th, thd: 0.0, 4.0, theta_dot0=0.05, control_dt=0.002)
+    tr = run(rig, lambda t, th, thd: 0.0, 4.0, theta_dot_init=0.05, control_dt=0.002)
     Jm = float(rig.model.dof_armature[rig.ids.motor_dof]) + 1e-6
     M = np.diag([Jm, rig.load_inertia])
     K = np.array([[rig.k_spring, -rig.k_spring], [-rig.k_spring, rig.k_spring + rig.mgr]])

@@ -181,6 +181,6 @@ def test_loop_applies_the_wall_law_and_the_sensor_sees_it(rig):
 
 
 def test_run_starts_at_the_given_speed(rig):
-    tr = run(rig, lambda t, th, thd: 0.0, 0.01, theta0=0.3, theta_dot0=-1.2)
+    tr = run(rig, lambda t, th, thd: 0.0, 0.01, theta_init=0.3, theta_dot_init=-1.2)
     assert tr.theta[0] == pytest.approx(0.3) and tr.theta_dot[0] == pytest.approx(-1.2)
     assert tr.theta_motor_dot[0] == pytest.approx(-1.2)  # the motor turns with the load

@@ -27,11 +27,11 @@ def test_step_on_clamped_load(rig):
 
 
 def test_torque_loop_saturates_at_motor_limit():
-    loop = TorqueLoop(TorqueLoopGains(), 1e-3, u_max=5.0)
+    loop = TorqueLoop(TorqueLoopGains(), 1e-3, tau_max=5.0)
     assert loop(10.0, 0.0) == 5.0
     assert loop(-10.0, 0.0) == -5.0
 
 
 def test_gains_validated():
     with pytest.raises(ValueError, match="gains must be >= 0"):
-        TorqueLoopGains(kp=-1.0)
+        TorqueLoopGains(Kp=-1.0)
