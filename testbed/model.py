@@ -16,7 +16,18 @@ import mujoco
 
 __all__ = ["DEFAULT_MODEL_PATH", "REQUIRED", "ModelError", "ModelIds", "load_model"]
 
-DEFAULT_MODEL_PATH = Path(__file__).resolve().parent.parent / "models" / "scene.xml"
+def _default_model_path() -> Path:
+    """models/scene.xml: inside the installed package (testbed.models), or beside the
+    package in a source tree that is on sys.path without being installed."""
+    try:
+        from importlib.resources import files
+
+        return Path(str(files("testbed.models") / "scene.xml"))
+    except ModuleNotFoundError:
+        return Path(__file__).resolve().parent.parent / "models" / "scene.xml"
+
+
+DEFAULT_MODEL_PATH = _default_model_path()
 
 #: Elements the rig resolves by name, by MuJoCo object type.
 REQUIRED: dict[str, tuple[str, ...]] = {
