@@ -40,6 +40,7 @@ __all__ = [
     "REQUIRED_ARRAYS",
     "OPTIONAL_ARRAYS",
     "MIN_SAMPLES",
+    "MIN_THETA_RANGE",
 ]
 
 REQUIRED_ARRAYS = ("t", "theta", "theta_dot", "theta_ddot", "tau")
@@ -47,6 +48,9 @@ OPTIONAL_ARRAYS = ("tau_ext", "label")
 #: Fewest samples a dataset may hold: the classifier's +-5-sample leave-window-out
 #: emission needs four windows' worth of data, 4 (2 * 5 + 1) = 44 (DisturbanceSEM).
 MIN_SAMPLES = 44
+#: rad: below this the angle is constant to the learner (a standardised feature of
+#: scale 1e-15 was seen accepted, and a model saved).
+MIN_THETA_RANGE = 1e-3
 
 
 class DatasetError(ValueError):
@@ -131,6 +135,12 @@ class Dataset:
             raise DatasetError(
                 "array 't' must be strictly increasing; sort the samples by time "
                 "and drop duplicates"
+            )
+        if np.ptp(arrays["theta"]) < MIN_THETA_RANGE:
+            raise DatasetError(
+                f"array 'theta' spans only {np.ptp(arrays['theta']):.3g} rad: a model of the load "
+                f"torque over theta needs motion over the range (at least {MIN_THETA_RANGE} rad); "
+                "record the identification sweep"
             )
         if not isinstance(self.meta, dict):
             raise DatasetError(

@@ -41,6 +41,10 @@ FEATURES = {"nominal": "model.npz", "augmented": "model_sgn.npz"}
 #: persistence (pi = 0.95 per 20 Hz sample, about one switch per second).
 WINDOW_S = 0.25
 PI_20HZ = 0.95
+#: The most samples classify takes: a full fit took 1.2 s at n = 330 and 6.5 s at n = 1000
+#: (bench_learning), O(n^3), so about 50 s at 2000; n = 6000 did not finish in 10 min and
+#: peaked at 2.9 GB.
+MAX_SAMPLES = 2000
 #: The held-out run's seed is the dataset's plus this, so it never repeats a training run.
 HELDOUT_SEED_OFFSET = 10_000
 
@@ -97,6 +101,10 @@ def sampling(ds: Dataset) -> dict:
                            "resample it to a fixed rate first")
     window = max(1, int(round(WINDOW_S / h)))
     n_min = 4 * (2 * window + 1)
+    if len(ds.t) > MAX_SAMPLES:
+        raise DatasetError(f"dataset has {len(ds.t)} samples; the exact GP fits in O(n^3) time and O(n^2) memory and "
+                           f"this classifier takes at most {MAX_SAMPLES} (about a minute here); downsample it or "
+                           "split it into runs")
     if len(ds.t) < n_min:
         raise DatasetError(f"dataset has {len(ds.t)} samples at {1 / h:.4g} Hz; the classifier needs at least "
                            f"{n_min} ({n_min * h:.1f} s) for its +-{WINDOW_S} s leave-window-out emission")

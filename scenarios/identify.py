@@ -32,6 +32,8 @@ __all__ = ["NAME", "IdentifyConfig", "IdentifyResult", "run_identify", "present"
 #: The paper's length: about 330 samples at 20 Hz (docs/design.md section 3).
 DEFAULT_DURATION = 16.5
 QUICK_DURATION = 16.5  # the default already runs in seconds; --quick keeps the protocol
+#: s: the longest run (the 1 kHz log of 600 s holds 600 k rows, a few hundred MB).
+MAX_DURATION = 600.0
 PD_KP, PD_KD = 20.0, 0.5  # N m/rad, N m s/rad: "high gain" against 0.8 N m pushes (0.04 rad)
 
 
@@ -62,6 +64,10 @@ class IdentifyConfig:
         check_seed(self.seed)
         if not (math.isfinite(self.duration) and self.duration > 0):
             raise UsageError(f"--duration must be a positive number of seconds, got {self.duration}")
+        if self.duration > MAX_DURATION:
+            raise UsageError(f"--duration {self.duration} s is above the {MAX_DURATION:g} s this scenario runs "
+                             f"({MAX_DURATION * 20:.0f} samples at 20 Hz, more than classify takes); split it into "
+                             "several runs with different --seed")
         if self.duration < MIN_SAMPLES / 20.0:
             raise UsageError(f"--duration {self.duration} s gives fewer than {MIN_SAMPLES} samples at 20 Hz, "
                              f"the fewest the classifier accepts; use at least {MIN_SAMPLES / 20.0} s")

@@ -135,3 +135,26 @@ def test_no_import_circle_anywhere():
         if m.startswith("controllers"):
             text = f.read_text()
             assert "import mujoco" not in text and "GaussianProcess" not in text, m
+
+
+def test_size_limits_refuse_before_running(tmp_path):
+    """--duration 1e9 and a 6000-sample dataset are refused with the limit named (issue 11)."""
+    from learning import Dataset, DatasetError
+    from scenarios.classify import MAX_SAMPLES, sampling
+
+    with pytest.raises(UsageError, match="above the 600 s"):
+        IdentifyConfig(duration=1e9)
+    n = MAX_SAMPLES + 1
+    t = np.arange(n) * 0.05
+    big = Dataset(t=t, theta=np.sin(t), theta_dot=np.cos(t), theta_ddot=-np.sin(t), tau=np.sin(t), meta={})
+    with pytest.raises(DatasetError, match=f"at most {MAX_SAMPLES}"):
+        sampling(big)
+
+
+def test_a_dataset_with_constant_theta_is_refused():
+    from learning import Dataset, DatasetError
+
+    t = np.arange(200) * 0.05
+    with pytest.raises(DatasetError, match="spans only"):
+        Dataset(t=t, theta=np.full(200, 0.3), theta_dot=np.zeros(200), theta_ddot=np.zeros(200),
+                tau=np.zeros(200), meta={})
