@@ -13,6 +13,7 @@ traceback; an unexpected failure exits 1 with its message.
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 from pathlib import Path
 from types import ModuleType
@@ -37,7 +38,10 @@ def execute(module: ModuleType, args: argparse.Namespace, progress: Progress) ->
     the run, the presenter; returns the summary."""
     config = module.config_from_args(args)
     out = prepare_out_dir(args.out or Path("results") / module.NAME)
-    return module.present(module.RUN(config, progress), out, progress)
+    result = module.RUN(config, progress)
+    if _terminated:  # a SIGTERM whose KeyboardInterrupt was swallowed (it can land in a finaliser)
+        raise KeyboardInterrupt
+    return module.present(result, out, progress)
 
 
 def run_scenario(module: ModuleType, argv: list[str] | None, *, progress: Progress | None = None) -> int:
@@ -45,15 +49,32 @@ def run_scenario(module: ModuleType, argv: list[str] | None, *, progress: Progre
     parser = base_parser(module.NAME, (module.__doc__ or "").strip().splitlines()[0])
     module.add_arguments(parser)
     args = parser.parse_args(argv)
+    previous = signal.signal(signal.SIGTERM, _terminate)  # so that files in progress are removed
     try:
         execute(module, args, progress or Progress(module.NAME))
+    except KeyboardInterrupt:
+        print(f"sea run {module.NAME}: interrupted; files not finished were removed", file=sys.stderr)
+        return 130
     except user_errors() as exc:
         print(f"sea run {module.NAME}: error: {exc}", file=sys.stderr)
         return 2
     except Exception as exc:  # noqa: BLE001 - one line, not a traceback, for any failure
         print(f"sea run {module.NAME}: failed: {type(exc).__name__}: {exc}", file=sys.stderr)
         return 1
+    finally:
+        signal.signal(signal.SIGTERM, previous)
     return 0
+
+
+_terminated = False
+
+
+def _terminate(signum, frame):
+    """SIGTERM as an interrupt: the atomic writers remove their temporary files.  The
+    flag catches the rare interrupt Python ignores (one raised inside a finaliser)."""
+    global _terminated
+    _terminated = True
+    raise KeyboardInterrupt
 
 
 def scenario_main(module_name: str):

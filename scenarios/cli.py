@@ -33,6 +33,24 @@ def load(name: str) -> ModuleType:
     return importlib.import_module(f"scenarios.{SCENARIOS[name]}")
 
 
+def _view(path: Path, *, web: bool) -> int:
+    """The Rerun viewer on a recording: a window, or the web viewer bound to this machine
+    (never 0.0.0.0) when asked or when there is no display to open a window on."""
+    import os
+
+    headless = not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+    cmd = [sys.executable, "-m", "rerun", str(path)]
+    if web or headless:
+        if headless and not web:
+            print("sea view: no display (neither DISPLAY nor WAYLAND_DISPLAY is set): serving the web viewer "
+                  "on 127.0.0.1 instead; open the address it prints", file=sys.stderr)
+        cmd += ["--web-viewer", "--bind", "127.0.0.1"]
+    try:
+        return subprocess.call(cmd)
+    except KeyboardInterrupt:
+        return 130
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     p = argparse.ArgumentParser(prog="sea", description=(
@@ -47,6 +65,9 @@ def main(argv: list[str] | None = None) -> int:
     rp.add_argument("--seed", type=int, default=0, help="seed (default 0)")
     v = sub.add_parser("view", help="open a scenario's recording.rrd in the Rerun viewer")
     v.add_argument("path", type=Path, help="a scenario output directory or an .rrd file")
+    v.add_argument("--web", action="store_true",
+                   help="serve the web viewer on 127.0.0.1 (this machine only) instead of opening a window; "
+                        "the default when there is no display")
     sub.add_parser("list", help="list the scenarios")
 
     if argv[:1] == ["run"]:
@@ -77,7 +98,7 @@ def main(argv: list[str] | None = None) -> int:
         if not path.is_file():
             print(f"sea view: error: no recording at {str(path)!r}", file=sys.stderr)
             return 2
-        return subprocess.call([sys.executable, "-m", "rerun", str(path)])
+        return _view(path, web=args.web)
     if args.command == "list":
         print("\n".join(SCENARIOS))
         return 0

@@ -56,3 +56,36 @@ def test_help_lists_scenarios(tmp_path):
     assert r.returncode == 0 and "reproduce" in r.stdout
     r = _sea("run", "--help", cwd=tmp_path)
     assert "zero-impedance" in r.stdout
+
+
+def test_sigterm_mid_run_is_one_line_and_leaves_no_temporary_files(tmp_path):
+    import signal
+    import time
+
+    out = tmp_path / "o"
+    # full length, about 10 s of runs: the signal lands inside them
+    p = subprocess.Popen([sys.executable, "-m", "scenarios.cli", "run", "passivity", "--feedforward",
+                          "none,analytic,coulomb-overcomp", "--guard", "none", "--out", str(out)], cwd=tmp_path,
+                         stderr=subprocess.PIPE, text=True)
+    time.sleep(4.0)  # past the imports, inside the runs
+    p.send_signal(signal.SIGTERM)
+    _, err = p.communicate(timeout=60)
+    assert p.returncode == 130, err
+    assert err.strip().splitlines() == ["sea run passivity: interrupted; files not finished were removed"]
+    assert not list(out.glob(".*.tmp")) and not (out / "summary.json").exists()
+
+
+def test_view_without_a_display_serves_on_localhost_only(tmp_path, monkeypatch):
+    from scenarios import cli
+
+    rrd = tmp_path / "recording.rrd"
+    rrd.write_bytes(b"x")
+    seen = []
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    monkeypatch.setattr(cli.subprocess, "call", lambda cmd: seen.append(cmd) or 0)
+    assert cli.main(["view", str(tmp_path)]) == 0
+    assert seen[0][-3:] == ["--web-viewer", "--bind", "127.0.0.1"]
+    monkeypatch.setenv("DISPLAY", ":0")
+    assert cli.main(["view", str(rrd)]) == 0
+    assert "--bind" not in seen[1]  # a window where there is a display
