@@ -3,8 +3,9 @@
 Modules: ``dataset`` (file contract), ``features``, ``kernels`` (SE-ARD kernel and
 gradient, R&W convention), ``hyperparameters`` (the kernel's value object), ``gp``
 (exact GP), ``expansions`` (the GP mean as a 1-D expansion for the controllers),
-``model_io`` (model file), ``multimodal`` (stochastic-EM separation), ``kmodes`` (K
-modes), ``baselines``, ``metrics``, ``classify`` (one-call front end). The
+``model_io`` (model file), ``sem`` (the stochastic-EM engine: chain runner, K-state
+FFBS, iteration record, best-chain rule), ``multimodal`` (its two estimators:
+perturbation separation and K modes; ``kmodes`` re-exports the latter), ``baselines``, ``metrics``, ``classify`` (one-call front end). The
 measurements behind the defaults: docs/learning.md.
 """
 from .baselines import ResidualThresholdBaseline, SingleGPBaseline
@@ -18,9 +19,10 @@ from .gp import DEFAULT_LENGTHSCALE_BOUNDS, CholeskyError, GaussianProcess
 from .hyperparameters import Hyperparameters
 from .metrics import Confusion, confusion, heldout_rmse
 from .model_io import MODEL_FORMAT, MODEL_FORMAT_VERSION, ModelError, load_model, save_model
-from .multimodal import (INITIALISATIONS, ChainSummary, DisturbanceSEM, SEMIteration,
-                         ffbs_two_state, gibbs_two_state, leave_window_out,
+from .multimodal import (INITIALISATIONS, DisturbanceSEM, MultimodalSEM, leave_window_out,
                          window_exclusions)
+from .sem import (ChainSummary, EmissionModel, SEMIteration, ffbs_k_state, ffbs_two_state,
+                  gibbs_two_state)
 
 __all__ = [
     "Dataset", "DatasetError", "load_dataset", "save_dataset", "REQUIRED_ARRAYS",
@@ -30,12 +32,10 @@ __all__ = [
     "GaussianProcess", "PositionExpansion", "CholeskyError", "DEFAULT_LENGTHSCALE_BOUNDS",
     "Hyperparameters",
     "save_model", "load_model", "ModelError", "MODEL_FORMAT", "MODEL_FORMAT_VERSION",
-    "DisturbanceSEM", "SEMIteration", "ChainSummary", "INITIALISATIONS",
-    "ffbs_two_state", "gibbs_two_state", "leave_window_out", "window_exclusions",
+    "DisturbanceSEM", "MultimodalSEM", "SEMIteration", "ChainSummary", "EmissionModel",
+    "INITIALISATIONS", "ffbs_k_state", "ffbs_two_state", "gibbs_two_state",
+    "leave_window_out", "window_exclusions",
     "classify", "ClassificationResult", "sem_hyperparameters",
     "SingleGPBaseline", "ResidualThresholdBaseline",
     "confusion", "Confusion", "heldout_rmse",
 ]
-from .kmodes import MultimodalSEM, ffbs_k_state  # noqa: E402  (K modes, paper Sec. IV)
-
-__all__ += ["MultimodalSEM", "ffbs_k_state"]

@@ -1,114 +1,103 @@
-"""Separating perturbed from nominal samples: stochastic EM (paper Sec. IV-V).
+"""The multimodal estimators: perturbation separation and K modes (paper Sec. IV-V).
 
-Model (paper Sec. V, eq. (22)). Each sample t has a latent label w_t (0 nominal,
-1 perturbed) and
+Both are thin estimators on the stochastic-EM engine of ``learning.sem`` (chain
+runner, K-state forward filtering backward sampling, iteration record, best-chain
+rule); each contributes one emission model (the ``sem.EmissionModel`` protocol).
+
+``DisturbanceSEM`` (paper Sec. V, eq. (22)): each sample t has a label w_t (0
+nominal, 1 perturbed) and
 
     tau_t | w_t = 0  ~  N(mu_t, Sigma_t)
     tau_t | w_t = 1  ~  N(mu_t, Sigma_t + sigma_d^2)
 
 where mu_t, Sigma_t are the predictive mean and variance (noise included) of the
-*nominal* GP. The labels follow the paper's time prior
-p(w_t | w_{t-1}) = pi if w_t = w_{t-1} else 1 - pi (Sec. IV-B, eq. (16)), a two-state Markov
-chain; p(w_0) = 1/2.
+*nominal* GP (emission model ``NominalDisturbanceEmissions``); two-state time prior
+of paper Sec. IV-B, eq. (16), p(w_0) = 1/2.
+
+``MultimodalSEM`` (paper Sec. IV-A, eqs. (8)-(9)): the load switches between K
+modes, tau = f_k(theta_ddot, theta_dot, theta); each mode has its OWN GP fitted on
+its partition D_k = {(tau_t, x_t) : w_t = k} with its own hyperparameters Theta_k,
+p(tau_t | x_t, w_t = k) = N(mu_t^k, Sigma_t^k) (emission model ``ModeEmissions``);
+K-state time prior (``learning.sem``), ``pi`` > 1/K.
 
 Deviations from the paper, with reasons (docs/design.md section 4):
 
-* Emission by leave-window-out: mu_t, Sigma_t come from the GP trained on the
-  nominal samples *outside* t - window .. t + window (``window`` samples each side,
-  default 5 at 20 Hz), not on all other nominal samples. With plain leave-one-out a
-  perturbed episode labelled nominal predicts itself from its neighbours in time.
-  All windows come from one factorisation of the nominal kernel matrix
-  (``GaussianProcess.predict_excluding``, block-inverse formula).
-* Labels are sampled as a whole sequence per sweep by forward filtering, backward
-  sampling over the time chain with the emissions held fixed for the sweep (exact
-  draw from p(w | tau, Theta) under fixed emissions); single-site Gibbs
-  (``sampler="gibbs"``) is kept to compare mixing.
-* Hyperparameters of the nominal GP maximise the log marginal likelihood of the
-  nominal partition (R&W eq. 5.8), warm-started from the previous iteration, with
-  lower bounds on the velocity/acceleration/sign length scales
-  (``DEFAULT_LENGTHSCALE_BOUNDS``). ``objective="loo"`` gives the paper's choice.
+* Emission by leave-window-out: mu_t, Sigma_t come from a GP trained on its samples
+  *outside* t - window .. t + window (``window`` samples each side, default 5 at 20
+  Hz), not on all other samples; with plain leave-one-out a block predicts itself
+  from its neighbours in time. All windows come from one factorisation per GP
+  (``GaussianProcess.predict_excluding``, block-inverse formula). ``MultimodalSEM``
+  excludes the window only for a mode's own members (``exclude_all=True``: for
+  every sample).
+* Labels are drawn as a whole sequence per sweep by FFBS (``learning.sem``); single-
+  site Gibbs (``sampler="gibbs"``, disturbance model) is kept to compare mixing.
+* GP hyperparameters maximise the log marginal likelihood of the partition (R&W eq.
+  5.8; paper Sec. IV-C uses leave-one-out, ``objective="loo"`` or ``gp_options``),
+  warm-started, re-optimised during the first ``hyper_refit_iters`` iterations
+  (default ``burn_in``) and only refactorised afterwards, with lower bounds on the
+  velocity/acceleration/sign length scales (``DEFAULT_LENGTHSCALE_BOUNDS``).
 * sigma_d (a standard deviation, N m) maximises the full Gaussian log likelihood of
   the perturbed-labelled residuals, sum_t log N(r_t; 0, Sigma_t + sigma_d^2), a 1-D
-  bounded search (paper Sec. V-A, eq. (24), has only the quadratic term, whose maximiser is
-  sigma_d -> infinity; the log-determinant term is needed).
-* Several chains start from different labels (all nominal, a residual threshold,
-  random blocks); the chain with the highest mean complete-data objective
-  log p(tau, w | Theta) = sum_t log p(tau_t | w_t, Theta) + log p(w) over its
-  post-burn-in iterations is kept. No ground truth is used.
+  bounded search (paper Sec. V-A, eq. (24), has only the quadratic term, whose
+  maximiser is sigma_d -> infinity; the log-determinant term is needed).
+* Several chains from different labels; the engine keeps the one with the highest
+  mean complete-data objective. Disturbance starts: all nominal, a residual
+  threshold, random blocks. K-mode starts (``init="both"``): (1) "residual", a 1-D
+  k-means of the leave-window-out residuals of one all-data GP (fails when the
+  residual changes sign with the state, e.g. a gravity difference on a sweep through
+  theta = 0); (2) "linear", a sticky mixture of K linear regressions on [1, z] run by
+  the same engine (``LinearModeEmissions``), best of 8 random-segment starts; a
+  linear model cannot fit the wrong partitions a GP can. ``n_restarts`` adds chains
+  from random time segments.
+* K modes: a mode whose partition drops below ``min_mode_samples`` keeps its previous
+  GP; after fitting, modes are ordered by ascending mean of y over the final
+  partition (labels_, membership_, gps_ and trace_ use that order); final labels are
+  the argmax of ``membership_`` and the GPs are refitted on that partition.
 
 Samples are assumed consecutive in time at a uniform rate (the time prior and the
-window are in samples).
-
-Measured separation rates with the defaults, the cases that still fail and the
-alternatives tried (single-site Gibbs, the leave-one-out objective): docs/learning.md.
+window are in samples). Measured separation rates, recoveries, the cases that still
+fail and the alternatives tried: docs/learning.md.
 """
 from __future__ import annotations
 
-import contextlib
 import math
-from dataclasses import dataclass
+from dataclasses import KW_ONLY, dataclass, replace
 from typing import Sequence
 
 import numpy as np
 from scipy.optimize import minimize_scalar
 from scipy.stats import median_abs_deviation
 
+from . import sem
 from .gp import GaussianProcess
 from .hyperparameters import Hyperparameters
-
-try:  # optional: installed with scikit-learn, not a hard dependency
-    from threadpoolctl import threadpool_limits as _threadpool_limits
-except ImportError:  # pragma: no cover
-    _threadpool_limits = None
+from .sem import (ChainSummary, SEMIteration, ffbs_k_state, ffbs_two_state,
+                  gauss_loglik, gibbs_two_state)
 
 __all__ = [
     "DisturbanceSEM",
+    "MultimodalSEM",
+    "NominalDisturbanceEmissions",
+    "ModeEmissions",
+    "LinearModeEmissions",
     "SEMIteration",
+    "KModeIteration",
     "ChainSummary",
     "window_exclusions",
     "leave_window_out",
+    "ffbs_k_state",
     "ffbs_two_state",
     "gibbs_two_state",
     "robust_scale",
     "INITIALISATIONS",
+    "INITS",
 ]
 
 INITIALISATIONS = ("all_nominal", "threshold", "random_blocks")
-_LOG_2PI = math.log(2.0 * math.pi)
-
-
-@dataclass(frozen=True)
-class SEMIteration:
-    """State of one chain after one SEM iteration.
-
-    ``labels`` are the labels the parameters were fitted on (1 = perturbed);
-    ``log_likelihood`` the complete-data objective log p(tau, w | Theta) for them;
-    ``hyperparameters`` the nominal GP's (standardised units): lengthscale tuple,
-    sigma_y, sigma_n; ``sigma_d`` in N m (standard deviation); ``flip_rate`` the
-    fraction of labels the following sweep changed.
-    """
-
-    chain: int
-    iteration: int
-    labels: np.ndarray
-    log_likelihood: float
-    hyperparameters: dict
-    sigma_d: float
-    n_perturbed: int
-    flip_rate: float
-
-
-@dataclass(frozen=True)
-class ChainSummary:
-    """One chain: its initialisation, mean post-burn-in objective and mixing."""
-
-    chain: int
-    init: str
-    objective: float
-    n_perturbed: int
-    mean_flip_rate: float
-    selected: bool
-
+#: K-mode initialisations: residual k-means, sticky linear-regression mixture, or both.
+INITS = ("residual", "linear", "both")
+#: The K-mode iteration record is the engine's one record.
+KModeIteration = SEMIteration
 
 #: MAD -> standard deviation of a normal distribution, rounded as the results were
 #: computed; scipy's scale="normal" (1/Phi^-1(3/4)) would move them (docs/learning.md).
@@ -142,66 +131,35 @@ def leave_window_out(gp: GaussianProcess, X: np.ndarray, nominal: np.ndarray,
     return gp.predict_excluding(X, window_exclusions(nominal, window), include_noise=True)
 
 
-def _gauss_loglik(r: np.ndarray, var: np.ndarray) -> np.ndarray:
-    return -0.5 * (_LOG_2PI + np.log(var) + r * r / var)
+def _make_gp(options: dict | None, feature_names, sigma_n_floor: float,
+             start: Hyperparameters | None, **fixed) -> GaussianProcess:
+    """Unfitted GP from ``options`` (``gp_options``) with defaults for feature names
+    and the sigma_n floor, starting at ``start``; ``fixed`` may not be in options."""
+    opts = dict(options or {})
+    opts.setdefault("feature_names", feature_names)
+    opts.setdefault("sigma_n_bounds", (float(sigma_n_floor), 10.0))
+    if start is not None:
+        opts.update(start.as_kwargs())
+    return GaussianProcess(**fixed, **opts)
 
 
-def _log_prior(labels: np.ndarray, pi: float) -> float:
-    same = int(np.count_nonzero(labels[1:] == labels[:-1]))
-    return math.log(0.5) + same * math.log(pi) + (labels.shape[0] - 1 - same) * math.log1p(-pi)
+def _gp_record(gp: GaussianProcess) -> tuple:
+    return tuple(float(v) for v in gp.lengthscale_), gp.sigma_y_, gp.sigma_n_
 
 
-def ffbs_two_state(ll0: np.ndarray, ll1: np.ndarray, pi: float,
-                   rng: np.random.Generator) -> np.ndarray:
-    """Draw a label sequence from p(w | emissions) of a two-state Markov chain with
-    stay probability ``pi`` (forward filtering, backward sampling; scaled forward
-    recursion, Rabiner 1989)."""
-    m = np.maximum(ll0, ll1)
-    e0 = np.exp(ll0 - m).tolist()
-    e1 = np.exp(ll1 - m).tolist()
-    n = len(e0)
-    q = 1.0 - pi
-    f0 = [0.0] * n
-    f1 = [0.0] * n
-    a, b = 0.5 * e0[0], 0.5 * e1[0]
-    s = a + b
-    f0[0], f1[0] = a / s, b / s
-    for t in range(1, n):
-        p0, p1 = f0[t - 1], f1[t - 1]
-        a = e0[t] * (pi * p0 + q * p1)
-        b = e1[t] * (q * p0 + pi * p1)
-        s = a + b
-        f0[t], f1[t] = a / s, b / s
-    u = rng.random(n).tolist()
-    w = [0] * n
-    w[n - 1] = 1 if u[n - 1] < f1[n - 1] else 0
-    for t in range(n - 2, -1, -1):
-        if w[t + 1] == 1:
-            a, b = f0[t] * q, f1[t] * pi
-        else:
-            a, b = f0[t] * pi, f1[t] * q
-        w[t] = 1 if u[t] * (a + b) < b else 0
-    return np.array(w, dtype=np.int8)
+# ------------------------------------------------------------- disturbance
+def _fit_sigma_d(r, var, bounds, current):
+    """sigma_d (N m) maximising sum_t log N(r_t; 0, var_t + sigma_d^2) in ``bounds``
+    (paper Sec. V-A, with the log-determinant term); ``current`` without residuals."""
+    if r.shape[0] == 0:
+        return current
+    lo, hi = math.log(bounds[0]), math.log(bounds[1])
 
+    def nll(log_sd):
+        return -float(np.sum(gauss_loglik(r, var + math.exp(2.0 * log_sd))))
 
-def gibbs_two_state(labels: np.ndarray, ll0: np.ndarray, ll1: np.ndarray, pi: float,
-                    rng: np.random.Generator) -> np.ndarray:
-    """One single-site Gibbs sweep (paper Sec. IV-B, eq. (15)) over the two-state chain with
-    emissions held fixed for the sweep."""
-    w = labels.astype(np.int8).tolist()
-    n = len(w)
-    lp, lq = math.log(pi), math.log1p(-pi)
-    d = (ll1 - ll0).tolist()
-    u = rng.random(n).tolist()
-    for t in range(n):
-        logit = d[t]
-        if t > 0:
-            logit += (lp - lq) if w[t - 1] == 1 else (lq - lp)
-        if t < n - 1:
-            logit += (lp - lq) if w[t + 1] == 1 else (lq - lp)
-        p1 = 1.0 / (1.0 + math.exp(-logit)) if logit > -700 else 0.0
-        w[t] = 1 if u[t] < p1 else 0
-    return np.array(w, dtype=np.int8)
+    res = minimize_scalar(nll, bounds=(lo, hi), method="bounded", options={"xatol": 1e-3})
+    return float(math.exp(res.x))
 
 
 def _random_blocks(n: int, window: int, rng: np.random.Generator) -> np.ndarray:
@@ -214,10 +172,51 @@ def _random_blocks(n: int, window: int, rng: np.random.Generator) -> np.ndarray:
     return w
 
 
+class NominalDisturbanceEmissions:
+    """Emission model of paper Sec. V, eq. (22): one nominal GP on the label-0
+    samples, the perturbed state (1) adds sigma_d^2 to its leave-window-out variance.
+
+    ``fit_gp(X, y, start, optimise, rng)`` fits the nominal GP; hyperparameters are
+    re-optimised while ``iteration < refit_iters``; sigma_d is refitted every
+    iteration in ``sd_bounds``. A draw leaving fewer than ``min_nominal`` nominal
+    samples is refused.
+    """
+
+    n_states = 2
+    perturbed_state = 1
+
+    def __init__(self, X, y, fit_gp, hyper: Hyperparameters, sigma_d: float, *,
+                 sd_bounds, window: int, refit_iters: int, min_nominal: int) -> None:
+        self.X, self.y, self.fit_gp = X, y, fit_gp
+        self.hyper, self.sigma_d, self.gp = hyper, float(sigma_d), None
+        self.sd_bounds, self.window = sd_bounds, int(window)
+        self.refit_iters, self.min_nominal = int(refit_iters), int(min_nominal)
+
+    def fit(self, labels, iteration, rng):
+        nom = labels == 0
+        self.gp = self.fit_gp(self.X[nom], self.y[nom], self.hyper,
+                              iteration < self.refit_iters, rng)
+        self.hyper = self.gp.hyperparameters_
+        mu, var = leave_window_out(self.gp, self.X, nom, self.window)
+        r = self.y - mu
+        pert = ~nom
+        sd = self.sigma_d = _fit_sigma_d(r[pert], var[pert], self.sd_bounds, self.sigma_d)
+        return np.column_stack([gauss_loglik(r, var), gauss_loglik(r, var + sd * sd)])
+
+    def accept(self, labels) -> bool:
+        return int(np.count_nonzero(labels == 0)) >= self.min_nominal
+
+    def parameters(self) -> dict:
+        ls, sy, sn = _gp_record(self.gp)
+        return {"hyperparameters": {"lengthscale": ls, "sigma_y": sy, "sigma_n": sn},
+                "sigma_d": self.sigma_d}
+
+
+@dataclass(eq=False)
 class DisturbanceSEM:
     """Stochastic EM separation of perturbed samples (paper Sec. V), see module doc.
 
-    Parameters
+    Parameters (keyword only)
     ----------
     pi : float
         Stay probability of the label time prior (paper Sec. IV-B, eq. (16)), in
@@ -242,173 +241,79 @@ class DisturbanceSEM:
     hyper_refit_iters : int or None
         Re-optimise the nominal GP's hyperparameters in the first this many
         iterations of each chain (None: ``burn_in``); later iterations keep them
-        and only refactorise on the new nominal set, so after burn-in the kernel
-        hyperparameters are fixed (sigma_d is still refitted every iteration).
+        and only refactorise on the new nominal set (sigma_d is still refitted).
     hyper_max_samples : int
         Hyperparameters are optimised on a random subset of at most this many
         samples of the partition (seeded); the emissions always use the whole
         nominal set. Keeps large datasets (n ~ 1000) tractable.
+    blas_threads : int or None
+        BLAS threads during ``fit`` (``sem.blas_limit``; None leaves the setting).
     sigma_n_floor : float
         Lower bound on the nominal GP's sigma_n in standardised units (x std(tau);
         0.02 is about 0.01 N m on the rig), unless ``gp_options`` sets
-        ``sigma_n_bounds``. It keeps unmodelled detail (Stribeck friction at
-        reversals) from being flagged as perturbation; measurements:
-        docs/learning.md.
-    blas_threads : int or None
-        BLAS threads during ``fit`` (via threadpoolctl when installed; None leaves
-        the process setting). The matrices are small (n ~ 300), so 1 is faster
-        than more (docs/learning.md).
+        ``sigma_n_bounds``; keeps unmodelled detail (Stribeck friction at
+        reversals) from being flagged as perturbation (docs/learning.md).
     feature_names : sequence of str, optional
     random_state : int or numpy.random.Generator
     """
 
-    def __init__(
-        self,
-        *,
-        pi: float = 0.95,
-        window: int = 5,
-        n_iter: int = 24,
-        burn_in: int = 12,
-        inits: Sequence[str] = INITIALISATIONS,
-        sampler: str = "ffbs",
-        threshold_c: float = 2.5,
-        sigma_d_bounds: tuple[float, float] | None = None,
-        objective: str = "marginal",
-        gp_options: dict | None = None,
-        hyper_max_iter: int = 15,
-        hyper_refit_iters: int | None = None,
-        hyper_max_samples: int = 400,
-        blas_threads: int | None = 1,
-        sigma_n_floor: float = 0.02,
-        feature_names: Sequence[str] | None = None,
-        random_state=0,
-    ) -> None:
-        self.pi = pi
-        self.window = window
-        self.n_iter = n_iter
-        self.burn_in = burn_in
-        self.inits = inits
-        self.sampler = sampler
-        self.threshold_c = threshold_c
-        self.sigma_d_bounds = sigma_d_bounds
-        self.objective = objective
-        self.gp_options = gp_options
-        self.hyper_max_iter = hyper_max_iter
-        self.hyper_refit_iters = hyper_refit_iters
-        self.hyper_max_samples = hyper_max_samples
-        self.blas_threads = blas_threads
-        self.sigma_n_floor = sigma_n_floor
-        self.feature_names = feature_names
-        self.random_state = random_state
+    _: KW_ONLY
+    pi: float = 0.95
+    window: int = 5
+    n_iter: int = 24
+    burn_in: int = 12
+    inits: Sequence[str] = INITIALISATIONS
+    sampler: str = "ffbs"
+    threshold_c: float = 2.5
+    sigma_d_bounds: tuple[float, float] | None = None
+    objective: str = "marginal"
+    gp_options: dict | None = None
+    hyper_max_iter: int = 15
+    hyper_refit_iters: int | None = None
+    hyper_max_samples: int = 400
+    blas_threads: int | None = 1
+    sigma_n_floor: float = 0.02
+    feature_names: Sequence[str] | None = None
+    random_state: object = 0
 
     def _validate(self, X, y):
         if not (0.5 < float(self.pi) < 1.0):
             raise ValueError(f"pi must lie in (0.5, 1), got {self.pi!r}; 0.95 (the default) suits 20 Hz data")
-        if int(self.window) < 0:
-            raise ValueError(f"window must be >= 0 samples, got {self.window!r}")
-        if not (0 <= int(self.burn_in) < int(self.n_iter)):
-            raise ValueError(
-                f"need 0 <= burn_in < n_iter, got burn_in={self.burn_in}, n_iter={self.n_iter}"
-            )
-        if self.sampler not in ("ffbs", "gibbs"):
+        sem.check_chain_settings(self.window, self.n_iter, self.burn_in)
+        if self.sampler not in sem.SAMPLERS:
             raise ValueError(f"sampler must be 'ffbs' or 'gibbs', got {self.sampler!r}")
         bad = [s for s in self.inits if s not in INITIALISATIONS]
         if bad or len(self.inits) == 0:
             raise ValueError(f"inits must be a non-empty subset of {INITIALISATIONS}, got {self.inits!r}")
-        X = np.asarray(X, dtype=float)
-        y = np.asarray(y, dtype=float)
-        if X.ndim != 2 or y.ndim != 1 or X.shape[0] != y.shape[0]:
-            raise ValueError(f"X must be (n, d) and y (n,), got {X.shape} and {y.shape}")
+        X, y = sem.check_data(X, y, "X must be (n, d) and y (n,)")
         min_n = 4 * (2 * int(self.window) + 1)
         if X.shape[0] < min_n:
             raise ValueError(
                 f"{X.shape[0]} samples are too few for window={self.window}; need at least "
                 f"{min_n} (or reduce window)"
             )
-        if not (np.all(np.isfinite(X)) and np.all(np.isfinite(y))):
-            raise ValueError("X and y must be finite; remove NaN/inf samples first")
         return X, y
-
-    def _make_gp(self, start: Hyperparameters | None, optimise: bool,
-                 max_iter: int) -> GaussianProcess:
-        opts = dict(self.gp_options or {})
-        opts.setdefault("feature_names", self.feature_names)
-        opts.setdefault("sigma_n_bounds", (float(self.sigma_n_floor), 10.0))
-        if start is not None:
-            opts.update(start.as_kwargs())
-        return GaussianProcess(objective=self.objective,
-                               optimizer="L-BFGS-B" if optimise else None,
-                               max_iter=max_iter, **opts)
 
     def _fit_gp(self, X, y, start: Hyperparameters | None, optimise: bool, max_iter: int,
                 rng: np.random.Generator) -> GaussianProcess:
         """Nominal GP on (X, y) from hyperparameters ``start`` (None: GP defaults):
         optimised (on at most ``hyper_max_samples`` random samples) when
         ``optimise``, else kept."""
-        n = X.shape[0]
-        cap = int(self.hyper_max_samples)
+        def make(start, optimise):
+            return _make_gp(self.gp_options, self.feature_names, self.sigma_n_floor, start,
+                            objective=self.objective, max_iter=max_iter,
+                            optimizer="L-BFGS-B" if optimise else None)
+        n, cap = X.shape[0], int(self.hyper_max_samples)
         if not optimise or n <= cap:
-            return self._make_gp(start, optimise, max_iter).fit(X, y)
+            return make(start, optimise).fit(X, y)
         sub = np.sort(rng.choice(n, size=cap, replace=False))
-        g = self._make_gp(start, True, max_iter).fit(X[sub], y[sub])
+        g = make(start, True).fit(X[sub], y[sub])
         # carry the physical hyperparameters over to the full set's scalers
         xs = X.std(axis=0)
         xs[xs <= 0] = 1.0
         ys = float(y.std()) or 1.0
         hp = g.hyperparameters_.rescaled(g.x_scale_ / xs, g.y_scale_ / ys)
-        return self._make_gp(hp, False, max_iter).fit(X, y)
-
-    def _fit_sigma_d(self, r, var, bounds, current):
-        if r.shape[0] == 0:
-            return current
-        lo, hi = math.log(bounds[0]), math.log(bounds[1])
-
-        def nll(log_sd):
-            return -float(np.sum(_gauss_loglik(r, var + math.exp(2.0 * log_sd))))
-
-        res = minimize_scalar(nll, bounds=(lo, hi), method="bounded",
-                              options={"xatol": 1e-3})
-        return float(math.exp(res.x))
-
-    def _run_chain(self, chain, init_labels, init_name, X, y, hyper0, sd0,
-                   sd_bounds, rng, min_nominal):
-        n, d = X.shape
-        labels = init_labels.astype(np.int8).copy()
-        hyper = hyper0
-        sd = sd0
-        trace = []
-        samples = []
-        objectives = []
-        refit_iters = int(self.burn_in if self.hyper_refit_iters is None else self.hyper_refit_iters)
-        for it in range(int(self.n_iter)):
-            nom = labels == 0
-            gp = self._fit_gp(X[nom], y[nom], hyper, it < refit_iters,
-                              int(self.hyper_max_iter), rng)
-            hyper = gp.hyperparameters_
-            mu, var = leave_window_out(gp, X, nom, int(self.window))
-            r = y - mu
-            pert = ~nom
-            sd = self._fit_sigma_d(r[pert], var[pert], sd_bounds, sd)
-            ll0 = _gauss_loglik(r, var)
-            ll1 = _gauss_loglik(r, var + sd * sd)
-            obj = float(np.sum(np.where(pert, ll1, ll0)) + _log_prior(labels, self.pi))
-            if self.sampler == "ffbs":
-                new = ffbs_two_state(ll0, ll1, float(self.pi), rng)
-            else:
-                new = gibbs_two_state(labels, ll0, ll1, float(self.pi), rng)
-            if np.count_nonzero(new == 0) < min_nominal:
-                new = labels.copy()  # reject a draw leaving too few nominal samples
-            flip = float(np.mean(new != labels))
-            trace.append(SEMIteration(
-                chain=chain, iteration=it, labels=labels.copy(), log_likelihood=obj,
-                hyperparameters={"lengthscale": tuple(float(v) for v in gp.lengthscale_),
-                                 "sigma_y": gp.sigma_y_, "sigma_n": gp.sigma_n_},
-                sigma_d=sd, n_perturbed=int(np.count_nonzero(labels)), flip_rate=flip))
-            if it >= int(self.burn_in):
-                samples.append(new)
-                objectives.append(obj)
-            labels = new
-        return trace, np.mean(samples, axis=0), float(np.mean(objectives)), hyper, sd
+        return make(hp, False).fit(X, y)
 
     def fit(self, X, y) -> "DisturbanceSEM":
         """Separate perturbed samples of ``X`` (n, d) (feature units, time-ordered)
@@ -421,15 +326,32 @@ class DisturbanceSEM:
         ChainSummary), ``best_chain_``, ``initial_gp_`` (all-data GP).
         """
         X, y = self._validate(X, y)
-        if self.blas_threads is not None and _threadpool_limits is not None:
-            limit = _threadpool_limits(limits=int(self.blas_threads), user_api="blas")
-        else:
-            limit = contextlib.nullcontext()
-        with limit:
+        with sem.blas_limit(self.blas_threads):
             return self._fit(X, y)
 
+    def _sd_bounds(self, y, s_rob):
+        if self.sigma_d_bounds is None:
+            y_sd = max(float(np.std(y)), 1e-12)
+            return (2.0 * s_rob, max(10.0 * y_sd, 4.0 * s_rob))
+        sd_bounds = (float(self.sigma_d_bounds[0]), float(self.sigma_d_bounds[1]))
+        if not (0 < sd_bounds[0] < sd_bounds[1] < np.inf):
+            raise ValueError(
+                f"sigma_d_bounds must be (low, high) in N m with 0 < low < high, got "
+                f"{self.sigma_d_bounds!r}"
+            )
+        return sd_bounds
+
+    def _starts(self, n, thr, rng):
+        for name in self.inits:  # lazily: random blocks draw after the previous chain
+            if name == "all_nominal":
+                yield name, np.zeros(n, np.int8)
+            elif name == "threshold":
+                yield name, thr
+            else:
+                yield name, _random_blocks(n, max(int(self.window), 1), rng)
+
     def _fit(self, X: np.ndarray, y: np.ndarray) -> "DisturbanceSEM":
-        n, d = X.shape
+        n = X.shape[0]
         rng = np.random.default_rng(self.random_state)
         window = int(self.window)
         # shared start: one GP on all samples, its leave-window-out residuals
@@ -437,54 +359,359 @@ class DisturbanceSEM:
         mu, var = leave_window_out(gp_all, X, np.ones(n, bool), window)
         r = y - mu
         s_rob = max(robust_scale(r), 1e-6 * max(float(np.std(y)), 1e-12))
-        if self.sigma_d_bounds is None:
-            y_sd = max(float(np.std(y)), 1e-12)
-            sd_bounds = (2.0 * s_rob, max(10.0 * y_sd, 4.0 * s_rob))
-        else:
-            sd_bounds = (float(self.sigma_d_bounds[0]), float(self.sigma_d_bounds[1]))
-            if not (0 < sd_bounds[0] < sd_bounds[1] < np.inf):
-                raise ValueError(
-                    f"sigma_d_bounds must be (low, high) in N m with 0 < low < high, got "
-                    f"{self.sigma_d_bounds!r}"
-                )
+        sd_bounds = self._sd_bounds(y, s_rob)
         thr = (np.abs(r - np.median(r)) > float(self.threshold_c) * s_rob).astype(np.int8)
         sd0 = float(np.std(r[thr == 1])) if np.count_nonzero(thr) > 1 else 5.0 * s_rob
         sd0 = float(np.clip(sd0, *sd_bounds))
         min_nominal = max(2 * (2 * window + 1), n // 4)
-        trace, results = [], []
-        for c, name in enumerate(self.inits):
-            if name == "all_nominal":
-                init = np.zeros(n, np.int8)
-            elif name == "threshold":
-                init = thr
-            else:
-                init = _random_blocks(n, max(window, 1), rng)
-            ctrace, memb, obj, hp, sd = self._run_chain(
-                c, init, name, X, y, gp_all.hyperparameters_, sd0, sd_bounds, rng, min_nominal)
-            trace.extend(ctrace)
-            results.append((name, memb, obj, hp, sd, ctrace))
-        best = int(np.argmax([res[2] for res in results]))
-        name, memb, obj, hp, sd, ctrace = results[best]
+        refit = int(self.burn_in if self.hyper_refit_iters is None else self.hyper_refit_iters)
+
+        def fit_gp(Xs, ys, start, optimise, rng):
+            return self._fit_gp(Xs, ys, start, optimise, int(self.hyper_max_iter), rng)
+
+        def make_model(chain):
+            return NominalDisturbanceEmissions(
+                X, y, fit_gp, gp_all.hyperparameters_, sd0, sd_bounds=sd_bounds,
+                window=window, refit_iters=refit, min_nominal=min_nominal)
+        results = sem.run_chains(self._starts(n, thr, rng), make_model, n_iter=self.n_iter,
+                                 burn_in=self.burn_in, pi=float(self.pi), rng=rng,
+                                 sampler=self.sampler)
+        self._finish(X, y, results, rng, min_nominal, sd_bounds)
+        self.sigma_d_bounds_ = sd_bounds
+        self.initial_gp_ = gp_all
+        self.residual_scale_ = s_rob
+        return self
+
+    def _finish(self, X, y, results, rng, min_nominal, sd_bounds) -> None:
+        """Fitted state from the best chain: labels by membership > 1/2 (all nominal
+        if too few nominal), nominal GP and sigma_d refitted on them."""
+        best = sem.best_chain(results)
+        res = results[best]
+        memb = np.ascontiguousarray(res.membership[:, 1])
         labels = (memb > 0.5).astype(np.int8)
         if np.count_nonzero(labels == 0) < min_nominal:
-            labels = np.zeros(n, np.int8)
+            labels = np.zeros(X.shape[0], np.int8)
         nom = labels == 0
-        gp = self._fit_gp(X[nom], y[nom], hp, True, 200, rng)
-        mu, var = leave_window_out(gp, X, nom, window)
-        sd = self._fit_sigma_d((y - mu)[~nom], var[~nom], sd_bounds, sd)
-        self.chains_ = tuple(
-            ChainSummary(chain=c, init=res[0], objective=res[2],
-                         n_perturbed=int(np.count_nonzero(res[1] > 0.5)),
-                         mean_flip_rate=float(np.mean([it.flip_rate for it in res[5][int(self.burn_in):]])),
-                         selected=(c == best))
-            for c, res in enumerate(results))
+        gp = self._fit_gp(X[nom], y[nom], res.model.hyper, True, 200, rng)
+        mu, var = leave_window_out(gp, X, nom, int(self.window))
+        sd = _fit_sigma_d((y - mu)[~nom], var[~nom], sd_bounds, res.model.sigma_d)
+        self.chains_ = sem.summarise_chains(results, best, self.burn_in)
         self.best_chain_ = best
         self.labels_ = labels
         self.membership_ = memb
         self.gp_ = gp
         self.sigma_d_ = float(sd)
-        self.sigma_d_bounds_ = sd_bounds
-        self.trace_ = tuple(trace)
+        self.trace_ = tuple(it for r in results for it in r.trace)
+
+
+# ------------------------------------------------------------------ K modes
+class ModeEmissions:
+    """Emission model of paper Sec. IV-A, eqs. (8)-(9): one GP per mode on its
+    partition, log N(tau_t; mu_t^k, Sigma_t^k) leave-window-out for mode members
+    (``exclude_all``: for every sample). Hyperparameters are re-optimised while
+    ``iteration < refit_iters`` (``fit_gp(X, y, start, optimise)``); a mode with fewer
+    than ``min_mode`` samples keeps its previous GP and training mask.
+    """
+
+    perturbed_state = None
+
+    def __init__(self, X, y, K: int, fit_gp, hyper: Hyperparameters, *, window: int,
+                 refit_iters: int, min_mode: int, exclude_all: bool = False) -> None:
+        self.X, self.y, self.n_states, self.fit_gp = X, y, int(K), fit_gp
+        self.gps, self.masks = [None] * self.n_states, [None] * self.n_states
+        self.hps = [hyper] * self.n_states  # immutable: shared until a mode is refitted
+        self.window, self.refit_iters = int(window), int(refit_iters)
+        self.min_mode, self.exclude_all = int(min_mode), bool(exclude_all)
+
+    def fit(self, labels, iteration, rng):
+        for k in range(self.n_states):
+            m = labels == k
+            if np.count_nonzero(m) >= self.min_mode or self.gps[k] is None:
+                if np.count_nonzero(m) < 2:  # cannot happen after a valid init
+                    raise RuntimeError("mode without samples and without a previous GP")
+                self.gps[k] = self.fit_gp(self.X[m], self.y[m], self.hps[k],
+                                          iteration < self.refit_iters)
+                self.masks[k] = m
+                self.hps[k] = self.gps[k].hyperparameters_
+        return self.loglik()
+
+    def loglik(self) -> np.ndarray:
+        """(n, K) log emission densities of the current GPs."""
+        ll = np.empty((self.X.shape[0], self.n_states))
+        for k, (gp, m) in enumerate(zip(self.gps, self.masks)):
+            ex = window_exclusions(m, self.window)
+            if not self.exclude_all:
+                ex[~m] = -1
+            mu, var = gp.predict_excluding(self.X, ex, include_noise=True)
+            ll[:, k] = gauss_loglik(self.y - mu, var)
+        return ll
+
+    def accept(self, labels) -> bool:
+        return True
+
+    def parameters(self) -> dict:
+        return {"hyperparameters": tuple(_gp_record(g) for g in self.gps)}
+
+
+class LinearModeEmissions:
+    """K linear regressions tau ~ N(beta_k^T [1, z], v_k) (z the standardised inputs),
+    OLS per mode on its partition (all samples for a mode too small to fit): the
+    emission model of the "linear" K-mode start."""
+
+    perturbed_state = None
+
+    def __init__(self, X, y, K: int) -> None:
+        n = X.shape[0]
+        sd = X.std(axis=0)
+        sd[sd <= 0] = 1.0
+        self.Phi = np.column_stack([np.ones(n), (X - X.mean(axis=0)) / sd])
+        self.y, self.n_states = y, int(K)
+
+    def fit(self, labels, iteration, rng):
+        n, p = self.Phi.shape
+        ll = np.empty((n, self.n_states))
+        for k in range(self.n_states):
+            m = labels == k
+            if np.count_nonzero(m) < p + 2:
+                m = np.ones(n, bool)
+            beta = np.linalg.lstsq(self.Phi[m], self.y[m], rcond=None)[0]
+            r = self.y - self.Phi @ beta
+            v = max(float(np.mean(r[m] ** 2)), 1e-12 * max(float(np.var(self.y)), 1e-300))
+            ll[:, k] = gauss_loglik(r, v)
+        return ll
+
+    def accept(self, labels) -> bool:
+        return True
+
+    def parameters(self) -> dict:
+        return {"hyperparameters": ()}
+
+
+def _kmeans_1d(r: np.ndarray, K: int, n_iter: int = 50) -> np.ndarray:
+    """Lloyd's k-means on a 1-D array from quantile centres (deterministic)."""
+    c = np.quantile(r, (np.arange(K) + 0.5) / K)
+    lab = np.zeros(r.shape[0], dtype=np.int64)
+    for _ in range(n_iter):
+        lab_new = np.argmin(np.abs(r[:, None] - c[None, :]), axis=1)
+        for k in range(K):
+            if np.any(lab_new == k):
+                c[k] = r[lab_new == k].mean()
+        if np.array_equal(lab_new, lab):
+            break
+        lab = lab_new
+    return lab
+
+
+def _random_segments(n: int, K: int, window: int, rng: np.random.Generator) -> np.ndarray:
+    """Random contiguous segments of 4-16 windows, each given a mode different from
+    the previous segment's (restart initialisation)."""
+    lab = np.empty(n, dtype=np.int64)
+    t, k = 0, int(rng.integers(0, K))
+    while t < n:
+        L = int(rng.integers(4 * window, 16 * window + 1))
+        lab[t:t + L] = k
+        t += L
+        k = (k + 1 + int(rng.integers(0, K - 1))) % K
+    return lab
+
+
+def _linear_mixture_labels(X, y, K, pi, rng, min_mode, window, n_starts=8, n_iter=15):
+    """Labels of the sticky linear-regression mixture (``LinearModeEmissions``) run by
+    the engine for ``n_iter`` iterations from each of ``n_starts`` random-segment
+    starts: the last draw of the start with the best last objective (each mode at
+    least ``min_mode`` samples), or None."""
+    best_obj, best = -np.inf, None
+    for s in range(int(n_starts)):
+        res = sem.run_chain(LinearModeEmissions(X, y, K), _random_segments(len(y), K, window, rng),
+                            chain=s, init="linear", n_iter=n_iter, burn_in=n_iter - 1,
+                            pi=pi, rng=rng)
+        obj = res.trace[-1].log_likelihood
+        if obj > best_obj and np.min(np.bincount(res.labels, minlength=K)) >= min_mode:
+            best_obj, best = obj, res.labels.copy()
+    return best
+
+
+@dataclass(eq=False)
+class MultimodalSEM:
+    """K-mode inverse-dynamics model with one GP per mode (paper Sec. IV), see module doc.
+
+    Parameters
+    ----------
+    n_modes : int >= 2
+        Number of dynamic modes K (the only positional parameter).
+    pi : float in (1/K, 1)
+        Stay probability of the time prior (paper Sec. IV-B).
+    window : int >= 0
+        Leave-window-out half width in samples.
+    n_iter, burn_in : int
+        SEM iterations and how many are discarded before ``membership_`` is averaged.
+    random_state : int or numpy.random.Generator
+    gp_options : dict, optional
+        Extra keyword arguments of ``GaussianProcess`` (bounds, objective, ...). A
+        lower bound sigma_n >= 0.02 (standardised) is used unless
+        ``sigma_n_bounds`` is given (as in DisturbanceSEM).
+    hyper_refit_iters : int or None
+        Iterations in which hyperparameters are re-optimised (None: ``burn_in``).
+    feature_names : sequence of str, optional
+        Input column names (default length-scale bounds by name).
+    min_mode_samples : int >= 2
+        A mode with fewer samples keeps its previous GP.
+    hyper_max_iter : int
+        L-BFGS-B iterations per warm-started refit.
+    init : "residual", "linear" or "both"
+        Start chain(s): 1-D k-means on the residual of an all-data GP, the labels of
+        a sticky mixture of linear regressions, or one chain from each (default).
+    n_restarts : int >= 0
+        Extra chains started from random time blocks.
+    exclude_all : bool
+        Apply the window exclusion to every sample, not only mode members.
+    blas_threads : int or None
+        BLAS threads during ``fit`` (``sem.blas_limit``; None leaves the setting).
+    """
+
+    n_modes: int = 2
+    _: KW_ONLY
+    pi: float = 0.95
+    window: int = 5
+    n_iter: int = 24
+    burn_in: int = 12
+    random_state: object = 0
+    gp_options: dict | None = None
+    hyper_refit_iters: int | None = None
+    feature_names: Sequence[str] | None = None
+    min_mode_samples: int = 10
+    hyper_max_iter: int = 15
+    init: str = "both"
+    n_restarts: int = 0
+    exclude_all: bool = False
+    blas_threads: int | None = 1
+
+    def _validate(self, X, y):
+        K = self.n_modes
+        if isinstance(K, bool) or not isinstance(K, (int, np.integer)) or K < 2:
+            raise ValueError(f"n_modes must be an integer >= 2, got {K!r}")
+        K = int(K)
+        sem.check_pi(self.pi, K)
+        sem.check_chain_settings(self.window, self.n_iter, self.burn_in)
+        if int(self.min_mode_samples) < 2:
+            raise ValueError(f"min_mode_samples must be >= 2, got {self.min_mode_samples!r}")
+        if self.init not in INITS:
+            raise ValueError(f"init must be one of {INITS}, got {self.init!r}")
+        if int(self.n_restarts) < 0:
+            raise ValueError(f"n_restarts must be >= 0, got {self.n_restarts!r}")
+        X, y = sem.check_data(X, y, "X must be (n, d) and y (n,) with the same n")
+        per_mode = max(int(self.min_mode_samples), 2 * (2 * int(self.window) + 1))
+        if X.shape[0] < K * per_mode:
+            raise ValueError(
+                f"{X.shape[0]} samples are too few for n_modes={K}, window={self.window}, "
+                f"min_mode_samples={self.min_mode_samples}; need at least {K * per_mode} "
+                "(n_modes x max(min_mode_samples, 2 (2 window + 1)))"
+            )
+        return X, y, K
+
+    def _fit_gp(self, X, y, start: Hyperparameters | None, optimise: bool,
+                max_iter: int) -> GaussianProcess:
+        """GP on (X, y) from hyperparameters ``start`` (None: the GP defaults),
+        optimised when ``optimise`` else kept."""
+        opts = dict(self.gp_options or {}, optimizer="L-BFGS-B" if optimise else None,
+                    max_iter=int(max_iter))
+        return _make_gp(opts, self.feature_names, 0.02, start).fit(X, y)
+
+    def fit(self, X, y) -> "MultimodalSEM":
+        """Fit K modes to time-ordered ``X`` (n, d) (feature units) and ``y`` = tau (n,)
+        (N m). Returns self.
+
+        Fitted attributes: ``labels_`` (n,) in 0..K-1 (modes ordered by ascending mean
+        of y), ``membership_`` (n, K) label frequencies of the post-burn-in draws of
+        the kept chain, ``gps_`` (tuple of GaussianProcess, one per mode, fitted on the
+        final partition), ``trace_`` (tuple of SEMIteration, all chains), ``chains_``
+        (tuple of ChainSummary), ``n_modes_``, ``best_chain_``, ``chain_objectives_``
+        (mean post-burn-in objective per chain), ``mode_means_`` (mean y per mode),
+        ``initial_gp_``.
+        """
+        X, y, K = self._validate(X, y)
+        with sem.blas_limit(self.blas_threads):
+            return self._fit(X, y, K)
+
+    def _initial_labels(self, X, y, K):
+        n = X.shape[0]
+        gp_all = self._fit_gp(X, y, None, True, 200)
+        mu, _ = leave_window_out(gp_all, X, np.ones(n, bool), int(self.window))
+        r = y - mu
+        lab = _kmeans_1d(r, K)
+        if np.min(np.bincount(lab, minlength=K)) < int(self.min_mode_samples):
+            lab = np.minimum((np.argsort(np.argsort(r)) * K) // n, K - 1)
+        return gp_all, lab
+
+    def _starts(self, X, y, K, init, rng) -> list:
+        n, minm, w = X.shape[0], int(self.min_mode_samples), max(int(self.window), 1)
+        starts = [] if self.init == "linear" else [("residual", init)]
+        if self.init in ("linear", "both"):
+            lin = _linear_mixture_labels(X, y, K, float(self.pi), rng, minm, w)
+            starts.append(("linear", init if lin is None else lin))
+        for _ in range(int(self.n_restarts)):
+            lab = _random_segments(n, K, w, rng)
+            if np.min(np.bincount(lab, minlength=K)) < minm:
+                lab = np.minimum((np.arange(n) * K) // n, K - 1)
+            starts.append(("restart", lab.astype(np.int64)))
+        return starts
+
+    def _fit(self, X, y, K):
+        rng = np.random.default_rng(self.random_state)
+        gp_all, init = self._initial_labels(X, y, K)
+        refit = int(self.burn_in if self.hyper_refit_iters is None else self.hyper_refit_iters)
+
+        def fit_gp(Xs, ys, start, optimise):
+            return self._fit_gp(Xs, ys, start, optimise, int(self.hyper_max_iter))
+
+        def make_model(chain):
+            return ModeEmissions(X, y, K, fit_gp, gp_all.hyperparameters_, window=self.window,
+                                 refit_iters=refit, min_mode=self.min_mode_samples,
+                                 exclude_all=self.exclude_all)
+        results = sem.run_chains(self._starts(X, y, K, init, rng), make_model,
+                                 n_iter=self.n_iter, burn_in=self.burn_in,
+                                 pi=float(self.pi), rng=rng)
+        self._finish(X, y, K, results)
         self.initial_gp_ = gp_all
-        self.residual_scale_ = s_rob
         return self
+
+    def _finish(self, X, y, K, results) -> None:
+        """Fitted state from the best chain: labels by argmax membership, GPs refitted
+        on that partition (a too-small mode keeps its chain GP), modes ordered by
+        ascending mean of y (label switching) everywhere."""
+        best = sem.best_chain(results)
+        res = results[best]
+        labels = np.argmax(res.membership, axis=1)
+        final = []
+        for k in range(K):
+            m = labels == k
+            if np.count_nonzero(m) >= int(self.min_mode_samples):
+                final.append(self._fit_gp(X[m], y[m], res.model.hps[k], True, 200))
+            else:
+                final.append(res.model.gps[k])
+        means = [float(np.mean(y[labels == k])) if np.any(labels == k)
+                 else float(np.mean(final[k].y_train_)) for k in range(K)]
+        order = np.argsort(means, kind="stable")  # order[new] = old
+        inv = np.empty(K, dtype=np.int64)
+        inv[order] = np.arange(K)  # inv[old] = new
+        self.trace_ = tuple(
+            replace(r, labels=inv[r.labels], counts=tuple(r.counts[o] for o in order),
+                    hyperparameters=tuple(r.hyperparameters[o] for o in order))
+            for res_c in results for r in res_c.trace)
+        self.chains_ = sem.summarise_chains(results, best, self.burn_in)
+        self.n_modes_ = K
+        self.labels_ = inv[labels]
+        self.membership_ = res.membership[:, order]
+        self.gps_ = tuple(final[o] for o in order)
+        self.best_chain_ = best
+        self.chain_objectives_ = tuple(r.objective for r in results)
+        self.mode_means_ = tuple(means[o] for o in order)
+
+    def predict(self, X, mode: int, return_var: bool = False):
+        """Posterior mean (N m) of mode ``mode``'s GP at ``X``; with ``return_var=True``
+        the tuple (mean, variance (N m^2))."""
+        if not hasattr(self, "gps_"):
+            raise ValueError("this MultimodalSEM is not fitted yet; call fit(X, y) first")
+        if not (0 <= int(mode) < self.n_modes_):
+            raise ValueError(f"mode must be in 0..{self.n_modes_ - 1}, got {mode!r}")
+        return self.gps_[int(mode)].predict(X, return_var=return_var)

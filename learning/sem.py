@@ -1,0 +1,388 @@
+"""The stochastic-EM engine shared by the multimodal estimators (paper Sec. IV-V).
+
+Stochastic EM (paper Sec. IV-A, Celeux & Diebolt 1992) over a time-ordered sequence
+with a latent label w_t in 0..K-1 per sample alternates, in one chain,
+
+1. emissions given labels: an *emission model* refits its parameters Theta on the
+   partition the labels induce (paper Sec. IV-C, eq. (19); Sec. V for the
+   disturbance model) and returns the per-sample log-likelihoods
+   log p(tau_t | w_t = k, Theta), an (n, K) array;
+2. labels by forward filtering, backward sampling (``ffbs_k_state``) under those
+   emissions: an exact draw of the whole sequence from p(w | tau, Theta) (paper Sec.
+   IV-A, eq. (11)) instead of the single-site Gibbs sweep of Sec. IV-B, eq. (15),
+   which is kept (``gibbs_two_state``, K = 2) to compare mixing;
+3. the parameters are refitted on the drawn labels in the next iteration.
+
+The time prior is the sticky chain of paper Sec. IV-B, eq. (16), generalised to K
+states so that each row of the transition matrix sums to one: p(w_0) = 1/K,
+p(w_t | w_{t-1}) = pi if equal else (1 - pi)/(K - 1) (for K = 2 the paper's pi and
+1 - pi). Several chains start from different labels; the one with the highest mean
+complete-data objective log p(tau, w | Theta) = sum_t log p(tau_t | w_t, Theta) +
+log p(w) over its post-burn-in iterations is kept (``best_chain``). No ground truth
+is used.
+
+An emission model is any object with the ``EmissionModel`` protocol; the estimators
+in ``learning.multimodal`` (``DisturbanceSEM``, ``MultimodalSEM``) are built from
+one each. Measurements behind the defaults: docs/learning.md.
+"""
+from __future__ import annotations
+
+import contextlib
+import math
+from dataclasses import dataclass
+from typing import Callable, Iterable, Protocol, runtime_checkable
+
+import numpy as np
+
+try:  # optional: installed with scikit-learn, not a hard dependency
+    from threadpoolctl import threadpool_limits as _threadpool_limits
+except ImportError:  # pragma: no cover
+    _threadpool_limits = None
+
+__all__ = [
+    "EmissionModel",
+    "SEMIteration",
+    "ChainSummary",
+    "ChainResult",
+    "SAMPLERS",
+    "ffbs_k_state",
+    "ffbs_two_state",
+    "gibbs_two_state",
+    "gauss_loglik",
+    "log_prior",
+    "complete_data_objective",
+    "check_pi",
+    "check_chain_settings",
+    "check_data",
+    "run_chain",
+    "run_chains",
+    "best_chain",
+    "summarise_chains",
+    "blas_limit",
+]
+
+SAMPLERS = ("ffbs", "gibbs")
+_LOG_2PI = math.log(2.0 * math.pi)
+
+
+@runtime_checkable
+class EmissionModel(Protocol):
+    """What the chain runner needs of a model (one instance per chain).
+
+    ``n_states`` is K; ``perturbed_state`` the index of the perturbed state (paper
+    Sec. V) or None. ``fit(labels, iteration, rng)`` refits the parameters on the
+    partition of ``labels`` (n,) and returns log p(tau_t | w_t = k) as (n, K);
+    ``accept(labels)`` says whether a drawn sequence may be kept (else the chain keeps
+    its labels); ``parameters()`` gives the fields ``hyperparameters`` and
+    ``sigma_d`` of the iteration record.
+    """
+
+    n_states: int
+    perturbed_state: int | None
+
+    def fit(self, labels: np.ndarray, iteration: int,
+            rng: np.random.Generator) -> np.ndarray: ...
+
+    def accept(self, labels: np.ndarray) -> bool: ...
+
+    def parameters(self) -> dict: ...
+
+
+@dataclass(frozen=True)
+class SEMIteration:
+    """State of one chain after one SEM iteration.
+
+    ``labels`` are the labels the parameters were fitted on; ``log_likelihood`` the
+    complete-data objective log p(tau, w | Theta) for them; ``counts`` the samples per
+    state; ``hyperparameters`` the emission model's GP hyperparameters (standardised
+    units: a dict lengthscale tuple, sigma_y, sigma_n for the disturbance model, a
+    tuple of (lengthscale, sigma_y, sigma_n) per mode for K modes); ``flip_rate`` the
+    fraction of labels the following draw changed; ``sigma_d`` (N m, standard
+    deviation) and ``n_perturbed`` only for a model with a perturbed state (else None).
+    """
+
+    chain: int
+    iteration: int
+    labels: np.ndarray
+    log_likelihood: float
+    hyperparameters: object
+    flip_rate: float
+    counts: tuple = ()
+    sigma_d: float | None = None
+    n_perturbed: int | None = None
+
+
+@dataclass(frozen=True)
+class ChainSummary:
+    """One chain: its initialisation, mean post-burn-in objective and mixing;
+    ``n_perturbed`` (samples with P(perturbed) > 1/2) is None without a perturbed state."""
+
+    chain: int
+    init: str
+    objective: float
+    n_perturbed: int | None
+    mean_flip_rate: float
+    selected: bool
+
+
+@dataclass(frozen=True)
+class ChainResult:
+    """What ``run_chain`` returns: the ``trace``, ``membership`` (n, K) (label
+    frequencies of the post-burn-in draws), ``objective`` (their mean complete-data
+    objective), the last drawn ``labels`` and the ``model`` in its final state."""
+
+    chain: int
+    init: str
+    trace: tuple
+    membership: np.ndarray
+    objective: float
+    labels: np.ndarray
+    model: EmissionModel
+
+
+# --------------------------------------------------------------------- checks
+def check_pi(pi: float, K: int) -> float:
+    """``pi`` as a float in (1/K, 1), else ValueError (stay beats any one switch)."""
+    pi = float(pi)
+    if not (1.0 / K < pi < 1.0):
+        raise ValueError(
+            f"pi must lie in (1/K, 1) = ({1.0 / K:.4g}, 1) for K={K} modes, got {pi!r}; "
+            "it is the probability of staying in the same mode from one sample to the "
+            "next (0.95 suits 20 Hz data)"
+        )
+    return pi
+
+
+def check_chain_settings(window, n_iter, burn_in) -> None:
+    """ValueError unless window >= 0 and 0 <= burn_in < n_iter."""
+    if int(window) < 0:
+        raise ValueError(f"window must be >= 0 samples, got {window!r}")
+    if not (0 <= int(burn_in) < int(n_iter)):
+        raise ValueError(f"need 0 <= burn_in < n_iter, got burn_in={burn_in}, n_iter={n_iter}")
+
+
+def check_data(X, y, shape_message: str):
+    """(X, y) as float arrays, (n, d) and (n,), finite; else ValueError."""
+    X = np.asarray(X, dtype=float)
+    y = np.asarray(y, dtype=float)
+    if X.ndim != 2 or y.ndim != 1 or X.shape[0] != y.shape[0]:
+        raise ValueError(f"{shape_message}, got {X.shape} and {y.shape}")
+    if not (np.all(np.isfinite(X)) and np.all(np.isfinite(y))):
+        raise ValueError("X and y must be finite; remove NaN/inf samples first")
+    return X, y
+
+
+def blas_limit(threads: int | None):
+    """Context limiting BLAS to ``threads`` (threadpoolctl when installed; None: no
+    limit). The matrices are small (n ~ 300), so one thread is faster (docs/learning.md)."""
+    if threads is not None and _threadpool_limits is not None:
+        return _threadpool_limits(limits=int(threads), user_api="blas")
+    return contextlib.nullcontext()
+
+
+# ---------------------------------------------------------------- likelihoods
+def gauss_loglik(r: np.ndarray, var: np.ndarray) -> np.ndarray:
+    """log N(r; 0, var) elementwise."""
+    return -0.5 * (_LOG_2PI + np.log(var) + r * r / var)
+
+
+def log_prior(labels: np.ndarray, K: int, pi: float) -> float:
+    """log p(w) of the sticky K-state chain (paper Sec. IV-B, eq. (16), K states)."""
+    labels = np.asarray(labels)
+    same = int(np.count_nonzero(labels[1:] == labels[:-1]))
+    move = math.log1p(-pi) - math.log(K - 1)
+    return -math.log(K) + same * math.log(pi) + (labels.shape[0] - 1 - same) * move
+
+
+def complete_data_objective(loglik: np.ndarray, labels: np.ndarray, pi: float) -> float:
+    """log p(tau, w | Theta) = sum_t loglik[t, w_t] + log p(w) (paper Sec. IV-A)."""
+    n, K = loglik.shape
+    return float(np.sum(loglik[np.arange(n), labels]) + log_prior(labels, K, pi))
+
+
+# ------------------------------------------------------------------- samplers
+def _forward(ll: np.ndarray, pi: float):
+    """Scaled forward recursion (Rabiner 1989): filtered p(w_t | tau_0..t) as lists,
+    and the log normaliser log sum_w p(tau | w) p(w)."""
+    n, K = ll.shape
+    m = ll.max(axis=1)
+    e = np.exp(ll - m[:, None]).tolist()
+    move = (1.0 - pi) / (K - 1)
+    A = [[pi if j == k else move for j in range(K)] for k in range(K)]  # A[k][j]: j -> k
+    a = [(1.0 / K) * v for v in e[0]]
+    f, log_s = [], []
+    for t in range(n):
+        if t:
+            p = f[t - 1]
+            a = []
+            for k in range(K):
+                acc = 0.0
+                for j in range(K):
+                    acc += p[j] * A[k][j]
+                a.append(e[t][k] * acc)
+        s = 0.0
+        for v in a:
+            s += v
+        f.append([v / s for v in a])
+        log_s.append(math.log(s))
+    return f, float(np.sum(m) + math.fsum(log_s))
+
+
+def _backward(f, pi: float, u) -> list:
+    """One backward-sampling pass: w_t ~ f_t(j) A[j, w_{t+1}], from the uniforms
+    ``u`` (n,); state K-1 takes the lowest slice of each draw, state 0 the rest."""
+    n, K = len(f), len(f[0])
+    move = (1.0 - pi) / (K - 1)
+    w = [0] * n
+    c = 0.0
+    for k in range(K - 1, 0, -1):  # the filtered p(w_{n-1}) sums to one
+        c += f[n - 1][k]
+        if u[n - 1] < c:
+            w[n - 1] = k
+            break
+    for t in range(n - 2, -1, -1):
+        g = [f[t][j] * (pi if j == w[t + 1] else move) for j in range(K)]
+        tot = 0.0
+        for v in g:
+            tot += v
+        thr, c = u[t] * tot, 0.0
+        for k in range(K - 1, 0, -1):
+            c += g[k]
+            if thr < c:
+                w[t] = k
+                break
+    return w
+
+
+def _ffbs(ll: np.ndarray, pi: float, rng: np.random.Generator, size: int | None):
+    f, logZ = _forward(ll, pi)
+    n = ll.shape[0]
+    S = 1 if size is None else int(size)
+    u = rng.random(n if size is None else (S, n)).tolist()
+    rows = [u] if size is None else u
+    w = np.array([_backward(f, pi, row) for row in rows], dtype=np.int64)
+    return (w[0] if size is None else w), logZ
+
+
+def ffbs_k_state(loglik, pi: float, rng, return_logZ: bool = False, size: int | None = None):
+    """Draw labels w (n,) in 0..K-1 from p(w | emissions) of the K-state sticky chain.
+
+    ``loglik`` (n, K): log p(tau_t | w_t = k). Prior: p(w_0) = 1/K, p(w_t | w_{t-1}) =
+    pi if equal else (1 - pi)/(K - 1) (paper Sec. IV-B generalised to K states).
+    Forward filtering with the emissions scaled by their per-sample maximum and the
+    filtered probabilities normalised at every step (stable for any log scale), then
+    backward sampling w_t ~ a_t(j) A[j, w_{t+1}], an exact draw from p(w | tau) under
+    fixed emissions (paper Sec. IV-A, eq. (11), for fixed Theta). ``size``: number of
+    independent draws from one forward pass, returned as (size, n); None gives one
+    draw (n,). With ``return_logZ`` also returns log sum_w p(tau | w) p(w).
+    """
+    ll = np.asarray(loglik, dtype=float)
+    if ll.ndim != 2 or ll.shape[0] < 1 or ll.shape[1] < 2:
+        raise ValueError(f"loglik must have shape (n >= 1, K >= 2), got {ll.shape}")
+    if not np.all(np.isfinite(ll)):
+        raise ValueError("loglik must be finite")
+    pi = check_pi(pi, ll.shape[1])
+    if size is not None and int(size) < 1:
+        raise ValueError(f"size must be None or >= 1, got {size!r}")
+    rng = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
+    w, logZ = _ffbs(np.ascontiguousarray(ll), pi, rng, size)
+    return (w, logZ) if return_logZ else w
+
+
+def ffbs_two_state(ll0: np.ndarray, ll1: np.ndarray, pi: float,
+                   rng: np.random.Generator) -> np.ndarray:
+    """``ffbs_k_state`` for K = 2 with the emissions as two arrays (any pi in (0, 1));
+    labels as int8."""
+    ll = np.column_stack([np.asarray(ll0, float), np.asarray(ll1, float)])
+    return _ffbs(ll, float(pi), rng, None)[0].astype(np.int8)
+
+
+def gibbs_two_state(labels: np.ndarray, ll0: np.ndarray, ll1: np.ndarray, pi: float,
+                    rng: np.random.Generator) -> np.ndarray:
+    """One single-site Gibbs sweep (paper Sec. IV-B, eq. (15)) over the two-state chain with
+    emissions held fixed for the sweep."""
+    w = labels.astype(np.int8).tolist()
+    n = len(w)
+    lp, lq = math.log(pi), math.log1p(-pi)
+    d = (ll1 - ll0).tolist()
+    u = rng.random(n).tolist()
+    for t in range(n):
+        logit = d[t]
+        if t > 0:
+            logit += (lp - lq) if w[t - 1] == 1 else (lq - lp)
+        if t < n - 1:
+            logit += (lp - lq) if w[t + 1] == 1 else (lq - lp)
+        p1 = 1.0 / (1.0 + math.exp(-logit)) if logit > -700 else 0.0
+        w[t] = 1 if u[t] < p1 else 0
+    return np.array(w, dtype=np.int8)
+
+
+def _draw(ll: np.ndarray, labels: np.ndarray, pi: float, rng, sampler: str) -> np.ndarray:
+    if sampler == "ffbs":
+        return ffbs_k_state(ll, pi, rng)
+    if sampler == "gibbs" and ll.shape[1] == 2:
+        return gibbs_two_state(labels, ll[:, 0], ll[:, 1], pi, rng)
+    raise ValueError(f"sampler must be 'ffbs' or 'gibbs' (K = 2 only), got {sampler!r}")
+
+
+# --------------------------------------------------------------------- chains
+def _record(model: EmissionModel, chain: int, it: int, labels, obj: float,
+            flip: float) -> SEMIteration:
+    counts = tuple(int(v) for v in np.bincount(labels, minlength=model.n_states))
+    ps = model.perturbed_state
+    return SEMIteration(chain=chain, iteration=it, labels=labels.copy(), log_likelihood=obj,
+                        flip_rate=flip, counts=counts,
+                        n_perturbed=None if ps is None else counts[ps], **model.parameters())
+
+
+def run_chain(model: EmissionModel, labels, *, chain: int, init: str, n_iter: int,
+              burn_in: int, pi: float, rng: np.random.Generator,
+              sampler: str = "ffbs") -> ChainResult:
+    """One SEM chain from ``labels``: per iteration (emissions given labels) ->
+    (objective of the labels) -> (labels by ``sampler``); a draw ``model.accept``
+    refuses keeps the labels. Membership and objective average the draws and
+    objectives of the iterations from ``burn_in`` on."""
+    labels = np.array(labels, copy=True)
+    n, K = labels.shape[0], int(model.n_states)
+    trace, objs, freq = [], [], np.zeros((n, K))
+    for it in range(int(n_iter)):
+        ll = model.fit(labels, it, rng)
+        obj = complete_data_objective(ll, labels, pi)
+        new = _draw(ll, labels, pi, rng, sampler).astype(labels.dtype, copy=False)
+        if not model.accept(new):
+            new = labels.copy()
+        trace.append(_record(model, chain, it, labels, obj, float(np.mean(new != labels))))
+        if it >= int(burn_in):
+            freq[np.arange(n), new] += 1.0
+            objs.append(obj)
+        labels = new
+    return ChainResult(chain=chain, init=init, trace=tuple(trace),
+                       membership=freq / (int(n_iter) - int(burn_in)),
+                       objective=float(np.mean(objs)), labels=labels, model=model)
+
+
+def run_chains(starts: Iterable[tuple[str, np.ndarray]],
+               make_model: Callable[[int], EmissionModel], **settings) -> list[ChainResult]:
+    """``run_chain`` once per (init name, labels) of ``starts`` (taken lazily, so a
+    start may draw from the shared generator after the previous chain ran), each with
+    a new model ``make_model(chain)``; ``settings`` go to ``run_chain``."""
+    return [run_chain(make_model(c), labels, chain=c, init=name, **settings)
+            for c, (name, labels) in enumerate(starts)]
+
+
+def best_chain(results: Iterable[ChainResult]) -> int:
+    """Index of the chain with the highest mean post-burn-in complete-data objective."""
+    return int(np.argmax([res.objective for res in results]))
+
+
+def summarise_chains(results, best: int, burn_in: int) -> tuple[ChainSummary, ...]:
+    """One ``ChainSummary`` per chain result."""
+    out = []
+    for res in results:
+        ps = res.model.perturbed_state
+        n_pert = None if ps is None else int(np.count_nonzero(res.membership[:, ps] > 0.5))
+        out.append(ChainSummary(
+            chain=res.chain, init=res.init, objective=res.objective, n_perturbed=n_pert,
+            mean_flip_rate=float(np.mean([it.flip_rate for it in res.trace[int(burn_in):]])),
+            selected=(res.chain == best)))
+    return tuple(out)
