@@ -1,0 +1,176 @@
+"""The shared stochastic-EM engine (learning.sem, paper Sec. IV-A/IV-B): the K-state
+FFBS against the two-state recursion it replaced and against enumeration, the
+complete-data objective, the chain runner with a toy emission model, and that both
+estimators run on the engine through the emission-model protocol."""
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from learning import DisturbanceSEM, MultimodalSEM, sem
+from learning.multimodal import (LinearModeEmissions, ModeEmissions,
+                                 NominalDisturbanceEmissions)
+
+
+def _two_state_reference(ll0, ll1, pi, rng):
+    """The two-state FFBS as it stood before the engine (scaled forward recursion,
+    state 1 takes the low slice of each uniform): DisturbanceSEM's draws depend on it."""
+    m = np.maximum(ll0, ll1)
+    e0, e1 = np.exp(ll0 - m).tolist(), np.exp(ll1 - m).tolist()
+    n, q = len(e0), 1.0 - pi
+    f0, f1 = [0.0] * n, [0.0] * n
+    a, b = 0.5 * e0[0], 0.5 * e1[0]
+    f0[0], f1[0] = a / (a + b), b / (a + b)
+    for t in range(1, n):
+        a = e0[t] * (pi * f0[t - 1] + q * f1[t - 1])
+        b = e1[t] * (q * f0[t - 1] + pi * f1[t - 1])
+        f0[t], f1[t] = a / (a + b), b / (a + b)
+    u = rng.random(n).tolist()
+    w = [0] * n
+    w[n - 1] = 1 if u[n - 1] < f1[n - 1] else 0
+    for t in range(n - 2, -1, -1):
+        a, b = (f0[t] * q, f1[t] * pi) if w[t + 1] == 1 else (f0[t] * pi, f1[t] * q)
+        w[t] = 1 if u[t] * (a + b) < b else 0
+    return np.array(w, dtype=np.int8)
+
+
+def test_k2_ffbs_equals_two_state_recursion():
+    rng = np.random.default_rng(5)
+    for trial in range(50):
+        n = int(rng.integers(1, 300))
+        ll = np.column_stack([rng.normal(0, 3, n), rng.normal(-1, 3, n)])
+        pi = float(rng.uniform(0.51, 0.999))
+        ref = _two_state_reference(ll[:, 0], ll[:, 1], pi, np.random.default_rng(trial))
+        k = sem.ffbs_k_state(ll, pi, np.random.default_rng(trial))
+        two = sem.ffbs_two_state(ll[:, 0], ll[:, 1], pi, np.random.default_rng(trial))
+        np.testing.assert_array_equal(k, ref)
+        np.testing.assert_array_equal(two, ref)
+        assert two.dtype == np.int8 and k.dtype.kind == "i"
+
+
+def test_k2_ffbs_matches_enumeration(exact_marginals):
+    rng = np.random.default_rng(2)
+    ll = rng.normal(0.0, 1.5, size=(7, 2))
+    marg, logZ = exact_marginals(ll, 0.8)
+    W, lz = sem.ffbs_k_state(ll, 0.8, np.random.default_rng(0), size=20000,
+                             return_logZ=True)
+    assert lz == pytest.approx(logZ, abs=1e-9)
+    np.testing.assert_allclose(np.mean(W == 1, axis=0), marg[:, 1], atol=0.02)
+
+
+def test_objective_matches_direct_sum():
+    rng = np.random.default_rng(0)
+    n, K, pi = 9, 3, 0.7
+    ll = rng.normal(size=(n, K))
+    w = rng.integers(0, K, n)
+    logA = np.full((K, K), math.log((1 - pi) / (K - 1)))
+    np.fill_diagonal(logA, math.log(pi))
+    direct = -math.log(K) + ll[np.arange(n), w].sum() + logA[w[:-1], w[1:]].sum()
+    assert sem.complete_data_objective(ll, w, pi) == pytest.approx(direct, abs=1e-12)
+    # K = 2 is the paper's two-state prior: log 1/2 + same log pi + switches log(1 - pi)
+    w2 = w % 2
+    same = int(np.sum(w2[1:] == w2[:-1]))
+    assert sem.log_prior(w2, 2, 0.9) == (math.log(0.5) + same * math.log(0.9)
+                                         + (n - 1 - same) * math.log1p(-0.9))
+
+
+class _FixedGaussians:
+    """Toy emission model: state k emits N(k, 1); fit only counts its calls."""
+
+    perturbed_state = None
+
+    def __init__(self, y, K):
+        self.y, self.n_states, self.calls = y, K, 0
+
+    def fit(self, labels, iteration, rng):
+        self.calls += 1
+        k = np.arange(self.n_states)[None, :]
+        return -0.5 * (math.log(2 * math.pi) + (self.y[:, None] - k) ** 2)
+
+    def accept(self, labels):
+        return True
+
+    def parameters(self):
+        return {"hyperparameters": ()}
+
+
+def test_chain_runner_with_a_toy_emission_model():
+    truth = (np.arange(300) // 60) % 3
+    y = truth + 0.3 * np.random.default_rng(0).standard_normal(300)
+    model = _FixedGaussians(y, 3)
+    assert isinstance(model, sem.EmissionModel)
+    res = sem.run_chain(model, np.zeros(300, np.int64), chain=0, init="zeros", n_iter=6,
+                        burn_in=2, pi=0.95, rng=np.random.default_rng(0))
+    assert model.calls == 6 and len(res.trace) == 6
+    assert res.membership.shape == (300, 3)
+    np.testing.assert_allclose(res.membership.sum(axis=1), 1.0)
+    assert np.mean(np.argmax(res.membership, axis=1) == truth) > 0.97
+    assert res.objective == pytest.approx(np.mean([r.log_likelihood for r in res.trace[2:]]))
+    rec = res.trace[0]
+    assert rec.counts == (300, 0, 0) and rec.sigma_d is None and rec.n_perturbed is None
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        rec.iteration = 1
+    assert sem.best_chain([dataclasses.replace(res, objective=v) for v in (1.0, 3.0, 2.0)]) == 1
+
+
+def test_gibbs_needs_two_states():
+    model = _FixedGaussians(np.zeros(30), 3)
+    with pytest.raises(ValueError, match="K = 2 only"):
+        sem.run_chain(model, np.zeros(30, np.int64), chain=0, init="zeros", n_iter=2,
+                      burn_in=1, pi=0.9, rng=np.random.default_rng(0), sampler="gibbs")
+
+
+@pytest.fixture
+def spy(monkeypatch):
+    """Every emission model the engine's chain runner is given."""
+    seen = []
+    run = sem.run_chain
+
+    def record(model, labels, **kw):
+        seen.append(model)
+        return run(model, labels, **kw)
+    monkeypatch.setattr(sem, "run_chain", record)
+    return seen
+
+
+def _check_models(models, cls, n, K):
+    assert models and all(isinstance(m, cls) for m in models)
+    for m in models:
+        assert isinstance(m, sem.EmissionModel) and m.n_states == K
+        ll = m.fit(np.arange(n) * K // n, 0, np.random.default_rng(0))
+        assert ll.shape == (n, K) and np.all(np.isfinite(ll))
+
+
+def test_both_estimators_run_on_the_engine(spy):
+    t = np.arange(240) / 20.0
+    X = np.column_stack([np.sin(t), np.cos(t)])
+    y = np.sin(t) + 0.01 * np.random.default_rng(0).standard_normal(240)
+    y[100:140] += 0.5
+    d = DisturbanceSEM(n_iter=3, burn_in=1, inits=("all_nominal", "threshold")).fit(X, y)
+    assert len(d.chains_) == 2 and len(d.trace_) == 6
+    _check_models(spy, NominalDisturbanceEmissions, 240, 2)
+    spy.clear()
+    m = MultimodalSEM(2, n_iter=3, burn_in=1).fit(X, y)
+    assert len(m.chains_) == len(m.chain_objectives_) == 2
+    assert [c.objective for c in m.chains_] == list(m.chain_objectives_)
+    # the linear-mixture start runs 8 short chains on the engine, then the 2 GP chains
+    _check_models([s for s in spy if isinstance(s, LinearModeEmissions)],
+                  LinearModeEmissions, 240, 2)
+    _check_models(spy[-2:], ModeEmissions, 240, 2)
+    assert len(spy) == 10
+
+
+def test_estimators_are_keyword_configured():
+    with pytest.raises(TypeError):
+        DisturbanceSEM(0.9)
+    with pytest.raises(TypeError):
+        MultimodalSEM(2, 0.9)
+    assert MultimodalSEM(3).n_modes == 3 and DisturbanceSEM(pi=0.9).pi == 0.9
+
+
+def test_k_state_labels_are_all_states():
+    ll = np.log(np.full((5, 4), 0.25))
+    W = sem.ffbs_k_state(ll, 0.3, np.random.default_rng(0), size=4000)
+    assert set(np.unique(W)) == set(range(4))
+    assert W.shape == (4000, 5)
