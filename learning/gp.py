@@ -32,6 +32,7 @@ Sec. IV-C objective).
 from __future__ import annotations
 
 import math
+from dataclasses import KW_ONLY, dataclass
 from typing import Sequence
 
 import numpy as np
@@ -83,6 +84,7 @@ def _check_bounds(b, name: str) -> tuple[float, float]:
     return lo, hi
 
 
+@dataclass(eq=False)
 class GaussianProcess:
     """Exact GP regressor, SE-ARD kernel in R&W convention (see module docstring).
 
@@ -114,36 +116,20 @@ class GaussianProcess:
         Seed for the restarts.
     """
 
-    def __init__(
-        self,
-        lengthscale: float | Sequence[float] = 1.0,
-        sigma_y: float = 1.0,
-        sigma_n: float = 0.1,
-        *,
-        lengthscale_bounds=None,
-        sigma_y_bounds: tuple[float, float] = (1e-2, 1e2),
-        sigma_n_bounds: tuple[float, float] = (1e-3, 1e1),
-        objective: str = "marginal",
-        optimizer: str | None = "L-BFGS-B",
-        n_restarts: int = 0,
-        max_iter: int = 200,
-        jitter: bool = True,
-        feature_names: Sequence[str] | None = None,
-        random_state=None,
-    ) -> None:
-        self.lengthscale = lengthscale
-        self.sigma_y = sigma_y
-        self.sigma_n = sigma_n
-        self.lengthscale_bounds = lengthscale_bounds
-        self.sigma_y_bounds = sigma_y_bounds
-        self.sigma_n_bounds = sigma_n_bounds
-        self.objective = objective
-        self.optimizer = optimizer
-        self.n_restarts = n_restarts
-        self.max_iter = max_iter
-        self.jitter = jitter
-        self.feature_names = feature_names
-        self.random_state = random_state
+    lengthscale: float | Sequence[float] = 1.0
+    sigma_y: float = 1.0
+    sigma_n: float = 0.1
+    _: KW_ONLY
+    lengthscale_bounds: object = None
+    sigma_y_bounds: tuple[float, float] = (1e-2, 1e2)
+    sigma_n_bounds: tuple[float, float] = (1e-3, 1e1)
+    objective: str = "marginal"
+    optimizer: str | None = "L-BFGS-B"
+    n_restarts: int = 0
+    max_iter: int = 200
+    jitter: bool = True
+    feature_names: Sequence[str] | None = None
+    random_state: object = None
 
     # ------------------------------------------------------------------ set-up
     def _resolve_feature_names(self, d: int) -> tuple[str, ...]:
