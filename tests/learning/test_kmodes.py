@@ -1,4 +1,4 @@
-"""K-mode stochastic EM with one GP per mode (learning.kmodes, paper Sec. IV).
+"""K-mode stochastic EM with one GP per mode (learning.multimodal, paper Sec. IV).
 
 Synthetic data: a 1-DOF load whose payload changes mid-run, at 20 Hz,
 
@@ -9,11 +9,13 @@ with J_k = J_arm + m_k r^2 (r = 0.1 m, J_arm + 0.73 r^2 = 7.8e-3 kg m^2 as in
 conftest.py), m_1 = 0.73 kg, m_2 = 1.2 kg (m_3 = 1.7 kg for K = 3), regime blocks of
 3-5 s, theta = 0.7 + 0.6 sin(2 pi t / 4 s) rad (sin(theta) > 0 throughout), and a
 sweep theta = 1.3 sin(2 pi t / 4 s) through 0, where the residual-k-means start alone
-fails (see the initialisation note in learning/kmodes.py). Measured while writing
+fails (see the initialisation note in learning/multimodal.py). Measured while writing
 (defaults, sampler seed = data seed, data seeds 0-4, 360 samples): K = 2 recovery
 1.000 on all 5 (also at noise 0.02 N m), K = 3 1.000 on all 5; sweep K = 2 1.0, 0.997,
 1.0, 1.0, 1.0 and K = 3 1.000 on all 5 (residual start only: 0.50-0.56); about 2 s per
-fit. The assertions leave margin for BLAS rounding across machines.
+fit. Since the one SEM engine the draws differ (docs/learning.md, numerical choices):
+sweep K = 3 seed 1 gave 0.722. The assertions leave margin for BLAS rounding across
+machines.
 """
 import dataclasses
 import itertools
