@@ -5,8 +5,9 @@ gradient, R&W convention), ``hyperparameters`` (the kernel's value object), ``gp
 (exact GP), ``expansions`` (the GP mean as a 1-D expansion for the controllers),
 ``model_io`` (model file), ``sem`` (the stochastic-EM engine: chain runner, K-state
 FFBS, iteration record, best-chain rule), ``multimodal`` (its two estimators:
-perturbation separation and K modes; ``kmodes`` re-exports the latter), ``baselines``, ``metrics``, ``classify`` (one-call front end). The
-measurements behind the defaults: docs/learning.md.
+perturbation separation and K modes; ``kmodes`` re-exports the latter),
+``baselines``, ``metrics``, ``classify`` (one-call front end). The measurements
+behind the defaults: docs/learning.md.
 """
 from .baselines import ResidualThresholdBaseline, SingleGPBaseline
 from .classify import ClassificationResult, classify, sem_hyperparameters
