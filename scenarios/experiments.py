@@ -27,7 +27,7 @@ __all__ = ["RENDER_FEEDFORWARDS", "PASSIVITY_FEEDFORWARDS", "DESIGN_MGR", "ANALY
            "configurations", "check_guards", "RESIDUAL_FEEDFORWARDS", "learned_models", "make_feedforward_for", "guarded", "controller_potential",
            "physical_energy", "overcomp_value", "note_guard", "ExperimentConfig", "experiment_config_from_args",
            "write_models", "RenderRun", "RenderResult", "render_all", "guard_extra", "present_rendering",
-           "SweepConfig", "add_sweep_arguments"]
+           "SweepConfig", "add_sweep_arguments", "rendering_presenter"]
 
 RENDER_FEEDFORWARDS = ("none", "analytic", "gp", "gp-sgn")
 PASSIVITY_FEEDFORWARDS = RENDER_FEEDFORWARDS + ("viscous-overcomp", "coulomb-overcomp")
@@ -335,6 +335,17 @@ def present_rendering(result: RenderResult, out: Path, *, name: str, figure, fig
                    files=dict(figure=figure_file, recording="recording.rrd"), versions=versions())
     write_json(out / "summary.json", summary)
     return summary
+
+
+def rendering_presenter(name: str, figure_file: str, units: dict, figure):
+    """``present(result, out, progress)`` of a rendering experiment: ``figure(result)``
+    into ``figure_file``, the recording and the summary with the config's protocol."""
+    def present(result: RenderResult, out: Path, progress=None) -> dict:
+        return present_rendering(result, out, name=name, figure=figure(result), figure_file=figure_file,
+                                 protocol=result.config.protocol, units=units, progress=progress)
+
+    present.__doc__ = f"Write {figure_file}, recording.rrd and summary.json; returns the summary."
+    return present
 
 
 def guard_extra(result) -> dict:

@@ -10,7 +10,6 @@ from __future__ import annotations
 import argparse
 import sys
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
@@ -20,7 +19,7 @@ from testbed import ProbeDrive, Rig, run
 from .adapter import scenario_main
 from .common import Progress, UsageError
 from .experiments import (RenderResult, SweepConfig, add_sweep_arguments, experiment_config_from_args, impedance,
-                          present_rendering, render_all)
+                          rendering_presenter, render_all)
 
 NAME = "stiffness"
 __all__ = ["NAME", "StiffnessConfig", "run_stiffness", "present", "config_from_args", "add_arguments", "RUN",
@@ -31,6 +30,7 @@ B_IMP = 0.1  # N m s/rad: K_imp = 3.5 with B_imp = 0 is linearly unstable (docs/
 AMPLITUDE = 0.6  # rad about theta_0
 SPEED = 0.2  # rad/s: slow, so inertia and damping stay small against K (theta - theta_0)
 RANGE = 1.5  # rad: the range of motion the sweep must stay inside
+UNITS = dict(stiffness="N m/rad", torque="N m", angle="rad")
 
 
 @dataclass(frozen=True)
@@ -47,6 +47,14 @@ class StiffnessConfig(SweepConfig):
         if abs(self.theta_0) + AMPLITUDE > RANGE:
             raise UsageError(f"--theta-0 {self.theta_0} +- {AMPLITUDE} rad leaves the +-{RANGE} rad range of motion")
         impedance(Rig(self.model), self.K_imp, self.B_imp, self.theta_0, None)  # refuses K_imp >= k_s
+
+    @property
+    def protocol(self) -> dict:
+        """The protocol as the summary states it (SI units)."""
+        return dict(K_imp=self.K_imp, B_imp=self.B_imp, theta_0=self.theta_0, amplitude_rad=AMPLITUDE,
+                    probe_speed_rad_s=SPEED, cycles=self.n_cycles,
+                    metric="slope of tau_ext vs theta, branches by direction of motion fitted apart "
+                           "and averaged; RMS of tau_ext - K (theta - theta_0)")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -104,16 +112,7 @@ def _figure(runs, K_imp, theta_0):
     return fig
 
 
-def present(result: RenderResult, out: Path, progress: Progress | None = None) -> dict:
-    """Write stiffness.png, recording.rrd and summary.json; returns the summary."""
-    cfg = result.config
-    protocol = dict(K_imp=cfg.K_imp, B_imp=cfg.B_imp, theta_0=cfg.theta_0, amplitude_rad=AMPLITUDE,
-                    probe_speed_rad_s=SPEED, cycles=cfg.n_cycles,
-                    metric="slope of tau_ext vs theta, branches by direction of motion fitted apart "
-                           "and averaged; RMS of tau_ext - K (theta - theta_0)")
-    return present_rendering(result, out, name=NAME, figure=_figure(result.runs, cfg.K_imp, cfg.theta_0),
-                             figure_file="stiffness.png", protocol=protocol,
-                             units=dict(stiffness="N m/rad", torque="N m", angle="rad"), progress=progress)
+present = rendering_presenter(NAME, "stiffness.png", UNITS, lambda result: _figure(result.runs, result.config.K_imp, result.config.theta_0))
 
 
 def config_from_args(args: argparse.Namespace) -> StiffnessConfig:

@@ -10,7 +10,6 @@ from __future__ import annotations
 import argparse
 import sys
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
@@ -20,7 +19,7 @@ from testbed import ProbeDrive, Rig, run
 from .adapter import scenario_main
 from .common import Progress, UsageError
 from .experiments import (RenderResult, SweepConfig, add_sweep_arguments, experiment_config_from_args, impedance,
-                          present_rendering, render_all)
+                          rendering_presenter, render_all)
 
 NAME = "zero-impedance"
 __all__ = ["NAME", "ZeroImpedanceConfig", "run_zero_impedance", "present", "config_from_args", "add_arguments",
@@ -29,6 +28,7 @@ __all__ = ["NAME", "ZeroImpedanceConfig", "run_zero_impedance", "present", "conf
 SPEED = 0.5  # rad/s, docs/design.md section 3 (+-0.5 rad/s)
 RANGE = 1.2  # rad: sweeps over +-1.2, inside the +-1.5 range of motion
 SETTLE = 0.3  # s after reaching cruise left out of the metric (the probe coupling's transient)
+UNITS = dict(torque="N m", angle="rad")
 
 
 @dataclass(frozen=True)
@@ -43,6 +43,12 @@ class ZeroImpedanceConfig(SweepConfig):
         if not 0 < self.speed <= 2.0:
             raise UsageError(f"--speed must be in (0, 2] rad/s (faster leaves no constant-velocity stretch "
                              f"over the range), got {self.speed}")
+
+    @property
+    def protocol(self) -> dict:
+        """The protocol as the summary states it (SI units)."""
+        return dict(K_imp=0.0, B_imp=0.0, probe_speed_rad_s=self.speed, range_rad=[-RANGE, RANGE],
+                    cycles=self.n_cycles, settle_s=SETTLE, metric="RMS of tau_ext over constant-velocity stretches (N m)")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -107,14 +113,7 @@ def _figure(runs, speed):
     return fig
 
 
-def present(result: RenderResult, out: Path, progress: Progress | None = None) -> dict:
-    """Write zero_impedance.png, recording.rrd and summary.json; returns the summary."""
-    cfg = result.config
-    protocol = dict(K_imp=0.0, B_imp=0.0, probe_speed_rad_s=cfg.speed, range_rad=[-RANGE, RANGE],
-                    cycles=cfg.n_cycles, settle_s=SETTLE, metric="RMS of tau_ext over constant-velocity stretches (N m)")
-    return present_rendering(result, out, name=NAME, figure=_figure(result.runs, cfg.speed),
-                             figure_file="zero_impedance.png", protocol=protocol,
-                             units=dict(torque="N m", angle="rad"), progress=progress)
+present = rendering_presenter(NAME, "zero_impedance.png", UNITS, lambda result: _figure(result.runs, result.config.speed))
 
 
 def config_from_args(args: argparse.Namespace) -> ZeroImpedanceConfig:
