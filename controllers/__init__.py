@@ -7,7 +7,7 @@ P = tau_ext theta_dot in W flowing into the actuator system, energies in J.
 """
 from .errors import (ControllerError, ExpansionMismatchError, FeatureMismatchError,
                      GainError, SignalError, UnknownFeedforwardError)
-from .feedforward import (FEEDFORWARD_NAMES, AnalyticGravity, CoulombOvercompensation, Feedforward,
+from .feedforward import (FEEDFORWARD_NAMES, AnalyticGravity, CoulombOvercompensation, Feedforward, FeedforwardTable,
                           GPFeedforward, NoFeedforward, TabulatedFeedforward, ViscousOvercompensation,
                           evaluate_feedforward, make_feedforward)
 from .impedance import ImpedanceController, PDPositionController
@@ -21,7 +21,7 @@ from .potential import (erf_potential, expansion_potential, expansion_torque,
 __all__ = [
     "ControllerError", "ExpansionMismatchError", "FeatureMismatchError", "GainError",
     "SignalError", "UnknownFeedforwardError",
-    "FEEDFORWARD_NAMES", "AnalyticGravity", "CoulombOvercompensation", "Feedforward", "GPFeedforward", "TabulatedFeedforward",
+    "FEEDFORWARD_NAMES", "AnalyticGravity", "CoulombOvercompensation", "Feedforward", "FeedforwardTable", "GPFeedforward", "TabulatedFeedforward",
     "NoFeedforward", "ViscousOvercompensation", "evaluate_feedforward",
     "make_feedforward",
     "ImpedanceController", "PDPositionController",

@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import inspect
 import math
+from dataclasses import dataclass
 from typing import Any, Callable, Optional, Protocol, runtime_checkable
 
 import numpy as np
@@ -47,6 +48,7 @@ __all__ = [
     "CoulombOvercompensation",
     "GPFeedforward",
     "TabulatedFeedforward",
+    "FeedforwardTable",
     "FEEDFORWARD_NAMES",
     "make_feedforward",
     "evaluate_feedforward",
@@ -408,6 +410,32 @@ def evaluate_feedforward(ff: Feedforward, theta: np.ndarray,
     return out
 
 
+@dataclass(frozen=True)
+class FeedforwardTable:
+    """The spline table of a ``TabulatedFeedforward``, for a controller outside Python.
+
+    On interval i (grid[i] <= theta < grid[i+1], i = int((theta - lo) * inv_step) truncated,
+    0 <= i < n) tau_ff = ((c[0][i] dx + c[1][i]) dx + c[2][i]) dx + c[3][i], dx =
+    theta - grid[i] (rad -> N m), with c the coefficients of the sign class of
+    theta_dot: +1 above ``sgn_deadband`` rad/s, -1 below minus it, 0 in between (only
+    class 0 when ``use_sgn`` is False).  ``potential``: U (J) at the grid points when
+    the position part has one (tau_ff's class 0 is -dU/dtheta), else None.
+    ``max_table_error``: N m, the worst midpoint error against the exact feedforward.
+    """
+
+    name: str
+    lo: float
+    step: float
+    inv_step: float
+    n: int
+    grid: np.ndarray
+    coefficients: dict
+    use_sgn: bool
+    sgn_deadband: float
+    max_table_error: float
+    potential: Optional[np.ndarray]
+
+
 class TabulatedFeedforward:
     """A GP feedforward evaluated from a cubic-spline table of theta (1 kHz fast path).
 
@@ -488,6 +516,18 @@ class TabulatedFeedforward:
         else:
             return p, 0.0
         return p, ((c[0][i] * dx + c[1][i]) * dx + c[2][i]) * dx + c[3][i] - p
+
+    def table(self) -> FeedforwardTable:
+        """The table as data (read-only arrays), for export to a real-time controller."""
+        grid = np.array(self._grid)
+        coefficients = {s: np.array(c) for s, c in self._tables.items()}
+        potential = None if self.potential is None else np.asarray(self.potential(grid), dtype=float)
+        for a in (grid, potential, *coefficients.values()):
+            if a is not None:
+                a.setflags(write=False)
+        return FeedforwardTable(self.name, self._lo, 1.0 / self._inv_h, self._inv_h, self._n, grid, coefficients,
+                                self.use_sgn,
+                                self.sgn_deadband, self.max_table_error, potential)
 
     def position_part(self, theta: float) -> float:
         """p(theta) from the deadband table (class 0), N m."""

@@ -69,6 +69,10 @@ def main(argv: list[str] | None = None) -> int:
                    help="serve the web viewer on 127.0.0.1 (this machine only) instead of opening a window; "
                         "the default when there is no display")
     sub.add_parser("list", help="list the scenarios")
+    ex = sub.add_parser("export", help="write a learned feedforward as JSON and a C header for a real-time controller")
+    from .export import add_arguments as add_export_arguments
+
+    add_export_arguments(ex)
 
     if argv[:1] == ["run"]:
         if len(argv) < 2 or argv[1] in ("-h", "--help"):
@@ -99,6 +103,15 @@ def main(argv: list[str] | None = None) -> int:
             print(f"sea view: error: no recording at {str(path)!r}", file=sys.stderr)
             return 2
         return _view(path, web=args.web)
+    if args.command == "export":
+        from .export import export
+        try:
+            doc = export(args.model, args.out, args.feedforward)
+        except user_errors() as exc:
+            print(f"sea export: error: {exc}", file=sys.stderr)
+            return 2
+        print(f"sea export: '{doc['name']}' -> {args.out / 'feedforward.json'}, {args.out / 'feedforward.h'}")
+        return 0
     if args.command == "list":
         print("\n".join(SCENARIOS))
         return 0
