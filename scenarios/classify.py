@@ -179,8 +179,13 @@ def _fig5(ds: Dataset, res, path: Path):
         ax[1].plot(ds.t, ds.tau, "o", ms=3, color="0.6", label="no ground truth in this dataset")
     ax[1].set_ylabel("tau [N m]")
     ax[2].plot(ds.t, res.membership, lw=1, label="P(perturbed)")
-    if ds.tau_ext is not None:
-        ax[2].plot(ds.t, np.abs(ds.tau_ext), lw=1, color="k", alpha=0.6, label="|tau_ext| (force sensor) [N m]")
+    ax[2].set_ylabel("P(perturbed)")
+    ax[2].set_ylim(-0.05, 1.05)
+    if ds.tau_ext is not None:  # its own axis: a probability and a torque do not share a scale
+        right = ax[2].twinx()
+        right.plot(ds.t, np.abs(ds.tau_ext), lw=1, color="k", alpha=0.5, label="|tau_ext| (force sensor)")
+        right.set_ylabel("|tau_ext| [N m]")
+        right.legend(fontsize=8, loc="upper left")
     ax[2].set_xlabel("time [s]")
     for a in ax:
         a.grid(alpha=0.3)
@@ -211,7 +216,8 @@ def _fig_model(ds: Dataset, res, title: str, path: Path):
         sd = np.sqrt(var)
         branches.append(mu)
         ax.plot(th, mu, color=c, lw=2, label=f"GP mean, theta_dot = {vel:+.2f} rad/s, theta_ddot = 0")
-        ax.fill_between(th, mu - 2 * sd, mu + 2 * sd, color=c, alpha=0.15)
+        ax.fill_between(th, mu - 2 * sd, mu + 2 * sd, color=c, alpha=0.15,
+                        label=f"+-2 sd of the mean, theta_dot = {vel:+.2f} rad/s")
     ax.plot(th, 0.5 * (branches[0] + branches[1]), "k--", lw=1.5,
             label="branch average: the position-only feedforward 'gp'" if fs == "nominal"
             else "branch average (position only); 'gp-sgn' follows each branch")
