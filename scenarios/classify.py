@@ -229,8 +229,8 @@ def _fig_model(ds: Dataset, res, title: str, path: Path):
     save_figure(fig, path)
 
 
-def _record(path: Path, ds: Dataset, res):
-    rec = Recording("sea-classify")
+def _record(path: Path, ds: Dataset, res, seed: int):
+    rec = Recording("sea-classify", key=f"seed={seed}:{ds.meta.get('seed')}")
     rec.scalars("/theta", ds.t, ds.theta, name="theta")
     rec.scalars("/tau", ds.t, ds.tau, name="tau (spring torque)")
     if ds.tau_ext is not None:
@@ -317,7 +317,7 @@ def present(result: ClassifyResult, out: Path, progress: Progress | None = None)
     _fig_model(ds, result.fits["augmented"],
                "Regressed model, augmented state x = [theta, theta_dot, theta_ddot, sgn(theta_dot)] (paper Fig. 7)",
                out / "fig7_model_augmented.png")
-    _record(out / "recording.rrd", ds, head)
+    _record(out / "recording.rrd", ds, head, cfg.seed)
 
     def conf_dict(labels):
         return None if ds.label is None else confusion(labels, ds.label).as_dict()

@@ -156,7 +156,7 @@ def _figure(traj, samples):
 
 def record(path: Path, traj, samples=None, *, app="sea-identify", extra=None) -> Path:
     """Write recording.rrd: /theta, /tau, /tau_ext time series and the /world view."""
-    rec = Recording(app)
+    rec = Recording(app, key=f"seed={traj.meta.get('seed')}")
     rec.scalars("/theta", traj.t, traj.theta, name="theta")
     rec.scalars("/tau", traj.t, traj.tau_meas, name="spring torque (sensor)")
     rec.scalars("/tau_ext", traj.t, traj.tau_ext, name="tau_ext (force sensor)")

@@ -349,7 +349,7 @@ def _fig_c7(wr, checks, out):
 
 
 def _record(path, runs, walls):
-    rec = Recording("sea-passivity")
+    rec = Recording("sea-passivity", key=f"seed={next(iter(runs.values()))[0].traj.meta.get('seed')}")
     name = "gp" if "gp" in runs else next(iter(runs))
     r = runs[name][0]
     traj, pe = r.traj, r.energy

@@ -57,6 +57,9 @@ __all__ = [
     "to_ns",
 ]
 
+#: Namespace of the recording ids derived from a run's key (uuid5).
+_ID_NAMESPACE = uuid.UUID("6b1f3c2e-9d3a-5e0f-8a57-5ea7e57bed00")
+
 TIMELINE = "sim_time"
 """Name of the Rerun duration timeline all data is logged on."""
 
@@ -122,12 +125,17 @@ class Recording:
     disconnected on exit; nothing is written unless :meth:`save` was called).
     """
 
-    def __init__(self, application_id: str, recording_name: str | None = None) -> None:
+    def __init__(self, application_id: str, recording_name: str | None = None, key: str | None = None) -> None:
         self.application_id = application_id
         self.recording_name = recording_name
+        # the same run (application and key, e.g. its seed) gets the same recording id;
+        # Rerun's blueprint ids and the start-time property stay its own, so two such files
+        # match by `rerun rrd compare`, not byte for byte
+        recording_id = uuid.uuid4() if key is None else uuid.uuid5(_ID_NAMESPACE, f"{application_id}:{key}")
+        self.recording_id = str(recording_id)
         self._rec = rr.RecordingStream(
             application_id=application_id,
-            recording_id=uuid.uuid4(),
+            recording_id=recording_id,
             send_properties=True,
         )
         if recording_name is not None:

@@ -328,3 +328,29 @@ def test_context_manager(tmp_path):
         rec.scalars("/power", np.arange(10) / FS, np.zeros(10))
         out = rec.save(tmp_path / "ctx.rrd")
     assert read_scalars(out, "/power")[1].size == 10
+
+
+def test_same_seed_same_recording_by_rerun_compare(tmp_path):
+    """A scenario's recording id comes from its seed, and the same seed records the same data
+    (``rerun rrd compare``); a different seed does not.  Byte equality is out of reach: Rerun
+    gives blueprints ids of their own and stamps the start time."""
+    from scenarios import identify
+
+    assert Recording("a", key="seed=1").recording_id == Recording("a", key="seed=1").recording_id
+    assert Recording("a", key="seed=1").recording_id != Recording("a", key="seed=2").recording_id
+    cli = _rerun_cli()
+    if cli is None:
+        pytest.skip("rerun CLI not found next to the Python interpreter or on PATH")
+    paths = {}
+    for name, seed in (("a", 3), ("b", 3), ("c", 4)):
+        (tmp_path / name).mkdir()
+        identify.present(identify.run_identify(identify.IdentifyConfig(seed=seed, duration=4.0, passes=1)),
+                         tmp_path / name)
+        paths[name] = str(tmp_path / name / "recording.rrd")
+
+    def compare(x, y):
+        return subprocess.run([cli, "rrd", "compare", "--unordered", paths[x], paths[y]], capture_output=True,
+                              text=True, timeout=120).returncode
+
+    assert compare("a", "b") == 0
+    assert compare("a", "c") != 0
