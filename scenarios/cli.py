@@ -51,8 +51,7 @@ def _view(path: Path, *, web: bool) -> int:
         return 130
 
 
-def main(argv: list[str] | None = None) -> int:
-    argv = list(sys.argv[1:] if argv is None else argv)
+def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="sea", description=(
         "Simulated series-elastic actuator testbed: reproduce Haninger & Tomizuka's "
         "identification, classification and impedance experiments."))
@@ -73,48 +72,68 @@ def main(argv: list[str] | None = None) -> int:
     from .export import add_arguments as add_export_arguments
 
     add_export_arguments(ex)
+    return p
 
-    if argv[:1] == ["run"]:
-        if len(argv) < 2 or argv[1] in ("-h", "--help"):
-            print("usage: sea run SCENARIO [--seed N] [--out DIR] [--quick] ...\n\nscenarios: "
-                  + ", ".join(SCENARIOS) + "\n\n'sea run SCENARIO --help' lists a scenario's options.")
-            return 0 if len(argv) >= 2 else 2
-        try:
-            module = load(argv[1])
-        except UsageError as exc:
-            print(f"sea run: error: {exc}", file=sys.stderr)
-            return 2
-        return run_scenario(module, argv[2:])
+
+def _run(argv: list[str]) -> int:
+    if len(argv) < 1 or argv[0] in ("-h", "--help"):
+        print("usage: sea run SCENARIO [--seed N] [--out DIR] [--quick] ...\n\nscenarios: "
+              + ", ".join(SCENARIOS) + "\n\n'sea run SCENARIO --help' lists a scenario's options.")
+        return 0 if argv else 2
+    try:
+        module = load(argv[0])
+    except UsageError as exc:
+        print(f"sea run: error: {exc}", file=sys.stderr)
+        return 2
+    return run_scenario(module, argv[1:])
+
+
+def _reproduce(args) -> int:
+    from .reproduce import reproduce
+    try:
+        reproduce(args.out, quick=args.quick, seed=args.seed)
+    except user_errors() as exc:
+        print(f"sea reproduce: error: {exc}", file=sys.stderr)
+        return 2
+    except Exception as exc:  # noqa: BLE001
+        print(f"sea reproduce: failed: {type(exc).__name__}: {exc}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def _view_command(args) -> int:
+    path = args.path / "recording.rrd" if args.path.is_dir() else args.path
+    if not path.is_file():
+        print(f"sea view: error: no recording at {str(path)!r}", file=sys.stderr)
+        return 2
+    return _view(path, web=args.web)
+
+
+def _export(args) -> int:
+    from .export import export
+    try:
+        doc = export(args.model, args.out, args.feedforward)
+    except user_errors() as exc:
+        print(f"sea export: error: {exc}", file=sys.stderr)
+        return 2
+    print(f"sea export: '{doc['name']}' -> {args.out / 'feedforward.json'}, {args.out / 'feedforward.h'}")
+    return 0
+
+
+def _list(args) -> int:
+    print("\n".join(SCENARIOS))
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv[:1] == ["run"]:  # a scenario parses its own options
+        return _run(argv[1:])
+    p = _parser()
     args = p.parse_args(argv)
-    if args.command == "reproduce":
-        from .reproduce import reproduce
-        try:
-            reproduce(args.out, quick=args.quick, seed=args.seed)
-        except user_errors() as exc:
-            print(f"sea reproduce: error: {exc}", file=sys.stderr)
-            return 2
-        except Exception as exc:  # noqa: BLE001
-            print(f"sea reproduce: failed: {type(exc).__name__}: {exc}", file=sys.stderr)
-            return 1
-        return 0
-    if args.command == "view":
-        path = args.path / "recording.rrd" if args.path.is_dir() else args.path
-        if not path.is_file():
-            print(f"sea view: error: no recording at {str(path)!r}", file=sys.stderr)
-            return 2
-        return _view(path, web=args.web)
-    if args.command == "export":
-        from .export import export
-        try:
-            doc = export(args.model, args.out, args.feedforward)
-        except user_errors() as exc:
-            print(f"sea export: error: {exc}", file=sys.stderr)
-            return 2
-        print(f"sea export: '{doc['name']}' -> {args.out / 'feedforward.json'}, {args.out / 'feedforward.h'}")
-        return 0
-    if args.command == "list":
-        print("\n".join(SCENARIOS))
-        return 0
+    handlers = {"reproduce": _reproduce, "view": _view_command, "export": _export, "list": _list}
+    if args.command in handlers:
+        return handlers[args.command](args)
     p.print_help()
     return 0 if argv else 2
 
