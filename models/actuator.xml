@@ -76,6 +76,16 @@
         <motor gear="1" ctrlrange="-5 5"/>
       </default>
 
+      <default class="payload">
+        <!-- A payload: a steel disc (radius 0.025 m, 0.024 m thick, on the hinge axis)
+             that a person mounts on the link at 0.10 m from the axis.  Parked off the
+             link it floats where it is (gravcomp 1: a shelf that holds it); mounted, the
+             rig switches gravcomp off and its mount weld on (testbed/payloads.py).  No
+             collisions. -->
+        <geom type="cylinder" size="0.025 0.012" euler="1.5707963 0 0" contype="0" conaffinity="0"
+              group="2" material="steel"/>
+      </default>
+
       <default class="visual">
         <geom group="2"/>
         <default class="on_axis">
@@ -119,7 +129,7 @@
       <inertial pos="0 0 -0.09997" mass="0.729" diaginertia="5.0e-4 5.0e-4 1.0e-4"/>
       <geom name="link" class="visual" type="capsule" fromto="0 0 0 0 0 -0.15" size="0.008"
             material="aluminium"/>
-      <geom name="payload" class="on_axis" pos="0 0 -0.1" size="0.025 0.012" material="steel"/>
+      <geom name="link_weight" class="on_axis" pos="0 0 -0.1" size="0.025 0.012" material="steel"/>
       <geom name="hub" class="on_axis" size="0.015 0.015" material="steel"/>
 
       <!-- Contact pad, rigidly fixed to the link through a 6-axis force/torque sensor at
@@ -136,6 +146,28 @@
         <site name="contact" pos="0 0 0" size="0.006"/>
       </body>
     </body>
+
+    <!-- Payloads: three steel discs of 0.3, 0.6 and 0.9 kg (the default modes are 0,
+         0.3 and 0.6 kg at 0.10 m, docs/design.md section 2; the rig may set other
+         masses at run time, scaling the inertia with the mass).  Each waits on its
+         shelf pose below, out of the link's reach; the diaginertia is that of a solid
+         disc about its centre (kg m^2: across m (3 r^2 + h^2)/12, along the axis
+         m r^2/2). -->
+    <body name="payload_1" pos="-0.25 0 -0.20" gravcomp="1" childclass="payload">
+      <freejoint name="payload_1_joint"/>
+      <inertial pos="0 0 0" mass="0.3" diaginertia="6.128e-05 9.375e-05 6.128e-05"/>
+      <geom name="payload_1_disc"/>
+    </body>
+    <body name="payload_2" pos="-0.32 0 -0.20" gravcomp="1" childclass="payload">
+      <freejoint name="payload_2_joint"/>
+      <inertial pos="0 0 0" mass="0.6" diaginertia="0.0001226 0.0001875 0.0001226"/>
+      <geom name="payload_2_disc"/>
+    </body>
+    <body name="payload_3" pos="-0.39 0 -0.20" gravcomp="1" childclass="payload">
+      <freejoint name="payload_3_joint"/>
+      <inertial pos="0 0 0" mass="0.9" diaginertia="0.0001838 0.0002813 0.0001838"/>
+      <geom name="payload_3_disc"/>
+    </body>
   </worldbody>
 
   <tendon>
@@ -145,6 +177,22 @@
       <joint joint="load_joint" coef="-1"/>
     </fixed>
   </tendon>
+
+  <equality>
+    <!-- Payload mounts: each welds its payload to the link with its centre at 0.10 m
+         from the axis on the link's line (relpose: the load's frame seen from the
+         payload's).  Inactive until the rig mounts the payload (eq_active).  Stiff:
+         time constant 0.002 s (2 physics steps, the least that integrates), critically
+         damped, impedance 0.99-0.999; measured, 0.6 kg at 0.5 rad sags 0.03 mm and
+         the static torque is 0.05 % below the rigid value (0.6 % with MuJoCo's
+         default 0.9-0.95 at 0.004 s, docs/design.md section 2). -->
+    <weld name="payload_1_mount" body1="payload_1" body2="load" relpose="0 0 0.1 1 0 0 0"
+          active="false" solref="0.002 1" solimp="0.99 0.999 0.001"/>
+    <weld name="payload_2_mount" body1="payload_2" body2="load" relpose="0 0 0.1 1 0 0 0"
+          active="false" solref="0.002 1" solimp="0.99 0.999 0.001"/>
+    <weld name="payload_3_mount" body1="payload_3" body2="load" relpose="0 0 0.1 1 0 0 0"
+          active="false" solref="0.002 1" solimp="0.99 0.999 0.001"/>
+  </equality>
 
   <actuator>
     <motor name="motor" class="drive" joint="motor_joint"/>

@@ -20,6 +20,7 @@ from typing import Callable, Protocol, Sequence
 import mujoco
 import numpy as np
 
+from .payloads import PayloadSchedule
 from .perturbation import HandPerturbation, MalletThrow, ProbeDrive, Wall
 from .rig import Rig
 from .sensors import lowpass_coefficient
@@ -83,6 +84,8 @@ class Trajectory:
     friction_level : the load's dry-friction bound at that step (N m)
     probe_theta : the probe's angle when coupled, NaN otherwise (rad)
     mallet_pos : (n, 3) world position of the mallet head in flight, NaN when parked (m)
+    mode : payload mode mounted during each step (int, index into ``meta["payload_masses_kg"]``;
+        all 0 in a run without a payload schedule)
     """
 
     t: np.ndarray
@@ -103,6 +106,7 @@ class Trajectory:
     tau_wall: np.ndarray
     mallet_pos: np.ndarray
     meta: dict = field(default_factory=dict)
+    mode: np.ndarray | None = None
 
     @property
     def dt(self) -> float:
@@ -133,7 +137,8 @@ def compute_n_steps(control_dt: float, physics_dt: float) -> int:
 def run(rig: Rig, controller: Controller, duration: float, *, seed: int = 0,
         theta_init: float = 0.0, theta_dot_init: float = 0.0, hand: HandPerturbation | None = None,
         mallet: Sequence[MalletThrow] = (), probe: ProbeDrive | None = None, wall: Wall | None = None,
-        progress: Callable[[float], None] | None = None, control_dt: float | None = None) -> Trajectory:
+        payloads: PayloadSchedule | None = None, progress: Callable[[float], None] | None = None,
+        control_dt: float | None = None) -> Trajectory:
     """Run ``controller`` on the rig for ``duration`` s from ``theta_init`` rad, ``theta_dot_init`` rad/s.
 
     The motor starts where its spring holds gravity and turns with the load, so the
@@ -150,6 +155,11 @@ def run(rig: Rig, controller: Controller, duration: float, *, seed: int = 0,
         (one angle per control step; must have at least ``duration / dt`` entries).
     wall : a one-sided spring-damper wall at the contact site (``Wall``), one angle
         per control step (NaN: absent); at least ``duration / dt`` entries.
+    payloads : payload changes (``testbed.payloads``): the masses are set, the initial
+        mode mounted before the start and each change made at the first control step
+        at or after its time; ground truth in ``Trajectory.mode``.  The load's dry
+        friction follows the mounted payload's weight (its law's m g r term).  Without
+        one, the rig's current payload setting is used and left as it is.
     progress : called with the completed fraction about every simulated second.
     seed : seeds the torque-sensor noise.
     control_dt : the control period (s), a whole multiple of the model's timestep
@@ -170,7 +180,10 @@ def run(rig: Rig, controller: Controller, duration: float, *, seed: int = 0,
     if not math.isfinite(theta_dot_init):
         raise ValueError(f"theta_dot_init must be finite, got {theta_dot_init!r}")
     noise = rig.config.sensors.torque_noise(n, np.random.default_rng(seed)).tolist()  # floats index fast
-    env = _environment(rig, n, n_sub, hand, mallet, probe, wall)
+    if payloads is not None:
+        rig.payloads.configure(payloads.masses)
+        rig.payloads.mode = payloads.initial
+    env = _environment(rig, n, n_sub, hand, mallet, probe, wall, payloads)
 
     rig.reset(theta_init, theta_dot=theta_dot_init)
     if probe is not None:
@@ -178,8 +191,9 @@ def run(rig: Rig, controller: Controller, duration: float, *, seed: int = 0,
         rig.data.eq_active[rig.ids.probe_eq] = 1
     mujoco.mj_forward(rig.model, rig.data)
     rows, mallet_pos = _loop(rig, controller, n, n_sub, noise, env, progress)
-    trajectory = _trajectory(rig, rows, mallet_pos, env, dt, dict(seed=int(seed), theta_init=float(theta_init),
-                                                                  theta_dot_init=float(theta_dot_init)))
+    meta = dict(seed=int(seed), theta_init=float(theta_init), theta_dot_init=float(theta_dot_init),
+                payload_masses_kg=list(rig.payloads.masses))
+    trajectory = _trajectory(rig, rows, mallet_pos, env, dt, meta)
     if progress is not None:
         progress(1.0)
     return trajectory
@@ -197,17 +211,46 @@ class _Environment:
     mallet_flying: list | None  # per control step: the mallet is out after it
     tau_hand: np.ndarray  # N m per control step (the first physics step's)
     probe_theta: np.ndarray  # rad per control step, NaN without a probe
+    mode: np.ndarray  # payload mode per control step
+    friction_mgr: list  # [N m]: the friction law's m g r now (a payload change sets it)
 
 
-def _environment(rig: Rig, n: int, n_sub: int, hand, mallet, probe, wall) -> _Environment:
+def _environment(rig: Rig, n: int, n_sub: int, hand, mallet, probe, wall, payloads=None) -> _Environment:
     t_physics = np.arange(n * n_sub) * rig.dt
     hand_tau = hand.torque(t_physics) if hand is not None else np.zeros(n * n_sub)
     wall_torque = _wall_hook(wall, n, n_sub * rig.dt) if wall is not None else None
     push = _pad_hook(rig, hand_tau.tolist(), wall_torque) if hand is not None or wall is not None else None
     events, flying = _mallet_schedule(rig, mallet, n, n_sub * rig.dt)
+    rack = rig.payloads
+    friction_mgr = [rig.config.friction.mgr + rack.added_mgr()]
+    if payloads is not None:
+        mode = payloads.mode_at(np.arange(n) * (n_sub * rig.dt))
+        events = _payload_events(rig, mode, friction_mgr, events)
+    else:
+        mode = np.full(n, rack.mode, dtype=np.int64)
     return _Environment(push=push, place_probe=_probe_hook(rig, probe, n) if probe is not None else None,
                         mallet_events=events, mallet_flying=flying, tau_hand=hand_tau[::n_sub][:n],
-                        probe_theta=probe.theta[:n].astype(float) if probe is not None else np.full(n, np.nan))
+                        probe_theta=probe.theta[:n].astype(float) if probe is not None else np.full(n, np.nan),
+                        mode=mode, friction_mgr=friction_mgr)
+
+
+def _payload_events(rig: Rig, mode: np.ndarray, friction_mgr: list, events: list | None) -> list | None:
+    """The mallet's per-step events with a payload change added where ``mode`` changes
+    (both at one step: the mallet's first); the change also sets the friction's m g r."""
+    changes = np.flatnonzero(np.diff(mode)) + 1
+    if len(changes) == 0:
+        return events
+    events = list(events) if events is not None else [None] * len(mode)
+    rack, link_mgr = rig.payloads, rig.config.friction.mgr
+
+    def change(k: int, before) -> None:
+        if before is not None:
+            before()
+        rack.select(k)
+        friction_mgr[0] = link_mgr + rack.added_mgr(k)
+    for i in changes.tolist():
+        events[i] = functools.partial(change, int(mode[i]), events[i])
+    return events
 
 
 def _wall_hook(wall: Wall, n: int, dt: float) -> Callable[[int, float, float], float]:
@@ -280,7 +323,7 @@ def _mallet_schedule(rig: Rig, mallet: Sequence[MalletThrow], n: int, dt: float)
 
 
 # ---------------------------------------------------------------- the loop
-def _plant(rig: Rig, push, n_sub: int) -> Callable[[int, int, float, float], tuple[float, float, float]]:
+def _plant(rig: Rig, push, n_sub: int, friction_mgr: list) -> Callable[[int, int, float, float], tuple[float, float, float]]:
     """One control step of physics: ``n_sub`` mj_steps under the held command, each with
     the load's friction level and the environment's push set from the state before it.
 
@@ -291,7 +334,7 @@ def _plant(rig: Rig, push, n_sub: int) -> Callable[[int, int, float, float], tup
     qpos, qvel, sensordata, frictionloss = d.qpos, d.qvel, d.sensordata, m.dof_frictionloss
     load_q, load_v = rig.ids.load_qpos, rig.ids.load_dof
     law = rig.config.friction
-    base, load_gain, mgr = law.c0, law.c1, law.mgr
+    base, load_gain = law.c0, law.c1
     static_excess, per_v_stribeck = law.static_ratio - 1.0, 1.0 / law.v_stribeck
     (adr0, coef0), rest = rig.tau_ext_terms[0], rig.tau_ext_terms[1:]
     (adr1, coef1), more = (rest[0], rest[1:]) if rest else ((adr0, 0.0), ())
@@ -300,7 +343,7 @@ def _plant(rig: Rig, push, n_sub: int) -> Callable[[int, int, float, float], tup
     def physics_step(k: int, i: int, theta: float, theta_dot: float) -> tuple[float, float, float]:
         # LoadFriction.level, inlined: a method call per step costs a few % of the rate
         v = theta_dot * per_v_stribeck
-        level = (base + load_gain * abs(mgr * sin(theta))) * (1.0 + static_excess * exp(-v * v))
+        level = (base + load_gain * abs(friction_mgr[0] * sin(theta))) * (1.0 + static_excess * exp(-v * v))
         frictionloss[load_v] = level
         tau_wall = push(k, i, theta, theta_dot) if push is not None else 0.0
         mj_step(m, d)
@@ -330,7 +373,7 @@ def _loop(rig: Rig, controller: Controller, n: int, n_sub: int, noise: list, env
     k_s, count, per_count, rate = rig.k_spring, cfg.sensors.encoder_step, 1.0 / cfg.sensors.encoder_step, 1.0 / dt
     velocity_gain = lowpass_coefficient(cfg.sensors.velocity_cutoff_hz, dt)
     torque_loop = TorqueLoop(cfg.torque_loop, dt, rig.tau_max)
-    plant, floor = _plant(rig, env.push, n_sub), math.floor
+    plant, floor = _plant(rig, env.push, n_sub, env.friction_mgr), math.floor
     place_probe, events, flying = env.place_probe, env.mallet_events, env.mallet_flying
     observe_port = getattr(controller, "observe_port", None)
     rows, mallet_pos, mallet_xpos = [None] * n, np.full((n, 3), np.nan), d.xpos[ids.mallet_body]
@@ -403,6 +446,7 @@ def _trajectory(rig: Rig, rows: list, mallet_pos: np.ndarray, env: _Environment,
     cols["probe_theta"] = env.probe_theta.copy()
     cols["t"] = np.arange(n) * dt
     cols["mallet_pos"] = mallet_pos
+    cols["mode"] = env.mode.copy()
     for a in cols.values():
         a.flags.writeable = False
     meta = dict(dt=dt, physics_dt=rig.dt, k_spring=rig.k_spring, mgr=rig.mgr, load_inertia=rig.load_inertia,

@@ -16,6 +16,7 @@ import numpy as np
 
 from .friction import LoadFriction
 from .model import ModelError, load_model
+from .payloads import PayloadRack
 from .sensors import SensorModel
 from .torque_loop import TorqueLoopGains
 
@@ -91,6 +92,8 @@ class Rig:
         self._anchor_xyz = tuple(float(x) for x in self.anchor)
         self._axis_xyz = tuple(float(x) for x in self.axis)
         self._lever_sq = self.contact_radius ** 2
+        #: The payloads of the model and the one mounted (testbed/payloads.py).
+        self.payloads = PayloadRack(m, d, ids.load_body, self.mgr, self.load_inertia)
         self.reset()
 
     def _tau_ext_terms_at_qpos0(self) -> tuple[tuple[int, float], ...]:
@@ -148,10 +151,12 @@ class Rig:
         self.load_inertia = float(M[self.ids.load_dof, self.ids.load_dof])
 
     def reset(self, theta: float = 0.0, theta_motor: float | None = None, theta_dot: float = 0.0) -> None:
-        """Home keyframe, load at ``theta`` (rad) moving at ``theta_dot`` (rad/s).
+        """Home keyframe, load at ``theta`` (rad) moving at ``theta_dot`` (rad/s),
+        with the payload of ``payloads.mode`` mounted.
 
-        The motor angle defaults to the one whose spring torque holds gravity, so the
-        rig starts in equilibrium; the motor turns with the load (spring unloaded).
+        The motor angle defaults to the one whose spring torque holds gravity (with
+        the payload), so the rig starts in equilibrium; the motor turns with the load
+        (spring unloaded).
         """
         m, d, ids = self.model, self.data, self.ids
         if self._key_home >= 0:
@@ -161,12 +166,13 @@ class Rig:
         self._pad_pushed = True  # write the first release's zeros whatever came before
         d.qpos[ids.load_qpos] = theta
         if theta_motor is None:
-            theta_motor = theta + self.mgr * math.sin(theta) / self.k_spring
+            theta_motor = theta + self.payloads.mgr() * math.sin(theta) / self.k_spring
         d.qpos[ids.motor_qpos] = theta_motor
         d.qvel[ids.load_dof] = d.qvel[ids.motor_dof] = theta_dot
         self.park_mallet()
         d.eq_active[ids.probe_eq] = 0
         self.place_probe(theta)
+        self.payloads.select(self.payloads.mode)
         mujoco.mj_forward(m, d)
 
     def park_mallet(self) -> None:

@@ -1,0 +1,232 @@
+"""Payloads a person mounts on the link and takes off again: the rig's dynamic modes.
+
+The model file holds payload bodies ``payload_1`` .. ``payload_N`` (models/actuator.xml:
+steel discs on free joints, parked on a shelf by gravity compensation) and, for each,
+a weld ``payload_k_mount`` that holds it on the link with its centre at 0.10 m from
+the axis.  A *mode* is an index into a list of masses (kg); mass 0 means nothing
+mounted, any other mass takes the next payload body, whose mass is set to it (its
+inertia scaled with it).  Mounting a payload puts it on the link's mount point
+moving with the link (position, orientation, velocity), switches its gravity
+compensation off and its weld on: the load's state is untouched, so a mount at rest
+leaves the load at rest, and a mount in motion adds only the payload's own kinetic
+energy, as a hand that brings it along would.  Taking it off parks it again.
+
+:class:`PayloadRack` is the rig's handle on this (``Rig.payloads``);
+:class:`PayloadSchedule` is a seeded, immutable plan of changes over a run that
+:func:`testbed.loop.run` carries out and records as ground truth (``Trajectory.mode``).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+__all__ = ["MOUNT_RADIUS", "PayloadError", "PayloadRack", "PayloadSchedule", "check_masses"]
+
+#: m: where a mounted payload's centre sits, from the axis along the link (actuator.xml).
+MOUNT_RADIUS = 0.10
+
+
+class PayloadError(ValueError):
+    """A payload list or schedule the rig cannot carry out."""
+
+
+def check_masses(masses, slots: int | None = None) -> tuple[float, ...]:
+    """The mode masses (kg) as a tuple, refused (one line) when one is negative, not
+    finite, repeated, or when more non-zero masses are asked than ``slots`` bodies."""
+    try:
+        out = tuple(float(m) for m in masses)
+    except (TypeError, ValueError):
+        raise PayloadError(f"payload masses must be numbers in kg, got {masses!r}") from None
+    if len(out) < 1:
+        raise PayloadError("give at least one payload mass (kg), e.g. 0,0.3,0.6")
+    for m in out:
+        if not (math.isfinite(m) and m >= 0):
+            raise PayloadError(f"payload mass {m!r} kg: masses must be finite and >= 0")
+    if len(set(out)) != len(out):
+        raise PayloadError(f"payload masses {list(out)} repeat a value: each mode needs its own mass")
+    heavy = sum(1 for m in out if m > 0)
+    if slots is not None and heavy > slots:
+        raise PayloadError(f"{heavy} non-zero payload masses asked but the model holds {slots} payload "
+                           "bodies (payload_1 ..): use fewer, or add bodies to the model file")
+    return out
+
+
+@dataclass(frozen=True)
+class _Slot:
+    body: int
+    qpos: int  # first of 7
+    dof: int  # first of 6
+    eq: int
+    mass0: float
+    inertia0: tuple[float, float, float]
+    park: tuple[float, ...]  # qpos0 pose (7)
+
+
+class PayloadRack:
+    """The payload bodies of a model and which of them is mounted.
+
+    ``configure(masses)`` sets the modes (kg per mode); ``select(mode)`` mounts that
+    mode's payload at once (taking off the one before); ``mode`` is the mode now
+    (ground truth).  ``mgr(mode)`` and ``inertia(mode)`` are the load's m g r (N m)
+    and inertia about the axis (kg m^2) with that payload, in closed form.
+    """
+
+    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, load_body: int,
+                 link_mgr: float, link_inertia: float) -> None:
+        self._m, self._d, self._load = model, data, load_body
+        self._link_mgr, self._link_inertia = float(link_mgr), float(link_inertia)
+        self._g = float(np.linalg.norm(model.opt.gravity))
+        self._slots = tuple(self._find_slots(model))
+        self.masses: tuple[float, ...] = (0.0,)
+        self._slot_of: tuple[int | None, ...] = (None,)
+        self.mode = 0
+
+    @staticmethod
+    def _find_slots(m: mujoco.MjModel):
+        k = 1
+        while True:
+            body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"payload_{k}")
+            joint = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f"payload_{k}_joint")
+            eq = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_EQUALITY, f"payload_{k}_mount")
+            if min(body, joint, eq) < 0:
+                return
+            qpos = int(m.jnt_qposadr[joint])
+            yield _Slot(body, qpos, int(m.jnt_dofadr[joint]), eq, float(m.body_mass[body]),
+                        tuple(float(x) for x in m.body_inertia[body]), tuple(float(x) for x in m.qpos0[qpos:qpos + 7]))
+            k += 1
+
+    @property
+    def slots(self) -> int:
+        """How many payload bodies the model holds."""
+        return len(self._slots)
+
+    def configure(self, masses) -> None:
+        """Modes = ``masses`` (kg); non-zero masses go to payload_1, payload_2, .. in order.
+        Takes every payload off and selects mode 0; the data are left at qpos0, so
+        call it before ``Rig.reset``."""
+        masses = check_masses(masses, self.slots)
+        m = self._m
+        slot_of, k = [], 0
+        for mass in masses:
+            if mass > 0:
+                s = self._slots[k]
+                m.body_mass[s.body] = mass
+                m.body_inertia[s.body] = np.asarray(s.inertia0) * (mass / s.mass0)
+                slot_of.append(k)
+                k += 1
+            else:
+                slot_of.append(None)
+        self.masses, self._slot_of = masses, tuple(slot_of)
+        # constants that follow the masses (body_subtreemass, the solver's invweight0);
+        # mj_setConst leaves data at qpos0: configure before a reset
+        mujoco.mj_setConst(m, self._d)
+        self.take_off_all()
+        self.mode = 0
+
+    def mgr(self, mode: int | None = None) -> float:
+        """m g r of link and payload, N m (``mode`` None: the mounted one)."""
+        mass = self.masses[self.mode if mode is None else mode]
+        return self._link_mgr + mass * self._g * MOUNT_RADIUS
+
+    def added_mgr(self, mode: int | None = None) -> float:
+        """The payload's own m g r, N m (0 for a mass of 0)."""
+        return self.masses[self.mode if mode is None else mode] * self._g * MOUNT_RADIUS
+
+    def inertia(self, mode: int | None = None) -> float:
+        """Load inertia about the axis with the payload, kg m^2 (parallel axes)."""
+        k = self.mode if mode is None else mode
+        slot = self._slot_of[k]
+        if slot is None:
+            return self._link_inertia
+        s = self._slots[slot]
+        own = float(self._m.body_inertia[s.body][1])  # about the disc's axis, parallel to the hinge
+        return self._link_inertia + self.masses[k] * MOUNT_RADIUS ** 2 + own
+
+    def take_off_all(self) -> None:
+        """Park every payload (weld off, gravity compensation on, at rest on its shelf)."""
+        m, d = self._m, self._d
+        for s in self._slots:
+            d.eq_active[s.eq] = 0
+            m.body_gravcomp[s.body] = 1.0
+            d.qpos[s.qpos:s.qpos + 7] = s.park
+            d.qvel[s.dof:s.dof + 6] = 0.0
+
+    def select(self, mode: int) -> None:
+        """Mount mode ``mode``'s payload now, moving with the link (see module doc)."""
+        if not (isinstance(mode, (int, np.integer)) and 0 <= mode < len(self.masses)):
+            raise PayloadError(f"mode {mode!r} is not an index into the payload masses {list(self.masses)}")
+        self.take_off_all()
+        self.mode = int(mode)
+        slot = self._slot_of[self.mode]
+        if slot is None:
+            return
+        m, d, s = self._m, self._d, self._slots[slot]
+        mujoco.mj_kinematics(m, d)
+        R = d.xmat[self._load].reshape(3, 3)
+        origin = d.xpos[self._load]
+        p = origin + R[:, 2] * -MOUNT_RADIUS  # the link's -z, as the weld's relpose
+        d.qpos[s.qpos:s.qpos + 3] = p
+        d.qpos[s.qpos + 3:s.qpos + 7] = d.xquat[self._load]
+        omega = np.zeros(6)
+        # (angular, linear) velocity of the body frame's origin, world orientation
+        mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_XBODY, self._load, omega, 0)
+        w = omega[:3]
+        d.qvel[s.dof:s.dof + 3] = omega[3:] + np.cross(w, p - origin)
+        d.qvel[s.dof + 3:s.dof + 6] = R.T @ w  # a free joint's angular velocity is in its body frame
+        m.body_gravcomp[s.body] = 0.0
+        d.eq_active[s.eq] = 1
+
+
+@dataclass(frozen=True)
+class PayloadSchedule:
+    """Which mode is on when: ``initial`` mode from t = 0, then ``modes[i]`` from
+    ``times[i]`` (s, increasing).  ``masses``: kg per mode (mass 0: nothing mounted)."""
+
+    masses: tuple[float, ...]
+    initial: int = 0
+    times: tuple[float, ...] = ()
+    modes: tuple[int, ...] = ()
+
+    def __post_init__(self):
+        object.__setattr__(self, "masses", check_masses(self.masses))
+        K = len(self.masses)
+        if len(self.times) != len(self.modes):
+            raise PayloadError("a payload schedule needs one mode per switch time")
+        if any(not (0 <= k < K) for k in (self.initial, *self.modes)):
+            raise PayloadError(f"schedule modes must index the {K} masses")
+        if any(not b > a for a, b in zip(self.times, self.times[1:])) or any(t <= 0 for t in self.times):
+            raise PayloadError("switch times must be positive and increasing (s)")
+
+    @classmethod
+    def random(cls, masses, switches: int, duration: float, rng: np.random.Generator, *,
+               min_dwell: float = 3.0, margin: float = 1.0) -> "PayloadSchedule":
+        """``switches`` changes at seeded times over ``duration`` s, each to another
+        mode than the one on, at least ``min_dwell`` s apart and ``margin`` s from the
+        ends; the first mode is drawn too.  Refused when they do not fit."""
+        masses = check_masses(masses)
+        K = len(masses)
+        if switches < 0 or (switches > 0 and K < 2):
+            raise PayloadError("payload switches need >= 2 masses and a count >= 0")
+        span = duration - 2 * margin - (switches - 1) * min_dwell
+        if switches > 0 and span <= 0:
+            raise PayloadError(f"{switches} payload switches do not fit in {duration} s "
+                               f"({min_dwell} s apart): use fewer or a longer run")
+        # sorted uniform gaps, then the dwell added back: times at least min_dwell apart
+        base = np.sort(rng.uniform(0.0, span, size=switches)) if switches else np.zeros(0)
+        times = tuple(float(margin + b + i * min_dwell) for i, b in enumerate(base))
+        initial = int(rng.integers(K))
+        modes, now = [], initial
+        for _ in range(switches):
+            now = int((now + 1 + rng.integers(K - 1)) % K)
+            modes.append(now)
+        return cls(masses, initial, times, tuple(modes))
+
+    def mode_at(self, t: np.ndarray) -> np.ndarray:
+        """Mode (int) at times ``t`` (s)."""
+        t = np.asarray(t, dtype=float)
+        i = np.searchsorted(np.asarray(self.times), t, side="right")
+        table = np.array((self.initial, *self.modes), dtype=np.int64)
+        return table[i]
