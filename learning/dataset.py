@@ -14,6 +14,9 @@ name           unit    meaning
 ``tau_ext``    N m     optional: ground-truth external torque (this testbed
                        writes the signed mean over each sample window)
 ``label``      --      optional: 0 unperturbed, 1 perturbed, -1 ambiguous
+``mode``       --      optional: the payload mode (integer index into
+                       ``meta["payload_masses_kg"]``; -1 while a change is
+                       under way), ground truth for the K-mode learner
 ``meta``       --      0-d string array holding a JSON object
 =============  ======  =====================================================
 
@@ -44,7 +47,7 @@ __all__ = [
 ]
 
 REQUIRED_ARRAYS = ("t", "theta", "theta_dot", "theta_ddot", "tau")
-OPTIONAL_ARRAYS = ("tau_ext", "label")
+OPTIONAL_ARRAYS = ("tau_ext", "label", "mode")
 #: Fewest samples a dataset may hold: the classifier's +-5-sample leave-window-out
 #: emission needs four windows' worth of data, 4 (2 * 5 + 1) = 44 (DisturbanceSEM).
 MIN_SAMPLES = 44
@@ -100,6 +103,7 @@ class Dataset:
     tau_ext: np.ndarray | None = None
     label: np.ndarray | None = None
     meta: dict = field(default_factory=dict)
+    mode: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         arrays: dict[str, np.ndarray] = {}
@@ -116,6 +120,11 @@ class Dataset:
                     "{-1, 0, 1}; use 0 unperturbed, 1 perturbed, -1 ambiguous"
                 )
             arrays["label"] = lab.astype(np.int64)
+        if self.mode is not None:
+            mode = _as_1d_float("mode", self.mode)
+            if np.any(mode != np.round(mode)) or np.any(mode < -1):
+                raise DatasetError("array 'mode' must hold integers >= -1 (a mode index, -1 during a change)")
+            arrays["mode"] = mode.astype(np.int64)
         lengths = {name: a.shape[0] for name, a in arrays.items()}
         if len(set(lengths.values())) != 1:
             ref = lengths["t"]
@@ -174,6 +183,7 @@ class Dataset:
             tau_ext=None if self.tau_ext is None else self.tau_ext[idx],
             label=None if self.label is None else self.label[idx],
             meta=dict(self.meta),
+            mode=None if self.mode is None else self.mode[idx],
         )
 
 
@@ -277,6 +287,8 @@ def save_dataset(path: str | os.PathLike, dataset: Dataset) -> None:
         arrays["tau_ext"] = np.asarray(dataset.tau_ext, dtype=np.float64)
     if dataset.label is not None:
         arrays["label"] = np.asarray(dataset.label, dtype=np.float64)  # contract: float arrays
+    if dataset.mode is not None:
+        arrays["mode"] = np.asarray(dataset.mode, dtype=np.float64)
     arrays["meta"] = np.array(json.dumps(dataset.meta))
     atomic_savez(path, arrays)
 

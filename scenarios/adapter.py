@@ -27,9 +27,9 @@ def user_errors() -> tuple[type[BaseException], ...]:
     """The exceptions that mean bad input (exit status 2)."""
     import learning
     from controllers import ControllerError
-    from testbed import ModelError
+    from testbed import ModelError, PayloadError
 
-    return (UsageError, ModelError, learning.DatasetError, learning.ModelError, ControllerError,
+    return (UsageError, ModelError, PayloadError, learning.DatasetError, learning.ModelError, ControllerError,
             FileNotFoundError)
 
 

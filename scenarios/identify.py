@@ -18,8 +18,9 @@ import numpy as np
 
 from controllers import PDPositionController
 from learning import Dataset, save_dataset
-from testbed import (ExplorationReference, HandPerturbation, IdentificationSamples, LabelThresholds, Rig,
-                     Trajectory, downsample, run)
+from testbed import (ExplorationReference, HandPerturbation, IdentificationSamples, LabelThresholds,
+                     PayloadSchedule, Rig, Trajectory, downsample, run)
+from testbed.payloads import PayloadError, check_masses
 
 from .adapter import scenario_main
 from .common import Progress, UsageError, check_seed, save_figure, versions, write_json
@@ -40,6 +41,13 @@ PD_KP, PD_KD = 20.0, 0.5  # N m/rad, N m s/rad: "high gain" against 0.8 N m push
 #: Sweep amplitude (rad) of the exploration reference: inside the +-1.5 rad range.
 AMPLITUDE = ExplorationReference.amplitude
 PASSES = 2
+#: With payload changes: a longer run (about 1000 samples, each mode about 17 s) and
+#: one pass per 8.25 s, the paper run's period, so that every mode sees sweeps of
+#: the whole range both ways; one change per 10 s, at least 5 s apart.
+PAYLOAD_DURATION = 50.0
+PAYLOAD_PERIOD = 8.25
+PAYLOAD_SWITCH_EVERY = 10.0
+PAYLOAD_MIN_DWELL = 5.0
 
 
 @dataclass(frozen=True)
@@ -48,7 +56,8 @@ class IdentifyConfig:
 
     seed : every random draw (hand episodes, sensor noise); duration : s; passes : full
     sweeps of the range; amplitude : rad; perturb : hand pushes on or off; model :
-    MJCF file (None: the default model).
+    MJCF file (None: the default model); payloads : the modes' masses (kg, None: no
+    payloads); switches : payload changes at seeded times (None: one per 10 s).
     """
 
     seed: int = 0
@@ -57,11 +66,20 @@ class IdentifyConfig:
     amplitude: float = AMPLITUDE
     perturb: bool = True
     model: Path | None = None
+    payloads: tuple[float, ...] | None = None
+    switches: int | None = None
 
     def __post_init__(self):
         from learning import MIN_SAMPLES
 
         check_seed(self.seed)
+        if self.payloads is not None:
+            try:
+                object.__setattr__(self, "payloads", check_masses(self.payloads))
+            except PayloadError as exc:
+                raise UsageError(f"--payloads: {exc}") from None
+        if self.switches is not None and (self.payloads is None or self.switches < 0):
+            raise UsageError("--switches needs --payloads and a count >= 0")
         if not (math.isfinite(self.duration) and self.duration > 0):
             raise UsageError(f"--duration must be a positive number of seconds, got {self.duration}")
         if self.duration > MAX_DURATION:
@@ -90,6 +108,7 @@ class IdentifyResult:
     dataset: Dataset = field(repr=False)
     plant: dict
     torque_loop: dict
+    payloads: PayloadSchedule | None = None
 
 
 def run_identify(config: IdentifyConfig, progress=None) -> IdentifyResult:
@@ -99,31 +118,72 @@ def run_identify(config: IdentifyConfig, progress=None) -> IdentifyResult:
     pd = PDPositionController(PD_KP, PD_KD, ref, ref.velocity, tau_max=rig.tau_max)
     rng = np.random.default_rng(config.seed)
     hand = HandPerturbation.random(config.duration, rng) if config.perturb else None
-    traj = run(rig, pd, config.duration, seed=int(rng.integers(2**31)), hand=hand, progress=progress)
-    samples = downsample(traj, thresholds=LabelThresholds())
+    noise_seed = int(rng.integers(2**31))
+    schedule = _payload_schedule(config, rig) if config.payloads is not None else None
+    traj = run(rig, pd, config.duration, seed=noise_seed, hand=hand, payloads=schedule, progress=progress)
+    samples = downsample(traj, thresholds=LabelThresholds(), payloads=schedule is not None)
     plant = dict(mgr_Nm=rig.mgr, k_spring_Nm_per_rad=rig.k_spring, load_inertia_kgm2=rig.load_inertia,
                  contact_radius_m=rig.contact_radius)
     meta = dict(samples.meta, source="sea-testbed identify", seed=config.seed, duration_s=config.duration,
                 passes=config.passes, amplitude_rad=config.amplitude, perturbed=config.perturb,
                 model=str(config.model) if config.model else "models/scene.xml", plant=plant)
+    if schedule is not None:
+        meta.update(payload_masses_kg=list(schedule.masses), payload_switch_times_s=list(schedule.times),
+                    payload_modes=[schedule.initial, *schedule.modes],
+                    payload_mgr_Nm=[rig.payloads.mgr(k) for k in range(len(schedule.masses))],
+                    payload_inertia_kgm2=[rig.payloads.inertia(k) for k in range(len(schedule.masses))])
     return IdentifyResult(config, traj, samples, hand, Dataset(meta=meta, **samples.arrays()), plant,
-                          dict(Kp=rig.config.torque_loop.Kp, Kd=rig.config.torque_loop.Kd))
+                          dict(Kp=rig.config.torque_loop.Kp, Kd=rig.config.torque_loop.Kd), schedule)
+
+
+def _payload_schedule(config: IdentifyConfig, rig: Rig) -> PayloadSchedule:
+    """The seeded payload changes of the run (their own stream: the hand's draws stay)."""
+    check_masses(config.payloads, rig.payloads.slots)
+    switches = config.switches if config.switches is not None else max(1, int(config.duration // PAYLOAD_SWITCH_EVERY))
+    rng = np.random.default_rng([config.seed, 8])
+    try:
+        return PayloadSchedule.random(config.payloads, switches, config.duration, rng,
+                                      min_dwell=min(PAYLOAD_MIN_DWELL, config.duration / (switches + 2)))
+    except PayloadError as exc:
+        raise UsageError(f"--switches: {exc}") from None
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--duration", type=float, default=None,
                    help=f"identification length in s (default {DEFAULT_DURATION}: about 330 samples at 20 Hz)")
-    p.add_argument("--passes", type=int, default=PASSES,
-                   help=f"full sweeps of the range of motion (default {PASSES}: each region crossed twice each way)")
+    p.add_argument("--passes", type=int, default=None,
+                   help=f"full sweeps of the range of motion (default {PASSES}: each region crossed twice each way; "
+                        f"with --payloads one per {PAYLOAD_PERIOD} s)")
     p.add_argument("--amplitude", type=float, default=AMPLITUDE,
                    help=f"sweep amplitude in rad (default {AMPLITUDE})")
     p.add_argument("--no-perturbation", action="store_true", help="no hand pushes (for a clean dataset)")
+    p.add_argument("--payloads", type=_masses, default=None, metavar="KG,KG,..",
+                   help="payload modes, masses in kg at 0.10 m (0: none), e.g. 0,0.3,0.6; the payload is changed "
+                        f"at seeded times and the dataset gains 'mode' (default length then {PAYLOAD_DURATION:g} s, "
+                        f"one pass per {PAYLOAD_PERIOD} s)")
+    p.add_argument("--switches", type=int, default=None,
+                   help=f"payload changes in the run (default: one per {PAYLOAD_SWITCH_EVERY:g} s)")
+
+
+def _masses(text: str) -> tuple[float, ...]:
+    """argparse type of --payloads: comma-separated kg, checked (one line)."""
+    try:
+        return check_masses(float(x) for x in text.split(","))
+    except (PayloadError, ValueError) as exc:
+        msg = str(exc) if isinstance(exc, PayloadError) else f"{text!r} is not a comma-separated list of kg"
+        raise argparse.ArgumentTypeError(msg) from None
 
 
 def config_from_args(args: argparse.Namespace) -> IdentifyConfig:
-    duration = args.duration if args.duration is not None else (QUICK_DURATION if args.quick else DEFAULT_DURATION)
-    return IdentifyConfig(seed=args.seed, duration=duration, passes=args.passes, amplitude=args.amplitude,
-                          perturb=not args.no_perturbation, model=args.model)
+    payloads = args.payloads
+    default = PAYLOAD_DURATION if payloads is not None else (QUICK_DURATION if args.quick else DEFAULT_DURATION)
+    duration = args.duration if args.duration is not None else default
+    passes = args.passes
+    if passes is None:
+        passes = PASSES if payloads is None else max(PASSES, round(duration / PAYLOAD_PERIOD))
+    return IdentifyConfig(seed=args.seed, duration=duration, passes=passes, amplitude=args.amplitude,
+                          perturb=not args.no_perturbation, model=args.model, payloads=payloads,
+                          switches=args.switches)
 
 
 def _figure(traj, samples):
@@ -147,6 +207,12 @@ def _figure(traj, samples):
                    "|", color=colors[v], label=f"{names[v]} ({m.sum()})")
     ax[2].set_ylabel("tau_ext [N m]")
     ax[2].set_xlabel("time [s]")
+    if samples.mode is not None:  # payload mode on a second axis of the torque panel
+        axm = ax[1].twinx()
+        axm.step(traj.t, traj.mode, where="post", color="tab:purple", lw=1.2, label="payload mode (true)")
+        axm.set_ylabel("payload mode")
+        axm.set_yticks(sorted(set(traj.mode.tolist())))
+        axm.legend(loc="lower right", fontsize=8)
     for a in ax:
         a.legend(loc="upper right", fontsize=8)
         a.grid(alpha=0.3)
@@ -177,6 +243,17 @@ def record(path: Path, traj, samples=None, *, app="sea-identify", extra=None) ->
     return rec.save(path)
 
 
+def _payload_summary(result: IdentifyResult) -> dict | None:
+    """Masses, changes and samples per mode (summary.json ``payloads``), None without."""
+    sched, mode = result.payloads, result.samples.mode
+    if sched is None:
+        return None
+    return dict(masses_kg=list(sched.masses), switch_times_s=list(sched.times),
+                modes=[sched.initial, *sched.modes], mgr_Nm=result.dataset.meta["payload_mgr_Nm"],
+                samples_per_mode={str(k): int(np.sum(mode == k)) for k in range(len(sched.masses))},
+                samples_during_change=int(np.sum(mode == -1)))
+
+
 def present(result: IdentifyResult, out: Path, progress: Progress | None = None) -> dict:
     """Write dataset.npz, identification.png, recording.rrd and summary.json; returns the summary."""
     cfg, traj, samples, hand = result.config, result.traj, result.samples, result.hand
@@ -195,6 +272,7 @@ def present(result: IdentifyResult, out: Path, progress: Progress | None = None)
                           share_of_time=hand.share_of(cfg.duration) if hand else 0.0,
                           amplitude_range_Nm=[0.1, 0.8], duration_range_s=[0.3, 1.5]),
         coverage=coverage,
+        payloads=_payload_summary(result),
         parameters=dict(pd_kp=PD_KP, pd_kd=PD_KD, passes=cfg.passes, amplitude_rad=cfg.amplitude,
                         **result.plant, torque_loop=result.torque_loop),
         files=dict(dataset="dataset.npz", figure="identification.png", recording="recording.rrd"),

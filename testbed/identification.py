@@ -79,13 +79,17 @@ class IdentificationSamples:
     label: np.ndarray
     tau_ext_abs: np.ndarray  # mean |tau_ext| over each window (what labels follow), N m
     meta: dict = field(default_factory=dict)
+    mode: np.ndarray | None = None  # payload mode, -1 where the filter spans a change; None: no payloads
 
     def arrays(self) -> dict[str, np.ndarray]:
-        return {k: getattr(self, k) for k in ("t", "theta", "theta_dot", "theta_ddot", "tau", "tau_ext", "label")}
+        out = {k: getattr(self, k) for k in ("t", "theta", "theta_dot", "theta_ddot", "tau", "tau_ext", "label")}
+        if self.mode is not None:
+            out["mode"] = self.mode
+        return out
 
 
 def downsample(traj: Trajectory, *, rate_hz: float = 20.0, filter_window: float = 0.101,
-               thresholds: LabelThresholds = LabelThresholds()) -> IdentificationSamples:
+               thresholds: LabelThresholds = LabelThresholds(), payloads: bool = False) -> IdentificationSamples:
     """Filter the measured signals and sample them at ``rate_hz``.
 
     theta_dot and theta_ddot: Savitzky-Golay derivatives (cubic, ``filter_window`` s)
@@ -93,7 +97,10 @@ def downsample(traj: Trajectory, *, rate_hz: float = 20.0, filter_window: float 
     channels see the same delay (none: the filter is centred, identification is
     offline).  Each sample sits at the centre of its window; ``tau_ext`` is the
     window's mean tau_ext and ``tau_ext_abs`` its mean |tau_ext| (N m), from which
-    ``label`` follows with ``thresholds``.
+    ``label`` follows with ``thresholds``.  With payload changes in the run
+    (``traj.mode`` not constant, or ``payloads=True``), ``mode`` is each sample's
+    payload mode, -1 where the filter's window spans a change (the sample mixes two
+    modes' dynamics).
     """
     dt = traj.dt
     per = int(round(1.0 / (rate_hz * dt)))
@@ -113,6 +120,18 @@ def downsample(traj: Trajectory, *, rate_hz: float = 20.0, filter_window: float 
     meta = dict(rate_hz=rate_hz, filter="savgol cubic", filter_window_s=w * dt,
                 label_thresholds_Nm=dict(unperturbed=thresholds.unperturbed, perturbed=thresholds.perturbed),
                 tau_ext="signed mean of tau_ext over each sample window (N m); labels follow the mean |tau_ext|")
+    mode = _sample_modes(traj.mode, idx, w // 2) if payloads or _switches(traj.mode) else None
     return IdentificationSamples(t=traj.t[idx].copy(), theta=th[idx], theta_dot=thd[idx], theta_ddot=thdd[idx],
                                  tau=tau[idx], tau_ext=windows.mean(axis=1), label=thresholds.label(ext_abs),
-                                 tau_ext_abs=ext_abs, meta=meta)
+                                 tau_ext_abs=ext_abs, meta=meta, mode=mode)
+
+
+def _switches(mode: np.ndarray | None) -> bool:
+    return mode is not None and len(mode) > 0 and bool(np.any(mode != mode[0]))
+
+
+def _sample_modes(mode: np.ndarray, idx: np.ndarray, half: int) -> np.ndarray:
+    """The mode at each sample centre, -1 where it changes within +-``half`` steps."""
+    changes = np.concatenate([[0], np.cumsum(np.diff(mode) != 0)])  # change count up to each step
+    lo, hi = np.clip(idx - half, 0, len(mode) - 1), np.clip(idx + half, 0, len(mode) - 1)
+    return np.where(changes[lo] == changes[hi], mode[idx], -1).astype(np.int64)
