@@ -34,3 +34,8 @@ __all__ = [
 from .evaluation import PortEnergy, RenderedStiffness, port_energy_check, rendered_stiffness, rms_over  # noqa: E402
 
 __all__ += ["PortEnergy", "RenderedStiffness", "port_energy_check", "rendered_stiffness", "rms_over"]
+from .modes import (DEFAULT_DECIMATION, DEFAULT_MIN_SPEED, DEFAULT_PI, DEFAULT_SIGMA_FLOOR,  # noqa: E402
+                    SWITCHING_RULES, ModeEstimator, ModeHistory, StorageJumps, SwitchingFeedforward, filter_update)
+
+__all__ += ["DEFAULT_DECIMATION", "DEFAULT_MIN_SPEED", "DEFAULT_PI", "DEFAULT_SIGMA_FLOOR", "SWITCHING_RULES",
+            "ModeEstimator", "ModeHistory", "StorageJumps", "SwitchingFeedforward", "filter_update"]

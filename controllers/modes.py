@@ -42,7 +42,7 @@ from .errors import FeatureMismatchError, GainError, UnknownFeedforwardError
 from .feedforward import _finite
 
 __all__ = ["ModeEstimator", "ModeHistory", "SwitchingFeedforward", "StorageJumps", "filter_update",
-           "DEFAULT_PI", "DEFAULT_DECIMATION", "DEFAULT_SIGMA_FLOOR", "SWITCHING_RULES"]
+           "DEFAULT_PI", "DEFAULT_DECIMATION", "DEFAULT_SIGMA_FLOOR", "DEFAULT_MIN_SPEED", "SWITCHING_RULES"]
 
 #: Probability of staying in the same mode from one filter update to the next (at the
 #: default 100 Hz: an expected dwell of 1 / (1 - pi) = 1000 updates = 10 s).  Measured
@@ -54,7 +54,14 @@ DEFAULT_DECIMATION = 10
 #: Lower bound on each mode's emission sigma (N m): the window-mean residual of the
 #: true model on the rig has a 0.012 N m RMS, dominated not by sensor noise but by
 #: the unmodelled torque-loop and probe-coupling transients; docs/modes.md.
-DEFAULT_SIGMA_FLOOR = 0.03
+DEFAULT_SIGMA_FLOOR = 0.08
+#: rad/s: a window whose mean |theta_dot| is below this carries no mode evidence (the
+#: filter only predicts).  At rest the dry friction is anywhere in its static band
+#: (+-1.3 f_c, up to 0.2 N m on the rig, more than half the 0.29 N m gap between
+#: payload modes), so a quasi-static model cannot tell a payload from stiction; 0.1
+#: rad/s is the rig's Stribeck velocity (docs/design.md section 2), measured in
+#: docs/modes.md: without the gate every probe reversal was a false switch.
+DEFAULT_MIN_SPEED = 0.1
 #: ``SwitchingFeedforward`` rules.
 SWITCHING_RULES = ("map", "blend")
 
@@ -86,13 +93,16 @@ class ModeHistory:
     t : (n,) s, time of each update (the last sample of its window, counted from the
         first observed sample);  posterior : (n, K) p(w_t = k | data so far);
     mode : (n,) int, the MAP mode after each update;  residual : (n, K) N m, the
-    window-mean residual r_k the update used (NaN where a window was rejected).
+    window-mean residual r_k the update used (NaN where a window was rejected);
+    gated : (n,) bool, True where the update was prediction only (below ``min_speed``,
+    or a rejected window).
     """
 
     t: np.ndarray
     posterior: np.ndarray
     mode: np.ndarray
     residual: np.ndarray
+    gated: np.ndarray
 
     def switch_times(self) -> np.ndarray:
         """Times (s) of the updates at which the MAP mode changed."""
@@ -140,6 +150,8 @@ class ModeEstimator:
         velocity.  None: quasi-static residual (the inertial term is common noise).
     pi : the sticky prior's stay probability per update, in (1/K, 1).
     decimation : control steps per update (10 at 1 kHz: 100 Hz updates).
+    min_speed : rad/s; a window with mean |theta_dot| below it is a prediction-only
+        update (no emission: static friction hides the mode), counted in ``n_gated``.
     dt : s, the control period (times of the record; theta_ddot).
 
     ``observe(theta, theta_dot, tau_meas, tau_ext)`` once per control step;
@@ -151,7 +163,8 @@ class ModeEstimator:
 
     def __init__(self, models: Sequence[Callable[[float, float], float]], *, sigma,
                  inertia=None, pi: float = DEFAULT_PI, decimation: int = DEFAULT_DECIMATION,
-                 sigma_floor: float = DEFAULT_SIGMA_FLOOR, dt: float = 1e-3) -> None:
+                 sigma_floor: float = DEFAULT_SIGMA_FLOOR, min_speed: float = DEFAULT_MIN_SPEED,
+                 dt: float = 1e-3) -> None:
         self.models = tuple(_check_models(models))
         K = self.K = len(self.models)
         self.sigma_floor = _finite(sigma_floor, "sigma_floor (N m)")
@@ -169,6 +182,9 @@ class ModeEstimator:
         if isinstance(decimation, bool) or not isinstance(decimation, (int, np.integer)) or decimation < 1:
             raise GainError(f"decimation must be a whole number of control steps >= 1, got {decimation!r}")
         self.decimation = int(decimation)
+        self.min_speed = _finite(min_speed, "min_speed (rad/s)")
+        if self.min_speed < 0:
+            raise GainError(f"min_speed must be >= 0 rad/s (0: every window is evidence), got {self.min_speed}")
         self.dt = _finite(dt, "dt (s)")
         if self.dt <= 0:
             raise GainError(f"dt must be > 0 s (the control period), got {self.dt}")
@@ -183,6 +199,7 @@ class ModeEstimator:
         self.mode = 0
         self.n_updates = 0
         self.n_rejected = 0
+        self.n_gated = 0
         self.n_observed = 0
         self._n = 0
         self._s_th = self._s_om = self._s_y = 0.0
@@ -190,6 +207,7 @@ class ModeEstimator:
         self._log_t: list[float] = []
         self._log_p: list[tuple[float, ...]] = []
         self._log_r: list[tuple[float, ...]] = []
+        self._log_g: list[bool] = []
 
     def observe(self, theta: float, theta_dot: float, tau_meas: float, tau_ext: float) -> None:
         """One control step's measurements (rad, rad/s, N m, N m); every ``decimation``
@@ -226,9 +244,16 @@ class ModeEstimator:
             self._log_t.append(t)
             self._log_p.append(self.posterior)
             self._log_r.append((math.nan,) * self.K)
+            self._log_g.append(True)
             return
-        # Gaussian emissions of the window-mean residual (Sec. IV-A, eqs. (8)-(9))
-        ll = [-rk * rk * h - ls for rk, h, ls in zip(r, self._half_prec, self._log_sigma)]
+        gated = abs(theta_dot) < self.min_speed
+        if gated:
+            # stiction hides the mode: prediction only (eq. (16) with a flat emission)
+            self.n_gated += 1
+            ll = [0.0] * self.K
+        else:
+            # Gaussian emissions of the window-mean residual (Sec. IV-A, eqs. (8)-(9))
+            ll = [-rk * rk * h - ls for rk, h, ls in zip(r, self._half_prec, self._log_sigma)]
         post = filter_update(self.posterior, ll, self.pi)  # eq. (16)
         self.posterior = tuple(post)
         self.mode = max(range(self.K), key=post.__getitem__)
@@ -236,6 +261,7 @@ class ModeEstimator:
         self._log_t.append(t)
         self._log_p.append(self.posterior)
         self._log_r.append(tuple(r))
+        self._log_g.append(gated)
 
     def history(self) -> ModeHistory:
         """The decimated record so far (read-only arrays); see ``ModeHistory``."""
@@ -244,9 +270,10 @@ class ModeEstimator:
         p = np.array(self._log_p, dtype=float).reshape(-1, K)
         r = np.array(self._log_r, dtype=float).reshape(-1, K)
         mode = np.argmax(p, axis=1) if len(p) else np.zeros(0, dtype=int)
-        for a in (t, p, r, mode):
+        gated = np.array(self._log_g, dtype=bool)
+        for a in (t, p, r, mode, gated):
             a.setflags(write=False)
-        return ModeHistory(t, p, mode, r)
+        return ModeHistory(t, p, mode, r, gated)
 
     def __repr__(self) -> str:
         return (f"ModeEstimator(K={self.K}, sigma={self.sigma} N m, pi={self.pi}, "
