@@ -46,14 +46,17 @@ __all__ = ["ModeEstimator", "ModeHistory", "SwitchingFeedforward", "StorageJumps
 
 #: Probability of staying in the same mode from one filter update to the next (at the
 #: default 100 Hz: an expected dwell of 1 / (1 - pi) = 1000 updates = 10 s).  Measured
-#: on the rig replay (docs/modes.md): 0.999 gave no false switch over 30 min of a
-#: constant mode and a median latency of 40 ms after a payload change.
+#: on 40 min of emulated payload switching on the rig (docs/modes.md): with a 0.03 N m
+#: model error and sigma 0.05 N m, pi = 0.99 / 0.999 / 0.9999 gave 9.5 / 2.4 / 0.03
+#: false switches per minute; with the 0.08 N m sigma floor 0.999 gave none.
 DEFAULT_PI = 0.999
 #: Control steps per filter update (10 at 1 kHz: 100 Hz); docs/modes.md.
 DEFAULT_DECIMATION = 10
-#: Lower bound on each mode's emission sigma (N m): the window-mean residual of the
-#: true model on the rig has a 0.012 N m RMS, dominated not by sensor noise but by
-#: the unmodelled torque-loop and probe-coupling transients; docs/modes.md.
+#: Lower bound on each mode's emission sigma (N m).  The exact model's window-mean
+#: residual on the rig is only 0.0076 N m RMS, but a learned model's own error does
+#: not average out: with a 0.03 N m model error, sigma 0.03 / 0.05 / 0.08 N m gave
+#: 13.6 / 2.4 / 0 false switches per minute at a median latency of 13 / 16 / 22 ms
+#: (docs/modes.md).
 DEFAULT_SIGMA_FLOOR = 0.08
 #: rad/s: a window whose mean |theta_dot| is below this carries no mode evidence (the
 #: filter only predicts).  At rest the dry friction is anywhere in its static band
