@@ -15,7 +15,12 @@ import math
 import statistics
 import time
 
-from controllers import GPFeedforward, ModeEstimator, SwitchingFeedforward, TabulatedFeedforward
+from controllers import (
+    GPFeedforward,
+    ModeEstimator,
+    SwitchingFeedforward,
+    TabulatedFeedforward,
+)
 
 STEPS = 100_000
 REPEATS = 9

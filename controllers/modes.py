@@ -33,16 +33,26 @@ numpy and math only; no MuJoCo, no learning package.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Callable, Optional, Sequence
 
 import numpy as np
 
 from .errors import FeatureMismatchError, GainError, UnknownFeedforwardError
 from .feedforward import _finite
 
-__all__ = ["ModeEstimator", "ModeHistory", "SwitchingFeedforward", "StorageJumps", "filter_update",
-           "DEFAULT_PI", "DEFAULT_DECIMATION", "DEFAULT_SIGMA_FLOOR", "DEFAULT_MIN_SPEED", "SWITCHING_RULES"]
+__all__ = [
+    "DEFAULT_DECIMATION",
+    "DEFAULT_MIN_SPEED",
+    "DEFAULT_PI",
+    "DEFAULT_SIGMA_FLOOR",
+    "SWITCHING_RULES",
+    "ModeEstimator",
+    "ModeHistory",
+    "StorageJumps",
+    "SwitchingFeedforward",
+    "filter_update",
+]
 
 #: Probability of staying in the same mode from one filter update to the next (at the
 #: default 100 Hz: an expected dwell of 1 / (1 - pi) = 1000 updates = 10 s).  Measured
@@ -206,7 +216,7 @@ class ModeEstimator:
         self.n_observed = 0
         self._n = 0
         self._s_th = self._s_om = self._s_y = 0.0
-        self._om_end: Optional[float] = None   # mean velocity of the previous window (rad/s)
+        self._om_end: float | None = None   # mean velocity of the previous window (rad/s)
         self._log_t: list[float] = []
         self._log_p: list[tuple[float, ...]] = []
         self._log_r: list[tuple[float, ...]] = []
@@ -343,7 +353,7 @@ class SwitchingFeedforward:
         self.estimator, self.feedforwards, self.rule, self.name = estimator, ffs, rule, str(name)
         self.has_residual = any(bool(getattr(ff, "has_residual", True)) for ff in ffs)
         self._potentials = tuple(getattr(ff, "potential", None) for ff in ffs)
-        self.potential: Optional[Callable[[np.ndarray], np.ndarray]] = (
+        self.potential: Callable[[np.ndarray], np.ndarray] | None = (
             self._potential if all(p is not None for p in self._potentials) else None)
         self._observe = estimator.observe
         self.reset(estimator_too=False)
@@ -352,7 +362,7 @@ class SwitchingFeedforward:
         """Forget the last state and the switch log (and reset the estimator)."""
         if estimator_too:
             self.estimator.reset()
-        self._theta: Optional[float] = None
+        self._theta: float | None = None
         self._theta_dot = 0.0
         self._calls = 0
         self._k = self.estimator.mode
@@ -401,7 +411,7 @@ class SwitchingFeedforward:
         return math.fsum(w * ff.position_part(theta) for w, ff in zip(self.estimator.posterior,
                                                                         self.feedforwards))
 
-    def potential_of(self, k: int) -> Optional[Callable[[np.ndarray], np.ndarray]]:
+    def potential_of(self, k: int) -> Callable[[np.ndarray], np.ndarray] | None:
         """Mode k's potential (theta rad -> U J), or None if its feedforward has none."""
         if not 0 <= int(k) < len(self.feedforwards):
             raise FeatureMismatchError(f"mode {k} is not in 0..{len(self.feedforwards) - 1}")

@@ -7,8 +7,17 @@ import math
 import numpy as np
 import pytest
 
-from controllers import (AnalyticGravity, ControllerError, FeatureMismatchError, GainError, ImpedanceController,
-                         ModeEstimator, SwitchingFeedforward, UnknownFeedforwardError, filter_update)
+from controllers import (
+    AnalyticGravity,
+    ControllerError,
+    FeatureMismatchError,
+    GainError,
+    ImpedanceController,
+    ModeEstimator,
+    SwitchingFeedforward,
+    UnknownFeedforwardError,
+    filter_update,
+)
 
 G, R = 9.81, 0.10
 #: m g r (N m) of the 0.73 kg link with 0 / 0.3 / 0.6 kg at 0.10 m.
@@ -55,7 +64,7 @@ def brute_force_marginals(ll, pi):
     for t in range(T):
         for seq in itertools.product(range(K), repeat=t + 1):
             logp = -math.log(K) + sum(ll[s, w] for s, w in enumerate(seq))
-            logp += sum(math.log(pi if a == b else (1 - pi) / (K - 1)) for a, b in zip(seq, seq[1:]))
+            logp += sum(math.log(pi if a == b else (1 - pi) / (K - 1)) for a, b in itertools.pairwise(seq))
             out[t, seq[-1]] += math.exp(logp)
         out[t] /= out[t].sum()
     return out
@@ -184,7 +193,7 @@ def test_port_sign_convention_on_the_rig():
 
 @pytest.mark.parametrize("order, true", [((0, 1, 2), 0), ((2, 1, 0), 2)])
 def test_estimator_settles_on_the_true_mode_on_the_rig(order, true):
-    traj, mask, est, ff = rig_run([Physics(MGR[k]) for k in order])
+    traj, _, est, _ = rig_run([Physics(MGR[k]) for k in order])
     h = est.history()
     settled = h.t > 2.0
     moving = np.flatnonzero(~h.gated)
@@ -227,7 +236,7 @@ def test_blend_rule_returns_the_posterior_weighted_sum():
 
 def test_storage_jump_at_a_switch_is_the_potential_difference():
     """Switching from mode 0 to mode 2 at theta: U_2 - U_0 = -(M_2 - M_0)(1 - cos theta) J."""
-    sw, ffs, est = primed("map", 0)
+    sw, ffs, _est = primed("map", 0)
     for _ in range(30):
         sw.observe_port(MGR[2] * math.sin(0.8), 0.0, 0.0)
         sw(0.8, 0.5)
@@ -268,19 +277,19 @@ def test_history_is_immutable_and_nan_windows_are_skipped():
 
 
 @pytest.mark.parametrize("kwargs, error, fix", [
-    (dict(models=[Const(0.0)]), FeatureMismatchError, "K >= 2"),
-    (dict(sigma=0.0), GainError, "standard deviation"),
-    (dict(sigma=-0.1), GainError, "standard deviation"),
-    (dict(sigma=(0.1, 0.1)), FeatureMismatchError, "one per model"),
-    (dict(inertia=(0.01, 0.01)), FeatureMismatchError, "one per model"),
-    (dict(pi=1.0 / 3.0), GainError, "(1/K, 1)"),
-    (dict(pi=1.0), GainError, "(1/K, 1)"),
-    (dict(pi=math.nan), GainError, "finite"),
-    (dict(decimation=0), GainError, "whole number"),
-    (dict(models=[Const(0.0), 1.0, Const(1.0)]), FeatureMismatchError, "callable"),
+    ({"models": [Const(0.0)]}, FeatureMismatchError, "K >= 2"),
+    ({"sigma": 0.0}, GainError, "standard deviation"),
+    ({"sigma": -0.1}, GainError, "standard deviation"),
+    ({"sigma": (0.1, 0.1)}, FeatureMismatchError, "one per model"),
+    ({"inertia": (0.01, 0.01)}, FeatureMismatchError, "one per model"),
+    ({"pi": 1.0 / 3.0}, GainError, "(1/K, 1)"),
+    ({"pi": 1.0}, GainError, "(1/K, 1)"),
+    ({"pi": math.nan}, GainError, "finite"),
+    ({"decimation": 0}, GainError, "whole number"),
+    ({"models": [Const(0.0), 1.0, Const(1.0)]}, FeatureMismatchError, "callable"),
 ])
 def test_estimator_errors_are_one_line_and_name_the_fix(kwargs, error, fix):
-    args = dict(models=[Const(0.0), Const(0.5), Const(1.0)], sigma=0.1)
+    args = {"models": [Const(0.0), Const(0.5), Const(1.0)], "sigma": 0.1}
     args.update(kwargs)
     with pytest.raises(error) as info:
         ModeEstimator(args.pop("models"), **args)
