@@ -332,7 +332,10 @@ class SwitchingFeedforward:
     storage function by U_new(theta) - U_old(theta) at the switch angle: energy the
     switch adds to (or takes from) the storage without any port work.  ``storage_jumps()``
     returns those steps (J) for a passivity check; ``storage_jump(theta, old, new)``
-    evaluates one.  ``has_residual`` is True when any mode's model has a residual.
+    evaluates one.  ``has_residual`` is True when any mode's model has a residual;
+    ``split`` gives (p, r) for ``controllers.guard.EnergyTank``, which however keeps
+    ``observe_port`` for itself: a tank around this feedforward must pass the port
+    readings on, or the estimator never hears them.
     """
 
     def __init__(self, estimator: ModeEstimator, feedforwards: Sequence, *, rule: str = "map",
@@ -403,6 +406,13 @@ class SwitchingFeedforward:
         for wk, ff in zip(w, self.feedforwards):
             tau += wk * ff(theta, theta_dot)
         return tau
+
+    def split(self, theta: float, theta_dot: float) -> tuple[float, float]:
+        """(p(theta), r(theta, theta_dot)) in N m of the current mode (blend: weighted), one
+        call that counts as this step's feedforward call (``controllers.guard``'s fast path)."""
+        tau = self(theta, theta_dot)
+        p = self.position_part(theta)
+        return p, tau - p
 
     def position_part(self, theta: float) -> float:
         """p(theta) of the current mode (blend: posterior-weighted), N m."""

@@ -222,6 +222,7 @@ def test_map_rule_returns_exactly_the_chosen_models_torque():
         assert sw(th, om) == ffs[2](th, om)
         assert sw.position_part(th) == ffs[2].position_part(th)
     assert np.array_equal(sw.potential(np.array([0.3, 1.0])), ffs[2].potential(np.array([0.3, 1.0])))
+    assert sw.split(0.8, 0.5) == (ffs[2].position_part(0.8), 0.0)    # gravity only: no residual
 
 
 def test_blend_rule_returns_the_posterior_weighted_sum():
