@@ -170,7 +170,7 @@ class ModeEstimator:
     ``observe(theta, theta_dot, tau_meas, tau_ext)`` once per control step;
     ``posterior`` (tuple, K), ``mode`` (int, MAP), ``n_updates``; ``history()`` the
     decimated record; ``reset()`` back to the uniform p(w_0) = 1/K.  A window whose
-    residual is not finite (a NaN sensor reading) is skipped and counted in
+    mean state or residual is not finite (a NaN sensor reading) is skipped and counted in
     ``n_rejected``: the posterior is kept, never poisoned.
     """
 
@@ -249,9 +249,11 @@ class ModeEstimator:
         self.n_observed += n
         self._n = 0
         self._s_th = self._s_om = self._s_y = 0.0
-        r = self._residuals(theta, theta_dot, y)
         t = (self.n_observed - 1) * self.dt
-        if not all(math.isfinite(v) for v in r):
+        # a NaN reading is refused before the models see it (a table cannot index NaN)
+        finite = math.isfinite(theta) and math.isfinite(theta_dot) and math.isfinite(y)
+        r = self._residuals(theta, theta_dot, y) if finite else None
+        if r is None or not all(math.isfinite(v) for v in r):
             self.n_rejected += 1
             self._om_end = None
             self._log_t.append(t)

@@ -275,6 +275,10 @@ def test_history_is_immutable_and_nan_windows_are_skipped():
         h.t = None
     est.reset()
     assert est.posterior == (0.5, 0.5) and len(est.history().t) == 0
+    table = AnalyticGravity(0.7)
+    est = ModeEstimator([table, table], sigma=0.1, decimation=1)
+    est.observe(math.nan, 1.0, 0.0, 0.0)                               # NaN encoder: refused, no raise
+    assert est.n_rejected == 1 and est.posterior == (0.5, 0.5)
 
 
 @pytest.mark.parametrize("kwargs, error, fix", [
