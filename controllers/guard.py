@@ -97,6 +97,7 @@ class EnergyTank:
                             "nothing for a tank to guard; guard a feedforward with a residual "
                             "(gp-sgn, coulomb-overcomp, viscous-overcomp)")
         self.feedforward = feedforward
+        self._inner_observe = getattr(feedforward, "observe_port", None)
         split = getattr(feedforward, "split", None)
         self._split = split if split is not None else self._generic_split
         self.name = f"{feedforward.name}+tank"
