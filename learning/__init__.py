@@ -10,7 +10,9 @@ perturbation separation and K modes; ``kmodes`` re-exports the latter),
 behind the defaults: docs/learning.md.
 """
 from .baselines import ResidualThresholdBaseline, SingleGPBaseline
-from .classify import ClassificationResult, classify, sem_hyperparameters
+from .mode_index import MODE_INDEX_FORMAT, ModeModels, load_mode_index, save_mode_index
+from .classify import (ClassificationResult, ModeClassification, classify, classify_modes, mode_accuracy,
+                       sem_hyperparameters)
 from .dataset import (MIN_SAMPLES, OPTIONAL_ARRAYS, REQUIRED_ARRAYS, Dataset,
                       DatasetError, load_dataset, save_dataset)
 from .features import (FEATURE_SETS, FEATURE_UNITS, augmented_features,
@@ -36,7 +38,8 @@ __all__ = [
     "DisturbanceSEM", "MultimodalSEM", "SEMIteration", "ChainSummary", "EmissionModel",
     "INITIALISATIONS", "ffbs_k_state", "ffbs_two_state", "gibbs_two_state",
     "leave_window_out", "window_exclusions",
-    "classify", "ClassificationResult", "sem_hyperparameters",
+    "classify", "ClassificationResult", "sem_hyperparameters", "ModeClassification", "classify_modes",
+    "mode_accuracy", "MODE_INDEX_FORMAT", "ModeModels", "load_mode_index", "save_mode_index",
     "SingleGPBaseline", "ResidualThresholdBaseline",
     "confusion", "Confusion", "heldout_rmse",
 ]

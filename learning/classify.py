@@ -11,7 +11,8 @@ from .gp import GaussianProcess
 from .metrics import Confusion, confusion
 from .multimodal import DisturbanceSEM, SEMIteration
 
-__all__ = ["ClassificationResult", "classify", "sem_hyperparameters"]
+__all__ = ["ClassificationResult", "classify", "sem_hyperparameters", "ModeClassification", "classify_modes",
+           "mode_accuracy", "MODE_PI_20HZ"]
 
 
 @dataclass(frozen=True)
@@ -82,3 +83,109 @@ def classify(dataset: Dataset, feature_set: str = "nominal", seed: int = 0,
         hyperparameters=sem_hyperparameters(sem), trace=sem.trace_,
         feature_set=feature_set, confusion=conf, sem=sem,
     )
+
+
+#: Stay probability of the mode prior per 20 Hz sample: one change per 10 s expected
+#: (a payload stays on for seconds; the identify protocol changes it every 10 s).
+MODE_PI_20HZ = 0.995
+
+
+@dataclass(frozen=True)
+class ModeClassification:
+    """Outcome of ``classify_modes`` (paper Sec. IV with K payload modes).
+
+    ``n_modes`` K; ``labels`` (n,) mode in 0..K-1 (modes ordered by ascending m g r),
+    ``membership`` (n, K) P(mode) from the kept chain's draws; ``perturbed`` (n,) 0/1
+    and ``p_perturbed`` (n,) with ``perturbed_state``, else None; ``gps`` one
+    GaussianProcess per mode, fitted on its unperturbed samples; ``gravity_gains``
+    (K,) N m (the rigid-body start's m g r per mode); ``selection`` the records of
+    ``select_n_modes`` for ``--modes auto`` (else None); ``accuracy`` against the
+    dataset's ``mode`` after the best permutation and ``confusion`` (K x K, rows the
+    true mode) when the dataset has one.
+    """
+
+    n_modes: int
+    labels: np.ndarray
+    membership: np.ndarray
+    perturbed: np.ndarray | None
+    p_perturbed: np.ndarray | None
+    gps: tuple
+    gravity_gains: tuple
+    feature_set: str
+    selection: list | None
+    accuracy: float | None
+    permutation: tuple | None
+    confusion: np.ndarray | None
+
+
+def mode_accuracy(labels: np.ndarray, truth: np.ndarray, K: int) -> tuple[float, tuple, np.ndarray]:
+    """Accuracy of ``labels`` against ``truth`` (samples with truth >= 0) after the best
+    relabelling (scipy's linear_sum_assignment on the confusion), the permutation
+    (found label -> true mode) and the K x K confusion (rows: true mode, columns:
+    found label after the permutation)."""
+    from scipy.optimize import linear_sum_assignment
+
+    ok = truth >= 0
+    Kt = max(K, int(truth[ok].max()) + 1 if np.any(ok) else K)
+    C = np.zeros((Kt, Kt), dtype=np.int64)
+    np.add.at(C, (truth[ok], labels[ok]), 1)
+    rows, cols = linear_sum_assignment(-C)
+    perm = np.arange(Kt)
+    perm[cols] = rows
+    mapped = np.zeros_like(C)
+    for j in range(Kt):
+        mapped[:, perm[j]] = C[:, j]
+    acc = float(np.trace(mapped) / max(C.sum(), 1))
+    return acc, tuple(int(p) for p in perm[:K]), mapped
+
+
+def classify_modes(dataset: Dataset, n_modes: int | str = 3, *, perturbed: bool = False,
+                   feature_set: str = "augmented", seed: int = 0, pi: float | None = None) -> ModeClassification:
+    """Find ``n_modes`` payload modes (or ``"auto"``: ``select_n_modes`` over 1-4) in a
+    time-ordered dataset, with a perturbed state when ``perturbed``, and fit one GP per
+    mode on its samples (the M-step of paper Sec. IV-C, eq. (19), on the final labels).
+
+    Labels come from the sticky switching regression on the rigid-body basis
+    (``learning.physical_modes``) run by the SEM engine; ``pi`` defaults to
+    ``MODE_PI_20HZ`` at the dataset's rate.
+    """
+    from .physical_modes import physical_mode_labels, select_n_modes
+
+    X = make_features(dataset, feature_set)
+    y = dataset.tau
+    h = float(np.median(np.diff(dataset.t)))
+    pi = float(MODE_PI_20HZ ** (20.0 * h)) if pi is None else float(pi)
+    selection = None
+    if n_modes == "auto":
+        n_modes, selection = select_n_modes(X, y, pi=pi, seed=seed)
+    K = int(n_modes)
+    if K == 1:
+        labels, membership = np.zeros(len(y), dtype=np.int64), np.ones((len(y), 1))
+        pert = ppert = None
+        gains = ()
+    else:
+        labels, membership, model = physical_mode_labels(X, y, K, pi=pi, rng=np.random.default_rng([seed, K]),
+                                                         perturbed=perturbed)
+        gains = tuple(float(g) for g in model.coef_[:, 1])
+        pert = ppert = None
+        if perturbed:  # product states s = p K + k: P(perturbed) and P(mode) are its marginals
+            ppert = membership[:, K:].sum(axis=1)
+            membership = membership[:, :K] + membership[:, K:]
+            pert = (ppert > 0.5).astype(np.int8)
+            labels = np.argmax(membership, axis=1)
+    gps = tuple(_mode_gp(X, y, (labels == k) & (pert == 0 if pert is not None else True), feature_set)
+                for k in range(K))
+    acc = perm = conf = None
+    if dataset.mode is not None:
+        acc, perm, conf = mode_accuracy(labels, dataset.mode, K)
+    for a in (labels, membership, pert, ppert, conf):
+        if a is not None:
+            a.setflags(write=False)
+    return ModeClassification(K, labels, membership, pert, ppert, gps, gains, feature_set, selection, acc, perm, conf)
+
+
+def _mode_gp(X, y, mask, feature_set) -> GaussianProcess:
+    """One mode's GP on its samples (at least 10; else on all samples)."""
+    if np.count_nonzero(mask) < 10:
+        mask = np.ones(len(y), bool)
+    return GaussianProcess(feature_names=FEATURE_SETS[feature_set]).fit(X[mask], y[mask])

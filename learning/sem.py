@@ -52,6 +52,9 @@ __all__ = [
     "log_prior",
     "complete_data_objective",
     "check_pi",
+    "check_transition",
+    "is_matrix",
+    "product_transition",
     "check_chain_settings",
     "check_data",
     "run_chain",
@@ -141,8 +144,11 @@ class ChainResult:
 
 
 # --------------------------------------------------------------------- checks
-def check_pi(pi: float, K: int) -> float:
-    """``pi`` as a float in (1/K, 1), else ValueError (stay beats any one switch)."""
+def check_pi(pi, K: int):
+    """``pi`` as a float in (1/K, 1), else ValueError (stay beats any one switch); or a
+    transition matrix (``is_matrix``) checked by ``check_transition``."""
+    if is_matrix(pi):
+        return check_transition(pi, K)
     pi = float(pi)
     if not (1.0 / K < pi < 1.0):
         raise ValueError(
@@ -151,6 +157,30 @@ def check_pi(pi: float, K: int) -> float:
             "next (0.95 suits 20 Hz data)"
         )
     return pi
+
+
+def is_matrix(pi) -> bool:
+    """True when ``pi`` is a transition matrix rather than the sticky chain's stay probability."""
+    return isinstance(pi, np.ndarray) and pi.ndim == 2
+
+
+def check_transition(A, K: int) -> np.ndarray:
+    """A (K, K) transition matrix, A[i, j] = p(w_t = j | w_{t-1} = i): positive entries,
+    rows summing to one (1e-9); returned read-only, else ValueError."""
+    A = np.array(A, dtype=float)
+    if A.shape != (K, K) or not np.all(A > 0) or np.max(np.abs(A.sum(axis=1) - 1.0)) > 1e-9:
+        raise ValueError(f"a transition matrix must be ({K}, {K}) with positive entries and rows summing "
+                         f"to one, got shape {A.shape}")
+    A.setflags(write=False)
+    return A
+
+
+def product_transition(pi_a: float, K_a: int, pi_b: float, K_b: int) -> np.ndarray:
+    """Transition matrix of two independent sticky chains (K_a states with stay ``pi_a``,
+    K_b with ``pi_b``) on the product state s = b K_a + a (``np.kron``)."""
+    def sticky(pi, K):
+        return np.full((K, K), (1.0 - pi) / (K - 1)) + (pi - (1.0 - pi) / (K - 1)) * np.eye(K)
+    return np.kron(sticky(check_pi(pi_b, K_b), K_b), sticky(check_pi(pi_a, K_a), K_a))
 
 
 def check_chain_settings(window, n_iter, burn_in) -> None:
@@ -187,8 +217,11 @@ def gauss_loglik(r: np.ndarray, var: np.ndarray) -> np.ndarray:
 
 
 def log_prior(labels: np.ndarray, K: int, pi: float) -> float:
-    """log p(w) of the sticky K-state chain (paper Sec. IV-B, eq. (16), K states)."""
+    """log p(w) of the sticky K-state chain (paper Sec. IV-B, eq. (16), K states), or of
+    the chain of transition matrix ``pi`` (``is_matrix``), p(w_0) = 1/K both."""
     labels = np.asarray(labels)
+    if is_matrix(pi):
+        return -math.log(K) + float(np.sum(np.log(pi[labels[:-1], labels[1:]])))
     same = int(np.count_nonzero(labels[1:] == labels[:-1]))
     move = math.log1p(-pi) - math.log(K - 1)
     return -math.log(K) + same * math.log(pi) + (labels.shape[0] - 1 - same) * move
@@ -201,9 +234,28 @@ def complete_data_objective(loglik: np.ndarray, labels: np.ndarray, pi: float) -
 
 
 # ------------------------------------------------------------------- samplers
+def _forward_matrix(ll: np.ndarray, A: np.ndarray):
+    """``_forward`` for a transition matrix A[i, j] = p(j | i)."""
+    n, K = ll.shape
+    m = ll.max(axis=1)
+    e = np.exp(ll - m[:, None])
+    f = np.empty((n, K))
+    log_s = np.empty(n)
+    a = e[0] / K
+    for t in range(n):
+        if t:
+            a = e[t] * (f[t - 1] @ A)
+        s = a.sum()
+        f[t] = a / s
+        log_s[t] = math.log(s)
+    return f.tolist(), float(np.sum(m) + math.fsum(log_s.tolist()))
+
+
 def _forward(ll: np.ndarray, pi: float):
     """Scaled forward recursion (Rabiner 1989): filtered p(w_t | tau_0..t) as lists,
     and the log normaliser log sum_w p(tau | w) p(w)."""
+    if is_matrix(pi):
+        return _forward_matrix(ll, pi)
     n, K = ll.shape
     m = ll.max(axis=1)
     e = np.exp(ll - m[:, None]).tolist()
@@ -232,7 +284,9 @@ def _backward(f, pi: float, u) -> list:
     """One backward-sampling pass: w_t ~ f_t(j) A[j, w_{t+1}], from the uniforms
     ``u`` (n,); state K-1 takes the lowest slice of each draw, state 0 the rest."""
     n, K = len(f), len(f[0])
-    move = (1.0 - pi) / (K - 1)
+    matrix = is_matrix(pi)
+    move = 0.0 if matrix else (1.0 - pi) / (K - 1)
+    cols = pi.T.tolist() if matrix else None  # cols[k][j] = A[j, k]
     w = [0] * n
     c = 0.0
     for k in range(K - 1, 0, -1):  # the filtered p(w_{n-1}) sums to one
@@ -241,7 +295,11 @@ def _backward(f, pi: float, u) -> list:
             w[n - 1] = k
             break
     for t in range(n - 2, -1, -1):
-        g = [f[t][j] * (pi if j == w[t + 1] else move) for j in range(K)]
+        if matrix:
+            col = cols[w[t + 1]]
+            g = [f[t][j] * col[j] for j in range(K)]
+        else:
+            g = [f[t][j] * (pi if j == w[t + 1] else move) for j in range(K)]
         tot = 0.0
         for v in g:
             tot += v

@@ -45,6 +45,8 @@ PI_20HZ = 0.95
 #: (bench_learning), O(n^3), so about 50 s at 2000; n = 6000 did not finish in 10 min and
 #: peaked at 2.9 GB.
 MAX_SAMPLES = 2000
+#: The most payload modes ``--modes`` takes.
+MAX_MODES = 8
 #: The held-out run's seed is the dataset's plus this, so it never repeats a training run.
 HELDOUT_SEED_OFFSET = 10_000
 
@@ -60,11 +62,19 @@ class ClassifyConfig:
     dataset: Path | None = None
     features: str = "augmented"
     model: Path | None = None
+    modes: int | str | None = None  # K payload modes, "auto", or None: the disturbance model only
+    perturbed: bool = False  # with modes: a perturbed state beside them
 
     def __post_init__(self):
         check_seed(self.seed)
         if self.features not in FEATURES:
             raise UsageError(f"--features must be one of {', '.join(FEATURES)}, got {self.features!r}")
+        if self.modes is not None and self.modes != "auto" and not (
+                isinstance(self.modes, int) and 1 <= self.modes <= MAX_MODES):
+            raise UsageError(f"--modes must be an integer in 1..{MAX_MODES} or 'auto', got {self.modes!r}")
+        if self.perturbed and self.modes is None:
+            raise UsageError("--perturbed adds a perturbed state to --modes; without --modes the classifier "
+                             "separates perturbed samples anyway")
         if self.dataset is not None:
             load_dataset(self.dataset)  # a bad dataset is refused before anything runs (DatasetError)
 
@@ -82,6 +92,7 @@ class ClassifyResult:
     baselines: dict = field(repr=False)
     heldout: dict | None
     timing: dict
+    modes: object = None  # learning.ModeClassification with --modes
 
     @property
     def head(self) -> ClassificationResult:
@@ -117,6 +128,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--features", choices=tuple(FEATURES), default="augmented",
                    help="state whose classification is the headline result (default augmented: "
                         "sgn(theta_dot) lets the GP follow Coulomb friction, paper VI-B)")
+    p.add_argument("--modes", type=_modes, default=None, metavar="K|auto",
+                   help="learn K payload modes (1-8), or 'auto' to choose K in 1-4; without --dataset an identify "
+                        "run with payloads 0,0.3,0.6 kg comes first (docs/learning.md, K modes on the rig)")
+    p.add_argument("--perturbed", action="store_true",
+                   help="with --modes: a perturbed state beside the modes (and hand pushes in the identify run)")
 
 
 def _heldout_set(ds: Dataset, config: ClassifyConfig, progress) -> tuple[Dataset | None, str]:
@@ -246,7 +262,12 @@ def _record(path: Path, ds: Dataset, res, seed: int):
 
 
 def run_classify(config: ClassifyConfig, progress: Progress | None = None) -> ClassifyResult:
-    """Classify (and fit) on both feature sets, with baselines and held-out errors; no files."""
+    """Classify (and fit) on both feature sets, with baselines and held-out errors; with
+    ``modes``, the K payload modes instead (``scenarios.classify_modes``); no files."""
+    if config.modes is not None:
+        from .classify_modes import run_modes
+
+        return run_modes(config, progress)
     ident = None
     if config.dataset is not None:
         ds, source = load_dataset(config.dataset), str(config.dataset)  # DatasetError names the problem
@@ -303,6 +324,10 @@ def _hyperparameter_summary(head: ClassificationResult, features: str) -> dict:
 def present(result: ClassifyResult, out: Path, progress: Progress | None = None) -> dict:
     """Write the model files, Figs. 5-7, recording.rrd and summary.json (and, when
     identify ran first, its files under ``out/identify``); returns the summary."""
+    if result.modes is not None:
+        from .classify_modes import present_modes
+
+        return present_modes(result, out, progress)
     cfg, ds, head = result.config, result.dataset, result.head
     source = result.source
     if result.identify is not None:
@@ -318,6 +343,7 @@ def present(result: ClassifyResult, out: Path, progress: Progress | None = None)
                "Regressed model, augmented state x = [theta, theta_dot, theta_ddot, sgn(theta_dot)] (paper Fig. 7)",
                out / "fig7_model_augmented.png")
     _record(out / "recording.rrd", ds, head, cfg.seed)
+    write_labels(out / "labels.npz", head.labels, head.membership)
 
     def conf_dict(labels):
         return None if ds.label is None else confusion(labels, ds.label).as_dict()
@@ -336,15 +362,44 @@ def present(result: ClassifyResult, out: Path, progress: Progress | None = None)
                      iterations=len(head.trace)),
         fit_time_s=result.timing, paper=PAPER,
         files=dict(models=FEATURES, figures=["fig5_classification.png", "fig6_model_nominal.png",
-                                             "fig7_model_augmented.png"], recording="recording.rrd"),
+                                             "fig7_model_augmented.png"], recording="recording.rrd",
+                   labels="labels.npz"),
         versions=versions())
     write_json(out / "summary.json", summary)
     return summary
 
 
+def write_labels(path: Path, perturbed, p_perturbed, mode=None, p_mode=None) -> None:
+    """labels.npz, for other tools (allow_pickle=False): per sample ``perturbed`` (0/1),
+    ``p_perturbed`` (posterior marginal from the chains), and with modes ``mode`` (int)
+    and ``p_mode`` (n, K); missing ones are left out."""
+    from learning.dataset import atomic_savez
+
+    arrays = {}
+    if perturbed is not None:
+        arrays.update(perturbed=np.asarray(perturbed, dtype=np.int8), p_perturbed=np.asarray(p_perturbed, float))
+    if mode is not None:
+        arrays.update(mode=np.asarray(mode, dtype=np.int64), p_mode=np.asarray(p_mode, float))
+    atomic_savez(str(path), arrays)
+
+
+def _modes(text: str):
+    """argparse type of --modes: an integer 1..MAX_MODES or 'auto'."""
+    if text == "auto":
+        return text
+    try:
+        k = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is neither an integer nor 'auto'") from None
+    if not 1 <= k <= MAX_MODES:
+        raise argparse.ArgumentTypeError(f"{k} modes: use 1..{MAX_MODES} or 'auto'")
+    return k
+
+
 def config_from_args(args: argparse.Namespace) -> ClassifyConfig:
     return ClassifyConfig(seed=args.seed, dataset=args.dataset, features=getattr(args, "features", "augmented"),
-                          model=args.model)
+                          model=args.model, modes=getattr(args, "modes", None),
+                          perturbed=getattr(args, "perturbed", False))
 
 
 RUN = run_classify

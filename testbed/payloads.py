@@ -203,9 +203,10 @@ class PayloadSchedule:
     @classmethod
     def random(cls, masses, switches: int, duration: float, rng: np.random.Generator, *,
                min_dwell: float = 3.0, margin: float = 1.0) -> "PayloadSchedule":
-        """``switches`` changes at seeded times over ``duration`` s, each to another
-        mode than the one on, at least ``min_dwell`` s apart and ``margin`` s from the
-        ends; the first mode is drawn too.  Refused when they do not fit."""
+        """``switches`` changes at seeded times over ``duration`` s, at least
+        ``min_dwell`` s apart and ``margin`` s from the ends; the modes come in shuffled
+        rounds of all of them (every mode visited once ``switches >= K - 1``), never the
+        same twice in a row.  Refused when they do not fit."""
         masses = check_masses(masses)
         K = len(masses)
         if switches < 0 or (switches > 0 and K < 2):
@@ -217,11 +218,15 @@ class PayloadSchedule:
         # sorted uniform gaps, then the dwell added back: times at least min_dwell apart
         base = np.sort(rng.uniform(0.0, span, size=switches)) if switches else np.zeros(0)
         times = tuple(float(margin + b + i * min_dwell) for i, b in enumerate(base))
-        initial = int(rng.integers(K))
-        modes, now = [], initial
-        for _ in range(switches):
-            now = int((now + 1 + rng.integers(K - 1)) % K)
-            modes.append(now)
+        # modes in shuffled rounds of all K, so that every mode is visited when the
+        # switches allow it, and never the same twice in a row
+        order: list[int] = []
+        while len(order) < switches + 1:
+            round_ = [int(k) for k in rng.permutation(K)]
+            if order and round_[0] == order[-1]:
+                round_[0], round_[-1] = round_[-1], round_[0]
+            order += round_
+        initial, modes = order[0], order[1:switches + 1]
         return cls(masses, initial, times, tuple(modes))
 
     def mode_at(self, t: np.ndarray) -> np.ndarray:

@@ -173,3 +173,9 @@ def test_a_nan_command_with_a_payload_still_stops_the_run():
 
     with pytest.raises(SimulationError):
         run(Rig(), Bad(), 0.5, payloads=PayloadSchedule(MASSES, 2))
+
+
+def test_schedules_visit_every_mode_in_rounds():
+    for seed in range(20):
+        s = PayloadSchedule.random(MASSES, 2, 30.0, np.random.default_rng(seed), min_dwell=5.0)
+        assert sorted((s.initial, *s.modes)) == [0, 1, 2]

@@ -1,0 +1,77 @@
+"""The index file of a K-mode model: one model file per mode plus a small JSON index.
+
+``modes.json`` (``MODE_INDEX_FORMAT``, version 1) is a JSON object::
+
+    {"format": "sea-testbed mode index", "version": 1, "n_modes": K,
+     "feature_set": "augmented", "models": ["model_mode0.npz", ...],
+     "gravity_gains_Nm": [...], "payload_masses_kg": [...] or null}
+
+``models`` are paths relative to the index, each a model file of
+``learning.model_io``.  ``load_mode_index`` refuses, in one line naming the file, an
+index that is not this format or points at a model that is missing or unreadable.
+"""
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+from .files import atomic_write
+from .gp import GaussianProcess
+from .model_io import ModelError, load_model
+
+__all__ = ["MODE_INDEX_FORMAT", "ModeModels", "save_mode_index", "load_mode_index"]
+
+MODE_INDEX_FORMAT = "sea-testbed mode index"
+
+
+@dataclass(frozen=True)
+class ModeModels:
+    """The K per-mode GPs of an index (ordered as the index lists them) and its fields."""
+
+    gps: tuple[GaussianProcess, ...]
+    feature_set: str
+    gravity_gains: tuple[float, ...]
+    payload_masses: tuple[float, ...] | None
+    path: str
+
+
+def save_mode_index(path: str | os.PathLike, model_files, *, feature_set: str, gravity_gains,
+                    payload_masses=None) -> Path:
+    """Write the index (atomically) listing ``model_files`` (names relative to it)."""
+    body = dict(format=MODE_INDEX_FORMAT, version=1, n_modes=len(model_files), feature_set=feature_set,
+                models=[str(m) for m in model_files], gravity_gains_Nm=[float(g) for g in gravity_gains],
+                payload_masses_kg=None if payload_masses is None else [float(m) for m in payload_masses])
+    text = json.dumps(body, indent=2)
+
+    def write(tmp: str) -> None:
+        with open(tmp, "w") as fh:
+            fh.write(text + "\n")
+    return atomic_write(path, write)
+
+
+def load_mode_index(path: str | os.PathLike) -> ModeModels:
+    """Read an index and every model it lists; ModelError (one line) otherwise."""
+    p = Path(path)
+    if not p.is_file():
+        raise ModelError(f"mode index '{p}' does not exist; pass the modes.json a `classify --modes` run wrote")
+    try:
+        body = json.loads(p.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ModelError(f"mode index '{p}' is not readable JSON ({type(exc).__name__})") from None
+    if not isinstance(body, dict) or body.get("format") != MODE_INDEX_FORMAT:
+        raise ModelError(f"'{p}' is not a mode index (format {MODE_INDEX_FORMAT!r}); pass modes.json")
+    models = body.get("models")
+    if not isinstance(models, list) or len(models) < 1 or body.get("n_modes") != len(models):
+        raise ModelError(f"mode index '{p}' lists no models or a count that does not match n_modes")
+    gps = []
+    for name in models:
+        m = p.parent / str(name)
+        if not m.is_file():
+            raise ModelError(f"mode index '{p}' points at a missing model '{m}'; re-run classify --modes")
+        gps.append(load_model(m))
+    masses = body.get("payload_masses_kg")
+    return ModeModels(tuple(gps), str(body.get("feature_set", "augmented")),
+                      tuple(float(g) for g in body.get("gravity_gains_Nm", [])),
+                      None if masses is None else tuple(float(x) for x in masses), str(p))

@@ -1,0 +1,286 @@
+"""A rigid-body start for the K-mode learner: payload modes found by linear regression.
+
+A payload changes the load's m g r, its inertia and (through the bearing load) its
+dry friction, so in each mode the inverse dynamics of the 1-DOF load is, to the
+sensor noise, linear in the rigid-body basis
+
+    phi(x) = [1, sin theta, theta_dot, sgn theta_dot, theta_ddot, |sin theta| sgn theta_dot]
+
+(x = [theta rad, theta_dot rad/s, theta_ddot rad/s^2, ...], the columns of
+``learning.features``; the last term is the load-dependent Coulomb level of
+docs/design.md section 2).  ``PhysicalModeEmissions`` is a sticky switching
+regression on it for the SEM engine of ``learning.sem``: K regressions with one
+shared noise variance (tied, so that no mode can become a wide "garbage" mode that
+takes the other modes' outliers; measured, untied variances cost 20-40 points of
+mode accuracy on rig data), and with ``perturbed=True`` a state K for samples a hand
+pushes, emitted by any mode with the extra variance sigma_d^2 (the disturbance model
+of paper Sec. V, eq. (22), with the mode unknown):
+
+    p(tau_t | w_t = K) = (1/K) sum_k N(tau_t; beta_k' phi_t, v + sigma_d^2).
+
+``physical_mode_labels`` starts it from a windowed estimate: the gravity gain of
+[1, sin theta, sgn theta_dot] fitted over every window of ``span`` samples whose
+sin theta spans at least 0.5, clustered into K groups by 1-D k-means (the modes
+differ most in m g r), and runs the engine from there.  A GP model would fit the
+wrong partitions a linear one cannot, which is why this comes first
+(docs/learning.md, "K modes on the rig").
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import sem
+
+__all__ = ["PhysicalModeEmissions", "physical_basis", "physical_mode_labels", "mode_selection_score",
+           "standstill_weight", "select_n_modes", "SIGMA_D_FLOOR", "V_SMOOTH", "STANDSTILL_VARIANCE",
+           "MIN_GAIN_GAP", "MIN_MODE_SHARE", "MIN_DWELL_SAMPLES", "long_run_share"]
+
+#: N m: the least extra standard deviation of the perturbed state.
+SIGMA_D_FLOOR = 0.05
+#: N m: the least nominal standard deviation with a perturbed state.
+NOISE_FLOOR = 0.02
+
+
+#: rad/s: the velocity scale of the smooth sign in the basis and of the standstill
+#: variance (the rig's Stribeck velocity is 0.1 rad/s, docs/design.md section 2).
+V_SMOOTH = 0.05
+#: How much wider (in variance) the emission is at standstill, where the load sticks
+#: and the spring torque lies anywhere in the friction band.
+STANDSTILL_VARIANCE = 25.0
+
+
+def physical_basis(X: np.ndarray) -> np.ndarray:
+    """phi(x) of the module doc, (n, 6), from the first three feature columns
+    (sgn theta_dot smoothed as tanh(theta_dot / V_SMOOTH))."""
+    th, thd, thdd = X[:, 0], X[:, 1], X[:, 2]
+    s = np.tanh(thd / V_SMOOTH)
+    return np.column_stack([np.ones(X.shape[0]), np.sin(th), thd, s, thdd, np.abs(np.sin(th)) * s])
+
+
+def standstill_weight(X: np.ndarray) -> np.ndarray:
+    """Per-sample variance factor 1 + STANDSTILL_VARIANCE exp(-(theta_dot / 2 V_SMOOTH)^2)."""
+    return 1.0 + STANDSTILL_VARIANCE * np.exp(-(X[:, 1] / (2 * V_SMOOTH)) ** 2)
+
+
+class PhysicalModeEmissions:
+    """K tied-variance regressions on ``physical_basis``, see module doc.  With
+    ``perturbed`` the states are the pairs (mode k, perturbed p), s = p K + k: a
+    perturbed sample keeps its mode, emitted with the extra variance sigma_d^2 (paper
+    Sec. V, eq. (22)).  ``coef_`` (K, 6) in N m per basis unit, ``variance_`` (N m^2)
+    and ``sigma_d`` (N m) after ``fit``."""
+
+    def __init__(self, X, y, K: int, *, perturbed: bool = False, sigma_d: float = 0.2,
+                 noise_floor: float | None = None) -> None:
+        X = np.asarray(X, float)
+        self.Phi, self.y, self.K = physical_basis(X), np.asarray(y, float), int(K)
+        self.h = standstill_weight(X)  # variance factor; weighted least squares by 1/h
+        self._sw = 1.0 / np.sqrt(self.h)
+        self.perturbed = bool(perturbed)
+        self.n_states = 2 * self.K if self.perturbed else self.K
+        self.perturbed_state = None  # K perturbed states, not one: counted by the caller
+        self.sigma_d = float(sigma_d)
+        # N m: the nominal standard deviation's floor; with a perturbed state the state
+        # would otherwise take the nominal tails and the variance shrink with them
+        self.noise_floor = (NOISE_FLOOR if perturbed else 1e-6) if noise_floor is None else float(noise_floor)
+
+    def fit(self, labels, iteration, rng):
+        n, p = self.Phi.shape
+        R = np.empty((n, self.K))
+        coef, rss, used = [], 0.0, 0
+        for k in range(self.K):
+            m = labels == k  # the mode's unperturbed samples
+            if np.count_nonzero(m) < p + 2:  # too few to fit: every unperturbed sample
+                m = labels < self.K
+            w = self._sw[m]
+            beta = np.linalg.lstsq(self.Phi[m] * w[:, None], self.y[m] * w, rcond=None)[0]
+            R[:, k] = self.y - self.Phi @ beta
+            own = labels == k
+            rss += float(np.sum(R[own, k] ** 2 / self.h[own]))
+            used += int(np.count_nonzero(own))
+            coef.append(beta)
+        v = max(rss / max(used, 1), self.noise_floor ** 2)
+        self.coef_, self.variance_ = np.array(coef), v
+        var = v * self.h[:, None]
+        ll = sem.gauss_loglik(R, var)
+        if not self.perturbed:
+            return ll
+        pert = labels >= self.K
+        if np.any(pert):  # moment estimate of the extra variance on the perturbed samples
+            r2 = R[pert, labels[pert] - self.K] ** 2
+            self.sigma_d = max(math.sqrt(max(float(np.mean(r2 - var[pert, 0])), 0.0)), SIGMA_D_FLOOR)
+        return np.column_stack([ll, sem.gauss_loglik(R, var + self.sigma_d ** 2)])
+
+    def accept(self, labels) -> bool:
+        return True
+
+    def parameters(self) -> dict:
+        return {"hyperparameters": (), "sigma_d": self.sigma_d if self.perturbed else None}
+
+
+def _window_gains(X: np.ndarray, y: np.ndarray, span: int) -> np.ndarray:
+    """Gravity gain (N m) of [1, sin theta, sgn theta_dot] over the window centred on
+    each sample; NaN where sin theta spans less than 0.5 there."""
+    n = len(y)
+    s, g = np.sin(X[:, 0]), np.sign(X[:, 1])
+    out = np.full(n, np.nan)
+    for c in range(n):
+        lo, hi = max(0, c - span // 2), min(n, c + span // 2)
+        if np.ptp(s[lo:hi]) < 0.5:
+            continue
+        out[c] = _huber_fit(np.column_stack([np.ones(hi - lo), s[lo:hi], g[lo:hi]]), y[lo:hi])[1]
+    return out
+
+
+def _huber_fit(A: np.ndarray, y: np.ndarray, c: float = 1.345, n_iter: int = 8) -> np.ndarray:
+    """Huber M-estimate of y ~ A beta by iteratively reweighted least squares (Huber
+    1964; c = 1.345 robust standard deviations, 95 % efficiency), so that a push in a
+    window does not move its gravity gain."""
+    beta = np.linalg.lstsq(A, y, rcond=None)[0]
+    for _ in range(n_iter):
+        r = y - A @ beta
+        scale = max(1.4826 * float(np.median(np.abs(r - np.median(r)))), 1e-6)
+        w = np.minimum(1.0, c * scale / np.maximum(np.abs(r), 1e-12))
+        sw = np.sqrt(w)
+        beta = np.linalg.lstsq(A * sw[:, None], y * sw, rcond=None)[0]
+    return beta
+
+
+def _windowed_start(X, y, K: int, span: int) -> np.ndarray:
+    """Labels from the k-means of the windowed gravity gains (gaps: the nearest)."""
+    from .multimodal import _kmeans_1d
+
+    n = len(y)
+    gains = _window_gains(X, y, span)
+    ok = np.flatnonzero(np.isfinite(gains))
+    if len(ok) < K:
+        return np.minimum((np.arange(n) * K) // n, K - 1)
+    labels = np.zeros(n, dtype=np.int64)
+    labels[ok] = _kmeans_1d(gains[ok], K)
+    gaps = np.flatnonzero(~np.isfinite(gains))
+    labels[gaps] = labels[ok[np.clip(np.searchsorted(ok, gaps), 0, len(ok) - 1)]]
+    return labels
+
+
+def _perturbed_start(X, y, K: int, modes: np.ndarray, threshold: float = 3.0) -> np.ndarray:
+    """Product-state start: a sample whose residual under its mode's Huber fit exceeds
+    ``threshold`` robust standard deviations is perturbed (state K + mode)."""
+    Phi = physical_basis(X)
+    r = np.empty(len(y))
+    for k in range(K):
+        m = modes == k
+        if np.count_nonzero(m) > Phi.shape[1] + 2:
+            r[m] = y[m] - Phi[m] @ _huber_fit(Phi[m], y[m])
+        else:
+            r[m] = 0.0
+    scale = max(1.4826 * float(np.median(np.abs(r))), 1e-6)
+    return np.where(np.abs(r) > threshold * scale, modes + K, modes).astype(np.int64)
+
+
+def physical_mode_labels(X, y, K: int, *, pi: float, rng: np.random.Generator, perturbed: bool = False,
+                         pi_perturbed: float = 0.95, span: int = 40, n_iter: int = 30, burn_in: int = 20,
+                         n_restarts: int = 4) -> tuple[np.ndarray, np.ndarray, PhysicalModeEmissions]:
+    """Labels (n,) and membership (n, S) of the kept chain of ``PhysicalModeEmissions``
+    on the engine, and its emissions.  S = K states (modes), or with ``perturbed`` S =
+    2K product states s = p K + k (mode k, perturbed p) under two independent sticky
+    chains, ``pi`` for the mode and ``pi_perturbed`` for the perturbation
+    (``sem.product_transition``).  Chains start from the windowed (Huber) start and
+    ``n_restarts`` random time segments; the best by the engine's rule
+    (``sem.best_chain``); labels the argmax of its post-burn-in membership; modes ordered
+    by ascending gravity gain (the lightest payload first)."""
+    from .multimodal import _random_segments
+
+    X, y = np.asarray(X, float), np.asarray(y, float)
+    seg = max(span // 8, 1)
+    starts = [_windowed_start(X, y, K, span)] + [_random_segments(len(y), K, seg, rng) for _ in range(int(n_restarts))]
+    if perturbed:
+        starts = [_perturbed_start(X, y, K, s) for s in starts]
+        prior = sem.product_transition(pi, K, pi_perturbed, 2)
+    else:
+        prior = pi
+    named = [("physical" if i == 0 else "restart", s) for i, s in enumerate(starts)]
+    results = sem.run_chains(named, lambda c: PhysicalModeEmissions(X, y, K, perturbed=perturbed),
+                             n_iter=n_iter, burn_in=burn_in, pi=prior, rng=rng)
+    res = results[sem.best_chain(results)]
+    model = res.model
+    model.fit(np.argmax(res.membership, axis=1), n_iter, rng)  # the parameters of the final labels
+    order = np.argsort(model.coef_[:, 1], kind="stable")  # order[new] = old
+    if perturbed:
+        order = np.concatenate([order, order + K])
+    inv = np.empty(model.n_states, dtype=np.int64)
+    inv[order] = np.arange(model.n_states)
+    model.coef_ = model.coef_[order[:K]]
+    membership = res.membership[:, order]
+    return np.argmax(membership, axis=1), membership, model
+
+
+def mode_selection_score(X, y, K: int, *, pi: float, rng: np.random.Generator,
+                         labels: np.ndarray | None = None) -> dict:
+    """BIC of K modes (Schwarz 1978): -2 log p(tau | Theta_hat) + p log n, with the
+    marginal likelihood over all label sequences from the forward pass of the fitted
+    emissions (``sem.ffbs_k_state``; K = 1: the plain Gaussian likelihood) and p = 6 K
+    coefficients + 1 variance + (K > 1) 1 stay probability.  Lower is better."""
+    X, y = np.asarray(X, float), np.asarray(y, float)
+    n = len(y)
+    if K == 1:
+        model = PhysicalModeEmissions(X, y, 2)
+        ll = model.fit(np.zeros(n, dtype=np.int64), 0, rng)[:, 0]
+        log_lik = float(np.sum(ll))
+    else:
+        if labels is None:
+            labels = physical_mode_labels(X, y, K, pi=pi, rng=rng)[0]
+        model = PhysicalModeEmissions(X, y, K)
+        ll = model.fit(labels, 0, rng)
+        log_lik = float(sem.ffbs_k_state(ll, pi, rng, return_logZ=True)[1])
+    p = 6 * K + 1 + (1 if K > 1 else 0)
+    return dict(n_modes=K, log_likelihood=log_lik, parameters=p, bic=-2.0 * log_lik + p * math.log(n))
+
+
+#: N m: two modes whose gravity gains (m g r) differ by less are one payload (100 g at 0.10 m).
+MIN_GAIN_GAP = 0.10
+#: the least share of samples a mode must hold to count as a mode.
+MIN_MODE_SHARE = 0.05
+#: samples (2 s at 20 Hz): a payload stays on at least this long; a mode that holds most
+#: of its samples in shorter runs splits one payload by the phase of the motion.
+MIN_DWELL_SAMPLES = 40
+
+
+def long_run_share(labels: np.ndarray, K: int, min_run: int = MIN_DWELL_SAMPLES) -> list[float]:
+    """Per mode, the share of its samples in runs of at least ``min_run`` samples."""
+    labels = np.asarray(labels)
+    edges = np.concatenate([[0], np.flatnonzero(np.diff(labels)) + 1, [len(labels)]])
+    long_, total = np.zeros(K), np.zeros(K)
+    for a, b in zip(edges[:-1], edges[1:]):
+        k = int(labels[a])
+        total[k] += b - a
+        if b - a >= min_run:
+            long_[k] += b - a
+    return (long_ / np.maximum(total, 1)).tolist()
+
+
+def select_n_modes(X, y, candidates=(1, 2, 3, 4), *, pi: float, seed: int = 0) -> tuple[int, list[dict]]:
+    """The number of payload modes: the largest K in ``candidates`` whose fitted modes
+    are distinct payloads: gravity gains at least ``MIN_GAIN_GAP`` apart, each mode at
+    least ``MIN_MODE_SHARE`` of the samples and at least half of them in runs of
+    ``MIN_DWELL_SAMPLES`` (1 when none is).  Measured on rig data,
+    BIC keeps adding modes that split one payload by motion phase (the basis is not
+    exact at reversals), so BIC is reported, not used.  Returns (K, one record per
+    candidate: n_modes, gravity_gains_Nm, shares, bic, distinct)."""
+    records = []
+    for K in candidates:
+        rng = np.random.default_rng([seed, K])
+        if K == 1:
+            gains, shares, labels = [], [1.0], None
+        else:
+            labels, _, model = physical_mode_labels(X, y, K, pi=pi, rng=rng)
+            gains = sorted(float(g) for g in model.coef_[:, 1])
+            shares = (np.bincount(labels, minlength=K) / len(labels)).tolist()
+        runs = long_run_share(labels, K) if labels is not None else [1.0]
+        score = mode_selection_score(X, y, K, pi=pi, rng=rng, labels=labels)
+        distinct = K == 1 or (min(np.diff(gains)) >= MIN_GAIN_GAP and min(shares) >= MIN_MODE_SHARE
+                              and min(runs) >= 0.5)
+        records.append(dict(n_modes=K, gravity_gains_Nm=gains, shares=shares, long_run_shares=runs,
+                            bic=score["bic"], distinct=bool(distinct)))
+    chosen = max((r["n_modes"] for r in records if r["distinct"]), default=1)
+    return chosen, records

@@ -1,0 +1,165 @@
+"""``sea run classify --modes K|auto [--perturbed]``: payload modes learned without labels.
+
+Run: the dataset (``--dataset``, or an identify run with payloads 0, 0.3, 0.6 kg
+first, hand pushes on with ``--perturbed``) -> ``learning.classify_modes`` (the
+sticky switching regression on the rigid-body basis for the labels, one GP per mode
+on its samples).  Present: one model file per mode plus ``modes.json`` (the index of
+``learning.mode_index``), ``labels.npz``, Fig. 5 with the mode labels, the
+recording (``/mode/...``) and ``summary.json`` ``modes``.  docs/learning.md, "K
+modes on the rig", has the measurements.
+"""
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["DEFAULT_PAYLOADS", "run_modes", "present_modes"]
+
+#: kg: the payload modes of the identify run made when no --dataset is given.
+DEFAULT_PAYLOADS = (0.0, 0.3, 0.6)
+
+
+def run_modes(config, progress=None):
+    """The ClassifyResult of a ``--modes`` run (``fits`` empty; ``modes`` set)."""
+    from learning import classify_modes, load_dataset
+
+    from .classify import ClassifyResult, sampling
+    from .identify import PAYLOAD_DURATION, PAYLOAD_PERIOD, IdentifyConfig, run_identify
+
+    ident = None
+    if config.dataset is not None:
+        ds, source = load_dataset(config.dataset), str(config.dataset)
+    else:
+        if progress is not None:
+            progress.note(f"no --dataset: running identify --payloads {','.join(f'{m:g}' for m in DEFAULT_PAYLOADS)}")
+        cfg = IdentifyConfig(seed=config.seed, duration=PAYLOAD_DURATION,
+                             passes=round(PAYLOAD_DURATION / PAYLOAD_PERIOD), perturb=config.perturbed,
+                             payloads=DEFAULT_PAYLOADS, model=config.model)
+        ident = run_identify(cfg, progress.stage("identify: simulating") if progress is not None else None)
+        ds, source = ident.dataset, "identify/dataset.npz"
+    rate = sampling(ds)
+    t0 = time.perf_counter()
+    modes = classify_modes(ds, config.modes, perturbed=config.perturbed, feature_set=config.features,
+                           seed=config.seed)
+    elapsed = time.perf_counter() - t0
+    if progress is not None:
+        acc = "" if modes.accuracy is None else f", mode accuracy {modes.accuracy:.3f}"
+        progress.note(f"classify --modes: K = {modes.n_modes}{acc} ({elapsed:.1f} s)")
+    return ClassifyResult(config, ds, source, ident, rate, {}, {}, None, dict(modes=elapsed), modes)
+
+
+def _mode_summary(ds, m) -> dict:
+    """summary.json ``modes``: K, how it was chosen, per-mode hyperparameters with
+    units, accuracy after the best permutation and the confusion."""
+    per_mode = []
+    for k, gp in enumerate(m.gps):
+        hp = gp.hyperparameters()
+        per_mode.append(dict(mode=k, samples=int(np.sum(m.labels == k)), gravity_gain_Nm=m.gravity_gains[k]
+                             if m.gravity_gains else None,
+                             lengthscale=[l_["physical"] for l_ in hp["lengthscale"]],
+                             sigma_y_Nm=hp["sigma_y"]["physical"], sigma_n_Nm=hp["sigma_n"]["physical"]))
+    out = dict(n_modes=m.n_modes, chosen_by="--modes auto: the most distinct payloads among K = 1-4 "
+               "(gravity gains >= 0.10 N m apart, each >= 5 % of samples, half of them in runs >= 2 s); BIC reported"
+               if m.selection is not None else "given (--modes K)",
+               selection=m.selection, feature_set=m.feature_set, per_mode=per_mode,
+               units="lengthscale in each feature's unit (rad, rad/s, rad/s^2, -); sigma_y, sigma_n and the "
+                     "gravity gain (m g r) in N m",
+               accuracy=m.accuracy, permutation=None if m.permutation is None else list(m.permutation),
+               confusion=None if m.confusion is None else m.confusion.tolist(),
+               confusion_rows="true mode (dataset 'mode', -1 samples left out); columns: found mode after "
+                              "the permutation",
+               samples_left_out=None if ds.mode is None else int(np.sum(ds.mode < 0)))
+    if m.perturbed is not None and ds.label is not None:
+        lab = ds.label
+        out["perturbed"] = dict(caught_rate=float(np.mean(m.perturbed[lab == 1] == 1)) if np.any(lab == 1) else None,
+                                kept_rate=float(np.mean(m.perturbed[lab == 0] == 0)) if np.any(lab == 0) else None)
+    return out
+
+
+def _figure(ds, m, path: Path) -> None:
+    """Fig. 5 with modes: tau coloured by the found mode, the true mode, P(mode)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .common import save_figure
+
+    fig, ax = plt.subplots(3, 1, figsize=(11, 8), sharex=True)
+    colors = plt.get_cmap("tab10")
+    for k in range(m.n_modes):
+        sel = m.labels == k
+        ax[0].plot(ds.t[sel], ds.tau[sel], "o", ms=3, color=colors(k), label=f"found mode {k} ({sel.sum()})")
+    if m.perturbed is not None:
+        sel = m.perturbed == 1
+        ax[0].plot(ds.t[sel], ds.tau[sel], "kx", ms=4, label=f"found perturbed ({sel.sum()})")
+    ax[0].set_ylabel("tau [N m]")
+    ax[0].set_title("Payload modes found without labels (paper Fig. 5, K modes)")
+    if ds.mode is not None:
+        ax[1].step(ds.t, ds.mode, where="mid", color="k", lw=1.5, label="true mode (-1: changing)")
+        shown = np.array(m.permutation)[m.labels] if m.permutation is not None else m.labels
+        ax[1].step(ds.t, shown, where="mid", color="tab:red", lw=1, alpha=0.8, label="found mode (permuted)")
+    else:
+        ax[1].step(ds.t, m.labels, where="mid", color="tab:red", lw=1, label="found mode")
+    ax[1].set_ylabel("mode")
+    for k in range(m.n_modes):
+        ax[2].plot(ds.t, m.membership[:, k], lw=1, color=colors(k), label=f"P(mode {k})")
+    if m.p_perturbed is not None:
+        ax[2].plot(ds.t, m.p_perturbed, lw=1, color="k", ls="--", label="P(perturbed)")
+    ax[2].set_ylabel("posterior")
+    ax[2].set_ylim(-0.05, 1.05)
+    ax[2].set_xlabel("time [s]")
+    for a in ax:
+        a.grid(alpha=0.3)
+        a.legend(fontsize=8, loc="upper right")
+    save_figure(fig, path)
+
+
+def _record(path: Path, ds, m, seed: int) -> None:
+    from .recording import Recording
+
+    rec = Recording("sea-classify", key=f"modes:seed={seed}:{ds.meta.get('seed')}")
+    rec.scalars("/theta", ds.t, ds.theta, name="theta")
+    rec.scalars("/tau", ds.t, ds.tau, name="tau (spring torque)")
+    rec.scalars("/mode/found", ds.t, m.labels.astype(float), name="found mode")
+    if ds.mode is not None:
+        rec.scalars("/mode/true", ds.t, ds.mode.astype(float), name="true mode")
+    for k in range(m.n_modes):
+        rec.scalars(f"/mode/posterior/{k}", ds.t, m.membership[:, k], name=f"P(mode {k})")
+    if m.p_perturbed is not None:
+        rec.scalars("/membership", ds.t, m.p_perturbed, name="P(perturbed)")
+    rec.save(path)
+
+
+def present_modes(result, out: Path, progress=None) -> dict:
+    """Write the per-mode models, modes.json, labels.npz, the figure, the recording and
+    summary.json; returns the summary."""
+    from learning import save_mode_index, save_model
+
+    from . import identify as identify_scenario
+    from .classify import NAME, write_labels
+    from .common import prepare_out_dir, versions, write_json
+
+    cfg, ds, m = result.config, result.dataset, result.modes
+    source = result.source
+    if result.identify is not None:
+        identify_scenario.present(result.identify, prepare_out_dir(out / "identify"), progress)
+        source = str(out / "identify" / "dataset.npz")
+    names = [f"model_mode{k}.npz" for k in range(m.n_modes)]
+    for k, (name, gp) in enumerate(zip(names, m.gps)):
+        save_model(out / name, gp, extra=dict(feature_set=m.feature_set, dataset=source, mode=k))
+    masses = ds.meta.get("payload_masses_kg")
+    save_mode_index(out / "modes.json", names, feature_set=m.feature_set, gravity_gains=m.gravity_gains,
+                    payload_masses=[masses[p] for p in m.permutation]
+                    if masses is not None and m.permutation is not None and len(masses) >= m.n_modes else None)
+    write_labels(out / "labels.npz", m.perturbed, m.p_perturbed, m.labels, m.membership)
+    _figure(ds, m, out / "fig5_modes.png")
+    _record(out / "recording.rrd", ds, m, cfg.seed)
+    summary = dict(scenario=NAME, seed=cfg.seed, dataset=source, samples=len(ds.t), features=cfg.features,
+                   sampling=result.rate, modes=_mode_summary(ds, m), fit_time_s=result.timing,
+                   files=dict(models=names, index="modes.json", labels="labels.npz", figures=["fig5_modes.png"],
+                              recording="recording.rrd"),
+                   versions=versions())
+    write_json(out / "summary.json", summary)
+    return summary
