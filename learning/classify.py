@@ -140,14 +140,16 @@ def mode_accuracy(labels: np.ndarray, truth: np.ndarray, K: int) -> tuple[float,
 
 
 def classify_modes(dataset: Dataset, n_modes: int | str = 3, *, perturbed: bool = False,
-                   feature_set: str = "augmented", seed: int = 0, pi: float | None = None) -> ModeClassification:
+                   feature_set: str = "augmented", seed: int = 0, pi: float | None = None,
+                   fit_gps: bool = True) -> ModeClassification:
     """Find ``n_modes`` payload modes (or ``"auto"``: ``select_n_modes`` over 1-4) in a
     time-ordered dataset, with a perturbed state when ``perturbed``, and fit one GP per
     mode on its samples (the M-step of paper Sec. IV-C, eq. (19), on the final labels).
 
     Labels come from the sticky switching regression on the rigid-body basis
     (``learning.physical_modes``) run by the SEM engine; ``pi`` defaults to
-    ``MODE_PI_20HZ`` at the dataset's rate.
+    ``MODE_PI_20HZ`` at the dataset's rate.  ``fit_gps=False`` leaves ``gps`` empty
+    (evaluations of the labels only).
     """
     from .physical_modes import physical_mode_labels, select_n_modes
 
@@ -174,7 +176,7 @@ def classify_modes(dataset: Dataset, n_modes: int | str = 3, *, perturbed: bool 
             pert = (ppert > 0.5).astype(np.int8)
             labels = np.argmax(membership, axis=1)
     gps = tuple(_mode_gp(X, y, (labels == k) & (pert == 0 if pert is not None else True), feature_set)
-                for k in range(K))
+                for k in range(K)) if fit_gps else ()
     acc = perm = conf = None
     if dataset.mode is not None:
         acc, perm, conf = mode_accuracy(labels, dataset.mode, K)

@@ -168,10 +168,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def _masses(text: str) -> tuple[float, ...]:
     """argparse type of --payloads: comma-separated kg, checked (one line)."""
     try:
-        return check_masses(float(x) for x in text.split(","))
-    except (PayloadError, ValueError) as exc:
-        msg = str(exc) if isinstance(exc, PayloadError) else f"{text!r} is not a comma-separated list of kg"
-        raise argparse.ArgumentTypeError(msg) from None
+        masses = [float(x) for x in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a comma-separated list of kg") from None
+    try:
+        return check_masses(masses)
+    except PayloadError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def config_from_args(args: argparse.Namespace) -> IdentifyConfig:
