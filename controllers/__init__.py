@@ -39,3 +39,6 @@ from .modes import (DEFAULT_DECIMATION, DEFAULT_MIN_SPEED, DEFAULT_PI, DEFAULT_S
 
 __all__ += ["DEFAULT_DECIMATION", "DEFAULT_MIN_SPEED", "DEFAULT_PI", "DEFAULT_SIGMA_FLOOR", "SWITCHING_RULES",
             "ModeEstimator", "ModeHistory", "StorageJumps", "SwitchingFeedforward", "filter_update"]
+from .rigid_body import N_BASIS, V_SMOOTH, RigidBodyModel, rigid_body_basis  # noqa: E402
+
+__all__ += ["N_BASIS", "V_SMOOTH", "RigidBodyModel", "rigid_body_basis"]

@@ -111,6 +111,7 @@ class ModeClassification:
     p_perturbed: np.ndarray | None
     gps: tuple
     gravity_gains: tuple
+    coefficients: tuple  # per mode, the 6 rigid-body betas (controllers.rigid_body), N m per basis unit
     feature_set: str
     selection: list | None
     accuracy: float | None
@@ -164,11 +165,12 @@ def classify_modes(dataset: Dataset, n_modes: int | str = 3, *, perturbed: bool 
     if K == 1:
         labels, membership = np.zeros(len(y), dtype=np.int64), np.ones((len(y), 1))
         pert = ppert = None
-        gains = ()
+        gains, coefs = (), ()
     else:
         labels, membership, model = physical_mode_labels(X, y, K, pi=pi, rng=np.random.default_rng([seed, K]),
                                                          perturbed=perturbed)
         gains = tuple(float(g) for g in model.coef_[:, 1])
+        coefs = tuple(tuple(float(c) for c in row) for row in model.coef_)
         pert = ppert = None
         if perturbed:  # product states s = p K + k: P(perturbed) and P(mode) are its marginals
             ppert = membership[:, K:].sum(axis=1)
@@ -183,7 +185,8 @@ def classify_modes(dataset: Dataset, n_modes: int | str = 3, *, perturbed: bool 
     for a in (labels, membership, pert, ppert, conf):
         if a is not None:
             a.setflags(write=False)
-    return ModeClassification(K, labels, membership, pert, ppert, gps, gains, feature_set, selection, acc, perm, conf)
+    return ModeClassification(K, labels, membership, pert, ppert, gps, gains, coefs, feature_set, selection, acc,
+                              perm, conf)
 
 
 def _mode_gp(X, y, mask, feature_set) -> GaussianProcess:

@@ -4,7 +4,8 @@
 
     {"format": "sea-testbed mode index", "version": 1, "n_modes": K,
      "feature_set": "augmented", "models": ["model_mode0.npz", ...],
-     "gravity_gains_Nm": [...], "payload_masses_kg": [...] or null}
+     "gravity_gains_Nm": [...], "payload_masses_kg": [...] or null,
+     "rigid_body_coefficients": [[6 floats] per mode] or null}
 
 ``models`` are paths relative to the index, each a model file of
 ``learning.model_io``.  ``load_mode_index`` refuses, in one line naming the file, an
@@ -35,14 +36,17 @@ class ModeModels:
     gravity_gains: tuple[float, ...]
     payload_masses: tuple[float, ...] | None
     path: str
+    coefficients: tuple | None = None  # per mode, controllers.RigidBodyModel's 6 betas
 
 
 def save_mode_index(path: str | os.PathLike, model_files, *, feature_set: str, gravity_gains,
-                    payload_masses=None) -> Path:
+                    payload_masses=None, coefficients=None) -> Path:
     """Write the index (atomically) listing ``model_files`` (names relative to it)."""
     body = dict(format=MODE_INDEX_FORMAT, version=1, n_modes=len(model_files), feature_set=feature_set,
                 models=[str(m) for m in model_files], gravity_gains_Nm=[float(g) for g in gravity_gains],
-                payload_masses_kg=None if payload_masses is None else [float(m) for m in payload_masses])
+                payload_masses_kg=None if payload_masses is None else [float(m) for m in payload_masses],
+                rigid_body_coefficients=None if coefficients is None else [[float(c) for c in row]
+                                                                           for row in coefficients])
     text = json.dumps(body, indent=2)
 
     def write(tmp: str) -> None:
@@ -71,7 +75,13 @@ def load_mode_index(path: str | os.PathLike) -> ModeModels:
         if not m.is_file():
             raise ModelError(f"mode index '{p}' points at a missing model '{m}'; re-run classify --modes")
         gps.append(load_model(m))
-    masses = body.get("payload_masses_kg")
+    masses, coefs = body.get("payload_masses_kg"), body.get("rigid_body_coefficients")
+    try:
+        coefs = None if coefs is None else tuple(tuple(float(c) for c in row) for row in coefs)
+    except (TypeError, ValueError):
+        raise ModelError(f"mode index '{p}': rigid_body_coefficients must be lists of numbers") from None
+    if coefs is not None and (len(coefs) != len(gps) or any(len(row) != 6 for row in coefs)):
+        raise ModelError(f"mode index '{p}': rigid_body_coefficients need 6 numbers per mode")
     return ModeModels(tuple(gps), str(body.get("feature_set", "augmented")),
                       tuple(float(g) for g in body.get("gravity_gains_Nm", [])),
-                      None if masses is None else tuple(float(x) for x in masses), str(p))
+                      None if masses is None else tuple(float(x) for x in masses), str(p), coefs)

@@ -31,6 +31,9 @@ import math
 
 import numpy as np
 
+from controllers.rigid_body import V_SMOOTH as _V_SMOOTH
+from controllers.rigid_body import rigid_body_basis
+
 from . import sem
 
 __all__ = ["PhysicalModeEmissions", "physical_basis", "physical_mode_labels", "mode_selection_score",
@@ -44,8 +47,8 @@ NOISE_FLOOR = 0.02
 
 
 #: rad/s: the velocity scale of the smooth sign in the basis and of the standstill
-#: variance (the rig's Stribeck velocity is 0.1 rad/s, docs/design.md section 2).
-V_SMOOTH = 0.05
+#: variance (controllers.rigid_body; the rig's Stribeck velocity is 0.1 rad/s).
+V_SMOOTH = _V_SMOOTH
 #: How much wider (in variance) the emission is at standstill, where the load sticks
 #: and the spring torque lies anywhere in the friction band.
 STANDSTILL_VARIANCE = 25.0
@@ -53,10 +56,9 @@ STANDSTILL_VARIANCE = 25.0
 
 def physical_basis(X: np.ndarray) -> np.ndarray:
     """phi(x) of the module doc, (n, 6), from the first three feature columns
-    (sgn theta_dot smoothed as tanh(theta_dot / V_SMOOTH))."""
-    th, thd, thdd = X[:, 0], X[:, 1], X[:, 2]
-    s = np.tanh(thd / V_SMOOTH)
-    return np.column_stack([np.ones(X.shape[0]), np.sin(th), thd, s, thdd, np.abs(np.sin(th)) * s])
+    (sgn theta_dot smoothed as tanh(theta_dot / V_SMOOTH)): ``controllers.rigid_body``'s
+    basis, the one the online mode estimator evaluates."""
+    return rigid_body_basis(X[:, 0], X[:, 1], X[:, 2])
 
 
 def standstill_weight(X: np.ndarray) -> np.ndarray:

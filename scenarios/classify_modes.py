@@ -152,7 +152,8 @@ def present_modes(result, out: Path, progress=None) -> dict:
     masses = ds.meta.get("payload_masses_kg")
     save_mode_index(out / "modes.json", names, feature_set=m.feature_set, gravity_gains=m.gravity_gains,
                     payload_masses=[masses[p] for p in m.permutation]
-                    if masses is not None and m.permutation is not None and len(masses) >= m.n_modes else None)
+                    if masses is not None and m.permutation is not None and len(masses) >= m.n_modes else None,
+                    coefficients=m.coefficients or None)
     write_labels(out / "labels.npz", m.perturbed, m.p_perturbed, m.labels, m.membership)
     _figure(ds, m, out / "fig5_modes.png")
     _record(out / "recording.rrd", ds, m, cfg.seed)

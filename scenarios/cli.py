@@ -24,6 +24,7 @@ SCENARIOS = {
     "zero-impedance": "zero_impedance",
     "stiffness": "stiffness",
     "passivity": "passivity",
+    "payload-switch": "payload_switch",
 }
 
 

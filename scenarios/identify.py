@@ -41,13 +41,15 @@ PD_KP, PD_KD = 20.0, 0.5  # N m/rad, N m s/rad: "high gain" against 0.8 N m push
 #: Sweep amplitude (rad) of the exploration reference: inside the +-1.5 rad range.
 AMPLITUDE = ExplorationReference.amplitude
 PASSES = 2
-#: With payload changes: a longer run (about 1000 samples, each mode about 17 s) and
-#: one pass per 8.25 s, the paper run's period, so that every mode sees sweeps of
-#: the whole range both ways; one change per 10 s, at least 5 s apart.
+#: With payload changes: a longer run (about 1000 samples) and one pass per 8.25 s,
+#: the paper run's period; one change per 12 s, at least one period apart, so that
+#: every mode stays on for a whole sweep of the range both ways (its GP then covers
+#: the range; with 5 s dwells a mode's GP missed directions and the payload-switch
+#: oracle did worse than the estimator that avoided it).
 PAYLOAD_DURATION = 50.0
 PAYLOAD_PERIOD = 8.25
-PAYLOAD_SWITCH_EVERY = 10.0
-PAYLOAD_MIN_DWELL = 5.0
+PAYLOAD_SWITCH_EVERY = 12.0
+PAYLOAD_MIN_DWELL = 8.25
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,347 @@
+"""``sea run payload-switch``: zero impedance while the payload changes (issue 8).
+
+The probe drives the load over +-1.2 rad at +-0.5 rad/s (as ``zero-impedance``)
+while a payload (0, 0.3, 0.6 kg at 0.10 m) is changed at seeded times.  Compared:
+``switching`` (the per-mode learned GP feedforwards, the one in use chosen online by
+``controllers.ModeEstimator`` from the spring torque and the pad's force sensor,
+with the modes' rigid-body fits as its models),
+``oracle`` (the same feedforwards, told the true mode), ``pooled`` (one GP on the
+same identification data, modes pooled), ``analytic`` (the nominal mass, as in the
+other experiments) and ``none``.  The learned models come from ``identify
+--payloads`` + ``classify --modes 3`` run in memory, or from a ``modes.json`` index.
+
+Reported: RMS interaction torque per feedforward; the estimator's detection latency
+after each switch (ms) and its false switches per minute; and the passivity of the
+switching controller by the interval dissipation inequality of
+``controllers.passivity`` with the storage S = 1/2 J_k theta_dot^2 + m_k g r (1 - cos
+theta) + U_ff(theta, mode in use): the physical jump of a mount is the hand's work and
+is booked as port input, the controller's jump at a switch (U_new - U_old) is not.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .adapter import scenario_main
+from .common import Progress, UsageError, check_seed
+
+NAME = "payload-switch"
+__all__ = ["NAME", "PayloadSwitchConfig", "PayloadSwitchResult", "run_payload_switch", "present",
+           "config_from_args", "add_arguments", "RUN", "main"]
+
+MASSES = (0.0, 0.3, 0.6)  # kg at 0.10 m
+SPEED, RANGE = 0.5, 1.2  # rad/s, rad: as zero-impedance
+CYCLES, QUICK_CYCLES = 6, 3  # back-and-forth sweeps: 58 s and 29 s
+SWITCH_EVERY = 9.0  # s between payload changes on average
+MIN_DWELL = 6.0  # s
+#: s: an estimator switch within this time after a true change is its detection; any
+#: other is a false switch.
+DETECTION_WINDOW = 2.0
+#: |sin theta| above this at a change: the modes differ by >= 0.09 N m there (the
+#: issue's latency target is for these switches).
+SIN_VISIBLE = 0.3
+TOL_J = 0.01  # J, as the passivity experiment
+#: N m: the estimator's emission sigma.  Its per-mode models are the rigid-body fits
+#: (controllers.RigidBodyModel), which err alike; measured on the full run, seed 0:
+#: sigma 0.03 / 0.05 / 0.08 N m gave 0.94 false switches per minute each and a median
+#: (max) latency of 13 (17) / 17 (43) / 27 (93) ms; with the per-mode GPs as its models
+#: it made 13-26 false switches per minute (docs/modes.md).
+ESTIMATOR_SIGMA = 0.05
+FEEDFORWARDS = ("switching", "oracle", "pooled", "analytic", "none")
+
+
+@dataclass(frozen=True)
+class PayloadSwitchConfig:
+    """seed; quick (3 sweeps, else 6); modes_index : a ``modes.json`` of ``classify
+    --modes`` (None: learn in memory); model : MJCF file (None: default)."""
+
+    seed: int = 0
+    quick: bool = False
+    modes_index: Path | None = None
+    model: Path | None = None
+
+    def __post_init__(self):
+        check_seed(self.seed)
+        if self.modes_index is not None:
+            from learning import load_mode_index
+
+            models = load_mode_index(self.modes_index)  # ModelError (exit 2) before anything runs
+            if models.feature_set != "augmented" or len(models.gps) != len(MASSES) or models.coefficients is None:
+                raise UsageError(f"--modes-index {self.modes_index}: needs {len(MASSES)} modes on the augmented "
+                                 f"state with their rigid-body coefficients (classify --modes 3), got "
+                                 f"{len(models.gps)} on {models.feature_set!r}")
+
+    @property
+    def cycles(self) -> int:
+        return QUICK_CYCLES if self.quick else CYCLES
+
+
+@dataclass(frozen=True)
+class PayloadSwitchResult:
+    """Per feedforward: trajectory, metric mask and RMS interaction torque (N m); the
+    switching run's estimator history and metrics; the schedule; the learning."""
+
+    config: PayloadSwitchConfig
+    runs: dict = field(repr=False)
+    rms: dict
+    schedule: object
+    history: object = field(repr=False)
+    detection: dict
+    passivity: dict
+    learning: dict
+
+
+def _learn(config: PayloadSwitchConfig, progress):
+    """Per-mode GPs (ordered by ascending m g r) and the pooled GP, with where they came from."""
+    from learning import FEATURE_SETS, GaussianProcess, classify_modes, load_mode_index, make_features
+
+    from .identify import PAYLOAD_DURATION, PAYLOAD_PERIOD, IdentifyConfig, run_identify
+
+    ident = run_identify(IdentifyConfig(seed=config.seed + 1, duration=PAYLOAD_DURATION,
+                                        passes=round(PAYLOAD_DURATION / PAYLOAD_PERIOD), perturb=False,
+                                        payloads=MASSES, model=config.model),
+                         progress.stage("payload-switch: identification") if progress else None)
+    ds = ident.dataset
+    X = make_features(ds, "augmented")
+    pooled = GaussianProcess(feature_names=FEATURE_SETS["augmented"]).fit(X, ds.tau)
+    if config.modes_index is not None:
+        m = load_mode_index(config.modes_index)
+        return (list(m.gps), list(m.coefficients), pooled,
+                dict(source=str(config.modes_index), gravity_gains_Nm=list(m.gravity_gains)))
+    res = classify_modes(ds, len(MASSES), seed=config.seed)
+    if progress is not None:
+        progress.note(f"payload-switch: modes learned, accuracy {res.accuracy:.3f}")
+    return (list(res.gps), list(res.coefficients), pooled,
+            dict(source="identify --payloads 0,0.3,0.6 + classify --modes 3 (in memory)",
+                 mode_accuracy=res.accuracy, gravity_gains_Nm=list(res.gravity_gains)))
+
+
+class _Oracle:
+    """The per-mode feedforward of the mode the rig has on (ground truth: an upper
+    bound for any estimator, not a controller a real rig could run)."""
+
+    def __init__(self, feedforwards, rack) -> None:
+        self.feedforwards, self.rack, self.name = feedforwards, rack, "oracle"
+        self.has_residual = True
+        self.potential = None
+
+    def __call__(self, theta: float, theta_dot: float) -> float:
+        return self.feedforwards[self.rack.mode](theta, theta_dot)
+
+    def position_part(self, theta: float) -> float:
+        return self.feedforwards[self.rack.mode].position_part(theta)
+
+
+def _schedule(config: PayloadSwitchConfig, duration: float):
+    from testbed import PayloadSchedule
+
+    switches = max(2, int(duration // SWITCH_EVERY))
+    return PayloadSchedule.random(MASSES, switches, duration, np.random.default_rng([config.seed, 11]),
+                                  min_dwell=MIN_DWELL, margin=3.0)
+
+
+def _feedforwards(name: str, per_mode, coefficients, pooled, rig):
+    """A fresh feedforward (and its estimator, for switching) for one run."""
+    from controllers import ModeEstimator, RigidBodyModel, SwitchingFeedforward
+
+    from .experiments import make_feedforward_for
+
+    if name in ("none", "analytic"):
+        return make_feedforward_for(name, {}), None
+    if name == "pooled":
+        return make_feedforward_for("gp-sgn", {"gp-sgn": (pooled, None)}), None
+    ffs = [make_feedforward_for("gp-sgn", {"gp-sgn": (gp, None)}) for gp in per_mode]
+    if name == "oracle":
+        return _Oracle(ffs, rig.payloads), None
+    models = [RigidBodyModel(c) for c in coefficients]
+    est = ModeEstimator(models, sigma=[ESTIMATOR_SIGMA] * len(models), sigma_floor=ESTIMATOR_SIGMA, dt=rig.dt)
+    return SwitchingFeedforward(est, ffs, name="switching"), est
+
+
+def _one_run(rig, ff, schedule, probe, seed):
+    from testbed import run
+
+    from .experiments import impedance
+
+    ctrl = impedance(rig, 0.0, 0.0, 0.0, ff)
+    return run(rig, ctrl, len(probe.theta) * rig.dt, seed=seed, theta_init=-RANGE, probe=probe, payloads=schedule)
+
+
+def run_payload_switch(config: PayloadSwitchConfig, progress: Progress | None = None) -> PayloadSwitchResult:
+    """Learn (or load) the modes, then render zero impedance with every feedforward."""
+    from controllers import rms_over
+    from testbed import ProbeDrive, Rig
+
+    rig = Rig(config.model)
+    per_mode, coefficients, pooled, learning_info = _learn(config, progress)
+    probe = ProbeDrive.sweep((-RANGE,) + (RANGE, -RANGE) * config.cycles, SPEED, rig.dt)
+    schedule = _schedule(config, len(probe.theta) * rig.dt)
+    runs, rms, history, switching = {}, {}, None, None
+    for name in FEEDFORWARDS:
+        ff, est = _feedforwards(name, per_mode, coefficients, pooled, rig)
+        traj = _one_run(rig, ff, schedule, probe, config.seed)
+        mask = probe.cruise[: len(traj)].copy()
+        runs[name], rms[name] = (traj, mask), rms_over(traj.tau_ext, mask)
+        if est is not None:
+            history, switching = est.history(), ff
+        if progress is not None:
+            progress.note(f"payload-switch {name:>9}: RMS interaction torque {rms[name]:.4f} N m")
+    detection = _detection(history, schedule, runs["switching"][0], per_mode, rig)
+    passivity = _passivity(runs["switching"][0], history, switching, schedule, rig)
+    return PayloadSwitchResult(config, runs, rms, schedule, history, detection, passivity, learning_info)
+
+
+def _detection(history, schedule, traj, per_mode, rig) -> dict:
+    """Latency (ms) from each true change to the estimator's first MAP update on the new
+    mode, and false switches (MAP changes not within DETECTION_WINDOW of a change)."""
+    t_h, mode_h = history.t, history.mode
+    changes = list(zip(schedule.times, schedule.modes))
+    latencies, visible = [], []
+    for ts, k in changes:
+        after = np.flatnonzero((t_h >= ts) & (mode_h == k))
+        lat = float(t_h[after[0]] - ts) * 1e3 if len(after) else math.inf
+        i = min(int(round(ts / traj.dt)), len(traj) - 1)
+        latencies.append(lat)
+        visible.append(abs(math.sin(float(traj.theta[i]))) > SIN_VISIBLE)
+    switches = history.switch_times()
+    false = [s for s in switches if not any(0 <= s - ts <= DETECTION_WINDOW for ts, _ in changes)]
+    minutes = float(traj.t[-1] + traj.dt) / 60.0
+    lat_v = [v for v, ok in zip(latencies, visible) if ok]
+    return dict(latency_ms=latencies, visible=visible,
+                detection_latency_ms=dict(median=float(np.median(lat_v)) if lat_v else None,
+                                          max=float(np.max(lat_v)) if lat_v else None,
+                                          switches_counted=len(lat_v),
+                                          rule=f"changes made where |sin theta| > {SIN_VISIBLE}"),
+                detection_latency_all_ms=dict(median=float(np.median(latencies)), max=float(np.max(latencies))),
+                false_switches=len(false), false_switches_per_minute=len(false) / minutes,
+                estimator_switches=len(switches), true_changes=len(changes))
+
+
+def _passivity(traj, history, ff, schedule, rig) -> dict:
+    """Interval dissipation inequality of the switching run (module doc), and the sum
+    of the controller's storage jumps at its switches (J)."""
+    from controllers import interval_check, step_energy, step_power
+
+    t, th, thd = traj.t, traj.theta, traj.theta_dot
+    mode = traj.mode
+    J = np.array([rig.payloads.inertia(k) for k in range(len(MASSES))])[mode]
+    mgr = np.array([rig.payloads.mgr(k) for k in range(len(MASSES))])[mode]
+    physical = 0.5 * J * thd ** 2 + mgr * (1.0 - np.cos(th))
+    # the hand's work at a mount: the physical storage's jump at the change, booked as port input
+    mounts = np.zeros_like(t)
+    for ts in schedule.times:
+        i = int(np.searchsorted(t, ts))
+        if 0 < i < len(t):
+            mounts[i:] += physical[i] - physical[i - 1]
+    # the controller's potential in use: per update of the estimator, held
+    in_use = np.searchsorted(history.t, t, side="right") - 1
+    k_use = np.where(in_use >= 0, history.mode[np.clip(in_use, 0, None)], 0)
+    U = np.zeros_like(t)
+    for k in range(len(MASSES)):
+        sel = k_use == k
+        if np.any(sel):
+            U[sel] = ff.potential_of(k)(th[sel])
+    port = step_energy(t, step_power(traj.tau_ext, thd)) + mounts
+    verdict = interval_check(t, port, physical + U, TOL_J)
+    jumps = ff.storage_jumps()
+    return dict(passive=bool(verdict.passive), worst_violation_J=float(verdict.max_violation), tolerance_J=TOL_J,
+                worst_interval_s=[float(verdict.t1), float(verdict.t2)],
+                controller_storage_jumps_J=float(jumps.total), controller_switches=int(len(jumps.jump)),
+                largest_storage_jump_J=float(np.max(np.abs(jumps.jump))) if len(jumps.jump) else 0.0, rule="interval dissipation inequality (controllers.passivity.interval_check); "
+                "mounts are the hand's work, the controller's potential steps at its switches are not port work")
+
+
+def _figure(result: PayloadSwitchResult):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(3, 1, figsize=(12, 8.5), sharex=True)
+    for name in FEEDFORWARDS:
+        traj, _ = result.runs[name]
+        ax[0].plot(traj.t, traj.tau_ext, lw=0.7, label=f"{name}: RMS {result.rms[name]:.3f} N m")
+    ax[0].set_ylabel("interaction torque [N m]")
+    ax[0].set_title("Zero impedance while the payload changes")
+    h = result.history
+    for k in range(h.posterior.shape[1]):
+        ax[1].plot(h.t, h.posterior[:, k], lw=1, label=f"P(mode {k} = {MASSES[k]:g} kg)")
+    ax[1].set_ylabel("mode posterior")
+    traj = result.runs["switching"][0]
+    ax[2].step(traj.t, traj.mode, where="post", color="k", lw=1.5, label="true mode")
+    ax[2].step(h.t, h.mode, where="post", color="tab:red", lw=1, label="estimated mode (MAP)")
+    ax[2].set_ylabel("mode")
+    ax[2].set_xlabel("time [s]")
+    for a in ax:
+        a.grid(alpha=0.3)
+        a.legend(fontsize=8, loc="upper right")
+    return fig
+
+
+def _record(path: Path, result: PayloadSwitchResult, seed: int) -> None:
+    from .recording import Recording
+
+    rec = Recording("sea-payload-switch", key=f"seed={seed}")
+    traj = result.runs["switching"][0]
+    rec.scalars("/theta", traj.t, traj.theta, name="theta")
+    for name in FEEDFORWARDS:
+        t, _ = result.runs[name]
+        rec.scalars(f"/interaction/{name}", t.t, t.tau_ext, name=f"tau_ext, {name}")
+    rec.scalars("/mode/true", traj.t, traj.mode.astype(float), name="true mode")
+    h = result.history
+    for k in range(h.posterior.shape[1]):
+        rec.scalars(f"/mode/posterior/{k}", h.t, h.posterior[:, k], name=f"P(mode {k})")
+    rec.scalars("/mode/estimated", h.t, h.mode.astype(float), name="estimated mode")
+    rec.save(path)
+
+
+def present(result: PayloadSwitchResult, out: Path, progress: Progress | None = None) -> dict:
+    """Write payload_switch.png, recording.rrd and summary.json; returns the summary."""
+    from .common import save_figure, versions, write_json
+
+    cfg, det = result.config, result.detection
+    save_figure(_figure(result), out / "payload_switch.png")
+    _record(out / "recording.rrd", result, cfg.seed)
+    r = result.rms
+    summary = dict(
+        scenario=NAME, seed=cfg.seed, quick=cfg.quick,
+        feedforward={n: dict(rms_interaction_torque=r[n]) for n in FEEDFORWARDS},
+        ratios=dict(switching_over_oracle=r["switching"] / r["oracle"], switching_over_pooled=r["switching"] / r["pooled"]),
+        detection_latency_ms=det["detection_latency_ms"], detection_latency_all_ms=det["detection_latency_all_ms"],
+        false_switches_per_minute=det["false_switches_per_minute"], detection=det,
+        passive=result.passivity["passive"], passivity=result.passivity,
+        schedule=dict(masses_kg=list(MASSES), switch_times_s=list(result.schedule.times),
+                      modes=[result.schedule.initial, *result.schedule.modes]),
+        learning=result.learning,
+        protocol=dict(K_imp=0.0, B_imp=0.0, probe_speed_rad_s=SPEED, range_rad=[-RANGE, RANGE], cycles=cfg.cycles,
+                      metric="RMS of tau_ext over the constant-velocity stretches (N m)"),
+        units=dict(torque="N m", latency="ms", energy="J"),
+        files=dict(figure="payload_switch.png", recording="recording.rrd"), versions=versions())
+    write_json(out / "summary.json", summary)
+    if progress is not None:
+        progress.note(f"payload-switch: switching/oracle {summary['ratios']['switching_over_oracle']:.2f}, "
+                      f"switching/pooled {summary['ratios']['switching_over_pooled']:.2f} -> {out}")
+    return summary
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--modes-index", type=Path, default=None,
+                   help="modes.json of a classify --modes 3 run (default: learn the modes in memory first)")
+
+
+def config_from_args(args: argparse.Namespace) -> PayloadSwitchConfig:
+    return PayloadSwitchConfig(seed=args.seed, quick=args.quick, modes_index=args.modes_index, model=args.model)
+
+
+RUN = run_payload_switch
+
+
+main = scenario_main(__name__)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
