@@ -141,8 +141,12 @@ class EnergyTank:
 
     def observe_port(self, tau_spring: float, tau_ext: float, tau_des: float) -> None:
         """Measurements for the coming step (N m): spring torque now, the contact-site
-        torque over the last step, and the command the last step applied."""
+        torque over the last step, and the command the last step applied.  Passed on to
+        a wrapped feedforward that watches the port too (a ``SwitchingFeedforward``'s
+        mode estimator)."""
         self._obs = (tau_spring, tau_ext, tau_des)
+        if self._inner_observe is not None:
+            self._inner_observe(tau_spring, tau_ext, tau_des)
 
     def position_part(self, theta: float) -> float:
         return self.feedforward.position_part(theta)

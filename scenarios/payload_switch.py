@@ -52,7 +52,9 @@ TOL_J = 0.01  # J, as the passivity experiment
 #: (max) latency of 13 (17) / 17 (43) / 27 (93) ms; with the per-mode GPs as its models
 #: it made 13-26 false switches per minute (docs/modes.md).
 ESTIMATOR_SIGMA = 0.05
-FEEDFORWARDS = ("switching", "oracle", "pooled", "analytic", "none")
+FEEDFORWARDS = ("switching", "switching+tank", "oracle", "pooled", "analytic", "none")
+#: The runs whose passivity is judged (the others have no mode-dependent potential).
+JUDGED = ("switching", "switching+tank", "oracle")
 
 
 @dataclass(frozen=True)
@@ -160,7 +162,12 @@ def _feedforwards(name: str, per_mode, coefficients, pooled, rig):
         return _Oracle(ffs, rig.payloads), None
     models = [RigidBodyModel(c) for c in coefficients]
     est = ModeEstimator(models, sigma=[ESTIMATOR_SIGMA] * len(models), sigma_floor=ESTIMATOR_SIGMA, dt=rig.dt)
-    return SwitchingFeedforward(est, ffs, name="switching"), est
+    ff = SwitchingFeedforward(est, ffs, name="switching")
+    if name == "switching+tank":
+        from .experiments import guarded
+
+        return guarded(ff, rig), est
+    return ff, est
 
 
 def _one_run(rig, ff, schedule, probe, seed):
@@ -181,19 +188,27 @@ def run_payload_switch(config: PayloadSwitchConfig, progress: Progress | None = 
     per_mode, coefficients, pooled, learning_info = _learn(config, progress)
     probe = ProbeDrive.sweep((-RANGE,) + (RANGE, -RANGE) * config.cycles, SPEED, rig.dt)
     schedule = _schedule(config, len(probe.theta) * rig.dt)
-    runs, rms, history, switching = {}, {}, None, None
+    runs, rms, histories, in_use, ffs = {}, {}, {}, {}, {}
     for name in FEEDFORWARDS:
         ff, est = _feedforwards(name, per_mode, coefficients, pooled, rig)
         traj = _one_run(rig, ff, schedule, probe, config.seed)
         mask = probe.cruise[: len(traj)].copy()
-        runs[name], rms[name] = (traj, mask), rms_over(traj.tau_ext, mask)
+        runs[name], rms[name], ffs[name] = (traj, mask), rms_over(traj.tau_ext, mask), ff
         if est is not None:
-            history, switching = est.history(), ff
+            histories[name] = est.history()
+            held = np.searchsorted(histories[name].t, traj.t, side="right") - 1  # the update in force
+            in_use[name] = np.where(held >= 0, histories[name].mode[np.clip(held, 0, None)], 0)
+        elif name == "oracle":
+            in_use[name] = traj.mode
         if progress is not None:
-            progress.note(f"payload-switch {name:>9}: RMS interaction torque {rms[name]:.4f} N m")
-    detection = _detection(history, schedule, runs["switching"][0], per_mode, rig)
-    passivity = _passivity(runs["switching"][0], history, switching, schedule, rig)
-    return PayloadSwitchResult(config, runs, rms, schedule, history, detection, passivity, learning_info)
+            progress.note(f"payload-switch {name:>14}: RMS interaction torque {rms[name]:.4f} N m")
+    detection = _detection(histories["switching"], schedule, runs["switching"][0], per_mode, rig)
+    potentials = [f.potential for f in ffs["oracle"].feedforwards]
+    passivity = {n: _passivity(runs[n][0], in_use[n], potentials, schedule, rig) for n in JUDGED}
+    jumps = ffs["switching"].storage_jumps()
+    passivity["switching"].update(controller_storage_jumps_J=float(jumps.total), controller_switches=int(len(jumps.jump)),
+                                  largest_storage_jump_J=float(np.max(np.abs(jumps.jump))) if len(jumps.jump) else 0.0)
+    return PayloadSwitchResult(config, runs, rms, schedule, histories["switching"], detection, passivity, learning_info)
 
 
 def _detection(history, schedule, traj, per_mode, rig) -> dict:
@@ -222,38 +237,35 @@ def _detection(history, schedule, traj, per_mode, rig) -> dict:
                 estimator_switches=len(switches), true_changes=len(changes))
 
 
-def _passivity(traj, history, ff, schedule, rig) -> dict:
-    """Interval dissipation inequality of the switching run (module doc), and the sum
-    of the controller's storage jumps at its switches (J)."""
+def _passivity(traj, mode_in_use, potentials, schedule, rig) -> dict:
+    """Interval dissipation inequality of one run (module doc), on every stretch of
+    constant payload: storage with that payload's J and m g r plus the potential of
+    the feedforward mode in use.  A mount changes the plant (the hand does work on it)
+    and is not judged; a switch of the controller inside a stretch is."""
     from controllers import interval_check, step_energy, step_power
 
-    t, th, thd = traj.t, traj.theta, traj.theta_dot
-    mode = traj.mode
-    J = np.array([rig.payloads.inertia(k) for k in range(len(MASSES))])[mode]
-    mgr = np.array([rig.payloads.mgr(k) for k in range(len(MASSES))])[mode]
-    physical = 0.5 * J * thd ** 2 + mgr * (1.0 - np.cos(th))
-    # the hand's work at a mount: the physical storage's jump at the change, booked as port input
-    mounts = np.zeros_like(t)
-    for ts in schedule.times:
-        i = int(np.searchsorted(t, ts))
-        if 0 < i < len(t):
-            mounts[i:] += physical[i] - physical[i - 1]
-    # the controller's potential in use: per update of the estimator, held
-    in_use = np.searchsorted(history.t, t, side="right") - 1
-    k_use = np.where(in_use >= 0, history.mode[np.clip(in_use, 0, None)], 0)
+    t, th, thd, K = traj.t, traj.theta, traj.theta_dot, len(MASSES)
+    J = np.array([rig.payloads.inertia(k) for k in range(K)])[traj.mode]
+    mgr = np.array([rig.payloads.mgr(k) for k in range(K)])[traj.mode]
     U = np.zeros_like(t)
-    for k in range(len(MASSES)):
-        sel = k_use == k
+    for k in range(K):
+        sel = mode_in_use == k
         if np.any(sel):
-            U[sel] = ff.potential_of(k)(th[sel])
-    port = step_energy(t, step_power(traj.tau_ext, thd)) + mounts
-    verdict = interval_check(t, port, physical + U, TOL_J)
-    jumps = ff.storage_jumps()
-    return dict(passive=bool(verdict.passive), worst_violation_J=float(verdict.max_violation), tolerance_J=TOL_J,
-                worst_interval_s=[float(verdict.t1), float(verdict.t2)],
-                controller_storage_jumps_J=float(jumps.total), controller_switches=int(len(jumps.jump)),
-                largest_storage_jump_J=float(np.max(np.abs(jumps.jump))) if len(jumps.jump) else 0.0, rule="interval dissipation inequality (controllers.passivity.interval_check); "
-                "mounts are the hand's work, the controller's potential steps at its switches are not port work")
+            U[sel] = potentials[k](th[sel])
+    storage = 0.5 * J * thd ** 2 + mgr * (1.0 - np.cos(th)) + U
+    port = step_energy(t, step_power(traj.tau_ext, thd))
+    edges = [0, *np.flatnonzero(np.diff(traj.mode)) + 1, len(t)]
+    worst, where = 0.0, [0.0, 0.0]
+    for a, b in zip(edges[:-1], edges[1:]):
+        if b - a < 2:
+            continue
+        v = interval_check(t[a:b], port[a:b] - port[a], storage[a:b], TOL_J)
+        if v.max_violation > worst:
+            worst, where = float(v.max_violation), [float(v.t1), float(v.t2)]
+    return dict(passive=bool(worst <= TOL_J), worst_violation_J=worst, tolerance_J=TOL_J, worst_interval_s=where,
+                stretches=len(edges) - 1,
+                rule="interval dissipation inequality (controllers.passivity.interval_check) on each stretch of "
+                     "constant payload; the controller's potential steps at its switches count, mounts are not judged")
 
 
 def _figure(result: PayloadSwitchResult):
@@ -313,7 +325,7 @@ def present(result: PayloadSwitchResult, out: Path, progress: Progress | None = 
         ratios=dict(switching_over_oracle=r["switching"] / r["oracle"], switching_over_pooled=r["switching"] / r["pooled"]),
         detection_latency_ms=det["detection_latency_ms"], detection_latency_all_ms=det["detection_latency_all_ms"],
         false_switches_per_minute=det["false_switches_per_minute"], detection=det,
-        passive=result.passivity["passive"], passivity=result.passivity,
+        passive=result.passivity["switching"]["passive"], passivity=result.passivity,
         schedule=dict(masses_kg=list(MASSES), switch_times_s=list(result.schedule.times),
                       modes=[result.schedule.initial, *result.schedule.modes]),
         learning=result.learning,
