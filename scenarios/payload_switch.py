@@ -213,7 +213,8 @@ def run_payload_switch(config: PayloadSwitchConfig, progress: Progress | None = 
 
 def _detection(history, schedule, traj, per_mode, rig) -> dict:
     """Latency (ms) from each true change to the estimator's first MAP update on the new
-    mode, and false switches (MAP changes not within DETECTION_WINDOW of a change)."""
+    mode, and false switches (MAP changes not within DETECTION_WINDOW s after a change
+    or the start)."""
     t_h, mode_h = history.t, history.mode
     changes = list(zip(schedule.times, schedule.modes))
     latencies, visible = [], []
@@ -224,7 +225,12 @@ def _detection(history, schedule, traj, per_mode, rig) -> dict:
         latencies.append(lat)
         visible.append(abs(math.sin(float(traj.theta[i]))) > SIN_VISIBLE)
     switches = history.switch_times()
-    false = [s for s in switches if not any(0 <= s - ts <= DETECTION_WINDOW for ts, _ in changes)]
+    # the start counts as a change to the initial mode: the estimator starts from a
+    # uniform posterior and its first switch acquires the mode on, not a false one
+    known = [(0.0, schedule.initial), *changes]
+    false = [s for s in switches if not any(0 <= s - ts <= DETECTION_WINDOW for ts, _ in known)]
+    first = np.flatnonzero(mode_h == schedule.initial)
+    acquisition = float(t_h[first[0]]) * 1e3 if len(first) else math.inf
     minutes = float(traj.t[-1] + traj.dt) / 60.0
     lat_v = [v for v, ok in zip(latencies, visible) if ok]
     return dict(latency_ms=latencies, visible=visible,
@@ -234,6 +240,7 @@ def _detection(history, schedule, traj, per_mode, rig) -> dict:
                                           rule=f"changes made where |sin theta| > {SIN_VISIBLE}"),
                 detection_latency_all_ms=dict(median=float(np.median(latencies)), max=float(np.max(latencies))),
                 false_switches=len(false), false_switches_per_minute=len(false) / minutes,
+                initial_acquisition_ms=acquisition, false_switch_times_s=[float(x) for x in false],
                 estimator_switches=len(switches), true_changes=len(changes))
 
 

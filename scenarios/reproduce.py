@@ -9,7 +9,7 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from . import classify, identify, passivity, stiffness, zero_impedance
+from . import classify, identify, passivity, payload_switch, stiffness, zero_impedance
 from .common import Progress, atomic_write, prepare_out_dir, versions, write_json
 
 __all__ = ["reproduce", "report_markdown", "UNSEEN_SEEDS"]
@@ -44,6 +44,7 @@ def reproduce(out: Path, *, quick: bool = False, seed: int = 0, progress: Progre
     step("zero-impedance", zero_impedance, zero_impedance.ZeroImpedanceConfig(**models))
     step("stiffness", stiffness, stiffness.StiffnessConfig(**models))
     step("passivity", passivity, passivity.PassivityConfig(**models))
+    step("payload-switch", payload_switch, payload_switch.PayloadSwitchConfig(seed=seed, quick=quick))
     wall["total"] = time.perf_counter() - t_all
     text = report_markdown(summaries, wall, quick=quick, seed=seed)
     atomic_write(out / "REPORT.md", lambda tmp: Path(tmp).write_text(text))
@@ -59,7 +60,7 @@ def _pct(x: float) -> str:
 def report_markdown(s: dict, wall: dict, *, quick: bool, seed: int) -> str:
     """REPORT.md from the scenario summaries (presentation only)."""
     lines = (_claims(s, wall, quick=quick, seed=seed) + _passivity_table(s) + _transparency(s)
-             + _classification(s) + _figures_and_wall_time(wall))
+             + _classification(s) + _payload_modes(s) + _figures_and_wall_time(wall))
     return "\n".join(lines)
 
 
@@ -202,6 +203,30 @@ def _classification(s: dict) -> list[str]:
                       f"{ho['rmse_nominal_state']:.4f}, augmented {ho['rmse_augmented_state']:.4f}; baselines on the "
                       f"{s['classify']['features']} state: one GP on all data {ho['rmse_single_gp_no_separation']:.4f}, "
                       f"residual threshold {ho['rmse_residual_threshold']:.4f} N m."]
+    return lines
+
+
+def _payload_modes(s: dict) -> list[str]:
+    """The payload-switch experiment: modes learned without labels, tracked online."""
+    p = s.get("payload-switch")
+    if p is None:
+        return []
+    ff, lat, ps = p["feedforward"], p["detection_latency_ms"], p["passivity"]
+    lines = ["", "## Payload modes (beyond the paper: K modes learned and tracked online)", "",
+             f"Modes learned from an identify run with payloads 0, 0.3, 0.6 kg: label accuracy "
+             f"{_pct(p['learning'].get('mode_accuracy') or float('nan'))}. Zero impedance while the payload "
+             "changes; RMS interaction torque (N m):", "", "| feedforward | RMS |", "|---|---|"]
+    lines += [f"| {n} | {v['rms_interaction_torque']:.4f} |" for n, v in ff.items()]
+    lines += ["", f"Switching / oracle {p['ratios']['switching_over_oracle']:.2f} (target <= 1.2), switching / pooled "
+                  f"{p['ratios']['switching_over_pooled']:.2f} (target < 0.6); detection latency median "
+                  f"{lat['median']:.0f} ms, worst {lat['max']:.0f} ms over {lat['switches_counted']} changes made "
+                  f"where |sin theta| > 0.3 (target median <= 300 ms); false switches "
+                  f"{p['false_switches_per_minute']:.2f} per minute (target <= 1).",
+              "", "Passivity per stretch of constant payload (interval check, tol 0.01 J): "
+              + ", ".join(f"{n} {'passive' if v['passive'] else 'ACTIVE'} ({v['worst_violation_J']:.3f} J)"
+                          for n, v in ps.items())
+              + f". The estimator's largest storage step at a switch: {ps['switching']['largest_storage_jump_J']:.3f} J.",
+              "", "![payload switch](payload-switch/payload_switch.png)"]
     return lines
 
 
