@@ -187,21 +187,25 @@ def physical_mode_labels(X, y, K: int, *, pi: float, rng: np.random.Generator, p
     on the engine, and its emissions.  S = K states (modes), or with ``perturbed`` S =
     2K product states s = p K + k (mode k, perturbed p) under two independent sticky
     chains, ``pi`` for the mode and ``pi_perturbed`` for the perturbation
-    (``sem.product_transition``).  Chains start from the windowed (Huber) start and
-    ``n_restarts`` random time segments; the best by the engine's rule
+    (``sem.product_transition``).  Chains start from the windowed (Huber) starts at
+    span / 2, span and 2 span samples and ``n_restarts`` random time segments; the best by the engine's rule
     (``sem.best_chain``); labels the argmax of its post-burn-in membership; modes ordered
     by ascending gravity gain (the lightest payload first)."""
     from .multimodal import _random_segments
 
     X, y = np.asarray(X, float), np.asarray(y, float)
     seg = max(span // 8, 1)
-    starts = [_windowed_start(X, y, K, span)] + [_random_segments(len(y), K, seg, rng) for _ in range(int(n_restarts))]
+    # windowed starts at half, once and twice the span: which window separates best
+    # depends on how the changes fall in the sweeps (seed 404: 61 % at 40, 87 % at 80)
+    spans = (max(span // 2, 8), span, 2 * span)
+    starts = [_windowed_start(X, y, K, w) for w in spans]
+    starts += [_random_segments(len(y), K, seg, rng) for _ in range(int(n_restarts))]
     if perturbed:
         starts = [_perturbed_start(X, y, K, s) for s in starts]
         prior = sem.product_transition(pi, K, pi_perturbed, 2)
     else:
         prior = pi
-    named = [("physical" if i == 0 else "restart", s) for i, s in enumerate(starts)]
+    named = [("physical" if i < len(spans) else "restart", s) for i, s in enumerate(starts)]
     results = sem.run_chains(named, lambda c: PhysicalModeEmissions(X, y, K, perturbed=perturbed),
                              n_iter=n_iter, burn_in=burn_in, pi=prior, rng=rng)
     res = results[sem.best_chain(results)]

@@ -18,13 +18,14 @@ from pathlib import Path
 
 import numpy as np
 
-from learning import (FEATURE_SETS, ClassificationResult, Dataset, DatasetError, ResidualThresholdBaseline,
+from learning import (FEATURE_SETS, ClassificationResult, Dataset, ResidualThresholdBaseline,
                       SingleGPBaseline, classify, confusion, heldout_rmse, load_dataset, make_features, save_model)
 
 from . import identify as identify_scenario
 from .adapter import scenario_main
 from .common import Progress, UsageError, check_seed, prepare_out_dir, save_figure, versions, write_json
 from .identify import IdentifyConfig, IdentifyResult, run_identify
+from .rates import MAX_SAMPLES, PI_20HZ, WINDOW_S, sampling  # noqa: F401 - re-exported
 from .recording import Recording
 
 NAME = "classify"
@@ -36,15 +37,6 @@ PAPER = dict(unperturbed_kept=192, unperturbed_total=235, perturbed_kept=14, per
              unperturbed_kept_rate=192 / 235, perturbed_caught_rate=78 / 92,
              table_I=dict(lengthscale=0.42, sigma_y=0.05, sigma_n=0.14, sigma_d=0.07))
 FEATURES = {"nominal": "model.npz", "augmented": "model_sgn.npz"}
-#: The classifier's time constants, in seconds so that any sample rate works: the
-#: leave-window-out half width (+-5 samples at 20 Hz) and the label prior's
-#: persistence (pi = 0.95 per 20 Hz sample, about one switch per second).
-WINDOW_S = 0.25
-PI_20HZ = 0.95
-#: The most samples classify takes: a full fit took 1.2 s at n = 330 and 6.5 s at n = 1000
-#: (bench_learning), O(n^3), so about 50 s at 2000; n = 6000 did not finish in 10 min and
-#: peaked at 2.9 GB.
-MAX_SAMPLES = 2000
 #: The most payload modes ``--modes`` takes.
 MAX_MODES = 8
 #: The held-out run's seed is the dataset's plus this, so it never repeats a training run.
@@ -98,28 +90,6 @@ class ClassifyResult:
     def head(self) -> ClassificationResult:
         """The fit on the headline feature set."""
         return self.fits[self.config.features]
-
-
-def sampling(ds: Dataset) -> dict:
-    """Sample period, leave-window-out width and label prior for this dataset's rate.
-
-    Raises DatasetError for non-uniform sampling or too short a record.
-    """
-    dt = np.diff(ds.t)
-    h = float(np.median(dt))
-    if np.max(np.abs(dt - h)) > 0.05 * h:
-        raise DatasetError(f"dataset time 't' is not uniformly sampled (steps {dt.min():.4g}-{dt.max():.4g} s); "
-                           "resample it to a fixed rate first")
-    window = max(1, int(round(WINDOW_S / h)))
-    n_min = 4 * (2 * window + 1)
-    if len(ds.t) > MAX_SAMPLES:
-        raise DatasetError(f"dataset has {len(ds.t)} samples; the exact GP fits in O(n^3) time and O(n^2) memory and "
-                           f"this classifier takes at most {MAX_SAMPLES} (about a minute here); downsample it or "
-                           "split it into runs")
-    if len(ds.t) < n_min:
-        raise DatasetError(f"dataset has {len(ds.t)} samples at {1 / h:.4g} Hz; the classifier needs at least "
-                           f"{n_min} ({n_min * h:.1f} s) for its +-{WINDOW_S} s leave-window-out emission")
-    return dict(rate_hz=1.0 / h, window_samples=window, pi=float(PI_20HZ ** (20.0 * h)))
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -267,7 +237,8 @@ def run_classify(config: ClassifyConfig, progress: Progress | None = None) -> Cl
     if config.modes is not None:
         from .classify_modes import run_modes
 
-        return run_modes(config, progress)
+        ds, source, ident, rate, modes, elapsed = run_modes(config, progress)
+        return ClassifyResult(config, ds, source, ident, rate, {}, {}, None, dict(modes=elapsed), modes)
     ident = None
     if config.dataset is not None:
         ds, source = load_dataset(config.dataset), str(config.dataset)  # DatasetError names the problem
@@ -343,6 +314,8 @@ def present(result: ClassifyResult, out: Path, progress: Progress | None = None)
                "Regressed model, augmented state x = [theta, theta_dot, theta_ddot, sgn(theta_dot)] (paper Fig. 7)",
                out / "fig7_model_augmented.png")
     _record(out / "recording.rrd", ds, head, cfg.seed)
+    from .classify_modes import write_labels
+
     write_labels(out / "labels.npz", head.labels, head.membership)
 
     def conf_dict(labels):
@@ -367,20 +340,6 @@ def present(result: ClassifyResult, out: Path, progress: Progress | None = None)
         versions=versions())
     write_json(out / "summary.json", summary)
     return summary
-
-
-def write_labels(path: Path, perturbed, p_perturbed, mode=None, p_mode=None) -> None:
-    """labels.npz, for other tools (allow_pickle=False): per sample ``perturbed`` (0/1),
-    ``p_perturbed`` (posterior marginal from the chains), and with modes ``mode`` (int)
-    and ``p_mode`` (n, K); missing ones are left out."""
-    from learning.dataset import atomic_savez
-
-    arrays = {}
-    if perturbed is not None:
-        arrays.update(perturbed=np.asarray(perturbed, dtype=np.int8), p_perturbed=np.asarray(p_perturbed, float))
-    if mode is not None:
-        arrays.update(mode=np.asarray(mode, dtype=np.int64), p_mode=np.asarray(p_mode, float))
-    atomic_savez(str(path), arrays)
 
 
 def _modes(text: str):

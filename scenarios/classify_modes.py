@@ -15,17 +15,17 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["DEFAULT_PAYLOADS", "run_modes", "present_modes"]
+__all__ = ["DEFAULT_PAYLOADS", "run_modes", "present_modes", "write_labels"]
 
 #: kg: the payload modes of the identify run made when no --dataset is given.
 DEFAULT_PAYLOADS = (0.0, 0.3, 0.6)
 
 
 def run_modes(config, progress=None):
-    """The ClassifyResult of a ``--modes`` run (``fits`` empty; ``modes`` set)."""
+    """(dataset, source, identify result or None, rate, ModeClassification, fit seconds)
+    of a ``--modes`` run; ``scenarios.classify`` makes its ClassifyResult of them."""
     from learning import classify_modes, load_dataset
 
-    from .classify import ClassifyResult, sampling
     from .identify import PAYLOAD_DURATION, PAYLOAD_PERIOD, IdentifyConfig, run_identify
 
     ident = None
@@ -39,6 +39,8 @@ def run_modes(config, progress=None):
                              payloads=DEFAULT_PAYLOADS, model=config.model)
         ident = run_identify(cfg, progress.stage("identify: simulating") if progress is not None else None)
         ds, source = ident.dataset, "identify/dataset.npz"
+    from .rates import sampling
+
     rate = sampling(ds)
     t0 = time.perf_counter()
     modes = classify_modes(ds, config.modes, perturbed=config.perturbed, feature_set=config.features,
@@ -47,7 +49,21 @@ def run_modes(config, progress=None):
     if progress is not None:
         acc = "" if modes.accuracy is None else f", mode accuracy {modes.accuracy:.3f}"
         progress.note(f"classify --modes: K = {modes.n_modes}{acc} ({elapsed:.1f} s)")
-    return ClassifyResult(config, ds, source, ident, rate, {}, {}, None, dict(modes=elapsed), modes)
+    return ds, source, ident, rate, modes, elapsed
+
+
+def write_labels(path: Path, perturbed, p_perturbed, mode=None, p_mode=None) -> None:
+    """labels.npz, for other tools (allow_pickle=False): per sample ``perturbed`` (0/1),
+    ``p_perturbed`` (posterior marginal from the chains), and with modes ``mode`` (int)
+    and ``p_mode`` (n, K); missing ones are left out."""
+    from learning.dataset import atomic_savez
+
+    arrays = {}
+    if perturbed is not None:
+        arrays.update(perturbed=np.asarray(perturbed, dtype=np.int8), p_perturbed=np.asarray(p_perturbed, float))
+    if mode is not None:
+        arrays.update(mode=np.asarray(mode, dtype=np.int64), p_mode=np.asarray(p_mode, float))
+    atomic_savez(str(path), arrays)
 
 
 def _mode_summary(ds, m) -> dict:
@@ -138,7 +154,6 @@ def present_modes(result, out: Path, progress=None) -> dict:
     from learning import save_mode_index, save_model
 
     from . import identify as identify_scenario
-    from .classify import NAME, write_labels
     from .common import prepare_out_dir, versions, write_json
 
     cfg, ds, m = result.config, result.dataset, result.modes
@@ -157,7 +172,7 @@ def present_modes(result, out: Path, progress=None) -> dict:
     write_labels(out / "labels.npz", m.perturbed, m.p_perturbed, m.labels, m.membership)
     _figure(ds, m, out / "fig5_modes.png")
     _record(out / "recording.rrd", ds, m, cfg.seed)
-    summary = dict(scenario=NAME, seed=cfg.seed, dataset=source, samples=len(ds.t), features=cfg.features,
+    summary = dict(scenario="classify", seed=cfg.seed, dataset=source, samples=len(ds.t), features=cfg.features,
                    sampling=result.rate, modes=_mode_summary(ds, m), fit_time_s=result.timing,
                    files=dict(models=names, index="modes.json", labels="labels.npz", figures=["fig5_modes.png"],
                               recording="recording.rrd"),

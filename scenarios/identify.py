@@ -144,8 +144,10 @@ def _payload_schedule(config: IdentifyConfig, rig: Rig) -> PayloadSchedule:
     switches = config.switches if config.switches is not None else max(1, int(config.duration // PAYLOAD_SWITCH_EVERY))
     rng = np.random.default_rng([config.seed, 8])
     try:
-        return PayloadSchedule.random(config.payloads, switches, config.duration, rng,
-                                      min_dwell=min(PAYLOAD_MIN_DWELL, config.duration / (switches + 2)))
+        # every stretch, the first and the last included, lasts at least the dwell
+        dwell = min(PAYLOAD_MIN_DWELL, config.duration / (switches + 2))
+        return PayloadSchedule.random(config.payloads, switches, config.duration, rng, min_dwell=dwell,
+                                      margin=dwell)
     except PayloadError as exc:
         raise UsageError(f"--switches: {exc}") from None
 

@@ -52,7 +52,6 @@ def test_identify_with_payloads_writes_the_mode_array(tmp_path):
     assert meta["payload_masses_kg"] == [0.0, 0.3, 0.6] and len(meta["payload_switch_times_s"]) == 2
     # -1 exactly around each change: within the 0.101 s filter window of a switch time
     for ts in meta["payload_switch_times_s"]:
-        near = np.abs(t - ts) < 0.05
         assert np.any(mode[np.abs(t - ts) < 0.06] == -1)
     assert set(np.unique(mode)) <= {-1, 0, 1, 2} and len(set(mode[mode >= 0].tolist())) == 3
     summary = json.loads((out / "summary.json").read_text())
