@@ -341,7 +341,7 @@ class SwitchingFeedforward:
     """
 
     def __init__(self, estimator: ModeEstimator, feedforwards: Sequence, *, rule: str = "map",
-                 name: str = "switching") -> None:
+                 name: str = "switching", max_storage_step: float | None = None) -> None:
         if not isinstance(estimator, ModeEstimator):
             raise FeatureMismatchError("SwitchingFeedforward needs a ModeEstimator over the same K modes")
         ffs = tuple(feedforwards)
@@ -356,6 +356,15 @@ class SwitchingFeedforward:
             raise UnknownFeedforwardError(f"unknown switching rule {rule!r}; use one of "
                                           f"{', '.join(SWITCHING_RULES)}")
         self.estimator, self.feedforwards, self.rule, self.name = estimator, ffs, rule, str(name)
+        if max_storage_step is not None and (rule != "map" or not math.isfinite(float(max_storage_step))
+                                             or float(max_storage_step) < 0):
+            raise GainError(f"max_storage_step must be a finite energy >= 0 J with rule 'map', got "
+                            f"{max_storage_step!r} (rule {rule!r}); or None for switching at once")
+        #: J: the most a switch may raise the controller's storage; a switch that would raise
+        #: it more waits until it would not (the load near the angle where the potentials
+        #: agree), so switching adds at most this per switch (None: switch at once).
+        self.max_storage_step = None if max_storage_step is None else float(max_storage_step)
+        self.n_deferred = 0
         self.has_residual = any(bool(getattr(ff, "has_residual", True)) for ff in ffs)
         self._potentials = tuple(getattr(ff, "potential", None) for ff in ffs)
         self.potential: Callable[[np.ndarray], np.ndarray] | None = (
@@ -364,7 +373,8 @@ class SwitchingFeedforward:
         self.reset(estimator_too=False)
 
     def reset(self, estimator_too: bool = True) -> None:
-        """Forget the last state and the switch log (and reset the estimator)."""
+        """Forget the last state, the switch log and the deferrals (and reset the estimator)."""
+        self.n_deferred = 0
         if estimator_too:
             self.estimator.reset()
         self._theta: float | None = None
@@ -397,6 +407,9 @@ class SwitchingFeedforward:
         if self.rule == "map":
             k = est.mode
             if k != self._k:
+                if self.max_storage_step is not None and self.storage_jump(theta, self._k, k) > self.max_storage_step:
+                    self.n_deferred += 1  # the switch waits: it would raise the storage too much
+                    return self.feedforwards[self._k](theta, theta_dot)
                 self._switches.append((self._calls - 1, theta, self._k, k, None, None))
                 self._k = k
             return self.feedforwards[k](theta, theta_dot)
@@ -419,7 +432,7 @@ class SwitchingFeedforward:
     def position_part(self, theta: float) -> float:
         """p(theta) of the current mode (blend: posterior-weighted), N m."""
         if self.rule == "map":
-            return self.feedforwards[self.estimator.mode].position_part(theta)
+            return self.feedforwards[self._k].position_part(theta)
         return math.fsum(w * ff.position_part(theta) for w, ff in zip(self.estimator.posterior,
                                                                         self.feedforwards))
 
@@ -438,8 +451,18 @@ class SwitchingFeedforward:
 
     def _potential(self, theta: np.ndarray) -> np.ndarray:
         """U(theta) (J) of the current mode (blend: posterior-weighted)."""
-        w = self._weights(self.estimator.mode if self.rule == "map" else self.estimator.posterior)
+        w = self._weights(self._k if self.rule == "map" else self.estimator.posterior)
         return self._weighted_potential(theta, w)
+
+    def modes_in_use(self) -> np.ndarray:
+        """The mode whose model each call so far used (map rule), (calls,) int."""
+        out = np.empty(self._calls, dtype=np.int64)
+        start, k = 0, self._switches[0][2] if self._switches else self._k
+        for call, _, old, new, _, _ in self._switches:
+            out[start:call] = old
+            start, k = call, new
+        out[start:] = k
+        return out
 
     def _weighted_potential(self, theta, w: np.ndarray) -> np.ndarray:
         theta = np.asarray(theta, dtype=float)

@@ -177,7 +177,9 @@ def classify_modes(dataset: Dataset, n_modes: int | str = 3, *, perturbed: bool 
             membership = membership[:, :K] + membership[:, K:]
             pert = (ppert > 0.5).astype(np.int8)
             labels = np.argmax(membership, axis=1)
-    gps = tuple(_mode_gp(X, y, (labels == k) & (pert == 0 if pert is not None else True), feature_set)
+    nominal = (pert == 0) if pert is not None else np.ones(len(y), bool)
+    gps = tuple(_mode_gp(X, _transported(X, y, labels, coefs, k) if coefs else y,
+                         nominal if coefs else (labels == k) & nominal, feature_set)
                 for k in range(K)) if fit_gps else ()
     acc = perm = conf = None
     if dataset.mode is not None:
@@ -187,6 +189,18 @@ def classify_modes(dataset: Dataset, n_modes: int | str = 3, *, perturbed: bool 
             a.setflags(write=False)
     return ModeClassification(K, labels, membership, pert, ppert, gps, gains, coefs, feature_set, selection, acc,
                               perm, conf)
+
+
+def _transported(X, y, labels, coefs, k: int) -> np.ndarray:
+    """Every sample carried into mode k by the rigid-body difference of the modes,
+    y_t - phi_t' (beta_{w_t} - beta_k) (N m): mode k's GP then sees the whole run, not
+    only its own third of it (a GP on one mode's 200-400 samples fitted length scales
+    of 0.3-89 in the feature units and rendered zero impedance with 0.24 N m RMS where
+    the transported one gives 0.07, docs/learning.md)."""
+    from .physical_modes import physical_basis
+
+    B = np.asarray(coefs, dtype=float)
+    return y - np.einsum("ij,ij->i", physical_basis(X), B[labels] - B[k])
 
 
 def _mode_gp(X, y, mask, feature_set) -> GaussianProcess:

@@ -10,6 +10,10 @@ same identification data, modes pooled), ``analytic`` (the nominal mass, as in t
 other experiments) and ``none``.  The learned models come from ``identify
 --payloads`` + ``classify --modes 3`` run in memory, or from a ``modes.json`` index.
 
+``switching+tank`` is ``switching`` guarded twice: the energy tank rations the
+feedforwards' residual, and a switch that would raise the controller's storage by more
+than ``MAX_STORAGE_STEP`` waits until it would not.
+
 Reported: RMS interaction torque per feedforward; the estimator's detection latency
 after each switch (ms) and its false switches per minute; and the passivity of the
 switching controller by the interval dissipation inequality of
@@ -46,6 +50,10 @@ DETECTION_WINDOW = 2.0
 #: issue's latency target is for these switches).
 SIN_VISIBLE = 0.3
 TOL_J = 0.01  # J, as the passivity experiment
+#: J: the guarded switching's largest storage step per switch (switching+tank): a switch
+#: to a lighter payload's model at angle theta raises the storage by the m g r gap
+#: (1 - cos theta) and waits until the load is near hanging; the tolerance of the verdict.
+MAX_STORAGE_STEP = 0.5 * TOL_J
 #: N m: the estimator's emission sigma.  Its per-mode models are the rigid-body fits
 #: (controllers.RigidBodyModel), which err alike; measured on the full run, seed 0:
 #: sigma 0.03 / 0.05 / 0.08 N m gave 0.94 false switches per minute each and a median
@@ -162,12 +170,12 @@ def _feedforwards(name: str, per_mode, coefficients, pooled, rig):
         return _Oracle(ffs, rig.payloads), None
     models = [RigidBodyModel(c) for c in coefficients]
     est = ModeEstimator(models, sigma=[ESTIMATOR_SIGMA] * len(models), sigma_floor=ESTIMATOR_SIGMA, dt=rig.dt)
-    ff = SwitchingFeedforward(est, ffs, name="switching")
     if name == "switching+tank":
         from .experiments import guarded
 
+        ff = SwitchingFeedforward(est, ffs, name="switching", max_storage_step=MAX_STORAGE_STEP)
         return guarded(ff, rig), est
-    return ff, est
+    return SwitchingFeedforward(est, ffs, name="switching"), est
 
 
 def _one_run(rig, ff, schedule, probe, seed):
@@ -196,8 +204,8 @@ def run_payload_switch(config: PayloadSwitchConfig, progress: Progress | None = 
         runs[name], rms[name], ffs[name] = (traj, mask), rms_over(traj.tau_ext, mask), ff
         if est is not None:
             histories[name] = est.history()
-            held = np.searchsorted(histories[name].t, traj.t, side="right") - 1  # the update in force
-            in_use[name] = np.where(held >= 0, histories[name].mode[np.clip(held, 0, None)], 0)
+            inner = getattr(ff, "feedforward", ff)  # the switching feedforward inside a tank
+            in_use[name] = inner.modes_in_use()[: len(traj)]
         elif name == "oracle":
             in_use[name] = traj.mode
         if progress is not None:
@@ -206,6 +214,7 @@ def run_payload_switch(config: PayloadSwitchConfig, progress: Progress | None = 
     potentials = [f.potential for f in ffs["oracle"].feedforwards]
     passivity = {n: _passivity(runs[n][0], in_use[n], potentials, schedule, rig) for n in JUDGED}
     jumps = ffs["switching"].storage_jumps()
+    passivity["switching+tank"]["deferred_switch_steps"] = int(ffs["switching+tank"].feedforward.n_deferred)
     passivity["switching"].update(controller_storage_jumps_J=float(jumps.total), controller_switches=int(len(jumps.jump)),
                                   largest_storage_jump_J=float(np.max(np.abs(jumps.jump))) if len(jumps.jump) else 0.0)
     return PayloadSwitchResult(config, runs, rms, schedule, histories["switching"], detection, passivity, learning_info)

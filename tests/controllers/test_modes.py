@@ -312,3 +312,21 @@ def test_switching_feedforward_errors():
         with pytest.raises(error) as info:
             bad()
         assert "\n" not in str(info.value) and fix in str(info.value)
+
+
+def test_a_switch_that_would_raise_the_storage_waits_for_an_angle_where_it_does_not():
+    from controllers import AnalyticGravity
+
+    # two position-only models whose potentials differ by (mgr_1 - mgr_0)(1 - cos theta)
+    ffs = [AnalyticGravity(1.3, mass_error=0.0), AnalyticGravity(0.7, mass_error=0.0)]
+    est = ModeEstimator(ffs, sigma=[0.05, 0.05])
+    sw = SwitchingFeedforward(est, ffs, max_storage_step=0.005)
+    sw._k = 0  # in use: the heavier model; the estimator says the lighter one (mode 1)
+    est.mode = 1
+    jump = sw.storage_jump(1.0, 0, 1)
+    assert jump == pytest.approx((1.3 - 0.7) * (1 - math.cos(1.0)), rel=1e-9)  # U = -mgr (1 - cos theta)
+    assert sw(1.0, 0.5) == pytest.approx(ffs[0](1.0, 0.5)) and sw.n_deferred == 1  # waits at 1 rad
+    assert sw(0.05, 0.5) == pytest.approx(ffs[1](0.05, 0.5))  # switches near hanging: 0.6 (1 - cos 0.05) < 0.005
+    assert list(sw.modes_in_use()) == [0, 1]
+    with pytest.raises(GainError, match="max_storage_step"):
+        SwitchingFeedforward(est, ffs, rule="blend", max_storage_step=0.01)
