@@ -19,10 +19,10 @@ test: $(STAMP)
 	MUJOCO_GL=egl $(BIN)/python -m pytest
 
 reproduce: $(STAMP)
-	MUJOCO_GL=egl $(BIN)/sea reproduce --out results
+	MUJOCO_GL=egl $(BIN)/sea reproduce --out results --overwrite
 
 reproduce-quick: $(STAMP)
-	MUJOCO_GL=egl $(BIN)/sea reproduce --quick --out results
+	MUJOCO_GL=egl $(BIN)/sea reproduce --quick --out results --overwrite
 
 bench: $(STAMP)
 	@for b in benchmarks/bench_*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done

@@ -7,20 +7,30 @@ out, progress) -> summary`` (files, figures, recording).  :func:`execute` is the
 way they are put together.  This module knows no scenario by name, so scenario
 modules import it and ``scenarios.cli`` imports both, with no import circle.
 
-Bad input ends with a one-line message on stderr and exit status 2, never a
-traceback; an unexpected failure exits 1 with its message.
+Every command ends in one line on stderr when it does not succeed (docs/cli.md):
+bad input exit 2, a write error (disk full, read-only, I/O error) or another
+failure exit 1, SIGINT exit 130 and SIGTERM exit 143 ("interrupted, nothing
+written"); the output directory is staged (:mod:`scenarios.outdir`), so none of
+these leaves a part of it.
 """
 from __future__ import annotations
 
 import argparse
+import errno
+import os
 import signal
 import sys
 from pathlib import Path
 from types import ModuleType
+from typing import Callable
 
-from .common import Progress, UsageError, base_parser, prepare_out_dir
+from .common import Progress, UsageError, base_parser
 
-__all__ = ["user_errors", "execute", "run_scenario", "scenario_main"]
+__all__ = ["user_errors", "execute", "run_scenario", "scenario_main", "guarded", "WRITE_ERRNOS"]
+
+#: errno values that mean the output could not be written (reported as such, exit 1).
+WRITE_ERRNOS = frozenset({errno.ENOSPC, errno.EDQUOT, errno.EIO, errno.EROFS, errno.EFBIG, errno.EACCES,
+                          errno.EPERM})
 
 
 def user_errors() -> tuple[type[BaseException], ...]:
@@ -34,14 +44,57 @@ def user_errors() -> tuple[type[BaseException], ...]:
 
 
 def execute(module: ModuleType, args: argparse.Namespace, progress: Progress) -> dict:
-    """Config from the arguments (bad input refused before any output), the out dir,
-    the run, the presenter; returns the summary."""
+    """Config from the arguments (bad input refused before any output), the staged out
+    dir, the run, the presenter; the out dir appears only when all is written.
+    Returns the summary."""
+    from .outdir import StagedDir
+
     config = module.config_from_args(args)
-    out = prepare_out_dir(args.out or Path("results") / module.NAME)
-    result = module.RUN(config, progress)
-    if _terminated:  # a SIGTERM whose KeyboardInterrupt was swallowed (it can land in a finaliser)
-        raise KeyboardInterrupt
-    return module.present(result, out, progress)
+    target = args.out or Path("results") / module.NAME
+    with StagedDir(target, overwrite=args.overwrite, what=f"sea run {module.NAME}") as out:
+        result = module.RUN(config, progress)
+        if _signal_seen:  # a SIGTERM whose KeyboardInterrupt was swallowed (it can land in a finaliser)
+            raise KeyboardInterrupt
+        summary = module.present(result, out, progress)
+        if _signal_seen:
+            raise KeyboardInterrupt
+    return summary
+
+
+def guarded(label: str, body: Callable[[], object]) -> int:
+    """Run ``body()`` with SIGTERM as an interrupt and every failure as one line on
+    stderr prefixed ``label``; returns the exit status."""
+    global _signal_seen
+    _signal_seen = 0
+    previous = signal.signal(signal.SIGTERM, _terminate)
+    try:
+        body()
+    except KeyboardInterrupt:
+        print(f"{label}: interrupted, nothing written", file=sys.stderr)
+        return 143 if _signal_seen == signal.SIGTERM else 130
+    except OSError as exc:
+        if isinstance(exc, FileNotFoundError) or exc.errno not in WRITE_ERRNOS:
+            return _failure(label, exc)
+        from .outdir import final_path
+
+        where = f" {final_path(exc.filename)}" if exc.filename else " output"
+        print(f"{label}: error: cannot write{where}: {os.strerror(exc.errno)} ({errno.errorcode[exc.errno]}); "
+              "nothing written", file=sys.stderr)
+        return 1
+    except Exception as exc:  # noqa: BLE001 - one line, not a traceback, for any failure
+        return _failure(label, exc)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    return 0
+
+
+def _failure(label: str, exc: Exception) -> int:
+    # UsageError first: a rejection must not import the numerics (docs/cli.md, "Fast answers")
+    if isinstance(exc, (UsageError, FileNotFoundError)) or isinstance(exc, user_errors()):
+        print(f"{label}: error: {exc}", file=sys.stderr)
+        return 2
+    print(f"{label}: failed: {type(exc).__name__}: {exc}", file=sys.stderr)
+    return 1
 
 
 def run_scenario(module: ModuleType, argv: list[str] | None, *, progress: Progress | None = None) -> int:
@@ -49,31 +102,18 @@ def run_scenario(module: ModuleType, argv: list[str] | None, *, progress: Progre
     parser = base_parser(module.NAME, (module.__doc__ or "").strip().splitlines()[0])
     module.add_arguments(parser)
     args = parser.parse_args(argv)
-    previous = signal.signal(signal.SIGTERM, _terminate)  # so that files in progress are removed
-    try:
-        execute(module, args, progress or Progress(module.NAME))
-    except KeyboardInterrupt:
-        print(f"sea run {module.NAME}: interrupted; files not finished were removed", file=sys.stderr)
-        return 130
-    except user_errors() as exc:
-        print(f"sea run {module.NAME}: error: {exc}", file=sys.stderr)
-        return 2
-    except Exception as exc:  # noqa: BLE001 - one line, not a traceback, for any failure
-        print(f"sea run {module.NAME}: failed: {type(exc).__name__}: {exc}", file=sys.stderr)
-        return 1
-    finally:
-        signal.signal(signal.SIGTERM, previous)
-    return 0
+    return guarded(f"sea run {module.NAME}", lambda: execute(module, args, progress or Progress(module.NAME)))
 
 
-_terminated = False
+_signal_seen = 0
 
 
 def _terminate(signum, frame):
-    """SIGTERM as an interrupt: the atomic writers remove their temporary files.  The
-    flag catches the rare interrupt Python ignores (one raised inside a finaliser)."""
-    global _terminated
-    _terminated = True
+    """SIGTERM as an interrupt: the staged out dir and the atomic writers remove their
+    temporary files.  The flag catches the rare interrupt Python ignores (one raised
+    inside a finaliser) and tells SIGTERM (143) from SIGINT (130)."""
+    global _signal_seen
+    _signal_seen = signum
     raise KeyboardInterrupt
 
 

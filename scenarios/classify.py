@@ -24,6 +24,7 @@ from learning import (FEATURE_SETS, ClassificationResult, Dataset, DatasetError,
 from . import identify as identify_scenario
 from .adapter import scenario_main
 from .common import Progress, UsageError, check_seed, prepare_out_dir, save_figure, versions, write_json
+from .outdir import final_path
 from .identify import IdentifyConfig, IdentifyResult, run_identify
 from .recording import Recording
 
@@ -249,7 +250,7 @@ def run_classify(config: ClassifyConfig, progress: Progress | None = None) -> Cl
     """Classify (and fit) on both feature sets, with baselines and held-out errors; no files."""
     ident = None
     if config.dataset is not None:
-        ds, source = load_dataset(config.dataset), str(config.dataset)  # DatasetError names the problem
+        ds, source = load_dataset(config.dataset), final_path(config.dataset)  # DatasetError names the problem
     else:
         if progress is not None:
             progress.note("no --dataset: running identify first")
@@ -307,7 +308,7 @@ def present(result: ClassifyResult, out: Path, progress: Progress | None = None)
     source = result.source
     if result.identify is not None:
         identify_scenario.present(result.identify, prepare_out_dir(out / "identify"), progress)
-        source = str(out / "identify" / "dataset.npz")
+        source = final_path(out / "identify" / "dataset.npz")
     for fs, r in result.fits.items():
         save_model(out / FEATURES[fs], r.gp, extra=dict(feature_set=fs, dataset=source))
     _fig5(ds, head, out / "fig5_classification.png")

@@ -12,8 +12,8 @@ import sys
 from pathlib import Path
 from types import ModuleType
 
-from .adapter import run_scenario, scenario_main, user_errors
-from .common import UsageError
+from .adapter import guarded, run_scenario, scenario_main
+from .common import UsageError, add_overwrite_argument
 
 __all__ = ["SCENARIOS", "main", "run_scenario", "scenario_main"]
 
@@ -62,6 +62,7 @@ def _parser() -> argparse.ArgumentParser:
     rp.add_argument("--out", type=Path, default=Path("results"), help="output directory (default results)")
     rp.add_argument("--quick", action="store_true", help="short runs (CI)")
     rp.add_argument("--seed", type=int, default=0, help="seed (default 0)")
+    add_overwrite_argument(rp)
     v = sub.add_parser("view", help="open a scenario's recording.rrd in the Rerun viewer")
     v.add_argument("path", type=Path, help="a scenario output directory or an .rrd file")
     v.add_argument("--web", action="store_true",
@@ -89,16 +90,11 @@ def _run(argv: list[str]) -> int:
 
 
 def _reproduce(args) -> int:
-    from .reproduce import reproduce
-    try:
-        reproduce(args.out, quick=args.quick, seed=args.seed)
-    except user_errors() as exc:
-        print(f"sea reproduce: error: {exc}", file=sys.stderr)
-        return 2
-    except Exception as exc:  # noqa: BLE001
-        print(f"sea reproduce: failed: {type(exc).__name__}: {exc}", file=sys.stderr)
-        return 1
-    return 0
+    def body():
+        from .reproduce import reproduce
+        reproduce(args.out, quick=args.quick, seed=args.seed, overwrite=args.overwrite)
+
+    return guarded("sea reproduce", body)
 
 
 def _view_command(args) -> int:
@@ -110,14 +106,12 @@ def _view_command(args) -> int:
 
 
 def _export(args) -> int:
-    from .export import export
-    try:
-        doc = export(args.model, args.out, args.feedforward)
-    except user_errors() as exc:
-        print(f"sea export: error: {exc}", file=sys.stderr)
-        return 2
-    print(f"sea export: '{doc['name']}' -> {args.out / 'feedforward.json'}, {args.out / 'feedforward.h'}")
-    return 0
+    def body():
+        from .export import export
+        doc = export(args.model, args.out, args.feedforward, overwrite=args.overwrite)
+        print(f"sea export: '{doc['name']}' -> {args.out / 'feedforward.json'}, {args.out / 'feedforward.h'}")
+
+    return guarded("sea export", body)
 
 
 def _list(args) -> int:

@@ -20,7 +20,7 @@ import numpy as np
 
 from learning.files import atomic_write
 
-__all__ = ["UsageError", "check_seed", "atomic_write", "base_parser", "prepare_out_dir", "write_json", "save_figure",
+__all__ = ["UsageError", "check_seed", "atomic_write", "base_parser", "add_overwrite_argument", "prepare_out_dir", "write_json", "save_figure",
            "versions", "Progress", "to_jsonable"]
 
 
@@ -42,7 +42,15 @@ def base_parser(name: str, description: str) -> argparse.ArgumentParser:
     p.add_argument("--quick", action="store_true", help="shorter run for CI and smoke checks")
     p.add_argument("--model", type=Path, default=None,
                    help="MJCF scene file (default models/scene.xml, which includes models/actuator.xml)")
+    add_overwrite_argument(p)
     return p
+
+
+def add_overwrite_argument(p: argparse.ArgumentParser) -> None:
+    """--overwrite: replace a previous run's output directory whole (docs/cli.md)."""
+    p.add_argument("--overwrite", action="store_true",
+                   help="replace an existing output directory of a previous sea run whole (default: refuse a "
+                        "non-empty --out)")
 
 
 def prepare_out_dir(path: Path | str) -> Path:

@@ -20,6 +20,7 @@ from controllers import (GUARD_NAMES, AnalyticGravity, CoulombOvercompensation, 
 from testbed import Rig, Trajectory
 
 from .common import UsageError, check_seed, prepare_out_dir
+from .outdir import final_path
 
 __all__ = ["RENDER_FEEDFORWARDS", "PASSIVITY_FEEDFORWARDS", "DESIGN_MGR", "ANALYTIC_MASS_ERROR",
            "VISCOUS_BETA_HAT", "COULOMB_C", "DESIGN_INERTIA", "TANK_CAPACITY", "TANK_EFFICIENCY",
@@ -270,7 +271,7 @@ def write_models(models: dict, made, out: Path, progress=None) -> dict:
         from . import classify
 
         classify.present(made, prepare_out_dir(out / "classify"), progress)
-    return {n: str(out / "classify" / MODEL_FILES[n] if p is None else p) for n, (_, p) in models.items()}
+    return {n: final_path(out / "classify" / MODEL_FILES[n] if p is None else p) for n, (_, p) in models.items()}
 
 
 @dataclass(frozen=True)

@@ -14,7 +14,7 @@ import argparse
 import json
 from pathlib import Path
 
-from .common import UsageError, prepare_out_dir, versions
+from .common import UsageError, add_overwrite_argument, versions
 from .experiments import MODEL_FEATURES, make_feedforward_for
 
 __all__ = ["add_arguments", "export", "c_header"]
@@ -23,6 +23,7 @@ __all__ = ["add_arguments", "export", "c_header"]
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("model", type=Path, help="a model file from classify (model.npz or model_sgn.npz)")
     p.add_argument("--out", type=Path, required=True, help="output directory")
+    add_overwrite_argument(p)
     p.add_argument("--feedforward", choices=("gp", "gp-sgn"), default=None,
                    help="gp (position only) or gp-sgn (default: gp-sgn for a model with sgn(theta_dot), else gp)")
 
@@ -75,10 +76,14 @@ def c_header(table) -> str:
     return "\n".join(lines)
 
 
-def export(model: Path, out: Path, name: str | None = None) -> dict:
-    """Write feedforward.json and feedforward.h for ``model``; returns the JSON content."""
+def export(model: Path, out: Path, name: str | None = None, *, overwrite: bool = False) -> dict:
+    """Write feedforward.json and feedforward.h for ``model`` into ``out`` (staged, so
+    both or neither appear: scenarios.outdir); returns the JSON content."""
     from learning.files import atomic_write
 
+    from .outdir import StagedDir, check_target
+
+    check_target(Path(out).absolute(), overwrite)  # refused before the table is built
     table = _table(model, name)
     doc = dict(name=table.name, lo_rad=table.lo, step_rad=table.step, inv_step=table.inv_step, n=table.n,
                use_sgn=table.use_sgn, sgn_deadband_rad_s=table.sgn_deadband, max_table_error_Nm=table.max_table_error,
@@ -89,8 +94,8 @@ def export(model: Path, out: Path, name: str | None = None) -> dict:
                           "tau = ((c[0][i] dx + c[1][i]) dx + c[2][i]) dx + c[3][i], c of the sign class of theta_dot",
                units=dict(theta="rad", theta_dot="rad/s", tau="N m", potential="J"), model=str(model),
                versions=versions())
-    out = prepare_out_dir(out)
     text = json.dumps(doc, allow_nan=False)
-    atomic_write(out / "feedforward.json", lambda tmp: Path(tmp).write_text(text))
-    atomic_write(out / "feedforward.h", lambda tmp: Path(tmp).write_text(c_header(table)))
+    with StagedDir(out, overwrite=overwrite, what="sea export") as staged:
+        atomic_write(staged / "feedforward.json", lambda tmp: Path(tmp).write_text(text))
+        atomic_write(staged / "feedforward.h", lambda tmp: Path(tmp).write_text(c_header(table)))
     return doc

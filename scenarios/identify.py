@@ -23,6 +23,7 @@ from testbed import (ExplorationReference, HandPerturbation, IdentificationSampl
 
 from .adapter import scenario_main
 from .common import Progress, UsageError, check_seed, save_figure, versions, write_json
+from .outdir import final_path
 from .recording import Recording
 
 NAME = "identify"
@@ -201,7 +202,7 @@ def present(result: IdentifyResult, out: Path, progress: Progress | None = None)
         versions=versions())
     write_json(out / "summary.json", summary)
     if progress is not None:
-        progress.note(f"identify: {len(samples.t)} samples ({labels}) -> {out}")
+        progress.note(f"identify: {len(samples.t)} samples ({labels}) -> {final_path(out)}")
     return summary
 
 

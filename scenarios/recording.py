@@ -24,8 +24,9 @@ Rerun 0.41 notes (checked against the installed SDK)
   ``int64`` array would also be multiplied by 1e9.  We therefore always pass a
   ``timedelta64[ns]`` array, which is taken as-is.
 * A fresh ``rr.RecordingStream`` buffers everything in memory until a sink is
-  set; ``RecordingStream.save`` forwards the buffer to the file, so the layout
-  can be decided at save time.
+  set; ``RecordingStream.binary_stream()`` takes the buffer, so the layout can be
+  decided at save time.  We do not use ``RecordingStream.save``: on a full disk its
+  file sink logs the error and its flush then never returns, not even on SIGINT.
 * Reading back: ``rerun.chunk.RrdReader(path).stream()`` yields ``Chunk`` objects
   (``entity_path``, ``is_static``, ``to_record_batch()``); the record batch has
   a ``"sim_time"`` ``duration[ns]`` column and a ``"Scalars:scalars"``
@@ -49,6 +50,7 @@ from learning.files import atomic_write
 
 __all__ = [
     "TIMELINE",
+    "FLUSH_TIMEOUT_S",
     "Recording",
     "default_blueprint",
     "read_scalars",
@@ -59,6 +61,9 @@ __all__ = [
 
 #: Namespace of the recording ids derived from a run's key (uuid5).
 _ID_NAMESPACE = uuid.UUID("6b1f3c2e-9d3a-5e0f-8a57-5ea7e57bed00")
+
+#: s: the longest wait for Rerun to encode a recording into memory (a quick run takes < 0.1 s).
+FLUSH_TIMEOUT_S = 60.0
 
 TIMELINE = "sim_time"
 """Name of the Rerun duration timeline all data is logged on."""
@@ -144,6 +149,7 @@ class Recording:
         self._has_world = False
         self._text_paths: list[str] = []
         self._saved: pathlib.Path | None = None
+        self._encoded: bytes | None = None
 
     # -- context manager -------------------------------------------------
     def __enter__(self) -> Recording:
@@ -172,6 +178,8 @@ class Recording:
     def _check_open(self) -> None:
         if self._saved is not None:
             raise RuntimeError(f"Recording already saved to {self._saved}; create a new Recording")
+        if self._encoded is not None:
+            raise RuntimeError("Recording already encoded by save(); create a new Recording")
 
     # -- time series -----------------------------------------------------
     def scalars(
@@ -362,37 +370,53 @@ class Recording:
     def save(self, path: str | os.PathLike, blueprint: Any = None) -> pathlib.Path:
         """Write the recording to ``path`` atomically and return the resolved path.
 
-        The data is streamed into a temporary file in the destination directory,
-        which is then moved over ``path`` with :func:`os.replace`.  If
-        ``blueprint`` is ``None``, :func:`default_blueprint` of the logged scalar
-        paths is embedded.  No viewer is spawned.  A recording can be saved once.
+        The recording is encoded into memory (``RecordingStream.binary_stream``, the
+        flush bounded by :data:`FLUSH_TIMEOUT_S`) and the bytes are written by
+        :func:`learning.files.atomic_write`, so a full disk or an I/O error is an
+        ``OSError`` here, in seconds: Rerun's own file sink logs such an error and then
+        blocks forever in its flush (issue 11).  If ``blueprint`` is ``None``,
+        :func:`default_blueprint` of the logged scalar paths is embedded as the
+        application's default blueprint.  No viewer is spawned.  A recording can be
+        saved once.
 
         Raises
         ------
         OSError
-            If the destination directory does not exist or is not writable (no
-            temporary file is left behind).
+            If the file cannot be written (no temporary file is left behind).
         """
-        self._check_open()
+        if self._saved is not None:
+            raise RuntimeError(f"Recording already saved to {self._saved}; create a new Recording")
         dest = pathlib.Path(path).expanduser().resolve()
-        if blueprint is None:
-            blueprint = default_blueprint(
-                self._scalar_paths, has_world=self._has_world, text_paths=self._text_paths
-            )
+        data = self._encode(blueprint)
+
         def write(tmp: str) -> None:
-            self._rec.save(tmp, default_blueprint=blueprint)
-            self._rec.flush()
-            self._rec.disconnect()
-            if os.path.getsize(tmp) == 0:
-                raise OSError(f"rerun wrote an empty file for {dest}")
+            with open(tmp, "wb") as f:
+                f.write(data)
 
         try:
             atomic_write(dest, write)
         except OSError as exc:
-            raise type(exc)(exc.errno, f"cannot write recording to {dest}: {exc.strerror or exc}",
-                            str(dest.parent)) from exc
+            raise type(exc)(exc.errno, f"cannot write recording: {exc.strerror or exc}", str(dest)) from exc
         self._saved = dest
         return dest
+
+    def _encode(self, blueprint: Any) -> bytes:
+        """The .rrd bytes, encoded once (a failed write can be retried with the same bytes)."""
+        if self._encoded is None:
+            if blueprint is None:
+                blueprint = default_blueprint(
+                    self._scalar_paths, has_world=self._has_world, text_paths=self._text_paths
+                )
+            stream = self._rec.binary_stream()
+            self._rec.send_blueprint(blueprint, make_active=False, make_default=True)
+            try:
+                data = stream.read(flush=True, flush_timeout_sec=FLUSH_TIMEOUT_S)
+            finally:
+                self._rec.disconnect()
+            if not data:
+                raise OSError("rerun encoded an empty recording")
+            self._encoded = data
+        return self._encoded
 
 
 # ---------------------------------------------------------------------------

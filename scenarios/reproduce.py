@@ -19,10 +19,22 @@ ORDER = ("identify", "classify", "zero-impedance", "stiffness", "passivity")
 UNSEEN_SEEDS, QUICK_UNSEEN_SEEDS = range(100, 110), range(100, 102)
 
 
-def reproduce(out: Path, *, quick: bool = False, seed: int = 0, progress: Progress | None = None) -> dict:
-    """Run every scenario; returns {name: summary}; writes ``REPORT.md``."""
-    out = prepare_out_dir(out)
+def reproduce(out: Path, *, quick: bool = False, seed: int = 0, progress: Progress | None = None,
+              overwrite: bool = False) -> dict:
+    """Run every scenario; returns {name: summary}; writes ``REPORT.md``.  ``out`` is one
+    unit (:mod:`scenarios.outdir`): it appears, whole, only when everything is written."""
+    from .common import check_seed
+    from .outdir import StagedDir
+
+    check_seed(seed)
     progress = progress or Progress("reproduce")
+    with StagedDir(out, overwrite=overwrite, what="sea reproduce") as staged:
+        summaries = _reproduce(staged, quick=quick, seed=seed, progress=progress)
+    progress.note(f"reproduce: done -> {Path(out) / 'REPORT.md'}")
+    return summaries
+
+
+def _reproduce(out: Path, *, quick: bool, seed: int, progress: Progress) -> dict:
     summaries, wall = {}, {}
     t_all = time.perf_counter()
 
@@ -48,7 +60,7 @@ def reproduce(out: Path, *, quick: bool = False, seed: int = 0, progress: Progre
     text = report_markdown(summaries, wall, quick=quick, seed=seed)
     atomic_write(out / "REPORT.md", lambda tmp: Path(tmp).write_text(text))
     write_json(out / "reproduce.json", dict(wall_time_s=wall, quick=quick, seed=seed, versions=versions()))
-    progress.note(f"reproduce: done in {wall['total']:.1f} s -> {out / 'REPORT.md'}")
+    progress.note(f"reproduce: {wall['total']:.1f} s")
     return summaries
 
 

@@ -70,9 +70,9 @@ def test_sigterm_mid_run_is_one_line_and_leaves_no_temporary_files(tmp_path):
     time.sleep(4.0)  # past the imports, inside the runs
     p.send_signal(signal.SIGTERM)
     _, err = p.communicate(timeout=60)
-    assert p.returncode == 130, err
-    assert err.strip().splitlines() == ["sea run passivity: interrupted; files not finished were removed"]
-    assert not list(out.glob(".*.tmp")) and not (out / "summary.json").exists()
+    assert p.returncode == 143, err
+    assert err.strip().splitlines() == ["sea run passivity: interrupted, nothing written"]
+    assert not out.exists() and list(tmp_path.iterdir()) == []  # no out dir, no staging dir
 
 
 def test_view_without_a_display_serves_on_localhost_only(tmp_path, monkeypatch):

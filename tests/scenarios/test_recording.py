@@ -279,7 +279,7 @@ def test_save_failure_inside_rerun_removes_temp(tmp_path, monkeypatch):
     def boom(*a, **k):
         raise RuntimeError("disk on fire")
 
-    monkeypatch.setattr(rec.stream, "save", boom)
+    monkeypatch.setattr(rec.stream, "binary_stream", boom)
     with pytest.raises(RuntimeError, match="disk on fire"):
         rec.save(tmp_path / "recording.rrd")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["recording.rrd"]

@@ -129,7 +129,11 @@ def test_no_import_circle_anywhere():
     assert not cycle, f"import circle: {' -> '.join(cycle[0])}"
     # the CLI loads scenarios by name (importlib), so no scenario may import it back
     assert not [m for m in graph if "scenarios.cli" in graph[m]]
-    assert not [d for d in graph["scenarios.adapter"] if d.startswith("scenarios.") and d != "scenarios.common"]
+    # the adapter knows no scenario: it uses the shared infrastructure only (common, and outdir,
+    # which itself knows only common)
+    infra = {"scenarios.common", "scenarios.outdir"}
+    assert not [d for d in graph["scenarios.adapter"] if d.startswith("scenarios.") and d not in infra]
+    assert not [d for d in graph["scenarios.outdir"] if d.startswith("scenarios.") and d != "scenarios.common"]
     # and the layers: controllers know neither MuJoCo nor the GP class
     for m, f in modules.items():
         if m.startswith("controllers"):
