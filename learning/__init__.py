@@ -13,7 +13,7 @@ from .baselines import ResidualThresholdBaseline, SingleGPBaseline
 from .classify import ClassificationResult, classify, sem_hyperparameters
 from .dataset import (MIN_SAMPLES, OPTIONAL_ARRAYS, REQUIRED_ARRAYS, Dataset,
                       DatasetError, load_dataset, save_dataset)
-from .features import (FEATURE_SETS, FEATURE_UNITS, augmented_features,
+from .features import (FEATURE_SETS, FEATURE_UNITS, augmented_features, degenerate_features,
                        make_features, nominal_features)
 from .expansions import PositionExpansion
 from .gp import DEFAULT_LENGTHSCALE_BOUNDS, CholeskyError, GaussianProcess
@@ -29,7 +29,7 @@ __all__ = [
     "Dataset", "DatasetError", "load_dataset", "save_dataset", "REQUIRED_ARRAYS",
     "OPTIONAL_ARRAYS", "MIN_SAMPLES",
     "FEATURE_SETS", "FEATURE_UNITS", "nominal_features", "augmented_features",
-    "make_features",
+    "make_features", "degenerate_features",
     "GaussianProcess", "PositionExpansion", "CholeskyError", "DEFAULT_LENGTHSCALE_BOUNDS",
     "Hyperparameters",
     "save_model", "load_model", "ModelError", "MODEL_FORMAT", "MODEL_FORMAT_VERSION",

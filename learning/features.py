@@ -19,7 +19,13 @@ __all__ = [
     "nominal_features",
     "augmented_features",
     "make_features",
+    "degenerate_features",
 ]
+
+#: A column whose standard deviation is at most this share of its magnitude carries no
+#: information for the GP (its standardised scale would be rounding noise: a constant
+#: theta once gave a feature scale of 1.3e-15 and a saved model).
+DEGENERATE_RTOL = 1e-9
 
 FEATURE_SETS: dict[str, tuple[str, ...]] = {
     "nominal": ("theta", "theta_dot", "theta_ddot"),
@@ -55,3 +61,16 @@ def make_features(ds: Dataset, feature_set: str) -> np.ndarray:
     raise ValueError(
         f"unknown feature_set {feature_set!r}; use one of {sorted(FEATURE_SETS)}"
     )
+
+
+def degenerate_features(ds: Dataset) -> list[str]:
+    """Names of the inputs or the output that are constant (to :data:`DEGENERATE_RTOL`):
+    of the augmented features and ``tau``; empty when every column varies."""
+    cols = dict(zip(FEATURE_SETS["augmented"], augmented_features(ds).T))
+    cols["tau"] = np.asarray(ds.tau, dtype=np.float64)
+    out = []
+    for name, x in cols.items():
+        scale = max(1.0, float(np.max(np.abs(x)))) if x.size else 1.0
+        if x.size < 2 or float(np.std(x)) <= DEGENERATE_RTOL * scale:
+            out.append(name)
+    return out

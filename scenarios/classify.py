@@ -22,15 +22,16 @@ from learning import (FEATURE_SETS, ClassificationResult, Dataset, DatasetError,
                       SingleGPBaseline, classify, confusion, heldout_rmse, load_dataset, make_features, save_model)
 
 from . import identify as identify_scenario
+from . import estimate
 from .adapter import scenario_main
-from .common import Progress, UsageError, check_seed, prepare_out_dir, save_figure, versions, write_json
+from .common import Progress, UsageError, add_allow_large_argument, check_seed, prepare_out_dir, save_figure, versions, write_json
 from .outdir import final_path
 from .identify import IdentifyConfig, IdentifyResult, run_identify
 from .recording import Recording
 
 NAME = "classify"
 __all__ = ["NAME", "ClassifyConfig", "ClassifyResult", "run_classify", "present", "config_from_args",
-           "add_arguments", "RUN", "main", "PAPER", "sampling", "unseen_datasets"]
+           "add_arguments", "RUN", "main", "PAPER", "sampling", "check_features", "unseen_datasets"]
 
 #: The paper's result (Section VII-A), the numbers to beat.
 PAPER = dict(unperturbed_kept=192, unperturbed_total=235, perturbed_kept=14, perturbed_total=92,
@@ -42,10 +43,6 @@ FEATURES = {"nominal": "model.npz", "augmented": "model_sgn.npz"}
 #: persistence (pi = 0.95 per 20 Hz sample, about one switch per second).
 WINDOW_S = 0.25
 PI_20HZ = 0.95
-#: The most samples classify takes: a full fit took 1.2 s at n = 330 and 6.5 s at n = 1000
-#: (bench_learning), O(n^3), so about 50 s at 2000; n = 6000 did not finish in 10 min and
-#: peaked at 2.9 GB.
-MAX_SAMPLES = 2000
 #: The held-out run's seed is the dataset's plus this, so it never repeats a training run.
 HELDOUT_SEED_OFFSET = 10_000
 
@@ -61,13 +58,18 @@ class ClassifyConfig:
     dataset: Path | None = None
     features: str = "augmented"
     model: Path | None = None
+    allow_large: bool = False
 
     def __post_init__(self):
         check_seed(self.seed)
         if self.features not in FEATURES:
             raise UsageError(f"--features must be one of {', '.join(FEATURES)}, got {self.features!r}")
         if self.dataset is not None:
-            load_dataset(self.dataset)  # a bad dataset is refused before anything runs (DatasetError)
+            ds = load_dataset(self.dataset)  # a bad dataset is refused before anything runs (DatasetError)
+            check_features(ds, f"--dataset {str(self.dataset)!r}")
+            # the exact GP: O(n^2) memory, O(n^2)-O(n^3) time; past the limits only with --allow-large
+            estimate.check(estimate.classify_estimate(len(ds.t), f"--dataset {str(self.dataset)!r}"),
+                           self.allow_large)
 
 
 @dataclass(frozen=True)
@@ -90,6 +92,18 @@ class ClassifyResult:
         return self.fits[self.config.features]
 
 
+def check_features(ds: Dataset, what: str = "the dataset") -> None:
+    """Refuse a dataset with a constant input or output column (DatasetError naming it)."""
+    from learning import degenerate_features
+
+    bad = degenerate_features(ds)
+    if bad:
+        hint = ("theta_dot has one sign throughout: record motion in both directions"
+                if bad == ["sgn_theta_dot"] else "record the identification sweep with the load moving")
+        raise DatasetError(f"{what}: {', '.join(bad)} {'is' if len(bad) == 1 else 'are'} constant, nothing for the "
+                           f"model to learn from; {hint}")
+
+
 def sampling(ds: Dataset) -> dict:
     """Sample period, leave-window-out width and label prior for this dataset's rate.
 
@@ -102,10 +116,6 @@ def sampling(ds: Dataset) -> dict:
                            "resample it to a fixed rate first")
     window = max(1, int(round(WINDOW_S / h)))
     n_min = 4 * (2 * window + 1)
-    if len(ds.t) > MAX_SAMPLES:
-        raise DatasetError(f"dataset has {len(ds.t)} samples; the exact GP fits in O(n^3) time and O(n^2) memory and "
-                           f"this classifier takes at most {MAX_SAMPLES} (about a minute here); downsample it or "
-                           "split it into runs")
     if len(ds.t) < n_min:
         raise DatasetError(f"dataset has {len(ds.t)} samples at {1 / h:.4g} Hz; the classifier needs at least "
                            f"{n_min} ({n_min * h:.1f} s) for its +-{WINDOW_S} s leave-window-out emission")
@@ -118,6 +128,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--features", choices=tuple(FEATURES), default="augmented",
                    help="state whose classification is the headline result (default augmented: "
                         "sgn(theta_dot) lets the GP follow Coulomb friction, paper VI-B)")
+    add_allow_large_argument(p)
 
 
 def _heldout_set(ds: Dataset, config: ClassifyConfig, progress) -> tuple[Dataset | None, str]:
@@ -129,7 +140,8 @@ def _heldout_set(ds: Dataset, config: ClassifyConfig, progress) -> tuple[Dataset
     cfg = IdentifyConfig(seed=int(ds.meta.get("seed", config.seed)) + HELDOUT_SEED_OFFSET, perturb=False,
                          duration=float(ds.meta.get("duration_s", d.duration)),
                          passes=int(ds.meta.get("passes", d.passes)),
-                         amplitude=float(ds.meta.get("amplitude_rad", d.amplitude)), model=config.model)
+                         amplitude=float(ds.meta.get("amplitude_rad", d.amplitude)), model=config.model,
+                         allow_large=config.allow_large)
     stage = progress.stage("classify: held-out identification") if progress is not None else None
     return (run_identify(cfg, stage).dataset,
             f"independent unperturbed identification run (seed + {HELDOUT_SEED_OFFSET})")
@@ -257,6 +269,7 @@ def run_classify(config: ClassifyConfig, progress: Progress | None = None) -> Cl
         ident = run_identify(IdentifyConfig(seed=config.seed, model=config.model),
                              progress.stage("identify: simulating") if progress is not None else None)
         ds, source = ident.dataset, "identify/dataset.npz"
+    check_features(ds, source)
     rate = sampling(ds)
     fits, timing = {}, {}
     for fs in FEATURES:
@@ -345,7 +358,7 @@ def present(result: ClassifyResult, out: Path, progress: Progress | None = None)
 
 def config_from_args(args: argparse.Namespace) -> ClassifyConfig:
     return ClassifyConfig(seed=args.seed, dataset=args.dataset, features=getattr(args, "features", "augmented"),
-                          model=args.model)
+                          model=args.model, allow_large=getattr(args, "allow_large", False))
 
 
 RUN = run_classify

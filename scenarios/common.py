@@ -20,7 +20,7 @@ import numpy as np
 
 from learning.files import atomic_write
 
-__all__ = ["UsageError", "check_seed", "atomic_write", "base_parser", "add_overwrite_argument", "prepare_out_dir", "write_json", "save_figure",
+__all__ = ["UsageError", "check_seed", "atomic_write", "base_parser", "add_overwrite_argument", "add_allow_large_argument", "prepare_out_dir", "write_json", "save_figure",
            "versions", "Progress", "to_jsonable"]
 
 
@@ -44,6 +44,13 @@ def base_parser(name: str, description: str) -> argparse.ArgumentParser:
                    help="MJCF scene file (default models/scene.xml, which includes models/actuator.xml)")
     add_overwrite_argument(p)
     return p
+
+
+def add_allow_large_argument(p: argparse.ArgumentParser) -> None:
+    """--allow-large: run past the size limits of scenarios.estimate (docs/cli.md)."""
+    p.add_argument("--allow-large", action="store_true",
+                   help="run even when the estimated time or memory is past the limit (10 min, 2 GB or half "
+                        "the RAM; docs/cli.md)")
 
 
 def add_overwrite_argument(p: argparse.ArgumentParser) -> None:

@@ -21,8 +21,9 @@ from learning import Dataset, save_dataset
 from testbed import (ExplorationReference, HandPerturbation, IdentificationSamples, LabelThresholds, Rig,
                      Trajectory, downsample, run)
 
+from . import estimate
 from .adapter import scenario_main
-from .common import Progress, UsageError, check_seed, save_figure, versions, write_json
+from .common import Progress, UsageError, add_allow_large_argument, check_seed, save_figure, versions, write_json
 from .outdir import final_path
 from .recording import Recording
 
@@ -33,8 +34,6 @@ __all__ = ["NAME", "IdentifyConfig", "IdentifyResult", "run_identify", "present"
 #: The paper's length: about 330 samples at 20 Hz (docs/design.md section 3).
 DEFAULT_DURATION = 16.5
 QUICK_DURATION = 16.5  # the default already runs in seconds; --quick keeps the protocol
-#: s: the longest run (the 1 kHz log of 600 s holds 600 k rows, a few hundred MB).
-MAX_DURATION = 600.0
 PD_KP, PD_KD = 20.0, 0.5  # N m/rad, N m s/rad: "high gain" against 0.8 N m pushes (0.04 rad)
 
 
@@ -58,6 +57,7 @@ class IdentifyConfig:
     amplitude: float = AMPLITUDE
     perturb: bool = True
     model: Path | None = None
+    allow_large: bool = False
 
     def __post_init__(self):
         from learning import MIN_SAMPLES
@@ -65,10 +65,8 @@ class IdentifyConfig:
         check_seed(self.seed)
         if not (math.isfinite(self.duration) and self.duration > 0):
             raise UsageError(f"--duration must be a positive number of seconds, got {self.duration}")
-        if self.duration > MAX_DURATION:
-            raise UsageError(f"--duration {self.duration} s is above the {MAX_DURATION:g} s this scenario runs "
-                             f"({MAX_DURATION * 20:.0f} samples at 20 Hz, more than classify takes); split it into "
-                             "several runs with different --seed")
+        # refused past the stated limits unless --allow-large (scenarios.estimate, docs/cli.md)
+        estimate.check(estimate.identify_estimate(self.duration), self.allow_large)
         if self.duration < MIN_SAMPLES / 20.0:
             raise UsageError(f"--duration {self.duration} s gives fewer than {MIN_SAMPLES} samples at 20 Hz, "
                              f"the fewest the classifier accepts; use at least {MIN_SAMPLES / 20.0} s")
@@ -119,12 +117,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--amplitude", type=float, default=AMPLITUDE,
                    help=f"sweep amplitude in rad (default {AMPLITUDE})")
     p.add_argument("--no-perturbation", action="store_true", help="no hand pushes (for a clean dataset)")
+    add_allow_large_argument(p)
 
 
 def config_from_args(args: argparse.Namespace) -> IdentifyConfig:
     duration = args.duration if args.duration is not None else (QUICK_DURATION if args.quick else DEFAULT_DURATION)
     return IdentifyConfig(seed=args.seed, duration=duration, passes=args.passes, amplitude=args.amplitude,
-                          perturb=not args.no_perturbation, model=args.model)
+                          perturb=not args.no_perturbation, model=args.model, allow_large=args.allow_large)
 
 
 def _figure(traj, samples):

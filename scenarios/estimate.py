@@ -1,0 +1,96 @@
+"""What a run will cost, before it starts: samples, memory, time (docs/cli.md section 4).
+
+A stated linear/quadratic model with constants measured on the reference machine (2
+cores, shared; Python 3.11, numpy 2, MuJoCo 4), rounded up.  A run whose estimate
+passes :data:`LIMIT_TIME_S` or :func:`memory_limit` is refused before anything runs,
+with the estimate and the flag that allows it (``--allow-large``).  The estimates are
+for planning, not promises: a slower or busier machine takes longer.
+"""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+from .common import UsageError
+
+__all__ = ["Estimate", "LIMIT_TIME_S", "MEMORY_CAP_BYTES", "memory_limit", "identify_estimate",
+           "classify_estimate", "check"]
+
+RATE_HZ = 20.0
+#: s: the longest estimated run accepted without --allow-large.
+LIMIT_TIME_S = 600.0
+#: bytes: the most estimated memory accepted without --allow-large (or half the RAM, if less).
+MEMORY_CAP_BYTES = 2 * 1024**3
+MB = 1024**2
+
+#: identify: process base (Python, MuJoCo, numpy, matplotlib, Rerun), per simulated second
+#: (the 1 kHz log, the recording's buffer and its encoded copy), per simulated second of wall
+#: time, fixed start-up.  Measured: 252 MB / 3.6 s at 16.5 s, 333 MB / 4.6 s at 132 s; the run
+#: itself 18 ms and 0.86 MB per simulated second.
+IDENTIFY_BASE_BYTES, IDENTIFY_BYTES_PER_S = 250 * MB, 1.0 * MB
+IDENTIFY_FIXED_S, IDENTIFY_S_PER_S = 3.5, 0.02
+#: classify (both feature sets, baselines, the held-out run): memory 220 MB + 150 B n^2,
+#: time 4.4e-5 s n^2 + the start-up.  Measured: n = 330, 660, 1000: 3.7, 19.0, 32.6 s and
+#: 20, 61, 151 MB above the base.  The exact GP's O(n^3) Cholesky is not yet visible at
+#: n <= 1000; past a few thousand samples the time estimate is a lower bound (n = 6000 took
+#: more than 10 min and 2.9 GB in the original report).
+CLASSIFY_BASE_BYTES, CLASSIFY_BYTES_PER_N2 = 220 * MB, 150.0
+CLASSIFY_FIXED_S, CLASSIFY_S_PER_N2 = 3.5, 4.4e-5
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """A run's cost: 20 Hz samples, peak memory (bytes), wall time (s)."""
+
+    what: str
+    samples: int
+    memory_bytes: float
+    time_s: float
+
+    def describe(self) -> str:
+        return (f"about {self.samples} samples at 20 Hz, {self.memory_bytes / MB:,.0f} MB of memory and "
+                f"{_duration(self.time_s)}")
+
+
+def _duration(s: float) -> str:
+    if s < 120:
+        return f"{s:.0f} s"
+    if s < 7200:
+        return f"{s / 60:.0f} min"
+    return f"{s / 3600:,.0f} h"
+
+
+def memory_limit() -> float:
+    """bytes: ``MEMORY_CAP_BYTES`` or half this machine's RAM, whichever is less."""
+    try:
+        ram = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        return float(MEMORY_CAP_BYTES)
+    return float(min(MEMORY_CAP_BYTES, ram / 2))
+
+
+def identify_estimate(duration_s: float) -> Estimate:
+    """``sea run identify --duration S``."""
+    return Estimate(f"--duration {duration_s:g} s", int(duration_s * RATE_HZ),
+                    IDENTIFY_BASE_BYTES + IDENTIFY_BYTES_PER_S * duration_s,
+                    IDENTIFY_FIXED_S + IDENTIFY_S_PER_S * duration_s)
+
+
+def classify_estimate(n: int, what: str = "the dataset") -> Estimate:
+    """``sea run classify`` on ``n`` samples."""
+    return Estimate(f"{what} ({n} samples)", int(n), CLASSIFY_BASE_BYTES + CLASSIFY_BYTES_PER_N2 * float(n) ** 2,
+                    CLASSIFY_FIXED_S + CLASSIFY_S_PER_N2 * float(n) ** 2)
+
+
+def check(est: Estimate, allow_large: bool) -> None:
+    """Refuse an estimate past the limits unless ``allow_large``; ``UsageError`` names the flag."""
+    mem_limit = memory_limit()
+    over = []
+    if est.time_s > LIMIT_TIME_S:
+        over.append(f"{_duration(LIMIT_TIME_S)}")
+    if est.memory_bytes > mem_limit:
+        over.append(f"{mem_limit / MB:,.0f} MB")
+    if over and not allow_large:
+        raise UsageError(f"{est.what}: estimated {est.describe()} on the reference machine, past the limit of "
+                         f"{' and '.join(over)} (docs/cli.md); pass --allow-large to run it anyway, or split it "
+                         "into shorter runs")
