@@ -8,22 +8,32 @@ FFBS, iteration record, best-chain rule), ``multimodal`` (its two estimators:
 perturbation separation and K modes; ``kmodes`` re-exports the latter),
 ``baselines``, ``metrics``, ``classify`` (one-call front end). The measurements
 behind the defaults: docs/learning.md.
+
+The names below are loaded on first use (PEP 562): ``import learning.files`` or
+``from learning import Dataset`` does not import scipy, so ``sea`` can refuse bad
+input in well under a second (docs/cli.md, "Fast answers").
 """
-from .baselines import ResidualThresholdBaseline, SingleGPBaseline
-from .classify import ClassificationResult, classify, sem_hyperparameters
-from .dataset import (MIN_SAMPLES, OPTIONAL_ARRAYS, REQUIRED_ARRAYS, Dataset,
-                      DatasetError, load_dataset, save_dataset)
-from .features import (FEATURE_SETS, FEATURE_UNITS, augmented_features, degenerate_features,
-                       make_features, nominal_features)
-from .expansions import PositionExpansion
-from .gp import DEFAULT_LENGTHSCALE_BOUNDS, CholeskyError, GaussianProcess
-from .hyperparameters import Hyperparameters
-from .metrics import Confusion, confusion, heldout_rmse
-from .model_io import MODEL_FORMAT, MODEL_FORMAT_VERSION, ModelError, load_model, save_model
-from .multimodal import (INITIALISATIONS, DisturbanceSEM, MultimodalSEM, leave_window_out,
-                         window_exclusions)
-from .sem import (ChainSummary, EmissionModel, SEMIteration, ffbs_k_state, ffbs_two_state,
-                  gibbs_two_state)
+import sys
+import types
+from importlib import import_module
+
+#: submodule -> the public names it provides here
+_EXPORTS = {
+    "baselines": ("ResidualThresholdBaseline", "SingleGPBaseline"),
+    "classify": ("ClassificationResult", "classify", "sem_hyperparameters"),
+    "dataset": ("MIN_SAMPLES", "OPTIONAL_ARRAYS", "REQUIRED_ARRAYS", "Dataset", "DatasetError", "load_dataset",
+                "save_dataset"),
+    "features": ("FEATURE_SETS", "FEATURE_UNITS", "augmented_features", "degenerate_features", "make_features",
+                 "nominal_features"),
+    "expansions": ("PositionExpansion",),
+    "gp": ("DEFAULT_LENGTHSCALE_BOUNDS", "CholeskyError", "GaussianProcess"),
+    "hyperparameters": ("Hyperparameters",),
+    "metrics": ("Confusion", "confusion", "heldout_rmse"),
+    "model_io": ("MODEL_FORMAT", "MODEL_FORMAT_VERSION", "ModelError", "load_model", "save_model"),
+    "multimodal": ("INITIALISATIONS", "DisturbanceSEM", "MultimodalSEM", "leave_window_out", "window_exclusions"),
+    "sem": ("ChainSummary", "EmissionModel", "SEMIteration", "ffbs_k_state", "ffbs_two_state", "gibbs_two_state"),
+}
+_WHERE = {name: mod for mod, names in _EXPORTS.items() for name in names}
 
 __all__ = [
     "Dataset", "DatasetError", "load_dataset", "save_dataset", "REQUIRED_ARRAYS",
@@ -40,3 +50,29 @@ __all__ = [
     "SingleGPBaseline", "ResidualThresholdBaseline",
     "confusion", "Confusion", "heldout_rmse",
 ]
+
+
+class _Package(types.ModuleType):
+    """``learning.classify`` is the function (as with the eager imports before): importing
+    the submodule ``learning.classify`` must not rebind it to the module."""
+
+    def __setattr__(self, name, value):
+        if name == "classify" and isinstance(value, types.ModuleType):
+            return
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Package
+
+
+def __getattr__(name: str):
+    mod = _WHERE.get(name)
+    if mod is None:
+        raise AttributeError(f"module 'learning' has no attribute {name!r}")
+    value = getattr(import_module(f".{mod}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

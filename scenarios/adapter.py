@@ -34,13 +34,15 @@ WRITE_ERRNOS = frozenset({errno.ENOSPC, errno.EDQUOT, errno.EIO, errno.EROFS, er
 
 
 def user_errors() -> tuple[type[BaseException], ...]:
-    """The exceptions that mean bad input (exit status 2)."""
-    import learning
-    from controllers import ControllerError
-    from testbed import ModelError
-
-    return (UsageError, ModelError, learning.DatasetError, learning.ModelError, ControllerError,
-            FileNotFoundError)
+    """The exceptions that mean bad input (exit status 2).  Only those of modules already
+    imported: an exception of a module never imported cannot have been raised, and a
+    rejection must not import MuJoCo or scipy to classify itself (docs/cli.md)."""
+    found = [UsageError, FileNotFoundError]
+    for module, name in (("learning.dataset", "DatasetError"), ("learning.model_io", "ModelError"),
+                         ("controllers.errors", "ControllerError"), ("testbed.model", "ModelError")):
+        if module in sys.modules:
+            found.append(getattr(sys.modules[module], name))
+    return tuple(found)
 
 
 def execute(module: ModuleType, args: argparse.Namespace, progress: Progress) -> dict:
@@ -89,8 +91,7 @@ def guarded(label: str, body: Callable[[], object]) -> int:
 
 
 def _failure(label: str, exc: Exception) -> int:
-    # UsageError first: a rejection must not import the numerics (docs/cli.md, "Fast answers")
-    if isinstance(exc, (UsageError, FileNotFoundError)) or isinstance(exc, user_errors()):
+    if isinstance(exc, user_errors()):
         print(f"{label}: error: {exc}", file=sys.stderr)
         return 2
     print(f"{label}: failed: {type(exc).__name__}: {exc}", file=sys.stderr)

@@ -15,11 +15,15 @@ import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from learning import (FEATURE_SETS, ClassificationResult, Dataset, DatasetError, ResidualThresholdBaseline,
-                      SingleGPBaseline, classify, confusion, heldout_rmse, load_dataset, make_features, save_model)
+# the light part of learning (numpy only); the GP and its estimators are imported where used
+from learning import FEATURE_SETS, Dataset, DatasetError, load_dataset, make_features
+
+if TYPE_CHECKING:  # annotations only; imported where used, so that parsing input stays light
+    from learning import ClassificationResult
 
 from . import identify as identify_scenario
 from . import estimate
@@ -27,7 +31,6 @@ from .adapter import scenario_main
 from .common import Progress, UsageError, add_allow_large_argument, check_seed, prepare_out_dir, save_figure, versions, write_json
 from .outdir import final_path
 from .identify import IdentifyConfig, IdentifyResult, run_identify
-from .recording import Recording
 
 NAME = "classify"
 __all__ = ["NAME", "ClassifyConfig", "ClassifyResult", "run_classify", "present", "config_from_args",
@@ -153,6 +156,8 @@ def unseen_datasets(seeds, *, features: str = "augmented", model=None, progress=
     The defaults were tuned on identify seeds 0-7; pass seeds outside that range.
     Returns per-seed confusion counts and the mean, min and max of both rates.
     """
+    from learning import classify
+
     rows = []
     for seed in seeds:
         ds = run_identify(IdentifyConfig(seed=int(seed), model=model)).dataset
@@ -243,6 +248,8 @@ def _fig_model(ds: Dataset, res, title: str, path: Path):
 
 
 def _record(path: Path, ds: Dataset, res, seed: int):
+    from .recording import Recording
+
     rec = Recording("sea-classify", key=f"seed={seed}:{ds.meta.get('seed')}")
     rec.scalars("/theta", ds.t, ds.theta, name="theta")
     rec.scalars("/tau", ds.t, ds.tau, name="tau (spring torque)")
@@ -260,6 +267,8 @@ def _record(path: Path, ds: Dataset, res, seed: int):
 
 def run_classify(config: ClassifyConfig, progress: Progress | None = None) -> ClassifyResult:
     """Classify (and fit) on both feature sets, with baselines and held-out errors; no files."""
+    from learning import classify, heldout_rmse
+
     ident = None
     if config.dataset is not None:
         ds, source = load_dataset(config.dataset), final_path(config.dataset)  # DatasetError names the problem
@@ -296,6 +305,8 @@ def run_classify(config: ClassifyConfig, progress: Progress | None = None) -> Cl
 def _baselines(ds: Dataset, features: str, rate: dict) -> dict:
     from threadpoolctl import threadpool_limits
 
+    from learning import ResidualThresholdBaseline, SingleGPBaseline
+
     X, names = make_features(ds, features), FEATURE_SETS[features]
     with threadpool_limits(1):  # as in DisturbanceSEM: one BLAS thread, same rounding on any machine
         single = SingleGPBaseline(feature_names=names).fit(X, ds.tau)
@@ -317,6 +328,8 @@ def _hyperparameter_summary(head: ClassificationResult, features: str) -> dict:
 def present(result: ClassifyResult, out: Path, progress: Progress | None = None) -> dict:
     """Write the model files, Figs. 5-7, recording.rrd and summary.json (and, when
     identify ran first, its files under ``out/identify``); returns the summary."""
+    from learning import confusion, save_model
+
     cfg, ds, head = result.config, result.dataset, result.head
     source = result.source
     if result.identify is not None:

@@ -13,7 +13,7 @@ from pathlib import Path
 from types import ModuleType
 
 from .adapter import guarded, run_scenario, scenario_main
-from .common import UsageError, add_overwrite_argument
+from .common import OneLineParser, UsageError, add_overwrite_argument
 
 __all__ = ["SCENARIOS", "main", "run_scenario", "scenario_main"]
 
@@ -52,7 +52,7 @@ def _view(path: Path, *, web: bool) -> int:
 
 
 def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="sea", description=(
+    p = OneLineParser(prog="sea", description=(
         "Simulated series-elastic actuator testbed: reproduce Haninger & Tomizuka's "
         "identification, classification and impedance experiments."))
     sub = p.add_subparsers(dest="command", metavar="COMMAND")

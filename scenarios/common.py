@@ -20,7 +20,7 @@ import numpy as np
 
 from learning.files import atomic_write
 
-__all__ = ["UsageError", "check_seed", "atomic_write", "base_parser", "add_overwrite_argument", "add_allow_large_argument", "prepare_out_dir", "write_json", "save_figure",
+__all__ = ["UsageError", "OneLineParser", "check_seed", "atomic_write", "base_parser", "add_overwrite_argument", "add_allow_large_argument", "prepare_out_dir", "write_json", "save_figure",
            "versions", "Progress", "to_jsonable"]
 
 
@@ -34,9 +34,17 @@ def check_seed(seed) -> None:
         raise UsageError(f"--seed must be a non-negative integer, got {seed!r}")
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """An argparse parser whose errors are one line (``PROG: error: ...``, exit 2), like
+    every other rejection; the usage is for ``--help``."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
+
+
 def base_parser(name: str, description: str) -> argparse.ArgumentParser:
     """Options every scenario takes: --seed, --out, --quick, --model."""
-    p = argparse.ArgumentParser(prog=f"sea run {name}", description=description)
+    p = OneLineParser(prog=f"sea run {name}", description=description)
     p.add_argument("--seed", type=int, default=0, help="seed of every random draw (default 0)")
     p.add_argument("--out", type=Path, default=None, help=f"output directory (default results/{name})")
     p.add_argument("--quick", action="store_true", help="shorter run for CI and smoke checks")

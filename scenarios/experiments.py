@@ -11,13 +11,14 @@ from __future__ import annotations
 import argparse
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from controllers import (GUARD_NAMES, AnalyticGravity, CoulombOvercompensation, EnergyTank, FEEDFORWARD_NAMES,
-                         GPFeedforward, ImpedanceController, NoFeedforward, TabulatedFeedforward,
-                         ViscousOvercompensation)
-from testbed import Rig, Trajectory
+
+if TYPE_CHECKING:  # annotations only; imported where used, so that parsing input stays light
+    from controllers import EnergyTank, ImpedanceController
+    from testbed import Rig, Trajectory
 
 from .common import UsageError, check_seed, prepare_out_dir
 from .outdir import final_path
@@ -52,6 +53,10 @@ ANALYTIC_MASS_ERROR = 0.10
 #: Over-compensated viscous friction, N m s/rad: far above the true 0.01 + B_imp, so
 #: clearly active (docs/design.md section 2: use 0.3-0.5).
 VISCOUS_BETA_HAT = 0.4
+#: controllers.GUARD_NAMES and controllers.FEEDFORWARD_NAMES, repeated so that checking
+#: --guard and --feedforward does not import the controllers (scipy); a test keeps them equal.
+GUARD_NAMES = ("none", "tank")
+FEEDFORWARD_NAMES = ("none", "analytic", "gp", "gp-sgn", "viscous-overcomp", "coulomb-overcomp")
 MODEL_FILES = {"gp": "model.npz", "gp-sgn": "model_sgn.npz"}
 MODEL_FEATURES = {"gp": 3, "gp-sgn": 4}
 #: classify's feature set behind each learned feedforward.
@@ -143,6 +148,8 @@ def note_guard(name: str, ff, t: np.ndarray, metrics: dict, logs: dict) -> None:
 
 
 def guarded(ff, rig: Rig) -> EnergyTank:
+    from controllers import EnergyTank
+
     """The energy-tank guard around ``ff`` with the load's design values."""
     return EnergyTank(ff, dt=rig.dt, load_inertia=DESIGN_INERTIA, mgr=DESIGN_MGR, capacity=TANK_CAPACITY,
                       efficiency=TANK_EFFICIENCY)
@@ -301,6 +308,8 @@ def render_all(config: ExperimentConfig, one_run, variant_keys: tuple[str, ...],
     """The rendering skeleton: every feedforward (and guard) through ``one_run(rig, ff)
     -> (trajectory, used mask, metrics)``, then the paper's literal ``gp`` at theta_dot
     = 0 as a variant (its ``variant_keys``)."""
+    from testbed import Rig
+
     rig = Rig(config.model)
     models, made = learned_models(config, progress)
     runs, metrics, logs = {}, {}, {}
@@ -366,26 +375,30 @@ def make_feedforward_for(name: str, models: dict, *, branch_evaluation: bool = T
     median speed (``controllers.GPFeedforward``, ``branch_speed``) instead of the
     paper's literal theta_dot = 0, which lies between the branches with no data.
     """
+    import controllers as ctl
+
     if name == "none":
-        return NoFeedforward()
+        return ctl.NoFeedforward()
     if name == "analytic":
-        return AnalyticGravity(DESIGN_MGR, mass_error=ANALYTIC_MASS_ERROR)
+        return ctl.AnalyticGravity(DESIGN_MGR, mass_error=ANALYTIC_MASS_ERROR)
     if name == "viscous-overcomp":
-        return ViscousOvercompensation(VISCOUS_BETA_HAT if overcomp is None else overcomp)
+        return ctl.ViscousOvercompensation(VISCOUS_BETA_HAT if overcomp is None else overcomp)
     if name == "coulomb-overcomp":
-        return CoulombOvercompensation(DESIGN_MGR, COULOMB_C if overcomp is None else overcomp)
+        return ctl.CoulombOvercompensation(DESIGN_MGR, COULOMB_C if overcomp is None else overcomp)
     gp = models[name][0]
     v = gp.branch_speed() if branch_evaluation else 0.0
     # the position part: the branch average, or theta_dot = 0 (and sgn = 0) when literal
     expansion = gp.branch_average_expansion(v) if v > 0 else gp.position_expansion()
-    exact = GPFeedforward(gp.predict_one, gp.n_features_in_, expansion=expansion, use_sgn=name == "gp-sgn",
-                          branch_speed=v)
+    exact = ctl.GPFeedforward(gp.predict_one, gp.n_features_in_, expansion=expansion, use_sgn=name == "gp-sgn",
+                              branch_speed=v)
     # 1 kHz fast path: a spline table checked against the exact mean to 1e-9 N m
-    return TabulatedFeedforward(exact)
+    return ctl.TabulatedFeedforward(exact)
 
 
 def impedance(rig: Rig, K_imp: float, B_imp: float, theta_0: float, ff) -> ImpedanceController:
     """Joint impedance on the rig's spring-torque loop; K_imp >= k_s is refused."""
+    from controllers import ImpedanceController
+
     return ImpedanceController(K_imp, B_imp, theta_0, ff, k_spring=rig.k_spring, tau_max=rig.tau_max)
 
 

@@ -29,10 +29,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def _table(model: Path, name: str | None):
-    from learning import load_model
-
     if not model.is_file():
         raise UsageError(f"no model file at {str(model)!r}; pass classify's model.npz or model_sgn.npz")
+    from learning import load_model  # the GP: imported once the file is known to exist
+
     gp = load_model(model)
     name = name or ("gp-sgn" if gp.n_features_in_ == 4 else "gp")
     if name == "gp-sgn" and gp.n_features_in_ != MODEL_FEATURES["gp-sgn"]:

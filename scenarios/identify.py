@@ -13,19 +13,18 @@ import math
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from controllers import PDPositionController
-from learning import Dataset, save_dataset
-from testbed import (ExplorationReference, HandPerturbation, IdentificationSamples, LabelThresholds, Rig,
-                     Trajectory, downsample, run)
+if TYPE_CHECKING:  # annotations only; imported where used, so that parsing input stays light
+    from learning import Dataset
+    from testbed import HandPerturbation, IdentificationSamples, Trajectory
 
 from . import estimate
 from .adapter import scenario_main
 from .common import Progress, UsageError, add_allow_large_argument, check_seed, save_figure, versions, write_json
 from .outdir import final_path
-from .recording import Recording
 
 NAME = "identify"
 __all__ = ["NAME", "IdentifyConfig", "IdentifyResult", "run_identify", "present", "config_from_args",
@@ -38,7 +37,7 @@ PD_KP, PD_KD = 20.0, 0.5  # N m/rad, N m s/rad: "high gain" against 0.8 N m push
 
 
 #: Sweep amplitude (rad) of the exploration reference: inside the +-1.5 rad range.
-AMPLITUDE = ExplorationReference.amplitude
+AMPLITUDE = 1.3  # testbed.ExplorationReference.amplitude (a literal: parsing must not import MuJoCo)
 PASSES = 2
 
 
@@ -93,6 +92,10 @@ class IdentifyResult:
 
 def run_identify(config: IdentifyConfig, progress=None) -> IdentifyResult:
     """Run the identification protocol (no files written)."""
+    from controllers import PDPositionController
+    from learning import Dataset
+    from testbed import ExplorationReference, HandPerturbation, LabelThresholds, Rig, downsample, run
+
     rig = Rig(config.model)
     ref = ExplorationReference(amplitude=config.amplitude, period=config.duration / config.passes)
     pd = PDPositionController(PD_KP, PD_KD, ref, ref.velocity, tau_max=rig.tau_max)
@@ -156,6 +159,8 @@ def _figure(traj, samples):
 
 def record(path: Path, traj, samples=None, *, app="sea-identify", extra=None) -> Path:
     """Write recording.rrd: /theta, /tau, /tau_ext time series and the /world view."""
+    from .recording import Recording
+
     rec = Recording(app, key=f"seed={traj.meta.get('seed')}")
     rec.scalars("/theta", traj.t, traj.theta, name="theta")
     rec.scalars("/tau", traj.t, traj.tau_meas, name="spring torque (sensor)")
@@ -179,6 +184,8 @@ def record(path: Path, traj, samples=None, *, app="sea-identify", extra=None) ->
 
 def present(result: IdentifyResult, out: Path, progress: Progress | None = None) -> dict:
     """Write dataset.npz, identification.png, recording.rrd and summary.json; returns the summary."""
+    from learning import save_dataset
+
     cfg, traj, samples, hand = result.config, result.traj, result.samples, result.hand
     labels = {name: int(np.sum(samples.label == v)) for name, v in
               (("unperturbed", 0), ("perturbed", 1), ("ambiguous", -1))}

@@ -29,13 +29,13 @@ import argparse
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from controllers import (TankHistory, paper_potential_as_printed, port_energy_check,
-                         ring_down_check, validate_expansion)
-from controllers.evaluation import PortEnergy
-from testbed import Rig, Trajectory, Wall, random_strikes, run
+if TYPE_CHECKING:  # annotations only; imported where used, so that parsing input stays light
+    from controllers import PortEnergy, TankHistory
+    from testbed import Rig, Trajectory, Wall
 
 from .adapter import scenario_main
 from .common import Progress, UsageError, save_figure, versions, write_json
@@ -43,7 +43,6 @@ from .experiments import (COULOMB_C, PASSIVITY_FEEDFORWARDS, TANK_CAPACITY, TANK
                           ExperimentConfig, add_feedforward_arguments, add_guard_argument, configurations,
                           controller_potential, experiment_config_from_args, impedance, learned_models,
                           overcomp_value, physical_energy, write_models)
-from .recording import Recording
 
 NAME = "passivity"
 __all__ = ["NAME", "PassivityConfig", "PassivityResult", "run_passivity", "present", "config_from_args",
@@ -98,6 +97,9 @@ def passivity_run(rig: Rig, ff, duration: float, *, strikes=(), wall: Wall | Non
                   theta_dot_init: float = 0.0, seed: int = 0, tol: float = TOL, K_imp: float = K_IMP,
                   B_imp: float = B_IMP) -> PassivityRun:
     """One run under impedance control with ``ff`` and its passivity checks."""
+    from controllers import port_energy_check
+    from testbed import run
+
     ctrl = impedance(rig, K_imp, B_imp, 0.0, ff)
     traj = run(rig, ctrl, duration, seed=seed, mallet=strikes, wall=wall, theta_init=theta_init, theta_dot_init=theta_dot_init)
     U, _ = controller_potential(ctrl, traj.theta)
@@ -117,6 +119,8 @@ def passivity_run(rig: Rig, ff, duration: float, *, strikes=(), wall: Wall | Non
 
 def wall_schedule(rig: Rig) -> Wall:
     """Push to +WALL_DEPTH, release, push to -WALL_DEPTH, release (12 s)."""
+    from testbed import Wall
+
     leg = dict(speed=WALL_SPEED, hold=0.3, after=2.0)
     return (Wall.push_and_release(rig.dt, side=-1.0, start=-0.1, depth=WALL_DEPTH, **leg)
             + Wall.push_and_release(rig.dt, side=1.0, start=0.1, depth=-WALL_DEPTH, **leg))
@@ -125,6 +129,8 @@ def wall_schedule(rig: Rig) -> Wall:
 def ring_down(rig: Rig, ff, theta_init: float, theta_dot_init: float, *, tol: float = TOL, K_imp: float = K_IMP,
               B_imp: float = B_IMP):
     """A free ring-down; returns (PassivityRun, RingDownVerdict)."""
+    from controllers import ring_down_check
+
     pr = passivity_run(rig, ff, RING_DOWN_S, theta_init=theta_init, theta_dot_init=theta_dot_init, tol=tol, K_imp=K_imp,
                        B_imp=B_imp)
     tr = pr.traj
@@ -138,6 +144,8 @@ def c7_check(ff, pr: PassivityRun, gp, tol: float) -> dict:
     """The wall run of the position-only ``ff`` (built from ``gp``) checked again with its
     storage potential swapped for the paper's printed formula, the sign-flipped erf
     potential, and none; the run's own storage is the correct case."""
+    from controllers import paper_potential_as_printed, validate_expansion
+
     from controllers import interval_check
 
     th = pr.traj.theta
@@ -349,6 +357,8 @@ def _fig_c7(wr, checks, out):
 
 
 def _record(path, runs, walls):
+    from .recording import Recording
+
     rec = Recording("sea-passivity", key=f"seed={next(iter(runs.values()))[0].traj.meta.get('seed')}")
     name = "gp" if "gp" in runs else next(iter(runs))
     r = runs[name][0]
@@ -432,6 +442,8 @@ class PassivityResult:
 
 def run_passivity(config: PassivityConfig, progress: Progress | None = None) -> PassivityResult:
     """Every feedforward (and guard) through strikes, the wall and ring-downs; no files."""
+    from testbed import Rig, random_strikes
+
     overcomp = config.overcomp
     rig = Rig(config.model)
     models, made = learned_models(config, progress)

@@ -10,11 +10,12 @@ from __future__ import annotations
 import argparse
 import sys
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from controllers import rendered_stiffness
-from testbed import ProbeDrive, Rig, run
+if TYPE_CHECKING:  # annotations only; imported where used, so that parsing input stays light
+    from testbed import Rig
 
 from .adapter import scenario_main
 from .common import Progress, UsageError
@@ -46,6 +47,8 @@ class StiffnessConfig(SweepConfig):
         super().__post_init__()
         if abs(self.theta_0) + AMPLITUDE > RANGE:
             raise UsageError(f"--theta-0 {self.theta_0} +- {AMPLITUDE} rad leaves the +-{RANGE} rad range of motion")
+        from testbed import Rig  # the spring stiffness is the model's: this check loads it
+
         impedance(Rig(self.model), self.K_imp, self.B_imp, self.theta_0, None)  # refuses K_imp >= k_s
 
     @property
@@ -65,6 +68,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def stiffness_run(rig: Rig, ff, *, K_imp=K_IMP, B_imp=B_IMP, theta_0=0.0, cycles=SweepConfig.CYCLES, seed=0):
+    from testbed import ProbeDrive, run
+
     """One run; returns (trajectory, samples used for the fit, controller)."""
     lo, hi = theta_0 - AMPLITUDE, theta_0 + AMPLITUDE
     ctrl = impedance(rig, K_imp, B_imp, theta_0, ff)  # refuses K_imp >= k_s before anything runs
@@ -76,6 +81,8 @@ def stiffness_run(rig: Rig, ff, *, K_imp=K_IMP, B_imp=B_IMP, theta_0=0.0, cycles
 
 
 def run_stiffness(config: StiffnessConfig, progress: Progress | None = None) -> RenderResult:
+    from controllers import rendered_stiffness
+
     """Every feedforward (and guard) rendering the stiffness; no files written."""
     def one(rig, ff):
         traj, use, _ = stiffness_run(rig, ff, K_imp=config.K_imp, B_imp=config.B_imp, theta_0=config.theta_0,

@@ -10,11 +10,12 @@ from __future__ import annotations
 import argparse
 import sys
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from controllers import rms_over
-from testbed import ProbeDrive, Rig, run
+if TYPE_CHECKING:  # annotations only; imported where used, so that parsing input stays light
+    from testbed import Rig
 
 from .adapter import scenario_main
 from .common import Progress, UsageError
@@ -57,6 +58,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def zero_impedance_run(rig: Rig, ff, *, speed: float = SPEED, cycles: int = SweepConfig.CYCLES, seed: int = 0):
+    from testbed import ProbeDrive, run
+
     """One run; returns (trajectory, metric mask, controller)."""
     waypoints = (-RANGE,) + (RANGE, -RANGE) * cycles
     probe = ProbeDrive.sweep(waypoints, speed, rig.dt)
@@ -72,6 +75,8 @@ def zero_impedance_run(rig: Rig, ff, *, speed: float = SPEED, cycles: int = Swee
 
 
 def _metrics(traj, mask) -> dict:
+    from controllers import rms_over
+
     up, down = mask & (traj.theta_dot > 0), mask & (traj.theta_dot < 0)
     return dict(rms_interaction_torque=rms_over(traj.tau_ext, mask),
                 rms_moving_up=rms_over(traj.tau_ext, up), rms_moving_down=rms_over(traj.tau_ext, down),

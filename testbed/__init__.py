@@ -2,21 +2,42 @@
 
 Data flow: model file -> :class:`Rig` -> :func:`run` (with a controller and the
 environment's perturbations) -> :class:`Trajectory`.  Knows nothing about learning.
+
+The names below are loaded on first use (PEP 562), so importing ``testbed`` does
+not import MuJoCo: ``sea`` refuses bad input without it (docs/cli.md, "Fast answers").
 """
-from .friction import LoadFriction
-from .loop import CHANNELS, Controller, PhysicsError, SimulationError, Trajectory, run
-from .model import DEFAULT_MODEL_PATH, REQUIRED, ModelError, ModelIds, load_model
-from .perturbation import HandEpisode, HandPerturbation, MalletThrow, ProbeDrive, Wall, random_strikes
-from .rig import Rig, RigConfig
-from .sensors import SensorModel, lowpass_coefficient
-from .torque_loop import TorqueLoop, TorqueLoopGains
+from importlib import import_module
+
+#: submodule -> the public names it provides here
+_EXPORTS = {
+    "friction": ("LoadFriction",),
+    "loop": ("CHANNELS", "Controller", "PhysicsError", "SimulationError", "Trajectory", "run"),
+    "model": ("DEFAULT_MODEL_PATH", "REQUIRED", "ModelError", "ModelIds", "load_model"),
+    "perturbation": ("HandEpisode", "HandPerturbation", "MalletThrow", "ProbeDrive", "Wall", "random_strikes"),
+    "rig": ("Rig", "RigConfig"),
+    "sensors": ("SensorModel", "lowpass_coefficient"),
+    "torque_loop": ("TorqueLoop", "TorqueLoopGains"),
+    "identification": ("ExplorationReference", "IdentificationSamples", "LabelThresholds", "downsample"),
+}
+_WHERE = {name: mod for mod, names in _EXPORTS.items() for name in names}
 
 __all__ = [
     "CHANNELS", "Controller", "DEFAULT_MODEL_PATH", "HandEpisode", "HandPerturbation",
     "LoadFriction", "MalletThrow", "ModelError", "ModelIds", "ProbeDrive", "REQUIRED", "Rig",
     "RigConfig", "SensorModel", "PhysicsError", "SimulationError", "TorqueLoop", "TorqueLoopGains", "Trajectory", "Wall",
     "load_model", "lowpass_coefficient", "random_strikes", "run",
+    "ExplorationReference", "IdentificationSamples", "LabelThresholds", "downsample",
 ]
-from .identification import ExplorationReference, IdentificationSamples, LabelThresholds, downsample  # noqa: E402
 
-__all__ += ["ExplorationReference", "IdentificationSamples", "LabelThresholds", "downsample"]
+
+def __getattr__(name: str):
+    mod = _WHERE.get(name)
+    if mod is None:
+        raise AttributeError(f"module 'testbed' has no attribute {name!r}")
+    value = getattr(import_module(f".{mod}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))
