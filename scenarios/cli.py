@@ -33,7 +33,7 @@ def load(name: str) -> ModuleType:
     return importlib.import_module(f"scenarios.{SCENARIOS[name]}")
 
 
-def _view(path: Path, *, web: bool) -> int:
+def _view(path: Path, *, web: bool, port: int = 9090) -> int:
     """The Rerun viewer on a recording: a window, or the web viewer bound to this machine
     (never 0.0.0.0) when asked or when there is no display to open a window on."""
     import os
@@ -45,6 +45,8 @@ def _view(path: Path, *, web: bool) -> int:
             print("sea view: no display (neither DISPLAY nor WAYLAND_DISPLAY is set): serving the web viewer "
                   "on 127.0.0.1 instead; open the address it prints", file=sys.stderr)
         cmd += ["--web-viewer", "--bind", "127.0.0.1"]
+        if port != 9090:  # 0: any free port for both servers (Rerun prints the address)
+            cmd += ["--web-viewer-port", str(port)] + (["--port", "0"] if port == 0 else [])
     try:
         return subprocess.call(cmd)
     except KeyboardInterrupt:
@@ -68,6 +70,8 @@ def _parser() -> argparse.ArgumentParser:
     v.add_argument("--web", action="store_true",
                    help="serve the web viewer on 127.0.0.1 (this machine only) instead of opening a window; "
                         "the default when there is no display")
+    v.add_argument("--port", type=int, default=9090,
+                   help="the web viewer's HTTP port (default 9090; 0: any free port, printed)")
     sub.add_parser("list", help="list the scenarios")
     ex = sub.add_parser("export", help="write a learned feedforward as JSON and a C header for a real-time controller")
     from .export import add_arguments as add_export_arguments
@@ -102,7 +106,7 @@ def _view_command(args) -> int:
     if not path.is_file():
         print(f"sea view: error: no recording at {str(path)!r}", file=sys.stderr)
         return 2
-    return _view(path, web=args.web)
+    return _view(path, web=args.web, port=args.port)
 
 
 def _export(args) -> int:

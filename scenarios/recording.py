@@ -53,6 +53,8 @@ __all__ = [
     "FLUSH_TIMEOUT_S",
     "Recording",
     "default_blueprint",
+    "view_titles",
+    "scalar_paths",
     "read_scalars",
     "entity_paths",
     "decimation_indices",
@@ -443,6 +445,30 @@ def _group_key(path: str) -> str:
     return parts[0]
 
 
+def _series_groups(scalar_paths: Sequence[str]) -> dict[str, list[str]]:
+    """Time-series view title -> its scalar paths, in the order of :func:`default_blueprint`."""
+    groups: dict[str, list[str]] = {}
+    for p in scalar_paths:
+        groups.setdefault(_group_key(p), []).append(p)
+    order = [k for k in ("theta", "tau", "power", "energy") if k in groups]
+    order += [k for k in groups if k not in order]
+    return {_GROUP_TITLES.get(k, k): groups[k] for k in order}
+
+
+def view_titles(scalar_paths: Sequence[str], *, has_world: bool = True) -> list[str]:
+    """The names of the views :func:`default_blueprint` makes (3D view first)."""
+    return (["Actuator"] if has_world else []) + list(_series_groups(scalar_paths))
+
+
+def scalar_paths(path: str | os.PathLike) -> list[str]:
+    """Sorted entity paths of the recording at ``path`` that hold a Scalars series."""
+    out = set()
+    for chunk in _chunks(path):
+        if not chunk.is_static and _SCALARS_COMPONENT in chunk.to_record_batch().schema.names:
+            out.add(chunk.entity_path)
+    return sorted(out)
+
+
 def default_blueprint(
     scalar_paths: list[str],
     *,
@@ -458,14 +484,9 @@ def default_blueprint(
     Views appear in the order theta, tau, power, energy, then others by first
     appearance.  The time panel shows the ``sim_time`` timeline.
     """
-    groups: dict[str, list[str]] = {}
-    for p in scalar_paths:
-        groups.setdefault(_group_key(p), []).append(p)
-    order = [k for k in ("theta", "tau", "power", "energy") if k in groups]
-    order += [k for k in groups if k not in order]
     series = [
-        rrb.TimeSeriesView(origin="/", contents=list(groups[k]), name=_GROUP_TITLES.get(k, k))
-        for k in order
+        rrb.TimeSeriesView(origin="/", contents=list(paths), name=title)
+        for title, paths in _series_groups(scalar_paths).items()
     ]
     left: list[Any] = []
     if has_world:
