@@ -17,6 +17,8 @@ import tempfile
 import time
 from pathlib import Path
 
+__all__ = ["main"]
+
 ROOT = Path(__file__).resolve().parents[1]
 LIMIT_S = 1.0
 

@@ -77,6 +77,10 @@ def _parser() -> argparse.ArgumentParser:
     from .export import add_arguments as add_export_arguments
 
     add_export_arguments(ex)
+    im = sub.add_parser("import", help="turn a CSV or ROS 2 MCAP log of a real rig into a dataset")
+    from .import_log import add_arguments as add_import_arguments
+
+    add_import_arguments(im)
     return p
 
 
@@ -118,6 +122,15 @@ def _export(args) -> int:
     return guarded("sea export", body)
 
 
+def _import(args) -> int:
+    def body():
+        from .import_log import import_log
+        s = import_log(args.log, args.out, args.mapping, fmt=args.format, gaps=args.gaps, overwrite=args.overwrite)
+        print(f"sea import: {sum(s['samples'])} samples in {len(s['files'])} dataset(s) -> {args.out}")
+
+    return guarded("sea import", body)
+
+
 def _list(args) -> int:
     print("\n".join(SCENARIOS))
     return 0
@@ -129,7 +142,8 @@ def main(argv: list[str] | None = None) -> int:
         return _run(argv[1:])
     p = _parser()
     args = p.parse_args(argv)
-    handlers = {"reproduce": _reproduce, "view": _view_command, "export": _export, "list": _list}
+    handlers = {"reproduce": _reproduce, "view": _view_command, "export": _export, "import": _import,
+                "list": _list}
     if args.command in handlers:
         return handlers[args.command](args)
     p.print_help()

@@ -17,7 +17,9 @@ _EXPORTS = {
     "rig": ("Rig", "RigConfig"),
     "sensors": ("SensorModel", "lowpass_coefficient"),
     "torque_loop": ("TorqueLoop", "TorqueLoopGains"),
-    "identification": ("ExplorationReference", "IdentificationSamples", "LabelThresholds", "downsample"),
+    "identification": ("ExplorationReference", "IdentificationSamples", "LabelThresholds", "downsample",
+                       "samples_from_signals"),
+    "logs": ("LogError", "LogChannel", "resample_log"),
 }
 _WHERE = {name: mod for mod, names in _EXPORTS.items() for name in names}
 
@@ -26,7 +28,8 @@ __all__ = [
     "LoadFriction", "MalletThrow", "ModelError", "ModelIds", "ProbeDrive", "REQUIRED", "Rig",
     "RigConfig", "SensorModel", "PhysicsError", "SimulationError", "TorqueLoop", "TorqueLoopGains", "Trajectory", "Wall",
     "load_model", "lowpass_coefficient", "random_strikes", "run",
-    "ExplorationReference", "IdentificationSamples", "LabelThresholds", "downsample",
+    "ExplorationReference", "IdentificationSamples", "LabelThresholds", "downsample", "samples_from_signals",
+    "LogError", "LogChannel", "resample_log",
 ]
 
 

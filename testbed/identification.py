@@ -11,13 +11,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.signal import savgol_filter
 
-from .loop import Trajectory
+if TYPE_CHECKING:  # annotations only: testbed.logs uses this module without MuJoCo
+    from .loop import Trajectory
 
-__all__ = ["ExplorationReference", "LabelThresholds", "IdentificationSamples", "downsample"]
+__all__ = ["ExplorationReference", "LabelThresholds", "IdentificationSamples", "downsample", "samples_from_signals"]
 
 
 @dataclass(frozen=True)
@@ -75,13 +77,15 @@ class IdentificationSamples:
     theta_dot: np.ndarray
     theta_ddot: np.ndarray
     tau: np.ndarray
-    tau_ext: np.ndarray  # signed mean over each sample window, N m
-    label: np.ndarray
-    tau_ext_abs: np.ndarray  # mean |tau_ext| over each window (what labels follow), N m
+    tau_ext: np.ndarray | None  # signed mean over each sample window, N m (None: no force sensor)
+    label: np.ndarray | None
+    tau_ext_abs: np.ndarray | None  # mean |tau_ext| over each window (what labels follow), N m
     meta: dict = field(default_factory=dict)
 
     def arrays(self) -> dict[str, np.ndarray]:
-        return {k: getattr(self, k) for k in ("t", "theta", "theta_dot", "theta_ddot", "tau", "tau_ext", "label")}
+        """The contract's arrays (``tau_ext`` and ``label`` only when there is a force sensor)."""
+        names = ("t", "theta", "theta_dot", "theta_ddot", "tau", "tau_ext", "label")
+        return {k: getattr(self, k) for k in names if getattr(self, k) is not None}
 
 
 def downsample(traj: Trajectory, *, rate_hz: float = 20.0, filter_window: float = 0.101,
@@ -95,24 +99,38 @@ def downsample(traj: Trajectory, *, rate_hz: float = 20.0, filter_window: float 
     window's mean tau_ext and ``tau_ext_abs`` its mean |tau_ext| (N m), from which
     ``label`` follows with ``thresholds``.
     """
-    dt = traj.dt
+    return samples_from_signals(traj.t, traj.theta_meas, traj.tau_meas, traj.tau_ext, traj.dt, rate_hz=rate_hz,
+                                filter_window=filter_window, thresholds=thresholds)
+
+
+def samples_from_signals(t: np.ndarray, theta_meas: np.ndarray, tau_meas: np.ndarray, tau_ext: np.ndarray | None,
+                         dt: float, *, rate_hz: float = 20.0, filter_window: float = 0.101,
+                         thresholds: LabelThresholds = LabelThresholds()) -> IdentificationSamples:
+    """:func:`downsample` on plain arrays sampled every ``dt`` s (the rig's log, or a
+    real rig's log resampled onto such a grid: ``testbed.logs``).  Without ``tau_ext``
+    (no force sensor) the samples have no ``tau_ext`` and no ``label``."""
     per = int(round(1.0 / (rate_hz * dt)))
     if per < 1 or abs(per * dt * rate_hz - 1.0) > 1e-9:
         raise ValueError(f"rate {rate_hz} Hz is not an integer division of the {1 / dt:.0f} Hz control rate")
-    n_win = len(traj) // per
+    n_win = len(t) // per
     if n_win < 2:
-        raise ValueError(f"trajectory of {len(traj) * dt:.2f} s gives fewer than 2 samples at {rate_hz} Hz")
+        raise ValueError(f"trajectory of {len(t) * dt:.2f} s gives fewer than 2 samples at {rate_hz} Hz")
     w = int(round(filter_window / dt)) | 1
-    th = savgol_filter(traj.theta_meas, w, 3, deriv=0)
-    thd = savgol_filter(traj.theta_meas, w, 3, deriv=1, delta=dt)
-    thdd = savgol_filter(traj.theta_meas, w, 3, deriv=2, delta=dt)
-    tau = savgol_filter(traj.tau_meas, w, 3, deriv=0)
+    th = savgol_filter(theta_meas, w, 3, deriv=0)
+    thd = savgol_filter(theta_meas, w, 3, deriv=1, delta=dt)
+    thdd = savgol_filter(theta_meas, w, 3, deriv=2, delta=dt)
+    tau = savgol_filter(tau_meas, w, 3, deriv=0)
     idx = np.arange(n_win) * per + per // 2
-    windows = traj.tau_ext[: n_win * per].reshape(n_win, per)
-    ext_abs = np.abs(windows).mean(axis=1)
     meta = dict(rate_hz=rate_hz, filter="savgol cubic", filter_window_s=w * dt,
                 label_thresholds_Nm=dict(unperturbed=thresholds.unperturbed, perturbed=thresholds.perturbed),
                 tau_ext="signed mean of tau_ext over each sample window (N m); labels follow the mean |tau_ext|")
-    return IdentificationSamples(t=traj.t[idx].copy(), theta=th[idx], theta_dot=thd[idx], theta_ddot=thdd[idx],
-                                 tau=tau[idx], tau_ext=windows.mean(axis=1), label=thresholds.label(ext_abs),
-                                 tau_ext_abs=ext_abs, meta=meta)
+    ext = dict(tau_ext=None, label=None, tau_ext_abs=None)
+    if tau_ext is not None:
+        windows = np.asarray(tau_ext)[: n_win * per].reshape(n_win, per)
+        ext_abs = np.abs(windows).mean(axis=1)
+        ext = dict(tau_ext=windows.mean(axis=1), label=thresholds.label(ext_abs), tau_ext_abs=ext_abs)
+    else:
+        meta.pop("label_thresholds_Nm")
+        meta["tau_ext"] = "none: the log has no force sensor"
+    return IdentificationSamples(t=np.asarray(t)[idx].copy(), theta=th[idx], theta_dot=thd[idx], theta_ddot=thdd[idx],
+                                 tau=tau[idx], meta=meta, **ext)

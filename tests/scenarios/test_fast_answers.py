@@ -53,6 +53,9 @@ CASES = [
     (["export", "missing.npz", "--out", "o"], 2, "no model file"),
     (["reproduce", "--seed", "-1"], 2, "--seed"),
     (["run", "nosuch"], 2, "unknown scenario"),
+    (["import", "missing.csv", "--map", "theta=pos,tau=torque", "--out", "o"], 2, "no log file"),
+    (["import", "log.txt", "--map", "theta=pos,tau=torque", "--out", "o"], 2, "--format"),
+    (["import", "missing.csv", "--map", "theta=pos", "--out", "o"], 2, "--map needs tau"),
 ]
 
 

@@ -1,0 +1,178 @@
+"""``sea import LOG --format csv|mcap --map theta=...,tau=...``: a lab's own log as a dataset.
+
+Reads a CSV file (a header row naming the columns) or a ROS 2 MCAP log, maps its
+columns or topic fields onto the dataset's signals, and turns them into the dataset
+contract (docs/design.md section 5) with the identification run's own filters
+(``testbed.logs``: 1 kHz grid, Savitzky-Golay 0.101 s, 20 Hz windows).  Signals, SI:
+``theta`` (rad, the load encoder), ``tau`` (N m, the spring-torque sensor), optional
+``tau_ext`` (N m, a force sensor at the contact: gives labels) and, for CSV, ``t``
+(s; default column ``t``).  Writes ``dataset.npz`` (or, with ``--gaps split``, one
+``dataset-KK.npz`` per gap-free stretch) and ``summary.json`` (docs/cli.md section 8).
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import re
+from pathlib import Path
+
+import numpy as np
+
+from .common import UsageError, add_overwrite_argument, versions, write_json
+
+__all__ = ["add_arguments", "parse_map", "read_csv", "read_mcap", "import_log"]
+
+SIGNALS = ("t", "theta", "tau", "tau_ext")
+_FIELD = re.compile(r"^(?P<topic>/[^:]+):(?P<path>[A-Za-z_][\w.]*(\[\d+\])?(\.[A-Za-z_]\w*(\[\d+\])?)*)$")
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("log", type=Path, help="the log file: CSV with a header row, or ROS 2 MCAP")
+    p.add_argument("--format", choices=("csv", "mcap"), default=None, help="csv or mcap (default: from the suffix)")
+    p.add_argument("--map", required=True, dest="mapping",
+                   help="signal=source,...: for CSV column names (theta=pos,tau=torque[,tau_ext=F][,t=time]); for "
+                        "MCAP /topic:field (theta=/joint_states:position[0],tau=/sea/torque:data)")
+    p.add_argument("--gaps", choices=("refuse", "split"), default="refuse",
+                   help="a gap in the log: refuse it (default) or write one dataset per gap-free stretch")
+    p.add_argument("--out", type=Path, required=True, help="output directory")
+    add_overwrite_argument(p)
+
+
+def parse_map(text: str, fmt: str) -> dict[str, str]:
+    """``theta=a,tau=b`` -> {signal: source}; refuses unknown or missing signals."""
+    out = {}
+    for item in (x.strip() for x in text.split(",") if x.strip()):
+        key, sep, src = item.partition("=")
+        key, src = key.strip(), src.strip()
+        if not sep or not src or key not in SIGNALS:
+            raise UsageError(f"--map: {item!r} is not SIGNAL=SOURCE with SIGNAL one of {', '.join(SIGNALS)}")
+        if key in out:
+            raise UsageError(f"--map: {key} given twice")
+        if fmt == "mcap" and key != "t" and not _FIELD.match(src):
+            raise UsageError(f"--map: {key}={src!r} is not /topic:field (e.g. /joint_states:position[0])")
+        out[key] = src
+    missing = [k for k in ("theta", "tau") if k not in out]
+    if missing:
+        raise UsageError(f"--map needs {' and '.join(missing)} (e.g. --map theta=pos,tau=torque)")
+    if fmt == "mcap" and "t" in out:
+        raise UsageError("--map: an MCAP log's time is each message's header stamp (or log time); drop t=")
+    if fmt == "csv":
+        out.setdefault("t", "t")
+    return out
+
+
+def read_csv(path: Path, mapping: dict[str, str]) -> dict:
+    """{signal: LogChannel} from a CSV file with a header row; an empty cell is a missing sample."""
+    from testbed.logs import LogChannel
+
+    with open(path, newline="") as f:
+        rows = csv.reader(f)
+        header = [h.strip() for h in next(rows, [])]
+        absent = [c for c in mapping.values() if c not in header]
+        if absent:
+            raise UsageError(f"--map: no column {', '.join(map(repr, absent))} in {str(path)!r} "
+                             f"(columns: {', '.join(header) or 'none'})")
+        cols = {k: header.index(c) for k, c in mapping.items()}
+        data = {k: [] for k in cols}
+        for line, row in enumerate(rows, start=2):
+            for k, i in cols.items():
+                cell = row[i].strip() if i < len(row) else ""
+                try:
+                    data[k].append(float(cell) if cell else np.nan)
+                except ValueError:
+                    raise UsageError(f"{str(path)!r} line {line}: column {mapping[k]!r} holds {cell!r}, "
+                                     "not a number") from None
+    t = np.asarray(data.pop("t"))
+    return {k: LogChannel(k, t, np.asarray(v)) for k, v in data.items()}
+
+
+def _field(msg, path: str) -> float:
+    for part in path.split("."):
+        m = re.fullmatch(r"(\w+)(?:\[(\d+)\])?", part)
+        msg = getattr(msg, m.group(1))
+        if m.group(2) is not None:
+            msg = msg[int(m.group(2))]
+    return float(msg)
+
+
+def read_mcap(path: Path, mapping: dict[str, str]) -> tuple[dict, int]:
+    """{signal: LogChannel} from a ROS 2 MCAP log, and the first stamp (ns) the times count
+    from.  Time: the message's ``header.stamp`` when it has a header, else its log time."""
+    try:
+        from mcap_ros2.reader import read_ros2_messages
+    except ImportError:
+        raise UsageError("--format mcap needs the [mcap] extra: pip install 'sea-testbed[mcap]'") from None
+    from testbed.logs import LogChannel
+
+    want = {k: _FIELD.match(src).groupdict() for k, src in mapping.items()}
+    series = {k: ([], []) for k in want}
+    topics = sorted({w["topic"] for w in want.values()})
+    try:
+        for m in read_ros2_messages(str(path), topics=topics):
+            h = getattr(m.ros_msg, "header", None)
+            stamp = h.stamp.sec * 10**9 + h.stamp.nanosec if h is not None else m.log_time_ns
+            for k, w in want.items():
+                if w["topic"] == m.channel.topic:
+                    try:
+                        value = _field(m.ros_msg, w["path"])
+                    except (AttributeError, IndexError, TypeError, ValueError):
+                        raise UsageError(f"--map: {k}={mapping[k]!r}: no number at {w['path']!r} in the "
+                                         f"{m.schema.name} messages of {w['topic']}") from None
+                    series[k][0].append(stamp)
+                    series[k][1].append(value)
+    except UsageError:
+        raise
+    except Exception as exc:  # noqa: BLE001 - a broken file, in one line
+        raise UsageError(f"{str(path)!r} is not a readable ROS 2 MCAP log: {type(exc).__name__}: {exc}") from None
+    empty = [f"{k} ({mapping[k]})" for k, (t, _) in series.items() if not t]
+    if empty:
+        raise UsageError(f"--map: no messages for {', '.join(empty)} in {str(path)!r}")
+    t0 = min(t[0] for t, _ in series.values())
+    return {k: LogChannel(k, (np.asarray(t, dtype=np.int64) - t0) * 1e-9, np.asarray(x))
+            for k, (t, x) in series.items()}, t0
+
+
+def _load(log: Path, fmt: str, mapping: dict[str, str]):
+    from testbed.logs import LogError
+
+    try:
+        if fmt == "csv":
+            return read_csv(log, mapping), None
+        return read_mcap(log, mapping)
+    except LogError as exc:
+        raise UsageError(f"{str(log)!r}: {exc}") from None
+
+
+def import_log(log: Path, out: Path, mapping_text: str, *, fmt: str | None = None, gaps: str = "refuse",
+               overwrite: bool = False) -> dict:
+    """Read, resample, write (staged: all files or none); returns the summary."""
+    from .outdir import StagedDir, check_target
+
+    fmt = fmt or {".csv": "csv", ".mcap": "mcap"}.get(log.suffix.lower())
+    if fmt is None:
+        raise UsageError(f"--format: cannot tell csv or mcap from {log.name!r}; pass --format")
+    mapping = parse_map(mapping_text, fmt)
+    if not log.is_file():
+        raise UsageError(f"no log file at {str(log)!r}")
+    check_target(Path(out).absolute(), overwrite)
+    from learning import Dataset, save_dataset
+    from testbed.logs import LogError, resample_log
+
+    channels, t0 = _load(log, fmt, mapping)
+    try:
+        parts, report = resample_log(channels)
+    except LogError as exc:
+        raise UsageError(f"{str(log)!r}: {exc}") from None
+    if report["gaps_s"] and gaps == "refuse":
+        shown = ", ".join(f"{a:.3f}-{b:.3f} s" for a, b in report["gaps_s"][:3])
+        raise UsageError(f"{str(log)!r} has {len(report['gaps_s'])} gaps ({shown}{', ...' if len(report['gaps_s']) > 3 else ''});"
+                         " pass --gaps split for one dataset per gap-free stretch")
+    names = ["dataset.npz"] if len(parts) == 1 and gaps == "refuse" else [f"dataset-{k:02d}.npz" for k in range(len(parts))]
+    summary = dict(command="sea import", log=str(log), format=fmt, map=mapping, start_stamp_ns=t0, files=names,
+                   samples=[len(p.t) for p in parts], **report, versions=versions())
+    with StagedDir(out, overwrite=overwrite, what="sea import") as staged:
+        for name, p in zip(names, parts):
+            meta = dict(p.meta, source="sea import", log=log.name, format=fmt, map=mapping, start_stamp_ns=t0)
+            save_dataset(staged / name, Dataset(meta=meta, **p.arrays()))
+        write_json(staged / "summary.json", summary)
+    return summary
