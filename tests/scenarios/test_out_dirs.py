@@ -138,3 +138,19 @@ def test_reproduce_refuses_a_non_empty_out_dir_before_running(tmp_path):
     assert r.returncode == 2 and "--overwrite" in r.stderr and len(r.stderr.strip().splitlines()) == 1
     assert time.perf_counter() - t0 < 30  # refused before any scenario runs (a quick reproduce takes minutes)
     assert sorted(p.name for p in (tmp_path / "r").iterdir()) == ["REPORT.md"]
+
+
+def test_after_sigkill_the_next_run_removes_the_dead_staging_dir(tmp_path):
+    out = tmp_path / "o"
+    p = subprocess.Popen([sys.executable, "-m", "scenarios.cli", "run", "identify", "--duration", "120",
+                          "--out", str(out)], cwd=tmp_path, env=_env(), stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 60
+    while not list(tmp_path.glob(".o.tmp-*")) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    time.sleep(0.5)
+    p.kill()  # SIGKILL: no handler runs, the staging dir stays
+    p.wait(timeout=30)
+    (dead,) = tmp_path.glob(".o.tmp-*")
+    assert not out.exists()  # but nothing appeared under the target's name
+    assert run_scenario(identify, [*QUICK, "--out", str(out)]) == 0
+    assert not dead.exists() and sorted(p.name for p in tmp_path.iterdir()) == ["o"]
