@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from .common import UsageError
 
 __all__ = ["Estimate", "LIMIT_TIME_S", "MEMORY_CAP_BYTES", "memory_limit", "identify_estimate",
-           "classify_estimate", "check"]
+           "classify_estimate", "experiment_estimate", "sweep_seconds", "check"]
 
 RATE_HZ = 20.0
 #: s: the longest estimated run accepted without --allow-large.
@@ -48,8 +48,8 @@ class Estimate:
     time_s: float
 
     def describe(self) -> str:
-        return (f"about {self.samples} samples at 20 Hz, {self.memory_bytes / MB:,.0f} MB of memory and "
-                f"{_duration(self.time_s)}")
+        samples = f"about {self.samples} samples at 20 Hz, " if self.samples else ""
+        return f"{samples}{self.memory_bytes / MB:,.0f} MB of memory and {_duration(self.time_s)}"
 
 
 def _duration(s: float) -> str:
@@ -80,6 +80,27 @@ def classify_estimate(n: int, what: str = "the dataset") -> Estimate:
     """``sea run classify`` on ``n`` samples."""
     return Estimate(f"{what} ({n} samples)", int(n), CLASSIFY_BASE_BYTES + CLASSIFY_BYTES_PER_N2 * float(n) ** 2,
                     CLASSIFY_FIXED_S + CLASSIFY_S_PER_N2 * float(n) ** 2)
+
+
+#: the impedance experiments: the 1 kHz loop under impedance control, measured 12-18 ms per
+#: simulated second (zero-impedance 1-2 cycles, passivity 3-24 strikes) and, every run's 1 kHz
+#: trajectory (152 kB/s) kept until it is presented, 753 MB peak for passivity's 2004 s in 40 s.
+EXPERIMENT_S_PER_S, EXPERIMENT_BYTES_PER_S = 0.02, 0.3 * MB
+
+
+def sweep_seconds(waypoints, speed: float, ramp: float, dwell: float) -> float:
+    """s simulated by ``testbed.ProbeDrive.sweep(waypoints, speed, ...)``: a dwell, then per
+    leg its distance at ``speed`` plus one ramp and one dwell."""
+    legs = [abs(b - a) for a, b in zip(waypoints[:-1], waypoints[1:])]
+    return dwell + sum(d / speed + min(ramp, d / speed) + dwell for d in legs)
+
+
+def experiment_estimate(what: str, simulated_s: float, classify_first: bool) -> Estimate:
+    """An impedance experiment simulating ``simulated_s`` s in all (classify first when a
+    learned model is not given as a file)."""
+    c = classify_estimate(330) if classify_first else Estimate("", 0, 0.0, 0.0)
+    return Estimate(what, 0, max(IDENTIFY_BASE_BYTES + EXPERIMENT_BYTES_PER_S * simulated_s, c.memory_bytes),
+                    IDENTIFY_FIXED_S + EXPERIMENT_S_PER_S * simulated_s + c.time_s)
 
 
 def check(est: Estimate, allow_large: bool) -> None:

@@ -70,6 +70,8 @@ def add_feedforward_arguments(p: argparse.ArgumentParser, allowed: tuple[str, ..
                    help="learned model on the nominal state (classify's model.npz); default: run classify first")
     p.add_argument("--gp-sgn-model", type=Path, default=None,
                    help="learned model on the augmented state (classify's model_sgn.npz)")
+    p.add_argument("--allow-large", action="store_true",
+                   help="run even when the estimated time or memory is past the limit (docs/cli.md section 4)")
 
 
 def add_guard_argument(p: argparse.ArgumentParser) -> None:
@@ -184,6 +186,7 @@ class ExperimentConfig:
     seed: int = 0
     quick: bool = False
     model: Path | None = None
+    allow_large: bool = False
 
     #: The feedforwards this experiment offers (set by each subclass).
     ALLOWED = RENDER_FEEDFORWARDS
@@ -198,6 +201,27 @@ class ExperimentConfig:
     @property
     def names(self) -> tuple[str, ...]:
         return feedforward_names(self.feedforward, self.ALLOWED)
+
+    @property
+    def n_runs(self) -> int:
+        """Runs per protocol step: one per feedforward, guarded ones once per guard, and the
+        paper's literal gp (theta_dot = 0) beside gp."""
+        return (sum(len(self.guards) if n in RESIDUAL_FEEDFORWARDS else 1 for n in self.names)
+                + ("gp" in self.names))
+
+    def simulated_seconds(self) -> float:
+        """s of simulation the whole experiment runs (each subclass: its protocol)."""
+        raise NotImplementedError
+
+    def check_size(self) -> None:
+        """Refuse a run past the size limits (scenarios.estimate) unless --allow-large;
+        called last by each subclass's ``__post_init__``, once its own values are checked."""
+        from . import estimate
+
+        given = {"gp": self.gp_model, "gp-sgn": self.gp_sgn_model}
+        first = any(n in given and given[n] is None for n in self.names)
+        estimate.check(estimate.experiment_estimate(f"{self.n_runs} runs, {self.simulated_seconds():,.0f} s "
+                                                    "simulated", self.simulated_seconds(), first), self.allow_large)
 
     @property
     def guards(self) -> tuple[str, ...]:
@@ -234,7 +258,8 @@ def add_sweep_arguments(p: argparse.ArgumentParser, allowed: tuple[str, ...], wh
 def experiment_config_from_args(args: argparse.Namespace) -> dict:
     """The ``ExperimentConfig`` fields from parsed arguments, for a subclass to complete."""
     return dict(feedforward=args.feedforward, guard=getattr(args, "guard", None), gp_model=args.gp_model,
-                gp_sgn_model=args.gp_sgn_model, seed=args.seed, quick=args.quick, model=args.model)
+                gp_sgn_model=args.gp_sgn_model, seed=args.seed, quick=args.quick, model=args.model,
+                allow_large=getattr(args, "allow_large", False))
 
 
 def learned_models(config: ExperimentConfig, progress=None):

@@ -409,6 +409,12 @@ class PassivityConfig(ExperimentConfig):
             raise UsageError("--strikes and --sequences must be at least 1")
         if not self.tol >= 0:
             raise UsageError(f"--tol must be >= 0 J, got {self.tol}")
+        self.check_size()
+
+    def simulated_seconds(self) -> float:
+        """Per run: the strike sequences, the wall (its schedule's 12 s) and the ring-downs."""
+        wall_s = 12.0
+        return self.n_runs * (self.n_sequences * self.duration + wall_s + len(RING_DOWN_STATES) * RING_DOWN_S)
 
     @property
     def n_strikes(self) -> int:

@@ -47,9 +47,17 @@ class StiffnessConfig(SweepConfig):
         super().__post_init__()
         if abs(self.theta_0) + AMPLITUDE > RANGE:
             raise UsageError(f"--theta-0 {self.theta_0} +- {AMPLITUDE} rad leaves the +-{RANGE} rad range of motion")
+        self.check_size()
         from testbed import Rig  # the spring stiffness is the model's: this check loads it
 
         impedance(Rig(self.model), self.K_imp, self.B_imp, self.theta_0, None)  # refuses K_imp >= k_s
+
+    def simulated_seconds(self) -> float:
+        from .estimate import sweep_seconds
+
+        lo, hi = self.theta_0 - AMPLITUDE, self.theta_0 + AMPLITUDE
+        return self.n_runs * sweep_seconds((self.theta_0, hi) + (lo, hi) * self.n_cycles + (self.theta_0,), SPEED,
+                                           0.3, 0.3)
 
     @property
     def protocol(self) -> dict:

@@ -44,6 +44,12 @@ class ZeroImpedanceConfig(SweepConfig):
         if not 0 < self.speed <= 2.0:
             raise UsageError(f"--speed must be in (0, 2] rad/s (faster leaves no constant-velocity stretch "
                              f"over the range), got {self.speed}")
+        self.check_size()
+
+    def simulated_seconds(self) -> float:
+        from .estimate import sweep_seconds
+
+        return self.n_runs * sweep_seconds((-RANGE,) + (RANGE, -RANGE) * self.n_cycles, self.speed, 0.2, 0.3)
 
     @property
     def protocol(self) -> dict:

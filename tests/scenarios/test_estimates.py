@@ -81,3 +81,32 @@ def test_a_constant_feature_is_refused_naming_it(tmp_path, column, value, named)
 def test_a_varying_dataset_passes_the_feature_check(tmp_path):
     save_dataset(tmp_path / "d.npz", _dataset())
     assert ClassifyConfig(dataset=tmp_path / "d.npz").dataset == tmp_path / "d.npz"
+
+
+def test_the_experiments_simulated_seconds_are_what_they_simulate():
+    """The estimate's count of simulated seconds against the runs' own trajectories."""
+    from scenarios.passivity import PassivityConfig, run_passivity
+    from scenarios.stiffness import StiffnessConfig, run_stiffness
+    from scenarios.zero_impedance import ZeroImpedanceConfig, run_zero_impedance
+
+    z = ZeroImpedanceConfig(feedforward="none,analytic", cycles=1)
+    assert z.n_runs == 2 and z.simulated_seconds() == pytest.approx(2 * 10.9)
+    zr = run_zero_impedance(z)
+    assert sum(len(r.traj.t) for r in zr.runs.values()) * 1e-3 == pytest.approx(z.simulated_seconds(), abs=0.01)
+    s = StiffnessConfig(feedforward="none", cycles=1)
+    sr = run_stiffness(s)
+    assert sum(len(r.traj.t) for r in sr.runs.values()) * 1e-3 == pytest.approx(s.simulated_seconds(), abs=0.01)
+    p = PassivityConfig(feedforward="none", guard="none", strikes=1, sequences=1)
+    pr = run_passivity(p)
+    simulated = (sum(len(x.traj.t) for runs in pr.runs.values() for x in runs)
+                 + sum(len(w.traj.t) for w in pr.walls.values())
+                 + sum(len(rr[0].traj.t) for rings in pr.rings.values() for rr in rings)) * 1e-3
+    assert simulated == pytest.approx(p.simulated_seconds(), rel=0.02)
+
+
+def test_a_huge_passivity_run_is_refused_naming_the_flag(tmp_path):
+    r = subprocess.run([sys.executable, "-m", "scenarios.cli", "run", "passivity", "--strikes", "100000",
+                        "--feedforward", "none", "--out", str(tmp_path / "o")], cwd=tmp_path, capture_output=True,
+                       text=True, env=dict(os.environ, PYTHONPATH=str(ROOT)), timeout=60)
+    assert r.returncode == 2 and "--allow-large" in r.stderr and "runs, 1,200" in r.stderr, r.stderr
+    assert list(tmp_path.iterdir()) == []
