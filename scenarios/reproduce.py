@@ -51,8 +51,10 @@ def _reproduce(out: Path, *, quick: bool, seed: int, progress: Progress) -> dict
     summaries["classify-unseen"] = classify.unseen_datasets(seeds, progress=progress)
     write_json(out / "classify" / "unseen_datasets.json", summaries["classify-unseen"])
     wall["classify-unseen"] = time.perf_counter() - t0
+    # the paper's fixed protocol: its size is known (at most about 1.3 GB and 70 s, the full
+    # passivity run; docs/cli.md section 4), so the per-scenario size limits do not apply
     models = dict(gp_model=out / "classify" / "model.npz", gp_sgn_model=out / "classify" / "model_sgn.npz",
-                  seed=seed, quick=quick)
+                  seed=seed, quick=quick, allow_large=True)
     step("zero-impedance", zero_impedance, zero_impedance.ZeroImpedanceConfig(**models))
     step("stiffness", stiffness, stiffness.StiffnessConfig(**models))
     step("passivity", passivity, passivity.PassivityConfig(**models))
