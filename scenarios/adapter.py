@@ -72,6 +72,7 @@ def guarded(label: str, body: Callable[[], object]) -> int:
     try:
         body()
     except KeyboardInterrupt:
+        _forget_interrupt()
         print(f"{label}: interrupted, nothing written", file=sys.stderr)
         return 143 if _signal_seen == signal.SIGTERM else 130
     except OSError as exc:
@@ -88,6 +89,21 @@ def guarded(label: str, body: Callable[[], object]) -> int:
     finally:
         signal.signal(signal.SIGTERM, previous)
     return 0
+
+
+def _forget_interrupt() -> None:
+    """Tell the interpreter the KeyboardInterrupt was handled.  CPython (3.11) marks a
+    KeyboardInterrupt that passes through Python code run from C by ``PyRun_String`` (as
+    while some C extensions are imported: the lazy imports of a run) as unhandled even
+    when it is caught later, and at exit then kills itself with SIGINT (status -2, not
+    130/143; seen here in 3 of 6 interrupts during the imports).  Running an empty
+    statement through the same C path clears the mark."""
+    try:
+        import ctypes
+
+        ctypes.pythonapi.PyRun_SimpleString(b"pass")
+    except (ImportError, AttributeError, OSError):  # another interpreter: nothing to clear
+        pass
 
 
 def _failure(label: str, exc: Exception) -> int:

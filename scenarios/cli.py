@@ -137,7 +137,14 @@ def _list(args) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    argv = list(sys.argv[1:] if argv is None else argv)
+    try:
+        return _main(list(sys.argv[1:] if argv is None else argv))
+    except KeyboardInterrupt:  # before a command's own handling (while parsing, loading a scenario)
+        print("sea: interrupted, nothing written", file=sys.stderr)
+        return 130
+
+
+def _main(argv: list[str]) -> int:
     if argv[:1] == ["run"]:  # a scenario parses its own options
         return _run(argv[1:])
     p = _parser()

@@ -410,7 +410,7 @@ class Recording:
                     self._scalar_paths, has_world=self._has_world, text_paths=self._text_paths
                 )
             stream = self._rec.binary_stream()
-            self._rec.send_blueprint(blueprint, make_active=False, make_default=True)
+            self._rec.send_blueprint(blueprint, make_active=True, make_default=True)
             try:
                 data = stream.read(flush=True, flush_timeout_sec=FLUSH_TIMEOUT_S)
             finally:

@@ -113,7 +113,8 @@ def test_stale_staging_dirs_are_removed_live_ones_kept(tmp_path):
 
 
 @pytest.mark.parametrize("sig, status", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
-def test_an_interrupted_run_says_one_line_and_writes_nothing(tmp_path, sig, status):
+@pytest.mark.parametrize("delay", [0.05, 0.5])  # inside the run's (lazy) imports, and in the simulation
+def test_an_interrupted_run_says_one_line_and_writes_nothing(tmp_path, sig, status, delay):
     out = tmp_path / "o"
     p = subprocess.Popen([sys.executable, "-m", "scenarios.cli", "run", "identify", "--duration", "120",
                           "--out", str(out)], cwd=tmp_path, env=_env(), stderr=subprocess.PIPE, text=True)
@@ -121,7 +122,7 @@ def test_an_interrupted_run_says_one_line_and_writes_nothing(tmp_path, sig, stat
     while not list(tmp_path.glob(".o.tmp-*")) and time.monotonic() < deadline:
         time.sleep(0.05)  # the staging dir appears once the arguments are checked, just before the run
     assert list(tmp_path.glob(".o.tmp-*")), "the run never started"
-    time.sleep(0.5)
+    time.sleep(delay)
     p.send_signal(sig)
     _, err = p.communicate(timeout=60)
     assert p.returncode == status, err
