@@ -3,14 +3,15 @@
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
-STAMP  := $(VENV)/.installed
+STAMP  = $(VENV)/.installed-$(EXTRAS)
+EXTRAS ?= test
 
 .PHONY: venv test reproduce reproduce-quick bench clean
 
 $(STAMP): pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e ".[test]"
+	$(BIN)/python -m pip install --quiet -e ".[$(EXTRAS)]"
 	@touch $(STAMP)
 
 venv: $(STAMP)
@@ -19,10 +20,10 @@ test: $(STAMP)
 	MUJOCO_GL=egl $(BIN)/python -m pytest
 
 reproduce: $(STAMP)
-	MUJOCO_GL=egl $(BIN)/sea reproduce --out results
+	MUJOCO_GL=egl $(BIN)/sea reproduce --out results --overwrite
 
 reproduce-quick: $(STAMP)
-	MUJOCO_GL=egl $(BIN)/sea reproduce --quick --out results
+	MUJOCO_GL=egl $(BIN)/sea reproduce --quick --out results --overwrite
 
 bench: $(STAMP)
 	@for b in benchmarks/bench_*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done

@@ -15,22 +15,27 @@ import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from learning import (FEATURE_SETS, ClassificationResult, Dataset, ResidualThresholdBaseline,
-                      SingleGPBaseline, classify, confusion, heldout_rmse, load_dataset, make_features, save_model)
+# the light part of learning (numpy only); the GP and its estimators are imported where used
+from learning import FEATURE_SETS, Dataset, DatasetError, load_dataset, make_features
+
+if TYPE_CHECKING:  # annotations only; imported where used, so that parsing input stays light
+    from learning import ClassificationResult
 
 from . import identify as identify_scenario
+from . import estimate
 from .adapter import scenario_main
-from .common import Progress, UsageError, check_seed, prepare_out_dir, save_figure, versions, write_json
+from .common import Progress, UsageError, add_allow_large_argument, check_seed, prepare_out_dir, save_figure, versions, write_json
+from .outdir import final_path
 from .identify import IdentifyConfig, IdentifyResult, run_identify
-from .rates import MAX_SAMPLES, PI_20HZ, WINDOW_S, sampling  # noqa: F401 - re-exported
-from .recording import Recording
+from .rates import PI_20HZ, WINDOW_S, sampling  # noqa: F401 - re-exported
 
 NAME = "classify"
 __all__ = ["NAME", "ClassifyConfig", "ClassifyResult", "run_classify", "present", "config_from_args",
-           "add_arguments", "RUN", "main", "PAPER", "sampling", "unseen_datasets"]
+           "add_arguments", "RUN", "main", "PAPER", "sampling", "check_features", "unseen_datasets"]
 
 #: The paper's result (Section VII-A), the numbers to beat.
 PAPER = dict(unperturbed_kept=192, unperturbed_total=235, perturbed_kept=14, perturbed_total=92,
@@ -56,6 +61,7 @@ class ClassifyConfig:
     model: Path | None = None
     modes: int | str | None = None  # K payload modes, "auto", or None: the disturbance model only
     perturbed: bool = False  # with modes: a perturbed state beside them
+    allow_large: bool = False
 
     def __post_init__(self):
         check_seed(self.seed)
@@ -68,7 +74,11 @@ class ClassifyConfig:
             raise UsageError("--perturbed adds a perturbed state to --modes; without --modes the classifier "
                              "separates perturbed samples anyway")
         if self.dataset is not None:
-            load_dataset(self.dataset)  # a bad dataset is refused before anything runs (DatasetError)
+            ds = load_dataset(self.dataset)  # a bad dataset is refused before anything runs (DatasetError)
+            check_features(ds, f"--dataset {str(self.dataset)!r}")
+            # the exact GP: O(n^2) memory, O(n^2)-O(n^3) time; past the limits only with --allow-large
+            estimate.check(estimate.classify_estimate(len(ds.t), f"--dataset {str(self.dataset)!r}"),
+                           self.allow_large)
 
 
 @dataclass(frozen=True)
@@ -92,6 +102,18 @@ class ClassifyResult:
         return self.fits[self.config.features]
 
 
+def check_features(ds: Dataset, what: str = "the dataset") -> None:
+    """Refuse a dataset with a constant input or output column (DatasetError naming it)."""
+    from learning import degenerate_features
+
+    bad = degenerate_features(ds)
+    if bad:
+        hint = ("theta_dot has one sign throughout: record motion in both directions"
+                if bad == ["sgn_theta_dot"] else "record the identification sweep with the load moving")
+        raise DatasetError(f"{what}: {', '.join(bad)} {'is' if len(bad) == 1 else 'are'} constant, nothing for the "
+                           f"model to learn from; {hint}")
+
+
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--dataset", type=Path, default=None,
                    help="a dataset .npz of the contract in docs/design.md section 5 (default: run identify first)")
@@ -103,6 +125,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                         "run with payloads 0,0.3,0.6 kg comes first (docs/learning.md, K modes on the rig)")
     p.add_argument("--perturbed", action="store_true",
                    help="with --modes: a perturbed state beside the modes (and hand pushes in the identify run)")
+    add_allow_large_argument(p)
 
 
 def _heldout_set(ds: Dataset, config: ClassifyConfig, progress) -> tuple[Dataset | None, str]:
@@ -114,7 +137,8 @@ def _heldout_set(ds: Dataset, config: ClassifyConfig, progress) -> tuple[Dataset
     cfg = IdentifyConfig(seed=int(ds.meta.get("seed", config.seed)) + HELDOUT_SEED_OFFSET, perturb=False,
                          duration=float(ds.meta.get("duration_s", d.duration)),
                          passes=int(ds.meta.get("passes", d.passes)),
-                         amplitude=float(ds.meta.get("amplitude_rad", d.amplitude)), model=config.model)
+                         amplitude=float(ds.meta.get("amplitude_rad", d.amplitude)), model=config.model,
+                         allow_large=config.allow_large)
     stage = progress.stage("classify: held-out identification") if progress is not None else None
     return (run_identify(cfg, stage).dataset,
             f"independent unperturbed identification run (seed + {HELDOUT_SEED_OFFSET})")
@@ -126,6 +150,8 @@ def unseen_datasets(seeds, *, features: str = "augmented", model=None, progress=
     The defaults were tuned on identify seeds 0-7; pass seeds outside that range.
     Returns per-seed confusion counts and the mean, min and max of both rates.
     """
+    from learning import classify
+
     rows = []
     for seed in seeds:
         ds = run_identify(IdentifyConfig(seed=int(seed), model=model)).dataset
@@ -216,6 +242,8 @@ def _fig_model(ds: Dataset, res, title: str, path: Path):
 
 
 def _record(path: Path, ds: Dataset, res, seed: int):
+    from .recording import Recording
+
     rec = Recording("sea-classify", key=f"seed={seed}:{ds.meta.get('seed')}")
     rec.scalars("/theta", ds.t, ds.theta, name="theta")
     rec.scalars("/tau", ds.t, ds.tau, name="tau (spring torque)")
@@ -239,15 +267,18 @@ def run_classify(config: ClassifyConfig, progress: Progress | None = None) -> Cl
 
         ds, source, ident, rate, modes, elapsed = run_modes(config, progress)
         return ClassifyResult(config, ds, source, ident, rate, {}, {}, None, dict(modes=elapsed), modes)
+    from learning import classify, heldout_rmse
+
     ident = None
     if config.dataset is not None:
-        ds, source = load_dataset(config.dataset), str(config.dataset)  # DatasetError names the problem
+        ds, source = load_dataset(config.dataset), final_path(config.dataset)  # DatasetError names the problem
     else:
         if progress is not None:
             progress.note("no --dataset: running identify first")
         ident = run_identify(IdentifyConfig(seed=config.seed, model=config.model),
                              progress.stage("identify: simulating") if progress is not None else None)
         ds, source = ident.dataset, "identify/dataset.npz"
+    check_features(ds, source)
     rate = sampling(ds)
     fits, timing = {}, {}
     for fs in FEATURES:
@@ -274,6 +305,8 @@ def run_classify(config: ClassifyConfig, progress: Progress | None = None) -> Cl
 def _baselines(ds: Dataset, features: str, rate: dict) -> dict:
     from threadpoolctl import threadpool_limits
 
+    from learning import ResidualThresholdBaseline, SingleGPBaseline
+
     X, names = make_features(ds, features), FEATURE_SETS[features]
     with threadpool_limits(1):  # as in DisturbanceSEM: one BLAS thread, same rounding on any machine
         single = SingleGPBaseline(feature_names=names).fit(X, ds.tau)
@@ -299,11 +332,13 @@ def present(result: ClassifyResult, out: Path, progress: Progress | None = None)
         from .classify_modes import present_modes
 
         return present_modes(result, out, progress)
+    from learning import confusion, save_model
+
     cfg, ds, head = result.config, result.dataset, result.head
     source = result.source
     if result.identify is not None:
         identify_scenario.present(result.identify, prepare_out_dir(out / "identify"), progress)
-        source = str(out / "identify" / "dataset.npz")
+        source = final_path(out / "identify" / "dataset.npz")
     for fs, r in result.fits.items():
         save_model(out / FEATURES[fs], r.gp, extra=dict(feature_set=fs, dataset=source))
     _fig5(ds, head, out / "fig5_classification.png")
@@ -358,7 +393,7 @@ def _modes(text: str):
 def config_from_args(args: argparse.Namespace) -> ClassifyConfig:
     return ClassifyConfig(seed=args.seed, dataset=args.dataset, features=getattr(args, "features", "augmented"),
                           model=args.model, modes=getattr(args, "modes", None),
-                          perturbed=getattr(args, "perturbed", False))
+                          perturbed=getattr(args, "perturbed", False), allow_large=getattr(args, "allow_large", False))
 
 
 RUN = run_classify

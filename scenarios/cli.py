@@ -12,8 +12,8 @@ import sys
 from pathlib import Path
 from types import ModuleType
 
-from .adapter import run_scenario, scenario_main, user_errors
-from .common import UsageError
+from .adapter import guarded, run_scenario, scenario_main
+from .common import OneLineParser, UsageError, add_overwrite_argument
 
 __all__ = ["SCENARIOS", "main", "run_scenario", "scenario_main"]
 
@@ -34,7 +34,7 @@ def load(name: str) -> ModuleType:
     return importlib.import_module(f"scenarios.{SCENARIOS[name]}")
 
 
-def _view(path: Path, *, web: bool) -> int:
+def _view(path: Path, *, web: bool, port: int = 9090) -> int:
     """The Rerun viewer on a recording: a window, or the web viewer bound to this machine
     (never 0.0.0.0) when asked or when there is no display to open a window on."""
     import os
@@ -46,6 +46,8 @@ def _view(path: Path, *, web: bool) -> int:
             print("sea view: no display (neither DISPLAY nor WAYLAND_DISPLAY is set): serving the web viewer "
                   "on 127.0.0.1 instead; open the address it prints", file=sys.stderr)
         cmd += ["--web-viewer", "--bind", "127.0.0.1"]
+        if port != 9090:  # 0: any free port for both servers (Rerun prints the address)
+            cmd += ["--web-viewer-port", str(port)] + (["--port", "0"] if port == 0 else [])
     try:
         return subprocess.call(cmd)
     except KeyboardInterrupt:
@@ -53,7 +55,7 @@ def _view(path: Path, *, web: bool) -> int:
 
 
 def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="sea", description=(
+    p = OneLineParser(prog="sea", description=(
         "Simulated series-elastic actuator testbed: reproduce Haninger & Tomizuka's "
         "identification, classification and impedance experiments."))
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
@@ -63,16 +65,23 @@ def _parser() -> argparse.ArgumentParser:
     rp.add_argument("--out", type=Path, default=Path("results"), help="output directory (default results)")
     rp.add_argument("--quick", action="store_true", help="short runs (CI)")
     rp.add_argument("--seed", type=int, default=0, help="seed (default 0)")
+    add_overwrite_argument(rp)
     v = sub.add_parser("view", help="open a scenario's recording.rrd in the Rerun viewer")
     v.add_argument("path", type=Path, help="a scenario output directory or an .rrd file")
     v.add_argument("--web", action="store_true",
                    help="serve the web viewer on 127.0.0.1 (this machine only) instead of opening a window; "
                         "the default when there is no display")
+    v.add_argument("--port", type=int, default=9090,
+                   help="the web viewer's HTTP port (default 9090; 0: any free port, printed)")
     sub.add_parser("list", help="list the scenarios")
     ex = sub.add_parser("export", help="write a learned feedforward as JSON and a C header for a real-time controller")
     from .export import add_arguments as add_export_arguments
 
     add_export_arguments(ex)
+    im = sub.add_parser("import", help="turn a CSV or ROS 2 MCAP log of a real rig into a dataset")
+    from .import_log import add_arguments as add_import_arguments
+
+    add_import_arguments(im)
     return p
 
 
@@ -90,16 +99,11 @@ def _run(argv: list[str]) -> int:
 
 
 def _reproduce(args) -> int:
-    from .reproduce import reproduce
-    try:
-        reproduce(args.out, quick=args.quick, seed=args.seed)
-    except user_errors() as exc:
-        print(f"sea reproduce: error: {exc}", file=sys.stderr)
-        return 2
-    except Exception as exc:  # noqa: BLE001
-        print(f"sea reproduce: failed: {type(exc).__name__}: {exc}", file=sys.stderr)
-        return 1
-    return 0
+    def body():
+        from .reproduce import reproduce
+        reproduce(args.out, quick=args.quick, seed=args.seed, overwrite=args.overwrite)
+
+    return guarded("sea reproduce", body)
 
 
 def _view_command(args) -> int:
@@ -107,18 +111,25 @@ def _view_command(args) -> int:
     if not path.is_file():
         print(f"sea view: error: no recording at {str(path)!r}", file=sys.stderr)
         return 2
-    return _view(path, web=args.web)
+    return _view(path, web=args.web, port=args.port)
 
 
 def _export(args) -> int:
-    from .export import export
-    try:
-        doc = export(args.model, args.out, args.feedforward)
-    except user_errors() as exc:
-        print(f"sea export: error: {exc}", file=sys.stderr)
-        return 2
-    print(f"sea export: '{doc['name']}' -> {args.out / 'feedforward.json'}, {args.out / 'feedforward.h'}")
-    return 0
+    def body():
+        from .export import export
+        doc = export(args.model, args.out, args.feedforward, overwrite=args.overwrite)
+        print(f"sea export: '{doc['name']}' -> {args.out / 'feedforward.json'}, {args.out / 'feedforward.h'}")
+
+    return guarded("sea export", body)
+
+
+def _import(args) -> int:
+    def body():
+        from .import_log import import_log
+        s = import_log(args.log, args.out, args.mapping, fmt=args.format, gaps=args.gaps, overwrite=args.overwrite)
+        print(f"sea import: {sum(s['samples'])} samples in {len(s['files'])} dataset(s) -> {args.out}")
+
+    return guarded("sea import", body)
 
 
 def _list(args) -> int:
@@ -127,12 +138,20 @@ def _list(args) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    argv = list(sys.argv[1:] if argv is None else argv)
+    try:
+        return _main(list(sys.argv[1:] if argv is None else argv))
+    except KeyboardInterrupt:  # before a command's own handling (while parsing, loading a scenario)
+        print("sea: interrupted, nothing written", file=sys.stderr)
+        return 130
+
+
+def _main(argv: list[str]) -> int:
     if argv[:1] == ["run"]:  # a scenario parses its own options
         return _run(argv[1:])
     p = _parser()
     args = p.parse_args(argv)
-    handlers = {"reproduce": _reproduce, "view": _view_command, "export": _export, "list": _list}
+    handlers = {"reproduce": _reproduce, "view": _view_command, "export": _export, "import": _import,
+                "list": _list}
     if args.command in handlers:
         return handlers[args.command](args)
     p.print_help()

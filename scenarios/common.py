@@ -20,7 +20,7 @@ import numpy as np
 
 from learning.files import atomic_write
 
-__all__ = ["UsageError", "check_seed", "atomic_write", "base_parser", "prepare_out_dir", "write_json", "save_figure",
+__all__ = ["UsageError", "OneLineParser", "check_seed", "atomic_write", "base_parser", "add_overwrite_argument", "add_allow_large_argument", "prepare_out_dir", "write_json", "save_figure",
            "versions", "Progress", "to_jsonable"]
 
 
@@ -34,15 +34,38 @@ def check_seed(seed) -> None:
         raise UsageError(f"--seed must be a non-negative integer, got {seed!r}")
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """An argparse parser whose errors are one line (``PROG: error: ...``, exit 2), like
+    every other rejection; the usage is for ``--help``."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
+
+
 def base_parser(name: str, description: str) -> argparse.ArgumentParser:
     """Options every scenario takes: --seed, --out, --quick, --model."""
-    p = argparse.ArgumentParser(prog=f"sea run {name}", description=description)
+    p = OneLineParser(prog=f"sea run {name}", description=description)
     p.add_argument("--seed", type=int, default=0, help="seed of every random draw (default 0)")
     p.add_argument("--out", type=Path, default=None, help=f"output directory (default results/{name})")
     p.add_argument("--quick", action="store_true", help="shorter run for CI and smoke checks")
     p.add_argument("--model", type=Path, default=None,
                    help="MJCF scene file (default models/scene.xml, which includes models/actuator.xml)")
+    add_overwrite_argument(p)
     return p
+
+
+def add_allow_large_argument(p: argparse.ArgumentParser) -> None:
+    """--allow-large: run past the size limits of scenarios.estimate (docs/cli.md)."""
+    p.add_argument("--allow-large", action="store_true",
+                   help="run even when the estimated time or memory is past the limit (10 min, 2 GB or half "
+                        "the RAM; docs/cli.md)")
+
+
+def add_overwrite_argument(p: argparse.ArgumentParser) -> None:
+    """--overwrite: replace a previous run's output directory whole (docs/cli.md)."""
+    p.add_argument("--overwrite", action="store_true",
+                   help="replace an existing output directory of a previous sea run whole (default: refuse a "
+                        "non-empty --out)")
 
 
 def prepare_out_dir(path: Path | str) -> Path:

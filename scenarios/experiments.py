@@ -11,15 +11,17 @@ from __future__ import annotations
 import argparse
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from controllers import (GUARD_NAMES, AnalyticGravity, CoulombOvercompensation, EnergyTank, FEEDFORWARD_NAMES,
-                         GPFeedforward, ImpedanceController, NoFeedforward, TabulatedFeedforward,
-                         ViscousOvercompensation)
-from testbed import Rig, Trajectory
+
+if TYPE_CHECKING:  # annotations only; imported where used, so that parsing input stays light
+    from controllers import EnergyTank, ImpedanceController
+    from testbed import Rig, Trajectory
 
 from .common import UsageError, check_seed, prepare_out_dir
+from .outdir import final_path
 
 __all__ = ["RENDER_FEEDFORWARDS", "PASSIVITY_FEEDFORWARDS", "DESIGN_MGR", "ANALYTIC_MASS_ERROR",
            "VISCOUS_BETA_HAT", "COULOMB_C", "DESIGN_INERTIA", "TANK_CAPACITY", "TANK_EFFICIENCY",
@@ -51,6 +53,10 @@ ANALYTIC_MASS_ERROR = 0.10
 #: Over-compensated viscous friction, N m s/rad: far above the true 0.01 + B_imp, so
 #: clearly active (docs/design.md section 2: use 0.3-0.5).
 VISCOUS_BETA_HAT = 0.4
+#: controllers.GUARD_NAMES and controllers.FEEDFORWARD_NAMES, repeated so that checking
+#: --guard and --feedforward does not import the controllers (scipy); a test keeps them equal.
+GUARD_NAMES = ("none", "tank")
+FEEDFORWARD_NAMES = ("none", "analytic", "gp", "gp-sgn", "viscous-overcomp", "coulomb-overcomp")
 MODEL_FILES = {"gp": "model.npz", "gp-sgn": "model_sgn.npz"}
 MODEL_FEATURES = {"gp": 3, "gp-sgn": 4}
 #: classify's feature set behind each learned feedforward.
@@ -64,6 +70,8 @@ def add_feedforward_arguments(p: argparse.ArgumentParser, allowed: tuple[str, ..
                    help="learned model on the nominal state (classify's model.npz); default: run classify first")
     p.add_argument("--gp-sgn-model", type=Path, default=None,
                    help="learned model on the augmented state (classify's model_sgn.npz)")
+    p.add_argument("--allow-large", action="store_true",
+                   help="run even when the estimated time or memory is past the limit (docs/cli.md section 4)")
 
 
 def add_guard_argument(p: argparse.ArgumentParser) -> None:
@@ -142,6 +150,8 @@ def note_guard(name: str, ff, t: np.ndarray, metrics: dict, logs: dict) -> None:
 
 
 def guarded(ff, rig: Rig) -> EnergyTank:
+    from controllers import EnergyTank
+
     """The energy-tank guard around ``ff`` with the load's design values."""
     return EnergyTank(ff, dt=rig.dt, load_inertia=DESIGN_INERTIA, mgr=DESIGN_MGR, capacity=TANK_CAPACITY,
                       efficiency=TANK_EFFICIENCY)
@@ -176,6 +186,7 @@ class ExperimentConfig:
     seed: int = 0
     quick: bool = False
     model: Path | None = None
+    allow_large: bool = False
 
     #: The feedforwards this experiment offers (set by each subclass).
     ALLOWED = RENDER_FEEDFORWARDS
@@ -190,6 +201,27 @@ class ExperimentConfig:
     @property
     def names(self) -> tuple[str, ...]:
         return feedforward_names(self.feedforward, self.ALLOWED)
+
+    @property
+    def n_runs(self) -> int:
+        """Runs per protocol step: one per feedforward, guarded ones once per guard, and the
+        paper's literal gp (theta_dot = 0) beside gp."""
+        return (sum(len(self.guards) if n in RESIDUAL_FEEDFORWARDS else 1 for n in self.names)
+                + ("gp" in self.names))
+
+    def simulated_seconds(self) -> float:
+        """s of simulation the whole experiment runs (each subclass: its protocol)."""
+        raise NotImplementedError
+
+    def check_size(self) -> None:
+        """Refuse a run past the size limits (scenarios.estimate) unless --allow-large;
+        called last by each subclass's ``__post_init__``, once its own values are checked."""
+        from . import estimate
+
+        given = {"gp": self.gp_model, "gp-sgn": self.gp_sgn_model}
+        first = any(n in given and given[n] is None for n in self.names)
+        estimate.check(estimate.experiment_estimate(f"{self.n_runs} runs, {self.simulated_seconds():,.0f} s "
+                                                    "simulated", self.simulated_seconds(), first), self.allow_large)
 
     @property
     def guards(self) -> tuple[str, ...]:
@@ -226,7 +258,8 @@ def add_sweep_arguments(p: argparse.ArgumentParser, allowed: tuple[str, ...], wh
 def experiment_config_from_args(args: argparse.Namespace) -> dict:
     """The ``ExperimentConfig`` fields from parsed arguments, for a subclass to complete."""
     return dict(feedforward=args.feedforward, guard=getattr(args, "guard", None), gp_model=args.gp_model,
-                gp_sgn_model=args.gp_sgn_model, seed=args.seed, quick=args.quick, model=args.model)
+                gp_sgn_model=args.gp_sgn_model, seed=args.seed, quick=args.quick, model=args.model,
+                allow_large=getattr(args, "allow_large", False))
 
 
 def learned_models(config: ExperimentConfig, progress=None):
@@ -270,7 +303,7 @@ def write_models(models: dict, made, out: Path, progress=None) -> dict:
         from . import classify
 
         classify.present(made, prepare_out_dir(out / "classify"), progress)
-    return {n: str(out / "classify" / MODEL_FILES[n] if p is None else p) for n, (_, p) in models.items()}
+    return {n: final_path(out / "classify" / MODEL_FILES[n] if p is None else p) for n, (_, p) in models.items()}
 
 
 @dataclass(frozen=True)
@@ -300,6 +333,8 @@ def render_all(config: ExperimentConfig, one_run, variant_keys: tuple[str, ...],
     """The rendering skeleton: every feedforward (and guard) through ``one_run(rig, ff)
     -> (trajectory, used mask, metrics)``, then the paper's literal ``gp`` at theta_dot
     = 0 as a variant (its ``variant_keys``)."""
+    from testbed import Rig
+
     rig = Rig(config.model)
     models, made = learned_models(config, progress)
     runs, metrics, logs = {}, {}, {}
@@ -365,26 +400,30 @@ def make_feedforward_for(name: str, models: dict, *, branch_evaluation: bool = T
     median speed (``controllers.GPFeedforward``, ``branch_speed``) instead of the
     paper's literal theta_dot = 0, which lies between the branches with no data.
     """
+    import controllers as ctl
+
     if name == "none":
-        return NoFeedforward()
+        return ctl.NoFeedforward()
     if name == "analytic":
-        return AnalyticGravity(DESIGN_MGR, mass_error=ANALYTIC_MASS_ERROR)
+        return ctl.AnalyticGravity(DESIGN_MGR, mass_error=ANALYTIC_MASS_ERROR)
     if name == "viscous-overcomp":
-        return ViscousOvercompensation(VISCOUS_BETA_HAT if overcomp is None else overcomp)
+        return ctl.ViscousOvercompensation(VISCOUS_BETA_HAT if overcomp is None else overcomp)
     if name == "coulomb-overcomp":
-        return CoulombOvercompensation(DESIGN_MGR, COULOMB_C if overcomp is None else overcomp)
+        return ctl.CoulombOvercompensation(DESIGN_MGR, COULOMB_C if overcomp is None else overcomp)
     gp = models[name][0]
     v = gp.branch_speed() if branch_evaluation else 0.0
     # the position part: the branch average, or theta_dot = 0 (and sgn = 0) when literal
     expansion = gp.branch_average_expansion(v) if v > 0 else gp.position_expansion()
-    exact = GPFeedforward(gp.predict_one, gp.n_features_in_, expansion=expansion, use_sgn=name == "gp-sgn",
-                          branch_speed=v)
+    exact = ctl.GPFeedforward(gp.predict_one, gp.n_features_in_, expansion=expansion, use_sgn=name == "gp-sgn",
+                              branch_speed=v)
     # 1 kHz fast path: a spline table checked against the exact mean to 1e-9 N m
-    return TabulatedFeedforward(exact)
+    return ctl.TabulatedFeedforward(exact)
 
 
 def impedance(rig: Rig, K_imp: float, B_imp: float, theta_0: float, ff) -> ImpedanceController:
     """Joint impedance on the rig's spring-torque loop; K_imp >= k_s is refused."""
+    from controllers import ImpedanceController
+
     return ImpedanceController(K_imp, B_imp, theta_0, ff, k_spring=rig.k_spring, tau_max=rig.tau_max)
 
 

@@ -13,18 +13,20 @@ import math
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from controllers import PDPositionController
-from learning import Dataset, save_dataset
-from testbed import (ExplorationReference, HandPerturbation, IdentificationSamples, LabelThresholds,
-                     PayloadSchedule, Rig, Trajectory, downsample, run)
+if TYPE_CHECKING:  # annotations only; imported where used, so that parsing input stays light
+    from learning import Dataset
+    from testbed import HandPerturbation, IdentificationSamples, PayloadSchedule, Rig, Trajectory
+# numpy only (testbed.payloads imports MuJoCo where it needs it): --payloads is checked while parsing
 from testbed.payloads import PayloadError, check_masses
 
+from . import estimate
 from .adapter import scenario_main
-from .common import Progress, UsageError, check_seed, save_figure, versions, write_json
-from .recording import Recording
+from .common import Progress, UsageError, add_allow_large_argument, check_seed, save_figure, versions, write_json
+from .outdir import final_path
 
 NAME = "identify"
 __all__ = ["NAME", "IdentifyConfig", "IdentifyResult", "run_identify", "present", "config_from_args",
@@ -33,13 +35,11 @@ __all__ = ["NAME", "IdentifyConfig", "IdentifyResult", "run_identify", "present"
 #: The paper's length: about 330 samples at 20 Hz (docs/design.md section 3).
 DEFAULT_DURATION = 16.5
 QUICK_DURATION = 16.5  # the default already runs in seconds; --quick keeps the protocol
-#: s: the longest run (the 1 kHz log of 600 s holds 600 k rows, a few hundred MB).
-MAX_DURATION = 600.0
 PD_KP, PD_KD = 20.0, 0.5  # N m/rad, N m s/rad: "high gain" against 0.8 N m pushes (0.04 rad)
 
 
 #: Sweep amplitude (rad) of the exploration reference: inside the +-1.5 rad range.
-AMPLITUDE = ExplorationReference.amplitude
+AMPLITUDE = 1.3  # testbed.ExplorationReference.amplitude (a literal: parsing must not import MuJoCo)
 PASSES = 2
 #: With payload changes: a longer run (about 1000 samples) and one pass per 8.25 s,
 #: the paper run's period; one change per 12 s, at least one period apart, so that
@@ -70,6 +70,7 @@ class IdentifyConfig:
     model: Path | None = None
     payloads: tuple[float, ...] | None = None
     switches: int | None = None
+    allow_large: bool = False
 
     def __post_init__(self):
         from learning import MIN_SAMPLES
@@ -84,10 +85,8 @@ class IdentifyConfig:
             raise UsageError("--switches needs --payloads and a count >= 0")
         if not (math.isfinite(self.duration) and self.duration > 0):
             raise UsageError(f"--duration must be a positive number of seconds, got {self.duration}")
-        if self.duration > MAX_DURATION:
-            raise UsageError(f"--duration {self.duration} s is above the {MAX_DURATION:g} s this scenario runs "
-                             f"({MAX_DURATION * 20:.0f} samples at 20 Hz, more than classify takes); split it into "
-                             "several runs with different --seed")
+        # refused past the stated limits unless --allow-large (scenarios.estimate, docs/cli.md)
+        estimate.check(estimate.identify_estimate(self.duration), self.allow_large)
         if self.duration < MIN_SAMPLES / 20.0:
             raise UsageError(f"--duration {self.duration} s gives fewer than {MIN_SAMPLES} samples at 20 Hz, "
                              f"the fewest the classifier accepts; use at least {MIN_SAMPLES / 20.0} s")
@@ -115,6 +114,10 @@ class IdentifyResult:
 
 def run_identify(config: IdentifyConfig, progress=None) -> IdentifyResult:
     """Run the identification protocol (no files written)."""
+    from controllers import PDPositionController
+    from learning import Dataset
+    from testbed import ExplorationReference, HandPerturbation, LabelThresholds, Rig, downsample, run
+
     rig = Rig(config.model)
     ref = ExplorationReference(amplitude=config.amplitude, period=config.duration / config.passes)
     pd = PDPositionController(PD_KP, PD_KD, ref, ref.velocity, tau_max=rig.tau_max)
@@ -140,6 +143,8 @@ def run_identify(config: IdentifyConfig, progress=None) -> IdentifyResult:
 
 def _payload_schedule(config: IdentifyConfig, rig: Rig) -> PayloadSchedule:
     """The seeded payload changes of the run (their own stream: the hand's draws stay)."""
+    from testbed import PayloadSchedule
+
     check_masses(config.payloads, rig.payloads.slots)
     switches = config.switches if config.switches is not None else max(1, int(config.duration // PAYLOAD_SWITCH_EVERY))
     rng = np.random.default_rng([config.seed, 8])
@@ -167,6 +172,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                         f"one pass per {PAYLOAD_PERIOD} s)")
     p.add_argument("--switches", type=int, default=None,
                    help=f"payload changes in the run (default: one per {PAYLOAD_SWITCH_EVERY:g} s)")
+    add_allow_large_argument(p)
 
 
 def _masses(text: str) -> tuple[float, ...]:
@@ -190,7 +196,7 @@ def config_from_args(args: argparse.Namespace) -> IdentifyConfig:
         passes = PASSES if payloads is None else max(PASSES, round(duration / PAYLOAD_PERIOD))
     return IdentifyConfig(seed=args.seed, duration=duration, passes=passes, amplitude=args.amplitude,
                           perturb=not args.no_perturbation, model=args.model, payloads=payloads,
-                          switches=args.switches)
+                          switches=args.switches, allow_large=args.allow_large)
 
 
 def _figure(traj, samples):
@@ -229,6 +235,8 @@ def _figure(traj, samples):
 
 def record(path: Path, traj, samples=None, *, app="sea-identify", extra=None) -> Path:
     """Write recording.rrd: /theta, /tau, /tau_ext time series and the /world view."""
+    from .recording import Recording
+
     rec = Recording(app, key=f"seed={traj.meta.get('seed')}")
     rec.scalars("/theta", traj.t, traj.theta, name="theta")
     rec.scalars("/tau", traj.t, traj.tau_meas, name="spring torque (sensor)")
@@ -263,6 +271,8 @@ def _payload_summary(result: IdentifyResult) -> dict | None:
 
 def present(result: IdentifyResult, out: Path, progress: Progress | None = None) -> dict:
     """Write dataset.npz, identification.png, recording.rrd and summary.json; returns the summary."""
+    from learning import save_dataset
+
     cfg, traj, samples, hand = result.config, result.traj, result.samples, result.hand
     labels = {name: int(np.sum(samples.label == v)) for name, v in
               (("unperturbed", 0), ("perturbed", 1), ("ambiguous", -1))}
@@ -286,7 +296,7 @@ def present(result: IdentifyResult, out: Path, progress: Progress | None = None)
         versions=versions())
     write_json(out / "summary.json", summary)
     if progress is not None:
-        progress.note(f"identify: {len(samples.t)} samples ({labels}) -> {out}")
+        progress.note(f"identify: {len(samples.t)} samples ({labels}) -> {final_path(out)}")
     return summary
 
 

@@ -2,15 +2,27 @@
 
 Data flow: model file -> :class:`Rig` -> :func:`run` (with a controller and the
 environment's perturbations) -> :class:`Trajectory`.  Knows nothing about learning.
+
+The names below are loaded on first use (PEP 562), so importing ``testbed`` does
+not import MuJoCo: ``sea`` refuses bad input without it (docs/cli.md, "Fast answers").
 """
-from .friction import LoadFriction
-from .loop import CHANNELS, Controller, PhysicsError, SimulationError, Trajectory, run
-from .model import DEFAULT_MODEL_PATH, REQUIRED, ModelError, ModelIds, load_model
-from .payloads import MOUNT_RADIUS, PayloadError, PayloadRack, PayloadSchedule
-from .perturbation import HandEpisode, HandPerturbation, MalletThrow, ProbeDrive, Wall, random_strikes
-from .rig import Rig, RigConfig
-from .sensors import SensorModel, lowpass_coefficient
-from .torque_loop import TorqueLoop, TorqueLoopGains
+from importlib import import_module
+
+#: submodule -> the public names it provides here
+_EXPORTS = {
+    "friction": ("LoadFriction",),
+    "loop": ("CHANNELS", "Controller", "PhysicsError", "SimulationError", "Trajectory", "run"),
+    "model": ("DEFAULT_MODEL_PATH", "REQUIRED", "ModelError", "ModelIds", "load_model"),
+    "perturbation": ("HandEpisode", "HandPerturbation", "MalletThrow", "ProbeDrive", "Wall", "random_strikes"),
+    "rig": ("Rig", "RigConfig"),
+    "sensors": ("SensorModel", "lowpass_coefficient"),
+    "torque_loop": ("TorqueLoop", "TorqueLoopGains"),
+    "payloads": ("MOUNT_RADIUS", "PayloadError", "PayloadRack", "PayloadSchedule"),
+    "identification": ("ExplorationReference", "IdentificationSamples", "LabelThresholds", "downsample",
+                       "samples_from_signals"),
+    "logs": ("LogError", "LogChannel", "resample_log"),
+}
+_WHERE = {name: mod for mod, names in _EXPORTS.items() for name in names}
 
 __all__ = [
     "CHANNELS", "Controller", "DEFAULT_MODEL_PATH", "HandEpisode", "HandPerturbation",
@@ -18,7 +30,19 @@ __all__ = [
     "RigConfig", "SensorModel", "PhysicsError", "SimulationError", "TorqueLoop", "TorqueLoopGains", "Trajectory", "Wall",
     "load_model", "lowpass_coefficient", "random_strikes", "run",
     "MOUNT_RADIUS", "PayloadError", "PayloadRack", "PayloadSchedule",
+    "ExplorationReference", "IdentificationSamples", "LabelThresholds", "downsample", "samples_from_signals",
+    "LogError", "LogChannel", "resample_log",
 ]
-from .identification import ExplorationReference, IdentificationSamples, LabelThresholds, downsample  # noqa: E402
 
-__all__ += ["ExplorationReference", "IdentificationSamples", "LabelThresholds", "downsample"]
+
+def __getattr__(name: str):
+    mod = _WHERE.get(name)
+    if mod is None:
+        raise AttributeError(f"module 'testbed' has no attribute {name!r}")
+    value = getattr(import_module(f".{mod}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

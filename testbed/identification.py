@@ -10,14 +10,16 @@ noisy spring-torque sensor.  Ground truth (never shown to the learner) is the me
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.signal import savgol_filter
 
-from .loop import Trajectory
+if TYPE_CHECKING:  # annotations only: testbed.logs uses this module without MuJoCo
+    from .loop import Trajectory
 
-__all__ = ["ExplorationReference", "LabelThresholds", "IdentificationSamples", "downsample"]
+__all__ = ["ExplorationReference", "LabelThresholds", "IdentificationSamples", "downsample", "samples_from_signals"]
 
 
 @dataclass(frozen=True)
@@ -75,17 +77,16 @@ class IdentificationSamples:
     theta_dot: np.ndarray
     theta_ddot: np.ndarray
     tau: np.ndarray
-    tau_ext: np.ndarray  # signed mean over each sample window, N m
-    label: np.ndarray
-    tau_ext_abs: np.ndarray  # mean |tau_ext| over each window (what labels follow), N m
+    tau_ext: np.ndarray | None  # signed mean over each sample window, N m (None: no force sensor)
+    label: np.ndarray | None
+    tau_ext_abs: np.ndarray | None  # mean |tau_ext| over each window (what labels follow), N m
     meta: dict = field(default_factory=dict)
     mode: np.ndarray | None = None  # payload mode, -1 where the filter spans a change; None: no payloads
 
     def arrays(self) -> dict[str, np.ndarray]:
-        out = {k: getattr(self, k) for k in ("t", "theta", "theta_dot", "theta_ddot", "tau", "tau_ext", "label")}
-        if self.mode is not None:
-            out["mode"] = self.mode
-        return out
+        """The contract's arrays (``tau_ext`` and ``label`` only when there is a force sensor)."""
+        names = ("t", "theta", "theta_dot", "theta_ddot", "tau", "tau_ext", "label", "mode")
+        return {k: getattr(self, k) for k in names if getattr(self, k) is not None}
 
 
 def downsample(traj: Trajectory, *, rate_hz: float = 20.0, filter_window: float = 0.101,
@@ -102,28 +103,47 @@ def downsample(traj: Trajectory, *, rate_hz: float = 20.0, filter_window: float 
     payload mode, -1 where the filter's window spans a change (the sample mixes two
     modes' dynamics).
     """
-    dt = traj.dt
+    samples = samples_from_signals(traj.t, traj.theta_meas, traj.tau_meas, traj.tau_ext, traj.dt, rate_hz=rate_hz,
+                                   filter_window=filter_window, thresholds=thresholds)
+    if not (payloads or _switches(traj.mode)):
+        return samples
+    per = int(round(1.0 / (rate_hz * traj.dt)))
+    idx = np.arange(len(samples.t)) * per + per // 2
+    w = int(round(filter_window / traj.dt)) | 1
+    return replace(samples, mode=_sample_modes(traj.mode, idx, w // 2))
+
+
+def samples_from_signals(t: np.ndarray, theta_meas: np.ndarray, tau_meas: np.ndarray, tau_ext: np.ndarray | None,
+                         dt: float, *, rate_hz: float = 20.0, filter_window: float = 0.101,
+                         thresholds: LabelThresholds = LabelThresholds()) -> IdentificationSamples:
+    """:func:`downsample` on plain arrays sampled every ``dt`` s (the rig's log, or a
+    real rig's log resampled onto such a grid: ``testbed.logs``).  Without ``tau_ext``
+    (no force sensor) the samples have no ``tau_ext`` and no ``label``."""
     per = int(round(1.0 / (rate_hz * dt)))
     if per < 1 or abs(per * dt * rate_hz - 1.0) > 1e-9:
         raise ValueError(f"rate {rate_hz} Hz is not an integer division of the {1 / dt:.0f} Hz control rate")
-    n_win = len(traj) // per
+    n_win = len(t) // per
     if n_win < 2:
-        raise ValueError(f"trajectory of {len(traj) * dt:.2f} s gives fewer than 2 samples at {rate_hz} Hz")
+        raise ValueError(f"trajectory of {len(t) * dt:.2f} s gives fewer than 2 samples at {rate_hz} Hz")
     w = int(round(filter_window / dt)) | 1
-    th = savgol_filter(traj.theta_meas, w, 3, deriv=0)
-    thd = savgol_filter(traj.theta_meas, w, 3, deriv=1, delta=dt)
-    thdd = savgol_filter(traj.theta_meas, w, 3, deriv=2, delta=dt)
-    tau = savgol_filter(traj.tau_meas, w, 3, deriv=0)
+    th = savgol_filter(theta_meas, w, 3, deriv=0)
+    thd = savgol_filter(theta_meas, w, 3, deriv=1, delta=dt)
+    thdd = savgol_filter(theta_meas, w, 3, deriv=2, delta=dt)
+    tau = savgol_filter(tau_meas, w, 3, deriv=0)
     idx = np.arange(n_win) * per + per // 2
-    windows = traj.tau_ext[: n_win * per].reshape(n_win, per)
-    ext_abs = np.abs(windows).mean(axis=1)
     meta = dict(rate_hz=rate_hz, filter="savgol cubic", filter_window_s=w * dt,
                 label_thresholds_Nm=dict(unperturbed=thresholds.unperturbed, perturbed=thresholds.perturbed),
                 tau_ext="signed mean of tau_ext over each sample window (N m); labels follow the mean |tau_ext|")
-    mode = _sample_modes(traj.mode, idx, w // 2) if payloads or _switches(traj.mode) else None
-    return IdentificationSamples(t=traj.t[idx].copy(), theta=th[idx], theta_dot=thd[idx], theta_ddot=thdd[idx],
-                                 tau=tau[idx], tau_ext=windows.mean(axis=1), label=thresholds.label(ext_abs),
-                                 tau_ext_abs=ext_abs, meta=meta, mode=mode)
+    ext = dict(tau_ext=None, label=None, tau_ext_abs=None)
+    if tau_ext is not None:
+        windows = np.asarray(tau_ext)[: n_win * per].reshape(n_win, per)
+        ext_abs = np.abs(windows).mean(axis=1)
+        ext = dict(tau_ext=windows.mean(axis=1), label=thresholds.label(ext_abs), tau_ext_abs=ext_abs)
+    else:
+        meta.pop("label_thresholds_Nm")
+        meta["tau_ext"] = "none: the log has no force sensor"
+    return IdentificationSamples(t=np.asarray(t)[idx].copy(), theta=th[idx], theta_dot=thd[idx], theta_ddot=thdd[idx],
+                                 tau=tau[idx], meta=meta, **ext)
 
 
 def _switches(mode: np.ndarray | None) -> bool:

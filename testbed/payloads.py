@@ -19,9 +19,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
+
+if TYPE_CHECKING:
+    import mujoco
 
 __all__ = ["MOUNT_RADIUS", "PayloadError", "PayloadRack", "PayloadSchedule", "check_masses"]
 
@@ -86,6 +89,8 @@ class PayloadRack:
 
     @staticmethod
     def _find_slots(m: mujoco.MjModel):
+        import mujoco  # here, not at the top: check_masses serves argument parsing without MuJoCo
+
         k = 1
         while True:
             body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"payload_{k}")
@@ -122,6 +127,8 @@ class PayloadRack:
         self.masses, self._slot_of = masses, tuple(slot_of)
         # constants that follow the masses (body_subtreemass, the solver's invweight0);
         # mj_setConst leaves data at qpos0: configure before a reset
+        import mujoco
+
         mujoco.mj_setConst(m, self._d)
         self.take_off_all()
         self.mode = 0
@@ -163,6 +170,8 @@ class PayloadRack:
         slot = self._slot_of[self.mode]
         if slot is None:
             return
+        import mujoco
+
         m, d, s = self._m, self._d, self._slots[slot]
         mujoco.mj_kinematics(m, d)
         R = d.xmat[self._load].reshape(3, 3)
