@@ -11,6 +11,7 @@ from .feedforward import (FEEDFORWARD_NAMES, AnalyticGravity, CoulombOvercompens
                           GPFeedforward, NoFeedforward, TabulatedFeedforward, ViscousOvercompensation,
                           evaluate_feedforward, make_feedforward)
 from .impedance import ImpedanceController, PDPositionController
+from .momentum import MomentumObserver
 from .guard import GUARD_NAMES, EnergyTank, TankHistory
 from .passivity import (IntervalVerdict, PassivityVerdict, RingDownVerdict, interval_check, ring_down_check,
                         step_energy, step_power, storage_check)
@@ -24,7 +25,7 @@ __all__ = [
     "FEEDFORWARD_NAMES", "AnalyticGravity", "CoulombOvercompensation", "Feedforward", "FeedforwardTable", "GPFeedforward", "TabulatedFeedforward",
     "NoFeedforward", "ViscousOvercompensation", "evaluate_feedforward",
     "make_feedforward",
-    "ImpedanceController", "PDPositionController",
+    "ImpedanceController", "PDPositionController", "MomentumObserver",
     "GUARD_NAMES", "EnergyTank", "TankHistory",
     "IntervalVerdict", "PassivityVerdict", "RingDownVerdict", "interval_check", "ring_down_check",
     "step_energy", "step_power", "storage_check",

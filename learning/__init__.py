@@ -6,10 +6,10 @@ gradient, R&W convention), ``hyperparameters`` (the kernel's value object), ``gp
 ``model_io`` (model file), ``sem`` (the stochastic-EM engine: chain runner, K-state
 FFBS, iteration record, best-chain rule), ``multimodal`` (its two estimators:
 perturbation separation and K modes; ``kmodes`` re-exports the latter),
-``baselines``, ``metrics``, ``classify`` (one-call front end). The measurements
+``baselines``, ``metrics``, ``roc`` (AUC, caught at a kept rate), ``classify`` (one-call front end). The measurements
 behind the defaults: docs/learning.md.
 """
-from .baselines import ResidualThresholdBaseline, SingleGPBaseline
+from .baselines import ResidualThresholdBaseline, SingleGPBaseline, StudentTGPBaseline
 from .classify import ClassificationResult, classify, sem_hyperparameters
 from .dataset import (MIN_SAMPLES, OPTIONAL_ARRAYS, REQUIRED_ARRAYS, Dataset,
                       DatasetError, load_dataset, save_dataset)
@@ -20,6 +20,7 @@ from .gp import DEFAULT_LENGTHSCALE_BOUNDS, CholeskyError, GaussianProcess
 from .hyperparameters import Hyperparameters
 from .metrics import Confusion, confusion, heldout_rmse
 from .model_io import MODEL_FORMAT, MODEL_FORMAT_VERSION, ModelError, load_model, save_model
+from .roc import auc, caught_at_kept, roc_curve, roc_on_grid
 from .multimodal import (INITIALISATIONS, DisturbanceSEM, MultimodalSEM, leave_window_out,
                          window_exclusions)
 from .sem import (ChainSummary, EmissionModel, SEMIteration, ffbs_k_state, ffbs_two_state,
@@ -37,6 +38,7 @@ __all__ = [
     "INITIALISATIONS", "ffbs_k_state", "ffbs_two_state", "gibbs_two_state",
     "leave_window_out", "window_exclusions",
     "classify", "ClassificationResult", "sem_hyperparameters",
-    "SingleGPBaseline", "ResidualThresholdBaseline",
+    "SingleGPBaseline", "ResidualThresholdBaseline", "StudentTGPBaseline",
+    "auc", "caught_at_kept", "roc_curve", "roc_on_grid",
     "confusion", "Confusion", "heldout_rmse",
 ]

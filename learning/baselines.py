@@ -5,8 +5,16 @@
 * ``ResidualThresholdBaseline``: one GP on all samples; a sample is flagged perturbed
   when its leave-window-out residual exceeds ``c`` robust standard deviations
   (1.4826 x MAD of the residuals); the returned GP is refitted on the kept samples.
+* ``StudentTGPBaseline``: a robust GP, Student-t noise written as a scale mixture of
+  Gaussians, y_i = f(x_i) + e_i, e_i ~ N(0, s^2 / w_i), w_i ~ Gamma(nu/2, nu/2);
+  EM on the per-sample precisions w_i with the kernel held at a Gaussian fit's
+  hyperparameters (Tipping and Lawrence 2005, "Variational inference for Student-t
+  models", Neurocomputing 69; one of the approximations Jylanki, Vanhatalo and
+  Vehtari 2011, "Robust Gaussian process regression with a Student-t likelihood",
+  JMLR 12, compare; Rasmussen and Williams 2006, sec. 9.3, for the model).
 
-A heavy-tailed (Student-t) likelihood baseline is not implemented.
+Every baseline has ``labels_`` (0/1) and ``score_`` (one real number per sample,
+larger = more likely perturbed) so that ROC curves can be drawn (learning/roc.py).
 """
 from __future__ import annotations
 
@@ -14,14 +22,18 @@ from typing import Sequence
 
 import numpy as np
 
+from scipy.linalg import cho_factor, cho_solve
+
 from .gp import GaussianProcess
+from .kernels import se_ard
 from .multimodal import leave_window_out, robust_scale
 
-__all__ = ["SingleGPBaseline", "ResidualThresholdBaseline"]
+__all__ = ["SingleGPBaseline", "ResidualThresholdBaseline", "StudentTGPBaseline"]
 
 
 class SingleGPBaseline:
-    """One GP on all samples; ``labels_`` all 0 (nothing separated)."""
+    """One GP on all samples; ``labels_`` all 0 (nothing separated); ``score_`` the
+    in-sample |residual| (N m), what one GP alone has to offer as a detector."""
 
     def __init__(self, *, feature_names: Sequence[str] | None = None,
                  gp_options: dict | None = None) -> None:
@@ -36,6 +48,7 @@ class SingleGPBaseline:
         n = np.asarray(y).shape[0]
         self.labels_ = np.zeros(n, dtype=np.int8)
         self.membership_ = np.zeros(n)
+        self.score_ = np.abs(np.asarray(y, dtype=float) - self.gp_.predict(X))
         return self
 
 
@@ -83,4 +96,80 @@ class ResidualThresholdBaseline:
         self.membership_ = labels.astype(float)
         self.residuals_ = r
         self.sigma_ = sigma
+        self.score_ = np.abs(r - np.median(r)) / sigma
         return self
+
+
+class StudentTGPBaseline:
+    """Robust GP regression with a Student-t likelihood, EM on per-sample noise scales.
+
+    The kernel (length scales, sigma_y) comes from a Gaussian GP fitted to all
+    samples; EM then alternates the posterior of f given noise variances s^2 / w_i
+    (R&W eqs. 2.25-2.26 with a diagonal noise) and the expected precisions
+    w_i = (nu + 1) / (nu + E_i / s^2), E_i = (y_i - m_i)^2 + v_i, with the scale
+    s^2 = mean(w_i E_i).  A sample with a small w_i is one the fit does not trust.
+
+    Parameters
+    ----------
+    nu : float
+        Degrees of freedom of the Student-t (default 4: heavy tails, finite variance).
+    c : float
+        A sample is labelled perturbed when E_i / s^2 > c^2 (default 2.5, as the
+        residual threshold's robust sigmas).
+    n_iter : int
+        EM iterations at most; stops when max |dw| < 1e-6.
+
+    Attributes after ``fit``: ``weights_`` w_i (-), ``mean_`` posterior mean at the
+    samples (N m), ``scale_`` s (N m), ``score_`` E_i / s^2 (-), ``labels_``,
+    ``gp_`` the Gaussian GP whose kernel was used, ``n_iter_``.
+    """
+
+    def __init__(self, *, nu: float = 4.0, c: float = 2.5, n_iter: int = 50,
+                 feature_names: Sequence[str] | None = None, gp_options: dict | None = None) -> None:
+        self.nu, self.c, self.n_iter = nu, c, n_iter
+        self.feature_names = feature_names
+        self.gp_options = gp_options
+
+    def fit(self, X, y) -> "StudentTGPBaseline":
+        """Fit to ``X`` (n, d) and ``y`` = tau (n,) (N m). Returns self."""
+        if not (float(self.nu) > 0 and float(self.c) > 0 and int(self.n_iter) >= 1):
+            raise ValueError(f"need nu > 0, c > 0, n_iter >= 1; got {self.nu!r}, {self.c!r}, {self.n_iter!r}")
+        X = np.asarray(X, dtype=float)
+        y = np.asarray(y, dtype=float)
+        opts = dict(self.gp_options or {})
+        opts.setdefault("feature_names", self.feature_names)
+        gp = GaussianProcess(**opts).fit(X, y)
+        Z = gp._scale_x(X)
+        ys = (y - gp.y_mean_) / gp.y_scale_
+        Kf = se_ard(Z, Z, gp.lengthscale_, gp.sigma_y_)
+        nu, n = float(self.nu), len(ys)
+        w, s2 = np.ones(n), float(gp.sigma_n_) ** 2
+        for it in range(int(self.n_iter)):
+            m, v = _posterior_diag(Kf, ys, s2 / w)
+            E = (ys - m) ** 2 + v
+            w_new = (nu + 1.0) / (nu + E / s2)
+            s2 = max(float(np.mean(w_new * E)), 1e-12)
+            done = np.max(np.abs(w_new - w)) < 1e-6
+            w = w_new
+            if done:
+                break
+        m, v = _posterior_diag(Kf, ys, s2 / w)
+        E = (ys - m) ** 2 + v
+        self.gp_, self.weights_, self.n_iter_ = gp, w, it + 1
+        self.mean_ = gp.y_mean_ + gp.y_scale_ * m
+        self.scale_ = float(np.sqrt(s2)) * gp.y_scale_
+        self.score_ = E / s2
+        self.labels_ = (self.score_ > float(self.c) ** 2).astype(np.int8)
+        self.membership_ = self.labels_.astype(float)
+        return self
+
+
+def _posterior_diag(Kf: np.ndarray, y: np.ndarray, noise_var: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Posterior mean and marginal variance of f at the training inputs with a
+    diagonal noise covariance (standardised units): m = Kf (Kf + D)^-1 y,
+    v = diag(Kf - Kf (Kf + D)^-1 Kf)."""
+    A = Kf + np.diag(noise_var)
+    c = cho_factor(A, lower=True, check_finite=False)
+    m = Kf @ cho_solve(c, y, check_finite=False)
+    v = np.diag(Kf) - np.sum(Kf * cho_solve(c, Kf, check_finite=False), axis=0)
+    return m, np.maximum(v, 0.0)

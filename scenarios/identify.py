@@ -11,7 +11,7 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -19,7 +19,7 @@ import numpy as np
 from controllers import PDPositionController
 from learning import Dataset, save_dataset
 from testbed import (ExplorationReference, HandPerturbation, IdentificationSamples, LabelThresholds, Rig,
-                     Trajectory, downsample, run)
+                     RigConfig, SensorModel, Trajectory, downsample, run)
 
 from .adapter import scenario_main
 from .common import Progress, UsageError, check_seed, save_figure, versions, write_json
@@ -40,6 +40,8 @@ PD_KP, PD_KD = 20.0, 0.5  # N m/rad, N m s/rad: "high gain" against 0.8 N m push
 #: Sweep amplitude (rad) of the exploration reference: inside the +-1.5 rad range.
 AMPLITUDE = ExplorationReference.amplitude
 PASSES = 2
+#: N m: the range of the hand's |amplitude| (docs/design.md section 3).
+PUSH_AMPLITUDE = (0.1, 0.8)
 
 
 @dataclass(frozen=True)
@@ -49,6 +51,15 @@ class IdentifyConfig:
     seed : every random draw (hand episodes, sensor noise); duration : s; passes : full
     sweeps of the range; amplitude : rad; perturb : hand pushes on or off; model :
     MJCF file (None: the default model).
+
+    The rig's knobs a robustness sweep turns (``sea sweep``; the defaults are the
+    reference protocol, unchanged): push_amplitude : (low, high) N m, the range of
+    the hand's |amplitude|; release_share : probability (0-1) that a push is a slow
+    ramp with a sudden release; torque_noise : N m, std of the spring-torque
+    sensor's white noise; encoder_bits : counts per revolution 2**bits; rate_hz :
+    Hz, the dataset's sample rate (a whole division of the 1 kHz control rate);
+    friction_scale : factor on the load's dry (Coulomb and Stribeck) and viscous
+    friction.
     """
 
     seed: int = 0
@@ -57,6 +68,12 @@ class IdentifyConfig:
     amplitude: float = AMPLITUDE
     perturb: bool = True
     model: Path | None = None
+    push_amplitude: tuple[float, float] = PUSH_AMPLITUDE
+    release_share: float = 0.0
+    torque_noise: float = SensorModel.tau_noise
+    encoder_bits: int = SensorModel.encoder_bits
+    rate_hz: float = 20.0
+    friction_scale: float = 1.0
 
     def __post_init__(self):
         from learning import MIN_SAMPLES
@@ -75,6 +92,25 @@ class IdentifyConfig:
             raise UsageError(f"--passes must be at least 1, got {self.passes}")
         if not 0 < self.amplitude <= 1.5:
             raise UsageError(f"--amplitude must be in (0, 1.5] rad (the range of motion), got {self.amplitude}")
+        self._check_rig_knobs()
+
+    def _check_rig_knobs(self) -> None:
+        lo, hi = self.push_amplitude
+        if not (0 < lo <= hi <= 5.0):
+            raise UsageError(f"push_amplitude must satisfy 0 < low <= high <= 5 N m, got {self.push_amplitude}")
+        if not 0.0 <= self.release_share <= 1.0:
+            raise UsageError(f"release_share must be in [0, 1], got {self.release_share}")
+        if not (math.isfinite(self.torque_noise) and self.torque_noise >= 0):
+            raise UsageError(f"torque_noise must be >= 0 N m, got {self.torque_noise}")
+        if isinstance(self.encoder_bits, bool) or not isinstance(self.encoder_bits, int) \
+                or not 8 <= self.encoder_bits <= 32:
+            raise UsageError(f"encoder_bits must be an integer in [8, 32], got {self.encoder_bits!r}")
+        per = 1000.0 / self.rate_hz if self.rate_hz > 0 else 0.0
+        if not (self.rate_hz > 0 and abs(per - round(per)) < 1e-9 and round(per) >= 1):
+            raise UsageError(f"rate_hz must divide the 1000 Hz control rate (e.g. 10, 20, 25, 40, 50), "
+                             f"got {self.rate_hz}")
+        if not (math.isfinite(self.friction_scale) and self.friction_scale > 0):
+            raise UsageError(f"friction_scale must be positive, got {self.friction_scale}")
 
 
 @dataclass(frozen=True)
@@ -92,20 +128,37 @@ class IdentifyResult:
     torque_loop: dict
 
 
+def _rig(config: IdentifyConfig) -> Rig:
+    """The rig with the config's sensors and friction (the reference rig by default)."""
+    rig = Rig(config.model)
+    sensors = SensorModel(encoder_bits=config.encoder_bits, tau_noise=config.torque_noise)
+    if config.friction_scale == 1.0 and sensors == rig.config.sensors:
+        return rig
+    f = rig.config.friction
+    friction = replace(f, c0=f.c0 * config.friction_scale, c1=f.c1 * config.friction_scale)
+    rig = Rig(config.model, RigConfig(friction=friction, sensors=sensors, torque_loop=rig.config.torque_loop))
+    rig.model.dof_damping[rig.ids.load_dof] *= config.friction_scale  # viscous part, a model value
+    return rig
+
+
 def run_identify(config: IdentifyConfig, progress=None) -> IdentifyResult:
     """Run the identification protocol (no files written)."""
-    rig = Rig(config.model)
+    rig = _rig(config)
     ref = ExplorationReference(amplitude=config.amplitude, period=config.duration / config.passes)
     pd = PDPositionController(PD_KP, PD_KD, ref, ref.velocity, tau_max=rig.tau_max)
     rng = np.random.default_rng(config.seed)
-    hand = HandPerturbation.random(config.duration, rng) if config.perturb else None
+    hand = HandPerturbation.random(config.duration, rng, amplitude=tuple(config.push_amplitude),
+                                   release_share=config.release_share) if config.perturb else None
     traj = run(rig, pd, config.duration, seed=int(rng.integers(2**31)), hand=hand, progress=progress)
-    samples = downsample(traj, thresholds=LabelThresholds())
+    samples = downsample(traj, rate_hz=config.rate_hz, thresholds=LabelThresholds())
     plant = dict(mgr_Nm=rig.mgr, k_spring_Nm_per_rad=rig.k_spring, load_inertia_kgm2=rig.load_inertia,
                  contact_radius_m=rig.contact_radius)
     meta = dict(samples.meta, source="sea-testbed identify", seed=config.seed, duration_s=config.duration,
                 passes=config.passes, amplitude_rad=config.amplitude, perturbed=config.perturb,
-                model=str(config.model) if config.model else "models/scene.xml", plant=plant)
+                model=str(config.model) if config.model else "models/scene.xml", plant=plant,
+                rig=dict(push_amplitude_Nm=list(config.push_amplitude), release_share=config.release_share,
+                         torque_noise_Nm=config.torque_noise, encoder_bits=config.encoder_bits,
+                         friction_scale=config.friction_scale))
     return IdentifyResult(config, traj, samples, hand, Dataset(meta=meta, **samples.arrays()), plant,
                           dict(Kp=rig.config.torque_loop.Kp, Kd=rig.config.torque_loop.Kd))
 
@@ -193,7 +246,7 @@ def present(result: IdentifyResult, out: Path, progress: Progress | None = None)
         duration_s=cfg.duration, label_counts=labels, label_thresholds_Nm=samples.meta["label_thresholds_Nm"],
         perturbation=dict(episodes=len(hand.episodes) if hand else 0,
                           share_of_time=hand.share_of(cfg.duration) if hand else 0.0,
-                          amplitude_range_Nm=[0.1, 0.8], duration_range_s=[0.3, 1.5]),
+                          amplitude_range_Nm=list(cfg.push_amplitude), duration_range_s=[0.3, 1.5]),
         coverage=coverage,
         parameters=dict(pd_kp=PD_KP, pd_kd=PD_KD, passes=cfg.passes, amplitude_rad=cfg.amplitude,
                         **result.plant, torque_loop=result.torque_loop),

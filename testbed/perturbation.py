@@ -10,16 +10,30 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["HandEpisode", "HandPerturbation", "MalletThrow", "random_strikes", "ProbeDrive", "Wall"]
+__all__ = ["HAND_SHAPES", "HandEpisode", "HandPerturbation", "MalletThrow", "random_strikes", "ProbeDrive", "Wall"]
 
 
 @dataclass(frozen=True)
 class HandEpisode:
-    """One push: onset (s), duration (s), amplitude (N m about the axis, signed)."""
+    """One push: onset (s), duration (s), amplitude (N m about the axis, signed).
+
+    ``shape`` "smooth" (default): raised-cosine rise and fall; "ramp-release": a slow
+    linear ramp over the whole episode, then a sudden release within one 1 ms step
+    (the hard regime of issue 9: a person leaning in and letting go).
+    """
 
     onset: float
     duration: float
     amplitude: float
+    shape: str = "smooth"
+
+    def __post_init__(self):
+        if self.shape not in HAND_SHAPES:
+            raise ValueError(f"hand episode shape must be one of {HAND_SHAPES}, got {self.shape!r}")
+
+
+#: Episode shapes of :class:`HandEpisode`.
+HAND_SHAPES = ("smooth", "ramp-release")
 
 
 @dataclass(frozen=True)
@@ -38,13 +52,19 @@ class HandPerturbation:
                fraction: tuple[float, float] = (0.25, 0.35),
                episode_duration: tuple[float, float] = (0.3, 1.5),
                amplitude: tuple[float, float] = (0.1, 0.8),
-               quiet_start: float = 1.0, ramp: float = 0.15) -> "HandPerturbation":
+               quiet_start: float = 1.0, ramp: float = 0.15,
+               release_share: float = 0.0) -> "HandPerturbation":
         """Random episodes over ``duration`` s covering a share of time in ``fraction``.
 
         docs/design.md section 3: random onset, duration 0.3-1.5 s, 0.1-0.8 N m, about
         25-35 % of the time.  Draws until the share falls in ``fraction`` (at most
-        200 tries) so short runs keep the protocol's proportion.
+        200 tries) so short runs keep the protocol's proportion.  ``release_share``
+        (0-1): the probability that an episode is a slow ramp with a sudden release
+        ("ramp-release"); at 0 no extra random number is drawn, so the protocol's
+        schedules are unchanged for a given generator.
         """
+        if not 0.0 <= release_share <= 1.0:
+            raise ValueError(f"release_share must be in [0, 1], got {release_share}")
         if not duration > 0:
             raise ValueError(f"duration must be positive, got {duration} s")
         lo, hi = episode_duration
@@ -59,7 +79,8 @@ class HandPerturbation:
                 if t + d > duration - 0.5:
                     break
                 a = rng.uniform(*amplitude) * rng.choice((-1.0, 1.0))
-                eps.append(HandEpisode(float(t), float(d), float(a)))
+                shape = "ramp-release" if release_share > 0 and rng.uniform() < release_share else "smooth"
+                eps.append(HandEpisode(float(t), float(d), float(a), shape))
                 t += d + rng.uniform(0.3 * mean_gap, 1.7 * mean_gap)
             share = sum(e.duration for e in eps) / duration
             cand = cls(tuple(eps), ramp)
@@ -74,9 +95,12 @@ class HandPerturbation:
         t = np.asarray(t, dtype=float)
         out = np.zeros_like(t)
         for e in self.episodes:
-            r = min(self.ramp, e.duration / 3.0)
             s = t - e.onset
             inside = (s >= 0) & (s <= e.duration)
+            if e.shape == "ramp-release":  # linear lean-in, let go at once
+                out += np.where(inside & (s < e.duration), e.amplitude * s / e.duration, 0.0)
+                continue
+            r = min(self.ramp, e.duration / 3.0)
             w = np.ones_like(t)
             rise, fall = s < r, s > e.duration - r
             w[rise] = 0.5 - 0.5 * np.cos(np.pi * s[rise] / r)
