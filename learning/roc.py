@@ -8,8 +8,10 @@ count, as in :func:`learning.metrics.confusion`).
   U / (n_pos n_neg) with average ranks for ties (Hanley and McNeil 1982): the
   probability that a random perturbed sample scores above a random unperturbed one
   (ties count one half).  scipy only, no scikit-learn.
-* :func:`caught_at_kept`: the threshold that keeps at least ``kept`` of the
-  unperturbed samples (score <= threshold) and the share of perturbed samples above it.
+* :func:`caught_at_kept`: the ROC curve's true-positive rate at false-positive rate
+  1 - ``kept``, interpolated linearly between the curve's points (the randomised
+  threshold of Fawcett 2006, sec. 6, so that a score with ties, such as a posterior
+  probability that is often exactly 0 or 1, still has a value).
 * :func:`roc_curve`, :func:`roc_on_grid`: the curve itself, and its true-positive
   rate on a fixed false-positive grid (vertical averaging across datasets).
 """
@@ -46,18 +48,17 @@ def auc(score, label) -> float:
     return float(u / (len(pos) * len(neg)))
 
 
-def caught_at_kept(score, label, kept: float = 0.95) -> tuple[float, float]:
-    """(caught, threshold): the share of perturbed samples with score above the
-    smallest threshold at which at least ``kept`` of the unperturbed ones have
-    score <= threshold.  NaN caught when either class is empty."""
+def caught_at_kept(score, label, kept: float = 0.95) -> float:
+    """Share of perturbed samples caught when ``kept`` of the unperturbed ones are
+    kept: the ROC's true-positive rate at 1 - ``kept``, linearly interpolated (-).
+    NaN when either class is empty."""
     if not 0.0 < kept <= 1.0:
         raise ValueError(f"kept must be in (0, 1], got {kept}")
     pos, neg = _split(score, label)
     if len(pos) == 0 or len(neg) == 0:
-        return float("nan"), float("nan")
-    k = max(1, math.ceil(kept * len(neg) - 1e-9))
-    thr = float(np.sort(neg)[k - 1])
-    return float(np.mean(pos > thr)), thr
+        return float("nan")
+    fpr, tpr = _upper(*roc_curve(score, label))
+    return float(np.interp(1.0 - kept, fpr, tpr))
 
 
 def roc_curve(score, label) -> tuple[np.ndarray, np.ndarray]:
@@ -73,7 +74,13 @@ def roc_curve(score, label) -> tuple[np.ndarray, np.ndarray]:
 
 
 def roc_on_grid(score, label, grid=FPR_GRID) -> np.ndarray:
-    """The best true-positive rate at a false-positive rate <= each grid value."""
-    fpr, tpr = roc_curve(score, label)
-    idx = np.searchsorted(fpr, np.asarray(grid, dtype=float), side="right") - 1
-    return np.maximum.accumulate(tpr)[np.clip(idx, 0, None)]
+    """The ROC's true-positive rate at each false-positive rate of ``grid``, linearly
+    interpolated between the curve's points (as :func:`caught_at_kept`)."""
+    fpr, tpr = _upper(*roc_curve(score, label))
+    return np.interp(np.asarray(grid, dtype=float), fpr, tpr)
+
+
+def _upper(fpr: np.ndarray, tpr: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """One point per distinct fpr, the highest tpr there (np.interp needs increasing x)."""
+    last = np.r_[np.diff(fpr) > 0, True]
+    return fpr[last], tpr[last]

@@ -1,4 +1,4 @@
-"""The ``sea`` command: ``sea run SCENARIO``, ``sea reproduce``, ``sea view``.
+"""The ``sea`` command: ``sea run SCENARIO``, ``sea reproduce``, ``sea view``, ``sea sweep``.
 
 Bad input ends with a one-line message on stderr and exit status 2, never a
 traceback; an unexpected failure exits 1 with its message.
@@ -68,6 +68,8 @@ def _parser() -> argparse.ArgumentParser:
                    help="serve the web viewer on 127.0.0.1 (this machine only) instead of opening a window; "
                         "the default when there is no display")
     sub.add_parser("list", help="list the scenarios")
+    sub.add_parser("sweep", help="robustness sweeps of identify + detection on a process pool or Ray "
+                                 "('sea sweep --help')", add_help=False)
     ex = sub.add_parser("export", help="write a learned feedforward as JSON and a C header for a real-time controller")
     from .export import add_arguments as add_export_arguments
 
@@ -129,6 +131,9 @@ def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv[:1] == ["run"]:  # a scenario parses its own options
         return _run(argv[1:])
+    if argv[:1] == ["sweep"]:  # so does a sweep (scenarios/sweep.py)
+        from .sweep import main as sweep_main
+        return sweep_main(argv[1:])
     p = _parser()
     args = p.parse_args(argv)
     handlers = {"reproduce": _reproduce, "view": _view_command, "export": _export, "list": _list}

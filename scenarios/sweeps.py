@@ -1,0 +1,545 @@
+"""Sweep numerics: the spec, its tasks, one task's run, the journal, the engines, the aggregates.
+
+A sweep is a grid (or a seeded random sample) over named parameters of the
+identification run and the detection methods, times seeds, times methods.  Each task
+is one ``run_identify`` and one detection method (scenarios/detection.py) with its
+seed; it is a pure function of its parameters, run with one BLAS thread, so the
+same task gives the same numbers bit for bit in any process and on any engine.
+Presentation (files, figures, progress) is scenarios/sweep.py.
+
+Tasks are keyed by a SHA-256 of their full parameters, seed, method and the code
+version (the package version and a hash of the numerics' source files, no git), so
+a rerun skips what a journal already holds.  A task that raises becomes an error
+row; it does not stop the sweep.
+"""
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import math
+import os
+import re
+import time
+import tomllib
+from dataclasses import dataclass
+from importlib import metadata
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from .common import UsageError
+from .detection import METHODS
+
+__all__ = ["SpecError", "PARAMETERS", "SweepSpec", "load_spec", "parse_spec", "expand", "Task", "run_task",
+           "code_version", "read_journal", "append_journal", "run_serial", "run_local", "run_ray",
+           "aggregate", "ROW_FIELDS", "ENGINES"]
+
+ENGINES = ("local", "ray")
+
+
+class SpecError(UsageError):
+    """A malformed sweep spec: one line naming the key (exit status 2, nothing written)."""
+
+
+def _num(lo=None, hi=None, *, lo_open=False, hi_open=False, integer=False):
+    def check(key, v):
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or (integer and not isinstance(v, int)):
+            raise SpecError(f"{key}: expected {'an integer' if integer else 'a number'}, got {v!r}")
+        if not math.isfinite(v) or (lo is not None and (v <= lo if lo_open else v < lo)) \
+                or (hi is not None and (v >= hi if hi_open else v > hi)):
+            lb = "(" if lo_open else "["
+            rb = ")" if hi_open else "]"
+            raise SpecError(f"{key}: {v!r} is outside {lb}{lo if lo is not None else '-inf'}, "
+                            f"{hi if hi is not None else 'inf'}{rb}")
+        return int(v) if integer else float(v)
+    return check
+
+
+def _push(key, v):
+    pair = v if isinstance(v, list) else [v, v]
+    if len(pair) != 2:
+        raise SpecError(f"{key}: expected a number or [low, high] in N m, got {v!r}")
+    lo, hi = (_num(0.0, 5.0, lo_open=True)(key, x) for x in pair)
+    if lo > hi:
+        raise SpecError(f"{key}: low {lo} is above high {hi}")
+    return [lo, hi]
+
+
+def _rate(key, v):
+    v = _num(0.0, 1000.0, lo_open=True)(key, v)
+    if abs(1000.0 / v - round(1000.0 / v)) > 1e-9:
+        raise SpecError(f"{key}: {v} Hz does not divide the 1000 Hz control rate (use 10, 20, 25, 40, 50, ...)")
+    return v
+
+
+def _choice(*options):
+    def check(key, v):
+        if v not in options:
+            raise SpecError(f"{key}: expected one of {', '.join(options)}, got {v!r}")
+        return v
+    return check
+
+
+def _path(key, v):
+    if not isinstance(v, str) or not v:
+        raise SpecError(f"{key}: expected a file path, got {v!r}")
+    if not Path(v).is_file():
+        raise SpecError(f"{key}: no such file {v!r}")
+    return v
+
+
+#: name -> (checker, default, meaning with unit).  The sweepable parameters.
+PARAMETERS: dict[str, tuple[Callable, object, str]] = {
+    "push_amplitude": (_push, [0.1, 0.8], "hand push |amplitude|, N m: a number (every push) or [low, high]"),
+    "release_share": (_num(0.0, 1.0), 0.0, "share of pushes that are slow ramps released at once, 0-1"),
+    "torque_noise": (_num(0.0, 1.0), 0.005, "spring-torque sensor noise std, N m"),
+    "encoder_bits": (_num(8, 32, integer=True), 18, "encoder resolution, bits per revolution"),
+    "sample_rate": (_rate, 20.0, "dataset sample rate, Hz (divides 1000)"),
+    "friction_scale": (_num(0.0, 20.0, lo_open=True), 1.0, "factor on the load's dry and viscous friction"),
+    "duration": (_num(8.25, 100.0), 16.5, "identification run, s"),
+    "passes": (_num(1, 20, integer=True), 2, "full sweeps of the range of motion"),
+    "model": (_path, "", "MJCF scene file ('' = the default model)"),
+    "features": (_choice("nominal", "augmented"), "augmented", "classifier state (augmented adds sgn(theta_dot))"),
+    "window_s": (_num(0.0, 2.0, lo_open=True), 0.25, "leave-window-out half width, s"),
+    "pi": (_num(0.5, 1.0, lo_open=True, hi_open=True), 0.95, "label prior stay probability per 20 Hz sample"),
+    "n_iter": (_num(2, 500, integer=True), 24, "SEM iterations per chain"),
+    "burn_in": (_num(1, 499, integer=True), 12, "SEM iterations discarded"),
+    "threshold_c": (_num(0.0, 20.0, lo_open=True), 2.5, "robust sigmas of the SEM's threshold initialisation"),
+    "sigma_n_floor": (_num(0.0, 1.0, lo_open=True), 0.02, "lower bound of the nominal GP's sigma_n, x std(tau)"),
+    "sampler_seed": (_num(0, 2**31, integer=True), 0, "seed of the SEM's sampler"),
+    "momentum_gain": (_num(0.0, 999.0, lo_open=True), 50.0, "momentum observer bandwidth K_O, 1/s"),
+    "momentum_threshold": (_num(0.0, 10.0, lo_open=True), 0.0,
+                           "momentum observer threshold, N m (0 = median + 2.5 robust sigmas)"),
+}
+_SPEC_KEYS = {"seeds", "methods", "grid", "fixed", "random", "description"}
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """grid: ((name, values), ...) in spec order; fixed: {name: value}; random: None or
+    (samples, seed, ((name, (low, high) | [choices]), ...)); seeds, methods: tuples."""
+
+    grid: tuple
+    fixed: dict
+    seeds: tuple[int, ...]
+    methods: tuple[str, ...]
+    random: tuple | None = None
+    description: str = ""
+
+
+def _duplicate_key(text: str) -> str | None:
+    """The first key defined twice in one TOML table (tomllib's message does not name it)."""
+    table, seen = "", set()
+    for line in text.splitlines():
+        head = re.match(r"\s*\[+\s*([^\]]+?)\s*\]+", line)
+        if head:
+            table = head.group(1)
+            if ("[table]", table) in seen:
+                return table
+            seen.add(("[table]", table))
+            continue
+        m = re.match(r"\s*([A-Za-z0-9_.\"'-]+)\s*=", line)
+        if m:
+            k = (table, m.group(1).strip("\"'"))
+            if k in seen:
+                return f"{table}.{k[1]}" if table else k[1]
+            seen.add(k)
+    return None
+
+
+def load_spec(path: Path) -> dict:
+    """The raw spec dict of a TOML file; SpecError names a duplicated key or the syntax error."""
+    try:
+        text = Path(path).read_text()
+    except OSError as exc:
+        raise SpecError(f"cannot read sweep spec {str(path)!r}: {exc.strerror or exc}") from None
+    dup = _duplicate_key(text)
+    if dup:
+        raise SpecError(f"{path}: duplicated key '{dup}'")
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise SpecError(f"{path}: not valid TOML: {exc}") from None
+
+
+def _values(section: str, key: str, values) -> list:
+    if key not in PARAMETERS:
+        raise SpecError(f"{section}.{key}: unknown parameter; known: {', '.join(PARAMETERS)}")
+    if not isinstance(values, list):
+        raise SpecError(f"{section}.{key}: expected a list of values, got {values!r}")
+    if not values:
+        raise SpecError(f"{section}.{key}: empty list, a sweep needs at least one value")
+    check = PARAMETERS[key][0]
+    out = [check(f"{section}.{key}", v) for v in values]
+    if len({json.dumps(v) for v in out}) != len(out):
+        raise SpecError(f"{section}.{key}: the same value twice in {values!r}")
+    return out
+
+
+def _seeds(v) -> tuple[int, ...]:
+    if isinstance(v, dict):
+        first, count = v.get("first"), v.get("count")
+        if set(v) != {"first", "count"}:
+            raise SpecError(f"seeds: expected {{first = N, count = M}}, got keys {sorted(v)}")
+        first = _num(0, 2**31, integer=True)("seeds.first", first)
+        count = _num(1, 10**6, integer=True)("seeds.count", count)
+        return tuple(range(first, first + count))
+    if not isinstance(v, list) or not v:
+        raise SpecError("seeds: expected a non-empty list of seeds or {first = N, count = M}")
+    out = tuple(_num(0, 2**31, integer=True)("seeds", s) for s in v)
+    if len(set(out)) != len(out):
+        raise SpecError("seeds: a seed appears twice")
+    return out
+
+
+def _methods(v) -> tuple[str, ...]:
+    if not isinstance(v, list) or not v:
+        raise SpecError(f"methods: expected a non-empty list from {', '.join(METHODS)}")
+    for m in v:
+        if m not in METHODS:
+            raise SpecError(f"methods: unknown method {m!r}; known: {', '.join(METHODS)}")
+    if len(set(v)) != len(v):
+        raise SpecError("methods: a method appears twice")
+    return tuple(v)
+
+
+def _random(raw) -> tuple:
+    if not isinstance(raw, dict):
+        raise SpecError("random: expected a table with samples, seed and parameter ranges")
+    samples = _num(1, 10**6, integer=True)("random.samples", raw.get("samples"))
+    seed = _num(0, 2**31, integer=True)("random.seed", raw.get("seed", 0))
+    ranges = []
+    for key, v in raw.items():
+        if key in ("samples", "seed"):
+            continue
+        if key not in PARAMETERS:
+            raise SpecError(f"random.{key}: unknown parameter; known: {', '.join(PARAMETERS)}")
+        if isinstance(v, dict) and set(v) == {"choices"}:
+            ranges.append((key, _values(f"random.{key}", key, v["choices"])))
+        elif isinstance(v, list) and len(v) == 2 and key != "push_amplitude":
+            lo, hi = (PARAMETERS[key][0](f"random.{key}", x) for x in v)
+            if not lo < hi:
+                raise SpecError(f"random.{key}: empty range [{lo}, {hi}]")
+            ranges.append((key, (lo, hi)))
+        else:
+            raise SpecError(f"random.{key}: expected [low, high] or {{choices = [...]}}, got {v!r}")
+    if not ranges:
+        raise SpecError("random: no parameter ranges given")
+    return samples, seed, tuple(ranges)
+
+
+def parse_spec(raw: dict) -> SweepSpec:
+    """Validate a raw spec dict (from TOML and/or CLI flags). SpecError names the bad key."""
+    for key in raw:
+        if key not in _SPEC_KEYS:
+            raise SpecError(f"{key}: unknown spec key; known: {', '.join(sorted(_SPEC_KEYS))} "
+                            "(parameters go under [grid], [fixed] or [random])")
+    grid_raw, fixed_raw = raw.get("grid", {}), raw.get("fixed", {})
+    if not isinstance(grid_raw, dict) or not isinstance(fixed_raw, dict):
+        raise SpecError("grid and fixed must be tables of parameter = value(s)")
+    grid = tuple((k, _values("grid", k, v)) for k, v in grid_raw.items())
+    fixed = {}
+    for k, v in fixed_raw.items():
+        if k in grid_raw:
+            raise SpecError(f"fixed.{k}: duplicated key, also in [grid]")
+        fixed[k] = _values("fixed", k, [v])[0]
+    rnd = _random(raw["random"]) if "random" in raw else None
+    if rnd is not None:
+        for k, _ in rnd[2]:
+            if k in grid_raw or k in fixed_raw:
+                raise SpecError(f"random.{k}: duplicated key, also in [grid] or [fixed]")
+    if "seeds" not in raw:
+        raise SpecError("seeds: missing (a list of identification seeds or {first = N, count = M})")
+    spec = SweepSpec(grid=grid, fixed=fixed, seeds=_seeds(raw["seeds"]),
+                     methods=_methods(raw.get("methods", ["sem"])), random=rnd,
+                     description=str(raw.get("description", "")))
+    _check_combinations(spec)
+    return spec
+
+
+def _points(spec: SweepSpec) -> list[dict]:
+    """Parameter points of the spec, defaults filled in, in spec order."""
+    base = {k: v[1] for k, v in PARAMETERS.items()}
+    base.update(spec.fixed)
+    names = [k for k, _ in spec.grid]
+    pts = [dict(base, **dict(zip(names, combo))) for combo in itertools.product(*(v for _, v in spec.grid))]
+    if spec.random is None:
+        return pts
+    samples, seed, ranges = spec.random
+    rng = np.random.default_rng(seed)
+    out = []
+    for p in pts:
+        for _ in range(samples):
+            q = dict(p)
+            for k, r in ranges:
+                if isinstance(r, list):
+                    q[k] = r[int(rng.integers(len(r)))]
+                elif isinstance(r[0], int) and isinstance(r[1], int):
+                    q[k] = int(rng.integers(r[0], r[1] + 1))
+                else:
+                    q[k] = float(rng.uniform(r[0], r[1]))
+            out.append(q)
+    return out
+
+
+def _check_combinations(spec: SweepSpec) -> None:
+    for p in _points(spec)[:10000]:
+        if p["burn_in"] >= p["n_iter"]:
+            raise SpecError(f"burn_in: {p['burn_in']} must be below n_iter {p['n_iter']}")
+
+
+@dataclass(frozen=True)
+class Task:
+    """One identify + one detection method: index in the sweep, params (all of
+    PARAMETERS), seed, method, and key (the SHA-256 resume key)."""
+
+    index: int
+    params: dict
+    seed: int
+    method: str
+    key: str
+
+    def as_dict(self) -> dict:
+        return dict(index=self.index, params=self.params, seed=self.seed, method=self.method, key=self.key)
+
+
+def expand(spec: SweepSpec, version: str | None = None) -> list[Task]:
+    """Every task of the spec: points x seeds x methods, in that order."""
+    version = version or code_version()
+    tasks = []
+    for p in _points(spec):
+        for seed in spec.seeds:
+            for m in spec.methods:
+                blob = json.dumps(dict(params=p, seed=seed, method=m, code=version), sort_keys=True)
+                tasks.append(Task(len(tasks), p, seed, m, hashlib.sha256(blob.encode()).hexdigest()[:20]))
+    return tasks
+
+
+_SOURCES = ("testbed", "learning", "controllers", "models")
+_SCENARIO_SOURCES = ("identify.py", "classify.py", "detection.py", "sweeps.py", "common.py")
+
+
+def code_version() -> str:
+    """Package version + SHA-256 of the numerics' source files (git-free)."""
+    root = Path(__file__).resolve().parent.parent
+    h = hashlib.sha256()
+    files = [f for d in _SOURCES for f in sorted((root / d).glob("*")) if f.suffix in (".py", ".xml")]
+    import testbed
+    models = Path(testbed.__file__).parent / "models"
+    files += sorted(models.glob("*.xml")) if models.is_dir() else []
+    files += [root / "scenarios" / n for n in _SCENARIO_SOURCES]
+    for f in files:
+        h.update(f.name.encode() + b"\0" + f.read_bytes())
+    try:
+        v = metadata.version("sea-testbed")
+    except metadata.PackageNotFoundError:
+        v = "0"
+    return f"{v}+{h.hexdigest()[:16]}"
+
+
+ROW_FIELDS = ("kept", "caught", "auc", "caught_at_95_kept", "unperturbed", "perturbed", "seconds", "status", "error")
+
+
+def _identify_config(params: dict, seed: int):
+    from .identify import IdentifyConfig
+    return IdentifyConfig(seed=seed, duration=params["duration"], passes=params["passes"],
+                          model=Path(params["model"]) if params["model"] else None,
+                          push_amplitude=tuple(params["push_amplitude"]), release_share=params["release_share"],
+                          torque_noise=params["torque_noise"], encoder_bits=params["encoder_bits"],
+                          rate_hz=params["sample_rate"], friction_scale=params["friction_scale"])
+
+
+def _options(params: dict) -> dict:
+    opts = {k: params[k] for k in ("features", "window_s", "pi", "n_iter", "burn_in", "threshold_c",
+                                   "sigma_n_floor", "sampler_seed", "momentum_gain")}
+    if params["momentum_threshold"] > 0:
+        opts["momentum_threshold"] = params["momentum_threshold"]
+    return opts
+
+
+def run_task(task: dict) -> dict:
+    """One task (``Task.as_dict()``) -> its result row (ROW_FIELDS plus key and ``roc``,
+    the true-positive rate on learning.roc.FPR_GRID).  Never raises for a failing
+    task: the row says status "error" and the exception in one line."""
+    from threadpoolctl import threadpool_limits
+
+    from learning import auc, caught_at_kept, confusion, roc_on_grid
+    from .detection import detect
+    from .identify import run_identify
+
+    t0 = time.perf_counter()
+    row = dict(key=task["key"], kept=None, caught=None, auc=None, caught_at_95_kept=None, unperturbed=None,
+               perturbed=None, roc=None, status="ok", error="")
+    try:
+        with threadpool_limits(1):
+            ident = run_identify(_identify_config(task["params"], task["seed"]))
+            det = detect(ident, task["method"], _options(task["params"]))
+            label = ident.dataset.label
+            c = confusion(det.labels, label)
+            row.update(kept=c.unperturbed_kept_rate, caught=c.perturbed_caught_rate, auc=auc(det.score, label),
+                       caught_at_95_kept=caught_at_kept(det.score, label, 0.95),
+                       unperturbed=c.unperturbed_total, perturbed=c.perturbed_total)
+            if c.unperturbed_total and c.perturbed_total:
+                row["roc"] = [float(x) for x in roc_on_grid(det.score, label)]
+    except KeyboardInterrupt:
+        raise
+    except Exception as exc:  # noqa: BLE001 - a failing task is a row, the sweep goes on
+        row.update(status="error", error=f"{type(exc).__name__}: {exc}".replace("\n", " ")[:500])
+    for k in ("kept", "caught", "auc", "caught_at_95_kept"):
+        if row[k] is not None and not math.isfinite(row[k]):
+            row[k] = None
+    row["seconds"] = time.perf_counter() - t0
+    return row
+
+
+def read_journal(path: Path) -> dict[str, dict]:
+    """key -> row of a journal file (JSON lines); a torn last line (an interrupted
+    write) is ignored."""
+    rows = {}
+    if not Path(path).is_file():
+        return rows
+    for line in Path(path).read_text().splitlines():
+        try:
+            row = json.loads(line)
+        except json.JSONDecodeError:
+            continue
+        if isinstance(row, dict) and "key" in row:
+            rows[row["key"]] = row
+    return rows
+
+
+def append_journal(path: Path, row: dict) -> None:
+    """Append one row as one write of one line, flushed to disk (O_APPEND)."""
+    data = (json.dumps(row, sort_keys=True, allow_nan=False) + "\n").encode()
+    fd = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o666)
+    try:
+        os.write(fd, data)
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def _error_row(task: Task, exc: BaseException) -> dict:
+    return dict(key=task.key, kept=None, caught=None, auc=None, caught_at_95_kept=None, unperturbed=None,
+                perturbed=None, roc=None, seconds=0.0, status="error",
+                error=f"{type(exc).__name__}: {exc}".replace("\n", " ")[:500])
+
+
+def run_serial(tasks: list[Task], on_row: Callable[[Task, dict], None]) -> None:
+    """Every task in this process, in order (the benchmark's serial reference)."""
+    for t in tasks:
+        on_row(t, run_task(t.as_dict()))
+
+
+def run_local(tasks: list[Task], jobs: int, on_row: Callable[[Task, dict], None]) -> None:
+    """A process pool of ``jobs`` workers (forkserver where available, else spawn)."""
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    if jobs <= 1:
+        return run_serial(tasks, on_row)
+    method = "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
+    ctx = mp.get_context(method)
+    if method == "forkserver":
+        ctx.set_forkserver_preload(["scenarios.sweeps", "scenarios.detection"])
+    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=_one_thread)
+    try:
+        futures = {pool.submit(run_task, t.as_dict()): t for t in tasks}
+        for f in as_completed(futures):
+            t = futures[f]
+            try:
+                row = f.result()
+            except Exception as exc:  # noqa: BLE001 - a worker that died: the task is an error row
+                row = _error_row(t, exc)
+            on_row(t, row)
+    except BaseException:
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)
+
+
+_THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+def _one_thread() -> None:
+    for v in _THREAD_VARS:
+        os.environ[v] = "1"
+
+
+def ray_module():
+    """Ray, or a UsageError that says how to install it."""
+    try:
+        import ray
+    except ImportError:
+        raise UsageError("--engine ray needs Ray, which is not installed: pip install .[cluster]") from None
+    return ray
+
+
+def run_ray(tasks: list[Task], jobs: int | None, address: str | None, on_row: Callable[[Task, dict], None]) -> None:
+    """Ray's scheduler: ``ray.init(address)`` on a cluster, a local Ray with ``jobs``
+    CPUs without an address (unless Ray is already initialised)."""
+    ray = ray_module()
+    started = not ray.is_initialized()
+    if started:
+        env = {v: "1" for v in _THREAD_VARS}
+        root = str(Path(__file__).resolve().parent.parent)
+        env["PYTHONPATH"] = os.pathsep.join([root] + ([os.environ["PYTHONPATH"]] if os.environ.get(
+            "PYTHONPATH") else []))
+        kw = dict(address=address) if address else dict(num_cpus=jobs)
+        ray.init(**kw, include_dashboard=False, log_to_driver=False, runtime_env={"env_vars": env})
+    remote = ray.remote(num_cpus=1, max_retries=0)(run_task)
+    pending = {remote.remote(t.as_dict()): t for t in tasks}
+    try:
+        while pending:
+            done, _ = ray.wait(list(pending), num_returns=1)
+            for ref in done:
+                t = pending.pop(ref)
+                try:
+                    row = ray.get(ref)
+                except Exception as exc:  # noqa: BLE001 - a lost worker: an error row
+                    row = _error_row(t, exc)
+                on_row(t, row)
+    except BaseException:
+        for ref in pending:
+            ray.cancel(ref, force=True)
+        raise
+    finally:
+        if started:
+            ray.shutdown()
+
+
+def _stats(values: list) -> dict:
+    v = np.array([x for x in values if x is not None], dtype=float)
+    if v.size == 0:
+        return dict(mean=None, p10=None, worst=None, n=0)
+    return dict(mean=float(v.mean()), p10=float(np.percentile(v, 10)), worst=float(v.min()), n=int(v.size))
+
+
+def aggregate(tasks: list[Task], rows: dict[str, dict], swept: list[str]) -> list[dict]:
+    """Per cell (the swept parameters' values x method): mean, 10th percentile and
+    worst of kept, caught, AUC and caught at 95 % kept over the seeds, the three
+    worst seeds by caught, task and error counts."""
+    cells: dict[str, dict] = {}
+    for t in tasks:
+        point = {k: t.params[k] for k in swept}
+        name = json.dumps(dict(point, method=t.method), sort_keys=True)
+        cell = cells.setdefault(name, dict(parameters=point, method=t.method, tasks=0, errors=0, done=0, rows=[]))
+        cell["tasks"] += 1
+        row = rows.get(t.key)
+        if row is None:
+            continue
+        cell["done"] += 1
+        cell["errors"] += row["status"] != "ok"
+        if row["status"] == "ok":
+            cell["rows"].append((t.seed, row))
+    out = []
+    for cell in cells.values():
+        rs = cell.pop("rows")
+        for m in ("kept", "caught", "auc", "caught_at_95_kept"):
+            cell[m] = _stats([r[m] for _, r in rs])
+        worst = sorted((r["caught"] if r["caught"] is not None else 2.0, s) for s, r in rs)[:3]
+        cell["worst_seeds_by_caught"] = [dict(seed=s, caught=c if c <= 1 else None) for c, s in worst]
+        out.append(cell)
+    return out
