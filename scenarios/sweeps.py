@@ -83,9 +83,9 @@ def _choice(*options):
 
 
 def _path(key, v):
-    if not isinstance(v, str) or not v:
-        raise SpecError(f"{key}: expected a file path, got {v!r}")
-    if not Path(v).is_file():
+    if not isinstance(v, str):
+        raise SpecError(f"{key}: expected a file path ('' = the default model), got {v!r}")
+    if v and not Path(v).is_file():
         raise SpecError(f"{key}: no such file {v!r}")
     return v
 
@@ -411,10 +411,14 @@ def read_journal(path: Path) -> dict[str, dict]:
 
 
 def append_journal(path: Path, row: dict) -> None:
-    """Append one row as one write of one line, flushed to disk (O_APPEND)."""
+    """Append one row as one write of one line, flushed to disk (O_APPEND); after a
+    torn last line (an interrupted write) the row starts on a new line."""
     data = (json.dumps(row, sort_keys=True, allow_nan=False) + "\n").encode()
-    fd = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o666)
+    fd = os.open(path, os.O_RDWR | os.O_APPEND | os.O_CREAT, 0o666)
     try:
+        size = os.fstat(fd).st_size
+        if size and os.pread(fd, 1, size - 1) != b"\n":
+            data = b"\n" + data
         os.write(fd, data)
         os.fsync(fd)
     finally:

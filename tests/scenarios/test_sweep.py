@@ -1,0 +1,185 @@
+"""sea sweep: a 4-task sweep on the local pool and on Ray gives the same table; resume
+reruns nothing finished; a raising task is an error row; a malformed spec is one line,
+exit 2, nothing written."""
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from scenarios.sweep import main
+
+#: 4 tasks: 2 seeds x 2 methods, short runs (10 s, 200 samples at 20 Hz), the cheap methods.
+SPEC = """\
+description = "test sweep"
+methods = ["residual-threshold", "student-t"]
+seeds = [500, 501]
+[fixed]
+duration = 10.0
+push_amplitude = [0.2, 0.6]
+"""
+
+
+def _write(tmp_path: Path, text: str, name: str = "spec.toml") -> Path:
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+def _table(out: Path) -> list[dict]:
+    """results.csv without the timing column."""
+    rows = list(csv.DictReader(io.StringIO((out / "results.csv").read_text())))
+    for r in rows:
+        r.pop("seconds")
+    return rows
+
+
+def _sweep(capsys, *argv) -> tuple[int, str, str]:
+    rc = main([str(a) for a in argv])
+    cap = capsys.readouterr()
+    return rc, cap.out, cap.err
+
+
+@pytest.fixture(scope="module")
+def local_run(tmp_path_factory):
+    """The 4-task sweep on a local pool of 2 workers: (out dir, table)."""
+    tmp = tmp_path_factory.mktemp("sweep-local")
+    spec = _write(tmp, SPEC)
+    assert main([str(spec), "--out", str(tmp / "out"), "--jobs", "2"]) == 0
+    return tmp / "out", _table(tmp / "out")
+
+
+def test_local_sweep_writes_one_row_per_task(local_run):
+    out, table = local_run
+    assert [r["index"] for r in table] == ["0", "1", "2", "3"]
+    assert [(r["seed"], r["method"]) for r in table] == [("500", "residual-threshold"), ("500", "student-t"),
+                                                         ("501", "residual-threshold"), ("501", "student-t")]
+    assert all(r["status"] == "ok" and r["error"] == "" for r in table)
+    for r in table:
+        assert 0.5 < float(r["kept"]) <= 1 and 0 <= float(r["caught"]) <= 1 and 0.5 < float(r["auc"]) <= 1
+        assert r["push_amplitude"] == "0.2-0.6" and r["duration"] == "10.0"
+    s = json.loads((out / "summary.json").read_text())
+    assert s["tasks"] == 4 and s["finished"] == 4 and s["errors"] == 0 and len(s["cells"]) == 2
+    cell = next(c for c in s["cells"] if c["method"] == "student-t")
+    caught = [float(r["caught"]) for r in table if r["method"] == "student-t"]
+    assert cell["caught"]["mean"] == pytest.approx(sum(caught) / 2) and cell["caught"]["worst"] == min(caught)
+    assert (out / "roc.png").is_file() and len((out / "journal.jsonl").read_text().splitlines()) == 4
+
+
+def test_serial_run_gives_the_same_table(local_run, tmp_path, capsys):
+    spec = _write(tmp_path, SPEC)
+    rc, _, _ = _sweep(capsys, spec, "--out", tmp_path / "out", "--jobs", "1")
+    assert rc == 0 and _table(tmp_path / "out") == local_run[1]
+
+
+def test_ray_engine_gives_the_same_table(local_run, tmp_path, capsys):
+    pytest.importorskip("ray")
+    spec = _write(tmp_path, SPEC)
+    rc, out, err = _sweep(capsys, spec, "--out", tmp_path / "out", "--engine", "ray", "--jobs", "2")
+    assert rc == 0, err
+    assert _table(tmp_path / "out") == local_run[1]
+
+
+def test_resume_reruns_nothing_finished(local_run, tmp_path, capsys):
+    half = _write(tmp_path, SPEC.replace("seeds = [500, 501]", "seeds = [500]"), "half.toml")
+    rc, out, _ = _sweep(capsys, half, "--out", tmp_path / "out", "--jobs", "1")
+    assert rc == 0 and "2 tasks, 2 run, 0 skipped" in out
+    with open(tmp_path / "out" / "journal.jsonl", "a") as f:
+        f.write('{"key": "torn, an interrupted wri')  # a torn last line is ignored
+    rc, out, _ = _sweep(capsys, _write(tmp_path, SPEC), "--out", tmp_path / "out", "--jobs", "2")
+    assert rc == 0 and "4 tasks, 2 run, 2 skipped, 0 errors" in out
+    assert _table(tmp_path / "out") == local_run[1]
+    rc, out, _ = _sweep(capsys, tmp_path / "spec.toml", "--out", tmp_path / "out")
+    assert rc == 0 and "4 tasks, 0 run, 4 skipped" in out
+
+
+def test_interrupted_sweep_keeps_finished_tasks(local_run, tmp_path):
+    """SIGTERM in the middle: the finished tasks stay in the journal, the rerun does the rest."""
+    spec = _write(tmp_path, SPEC)
+    cmd = [sys.executable, "-m", "scenarios.cli", "sweep", str(spec), "--out", str(tmp_path / "out"), "--jobs", "1"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    journal = tmp_path / "out" / "journal.jsonl"
+    t0 = time.monotonic()
+    while not (journal.is_file() and journal.read_text().count("\n") >= 1) and time.monotonic() - t0 < 120:
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130 and "interrupted" in err
+    finished = journal.read_text().count("\n")
+    assert 1 <= finished < 4
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    assert r.returncode == 0 and f"{4 - finished} run, {finished} skipped" in r.stdout
+    assert _table(tmp_path / "out") == local_run[1]
+
+
+def test_a_raising_task_is_an_error_row(tmp_path, capsys):
+    bad = tmp_path / "broken.xml"
+    bad.write_text("<mujoco><worldbody><body></worldbody></mujoco>")
+    spec = _write(tmp_path, SPEC.replace('seeds = [500, 501]', 'seeds = [500]')
+                  + f'[grid]\nmodel = ["", "{bad}"]\n')
+    rc, out, _ = _sweep(capsys, spec, "--out", tmp_path / "out", "--jobs", "2")
+    assert rc == 0 and "4 tasks, 4 run, 0 skipped, 2 errors" in out
+    table = _table(tmp_path / "out")
+    assert [r["status"] for r in table] == ["ok", "ok", "error", "error"]
+    assert all("Error" in r["error"] and r["kept"] == "" for r in table[2:])
+    # error rows are retried on a rerun, finished ones are not
+    rc, out, _ = _sweep(capsys, spec, "--out", tmp_path / "out", "--jobs", "2")
+    assert "2 run, 2 skipped, 2 errors" in out
+
+
+@pytest.mark.parametrize("text, key", [
+    (SPEC + "[grid]\npushh_amplitude = [0.1]\n", "grid.pushh_amplitude"),
+    (SPEC + "[grid]\ntorque_noise = []\n", "grid.torque_noise"),
+    (SPEC.replace("duration = 10.0", "duration = 10.0\ntorque_noise = -0.01"), "fixed.torque_noise"),
+    (SPEC + "[grid]\ntorque_noise = [0.01]\ntorque_noise = [0.02]\n", "grid.torque_noise"),
+    (SPEC + "[grid]\nduration = [10.0, 12.0]\n", "fixed.duration"),
+    (SPEC.replace('"student-t"', '"magic"'), "methods"),
+    (SPEC.replace("seeds = [500, 501]", "seeds = []"), "seeds"),
+])
+def test_malformed_spec_is_one_line_exit_2_nothing_written(tmp_path, capsys, text, key):
+    spec = _write(tmp_path, text)
+    rc, out, err = _sweep(capsys, spec, "--out", tmp_path / "out")
+    assert rc == 2 and err.count("\n") == 1 and key in err and "Traceback" not in err
+    assert not (tmp_path / "out").exists()
+
+
+def test_flags_duplicating_the_spec_are_refused(tmp_path, capsys):
+    spec = _write(tmp_path, SPEC)
+    rc, _, err = _sweep(capsys, spec, "--grid", "duration=8.5,9", "--out", tmp_path / "out")
+    assert rc == 2 and "duration" in err and not (tmp_path / "out").exists()
+
+
+def test_ray_missing_says_how_to_install(tmp_path, capsys, monkeypatch):
+    monkeypatch.setitem(sys.modules, "ray", None)  # import ray -> ImportError
+    rc, _, err = _sweep(capsys, _write(tmp_path, SPEC), "--engine", "ray", "--out", tmp_path / "out")
+    assert rc == 2 and "pip install .[cluster]" in err and err.count("\n") == 1
+    assert not (tmp_path / "out").exists()
+
+
+def test_help_documents_the_spec_and_every_parameter(capsys):
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    text = capsys.readouterr().out
+    for word in ("push_amplitude", "torque_noise", "encoder_bits", "sample_rate", "friction_scale", "duration",
+                 "features", "--engine", "--address", "[grid]", "[random]", "seeds = {first"):
+        assert word in text
+
+
+def test_random_sample_is_seeded(tmp_path):
+    from scenarios.sweeps import expand, parse_spec
+    raw = dict(seeds=[1], methods=["sem"], random=dict(samples=5, seed=3, friction_scale=[1.0, 3.0],
+                                                          encoder_bits=[12, 18]))
+    a, b = expand(parse_spec(raw), "v"), expand(parse_spec(raw), "v")
+    assert [t.params for t in a] == [t.params for t in b] and len(a) == 5
+    assert all(1.0 <= t.params["friction_scale"] <= 3.0 and isinstance(t.params["encoder_bits"], int) for t in a)
+    assert len({t.key for t in a}) == 5
+    raw["random"]["seed"] = 4
+    assert [t.params for t in expand(parse_spec(raw), "v")] != [t.params for t in a]
