@@ -1,0 +1,35 @@
+"""Every detection method gives a per-sample score on one dataset; the momentum observer
+with the learned model ranks samples better than with the analytic one."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from learning import auc
+from scenarios.detection import METHODS, detect
+from scenarios.identify import IdentifyConfig, run_identify
+
+
+@pytest.fixture(scope="module")
+def ident():
+    return run_identify(IdentifyConfig(seed=500))  # a seed the classifier was not tuned on
+
+
+def test_every_method_scores_every_sample(ident):
+    label = ident.dataset.label
+    aucs = {}
+    for m in METHODS:
+        d = detect(ident, m, {})
+        assert d.score.shape == d.labels.shape == label.shape and np.all(np.isfinite(d.score))
+        assert set(np.unique(d.labels)) <= {0, 1}
+        aucs[m] = auc(d.score, label)
+    # measured on this seed: sem 0.985, momentum-gp 0.998, momentum-analytic 0.910
+    assert aucs["momentum-gp"] > aucs["momentum-analytic"] + 0.05
+    assert aucs["sem"] > 0.95 and all(a > 0.6 for a in aucs.values())
+
+
+def test_same_task_same_score(ident):
+    a, b = detect(ident, "student-t", {}), detect(ident, "student-t", {})
+    assert np.array_equal(a.score, b.score)
+    with pytest.raises(ValueError, match="unknown method"):
+        detect(ident, "magic", {})
