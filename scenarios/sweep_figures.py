@@ -34,7 +34,8 @@ def _heatmap(out: Path, done, axes: list[str]) -> None:
     xs = sorted({_x(axes[0], t.params[axes[0]]) for t, _ in done})
     ys = sorted({_x(axes[1], t.params[axes[1]]) for t, _ in done})
     methods = sorted({t.method for t, _ in done})
-    fig, ax = plt.subplots(len(methods), 2, figsize=(10, 3.6 * len(methods)), squeeze=False)
+    fig, ax = plt.subplots(len(methods), 2, figsize=(11, 3.4 * len(methods)), squeeze=False,
+                           layout="constrained")
     for i, m in enumerate(methods):
         for j, metric in enumerate(("kept", "caught")):
             grid = np.full((len(ys), len(xs)), np.nan)
@@ -62,7 +63,8 @@ def _caught_vs_push(out: Path, done) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(1, 2, figsize=(12, 4.5), sharey=True)
+    fig, ax = plt.subplots(1, 2, figsize=(12, 4.5), sharey=True, layout="constrained")
+    all_levels = sorted({push_level(t.params["push_amplitude"]) for t, _ in done})
     for m in sorted({t.method for t, _ in done}):
         levels = sorted({push_level(t.params["push_amplitude"]) for t, _ in done if t.method == m})
         for a, metric, title in ((ax[0], "caught", "caught at the method's own threshold"),
@@ -73,7 +75,9 @@ def _caught_vs_push(out: Path, done) -> None:
             a.set_title(title)
     for a in ax:
         a.set_xscale("log")
-        a.set_xlabel("push amplitude [N m]")
+        a.set_xticks(all_levels, [f"{v:g}" for v in all_levels])
+        a.minorticks_off()
+        a.set_xlabel("push amplitude [N m] (no point: no sample above the 0.05 N m 'perturbed' label)")
         a.grid(alpha=0.3)
     ax[0].set_ylabel("perturbed samples caught (mean over seeds)")
     ax[1].legend(fontsize=8)
