@@ -235,7 +235,7 @@ def _write_outputs(out: Path, spec, tasks, rows, args) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="sea sweep", description=(__doc__ or "").strip().splitlines()[0],
+    p = argparse.ArgumentParser(prog="sea sweep", description=(__doc__ or "").strip().splitlines()[0].replace("``", ""),
                                 epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     add_arguments(p)
     return run(p.parse_args(argv))
