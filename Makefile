@@ -1,10 +1,11 @@
 # Two entry points (README): `make reproduce` and `make test`.
-# Each creates .venv when missing and installs the project into it.
+# Each creates .venv when missing and installs the project into it (with the test and
+# cluster extras, so that the Ray tests of sea sweep run rather than skip).
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  = $(VENV)/.installed-$(EXTRAS)
-EXTRAS ?= test
+EXTRAS ?= test,cluster
 
 .PHONY: venv test reproduce reproduce-quick bench clean
 

@@ -6,7 +6,7 @@ gradient, R&W convention), ``hyperparameters`` (the kernel's value object), ``gp
 ``model_io`` (model file), ``sem`` (the stochastic-EM engine: chain runner, K-state
 FFBS, iteration record, best-chain rule), ``multimodal`` (its two estimators:
 perturbation separation and K modes; ``kmodes`` re-exports the latter),
-``baselines``, ``metrics``, ``classify`` (one-call front end). The measurements
+``baselines``, ``metrics``, ``roc`` (AUC, caught at a kept rate), ``classify`` (one-call front end). The measurements
 behind the defaults: docs/learning.md.
 
 The names below are loaded on first use (PEP 562): ``import learning.files`` or
@@ -19,7 +19,8 @@ from importlib import import_module
 
 #: submodule -> the public names it provides here
 _EXPORTS = {
-    "baselines": ("ResidualThresholdBaseline", "SingleGPBaseline"),
+    "baselines": ("ResidualThresholdBaseline", "SingleGPBaseline", "StudentTGPBaseline"),
+    "roc": ("auc", "caught_at_kept", "roc_curve", "roc_on_grid"),
     "classify": ("ClassificationResult", "classify", "sem_hyperparameters", "ModeClassification", "classify_modes",
                  "mode_accuracy"),
     "mode_index": ("MODE_INDEX_FORMAT", "ModeModels", "load_mode_index", "save_mode_index"),
@@ -50,7 +51,8 @@ __all__ = [
     "leave_window_out", "window_exclusions",
     "classify", "ClassificationResult", "sem_hyperparameters", "ModeClassification", "classify_modes",
     "mode_accuracy", "MODE_INDEX_FORMAT", "ModeModels", "load_mode_index", "save_mode_index",
-    "SingleGPBaseline", "ResidualThresholdBaseline",
+    "SingleGPBaseline", "ResidualThresholdBaseline", "StudentTGPBaseline",
+    "auc", "caught_at_kept", "roc_curve", "roc_on_grid",
     "confusion", "Confusion", "heldout_rmse",
 ]
 

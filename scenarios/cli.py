@@ -1,4 +1,4 @@
-"""The ``sea`` command: ``sea run SCENARIO``, ``sea reproduce``, ``sea view``.
+"""The ``sea`` command: ``sea run SCENARIO``, ``sea reproduce``, ``sea view``, ``sea sweep``.
 
 Bad input ends with a one-line message on stderr and exit status 2, never a
 traceback; an unexpected failure exits 1 with its message.
@@ -74,6 +74,8 @@ def _parser() -> argparse.ArgumentParser:
     v.add_argument("--port", type=int, default=9090,
                    help="the web viewer's HTTP port (default 9090; 0: any free port, printed)")
     sub.add_parser("list", help="list the scenarios")
+    sub.add_parser("sweep", help="robustness sweeps of identify + detection on a process pool or Ray "
+                                 "('sea sweep --help')", add_help=False)
     ex = sub.add_parser("export", help="write a learned feedforward as JSON and a C header for a real-time controller")
     from .export import add_arguments as add_export_arguments
 
@@ -148,6 +150,9 @@ def main(argv: list[str] | None = None) -> int:
 def _main(argv: list[str]) -> int:
     if argv[:1] == ["run"]:  # a scenario parses its own options
         return _run(argv[1:])
+    if argv[:1] == ["sweep"]:  # so does a sweep (scenarios/sweep.py)
+        from .sweep import main as sweep_main
+        return sweep_main(argv[1:])
     p = _parser()
     args = p.parse_args(argv)
     handlers = {"reproduce": _reproduce, "view": _view_command, "export": _export, "import": _import,

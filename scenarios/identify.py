@@ -11,7 +11,7 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -22,6 +22,7 @@ if TYPE_CHECKING:  # annotations only; imported where used, so that parsing inpu
     from testbed import HandPerturbation, IdentificationSamples, PayloadSchedule, Rig, Trajectory
 # numpy only (testbed.payloads imports MuJoCo where it needs it): --payloads is checked while parsing
 from testbed.payloads import PayloadError, check_masses
+from testbed.sensors import SensorModel  # numpy only: the defaults of the sensor knobs
 
 from . import estimate
 from .adapter import scenario_main
@@ -50,6 +51,8 @@ PAYLOAD_DURATION = 50.0
 PAYLOAD_PERIOD = 8.25
 PAYLOAD_SWITCH_EVERY = 12.0
 PAYLOAD_MIN_DWELL = 8.25
+#: N m: the range of the hand's |amplitude| (docs/design.md section 3).
+PUSH_AMPLITUDE = (0.1, 0.8)
 
 
 @dataclass(frozen=True)
@@ -59,7 +62,16 @@ class IdentifyConfig:
     seed : every random draw (hand episodes, sensor noise); duration : s; passes : full
     sweeps of the range; amplitude : rad; perturb : hand pushes on or off; model :
     MJCF file (None: the default model); payloads : the modes' masses (kg, None: no
-    payloads); switches : payload changes at seeded times (None: one per 10 s).
+    payloads); switches : payload changes at seeded times (None: one per 12 s).
+
+    The rig's knobs a robustness sweep turns (``sea sweep``; the defaults are the
+    reference protocol, unchanged): push_amplitude : (low, high) N m, the range of
+    the hand's |amplitude|; release_share : probability (0-1) that a push is a slow
+    ramp with a sudden release; torque_noise : N m, std of the spring-torque
+    sensor's white noise; encoder_bits : counts per revolution 2**bits; rate_hz :
+    Hz, the dataset's sample rate (a whole division of the 1 kHz control rate);
+    friction_scale : factor on the load's dry (Coulomb and Stribeck) and viscous
+    friction.
     """
 
     seed: int = 0
@@ -71,6 +83,12 @@ class IdentifyConfig:
     payloads: tuple[float, ...] | None = None
     switches: int | None = None
     allow_large: bool = False
+    push_amplitude: tuple[float, float] = PUSH_AMPLITUDE
+    release_share: float = 0.0
+    torque_noise: float = SensorModel.tau_noise
+    encoder_bits: int = SensorModel.encoder_bits
+    rate_hz: float = 20.0
+    friction_scale: float = 1.0
 
     def __post_init__(self):
         from learning import MIN_SAMPLES
@@ -94,6 +112,25 @@ class IdentifyConfig:
             raise UsageError(f"--passes must be at least 1, got {self.passes}")
         if not 0 < self.amplitude <= 1.5:
             raise UsageError(f"--amplitude must be in (0, 1.5] rad (the range of motion), got {self.amplitude}")
+        self._check_rig_knobs()
+
+    def _check_rig_knobs(self) -> None:
+        lo, hi = self.push_amplitude
+        if not (0 < lo <= hi <= 5.0):
+            raise UsageError(f"push_amplitude must satisfy 0 < low <= high <= 5 N m, got {self.push_amplitude}")
+        if not 0.0 <= self.release_share <= 1.0:
+            raise UsageError(f"release_share must be in [0, 1], got {self.release_share}")
+        if not (math.isfinite(self.torque_noise) and self.torque_noise >= 0):
+            raise UsageError(f"torque_noise must be >= 0 N m, got {self.torque_noise}")
+        if isinstance(self.encoder_bits, bool) or not isinstance(self.encoder_bits, int) \
+                or not 8 <= self.encoder_bits <= 32:
+            raise UsageError(f"encoder_bits must be an integer in [8, 32], got {self.encoder_bits!r}")
+        per = 1000.0 / self.rate_hz if self.rate_hz > 0 else 0.0
+        if not (self.rate_hz > 0 and abs(per - round(per)) < 1e-9 and round(per) >= 1):
+            raise UsageError(f"rate_hz must divide the 1000 Hz control rate (e.g. 10, 20, 25, 40, 50), "
+                             f"got {self.rate_hz}")
+        if not (math.isfinite(self.friction_scale) and self.friction_scale > 0):
+            raise UsageError(f"friction_scale must be positive, got {self.friction_scale}")
 
 
 @dataclass(frozen=True)
@@ -112,26 +149,45 @@ class IdentifyResult:
     payloads: PayloadSchedule | None = None
 
 
+def _rig(config: IdentifyConfig) -> Rig:
+    """The rig with the config's sensors and friction (the reference rig by default)."""
+    from testbed import Rig, RigConfig
+
+    rig = Rig(config.model)
+    sensors = SensorModel(encoder_bits=config.encoder_bits, tau_noise=config.torque_noise)
+    if config.friction_scale == 1.0 and sensors == rig.config.sensors:
+        return rig
+    f = rig.config.friction
+    friction = replace(f, c0=f.c0 * config.friction_scale, c1=f.c1 * config.friction_scale)
+    rig = Rig(config.model, RigConfig(friction=friction, sensors=sensors, torque_loop=rig.config.torque_loop))
+    rig.model.dof_damping[rig.ids.load_dof] *= config.friction_scale  # viscous part, a model value
+    return rig
+
+
 def run_identify(config: IdentifyConfig, progress=None) -> IdentifyResult:
     """Run the identification protocol (no files written)."""
     from controllers import PDPositionController
     from learning import Dataset
-    from testbed import ExplorationReference, HandPerturbation, LabelThresholds, Rig, downsample, run
+    from testbed import ExplorationReference, HandPerturbation, LabelThresholds, downsample, run
 
-    rig = Rig(config.model)
+    rig = _rig(config)
     ref = ExplorationReference(amplitude=config.amplitude, period=config.duration / config.passes)
     pd = PDPositionController(PD_KP, PD_KD, ref, ref.velocity, tau_max=rig.tau_max)
     rng = np.random.default_rng(config.seed)
-    hand = HandPerturbation.random(config.duration, rng) if config.perturb else None
+    hand = HandPerturbation.random(config.duration, rng, amplitude=tuple(config.push_amplitude),
+                                   release_share=config.release_share) if config.perturb else None
     noise_seed = int(rng.integers(2**31))
     schedule = _payload_schedule(config, rig) if config.payloads is not None else None
     traj = run(rig, pd, config.duration, seed=noise_seed, hand=hand, payloads=schedule, progress=progress)
-    samples = downsample(traj, thresholds=LabelThresholds(), payloads=schedule is not None)
+    samples = downsample(traj, rate_hz=config.rate_hz, thresholds=LabelThresholds(), payloads=schedule is not None)
     plant = dict(mgr_Nm=rig.mgr, k_spring_Nm_per_rad=rig.k_spring, load_inertia_kgm2=rig.load_inertia,
                  contact_radius_m=rig.contact_radius)
     meta = dict(samples.meta, source="sea-testbed identify", seed=config.seed, duration_s=config.duration,
                 passes=config.passes, amplitude_rad=config.amplitude, perturbed=config.perturb,
-                model=str(config.model) if config.model else "models/scene.xml", plant=plant)
+                model=str(config.model) if config.model else "models/scene.xml", plant=plant,
+                rig=dict(push_amplitude_Nm=list(config.push_amplitude), release_share=config.release_share,
+                         torque_noise_Nm=config.torque_noise, encoder_bits=config.encoder_bits,
+                         friction_scale=config.friction_scale))
     if schedule is not None:
         meta.update(payload_masses_kg=list(schedule.masses), payload_switch_times_s=list(schedule.times),
                     payload_modes=[schedule.initial, *schedule.modes],
@@ -287,7 +343,7 @@ def present(result: IdentifyResult, out: Path, progress: Progress | None = None)
         duration_s=cfg.duration, label_counts=labels, label_thresholds_Nm=samples.meta["label_thresholds_Nm"],
         perturbation=dict(episodes=len(hand.episodes) if hand else 0,
                           share_of_time=hand.share_of(cfg.duration) if hand else 0.0,
-                          amplitude_range_Nm=[0.1, 0.8], duration_range_s=[0.3, 1.5]),
+                          amplitude_range_Nm=list(cfg.push_amplitude), duration_range_s=[0.3, 1.5]),
         coverage=coverage,
         payloads=_payload_summary(result),
         parameters=dict(pd_kp=PD_KP, pd_kd=PD_KD, passes=cfg.passes, amplitude_rad=cfg.amplitude,
