@@ -173,12 +173,7 @@ def run(rig: Rig, controller: Controller, duration: float, *, seed: int = 0,
     n_sub = compute_n_steps(rig.dt if control_dt is None else control_dt, rig.dt)
     dt = n_sub * rig.dt
     n = int(round(duration / dt))
-    if probe is not None and len(probe.theta) < n:
-        raise ValueError(f"probe trajectory has {len(probe.theta)} steps, the run needs {n}")
-    if wall is not None and len(wall.theta) < n:
-        raise ValueError(f"wall trajectory has {len(wall.theta)} steps, the run needs {n}")
-    if not math.isfinite(theta_dot_init):
-        raise ValueError(f"theta_dot_init must be finite, got {theta_dot_init!r}")
+    _check_schedules(n, probe, wall, theta_dot_init)
     noise = rig.config.sensors.torque_noise(n, np.random.default_rng(seed)).tolist()  # floats index fast
     if payloads is not None:
         rig.payloads.configure(payloads.masses)
@@ -197,6 +192,17 @@ def run(rig: Rig, controller: Controller, duration: float, *, seed: int = 0,
     if progress is not None:
         progress(1.0)
     return trajectory
+
+
+def _check_schedules(n: int, probe, wall, theta_dot_init: float) -> None:
+    """ValueError unless the probe and wall schedules cover the run's ``n`` steps and
+    the initial speed is finite."""
+    if probe is not None and len(probe.theta) < n:
+        raise ValueError(f"probe trajectory has {len(probe.theta)} steps, the run needs {n}")
+    if wall is not None and len(wall.theta) < n:
+        raise ValueError(f"wall trajectory has {len(wall.theta)} steps, the run needs {n}")
+    if not math.isfinite(theta_dot_init):
+        raise ValueError(f"theta_dot_init must be finite, got {theta_dot_init!r}")
 
 
 # ---------------------------------------------------------------- environment hooks

@@ -78,3 +78,13 @@ def test_classify_modes_writes_models_an_index_and_labels(tmp_path):
     with pytest.raises(ModelError, match="missing model") as info:
         load_mode_index(out / "modes.json")
     assert "\n" not in str(info.value)
+
+
+def test_payload_switch_refuses_a_mode_index_pointing_at_a_missing_model(tmp_path):
+    index = tmp_path / "modes.json"
+    index.write_text(json.dumps(dict(format="sea-testbed mode index", version=1, n_modes=3, feature_set="augmented",
+                                     models=["a.npz", "b.npz", "c.npz"], gravity_gains_Nm=[0.7, 1.0, 1.3])))
+    out = tmp_path / "o"
+    r = _sea("run", "payload-switch", "--modes-index", str(index), "--out", str(out), cwd=tmp_path)
+    assert r.returncode == 2 and "missing model" in r.stderr and "Traceback" not in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1 and _nothing_written(out)
