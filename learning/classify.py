@@ -178,9 +178,7 @@ def classify_modes(dataset: Dataset, n_modes: int | str = 3, *, perturbed: bool 
             pert = (ppert > 0.5).astype(np.int8)
             labels = np.argmax(membership, axis=1)
     nominal = (pert == 0) if pert is not None else np.ones(len(y), bool)
-    gps = tuple(_mode_gp(X, _transported(X, y, labels, coefs, k) if coefs else y,
-                         nominal if coefs else (labels == k) & nominal, feature_set)
-                for k in range(K)) if fit_gps else ()
+    gps = _mode_gps(X, y, labels, coefs, nominal, feature_set, K) if fit_gps else ()
     acc = perm = conf = None
     if dataset.mode is not None:
         acc, perm, conf = mode_accuracy(labels, dataset.mode, K)
@@ -203,8 +201,31 @@ def _transported(X, y, labels, coefs, k: int) -> np.ndarray:
     return y - np.einsum("ij,ij->i", physical_basis(X), B[labels] - B[k])
 
 
-def _mode_gp(X, y, mask, feature_set) -> GaussianProcess:
-    """One mode's GP on its samples (at least 10; else on all samples)."""
+#: L-BFGS-B iterations of the modes after the first, warm-started from its
+#: hyperparameters: the transported data differ between modes only by the rigid-body
+#: difference (bench_kmodes, K = 3 at n = 1000: 10.6 s with three full fits, 7.1 s so).
+WARM_MAX_ITER = 15
+
+
+def _mode_gps(X, y, labels, coefs, nominal, feature_set, K) -> tuple:
+    """One GP per mode: on the samples transported into it (with rigid-body
+    coefficients), else on its own samples; modes after the first start from the
+    first's hyperparameters."""
+    gps, start = [], None
+    for k in range(K):
+        target = _transported(X, y, labels, coefs, k) if coefs else y
+        mask = nominal if coefs else (labels == k) & nominal
+        gps.append(_mode_gp(X, target, mask, feature_set, start))
+        start = gps[0].hyperparameters_
+    return tuple(gps)
+
+
+def _mode_gp(X, y, mask, feature_set, start=None) -> GaussianProcess:
+    """One mode's GP on its samples (at least 10; else on all samples), from ``start``
+    (Hyperparameters, warm: ``WARM_MAX_ITER`` iterations) or the defaults."""
     if np.count_nonzero(mask) < 10:
         mask = np.ones(len(y), bool)
-    return GaussianProcess(feature_names=FEATURE_SETS[feature_set]).fit(X[mask], y[mask])
+    opts = dict(feature_names=FEATURE_SETS[feature_set])
+    if start is not None:
+        opts.update(start.as_kwargs(), max_iter=WARM_MAX_ITER)
+    return GaussianProcess(**opts).fit(X[mask], y[mask])
