@@ -31,6 +31,14 @@ from .multimodal import leave_window_out, robust_scale
 __all__ = ["SingleGPBaseline", "ResidualThresholdBaseline", "StudentTGPBaseline"]
 
 
+def _gp_on_all(X, y, gp_options, feature_names):
+    """(X, y) as float arrays and one GP (``gp_options``, default feature names) fitted on all of them."""
+    X, y = np.asarray(X, dtype=float), np.asarray(y, dtype=float)
+    opts = dict(gp_options or {})
+    opts.setdefault("feature_names", feature_names)
+    return X, y, GaussianProcess(**opts).fit(X, y)
+
+
 class SingleGPBaseline:
     """One GP on all samples; ``labels_`` all 0 (nothing separated); ``score_`` the
     in-sample |residual| (N m), what one GP alone has to offer as a detector."""
@@ -79,11 +87,7 @@ class ResidualThresholdBaseline:
         """
         if not float(self.c) > 0:
             raise ValueError(f"c must be positive (robust sigmas), got {self.c!r}")
-        X = np.asarray(X, dtype=float)
-        y = np.asarray(y, dtype=float)
-        opts = dict(self.gp_options or {})
-        opts.setdefault("feature_names", self.feature_names)
-        gp_all = GaussianProcess(**opts).fit(X, y)
+        X, y, gp_all = _gp_on_all(X, y, self.gp_options, self.feature_names)
         n = y.shape[0]
         mu, _ = leave_window_out(gp_all, X, np.ones(n, dtype=bool), int(self.window))
         r = y - mu
@@ -91,7 +95,7 @@ class ResidualThresholdBaseline:
         labels = (np.abs(r - np.median(r)) > float(self.c) * sigma).astype(np.int8)
         keep = labels == 0
         self.gp_all_ = gp_all
-        self.gp_ = GaussianProcess(**opts).fit(X[keep], y[keep])
+        self.gp_ = _gp_on_all(X[keep], y[keep], self.gp_options, self.feature_names)[2]
         self.labels_ = labels
         self.membership_ = labels.astype(float)
         self.residuals_ = r
@@ -134,11 +138,7 @@ class StudentTGPBaseline:
         """Fit to ``X`` (n, d) and ``y`` = tau (n,) (N m). Returns self."""
         if not (float(self.nu) > 0 and float(self.c) > 0 and int(self.n_iter) >= 1):
             raise ValueError(f"need nu > 0, c > 0, n_iter >= 1; got {self.nu!r}, {self.c!r}, {self.n_iter!r}")
-        X = np.asarray(X, dtype=float)
-        y = np.asarray(y, dtype=float)
-        opts = dict(self.gp_options or {})
-        opts.setdefault("feature_names", self.feature_names)
-        gp = GaussianProcess(**opts).fit(X, y)
+        X, y, gp = _gp_on_all(X, y, self.gp_options, self.feature_names)
         Z = gp._scale_x(X)
         ys = (y - gp.y_mean_) / gp.y_scale_
         Kf = se_ard(Z, Z, gp.lengthscale_, gp.sigma_y_)
