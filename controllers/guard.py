@@ -76,7 +76,11 @@ class EnergyTank:
     ``dt`` control period (s); ``load_inertia`` J (kg m^2) and ``mgr`` (N m), the
     load's nominal values; ``capacity`` T_max (J); ``initial`` T_0 (J, default the
     capacity); ``efficiency`` eta in [0, 1); ``reserve`` (J): below it alpha falls
-    linearly to 0, so the residual fades rather than switching off.
+    linearly to 0, so the residual fades rather than switching off.  ``plant``: an
+    optional callable () -> (J kg m^2, m g r N m), the load's values now (a payload's
+    estimate, ``scenarios.payload_switch``); when they change, the last step's storage
+    is re-expressed with the new values, so that a payload change is booked as neither
+    dissipation nor injection.
     """
 
     #: Steps of residual spending the tank must hold before it lets a step's worth
@@ -87,7 +91,7 @@ class EnergyTank:
 
     def __init__(self, feedforward, *, dt: float, load_inertia: float, mgr: float,
                  capacity: float = 0.02, initial: float | None = None, efficiency: float = 0.9,
-                 reserve: float = 0.005, max_damping: float = 0.1) -> None:
+                 reserve: float = 0.005, max_damping: float = 0.1, plant=None) -> None:
         if not (callable(feedforward) and hasattr(feedforward, "position_part")
                 and hasattr(feedforward, "has_residual")):
             raise GainError("the tank guard wraps a feedforward with position_part() and has_residual "
@@ -123,6 +127,9 @@ class EnergyTank:
                             f"leaves nothing to make a ring-down decay; got {self.efficiency}")
         if not 0.0 < self.reserve <= self.capacity:
             raise GainError(f"tank reserve must be in (0, capacity], got {self.reserve}")
+        if plant is not None and not callable(plant):
+            raise GainError("plant must be a callable () -> (J kg m^2, m g r N m), or None for the fixed values")
+        self._plant = plant
         self.reset()
 
     def reset(self) -> None:
@@ -155,10 +162,23 @@ class EnergyTank:
         p = self.feedforward.position_part(theta)
         return p, self.feedforward(theta, theta_dot) - p
 
+    def _load_values(self) -> tuple[float, float]:
+        """(J, m g r) now: the fixed values, or the plant's, with the last storage
+        re-expressed when they changed."""
+        if self._plant is None:
+            return self.load_inertia, self.mgr
+        J, mgr = self._plant()
+        if (J, mgr) != (self.load_inertia, self.mgr):
+            self.load_inertia, self.mgr = J, mgr
+            if self._theta is not None:
+                self._H = 0.5 * J * self._v * self._v + mgr * (1.0 - math.cos(self._theta))
+        return J, mgr
+
     def __call__(self, theta: float, theta_dot: float) -> float:
         tau_s, tau_ext, tau_des = self._obs
         T = self.tank
-        dt, J, mgr = self.dt, self.load_inertia, self.mgr
+        dt = self.dt
+        J, mgr = self._load_values()
         if self._theta is None:
             v = theta_dot
             H = 0.5 * J * v * v + mgr * (1.0 - math.cos(theta))

@@ -10,9 +10,10 @@ same identification data, modes pooled), ``analytic`` (the nominal mass, as in t
 other experiments) and ``none``.  The learned models come from ``identify
 --payloads`` + ``classify --modes 3`` run in memory, or from a ``modes.json`` index.
 
-``switching+tank`` is ``switching`` guarded twice: the energy tank rations the
-feedforwards' residual, and a switch that would raise the controller's storage by more
-than ``MAX_STORAGE_STEP`` waits until it would not.
+``switching+tank`` is ``switching`` guarded twice: the energy tank (its load values
+following the estimated payload) rations the feedforwards' residual, and a switch that
+would raise the controller's storage by more than ``MAX_STORAGE_STEP`` waits until it
+would not; its verdict counts the tank's level in the storage (S + T).
 
 Reported: RMS interaction torque per feedforward; the estimator's detection latency
 after each switch (ms) and its false switches per minute; and the passivity of the
@@ -39,6 +40,7 @@ __all__ = ["NAME", "PayloadSwitchConfig", "PayloadSwitchResult", "run_payload_sw
            "config_from_args", "add_arguments", "RUN", "main"]
 
 MASSES = (0.0, 0.3, 0.6)  # kg at 0.10 m
+MOUNT_RADIUS = 0.10  # m: where the payloads sit on the link (models/actuator.xml)
 SPEED, RANGE = 0.5, 1.2  # rad/s, rad: as zero-impedance
 CYCLES, QUICK_CYCLES = 6, 3  # back-and-forth sweeps: 58 s and 29 s
 SWITCH_EVERY = 9.0  # s between payload changes on average
@@ -52,7 +54,8 @@ SIN_VISIBLE = 0.3
 TOL_J = 0.01  # J, as the passivity experiment
 #: J: the guarded switching's largest storage step per switch (switching+tank): a switch
 #: to a lighter payload's model at angle theta raises the storage by the m g r gap
-#: (1 - cos theta) and waits until the load is near hanging; the tolerance of the verdict.
+#: (1 - cos theta) and waits until the load is near hanging; half the verdict's tolerance
+#: (measured: 0.01 J left the quick run 0.024 J short, 0.005 J passes with the tank).
 MAX_STORAGE_STEP = 0.5 * TOL_J
 #: N m: the estimator's emission sigma.  Its per-mode models are the rigid-body fits
 #: (controllers.RigidBodyModel), which err alike; measured on the full run, seed 0:
@@ -171,10 +174,18 @@ def _feedforwards(name: str, per_mode, coefficients, pooled, rig):
     models = [RigidBodyModel(c) for c in coefficients]
     est = ModeEstimator(models, sigma=[ESTIMATOR_SIGMA] * len(models), sigma_floor=ESTIMATOR_SIGMA, dt=rig.dt)
     if name == "switching+tank":
-        from .experiments import guarded
+        from controllers import EnergyTank
+
+        from .experiments import DESIGN_INERTIA, TANK_CAPACITY, TANK_EFFICIENCY
 
         ff = SwitchingFeedforward(est, ffs, name="switching", max_storage_step=MAX_STORAGE_STEP)
-        return guarded(ff, rig), est
+        # the tank's load values follow the estimated payload: m g r the mode's gravity gain,
+        # J the design inertia plus the payload's m r^2 at the mount radius (m = delta mgr / g r)
+        gains = [c[1] for c in coefficients]
+        values = [(DESIGN_INERTIA + (g - gains[0]) * MOUNT_RADIUS / 9.81, g) for g in gains]
+        tank = EnergyTank(ff, dt=rig.dt, load_inertia=values[0][0], mgr=values[0][1], capacity=TANK_CAPACITY,
+                          efficiency=TANK_EFFICIENCY, plant=lambda: values[est.mode])
+        return tank, est
     return SwitchingFeedforward(est, ffs, name="switching"), est
 
 
@@ -212,7 +223,9 @@ def run_payload_switch(config: PayloadSwitchConfig, progress: Progress | None = 
             progress.note(f"payload-switch {name:>14}: RMS interaction torque {rms[name]:.4f} N m")
     detection = _detection(histories["switching"], schedule, runs["switching"][0], per_mode, rig)
     potentials = [f.potential for f in ffs["oracle"].feedforwards]
-    passivity = {n: _passivity(runs[n][0], in_use[n], potentials, schedule, rig) for n in JUDGED}
+    # a guarded run's storage includes its tank (S + T, docs/passivity.md)
+    tanks = {n: np.asarray(ffs[n].history().tank) for n in JUDGED if hasattr(ffs[n], "history")}
+    passivity = {n: _passivity(runs[n][0], in_use[n], potentials, schedule, rig, tanks.get(n)) for n in JUDGED}
     jumps = ffs["switching"].storage_jumps()
     passivity["switching+tank"]["deferred_switch_steps"] = int(ffs["switching+tank"].feedforward.n_deferred)
     passivity["switching"].update(controller_storage_jumps_J=float(jumps.total), controller_switches=int(len(jumps.jump)),
@@ -253,10 +266,11 @@ def _detection(history, schedule, traj, per_mode, rig) -> dict:
                 estimator_switches=len(switches), true_changes=len(changes))
 
 
-def _passivity(traj, mode_in_use, potentials, schedule, rig) -> dict:
+def _passivity(traj, mode_in_use, potentials, schedule, rig, tank=None) -> dict:
     """Interval dissipation inequality of one run (module doc), on every stretch of
     constant payload: storage with that payload's J and m g r plus the potential of
-    the feedforward mode in use.  A mount changes the plant (the hand does work on it)
+    the feedforward mode in use (and the tank's level ``tank``, J per step, for a
+    guarded run).  A mount changes the plant (the hand does work on it)
     and is not judged; a switch of the controller inside a stretch is."""
     from controllers import interval_check, step_energy, step_power
 
@@ -269,6 +283,8 @@ def _passivity(traj, mode_in_use, potentials, schedule, rig) -> dict:
         if np.any(sel):
             U[sel] = potentials[k](th[sel])
     storage = 0.5 * J * thd ** 2 + mgr * (1.0 - np.cos(th)) + U
+    if tank is not None:  # J per control step, the level after the step's update
+        storage = storage + tank[: len(t)]
     port = step_energy(t, step_power(traj.tau_ext, thd))
     edges = [0, *np.flatnonzero(np.diff(traj.mode)) + 1, len(t)]
     worst, where = 0.0, [0.0, 0.0]

@@ -154,3 +154,21 @@ def test_tank_refuses_what_it_cannot_guard():
     with pytest.raises(GainError, match="initial"):
         EnergyTank(ViscousOvercompensation(), dt=1e-3, load_inertia=7.8e-3, mgr=0.7, capacity=0.01, initial=0.1)
     assert math.isfinite(EnergyTank(ViscousOvercompensation(), dt=1e-3, load_inertia=7.8e-3, mgr=0.7).tank)
+
+
+def test_a_change_of_the_tanks_load_values_is_neither_dissipation_nor_injection():
+    """A load held at rest at 0.8 rad while the plant's m g r steps from 0.72 to 1.31 N m
+    (a payload mounted): with the values re-expressed the tank stays where it was; with
+    fixed values the storage step 0.59 (1 - cos 0.8) = 0.18 J would be booked."""
+    ff = CoulombOvercompensation(0.0, 0.3)
+    values = [(7.8e-3, 0.72)]
+    guard = EnergyTank(ff, dt=1e-3, load_inertia=7.8e-3, mgr=0.72, capacity=0.05, initial=0.02,
+                       plant=lambda: values[0])
+    for k in range(200):
+        if k == 100:
+            values[0] = (1.4e-2, 1.31)
+        guard.observe_port(0.0, 0.0, 0.0)
+        guard(0.8, 0.0)
+    assert guard.tank == pytest.approx(0.02, abs=1e-12) and guard.mgr == 1.31
+    with pytest.raises(GainError, match="plant must be a callable"):
+        EnergyTank(ff, dt=1e-3, load_inertia=7.8e-3, mgr=0.7, plant=0.7)

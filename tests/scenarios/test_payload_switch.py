@@ -44,3 +44,13 @@ def test_the_recording_has_the_mode_posterior(reproduced):
 
     paths = {str(c.entity_path) for c in RrdReader(out / "payload-switch" / "recording.rrd").stream()}
     assert {"/mode/true", "/mode/posterior/0", "/mode/posterior/2", "/interaction/switching"} <= paths
+
+
+def test_the_guarded_switching_controller_is_passive_and_stays_transparent(reproduced):
+    """switching+tank: the tank (its load values following the estimated payload, S + T in
+    the verdict) and deferred switches; passive where the unguarded switching is judged
+    on the same storage, at no more than 2.5x the unguarded interaction torque."""
+    s = _summary(reproduced)
+    p, ff = s["passivity"], s["feedforward"]
+    assert p["switching+tank"]["passive"] and p["oracle"]["passive"]
+    assert ff["switching+tank"]["rms_interaction_torque"] <= 2.5 * ff["switching"]["rms_interaction_torque"]
