@@ -55,7 +55,7 @@ TOL_J = 0.01  # J, as the passivity experiment
 #: J: the guarded switching's largest storage step per switch (switching+tank): a switch
 #: to a lighter payload's model at angle theta raises the storage by the m g r gap
 #: (1 - cos theta) and waits until the load is near hanging; half the verdict's tolerance
-#: (measured: 0.01 J left the quick run 0.024 J short, 0.005 J passes with the tank).
+#: (measured on the quick run with the tank: a 0.01 J step fails by 0.0101 J, 0.005 J passes, 0.0051 J).
 MAX_STORAGE_STEP = 0.5 * TOL_J
 #: N m: the estimator's emission sigma.  Its per-mode models are the rigid-body fits
 #: (controllers.RigidBodyModel), which err alike; measured on the full run, seed 0:
