@@ -230,7 +230,7 @@ def mode_selection_score(X, y, K: int, *, pi: float, rng: np.random.Generator,
     X, y = np.asarray(X, float), np.asarray(y, float)
     n = len(y)
     if K == 1:
-        model = PhysicalModeEmissions(X, y, 2)
+        model = PhysicalModeEmissions(X, y, 1)
         ll = model.fit(np.zeros(n, dtype=np.int64), 0, rng)[:, 0]
         log_lik = float(np.sum(ll))
     else:

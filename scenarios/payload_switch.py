@@ -221,11 +221,11 @@ def run_payload_switch(config: PayloadSwitchConfig, progress: Progress | None = 
             in_use[name] = traj.mode
         if progress is not None:
             progress.note(f"payload-switch {name:>14}: RMS interaction torque {rms[name]:.4f} N m")
-    detection = _detection(histories["switching"], schedule, runs["switching"][0], per_mode, rig)
+    detection = _detection(histories["switching"], schedule, runs["switching"][0])
     potentials = [f.potential for f in ffs["oracle"].feedforwards]
     # a guarded run's storage includes its tank (S + T, docs/passivity.md)
     tanks = {n: np.asarray(ffs[n].history().tank) for n in JUDGED if hasattr(ffs[n], "history")}
-    passivity = {n: _passivity(runs[n][0], in_use[n], potentials, schedule, rig, tanks.get(n)) for n in JUDGED}
+    passivity = {n: _passivity(runs[n][0], in_use[n], potentials, rig, tanks.get(n)) for n in JUDGED}
     jumps = ffs["switching"].storage_jumps()
     passivity["switching+tank"]["deferred_switch_steps"] = int(ffs["switching+tank"].feedforward.n_deferred)
     passivity["switching"].update(controller_storage_jumps_J=float(jumps.total), controller_switches=int(len(jumps.jump)),
@@ -233,7 +233,7 @@ def run_payload_switch(config: PayloadSwitchConfig, progress: Progress | None = 
     return PayloadSwitchResult(config, runs, rms, schedule, histories["switching"], detection, passivity, learning_info)
 
 
-def _detection(history, schedule, traj, per_mode, rig) -> dict:
+def _detection(history, schedule, traj) -> dict:
     """Latency (ms) from each true change to the estimator's first MAP update on the new
     mode, and false switches (MAP changes not within DETECTION_WINDOW s after a change
     or the start)."""
@@ -266,7 +266,7 @@ def _detection(history, schedule, traj, per_mode, rig) -> dict:
                 estimator_switches=len(switches), true_changes=len(changes))
 
 
-def _passivity(traj, mode_in_use, potentials, schedule, rig, tank=None) -> dict:
+def _passivity(traj, mode_in_use, potentials, rig, tank=None) -> dict:
     """Interval dissipation inequality of one run (module doc), on every stretch of
     constant payload: storage with that payload's J and m g r plus the potential of
     the feedforward mode in use (and the tank's level ``tank``, J per step, for a
