@@ -1,5 +1,9 @@
 """Baselines for perturbation separation on the same data (docs/design.md section 1, C1).
 
+Each baseline's GP is fitted as ``DisturbanceSEM``'s: hyperparameters on at most
+``HYPER_MAX_SAMPLES`` samples (a seeded subset), factorised on all; leave-window-out
+residuals above ``multimodal.EXACT_MAX_SAMPLES`` come from the projected process.
+
 * ``SingleGPBaseline``: one GP on all samples, no perturbed mode (labels all 0);
   comparing its held-out error with the separated model's says what separation buys.
 * ``ResidualThresholdBaseline``: one GP on all samples; a sample is flagged perturbed
@@ -26,17 +30,32 @@ from scipy.linalg import cho_factor, cho_solve
 
 from .gp import GaussianProcess
 from .kernels import se_ard
-from .multimodal import leave_window_out, robust_scale
+from .multimodal import fit_on_subset, leave_window_out, robust_scale
 
 __all__ = ["SingleGPBaseline", "ResidualThresholdBaseline", "StudentTGPBaseline"]
 
 
-def _gp_on_all(X, y, gp_options, feature_names):
-    """(X, y) as float arrays and one GP (``gp_options``, default feature names) fitted on all of them."""
+#: Above this many samples a baseline's GP hyperparameters are optimised on a seeded
+#: random subset of this many and the GP is then factorised on all samples, as in
+#: ``DisturbanceSEM`` (``multimodal.fit_on_subset``); at or below it nothing changes.
+HYPER_MAX_SAMPLES = 400
+
+
+def _gp_on_all(X, y, gp_options, feature_names, max_samples: int = HYPER_MAX_SAMPLES):
+    """(X, y) as float arrays and one GP (``gp_options``, default feature names) fitted
+    on all of them (hyperparameters on at most ``max_samples``, subset seeded 0)."""
     X, y = np.asarray(X, dtype=float), np.asarray(y, dtype=float)
     opts = dict(gp_options or {})
     opts.setdefault("feature_names", feature_names)
-    return X, y, GaussianProcess(**opts).fit(X, y)
+
+    def make(start, optimise):
+        kw = dict(opts)
+        if start is not None:
+            kw.update(start.as_kwargs())
+        if not optimise:
+            kw["optimizer"] = None
+        return GaussianProcess(**kw)
+    return X, y, fit_on_subset(make, X, y, None, True, max_samples, np.random.default_rng(0))
 
 
 class SingleGPBaseline:
@@ -50,10 +69,8 @@ class SingleGPBaseline:
 
     def fit(self, X, y) -> "SingleGPBaseline":
         """Fit one GP to ``X`` (n, d), ``y`` = tau (n,) (N m). Returns self."""
-        opts = dict(self.gp_options or {})
-        opts.setdefault("feature_names", self.feature_names)
-        self.gp_ = GaussianProcess(**opts).fit(X, y)
-        n = np.asarray(y).shape[0]
+        X, y, self.gp_ = _gp_on_all(X, y, self.gp_options, self.feature_names)
+        n = y.shape[0]
         self.labels_ = np.zeros(n, dtype=np.int8)
         self.membership_ = np.zeros(n)
         self.score_ = np.abs(np.asarray(y, dtype=float) - self.gp_.predict(X))
@@ -83,18 +100,19 @@ class ResidualThresholdBaseline:
         """Fit to time-ordered ``X`` (n, d) and ``y`` = tau (n,) (N m). Returns self.
 
         Attributes: ``labels_``, ``residuals_`` (N m), ``sigma_`` (N m, robust std of
-        the residuals), ``gp_all_`` (GP on all samples), ``gp_`` (GP on kept samples).
+        the residuals), ``gp_`` (GP on kept samples); the GP on all samples is not
+        kept (it is ``SingleGPBaseline``'s, and n x n at n in the thousands).
         """
         if not float(self.c) > 0:
             raise ValueError(f"c must be positive (robust sigmas), got {self.c!r}")
         X, y, gp_all = _gp_on_all(X, y, self.gp_options, self.feature_names)
         n = y.shape[0]
         mu, _ = leave_window_out(gp_all, X, np.ones(n, dtype=bool), int(self.window))
+        del gp_all  # n x n: freed before the kept samples' GP is built
         r = y - mu
         sigma = robust_scale(r)
         labels = (np.abs(r - np.median(r)) > float(self.c) * sigma).astype(np.int8)
         keep = labels == 0
-        self.gp_all_ = gp_all
         self.gp_ = _gp_on_all(X[keep], y[keep], self.gp_options, self.feature_names)[2]
         self.labels_ = labels
         self.membership_ = labels.astype(float)

@@ -66,6 +66,10 @@ DEFAULT_LENGTHSCALE_BOUNDS: dict[str, tuple[float, float]] = {
     "sgn_theta_dot": (0.5, 100.0),
 }
 _FALLBACK_BOUNDS = (0.3, 100.0)
+#: Training sets larger than this are factorised in place (one n x n array, not two:
+#: 72 MB less at n = 3000); the in-place factor differs from the copying one by
+#: rounding (1e-13), so at or below it the factor is the one earlier results used.
+IN_PLACE_ABOVE = 1000
 #: Relative jitter levels tried, times mean(diag K).
 JITTER_STEPS = (1e-10, 1e-9, 1e-8, 1e-7, 1e-6)
 _LOG_2PI = math.log(2.0 * math.pi)
@@ -386,9 +390,18 @@ class GaussianProcess:
 
     def _set_factorisation(self, d: int) -> None:
         """Cholesky factor, alpha = K^-1 y and the predict_one buffers."""
-        K = se_ard(self._Xs, self._Xs, self.lengthscale_, self.sigma_y_)
-        K[np.diag_indices_from(K)] += self.sigma_n_ ** 2
-        self.L_, self.jitter_ = self._factor(K)
+        def gram():
+            K = se_ard(self._Xs, self._Xs, self.lengthscale_, self.sigma_y_)
+            K[np.diag_indices_from(K)] += self.sigma_n_ ** 2
+            return K
+        if self._Xs.shape[0] <= IN_PLACE_ABOVE:
+            self.L_, self.jitter_ = self._factor(gram())
+        else:
+            try:  # upper factor of K' = K in place (K' is Fortran-ordered): L = U'
+                self.L_, self.jitter_ = cholesky(gram().T, lower=False, check_finite=False,
+                                                 overwrite_a=True).T, 0.0
+            except np.linalg.LinAlgError:  # the attempt spoiled its K: the jitter policy on a new one
+                self.L_, self.jitter_ = self._factor(gram())
         self.alpha_ = cho_solve((self.L_, True), self._ys, check_finite=False)
         self._Kinv = None
         # predict_one precomputation: exponent a_i.b - |a_i|^2/2 - |b|^2/2 as one

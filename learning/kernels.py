@@ -40,9 +40,12 @@ def se_ard(A: np.ndarray, B: np.ndarray, lengthscale: np.ndarray, sigma_y: float
     ``A`` (m, d) and ``B`` (q, d) in standardised input units, ``lengthscale`` (d,)
     in the same units, ``sigma_y`` in standardised output units; returns (m, q).
     """
-    sf = sigma_y
     ls = lengthscale
-    return (sf * sf) * np.exp(-0.5 * cdist(A / ls, B / ls, "sqeuclidean"))
+    K = cdist(A / ls, B / ls, "sqeuclidean")
+    K *= -0.5  # in place: one (m, q) array at a time, not three
+    np.exp(K, out=K)
+    K *= sigma_y * sigma_y
+    return K
 
 
 def pairwise_sq_diffs(Xs: np.ndarray) -> np.ndarray:

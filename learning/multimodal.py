@@ -71,6 +71,7 @@ from scipy.stats import median_abs_deviation
 from . import sem
 from .gp import GaussianProcess
 from .hyperparameters import Hyperparameters
+from .inducing import ProjectedProcess
 from .sem import (ChainSummary, SEMIteration, ffbs_k_state, ffbs_two_state,
                   gauss_loglik, gibbs_two_state)
 
@@ -123,12 +124,54 @@ def window_exclusions(nominal: np.ndarray, window: int) -> np.ndarray:
     return np.where(valid, pos[Jc], -1)
 
 
-def leave_window_out(gp: GaussianProcess, X: np.ndarray, nominal: np.ndarray,
-                     window: int):
+#: Training sets larger than this get their leave-window-out emissions from the
+#: projected process (``learning.inducing``) instead of the exact GP's n x n precision
+#: matrix: O(n m^2) instead of O(n^3) per SEM iteration (docs/learning.md, scaling).
+#: At or below it every result is the exact GP's.
+EXACT_MAX_SAMPLES = 1000
+
+
+def projected(gp: GaussianProcess) -> ProjectedProcess:
+    """The projected process with ``gp``'s hyperparameters on its training set (same
+    scalers, hence the same standardised units)."""
+    return ProjectedProcess(gp.hyperparameters_).fit(gp.X_train_, gp.y_train_)
+
+
+def leave_window_out(gp, X: np.ndarray, nominal: np.ndarray, window: int,
+                     exact_max: int = EXACT_MAX_SAMPLES):
     """Predictive mean (N m) and variance (N m^2, noise included) of every sample
     from ``gp`` (fitted on ``X[nominal]``) without the nominal samples within
-    +-``window`` of it."""
-    return gp.predict_excluding(X, window_exclusions(nominal, window), include_noise=True)
+    +-``window`` of it.  An exact GP with more than ``exact_max`` training samples
+    answers through its projected process (``projected``)."""
+    if isinstance(gp, GaussianProcess) and gp.X_train_.shape[0] > int(exact_max):
+        gp = projected(gp)
+    ex = window_exclusions(nominal, window)
+    if isinstance(gp, ProjectedProcess):  # it reuses the training rows' features
+        nominal = np.asarray(nominal, dtype=bool)
+        return gp.predict_excluding(X, ex, include_noise=True,
+                                    train_index=np.where(nominal, np.cumsum(nominal) - 1, -1))
+    return gp.predict_excluding(X, ex, include_noise=True)
+
+
+def fit_on_subset(make, X, y, start: Hyperparameters | None, optimise: bool, max_samples: int,
+                  rng: np.random.Generator, project: bool = False):
+    """A GP on (X, y): ``make(start, optimise)`` gives the unfitted GaussianProcess.
+    With ``optimise`` and more than ``max_samples`` samples the hyperparameters are
+    optimised on a seeded random subset of that many and carried over to the whole
+    set's scalers; else optimised (or kept) on all.  ``project``: the kept
+    hyperparameters are used by a ``ProjectedProcess`` instead of an exact GP."""
+    n, cap = X.shape[0], int(max_samples)
+    if optimise and n > cap:
+        sub = np.sort(rng.choice(n, size=cap, replace=False))
+        g = make(start, True).fit(X[sub], y[sub])
+        # carry the physical hyperparameters over to the full set's scalers
+        xs = X.std(axis=0)
+        xs[xs <= 0] = 1.0
+        ys = float(y.std()) or 1.0
+        start, optimise = g.hyperparameters_.rescaled(g.x_scale_ / xs, g.y_scale_ / ys), False
+    if project and not optimise and start is not None:
+        return ProjectedProcess(start).fit(X, y)
+    return make(start, optimise).fit(X, y)
 
 
 def _make_gp(options: dict | None, feature_names, sigma_n_floor: float,
@@ -246,6 +289,10 @@ class DisturbanceSEM:
         Hyperparameters are optimised on a random subset of at most this many
         samples of the partition (seeded); the emissions always use the whole
         nominal set. Keeps large datasets (n ~ 1000) tractable.
+    exact_max_samples : int
+        Above this many samples the SEM iterations' emissions come from the projected
+        process (``learning.inducing``, O(n m^2)) and not from the exact GP (O(n^3));
+        the final ``gp_`` is always exact (``EXACT_MAX_SAMPLES``, docs/learning.md).
     blas_threads : int or None
         BLAS threads during ``fit`` (``sem.blas_limit``; None leaves the setting).
     sigma_n_floor : float
@@ -271,6 +318,7 @@ class DisturbanceSEM:
     hyper_max_iter: int = 15
     hyper_refit_iters: int | None = None
     hyper_max_samples: int = 400
+    exact_max_samples: int = EXACT_MAX_SAMPLES
     blas_threads: int | None = 1
     sigma_n_floor: float = 0.02
     feature_names: Sequence[str] | None = None
@@ -295,25 +343,16 @@ class DisturbanceSEM:
         return X, y
 
     def _fit_gp(self, X, y, start: Hyperparameters | None, optimise: bool, max_iter: int,
-                rng: np.random.Generator) -> GaussianProcess:
+                rng: np.random.Generator, project: bool = False):
         """Nominal GP on (X, y) from hyperparameters ``start`` (None: GP defaults):
         optimised (on at most ``hyper_max_samples`` random samples) when
-        ``optimise``, else kept."""
+        ``optimise``, else kept; ``project``: a ProjectedProcess once the
+        hyperparameters are fixed (``fit_on_subset``)."""
         def make(start, optimise):
             return _make_gp(self.gp_options, self.feature_names, self.sigma_n_floor, start,
                             objective=self.objective, max_iter=max_iter,
                             optimizer="L-BFGS-B" if optimise else None)
-        n, cap = X.shape[0], int(self.hyper_max_samples)
-        if not optimise or n <= cap:
-            return make(start, optimise).fit(X, y)
-        sub = np.sort(rng.choice(n, size=cap, replace=False))
-        g = make(start, True).fit(X[sub], y[sub])
-        # carry the physical hyperparameters over to the full set's scalers
-        xs = X.std(axis=0)
-        xs[xs <= 0] = 1.0
-        ys = float(y.std()) or 1.0
-        hp = g.hyperparameters_.rescaled(g.x_scale_ / xs, g.y_scale_ / ys)
-        return make(hp, False).fit(X, y)
+        return fit_on_subset(make, X, y, start, optimise, self.hyper_max_samples, rng, project)
 
     def fit(self, X, y) -> "DisturbanceSEM":
         """Separate perturbed samples of ``X`` (n, d) (feature units, time-ordered)
@@ -323,7 +362,8 @@ class DisturbanceSEM:
         (P(perturbed), mean of post-burn-in label draws of the kept chain), ``gp_``
         (GaussianProcess fitted on the nominal samples), ``sigma_d_`` (N m, std),
         ``trace_`` (tuple of SEMIteration, all chains), ``chains_`` (tuple of
-        ChainSummary), ``best_chain_``, ``initial_gp_`` (all-data GP).
+        ChainSummary), ``best_chain_``, ``initial_gp_`` (all-data GP; a ProjectedProcess
+        above ``exact_max_samples``).
         """
         X, y = self._validate(X, y)
         with sem.blas_limit(self.blas_threads):
@@ -355,7 +395,8 @@ class DisturbanceSEM:
         rng = np.random.default_rng(self.random_state)
         window = int(self.window)
         # shared start: one GP on all samples, its leave-window-out residuals
-        gp_all = self._fit_gp(X, y, None, True, 200, rng)
+        project = n > int(self.exact_max_samples)
+        gp_all = self._fit_gp(X, y, None, True, 200, rng, project)
         mu, var = leave_window_out(gp_all, X, np.ones(n, bool), window)
         r = y - mu
         s_rob = max(robust_scale(r), 1e-6 * max(float(np.std(y)), 1e-12))
@@ -367,7 +408,7 @@ class DisturbanceSEM:
         refit = int(self.burn_in if self.hyper_refit_iters is None else self.hyper_refit_iters)
 
         def fit_gp(Xs, ys, start, optimise, rng):
-            return self._fit_gp(Xs, ys, start, optimise, int(self.hyper_max_iter), rng)
+            return self._fit_gp(Xs, ys, start, optimise, int(self.hyper_max_iter), rng, project)
 
         def make_model(chain):
             return NominalDisturbanceEmissions(
@@ -393,7 +434,7 @@ class DisturbanceSEM:
             labels = np.zeros(X.shape[0], np.int8)
         nom = labels == 0
         gp = self._fit_gp(X[nom], y[nom], res.model.hyper, True, 200, rng)
-        mu, var = leave_window_out(gp, X, nom, int(self.window))
+        mu, var = leave_window_out(gp, X, nom, int(self.window), int(self.exact_max_samples))
         sd = _fit_sigma_d((y - mu)[~nom], var[~nom], sd_bounds, res.model.sigma_d)
         self.chains_ = sem.summarise_chains(results, best, self.burn_in)
         self.best_chain_ = best
