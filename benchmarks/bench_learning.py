@@ -73,24 +73,27 @@ def _per_call_us(fn, x, n_calls=20000, batch=500):
     return statistics.median(per)
 
 
+#: Runs the CLI and prints the process's own peak resident memory (kB) on exit: a
+#: child's ru_maxrss seen from the parent also counts the parent's pages it was forked with.
+_CHILD = ("import resource, sys\nfrom scenarios.cli import main\nrc = main(sys.argv[1:])\n"
+          "print('maxrss_kb', resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)\nsys.exit(rc)")
+
+
 def _whole_classify(tmp: str) -> tuple[float, float, int]:
     """``sea run classify`` on a 150 s identification run (n = 3000) in a child
     process: wall time (s), peak resident memory (MB) and n."""
-    import resource
     import subprocess
 
-    sea = [sys.executable, "-m", "scenarios.cli", "run"]
     env = dict(os.environ, PYTHONPATH=ROOT)
-    subprocess.run(sea + ["identify", "--seed", "7", "--duration", "150", "--passes", "18",
-                          "--out", f"{tmp}/identify"], check=True, env=env, capture_output=True)
-    before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    subprocess.run([sys.executable, "-m", "scenarios.cli", "run", "identify", "--seed", "7", "--duration", "150",
+                    "--passes", "18", "--out", f"{tmp}/identify"], check=True, env=env, capture_output=True)
     t0 = time.perf_counter()
-    subprocess.run(sea + ["classify", "--dataset", f"{tmp}/identify/dataset.npz", "--out", f"{tmp}/classify",
-                          "--allow-large"], check=True, env=env, capture_output=True)
+    out = subprocess.run([sys.executable, "-c", _CHILD, "run", "classify", "--dataset", f"{tmp}/identify/dataset.npz",
+                          "--out", f"{tmp}/classify"], check=True, env=env, capture_output=True, text=True).stdout
     wall = time.perf_counter() - t0
-    peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    peak_kb = int(out.rsplit("maxrss_kb", 1)[1].split()[0])
     n = int(np.load(f"{tmp}/identify/dataset.npz", allow_pickle=False)["t"].shape[0])
-    return wall, max(peak, before) / 1024.0, n
+    return wall, peak_kb / 1024.0, n
 
 
 def main() -> int:

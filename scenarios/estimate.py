@@ -29,13 +29,17 @@ MB = 1024**2
 #: itself 18 ms and 0.86 MB per simulated second.
 IDENTIFY_BASE_BYTES, IDENTIFY_BYTES_PER_S = 250 * MB, 1.0 * MB
 IDENTIFY_FIXED_S, IDENTIFY_S_PER_S = 3.5, 0.02
-#: classify (both feature sets, baselines, the held-out run): memory 220 MB + 150 B n^2,
-#: time 4.4e-5 s n^2 + the start-up.  Measured: n = 330, 660, 1000: 3.7, 19.0, 32.6 s and
-#: 20, 61, 151 MB above the base.  The exact GP's O(n^3) Cholesky is not yet visible at
-#: n <= 1000; past a few thousand samples the time estimate is a lower bound (n = 6000 took
-#: more than 10 min and 2.9 GB in the original report).
+#: classify (both feature sets, baselines, the held-out run) up to ``EXACT_N`` samples, where
+#: every GP is exact: memory 220 MB + 150 B n^2, time 4.4e-5 s n^2 + the start-up.  Measured:
+#: n = 330, 660, 1000: 3.7, 19.0, 32.6 s and 20, 61, 151 MB above the base.
 CLASSIFY_BASE_BYTES, CLASSIFY_BYTES_PER_N2 = 220 * MB, 150.0
 CLASSIFY_FIXED_S, CLASSIFY_S_PER_N2 = 3.5, 4.4e-5
+#: Above it the SEM iterations use the projected process (learning.multimodal.EXACT_MAX_SAMPLES)
+#: and what grows is the five exact factorisations of the final models: + 35 B (n^2 - 1000^2)
+#: and + 2.5e-10 s (n^3 - 1000^3).  Measured (CPU s, peak MB; 2-core machine, load 2-3.5):
+#: n = 1000, 2000, 3000, 6000: 23, 26, 27, 60 s and 316, 362, 517-531, 1295 MB.
+EXACT_N = 1000
+CLASSIFY_BYTES_PER_N2_LARGE, CLASSIFY_S_PER_N3_LARGE = 35.0, 2.5e-10
 
 
 @dataclass(frozen=True)
@@ -78,8 +82,12 @@ def identify_estimate(duration_s: float) -> Estimate:
 
 def classify_estimate(n: int, what: str = "the dataset") -> Estimate:
     """``sea run classify`` on ``n`` samples."""
-    return Estimate(f"{what} ({n} samples)", int(n), CLASSIFY_BASE_BYTES + CLASSIFY_BYTES_PER_N2 * float(n) ** 2,
-                    CLASSIFY_FIXED_S + CLASSIFY_S_PER_N2 * float(n) ** 2)
+    small, large = float(min(n, EXACT_N)), float(max(n, EXACT_N))
+    return Estimate(f"{what} ({n} samples)", int(n),
+                    CLASSIFY_BASE_BYTES + CLASSIFY_BYTES_PER_N2 * small ** 2
+                    + CLASSIFY_BYTES_PER_N2_LARGE * (large ** 2 - EXACT_N ** 2),
+                    CLASSIFY_FIXED_S + CLASSIFY_S_PER_N2 * small ** 2
+                    + CLASSIFY_S_PER_N3_LARGE * (large ** 3 - float(EXACT_N) ** 3))
 
 
 #: the impedance experiments: the 1 kHz loop under impedance control, measured 12-18 ms per

@@ -24,17 +24,21 @@ def test_the_stated_model_in_closed_form():
     assert e.time_s == pytest.approx(3.5 + 2.0)
     c = estimate.classify_estimate(1000)
     assert c.memory_bytes == pytest.approx(220 * MB + 150e6) and c.time_s == pytest.approx(3.5 + 44.0)
+    big = estimate.classify_estimate(3000)  # projected SEM iterations above 1000 samples
+    assert big.memory_bytes == pytest.approx(220 * MB + 150e6 + 35 * 8e6)
+    assert big.time_s == pytest.approx(3.5 + 44.0 + 2.5e-10 * 26e9)
 
 
 def test_the_limits_sit_where_stated(monkeypatch):
     monkeypatch.setattr(estimate, "memory_limit", lambda: 2.0 * 1024**3)
-    # classify: 600 s at n = sqrt((600 - 3.5) / 4.4e-5) = 3682; memory 2 GiB at n = 3574
-    estimate.check(estimate.classify_estimate(3570), False)
+    # classify: memory 2 GiB at n = sqrt((2 GiB - 220 MiB - 150e6) / 35 + 1e6) = 7175;
+    # 600 s at n = ((600 - 47.5) / 2.5e-10 + 1e9)^(1/3) = 13030
+    estimate.check(estimate.classify_estimate(7170), False)
     with pytest.raises(UsageError, match="2,048 MB"):
-        estimate.check(estimate.classify_estimate(3580), False)
+        estimate.check(estimate.classify_estimate(7180), False)
     with pytest.raises(UsageError, match="10 min and 2,048 MB"):
-        estimate.check(estimate.classify_estimate(3700), False)
-    estimate.check(estimate.classify_estimate(3700), True)
+        estimate.check(estimate.classify_estimate(13100), False)
+    estimate.check(estimate.classify_estimate(13100), True)
     # identify: memory bound, (2048 - 250) s
     estimate.check(estimate.identify_estimate(1790.0), False)
     with pytest.raises(UsageError, match="--allow-large"):
