@@ -29,9 +29,12 @@
        creep below breakaway (DESIGN 2: 2.7e-2 rad in 10 s without it). -->
   <option timestep="0.001" integrator="implicitfast" gravity="0 0 -9.81"
           noslip_iterations="10">
-    <!-- data.energy = [potential (gravity + spring), kinetic], used by the
-         passivity storage function -->
-    <flag energy="enable"/>
+    <!-- energy: data.energy = [potential (gravity + spring), kinetic], used by the
+         passivity storage function.  sleep: parked free bodies (payloads, mallet)
+         sleep, their 24 DOFs cost nothing until a mount, a strike or a contact wakes
+         them (MuJoCo sleeping; the actuator's trees never sleep, and its trajectories
+         are the same bit for bit, docs/design.md) -->
+    <flag energy="enable" sleep="enable"/>
   </option>
 
   <default>

@@ -142,18 +142,18 @@ def test_no_import_circle_anywhere():
 
 
 def test_size_limits_refuse_before_running(tmp_path):
-    """--duration 1e9 and a 6000-sample dataset are refused with the estimate and the flag
+    """--duration 1e9 and an 8000-sample dataset are refused with the estimate and the flag
     that allows them (issue 11; the limits are scenarios.estimate's, docs/cli.md)."""
     from learning import Dataset, save_dataset
     from scenarios.classify import ClassifyConfig
 
     with pytest.raises(UsageError, match="--duration 1e.09 s: estimated about 20000000000 samples.*--allow-large"):
         IdentifyConfig(duration=1e9)
-    n = 6000
+    n = 8000
     t = np.arange(n) * 0.05
     big = Dataset(t=t, theta=np.sin(t), theta_dot=np.cos(t), theta_ddot=-np.sin(t), tau=np.sin(t), meta={})
     save_dataset(tmp_path / "big.npz", big)
-    with pytest.raises(UsageError, match="6000 samples.*--allow-large"):
+    with pytest.raises(UsageError, match="8000 samples.*--allow-large"):
         ClassifyConfig(dataset=tmp_path / "big.npz")
     assert ClassifyConfig(dataset=tmp_path / "big.npz", allow_large=True).allow_large  # the flag lets it through
 

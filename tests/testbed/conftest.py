@@ -14,6 +14,9 @@ def frictionless(rig):
 def free_oscillation(rig, theta_init, theta_motor_init, duration, integrator=None):
     """Step MuJoCo alone (no controller, no rig friction) from rest; returns t, theta, theta_motor, energy."""
     m, d, ids = rig.model, rig.data, rig.ids
+    # data.energy leaves sleeping trees out: the parked bodies' potential would drop out
+    # of it when they fall asleep, so energy bookkeeping runs with sleep off
+    m.opt.enableflags &= ~int(mujoco.mjtEnableBit.mjENBL_SLEEP)
     if integrator is not None:
         m.opt.integrator = integrator
     rig.reset(theta_init, theta_motor_init)

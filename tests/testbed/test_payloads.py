@@ -179,3 +179,32 @@ def test_schedules_visit_every_mode_in_rounds():
     for seed in range(20):
         s = PayloadSchedule.random(MASSES, 2, 30.0, np.random.default_rng(seed), min_dwell=5.0)
         assert sorted((s.initial, *s.modes)) == [0, 1, 2]
+
+
+def test_sleeping_parked_bodies_change_nothing_the_actuator_does():
+    """models/actuator.xml lets parked free bodies sleep: with a payload mounted, changed
+    and taken off under a driven motor, the actuator's trajectory is the same bit for bit
+    as with sleep off, and the parked trees really sleep (only the rotor's and the
+    load's stay awake)."""
+    def drive(sleep: bool):
+        rig = Rig()
+        if not sleep:
+            rig.model.opt.enableflags &= ~int(mujoco.mjtEnableBit.mjENBL_SLEEP)
+        rig.payloads.configure(MASSES)
+        rig.reset(0.2)
+        out, awake = [], []
+        for i in range(6000):
+            if i in (1500, 3000, 4500):
+                rig.payloads.select({1500: 1, 3000: 2, 4500: 0}[i])
+            rig.data.ctrl[rig.ids.motor_actuator] = 0.4 * math.sin(2 * math.pi * 0.5 * i * 1e-3)
+            mujoco.mj_step(rig.model, rig.data)
+            out.append((rig.theta(), rig.theta_motor(), rig.theta_dot()))
+            awake.append(int(rig.data.ntree_awake))
+        return np.array(out), np.array(awake), rig
+    on, awake_on, rig = drive(True)
+    off, awake_off, _ = drive(False)
+    np.testing.assert_array_equal(on, off)
+    assert np.ptp(on[:, 0]) > 0.1  # it really moved
+    assert awake_on[1400] == 2 and awake_on[2900] == 3  # parked trees asleep; the mounted one awake
+    assert awake_off.min() == rig.model.ntree  # sleep off: every tree always awake
+    assert not rig.warnings()
