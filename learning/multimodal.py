@@ -255,6 +255,115 @@ class NominalDisturbanceEmissions:
                 "sigma_d": self.sigma_d}
 
 
+def reversal_distance(theta_dot: np.ndarray) -> np.ndarray:
+    """Samples from each sample to the nearest motion reversal (a sign change of
+    ``theta_dot`` between t and t + 1 counts for both), int (n,); n when none."""
+    v = np.asarray(theta_dot, dtype=float)
+    n = v.shape[0]
+    flip = np.flatnonzero(np.signbit(v[1:]) != np.signbit(v[:-1]))
+    if flip.size == 0:
+        return np.full(n, n, dtype=np.int64)
+    ends = np.concatenate([flip, flip + 1])
+    ends.sort()
+    t = np.arange(n)
+    k = np.clip(np.searchsorted(ends, t), 1, ends.size - 1) if ends.size > 1 else np.zeros(n, int)
+    d = np.minimum(np.abs(t - ends[k]), np.abs(t - ends[np.maximum(k - 1, 0)]))
+    return d.astype(np.int64)
+
+
+def reversal_bins(distance: np.ndarray, edges: Sequence[int]) -> np.ndarray:
+    """Bin index of each sample's reversal distance: b where edges[b - 1] <= d <
+    edges[b] (edges[-1] = 0), -1 beyond the last edge."""
+    edges = np.asarray(edges, dtype=np.int64)
+    b = np.searchsorted(edges, distance, side="right")
+    return np.where(b < edges.size, b, -1)
+
+
+def _fit_extra_variance(r, var, hi):
+    """s^2 (N m^2) in [0, hi^2] maximising sum_t log N(r_t; 0, var_t + s^2), a
+    1-D bounded search; 0 without residuals."""
+    if r.shape[0] == 0:
+        return 0.0
+    res = minimize_scalar(lambda s: -float(np.sum(gauss_loglik(r, var + s * s))),
+                          bounds=(0.0, float(hi)), method="bounded", options={"xatol": 1e-4})
+    return float(res.x) ** 2
+
+
+class ReversalDisturbanceEmissions(NominalDisturbanceEmissions):
+    """``NominalDisturbanceEmissions`` with the nominal variance raised near motion
+    reversals (stick-slip the GP cannot follow): for a sample in reversal-distance
+    bin b (``reversal_bins``), both states add s_b^2,
+
+        tau_t | w_t = 0  ~  N(mu_t, Sigma_t + s_b^2)
+        tau_t | w_t = 1  ~  N(mu_t, Sigma_t + s_b^2 + sigma_d^2),
+
+    s_b maximising the nominal-labelled bin's likelihood in [0, ``s_max``] (N m),
+    refitted every iteration before sigma_d."""
+
+    def __init__(self, X, y, fit_gp, hyper, sigma_d, *, bins, s_max, **kw) -> None:
+        super().__init__(X, y, fit_gp, hyper, sigma_d, **kw)
+        self.bins, self.s_max = np.asarray(bins), float(s_max)
+        self.extra_var = np.zeros(int(self.bins.max(initial=-1)) + 1)
+
+    def fit(self, labels, iteration, rng):
+        nom = labels == 0
+        self.gp = self.fit_gp(self.X[nom], self.y[nom], self.hyper,
+                              iteration < self.refit_iters, rng)
+        self.hyper = self.gp.hyperparameters_
+        mu, var = leave_window_out(self.gp, self.X, nom, self.window)
+        r = self.y - mu
+        for b in range(self.extra_var.shape[0]):
+            m = nom & (self.bins == b)
+            self.extra_var[b] = _fit_extra_variance(r[m], var[m], self.s_max)
+        var = var + np.where(self.bins >= 0, self.extra_var[np.maximum(self.bins, 0)], 0.0)
+        pert = ~nom
+        sd = self.sigma_d = _fit_sigma_d(r[pert], var[pert], self.sd_bounds, self.sigma_d)
+        return np.column_stack([gauss_loglik(r, var), gauss_loglik(r, var + sd * sd)])
+
+
+def standstill_weight(theta_dot: np.ndarray, speed: float) -> np.ndarray:
+    """g_t = exp(-(theta_dot_t / speed)^2) in (0, 1]: 1 where the load stands still
+    (sticks in its friction band), 0 where it moves (``speed`` in rad/s)."""
+    return np.exp(-(np.asarray(theta_dot, dtype=float) / float(speed)) ** 2)
+
+
+class StandstillDisturbanceEmissions(NominalDisturbanceEmissions):
+    """``NominalDisturbanceEmissions`` that knows the load sticks at standstill: there
+    the spring torque lies anywhere in the static-friction band, not on a function of
+    the state, so with g_t = ``standstill_weight``
+
+    * the nominal GP is trained on the nominal samples with g_t < 1/2 only;
+    * ``mode="ignore"``: a sample's two log-likelihoods are scaled by 1 - g_t (a stuck
+      sample says nothing about its label; the time prior labels it from its
+      neighbours);
+    * ``mode="inflate"``: both states add g_t s^2 to the variance, s (N m) maximising
+      the nominal samples' likelihood (the band's spread), refitted every iteration.
+    """
+
+    def __init__(self, X, y, fit_gp, hyper, sigma_d, *, weight, mode, s_max, **kw) -> None:
+        super().__init__(X, y, fit_gp, hyper, sigma_d, **kw)
+        self.g, self.mode, self.s_max = np.asarray(weight, float), str(mode), float(s_max)
+        self.moving, self.s2 = self.g < 0.5, 0.0
+
+    def fit(self, labels, iteration, rng):
+        nom = labels == 0
+        train = nom & self.moving
+        self.gp = self.fit_gp(self.X[train], self.y[train], self.hyper,
+                              iteration < self.refit_iters, rng)
+        self.hyper = self.gp.hyperparameters_
+        mu, var = leave_window_out(self.gp, self.X, train, self.window)
+        r = self.y - mu
+        if self.mode == "inflate":
+            m = nom & (self.g > 0.01)
+            self.s2 = _fit_extra_variance(r[m] / np.sqrt(self.g[m]), var[m] / self.g[m], self.s_max) if np.any(m) else 0.0
+            var = var + self.g * self.s2
+        pert = ~nom
+        w = self.moving.astype(float) if self.mode == "ignore" else np.ones_like(self.g)
+        sd = self.sigma_d = _fit_sigma_d(r[pert & self.moving], var[pert & self.moving],
+                                         self.sd_bounds, self.sigma_d)
+        return np.column_stack([w * gauss_loglik(r, var), w * gauss_loglik(r, var + sd * sd)])
+
+
 @dataclass(eq=False)
 class DisturbanceSEM:
     """Stochastic EM separation of perturbed samples (paper Sec. V), see module doc.
@@ -323,6 +432,9 @@ class DisturbanceSEM:
     sigma_n_floor: float = 0.02
     feature_names: Sequence[str] | None = None
     random_state: object = 0
+    reversal_edges: Sequence[int] | None = None
+    standstill: str | None = None
+    standstill_speed: float = 0.005
 
     def _validate(self, X, y):
         if not (0.5 < float(self.pi) < 1.0):
@@ -390,6 +502,10 @@ class DisturbanceSEM:
             else:
                 yield name, _random_blocks(n, max(int(self.window), 1), rng)
 
+    def _velocity_column(self) -> int:
+        names = list(self.feature_names or ())
+        return names.index("theta_dot") if "theta_dot" in names else 1
+
     def _fit(self, X: np.ndarray, y: np.ndarray) -> "DisturbanceSEM":
         n = X.shape[0]
         rng = np.random.default_rng(self.random_state)
@@ -410,10 +526,22 @@ class DisturbanceSEM:
         def fit_gp(Xs, ys, start, optimise, rng):
             return self._fit_gp(Xs, ys, start, optimise, int(self.hyper_max_iter), rng, project)
 
-        def make_model(chain):
-            return NominalDisturbanceEmissions(
-                X, y, fit_gp, gp_all.hyperparameters_, sd0, sd_bounds=sd_bounds,
-                window=window, refit_iters=refit, min_nominal=min_nominal)
+        common = dict(sd_bounds=sd_bounds, window=window, refit_iters=refit, min_nominal=min_nominal)
+        if self.standstill is not None:
+            g = standstill_weight(X[:, self._velocity_column()], self.standstill_speed)
+
+            def make_model(chain):
+                return StandstillDisturbanceEmissions(X, y, fit_gp, gp_all.hyperparameters_, sd0, weight=g,
+                                                      mode=self.standstill, s_max=sd_bounds[1], **common)
+        elif self.reversal_edges is not None:
+            bins = reversal_bins(reversal_distance(X[:, self._velocity_column()]), self.reversal_edges)
+
+            def make_model(chain):
+                return ReversalDisturbanceEmissions(X, y, fit_gp, gp_all.hyperparameters_, sd0,
+                                                    bins=bins, s_max=sd_bounds[1], **common)
+        else:
+            def make_model(chain):
+                return NominalDisturbanceEmissions(X, y, fit_gp, gp_all.hyperparameters_, sd0, **common)
         results = sem.run_chains(self._starts(n, thr, rng), make_model, n_iter=self.n_iter,
                                  burn_in=self.burn_in, pi=float(self.pi), rng=rng,
                                  sampler=self.sampler)
