@@ -65,7 +65,7 @@ from dataclasses import KW_ONLY, dataclass, replace
 from typing import Sequence
 
 import numpy as np
-from scipy.optimize import minimize_scalar
+from scipy.optimize import minimize, minimize_scalar
 from scipy.stats import median_abs_deviation
 
 from . import sem
@@ -79,6 +79,11 @@ __all__ = [
     "DisturbanceSEM",
     "MultimodalSEM",
     "NominalDisturbanceEmissions",
+    "StandstillDisturbanceEmissions",
+    "WalkDisturbanceEmissions",
+    "standstill_mask",
+    "DISTURBANCES",
+    "STANDSTILL_SPEED",
     "ModeEmissions",
     "LinearModeEmissions",
     "SEMIteration",
@@ -95,6 +100,13 @@ __all__ = [
 ]
 
 INITIALISATIONS = ("all_nominal", "threshold", "random_blocks")
+#: Perturbed-state models of DisturbanceSEM: white extra noise (paper eq. (22)) or a
+#: random-walk offset per block (``WalkDisturbanceEmissions``).
+DISTURBANCES = ("white", "walk")
+#: rad/s: below this |theta_dot| a 20 Hz sample counts as standstill (the load stuck in
+#: its friction band; the stuck samples of the simulated rig read |theta_dot| < 0.001,
+#: moving ones near a reversal 0.03 and up; docs/sweeps.md "The hard regime").
+STANDSTILL_SPEED = 0.017
 #: K-mode initialisations: residual k-means, sticky linear-regression mixture, or both.
 INITS = ("residual", "linear", "both")
 #: The K-mode iteration record is the engine's one record.
@@ -255,113 +267,91 @@ class NominalDisturbanceEmissions:
                 "sigma_d": self.sigma_d}
 
 
-def reversal_distance(theta_dot: np.ndarray) -> np.ndarray:
-    """Samples from each sample to the nearest motion reversal (a sign change of
-    ``theta_dot`` between t and t + 1 counts for both), int (n,); n when none."""
+def standstill_mask(theta_dot: np.ndarray, speed: float | None) -> np.ndarray:
+    """True where the load moves: |theta_dot| >= ``speed`` (rad/s); all True for None."""
     v = np.asarray(theta_dot, dtype=float)
-    n = v.shape[0]
-    flip = np.flatnonzero(np.signbit(v[1:]) != np.signbit(v[:-1]))
-    if flip.size == 0:
-        return np.full(n, n, dtype=np.int64)
-    ends = np.concatenate([flip, flip + 1])
-    ends.sort()
-    t = np.arange(n)
-    k = np.clip(np.searchsorted(ends, t), 1, ends.size - 1) if ends.size > 1 else np.zeros(n, int)
-    d = np.minimum(np.abs(t - ends[k]), np.abs(t - ends[np.maximum(k - 1, 0)]))
-    return d.astype(np.int64)
-
-
-def reversal_bins(distance: np.ndarray, edges: Sequence[int]) -> np.ndarray:
-    """Bin index of each sample's reversal distance: b where edges[b - 1] <= d <
-    edges[b] (edges[-1] = 0), -1 beyond the last edge."""
-    edges = np.asarray(edges, dtype=np.int64)
-    b = np.searchsorted(edges, distance, side="right")
-    return np.where(b < edges.size, b, -1)
-
-
-def _fit_extra_variance(r, var, hi):
-    """s^2 (N m^2) in [0, hi^2] maximising sum_t log N(r_t; 0, var_t + s^2), a
-    1-D bounded search; 0 without residuals."""
-    if r.shape[0] == 0:
-        return 0.0
-    res = minimize_scalar(lambda s: -float(np.sum(gauss_loglik(r, var + s * s))),
-                          bounds=(0.0, float(hi)), method="bounded", options={"xatol": 1e-4})
-    return float(res.x) ** 2
-
-
-class ReversalDisturbanceEmissions(NominalDisturbanceEmissions):
-    """``NominalDisturbanceEmissions`` with the nominal variance raised near motion
-    reversals (stick-slip the GP cannot follow): for a sample in reversal-distance
-    bin b (``reversal_bins``), both states add s_b^2,
-
-        tau_t | w_t = 0  ~  N(mu_t, Sigma_t + s_b^2)
-        tau_t | w_t = 1  ~  N(mu_t, Sigma_t + s_b^2 + sigma_d^2),
-
-    s_b maximising the nominal-labelled bin's likelihood in [0, ``s_max``] (N m),
-    refitted every iteration before sigma_d."""
-
-    def __init__(self, X, y, fit_gp, hyper, sigma_d, *, bins, s_max, **kw) -> None:
-        super().__init__(X, y, fit_gp, hyper, sigma_d, **kw)
-        self.bins, self.s_max = np.asarray(bins), float(s_max)
-        self.extra_var = np.zeros(int(self.bins.max(initial=-1)) + 1)
-
-    def fit(self, labels, iteration, rng):
-        nom = labels == 0
-        self.gp = self.fit_gp(self.X[nom], self.y[nom], self.hyper,
-                              iteration < self.refit_iters, rng)
-        self.hyper = self.gp.hyperparameters_
-        mu, var = leave_window_out(self.gp, self.X, nom, self.window)
-        r = self.y - mu
-        for b in range(self.extra_var.shape[0]):
-            m = nom & (self.bins == b)
-            self.extra_var[b] = _fit_extra_variance(r[m], var[m], self.s_max)
-        var = var + np.where(self.bins >= 0, self.extra_var[np.maximum(self.bins, 0)], 0.0)
-        pert = ~nom
-        sd = self.sigma_d = _fit_sigma_d(r[pert], var[pert], self.sd_bounds, self.sigma_d)
-        return np.column_stack([gauss_loglik(r, var), gauss_loglik(r, var + sd * sd)])
-
-
-def standstill_weight(theta_dot: np.ndarray, speed: float) -> np.ndarray:
-    """g_t = exp(-(theta_dot_t / speed)^2) in (0, 1]: 1 where the load stands still
-    (sticks in its friction band), 0 where it moves (``speed`` in rad/s)."""
-    return np.exp(-(np.asarray(theta_dot, dtype=float) / float(speed)) ** 2)
+    return np.ones(v.shape[0], bool) if speed is None else np.abs(v) >= float(speed)
 
 
 class StandstillDisturbanceEmissions(NominalDisturbanceEmissions):
-    """``NominalDisturbanceEmissions`` that knows the load sticks at standstill: there
-    the spring torque lies anywhere in the static-friction band, not on a function of
-    the state, so with g_t = ``standstill_weight``
+    """``NominalDisturbanceEmissions`` that knows the load sticks at standstill.
 
-    * the nominal GP is trained on the nominal samples with g_t < 1/2 only;
-    * ``mode="ignore"``: a sample's two log-likelihoods are scaled by 1 - g_t (a stuck
-      sample says nothing about its label; the time prior labels it from its
-      neighbours);
-    * ``mode="inflate"``: both states add g_t s^2 to the variance, s (N m) maximising
-      the nominal samples' likelihood (the band's spread), refitted every iteration.
+    Where the load stands still (``moving`` False: |theta_dot| below the standstill
+    speed) the spring torque lies anywhere in the static-friction band (the motor
+    winds through it while the load is stuck; residuals of 0.3-0.7 N m were seen in
+    the hard regime), not on a function of the state. Such a sample says nothing
+    about its label, so
+
+    * the nominal GP is trained on the moving nominal samples only,
+    * both log-likelihoods of a standstill sample are 0 (eq. (22) replaced by a
+      constant): the time prior labels it from its neighbours,
+    * sigma_d is fitted on the moving perturbed samples.
+
+    ``moving`` all True gives ``NominalDisturbanceEmissions`` exactly.
     """
 
-    def __init__(self, X, y, fit_gp, hyper, sigma_d, *, weight, mode, s_max, **kw) -> None:
+    def __init__(self, X, y, fit_gp, hyper, sigma_d, *, moving, **kw) -> None:
         super().__init__(X, y, fit_gp, hyper, sigma_d, **kw)
-        self.g, self.mode, self.s_max = np.asarray(weight, float), str(mode), float(s_max)
-        self.moving, self.s2 = self.g < 0.5, 0.0
+        self.moving = np.asarray(moving, dtype=bool)
 
-    def fit(self, labels, iteration, rng):
-        nom = labels == 0
-        train = nom & self.moving
+    def _residuals(self, labels, iteration, rng):
+        """(r, var) of the moving-nominal GP (leave-window-out), var = inf at standstill."""
+        train = (labels == 0) & self.moving
         self.gp = self.fit_gp(self.X[train], self.y[train], self.hyper,
                               iteration < self.refit_iters, rng)
         self.hyper = self.gp.hyperparameters_
         mu, var = leave_window_out(self.gp, self.X, train, self.window)
-        r = self.y - mu
-        if self.mode == "inflate":
-            m = nom & (self.g > 0.01)
-            self.s2 = _fit_extra_variance(r[m] / np.sqrt(self.g[m]), var[m] / self.g[m], self.s_max) if np.any(m) else 0.0
-            var = var + self.g * self.s2
-        pert = ~nom
-        w = self.moving.astype(float) if self.mode == "ignore" else np.ones_like(self.g)
-        sd = self.sigma_d = _fit_sigma_d(r[pert & self.moving], var[pert & self.moving],
-                                         self.sd_bounds, self.sigma_d)
-        return np.column_stack([w * gauss_loglik(r, var), w * gauss_loglik(r, var + sd * sd)])
+        return self.y - mu, np.where(self.moving, var, np.inf)
+
+    def fit(self, labels, iteration, rng):
+        r, var = self._residuals(labels, iteration, rng)
+        pert = (labels != 0) & self.moving
+        sd = self.sigma_d = _fit_sigma_d(r[pert], var[pert], self.sd_bounds, self.sigma_d)
+        m = self.moving
+        ll = np.zeros((r.shape[0], 2))
+        ll[m, 0] = gauss_loglik(r[m], var[m])
+        ll[m, 1] = gauss_loglik(r[m], var[m] + sd * sd)
+        return ll
+
+
+class WalkDisturbanceEmissions(StandstillDisturbanceEmissions):
+    """The perturbed state as a time-correlated offset instead of white noise: inside a
+    perturbed block starting at s, r_t = tau_t - mu_t = d_t + e_t with e_t ~ N(0,
+    Sigma_t), d_s ~ N(0, sigma_d^2) and d_t = d_{t-1} + N(0, q^2) (a random walk), d
+    integrated out per block (``sem.walk_block_loglik``); labels drawn exactly by
+    ``sem.ffbs_walk_blocks`` (the model's ``draw``). sigma_d and q maximise the
+    perturbed blocks' marginal likelihood (Nelder-Mead in log space, clipped to
+    ``sd_bounds`` and ``q_bounds``). Standstill samples as in the parent class."""
+
+    def __init__(self, X, y, fit_gp, hyper, sigma_d, *, q, q_bounds, **kw) -> None:
+        super().__init__(X, y, fit_gp, hyper, sigma_d, **kw)
+        self.q, self.q_bounds = float(q), q_bounds
+        self.r = self.var = None
+
+    def fit(self, labels, iteration, rng):
+        self.r, self.var = self._residuals(labels, iteration, rng)
+        if np.any(labels == 1):
+            self.sigma_d, self.q = self._fit_walk(labels)
+        ll0 = np.zeros(self.r.shape[0])
+        m = self.moving
+        ll0[m] = gauss_loglik(self.r[m], self.var[m])
+        ll1 = sem.walk_block_loglik(self.r, self.var, labels, self.sigma_d, self.q)
+        return np.column_stack([ll0, ll1])
+
+    def _fit_walk(self, labels):
+        lo = np.log([self.sd_bounds[0], self.q_bounds[0]])
+        hi = np.log([self.sd_bounds[1], self.q_bounds[1]])
+
+        def nll(z):
+            s0, q = np.exp(np.clip(z, lo, hi))
+            return -float(np.sum(sem.walk_block_loglik(self.r, self.var, labels, s0, q)))
+        res = minimize(nll, np.log([self.sigma_d, self.q]), method="Nelder-Mead",
+                       options={"xatol": 1e-2, "fatol": 1e-3, "maxiter": 80})
+        s0, q = np.exp(np.clip(res.x, lo, hi))
+        return float(s0), float(q)
+
+    def draw(self, labels, pi, rng):
+        return sem.ffbs_walk_blocks(self.r, self.var, self.sigma_d, pi, self.q, rng)
 
 
 @dataclass(eq=False)
@@ -432,14 +422,18 @@ class DisturbanceSEM:
     sigma_n_floor: float = 0.02
     feature_names: Sequence[str] | None = None
     random_state: object = 0
-    reversal_edges: Sequence[int] | None = None
-    standstill: str | None = None
-    standstill_speed: float = 0.005
+    standstill_speed: float | None = STANDSTILL_SPEED
+    disturbance: str = "white"
 
     def _validate(self, X, y):
         if not (0.5 < float(self.pi) < 1.0):
             raise ValueError(f"pi must lie in (0.5, 1), got {self.pi!r}; 0.95 (the default) suits 20 Hz data")
         sem.check_chain_settings(self.window, self.n_iter, self.burn_in)
+        if self.disturbance not in DISTURBANCES:
+            raise ValueError(f"disturbance must be one of {DISTURBANCES}, got {self.disturbance!r}")
+        if self.standstill_speed is not None and not float(self.standstill_speed) > 0:
+            raise ValueError(f"standstill_speed must be > 0 rad/s or None (no standstill rule), "
+                             f"got {self.standstill_speed!r}")
         if self.sampler not in sem.SAMPLERS:
             raise ValueError(f"sampler must be 'ffbs' or 'gibbs', got {self.sampler!r}")
         bad = [s for s in self.inits if s not in INITIALISATIONS]
@@ -527,43 +521,41 @@ class DisturbanceSEM:
             return self._fit_gp(Xs, ys, start, optimise, int(self.hyper_max_iter), rng, project)
 
         common = dict(sd_bounds=sd_bounds, window=window, refit_iters=refit, min_nominal=min_nominal)
-        if self.standstill is not None:
-            g = standstill_weight(X[:, self._velocity_column()], self.standstill_speed)
+        moving = standstill_mask(X[:, self._velocity_column()], self.standstill_speed)
+        if np.count_nonzero(moving) < 2 * min_nominal:  # quasi-static data: no standstill rule
+            moving = np.ones(n, bool)
+        q_bounds = (0.05 * s_rob, sd_bounds[1])
 
-            def make_model(chain):
-                return StandstillDisturbanceEmissions(X, y, fit_gp, gp_all.hyperparameters_, sd0, weight=g,
-                                                      mode=self.standstill, s_max=sd_bounds[1], **common)
-        elif self.reversal_edges is not None:
-            bins = reversal_bins(reversal_distance(X[:, self._velocity_column()]), self.reversal_edges)
-
-            def make_model(chain):
-                return ReversalDisturbanceEmissions(X, y, fit_gp, gp_all.hyperparameters_, sd0,
-                                                    bins=bins, s_max=sd_bounds[1], **common)
-        else:
-            def make_model(chain):
-                return NominalDisturbanceEmissions(X, y, fit_gp, gp_all.hyperparameters_, sd0, **common)
+        def make_model(chain):
+            if self.disturbance == "walk":
+                return WalkDisturbanceEmissions(X, y, fit_gp, gp_all.hyperparameters_, sd0, moving=moving,
+                                                q=max(s_rob, q_bounds[0]), q_bounds=q_bounds, **common)
+            return StandstillDisturbanceEmissions(X, y, fit_gp, gp_all.hyperparameters_, sd0,
+                                                  moving=moving, **common)
         results = sem.run_chains(self._starts(n, thr, rng), make_model, n_iter=self.n_iter,
                                  burn_in=self.burn_in, pi=float(self.pi), rng=rng,
                                  sampler=self.sampler)
-        self._finish(X, y, results, rng, min_nominal, sd_bounds)
+        self._finish(X, y, results, rng, min_nominal, sd_bounds, moving)
         self.sigma_d_bounds_ = sd_bounds
+        self.moving_ = moving
         self.initial_gp_ = gp_all
         self.residual_scale_ = s_rob
         return self
 
-    def _finish(self, X, y, results, rng, min_nominal, sd_bounds) -> None:
+    def _finish(self, X, y, results, rng, min_nominal, sd_bounds, moving) -> None:
         """Fitted state from the best chain: labels by membership > 1/2 (all nominal
-        if too few nominal), nominal GP and sigma_d refitted on them."""
+        if too few nominal), nominal GP and sigma_d refitted on them (moving samples)."""
         best = sem.best_chain(results)
         res = results[best]
         memb = np.ascontiguousarray(res.membership[:, 1])
         labels = (memb > 0.5).astype(np.int8)
         if np.count_nonzero(labels == 0) < min_nominal:
             labels = np.zeros(X.shape[0], np.int8)
-        nom = labels == 0
+        nom = (labels == 0) & moving
         gp = self._fit_gp(X[nom], y[nom], res.model.hyper, True, 200, rng)
         mu, var = leave_window_out(gp, X, nom, int(self.window), int(self.exact_max_samples))
-        sd = _fit_sigma_d((y - mu)[~nom], var[~nom], sd_bounds, res.model.sigma_d)
+        pert = (labels != 0) & moving
+        sd = _fit_sigma_d((y - mu)[pert], var[pert], sd_bounds, res.model.sigma_d)
         self.chains_ = sem.summarise_chains(results, best, self.burn_in)
         self.best_chain_ = best
         self.labels_ = labels

@@ -62,6 +62,8 @@ __all__ = [
     "best_chain",
     "summarise_chains",
     "blas_limit",
+    "walk_block_loglik",
+    "ffbs_walk_blocks",
 ]
 
 SAMPLERS = ("ffbs", "gibbs")
@@ -375,6 +377,120 @@ def gibbs_two_state(labels: np.ndarray, ll0: np.ndarray, ll1: np.ndarray, pi: fl
     return np.array(w, dtype=np.int8)
 
 
+def walk_block_loglik(r: np.ndarray, var: np.ndarray, labels: np.ndarray, s0: float,
+                      q: float) -> np.ndarray:
+    """Per-sample log p(r_t | r_s..r_{t-1}) of the perturbed blocks (labels == 1) under
+    r_t = d_t + e_t, e_t ~ N(0, var_t), d_s ~ N(0, s0^2) at a block's first sample s and
+    d_t = d_{t-1} + N(0, q^2) inside it (a Kalman filter per block, Anderson & Moore
+    1979, ch. 3); their sum over a block is its marginal likelihood. Samples with an
+    infinite ``var`` carry no information (0, the offset only diffuses). Zero outside
+    the blocks."""
+    n = r.shape[0]
+    out = np.zeros(n)
+    m = P = 0.0
+    for t in range(n):
+        if labels[t] != 1:
+            continue
+        if t == 0 or labels[t - 1] != 1:
+            m, P = 0.0, s0 * s0
+        else:
+            P += q * q
+        if not math.isfinite(var[t]):
+            continue
+        S = P + var[t]
+        out[t] = -0.5 * (_LOG_2PI + math.log(S) + (r[t] - m) ** 2 / S)
+        k = P / S
+        m, P = m + k * (r[t] - m), P * (1.0 - k)
+    return out
+
+
+def _walk_forward(r, var, s0, q, pi):
+    """Forward pass of ``ffbs_walk_blocks``: per t the filtered weight of nominal and of
+    each perturbed block start s <= t (run length), scaled to sum to one."""
+    n = r.shape[0]
+    lp, lq = math.log(pi), math.log1p(-pi)
+    aN, aP, logs = np.empty(n), [], np.empty(n)
+    m = np.zeros(0)
+    P = np.zeros(0)
+    la = np.zeros(0)  # log weights of the runs
+    laN = 0.0
+    for t in range(n):
+        if t == 0:
+            laN_new, la_new = math.log(0.5), np.array([math.log(0.5)])
+            m, P = np.zeros(1), np.array([s0 * s0])
+        else:
+            lP_tot = float(np.logaddexp.reduce(la)) if la.size else -np.inf
+            laN_new = np.logaddexp(laN + lp, lP_tot + lq)
+            la_new = np.append(la + lp, laN + lq)
+            m, P = np.append(m, 0.0), np.append(P + q * q, s0 * s0)
+        v = var[t]
+        if math.isfinite(v):
+            laN_new += -0.5 * (_LOG_2PI + math.log(v) + r[t] ** 2 / v)
+            S = P + v
+            la_new = la_new - 0.5 * (_LOG_2PI + np.log(S) + (r[t] - m) ** 2 / S)
+            k = P / S
+            m, P = m + k * (r[t] - m), P * (1.0 - k)
+        c = float(np.logaddexp(laN_new, np.logaddexp.reduce(la_new)))
+        laN, la = laN_new - c, la_new - c
+        aN[t], logs[t] = laN, c
+        aP.append(la)
+    return aN, aP, float(math.fsum(logs.tolist()))
+
+
+def ffbs_walk_blocks(r, var, s0: float, pi: float, q: float, rng, return_logZ: bool = False):
+    """Draw labels w (n,) (1 = perturbed) from p(w | r) of the two-state sticky chain
+    (paper Sec. IV-B, eq. (16), p(w_0) = 1/2) whose perturbed blocks carry a random-walk
+    offset (``walk_block_loglik``) integrated out exactly: the forward pass keeps one
+    Kalman filter per possible block start (run length, Fearnhead & Liu 2007), O(n^2);
+    backward sampling draws a whole block's start at its end. ``var`` (n,) is the
+    nominal variance (inf: an uninformative sample)."""
+    r, var = np.asarray(r, float), np.asarray(var, float)
+    n = r.shape[0]
+    aN, aP, logZ = _walk_forward(r, var, float(s0), float(q), float(pi))
+    lp, lq = math.log(pi), math.log1p(-pi)
+    w = np.zeros(n, dtype=np.int64)
+    t, end = n - 1, True  # end: t is the last sample, else w_{t+1} is nominal
+    while t >= 0:
+        logits = np.append(aN[t] + (0.0 if end else lp), aP[t] + (0.0 if end else lq))
+        p = np.exp(logits - logits.max())
+        k = min(int(np.searchsorted(np.cumsum(p), rng.random() * p.sum(), side="right")), p.size - 1)
+        end = False
+        if k == 0:  # nominal at t
+            t -= 1
+            continue
+        w[k - 1:t + 1] = 1  # a block from s = k - 1 to t; w_{s-1} is nominal
+        t = k - 3
+    return (w, logZ) if return_logZ else w
+
+
+def ffbs_two_state(ll0: np.ndarray, ll1: np.ndarray, pi: float,
+                   rng: np.random.Generator) -> np.ndarray:
+    """``ffbs_k_state`` for K = 2 with the emissions as two arrays (any pi in (0, 1));
+    labels as int8."""
+    ll = np.column_stack([np.asarray(ll0, float), np.asarray(ll1, float)])
+    return _ffbs(ll, float(pi), rng, None)[0].astype(np.int8)
+
+
+def gibbs_two_state(labels: np.ndarray, ll0: np.ndarray, ll1: np.ndarray, pi: float,
+                    rng: np.random.Generator) -> np.ndarray:
+    """One single-site Gibbs sweep (paper Sec. IV-B, eq. (15)) over the two-state chain with
+    emissions held fixed for the sweep."""
+    w = labels.astype(np.int8).tolist()
+    n = len(w)
+    lp, lq = math.log(pi), math.log1p(-pi)
+    d = (ll1 - ll0).tolist()
+    u = rng.random(n).tolist()
+    for t in range(n):
+        logit = d[t]
+        if t > 0:
+            logit += (lp - lq) if w[t - 1] == 1 else (lq - lp)
+        if t < n - 1:
+            logit += (lp - lq) if w[t + 1] == 1 else (lq - lp)
+        p1 = 1.0 / (1.0 + math.exp(-logit)) if logit > -700 else 0.0
+        w[t] = 1 if u[t] < p1 else 0
+    return np.array(w, dtype=np.int8)
+
+
 def _draw(ll: np.ndarray, labels: np.ndarray, pi: float, rng, sampler: str) -> np.ndarray:
     if sampler == "ffbs":
         return ffbs_k_state(ll, pi, rng)
@@ -406,7 +522,9 @@ def run_chain(model: EmissionModel, labels, *, chain: int, init: str, n_iter: in
     for it in range(int(n_iter)):
         ll = model.fit(labels, it, rng)
         obj = complete_data_objective(ll, labels, pi)
-        new = _draw(ll, labels, pi, rng, sampler).astype(labels.dtype, copy=False)
+        draw = getattr(model, "draw", None)  # a model whose labels are not per-sample emissions
+        new = (draw(labels, pi, rng) if draw is not None
+               else _draw(ll, labels, pi, rng, sampler)).astype(labels.dtype, copy=False)
         if not model.accept(new):
             new = labels.copy()
         trace.append(_record(model, chain, it, labels, obj, float(np.mean(new != labels))))

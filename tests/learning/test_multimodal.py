@@ -58,7 +58,10 @@ def test_fitted_state(fits, two_mode_dataset):
     assert sem.labels_.shape == (n,) and set(np.unique(sem.labels_)) <= {0, 1}
     assert np.all((sem.membership_ >= 0) & (sem.membership_ <= 1))
     np.testing.assert_array_equal(sem.labels_, (sem.membership_ > 0.5).astype(np.int8))
-    assert sem.gp_.X_train_.shape[0] == int(np.count_nonzero(sem.labels_ == 0))
+    # the final GP is trained on the nominal samples where the load moves
+    moving = np.abs(two_mode_dataset.theta_dot) >= sem.standstill_speed
+    np.testing.assert_array_equal(sem.moving_, moving)
+    assert sem.gp_.X_train_.shape[0] == int(np.count_nonzero((sem.labels_ == 0) & moving))
     assert sem.sigma_d_bounds_[0] <= sem.sigma_d_ <= sem.sigma_d_bounds_[1]
     assert len(sem.chains_) == 3 and sum(c.selected for c in sem.chains_) == 1
     best = max(sem.chains_, key=lambda c: c.objective)
