@@ -9,7 +9,7 @@ one period; sampler seed 0): dataset seeds 0-9 kept 0.985 mean / 0.949 min, caug
 import numpy as np
 import pytest
 
-from learning import (FEATURE_SETS, DisturbanceSEM, SingleGPBaseline, classify, confusion,
+from learning import (FEATURE_SETS, Dataset, DisturbanceSEM, SingleGPBaseline, classify, confusion,
                       ffbs_two_state, gibbs_two_state, heldout_rmse, make_features,
                       window_exclusions)
 
@@ -147,3 +147,51 @@ def test_config_errors(two_mode_dataset):
         DisturbanceSEM(inits=("magic",)).fit(X, y)
     with pytest.raises(ValueError, match="too few"):
         DisturbanceSEM().fit(X[:30], y[:30])
+
+
+def _with_standstill(ds, starts, length=6, offset=0.3):
+    """``ds`` with the load stuck for ``length`` samples at each of ``starts`` (theta
+    held, theta_dot = theta_ddot = 0) while the spring torque winds through a friction
+    band of +-``offset`` N m: unperturbed (tau_ext 0, label 0), far off any function
+    of the state."""
+    th, thd, thdd, tau = ds.theta.copy(), ds.theta_dot.copy(), ds.theta_ddot.copy(), ds.tau.copy()
+    ext, lab = ds.tau_ext.copy(), ds.label.copy()
+    stuck = np.zeros(ds.n_samples, bool)
+    for k, s in enumerate(starts):
+        sl = slice(s, s + length)
+        th[sl], thd[sl], thdd[sl] = th[s], 0.0, 0.0
+        tau[sl] = tau[s] + (-1) ** k * offset * np.linspace(1.0, -1.0, length)
+        ext[sl], lab[sl] = 0.0, 0
+        stuck[sl] = True
+    return Dataset(t=ds.t, theta=th, theta_dot=thd, theta_ddot=thdd, tau=tau, tau_ext=ext, label=lab,
+                   meta=ds.meta), stuck
+
+
+def test_standstill_samples_are_not_flagged(two_mode_dataset):
+    # planted: three stuck stretches in unperturbed time; the default standstill rule
+    # leaves them to the time prior, without it (standstill_speed=None) they are flagged
+    ds = two_mode_dataset
+    quiet = [s for s in range(20, ds.n_samples - 20, 3) if np.all(ds.label[s - 8:s + 14] == 0)]
+    starts = [quiet[0], quiet[len(quiet) // 2], quiet[-1]]
+    assert min(np.diff(starts)) > 20
+    planted, stuck = _with_standstill(ds, starts)
+    on = classify(planted, "augmented", seed=0)
+    off = classify(planted, "augmented", seed=0, standstill_speed=None)
+    assert np.count_nonzero(on.labels[stuck]) <= 2
+    assert np.count_nonzero(off.labels[stuck]) >= 9
+    assert on.confusion.perturbed_caught_rate >= 0.90
+    assert not np.any(on.sem.moving_[stuck]) and np.all(off.sem.moving_)
+
+
+def test_walk_disturbance_recovers_labels(two_mode_dataset):
+    res = classify(two_mode_dataset, "augmented", seed=0, disturbance="walk")
+    c = res.confusion
+    assert c.unperturbed_kept_rate >= 0.90 and c.perturbed_caught_rate >= 0.85
+
+
+def test_disturbance_options_are_checked():
+    X, y = np.zeros((60, 3)), np.zeros(60)
+    with pytest.raises(ValueError, match="disturbance must be one of"):
+        DisturbanceSEM(disturbance="pink").fit(X, y)
+    with pytest.raises(ValueError, match="standstill_speed must be > 0"):
+        DisturbanceSEM(standstill_speed=0.0).fit(X, y)

@@ -3,6 +3,7 @@ FFBS against the two-state recursion it replaced and against enumeration, the
 complete-data objective, the chain runner with a toy emission model, and that both
 estimators run on the engine through the emission-model protocol."""
 import dataclasses
+import itertools
 import math
 
 import numpy as np
@@ -174,3 +175,71 @@ def test_k_state_labels_are_all_states():
     W = sem.ffbs_k_state(ll, 0.3, np.random.default_rng(0), size=4000)
     assert set(np.unique(W)) == set(range(4))
     assert W.shape == (4000, 5)
+
+
+# ------------------------------------------------ random-walk perturbed blocks
+def _walk_enumeration(r, var, s0, q, pi):
+    """Label marginals and log normaliser of the walk-block chain by enumerating every
+    sequence: nominal N(r; 0, var) (0 where var is inf), perturbed blocks by
+    ``walk_block_loglik``, the sticky two-state prior."""
+    n = len(r)
+    lj, seqs = [], np.array(list(itertools.product((0, 1), repeat=n)))
+    fin = np.isfinite(var)
+    ll0 = np.where(fin, sem.gauss_loglik(r, np.where(fin, var, 1.0)), 0.0)
+    for w in seqs:
+        lj.append(np.sum(np.where(w == 0, ll0, 0.0)) + np.sum(sem.walk_block_loglik(r, var, w, s0, q))
+                  + sem.log_prior(w, 2, pi))
+    lj = np.array(lj)
+    logZ = np.logaddexp.reduce(lj)
+    return (seqs * np.exp(lj - logZ)[:, None]).sum(axis=0), logZ
+
+
+def test_walk_block_loglik_is_the_gaussian_marginal_of_a_block():
+    # one block of three samples: r ~ N(0, s0^2 11' + q^2 min(i, j) + diag(var)), closed form
+    r, var, s0, q = np.array([0.3, -0.1, 0.5]), np.array([0.04, 0.09, 0.01]), 0.7, 0.2
+    C = s0 ** 2 + q ** 2 * np.minimum.outer(np.arange(3), np.arange(3)) + np.diag(var)
+    _, logdet = np.linalg.slogdet(C)
+    exact = -0.5 * (3 * np.log(2 * np.pi) + logdet + r @ np.linalg.solve(C, r))
+    got = sem.walk_block_loglik(r, var, np.ones(3, int), s0, q)
+    assert got.sum() == pytest.approx(exact, rel=1e-12)
+    # a nominal sample splits it into two independent blocks; nominal samples give 0
+    split = sem.walk_block_loglik(r, var, np.array([1, 0, 1]), s0, q)
+    assert split[1] == 0.0
+    assert split[2] == pytest.approx(-0.5 * (np.log(2 * np.pi * (s0 ** 2 + var[2])) + r[2] ** 2 / (s0 ** 2 + var[2])))
+
+
+def test_walk_ffbs_matches_enumeration():
+    rng = np.random.default_rng(0)
+    n = 7
+    r = 0.3 * rng.standard_normal(n)
+    r[2:5] += 1.0
+    var = np.full(n, 0.1)
+    var[3] = np.inf  # an uninformative (standstill) sample
+    s0, q, pi = 0.8, 0.2, 0.8
+    marg, logZ = _walk_enumeration(r, var, s0, q, pi)
+    _, lz = sem.ffbs_walk_blocks(r, var, s0, pi, q, rng, return_logZ=True)
+    assert lz == pytest.approx(logZ, rel=1e-12)
+    draws = np.array([sem.ffbs_walk_blocks(r, var, s0, pi, q, rng) for _ in range(8000)])
+    # 8000 draws: standard error <= 0.0056 per marginal
+    np.testing.assert_allclose(draws.mean(axis=0), marg, atol=0.025)
+
+
+def test_chain_runner_uses_a_model_draw():
+    class Fixed:
+        n_states, perturbed_state = 2, 1
+
+        def fit(self, labels, iteration, rng):
+            return np.zeros((labels.shape[0], 2))
+
+        def draw(self, labels, pi, rng):
+            return np.r_[np.zeros(3, int), np.ones(3, int)]
+
+        def accept(self, labels):
+            return True
+
+        def parameters(self):
+            return {"hyperparameters": {}, "sigma_d": 0.0}
+
+    res = sem.run_chain(Fixed(), np.zeros(6, int), chain=0, init="x", n_iter=3, burn_in=1, pi=0.9,
+                        rng=np.random.default_rng(0))
+    np.testing.assert_array_equal(res.membership[:, 1], [0, 0, 0, 1, 1, 1])
