@@ -10,10 +10,11 @@ mean |tau_ext|.  Prints the table docs/sweeps.md quotes.
 from __future__ import annotations
 
 import sys
+import time
 
 import numpy as np
 
-from learning import confusion
+from learning import auc, caught_at_kept, confusion
 from scenarios.detection import detect
 from scenarios.identify import IdentifyConfig, run_identify
 
@@ -38,9 +39,12 @@ def main() -> None:
     for seed in range(first, first + n):
         ident = run_identify(IdentifyConfig(seed=seed, **HARD))
         ds = ident.dataset
+        t0 = time.perf_counter()
         det = detect(ident, method, {})
+        dt = time.perf_counter() - t0
         c = confusion(det.labels, ds.label)
-        per_seed.append((seed, c.unperturbed_kept_rate, c.perturbed_caught_rate))
+        per_seed.append((seed, c.unperturbed_kept_rate, c.perturbed_caught_rate, auc(det.score, ds.label),
+                         caught_at_kept(det.score, ds.label, 0.95), dt))
         pert = ds.label == 1
         shape, size = _shapes(ident), np.abs(ident.samples.tau_ext_abs)
         for s in ("smooth", "ramp-release"):
@@ -54,10 +58,13 @@ def main() -> None:
             by_size.setdefault(b, [0, 0])
             by_size[b][0] += int(np.sum(det.labels[m] == 1))
             by_size[b][1] += int(m.sum())
-        print(f"seed {seed}: kept {c.unperturbed_kept_rate:.3f} caught {c.perturbed_caught_rate:.3f}", flush=True)
+        print(f"seed {seed}: kept {c.unperturbed_kept_rate:.3f} caught {c.perturbed_caught_rate:.3f} "
+              f"AUC {per_seed[-1][3]:.3f} caught at 95 % kept {per_seed[-1][4]:.3f} ({dt:.1f} s)", flush=True)
     k, cg = np.array([p[1] for p in per_seed]), np.array([p[2] for p in per_seed])
+    a, c95, dts = (np.array([p[i] for p in per_seed]) for i in (3, 4, 5))
     print(f"\n{method}, hard regime, seeds {first}-{first + n - 1}: kept {k.mean():.3f} mean (worst {k.min():.3f}), "
-          f"caught {cg.mean():.3f} mean (worst {cg.min():.3f}, seed {per_seed[int(np.argmin(cg))][0]})")
+          f"caught {cg.mean():.3f} mean (worst {cg.min():.3f}, seed {per_seed[int(np.argmin(cg))][0]}), "
+          f"AUC {a.mean():.3f}, caught at 95 % kept {c95.mean():.3f}; detect {np.median(dts):.2f} s median")
     for s, (a, b) in by_shape.items():
         print(f"  perturbed samples in {s:>12} pushes: caught {a}/{b} = {a / max(b, 1):.3f}")
     for b, (a, tot) in by_size.items():  # bin b holds [BINS[b-1], BINS[b])
