@@ -40,6 +40,14 @@ Deviations from the paper, with reasons (docs/design.md section 4):
   the perturbed-labelled residuals, sum_t log N(r_t; 0, Sigma_t + sigma_d^2), a 1-D
   bounded search (paper Sec. V-A, eq. (24), has only the quadratic term, whose
   maximiser is sigma_d -> infinity; the log-determinant term is needed).
+* Standstill (``standstill_speed``, default ``STANDSTILL_SPEED``): a sample with
+  |theta_dot| below it carries no label information (both log-likelihoods 0) and is
+  not in the nominal GP's training set: while the load sticks, the spring torque lies
+  anywhere in the static-friction band, not on a function of the state
+  (``StandstillDisturbanceEmissions``). ``disturbance="walk"`` replaces the white
+  sigma_d of eq. (22) by a random-walk offset per perturbed block, integrated out
+  exactly (``WalkDisturbanceEmissions``, ``sem.ffbs_walk_blocks``); measured worse
+  in the hard regime, kept as an option (docs/sweeps.md "The hard regime").
 * Several chains from different labels; the engine keeps the one with the highest
   mean complete-data objective. Disturbance starts: all nominal, a residual
   threshold, random blocks. K-mode starts (``init="both"``): (1) "residual", a 1-D
@@ -401,6 +409,15 @@ class DisturbanceSEM:
         reversals) from being flagged as perturbation (docs/learning.md).
     feature_names : sequence of str, optional
     random_state : int or numpy.random.Generator
+    standstill_speed : float or None
+        rad/s; samples with |theta_dot| below it are standstill: no label evidence,
+        not in the nominal GP (``StandstillDisturbanceEmissions``; fitted mask
+        ``moving_``). None: every sample counts (the paper's model). Ignored when
+        fewer than 2 ``min_nominal`` samples move (quasi-static data).
+    disturbance : "white" or "walk"
+        The perturbed state: extra white noise sigma_d (paper eq. (22)) or a
+        random-walk offset per block (``WalkDisturbanceEmissions``; labels drawn by
+        its own exact sampler, ``sampler`` is then unused).
     """
 
     _: KW_ONLY
@@ -468,7 +485,8 @@ class DisturbanceSEM:
         (P(perturbed), mean of post-burn-in label draws of the kept chain), ``gp_``
         (GaussianProcess fitted on the nominal samples), ``sigma_d_`` (N m, std),
         ``trace_`` (tuple of SEMIteration, all chains), ``chains_`` (tuple of
-        ChainSummary), ``best_chain_``, ``initial_gp_`` (all-data GP; a ProjectedProcess
+        ChainSummary), ``best_chain_``, ``moving_`` (bool (n,), False at standstill),
+        ``initial_gp_`` (all-data GP; a ProjectedProcess
         above ``exact_max_samples``).
         """
         X, y = self._validate(X, y)
