@@ -79,7 +79,9 @@ def test_the_sem_on_projected_emissions_finds_the_exact_sems_labels():
     below n) labels a dataset as the exact one does, up to a few boundary samples."""
     ds = make_two_mode_dataset(seed=1, n=500, n_periods=500 / 360.0)
     X = make_features(ds, "augmented")
-    kw = dict(feature_names=FEATURE_SETS["augmented"], random_state=0)
+    # the paper's model (no standstill rule): the synthetic load never sticks, and with
+    # the rule this dataset's labels are 0.924 right (exact and projected alike)
+    kw = dict(feature_names=FEATURE_SETS["augmented"], random_state=0, standstill_speed=None)
     exact = DisturbanceSEM(**kw).fit(X, ds.tau)
     approx = DisturbanceSEM(exact_max_samples=200, **kw).fit(X, ds.tau)
     assert type(approx.initial_gp_).__name__ == "ProjectedProcess"
