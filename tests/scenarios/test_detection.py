@@ -33,3 +33,14 @@ def test_same_task_same_score(ident):
     assert np.array_equal(a.score, b.score)
     with pytest.raises(ValueError, match="unknown method"):
         detect(ident, "magic", {})
+
+
+def test_sem_options_reach_the_classifier(ident):
+    from learning import classify
+
+    off = detect(ident, "sem", {"standstill_speed": None})
+    ref = classify(ident.dataset, "augmented", seed=0, window=5, pi=0.95, standstill_speed=None)
+    np.testing.assert_array_equal(off.score, ref.membership)
+    on = detect(ident, "sem", {})
+    # seed 500 has standstill samples at the reversals: the default rule changes the fit
+    assert np.any(np.abs(ident.dataset.theta_dot) < 0.017) and not np.array_equal(on.score, off.score)
