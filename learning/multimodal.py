@@ -40,6 +40,14 @@ Deviations from the paper, with reasons (docs/design.md section 4):
   the perturbed-labelled residuals, sum_t log N(r_t; 0, Sigma_t + sigma_d^2), a 1-D
   bounded search (paper Sec. V-A, eq. (24), has only the quadratic term, whose
   maximiser is sigma_d -> infinity; the log-determinant term is needed).
+* Standstill (``standstill_speed``, default ``STANDSTILL_SPEED``): a sample with
+  |theta_dot| below it carries no label information (both log-likelihoods 0) and is
+  not in the nominal GP's training set: while the load sticks, the spring torque lies
+  anywhere in the static-friction band, not on a function of the state
+  (``StandstillDisturbanceEmissions``). ``disturbance="walk"`` replaces the white
+  sigma_d of eq. (22) by a random-walk offset per perturbed block, integrated out
+  exactly (``WalkDisturbanceEmissions``, ``sem.ffbs_walk_blocks``); measured worse
+  in the hard regime, kept as an option (docs/sweeps.md "The hard regime").
 * Several chains from different labels; the engine keeps the one with the highest
   mean complete-data objective. Disturbance starts: all nominal, a residual
   threshold, random blocks. K-mode starts (``init="both"``): (1) "residual", a 1-D
@@ -65,7 +73,7 @@ from dataclasses import KW_ONLY, dataclass, replace
 from typing import Sequence
 
 import numpy as np
-from scipy.optimize import minimize_scalar
+from scipy.optimize import minimize, minimize_scalar
 from scipy.stats import median_abs_deviation
 
 from . import sem
@@ -79,6 +87,11 @@ __all__ = [
     "DisturbanceSEM",
     "MultimodalSEM",
     "NominalDisturbanceEmissions",
+    "StandstillDisturbanceEmissions",
+    "WalkDisturbanceEmissions",
+    "standstill_mask",
+    "DISTURBANCES",
+    "STANDSTILL_SPEED",
     "ModeEmissions",
     "LinearModeEmissions",
     "SEMIteration",
@@ -95,6 +108,13 @@ __all__ = [
 ]
 
 INITIALISATIONS = ("all_nominal", "threshold", "random_blocks")
+#: Perturbed-state models of DisturbanceSEM: white extra noise (paper eq. (22)) or a
+#: random-walk offset per block (``WalkDisturbanceEmissions``).
+DISTURBANCES = ("white", "walk")
+#: rad/s: below this |theta_dot| a 20 Hz sample counts as standstill (the load stuck in
+#: its friction band; the stuck samples of the simulated rig read |theta_dot| < 0.001,
+#: moving ones near a reversal 0.03 and up; docs/sweeps.md "The hard regime").
+STANDSTILL_SPEED = 0.017
 #: K-mode initialisations: residual k-means, sticky linear-regression mixture, or both.
 INITS = ("residual", "linear", "both")
 #: The K-mode iteration record is the engine's one record.
@@ -255,6 +275,93 @@ class NominalDisturbanceEmissions:
                 "sigma_d": self.sigma_d}
 
 
+def standstill_mask(theta_dot: np.ndarray, speed: float | None) -> np.ndarray:
+    """True where the load moves: |theta_dot| >= ``speed`` (rad/s); all True for None."""
+    v = np.asarray(theta_dot, dtype=float)
+    return np.ones(v.shape[0], bool) if speed is None else np.abs(v) >= float(speed)
+
+
+class StandstillDisturbanceEmissions(NominalDisturbanceEmissions):
+    """``NominalDisturbanceEmissions`` that knows the load sticks at standstill.
+
+    Where the load stands still (``moving`` False: |theta_dot| below the standstill
+    speed) the spring torque lies anywhere in the static-friction band (the motor
+    winds through it while the load is stuck; residuals of 0.3-0.7 N m were seen in
+    the hard regime), not on a function of the state. Such a sample says nothing
+    about its label, so
+
+    * the nominal GP is trained on the moving nominal samples only,
+    * both log-likelihoods of a standstill sample are 0 (eq. (22) replaced by a
+      constant): the time prior labels it from its neighbours,
+    * sigma_d is fitted on the moving perturbed samples.
+
+    ``moving`` all True gives ``NominalDisturbanceEmissions`` exactly.
+    """
+
+    def __init__(self, X, y, fit_gp, hyper, sigma_d, *, moving, **kw) -> None:
+        super().__init__(X, y, fit_gp, hyper, sigma_d, **kw)
+        self.moving = np.asarray(moving, dtype=bool)
+
+    def _residuals(self, labels, iteration, rng):
+        """(r, var) of the moving-nominal GP (leave-window-out), var = inf at standstill."""
+        train = (labels == 0) & self.moving
+        self.gp = self.fit_gp(self.X[train], self.y[train], self.hyper,
+                              iteration < self.refit_iters, rng)
+        self.hyper = self.gp.hyperparameters_
+        mu, var = leave_window_out(self.gp, self.X, train, self.window)
+        return self.y - mu, np.where(self.moving, var, np.inf)
+
+    def fit(self, labels, iteration, rng):
+        r, var = self._residuals(labels, iteration, rng)
+        pert = (labels != 0) & self.moving
+        sd = self.sigma_d = _fit_sigma_d(r[pert], var[pert], self.sd_bounds, self.sigma_d)
+        m = self.moving
+        ll = np.zeros((r.shape[0], 2))
+        ll[m, 0] = gauss_loglik(r[m], var[m])
+        ll[m, 1] = gauss_loglik(r[m], var[m] + sd * sd)
+        return ll
+
+
+class WalkDisturbanceEmissions(StandstillDisturbanceEmissions):
+    """The perturbed state as a time-correlated offset instead of white noise: inside a
+    perturbed block starting at s, r_t = tau_t - mu_t = d_t + e_t with e_t ~ N(0,
+    Sigma_t), d_s ~ N(0, sigma_d^2) and d_t = d_{t-1} + N(0, q^2) (a random walk), d
+    integrated out per block (``sem.walk_block_loglik``); labels drawn exactly by
+    ``sem.ffbs_walk_blocks`` (the model's ``draw``). sigma_d and q maximise the
+    perturbed blocks' marginal likelihood (Nelder-Mead in log space, clipped to
+    ``sd_bounds`` and ``q_bounds``). Standstill samples as in the parent class."""
+
+    def __init__(self, X, y, fit_gp, hyper, sigma_d, *, q, q_bounds, **kw) -> None:
+        super().__init__(X, y, fit_gp, hyper, sigma_d, **kw)
+        self.q, self.q_bounds = float(q), q_bounds
+        self.r = self.var = None
+
+    def fit(self, labels, iteration, rng):
+        self.r, self.var = self._residuals(labels, iteration, rng)
+        if np.any(labels == 1):
+            self.sigma_d, self.q = self._fit_walk(labels)
+        ll0 = np.zeros(self.r.shape[0])
+        m = self.moving
+        ll0[m] = gauss_loglik(self.r[m], self.var[m])
+        ll1 = sem.walk_block_loglik(self.r, self.var, labels, self.sigma_d, self.q)
+        return np.column_stack([ll0, ll1])
+
+    def _fit_walk(self, labels):
+        lo = np.log([self.sd_bounds[0], self.q_bounds[0]])
+        hi = np.log([self.sd_bounds[1], self.q_bounds[1]])
+
+        def nll(z):
+            s0, q = np.exp(np.clip(z, lo, hi))
+            return -float(np.sum(sem.walk_block_loglik(self.r, self.var, labels, s0, q)))
+        res = minimize(nll, np.log([self.sigma_d, self.q]), method="Nelder-Mead",
+                       options={"xatol": 1e-2, "fatol": 1e-3, "maxiter": 80})
+        s0, q = np.exp(np.clip(res.x, lo, hi))
+        return float(s0), float(q)
+
+    def draw(self, labels, pi, rng):
+        return sem.ffbs_walk_blocks(self.r, self.var, self.sigma_d, pi, self.q, rng)
+
+
 @dataclass(eq=False)
 class DisturbanceSEM:
     """Stochastic EM separation of perturbed samples (paper Sec. V), see module doc.
@@ -302,6 +409,15 @@ class DisturbanceSEM:
         reversals) from being flagged as perturbation (docs/learning.md).
     feature_names : sequence of str, optional
     random_state : int or numpy.random.Generator
+    standstill_speed : float or None
+        rad/s; samples with |theta_dot| below it are standstill: no label evidence,
+        not in the nominal GP (``StandstillDisturbanceEmissions``; fitted mask
+        ``moving_``). None: every sample counts (the paper's model). Ignored when
+        fewer than 2 ``min_nominal`` samples move (quasi-static data).
+    disturbance : "white" or "walk"
+        The perturbed state: extra white noise sigma_d (paper eq. (22)) or a
+        random-walk offset per block (``WalkDisturbanceEmissions``; labels drawn by
+        its own exact sampler, ``sampler`` is then unused).
     """
 
     _: KW_ONLY
@@ -323,11 +439,18 @@ class DisturbanceSEM:
     sigma_n_floor: float = 0.02
     feature_names: Sequence[str] | None = None
     random_state: object = 0
+    standstill_speed: float | None = STANDSTILL_SPEED
+    disturbance: str = "white"
 
     def _validate(self, X, y):
         if not (0.5 < float(self.pi) < 1.0):
             raise ValueError(f"pi must lie in (0.5, 1), got {self.pi!r}; 0.95 (the default) suits 20 Hz data")
         sem.check_chain_settings(self.window, self.n_iter, self.burn_in)
+        if self.disturbance not in DISTURBANCES:
+            raise ValueError(f"disturbance must be one of {DISTURBANCES}, got {self.disturbance!r}")
+        if self.standstill_speed is not None and not float(self.standstill_speed) > 0:
+            raise ValueError(f"standstill_speed must be > 0 rad/s or None (no standstill rule), "
+                             f"got {self.standstill_speed!r}")
         if self.sampler not in sem.SAMPLERS:
             raise ValueError(f"sampler must be 'ffbs' or 'gibbs', got {self.sampler!r}")
         bad = [s for s in self.inits if s not in INITIALISATIONS]
@@ -362,7 +485,8 @@ class DisturbanceSEM:
         (P(perturbed), mean of post-burn-in label draws of the kept chain), ``gp_``
         (GaussianProcess fitted on the nominal samples), ``sigma_d_`` (N m, std),
         ``trace_`` (tuple of SEMIteration, all chains), ``chains_`` (tuple of
-        ChainSummary), ``best_chain_``, ``initial_gp_`` (all-data GP; a ProjectedProcess
+        ChainSummary), ``best_chain_``, ``moving_`` (bool (n,), False at standstill),
+        ``initial_gp_`` (all-data GP; a ProjectedProcess
         above ``exact_max_samples``).
         """
         X, y = self._validate(X, y)
@@ -390,6 +514,10 @@ class DisturbanceSEM:
             else:
                 yield name, _random_blocks(n, max(int(self.window), 1), rng)
 
+    def _velocity_column(self) -> int:
+        names = list(self.feature_names or ())
+        return names.index("theta_dot") if "theta_dot" in names else 1
+
     def _fit(self, X: np.ndarray, y: np.ndarray) -> "DisturbanceSEM":
         n = X.shape[0]
         rng = np.random.default_rng(self.random_state)
@@ -410,32 +538,42 @@ class DisturbanceSEM:
         def fit_gp(Xs, ys, start, optimise, rng):
             return self._fit_gp(Xs, ys, start, optimise, int(self.hyper_max_iter), rng, project)
 
+        common = dict(sd_bounds=sd_bounds, window=window, refit_iters=refit, min_nominal=min_nominal)
+        moving = standstill_mask(X[:, self._velocity_column()], self.standstill_speed)
+        if np.count_nonzero(moving) < 2 * min_nominal:  # quasi-static data: no standstill rule
+            moving = np.ones(n, bool)
+        q_bounds = (0.05 * s_rob, sd_bounds[1])
+
         def make_model(chain):
-            return NominalDisturbanceEmissions(
-                X, y, fit_gp, gp_all.hyperparameters_, sd0, sd_bounds=sd_bounds,
-                window=window, refit_iters=refit, min_nominal=min_nominal)
+            if self.disturbance == "walk":
+                return WalkDisturbanceEmissions(X, y, fit_gp, gp_all.hyperparameters_, sd0, moving=moving,
+                                                q=max(s_rob, q_bounds[0]), q_bounds=q_bounds, **common)
+            return StandstillDisturbanceEmissions(X, y, fit_gp, gp_all.hyperparameters_, sd0,
+                                                  moving=moving, **common)
         results = sem.run_chains(self._starts(n, thr, rng), make_model, n_iter=self.n_iter,
                                  burn_in=self.burn_in, pi=float(self.pi), rng=rng,
                                  sampler=self.sampler)
-        self._finish(X, y, results, rng, min_nominal, sd_bounds)
+        self._finish(X, y, results, rng, min_nominal, sd_bounds, moving)
         self.sigma_d_bounds_ = sd_bounds
+        self.moving_ = moving
         self.initial_gp_ = gp_all
         self.residual_scale_ = s_rob
         return self
 
-    def _finish(self, X, y, results, rng, min_nominal, sd_bounds) -> None:
+    def _finish(self, X, y, results, rng, min_nominal, sd_bounds, moving) -> None:
         """Fitted state from the best chain: labels by membership > 1/2 (all nominal
-        if too few nominal), nominal GP and sigma_d refitted on them."""
+        if too few nominal), nominal GP and sigma_d refitted on them (moving samples)."""
         best = sem.best_chain(results)
         res = results[best]
         memb = np.ascontiguousarray(res.membership[:, 1])
         labels = (memb > 0.5).astype(np.int8)
         if np.count_nonzero(labels == 0) < min_nominal:
             labels = np.zeros(X.shape[0], np.int8)
-        nom = labels == 0
+        nom = (labels == 0) & moving
         gp = self._fit_gp(X[nom], y[nom], res.model.hyper, True, 200, rng)
         mu, var = leave_window_out(gp, X, nom, int(self.window), int(self.exact_max_samples))
-        sd = _fit_sigma_d((y - mu)[~nom], var[~nom], sd_bounds, res.model.sigma_d)
+        pert = (labels != 0) & moving
+        sd = _fit_sigma_d((y - mu)[pert], var[pert], sd_bounds, res.model.sigma_d)
         self.chains_ = sem.summarise_chains(results, best, self.burn_in)
         self.best_chain_ = best
         self.labels_ = labels
