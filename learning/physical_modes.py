@@ -12,11 +12,17 @@ docs/design.md section 2).  ``PhysicalModeEmissions`` is a sticky switching
 regression on it for the SEM engine of ``learning.sem``: K regressions with one
 shared noise variance (tied, so that no mode can become a wide "garbage" mode that
 takes the other modes' outliers; measured, untied variances cost 20-40 points of
-mode accuracy on rig data), and with ``perturbed=True`` a state K for samples a hand
-pushes, emitted by any mode with the extra variance sigma_d^2 (the disturbance model
-of paper Sec. V, eq. (22), with the mode unknown):
+mode accuracy on rig data), and with ``perturbed=True`` product states (mode k,
+perturbed p) for samples a hand pushes.  A push is a smooth 0.3-1.5 s excursion, so
+the perturbed emission is that of a time-correlated disturbance d_t (an AR(1) within
+a push, ``sem.ar_disturbance_loglik``) on the residual r_kt = tau_t - beta_k' phi_t,
+and the same for every mode (the mode is carried through a push by its sticky chain,
+not re-decided by which mode's residual the push happens to shrink):
 
-    p(tau_t | w_t = K) = (1/K) sum_k N(tau_t; beta_k' phi_t, v + sigma_d^2).
+    p(tau_t | k, perturbed) = (1/K) sum_j p_AR(r_jt | r_j,0..t-1).
+
+(``disturbance="white"``: the earlier N(r_kt; 0, v + sigma_d^2) of the disturbance
+model of paper Sec. V, eq. (22).)
 
 ``physical_mode_labels`` starts it from a windowed estimate: the gravity gain of
 [1, sin theta, sgn theta_dot] fitted over every window of ``span`` samples whose
@@ -38,12 +44,23 @@ from . import sem
 
 __all__ = ["PhysicalModeEmissions", "physical_basis", "physical_mode_labels", "mode_selection_score",
            "standstill_weight", "select_n_modes", "SIGMA_D_FLOOR", "V_SMOOTH", "STANDSTILL_VARIANCE",
-           "MIN_GAIN_GAP", "MIN_MODE_SHARE", "MIN_DWELL_SAMPLES", "long_run_share"]
+           "MIN_GAIN_GAP", "MIN_MODE_SHARE", "MIN_DWELL_SAMPLES", "long_run_share", "AR_COEF", "AR_STEP_SD",
+           "DISTURBANCES", "MASKED_SPANS"]
 
 #: N m: the least extra standard deviation of the perturbed state.
 SIGMA_D_FLOOR = 0.05
 #: N m: the least nominal standard deviation with a perturbed state.
 NOISE_FLOOR = 0.02
+#: The push's AR(1) per 20 Hz sample, d_t = a d_{t-1} + u_t: a push lasts 6-30 samples.
+AR_COEF = 0.9
+#: N m: the standard deviation of the AR(1)'s step u_t (0.1-0.8 N m reached in 0.15-0.75 s).
+AR_STEP_SD = 0.2
+#: Perturbed emissions: "ar1" (time-correlated, the default) or "white" (extra noise sigma_d).
+DISTURBANCES = ("ar1", "white")
+#: samples: window spans of the second round's starts (gains on the samples the first
+#: round left unperturbed; on seeds 200-212 the windowed starts on all samples were
+#: 46-76 % right with pushes on, 52-90 % with the true pushes left out).
+MASKED_SPANS = (40, 80, 160)
 
 
 #: rad/s: the velocity scale of the smooth sign in the basis and of the standstill
@@ -69,12 +86,18 @@ def standstill_weight(X: np.ndarray) -> np.ndarray:
 class PhysicalModeEmissions:
     """K tied-variance regressions on ``physical_basis``, see module doc.  With
     ``perturbed`` the states are the pairs (mode k, perturbed p), s = p K + k: a
-    perturbed sample keeps its mode, emitted with the extra variance sigma_d^2 (paper
-    Sec. V, eq. (22)).  ``coef_`` (K, 6) in N m per basis unit, ``variance_`` (N m^2)
-    and ``sigma_d`` (N m) after ``fit``."""
+    perturbed sample keeps its mode; ``disturbance`` "ar1" emits it by the mode-shared
+    AR(1) disturbance of the module doc (entered with variance sigma_d^2, the filter's
+    stay ``pi_perturbed``), "white" with the extra variance sigma_d^2 (paper Sec. V,
+    eq. (22)).  ``coef_`` (K, 6) in N m per basis unit, ``variance_`` (N m^2) and
+    ``sigma_d`` (N m) after ``fit``."""
 
     def __init__(self, X, y, K: int, *, perturbed: bool = False, sigma_d: float = 0.2,
-                 noise_floor: float | None = None) -> None:
+                 noise_floor: float | None = None, disturbance: str = "ar1",
+                 pi_perturbed: float = 0.95) -> None:
+        if disturbance not in DISTURBANCES:
+            raise ValueError(f"disturbance must be one of {DISTURBANCES}, got {disturbance!r}")
+        self.disturbance, self.pi_perturbed = disturbance, float(pi_perturbed)
         X = np.asarray(X, float)
         self.Phi, self.y, self.K = physical_basis(X), np.asarray(y, float), int(K)
         self.h = standstill_weight(X)  # variance factor; weighted least squares by 1/h
@@ -112,7 +135,18 @@ class PhysicalModeEmissions:
         if np.any(pert):  # moment estimate of the extra variance on the perturbed samples
             r2 = R[pert, labels[pert] - self.K] ** 2
             self.sigma_d = max(math.sqrt(max(float(np.mean(r2 - var[pert, 0])), 0.0)), SIGMA_D_FLOOR)
-        return np.column_stack([ll, sem.gauss_loglik(R, var + self.sigma_d ** 2)])
+        if self.disturbance == "white":
+            return np.column_stack([ll, sem.gauss_loglik(R, var + self.sigma_d ** 2)])
+        return np.column_stack([ll, self._ar_loglik(R, var[:, 0])])
+
+    def _ar_loglik(self, R: np.ndarray, var: np.ndarray) -> np.ndarray:
+        """(n, K): log (1/K) sum_j p_AR(r_jt | past) for every mode (module doc)."""
+        P = np.column_stack([sem.ar_disturbance_loglik(R[:, j], var, self.sigma_d ** 2, AR_COEF,
+                                                       AR_STEP_SD ** 2, self.pi_perturbed)
+                             for j in range(self.K)])
+        top = P.max(axis=1, keepdims=True)
+        shared = top[:, 0] + np.log(np.mean(np.exp(P - top), axis=1))
+        return np.repeat(shared[:, None], self.K, axis=1)
 
     def accept(self, labels) -> bool:
         return True
@@ -182,13 +216,17 @@ def _perturbed_start(X, y, K: int, modes: np.ndarray, threshold: float = 3.0) ->
 
 def physical_mode_labels(X, y, K: int, *, pi: float, rng: np.random.Generator, perturbed: bool = False,
                          pi_perturbed: float = 0.95, span: int = 40, n_iter: int = 30, burn_in: int = 20,
-                         n_restarts: int = 4) -> tuple[np.ndarray, np.ndarray, PhysicalModeEmissions]:
+                         n_restarts: int = 4, disturbance: str = "ar1",
+                         masked_spans: tuple = MASKED_SPANS) -> tuple[np.ndarray, np.ndarray, PhysicalModeEmissions]:
     """Labels (n,) and membership (n, S) of the kept chain of ``PhysicalModeEmissions``
     on the engine, and its emissions.  S = K states (modes), or with ``perturbed`` S =
     2K product states s = p K + k (mode k, perturbed p) under two independent sticky
     chains, ``pi`` for the mode and ``pi_perturbed`` for the perturbation
-    (``sem.product_transition``).  Chains start from the windowed (Huber) starts at
-    span / 2, span and 2 span samples and ``n_restarts`` random time segments; the best by the engine's rule
+    (``sem.product_transition``), the perturbed emission by ``disturbance``.  Chains start
+    from the windowed (Huber) starts at span / 2, span and 2 span samples and
+    ``n_restarts`` random time segments; with ``perturbed``, a second round starts from
+    windowed starts at ``masked_spans`` on the samples the first round's best chain left
+    unperturbed (its pushes kept).  The best of all by the engine's rule
     (``sem.best_chain``); labels the argmax of its post-burn-in membership; modes ordered
     by ascending gravity gain (the lightest payload first)."""
     from .multimodal import _random_segments
@@ -206,16 +244,41 @@ def physical_mode_labels(X, y, K: int, *, pi: float, rng: np.random.Generator, p
     else:
         prior = pi
     named = [("physical" if i < len(spans) else "restart", s) for i, s in enumerate(starts)]
-    results = sem.run_chains(named, lambda c: PhysicalModeEmissions(X, y, K, perturbed=perturbed),
-                             n_iter=n_iter, burn_in=burn_in, pi=prior, rng=rng)
-    res = results[sem.best_chain(results)]
+
+    def make(chain):
+        return PhysicalModeEmissions(X, y, K, perturbed=perturbed, disturbance=disturbance,
+                                     pi_perturbed=pi_perturbed)
+
+    settings = dict(n_iter=n_iter, burn_in=burn_in, pi=prior, rng=rng)
+    results = sem.run_chains(named, make, **settings)
+    if perturbed and masked_spans:
+        pushed = results[sem.best_chain(results)].membership[:, K:].sum(axis=1) > 0.5
+        results += sem.run_chains(_masked_starts(X, y, K, pushed, masked_spans), make, **settings)
+    return _ordered(results[sem.best_chain(results)], K, perturbed, n_iter, rng)
+
+
+def _masked_starts(X, y, K: int, pushed: np.ndarray, spans) -> list:
+    """("masked", labels): windowed starts on the samples not ``pushed`` (a gap takes the
+    next kept sample's mode), the ``pushed`` samples in their mode's perturbed state."""
+    keep = np.flatnonzero(~pushed)
+    if len(keep) < 2 * K:
+        return []
+    near = np.clip(np.searchsorted(keep, np.arange(len(y))), 0, len(keep) - 1)
+    out = []
+    for w in spans:
+        modes = _windowed_start(X[keep], y[keep], K, w)[near]
+        out.append(("masked", np.where(pushed, modes + K, modes).astype(np.int64)))
+    return out
+
+
+def _ordered(res, K: int, perturbed: bool, n_iter: int, rng):
+    """(labels, membership, model) of a chain result, the model refitted on its final
+    labels and the modes ordered by ascending gravity gain."""
     model = res.model
     model.fit(np.argmax(res.membership, axis=1), n_iter, rng)  # the parameters of the final labels
     order = np.argsort(model.coef_[:, 1], kind="stable")  # order[new] = old
     if perturbed:
         order = np.concatenate([order, order + K])
-    inv = np.empty(model.n_states, dtype=np.int64)
-    inv[order] = np.arange(model.n_states)
     model.coef_ = model.coef_[order[:K]]
     membership = res.membership[:, order]
     return np.argmax(membership, axis=1), membership, model
