@@ -225,8 +225,9 @@ def physical_mode_labels(X, y, K: int, *, pi: float, rng: np.random.Generator, p
     (``sem.product_transition``), the perturbed emission by ``disturbance``.  Chains start
     from the windowed (Huber) starts at span / 2, span and 2 span samples and
     ``n_restarts`` random time segments; with ``perturbed``, a second round starts from
-    windowed starts at ``masked_spans`` on the samples the first round's best chain left
-    unperturbed (its pushes kept).  The best of all by the engine's rule
+    the samples the first round's best chain left unperturbed (its pushes kept):
+    windowed starts at ``masked_spans`` and the pushes-off chains' labels on them
+    (``_masked_starts``).  The best of all by the engine's rule
     (``sem.best_chain``); labels the argmax of its post-burn-in membership; modes ordered
     by ascending gravity gain (the lightest payload first)."""
     from .multimodal import _random_segments
@@ -253,22 +254,23 @@ def physical_mode_labels(X, y, K: int, *, pi: float, rng: np.random.Generator, p
     results = sem.run_chains(named, make, **settings)
     if perturbed and masked_spans:
         pushed = results[sem.best_chain(results)].membership[:, K:].sum(axis=1) > 0.5
-        results += sem.run_chains(_masked_starts(X, y, K, pushed, masked_spans), make, **settings)
+        results += sem.run_chains(_masked_starts(X, y, K, pushed, masked_spans, pi=pi, rng=rng), make,
+                                  **settings)
     return _ordered(results[sem.best_chain(results)], K, perturbed, n_iter, rng)
 
 
-def _masked_starts(X, y, K: int, pushed: np.ndarray, spans) -> list:
-    """("masked", labels): windowed starts on the samples not ``pushed`` (a gap takes the
-    next kept sample's mode), the ``pushed`` samples in their mode's perturbed state."""
+def _masked_starts(X, y, K: int, pushed: np.ndarray, spans, *, pi: float, rng: np.random.Generator) -> list:
+    """Second-round starts on the samples not ``pushed``: ("masked", windowed starts at
+    ``spans``) and ("masked-modes", the pushes-off chains of ``physical_mode_labels`` on
+    those samples); a gap takes the next kept sample's mode, the ``pushed`` samples
+    their mode's perturbed state."""
     keep = np.flatnonzero(~pushed)
     if len(keep) < 2 * K:
         return []
     near = np.clip(np.searchsorted(keep, np.arange(len(y))), 0, len(keep) - 1)
-    out = []
-    for w in spans:
-        modes = _windowed_start(X[keep], y[keep], K, w)[near]
-        out.append(("masked", np.where(pushed, modes + K, modes).astype(np.int64)))
-    return out
+    found = [("masked", _windowed_start(X[keep], y[keep], K, w)) for w in spans]
+    found.append(("masked-modes", physical_mode_labels(X[keep], y[keep], K, pi=pi, rng=rng)[0]))
+    return [(name, np.where(pushed, modes[near] + K, modes[near]).astype(np.int64)) for name, modes in found]
 
 
 def _ordered(res, K: int, perturbed: bool, n_iter: int, rng):
