@@ -45,7 +45,7 @@ from . import sem
 __all__ = ["PhysicalModeEmissions", "physical_basis", "physical_mode_labels", "mode_selection_score",
            "standstill_weight", "select_n_modes", "SIGMA_D_FLOOR", "V_SMOOTH", "STANDSTILL_VARIANCE",
            "MIN_GAIN_GAP", "MIN_MODE_SHARE", "MIN_DWELL_SAMPLES", "long_run_share", "AR_COEF", "AR_STEP_SD",
-           "DISTURBANCES", "MASKED_SPANS"]
+           "DISTURBANCES", "MASKED_SPANS", "MASKED_ROUNDS"]
 
 #: N m: the least extra standard deviation of the perturbed state.
 SIGMA_D_FLOOR = 0.05
@@ -61,6 +61,9 @@ DISTURBANCES = ("ar1", "white")
 #: round left unperturbed; on seeds 200-212 the windowed starts on all samples were
 #: 46-76 % right with pushes on, 52-90 % with the true pushes left out).
 MASKED_SPANS = (40, 80, 160)
+#: second rounds, each from the best chain so far (seeds 200-212: 97.2 % with one, 97.0 %
+#: with two; seed 400: 62 % with one, a wrong partition, 96 % with two).
+MASKED_ROUNDS = 2
 
 
 #: rad/s: the velocity scale of the smooth sign in the basis and of the standstill
@@ -216,16 +219,16 @@ def _perturbed_start(X, y, K: int, modes: np.ndarray, threshold: float = 3.0) ->
 
 def physical_mode_labels(X, y, K: int, *, pi: float, rng: np.random.Generator, perturbed: bool = False,
                          pi_perturbed: float = 0.95, span: int = 40, n_iter: int = 30, burn_in: int = 20,
-                         n_restarts: int = 4, disturbance: str = "ar1",
-                         masked_spans: tuple = MASKED_SPANS) -> tuple[np.ndarray, np.ndarray, PhysicalModeEmissions]:
+                         n_restarts: int = 4, disturbance: str = "ar1", masked_spans: tuple = MASKED_SPANS,
+                         masked_rounds: int = MASKED_ROUNDS) -> tuple[np.ndarray, np.ndarray, PhysicalModeEmissions]:
     """Labels (n,) and membership (n, S) of the kept chain of ``PhysicalModeEmissions``
     on the engine, and its emissions.  S = K states (modes), or with ``perturbed`` S =
     2K product states s = p K + k (mode k, perturbed p) under two independent sticky
     chains, ``pi`` for the mode and ``pi_perturbed`` for the perturbation
     (``sem.product_transition``), the perturbed emission by ``disturbance``.  Chains start
     from the windowed (Huber) starts at span / 2, span and 2 span samples and
-    ``n_restarts`` random time segments; with ``perturbed``, a second round starts from
-    the samples the first round's best chain left unperturbed (its pushes kept):
+    ``n_restarts`` random time segments; with ``perturbed``, ``masked_rounds`` more
+    rounds start from the samples the best chain so far left unperturbed (its pushes kept):
     windowed starts at ``masked_spans`` and the pushes-off chains' labels on them
     (``_masked_starts``).  The best of all by the engine's rule
     (``sem.best_chain``); labels the argmax of its post-burn-in membership; modes ordered
@@ -252,7 +255,7 @@ def physical_mode_labels(X, y, K: int, *, pi: float, rng: np.random.Generator, p
 
     settings = dict(n_iter=n_iter, burn_in=burn_in, pi=prior, rng=rng)
     results = sem.run_chains(named, make, **settings)
-    if perturbed and masked_spans:
+    for _ in range(int(masked_rounds) if perturbed and masked_spans else 0):
         pushed = results[sem.best_chain(results)].membership[:, K:].sum(axis=1) > 0.5
         results += sem.run_chains(_masked_starts(X, y, K, pushed, masked_spans, pi=pi, rng=rng), make,
                                   **settings)
@@ -260,7 +263,7 @@ def physical_mode_labels(X, y, K: int, *, pi: float, rng: np.random.Generator, p
 
 
 def _masked_starts(X, y, K: int, pushed: np.ndarray, spans, *, pi: float, rng: np.random.Generator) -> list:
-    """Second-round starts on the samples not ``pushed``: ("masked", windowed starts at
+    """Later rounds' starts on the samples not ``pushed``: ("masked", windowed starts at
     ``spans``) and ("masked-modes", the pushes-off chains of ``physical_mode_labels`` on
     those samples); a gap takes the next kept sample's mode, the ``pushed`` samples
     their mode's perturbed state."""

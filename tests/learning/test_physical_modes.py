@@ -117,3 +117,30 @@ def test_a_dataset_without_mode_gets_no_accuracy():
     ds = Dataset(t=t, theta=X[:, 0], theta_dot=X[:, 1], theta_ddot=X[:, 2], tau=y)
     res = classify_modes(ds, 2, seed=0)
     assert res.accuracy is None and res.n_modes == 2
+
+
+def test_the_ar1_perturbed_emission_is_shared_by_the_modes_and_white_is_not():
+    X, y, mode, label = _planted(7, push=True)
+    lab = np.where(label == 1, mode + 3, mode)
+    ar = PhysicalModeEmissions(X, y, 3, perturbed=True).fit(lab, 0, None)
+    white = PhysicalModeEmissions(X, y, 3, perturbed=True, disturbance="white").fit(lab, 0, None)
+    assert ar.shape == white.shape == (len(y), 6)
+    assert np.allclose(ar[:, 3:], ar[:, 3:4]) and not np.allclose(white[:, 3:], white[:, 3:4])
+    assert np.allclose(ar[:, :3], white[:, :3])  # the nominal states are the same
+    with pytest.raises(ValueError, match="disturbance must be one of"):
+        PhysicalModeEmissions(X, y, 3, perturbed=True, disturbance="red")
+
+
+def test_smooth_planted_pushes_are_caught_and_the_modes_carried_through_them():
+    # pushes as on the rig: a smooth half-sine of 0.3-1.5 s and 0.1-0.8 N m
+    X, y, mode, _ = _planted(8)
+    rng = np.random.default_rng(8)
+    label = np.zeros(len(y))
+    for start in range(30, len(y) - 40, 75):
+        n = int(rng.integers(6, 31))
+        y[start:start + n] += rng.choice([-1, 1]) * rng.uniform(0.1, 0.8) * np.sin(np.linspace(0, np.pi, n))
+        label[start + 1:start + n - 1] = 1
+    lab, mem, model = physical_mode_labels(X, y, 3, pi=0.995, rng=np.random.default_rng(8), perturbed=True)
+    pert = lab >= 3
+    assert np.mean(pert[label == 1]) >= 0.8 and np.mean(~pert[label == 0]) >= 0.97
+    assert mode_accuracy(lab % 3, mode, 3)[0] >= 0.97

@@ -174,3 +174,28 @@ def test_k_state_labels_are_all_states():
     W = sem.ffbs_k_state(ll, 0.3, np.random.default_rng(0), size=4000)
     assert set(np.unique(W)) == set(range(4))
     assert W.shape == (4000, 5)
+
+
+def _gauss(r, var):
+    return -0.5 * (np.log(2 * np.pi * var) + r * r / var)
+
+
+def test_ar_disturbance_with_no_memory_is_white_extra_noise():
+    # a = 0 and q = s0^2: "continued" and "entered" predict the same N(0, s0^2 + v), so
+    # the filter's log-likelihood is the white model's, sample by sample (closed form)
+    rng = np.random.default_rng(0)
+    r, var = rng.normal(0, 0.3, 50), rng.uniform(0.001, 0.01, 50)
+    ll = sem.ar_disturbance_loglik(r, var, 0.09, 0.0, 0.09, 0.95)
+    assert np.allclose(ll, _gauss(r, var + 0.09), atol=1e-12)
+
+
+def test_ar_disturbance_first_sample_and_a_smooth_push():
+    r = np.concatenate([np.zeros(20), 0.4 * np.sin(np.linspace(0, np.pi, 20)), np.zeros(20)])
+    var = np.full(60, 0.02 ** 2)
+    ll = sem.ar_disturbance_loglik(r, var, 0.25, 0.9, 0.04, 0.95)
+    assert ll[0] == pytest.approx(_gauss(0.0, 0.25 + 0.02 ** 2))  # entered only: nominal before t = 0
+    # the smooth excursion is likelier as one AR(1) push than as white extra noise of any
+    # single sd (the white model's best is its ML sd, the push's own RMS)
+    push = slice(20, 40)
+    white = _gauss(r[push], var[push] + np.mean(r[push] ** 2)).sum()
+    assert ll[push].sum() > white + 5.0
