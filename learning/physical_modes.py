@@ -45,7 +45,8 @@ from . import sem
 __all__ = ["PhysicalModeEmissions", "physical_basis", "physical_mode_labels", "mode_selection_score",
            "standstill_weight", "select_n_modes", "SIGMA_D_FLOOR", "V_SMOOTH", "STANDSTILL_VARIANCE",
            "MIN_GAIN_GAP", "MIN_MODE_SHARE", "MIN_DWELL_SAMPLES", "long_run_share", "AR_COEF", "AR_STEP_SD",
-           "DISTURBANCES", "MASKED_SPANS", "MASKED_ROUNDS"]
+           "DISTURBANCES", "MASKED_SPANS", "MASKED_ROUNDS",
+           "AR_STEP_WEIGHTS"]
 
 #: N m: the least extra standard deviation of the perturbed state.
 SIGMA_D_FLOOR = 0.05
@@ -53,8 +54,13 @@ SIGMA_D_FLOOR = 0.05
 NOISE_FLOOR = 0.02
 #: The push's AR(1) per 20 Hz sample, d_t = a d_{t-1} + u_t: a push lasts 6-30 samples.
 AR_COEF = 0.9
-#: N m: the standard deviation of the AR(1)'s step u_t (0.1-0.8 N m reached in 0.15-0.75 s).
-AR_STEP_SD = 0.2
+#: N m: the standard deviations of the AR(1)'s step u_t, a two-component mixture: a push
+#: holds nearly still (0.03) or moves fast (0.3: 0.1-0.8 N m reached in 0.15-0.75 s);
+#: one step sd of 0.2 missed pushes that mimic a payload for 1.4 s (seeds 200-212:
+#: caught 92.3 % against 93.0 %, docs/learning.md).
+AR_STEP_SD = (0.03, 0.3)
+#: the mixture's weights of ``AR_STEP_SD``.
+AR_STEP_WEIGHTS = (0.7, 0.3)
 #: Perturbed emissions: "ar1" (time-correlated, the default) or "white" (extra noise sigma_d).
 DISTURBANCES = ("ar1", "white")
 #: samples: window spans of the second round's starts (gains on the samples the first
@@ -145,7 +151,7 @@ class PhysicalModeEmissions:
     def _ar_loglik(self, R: np.ndarray, var: np.ndarray) -> np.ndarray:
         """(n, K): log (1/K) sum_j p_AR(r_jt | past) for every mode (module doc)."""
         P = np.column_stack([sem.ar_disturbance_loglik(R[:, j], var, self.sigma_d ** 2, AR_COEF,
-                                                       AR_STEP_SD ** 2, self.pi_perturbed)
+                                                       np.square(AR_STEP_SD), self.pi_perturbed, AR_STEP_WEIGHTS)
                              for j in range(self.K)])
         top = P.max(axis=1, keepdims=True)
         shared = top[:, 0] + np.log(np.mean(np.exp(P - top), axis=1))

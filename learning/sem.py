@@ -217,38 +217,41 @@ def gauss_loglik(r: np.ndarray, var: np.ndarray) -> np.ndarray:
     return -0.5 * (_LOG_2PI + np.log(var) + r * r / var)
 
 
-def ar_disturbance_loglik(r, var, s0_sq: float, a: float, q: float, pi_p: float) -> np.ndarray:
+def ar_disturbance_loglik(r, var, s0_sq: float, a: float, q, pi_p: float, q_weights=None) -> np.ndarray:
     """log p(r_t | perturbed at t, r_0..t-1) of a residual r (n,) with white noise of
     variance ``var`` (n,) and, while perturbed, a time-correlated disturbance d_t:
 
-        r_t = d_t + e_t,  d_t = a d_{t-1} + u_t,  u_t ~ N(0, q)   (within a push)
-        d_t ~ N(0, s0_sq)                                          (entering a push)
+        r_t = d_t + e_t,  d_t = a d_{t-1} + u_t,  u_t ~ sum_i w_i N(0, q_i)  (within a push)
+        d_t ~ N(0, s0_sq)                                                 (entering a push)
 
-    with the two-state sticky chain (stay ``pi_p``) nominal <-> perturbed.  A switching
-    Kalman filter with one Gaussian per state (GPB1, Bar-Shalom & Li 1993, Sec. 11.6):
-    the predictive of d_t given perturbed mixes "continued" (a m, a^2 P + q) and
-    "entered" (0, s0_sq) by their filtered weights, and the posterior is collapsed to
-    its first two moments.  The sum over a push is the marginal likelihood of a smooth
-    excursion, not of white noise (docs/learning.md, "K modes on the rig")."""
+    with the two-state sticky chain (stay ``pi_p``) nominal <-> perturbed; ``q`` one
+    step variance or several with ``q_weights`` (a push holds still, then moves fast).
+    A switching Kalman filter with one Gaussian per state (GPB1, Bar-Shalom & Li 1993,
+    Sec. 11.6): the predictive of d_t given perturbed mixes "entered" (0, s0_sq) and
+    each "continued" (a m, a^2 P + q_i) by their filtered weights, and the posterior is
+    collapsed to its first two moments.  The sum over a push is the marginal likelihood
+    of a smooth excursion, not of white noise (docs/learning.md, "K modes on the rig")."""
+    qs = np.atleast_1d(np.asarray(q, float)).tolist()
+    qw = [1.0 / len(qs)] * len(qs) if q_weights is None else np.asarray(q_weights, float).tolist()
     rl, vl = np.asarray(r, float).tolist(), np.asarray(var, float).tolist()
     out = [0.0] * len(rl)
     pn, m, P = 1.0, 0.0, float(s0_sq)  # P(nominal | past); d's collapsed posterior
     for t, (rt, vt) in enumerate(zip(rl, vl)):
         wc, we = max((1.0 - pn) * pi_p, 1e-300), max(pn * (1.0 - pi_p), 1e-300)
-        mc, Pc = a * m, a * a * P + q
-        Sc, Se = Pc + vt, s0_sq + vt
-        ec = rt - mc
-        lc = math.log(wc) - 0.5 * (_LOG_2PI + math.log(Sc) + ec * ec / Sc)
-        le = math.log(we) - 0.5 * (_LOG_2PI + math.log(Se) + rt * rt / Se)
-        top = max(lc, le)
-        pc, pe = math.exp(lc - top), math.exp(le - top)
-        lp = top + math.log(pc + pe) - math.log(wc + we)  # log p(r_t | perturbed, past)
+        Se = s0_sq + vt  # branches (log weight + log predictive, mean, variance)
+        br = [(math.log(we) - 0.5 * (_LOG_2PI + math.log(Se) + rt * rt / Se), s0_sq / Se * rt, s0_sq * vt / Se)]
+        for qi, wi in zip(qs, qw):
+            mc, Pc = a * m, a * a * P + qi
+            Sc, ec = Pc + vt, rt - a * m
+            br.append((math.log(wc * wi) - 0.5 * (_LOG_2PI + math.log(Sc) + ec * ec / Sc),
+                       mc + Pc / Sc * ec, Pc * vt / Sc))  # Kalman update of the branch
+        top = max(b[0] for b in br)
+        ps = [math.exp(b[0] - top) for b in br]
+        tot = sum(ps)
+        lp = top + math.log(tot) - math.log(wc + we)  # log p(r_t | perturbed, past)
         out[t] = lp
-        pc, pe = pc / (pc + pe), pe / (pc + pe)
-        ma, Pa = mc + Pc / Sc * ec, Pc * vt / Sc  # Kalman update of each branch
-        mb, Pb = s0_sq / Se * rt, s0_sq * vt / Se
-        m = pc * ma + pe * mb
-        P = pc * (Pa + (ma - m) ** 2) + pe * (Pb + (mb - m) ** 2)
+        m = sum(p * b[1] for p, b in zip(ps, br)) / tot
+        P = sum(p * (b[2] + (b[1] - m) ** 2) for p, b in zip(ps, br)) / tot
         ln = -0.5 * (_LOG_2PI + math.log(vt) + rt * rt / vt)  # the nominal state's filter
         prior_n = pn * pi_p + (1.0 - pn) * (1.0 - pi_p)
         top = max(ln, lp)
