@@ -27,9 +27,10 @@ model of paper Sec. V, eq. (22).)
 ``physical_mode_labels`` starts it from a windowed estimate: the gravity gain of
 [1, sin theta, sgn theta_dot] fitted over every window of ``span`` samples whose
 sin theta spans at least 0.5, clustered into K groups by 1-D k-means (the modes
-differ most in m g r), and runs the engine from there.  A GP model would fit the
-wrong partitions a linear one cannot, which is why this comes first
-(docs/learning.md, "K modes on the rig").
+differ most in m g r), and runs the engine from there; with pushes, more rounds start
+from the samples the best chain so far left unperturbed (windowed gains and the
+pushes-off chains on them).  A GP model would fit the wrong partitions a linear one
+cannot, which is why this comes first (docs/learning.md, "K modes on the rig").
 """
 from __future__ import annotations
 
@@ -64,8 +65,8 @@ AR_STEP_WEIGHTS = (0.7, 0.3)
 #: Perturbed emissions: "ar1" (time-correlated, the default) or "white" (extra noise sigma_d).
 DISTURBANCES = ("ar1", "white")
 #: samples: window spans of the second round's starts (gains on the samples the first
-#: round left unperturbed; on seeds 200-212 the windowed starts on all samples were
-#: 46-76 % right with pushes on, 52-90 % with the true pushes left out).
+#: round left unperturbed; on seeds 200, 201, 203, 205 and 210 the windowed starts on all
+#: samples were 44-76 % right with pushes on, 52-90 % with the true pushes left out).
 MASKED_SPANS = (40, 80, 160)
 #: second rounds, each from the best chain so far (seeds 200-212: 97.2 % with one, 97.0 %
 #: with two; seed 400: 62 % with one, a wrong partition, 96 % with two).
