@@ -49,6 +49,7 @@ __all__ = [
     "ffbs_two_state",
     "gibbs_two_state",
     "gauss_loglik",
+    "ar_disturbance_loglik",
     "log_prior",
     "complete_data_objective",
     "check_pi",
@@ -216,6 +217,49 @@ def blas_limit(threads: int | None):
 def gauss_loglik(r: np.ndarray, var: np.ndarray) -> np.ndarray:
     """log N(r; 0, var) elementwise."""
     return -0.5 * (_LOG_2PI + np.log(var) + r * r / var)
+
+
+def ar_disturbance_loglik(r, var, s0_sq: float, a: float, q, pi_p: float, q_weights=None) -> np.ndarray:
+    """log p(r_t | perturbed at t, r_0..t-1) of a residual r (n,) with white noise of
+    variance ``var`` (n,) and, while perturbed, a time-correlated disturbance d_t:
+
+        r_t = d_t + e_t,  d_t = a d_{t-1} + u_t,  u_t ~ sum_i w_i N(0, q_i)  (within a push)
+        d_t ~ N(0, s0_sq)                                                 (entering a push)
+
+    with the two-state sticky chain (stay ``pi_p``) nominal <-> perturbed; ``q`` one
+    step variance or several with ``q_weights`` (a push holds still, then moves fast).
+    A switching Kalman filter with one Gaussian per state (GPB1, Bar-Shalom & Li 1993,
+    Sec. 11.6): the predictive of d_t given perturbed mixes "entered" (0, s0_sq) and
+    each "continued" (a m, a^2 P + q_i) by their filtered weights, and the posterior is
+    collapsed to its first two moments.  The sum over a push is the marginal likelihood
+    of a smooth excursion, not of white noise (docs/learning.md, "K modes on the rig")."""
+    qs = np.atleast_1d(np.asarray(q, float)).tolist()
+    qw = [1.0 / len(qs)] * len(qs) if q_weights is None else np.asarray(q_weights, float).tolist()
+    rl, vl = np.asarray(r, float).tolist(), np.asarray(var, float).tolist()
+    out = [0.0] * len(rl)
+    pn, m, P = 1.0, 0.0, float(s0_sq)  # P(nominal | past); d's collapsed posterior
+    for t, (rt, vt) in enumerate(zip(rl, vl)):
+        wc, we = max((1.0 - pn) * pi_p, 1e-300), max(pn * (1.0 - pi_p), 1e-300)
+        Se = s0_sq + vt  # branches (log weight + log predictive, mean, variance)
+        br = [(math.log(we) - 0.5 * (_LOG_2PI + math.log(Se) + rt * rt / Se), s0_sq / Se * rt, s0_sq * vt / Se)]
+        for qi, wi in zip(qs, qw):
+            mc, Pc = a * m, a * a * P + qi
+            Sc, ec = Pc + vt, rt - a * m
+            br.append((math.log(wc * wi) - 0.5 * (_LOG_2PI + math.log(Sc) + ec * ec / Sc),
+                       mc + Pc / Sc * ec, Pc * vt / Sc))  # Kalman update of the branch
+        top = max(b[0] for b in br)
+        ps = [math.exp(b[0] - top) for b in br]
+        tot = sum(ps)
+        lp = top + math.log(tot) - math.log(wc + we)  # log p(r_t | perturbed, past)
+        out[t] = lp
+        m = sum(p * b[1] for p, b in zip(ps, br)) / tot
+        P = sum(p * (b[2] + (b[1] - m) ** 2) for p, b in zip(ps, br)) / tot
+        ln = -0.5 * (_LOG_2PI + math.log(vt) + rt * rt / vt)  # the nominal state's filter
+        prior_n = pn * pi_p + (1.0 - pn) * (1.0 - pi_p)
+        top = max(ln, lp)
+        an, ap = prior_n * math.exp(ln - top), (1.0 - prior_n) * math.exp(lp - top)
+        pn = an / (an + ap)
+    return np.array(out)
 
 
 def log_prior(labels: np.ndarray, K: int, pi: float) -> float:
@@ -461,34 +505,6 @@ def ffbs_walk_blocks(r, var, s0: float, pi: float, q: float, rng, return_logZ: b
         w[k - 1:t + 1] = 1  # a block from s = k - 1 to t; w_{s-1} is nominal
         t = k - 3
     return (w, logZ) if return_logZ else w
-
-
-def ffbs_two_state(ll0: np.ndarray, ll1: np.ndarray, pi: float,
-                   rng: np.random.Generator) -> np.ndarray:
-    """``ffbs_k_state`` for K = 2 with the emissions as two arrays (any pi in (0, 1));
-    labels as int8."""
-    ll = np.column_stack([np.asarray(ll0, float), np.asarray(ll1, float)])
-    return _ffbs(ll, float(pi), rng, None)[0].astype(np.int8)
-
-
-def gibbs_two_state(labels: np.ndarray, ll0: np.ndarray, ll1: np.ndarray, pi: float,
-                    rng: np.random.Generator) -> np.ndarray:
-    """One single-site Gibbs sweep (paper Sec. IV-B, eq. (15)) over the two-state chain with
-    emissions held fixed for the sweep."""
-    w = labels.astype(np.int8).tolist()
-    n = len(w)
-    lp, lq = math.log(pi), math.log1p(-pi)
-    d = (ll1 - ll0).tolist()
-    u = rng.random(n).tolist()
-    for t in range(n):
-        logit = d[t]
-        if t > 0:
-            logit += (lp - lq) if w[t - 1] == 1 else (lq - lp)
-        if t < n - 1:
-            logit += (lp - lq) if w[t + 1] == 1 else (lq - lp)
-        p1 = 1.0 / (1.0 + math.exp(-logit)) if logit > -700 else 0.0
-        w[t] = 1 if u[t] < p1 else 0
-    return np.array(w, dtype=np.int8)
 
 
 def _draw(ll: np.ndarray, labels: np.ndarray, pi: float, rng, sampler: str) -> np.ndarray:
