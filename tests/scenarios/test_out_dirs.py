@@ -24,6 +24,13 @@ def _env():
     return dict(os.environ, PYTHONPATH=str(ROOT), MUJOCO_GL="egl")
 
 
+def _default_sigint():
+    """In the child before exec: SIGINT as a terminal gives it. A shell's background job
+    (`cmd &` without job control) inherits SIGINT ignored, and Python then installs no
+    KeyboardInterrupt handler, so the run would go on to the end."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_a_run_appears_whole_and_nothing_else_is_left(tmp_path):
     out = tmp_path / "a" / "b"
     assert run_scenario(identify, [*QUICK, "--out", str(out)]) == 0
@@ -117,7 +124,8 @@ def test_stale_staging_dirs_are_removed_live_ones_kept(tmp_path):
 def test_an_interrupted_run_says_one_line_and_writes_nothing(tmp_path, sig, status, delay):
     out = tmp_path / "o"
     p = subprocess.Popen([sys.executable, "-m", "scenarios.cli", "run", "identify", "--duration", "120",
-                          "--out", str(out)], cwd=tmp_path, env=_env(), stderr=subprocess.PIPE, text=True)
+                          "--out", str(out)], cwd=tmp_path, env=_env(), stderr=subprocess.PIPE, text=True,
+                         preexec_fn=_default_sigint)
     deadline = time.monotonic() + 60
     while not list(tmp_path.glob(".o.tmp-*")) and time.monotonic() < deadline:
         time.sleep(0.05)  # the staging dir appears once the arguments are checked, just before the run
