@@ -73,7 +73,7 @@ class SingleGPBaseline:
         n = y.shape[0]
         self.labels_ = np.zeros(n, dtype=np.int8)
         self.membership_ = np.zeros(n)
-        self.score_ = np.abs(np.asarray(y, dtype=float) - self.gp_.predict(X))
+        self.score_ = np.abs(y - self.gp_.predict(X))
         return self
 
 

@@ -44,7 +44,7 @@ Deviations from the paper, with reasons (docs/design.md section 4):
   |theta_dot| below it carries no label information (both log-likelihoods 0) and is
   not in the nominal GP's training set: while the load sticks, the spring torque lies
   anywhere in the static-friction band, not on a function of the state
-  (``StandstillDisturbanceEmissions``). ``disturbance="walk"`` replaces the white
+  (``NominalDisturbanceEmissions``, ``moving``). ``disturbance="walk"`` replaces the white
   sigma_d of eq. (22) by a random-walk offset per perturbed block, integrated out
   exactly (``WalkDisturbanceEmissions``, ``sem.ffbs_walk_blocks``); measured worse
   in the hard regime, kept as an option (docs/sweeps.md "The hard regime").
@@ -87,7 +87,6 @@ __all__ = [
     "DisturbanceSEM",
     "MultimodalSEM",
     "NominalDisturbanceEmissions",
-    "StandstillDisturbanceEmissions",
     "WalkDisturbanceEmissions",
     "standstill_mask",
     "DISTURBANCES",
@@ -243,64 +242,27 @@ class NominalDisturbanceEmissions:
     re-optimised while ``iteration < refit_iters``; sigma_d is refitted every
     iteration in ``sd_bounds``. A draw leaving fewer than ``min_nominal`` nominal
     samples is refused.
+
+    Standstill (``moving`` False: |theta_dot| below the standstill speed): the spring
+    torque lies anywhere in the static-friction band (the motor winds through it while
+    the load is stuck; residuals of 0.3-0.7 N m were seen in the hard regime), not on a
+    function of the state. Such a sample says nothing about its label, so the nominal
+    GP is trained on the moving nominal samples only, both log-likelihoods of a
+    standstill sample are 0 (eq. (22) replaced by a constant: the time prior labels it
+    from its neighbours), and sigma_d is fitted on the moving perturbed samples.
+    ``moving`` None (every sample moves) is the paper's model.
     """
 
     n_states = 2
     perturbed_state = 1
 
     def __init__(self, X, y, fit_gp, hyper: Hyperparameters, sigma_d: float, *,
-                 sd_bounds, window: int, refit_iters: int, min_nominal: int) -> None:
+                 sd_bounds, window: int, refit_iters: int, min_nominal: int, moving=None) -> None:
         self.X, self.y, self.fit_gp = X, y, fit_gp
         self.hyper, self.sigma_d, self.gp = hyper, float(sigma_d), None
         self.sd_bounds, self.window = sd_bounds, int(window)
         self.refit_iters, self.min_nominal = int(refit_iters), int(min_nominal)
-
-    def fit(self, labels, iteration, rng):
-        nom = labels == 0
-        self.gp = self.fit_gp(self.X[nom], self.y[nom], self.hyper,
-                              iteration < self.refit_iters, rng)
-        self.hyper = self.gp.hyperparameters_
-        mu, var = leave_window_out(self.gp, self.X, nom, self.window)
-        r = self.y - mu
-        pert = ~nom
-        sd = self.sigma_d = _fit_sigma_d(r[pert], var[pert], self.sd_bounds, self.sigma_d)
-        return np.column_stack([gauss_loglik(r, var), gauss_loglik(r, var + sd * sd)])
-
-    def accept(self, labels) -> bool:
-        return int(np.count_nonzero(labels == 0)) >= self.min_nominal
-
-    def parameters(self) -> dict:
-        ls, sy, sn = _gp_record(self.gp)
-        return {"hyperparameters": {"lengthscale": ls, "sigma_y": sy, "sigma_n": sn},
-                "sigma_d": self.sigma_d}
-
-
-def standstill_mask(theta_dot: np.ndarray, speed: float | None) -> np.ndarray:
-    """True where the load moves: |theta_dot| >= ``speed`` (rad/s); all True for None."""
-    v = np.asarray(theta_dot, dtype=float)
-    return np.ones(v.shape[0], bool) if speed is None else np.abs(v) >= float(speed)
-
-
-class StandstillDisturbanceEmissions(NominalDisturbanceEmissions):
-    """``NominalDisturbanceEmissions`` that knows the load sticks at standstill.
-
-    Where the load stands still (``moving`` False: |theta_dot| below the standstill
-    speed) the spring torque lies anywhere in the static-friction band (the motor
-    winds through it while the load is stuck; residuals of 0.3-0.7 N m were seen in
-    the hard regime), not on a function of the state. Such a sample says nothing
-    about its label, so
-
-    * the nominal GP is trained on the moving nominal samples only,
-    * both log-likelihoods of a standstill sample are 0 (eq. (22) replaced by a
-      constant): the time prior labels it from its neighbours,
-    * sigma_d is fitted on the moving perturbed samples.
-
-    ``moving`` all True gives ``NominalDisturbanceEmissions`` exactly.
-    """
-
-    def __init__(self, X, y, fit_gp, hyper, sigma_d, *, moving, **kw) -> None:
-        super().__init__(X, y, fit_gp, hyper, sigma_d, **kw)
-        self.moving = np.asarray(moving, dtype=bool)
+        self.moving = np.ones(len(y), bool) if moving is None else np.asarray(moving, dtype=bool)
 
     def _residuals(self, labels, iteration, rng):
         """(r, var) of the moving-nominal GP (leave-window-out), var = inf at standstill."""
@@ -321,8 +283,22 @@ class StandstillDisturbanceEmissions(NominalDisturbanceEmissions):
         ll[m, 1] = gauss_loglik(r[m], var[m] + sd * sd)
         return ll
 
+    def accept(self, labels) -> bool:
+        return int(np.count_nonzero(labels == 0)) >= self.min_nominal
 
-class WalkDisturbanceEmissions(StandstillDisturbanceEmissions):
+    def parameters(self) -> dict:
+        ls, sy, sn = _gp_record(self.gp)
+        return {"hyperparameters": {"lengthscale": ls, "sigma_y": sy, "sigma_n": sn},
+                "sigma_d": self.sigma_d}
+
+
+def standstill_mask(theta_dot: np.ndarray, speed: float | None) -> np.ndarray:
+    """True where the load moves: |theta_dot| >= ``speed`` (rad/s); all True for None."""
+    v = np.asarray(theta_dot, dtype=float)
+    return np.ones(v.shape[0], bool) if speed is None else np.abs(v) >= float(speed)
+
+
+class WalkDisturbanceEmissions(NominalDisturbanceEmissions):
     """The perturbed state as a time-correlated offset instead of white noise: inside a
     perturbed block starting at s, r_t = tau_t - mu_t = d_t + e_t with e_t ~ N(0,
     Sigma_t), d_s ~ N(0, sigma_d^2) and d_t = d_{t-1} + N(0, q^2) (a random walk), d
@@ -411,7 +387,7 @@ class DisturbanceSEM:
     random_state : int or numpy.random.Generator
     standstill_speed : float or None
         rad/s; samples with |theta_dot| below it are standstill: no label evidence,
-        not in the nominal GP (``StandstillDisturbanceEmissions``; fitted mask
+        not in the nominal GP (``NominalDisturbanceEmissions``; fitted mask
         ``moving_``). None: every sample counts (the paper's model). Ignored when
         fewer than 2 ``min_nominal`` samples move (quasi-static data).
     disturbance : "white" or "walk"
@@ -548,8 +524,8 @@ class DisturbanceSEM:
             if self.disturbance == "walk":
                 return WalkDisturbanceEmissions(X, y, fit_gp, gp_all.hyperparameters_, sd0, moving=moving,
                                                 q=max(s_rob, q_bounds[0]), q_bounds=q_bounds, **common)
-            return StandstillDisturbanceEmissions(X, y, fit_gp, gp_all.hyperparameters_, sd0,
-                                                  moving=moving, **common)
+            return NominalDisturbanceEmissions(X, y, fit_gp, gp_all.hyperparameters_, sd0,
+                                               moving=moving, **common)
         results = sem.run_chains(self._starts(n, thr, rng), make_model, n_iter=self.n_iter,
                                  burn_in=self.burn_in, pi=float(self.pi), rng=rng,
                                  sampler=self.sampler)
