@@ -120,7 +120,7 @@ def main() -> int:
         whole = _whole_classify(tmp)
 
     gp = sem330.gp_
-    Xn = X330[sem330.labels_ == 0]
+    Xn = gp.X_train_  # the moving nominal samples (standstill is not trained on)
     sk_model, _ = _sklearn_fit(Xn, gp.y_train_)
     x = X330[7].copy()
     xs = ((x - Xn.mean(0)) / np.where(Xn.std(0) > 0, Xn.std(0), 1.0))[None, :]

@@ -1,7 +1,7 @@
 """Baselines for perturbation separation on the same data (docs/design.md section 1, C1).
 
-Each baseline's GP is fitted as ``DisturbanceSEM``'s: hyperparameters on at most
-``HYPER_MAX_SAMPLES`` samples (a seeded subset), factorised on all; leave-window-out
+Each baseline's GP is fitted as ``DisturbanceSEM``'s final GP: hyperparameters on at
+most ``HYPER_MAX_SAMPLES`` samples (a seeded subset), factorised on all; leave-window-out
 residuals above ``multimodal.EXACT_MAX_SAMPLES`` come from the projected process.
 
 * ``SingleGPBaseline``: one GP on all samples, no perturbed mode (labels all 0);
@@ -36,8 +36,9 @@ __all__ = ["SingleGPBaseline", "ResidualThresholdBaseline", "StudentTGPBaseline"
 
 
 #: Above this many samples a baseline's GP hyperparameters are optimised on a seeded
-#: random subset of this many and the GP is then factorised on all samples, as in
-#: ``DisturbanceSEM`` (``multimodal.fit_on_subset``); at or below it nothing changes.
+#: random subset of this many and the GP is then factorised on all samples, as the
+#: final GP of ``DisturbanceSEM`` (``multimodal.FINAL_MAX_SAMPLES``,
+#: ``multimodal.fit_on_subset``); at or below it nothing changes.
 HYPER_MAX_SAMPLES = 400
 
 

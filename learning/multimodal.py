@@ -148,6 +148,10 @@ def window_exclusions(nominal: np.ndarray, window: int) -> np.ndarray:
 #: matrix: O(n m^2) instead of O(n^3) per SEM iteration (docs/learning.md, scaling).
 #: At or below it every result is the exact GP's.
 EXACT_MAX_SAMPLES = 1000
+#: Samples the chains' hyperparameter refits use at most, and the final nominal GP's
+#: (``DisturbanceSEM.hyper_max_samples``, ``final_max_samples``; docs/learning.md).
+HYPER_MAX_SAMPLES = 100
+FINAL_MAX_SAMPLES = 400
 
 
 def projected(gp: GaussianProcess) -> ProjectedProcess:
@@ -369,9 +373,16 @@ class DisturbanceSEM:
         iterations of each chain (None: ``burn_in``); later iterations keep them
         and only refactorise on the new nominal set (sigma_d is still refitted).
     hyper_max_samples : int
-        Hyperparameters are optimised on a random subset of at most this many
-        samples of the partition (seeded); the emissions always use the whole
-        nominal set. Keeps large datasets (n ~ 1000) tractable.
+        In the chains (and the all-data start) hyperparameters are optimised on a
+        random subset of at most this many samples of the partition (seeded); the
+        emissions always use the whole nominal set. 100 (``HYPER_MAX_SAMPLES``):
+        fitted on every sample (a 20 Hz run's neighbours share their errors) the
+        nominal GP grows flexible enough to absorb small pushes; on tuning seeds
+        20-59 caught rose from 92.9 % at 400 to 97.8 % at 100, kept 99.2 -> 99.6 %,
+        at 0.36x the CPU (docs/learning.md "The SEM's refits").
+    final_max_samples : int
+        The same cap for the final nominal GP ``gp_`` (the exported feedforward model,
+        where fitting detail is wanted; it does not change ``labels_``).
     exact_max_samples : int
         Above this many samples the SEM iterations' emissions come from the projected
         process (``learning.inducing``, O(n m^2)) and not from the exact GP (O(n^3));
@@ -409,7 +420,8 @@ class DisturbanceSEM:
     gp_options: dict | None = None
     hyper_max_iter: int = 15
     hyper_refit_iters: int | None = None
-    hyper_max_samples: int = 400
+    hyper_max_samples: int = HYPER_MAX_SAMPLES
+    final_max_samples: int = FINAL_MAX_SAMPLES
     exact_max_samples: int = EXACT_MAX_SAMPLES
     blas_threads: int | None = 1
     sigma_n_floor: float = 0.02
@@ -422,6 +434,11 @@ class DisturbanceSEM:
         if not (0.5 < float(self.pi) < 1.0):
             raise ValueError(f"pi must lie in (0.5, 1), got {self.pi!r}; 0.95 (the default) suits 20 Hz data")
         sem.check_chain_settings(self.window, self.n_iter, self.burn_in)
+        for key in ("hyper_max_samples", "final_max_samples"):
+            v = getattr(self, key)
+            if not (isinstance(v, (int, np.integer)) and v >= 20):
+                raise ValueError(f"{key} must be an integer >= 20 (samples a hyperparameter fit "
+                                 f"uses), got {v!r}; the default is {HYPER_MAX_SAMPLES if key[0] == 'h' else FINAL_MAX_SAMPLES}")
         if self.disturbance not in DISTURBANCES:
             raise ValueError(f"disturbance must be one of {DISTURBANCES}, got {self.disturbance!r}")
         if self.standstill_speed is not None and not float(self.standstill_speed) > 0:
@@ -442,7 +459,7 @@ class DisturbanceSEM:
         return X, y
 
     def _fit_gp(self, X, y, start: Hyperparameters | None, optimise: bool, max_iter: int,
-                rng: np.random.Generator, project: bool = False):
+                rng: np.random.Generator, project: bool = False, max_samples: int | None = None):
         """Nominal GP on (X, y) from hyperparameters ``start`` (None: GP defaults):
         optimised (on at most ``hyper_max_samples`` random samples) when
         ``optimise``, else kept; ``project``: a ProjectedProcess once the
@@ -451,7 +468,8 @@ class DisturbanceSEM:
             return _make_gp(self.gp_options, self.feature_names, self.sigma_n_floor, start,
                             objective=self.objective, max_iter=max_iter,
                             optimizer="L-BFGS-B" if optimise else None)
-        return fit_on_subset(make, X, y, start, optimise, self.hyper_max_samples, rng, project)
+        cap = self.hyper_max_samples if max_samples is None else max_samples
+        return fit_on_subset(make, X, y, start, optimise, cap, rng, project)
 
     def fit(self, X, y) -> "DisturbanceSEM":
         """Separate perturbed samples of ``X`` (n, d) (feature units, time-ordered)
@@ -546,7 +564,8 @@ class DisturbanceSEM:
         if np.count_nonzero(labels == 0) < min_nominal:
             labels = np.zeros(X.shape[0], np.int8)
         nom = (labels == 0) & moving
-        gp = self._fit_gp(X[nom], y[nom], res.model.hyper, True, 200, rng)
+        gp = self._fit_gp(X[nom], y[nom], res.model.hyper, True, 200, rng,
+                          max_samples=int(self.final_max_samples))
         mu, var = leave_window_out(gp, X, nom, int(self.window), int(self.exact_max_samples))
         pert = (labels != 0) & moving
         sd = _fit_sigma_d((y - mu)[pert], var[pert], sd_bounds, res.model.sigma_d)

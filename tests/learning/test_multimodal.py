@@ -195,3 +195,19 @@ def test_disturbance_options_are_checked():
         DisturbanceSEM(disturbance="pink").fit(X, y)
     with pytest.raises(ValueError, match="standstill_speed must be > 0"):
         DisturbanceSEM(standstill_speed=0.0).fit(X, y)
+
+
+def test_hyperparameter_subset_caps(two_mode_dataset):
+    # the final cap only re-optimises the exported GP: labels are the chains' (same
+    # seed), the final hyperparameters are not
+    X = make_features(two_mode_dataset, "nominal")
+    y = two_mode_dataset.tau
+    kw = dict(feature_names=FEATURE_SETS["nominal"], n_iter=8, burn_in=4, random_state=0)
+    a = DisturbanceSEM(**kw).fit(X, y)
+    b = DisturbanceSEM(final_max_samples=40, **kw).fit(X, y)
+    assert np.array_equal(a.labels_, b.labels_)
+    assert a.gp_.X_train_.shape == b.gp_.X_train_.shape
+    assert not np.allclose(a.gp_.lengthscale_, b.gp_.lengthscale_, rtol=1e-3)
+    for key in ("hyper_max_samples", "final_max_samples"):
+        with pytest.raises(ValueError, match=f"{key} must be an integer >= 20"):
+            DisturbanceSEM(**{key: 5}).fit(X, y)
