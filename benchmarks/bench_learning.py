@@ -73,10 +73,13 @@ def _per_call_us(fn, x, n_calls=20000, batch=500):
     return statistics.median(per)
 
 
-#: Runs the CLI and prints the process's own peak resident memory (kB) on exit: a
-#: child's ru_maxrss seen from the parent also counts the parent's pages it was forked with.
-_CHILD = ("import resource, sys\nfrom scenarios.cli import main\nrc = main(sys.argv[1:])\n"
-          "print('maxrss_kb', resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)\nsys.exit(rc)")
+#: Runs the CLI and prints the process's own peak resident memory (kB) on exit, VmHWM
+#: of /proc/self/status (per address space, so new at exec): ru_maxrss is not, Linux
+#: carries it over execve, and a child forked from this process (1.5 GB after the
+#: sklearn fit at n = 3000) reported that.
+_CHILD = ("import sys\nfrom scenarios.cli import main\nrc = main(sys.argv[1:])\n"
+          "hwm = [l for l in open('/proc/self/status') if l.startswith('VmHWM')][0].split()[1]\n"
+          "print('maxrss_kb', hwm)\nsys.exit(rc)")
 
 
 def _whole_classify(tmp: str) -> tuple[float, float, int]:
