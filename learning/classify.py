@@ -9,9 +9,9 @@ from .dataset import Dataset
 from .features import FEATURE_SETS, make_features
 from .gp import GaussianProcess
 from .metrics import Confusion, confusion
-from .multimodal import DisturbanceSEM, SEMIteration
+from .multimodal import LABEL_THRESHOLD, DisturbanceSEM, SEMIteration
 
-__all__ = ["ClassificationResult", "classify", "sem_hyperparameters", "ModeClassification", "classify_modes",
+__all__ = ["ClassificationResult", "classify", "CLASSIFY_MEAN", "sem_hyperparameters", "ModeClassification", "classify_modes",
            "mode_accuracy", "MODE_PI_20HZ"]
 
 
@@ -58,6 +58,11 @@ def sem_hyperparameters(sem: DisturbanceSEM) -> dict:
     return hp
 
 
+#: The explicit mean ``classify`` gives DisturbanceSEM: a dataset always has theta,
+#: theta_dot and theta_ddot, the inputs of the rigid-body basis (docs/sweeps.md "The hard regime").
+CLASSIFY_MEAN = "rigid-body"
+
+
 def classify(dataset: Dataset, feature_set: str = "nominal", seed: int = 0,
              **config) -> ClassificationResult:
     """Separate perturbed samples of ``dataset`` with ``DisturbanceSEM``.
@@ -65,7 +70,9 @@ def classify(dataset: Dataset, feature_set: str = "nominal", seed: int = 0,
     ``feature_set`` is "nominal" or "augmented" (adds sgn(theta_dot), paper Sec.
     VII-B); ``seed`` seeds the sampler (the scenario CLI's ``--seed``; passed on as
     the estimator's ``random_state``, the scikit-learn name every estimator
-    constructor in ``learning`` uses); ``config`` goes to ``DisturbanceSEM``.
+    constructor in ``learning`` uses); ``config`` goes to ``DisturbanceSEM``, with
+    ``mean`` = ``CLASSIFY_MEAN`` and ``label_threshold`` = ``LABEL_THRESHOLD`` unless
+    given (``mean=None, label_threshold=0.5``: the paper's model and MAP labels).
     """
     if "random_state" in config:
         raise TypeError("classify takes seed=..., which it passes to DisturbanceSEM as "
@@ -76,6 +83,8 @@ def classify(dataset: Dataset, feature_set: str = "nominal", seed: int = 0,
         raise ValueError(f"unknown feature_set {feature_set!r}; use one of {sorted(FEATURE_SETS)}")
     X = make_features(dataset, feature_set)
     config.setdefault("feature_names", FEATURE_SETS[feature_set])
+    config.setdefault("mean", CLASSIFY_MEAN)
+    config.setdefault("label_threshold", LABEL_THRESHOLD)
     sem = DisturbanceSEM(random_state=seed, **config).fit(X, dataset.tau)
     conf = None if dataset.label is None else confusion(sem.labels_, dataset.label)
     return ClassificationResult(

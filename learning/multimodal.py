@@ -48,6 +48,14 @@ Deviations from the paper, with reasons (docs/design.md section 4):
   sigma_d of eq. (22) by a random-walk offset per perturbed block, integrated out
   exactly (``WalkDisturbanceEmissions``, ``sem.ffbs_walk_blocks``); measured worse
   in the hard regime, kept as an option (docs/sweeps.md "The hard regime").
+* Explicit mean (``mean="rigid-body"``, the default of ``learning.classify``): the nominal model is tau = h(x)'
+  beta + GP (R&W Sec. 2.7, explicit basis functions, beta at its least-squares value:
+  ``explicit_mean``), h the load's rigid-body and friction basis (``mean_basis``).
+  The zero-mean GP could bend through a small push on one of two same-direction
+  visits of a region and flag the other; gravity and friction in h are shared by all
+  four visits and the GP on what they leave has a small signal variance.
+  ``sigma_n_floor`` stays in units of std(tau). ``mean=None`` is the paper's model.
+* Labels: P(perturbed) > ``label_threshold`` (``learning.classify``: 3/4, not the MAP 1/2).
 * Several chains from different labels; the engine keeps the one with the highest
   mean complete-data objective. Disturbance starts: all nominal, a residual
   threshold, random blocks. K-mode starts (``init="both"``): (1) "residual", a 1-D
@@ -89,8 +97,13 @@ __all__ = [
     "NominalDisturbanceEmissions",
     "WalkDisturbanceEmissions",
     "standstill_mask",
+    "explicit_mean",
+    "mean_basis",
+    "MEANS",
+    "STRIBECK_SPEED",
     "DISTURBANCES",
     "STANDSTILL_SPEED",
+    "LABEL_THRESHOLD",
     "ModeEmissions",
     "LinearModeEmissions",
     "SEMIteration",
@@ -112,8 +125,19 @@ INITIALISATIONS = ("all_nominal", "threshold", "random_blocks")
 DISTURBANCES = ("white", "walk")
 #: rad/s: below this |theta_dot| a 20 Hz sample counts as standstill (the load stuck in
 #: its friction band; the stuck samples of the simulated rig read |theta_dot| < 0.001,
-#: moving ones near a reversal 0.03 and up; docs/sweeps.md "The hard regime").
-STANDSTILL_SPEED = 0.017
+#: moving ones near a reversal 0.03 and up, where the stiction breakaway is not a smooth
+#: function either; 0.05 measured best with the explicit mean, docs/sweeps.md "The hard regime").
+STANDSTILL_SPEED = 0.05
+#: P(perturbed) above which a sample is labelled perturbed: the Bayes decision for a
+#: false alarm costing three misses (docs/sweeps.md "The hard regime"; 0.5 = the MAP label).
+LABEL_THRESHOLD = 0.75
+#: Explicit means of DisturbanceSEM's nominal GP (``mean``): none (paper eq. (22)) or the
+#: rigid-body-and-friction basis ``mean_basis``.
+MEANS = (None, "rigid-body")
+#: rad/s: the Stribeck velocity of the explicit mean's friction terms (the rig's, docs/design.md 2).
+STRIBECK_SPEED = 0.1
+#: The inputs the explicit mean reads, by feature name.
+FEATURE_ORDER = ("theta", "theta_dot", "theta_ddot")
 #: K-mode initialisations: residual k-means, sticky linear-regression mixture, or both.
 INITS = ("residual", "linear", "both")
 #: The K-mode iteration record is the engine's one record.
@@ -261,8 +285,10 @@ class NominalDisturbanceEmissions:
     perturbed_state = 1
 
     def __init__(self, X, y, fit_gp, hyper: Hyperparameters, sigma_d: float, *,
-                 sd_bounds, window: int, refit_iters: int, min_nominal: int, moving=None) -> None:
+                 sd_bounds, window: int, refit_iters: int, min_nominal: int, moving=None,
+                 basis=None) -> None:
         self.X, self.y, self.fit_gp = X, y, fit_gp
+        self.H = None if basis is None else np.asarray(basis, dtype=float)
         self.hyper, self.sigma_d, self.gp = hyper, float(sigma_d), None
         self.sd_bounds, self.window = sd_bounds, int(window)
         self.refit_iters, self.min_nominal = int(refit_iters), int(min_nominal)
@@ -271,11 +297,13 @@ class NominalDisturbanceEmissions:
     def _residuals(self, labels, iteration, rng):
         """(r, var) of the moving-nominal GP (leave-window-out), var = inf at standstill."""
         train = (labels == 0) & self.moving
-        self.gp = self.fit_gp(self.X[train], self.y[train], self.hyper,
+        m0 = explicit_mean(self.H, self.y, train)
+        y = self.y - m0
+        self.gp = self.fit_gp(self.X[train], y[train], self.hyper,
                               iteration < self.refit_iters, rng)
         self.hyper = self.gp.hyperparameters_
         mu, var = leave_window_out(self.gp, self.X, train, self.window)
-        return self.y - mu, np.where(self.moving, var, np.inf)
+        return y - mu, np.where(self.moving, var, np.inf)
 
     def fit(self, labels, iteration, rng):
         r, var = self._residuals(labels, iteration, rng)
@@ -294,6 +322,29 @@ class NominalDisturbanceEmissions:
         ls, sy, sn = _gp_record(self.gp)
         return {"hyperparameters": {"lengthscale": ls, "sigma_y": sy, "sigma_n": sn},
                 "sigma_d": self.sigma_d}
+
+
+def mean_basis(theta, theta_dot, theta_ddot) -> np.ndarray:
+    """(n, 8) basis of the explicit mean ``mean="rigid-body"``: the load's rigid-body
+    model ``controllers.rigid_body_basis`` [1, sin theta, theta_dot, s, theta_ddot,
+    |sin theta| s] (s the smoothed sign) and its Stribeck terms s e, |sin theta| s e,
+    e = exp(-(theta_dot / STRIBECK_SPEED)^2): the dry-friction law of docs/design.md
+    section 2, static level above the Coulomb level near zero speed. Inputs rad,
+    rad/s, rad/s^2."""
+    from controllers.rigid_body import rigid_body_basis  # numpy only
+    H = rigid_body_basis(theta, theta_dot, theta_ddot)
+    e = np.exp(-(np.asarray(theta_dot, dtype=float) / STRIBECK_SPEED) ** 2)
+    return np.column_stack([H, H[:, 3] * e, H[:, 5] * e])
+
+
+def explicit_mean(H, y, train):
+    """h(x_t)' beta (N m) with beta the least-squares fit of y on the basis H over
+    ``train``: the explicit basis functions of R&W Sec. 2.7 with a vague prior on beta
+    (its posterior mean; the O(p/n) variance term is left out). 0 for H None."""
+    if H is None:
+        return np.zeros(len(y))
+    beta = np.linalg.lstsq(H[train], y[train], rcond=None)[0]
+    return H @ beta
 
 
 def standstill_mask(theta_dot: np.ndarray, speed: float | None) -> np.ndarray:
@@ -405,6 +456,19 @@ class DisturbanceSEM:
         The perturbed state: extra white noise sigma_d (paper eq. (22)) or a
         random-walk offset per block (``WalkDisturbanceEmissions``; labels drawn by
         its own exact sampler, ``sampler`` is then unused).
+    mean : "rigid-body" or None
+        Explicit mean of the nominal GP (R&W Sec. 2.7): tau = h(x)' beta + GP, h the
+        rigid-body and friction basis ``mean_basis``, beta least squares on the
+        moving nominal samples each iteration; the GP models what the physics leaves.
+        Gravity and friction are then shared by every visit of a region in both
+        directions, so the GP cannot bend through one pushed visit (docs/sweeps.md
+        "The hard regime"). Needs theta, theta_dot and theta_ddot among the inputs.
+        None (default here; ``learning.classify`` uses "rigid-body"): a zero-mean GP
+        (the paper's model). ``gp_`` is always fitted on tau itself (no explicit
+        mean), for its users.
+    label_threshold : float in (0, 1)
+        ``labels_`` = ``membership_`` > this (0.5, the MAP label, by default here;
+        ``learning.classify`` uses ``LABEL_THRESHOLD``).
     """
 
     _: KW_ONLY
@@ -429,6 +493,20 @@ class DisturbanceSEM:
     random_state: object = 0
     standstill_speed: float | None = STANDSTILL_SPEED
     disturbance: str = "white"
+    mean: str | None = None
+    label_threshold: float = 0.5
+
+    def _basis(self, X):
+        """The explicit mean's basis (n, p) (``mean_basis``), None without ``mean``."""
+        if self.mean is None:
+            return None
+        names = list(self.feature_names or FEATURE_ORDER)
+        missing = [k for k in FEATURE_ORDER if k not in names]
+        if missing:
+            raise ValueError(f"mean={self.mean!r} needs the inputs {FEATURE_ORDER} among feature_names, "
+                             f"missing {missing}; pass feature_names or mean=None")
+        th, thd, thdd = (X[:, names.index(k)] for k in FEATURE_ORDER)
+        return mean_basis(th, thd, thdd)
 
     def _validate(self, X, y):
         if not (0.5 < float(self.pi) < 1.0):
@@ -439,6 +517,10 @@ class DisturbanceSEM:
             if not (isinstance(v, (int, np.integer)) and v >= 20):
                 raise ValueError(f"{key} must be an integer >= 20 (samples a hyperparameter fit "
                                  f"uses), got {v!r}; the default is {HYPER_MAX_SAMPLES if key[0] == 'h' else FINAL_MAX_SAMPLES}")
+        if self.mean not in MEANS:
+            raise ValueError(f"mean must be one of {MEANS}, got {self.mean!r}")
+        if not 0.0 < float(self.label_threshold) < 1.0:
+            raise ValueError(f"label_threshold must lie in (0, 1), got {self.label_threshold!r}; 0.5 is the MAP label")
         if self.disturbance not in DISTURBANCES:
             raise ValueError(f"disturbance must be one of {DISTURBANCES}, got {self.disturbance!r}")
         if self.standstill_speed is not None and not float(self.standstill_speed) > 0:
@@ -464,8 +546,13 @@ class DisturbanceSEM:
         optimised (on at most ``hyper_max_samples`` random samples) when
         ``optimise``, else kept; ``project``: a ProjectedProcess once the
         hyperparameters are fixed (``fit_on_subset``)."""
+        floor = float(self.sigma_n_floor)
+        if self.mean is not None:
+            # the floor is in units of std(tau) and the GP standardises y = tau - h' beta
+            floor = min(floor * self._tau_sd / max(float(np.std(y)), 1e-12), 0.5)
+
         def make(start, optimise):
-            return _make_gp(self.gp_options, self.feature_names, self.sigma_n_floor, start,
+            return _make_gp(self.gp_options, self.feature_names, floor, start,
                             objective=self.objective, max_iter=max_iter,
                             optimizer="L-BFGS-B" if optimise else None)
         cap = self.hyper_max_samples if max_samples is None else max_samples
@@ -484,6 +571,7 @@ class DisturbanceSEM:
         above ``exact_max_samples``).
         """
         X, y = self._validate(X, y)
+        self._tau_sd = float(np.std(y))  # N m: the scale of sigma_n_floor
         with sem.blas_limit(self.blas_threads):
             return self._fit(X, y)
 
@@ -518,9 +606,11 @@ class DisturbanceSEM:
         window = int(self.window)
         # shared start: one GP on all samples, its leave-window-out residuals
         project = n > int(self.exact_max_samples)
-        gp_all = self._fit_gp(X, y, None, True, 200, rng, project)
+        H = self._basis(X)
+        y0 = y - explicit_mean(H, y, np.ones(n, bool))
+        gp_all = self._fit_gp(X, y0, None, True, 200, rng, project)
         mu, var = leave_window_out(gp_all, X, np.ones(n, bool), window)
-        r = y - mu
+        r = y0 - mu
         s_rob = max(robust_scale(r), 1e-6 * max(float(np.std(y)), 1e-12))
         sd_bounds = self._sd_bounds(y, s_rob)
         thr = (np.abs(r - np.median(r)) > float(self.threshold_c) * s_rob).astype(np.int8)
@@ -532,7 +622,8 @@ class DisturbanceSEM:
         def fit_gp(Xs, ys, start, optimise, rng):
             return self._fit_gp(Xs, ys, start, optimise, int(self.hyper_max_iter), rng, project)
 
-        common = dict(sd_bounds=sd_bounds, window=window, refit_iters=refit, min_nominal=min_nominal)
+        common = dict(sd_bounds=sd_bounds, window=window, refit_iters=refit, min_nominal=min_nominal,
+                      basis=H)
         moving = standstill_mask(X[:, self._velocity_column()], self.standstill_speed)
         if np.count_nonzero(moving) < 2 * min_nominal:  # quasi-static data: no standstill rule
             moving = np.ones(n, bool)
@@ -560,15 +651,20 @@ class DisturbanceSEM:
         best = sem.best_chain(results)
         res = results[best]
         memb = np.ascontiguousarray(res.membership[:, 1])
-        labels = (memb > 0.5).astype(np.int8)
+        labels = (memb > float(self.label_threshold)).astype(np.int8)
         if np.count_nonzero(labels == 0) < min_nominal:
             labels = np.zeros(X.shape[0], np.int8)
         nom = (labels == 0) & moving
-        gp = self._fit_gp(X[nom], y[nom], res.model.hyper, True, 200, rng,
+        H = self._basis(X)
+        yd = y - explicit_mean(H, y, nom)
+        gp = self._fit_gp(X[nom], yd[nom], res.model.hyper, True, 200, rng,
                           max_samples=int(self.final_max_samples))
         mu, var = leave_window_out(gp, X, nom, int(self.window), int(self.exact_max_samples))
         pert = (labels != 0) & moving
-        sd = _fit_sigma_d((y - mu)[pert], var[pert], sd_bounds, res.model.sigma_d)
+        sd = _fit_sigma_d((yd - mu)[pert], var[pert], sd_bounds, res.model.sigma_d)
+        if H is not None:  # gp_ predicts tau itself (its users know no explicit mean)
+            gp = self._fit_gp(X[nom], y[nom], None, True, 200, rng,
+                              max_samples=int(self.final_max_samples))
         self.chains_ = sem.summarise_chains(results, best, self.burn_in)
         self.best_chain_ = best
         self.labels_ = labels
