@@ -9,6 +9,7 @@ one period; sampler seed 0): dataset seeds 0-9 kept 0.985 mean / 0.949 min, caug
 import numpy as np
 import pytest
 
+from learning.multimodal import LABEL_THRESHOLD, STRIBECK_SPEED, explicit_mean, mean_basis
 from learning import (FEATURE_SETS, Dataset, DisturbanceSEM, SingleGPBaseline, classify, confusion,
                       ffbs_two_state, gibbs_two_state, heldout_rmse, make_features,
                       window_exclusions)
@@ -211,3 +212,77 @@ def test_hyperparameter_subset_caps(two_mode_dataset):
     for key in ("hyper_max_samples", "final_max_samples"):
         with pytest.raises(ValueError, match=f"{key} must be an integer >= 20"):
             DisturbanceSEM(**{key: 5}).fit(X, y)
+
+
+# ------------------------------------------------------------ explicit mean
+def test_explicit_mean_is_the_least_squares_fit_on_the_training_samples():
+    # closed form: y = H beta exactly on the training samples; the others carry a
+    # planted offset that must not enter beta (R&W Sec. 2.7, beta at its LS value)
+    rng = np.random.default_rng(3)
+    th, thd, thdd = rng.uniform(-1.3, 1.3, 80), rng.uniform(-1, 1, 80), rng.uniform(-2, 2, 80)
+    H = mean_basis(th, thd, thdd)
+    assert H.shape == (80, 8)
+    beta = np.array([0.01, 0.72, 0.02, 0.1, 0.008, 0.03, 0.03, 0.01])
+    y = H @ beta
+    train = np.arange(80) >= 10
+    y_off = y.copy()
+    y_off[~train] += 0.5
+    np.testing.assert_allclose(explicit_mean(H, y_off, train), y, atol=1e-10)
+    np.testing.assert_array_equal(explicit_mean(None, y, train), np.zeros(80))
+
+
+def test_mean_basis_stribeck_columns():
+    # e = exp(-(v / STRIBECK_SPEED)^2): at v = STRIBECK_SPEED the Stribeck column is s / e
+    v = np.array([STRIBECK_SPEED, -STRIBECK_SPEED, 10.0])
+    H = mean_basis(np.full(3, 0.5), v, np.zeros(3))
+    np.testing.assert_allclose(H[:, 6], H[:, 3] * np.exp(-1.0) * np.array([1, 1, 0]), atol=1e-12)
+    np.testing.assert_allclose(H[:, 7], np.abs(np.sin(0.5)) * H[:, 6])
+
+
+def _twin_visits(seed: int, amp: float = 0.07):
+    """Two sweeps of a rigid-body load with dry, viscous and Stribeck friction (20 Hz,
+    330 samples); a small smooth push (peak ``amp`` N m) on the second sweep's upward
+    visit of theta 0.3-0.9 rad; returns the dataset and the push's and its same-direction
+    twin's slices (the visit of the first sweep, unperturbed)."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(330) / 20.0
+    w = 2 * np.pi / 8.25
+    th, thd, thdd = 1.3 * np.sin(w * t), 1.3 * w * np.cos(w * t), -1.3 * w * w * np.sin(w * t)
+    s, e = np.tanh(thd / 0.05), np.exp(-(thd / 0.1) ** 2)
+    tau = 0.72 * np.sin(th) + (0.1 + 0.03 * np.abs(np.sin(th))) * s * (1 + 0.3 * e) + 0.02 * thd + 0.008 * thdd
+    a, n_push = int(round((8.25 + 0.45) * 20)), 14
+    ext = np.zeros(330)
+    ext[a:a + n_push] = -amp * np.sin(np.linspace(0, np.pi, n_push))
+    tau = tau + ext + 0.004 * rng.standard_normal(330)
+    lab = np.where(np.abs(ext) > 0.05, 1, np.where(np.abs(ext) < 0.02, 0, -1))
+    ds = Dataset(t=t, theta=th, theta_dot=thd, theta_ddot=thdd, tau=tau, tau_ext=ext, label=lab)
+    return ds, slice(a, a + n_push), slice(a - 165, a - 165 + n_push)
+
+
+def test_explicit_mean_flags_the_pushed_visit_not_its_twin():
+    # planted: the push must be caught, its unperturbed twin visit must pass
+    ds, push, twin = _twin_visits(0)
+    res = classify(ds, "augmented", seed=0)
+    assert res.sem.mean == "rigid-body" and res.sem.label_threshold == LABEL_THRESHOLD
+    assert np.count_nonzero(res.labels[push]) >= 10
+    assert np.count_nonzero(res.labels[twin]) == 0
+    assert res.confusion.unperturbed_kept_rate >= 0.97
+    # gp_ predicts tau itself (no explicit mean): trained on tau of the nominal samples
+    nom = (res.labels == 0) & res.sem.moving_
+    np.testing.assert_allclose(res.gp.y_train_, ds.tau[nom])
+
+
+def test_label_threshold_sets_the_labels(two_mode_dataset):
+    res = classify(two_mode_dataset, "augmented", seed=0, label_threshold=0.9)
+    np.testing.assert_array_equal(res.labels, (res.membership > 0.9).astype(np.int8))
+
+
+def test_mean_options_are_checked():
+    X, y = np.zeros((60, 3)), np.zeros(60)
+    with pytest.raises(ValueError, match="mean must be one of"):
+        DisturbanceSEM(mean="quadratic").fit(X, y)
+    with pytest.raises(ValueError, match="label_threshold must lie in"):
+        DisturbanceSEM(label_threshold=1.0).fit(X, y)
+    Xr = np.random.default_rng(0).normal(size=(60, 2))
+    with pytest.raises(ValueError, match="needs the inputs"):
+        DisturbanceSEM(mean="rigid-body", feature_names=("a", "b")).fit(Xr, Xr[:, 0])
