@@ -9,6 +9,7 @@ one period; sampler seed 0): dataset seeds 0-9 kept 0.985 mean / 0.949 min, caug
 import numpy as np
 import pytest
 
+from learning.classify import CLASSIFY_HYPER_MAX_SAMPLES
 from learning.multimodal import LABEL_THRESHOLD, STRIBECK_SPEED, explicit_mean, mean_basis
 from learning import (FEATURE_SETS, Dataset, DisturbanceSEM, SingleGPBaseline, classify, confusion,
                       ffbs_two_state, gibbs_two_state, heldout_rmse, make_features,
@@ -264,6 +265,7 @@ def test_explicit_mean_flags_the_pushed_visit_not_its_twin():
     ds, push, twin = _twin_visits(0)
     res = classify(ds, "augmented", seed=0)
     assert res.sem.mean == "rigid-body" and res.sem.label_threshold == LABEL_THRESHOLD
+    assert res.sem.hyper_max_samples == CLASSIFY_HYPER_MAX_SAMPLES
     assert np.count_nonzero(res.labels[push]) >= 10
     assert np.count_nonzero(res.labels[twin]) == 0
     assert res.confusion.unperturbed_kept_rate >= 0.97
