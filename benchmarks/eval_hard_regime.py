@@ -1,7 +1,9 @@
 """Where separation fails in the hard regime of issue 9: caught by push shape and size.
 
-Run on demand: ``.venv/bin/python benchmarks/eval_hard_regime.py [N_SEEDS] [FIRST_SEED] [METHOD]``
-(default 20 seeds from 600, the SEM).  Identify runs with pushes of 0.06-0.3 N m, 40 %
+Run on demand: ``.venv/bin/python benchmarks/eval_hard_regime.py [N_SEEDS] [FIRST_SEED] [METHOD] [OPTIONS]``
+(default 20 seeds from 600, the SEM; OPTIONS a JSON object of detection options, e.g.
+``'{"mean": "rigid-body", "label_threshold": 0.75, "standstill_speed": 0.05}'``, the
+explicit-mean options ``learning.classify.EXPLICIT_MEAN_OPTIONS``).  Identify runs with pushes of 0.06-0.3 N m, 40 %
 of them slow ramps with a sudden release, torque noise 0.012 N m and twice the load
 friction; each perturbed sample (ground truth) is attributed to the push it falls in,
 and the caught rate is broken down by the push's shape and by the sample's window
@@ -9,6 +11,7 @@ mean |tau_ext|.  Prints the table docs/sweeps.md quotes.
 """
 from __future__ import annotations
 
+import json
 import sys
 import time
 
@@ -35,12 +38,13 @@ def main() -> None:
     n = int(sys.argv[1]) if len(sys.argv) > 1 else 20
     first = int(sys.argv[2]) if len(sys.argv) > 2 else 600
     method = sys.argv[3] if len(sys.argv) > 3 else "sem"
+    options = json.loads(sys.argv[4]) if len(sys.argv) > 4 else {}
     by_shape, by_size, per_seed = {}, {}, []
     for seed in range(first, first + n):
         ident = run_identify(IdentifyConfig(seed=seed, **HARD))
         ds = ident.dataset
         t0 = time.perf_counter()
-        det = detect(ident, method, {})
+        det = detect(ident, method, options)
         dt = time.perf_counter() - t0
         c = confusion(det.labels, ds.label)
         per_seed.append((seed, c.unperturbed_kept_rate, c.perturbed_caught_rate, auc(det.score, ds.label),

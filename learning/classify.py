@@ -11,7 +11,7 @@ from .gp import GaussianProcess
 from .metrics import Confusion, confusion
 from .multimodal import LABEL_THRESHOLD, DisturbanceSEM, SEMIteration
 
-__all__ = ["ClassificationResult", "classify", "CLASSIFY_MEAN", "CLASSIFY_HYPER_MAX_SAMPLES", "sem_hyperparameters", "ModeClassification", "classify_modes",
+__all__ = ["ClassificationResult", "classify", "EXPLICIT_MEAN_OPTIONS", "CLASSIFY_HYPER_MAX_SAMPLES", "sem_hyperparameters", "ModeClassification", "classify_modes",
            "mode_accuracy", "MODE_PI_20HZ"]
 
 
@@ -58,9 +58,12 @@ def sem_hyperparameters(sem: DisturbanceSEM) -> dict:
     return hp
 
 
-#: The explicit mean ``classify`` gives DisturbanceSEM: a dataset always has theta,
-#: theta_dot and theta_ddot, the inputs of the rigid-body basis (docs/sweeps.md "The hard regime").
-CLASSIFY_MEAN = "rigid-body"
+#: The hard-regime options of DisturbanceSEM (docs/sweeps.md "The hard regime"): the
+#: explicit rigid-body mean, labels at P(perturbed) > 3/4, standstill below 0.05 rad/s.
+#: Not the default: the reference protocol keeps fewer unperturbed samples with them
+#: (C1 kept 0.998 -> 0.981 at the same caught) and the exported GP changes
+#: (tests/scenarios/test_passivity_verdicts.py: the sgn GP's feedforward turns passive).
+EXPLICIT_MEAN_OPTIONS = {"mean": "rigid-body", "label_threshold": LABEL_THRESHOLD, "standstill_speed": 0.05}
 #: Samples of the chains' hyperparameter refits with the explicit mean (DisturbanceSEM's
 #: own default, 100, took hard-regime seeds 700-719 from kept 0.961 / caught 0.970 to
 #: 0.920 / 0.979, caught at 95 % kept 0.967 -> 0.722; 200: 0.951 / 0.977 / 0.921).
@@ -74,10 +77,9 @@ def classify(dataset: Dataset, feature_set: str = "nominal", seed: int = 0,
     ``feature_set`` is "nominal" or "augmented" (adds sgn(theta_dot), paper Sec.
     VII-B); ``seed`` seeds the sampler (the scenario CLI's ``--seed``; passed on as
     the estimator's ``random_state``, the scikit-learn name every estimator
-    constructor in ``learning`` uses); ``config`` goes to ``DisturbanceSEM``, with
-    ``mean`` = ``CLASSIFY_MEAN`` and ``label_threshold`` = ``LABEL_THRESHOLD`` unless
-    given (``mean=None, label_threshold=0.5``: the paper's model and MAP labels),
-    and with the mean ``hyper_max_samples`` = ``CLASSIFY_HYPER_MAX_SAMPLES``.
+    constructor in ``learning`` uses); ``config`` goes to ``DisturbanceSEM``; with an
+    explicit ``mean`` (e.g. ``**EXPLICIT_MEAN_OPTIONS``) ``hyper_max_samples`` defaults
+    to ``CLASSIFY_HYPER_MAX_SAMPLES``.
     """
     if "random_state" in config:
         raise TypeError("classify takes seed=..., which it passes to DisturbanceSEM as "
@@ -88,9 +90,7 @@ def classify(dataset: Dataset, feature_set: str = "nominal", seed: int = 0,
         raise ValueError(f"unknown feature_set {feature_set!r}; use one of {sorted(FEATURE_SETS)}")
     X = make_features(dataset, feature_set)
     config.setdefault("feature_names", FEATURE_SETS[feature_set])
-    config.setdefault("mean", CLASSIFY_MEAN)
-    config.setdefault("label_threshold", LABEL_THRESHOLD)
-    if config["mean"] is not None:
+    if config.get("mean") is not None:
         config.setdefault("hyper_max_samples", CLASSIFY_HYPER_MAX_SAMPLES)
     sem = DisturbanceSEM(random_state=seed, **config).fit(X, dataset.tau)
     conf = None if dataset.label is None else confusion(sem.labels_, dataset.label)

@@ -48,14 +48,14 @@ Deviations from the paper, with reasons (docs/design.md section 4):
   sigma_d of eq. (22) by a random-walk offset per perturbed block, integrated out
   exactly (``WalkDisturbanceEmissions``, ``sem.ffbs_walk_blocks``); measured worse
   in the hard regime, kept as an option (docs/sweeps.md "The hard regime").
-* Explicit mean (``mean="rigid-body"``, the default of ``learning.classify``): the nominal model is tau = h(x)'
+* Explicit mean (``mean="rigid-body"``, an option; ``learning.classify.EXPLICIT_MEAN_OPTIONS``): the nominal model is tau = h(x)'
   beta + GP (R&W Sec. 2.7, explicit basis functions, beta at its least-squares value:
   ``explicit_mean``), h the load's rigid-body and friction basis (``mean_basis``).
   The zero-mean GP could bend through a small push on one of two same-direction
   visits of a region and flag the other; gravity and friction in h are shared by all
   four visits and the GP on what they leave has a small signal variance.
   ``sigma_n_floor`` stays in units of std(tau). ``mean=None`` is the paper's model.
-* Labels: P(perturbed) > ``label_threshold`` (``learning.classify``: 3/4, not the MAP 1/2).
+* Labels: P(perturbed) > ``label_threshold`` (default 1/2, the MAP label; 3/4 with the mean).
 * Several chains from different labels; the engine keeps the one with the highest
   mean complete-data objective. Disturbance starts: all nominal, a residual
   threshold, random blocks. K-mode starts (``init="both"``): (1) "residual", a 1-D
@@ -125,9 +125,9 @@ INITIALISATIONS = ("all_nominal", "threshold", "random_blocks")
 DISTURBANCES = ("white", "walk")
 #: rad/s: below this |theta_dot| a 20 Hz sample counts as standstill (the load stuck in
 #: its friction band; the stuck samples of the simulated rig read |theta_dot| < 0.001,
-#: moving ones near a reversal 0.03 and up, where the stiction breakaway is not a smooth
-#: function either; 0.05 measured best with the explicit mean, docs/sweeps.md "The hard regime").
-STANDSTILL_SPEED = 0.05
+#: moving ones near a reversal 0.03 and up; with the explicit mean 0.05 measured best,
+#: ``learning.classify.EXPLICIT_MEAN_OPTIONS``; docs/sweeps.md "The hard regime").
+STANDSTILL_SPEED = 0.017
 #: P(perturbed) above which a sample is labelled perturbed: the Bayes decision for a
 #: false alarm costing three misses (docs/sweeps.md "The hard regime"; 0.5 = the MAP label).
 LABEL_THRESHOLD = 0.75
@@ -463,12 +463,11 @@ class DisturbanceSEM:
         Gravity and friction are then shared by every visit of a region in both
         directions, so the GP cannot bend through one pushed visit (docs/sweeps.md
         "The hard regime"). Needs theta, theta_dot and theta_ddot among the inputs.
-        None (default here; ``learning.classify`` uses "rigid-body"): a zero-mean GP
-        (the paper's model). ``gp_`` is always fitted on tau itself (no explicit
+        None (default): a zero-mean GP (the paper's model). ``gp_`` is always fitted on tau itself (no explicit
         mean), for its users.
     label_threshold : float in (0, 1)
-        ``labels_`` = ``membership_`` > this (0.5, the MAP label, by default here;
-        ``learning.classify`` uses ``LABEL_THRESHOLD``).
+        ``labels_`` = ``membership_`` > this (0.5, the MAP label, by default;
+        ``LABEL_THRESHOLD`` with the explicit mean).
     """
 
     _: KW_ONLY

@@ -9,7 +9,7 @@ one period; sampler seed 0): dataset seeds 0-9 kept 0.985 mean / 0.949 min, caug
 import numpy as np
 import pytest
 
-from learning.classify import CLASSIFY_HYPER_MAX_SAMPLES
+from learning.classify import CLASSIFY_HYPER_MAX_SAMPLES, EXPLICIT_MEAN_OPTIONS
 from learning.multimodal import LABEL_THRESHOLD, STRIBECK_SPEED, explicit_mean, mean_basis
 from learning import (FEATURE_SETS, Dataset, DisturbanceSEM, SingleGPBaseline, classify, confusion,
                       ffbs_two_state, gibbs_two_state, heldout_rmse, make_features,
@@ -263,7 +263,7 @@ def _twin_visits(seed: int, amp: float = 0.07):
 def test_explicit_mean_flags_the_pushed_visit_not_its_twin():
     # planted: the push must be caught, its unperturbed twin visit must pass
     ds, push, twin = _twin_visits(0)
-    res = classify(ds, "augmented", seed=0)
+    res = classify(ds, "augmented", seed=0, **EXPLICIT_MEAN_OPTIONS)
     assert res.sem.mean == "rigid-body" and res.sem.label_threshold == LABEL_THRESHOLD
     assert res.sem.hyper_max_samples == CLASSIFY_HYPER_MAX_SAMPLES
     assert np.count_nonzero(res.labels[push]) >= 10
