@@ -59,9 +59,9 @@ def sem_hyperparameters(sem: DisturbanceSEM) -> dict:
 
 
 #: The hard-regime options of DisturbanceSEM (docs/sweeps.md "The hard regime"): the
-#: explicit rigid-body mean, labels at P(perturbed) > 3/4, standstill below 0.05 rad/s.
+#: explicit rigid-body mean, labels at P(perturbed) > 0.9, standstill below 0.05 rad/s.
 #: Not the default: the reference protocol keeps fewer unperturbed samples with them
-#: (C1 kept 0.998 -> 0.981 at the same caught) and the exported GP changes
+#: (C1 kept 0.998 -> 0.984, caught 0.984 -> 0.979) and the exported GP changes
 #: (tests/scenarios/test_passivity_verdicts.py: the sgn GP's feedforward turns passive).
 EXPLICIT_MEAN_OPTIONS = {"mean": "rigid-body", "label_threshold": LABEL_THRESHOLD, "standstill_speed": 0.05}
 #: Samples of the chains' hyperparameter refits with the explicit mean (DisturbanceSEM's

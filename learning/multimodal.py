@@ -55,7 +55,7 @@ Deviations from the paper, with reasons (docs/design.md section 4):
   visits of a region and flag the other; gravity and friction in h are shared by all
   four visits and the GP on what they leave has a small signal variance.
   ``sigma_n_floor`` stays in units of std(tau). ``mean=None`` is the paper's model.
-* Labels: P(perturbed) > ``label_threshold`` (default 1/2, the MAP label; 3/4 with the mean).
+* Labels: P(perturbed) > ``label_threshold`` (default 1/2, the MAP label; 0.9 with the mean).
 * Several chains from different labels; the engine keeps the one with the highest
   mean complete-data objective. Disturbance starts: all nominal, a residual
   threshold, random blocks. K-mode starts (``init="both"``): (1) "residual", a 1-D
@@ -128,9 +128,10 @@ DISTURBANCES = ("white", "walk")
 #: moving ones near a reversal 0.03 and up; with the explicit mean 0.05 measured best,
 #: ``learning.classify.EXPLICIT_MEAN_OPTIONS``; docs/sweeps.md "The hard regime").
 STANDSTILL_SPEED = 0.017
-#: P(perturbed) above which a sample is labelled perturbed: the Bayes decision for a
-#: false alarm costing three misses (docs/sweeps.md "The hard regime"; 0.5 = the MAP label).
-LABEL_THRESHOLD = 0.75
+#: P(perturbed) above which a sample is labelled perturbed with the explicit mean: the
+#: Bayes decision for a false alarm costing nine misses (chosen on hard-regime tuning
+#: seeds 700-719 and 900-919, docs/sweeps.md "The hard regime"; 0.5 = the MAP label).
+LABEL_THRESHOLD = 0.9
 #: Explicit means of DisturbanceSEM's nominal GP (``mean``): none (paper eq. (22)) or the
 #: rigid-body-and-friction basis ``mean_basis``.
 MEANS = (None, "rigid-body")

@@ -109,6 +109,12 @@ PARAMETERS: dict[str, tuple[Callable, object, str]] = {
     "threshold_c": (_num(0.0, 20.0, lo_open=True), 2.5, "robust sigmas of the SEM's threshold initialisation"),
     "sigma_n_floor": (_num(0.0, 1.0, lo_open=True), 0.02, "lower bound of the nominal GP's sigma_n, x std(tau)"),
     "sampler_seed": (_num(0, 2**31, integer=True), 0, "seed of the SEM's sampler"),
+    "mean": (_choice("none", "rigid-body"), "none",
+             "the SEM's nominal mean: none (zero-mean GP) or rigid-body (explicit basis, docs/sweeps.md)"),
+    "label_threshold": (_num(0.0, 1.0, lo_open=True, hi_open=True), 0.5,
+                        "P(perturbed) above which the SEM labels a sample perturbed"),
+    "standstill_speed": (_num(0.0, 10.0, lo_open=True), 0.017,
+                         "rad/s below which a sample is standstill (no say in its label)"),
     "momentum_gain": (_num(0.0, 999.0, lo_open=True), 50.0, "momentum observer bandwidth K_O, 1/s"),
     "momentum_threshold": (_num(0.0, 10.0, lo_open=True), 0.0,
                            "momentum observer threshold, N m (0 = median + 2.5 robust sigmas)"),
@@ -356,6 +362,12 @@ def _options(params: dict) -> dict:
                                    "sigma_n_floor", "sampler_seed", "momentum_gain")}
     if params["momentum_threshold"] > 0:
         opts["momentum_threshold"] = params["momentum_threshold"]
+    # the SEM's defaults are left out, so that a spec without them runs DisturbanceSEM's own
+    for key, default in (("label_threshold", 0.5), ("standstill_speed", 0.017)):
+        if params[key] != default:
+            opts[key] = params[key]
+    if params["mean"] != "none":
+        opts["mean"] = params["mean"]
     return opts
 
 

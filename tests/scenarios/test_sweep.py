@@ -142,6 +142,8 @@ def test_a_raising_task_is_an_error_row(tmp_path, capsys):
     (SPEC + "[grid]\nduration = [10.0, 12.0]\n", "fixed.duration"),
     (SPEC.replace('"student-t"', '"magic"'), "methods"),
     (SPEC.replace("seeds = [500, 501]", "seeds = []"), "seeds"),
+    (SPEC.replace("duration = 10.0", 'duration = 10.0\nmean = "magic"'), "fixed.mean"),
+    (SPEC.replace("duration = 10.0", "duration = 10.0\nlabel_threshold = 1.5"), "fixed.label_threshold"),
 ])
 def test_malformed_spec_is_one_line_exit_2_nothing_written(tmp_path, capsys, text, key):
     spec = _write(tmp_path, text)
@@ -182,3 +184,15 @@ def test_random_sample_is_seeded(tmp_path):
     assert len({t.key for t in a}) == 5
     raw["random"]["seed"] = 4
     assert [t.params for t in expand(parse_spec(raw), "v")] != [t.params for t in a]
+
+
+def test_sem_options_reach_the_classifier_only_when_set():
+    from learning.classify import EXPLICIT_MEAN_OPTIONS
+    from learning.multimodal import STANDSTILL_SPEED
+    from scenarios.sweeps import PARAMETERS, _options
+
+    defaults = {k: v[1] for k, v in PARAMETERS.items()}
+    assert defaults["standstill_speed"] == STANDSTILL_SPEED  # the sweep's default is the SEM's
+    assert not {"mean", "label_threshold", "standstill_speed"} & set(_options(defaults))
+    hard = _options(dict(defaults, **EXPLICIT_MEAN_OPTIONS))
+    assert {k: hard[k] for k in EXPLICIT_MEAN_OPTIONS} == EXPLICIT_MEAN_OPTIONS
