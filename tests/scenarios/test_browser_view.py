@@ -102,8 +102,29 @@ def _coloured(img: np.ndarray, x0, x1, y0, y1) -> int:
     return int(np.sum(region.max(axis=2) - region.min(axis=2) > SATURATION))
 
 
-def test_the_web_viewer_draws_every_view_of_the_blueprint(passivity_recording, tmp_path):
+def _drawn(shot: Path, found: dict) -> dict:
+    """Coloured pixels per view of a screenshot, views located by their OCR'd titles."""
     from PIL import Image
+
+    img = np.asarray(Image.open(shot).convert("RGB"))
+    series = sorted((y, x, t) for t, (x, y) in found.items() if t != "Actuator")
+    counts = {}
+    for k, (y, x, t) in enumerate(series):
+        y_end = series[k + 1][0] - 8 if k + 1 < len(series) else y + 90
+        # the right part of the plot: the legend (coloured dots) sits at its left
+        counts[t] = _coloured(img, x + 180, x + 480, y + 15, y_end)
+    if "Actuator" in found:
+        ax, ay = found["Actuator"]
+        counts["Actuator"] = _coloured(img, ax - 60, ax + 320, ay + 20, ay + 600)  # the link and the rotor
+    return counts
+
+
+def _complete(found: dict, counts: dict, titles) -> bool:
+    return (len(found) == len(titles) and counts.get("Actuator", 0) >= 10 * MIN_COLOURED
+            and all(n >= MIN_COLOURED for t, n in counts.items() if t != "Actuator"))
+
+
+def test_the_web_viewer_draws_every_view_of_the_blueprint(passivity_recording, tmp_path):
     from playwright.sync_api import sync_playwright
 
     from scenarios.recording import scalar_paths, view_titles
@@ -117,23 +138,21 @@ def test_the_web_viewer_draws_every_view_of_the_blueprint(passivity_recording, t
             browser = pw.chromium.launch(executable_path=CHROMIUM, args=ARGS, headless=True)
             page = browser.new_page(viewport=VIEWPORT)
             page.goto(url)
-            found, shot = {}, tmp_path / "viewer.png"
-            while time.monotonic() - t0 < 90 and len(found) < len(titles):
+            found, counts, shot = {}, {}, tmp_path / "viewer.png"
+            # the titles may be drawn before the series are (seen in a loaded CI run):
+            # wait until every view has content, not only its name
+            while time.monotonic() - t0 < 90 and not _complete(found, counts, titles):
                 time.sleep(3)
                 page.screenshot(path=str(shot))
                 found = _find_titles(_ocr_words(shot), titles)
+                counts = _drawn(shot, found)
             browser.close()
     finally:
         os.killpg(server.pid, signal.SIGTERM)
         server.wait(timeout=30)
     assert sorted(found) == sorted(titles), f"view names not drawn: {sorted(set(titles) - set(found))}"
-    img = np.asarray(Image.open(shot).convert("RGB"))
-    series = sorted((y, x, t) for t, (x, y) in found.items() if t != "Actuator")
-    for k, (y, x, t) in enumerate(series):
-        y_end = series[k + 1][0] - 8 if k + 1 < len(series) else y + 90
-        # the right part of the plot: the legend (coloured dots) sits at its left
-        n = _coloured(img, x + 180, x + 480, y + 15, y_end)
-        assert n >= MIN_COLOURED, f"view {t!r}: {n} coloured pixels, nothing drawn"
-    ax, ay = found["Actuator"]
-    assert _coloured(img, ax - 60, ax + 320, ay + 20, ay + 600) >= 10 * MIN_COLOURED  # the link and the rotor
+    for t, n in counts.items():
+        if t != "Actuator":
+            assert n >= MIN_COLOURED, f"view {t!r}: {n} coloured pixels, nothing drawn"
+    assert counts["Actuator"] >= 10 * MIN_COLOURED
     assert time.monotonic() - t0 < 90
