@@ -143,7 +143,7 @@ def _c1_rows(s: dict, seed: int) -> list[str]:
         kept = c["unperturbed_kept"] / c["unperturbed_total"]
         caught = (c["perturbed_total"] - c["perturbed_kept"]) / c["perturbed_total"]
         lines.append(
-            f"| C1 | the same, on this run's dataset (seed {seed}; seeds 0-7 were used for tuning) | "
+            f"| C1 | the same, on this run's dataset (seed {seed}; seeds 0-7 and 20-59 were used for tuning) | "
             f"{PAPER['unperturbed_kept']}/{PAPER['unperturbed_total']} kept ({_pct(PAPER['unperturbed_kept_rate'])}), "
             f"{PAPER['perturbed_kept']}/{PAPER['perturbed_total']} perturbed kept ({_pct(PAPER['perturbed_caught_rate'])} caught) | "
             f"{c['unperturbed_kept']}/{c['unperturbed_total']} kept ({_pct(kept)}), "
