@@ -363,11 +363,9 @@ def _options(params: dict) -> dict:
     if params["momentum_threshold"] > 0:
         opts["momentum_threshold"] = params["momentum_threshold"]
     # the SEM's defaults are left out, so that a spec without them runs DisturbanceSEM's own
-    for key, default in (("label_threshold", 0.5), ("standstill_speed", 0.017)):
-        if params[key] != default:
+    for key in ("label_threshold", "standstill_speed", "mean"):
+        if params[key] != PARAMETERS[key][1]:
             opts[key] = params[key]
-    if params["mean"] != "none":
-        opts["mean"] = params["mean"]
     return opts
 
 
