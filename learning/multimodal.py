@@ -638,15 +638,15 @@ class DisturbanceSEM:
         results = sem.run_chains(self._starts(n, thr, rng), make_model, n_iter=self.n_iter,
                                  burn_in=self.burn_in, pi=float(self.pi), rng=rng,
                                  sampler=self.sampler)
-        self._finish(X, y, results, rng, min_nominal, sd_bounds, moving)
+        self._finish(X, y, results, rng, min_nominal, sd_bounds, moving, H)
         self.sigma_d_bounds_ = sd_bounds
         self.moving_ = moving
         self.initial_gp_ = gp_all
         self.residual_scale_ = s_rob
         return self
 
-    def _finish(self, X, y, results, rng, min_nominal, sd_bounds, moving) -> None:
-        """Fitted state from the best chain: labels by membership > 1/2 (all nominal
+    def _finish(self, X, y, results, rng, min_nominal, sd_bounds, moving, H) -> None:
+        """Fitted state from the best chain: labels by membership > ``label_threshold`` (all nominal
         if too few nominal), nominal GP and sigma_d refitted on them (moving samples)."""
         best = sem.best_chain(results)
         res = results[best]
@@ -655,7 +655,6 @@ class DisturbanceSEM:
         if np.count_nonzero(labels == 0) < min_nominal:
             labels = np.zeros(X.shape[0], np.int8)
         nom = (labels == 0) & moving
-        H = self._basis(X)
         yd = y - explicit_mean(H, y, nom)
         gp = self._fit_gp(X[nom], yd[nom], res.model.hyper, True, 200, rng,
                           max_samples=int(self.final_max_samples))
