@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import subprocess
 import sys
 from pathlib import Path
 from types import ModuleType
@@ -36,22 +35,19 @@ def load(name: str) -> ModuleType:
 
 def _view(path: Path, *, web: bool, port: int = 9090) -> int:
     """The Rerun viewer on a recording: a window, or the web viewer bound to this machine
-    (never 0.0.0.0) when asked or when there is no display to open a window on."""
-    import os
+    (never 0.0.0.0) when asked or when there is no display to open a window on; the
+    viewer dies with ``sea`` (scenarios.viewer)."""
+    from .viewer import check_port, serve, viewer_command
 
-    headless = not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
-    cmd = [sys.executable, "-m", "rerun", str(path)]
-    if web or headless:
-        if headless and not web:
-            print("sea view: no display (neither DISPLAY nor WAYLAND_DISPLAY is set): serving the web viewer "
-                  "on 127.0.0.1 instead; open the address it prints", file=sys.stderr)
-        cmd += ["--web-viewer", "--bind", "127.0.0.1"]
-        if port != 9090:  # 0: any free port for both servers (Rerun prints the address)
-            cmd += ["--web-viewer-port", str(port)] + (["--port", "0"] if port == 0 else [])
     try:
-        return subprocess.call(cmd)
-    except KeyboardInterrupt:
-        return 130
+        check_port(port)
+    except UsageError as exc:
+        print(f"sea view: error: {exc}", file=sys.stderr)
+        return 2
+    cmd, env, note = viewer_command(path, web=web, port=port)
+    if note:
+        print(note, file=sys.stderr)
+    return serve(cmd, env)
 
 
 def _parser() -> argparse.ArgumentParser:

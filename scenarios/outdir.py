@@ -7,9 +7,10 @@ written (docs/cli.md, "Output directories").  So:
 * an interrupted, killed or failed run leaves no part of its output under ``NAME``
   (and no empty ``NAME``, nor parent directories it created);
 * a target that is not empty is refused unless ``--overwrite``, which replaces it
-  whole (never a mix of two runs' files), and only when it holds sea output (the
-  ``.sea-output`` marker every run writes, or a legacy ``summary.json`` /
-  ``reproduce.json``), never an arbitrary directory such as a home directory;
+  whole (never a mix of two runs' files), and only when every path in it is proven
+  sea output by the file record of a run's ``.sea-output`` marker
+  (:mod:`scenarios.provenance`); anything else is refused naming the foreign files,
+  checked when the run starts and again just before the old directory goes;
 * the temporary directory holds an ``flock``-ed ``.lock`` while its run lives; a
   temporary directory of a killed run (no lock held) is removed by the next run
   into the same target;
@@ -21,7 +22,6 @@ Summaries written while staging name the final paths (:func:`final_path`).
 from __future__ import annotations
 
 import fcntl
-import json
 import os
 import shutil
 import tempfile
@@ -29,12 +29,10 @@ import time
 from pathlib import Path
 
 from .common import UsageError
+from .provenance import MARKER, describe_foreign, foreign_paths, write_record
 
-__all__ = ["MARKER", "StagedDir", "check_target", "final_path", "clean_stale"]
+__all__ = ["MARKER", "StagedDir", "check_target", "check_replaceable", "final_path", "clean_stale"]
 
-#: Written into every output directory; what ``--overwrite`` recognises as sea output.
-MARKER = ".sea-output"
-_LEGACY_MARKERS = ("summary.json", "reproduce.json")
 #: A temporary directory without a lock file (killed between creating it and locking) is stale after this, s.
 _UNLOCKED_GRACE_S = 60.0
 _active: dict[Path, Path] = {}  # staging dir -> final target, for final_path
@@ -51,10 +49,6 @@ def final_path(p: Path | str) -> str:
     return str(p)
 
 
-def _is_sea_output(d: Path) -> bool:
-    return any((d / m).is_file() for m in (MARKER, *_LEGACY_MARKERS))
-
-
 def check_target(target: Path, overwrite: bool) -> None:
     """Refuse a target that would be mixed or clobbered; ``UsageError`` names ``--overwrite``."""
     if target.exists() and not target.is_dir():
@@ -62,16 +56,24 @@ def check_target(target: Path, overwrite: bool) -> None:
     if not target.is_dir() or not any(target.iterdir()):
         return
     if not overwrite:
+        foreign = foreign_paths(target)
         raise UsageError(f"--out {str(target)!r} is not empty (it holds "
-                         f"{'another sea run' if _is_sea_output(target) else 'other files'}); "
+                         f"{'another sea run' if not foreign else 'other files'}); "
                          "choose a new directory, or pass --overwrite to replace it whole")
     cwd = Path.cwd().resolve()
     if target.resolve() == cwd or target.resolve() in cwd.parents:
         raise UsageError(f"--out {str(target)!r} is the current directory or holds it; --overwrite will not "
                          "replace it")
-    if not _is_sea_output(target):
-        raise UsageError(f"--out {str(target)!r} holds files that are not sea output (no {MARKER}); "
-                         "--overwrite replaces only a previous sea run: remove it yourself or choose another --out")
+    check_replaceable(target)
+
+
+def check_replaceable(target: Path) -> None:
+    """Refuse to delete ``target`` unless every path in it is proven a sea run's own."""
+    foreign = foreign_paths(target)
+    if foreign:
+        raise UsageError(f"--out {str(target)!r} holds files no sea run wrote or that changed since "
+                         f"({describe_foreign(foreign)}): --overwrite replaces only a previous sea run's own "
+                         "files; move them away or choose another --out")
 
 
 def clean_stale(parent: Path, name: str) -> list[Path]:
@@ -135,8 +137,6 @@ class StagedDir:
             os.chmod(self.tmp, 0o777 & ~_umask())
             self._lock_fd = os.open(self.tmp / ".lock", os.O_RDWR | os.O_CREAT, 0o600)
             fcntl.flock(self._lock_fd, fcntl.LOCK_EX)
-            marker = json.dumps(dict(written_by=self.what)) + "\n"
-            (self.tmp / MARKER).write_text(marker)
         except OSError as exc:
             self._discard()
             raise UsageError(f"cannot write to output directory {str(self.target)!r}: "
@@ -157,11 +157,13 @@ class StagedDir:
 
     def _commit(self) -> None:
         os.unlink(self.tmp / ".lock")
+        write_record(self.tmp, self.what)
         target, old = self.target, None
         if target.is_dir() and any(target.iterdir()):
             if not self.overwrite:
                 raise UsageError(f"--out {str(target)!r} was written by another run meanwhile; nothing written "
                                  "(pass --overwrite to replace it)")
+            check_replaceable(target)  # again: files may have been added while this run ran
             old = Path(tempfile.mkdtemp(dir=target.parent, prefix=f".{target.name}.old-"))
             os.rename(target, old / "d")
         elif target.is_dir():

@@ -53,9 +53,8 @@ def test_a_non_empty_out_dir_is_refused_naming_overwrite(tmp_path, capsys):
 
 def test_overwrite_replaces_a_previous_run_whole(tmp_path):
     out = tmp_path / "o"
-    out.mkdir()
-    (out / "model.npz").write_bytes(b"old")
-    (out / MARKER).write_text("{}\n")
+    with StagedDir(out, what="an earlier run") as staged:
+        (staged / "model.npz").write_bytes(b"old")
     assert run_scenario(identify, [*QUICK, "--out", str(out), "--overwrite"]) == 0
     assert not (out / "model.npz").exists()  # no mix of two runs' files
     assert (out / "summary.json").is_file() and sorted(p.name for p in tmp_path.iterdir()) == ["o"]
@@ -66,7 +65,7 @@ def test_overwrite_refuses_a_directory_that_is_not_sea_output(tmp_path, capsys):
     out.mkdir()
     (out / "thesis.tex").write_text("years of work")
     assert run_scenario(identify, [*QUICK, "--out", str(out), "--overwrite"]) == 2
-    assert "not sea output" in capsys.readouterr().err
+    assert "no sea run wrote" in capsys.readouterr().err
     assert (out / "thesis.tex").read_text() == "years of work"
 
 
