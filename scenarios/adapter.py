@@ -64,9 +64,10 @@ def execute(module: ModuleType, args: argparse.Namespace, progress: Progress) ->
     return summary
 
 
-def guarded(label: str, body: Callable[[], object]) -> int:
+def guarded(label: str, body: Callable[[], object], *, left: Callable[[], str] = lambda: "nothing written") -> int:
     """Run ``body()`` with SIGTERM as an interrupt and every failure as one line on
-    stderr prefixed ``label``; returns the exit status."""
+    stderr prefixed ``label``; returns the exit status.  ``left()`` says what an
+    interrupted or failed write leaves (a sweep: its journal)."""
     global _signal_seen
     _signal_seen = 0
     previous = signal.signal(signal.SIGTERM, _terminate)
@@ -74,7 +75,7 @@ def guarded(label: str, body: Callable[[], object]) -> int:
         body()
     except KeyboardInterrupt:
         _forget_interrupt()
-        print(f"{label}: interrupted, nothing written", file=sys.stderr)
+        print(f"{label}: interrupted, {left()}", file=sys.stderr)
         return 143 if _signal_seen == signal.SIGTERM else 130
     except OSError as exc:
         if isinstance(exc, FileNotFoundError) or exc.errno not in WRITE_ERRNOS:
@@ -83,7 +84,7 @@ def guarded(label: str, body: Callable[[], object]) -> int:
 
         where = f" {final_path(exc.filename)}" if exc.filename else " output"
         print(f"{label}: error: cannot write{where}: {os.strerror(exc.errno)} ({errno.errorcode[exc.errno]}); "
-              "nothing written", file=sys.stderr)
+              f"{left()}", file=sys.stderr)
         return 1
     except Exception as exc:  # noqa: BLE001 - one line, not a traceback, for any failure
         return _failure(label, exc)

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from .common import UsageError
 
 __all__ = ["Estimate", "LIMIT_TIME_S", "MEMORY_CAP_BYTES", "memory_limit", "identify_estimate",
-           "classify_estimate", "experiment_estimate", "sweep_seconds", "check"]
+           "classify_estimate", "experiment_estimate", "sweep_seconds", "sweep_estimate", "check"]
 
 RATE_HZ = 20.0
 #: s: the longest estimated run accepted without --allow-large.
@@ -109,6 +109,22 @@ def experiment_estimate(what: str, simulated_s: float, classify_first: bool) -> 
     c = classify_estimate(330) if classify_first else Estimate("", 0, 0.0, 0.0)
     return Estimate(what, 0, max(IDENTIFY_BASE_BYTES + EXPERIMENT_BYTES_PER_S * simulated_s, c.memory_bytes),
                     IDENTIFY_FIXED_S + EXPERIMENT_S_PER_S * simulated_s + c.time_s)
+
+
+#: one sweep task (an identify without its start-up, one detection method): 0.02 s per simulated
+#: second plus 6.5e-6 s n^2 (bench_sweep: 20 identify + SEM tasks at 16.5 s, n = 330, took 1.03 s
+#: each serially, 0.33 s of it the simulation); a worker holds a process base and one classify.
+SWEEP_TASK_S_PER_N2 = 6.5e-6
+
+
+def sweep_estimate(tasks: int, duration_s: float, rate_hz: float, jobs: int) -> Estimate:
+    """``sea sweep``: ``tasks`` tasks of at most ``duration_s`` s at ``rate_hz`` on ``jobs`` workers."""
+    n = duration_s * rate_hz
+    per_task = IDENTIFY_S_PER_S * duration_s + SWEEP_TASK_S_PER_N2 * n ** 2
+    worker = max(IDENTIFY_BASE_BYTES + IDENTIFY_BYTES_PER_S * duration_s, classify_estimate(int(n)).memory_bytes)
+    jobs = max(1, min(jobs, tasks))
+    return Estimate(f"the sweep ({tasks:,} tasks on {jobs} worker{'s' * (jobs > 1)})", 0,
+                    IDENTIFY_BASE_BYTES + jobs * worker, IDENTIFY_FIXED_S + tasks * per_task / jobs)
 
 
 def check(est: Estimate, allow_large: bool) -> None:

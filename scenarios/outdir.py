@@ -31,7 +31,7 @@ from pathlib import Path
 from .common import UsageError
 from .provenance import MARKER, describe_foreign, foreign_paths, write_record
 
-__all__ = ["MARKER", "StagedDir", "check_target", "check_replaceable", "final_path", "clean_stale"]
+__all__ = ["MARKER", "StagedDir", "check_target", "check_replaceable", "replace_dir", "final_path", "clean_stale"]
 
 #: A temporary directory without a lock file (killed between creating it and locking) is stale after this, s.
 _UNLOCKED_GRACE_S = 60.0
@@ -74,6 +74,29 @@ def check_replaceable(target: Path) -> None:
         raise UsageError(f"--out {str(target)!r} holds files no sea run wrote or that changed since "
                          f"({describe_foreign(foreign)}): --overwrite replaces only a previous sea run's own "
                          "files; move them away or choose another --out")
+
+
+def replace_dir(src: Path, target: Path, overwrite: bool, *, meanwhile: str) -> None:
+    """Rename ``src`` to ``target``; a non-empty ``target`` (with ``overwrite``, and proven
+    sea output once more) goes only after ``src`` is in its place."""
+    old = None
+    if target.is_dir() and any(target.iterdir()):
+        if not overwrite:
+            raise UsageError(f"--out {str(target)!r} was written by another run meanwhile; {meanwhile}")
+        check_replaceable(target)  # again: files may have been added while this run ran
+        old = Path(tempfile.mkdtemp(dir=target.parent, prefix=f".{target.name}.old-"))
+        os.rename(target, old / "d")
+    elif target.is_dir():
+        target.rmdir()
+    try:
+        os.rename(src, target)
+    except OSError:
+        if old is not None:
+            os.rename(old / "d", target)
+            shutil.rmtree(old, ignore_errors=True)
+        raise
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
 
 
 def clean_stale(parent: Path, name: str) -> list[Path]:
@@ -158,26 +181,9 @@ class StagedDir:
     def _commit(self) -> None:
         os.unlink(self.tmp / ".lock")
         write_record(self.tmp, self.what)
-        target, old = self.target, None
-        if target.is_dir() and any(target.iterdir()):
-            if not self.overwrite:
-                raise UsageError(f"--out {str(target)!r} was written by another run meanwhile; nothing written "
-                                 "(pass --overwrite to replace it)")
-            check_replaceable(target)  # again: files may have been added while this run ran
-            old = Path(tempfile.mkdtemp(dir=target.parent, prefix=f".{target.name}.old-"))
-            os.rename(target, old / "d")
-        elif target.is_dir():
-            target.rmdir()
-        try:
-            os.rename(self.tmp, target)
-        except OSError:
-            if old is not None:
-                os.rename(old / "d", target)
-                shutil.rmtree(old, ignore_errors=True)
-            raise
+        replace_dir(self.tmp, self.target, self.overwrite, meanwhile="nothing written (pass --overwrite to "
+                                                                        "replace it)")
         self._release()
-        if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
 
     def _release(self) -> None:
         # the mapping stays after a failure: the one-line error names the final path

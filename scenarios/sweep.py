@@ -7,6 +7,7 @@ pool, one BLAS thread per worker) or ``--engine ray``.  Writes into OUT:
 
 * ``journal.jsonl``: one JSON line per finished task, appended as it finishes (the
   resume record: a rerun skips every task whose key it holds; error rows are retried);
+  the first write that fails stops the sweep (scenarios/sweepdir.py has the out-dir rules);
 * ``results.csv``: one row per task (parameters, seed, method, kept, caught, auc,
   caught_at_95_kept, unperturbed, perturbed, seconds, status, error), in task order;
 * ``summary.json``: per cell (swept values x method) mean, 10th percentile and worst
@@ -19,20 +20,20 @@ Numerics: scenarios/sweeps.py (spec, tasks, engines), scenarios/detection.py (me
 from __future__ import annotations
 
 import argparse
+import contextlib
 import csv
 import io
 import json
 import os
-import signal
 import sys
 import time
 from pathlib import Path
 
-
-from .common import prepare_out_dir, versions, write_json
-from .common import atomic_write
-from .sweeps import (ENGINES, PARAMETERS, ROW_FIELDS, SpecError, Task, aggregate, append_journal, code_version,
-                     expand, load_spec, parse_spec, ray_module, read_journal, run_local, run_ray)
+from .common import add_allow_large_argument, add_overwrite_argument, atomic_write, versions, write_json
+from .sweepdir import JOURNAL, SweepDir
+from .sweeps import (ENGINES, PARAMETERS, ROW_FIELDS, SpecError, Task, aggregate, append_journal, candidates,
+                     code_version, count_tasks, expand, load_spec, parse_spec, ray_module, read_journal,
+                     run_local, run_ray, spec_key)
 
 __all__ = ["add_arguments", "build_spec", "sweep", "main", "results_table", "EPILOG"]
 
@@ -60,7 +61,12 @@ methods: sem, residual-threshold, single-gp, student-t, momentum-analytic, momen
 flags add to the spec: --grid KEY=V1,V2 --set KEY=V --seeds 500-519 --methods a,b.
 A key given twice (in the spec or the flags), an unknown key, an empty list or an
 out-of-range value (a negative noise) is one line naming the key, exit status 2,
-and nothing written.  A rerun with the same OUT skips finished tasks.
+and nothing written.  A sweep estimated past 10 min or 2 GB is refused unless
+--allow-large.  OUT follows the rules of sea run (docs/cli.md section 2): the sweep
+works in PARENT/.OUT.sweep-KEY and becomes OUT when every task is done; an
+interrupted sweep keeps its journal there, and the same command resumes it (also
+in a finished OUT of the same spec); a non-empty OUT of anything else is refused,
+and --overwrite replaces only proven sea output.
 """
 
 
@@ -78,7 +84,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seeds", default=None, help="seeds: 500-519 or 1,2,3")
     p.add_argument("--methods", default=None, help="comma-separated methods")
     p.add_argument("--heatmap", default=None, metavar="X,Y", help="the heatmap's two parameters")
-    p.add_argument("--dry-run", action="store_true", help="print the task count and exit")
+    p.add_argument("--dry-run", action="store_true", help="print the task count and the estimate, and exit")
+    add_overwrite_argument(p)
+    add_allow_large_argument(p)
 
 
 def _value(text: str):
@@ -179,37 +187,55 @@ class _Progress:
         sys.stderr.flush()
 
 
-def sweep(args: argparse.Namespace) -> dict:
-    """Validate everything, then run the tasks not in the journal and write the outputs."""
+def _estimate(spec, args):
+    from .estimate import sweep_estimate
+
+    duration = max(float(v) for v in candidates(spec, "duration"))
+    rate = max(float(v) for v in candidates(spec, "sample_rate"))
+    return sweep_estimate(count_tasks(spec), duration, rate, args.jobs or os.cpu_count() or 1)
+
+
+def sweep(args: argparse.Namespace, where: dict | None = None) -> dict:
+    """Validate everything, then run the tasks not in the journal and write the outputs.
+    ``where["journal"]`` names the journal once the sweep has one (for the last line)."""
+    from .estimate import check
+
     spec = build_spec(args)
     if args.engine == "ray":
         ray_module()
     if args.heatmap is not None and (len(args.heatmap.split(",")) != 2
                                      or any(k not in _swept(spec) for k in args.heatmap.split(","))):
         raise SpecError(f"--heatmap: expected two swept parameters X,Y of {_swept(spec)}, got {args.heatmap!r}")
-    tasks = expand(spec)
+    est = _estimate(spec, args)
     if args.dry_run:
-        print(f"sea sweep: {len(tasks)} tasks")
+        print(f"sea sweep: {count_tasks(spec)} tasks, estimated {est.describe()}")
         return {}
-    out = prepare_out_dir(args.out)
-    journal = out / "journal.jsonl"
-    done = {k: r for k, r in read_journal(journal).items() if r.get("status") == "ok"}
-    todo = [t for t in tasks if t.key not in done]
-    progress = _Progress(len(tasks), len(tasks) - len(todo))
-    rows = {t.key: done[t.key] for t in tasks if t.key in done}
+    check(est, args.allow_large)
+    tasks = expand(spec)
+    with SweepDir(args.out, spec_key(tasks), overwrite=args.overwrite) as out:
+        journal = out / JOURNAL
+        if where is not None:
+            where["journal"] = journal
+        done = {k: r for k, r in read_journal(journal).items() if r.get("status") == "ok"}
+        todo = [t for t in tasks if t.key not in done]
+        progress = _Progress(len(tasks), len(tasks) - len(todo))
+        rows = {t.key: done[t.key] for t in tasks if t.key in done}
 
-    def on_row(task: Task, row: dict) -> None:
-        append_journal(journal, row)
-        rows[task.key] = row
-        progress(row)
+        def on_row(task: Task, row: dict) -> None:
+            append_journal(journal, row)  # a write error stops the sweep here, at its first task
+            rows[task.key] = row
+            progress(row)
 
-    jobs = args.jobs or os.cpu_count() or 1
-    try:
-        if args.engine == "ray":
-            run_ray(todo, jobs, args.address, on_row)
-        else:
-            run_local(todo, jobs, on_row)
-    finally:
+        jobs = args.jobs or os.cpu_count() or 1
+        try:
+            if args.engine == "ray":
+                run_ray(todo, jobs, args.address, on_row)
+            else:
+                run_local(todo, jobs, on_row)
+        except KeyboardInterrupt:  # the tables of what finished, for a look before the resume
+            with contextlib.suppress(OSError):
+                _write_outputs(out, spec, tasks, rows, args)
+            raise
         _write_outputs(out, spec, tasks, rows, args)
     return dict(tasks=len(tasks), ran=len(todo), skipped=len(tasks) - len(todo),
                 errors=sum(r["status"] != "ok" for r in rows.values()))
@@ -241,31 +267,25 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run a parsed ``sea sweep``; one-line errors, exit 2 on bad input."""
-    from .adapter import user_errors
+    """Run a parsed ``sea sweep``: one-line errors (exit 2 bad input, 1 a failure or a write
+    error), SIGINT 130 and SIGTERM 143 with the journal kept for the resume."""
+    from .adapter import guarded
 
-    previous = signal.signal(signal.SIGTERM, _terminate)
-    try:
-        s = sweep(args)
-    except KeyboardInterrupt:
-        print("sea sweep: interrupted; finished tasks are in the journal, rerun to resume", file=sys.stderr)
-        return 130
-    except user_errors() as exc:
-        print(f"sea sweep: error: {exc}", file=sys.stderr)
-        return 2
-    except Exception as exc:  # noqa: BLE001
-        print(f"sea sweep: failed: {type(exc).__name__}: {exc}", file=sys.stderr)
-        return 1
-    finally:
-        signal.signal(signal.SIGTERM, previous)
-    if s:
-        print(f"sea sweep: {s['tasks']} tasks, {s['ran']} run, {s['skipped']} skipped, {s['errors']} errors "
-              f"-> {args.out}")
-    return 0
+    where: dict = {}
+    summary: dict = {}
 
+    def left() -> str:
+        j = where.get("journal")
+        n = len(read_journal(j)) if j is not None and j.is_file() else 0
+        if not n:
+            return "nothing written"
+        return f"{n} finished task{'s' * (n != 1)} kept in {j}: rerun the same command to resume"
 
-def _terminate(signum, frame):
-    raise KeyboardInterrupt
+    status = guarded("sea sweep", lambda: summary.update(sweep(args, where)), left=left)
+    if status == 0 and summary:
+        print(f"sea sweep: {summary['tasks']} tasks, {summary['ran']} run, {summary['skipped']} skipped, "
+              f"{summary['errors']} errors -> {args.out}")
+    return status
 
 
 if __name__ == "__main__":

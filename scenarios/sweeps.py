@@ -33,7 +33,7 @@ from .common import UsageError
 from .detection import METHODS
 
 __all__ = ["SpecError", "PARAMETERS", "SweepSpec", "load_spec", "parse_spec", "expand", "Task", "run_task",
-           "code_version", "read_journal", "append_journal", "run_serial", "run_local", "run_ray",
+           "code_version", "read_journal", "append_journal", "count_tasks", "candidates", "spec_key", "run_serial", "run_local", "run_ray",
            "aggregate", "ROW_FIELDS", "ENGINES"]
 
 ENGINES = ("local", "ray")
@@ -129,7 +129,7 @@ class SweepSpec:
 
     grid: tuple
     fixed: dict
-    seeds: tuple[int, ...]
+    seeds: tuple[int, ...] | range
     methods: tuple[str, ...]
     random: tuple | None = None
     description: str = ""
@@ -191,7 +191,7 @@ def _seeds(v) -> tuple[int, ...]:
             raise SpecError(f"seeds: expected {{first = N, count = M}}, got keys {sorted(v)}")
         first = _num(0, 2**31, integer=True)("seeds.first", first)
         count = _num(1, 10**6, integer=True)("seeds.count", count)
-        return tuple(range(first, first + count))
+        return range(first, first + count)  # a range, not a tuple: counted without listing
     if not isinstance(v, list) or not v:
         raise SpecError("seeds: expected a non-empty list of seeds or {first = N, count = M}")
     out = tuple(_num(0, 2**31, integer=True)("seeds", s) for s in v)
@@ -290,10 +290,29 @@ def _points(spec: SweepSpec) -> list[dict]:
     return out
 
 
+def candidates(spec: SweepSpec, key: str) -> list:
+    """Every value (or, for a random range, both ends) ``key`` takes in the spec."""
+    for k, values in spec.grid:
+        if k == key:
+            return list(values)
+    for k, r in (spec.random[2] if spec.random else ()):
+        if k == key:
+            return list(r)
+    return [spec.fixed.get(key, PARAMETERS[key][1])]
+
+
+def count_tasks(spec: SweepSpec) -> int:
+    """The number of tasks, without listing them (points x seeds x methods)."""
+    points = math.prod(len(v) for _, v in spec.grid) * (spec.random[0] if spec.random else 1)
+    return points * len(spec.seeds) * len(spec.methods)
+
+
 def _check_combinations(spec: SweepSpec) -> None:
-    for p in _points(spec)[:10000]:
-        if p["burn_in"] >= p["n_iter"]:
-            raise SpecError(f"burn_in: {p['burn_in']} must be below n_iter {p['n_iter']}")
+    # every pair the spec can make (for a random range its ends: the worst case)
+    for burn_in in candidates(spec, "burn_in"):
+        for n_iter in candidates(spec, "n_iter"):
+            if burn_in >= n_iter:
+                raise SpecError(f"burn_in: {burn_in} must be below n_iter {n_iter}")
 
 
 @dataclass(frozen=True)
@@ -321,6 +340,15 @@ def expand(spec: SweepSpec, version: str | None = None) -> list[Task]:
                 blob = json.dumps(dict(params=p, seed=seed, method=m, code=version), sort_keys=True)
                 tasks.append(Task(len(tasks), p, seed, m, hashlib.sha256(blob.encode()).hexdigest()[:20]))
     return tasks
+
+
+def spec_key(tasks: list[Task]) -> str:
+    """What a sweep asks, apart from the code that answers: the hash of its tasks' keys
+    without the code version (a resume across a code change is still the same sweep)."""
+    h = hashlib.sha256()
+    for t in tasks:
+        h.update(json.dumps(dict(params=t.params, seed=t.seed, method=t.method), sort_keys=True).encode())
+    return h.hexdigest()[:32]
 
 
 _SOURCES = ("testbed", "learning", "controllers", "models")
@@ -458,7 +486,8 @@ def run_local(tasks: list[Task], jobs: int, on_row: Callable[[Task, dict], None]
     ctx = mp.get_context(method)
     if method == "forkserver":
         ctx.set_forkserver_preload(["scenarios.sweeps", "scenarios.detection"])
-    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=_one_thread)
+    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=_worker_start,
+                               initargs=(os.getpid(),))
     try:
         futures = {pool.submit(run_task, t.as_dict()): t for t in tasks}
         for f in as_completed(futures):
@@ -469,9 +498,19 @@ def run_local(tasks: list[Task], jobs: int, on_row: Callable[[Task, dict], None]
                 row = _error_row(t, exc)
             on_row(t, row)
     except BaseException:
-        pool.shutdown(wait=False, cancel_futures=True)
+        _kill_workers(pool)
         raise
     pool.shutdown(wait=True)
+
+
+def _kill_workers(pool) -> None:
+    """Stop at once: running tasks are not waited for (their rows are not in the journal)."""
+    procs = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for p in procs:
+        p.kill()
+    for p in procs:
+        p.join(timeout=2.0)
 
 
 _THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
@@ -480,6 +519,33 @@ _THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 def _one_thread() -> None:
     for v in _THREAD_VARS:
         os.environ[v] = "1"
+
+
+#: s between a worker's checks that the sweep that started it is still alive.
+WATCHDOG_S = 0.5
+
+
+def _worker_start(sweep_pid: int) -> None:
+    """In each pool worker: one BLAS thread; Ctrl-C is the sweep's to handle (the terminal
+    sends it to the whole group); and the worker ends itself when ``sea sweep`` is gone,
+    even after a SIGKILL (its parent may be the forkserver, not the sweep)."""
+    import signal
+    import threading
+
+    _one_thread()
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+    def watch():
+        while True:
+            time.sleep(WATCHDOG_S)
+            try:
+                os.kill(sweep_pid, 0)
+            except ProcessLookupError:
+                os._exit(1)
+            except PermissionError:  # the pid was reused by another user's process: ours is gone
+                os._exit(1)
+
+    threading.Thread(target=watch, name="sweep-watchdog", daemon=True).start()
 
 
 def ray_module():

@@ -93,8 +93,10 @@ def test_resume_reruns_nothing_finished(local_run, tmp_path, capsys):
     assert rc == 0 and "2 tasks, 2 run, 0 skipped" in out
     with open(tmp_path / "out" / "journal.jsonl", "a") as f:
         f.write('{"key": "torn, an interrupted wri')  # a torn last line is ignored
-    rc, out, _ = _sweep(capsys, _write(tmp_path, SPEC), "--out", tmp_path / "out", "--jobs", "2")
-    assert rc == 0 and "4 tasks, 2 run, 2 skipped, 0 errors" in out
+    rc, _, err = _sweep(capsys, _write(tmp_path, SPEC), "--out", tmp_path / "out", "--jobs", "2")
+    assert rc == 2 and "not empty" in err  # another spec: refused without --overwrite
+    rc, out, _ = _sweep(capsys, tmp_path / "spec.toml", "--out", tmp_path / "out", "--jobs", "2", "--overwrite")
+    assert rc == 0 and "4 tasks, 2 run, 2 skipped, 0 errors" in out  # the old journal's tasks are reused
     assert _table(tmp_path / "out") == local_run[1]
     rc, out, _ = _sweep(capsys, tmp_path / "spec.toml", "--out", tmp_path / "out")
     assert rc == 0 and "4 tasks, 0 run, 4 skipped" in out
@@ -105,18 +107,24 @@ def test_interrupted_sweep_keeps_finished_tasks(local_run, tmp_path):
     spec = _write(tmp_path, SPEC)
     cmd = [sys.executable, "-m", "scenarios.cli", "sweep", str(spec), "--out", str(tmp_path / "out"), "--jobs", "1"]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    journal = tmp_path / "out" / "journal.jsonl"
+
+    def journal():
+        return next(iter(tmp_path.glob(".out.sweep-*/journal.jsonl")), None)  # the sweep's working folder
+
     t0 = time.monotonic()
-    while not (journal.is_file() and journal.read_text().count("\n") >= 1) and time.monotonic() - t0 < 120:
+    while not (journal() and journal().read_text().count("\n") >= 1) and time.monotonic() - t0 < 120:
         time.sleep(0.05)
     proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=120)
-    assert proc.returncode == 130 and "interrupted" in err
-    finished = journal.read_text().count("\n")
-    assert 1 <= finished < 4
+    finished = journal().read_text().count("\n")
+    assert proc.returncode == 143 and err.strip() == (f"sea sweep: interrupted, {finished} finished task"
+                                                      f"{'s' * (finished > 1)} kept in {journal()}: rerun the "
+                                                      "same command to resume")
+    assert 1 <= finished < 4 and not (tmp_path / "out").exists()  # the out dir appears whole or not at all
     r = subprocess.run(cmd, capture_output=True, text=True)
     assert r.returncode == 0 and f"{4 - finished} run, {finished} skipped" in r.stdout
     assert _table(tmp_path / "out") == local_run[1]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out", "spec.toml"]  # the working folder became out
 
 
 def test_a_raising_task_is_an_error_row(tmp_path, capsys):
