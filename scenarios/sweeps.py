@@ -525,6 +525,23 @@ def _one_thread() -> None:
 WATCHDOG_S = 0.5
 
 
+def _alive(pid: int) -> bool:
+    """``pid`` runs (a zombie, killed but not yet reaped by its parent, does not)."""
+    try:
+        with open(f"/proc/{pid}/stat", "rb") as f:
+            return f.read().rsplit(b")", 1)[1].split()[0] != b"Z"
+    except FileNotFoundError:
+        return False
+    except OSError:  # no /proc: ask the kernel whether the pid exists
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            return False
+        except PermissionError:
+            return True
+        return True
+
+
 def _worker_start(sweep_pid: int) -> None:
     """In each pool worker: one BLAS thread; Ctrl-C is the sweep's to handle (the terminal
     sends it to the whole group); and the worker ends itself when ``sea sweep`` is gone,
@@ -535,14 +552,12 @@ def _worker_start(sweep_pid: int) -> None:
     _one_thread()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
+    parent = os.getppid()  # the sweep (spawn) or the forkserver, which ends with the sweep
+
     def watch():
         while True:
             time.sleep(WATCHDOG_S)
-            try:
-                os.kill(sweep_pid, 0)
-            except ProcessLookupError:
-                os._exit(1)
-            except PermissionError:  # the pid was reused by another user's process: ours is gone
+            if os.getppid() != parent or not _alive(sweep_pid):
                 os._exit(1)
 
     threading.Thread(target=watch, name="sweep-watchdog", daemon=True).start()
