@@ -1,23 +1,42 @@
-# Two entry points (README): `make reproduce` and `make test`.
-# Each creates .venv when missing and installs the project into it (with the test and
-# cluster extras, so that the Ray tests of sea sweep run rather than skip).
+# Two entry points (README): `make reproduce` and `make test`, the whole set-up on a fresh clone.
+# Each creates .venv when missing and installs the project into it with every extra the suite
+# needs (test, browser, mcap, cluster), so that `make test` here is what CI runs (.ci/run calls
+# exactly `make test`). The install is editable in setuptools' compat mode (a plain path entry):
+# its start-up is about 30 ms shorter than the default finder's, the window before the signal
+# contract holds (docs/cli.md section 1); where compat mode is gone, the default is used.
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
+EXTRAS ?= test,browser,mcap,cluster
 STAMP  = $(VENV)/.installed-$(EXTRAS)
-EXTRAS ?= test,cluster
 
-.PHONY: venv test reproduce reproduce-quick bench clean
+.PHONY: venv system-deps test reproduce reproduce-quick bench clean
 
 $(STAMP): pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e ".[$(EXTRAS)]"
+	$(BIN)/python -m pip install --quiet -e ".[$(EXTRAS)]" --config-settings editable_mode=compat \
+	  || $(BIN)/python -m pip install --quiet -e ".[$(EXTRAS)]"
 	@touch $(STAMP)
 
 venv: $(STAMP)
 
-test: $(STAMP)
+# Debian's chromium and tesseract-ocr, for the browser test of `sea view --web`
+# (tests/scenarios/test_browser_view.py): installed when missing and apt-get is usable as
+# root; otherwise one line says which are missing and why, and that test is skipped.
+system-deps:
+	@need=""; \
+	[ -x /usr/bin/chromium ] || need="$$need chromium"; \
+	command -v tesseract >/dev/null 2>&1 || need="$$need tesseract-ocr"; \
+	if [ -n "$$need" ]; then \
+	  if command -v apt-get >/dev/null 2>&1 && [ "$$(id -u)" = 0 ]; then \
+	    apt-get install -y -qq $$need >/dev/null || { apt-get update -qq && apt-get install -y -qq $$need >/dev/null; }; \
+	  else \
+	    echo "make: cannot install$$need (needs apt-get as root): the browser test will be skipped"; \
+	  fi; \
+	fi
+
+test: system-deps $(STAMP)
 	MUJOCO_GL=egl $(BIN)/python -m pytest
 
 reproduce: $(STAMP)

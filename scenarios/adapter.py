@@ -26,7 +26,8 @@ from typing import Callable
 
 from .common import Progress, UsageError, base_parser
 
-__all__ = ["user_errors", "execute", "run_scenario", "scenario_main", "guarded", "WRITE_ERRNOS"]
+__all__ = ["user_errors", "execute", "run_scenario", "scenario_main", "guarded", "terminate", "interrupt_status",
+           "WRITE_ERRNOS"]
 
 #: errno values that mean the output could not be written (reported as such, exit 1).
 WRITE_ERRNOS = frozenset({errno.ENOSPC, errno.EDQUOT, errno.EIO, errno.EROFS, errno.EFBIG, errno.EACCES,
@@ -70,13 +71,13 @@ def guarded(label: str, body: Callable[[], object], *, left: Callable[[], str] =
     interrupted or failed write leaves (a sweep: its journal)."""
     global _signal_seen
     _signal_seen = 0
-    previous = signal.signal(signal.SIGTERM, _terminate)
+    previous = signal.signal(signal.SIGTERM, terminate)
     try:
         body()
     except KeyboardInterrupt:
         _forget_interrupt()
         print(f"{label}: interrupted, {left()}", file=sys.stderr)
-        return 143 if _signal_seen == signal.SIGTERM else 130
+        return interrupt_status()
     except OSError as exc:
         if isinstance(exc, FileNotFoundError) or exc.errno not in WRITE_ERRNOS:
             return _failure(label, exc)
@@ -127,13 +128,18 @@ def run_scenario(module: ModuleType, argv: list[str] | None, *, progress: Progre
 _signal_seen = 0
 
 
-def _terminate(signum, frame):
+def terminate(signum, frame):
     """SIGTERM as an interrupt: the staged out dir and the atomic writers remove their
     temporary files.  The flag catches the rare interrupt Python ignores (one raised
     inside a finaliser) and tells SIGTERM (143) from SIGINT (130)."""
     global _signal_seen
     _signal_seen = signum
     raise KeyboardInterrupt
+
+
+def interrupt_status() -> int:
+    """The exit status of the interrupt being handled: 143 after SIGTERM, else 130."""
+    return 143 if _signal_seen == signal.SIGTERM else 130
 
 
 def scenario_main(module_name: str):

@@ -5,13 +5,16 @@ traceback; an unexpected failure exits 1 with its message.
 """
 from __future__ import annotations
 
+if __name__ == "__main__":  # python -m scenarios.cli: the signal contract before the imports below
+    import scenarios.entry  # noqa: F401
+
 import argparse
 import importlib
 import sys
 from pathlib import Path
 from types import ModuleType
 
-from .adapter import guarded, run_scenario, scenario_main
+from .adapter import guarded, interrupt_status, run_scenario, scenario_main
 from .common import OneLineParser, UsageError, add_overwrite_argument
 
 __all__ = ["SCENARIOS", "main", "run_scenario", "scenario_main"]
@@ -140,7 +143,7 @@ def main(argv: list[str] | None = None) -> int:
         return _main(list(sys.argv[1:] if argv is None else argv))
     except KeyboardInterrupt:  # before a command's own handling (while parsing, loading a scenario)
         print("sea: interrupted, nothing written", file=sys.stderr)
-        return 130
+        return interrupt_status()
 
 
 def _main(argv: list[str]) -> int:
@@ -160,4 +163,7 @@ def _main(argv: list[str]) -> int:
 
 
 if __name__ == "__main__":
+    from scenarios.entry import handoff
+
+    handoff()
     sys.exit(main())

@@ -162,3 +162,25 @@ def test_after_sigkill_the_next_run_removes_the_dead_staging_dir(tmp_path):
     assert not out.exists()  # but nothing appeared under the target's name
     assert run_scenario(identify, [*QUICK, "--out", str(out)]) == 0
     assert not dead.exists() and sorted(p.name for p in tmp_path.iterdir()) == ["o"]
+
+
+def _sea_executable() -> list[str]:
+    """The installed ``sea`` (its console script is what a user starts), else the module."""
+    exe = Path(sys.executable).with_name("sea")
+    return [str(exe)] if exe.is_file() else [sys.executable, "-m", "scenarios.cli"]
+
+
+@pytest.mark.parametrize("sig, status", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+@pytest.mark.parametrize("delay", [0.1, 0.2, 0.3, 0.4, 0.6])
+def test_a_signal_during_start_up_is_one_line_and_its_status(tmp_path, sig, status, delay):
+    """Issue 17 defect 7: in the first 0.4 s (the imports) SIGINT printed tracebacks of
+    8-34 lines and SIGTERM killed with no message.  The interpreter's own first 30-50 ms,
+    before any of sea's code runs, are out of reach (docs/cli.md section 1)."""
+    p = subprocess.Popen([*_sea_executable(), "run", "identify", "--quick", "--out", str(tmp_path / "o")],
+                         cwd=tmp_path, env=_env(), stderr=subprocess.PIPE, text=True, preexec_fn=_default_sigint)
+    time.sleep(delay)
+    p.send_signal(sig)
+    _, err = p.communicate(timeout=60)
+    assert p.returncode == status, err
+    assert len(err.strip().splitlines()) == 1 and err.strip().endswith("interrupted, nothing written"), err
+    assert list(tmp_path.iterdir()) == []
