@@ -14,6 +14,7 @@ row; it does not stop the sweep.
 """
 from __future__ import annotations
 
+import errno
 import hashlib
 import itertools
 import json
@@ -452,15 +453,19 @@ def append_journal(path: Path, row: dict) -> None:
     """Append one row as one write of one line, flushed to disk (O_APPEND); after a
     torn last line (an interrupted write) the row starts on a new line."""
     data = (json.dumps(row, sort_keys=True, allow_nan=False) + "\n").encode()
-    fd = os.open(path, os.O_RDWR | os.O_APPEND | os.O_CREAT, 0o666)
     try:
-        size = os.fstat(fd).st_size
-        if size and os.pread(fd, 1, size - 1) != b"\n":
-            data = b"\n" + data
-        os.write(fd, data)
-        os.fsync(fd)
-    finally:
-        os.close(fd)
+        fd = os.open(path, os.O_RDWR | os.O_APPEND | os.O_CREAT, 0o666)
+        try:
+            size = os.fstat(fd).st_size
+            if size and os.pread(fd, 1, size - 1) != b"\n":
+                data = b"\n" + data
+            if os.write(fd, data) != len(data):  # a short write: the disk filled up on this line
+                raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+    except OSError as exc:  # named, for the one-line message
+        raise OSError(exc.errno, exc.strerror, str(path)) from None
 
 
 def _error_row(task: Task, exc: BaseException) -> dict:
