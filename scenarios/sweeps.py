@@ -552,20 +552,38 @@ def _worker_start(sweep_pid: int) -> None:
     sends it to the whole group); and the worker ends itself when ``sea sweep`` is gone,
     even after a SIGKILL (its parent may be the forkserver, not the sweep)."""
     import signal
-    import threading
 
     _one_thread()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _watch(sweep_pid, os.getppid())
 
-    parent = os.getppid()  # the sweep (spawn) or the forkserver, which ends with the sweep
+
+_watched: set[int] = set()
+
+
+def _watch(sweep_pid: int, parent: int | None) -> None:
+    """A daemon thread that ends this process when the sweep (or, if given, this process's
+    parent: the sweep or the forkserver, which ends with it) is gone; once per process."""
+    import threading
+
+    if sweep_pid in _watched:
+        return
+    _watched.add(sweep_pid)
 
     def watch():
         while True:
             time.sleep(WATCHDOG_S)
-            if os.getppid() != parent or not _alive(sweep_pid):
+            if (parent is not None and os.getppid() != parent) or not _alive(sweep_pid):
                 os._exit(1)
 
     threading.Thread(target=watch, name="sweep-watchdog", daemon=True).start()
+
+
+def _ray_worker_start() -> None:
+    """Ray's ``worker_process_setup_hook`` in a local Ray this sweep started: every worker
+    ends with the sweep (Ray's own reaper took 15-45 s after a SIGKILL, measured here)."""
+    _one_thread()
+    _watch(int(os.environ["SEA_SWEEP_PID"]), None)
 
 
 def ray_module():
@@ -588,7 +606,11 @@ def run_ray(tasks: list[Task], jobs: int | None, address: str | None, on_row: Ca
         env["PYTHONPATH"] = os.pathsep.join([root] + ([os.environ["PYTHONPATH"]] if os.environ.get(
             "PYTHONPATH") else []))
         kw = dict(address=address) if address else dict(num_cpus=jobs)
-        ray.init(**kw, include_dashboard=False, log_to_driver=False, runtime_env={"env_vars": env})
+        runtime_env = {"env_vars": env}
+        if not address:  # workers on this machine: they end with the sweep
+            env["SEA_SWEEP_PID"] = str(os.getpid())
+            runtime_env["worker_process_setup_hook"] = "scenarios.sweeps._ray_worker_start"
+        ray.init(**kw, include_dashboard=False, log_to_driver=False, runtime_env=runtime_env)
     remote = ray.remote(num_cpus=1, max_retries=0)(run_task)
     pending = {remote.remote(t.as_dict()): t for t in tasks}
     try:
