@@ -6,7 +6,9 @@ traceback; an unexpected failure exits 1 with its message.
 from __future__ import annotations
 
 if __name__ == "__main__":  # python -m scenarios.cli: the signal contract before the imports below
-    import scenarios.entry  # noqa: F401
+    from scenarios.signals import install_early
+
+    install_early()
 
 import argparse
 import importlib
@@ -163,7 +165,7 @@ def _main(argv: list[str]) -> int:
 
 
 if __name__ == "__main__":
-    from scenarios.entry import handoff
+    from scenarios.signals import handoff
 
     handoff()
     sys.exit(main())

@@ -127,13 +127,15 @@ def test_no_import_circle_anywhere():
         if m not in state:
             visit(m, [m])
     assert not cycle, f"import circle: {' -> '.join(cycle[0])}"
-    # the CLI loads scenarios by name (importlib), so no scenario may import it back
-    assert not [m for m in graph if "scenarios.cli" in graph[m]]
+    # the CLI loads scenarios by name (importlib), so no scenario may import it back (the
+    # executable's entry, which only starts it, is not a scenario)
+    assert not [m for m in graph if "scenarios.cli" in graph[m] and m != "scenarios.entry"]
     # the adapter knows no scenario: it uses the shared infrastructure only (common, and outdir,
-    # which itself knows only common)
-    infra = {"scenarios.common", "scenarios.outdir"}
+    # which itself knows only common and provenance, which knows nothing of ours)
+    infra = {"scenarios.common", "scenarios.outdir", "scenarios.provenance"}
     assert not [d for d in graph["scenarios.adapter"] if d.startswith("scenarios.") and d not in infra]
-    assert not [d for d in graph["scenarios.outdir"] if d.startswith("scenarios.") and d != "scenarios.common"]
+    assert not [d for d in graph["scenarios.outdir"] if d.startswith("scenarios.") and d not in infra]
+    assert not [d for d in graph["scenarios.provenance"] if d.startswith("scenarios.")]
     # and the layers: controllers know neither MuJoCo nor the GP class
     for m, f in modules.items():
         if m.startswith("controllers"):
