@@ -170,14 +170,28 @@ def _sea_executable() -> list[str]:
     return [str(exe)] if exe.is_file() else [sys.executable, "-m", "scenarios.cli"]
 
 
+def _catches_sigterm(pid: int) -> bool:
+    """The process has a SIGTERM handler: sea's first instruction has run (Python itself
+    installs none for SIGTERM)."""
+    try:
+        line = next(x for x in Path(f"/proc/{pid}/status").read_text().splitlines() if x.startswith("SigCgt:"))
+    except (OSError, StopIteration):
+        return False
+    return bool(int(line.split()[1], 16) & (1 << (signal.SIGTERM - 1)))
+
+
 @pytest.mark.parametrize("sig, status", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
-@pytest.mark.parametrize("delay", [0.1, 0.2, 0.3, 0.4, 0.6])
+@pytest.mark.parametrize("delay", [0.0, 0.05, 0.1, 0.2, 0.3, 0.5])
 def test_a_signal_during_start_up_is_one_line_and_its_status(tmp_path, sig, status, delay):
     """Issue 17 defect 7: in the first 0.4 s (the imports) SIGINT printed tracebacks of
-    8-34 lines and SIGTERM killed with no message.  The interpreter's own first 30-50 ms,
-    before any of sea's code runs, are out of reach (docs/cli.md section 1)."""
+    8-34 lines and SIGTERM killed with no message.  Timed from sea's first instruction
+    (its SIGTERM handler is in place), since the interpreter's own start before it (30-50
+    ms on a quiet machine, more under load) is out of reach (docs/cli.md section 1)."""
     p = subprocess.Popen([*_sea_executable(), "run", "identify", "--quick", "--out", str(tmp_path / "o")],
                          cwd=tmp_path, env=_env(), stderr=subprocess.PIPE, text=True, preexec_fn=_default_sigint)
+    t0 = time.monotonic()
+    while not _catches_sigterm(p.pid) and p.poll() is None and time.monotonic() - t0 < 30:
+        time.sleep(0.002)
     time.sleep(delay)
     p.send_signal(sig)
     _, err = p.communicate(timeout=60)
