@@ -44,6 +44,9 @@ __all__ = [
     "OPTIONAL_ARRAYS",
     "MIN_SAMPLES",
     "MIN_THETA_RANGE",
+    "BOUNDS",
+    "UNITS",
+    "real_array",
 ]
 
 REQUIRED_ARRAYS = ("t", "theta", "theta_dot", "theta_ddot", "tau")
@@ -60,29 +63,55 @@ class DatasetError(ValueError):
     """A dataset file or array set violates the contract in docs/design.md section 5."""
 
 
-def _as_1d_float(name: str, value: Any) -> np.ndarray:
+#: Physical bounds, |x| <= BOUNDS[name] in the array's unit (docs/design.md section 5
+#: says why each): past them a value is a sentinel or a unit mistake of a factor 1e3 or
+#: more, not a measurement of any actuator, and its square overflows the learner's
+#: standardisation (a tau x 1e200 did).  Wide enough for any rig, not only this plant.
+BOUNDS = {"t": 1e10, "theta": 1e3, "theta_dot": 1e3, "theta_ddot": 1e6, "tau": 1e4, "tau_ext": 1e4}
+UNITS = {"t": "s", "theta": "rad", "theta_dot": "rad/s", "theta_ddot": "rad/s^2", "tau": "N m", "tau_ext": "N m"}
+_REAL_KINDS = "fiu"  # float, int, unsigned: real numbers; complex, text, bool, dates are refused
+
+
+def real_array(name: str, value: Any, bound=None, unit: str = "", *, kinds: str = _REAL_KINDS,
+               fix: str = "") -> np.ndarray:
+    """``value`` as a float64 array when it holds finite real numbers with |x| <= ``bound``
+    (a number, or one per last-axis column; None: finite only); DatasetError naming the
+    array, the problem and the first bad sample otherwise.  The one check of every
+    numeric array read from a user's file (datasets, model files, imported logs).  ``fix``
+    replaces the advice on bad values (default: fix or drop those samples)."""
     arr = np.asarray(value)
-    if arr.dtype == object:
+    kind = arr.dtype.kind
+    if kind not in kinds:
+        what = {"O": "Python objects", "c": "complex numbers", "U": "text", "S": "bytes (text)",
+                "b": "booleans", "M": "dates", "m": "time deltas"}.get(kind, "no numbers")
+        raise DatasetError(f"array '{name}' holds {what} (dtype {arr.dtype}), not real floats; store the "
+                           "signal as a plain float array (np.asarray(x, dtype=float))")
+    arr = arr.astype(np.float64)
+    bad = ~np.isfinite(arr)
+    if bad.any():
         raise DatasetError(
-            f"array '{name}' has dtype object; store it as a plain float array "
-            "(np.asarray(x, dtype=float))"
-        )
+            f"array '{name}' has {int(np.count_nonzero(bad))} non-finite value(s) (NaN or inf); "
+            + (fix or "drop or interpolate those samples before saving"))
+    if bound is not None:
+        over = np.abs(arr) > np.asarray(bound, dtype=float)
+        if over.any():
+            at = tuple(int(i) for i in np.argwhere(over)[0])
+            b = np.broadcast_to(np.asarray(bound, dtype=float), arr.shape)[at]
+            where = at[0] if len(at) == 1 else at
+            raise DatasetError(
+                f"array '{name}' holds {arr[at]:.3g} at sample {where}, past the bound |{name}| <= "
+                f"{b:g}{' ' + unit if unit else ''} (docs/design.md section 5); "
+                + (fix or "a sentinel or a unit mistake: fix or drop those samples"))
+    return arr
+
+
+def _as_1d_float(name: str, value: Any) -> np.ndarray:
+    kinds = _REAL_KINDS + ("b" if name == "label" else "")  # a perturbed yes/no mask is a label
+    arr = real_array(name, value, BOUNDS.get(name), UNITS.get(name, ""), kinds=kinds)
     if arr.ndim != 1:
         raise DatasetError(
             f"array '{name}' must be 1-D but has shape {arr.shape}; flatten it or "
             "store one signal per array"
-        )
-    try:
-        arr = arr.astype(np.float64)
-    except (TypeError, ValueError) as exc:
-        raise DatasetError(
-            f"array '{name}' (dtype {arr.dtype}) cannot be converted to float: {exc}"
-        ) from None
-    bad = int(np.count_nonzero(~np.isfinite(arr)))
-    if bad:
-        raise DatasetError(
-            f"array '{name}' has {bad} non-finite value(s) (NaN or inf); drop or "
-            "interpolate those samples before saving"
         )
     return arr
 
@@ -209,7 +238,10 @@ def load_dataset(path: str | os.PathLike) -> Dataset:
         )
     arrays, meta_raw = _read_arrays(path)
     meta = {} if meta_raw is None else _parse_meta(meta_raw, path)
-    return Dataset(meta=meta, **arrays)
+    try:
+        return Dataset(meta=meta, **arrays)
+    except DatasetError as exc:
+        raise DatasetError(f"dataset '{path}': {exc}") from None
 
 
 def _read_arrays(path: str) -> tuple[dict, np.ndarray | None]:

@@ -17,14 +17,22 @@ import json
 import os
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
+import numpy as np
+
+from .dataset import BOUNDS, DatasetError, real_array
 from .files import atomic_write
-from .gp import GaussianProcess
 from .model_io import ModelError, load_model
+
+if TYPE_CHECKING:  # the GP (scipy) comes with the first model loaded: a bad index is refused fast
+    from .gp import GaussianProcess
 
 __all__ = ["MODE_INDEX_FORMAT", "ModeModels", "save_mode_index", "load_mode_index"]
 
 MODE_INDEX_FORMAT = "sea-testbed mode index"
+#: kg: the heaviest payload an index may name (a tonne on the link is past any SEA's).
+MAX_PAYLOAD_KG = 1e3
 
 
 @dataclass(frozen=True)
@@ -69,19 +77,38 @@ def load_mode_index(path: str | os.PathLike) -> ModeModels:
     models = body.get("models")
     if not isinstance(models, list) or len(models) < 1 or body.get("n_modes") != len(models):
         raise ModelError(f"mode index '{p}' lists no models or a count that does not match n_modes")
+    gains = _numbers(p, body, "gravity_gains_Nm", BOUNDS["tau"], "N m")
+    masses = _numbers(p, body, "payload_masses_kg", MAX_PAYLOAD_KG, "kg")
+    if masses is not None and any(m < 0 for m in masses):
+        raise ModelError(f"mode index '{p}': payload_masses_kg must be >= 0 kg, got {list(masses)}")
+    coefs = body.get("rigid_body_coefficients")
+    try:
+        coefs = None if coefs is None else tuple(tuple(float(c) for c in row) for row in coefs)
+    except (TypeError, ValueError):
+        raise ModelError(f"mode index '{p}': rigid_body_coefficients must be lists of numbers") from None
+    if coefs is not None and (len(coefs) != len(models) or any(len(row) != 6 for row in coefs)):
+        raise ModelError(f"mode index '{p}': rigid_body_coefficients need 6 numbers per mode")
     gps = []
     for name in models:
         m = p.parent / str(name)
         if not m.is_file():
             raise ModelError(f"mode index '{p}' points at a missing model '{m}'; re-run classify --modes")
         gps.append(load_model(m))
-    masses, coefs = body.get("payload_masses_kg"), body.get("rigid_body_coefficients")
+    return ModeModels(tuple(gps), str(body.get("feature_set", "augmented")), gains or (), masses, str(p), coefs)
+
+
+def _numbers(p: Path, body: dict, key: str, bound: float, unit: str) -> tuple[float, ...] | None:
+    """``body[key]``: a list of finite real numbers within +-``bound`` (None when absent or
+    null); ModelError in one line naming the file and the key otherwise."""
+    value = body.get(key)
+    if value is None:
+        return None
+    if not isinstance(value, list) or not all(isinstance(x, (int, float)) and not isinstance(x, bool)
+                                              for x in value):
+        shown = repr(value) if len(repr(value)) <= 60 else repr(value)[:57] + "..."
+        raise ModelError(f"mode index '{p}': {key} must be a list of numbers in {unit}, got {shown}")
     try:
-        coefs = None if coefs is None else tuple(tuple(float(c) for c in row) for row in coefs)
-    except (TypeError, ValueError):
-        raise ModelError(f"mode index '{p}': rigid_body_coefficients must be lists of numbers") from None
-    if coefs is not None and (len(coefs) != len(gps) or any(len(row) != 6 for row in coefs)):
-        raise ModelError(f"mode index '{p}': rigid_body_coefficients need 6 numbers per mode")
-    return ModeModels(tuple(gps), str(body.get("feature_set", "augmented")),
-                      tuple(float(g) for g in body.get("gravity_gains_Nm", [])),
-                      None if masses is None else tuple(float(x) for x in masses), str(p), coefs)
+        return tuple(float(x) for x in real_array(key, np.array(value, dtype=float), bound, unit,
+                                                  fix=f"write numbers in {unit}"))
+    except DatasetError as exc:  # NaN, Infinity (Python's json reads them) or past the bound
+        raise ModelError(f"mode index '{p}': {exc}") from None

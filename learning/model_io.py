@@ -21,18 +21,27 @@ from __future__ import annotations
 import json
 import os
 import zipfile
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .dataset import atomic_savez
-from .gp import GaussianProcess
-from .hyperparameters import Hyperparameters
+from .dataset import BOUNDS, DatasetError, atomic_savez, real_array
+
+if TYPE_CHECKING:  # the GP (scipy) is imported once the file is known to be sound: a rejection stays fast
+    from .gp import GaussianProcess
 
 __all__ = ["save_model", "load_model", "ModelError", "MODEL_FORMAT", "MODEL_FORMAT_VERSION"]
 
 MODEL_FORMAT = "sea-testbed.learning.GaussianProcess"
 MODEL_FORMAT_VERSION = 1
 _ARRAYS = ("X_train", "y_train", "x_mean", "x_scale", "y_mean", "y_scale", "log_params")
+#: |log l|, |log sigma| <= this (standardised units): e^20 = 4.9e8 training stds, past which a
+#: length scale is a constant and a sigma meaningless; checked before exp (800 overflowed).
+LOG_PARAMS_BOUND = 20.0
+#: Smallest scaler (feature units, N m): a constant column has scale 1 (GaussianProcess).
+MIN_SCALE = 1e-12
+#: Bounds of the GP's inputs by feature name (docs/design.md section 5); sgn(theta_dot) is a sign.
+_FEATURE_BOUNDS = dict(BOUNDS, sgn_theta_dot=1.0)
 
 
 class ModelError(ValueError):
@@ -42,6 +51,8 @@ class ModelError(ValueError):
 def save_model(path: str | os.PathLike, gp: GaussianProcess, extra: dict | None = None) -> None:
     """Write the fitted ``gp`` to ``path`` (.npz) atomically (temporary file in the
     same directory, then ``os.replace``); nothing is written on failure."""
+    from .gp import GaussianProcess
+
     if not isinstance(gp, GaussianProcess) or not hasattr(gp, "alpha_"):
         raise ModelError("save_model needs a fitted learning.GaussianProcess; call fit first")
     path = os.fspath(path)
@@ -70,12 +81,33 @@ def save_model(path: str | os.PathLike, gp: GaussianProcess, extra: dict | None 
 
 
 def load_model(path: str | os.PathLike) -> GaussianProcess:
-    """Read a model written by ``save_model``; raises ``ModelError`` with the reason."""
+    """Read a model written by ``save_model``; raises ``ModelError`` with the reason.
+
+    Every array is checked (real, finite, within the bounds of docs/design.md section 5)
+    before the GP is built, so a bad file costs neither scipy's import nor a warning."""
     path = os.fspath(path)
     if not os.path.isfile(path):
         raise ModelError(f"model file '{path}' does not exist; check the path")
     if not zipfile.is_zipfile(path):
         raise ModelError(f"'{path}' is not a model .npz file; write it with learning.save_model")
+    raw, meta = _read(path)
+    names = meta.get("feature_names", [])
+    arr = _checked(path, raw, names)
+    from .gp import GaussianProcess
+    from .hyperparameters import Hyperparameters
+
+    try:
+        hp = Hyperparameters.from_log_params(arr["log_params"], feature_names=names)
+        return GaussianProcess.from_state(
+            arr["X_train"], arr["y_train"], x_mean=arr["x_mean"], x_scale=arr["x_scale"],
+            y_mean=float(arr["y_mean"]), y_scale=float(arr["y_scale"]), hyperparameters=hp,
+            objective=meta.get("objective", "marginal"))
+    except ValueError as exc:  # CholeskyError is a LinAlgError, hence a ValueError
+        raise ModelError(f"'{path}' holds an unusable model ({exc}); re-create it with save_model") from None
+
+
+def _read(path: str) -> tuple[dict, dict]:
+    """The raw arrays and the meta object of a model file of this format and version."""
     try:
         with np.load(path, allow_pickle=False) as npz:
             missing = [n for n in _ARRAYS + ("meta",) if n not in npz.files]
@@ -83,7 +115,7 @@ def load_model(path: str | os.PathLike) -> GaussianProcess:
                 raise ModelError(
                     f"'{path}' lacks {missing}; it is not a {MODEL_FORMAT} file (a dataset?)"
                 )
-            arr = {n: np.asarray(npz[n], dtype=float) for n in _ARRAYS}
+            raw = {n: np.asarray(npz[n]) for n in _ARRAYS}
             meta = json.loads(str(npz["meta"].item()))
     except ModelError:
         raise
@@ -99,20 +131,27 @@ def load_model(path: str | os.PathLike) -> GaussianProcess:
             f"'{path}' has model format version {meta.get('version')!r}; this code reads "
             f"version {MODEL_FORMAT_VERSION}: re-create the model"
         )
-    X, y = arr["X_train"], arr["y_train"]
+    return raw, meta
+
+
+def _checked(path: str, raw: dict, names) -> dict:
+    """The arrays as float64 when their shapes agree and every value is real, finite and
+    within its bound (learning.dataset.real_array, the datasets' own check)."""
+    X, y = raw["X_train"], raw["y_train"]
     d = X.shape[1] if X.ndim == 2 else -1
-    names = meta.get("feature_names", [])
-    if (X.ndim != 2 or y.shape != (X.shape[0],) or arr["x_mean"].shape != (d,)
-            or arr["x_scale"].shape != (d,) or arr["log_params"].shape != (d + 2,)
-            or len(names) != d):
+    if (X.ndim != 2 or y.shape != (X.shape[0],) or raw["x_mean"].shape != (d,)
+            or raw["x_scale"].shape != (d,) or raw["log_params"].shape != (d + 2,)
+            or not isinstance(names, list) or len(names) != d):
         raise ModelError(f"'{path}' has inconsistent array shapes; re-create it with save_model")
-    if not all(np.all(np.isfinite(a)) for a in arr.values()):
-        raise ModelError(f"'{path}' holds non-finite values; re-create it with save_model")
+    top = max(BOUNDS.values())
+    cols = [_FEATURE_BOUNDS.get(str(n), top) for n in names]  # a user's own feature: the widest bound
+    bounds = dict(X_train=cols, x_mean=cols, x_scale=cols, y_train=BOUNDS["tau"], y_mean=BOUNDS["tau"],
+                  y_scale=BOUNDS["tau"], log_params=LOG_PARAMS_BOUND)
     try:
-        hp = Hyperparameters.from_log_params(arr["log_params"], feature_names=names)
-        return GaussianProcess.from_state(
-            X, y, x_mean=arr["x_mean"], x_scale=arr["x_scale"], y_mean=float(arr["y_mean"]),
-            y_scale=float(arr["y_scale"]), hyperparameters=hp,
-            objective=meta.get("objective", "marginal"))
-    except ValueError as exc:  # CholeskyError is a LinAlgError, hence a ValueError
-        raise ModelError(f"'{path}' holds an unusable model ({exc}); re-create it with save_model") from None
+        arr = {n: real_array(n, raw[n], bounds[n], fix="re-create it with save_model") for n in _ARRAYS}
+    except DatasetError as exc:
+        raise ModelError(f"model file '{path}': {exc}") from None
+    if np.any(arr["x_scale"] < MIN_SCALE) or float(arr["y_scale"]) < MIN_SCALE:
+        raise ModelError(f"'{path}': the scalers x_scale, y_scale must be at least {MIN_SCALE:g}; "
+                         "re-create it with save_model")
+    return arr

@@ -54,6 +54,31 @@ def _view(path: Path, *, web: bool, port: int = 9090) -> int:
         return 130
 
 
+def _port(text: str) -> int:
+    """A TCP port, 0-65535 (0: any free one), refused by argparse in one line otherwise."""
+    try:
+        port = int(text)
+    except ValueError:
+        port = -1
+    if not 0 <= port <= 65535:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a TCP port, 0-65535 (0: any free port)")
+    return port
+
+
+def _port_taken(port: int) -> str | None:
+    """Why 127.0.0.1:``port`` cannot be served on (None if it can): found here in one line
+    rather than by Rerun's server in many."""
+    import socket
+
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # as a server does: TIME_WAIT is not taken
+        try:
+            s.bind(("127.0.0.1", port))
+        except OSError as exc:
+            return exc.strerror or str(exc)
+    return None
+
+
 def _parser() -> argparse.ArgumentParser:
     p = OneLineParser(prog="sea", description=(
         "Simulated series-elastic actuator testbed: reproduce Haninger & Tomizuka's "
@@ -71,7 +96,7 @@ def _parser() -> argparse.ArgumentParser:
     v.add_argument("--web", action="store_true",
                    help="serve the web viewer on 127.0.0.1 (this machine only) instead of opening a window; "
                         "the default when there is no display")
-    v.add_argument("--port", type=int, default=9090,
+    v.add_argument("--port", type=_port, default=9090,
                    help="the web viewer's HTTP port (default 9090; 0: any free port, printed)")
     sub.add_parser("list", help="list the scenarios")
     sub.add_parser("sweep", help="robustness sweeps of identify + detection on a process pool or Ray "
@@ -112,6 +137,14 @@ def _view_command(args) -> int:
     path = args.path / "recording.rrd" if args.path.is_dir() else args.path
     if not path.is_file():
         print(f"sea view: error: no recording at {str(path)!r}", file=sys.stderr)
+        return 2
+    import os
+
+    serving = args.web or not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+    taken = _port_taken(args.port) if serving and args.port else None
+    if taken:
+        print(f"sea view: error: --port {args.port}: cannot serve on 127.0.0.1:{args.port} ({taken}); pass another "
+              "port, or --port 0 for any free one", file=sys.stderr)
         return 2
     return _view(path, web=args.web, port=args.port)
 

@@ -63,25 +63,35 @@ def parse_map(text: str, fmt: str) -> dict[str, str]:
 
 def read_csv(path: Path, mapping: dict[str, str]) -> dict:
     """{signal: LogChannel} from a CSV file with a header row; an empty cell is a missing sample."""
+    try:
+        with open(path, newline="", encoding="utf-8") as f:
+            return _parse_csv(path, csv.reader(f), mapping)
+    except UnicodeDecodeError as exc:
+        raise UsageError(f"{str(path)!r} is not a UTF-8 text CSV (it holds the byte 0x{exc.object[exc.start]:02x}); "
+                         "export the log as CSV, or pass --format mcap for an MCAP log") from None
+    except csv.Error as exc:  # a NUL byte, an unterminated quote at the end
+        raise UsageError(f"{str(path)!r} is not a readable CSV ({exc}); export the log as CSV") from None
+
+
+def _parse_csv(path: Path, rows, mapping: dict[str, str]) -> dict:
+    """{signal: LogChannel} of the rows of a CSV file (the header row first)."""
     from testbed.logs import LogChannel
 
-    with open(path, newline="") as f:
-        rows = csv.reader(f)
-        header = [h.strip() for h in next(rows, [])]
-        absent = [c for c in mapping.values() if c not in header]
-        if absent:
-            raise UsageError(f"--map: no column {', '.join(map(repr, absent))} in {str(path)!r} "
-                             f"(columns: {', '.join(header) or 'none'})")
-        cols = {k: header.index(c) for k, c in mapping.items()}
-        data = {k: [] for k in cols}
-        for line, row in enumerate(rows, start=2):
-            for k, i in cols.items():
-                cell = row[i].strip() if i < len(row) else ""
-                try:
-                    data[k].append(float(cell) if cell else np.nan)
-                except ValueError:
-                    raise UsageError(f"{str(path)!r} line {line}: column {mapping[k]!r} holds {cell!r}, "
-                                     "not a number") from None
+    header = [h.strip() for h in next(rows, [])]
+    absent = [c for c in mapping.values() if c not in header]
+    if absent:
+        raise UsageError(f"--map: no column {', '.join(map(repr, absent))} in {str(path)!r} "
+                         f"(columns: {', '.join(header) or 'none'})")
+    cols = {k: header.index(c) for k, c in mapping.items()}
+    data = {k: [] for k in cols}
+    for line, row in enumerate(rows, start=2):
+        for k, i in cols.items():
+            cell = row[i].strip() if i < len(row) else ""
+            try:
+                data[k].append(float(cell) if cell else np.nan)
+            except ValueError:
+                raise UsageError(f"{str(path)!r} line {line}: column {mapping[k]!r} holds {cell!r}, "
+                                 "not a number") from None
     t = np.asarray(data.pop("t"))
     return {k: LogChannel(k, t, np.asarray(v)) for k, v in data.items()}
 

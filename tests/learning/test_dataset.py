@@ -151,3 +151,37 @@ def test_save_is_atomic_replace(tmp_path):
     with np.load(p, allow_pickle=False) as z:
         assert json.loads(str(z["meta"])) == {"v": 2}
     assert os.listdir(tmp_path) == ["d.npz"]
+
+
+@pytest.mark.parametrize("name", ["t", "theta", "theta_dot", "theta_ddot", "tau", "tau_ext"])
+def test_physical_bounds_pass_at_the_bound_and_refuse_past_it(name):
+    """docs/design.md section 5: |x| <= BOUNDS[name]; the planted pass is the bound itself."""
+    from learning.dataset import BOUNDS
+
+    a = _arrays()
+    a["tau_ext"] = np.zeros(48)
+    a[name] = a[name].copy()
+    a[name][7] = BOUNDS[name] if name != "t" else a[name][7]
+    if name == "t":
+        a["t"] = a["t"] + BOUNDS["t"] - a["t"][-1]  # the last stamp at the bound, still increasing
+    Dataset(**a)
+    a[name][7 if name != "t" else -1] = np.nextafter(BOUNDS[name], np.inf)
+    with pytest.raises(DatasetError, match=rf"'{name}' holds .* at sample (7|47), past the bound \|{name}\| <= "):
+        Dataset(**a)
+
+
+@pytest.mark.parametrize("dtype, accepted", [("float32", True), ("int64", True), ("uint16", True),
+                                             ("complex128", False), ("U8", False), ("bool", False)])
+def test_only_real_numbers_are_arrays(dtype, accepted):
+    a = _arrays()
+    a["theta"] = (np.arange(48) % 5).astype(dtype)
+    if accepted:
+        assert Dataset(**a).theta.dtype == np.float64
+    else:
+        with pytest.raises(DatasetError, match="'theta' holds .* not real floats"):
+            Dataset(**a)
+
+
+def test_a_boolean_label_is_a_label():
+    a = _arrays()
+    assert Dataset(**a, label=np.arange(48) % 2 == 0).label.tolist()[:2] == [1, 0]

@@ -68,3 +68,44 @@ def test_save_writes_nothing_on_failure(tmp_path, smooth_regression_data):
     with pytest.raises(ModelError, match="fitted"):
         save_model(tmp_path / "m.npz", GaussianProcess())
     assert os.listdir(tmp_path) == []
+
+
+def _spoilt(tmp_path, fitted, **change):
+    p = tmp_path / "m.npz"
+    save_model(p, fitted)
+    with np.load(p, allow_pickle=False) as z:
+        arrays = {k: z[k] for k in z.files}
+    arrays.update({k: f(arrays[k]) for k, f in change.items()})
+    q = tmp_path / "spoilt.npz"
+    np.savez(q, **arrays)
+    return q
+
+
+@pytest.mark.parametrize("change, match", [
+    (dict(log_params=lambda a: np.full_like(a, 800.0)), r"'log_params' holds 800 at sample 0, past the bound"),
+    (dict(log_params=lambda a: a.astype(complex)), r"'log_params' holds complex numbers"),
+    (dict(X_train=lambda a: a * 1e300), r"'X_train' holds .* past the bound \|X_train\| <= 1000"),
+    (dict(y_train=lambda a: a.astype(str)), r"'y_train' holds text"),
+    (dict(x_scale=lambda a: a * 0), r"x_scale, y_scale must be at least 1e-12"),
+])
+def test_bad_values_are_refused_before_the_gp_without_warnings(tmp_path, fitted, change, match):
+    import warnings
+
+    p = _spoilt(tmp_path, fitted, **change)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # an overflow in exp (log_params 800) warned twice before
+        with pytest.raises(ModelError, match=match):
+            load_model(p)
+
+
+def test_log_params_inside_the_bound_load(tmp_path, fitted):
+    """The planted pass: a length scale at e^19.9 (a constant in that input) is a model."""
+    from learning.model_io import LOG_PARAMS_BOUND
+
+    def wide(a):
+        a = a.copy()
+        a[0] = LOG_PARAMS_BOUND - 0.1
+        return a
+
+    gp = load_model(_spoilt(tmp_path, fitted, log_params=wide))
+    assert gp.hyperparameters_.lengthscale[0] == pytest.approx(np.exp(LOG_PARAMS_BOUND - 0.1))
