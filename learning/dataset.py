@@ -73,33 +73,37 @@ _REAL_KINDS = "fiu"  # float, int, unsigned: real numbers; complex, text, bool, 
 
 
 def real_array(name: str, value: Any, bound=None, unit: str = "", *, kinds: str = _REAL_KINDS,
-               fix: str = "") -> np.ndarray:
+               fix: str = "", label: str | None = None, at=None) -> np.ndarray:
     """``value`` as a float64 array when it holds finite real numbers with |x| <= ``bound``
     (a number, or one per last-axis column; None: finite only); DatasetError naming the
     array, the problem and the first bad sample otherwise.  The one check of every
-    numeric array read from a user's file (datasets, model files, imported logs).  ``fix``
-    replaces the advice on bad values (default: fix or drop those samples)."""
+    numeric array read from a user's file (datasets, model files, imported logs).
+    ``label`` names the array in the message (default ``array 'NAME'``), ``at(i)`` the
+    place of 1-D sample i (default ``sample i``), ``fix`` the advice on bad values."""
+    label = label or f"array '{name}'"
     arr = np.asarray(value)
     kind = arr.dtype.kind
     if kind not in kinds:
         what = {"O": "Python objects", "c": "complex numbers", "U": "text", "S": "bytes (text)",
                 "b": "booleans", "M": "dates", "m": "time deltas"}.get(kind, "no numbers")
-        raise DatasetError(f"array '{name}' holds {what} (dtype {arr.dtype}), not real floats; store the "
+        raise DatasetError(f"{label} holds {what} (dtype {arr.dtype}), not real floats; store the "
                            "signal as a plain float array (np.asarray(x, dtype=float))")
     arr = arr.astype(np.float64)
+    place = (lambda idx: at(idx[0]) if at is not None and len(idx) == 1
+             else f"sample {idx[0] if len(idx) == 1 else idx}")
     bad = ~np.isfinite(arr)
     if bad.any():
+        first = tuple(int(i) for i in np.argwhere(bad)[0])
         raise DatasetError(
-            f"array '{name}' has {int(np.count_nonzero(bad))} non-finite value(s) (NaN or inf); "
-            + (fix or "drop or interpolate those samples before saving"))
+            f"{label} has {int(np.count_nonzero(bad))} non-finite value(s) (NaN or inf, the first at "
+            f"{place(first)}); " + (fix or "drop or interpolate those samples before saving"))
     if bound is not None:
         over = np.abs(arr) > np.asarray(bound, dtype=float)
         if over.any():
-            at = tuple(int(i) for i in np.argwhere(over)[0])
-            b = np.broadcast_to(np.asarray(bound, dtype=float), arr.shape)[at]
-            where = at[0] if len(at) == 1 else at
+            first = tuple(int(i) for i in np.argwhere(over)[0])
+            b = np.broadcast_to(np.asarray(bound, dtype=float), arr.shape)[first]
             raise DatasetError(
-                f"array '{name}' holds {arr[at]:.3g} at sample {where}, past the bound |{name}| <= "
+                f"{label} holds {arr[first]:.3g} at {place(first)}, past the bound |{name}| <= "
                 f"{b:g}{' ' + unit if unit else ''} (docs/design.md section 5); "
                 + (fix or "a sentinel or a unit mistake: fix or drop those samples"))
     return arr

@@ -64,7 +64,7 @@ def parse_map(text: str, fmt: str) -> dict[str, str]:
 def read_csv(path: Path, mapping: dict[str, str]) -> dict:
     """{signal: LogChannel} from a CSV file with a header row; an empty cell is a missing sample."""
     try:
-        with open(path, newline="", encoding="utf-8") as f:
+        with open(path, newline="", encoding="utf-8-sig") as f:  # Excel's CSV starts with a BOM: dropped
             return _parse_csv(path, csv.reader(f), mapping)
     except UnicodeDecodeError as exc:
         raise UsageError(f"{str(path)!r} is not a UTF-8 text CSV (it holds the byte 0x{exc.object[exc.start]:02x}); "
@@ -74,26 +74,64 @@ def read_csv(path: Path, mapping: dict[str, str]) -> dict:
 
 
 def _parse_csv(path: Path, rows, mapping: dict[str, str]) -> dict:
-    """{signal: LogChannel} of the rows of a CSV file (the header row first)."""
-    from testbed.logs import LogChannel
-
+    """{signal: LogChannel} of the rows of a CSV file (the header row first).  Refused, naming
+    the line: a ragged row, a cell that is not a number, a value past its bound (docs/design.md
+    section 5), a row out of time order.  An empty cell is a missing sample."""
     header = [h.strip() for h in next(rows, [])]
     absent = [c for c in mapping.values() if c not in header]
     if absent:
         raise UsageError(f"--map: no column {', '.join(map(repr, absent))} in {str(path)!r} "
                          f"(columns: {', '.join(header) or 'none'})")
     cols = {k: header.index(c) for k, c in mapping.items()}
-    data = {k: [] for k in cols}
+    data, lines = {k: [] for k in cols}, []
     for line, row in enumerate(rows, start=2):
+        if not row:  # a blank line (the one after the last row)
+            continue
+        if len(row) != len(header):
+            raise UsageError(f"{str(path)!r} line {line} has {len(row)} cells but the header {len(header)}: "
+                             "a ragged row; fix the log's rows")
+        lines.append(line)
         for k, i in cols.items():
-            cell = row[i].strip() if i < len(row) else ""
+            cell = row[i].strip()
             try:
                 data[k].append(float(cell) if cell else np.nan)
             except ValueError:
                 raise UsageError(f"{str(path)!r} line {line}: column {mapping[k]!r} holds {cell!r}, "
                                  "not a number") from None
-    t = np.asarray(data.pop("t"))
-    return {k: LogChannel(k, t, np.asarray(v)) for k, v in data.items()}
+    data = {k: _checked(path, k, f"column {mapping[k]!r}", np.asarray(v), lambda i: f"line {lines[i]}")
+            for k, v in data.items()}
+    _in_time_order(path, data["t"], lines)
+    from testbed.logs import LogChannel  # scipy's filters: imported once the file is known to be sound
+
+    t = data.pop("t")
+    return {k: LogChannel(k, t, v) for k, v in data.items()}
+
+
+def _checked(path: Path, signal: str, source: str, values: np.ndarray, at) -> np.ndarray:
+    """``values`` (NaN: a missing sample) when every present one is a finite number within the
+    bound of ``signal`` (learning.dataset.real_array, the datasets' own check); UsageError naming
+    the place ``at(i)`` of the first that is not."""
+    from learning.dataset import BOUNDS, UNITS, DatasetError, real_array
+
+    present = np.flatnonzero(~np.isnan(values))
+    try:
+        real_array(signal, values[present], BOUNDS.get(signal), UNITS.get(signal, ""),
+                   label=f"{str(path)!r} {source} ({signal})", at=lambda i: at(int(present[i])),
+                   fix="fix or drop those rows")
+    except DatasetError as exc:
+        raise UsageError(str(exc)) from None
+    return values
+
+
+def _in_time_order(path: Path, t: np.ndarray, lines: list[int]) -> None:
+    """Refuse rows out of time order (sorting them would hide a broken log) and repeated stamps."""
+    present = np.flatnonzero(~np.isnan(t))
+    back = np.flatnonzero(np.diff(t[present]) <= 0)
+    if back.size:
+        i, j = present[back[0]], present[back[0] + 1]
+        what = "repeats the time stamp of" if t[j] == t[i] else "is earlier than"
+        raise UsageError(f"{str(path)!r} line {lines[j]}: t = {float(t[j])!r} s {what} line {lines[i]} "
+                         f"({float(t[i])!r} s): rows must be in time order; sort the log by time and drop duplicates")
 
 
 def _field(msg, path: str) -> float:
@@ -137,6 +175,8 @@ def read_mcap(path: Path, mapping: dict[str, str]) -> tuple[dict, int]:
     empty = [f"{k} ({mapping[k]})" for k, (t, _) in series.items() if not t]
     if empty:
         raise UsageError(f"--map: no messages for {', '.join(empty)} in {str(path)!r}")
+    for k, (_, x) in series.items():
+        _checked(path, k, f"field {mapping[k]!r}", np.asarray(x, dtype=float), lambda i: f"message {i}")
     t0 = min(t[0] for t, _ in series.values())
     return {k: LogChannel(k, (np.asarray(t, dtype=np.int64) - t0) * 1e-9, np.asarray(x))
             for k, (t, x) in series.items()}, t0
@@ -165,10 +205,10 @@ def import_log(log: Path, out: Path, mapping_text: str, *, fmt: str | None = Non
     if not log.is_file():
         raise UsageError(f"no log file at {str(log)!r}")
     check_target(Path(out).absolute(), overwrite)
+    channels, t0 = _load(log, fmt, mapping)  # read and checked before the filters (scipy) are imported
     from learning import Dataset, save_dataset
     from testbed.logs import LogError, resample_log
 
-    channels, t0 = _load(log, fmt, mapping)
     try:
         parts, report = resample_log(channels)
     except LogError as exc:

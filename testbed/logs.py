@@ -15,10 +15,12 @@ the gap-free intervals that all channels cover, and intervals shorter than
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .identification import IdentificationSamples, LabelThresholds, samples_from_signals
+if TYPE_CHECKING:  # the filters (scipy) are imported by resample_log: reading a log stays light
+    from .identification import IdentificationSamples, LabelThresholds
 
 __all__ = ["LogError", "LogChannel", "Segment", "GAP_FACTOR", "GAP_MIN_S", "MIN_RATE_HZ", "MIN_SEGMENT_S",
            "GRID_DT", "segments", "resample_log"]
@@ -52,12 +54,13 @@ class LogChannel:
         t, x = np.asarray(self.t, dtype=float), np.asarray(self.x, dtype=float)
         keep = np.isfinite(t) & np.isfinite(x)  # an empty cell is a missing sample, not a value
         t, x = t[keep], x[keep]
-        order = np.argsort(t, kind="stable")
-        t, x = t[order], x[order]
         if t.size < 2:
             raise LogError(f"channel {self.name!r} has {t.size} usable samples")
-        if np.any(np.diff(t) <= 0):
-            raise LogError(f"channel {self.name!r} has repeated time stamps; drop the duplicates")
+        back = np.flatnonzero(np.diff(t) <= 0)
+        if back.size:  # refused, not sorted: a log out of time order is a broken log
+            i = int(back[0])
+            raise LogError(f"channel {self.name!r}: sample {i + 1} (t = {float(t[i + 1])!r} s) is not after sample {i} "
+                           f"(t = {float(t[i])!r} s); the samples must be in time order without repeated stamps")
         object.__setattr__(self, "t", t)
         object.__setattr__(self, "x", x)
 
@@ -108,12 +111,15 @@ def _check_rates(channels: dict[str, LogChannel]) -> None:
 
 
 def resample_log(channels: dict[str, LogChannel], *, rate_hz: float = 20.0,
-                 thresholds: LabelThresholds = LabelThresholds()) -> tuple[list[IdentificationSamples], dict]:
+                 thresholds: LabelThresholds | None = None) -> tuple[list[IdentificationSamples], dict]:
     """The 20 Hz samples of every kept segment, and a report (gaps, segments, rates).
 
     ``channels`` needs ``theta`` and ``tau``; ``tau_ext`` (a force sensor) is optional and
-    gives ``tau_ext`` and the labels.
+    gives ``tau_ext`` and the labels; ``thresholds`` default to identify's.
     """
+    from .identification import LabelThresholds, samples_from_signals
+
+    thresholds = LabelThresholds() if thresholds is None else thresholds
     missing = [n for n in ("theta", "tau") if n not in channels]
     if missing:
         raise LogError(f"the log needs {' and '.join(missing)}")

@@ -155,3 +155,83 @@ def test_a_ros2_mcap_log_gives_the_identify_dataset(run, tmp_path):
     np.testing.assert_allclose(d.t, run.dataset.t, rtol=0, atol=1e-12)
     for k in ("theta", "theta_dot", "theta_ddot", "tau", "tau_ext", "label"):
         np.testing.assert_array_equal(getattr(d, k), getattr(run.dataset, k), err_msg=k)
+
+
+# Issue 17, item 10: unclean data is refused in one line naming the row and column (exit 2,
+# nothing written); before, theta x 1e300 was written (exit 0), a BOM hid the header, rows out
+# of time order were sorted silently and ragged rows accepted.
+
+def _refused(r, tmp_path, named, files):
+    lines = r.stderr.strip().splitlines()
+    assert r.returncode == 2 and len(lines) == 1 and named in lines[0], r.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == files  # nothing written
+
+
+def _rows(run, n=2400):
+    tr = run.traj
+    return [f"{float(a)!r},{float(b)!r},{float(c)!r},{float(d)!r}"
+            for a, b, c, d in zip(tr.t[:n], tr.theta_meas[:n], tr.tau_meas[:n], tr.tau_ext[:n])]
+
+
+def test_theta_times_1e300_is_refused_naming_line_and_column(run, tmp_path):
+    tr, n = run.traj, 2400
+    body = "".join(f"{float(a)!r},{float(b) * 1e300!r},{float(c)!r},{float(d)!r}\n"
+                   for a, b, c, d in zip(tr.t[:n], tr.theta_meas[:n], tr.tau_meas[:n], tr.tau_ext[:n]))
+    (tmp_path / "log.csv").write_text("time,pos,torque,force\n" + body)
+    r = _sea("import", "log.csv", "--map", MAP, "--out", "o", cwd=tmp_path)
+    first = 2 + int(np.flatnonzero(np.abs(tr.theta_meas[:n] * 1e300) > 1e3)[0])
+    _refused(r, tmp_path, f"'log.csv' column 'pos' (theta) holds", ["log.csv"])
+    assert f"at line {first}, past the bound |theta| <= 1000 rad" in r.stderr
+
+
+def test_a_utf8_bom_is_stripped(run, tmp_path):
+    """Excel's 'CSV UTF-8' starts with EF BB BF; the header then reads, and the dataset is the
+    one of the same log without it (the planted pass beside the refusals)."""
+    text = "time,pos,torque,force\n" + "\n".join(_rows(run)) + "\n"
+    (tmp_path / "bom.csv").write_bytes(b"\xef\xbb\xbf" + text.encode())
+    (tmp_path / "plain.csv").write_text(text)
+    for name in ("bom", "plain"):
+        r = _sea("import", f"{name}.csv", "--map", MAP, "--out", f"o-{name}", cwd=tmp_path)
+        assert r.returncode == 0, r.stderr
+    a, b = (load_dataset(tmp_path / f"o-{k}" / "dataset.npz") for k in ("bom", "plain"))
+    assert len(a.t) == 48
+    for k in ("t", "theta", "theta_dot", "theta_ddot", "tau", "tau_ext", "label"):
+        np.testing.assert_array_equal(getattr(a, k), getattr(b, k), err_msg=k)
+
+
+def test_rows_out_of_time_order_are_refused_not_sorted(run, tmp_path):
+    rows = _rows(run)
+    rows[100], rows[101] = rows[101], rows[100]
+    (tmp_path / "log.csv").write_text("time,pos,torque,force\n" + "\n".join(rows) + "\n")
+    r = _sea("import", "log.csv", "--map", MAP, "--out", "o", cwd=tmp_path)
+    _refused(r, tmp_path, "'log.csv' line 103: t = 0.1 s is earlier than line 102 (0.101 s)", ["log.csv"])
+    assert "time order" in r.stderr
+
+
+def test_a_ragged_row_is_refused(run, tmp_path):
+    rows = _rows(run)
+    rows[50] = rows[50].rsplit(",", 1)[0]  # the force cell is missing, comma and all
+    (tmp_path / "log.csv").write_text("time,pos,torque,force\n" + "\n".join(rows) + "\n")
+    r = _sea("import", "log.csv", "--map", MAP, "--out", "o", cwd=tmp_path)
+    _refused(r, tmp_path, "'log.csv' line 52 has 3 cells but the header 4: a ragged row", ["log.csv"])
+
+
+def test_an_infinite_cell_is_refused_and_an_empty_one_is_a_missing_sample(run, tmp_path):
+    rows = _rows(run)
+    rows[30] = rows[30].split(",")[0] + ",,0.1,0.0"  # empty pos: a missing sample, accepted
+    (tmp_path / "gap.csv").write_text("time,pos,torque,force\n" + "\n".join(rows) + "\n")
+    r = _sea("import", "gap.csv", "--map", MAP, "--out", "o", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    rows[40] = rows[40].split(",")[0] + ",inf,0.1,0.0"
+    (tmp_path / "inf.csv").write_text("time,pos,torque,force\n" + "\n".join(rows) + "\n")
+    r = _sea("import", "inf.csv", "--map", MAP, "--out", "o2", cwd=tmp_path)
+    _refused(r, tmp_path, "'inf.csv' column 'pos' (theta) has 1 non-finite value(s) (NaN or inf, the first at line 42)",
+             ["gap.csv", "inf.csv", "o"])
+
+
+def test_log_channel_refuses_samples_out_of_order():
+    from testbed.logs import LogChannel, LogError
+
+    with pytest.raises(LogError, match=r"sample 2 \(t = 0.001 s\) is not after sample 1 \(t = 0.002 s\)"):
+        LogChannel("theta", [0.0, 0.002, 0.001], [0.0, 0.1, 0.2])
+    assert LogChannel("theta", [0.0, 0.001, np.nan, 0.002], [0.0, 0.1, 0.5, 0.2]).t.tolist() == [0.0, 0.001, 0.002]
