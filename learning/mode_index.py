@@ -19,9 +19,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-import numpy as np
-
-from .dataset import BOUNDS, DatasetError, real_array
 from .files import atomic_write
 from .model_io import ModelError, load_model
 
@@ -77,6 +74,8 @@ def load_mode_index(path: str | os.PathLike) -> ModeModels:
     models = body.get("models")
     if not isinstance(models, list) or len(models) < 1 or body.get("n_modes") != len(models):
         raise ModelError(f"mode index '{p}' lists no models or a count that does not match n_modes")
+    from .dataset import BOUNDS  # numpy: imported once the index is known to be one
+
     gains = _numbers(p, body, "gravity_gains_Nm", BOUNDS["tau"], "N m")
     masses = _numbers(p, body, "payload_masses_kg", MAX_PAYLOAD_KG, "kg")
     if masses is not None and any(m < 0 for m in masses):
@@ -100,6 +99,10 @@ def load_mode_index(path: str | os.PathLike) -> ModeModels:
 def _numbers(p: Path, body: dict, key: str, bound: float, unit: str) -> tuple[float, ...] | None:
     """``body[key]``: a list of finite real numbers within +-``bound`` (None when absent or
     null); ModelError in one line naming the file and the key otherwise."""
+    import numpy as np
+
+    from .dataset import DatasetError, real_array
+
     value = body.get(key)
     if value is None:
         return None

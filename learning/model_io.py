@@ -23,12 +23,8 @@ import os
 import zipfile
 from typing import TYPE_CHECKING
 
-import numpy as np
-
-from .dataset import BOUNDS, DatasetError, atomic_savez, real_array
-
-if TYPE_CHECKING:  # the GP (scipy) is imported once the file is known to be sound: a rejection stays fast
-    from .gp import GaussianProcess
+if TYPE_CHECKING:  # numpy and the GP (scipy) are imported once the file is known to be a zip: a rejection
+    from .gp import GaussianProcess  # stays fast (docs/cli.md section 5)
 
 __all__ = ["save_model", "load_model", "ModelError", "MODEL_FORMAT", "MODEL_FORMAT_VERSION"]
 
@@ -40,8 +36,6 @@ _ARRAYS = ("X_train", "y_train", "x_mean", "x_scale", "y_mean", "y_scale", "log_
 LOG_PARAMS_BOUND = 20.0
 #: Smallest scaler (feature units, N m): a constant column has scale 1 (GaussianProcess).
 MIN_SCALE = 1e-12
-#: Bounds of the GP's inputs by feature name (docs/design.md section 5); sgn(theta_dot) is a sign.
-_FEATURE_BOUNDS = dict(BOUNDS, sgn_theta_dot=1.0)
 
 
 class ModelError(ValueError):
@@ -51,6 +45,9 @@ class ModelError(ValueError):
 def save_model(path: str | os.PathLike, gp: GaussianProcess, extra: dict | None = None) -> None:
     """Write the fitted ``gp`` to ``path`` (.npz) atomically (temporary file in the
     same directory, then ``os.replace``); nothing is written on failure."""
+    import numpy as np
+
+    from .dataset import atomic_savez
     from .gp import GaussianProcess
 
     if not isinstance(gp, GaussianProcess) or not hasattr(gp, "alpha_"):
@@ -108,6 +105,8 @@ def load_model(path: str | os.PathLike) -> GaussianProcess:
 
 def _read(path: str) -> tuple[dict, dict]:
     """The raw arrays and the meta object of a model file of this format and version."""
+    import numpy as np
+
     try:
         with np.load(path, allow_pickle=False) as npz:
             missing = [n for n in _ARRAYS + ("meta",) if n not in npz.files]
@@ -136,7 +135,12 @@ def _read(path: str) -> tuple[dict, dict]:
 
 def _checked(path: str, raw: dict, names) -> dict:
     """The arrays as float64 when their shapes agree and every value is real, finite and
-    within its bound (learning.dataset.real_array, the datasets' own check)."""
+    within its bound (learning.dataset.real_array, the datasets' own check); the GP's inputs
+    have the bounds of their features (docs/design.md section 5; sgn(theta_dot) is a sign)."""
+    import numpy as np
+
+    from .dataset import BOUNDS, DatasetError, real_array
+
     X, y = raw["X_train"], raw["y_train"]
     d = X.shape[1] if X.ndim == 2 else -1
     if (X.ndim != 2 or y.shape != (X.shape[0],) or raw["x_mean"].shape != (d,)
@@ -144,7 +148,7 @@ def _checked(path: str, raw: dict, names) -> dict:
             or not isinstance(names, list) or len(names) != d):
         raise ModelError(f"'{path}' has inconsistent array shapes; re-create it with save_model")
     top = max(BOUNDS.values())
-    cols = [_FEATURE_BOUNDS.get(str(n), top) for n in names]  # a user's own feature: the widest bound
+    cols = [dict(BOUNDS, sgn_theta_dot=1.0).get(str(n), top) for n in names]  # a user's own feature: the widest bound
     bounds = dict(X_train=cols, x_mean=cols, x_scale=cols, y_train=BOUNDS["tau"], y_mean=BOUNDS["tau"],
                   y_scale=BOUNDS["tau"], log_params=LOG_PARAMS_BOUND)
     try:

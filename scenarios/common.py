@@ -16,8 +16,6 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from learning.files import atomic_write
 
 __all__ = ["UsageError", "OneLineParser", "check_seed", "atomic_write", "base_parser", "add_overwrite_argument", "add_allow_large_argument", "prepare_out_dir", "write_json", "save_figure",
@@ -83,6 +81,8 @@ def prepare_out_dir(path: Path | str) -> Path:
 
 def to_jsonable(obj: Any) -> Any:
     """numpy scalars/arrays and dataclass-like values to plain JSON types."""
+    import numpy as np  # here, not above: `sea --help` and a rejection of bad input need no numpy
+
     if isinstance(obj, dict):
         return {str(k): to_jsonable(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):

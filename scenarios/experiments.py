@@ -9,14 +9,14 @@ The learned models come from ``classify`` (``model.npz`` on the nominal state fo
 from __future__ import annotations
 
 import argparse
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-import numpy as np
-
 
 if TYPE_CHECKING:  # annotations only; imported where used, so that parsing input stays light
+    import numpy as np
     from controllers import EnergyTank, ImpedanceController
     from testbed import Rig, Trajectory
 
@@ -102,7 +102,7 @@ def overcomp_value(arg) -> float | None:
     if arg is None:
         return None
     v = float(arg)
-    if not (np.isfinite(v) and v >= 0.0):
+    if not (math.isfinite(v) and v >= 0.0):
         raise UsageError(f"--overcomp must be a finite number >= 0 (c in N m for coulomb-overcomp, beta_hat in "
                          f"N m s/rad for viscous-overcomp), got {arg}")
     return v
@@ -435,6 +435,8 @@ def controller_potential(ctrl: ImpedanceController, theta: np.ndarray) -> tuple[
     injects shows up as a negative passivity margin.  A feedforward without a
     potential (a user's callable) leaves only the virtual spring's.
     """
+    import numpy as np
+
     theta = np.asarray(theta)
     total = ctrl.total_potential(theta)
     return (total, True) if total is not None else (np.asarray(ctrl.potential(theta), float), False)

@@ -15,7 +15,6 @@ import json
 from pathlib import Path
 
 from .common import UsageError, add_overwrite_argument, versions
-from .experiments import MODEL_FEATURES, make_feedforward_for
 
 __all__ = ["add_arguments", "export", "c_header"]
 
@@ -31,7 +30,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def _table(model: Path, name: str | None):
     if not model.is_file():
         raise UsageError(f"no model file at {str(model)!r}; pass classify's model.npz or model_sgn.npz")
-    from learning import load_model  # the GP: imported once the file is known to exist
+    from learning import load_model  # numpy, the GP: imported once the file is checked (learning.model_io)
+
+    from .experiments import MODEL_FEATURES, make_feedforward_for
 
     gp = load_model(model)
     name = name or ("gp-sgn" if gp.n_features_in_ == 4 else "gp")

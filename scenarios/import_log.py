@@ -13,12 +13,16 @@ from __future__ import annotations
 
 import argparse
 import csv
+import math
 import re
+import sys
 from pathlib import Path
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from .common import UsageError, add_overwrite_argument, versions, write_json
+
+if TYPE_CHECKING:  # numpy is imported once the log's header is read: a rejection stays light
+    import numpy as np
 
 __all__ = ["add_arguments", "parse_map", "read_csv", "read_mcap", "import_log"]
 
@@ -94,10 +98,12 @@ def _parse_csv(path: Path, rows, mapping: dict[str, str]) -> dict:
         for k, i in cols.items():
             cell = row[i].strip()
             try:
-                data[k].append(float(cell) if cell else np.nan)
+                data[k].append(float(cell) if cell else math.nan)
             except ValueError:
                 raise UsageError(f"{str(path)!r} line {line}: column {mapping[k]!r} holds {cell!r}, "
                                  "not a number") from None
+    import numpy as np
+
     data = {k: _checked(path, k, f"column {mapping[k]!r}", np.asarray(v), lambda i: f"line {lines[i]}")
             for k, v in data.items()}
     _in_time_order(path, data["t"], lines)
@@ -111,6 +117,8 @@ def _checked(path: Path, signal: str, source: str, values: np.ndarray, at) -> np
     """``values`` (NaN: a missing sample) when every present one is a finite number within the
     bound of ``signal`` (learning.dataset.real_array, the datasets' own check); UsageError naming
     the place ``at(i)`` of the first that is not."""
+    import numpy as np
+
     from learning.dataset import BOUNDS, UNITS, DatasetError, real_array
 
     present = np.flatnonzero(~np.isnan(values))
@@ -125,6 +133,8 @@ def _checked(path: Path, signal: str, source: str, values: np.ndarray, at) -> np
 
 def _in_time_order(path: Path, t: np.ndarray, lines: list[int]) -> None:
     """Refuse rows out of time order (sorting them would hide a broken log) and repeated stamps."""
+    import numpy as np
+
     present = np.flatnonzero(~np.isnan(t))
     back = np.flatnonzero(np.diff(t[present]) <= 0)
     if back.size:
@@ -150,6 +160,8 @@ def read_mcap(path: Path, mapping: dict[str, str]) -> tuple[dict, int]:
         from mcap_ros2.reader import read_ros2_messages
     except ImportError:
         raise UsageError("--format mcap needs the [mcap] extra: pip install 'sea-testbed[mcap]'") from None
+    import numpy as np
+
     from testbed.logs import LogChannel
 
     want = {k: _FIELD.match(src).groupdict() for k, src in mapping.items()}
@@ -183,14 +195,15 @@ def read_mcap(path: Path, mapping: dict[str, str]) -> tuple[dict, int]:
 
 
 def _load(log: Path, fmt: str, mapping: dict[str, str]):
-    from testbed.logs import LogError
-
     try:
         if fmt == "csv":
             return read_csv(log, mapping), None
         return read_mcap(log, mapping)
-    except LogError as exc:
-        raise UsageError(f"{str(log)!r}: {exc}") from None
+    except ValueError as exc:  # testbed.logs.LogError: imported only once the rows were read
+        logs = sys.modules.get("testbed.logs")
+        if logs is not None and isinstance(exc, logs.LogError):
+            raise UsageError(f"{str(log)!r}: {exc}") from None
+        raise
 
 
 def import_log(log: Path, out: Path, mapping_text: str, *, fmt: str | None = None, gaps: str = "refuse",

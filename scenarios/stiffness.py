@@ -8,11 +8,10 @@ against 3.5 and the RMS distance from the ideal line, per feedforward.
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
-
-import numpy as np
 
 if TYPE_CHECKING:  # annotations only; imported where used, so that parsing input stays light
     from testbed import Rig
@@ -47,6 +46,10 @@ class StiffnessConfig(SweepConfig):
         super().__post_init__()
         if abs(self.theta_0) + AMPLITUDE > RANGE:
             raise UsageError(f"--theta-0 {self.theta_0} +- {AMPLITUDE} rad leaves the +-{RANGE} rad range of motion")
+        for flag, value, unit in (("--k-imp", self.K_imp, "N m/rad"), ("--b-imp", self.B_imp, "N m s/rad")):
+            if not value >= 0 or math.isinf(value):  # decided before the controllers (scipy) are imported
+                raise UsageError(f"{flag} {value} {unit}: must be finite and >= 0; a negative gain renders an active "
+                                 "(energy-producing) element")
         self.check_size()
         from testbed import Rig  # the spring stiffness is the model's: this check loads it
 
@@ -83,6 +86,8 @@ def stiffness_run(rig: Rig, ff, *, K_imp=K_IMP, B_imp=B_IMP, theta_0=0.0, cycles
     ctrl = impedance(rig, K_imp, B_imp, theta_0, ff)  # refuses K_imp >= k_s before anything runs
     probe = ProbeDrive.sweep((theta_0, hi) + (lo, hi) * cycles + (theta_0,), SPEED, rig.dt, ramp=0.3)
     traj = run(rig, ctrl, len(probe.theta) * rig.dt, seed=seed, theta_init=theta_0, probe=probe)
+    import numpy as np
+
     use = np.ones(len(traj), bool)
     use[: int(round(1.0 / rig.dt))] = False  # first second: the coupling settles
     return traj, use, ctrl
@@ -111,6 +116,8 @@ def _figure(runs, K_imp, theta_0):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
+    import numpy as np
 
     fig, ax = plt.subplots(figsize=(7.5, 6))
     x = np.linspace(theta_0 - AMPLITUDE, theta_0 + AMPLITUDE, 2)

@@ -27,10 +27,11 @@ from importlib import metadata
 from pathlib import Path
 from typing import Callable
 
-import numpy as np
-
 from .common import UsageError
-from .detection import METHODS
+
+#: scenarios.detection.METHODS, repeated so that a spec is refused before the detectors (scipy,
+#: the controllers) are imported; tests/scenarios/test_fast_answers.py keeps the two equal.
+METHODS = ("sem", "residual-threshold", "single-gp", "student-t", "momentum-analytic", "momentum-gp")
 
 __all__ = ["SpecError", "PARAMETERS", "SweepSpec", "load_spec", "parse_spec", "expand", "Task", "run_task",
            "code_version", "read_journal", "append_journal", "run_serial", "run_local", "run_ray",
@@ -274,6 +275,8 @@ def _points(spec: SweepSpec) -> list[dict]:
     if spec.random is None:
         return pts
     samples, seed, ranges = spec.random
+    import numpy as np  # here: a spec is refused before numpy is imported
+
     rng = np.random.default_rng(seed)
     out = []
     for p in pts:
@@ -525,6 +528,8 @@ def run_ray(tasks: list[Task], jobs: int | None, address: str | None, on_row: Ca
 
 
 def _stats(values: list) -> dict:
+    import numpy as np
+
     v = np.array([x for x in values if x is not None], dtype=float)
     if v.size == 0:
         return dict(mean=None, p10=None, worst=None, n=0)

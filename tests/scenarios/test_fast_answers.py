@@ -28,8 +28,8 @@ print(json.dumps(dict(status=status, err=err.getvalue(),
 """
 
 
-def _probe(argv, cwd):
-    r = subprocess.run([sys.executable, "-c", PROBE, json.dumps(argv), json.dumps(HEAVY)], cwd=cwd,
+def _probe(argv, cwd, heavy=HEAVY):
+    r = subprocess.run([sys.executable, "-c", PROBE, json.dumps(argv), json.dumps(heavy)], cwd=cwd,
                        capture_output=True, text=True, env=dict(os.environ, PYTHONPATH=str(ROOT)), timeout=60)
     assert r.returncode == 0, r.stderr
     return json.loads(r.stdout)
@@ -72,11 +72,47 @@ def test_help_and_rejections_import_no_numerics(tmp_path, argv, status, named):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["full"]  # nothing written
 
 
+# Issue 17, item 11: the slow rejections of the probe (1.2-2.2 s), each decided before numpy
+# too (scenarios.payload_switch imports numpy itself), and `sea --help`.
+SLOW_BEFORE = [
+    (["--help"], 0, None, False),
+    (["run", "stiffness", "--b-imp", "-5"], 2, "--b-imp -5.0", False),
+    (["export", "empty.npz", "--out", "o"], 2, "is not a model .npz file", False),
+    (["run", "payload-switch", "--modes-index", "modes.json"], 2, "gravity_gains_Nm must be a list of numbers", True),
+    (["run", "payload-switch", "--modes-index", "other.json"], 2, "is not a mode index", True),
+    (["import", "log.csv", "--map", "t=time,theta=pos,tau=torque", "--out", "o"], 2, "no column 'torque'", False),
+    (["sweep", "spec.toml", "--out", "o"], 2, "fixed.bogus_key: unknown parameter", False),
+]
+INPUTS = {
+    "empty.npz": "",
+    "modes.json": json.dumps(dict(format="sea-testbed mode index", version=1, n_modes=3, feature_set="augmented",
+                                  models=[f"model_mode{k}.npz" for k in range(3)], gravity_gains_Nm=["a", "b", "c"])),
+    "other.json": json.dumps(dict(format="something else")),
+    "log.csv": "time,pos\n" + "".join(f"{k / 1000!r},0.0\n" for k in range(100)),
+    "spec.toml": 'methods = ["sem"]\nseeds = [500]\n\n[fixed]\nbogus_key = 3\n',
+}
+
+
+@pytest.mark.parametrize("argv, status, named, numpy", SLOW_BEFORE, ids=[" ".join(c[0]) for c in SLOW_BEFORE])
+def test_the_slow_rejections_import_no_numerics(tmp_path, argv, status, named, numpy):
+    for name, text in INPUTS.items():
+        (tmp_path / name).write_text(text)
+    res = _probe(argv, tmp_path, HEAVY + ("numpy",))
+    assert res["status"] == status, res["err"]
+    if named is not None:
+        lines = res["err"].strip().splitlines()
+        assert len(lines) == 1 and named in lines[0], res["err"]
+    heavy = sorted({m.split(".")[0] for m in res["heavy"]})
+    assert heavy == (["numpy"] if numpy else []), f"{' '.join(argv)} imported {heavy}"
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(INPUTS)  # nothing written
+
+
 def test_the_repeated_names_match_their_sources():
     import controllers
     import testbed
-    from scenarios import experiments, identify
+    from scenarios import detection, experiments, identify, sweeps
 
+    assert sweeps.METHODS == detection.METHODS
     assert experiments.GUARD_NAMES == controllers.GUARD_NAMES
     assert experiments.FEEDFORWARD_NAMES == controllers.FEEDFORWARD_NAMES
     assert identify.AMPLITUDE == testbed.ExplorationReference.amplitude
