@@ -44,15 +44,27 @@ def _view(path: Path, *, web: bool, port: int = 9090) -> int:
     viewer dies with ``sea`` (scenarios.viewer)."""
     from .viewer import check_port, serve, viewer_command
 
-    try:
-        check_port(port)
-    except UsageError as exc:
-        print(f"sea view: error: {exc}", file=sys.stderr)
-        return 2
     cmd, env, note = viewer_command(path, web=web, port=port)
+    if "--web-viewer" in cmd:
+        try:
+            check_port(port)
+        except UsageError as exc:
+            print(f"sea view: error: {exc}", file=sys.stderr)
+            return 2
     if note:
         print(note, file=sys.stderr)
     return serve(cmd, env)
+
+
+def _port(text: str) -> int:
+    """A TCP port, 0-65535 (0: any free one), refused by argparse in one line otherwise."""
+    try:
+        port = int(text)
+    except ValueError:
+        port = -1
+    if not 0 <= port <= 65535:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a TCP port, 0-65535 (0: any free port)")
+    return port
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -72,7 +84,7 @@ def _parser() -> argparse.ArgumentParser:
     v.add_argument("--web", action="store_true",
                    help="serve the web viewer on 127.0.0.1 (this machine only) instead of opening a window; "
                         "the default when there is no display")
-    v.add_argument("--port", type=int, default=9090,
+    v.add_argument("--port", type=_port, default=9090,
                    help="the web viewer's HTTP port (default 9090; 0: any free port, printed)")
     sub.add_parser("list", help="list the scenarios")
     sub.add_parser("sweep", help="robustness sweeps of identify + detection on a process pool or Ray "

@@ -39,17 +39,19 @@ def _binary() -> list[str]:
 
 
 def check_port(port: int) -> None:
-    """A port the web viewer can listen on at 127.0.0.1 (0: any free port)."""
+    """A port the web viewer can listen on at 127.0.0.1 (0: any free port), found here in
+    one line rather than by Rerun's server in many."""
     if not 0 <= port <= 65535:
         raise UsageError(f"--port must be 0-65535 (0: any free port), got {port}")
     if port == 0:
         return
     with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # as a server does: TIME_WAIT is not taken
         try:
             s.bind(("127.0.0.1", port))
         except OSError as exc:
-            raise UsageError(f"--port {port}: cannot listen on 127.0.0.1:{port} ({exc.strerror}); "
-                             "choose another port, or 0 for any free one") from None
+            raise UsageError(f"--port {port}: cannot serve on 127.0.0.1:{port} ({exc.strerror}); pass another "
+                             "port, or --port 0 for any free one") from None
 
 
 def viewer_command(path: Path, *, web: bool, port: int = 9090) -> tuple[list[str], dict, str | None]:
