@@ -53,6 +53,19 @@ PAYLOAD_SWITCH_EVERY = 12.0
 PAYLOAD_MIN_DWELL = 8.25
 #: N m: the range of the hand's |amplitude| (docs/design.md section 3).
 PUSH_AMPLITUDE = (0.1, 0.8)
+#: Share of time pushed: the protocol's 25-35 % (docs/design.md section 3).
+PUSH_DUTY = 0.30
+#: The plants identify runs: the MuJoCo rig, or the independent ODE plant (testbed.ode_plant).
+PLANTS = ("rig", "ode")
+#: testbed.HAND_SHAPES (a literal: parsing must not import the rig); testbed.ode_plant has the same four.
+PUSH_SHAPES = ("smooth", "ramp-release", "trapezoid", "step")
+#: The plant family's factors (IdentifyConfig); those in ZERO_OK may be 0 (the term switched off).
+FAMILY_SCALES = ("inertia_scale", "mgr_scale", "coulomb_scale", "load_friction_scale", "stribeck_scale",
+                 "stribeck_speed_scale", "viscous_scale", "torque_kp_scale", "torque_kd_scale",
+                 "velocity_filter_scale")
+ZERO_OK = ("load_friction_scale", "stribeck_scale", "viscous_scale", "torque_kd_scale")
+#: s: the rig's dataset filter window (testbed.downsample's default).
+FILTER_WINDOW = 0.101
 
 
 @dataclass(frozen=True)
@@ -72,6 +85,20 @@ class IdentifyConfig:
     Hz, the dataset's sample rate (a whole division of the 1 kHz control rate);
     friction_scale : factor on the load's dry (Coulomb and Stribeck) and viscous
     friction.
+
+    The plant family (issue 18; every scale 1 and plant "rig" is the reference):
+    plant : "rig" (MuJoCo) or "ode" (testbed.ode_plant, an independent simulator);
+    inertia_scale, mgr_scale : factors on the load's inertia and m g r (plant "ode"
+    only: the rig's come from its model file); coulomb_scale, load_friction_scale,
+    stribeck_scale, stribeck_speed_scale, viscous_scale : factors on the load
+    friction's Coulomb base, its growth with the gravity load, the Stribeck excess
+    (static over Coulomb minus 1), the Stribeck speed and the viscous term (on top of
+    friction_scale); torque_bias : N m, constant offset of the torque reading (the
+    rig: added to the logged reading, its torque loop sees none); torque_kp_scale,
+    torque_kd_scale : factors on the torque loop's gains; velocity_filter_scale :
+    factor on the velocity filters' time constants (the dataset filter's window, the
+    controller's velocity low-pass); push_shape : the shape of the pushes that are not
+    ramp-release (testbed.HAND_SHAPES); push_duty : the share of time pushed.
     """
 
     seed: int = 0
@@ -89,6 +116,20 @@ class IdentifyConfig:
     encoder_bits: int = SensorModel.encoder_bits
     rate_hz: float = 20.0
     friction_scale: float = 1.0
+    plant: str = "rig"
+    inertia_scale: float = 1.0
+    mgr_scale: float = 1.0
+    coulomb_scale: float = 1.0
+    load_friction_scale: float = 1.0
+    stribeck_scale: float = 1.0
+    stribeck_speed_scale: float = 1.0
+    viscous_scale: float = 1.0
+    torque_bias: float = 0.0
+    torque_kp_scale: float = 1.0
+    torque_kd_scale: float = 1.0
+    velocity_filter_scale: float = 1.0
+    push_shape: str = "smooth"
+    push_duty: float = PUSH_DUTY
 
     def __post_init__(self):
         from learning import MIN_SAMPLES
@@ -131,6 +172,24 @@ class IdentifyConfig:
                              f"got {self.rate_hz}")
         if not (math.isfinite(self.friction_scale) and self.friction_scale > 0):
             raise UsageError(f"friction_scale must be positive, got {self.friction_scale}")
+        self._check_family()
+
+    def _check_family(self) -> None:
+        if self.plant not in PLANTS:
+            raise UsageError(f"plant must be one of {', '.join(PLANTS)}, got {self.plant!r}")
+        for k in FAMILY_SCALES:
+            v = getattr(self, k)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and (v > 0 or (v == 0 and k in ZERO_OK))):
+                raise UsageError(f"{k} must be a positive factor, got {v!r}")
+        if self.plant == "rig" and (self.inertia_scale, self.mgr_scale) != (1.0, 1.0):
+            raise UsageError("inertia_scale and mgr_scale scale plant 'ode' only; the rig's load comes from "
+                             "its model file (--model)")
+        if not math.isfinite(self.torque_bias) or abs(self.torque_bias) > 1.0:
+            raise UsageError(f"torque_bias must be in [-1, 1] N m, got {self.torque_bias}")
+        if self.push_shape not in PUSH_SHAPES:
+            raise UsageError(f"push_shape must be one of {', '.join(PUSH_SHAPES)}, got {self.push_shape!r}")
+        if not 0.05 <= self.push_duty <= 0.8:
+            raise UsageError(f"push_duty must be in [0.05, 0.8] (share of time pushed), got {self.push_duty}")
 
 
 @dataclass(frozen=True)
@@ -150,17 +209,26 @@ class IdentifyResult:
 
 
 def _rig(config: IdentifyConfig) -> Rig:
-    """The rig with the config's sensors and friction (the reference rig by default)."""
-    from testbed import Rig, RigConfig
+    """The rig with the config's sensors, friction and torque loop (the reference rig by default)."""
+    from testbed import Rig, RigConfig, TorqueLoopGains
 
     rig = Rig(config.model)
-    sensors = SensorModel(encoder_bits=config.encoder_bits, tau_noise=config.torque_noise)
-    if config.friction_scale == 1.0 and sensors == rig.config.sensors:
+    c = config
+    sensors = SensorModel(encoder_bits=c.encoder_bits, tau_noise=c.torque_noise,
+                          velocity_cutoff_hz=SensorModel.velocity_cutoff_hz / c.velocity_filter_scale)
+    scales = (c.friction_scale, c.coulomb_scale, c.load_friction_scale, c.stribeck_scale, c.stribeck_speed_scale,
+              c.viscous_scale, c.torque_kp_scale, c.torque_kd_scale)
+    if scales == (1.0,) * len(scales) and sensors == rig.config.sensors:
         return rig
-    f = rig.config.friction
-    friction = replace(f, c0=f.c0 * config.friction_scale, c1=f.c1 * config.friction_scale)
-    rig = Rig(config.model, RigConfig(friction=friction, sensors=sensors, torque_loop=rig.config.torque_loop))
-    rig.model.dof_damping[rig.ids.load_dof] *= config.friction_scale  # viscous part, a model value
+    f, g = rig.config.friction, rig.config.torque_loop
+    friction = replace(f, c0=f.c0 * c.friction_scale * c.coulomb_scale,
+                       c1=f.c1 * c.friction_scale * c.load_friction_scale,
+                       static_ratio=1.0 + (f.static_ratio - 1.0) * c.stribeck_scale,
+                       v_stribeck=f.v_stribeck * c.stribeck_speed_scale)
+    loop = TorqueLoopGains(Kp=g.Kp * c.torque_kp_scale, Kd=g.Kd * c.torque_kd_scale,
+                           derivative_cutoff_hz=g.derivative_cutoff_hz)
+    rig = Rig(c.model, RigConfig(friction=friction, sensors=sensors, torque_loop=loop))
+    rig.model.dof_damping[rig.ids.load_dof] *= c.friction_scale * c.viscous_scale  # viscous part, a model value
     return rig
 
 
@@ -170,24 +238,31 @@ def run_identify(config: IdentifyConfig, progress=None) -> IdentifyResult:
     from learning import Dataset
     from testbed import ExplorationReference, HandPerturbation, LabelThresholds, downsample, run
 
+    if config.plant == "ode":
+        from .ode_identify import run_ode
+        if config.payloads is not None:
+            raise UsageError("--payloads needs plant 'rig' (the ODE plant carries no payloads)")
+        return IdentifyResult(config, *run_ode(config, _family_meta(config)))
     rig = _rig(config)
     ref = ExplorationReference(amplitude=config.amplitude, period=config.duration / config.passes)
     pd = PDPositionController(PD_KP, PD_KD, ref, ref.velocity, tau_max=rig.tau_max)
     rng = np.random.default_rng(config.seed)
+    duty = config.push_duty
     hand = HandPerturbation.random(config.duration, rng, amplitude=tuple(config.push_amplitude),
-                                   release_share=config.release_share) if config.perturb else None
+                                   release_share=config.release_share, shape=config.push_shape,
+                                   fraction=(duty - 0.05, duty + 0.05)) if config.perturb else None
     noise_seed = int(rng.integers(2**31))
     schedule = _payload_schedule(config, rig) if config.payloads is not None else None
     traj = run(rig, pd, config.duration, seed=noise_seed, hand=hand, payloads=schedule, progress=progress)
-    samples = downsample(traj, rate_hz=config.rate_hz, thresholds=LabelThresholds(), payloads=schedule is not None)
+    logged = traj if config.torque_bias == 0 else replace(traj, tau_meas=traj.tau_meas + config.torque_bias)
+    samples = downsample(logged, rate_hz=config.rate_hz, thresholds=LabelThresholds(), payloads=schedule is not None,
+                         filter_window=FILTER_WINDOW * config.velocity_filter_scale)
     plant = dict(mgr_Nm=rig.mgr, k_spring_Nm_per_rad=rig.k_spring, load_inertia_kgm2=rig.load_inertia,
                  contact_radius_m=rig.contact_radius)
     meta = dict(samples.meta, source="sea-testbed identify", seed=config.seed, duration_s=config.duration,
                 passes=config.passes, amplitude_rad=config.amplitude, perturbed=config.perturb,
                 model=str(config.model) if config.model else "models/scene.xml", plant=plant,
-                rig=dict(push_amplitude_Nm=list(config.push_amplitude), release_share=config.release_share,
-                         torque_noise_Nm=config.torque_noise, encoder_bits=config.encoder_bits,
-                         friction_scale=config.friction_scale))
+                rig=_family_meta(config))
     if schedule is not None:
         meta.update(payload_masses_kg=list(schedule.masses), payload_switch_times_s=list(schedule.times),
                     payload_modes=[schedule.initial, *schedule.modes],
@@ -195,6 +270,15 @@ def run_identify(config: IdentifyConfig, progress=None) -> IdentifyResult:
                     payload_inertia_kgm2=[rig.payloads.inertia(k) for k in range(len(schedule.masses))])
     return IdentifyResult(config, traj, samples, hand, Dataset(meta=meta, **samples.arrays()), plant,
                           dict(Kp=rig.config.torque_loop.Kp, Kd=rig.config.torque_loop.Kd), schedule)
+
+
+def _family_meta(config: IdentifyConfig) -> dict:
+    """The run's plant-family knobs (dataset meta ``rig``)."""
+    return dict(push_amplitude_Nm=list(config.push_amplitude), release_share=config.release_share,
+                torque_noise_Nm=config.torque_noise, encoder_bits=config.encoder_bits,
+                friction_scale=config.friction_scale, plant=config.plant, torque_bias_Nm=config.torque_bias,
+                push_shape=config.push_shape, push_duty=config.push_duty,
+                **{k: getattr(config, k) for k in FAMILY_SCALES})
 
 
 def _payload_schedule(config: IdentifyConfig, rig: Rig) -> PayloadSchedule:
@@ -228,7 +312,32 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                         f"one pass per {PAYLOAD_PERIOD} s)")
     p.add_argument("--switches", type=int, default=None,
                    help=f"payload changes in the run (default: one per {PAYLOAD_SWITCH_EVERY:g} s)")
+    p.add_argument("--plant", choices=PLANTS, default="rig",
+                   help="rig: the MuJoCo rig (default); ode: the independent ODE plant (testbed.ode_plant)")
+    p.add_argument("--family", type=_family, default={}, metavar="KEY=V,..",
+                   help="plant-family knobs of IdentifyConfig, e.g. mgr_scale=1.3,torque_bias=0.02,push_shape=step "
+                        f"(keys: {', '.join(FAMILY_SCALES)}, torque_bias, torque_noise, encoder_bits, rate_hz, "
+                        "friction_scale, release_share, push_shape, push_duty)")
     add_allow_large_argument(p)
+
+
+#: --family keys and their types (the IdentifyConfig fields of the plant family).
+FAMILY_KEYS = dict({k: float for k in FAMILY_SCALES}, torque_bias=float, torque_noise=float, encoder_bits=int,
+                   rate_hz=float, friction_scale=float, release_share=float, push_shape=str, push_duty=float)
+
+
+def _family(text: str) -> dict:
+    """argparse type of --family: KEY=V pairs, comma-separated (one line on error)."""
+    out = {}
+    for item in filter(None, text.split(",")):
+        key, sep, value = item.partition("=")
+        if not sep or key.strip() not in FAMILY_KEYS:
+            raise argparse.ArgumentTypeError(f"{item!r}: expected KEY=V with KEY one of {', '.join(FAMILY_KEYS)}")
+        try:
+            out[key.strip()] = FAMILY_KEYS[key.strip()](value.strip())
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{item!r}: {value!r} is not a valid {key.strip()}") from None
+    return out
 
 
 def _masses(text: str) -> tuple[float, ...]:
@@ -252,7 +361,7 @@ def config_from_args(args: argparse.Namespace) -> IdentifyConfig:
         passes = PASSES if payloads is None else max(PASSES, round(duration / PAYLOAD_PERIOD))
     return IdentifyConfig(seed=args.seed, duration=duration, passes=passes, amplitude=args.amplitude,
                           perturb=not args.no_perturbation, model=args.model, payloads=payloads,
-                          switches=args.switches, allow_large=args.allow_large)
+                          switches=args.switches, allow_large=args.allow_large, plant=args.plant, **args.family)
 
 
 def _figure(traj, samples):
@@ -293,7 +402,7 @@ def record(path: Path, traj, samples=None, *, app="sea-identify", extra=None) ->
     """Write recording.rrd: /theta, /tau, /tau_ext time series and the /world view."""
     from .recording import Recording
 
-    rec = Recording(app, key=f"seed={traj.meta.get('seed')}")
+    rec = Recording(app, key=f"seed={getattr(traj, 'meta', {}).get('seed')}")
     rec.scalars("/theta", traj.t, traj.theta, name="theta")
     rec.scalars("/tau", traj.t, traj.tau_meas, name="spring torque (sensor)")
     rec.scalars("/tau_ext", traj.t, traj.tau_ext, name="tau_ext (force sensor)")
@@ -302,6 +411,8 @@ def record(path: Path, traj, samples=None, *, app="sea-identify", extra=None) ->
         rec.scalars("/samples/label", samples.t, samples.label, name="label")
     for p, (t, v, name) in (extra or {}).items():
         rec.scalars(p, t, v, name=name)
+    if not hasattr(traj, "probe_theta"):  # the ODE plant: no bench, no 3D view
+        return rec.save(path)
     probe_pos = None
     if np.any(np.isfinite(traj.probe_theta)):
         # the viewer's frame: axis along -y through the origin (scenarios.recording)

@@ -90,6 +90,10 @@ def _path(key, v):
     return v
 
 
+_ZERO_OK = ("load_friction_scale", "stribeck_scale", "viscous_scale", "torque_kd_scale")
+_FAMILY = ("plant", "inertia_scale", "mgr_scale", "coulomb_scale", "load_friction_scale", "stribeck_scale",
+           "stribeck_speed_scale", "viscous_scale", "torque_bias", "torque_kp_scale", "torque_kd_scale",
+           "velocity_filter_scale", "push_shape", "push_duty")
 #: name -> (checker, default, meaning with unit).  The sweepable parameters.
 PARAMETERS: dict[str, tuple[Callable, object, str]] = {
     "push_amplitude": (_push, [0.1, 0.8], "hand push |amplitude|, N m: a number (every push) or [low, high]"),
@@ -115,6 +119,18 @@ PARAMETERS: dict[str, tuple[Callable, object, str]] = {
                         "P(perturbed) above which the SEM labels a sample perturbed"),
     "standstill_speed": (_num(0.0, 10.0, lo_open=True), 0.017,
                          "rad/s below which a sample is standstill (no say in its label)"),
+    # the plant family (issue 18; scenarios.identify.IdentifyConfig): factors on the plant's own values
+    "plant": (_choice("rig", "ode"), "rig", "rig (MuJoCo) or ode (the independent ODE plant, testbed/ode_plant.py)"),
+    **{k: (_num(0.0, 20.0, lo_open=k not in _ZERO_OK), 1.0, f"factor on the plant's {m}") for k, m in (
+        ("inertia_scale", "load inertia (plant ode)"), ("mgr_scale", "m g r (plant ode)"),
+        ("coulomb_scale", "Coulomb base"), ("load_friction_scale", "friction growth with the gravity load"),
+        ("stribeck_scale", "Stribeck excess"), ("stribeck_speed_scale", "Stribeck speed"),
+        ("viscous_scale", "viscous friction"), ("torque_kp_scale", "torque-loop Kp"),
+        ("torque_kd_scale", "torque-loop Kd"), ("velocity_filter_scale", "velocity filters' time constants"))},
+    "torque_bias": (_num(-1.0, 1.0), 0.0, "constant offset of the spring-torque reading, N m"),
+    "push_shape": (_choice("smooth", "ramp-release", "trapezoid", "step"), "smooth",
+                   "shape of the pushes that are not ramp-release"),
+    "push_duty": (_num(0.05, 0.8), 0.30, "share of the time pushed"),
     "momentum_gain": (_num(0.0, 999.0, lo_open=True), 50.0, "momentum observer bandwidth K_O, 1/s"),
     "momentum_threshold": (_num(0.0, 10.0, lo_open=True), 0.0,
                            "momentum observer threshold, N m (0 = median + 2.5 robust sigmas)"),
@@ -324,7 +340,7 @@ def expand(spec: SweepSpec, version: str | None = None) -> list[Task]:
 
 
 _SOURCES = ("testbed", "learning", "controllers", "models")
-_SCENARIO_SOURCES = ("identify.py", "classify.py", "detection.py", "sweeps.py", "common.py")
+_SCENARIO_SOURCES = ("identify.py", "ode_identify.py", "classify.py", "detection.py", "sweeps.py", "common.py")
 
 
 def code_version() -> str:
@@ -354,7 +370,8 @@ def _identify_config(params: dict, seed: int):
                           model=Path(params["model"]) if params["model"] else None,
                           push_amplitude=tuple(params["push_amplitude"]), release_share=params["release_share"],
                           torque_noise=params["torque_noise"], encoder_bits=params["encoder_bits"],
-                          rate_hz=params["sample_rate"], friction_scale=params["friction_scale"])
+                          rate_hz=params["sample_rate"], friction_scale=params["friction_scale"],
+                          **{k: params[k] for k in _FAMILY if k in params})
 
 
 def _options(params: dict) -> dict:

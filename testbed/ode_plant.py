@@ -30,7 +30,7 @@ from dataclasses import asdict, dataclass, field, replace
 import numpy as np
 from scipy.signal import butter, filtfilt
 
-__all__ = ["SmoothFriction", "OdePlant", "OdeSensors", "PushSchedule", "PUSH_SHAPES", "OdeIdentification",
+__all__ = ["SmoothFriction", "OdePlant", "OdeSensors", "Push", "PushSchedule", "PUSH_SHAPES", "OdeIdentification",
            "OdeTrajectory", "OdeRun", "simulate_identification", "rk4_step", "scaled", "LABEL_THRESHOLDS_NM"]
 
 #: Shapes of a push: sin^2 bump over the whole push, linear ramps and a flat top,
@@ -159,10 +159,24 @@ class OdeSensors:
 
 
 @dataclass(frozen=True)
+class Push:
+    """One push: onset s, duration s, amplitude N m (signed, about the axis), shape."""
+
+    onset: float
+    duration: float
+    amplitude: float
+    shape: str
+
+
+@dataclass(frozen=True)
 class PushSchedule:
-    """Pushes on the load: (onset s, duration s, amplitude N m signed, shape) each."""
+    """Pushes on the load (a tuple of ``Push``)."""
 
     episodes: tuple
+
+    def share_of(self, duration: float) -> float:
+        """Fraction of a run of ``duration`` s spent pushing."""
+        return sum(e.duration for e in self.episodes) / duration
 
     @classmethod
     def random(cls, duration: float, rng: np.random.Generator, *, amplitude=(0.1, 0.8), duty: float = 0.3,
@@ -184,7 +198,7 @@ class PushSchedule:
             if t + d > duration - 0.5:
                 break
             a = float(rng.uniform(*amplitude)) * (1.0 if rng.random() < 0.5 else -1.0)
-            eps.append((float(t), d, a, names[int(rng.choice(len(names), p=w / w.sum()))]))
+            eps.append(Push(float(t), d, a, names[int(rng.choice(len(names), p=w / w.sum()))]))
             t += d + float(rng.uniform(0.2, 1.8)) * mean_gap
         return cls(tuple(eps))
 
@@ -192,7 +206,8 @@ class PushSchedule:
         """Push torque on the load at times t (s), N m."""
         t = np.asarray(t, dtype=float)
         out = np.zeros_like(t)
-        for onset, d, a, shape in self.episodes:
+        for e in self.episodes:
+            onset, d, a, shape = e.onset, e.duration, e.amplitude, e.shape
             s = (t - onset) / d
             inside = (s >= 0) & (s < 1)
             if shape == "smooth":

@@ -19,7 +19,8 @@ class HandEpisode:
 
     ``shape`` "smooth" (default): raised-cosine rise and fall; "ramp-release": a slow
     linear ramp over the whole episode, then a sudden release within one 1 ms step
-    (the hard regime of issue 9: a person leaning in and letting go).
+    (the hard regime of issue 9: a person leaning in and letting go); "trapezoid":
+    linear rise and fall over the perturbation's ``ramp``; "step": on and off at once.
     """
 
     onset: float
@@ -33,7 +34,7 @@ class HandEpisode:
 
 
 #: Episode shapes of :class:`HandEpisode`.
-HAND_SHAPES = ("smooth", "ramp-release")
+HAND_SHAPES = ("smooth", "ramp-release", "trapezoid", "step")
 
 
 @dataclass(frozen=True)
@@ -53,7 +54,7 @@ class HandPerturbation:
                episode_duration: tuple[float, float] = (0.3, 1.5),
                amplitude: tuple[float, float] = (0.1, 0.8),
                quiet_start: float = 1.0, ramp: float = 0.15,
-               release_share: float = 0.0) -> "HandPerturbation":
+               release_share: float = 0.0, shape: str = "smooth") -> "HandPerturbation":
         """Random episodes over ``duration`` s covering a share of time in ``fraction``.
 
         docs/design.md section 3: random onset, duration 0.3-1.5 s, 0.1-0.8 N m, about
@@ -61,8 +62,11 @@ class HandPerturbation:
         200 tries) so short runs keep the protocol's proportion.  ``release_share``
         (0-1): the probability that an episode is a slow ramp with a sudden release
         ("ramp-release"); at 0 no extra random number is drawn, so the protocol's
-        schedules are unchanged for a given generator.
+        schedules are unchanged for a given generator.  ``shape``: the shape of the
+        other episodes (``HAND_SHAPES``).
         """
+        if shape not in HAND_SHAPES:
+            raise ValueError(f"hand episode shape must be one of {HAND_SHAPES}, got {shape!r}")
         if not 0.0 <= release_share <= 1.0:
             raise ValueError(f"release_share must be in [0, 1], got {release_share}")
         if not duration > 0:
@@ -79,8 +83,8 @@ class HandPerturbation:
                 if t + d > duration - 0.5:
                     break
                 a = rng.uniform(*amplitude) * rng.choice((-1.0, 1.0))
-                shape = "ramp-release" if release_share > 0 and rng.uniform() < release_share else "smooth"
-                eps.append(HandEpisode(float(t), float(d), float(a), shape))
+                kind = "ramp-release" if release_share > 0 and rng.uniform() < release_share else shape
+                eps.append(HandEpisode(float(t), float(d), float(a), kind))
                 t += d + rng.uniform(0.3 * mean_gap, 1.7 * mean_gap)
             share = sum(e.duration for e in eps) / duration
             cand = cls(tuple(eps), ramp)
@@ -100,7 +104,13 @@ class HandPerturbation:
             if e.shape == "ramp-release":  # linear lean-in, let go at once
                 out += np.where(inside & (s < e.duration), e.amplitude * s / e.duration, 0.0)
                 continue
+            if e.shape == "step":  # a flat push switched on and off within one step
+                out += np.where(inside & (s < e.duration), e.amplitude, 0.0)
+                continue
             r = min(self.ramp, e.duration / 3.0)
+            if e.shape == "trapezoid":
+                out += np.where(inside, e.amplitude * np.clip(np.minimum(s, e.duration - s) / r, 0.0, 1.0), 0.0)
+                continue
             w = np.ones_like(t)
             rise, fall = s < r, s > e.duration - r
             w[rise] = 0.5 - 0.5 * np.cos(np.pi * s[rise] / r)

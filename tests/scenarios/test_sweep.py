@@ -196,3 +196,19 @@ def test_sem_options_reach_the_classifier_only_when_set():
     assert not {"mean", "label_threshold", "standstill_speed"} & set(_options(defaults))
     hard = _options(dict(defaults, **EXPLICIT_MEAN_OPTIONS))
     assert {k: hard[k] for k in EXPLICIT_MEAN_OPTIONS} == EXPLICIT_MEAN_OPTIONS
+
+
+def test_plant_family_keys_reach_identify():
+    from scenarios.sweeps import PARAMETERS, SpecError, _identify_config, expand, parse_spec
+
+    raw = dict(seeds=[1], methods=["sem"], fixed=dict(plant="ode", mgr_scale=1.4, push_shape="step", torque_bias=0.02),
+               grid=dict(stribeck_scale=[0.0, 2.0]))
+    tasks = expand(parse_spec(raw), "v")
+    cfg = _identify_config(tasks[1].params, 1)
+    assert (cfg.plant, cfg.mgr_scale, cfg.push_shape, cfg.torque_bias, cfg.stribeck_scale) == ("ode", 1.4, "step",
+                                                                                              0.02, 2.0)
+    defaults = _identify_config({k: v[1] for k, v in PARAMETERS.items()}, 1)
+    from scenarios.identify import IdentifyConfig
+    assert defaults == IdentifyConfig(seed=1)  # the sweep's defaults are identify's
+    with pytest.raises(SpecError, match="push_shape"):
+        parse_spec(dict(seeds=[1], fixed=dict(push_shape="kick")))

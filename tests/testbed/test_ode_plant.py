@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from testbed.ode_plant import (OdeIdentification, OdePlant, OdeSensors, PushSchedule, SmoothFriction, rk4_step,
+from testbed.ode_plant import (OdeIdentification, OdePlant, OdeSensors, Push, PushSchedule, SmoothFriction, rk4_step,
                                scaled, simulate_identification)
 
 FRICTIONLESS = SmoothFriction(coulomb=0.0, load_dependence=0.0, stribeck_excess=0.0, viscous=0.0)
@@ -90,14 +90,14 @@ def test_friction_law_levels():
 
 
 def test_push_shapes():
-    sched = PushSchedule(((0.0, 1.0, 0.4, "smooth"), (2.0, 1.0, 0.4, "trapezoid"), (4.0, 1.0, 0.4, "ramp-release"),
-                          (6.0, 1.0, -0.4, "step")))
+    sched = PushSchedule((Push(0.0, 1.0, 0.4, "smooth"), Push(2.0, 1.0, 0.4, "trapezoid"),
+                          Push(4.0, 1.0, 0.4, "ramp-release"), Push(6.0, 1.0, -0.4, "step")))
     t = np.array([0.5, 2.1, 2.5, 4.5, 4.999, 5.001, 6.5, 7.01])
     assert sched.torque(t) == pytest.approx([0.4, 0.2, 0.4, 0.2, 0.3996, 0.0, -0.4, 0.0], abs=1e-9)
     rng = np.random.default_rng(0)
     s = PushSchedule.random(200.0, rng, duty=0.3, shapes=(("step", 1.0), ("smooth", 1.0)))
-    share = sum(e[1] for e in s.episodes) / 200.0
-    assert 0.2 < share < 0.4 and {e[3] for e in s.episodes} == {"step", "smooth"}
+    share = s.share_of(200.0)
+    assert 0.2 < share < 0.4 and {e.shape for e in s.episodes} == {"step", "smooth"}
     with pytest.raises(ValueError, match="push shapes"):
         PushSchedule.random(20.0, rng, shapes=(("kick", 1.0),))
 
