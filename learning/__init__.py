@@ -19,7 +19,7 @@ from importlib import import_module
 
 #: submodule -> the public names it provides here
 _EXPORTS = {
-    "baselines": ("ResidualThresholdBaseline", "SingleGPBaseline", "StudentTGPBaseline"),
+    "baselines": ("OracleBaseline", "ResidualThresholdBaseline", "SingleGPBaseline", "StudentTGPBaseline"),
     "roc": ("auc", "caught_at_kept", "roc_curve", "roc_on_grid"),
     "classify": ("ClassificationResult", "classify", "sem_hyperparameters", "ModeClassification", "classify_modes",
                  "mode_accuracy"),
@@ -51,7 +51,7 @@ __all__ = [
     "leave_window_out", "window_exclusions",
     "classify", "ClassificationResult", "sem_hyperparameters", "ModeClassification", "classify_modes",
     "mode_accuracy", "MODE_INDEX_FORMAT", "ModeModels", "load_mode_index", "save_mode_index",
-    "SingleGPBaseline", "ResidualThresholdBaseline", "StudentTGPBaseline",
+    "SingleGPBaseline", "ResidualThresholdBaseline", "StudentTGPBaseline", "OracleBaseline",
     "auc", "caught_at_kept", "roc_curve", "roc_on_grid",
     "confusion", "Confusion", "heldout_rmse",
 ]

@@ -17,6 +17,12 @@ residuals above ``multimodal.EXACT_MAX_SAMPLES`` come from the projected process
   Vehtari 2011, "Robust Gaussian process regression with a Student-t likelihood",
   JMLR 12, compare; Rasmussen and Williams 2006, sec. 9.3, for the model).
 
+* ``OracleBaseline``: the classifier told the true nominal set (issue 18), the ceiling
+  of the SEM's model class on the data: the nominal GP fitted on the truly unperturbed
+  samples, leave-window-out emissions, sigma_d by the full Gaussian likelihood of the
+  truly perturbed samples' residuals, and the exact posterior marginals P(perturbed)
+  of the sticky two-state chain by forward-backward (Rabiner 1989) instead of sampling.
+
 Every baseline has ``labels_`` (0/1) and ``score_`` (one real number per sample,
 larger = more likely perturbed) so that ROC curves can be drawn (learning/roc.py).
 """
@@ -30,9 +36,11 @@ from scipy.linalg import cho_factor, cho_solve
 
 from .gp import GaussianProcess
 from .kernels import se_ard
-from .multimodal import fit_on_subset, leave_window_out, robust_scale
+from .multimodal import STANDSTILL_SPEED, _fit_sigma_d, fit_on_subset, leave_window_out, robust_scale, standstill_mask
+from .sem import gauss_loglik
 
-__all__ = ["SingleGPBaseline", "ResidualThresholdBaseline", "StudentTGPBaseline"]
+__all__ = ["SingleGPBaseline", "ResidualThresholdBaseline", "StudentTGPBaseline", "OracleBaseline",
+           "sticky_marginals"]
 
 
 #: Above this many samples a baseline's GP hyperparameters are optimised on a seeded
@@ -192,3 +200,73 @@ def _posterior_diag(Kf: np.ndarray, y: np.ndarray, noise_var: np.ndarray) -> tup
     m = Kf @ cho_solve(c, y, check_finite=False)
     v = np.diag(Kf) - np.sum(Kf * cho_solve(c, Kf, check_finite=False), axis=0)
     return m, np.maximum(v, 0.0)
+
+
+def sticky_marginals(ll: np.ndarray, pi: float) -> np.ndarray:
+    """Posterior marginals p(w_t = k | tau) (n, K) of the sticky K-state chain (stay ``pi``,
+    p(w_0) = 1/K) under emissions ``ll`` (n, K) log p(tau_t | w_t = k): scaled forward-
+    backward (Rabiner 1989, eqs. 18-27)."""
+    ll = np.asarray(ll, dtype=float)
+    n, K = ll.shape
+    A = np.full((K, K), (1.0 - pi) / (K - 1)) + (pi - (1.0 - pi) / (K - 1)) * np.eye(K)
+    e = np.exp(ll - ll.max(axis=1, keepdims=True))
+    a, b = np.empty((n, K)), np.ones((n, K))
+    a[0] = e[0] / K
+    a[0] /= a[0].sum()
+    for t in range(1, n):
+        a[t] = e[t] * (a[t - 1] @ A)
+        a[t] /= a[t].sum()
+    for t in range(n - 2, -1, -1):
+        b[t] = A @ (e[t + 1] * b[t + 1])
+        b[t] /= b[t].sum()
+    g = a * b
+    return g / g.sum(axis=1, keepdims=True)
+
+
+class OracleBaseline:
+    """The SEM's model told the truth: ``fit(X, y, label)`` with the ground-truth labels
+    (0 unperturbed, 1 perturbed, -1 ambiguous).
+
+    The nominal GP is fitted on the label-0 samples (hyperparameters on at most
+    ``HYPER_MAX_SAMPLES``), every sample's residual and variance come from it without the
+    nominal samples within +-``window`` (``multimodal.leave_window_out``), sigma_d (N m)
+    maximises sum log N(r_t; 0, var_t + sigma_d^2) over the label-1 samples, and
+    ``membership_`` is the exact marginal P(perturbed) of the sticky chain with stay ``pi``
+    (``sticky_marginals``). ``score_`` = ``membership_``, ``labels_`` = membership > 1/2.
+    Samples below ``standstill_speed`` (rad/s) carry no label evidence and are not in the
+    GP, as in ``DisturbanceSEM`` (the same model class; None: every sample counts).
+    """
+
+    def __init__(self, *, window: int = 5, pi: float = 0.95, feature_names: Sequence[str] | None = None,
+                 gp_options: dict | None = None, standstill_speed: float | None = STANDSTILL_SPEED) -> None:
+        self.window, self.pi, self.standstill_speed = window, pi, standstill_speed
+        self.feature_names = feature_names
+        self.gp_options = gp_options
+
+    def fit(self, X, y, label) -> "OracleBaseline":
+        """Fit to time-ordered ``X`` (n, d), ``y`` = tau (n,) (N m) and the true ``label`` (n,). Returns self."""
+        label = np.asarray(label, dtype=float)
+        X, y = np.asarray(X, dtype=float), np.asarray(y, dtype=float)
+        if label.shape != y.shape or not np.any(label == 0) or not np.any(label == 1):
+            raise ValueError("the oracle needs the ground-truth label (n,) with unperturbed (0) and perturbed (1) "
+                             "samples; a dataset without 'label' has no oracle")
+        if not 0.5 < float(self.pi) < 1.0:
+            raise ValueError(f"pi must lie in (0.5, 1), got {self.pi!r}")
+        names = list(self.feature_names or ())
+        moving = standstill_mask(X[:, names.index("theta_dot") if "theta_dot" in names else 1], self.standstill_speed)
+        nominal = (label == 0) & moving
+        _, _, gp = _gp_on_all(X[nominal], y[nominal], self.gp_options, self.feature_names)
+        mu, var = leave_window_out(gp, X, nominal, int(self.window))
+        var = np.where(moving, var, np.inf)  # standstill: no say in the label, as in the SEM
+        r = np.where(moving, y - mu, 0.0)
+        pert = (label == 1) & moving
+        y_sd = max(float(np.std(y)), 1e-12)
+        sd = _fit_sigma_d(r[pert], var[pert], (1e-4 * y_sd, 10.0 * y_sd), y_sd)
+        ll = np.zeros((y.shape[0], 2))
+        ll[moving] = np.column_stack([gauss_loglik(r[moving], var[moving]),
+                                      gauss_loglik(r[moving], var[moving] + sd * sd)])
+        self.gp_, self.sigma_d_, self.residuals_ = gp, float(sd), r
+        self.membership_ = sticky_marginals(ll, float(self.pi))[:, 1]
+        self.score_ = self.membership_
+        self.labels_ = (self.membership_ > 0.5).astype(np.int8)
+        return self

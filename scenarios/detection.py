@@ -8,6 +8,8 @@ operating point:
 * ``sem``: the multimodal GP (DisturbanceSEM); score = P(perturbed), the posterior
   marginal from its chains; labels its own.
 * ``residual-threshold``, ``single-gp``, ``student-t``: learning/baselines.py.
+* ``oracle``: the SEM's model told the true nominal set (``OracleBaseline``; reads the
+  dataset's ground-truth ``label``): the ceiling every table shows beside the SEM.
 * ``momentum-analytic``, ``momentum-gp``: the generalized-momentum observer
   (controllers/momentum.py) on the measured 1 kHz signals; model = gravity with a
   10 % mass error and a 10 % inertia error, no friction (the data-sheet model of
@@ -25,14 +27,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from controllers import MomentumObserver
-from learning import (FEATURE_SETS, ResidualThresholdBaseline, SingleGPBaseline, StudentTGPBaseline, classify,
-                      make_features)
+from learning import (FEATURE_SETS, OracleBaseline, ResidualThresholdBaseline, SingleGPBaseline, StudentTGPBaseline,
+                      classify, make_features)
 
 from .classify import PI_20HZ, WINDOW_S
 
 __all__ = ["METHODS", "Detection", "detect", "SEM_OPTIONS"]
 
-METHODS = ("sem", "residual-threshold", "single-gp", "student-t", "momentum-analytic", "momentum-gp")
+METHODS = ("sem", "oracle", "residual-threshold", "single-gp", "student-t", "momentum-analytic", "momentum-gp")
 #: Task options passed on to DisturbanceSEM when present.
 SEM_OPTIONS = ("n_iter", "burn_in", "threshold_c", "sigma_n_floor", "hyper_max_iter", "standstill_speed",
                "disturbance", "mean", "label_threshold")
@@ -98,6 +100,9 @@ def detect(ident, method: str, options: dict) -> Detection:
     if method == "sem":
         res = _sem(ds, options)
         return Detection(np.asarray(res.membership, float), np.asarray(res.labels, np.int8))
+    if method == "oracle":
+        o = OracleBaseline(window=window, pi=_rate(ds, options)[1], feature_names=names).fit(X, ds.tau, ds.label)
+        return Detection(np.asarray(o.score_, float), np.asarray(o.labels_, np.int8))
     if method in ("residual-threshold", "single-gp", "student-t"):
         b = {"residual-threshold": lambda: ResidualThresholdBaseline(feature_names=names, window=window),
              "single-gp": lambda: SingleGPBaseline(feature_names=names),

@@ -76,3 +76,28 @@ def test_caught_at_kept_closed_forms():
     assert caught_at_kept(tied, label, 0.95) == pytest.approx(5 / 8)
     assert roc_on_grid(tied, label)[[0, -1]].tolist() == [0.0, 1.0]
     assert np.isnan(caught_at_kept(np.zeros(5), np.zeros(5)))
+
+
+def test_sticky_marginals_equal_the_enumeration(exact_marginals):
+    from learning.baselines import sticky_marginals
+
+    rng = np.random.default_rng(5)
+    for K in (2, 3):
+        ll = rng.normal(scale=2.0, size=(7, K))
+        assert sticky_marginals(ll, 0.8) == pytest.approx(exact_marginals(ll, 0.8)[0], abs=1e-12)
+
+
+def test_oracle_separates_what_the_model_class_allows(make_dataset):
+    """On a synthetic two-mode dataset the oracle (told the labels) catches the planted
+    pushes and keeps the rest; it needs labels with both classes."""
+    from learning import FEATURE_SETS, OracleBaseline, classify, confusion, make_features
+
+    ds = make_dataset(seed=3)
+    X = make_features(ds, "augmented")
+    o = OracleBaseline(feature_names=FEATURE_SETS["augmented"]).fit(X, ds.tau, ds.label)
+    c = confusion(o.labels_, ds.label)
+    assert c.unperturbed_kept_rate > 0.97 and c.perturbed_caught_rate > 0.9
+    assert auc(o.score_, ds.label) >= auc(classify(ds, "augmented").membership, ds.label) - 0.02
+    assert 0.02 < o.sigma_d_ < 1.0
+    with pytest.raises(ValueError, match="ground-truth label"):
+        OracleBaseline().fit(X, ds.tau, np.zeros(ds.n_samples))

@@ -26,6 +26,16 @@ def test_every_method_scores_every_sample(ident):
     # measured on this seed: sem 0.985, momentum-gp 0.998, momentum-analytic 0.910
     assert aucs["momentum-gp"] > aucs["momentum-analytic"] + 0.05
     assert aucs["sem"] > 0.95 and all(a > 0.6 for a in aucs.values())
+    assert aucs["oracle"] >= aucs["sem"] - 0.01  # the model class told the truth is the ceiling
+
+
+def test_oracle_on_the_ode_plant():
+    """The oracle works on the independent plant, and on it beats a residual threshold."""
+    ode = run_identify(IdentifyConfig(seed=501, plant="ode", push_amplitude=(0.06, 0.3), release_share=0.4,
+                                      torque_noise=0.012))
+    o, r = detect(ode, "oracle", {}), detect(ode, "residual-threshold", {})
+    label = ode.dataset.label
+    assert auc(o.score, label) > 0.9 and auc(o.score, label) >= auc(r.score, label)
 
 
 def test_same_task_same_score(ident):
