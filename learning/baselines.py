@@ -36,6 +36,7 @@ from scipy.linalg import cho_factor, cho_solve
 
 from .gp import GaussianProcess
 from .kernels import se_ard
+from .multimodal import HYPER_MAX_SAMPLES as SEM_HYPER_MAX_SAMPLES
 from .multimodal import STANDSTILL_SPEED, _fit_sigma_d, fit_on_subset, leave_window_out, robust_scale, standstill_mask
 from .sem import gauss_loglik
 
@@ -48,6 +49,8 @@ __all__ = ["SingleGPBaseline", "ResidualThresholdBaseline", "StudentTGPBaseline"
 #: final GP of ``DisturbanceSEM`` (``multimodal.FINAL_MAX_SAMPLES``,
 #: ``multimodal.fit_on_subset``); at or below it nothing changes.
 HYPER_MAX_SAMPLES = 400
+#: The SEM's default sigma_n floor (standardised; ``DisturbanceSEM.sigma_n_floor``), for the oracle.
+SIGMA_N_FLOOR = 0.02
 
 
 def _gp_on_all(X, y, gp_options, feature_names, max_samples: int = HYPER_MAX_SAMPLES):
@@ -234,12 +237,16 @@ class OracleBaseline:
     ``membership_`` is the exact marginal P(perturbed) of the sticky chain with stay ``pi``
     (``sticky_marginals``). ``score_`` = ``membership_``, ``labels_`` = membership > 1/2.
     Samples below ``standstill_speed`` (rad/s) carry no label evidence and are not in the
-    GP, as in ``DisturbanceSEM`` (the same model class; None: every sample counts).
+    GP, as in ``DisturbanceSEM`` (the same model class; None: every sample counts); the GP
+    is fitted as the SEM's chains fit theirs: hyperparameters on a seeded subset of at most
+    ``hyper_max_samples`` (``multimodal.HYPER_MAX_SAMPLES``), sigma_n >= 0.02 std(tau).
     """
 
     def __init__(self, *, window: int = 5, pi: float = 0.95, feature_names: Sequence[str] | None = None,
-                 gp_options: dict | None = None, standstill_speed: float | None = STANDSTILL_SPEED) -> None:
+                 gp_options: dict | None = None, standstill_speed: float | None = STANDSTILL_SPEED,
+                 hyper_max_samples: int = SEM_HYPER_MAX_SAMPLES) -> None:
         self.window, self.pi, self.standstill_speed = window, pi, standstill_speed
+        self.hyper_max_samples = hyper_max_samples
         self.feature_names = feature_names
         self.gp_options = gp_options
 
@@ -255,7 +262,9 @@ class OracleBaseline:
         names = list(self.feature_names or ())
         moving = standstill_mask(X[:, names.index("theta_dot") if "theta_dot" in names else 1], self.standstill_speed)
         nominal = (label == 0) & moving
-        _, _, gp = _gp_on_all(X[nominal], y[nominal], self.gp_options, self.feature_names)
+        opts = dict(self.gp_options or {})
+        opts.setdefault("sigma_n_bounds", (SIGMA_N_FLOOR, 10.0))
+        _, _, gp = _gp_on_all(X[nominal], y[nominal], opts, self.feature_names, int(self.hyper_max_samples))
         mu, var = leave_window_out(gp, X, nominal, int(self.window))
         var = np.where(moving, var, np.inf)  # standstill: no say in the label, as in the SEM
         r = np.where(moving, y - mu, 0.0)

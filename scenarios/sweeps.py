@@ -31,6 +31,7 @@ import numpy as np
 
 from .common import UsageError
 from .detection import METHODS
+from .families import FAMILIES, family_knobs
 
 __all__ = ["SpecError", "PARAMETERS", "SweepSpec", "load_spec", "parse_spec", "expand", "Task", "run_task",
            "code_version", "read_journal", "append_journal", "run_serial", "run_local", "run_ray",
@@ -121,6 +122,8 @@ PARAMETERS: dict[str, tuple[Callable, object, str]] = {
                          "rad/s below which a sample is standstill (no say in its label)"),
     # the plant family (issue 18; scenarios.identify.IdentifyConfig): factors on the plant's own values
     "plant": (_choice("rig", "ode"), "rig", "rig (MuJoCo) or ode (the independent ODE plant, testbed/ode_plant.py)"),
+    "family": (_choice("", *FAMILIES), "", "a plant family of scenarios/families.py ('' = none): its knobs and the "
+               "hard regime replace those of the task"),
     **{k: (_num(0.0, 20.0, lo_open=k not in _ZERO_OK), 1.0, f"factor on the plant's {m}") for k, m in (
         ("inertia_scale", "load inertia (plant ode)"), ("mgr_scale", "m g r (plant ode)"),
         ("coulomb_scale", "Coulomb base"), ("load_friction_scale", "friction growth with the gravity load"),
@@ -340,7 +343,7 @@ def expand(spec: SweepSpec, version: str | None = None) -> list[Task]:
 
 
 _SOURCES = ("testbed", "learning", "controllers", "models")
-_SCENARIO_SOURCES = ("identify.py", "ode_identify.py", "classify.py", "detection.py", "sweeps.py", "common.py")
+_SCENARIO_SOURCES = ("identify.py", "ode_identify.py", "families.py", "classify.py", "detection.py", "sweeps.py", "common.py")
 
 
 def code_version() -> str:
@@ -366,6 +369,10 @@ ROW_FIELDS = ("kept", "caught", "auc", "caught_at_95_kept", "unperturbed", "pert
 
 def _identify_config(params: dict, seed: int):
     from .identify import IdentifyConfig
+
+    if params.get("family"):
+        knobs = family_knobs(params["family"])
+        params = dict(params, **{("sample_rate" if k == "rate_hz" else k): v for k, v in knobs.items()})
     return IdentifyConfig(seed=seed, duration=params["duration"], passes=params["passes"],
                           model=Path(params["model"]) if params["model"] else None,
                           push_amplitude=tuple(params["push_amplitude"]), release_share=params["release_share"],
