@@ -33,6 +33,7 @@ class ClassificationResult:
     feature_set: str
     confusion: Confusion | None
     sem: DisturbanceSEM
+    selection: object = None  # learning.selection.Selection with select="auto", else None
 
 
 def sem_hyperparameters(sem: DisturbanceSEM) -> dict:
@@ -70,7 +71,13 @@ EXPLICIT_MEAN_OPTIONS = {"mean": "rigid-body", "label_threshold": LABEL_THRESHOL
 CLASSIFY_HYPER_MAX_SAMPLES = 400
 
 
-def classify(dataset: Dataset, feature_set: str = "nominal", seed: int = 0,
+#: ``classify(select=...)``: None (the options as given), "standstill" (the standstill rule
+#: chosen from the data) or "auto" (the standstill rule and the explicit mean), by the
+#: held-out predictive likelihood of ``learning.selection``.
+SELECT = (None, "standstill", "auto")
+
+
+def classify(dataset: Dataset, feature_set: str = "nominal", seed: int = 0, select: str | None = None,
              **config) -> ClassificationResult:
     """Separate perturbed samples of ``dataset`` with ``DisturbanceSEM``.
 
@@ -79,8 +86,12 @@ def classify(dataset: Dataset, feature_set: str = "nominal", seed: int = 0,
     the estimator's ``random_state``, the scikit-learn name every estimator
     constructor in ``learning`` uses); ``config`` goes to ``DisturbanceSEM``; with an
     explicit ``mean`` (e.g. ``**EXPLICIT_MEAN_OPTIONS``) ``hyper_max_samples`` defaults
-    to ``CLASSIFY_HYPER_MAX_SAMPLES``.
+    to ``CLASSIFY_HYPER_MAX_SAMPLES`` and ``label_threshold`` to ``LABEL_THRESHOLD``.
+    ``select`` (``SELECT``): fit every candidate of ``learning.selection`` and keep the one
+    the held-out predictive likelihood prefers (``selection`` of the result records it).
     """
+    if select not in SELECT:
+        raise ValueError(f"select must be one of {SELECT}, got {select!r}")
     if "random_state" in config:
         raise TypeError("classify takes seed=..., which it passes to DisturbanceSEM as "
                         "random_state; do not pass random_state too")
@@ -90,14 +101,29 @@ def classify(dataset: Dataset, feature_set: str = "nominal", seed: int = 0,
         raise ValueError(f"unknown feature_set {feature_set!r}; use one of {sorted(FEATURE_SETS)}")
     X = make_features(dataset, feature_set)
     config.setdefault("feature_names", FEATURE_SETS[feature_set])
-    if config.get("mean") is not None:
-        config.setdefault("hyper_max_samples", CLASSIFY_HYPER_MAX_SAMPLES)
-    sem = DisturbanceSEM(random_state=seed, **config).fit(X, dataset.tau)
+
+    def fit(options):
+        opts = dict(config, **options)
+        if opts.get("mean") is not None:
+            opts.setdefault("hyper_max_samples", CLASSIFY_HYPER_MAX_SAMPLES)
+            if select is not None:  # the explicit mean's threshold (chosen on the hard regime's tuning seeds)
+                opts.setdefault("label_threshold", LABEL_THRESHOLD)
+        return DisturbanceSEM(random_state=seed, **opts).fit(X, dataset.tau)
+    chosen = None
+    if select is None:
+        sem = fit({})
+    else:
+        from .selection import CANDIDATES, MEAN_CANDIDATES, select_fit
+        cands = CANDIDATES if select == "standstill" else MEAN_CANDIDATES
+        clash = sorted({k for c in cands for k in c} & set(config))
+        if clash:
+            raise ValueError(f"select={select!r} chooses {clash} itself; do not pass them too")
+        sem, chosen = select_fit(fit, dataset.theta_dot, float(config.get("pi", 0.95)), cands)
     conf = None if dataset.label is None else confusion(sem.labels_, dataset.label)
     return ClassificationResult(
         labels=sem.labels_, membership=sem.membership_, gp=sem.gp_,
         hyperparameters=sem_hyperparameters(sem), trace=sem.trace_,
-        feature_set=feature_set, confusion=conf, sem=sem,
+        feature_set=feature_set, confusion=conf, sem=sem, selection=chosen,
     )
 
 

@@ -661,6 +661,10 @@ class DisturbanceSEM:
         mu, var = leave_window_out(gp, X, nom, int(self.window), int(self.exact_max_samples))
         pert = (labels != 0) & moving
         sd = _fit_sigma_d((yd - mu)[pert], var[pert], sd_bounds, res.model.sigma_d)
+        r = yd - mu
+        self.emissions_ = np.zeros((X.shape[0], 2))  # eq. (22) with the final GP and sigma_d; 0 at standstill
+        self.emissions_[moving, 0] = gauss_loglik(r[moving], var[moving])
+        self.emissions_[moving, 1] = gauss_loglik(r[moving], var[moving] + sd * sd)
         if H is not None:  # gp_ predicts tau itself (its users know no explicit mean)
             gp = self._fit_gp(X[nom], y[nom], None, True, 200, rng,
                               max_samples=int(self.final_max_samples))

@@ -62,6 +62,7 @@ class ClassifyConfig:
     modes: int | str | None = None  # K payload modes, "auto", or None: the disturbance model only
     perturbed: bool = False  # with modes: a perturbed state beside them
     allow_large: bool = False
+    select: str | None = None  # learning.classify.SELECT: options chosen from the data (learning.selection)
 
     def __post_init__(self):
         check_seed(self.seed)
@@ -70,6 +71,8 @@ class ClassifyConfig:
         if self.modes is not None and self.modes != "auto" and not (
                 isinstance(self.modes, int) and 1 <= self.modes <= MAX_MODES):
             raise UsageError(f"--modes must be an integer in 1..{MAX_MODES} or 'auto', got {self.modes!r}")
+        if self.select not in (None, "standstill", "auto"):
+            raise UsageError(f"--select must be standstill or auto, got {self.select!r}")
         if self.perturbed and self.modes is None:
             raise UsageError("--perturbed adds a perturbed state to --modes; without --modes the classifier "
                              "separates perturbed samples anyway")
@@ -125,6 +128,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                         "run with payloads 0,0.3,0.6 kg comes first (docs/learning.md, K modes on the rig)")
     p.add_argument("--perturbed", action="store_true",
                    help="with --modes: a perturbed state beside the modes (and hand pushes in the identify run)")
+    p.add_argument("--select", choices=("standstill", "auto"), default=None,
+                   help="choose the SEM's options from the data by their held-out predictive likelihood "
+                        "(learning.selection; summary.json 'selection'): standstill, or auto (also the explicit mean)")
     add_allow_large_argument(p)
 
 
@@ -283,7 +289,8 @@ def run_classify(config: ClassifyConfig, progress: Progress | None = None) -> Cl
     fits, timing = {}, {}
     for fs in FEATURES:
         t0 = time.perf_counter()
-        fits[fs] = classify(ds, fs, seed=config.seed, window=rate["window_samples"], pi=rate["pi"])
+        fits[fs] = classify(ds, fs, seed=config.seed, window=rate["window_samples"], pi=rate["pi"],
+                            select=config.select)
         timing[fs] = time.perf_counter() - t0
         c = fits[fs].confusion
         if c is not None and progress is not None:
@@ -363,6 +370,9 @@ def present(result: ClassifyResult, out: Path, progress: Progress | None = None)
         ambiguous_samples_left_out=None if ds.label is None else int(np.sum(ds.label == -1)),
         confusion_by_features={fs: conf_dict(r.labels) for fs, r in result.fits.items()},
         hyperparameters=_hyperparameter_summary(head, cfg.features),
+        selection=head.selection.as_json() if head.selection is not None else dict(
+            chosen=dict(mean=head.sem.mean, standstill_speed=head.sem.standstill_speed,
+                        label_threshold=head.sem.label_threshold), criterion="none: the defaults (no --select)"),
         hyperparameters_by_features={fs: r.hyperparameters for fs, r in result.fits.items()},
         baselines={n: dict(confusion=conf_dict(b.labels_)) for n, b in result.baselines.items()},
         heldout_torque_rmse_Nm=result.heldout,
@@ -393,7 +403,8 @@ def _modes(text: str):
 def config_from_args(args: argparse.Namespace) -> ClassifyConfig:
     return ClassifyConfig(seed=args.seed, dataset=args.dataset, features=getattr(args, "features", "augmented"),
                           model=args.model, modes=getattr(args, "modes", None),
-                          perturbed=getattr(args, "perturbed", False), allow_large=getattr(args, "allow_large", False))
+                          perturbed=getattr(args, "perturbed", False), allow_large=getattr(args, "allow_large", False),
+                          select=getattr(args, "select", None))
 
 
 RUN = run_classify

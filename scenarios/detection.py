@@ -37,7 +37,7 @@ __all__ = ["METHODS", "Detection", "detect", "SEM_OPTIONS"]
 METHODS = ("sem", "oracle", "residual-threshold", "single-gp", "student-t", "momentum-analytic", "momentum-gp")
 #: Task options passed on to DisturbanceSEM when present.
 SEM_OPTIONS = ("n_iter", "burn_in", "threshold_c", "sigma_n_floor", "hyper_max_iter", "standstill_speed",
-               "disturbance", "mean", "label_threshold")
+               "disturbance", "mean", "label_threshold", "select")
 MASS_ERROR = 0.10
 #: Robust sigmas of the observers' automatic threshold.
 AUTO_C = 2.5

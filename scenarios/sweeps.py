@@ -118,6 +118,8 @@ PARAMETERS: dict[str, tuple[Callable, object, str]] = {
              "the SEM's nominal mean: none (zero-mean GP) or rigid-body (explicit basis, docs/sweeps.md)"),
     "label_threshold": (_num(0.0, 1.0, lo_open=True, hi_open=True), 0.5,
                         "P(perturbed) above which the SEM labels a sample perturbed"),
+    "select": (_choice("none", "standstill", "auto"), "none",
+               "the SEM's options chosen from the data (learning.selection): none, standstill, auto"),
     "standstill_speed": (_num(0.0, 10.0, lo_open=True), 0.017,
                          "rad/s below which a sample is standstill (no say in its label)"),
     # the plant family (issue 18; scenarios.identify.IdentifyConfig): factors on the plant's own values
@@ -387,8 +389,8 @@ def _options(params: dict) -> dict:
     if params["momentum_threshold"] > 0:
         opts["momentum_threshold"] = params["momentum_threshold"]
     # the SEM's defaults are left out, so that a spec without them runs DisturbanceSEM's own
-    for key in ("label_threshold", "standstill_speed", "mean"):
-        if params[key] != PARAMETERS[key][1]:
+    for key in ("label_threshold", "standstill_speed", "mean", "select"):
+        if params.get(key, PARAMETERS[key][1]) != PARAMETERS[key][1]:
             opts[key] = params[key]
     return opts
 
