@@ -1,6 +1,7 @@
 """The plant families and boxes of scenarios/families.py, and the example spec that runs them."""
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from scenarios.families import (EVALUATION_BOX, EVALUATION_FAMILIES, EVALUATION_SEEDS, FAMILIES, TUNING_BOX,
@@ -42,3 +43,25 @@ def test_the_example_spec_runs_the_evaluation_families_on_the_evaluation_seeds()
     t = next(t for t in tasks if t.params["family"] == "ode-heavy")
     cfg = _identify_config(t.params, t.seed)
     assert (cfg.plant, cfg.mgr_scale, cfg.push_amplitude, cfg.torque_noise) == ("ode", 1.4, (0.06, 0.3), 0.012)
+
+
+def test_classify_records_its_choice_in_the_summary(tmp_path):
+    """An ODE plant's dataset through sea run classify --select standstill: summary.json says
+    which standstill rule was kept and every candidate's criterion; without --select, the defaults."""
+    import json
+
+    from learning import save_dataset
+    from scenarios import classify
+    from scenarios.identify import run_identify
+
+    ds = run_identify(IdentifyConfig(seed=7, plant="ode", duration=12.0)).dataset
+    save_dataset(tmp_path / "ode.npz", ds)
+    result = classify.run_classify(classify.ClassifyConfig(dataset=tmp_path / "ode.npz", select="standstill"))
+    (tmp_path / "o").mkdir()
+    classify.present(result, tmp_path / "o")
+    sel = json.loads((tmp_path / "o" / "summary.json").read_text())["selection"]
+    vals = [c["heldout_loglik"] for c in sel["candidates"]]
+    assert sel["chosen"] == sel["candidates"][int(np.argmax(vals))]["options"] and "held-out" in sel["criterion"]
+    assert result.head.sem.standstill_speed == sel["chosen"]["standstill_speed"]
+    with pytest.raises(Exception, match="--select"):
+        classify.ClassifyConfig(select="sometimes")
