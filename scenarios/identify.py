@@ -446,6 +446,7 @@ def present(result: IdentifyResult, out: Path, progress: Progress | None = None)
     save_dataset(out / "dataset.npz", result.dataset)
     save_figure(_figure(traj, samples), out / "identification.png")
     record(out / "recording.rrd", traj, samples)
+    _ode = result.dataset.meta.get("ode_identification", {})  # the ODE plant's own protocol, if it ran
     coverage = dict(theta_min=float(traj.theta.min()), theta_max=float(traj.theta.max()),
                     time_moving_positive=float(np.mean(traj.theta_dot > 0.05)),
                     time_moving_negative=float(np.mean(traj.theta_dot < -0.05)))
@@ -457,7 +458,8 @@ def present(result: IdentifyResult, out: Path, progress: Progress | None = None)
                           amplitude_range_Nm=list(cfg.push_amplitude), duration_range_s=[0.3, 1.5]),
         coverage=coverage,
         payloads=_payload_summary(result),
-        parameters=dict(pd_kp=PD_KP, pd_kd=PD_KD, passes=cfg.passes, amplitude_rad=cfg.amplitude,
+        parameters=dict(pd_kp=_ode.get("pd_kp", PD_KP), pd_kd=_ode.get("pd_kd", PD_KD), passes=cfg.passes,
+                        amplitude_rad=_ode.get("amplitude", cfg.amplitude), plant=cfg.plant,
                         **result.plant, torque_loop=result.torque_loop),
         files=dict(dataset="dataset.npz", figure="identification.png", recording="recording.rrd"),
         versions=versions())
