@@ -167,30 +167,51 @@ class PhysicalModeEmissions:
 
 def _window_gains(X: np.ndarray, y: np.ndarray, span: int) -> np.ndarray:
     """Gravity gain (N m) of [1, sin theta, sgn theta_dot] over the window centred on
-    each sample; NaN where sin theta spans less than 0.5 there."""
-    n = len(y)
+    each sample; NaN where sin theta spans less than 0.5 there.  The windows [c - span/2,
+    c + span/2) clipped to the record are fitted all at once (``_huber_fits``): padded
+    to one length, the padding weighted zero."""
+    n, half = len(y), span // 2
     s, g = np.sin(X[:, 0]), np.sign(X[:, 1])
+    lo, hi = np.maximum(np.arange(n) - half, 0), np.minimum(np.arange(n) + half, n)
+    L = int(np.max(hi - lo)) if n else 0
+    idx = lo[:, None] + np.arange(L)[None, :]
+    inside = idx < hi[:, None]
+    idx = np.minimum(idx, n - 1)
+    sw = np.where(inside, s[idx], np.nan)
+    ok = (np.nanmax(sw, axis=1) - np.nanmin(sw, axis=1)) >= 0.5
     out = np.full(n, np.nan)
-    for c in range(n):
-        lo, hi = max(0, c - span // 2), min(n, c + span // 2)
-        if np.ptp(s[lo:hi]) < 0.5:
-            continue
-        out[c] = _huber_fit(np.column_stack([np.ones(hi - lo), s[lo:hi], g[lo:hi]]), y[lo:hi])[1]
+    if np.any(ok):
+        A = np.stack([np.ones_like(sw), s[idx], g[idx]], axis=2)[ok]
+        out[ok] = _huber_fits(A, y[idx][ok], inside[ok])[:, 1]
     return out
 
 
-def _huber_fit(A: np.ndarray, y: np.ndarray, c: float = 1.345, n_iter: int = 8) -> np.ndarray:
+def _huber_fits(A: np.ndarray, y: np.ndarray, inside: np.ndarray, c: float = 1.345,
+                n_iter: int = 8) -> np.ndarray:
+    """``_huber_fit`` of many windows at once: A (W, L, p), y and ``inside`` (W, L)
+    (False: padding, weight 0); the medians over the inside samples only."""
+    base = inside.astype(float)
+
+    def solve(w):
+        Aw = A * w[:, :, None]
+        G = np.einsum("wlp,wlq->wpq", Aw, A) + 1e-12 * np.eye(A.shape[2])
+        return np.linalg.solve(G, np.einsum("wlp,wl->wp", Aw, y)[:, :, None])[:, :, 0]
+
+    beta = solve(base)
+    for _ in range(n_iter):
+        r = y - np.einsum("wlp,wp->wl", A, beta)
+        rn = np.where(inside, r, np.nan)
+        dev = np.abs(rn - np.nanmedian(rn, axis=1, keepdims=True))
+        scale = np.maximum(1.4826 * np.nanmedian(dev, axis=1, keepdims=True), 1e-6)
+        beta = solve(base * np.minimum(1.0, c * scale / np.maximum(np.abs(r), 1e-12)))
+    return beta
+
+
+def _huber_fit(A: np.ndarray, y: np.ndarray) -> np.ndarray:
     """Huber M-estimate of y ~ A beta by iteratively reweighted least squares (Huber
     1964; c = 1.345 robust standard deviations, 95 % efficiency), so that a push in a
     window does not move its gravity gain."""
-    beta = np.linalg.lstsq(A, y, rcond=None)[0]
-    for _ in range(n_iter):
-        r = y - A @ beta
-        scale = max(1.4826 * float(np.median(np.abs(r - np.median(r)))), 1e-6)
-        w = np.minimum(1.0, c * scale / np.maximum(np.abs(r), 1e-12))
-        sw = np.sqrt(w)
-        beta = np.linalg.lstsq(A * sw[:, None], y * sw, rcond=None)[0]
-    return beta
+    return _huber_fits(A[None], y[None], np.ones((1, len(y)), bool))[0]
 
 
 def _windowed_start(X, y, K: int, span: int) -> np.ndarray:
