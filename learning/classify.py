@@ -115,7 +115,7 @@ class ModeClassification:
     and ``p_perturbed`` (n,) with ``perturbed_state``, else None; ``gps`` one
     GaussianProcess per mode, fitted on its unperturbed samples; ``gravity_gains``
     (K,) N m (the rigid-body start's m g r per mode); ``selection`` the records of
-    ``select_n_modes`` for ``--modes auto`` (else None); ``accuracy`` against the
+    ``select_modes`` for ``--modes auto`` (else None); ``accuracy`` against the
     dataset's ``mode`` after the best permutation and ``confusion`` (K x K, rows the
     true mode) when the dataset has one.
     """
@@ -133,6 +133,7 @@ class ModeClassification:
     accuracy: float | None
     permutation: tuple | None
     confusion: np.ndarray | None
+    choices: dict | None = None  # how K and the perturbed state were chosen (classify_modes)
 
 
 def mode_accuracy(labels: np.ndarray, truth: np.ndarray, K: int) -> tuple[float, tuple, np.ndarray]:
@@ -156,53 +157,77 @@ def mode_accuracy(labels: np.ndarray, truth: np.ndarray, K: int) -> tuple[float,
     return acc, tuple(int(p) for p in perm[:K]), mapped
 
 
-def classify_modes(dataset: Dataset, n_modes: int | str = 3, *, perturbed: bool = False,
+def classify_modes(dataset: Dataset, n_modes: int | str = 3, *, perturbed: bool | str = False,
                    feature_set: str = "augmented", seed: int = 0, pi: float | None = None,
-                   fit_gps: bool = True) -> ModeClassification:
-    """Find ``n_modes`` payload modes (or ``"auto"``: ``select_n_modes`` over 1-4) in a
-    time-ordered dataset, with a perturbed state when ``perturbed``, and fit one GP per
-    mode on its samples (the M-step of paper Sec. IV-C, eq. (19), on the final labels).
+                   fit_gps: bool = True, blas_threads: int | None = 1) -> ModeClassification:
+    """Find ``n_modes`` payload modes (or ``"auto"``: ``mode_selection.select_modes``
+    over 1-4, among the very fits ``n_modes=K`` makes) in a time-ordered dataset, with a
+    perturbed state when ``perturbed`` (``"auto"``: when ``perturbed_evidence`` on the
+    nominal fit calls for it), and fit one GP per mode on its samples (the M-step of
+    paper Sec. IV-C, eq. (19), on the final labels).
 
     Labels come from the sticky switching regression on the rigid-body basis
     (``learning.physical_modes``) run by the SEM engine; ``pi`` defaults to
     ``MODE_PI_20HZ`` at the dataset's rate.  ``fit_gps=False`` leaves ``gps`` empty
-    (evaluations of the labels only).
+    (evaluations of the labels only).  ``choices`` records both decisions.
     """
-    from .physical_modes import physical_mode_labels, select_n_modes
+    from .sem import blas_limit
 
+    if perturbed not in (True, False, "auto"):
+        raise ValueError(f"perturbed must be True, False or 'auto', got {perturbed!r}")
     X = make_features(dataset, feature_set)
     y = dataset.tau
     h = float(np.median(np.diff(dataset.t)))
     pi = float(MODE_PI_20HZ ** (20.0 * h)) if pi is None else float(pi)
-    selection = None
-    if n_modes == "auto":
-        n_modes, selection = select_n_modes(X, y, pi=pi, seed=seed)
-    K = int(n_modes)
-    if K == 1:
-        labels, membership = np.zeros(len(y), dtype=np.int64), np.ones((len(y), 1))
+    with blas_limit(blas_threads):
+        fit, choices = _mode_fit(X, y, n_modes, perturbed, pi, seed)
+        K = fit.n_modes
+        labels, membership = fit.modes, fit.membership
+        gains = tuple(fit.gravity_gains)
+        coefs = tuple(tuple(float(c) for c in row) for row in fit.model.coef_) if K > 1 else ()
         pert = ppert = None
-        gains, coefs = (), ()
-    else:
-        labels, membership, model = physical_mode_labels(X, y, K, pi=pi, rng=np.random.default_rng([seed, K]),
-                                                         perturbed=perturbed)
-        gains = tuple(float(g) for g in model.coef_[:, 1])
-        coefs = tuple(tuple(float(c) for c in row) for row in model.coef_)
-        pert = ppert = None
-        if perturbed:  # product states s = p K + k: P(perturbed) and P(mode) are its marginals
+        if fit.perturbed:  # product states s = p K + k: P(perturbed) and P(mode) are its marginals
             ppert = membership[:, K:].sum(axis=1)
             membership = membership[:, :K] + membership[:, K:]
             pert = (ppert > 0.5).astype(np.int8)
-            labels = np.argmax(membership, axis=1)
-    nominal = (pert == 0) if pert is not None else np.ones(len(y), bool)
-    gps = _mode_gps(X, y, labels, coefs, nominal, feature_set, K) if fit_gps else ()
+        nominal = (pert == 0) if pert is not None else np.ones(len(y), bool)
+        gps = _mode_gps(X, y, labels, coefs, nominal, feature_set, K, seed) if fit_gps else ()
     acc = perm = conf = None
     if dataset.mode is not None:
         acc, perm, conf = mode_accuracy(labels, dataset.mode, K)
     for a in (labels, membership, pert, ppert, conf):
         if a is not None:
             a.setflags(write=False)
-    return ModeClassification(K, labels, membership, pert, ppert, gps, gains, coefs, feature_set, selection, acc,
-                              perm, conf)
+    return ModeClassification(K, labels, membership, pert, ppert, gps, gains, coefs, feature_set,
+                              choices.get("n_modes", {}).get("candidates"), acc, perm, conf, choices)
+
+
+def _mode_fit(X, y, n_modes, perturbed, pi: float, seed: int):
+    """(ModeFit, choices) for ``classify_modes``: the perturbed state decided first
+    (given, or ``perturbed_evidence`` on the nominal fit: of ``n_modes``, or the one
+    ``select_modes`` picks), then K (given, or ``select_modes``)."""
+    from .mode_selection import PERTURBED_RULE, SELECTION_RULE, fit_modes, perturbed_evidence, select_modes
+
+    def fit(with_pert):
+        if n_modes == "auto":
+            return select_modes(X, y, perturbed=with_pert, pi=pi, seed=seed)
+        return fit_modes(X, y, int(n_modes), perturbed=with_pert, pi=pi, seed=seed), None
+
+    choices = {}
+    if perturbed == "auto":
+        nominal, records = fit(False)
+        evidence = perturbed_evidence(X, y, nominal, pi=pi)
+        choices["perturbed"] = dict(chosen_by="evidence", **evidence)
+        if evidence["added"]:
+            chosen, records = fit(True)
+        else:
+            chosen = nominal
+    else:
+        chosen, records = fit(bool(perturbed))
+        choices["perturbed"] = dict(chosen_by="given", added=bool(perturbed), rule=PERTURBED_RULE)
+    choices["n_modes"] = (dict(chosen_by="auto", rule=SELECTION_RULE, candidates=records) if records is not None
+                          else dict(chosen_by="given", bic=chosen.bic, log_likelihood=chosen.log_likelihood))
+    return chosen, choices
 
 
 def _transported(X, y, labels, coefs, k: int) -> np.ndarray:
@@ -221,27 +246,39 @@ def _transported(X, y, labels, coefs, k: int) -> np.ndarray:
 #: hyperparameters: the transported data differ between modes only by the rigid-body
 #: difference (bench_kmodes, K = 3 at n = 1000: 10.6 s with three full fits, 7.1 s so).
 WARM_MAX_ITER = 15
+#: Samples a mode GP's hyperparameters are optimised on at most (a seeded random
+#: subset, ``multimodal.fit_on_subset``, as the SEM's final GP); the GP then conditions
+#: on all its samples (bench_kmodes, K = 3 with pushes at n = 1000: 9.3 s -> see docs).
+MODE_HYPER_MAX_SAMPLES = 400
 
 
-def _mode_gps(X, y, labels, coefs, nominal, feature_set, K) -> tuple:
+def _mode_gps(X, y, labels, coefs, nominal, feature_set, K, seed: int = 0) -> tuple:
     """One GP per mode: on the samples transported into it (with rigid-body
     coefficients), else on its own samples; modes after the first start from the
     first's hyperparameters."""
     gps, start = [], None
+    rng = np.random.default_rng([seed, K, 1])
     for k in range(K):
         target = _transported(X, y, labels, coefs, k) if coefs else y
         mask = nominal if coefs else (labels == k) & nominal
-        gps.append(_mode_gp(X, target, mask, feature_set, start))
+        gps.append(_mode_gp(X, target, mask, feature_set, start, rng))
         start = gps[0].hyperparameters_
     return tuple(gps)
 
 
-def _mode_gp(X, y, mask, feature_set, start=None) -> GaussianProcess:
+def _mode_gp(X, y, mask, feature_set, start=None, rng=None) -> GaussianProcess:
     """One mode's GP on its samples (at least 10; else on all samples), from ``start``
-    (Hyperparameters, warm: ``WARM_MAX_ITER`` iterations) or the defaults."""
+    (Hyperparameters, warm: ``WARM_MAX_ITER`` iterations) or the defaults, optimised on
+    at most ``MODE_HYPER_MAX_SAMPLES`` of them."""
+    from .multimodal import fit_on_subset
+
     if np.count_nonzero(mask) < 10:
         mask = np.ones(len(y), bool)
-    opts = dict(feature_names=FEATURE_SETS[feature_set])
-    if start is not None:
-        opts.update(start.as_kwargs(), max_iter=WARM_MAX_ITER)
-    return GaussianProcess(**opts).fit(X[mask], y[mask])
+
+    def make(hp, optimise):
+        opts = dict(feature_names=FEATURE_SETS[feature_set])
+        if hp is not None:
+            opts.update(hp.as_kwargs(), max_iter=WARM_MAX_ITER)
+        return GaussianProcess(**opts, optimizer="L-BFGS-B" if optimise else None)
+    return fit_on_subset(make, X[mask], y[mask], start, True, MODE_HYPER_MAX_SAMPLES,
+                         rng if rng is not None else np.random.default_rng(0))

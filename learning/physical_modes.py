@@ -43,11 +43,9 @@ from controllers.rigid_body import rigid_body_basis
 
 from . import sem
 
-__all__ = ["PhysicalModeEmissions", "physical_basis", "physical_mode_labels", "mode_selection_score",
-           "standstill_weight", "select_n_modes", "SIGMA_D_FLOOR", "V_SMOOTH", "STANDSTILL_VARIANCE",
-           "MIN_GAIN_GAP", "MIN_MODE_SHARE", "MIN_DWELL_SAMPLES", "long_run_share", "AR_COEF", "AR_STEP_SD",
-           "DISTURBANCES", "MASKED_SPANS", "MASKED_ROUNDS",
-           "AR_STEP_WEIGHTS"]
+__all__ = ["PhysicalModeEmissions", "physical_basis", "physical_mode_labels",
+           "standstill_weight", "SIGMA_D_FLOOR", "V_SMOOTH", "STANDSTILL_VARIANCE", "AR_COEF", "AR_STEP_SD",
+           "DISTURBANCES", "MASKED_SPANS", "MASKED_ROUNDS", "AR_STEP_WEIGHTS", "SCREEN_ITER", "SCREEN_KEEP"]
 
 #: N m: the least extra standard deviation of the perturbed state.
 SIGMA_D_FLOOR = 0.05
@@ -64,6 +62,10 @@ AR_STEP_SD = (0.03, 0.3)
 AR_STEP_WEIGHTS = (0.7, 0.3)
 #: Perturbed emissions: "ar1" (time-correlated, the default) or "white" (extra noise sigma_d).
 DISTURBANCES = ("ar1", "white")
+#: The AR(1) perturbed emission's residual: "label", the residual under each sample's
+#: current mode (one filter pass per SEM iteration), or "mixture", the mean of the K
+#: filters on every mode's residual (K passes).
+SHARED_RESIDUAL = "label"
 #: samples: window spans of the second round's starts (gains on the samples the first
 #: round left unperturbed; on seeds 200, 201, 203, 205 and 210 the windowed starts on all
 #: samples were 44-76 % right with pushes on, 52-90 % with the true pushes left out).
@@ -104,9 +106,12 @@ class PhysicalModeEmissions:
 
     def __init__(self, X, y, K: int, *, perturbed: bool = False, sigma_d: float = 0.2,
                  noise_floor: float | None = None, disturbance: str = "ar1",
-                 pi_perturbed: float = 0.95) -> None:
+                 pi_perturbed: float = 0.95, shared: str | None = None) -> None:
         if disturbance not in DISTURBANCES:
             raise ValueError(f"disturbance must be one of {DISTURBANCES}, got {disturbance!r}")
+        self.shared = SHARED_RESIDUAL if shared is None else shared
+        if self.shared not in ("label", "mixture"):
+            raise ValueError(f"shared must be 'label' or 'mixture', got {shared!r}")
         self.disturbance, self.pi_perturbed = disturbance, float(pi_perturbed)
         X = np.asarray(X, float)
         self.Phi, self.y, self.K = physical_basis(X), np.asarray(y, float), int(K)
@@ -147,15 +152,21 @@ class PhysicalModeEmissions:
             self.sigma_d = max(math.sqrt(max(float(np.mean(r2 - var[pert, 0])), 0.0)), SIGMA_D_FLOOR)
         if self.disturbance == "white":
             return np.column_stack([ll, sem.gauss_loglik(R, var + self.sigma_d ** 2)])
-        return np.column_stack([ll, self._ar_loglik(R, var[:, 0])])
+        return np.column_stack([ll, self._ar_loglik(R, var[:, 0], labels % self.K)])
 
-    def _ar_loglik(self, R: np.ndarray, var: np.ndarray) -> np.ndarray:
-        """(n, K): log (1/K) sum_j p_AR(r_jt | past) for every mode (module doc)."""
-        P = np.column_stack([sem.ar_disturbance_loglik(R[:, j], var, self.sigma_d ** 2, AR_COEF,
-                                                       np.square(AR_STEP_SD), self.pi_perturbed, AR_STEP_WEIGHTS)
-                             for j in range(self.K)])
-        top = P.max(axis=1, keepdims=True)
-        shared = top[:, 0] + np.log(np.mean(np.exp(P - top), axis=1))
+    def _ar_loglik(self, R: np.ndarray, var: np.ndarray, modes: np.ndarray) -> np.ndarray:
+        """(n, K): the perturbed emission of every mode (module doc): of the residual
+        under each sample's current mode (``shared="label"``) or log (1/K) sum_j
+        p_AR(r_jt | past) (``"mixture"``)."""
+        def ar(r):
+            return sem.ar_disturbance_loglik(r, var, self.sigma_d ** 2, AR_COEF, np.square(AR_STEP_SD),
+                                             self.pi_perturbed, AR_STEP_WEIGHTS)
+        if self.shared == "label":
+            shared = ar(R[np.arange(len(modes)), modes])
+        else:
+            P = np.column_stack([ar(R[:, j]) for j in range(self.K)])
+            top = P.max(axis=1, keepdims=True)
+            shared = top[:, 0] + np.log(np.mean(np.exp(P - top), axis=1))
         return np.repeat(shared[:, None], self.K, axis=1)
 
     def accept(self, labels) -> bool:
@@ -168,42 +179,37 @@ class PhysicalModeEmissions:
 def _window_gains(X: np.ndarray, y: np.ndarray, span: int) -> np.ndarray:
     """Gravity gain (N m) of [1, sin theta, sgn theta_dot] over the window centred on
     each sample; NaN where sin theta spans less than 0.5 there.  The windows [c - span/2,
-    c + span/2) clipped to the record are fitted all at once (``_huber_fits``): padded
-    to one length, the padding weighted zero."""
+    c + span/2) clipped to the record are fitted all at once per length
+    (``_huber_fits``; one length inside the record, one per clipped length at its ends)."""
     n, half = len(y), span // 2
     s, g = np.sin(X[:, 0]), np.sign(X[:, 1])
     lo, hi = np.maximum(np.arange(n) - half, 0), np.minimum(np.arange(n) + half, n)
-    L = int(np.max(hi - lo)) if n else 0
-    idx = lo[:, None] + np.arange(L)[None, :]
-    inside = idx < hi[:, None]
-    idx = np.minimum(idx, n - 1)
-    sw = np.where(inside, s[idx], np.nan)
-    ok = (np.nanmax(sw, axis=1) - np.nanmin(sw, axis=1)) >= 0.5
     out = np.full(n, np.nan)
-    if np.any(ok):
-        A = np.stack([np.ones_like(sw), s[idx], g[idx]], axis=2)[ok]
-        out[ok] = _huber_fits(A, y[idx][ok], inside[ok])[:, 1]
+    for L in np.unique(hi - lo):
+        c = np.flatnonzero(hi - lo == L)
+        idx = lo[c, None] + np.arange(L)[None, :]
+        sw = s[idx]
+        c, idx = c[np.ptp(sw, axis=1) >= 0.5], idx[np.ptp(sw, axis=1) >= 0.5]
+        if len(c):
+            A = np.stack([np.ones(idx.shape), s[idx], g[idx]], axis=2)
+            out[c] = _huber_fits(A, y[idx])[:, 1]
     return out
 
 
-def _huber_fits(A: np.ndarray, y: np.ndarray, inside: np.ndarray, c: float = 1.345,
-                n_iter: int = 8) -> np.ndarray:
-    """``_huber_fit`` of many windows at once: A (W, L, p), y and ``inside`` (W, L)
-    (False: padding, weight 0); the medians over the inside samples only."""
-    base = inside.astype(float)
-
+def _huber_fits(A: np.ndarray, y: np.ndarray, c: float = 1.345, n_iter: int = 8) -> np.ndarray:
+    """``_huber_fit`` of many windows of one length at once: A (W, L, p), y (W, L);
+    returns beta (W, p) (normal equations per window, batched)."""
     def solve(w):
         Aw = A * w[:, :, None]
         G = np.einsum("wlp,wlq->wpq", Aw, A) + 1e-12 * np.eye(A.shape[2])
         return np.linalg.solve(G, np.einsum("wlp,wl->wp", Aw, y)[:, :, None])[:, :, 0]
 
-    beta = solve(base)
+    beta = solve(np.ones(y.shape))
     for _ in range(n_iter):
         r = y - np.einsum("wlp,wp->wl", A, beta)
-        rn = np.where(inside, r, np.nan)
-        dev = np.abs(rn - np.nanmedian(rn, axis=1, keepdims=True))
-        scale = np.maximum(1.4826 * np.nanmedian(dev, axis=1, keepdims=True), 1e-6)
-        beta = solve(base * np.minimum(1.0, c * scale / np.maximum(np.abs(r), 1e-12)))
+        dev = np.abs(r - np.median(r, axis=1, keepdims=True))
+        scale = np.maximum(1.4826 * np.median(dev, axis=1, keepdims=True), 1e-6)
+        beta = solve(np.minimum(1.0, c * scale / np.maximum(np.abs(r), 1e-12)))
     return beta
 
 
@@ -211,7 +217,7 @@ def _huber_fit(A: np.ndarray, y: np.ndarray) -> np.ndarray:
     """Huber M-estimate of y ~ A beta by iteratively reweighted least squares (Huber
     1964; c = 1.345 robust standard deviations, 95 % efficiency), so that a push in a
     window does not move its gravity gain."""
-    return _huber_fits(A[None], y[None], np.ones((1, len(y)), bool))[0]
+    return _huber_fits(A[None], y[None])[0]
 
 
 def _windowed_start(X, y, K: int, span: int) -> np.ndarray:
@@ -264,6 +270,11 @@ def physical_mode_labels(X, y, K: int, *, pi: float, rng: np.random.Generator, p
     from .multimodal import _random_segments
 
     X, y = np.asarray(X, float), np.asarray(y, float)
+    if K == 1 and not perturbed:  # one regression: nothing to sample
+        model = PhysicalModeEmissions(X, y, 1)
+        model.fit(np.zeros(len(y), dtype=np.int64), 0, rng)
+        return np.zeros(len(y), dtype=np.int64), np.ones((len(y), 1)), model
+    n_restarts = n_restarts if K > 1 else 0  # one mode: the random segments are all one start
     seg = max(span // 8, 1)
     # windowed starts at half, once and twice the span: which window separates best
     # depends on how the changes fall in the sweeps (seed 404: 61 % at 40, 87 % at 80)
@@ -272,7 +283,7 @@ def physical_mode_labels(X, y, K: int, *, pi: float, rng: np.random.Generator, p
     starts += [_random_segments(len(y), K, seg, rng) for _ in range(int(n_restarts))]
     if perturbed:
         starts = [_perturbed_start(X, y, K, s) for s in starts]
-        prior = sem.product_transition(pi, K, pi_perturbed, 2)
+        prior = sem.product_transition(pi, K, pi_perturbed, 2) if K > 1 else float(pi_perturbed)
     else:
         prior = pi
     named = [("physical" if i < len(spans) else "restart", s) for i, s in enumerate(starts)]
@@ -282,12 +293,34 @@ def physical_mode_labels(X, y, K: int, *, pi: float, rng: np.random.Generator, p
                                      pi_perturbed=pi_perturbed)
 
     settings = dict(n_iter=n_iter, burn_in=burn_in, pi=prior, rng=rng)
-    results = sem.run_chains(named, make, **settings)
+    results = _screened_chains(named, make, **settings)
     for _ in range(int(masked_rounds) if perturbed and masked_spans else 0):
         pushed = results[sem.best_chain(results)].membership[:, K:].sum(axis=1) > 0.5
-        results += sem.run_chains(_masked_starts(X, y, K, pushed, masked_spans, pi=pi, rng=rng), make,
-                                  **settings)
+        results += _screened_chains(_masked_starts(X, y, K, pushed, masked_spans, pi=pi, rng=rng), make,
+                                    **settings)
     return _ordered(results[sem.best_chain(results)], K, perturbed, n_iter, rng)
+
+
+#: iterations every start runs before only the ``SCREEN_KEEP`` best (by their objective
+#: over the last two) run on to ``n_iter``: most starts fall into the same or a worse
+#: partition within a few iterations (bench_kmodes: 2.2x fewer fits with pushes).
+SCREEN_ITER = 6
+#: chains of a round that run on after the screening iterations.
+SCREEN_KEEP = 2
+
+
+def _screened_chains(named, make, *, n_iter: int, burn_in: int, pi, rng) -> list:
+    """``sem.run_chains`` of ``named`` for ``SCREEN_ITER`` iterations, then the
+    ``SCREEN_KEEP`` best continued from their last labels (a new model each, refitted on
+    them) for the remaining ``n_iter - SCREEN_ITER``: the same number of iterations and
+    post-burn-in draws for the chains that can win."""
+    screen = min(SCREEN_ITER, int(burn_in))
+    if screen < 2:
+        return sem.run_chains(named, make, n_iter=n_iter, burn_in=burn_in, pi=pi, rng=rng)
+    short = sem.run_chains(named, make, n_iter=screen, burn_in=screen - 2, pi=pi, rng=rng)
+    best = np.argsort([-r.objective for r in short], kind="stable")[:SCREEN_KEEP]
+    return [sem.run_chain(make(short[i].chain), short[i].labels, chain=short[i].chain, init=short[i].init,
+                          n_iter=n_iter - screen, burn_in=burn_in - screen, pi=pi, rng=rng) for i in best]
 
 
 def _masked_starts(X, y, K: int, pushed: np.ndarray, spans, *, pi: float, rng: np.random.Generator) -> list:
@@ -315,74 +348,3 @@ def _ordered(res, K: int, perturbed: bool, n_iter: int, rng):
     model.coef_ = model.coef_[order[:K]]
     membership = res.membership[:, order]
     return np.argmax(membership, axis=1), membership, model
-
-
-def mode_selection_score(X, y, K: int, *, pi: float, rng: np.random.Generator,
-                         labels: np.ndarray | None = None) -> dict:
-    """BIC of K modes (Schwarz 1978): -2 log p(tau | Theta_hat) + p log n, with the
-    marginal likelihood over all label sequences from the forward pass of the fitted
-    emissions (``sem.ffbs_k_state``; K = 1: the plain Gaussian likelihood) and p = 6 K
-    coefficients + 1 variance + (K > 1) 1 stay probability.  Lower is better."""
-    X, y = np.asarray(X, float), np.asarray(y, float)
-    n = len(y)
-    if K == 1:
-        model = PhysicalModeEmissions(X, y, 1)
-        ll = model.fit(np.zeros(n, dtype=np.int64), 0, rng)[:, 0]
-        log_lik = float(np.sum(ll))
-    else:
-        if labels is None:
-            labels = physical_mode_labels(X, y, K, pi=pi, rng=rng)[0]
-        model = PhysicalModeEmissions(X, y, K)
-        ll = model.fit(labels, 0, rng)
-        log_lik = float(sem.ffbs_k_state(ll, pi, rng, return_logZ=True)[1])
-    p = 6 * K + 1 + (1 if K > 1 else 0)
-    return dict(n_modes=K, log_likelihood=log_lik, parameters=p, bic=-2.0 * log_lik + p * math.log(n))
-
-
-#: N m: two modes whose gravity gains (m g r) differ by less are one payload (100 g at 0.10 m).
-MIN_GAIN_GAP = 0.10
-#: the least share of samples a mode must hold to count as a mode.
-MIN_MODE_SHARE = 0.05
-#: samples (2 s at 20 Hz): a payload stays on at least this long; a mode that holds most
-#: of its samples in shorter runs splits one payload by the phase of the motion.
-MIN_DWELL_SAMPLES = 40
-
-
-def long_run_share(labels: np.ndarray, K: int, min_run: int = MIN_DWELL_SAMPLES) -> list[float]:
-    """Per mode, the share of its samples in runs of at least ``min_run`` samples."""
-    labels = np.asarray(labels)
-    edges = np.concatenate([[0], np.flatnonzero(np.diff(labels)) + 1, [len(labels)]])
-    long_, total = np.zeros(K), np.zeros(K)
-    for a, b in zip(edges[:-1], edges[1:]):
-        k = int(labels[a])
-        total[k] += b - a
-        if b - a >= min_run:
-            long_[k] += b - a
-    return (long_ / np.maximum(total, 1)).tolist()
-
-
-def select_n_modes(X, y, candidates=(1, 2, 3, 4), *, pi: float, seed: int = 0) -> tuple[int, list[dict]]:
-    """The number of payload modes: the largest K in ``candidates`` whose fitted modes
-    are distinct payloads: gravity gains at least ``MIN_GAIN_GAP`` apart, each mode at
-    least ``MIN_MODE_SHARE`` of the samples and at least half of them in runs of
-    ``MIN_DWELL_SAMPLES`` (1 when none is).  Measured on rig data,
-    BIC keeps adding modes that split one payload by motion phase (the basis is not
-    exact at reversals), so BIC is reported, not used.  Returns (K, one record per
-    candidate: n_modes, gravity_gains_Nm, shares, bic, distinct)."""
-    records = []
-    for K in candidates:
-        rng = np.random.default_rng([seed, K])
-        if K == 1:
-            gains, shares, labels = [], [1.0], None
-        else:
-            labels, _, model = physical_mode_labels(X, y, K, pi=pi, rng=rng)
-            gains = sorted(float(g) for g in model.coef_[:, 1])
-            shares = (np.bincount(labels, minlength=K) / len(labels)).tolist()
-        runs = long_run_share(labels, K) if labels is not None else [1.0]
-        score = mode_selection_score(X, y, K, pi=pi, rng=rng, labels=labels)
-        distinct = K == 1 or (min(np.diff(gains)) >= MIN_GAIN_GAP and min(shares) >= MIN_MODE_SHARE
-                              and min(runs) >= 0.5)
-        records.append(dict(n_modes=K, gravity_gains_Nm=gains, shares=shares, long_run_shares=runs,
-                            bic=score["bic"], distinct=bool(distinct)))
-    chosen = max((r["n_modes"] for r in records if r["distinct"]), default=1)
-    return chosen, records

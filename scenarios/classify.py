@@ -124,7 +124,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="learn K payload modes (1-8), or 'auto' to choose K in 1-4; without --dataset an identify "
                         "run with payloads 0,0.3,0.6 kg comes first (docs/learning.md, K modes on the rig)")
     p.add_argument("--perturbed", action="store_true",
-                   help="with --modes: a perturbed state beside the modes (and hand pushes in the identify run)")
+                   help="with --modes: a perturbed state beside the modes (and hand pushes in the identify run); "
+                        "without it the state is added when the data's evidence calls for it")
     add_allow_large_argument(p)
 
 

@@ -3,7 +3,8 @@
 Run: the dataset (``--dataset``, or an identify run with payloads 0, 0.3, 0.6 kg
 first, hand pushes on with ``--perturbed``) -> ``learning.classify_modes`` (the
 sticky switching regression on the rigid-body basis for the labels, one GP per mode
-on its samples).  Present: one model file per mode plus ``modes.json`` (the index of
+on its samples; a perturbed state with ``--perturbed``, else when the data's evidence
+calls for one, said in one line either way).  Present: one model file per mode plus ``modes.json`` (the index of
 ``learning.mode_index``), ``labels.npz``, Fig. 5 with the mode labels, the
 recording (``/mode/...``) and ``summary.json`` ``modes``.  docs/learning.md, "K
 modes on the rig", has the measurements.
@@ -15,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["DEFAULT_PAYLOADS", "run_modes", "present_modes", "write_labels"]
+__all__ = ["DEFAULT_PAYLOADS", "run_modes", "present_modes", "write_labels", "perturbed_line"]
 
 #: kg: the payload modes of the identify run made when no --dataset is given.
 DEFAULT_PAYLOADS = (0.0, 0.3, 0.6)
@@ -43,13 +44,27 @@ def run_modes(config, progress=None):
 
     rate = sampling(ds)
     t0 = time.perf_counter()
-    modes = classify_modes(ds, config.modes, perturbed=config.perturbed, feature_set=config.features,
-                           seed=config.seed)
+    # without --perturbed the perturbed state is the evidence's call (learning.mode_selection)
+    modes = classify_modes(ds, config.modes, perturbed=True if config.perturbed else "auto",
+                           feature_set=config.features, seed=config.seed)
     elapsed = time.perf_counter() - t0
     if progress is not None:
+        line = perturbed_line(modes.choices["perturbed"])
+        if line:
+            progress.note(line)
         acc = "" if modes.accuracy is None else f", mode accuracy {modes.accuracy:.3f}"
         progress.note(f"classify --modes: K = {modes.n_modes}{acc} ({elapsed:.1f} s)")
     return ds, source, ident, rate, modes, elapsed
+
+
+def perturbed_line(choice: dict) -> str:
+    """The one line a run prints about a perturbed state it decided on ('' when given)."""
+    if choice["chosen_by"] != "evidence":
+        return ""
+    drop = f"BIC drop {choice['bic_drop']:.1f} with it, threshold 10"
+    if choice["added"]:
+        return f"perturbed state added: the data carry pushes ({drop})"
+    return f"no perturbed state: the data show no pushes ({drop}); pass --perturbed to add one anyway"
 
 
 def write_labels(path: Path, perturbed, p_perturbed, mode=None, p_mode=None) -> None:
@@ -76,10 +91,10 @@ def _mode_summary(ds, m) -> dict:
                              if m.gravity_gains else None,
                              lengthscale=[l_["physical"] for l_ in hp["lengthscale"]],
                              sigma_y_Nm=hp["sigma_y"]["physical"], sigma_n_Nm=hp["sigma_n"]["physical"]))
-    out = dict(n_modes=m.n_modes, chosen_by="--modes auto: the most distinct payloads among K = 1-4 "
-               "(gravity gains >= 0.10 N m apart, each >= 5 % of samples, half of them in runs >= 2 s); BIC reported"
+    choices = m.choices or {}
+    out = dict(n_modes=m.n_modes, chosen_by=f"--modes auto: {choices['n_modes']['rule']}"
                if m.selection is not None else "given (--modes K)",
-               selection=m.selection, feature_set=m.feature_set, per_mode=per_mode,
+               selection=m.selection, choices=choices, feature_set=m.feature_set, per_mode=per_mode,
                units="lengthscale in each feature's unit (rad, rad/s, rad/s^2, -); sigma_y, sigma_n and the "
                      "gravity gain (m g r) in N m",
                accuracy=m.accuracy, permutation=None if m.permutation is None else list(m.permutation),

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from learning import Dataset, classify_modes, mode_accuracy, sem
-from learning.physical_modes import (PhysicalModeEmissions, long_run_share, physical_basis,
-                                     physical_mode_labels, select_n_modes)
+from learning.mode_selection import long_run_share, select_modes
+from learning.physical_modes import PhysicalModeEmissions, physical_basis, physical_mode_labels
 
 
 def test_ffbs_with_a_transition_matrix_equals_enumeration():
@@ -83,9 +83,9 @@ def test_planted_pushes_are_caught_beside_the_modes():
 
 def test_one_mode_is_one_mode_and_three_are_three():
     X, y, mode, _ = _planted(5)
-    assert select_n_modes(X, y, pi=0.995, seed=0)[0] == 3
+    assert select_modes(X, y, perturbed=False, pi=0.995, seed=0)[0].n_modes == 3
     X1, y1, _, _ = _planted(6, gains=(1.01,))
-    assert select_n_modes(X1, y1, pi=0.995, seed=0)[0] == 1
+    assert select_modes(X1, y1, perturbed=False, pi=0.995, seed=0)[0].n_modes == 1
 
 
 def test_long_run_share_counts_runs():
@@ -144,3 +144,73 @@ def test_smooth_planted_pushes_are_caught_and_the_modes_carried_through_them():
     pert = lab >= 3
     assert np.mean(pert[label == 1]) >= 0.8 and np.mean(~pert[label == 0]) >= 0.97
     assert mode_accuracy(lab % 3, mode, 3)[0] >= 0.97
+
+
+# --------------------------------------------------------------- the choices of classify_modes
+def _dataset(X, y, mode, label=None):
+    t = np.arange(len(y)) / 20.0
+    return Dataset(t=t, theta=X[:, 0], theta_dot=X[:, 1], theta_ddot=X[:, 2], tau=y, mode=mode.astype(np.int64),
+                   label=None if label is None else label.astype(np.int8))
+
+
+def _smooth_pushes(y, seed: int, every: int = 75):
+    """Half-sine pushes of 0.3-1.5 s and 0.1-0.8 N m, as on the rig; returns (y, label)."""
+    rng = np.random.default_rng(seed)
+    y, label = y.copy(), np.zeros(len(y))
+    for start in range(30, len(y) - 40, every):
+        n = int(rng.integers(6, 31))
+        y[start:start + n] += rng.choice([-1, 1]) * rng.uniform(0.1, 0.8) * np.sin(np.linspace(0, np.pi, n))
+        label[start + 1:start + n - 1] = 1
+    return y, label
+
+
+def test_auto_picks_among_the_very_fits_that_fixed_k_makes():
+    # the same code path and seed: --modes auto's chosen fit is --modes K's, label for label
+    X, y, mode, _ = _planted(9)
+    auto = classify_modes(_dataset(X, y, mode), "auto", seed=3, fit_gps=False)
+    fixed = classify_modes(_dataset(X, y, mode), auto.n_modes, seed=3, fit_gps=False)
+    assert auto.n_modes == 3 and np.array_equal(auto.labels, fixed.labels)
+    assert auto.gravity_gains == fixed.gravity_gains
+    rec = auto.choices["n_modes"]["candidates"]
+    assert [r["n_modes"] for r in rec] == [1, 2, 3, 4] and sum(r["chosen"] for r in rec) == 1
+    bic3 = next(r["bic"] for r in rec if r["n_modes"] == 3)
+    assert bic3 == pytest.approx(fixed.choices["n_modes"]["bic"])
+
+
+@pytest.mark.parametrize("gains, K", [((1.01,), 1), ((0.72, 1.31), 2), ((0.72, 1.01, 1.31), 3)])
+def test_auto_picks_the_planted_number_of_modes(gains, K):
+    X, y, mode, _ = _planted(10 + K, gains=gains)
+    assert classify_modes(_dataset(X, y, mode), "auto", seed=0, fit_gps=False).n_modes == K
+
+
+def test_auto_with_pushes_fits_its_candidates_with_the_perturbed_state():
+    # the bug of issue 18: the K = 3 candidate fitted without the perturbed state merged the modes
+    X, y, mode, _ = _planted(12)
+    y, label = _smooth_pushes(y, 12)
+    res = classify_modes(_dataset(X, y, mode, label), "auto", perturbed=True, seed=0, fit_gps=False)
+    assert res.n_modes == 3 and res.accuracy >= 0.95
+    assert all(r["perturbed"] for r in res.choices["n_modes"]["candidates"])
+    assert np.mean(res.perturbed[label == 1]) >= 0.8
+
+
+@pytest.mark.parametrize("noise", [0.01, 0.05])
+def test_the_perturbed_state_is_added_for_pushes_and_not_without(noise):
+    # planted both ways: smooth pushes -> added; the same record without them -> not, also
+    # when the sensor noise (0.05 N m) is above the perturbed model's nominal floor
+    from learning.mode_selection import fit_modes, perturbed_evidence
+
+    X, y, mode, _ = _planted(13)
+    y = y + np.random.default_rng(14).normal(0, noise, len(y))
+    pushed, label = _smooth_pushes(y, 13)
+    for data, want in ((y, False), (pushed, True)):
+        nominal = fit_modes(X, data, 3, perturbed=False, pi=0.995, seed=0)
+        ev = perturbed_evidence(X, data, nominal, pi=0.995)
+        assert ev["added"] is want, ev
+    res = classify_modes(_dataset(X, pushed, mode, label), 3, perturbed="auto", seed=0, fit_gps=False)
+    clean = classify_modes(_dataset(X, y, mode), 3, perturbed="auto", seed=0, fit_gps=False)
+    assert res.perturbed is not None and res.choices["perturbed"]["added"]
+    assert res.accuracy >= 0.95  # pushes of 0.1 N m under 0.05 N m noise: caught is not the point here
+    assert np.mean(res.perturbed[label == 1]) >= (0.8 if noise < 0.02 else 0.6)
+    assert clean.perturbed is None and not clean.choices["perturbed"]["added"]
+    with pytest.raises(ValueError, match="perturbed must be"):
+        classify_modes(_dataset(X, y, mode), 3, perturbed="yes")
