@@ -11,6 +11,7 @@ modes on the rig", has the measurements.
 """
 from __future__ import annotations
 
+import sys
 import time
 from pathlib import Path
 
@@ -48,10 +49,10 @@ def run_modes(config, progress=None):
     modes = classify_modes(ds, config.modes, perturbed=True if config.perturbed else "auto",
                            feature_set=config.features, seed=config.seed)
     elapsed = time.perf_counter() - t0
+    line = perturbed_line(modes.choices["perturbed"])
+    if line:  # said also when piped (Progress is silent then): it changes what the run found
+        sys.stderr.write(f"sea run classify: {line}\n")
     if progress is not None:
-        line = perturbed_line(modes.choices["perturbed"])
-        if line:
-            progress.note(line)
         acc = "" if modes.accuracy is None else f", mode accuracy {modes.accuracy:.3f}"
         progress.note(f"classify --modes: K = {modes.n_modes}{acc} ({elapsed:.1f} s)")
     return ds, source, ident, rate, modes, elapsed

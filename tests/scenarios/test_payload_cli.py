@@ -68,6 +68,11 @@ def test_classify_modes_writes_models_an_index_and_labels(tmp_path):
     assert r.returncode == 0, r.stderr
     s = json.loads((out / "summary.json").read_text())["modes"]
     assert s["n_modes"] == 3 and s["accuracy"] >= 0.95 and len(s["per_mode"]) == 3
+    # no pushes in this run: the evidence keeps the perturbed state out, in one line naming the flag
+    said = [line for line in r.stderr.splitlines() if "perturbed state" in line]
+    assert len(said) == 1 and "no perturbed state" in said[0] and "pass --perturbed" in said[0], r.stderr
+    assert s["choices"]["perturbed"]["chosen_by"] == "evidence" and not s["choices"]["perturbed"]["added"]
+    assert s["choices"]["perturbed"]["bic_drop"] < 0 and s["choices"]["n_modes"]["chosen_by"] == "given"
     assert np.array(s["confusion"]).sum() == 1000 - s["samples_left_out"]
     with np.load(out / "labels.npz", allow_pickle=False) as z:
         assert z["mode"].shape == (1000,) and z["p_mode"].shape == (1000, 3)
