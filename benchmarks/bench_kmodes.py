@@ -5,7 +5,7 @@ n = 1000, hand pushes on; issue 18's example, one of the tuning seeds 7600-7609)
 median wall time over ``repeats`` (3) of ``learning.classify_modes`` with K = 3 and
 the perturbed state (labels and the three per-mode GPs: ``classify --modes 3
 --perturbed``), of its labels alone (``fit_gps=False``), of ``--modes auto
---perturbed``, and of one scikit-learn GaussianProcessRegressor fit with its
+--perturbed`` (once: four candidates), and of one scikit-learn GaussianProcessRegressor fit with its
 optimizer on all 1000 samples (the baseline, measured in the same run; ratio
 printed).  BLAS is held to one thread for all of them (``sem.blas_limit``; on the
 shared 2-core machine several threads per process thrash: one mode GP fit took 45 s
@@ -44,11 +44,11 @@ def main(repeats: int = 3) -> None:
                                      payloads=(0.0, 0.3, 0.6))).dataset
     X = make_features(ds, "augmented")
     rows = [("classify --modes 3 --perturbed (labels + 3 GPs)",
-             lambda: classify_modes(ds, 3, perturbed=True, seed=SEED)),
-            ("  its labels only", lambda: classify_modes(ds, 3, perturbed=True, seed=SEED, fit_gps=False)),
-            ("classify --modes auto --perturbed (labels + GPs)",
-             lambda: classify_modes(ds, "auto", perturbed=True, seed=SEED))]
-    measured = [(name, *_median(fn, repeats)) for name, fn in rows]
+             lambda: classify_modes(ds, 3, perturbed=True, seed=SEED), repeats),
+            ("  its labels only", lambda: classify_modes(ds, 3, perturbed=True, seed=SEED, fit_gps=False), repeats),
+            ("classify --modes auto --perturbed (once)",
+             lambda: classify_modes(ds, "auto", perturbed=True, seed=SEED), 1)]
+    measured = [(name, *_median(fn, r)) for name, fn, r in rows]
     with sem.blas_limit(1):
         t_sk, sk_all = _median(lambda: _sklearn_fit(X, ds.tau), repeats)
     print(f"identify --payloads 0,0.3,0.6 --seed {SEED} (pushes on): n = {len(ds.t)}; machine: "

@@ -62,9 +62,12 @@ def _summary(rows, key: str, what: str) -> str:
     k = np.array([r[key].get("kept", np.nan) for r in rows])
     K3 = sum(r[key]["K"] == 3 for r in rows)
     added = sum(r[key]["added"] for r in rows)
+
+    def stat(name, v):  # no pushes planted: nothing to catch
+        return f"{name} n/a" if np.all(np.isnan(v)) else f"{name} mean {np.nanmean(v):.3f} worst {np.nanmin(v):.3f}"
     return (f"{what}: K = 3 on {K3}/{len(rows)}; perturbed added on {added}/{len(rows)}; mode accuracy mean "
-            f"{acc.mean():.3f} worst {acc.min():.3f}; caught mean {np.nanmean(c):.3f} worst {np.nanmin(c):.3f}; "
-            f"kept mean {np.nanmean(k):.3f} worst {np.nanmin(k):.3f}; median {np.median([r[key]['seconds'] for r in rows]):.1f} s")
+            f"{acc.mean():.3f} worst {acc.min():.3f}; {stat('caught', c)}; {stat('kept', k)}; "
+            f"median {np.median([r[key]['seconds'] for r in rows]):.1f} s")
 
 
 def main(first: int = EVALUATION_FIRST, count: int = 10, clean: bool = False) -> None:
