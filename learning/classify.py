@@ -191,7 +191,7 @@ def classify_modes(dataset: Dataset, n_modes: int | str = 3, *, perturbed: bool 
             membership = membership[:, :K] + membership[:, K:]
             pert = (ppert > 0.5).astype(np.int8)
         nominal = (pert == 0) if pert is not None else np.ones(len(y), bool)
-        gps = _mode_gps(X, y, labels, coefs, nominal, feature_set, K, seed) if fit_gps else ()
+        gps = _mode_gps(X, y, labels, coefs, nominal, feature_set, K) if fit_gps else ()
     acc = perm = conf = None
     if dataset.mode is not None:
         acc, perm, conf = mode_accuracy(labels, dataset.mode, K)
@@ -246,39 +246,25 @@ def _transported(X, y, labels, coefs, k: int) -> np.ndarray:
 #: hyperparameters: the transported data differ between modes only by the rigid-body
 #: difference (bench_kmodes, K = 3 at n = 1000: 10.6 s with three full fits, 7.1 s so).
 WARM_MAX_ITER = 15
-#: Samples a mode GP's hyperparameters are optimised on at most (a seeded random
-#: subset, ``multimodal.fit_on_subset``, as the SEM's final GP); the GP then conditions
-#: on all its samples (bench_kmodes, K = 3 with pushes at n = 1000: 9.3 s -> see docs).
-MODE_HYPER_MAX_SAMPLES = 400
-
-
-def _mode_gps(X, y, labels, coefs, nominal, feature_set, K, seed: int = 0) -> tuple:
+def _mode_gps(X, y, labels, coefs, nominal, feature_set, K) -> tuple:
     """One GP per mode: on the samples transported into it (with rigid-body
     coefficients), else on its own samples; modes after the first start from the
     first's hyperparameters."""
     gps, start = [], None
-    rng = np.random.default_rng([seed, K, 1])
     for k in range(K):
         target = _transported(X, y, labels, coefs, k) if coefs else y
         mask = nominal if coefs else (labels == k) & nominal
-        gps.append(_mode_gp(X, target, mask, feature_set, start, rng))
+        gps.append(_mode_gp(X, target, mask, feature_set, start))
         start = gps[0].hyperparameters_
     return tuple(gps)
 
 
-def _mode_gp(X, y, mask, feature_set, start=None, rng=None) -> GaussianProcess:
+def _mode_gp(X, y, mask, feature_set, start=None) -> GaussianProcess:
     """One mode's GP on its samples (at least 10; else on all samples), from ``start``
-    (Hyperparameters, warm: ``WARM_MAX_ITER`` iterations) or the defaults, optimised on
-    at most ``MODE_HYPER_MAX_SAMPLES`` of them."""
-    from .multimodal import fit_on_subset
-
+    (Hyperparameters, warm: ``WARM_MAX_ITER`` iterations) or the defaults."""
     if np.count_nonzero(mask) < 10:
         mask = np.ones(len(y), bool)
-
-    def make(hp, optimise):
-        opts = dict(feature_names=FEATURE_SETS[feature_set])
-        if hp is not None:
-            opts.update(hp.as_kwargs(), max_iter=WARM_MAX_ITER)
-        return GaussianProcess(**opts, optimizer="L-BFGS-B" if optimise else None)
-    return fit_on_subset(make, X[mask], y[mask], start, True, MODE_HYPER_MAX_SAMPLES,
-                         rng if rng is not None else np.random.default_rng(0))
+    opts = dict(feature_names=FEATURE_SETS[feature_set])
+    if start is not None:
+        opts.update(start.as_kwargs(), max_iter=WARM_MAX_ITER)
+    return GaussianProcess(**opts).fit(X[mask], y[mask])
