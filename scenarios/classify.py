@@ -127,7 +127,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="learn K payload modes (1-8), or 'auto' to choose K in 1-4; without --dataset an identify "
                         "run with payloads 0,0.3,0.6 kg comes first (docs/learning.md, K modes on the rig)")
     p.add_argument("--perturbed", action="store_true",
-                   help="with --modes: a perturbed state beside the modes (and hand pushes in the identify run)")
+                   help="with --modes: a perturbed state beside the modes (and hand pushes in the identify run); "
+                        "without it the state is added when the data's evidence calls for it")
     p.add_argument("--select", choices=("standstill", "auto"), default=None,
                    help="choose the SEM's options from the data by their held-out predictive likelihood "
                         "(learning.selection; summary.json 'selection'): standstill, or auto (also the explicit mean)")
