@@ -1,0 +1,45 @@
+"""The momentum observer started from motion (issue 22: the initial momentum taken as 0
+instead of p[0] survived, no test started the observer moving)."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from controllers import MomentumObserver
+
+J, MGR, DT, K_O = 7.8e-3, 0.7, 1e-3, 50.0
+A, W = 1.0, 2.0 * np.pi * 1.5  # theta = A sin(W t): starts at 0 rad with 9.4 rad/s
+
+
+def _pendulum(t: np.ndarray, tau_ext: np.ndarray):
+    """theta, theta_dot, tau_s of J theta'' = tau_s - mgr sin theta + tau_ext along theta = A sin(W t)."""
+    th, thd, thdd = A * np.sin(W * t), A * W * np.cos(W * t), -A * W * W * np.sin(W * t)
+    return th, thd, J * thdd + MGR * np.sin(th) - tau_ext
+
+
+def _observer():
+    return MomentumObserver(J, lambda th, thd: MGR * np.sin(th), gain=K_O, dt=DT)
+
+
+def test_no_external_torque_gives_no_residual_from_a_moving_start():
+    """Exact model, no tau_ext, the load already at 9.4 rad/s (p(0) = 0.074 N m s): the
+    residual is 0 up to the rectangle rule's error, dt/2 |d(J theta'')/dt| = dt/2 J A W^3
+    (3.2 mN m here), from the first sample on; p(0) taken as 0 would start it at K_O p(0) = 3.7 N m."""
+    t = DT * np.arange(2000)
+    th, thd, tau_s = _pendulum(t, np.zeros_like(t))
+    r = _observer().run(th, thd, tau_s)
+    bound = 0.5 * DT * J * A * W ** 3
+    assert np.max(np.abs(r)) < 1.1 * bound, (
+        f"residual {np.max(np.abs(r)):.3g} N m without any external torque (at step {np.argmax(np.abs(r))})")
+
+
+def test_a_push_on_a_moving_load_is_a_first_order_lowpass():
+    """A 0.2 N m step of tau_ext at 0.5 s while the load swings: dr/dt = K_O (tau_ext - r),
+    so r = 0.2 (1 - exp(-K_O (t - 0.5))) after it, 0 before (De Luca and Mattone 2005)."""
+    t = DT * np.arange(1500)
+    push = np.where(t >= 0.5, 0.2, 0.0)
+    th, thd, tau_s = _pendulum(t, push)
+    r = _observer().run(th, thd, tau_s)
+    lp = np.where(t >= 0.5, 0.2 * (1.0 - np.exp(-K_O * np.clip(t - 0.5, 0.0, None))), 0.0)
+    assert np.max(np.abs(r - lp)) < 0.02, f"residual off the first-order response by {np.max(np.abs(r - lp)):.3g} N m"
+    assert r[-1] == pytest.approx(0.2, abs=0.01)
