@@ -10,7 +10,7 @@ BIN    := $(VENV)/bin
 EXTRAS ?= test,browser,mcap,cluster
 STAMP  = $(VENV)/.installed-$(EXTRAS)
 
-.PHONY: venv system-deps test reproduce reproduce-quick bench clean
+.PHONY: venv system-deps test reproduce reproduce-quick bench clean mutants
 
 $(STAMP): pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -47,6 +47,16 @@ reproduce-quick: $(STAMP)
 
 bench: $(STAMP)
 	@for b in benchmarks/bench_*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done
+
+# Mutation testing (docs/testing.md; slow, not in CI): cosmic-ray over the critical modules, each
+# mutant against its own module's tests, in a copy under results/mutants/work; survivors by
+# file:line in results/mutants/report.md.  `make mutants MUTANTS=controllers/guard.py` for one.
+MUTANTS ?=
+MUTANTS_MINUTES ?= 60
+
+mutants: $(STAMP)
+	@$(BIN)/python -c "import cosmic_ray" 2>/dev/null || $(BIN)/python -m pip install --quiet -e ".[mutation]"
+	nice -n 10 $(BIN)/python tools/mutants.py $(MUTANTS) --minutes $(MUTANTS_MINUTES)
 
 clean:
 	rm -rf $(VENV) results build *.egg-info
