@@ -30,7 +30,7 @@ WORK = OUT / "work"
 #: The tests of each critical module (the unit tests that exercise it, and its *_mutants file).
 MODULE_TESTS = {
     "controllers/guard.py": ["tests/controllers/test_interval.py", "tests/controllers/test_guard_mutants.py"],
-    "controllers/passivity.py": ["tests/controllers/test_passivity.py"],
+    "controllers/passivity.py": ["tests/controllers/test_passivity.py", "tests/controllers/test_passivity_mutants.py"],
     "controllers/momentum.py": ["tests/controllers/test_momentum.py", "tests/controllers/test_momentum_mutants.py"],
     "controllers/potential.py": ["tests/controllers/test_potential.py", "tests/controllers/test_potential_mutants.py"],
     "testbed/torque_loop.py": ["tests/testbed/test_torque_loop.py", "tests/testbed/test_torque_loop_mutants.py"],

@@ -1,0 +1,114 @@
+"""The passivity checks at their boundaries and on planted ring-downs (issue 22: `make
+mutants` left 26 of 50 mutants of controllers/passivity.py alive, ring_down_check had no
+unit test).  Planted cases in closed form: a lossless system is passive at tol = 0, an
+ideal damper that dissipates less than promised is not output-strict, a free
+oscillator with promised damping that does not decay is active."""
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from controllers.errors import SignalError
+from controllers.passivity import interval_check, ring_down_check, step_power, storage_check
+
+
+def test_step_power_holds_the_torque_over_the_step_and_repeats_the_last_velocity():
+    """torque_i (v_i + v_i+1) / 2; the last sample has no next velocity and uses its own."""
+    np.testing.assert_array_equal(step_power(np.array([1.0, 2.0, 3.0]), np.array([0.0, 1.0, 4.0])),
+                                  [0.5, 5.0, 12.0])
+
+
+def test_a_lossless_system_is_passive_at_zero_tolerance():
+    """E(t) = S(t) - S(0) exactly (dyadic numbers): margin 0 everywhere, passive with tol = 0,
+    and with the storage's own minimum as its lower bound (a tight bound is a bound)."""
+    t = np.arange(5.0)
+    S = np.array([0.0, 1.0, 0.5, 2.0, 0.25])
+    v = storage_check(t, S - S[0], S, tol=0.0, storage_lower_bound=0.0)
+    assert v.passive and v.min_margin == 0.0 and v.textbook_passive and v.textbook_min_margin == 0.0
+    assert storage_check(t, S - S[0], S, tol=0.0, storage_lower_bound=float(S.min())).passive
+    assert storage_check(t, S - S[0], S + 1.0, tol=0.0, storage_lower_bound=1.0).passive  # bound = min
+    with pytest.raises(SignalError, match="not a lower bound"):
+        storage_check(t, S - S[0], S, tol=0.0, storage_lower_bound=0.125)
+    w = interval_check(t, S - S[0], S, 0.0)
+    assert w.passive and w.max_violation == 0.0
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        w.passive = False
+
+
+@pytest.mark.parametrize("kwargs", [dict(tol=-0.5), dict(tol=np.inf), dict(damping=-0.5), dict(damping=np.inf)])
+def test_interval_check_refuses_a_bad_tolerance_or_damping(kwargs):
+    t = np.arange(4.0)
+    args = dict(tol=0.0, damping=0.0) | kwargs
+    with pytest.raises(SignalError):
+        interval_check(t, np.zeros(4), np.zeros(4), args.pop("tol"), theta_dot=np.ones(4), **args)
+
+
+def test_an_ideal_damper_is_output_strict_only_up_to_its_coefficient():
+    """At 1 rad/s a damper b takes E(t) = b t (J) from the port, S constant.  Promised
+    damping 0.5 N m s/rad: b = 0.5 passes, b = 0.25 falls short by 0.25 J/s x 10 s."""
+    t = np.linspace(0.0, 10.0, 1001)
+    v = np.ones_like(t)
+    assert interval_check(t, 0.5 * t, np.zeros_like(t), 1e-9, damping=0.5, theta_dot=v).passive
+    short = interval_check(t, 0.25 * t, np.zeros_like(t), 1e-9, damping=0.5, theta_dot=v)
+    assert not short.passive and short.max_violation == pytest.approx(2.5, rel=1e-9)
+    with pytest.raises(SignalError, match="needs theta_dot"):
+        interval_check(t, 0.5 * t, np.zeros_like(t), 1e-9, damping=0.5)
+
+
+def _oscillator(decay: float, dt=1e-3, T=10.0):
+    """theta'' + 2 a theta' + (w^2 + a^2) theta = 0 (J = 1, w = 2 pi, a = decay), solved by
+    theta = exp(-a t) cos(w t); the port is closed (E = 0); S = theta'^2 / 2 + (w^2 + a^2) theta^2 / 2,
+    dS/dt = -2 a theta'^2: a law with damping 2 a."""
+    t = np.arange(0.0, T + dt / 2, dt)
+    w, a = 2 * np.pi, decay
+    th = np.exp(-a * t) * np.cos(w * t)
+    thd = -np.exp(-a * t) * (a * np.cos(w * t) + w * np.sin(w * t))
+    S = 0.5 * thd ** 2 + 0.5 * (w * w + a * a) * th ** 2
+    return t, np.zeros_like(t), S, 0.5 * thd ** 2, thd
+
+
+def test_a_decaying_ring_down_is_passive_and_settles():
+    t, E, S, kin, thd = _oscillator(decay=1.0)
+    v = ring_down_check(t, E, S, kin, thd, damping=0.0, tol=1e-6, floor=1e-4, window=1.0)
+    assert v.passive and v.decayed and v.final_kinetic < 1e-4
+    strict = ring_down_check(t, E, S, kin, thd, damping=2.0, tol=1e-4, floor=1e-4, window=1.0)
+    assert strict.passive and strict.dissipation.max_violation < 1e-4  # output strict with delta = 2 a
+    assert not ring_down_check(t, E, S, kin, thd, damping=2.5, tol=1e-4, floor=1e-4, window=1.0).passive
+    # settles after the last sample above the floor: exp(-2 t) w^2 / 2 ~ 1e-4 near t = 6.1 s
+    above = np.flatnonzero(kin >= 1e-4)
+    assert v.settle_time == t[above[-1] + 1] and 5.0 < v.settle_time < 7.0
+
+
+def test_a_lossless_oscillator_is_passive_without_damping_and_active_with_it():
+    """No decay: with damping 0 promised (a lossless law) it is passive though it never
+    settles (the run ends at full speed, 10.25 s); promising damping it cannot keep a free
+    load moving, so it is active."""
+    t, E, S, kin, thd = _oscillator(decay=0.0, T=10.25)
+    lossless = ring_down_check(t, E, S, kin, thd, damping=0.0, tol=1e-3, floor=1e-4, window=1.0)
+    assert lossless.passive and not lossless.decayed and lossless.settle_time is None
+    assert lossless.final_kinetic == pytest.approx(0.5 * (2 * np.pi) ** 2, rel=1e-3)
+    promised = ring_down_check(t, E, S, kin, thd, damping=1e-3, tol=1.0, floor=1e-4, window=1.0)
+    assert not promised.passive and not promised.decayed and promised.dissipation.passive
+
+
+def test_a_ring_down_that_never_rises_above_the_floor_settles_at_once():
+    t, E, S, kin, thd = _oscillator(decay=1.0)
+    v = ring_down_check(t, E, S * 1e-9, kin * 1e-9, thd, damping=0.0, tol=1e-6, floor=1e-4, window=1.0)
+    assert v.settle_time == t[0] and v.decayed
+
+
+@pytest.mark.parametrize("floor, window", [(0.0, 1.0), (-1.0, 1.0), (np.inf, 1.0), (1e-4, 0.0), (1e-4, 10.0),
+                                           (1e-4, np.nan)])
+def test_ring_down_refuses_a_floor_or_window_outside_the_run(floor, window):
+    t, E, S, kin, thd = _oscillator(decay=1.0)
+    with pytest.raises(SignalError, match="floor must be > 0 J and window inside the run"):
+        ring_down_check(t, E, S, kin, thd, damping=0.0, tol=1e-6, floor=floor, window=window)
+
+
+def test_ring_down_accepts_any_window_inside_the_run():
+    t, E, S, kin, thd = _oscillator(decay=1.0)
+    for window in (0.5, 9.99):
+        v = ring_down_check(t, E, S, kin, thd, damping=0.0, tol=1e-6, floor=1e-4, window=window)
+        assert v.window == window and v.decayed == (window < 3.0)
