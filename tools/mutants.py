@@ -7,7 +7,10 @@ never touched), one mutant at a time, ``-x`` so that a killed mutant stops at th
 failing test.  Survivors are printed and written to ``results/mutants/report.md`` as
 ``file:line:col operator (function)``, with the score per module and per package.
 
-    python tools/mutants.py [MODULE.py ...] [--minutes 60] [--timeout 60]
+    python tools/mutants.py [MODULE.py ...] [--minutes 60] [--timeout 60] [--recheck]
+
+``--recheck`` runs only the last run's survivors again (the tests only grew, so a killed
+mutant stays killed): the score after new tests, at the cost of the survivors alone.
 
 Not part of CI (slow: 3-6 s per mutant on the shared 2-core machine).
 """
@@ -17,6 +20,7 @@ import argparse
 import json
 import os
 import shutil
+import sqlite3
 import subprocess
 import sys
 import time
@@ -135,6 +139,8 @@ def main(argv=None) -> int:
     ap.add_argument("modules", nargs="*", help=f"paths of modules to mutate (default: {' '.join(CRITICAL)})")
     ap.add_argument("--minutes", type=float, default=60.0, help="wall-time budget of the whole run")
     ap.add_argument("--timeout", type=float, default=60.0, help="s a mutant's tests may take (then it is killed)")
+    ap.add_argument("--recheck", action="store_true",
+                    help="run only the survivors of the last run again (after new tests: killed ones stay killed)")
     args = ap.parse_args(argv)
     modules = args.modules or CRITICAL
     bad = [m for m in modules if not (ROOT / m).is_file()]
@@ -146,13 +152,17 @@ def main(argv=None) -> int:
     lines, stopped = [], None
     for module in modules:
         cfg, db = config(module, args.timeout), OUT / (module.replace("/", "_").removesuffix(".py") + ".sqlite")
-        db.unlink(missing_ok=True)
         if time.time() >= deadline:
             stopped = stopped or module
             break
         t0 = time.time()
-        _cr("cosmic-ray", "init", str(cfg), str(db))
-        _cr("cr-filter-operators", str(db), str(cfg))
+        if args.recheck and db.is_file():
+            with sqlite3.connect(db) as con:
+                con.execute("DELETE FROM work_results WHERE test_outcome = 'SURVIVED'")
+        else:
+            db.unlink(missing_ok=True)
+            _cr("cosmic-ray", "init", str(cfg), str(db))
+            _cr("cr-filter-operators", str(db), str(cfg))
         if _cr("cosmic-ray", "baseline", str(cfg)) != 0:
             lines.append(f"## {module}: its tests fail without a mutant ({' '.join(tests_of(module))}); skipped")
             continue

@@ -2,6 +2,8 @@
 (issue 22: the damper switched off survived, no test drove the tank below zero)."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -60,3 +62,77 @@ def test_the_deficit_drains_at_the_damper_rate(beta_max):
     k0 = int(np.argmin(T))
     steps = int(np.argmax(T[k0:] > -1e-9))
     assert steps == pytest.approx(5e-3 / (beta_max * V * V * DT), abs=2)
+
+
+def _moving_under_gravity(guard, *, mgr, theta0, v, friction, steps, plant_change=None):
+    """The load at theta0 + v t (rad) under gravity mgr sin theta, the spring holding it
+    against gravity and friction (tau_s = mgr sin theta + friction sgn v), the loop
+    delivering the command it was given; no contact (tau_ext = 0)."""
+    tau_s = 0.0
+    for k in range(steps):
+        if plant_change is not None and k == plant_change[0]:
+            plant_change[1]()
+        theta = theta0 + v * k * DT
+        guard.observe_port(mgr * math.sin(theta) + friction * np.sign(v), 0.0, tau_s)
+        tau_s = mgr * math.sin(theta) + friction * np.sign(v)
+        guard(theta, v)
+    return guard.history().tank
+
+
+def test_the_tank_credits_eta_of_what_friction_dissipated_from_a_moving_start_under_gravity():
+    """0.1 N m of friction at 1 rad/s for 0.5 s dissipates 0.05 J; the tank (eta 0.9) gains
+    0.045 J; gravity's work (mgr = 0.7 N m, from 0.5 rad) is stored, not dissipated, and the
+    first step's storage must be the load's, 1/2 J v^2 + mgr (1 - cos theta)."""
+    guard = EnergyTank(ViscousOvercompensation(0.0), dt=DT, load_inertia=J, mgr=0.7, capacity=1.0,
+                       initial=0.5, efficiency=0.9)
+    T = _moving_under_gravity(guard, mgr=0.7, theta0=0.5, v=1.0, friction=0.1, steps=501)
+    # up to the held torque's error on gravity's work, mgr dtheta / 2 (sin 1 - sin 0.5) = 0.13 mJ
+    assert T[-1] - 0.5 == pytest.approx(0.9 * 0.1 * 0.5, abs=3e-4), f"credited {T[-1] - 0.5:.6f} J of 0.045 J"
+
+
+def _switching_plant(J0, mgr0):
+    values = {"J": J0, "mgr": mgr0}
+
+    def plant():
+        return values["J"], values["mgr"]
+    return values, plant
+
+
+@pytest.mark.parametrize("J_new", [J / 2, 2 * J])
+def test_a_payload_change_is_booked_as_neither_dissipation_nor_injection(J_new):
+    """A free load coasting at 2 rad/s (no torque, no gravity): nothing is dissipated, and
+    when the payload estimate's inertia changes the storage is re-expressed, so the tank
+    stays at its level; booking the jump 1/2 (J - J') v^2 would credit 7.8 mJ of nothing."""
+    values, plant = _switching_plant(J, 0.0)
+    guard = EnergyTank(ViscousOvercompensation(0.0), dt=DT, load_inertia=J, mgr=0.0, capacity=1.0,
+                       initial=0.5, efficiency=0.9, plant=plant)
+    T = _moving_under_gravity(guard, mgr=0.0, theta0=0.0, v=2.0, friction=0.0, steps=100,
+                              plant_change=(50, lambda: values.update(J=J_new)))
+    assert np.max(np.abs(T - 0.5)) < 1e-12, f"the payload change moved the tank by {np.max(np.abs(T - 0.5)):.3g} J"
+
+
+def test_a_gravity_change_at_rest_is_not_credited():
+    """At rest at 0.5 rad, the payload's m g r estimate halves (0.7 -> 0.35 N m): the stored
+    mgr (1 - cos theta) changes with it and nothing was dissipated."""
+    values, plant = _switching_plant(J, 0.7)
+    guard = EnergyTank(ViscousOvercompensation(0.0), dt=DT, load_inertia=J, mgr=0.7, capacity=1.0,
+                       initial=0.5, efficiency=0.9, plant=plant)
+    T = _moving_under_gravity(guard, mgr=0.7, theta0=0.5, v=0.0, friction=0.0, steps=60,
+                              plant_change=(30, lambda: values.update(mgr=0.35)))
+    assert np.max(np.abs(T - 0.5)) < 1e-12
+
+
+def test_the_tank_refuses_what_is_not_a_feedforward_and_a_zero_reserve():
+    from controllers.errors import GainError
+
+    class NoPositionPart:
+        name, has_residual = "x", True
+
+        def __call__(self, theta, theta_dot):
+            return 0.0
+
+    with pytest.raises(GainError, match="position_part"):
+        EnergyTank(NoPositionPart(), dt=DT, load_inertia=J, mgr=0.0)
+    with pytest.raises(GainError, match="reserve"):
+        EnergyTank(ViscousOvercompensation(0.4), dt=DT, load_inertia=J, mgr=0.0, reserve=0.0)
+    EnergyTank(ViscousOvercompensation(0.4), dt=DT, load_inertia=J, mgr=0.0, capacity=0.02, reserve=0.02)
