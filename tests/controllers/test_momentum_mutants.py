@@ -91,3 +91,9 @@ def test_refuses_signals_of_unequal_length_or_not_finite(signals):
     from controllers.errors import SignalError
     with pytest.raises(SignalError):
         _observer().run(*signals)
+
+
+def test_gain_and_dt_are_keyword_only():
+    """MomentumObserver(M, model, 50.0) could be read as either setting: refused."""
+    with pytest.raises(TypeError):
+        MomentumObserver(J, lambda th, thd: th, 50.0)

@@ -112,3 +112,9 @@ def test_ring_down_accepts_any_window_inside_the_run():
     for window in (0.5, 9.99):
         v = ring_down_check(t, E, S, kin, thd, damping=0.0, tol=1e-6, floor=1e-4, window=window)
         assert v.window == window and v.decayed == (window < 3.0)
+
+
+def test_ring_down_settings_are_keyword_only():
+    t, E, S, kin, thd = _oscillator(decay=1.0)
+    with pytest.raises(TypeError):
+        ring_down_check(t, E, S, kin, thd, 0.0, 1e-6, 1e-4, 1.0)
