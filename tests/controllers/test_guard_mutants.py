@@ -136,3 +136,81 @@ def test_the_tank_refuses_what_is_not_a_feedforward_and_a_zero_reserve():
     with pytest.raises(GainError, match="reserve"):
         EnergyTank(ViscousOvercompensation(0.4), dt=DT, load_inertia=J, mgr=0.0, reserve=0.0)
     EnergyTank(ViscousOvercompensation(0.4), dt=DT, load_inertia=J, mgr=0.0, capacity=0.02, reserve=0.02)
+
+
+def test_the_tank_must_hold_20_steps_of_spending():
+    """docs/passivity.md: the tank must hold 20 steps' worth (the torque loop's 8 ms).  A
+    0.8 N m residual at 2 rad/s would spend 0.8 x 2 x 1 ms x 20 = 32 mJ; a 10 mJ tank lets
+    10 / 32 of it through."""
+    guard = EnergyTank(ViscousOvercompensation(0.4), dt=DT, load_inertia=J, mgr=0.0, capacity=0.02,
+                       initial=0.01, efficiency=0.0)
+    assert guard(0.0, 2.0) == pytest.approx(0.8 * 0.01 / 0.032, rel=1e-12)
+    assert guard.history().scale[0] == pytest.approx(0.3125, rel=1e-12)
+
+
+def test_an_empty_tank_passes_no_residual_and_no_negative_one():
+    guard = EnergyTank(ViscousOvercompensation(0.4), dt=DT, load_inertia=J, mgr=0.0, capacity=0.02,
+                       initial=0.0, efficiency=0.0)
+    assert guard(0.0, 1.0) == 0.0 and guard.history().scale[0] == 0.0
+
+
+def test_a_deficit_between_whole_damper_steps_is_drained_exactly():
+    """5.05 mJ at 0.1 W: 50 full damper steps and one of beta = -T / (v^2 dt) = 0.05 N m s/rad,
+    after which the tank is at 0 (not left at -0.05 mJ)."""
+    guard = EnergyTank(ViscousOvercompensation(0.4), dt=DT, load_inertia=J, mgr=0.0, capacity=0.02,
+                       initial=0.0, efficiency=0.0, max_damping=0.1)
+    lag = np.zeros(200)
+    lag[10] = 5.05
+    g = _constant_speed(guard, lag)
+    T = guard.history().tank
+    k0 = int(np.argmin(T))
+    assert T.min() == pytest.approx(-5.05e-3, abs=2e-4)
+    assert -np.sum(g[k0:k0 + 60] * V * DT) == pytest.approx(-T.min(), abs=2e-4)
+    assert T[k0 + 60:].min() > -1e-12, f"{T[k0 + 60:].min() * 1e3:.4f} mJ left undrained"
+
+
+def test_a_storage_gain_the_port_did_not_pay_for_is_a_debt_not_a_withdrawal():
+    """The load speeds up from 1 to 2 rad/s with no port torque seen (11.7 mJ of kinetic
+    energy from nowhere the sensors saw): the tank is not debited but carries the debt, and
+    of 40 mJ that 0.1 N m of friction then dissipates at 2 rad/s over 0.2 s only eta x
+    (40 - 11.7) mJ is credited."""
+    guard = EnergyTank(ViscousOvercompensation(0.0), dt=DT, load_inertia=J, mgr=0.0, capacity=1.0,
+                       initial=0.5, efficiency=0.9)
+    theta, tau_prev = 0.0, 0.0
+    for k in range(301):
+        v = 1.0 + min(k, 100) / 100.0
+        friction = 0.1 if k > 100 else 0.0
+        guard.observe_port(friction, 0.0, tau_prev)
+        tau_prev = friction
+        guard(theta, v)
+        theta += v * DT
+    T = guard.history().tank
+    assert np.all(T[:101] == 0.5), "the debt was withdrawn from the tank"
+    debt = 0.5 * J * (2.0 ** 2 - 1.0 ** 2)
+    assert T[-1] - 0.5 == pytest.approx(0.9 * (0.1 * 2.0 * 0.2 - debt), abs=5e-4)
+
+
+def test_without_port_readings_a_coasting_load_books_nothing_and_history_is_read_only():
+    guard = EnergyTank(ViscousOvercompensation(0.0), dt=DT, load_inertia=J, mgr=0.0, capacity=1.0,
+                       initial=0.5, efficiency=0.9)
+    for k in range(50):
+        guard(2.0 * k * DT, 2.0)
+    h = guard.history()
+    assert np.max(np.abs(h.tank - 0.5)) < 1e-12
+    for a in (h.tank, h.scale, h.residual):
+        with pytest.raises(ValueError):
+            a[0] = 1.0
+
+
+@pytest.mark.parametrize("kwargs", [dict(max_damping=-0.5), dict(max_damping=-1e-9), dict(dt=0.0), dict(dt=-0.5),
+                                    dict(load_inertia=0.0), dict(load_inertia=-0.5), dict(mgr=-0.5), dict(mgr=-1e-9)])
+def test_the_tank_refuses_each_bad_setting_alone(kwargs):
+    from controllers.errors import GainError
+    args = dict(dt=DT, load_inertia=J, mgr=0.0) | kwargs
+    with pytest.raises(GainError):
+        EnergyTank(ViscousOvercompensation(0.4), **args)
+
+
+def test_the_tank_accepts_settings_at_their_boundaries():
+    EnergyTank(ViscousOvercompensation(0.4), dt=DT, load_inertia=J, mgr=0.0, max_damping=0.0)
+    EnergyTank(ViscousOvercompensation(0.4), dt=0.5, load_inertia=0.5, mgr=0.5)
