@@ -64,7 +64,7 @@ def test_the_deficit_drains_at_the_damper_rate(beta_max):
     assert steps == pytest.approx(5e-3 / (beta_max * V * V * DT), abs=2)
 
 
-def _moving_under_gravity(guard, *, mgr, theta0, v, friction, steps, plant_change=None):
+def _moving_under_gravity(guard, *, mgr, theta0, v, friction, steps, plant_change=None, mgr_after=None):
     """The load at theta0 + v t (rad) under gravity mgr sin theta, the spring holding it
     against gravity and friction (tau_s = mgr sin theta + friction sgn v), the loop
     delivering the command it was given; no contact (tau_ext = 0)."""
@@ -72,6 +72,7 @@ def _moving_under_gravity(guard, *, mgr, theta0, v, friction, steps, plant_chang
     for k in range(steps):
         if plant_change is not None and k == plant_change[0]:
             plant_change[1]()
+            mgr = mgr if mgr_after is None else mgr_after  # the payload really changed
         theta = theta0 + v * k * DT
         guard.observe_port(mgr * math.sin(theta) + friction * np.sign(v), 0.0, tau_s)
         tau_s = mgr * math.sin(theta) + friction * np.sign(v)
@@ -214,3 +215,15 @@ def test_the_tank_refuses_each_bad_setting_alone(kwargs):
 def test_the_tank_accepts_settings_at_their_boundaries():
     EnergyTank(ViscousOvercompensation(0.4), dt=DT, load_inertia=J, mgr=0.0, max_damping=0.0)
     EnergyTank(ViscousOvercompensation(0.4), dt=0.5, load_inertia=0.5, mgr=0.5)
+
+
+def test_a_payload_change_while_moving_under_gravity_credits_only_the_friction():
+    """From 0.5 rad at 1 rad/s with 0.1 N m of friction for 0.5 s, the payload's m g r halving
+    (0.7 -> 0.35 N m) halfway: the tank gains eta x 50 mJ, as without the change; a storage
+    re-expressed with the wrong sign of gravity would be a 27 mJ debt."""
+    values, plant = _switching_plant(J, 0.7)
+    guard = EnergyTank(ViscousOvercompensation(0.0), dt=DT, load_inertia=J, mgr=0.7, capacity=1.0,
+                       initial=0.5, efficiency=0.9, plant=plant)
+    T = _moving_under_gravity(guard, mgr=0.7, theta0=0.5, v=1.0, friction=0.1, steps=501,
+                              plant_change=(250, lambda: values.update(mgr=0.35)), mgr_after=0.35)
+    assert T[-1] - 0.5 == pytest.approx(0.9 * 0.1 * 0.5, abs=3e-4), f"credited {T[-1] - 0.5:.6f} J of 0.045 J"
