@@ -12,7 +12,7 @@ from controllers import EnergyTank, ViscousOvercompensation
 DT, V, J = 1e-3, 1.0, 7.8e-3
 
 
-def _constant_speed(guard, lag: np.ndarray):
+def _constant_speed(guard, lag: np.ndarray, V=V):
     """A probe holds the load at V rad/s (tau_ext = -tau_s: no net torque, no energy stored
     or dissipated on the load side); the torque loop delivers the last command plus
     ``lag[k]`` N m.  Returns the guard's non-conservative torque (N m) per step."""
@@ -227,3 +227,61 @@ def test_a_payload_change_while_moving_under_gravity_credits_only_the_friction()
     T = _moving_under_gravity(guard, mgr=0.7, theta0=0.5, v=1.0, friction=0.1, steps=501,
                               plant_change=(250, lambda: values.update(mgr=0.35)), mgr_after=0.35)
     assert T[-1] - 0.5 == pytest.approx(0.9 * 0.1 * 0.5, abs=3e-4), f"credited {T[-1] - 0.5:.6f} J of 0.045 J"
+
+
+def test_the_drain_rate_is_max_damping_times_speed_squared_at_2_rad_s():
+    """At 2 rad/s the same 5 N m lag step injects 10 mJ and the damper takes 0.1 x 4 = 0.4 W:
+    25 steps (the speed enters squared, not as 1)."""
+    guard = EnergyTank(ViscousOvercompensation(0.4), dt=DT, load_inertia=J, mgr=0.0, capacity=0.02,
+                       initial=0.0, efficiency=0.0, max_damping=0.1)
+    lag = np.zeros(200)
+    lag[10] = 5.0
+    g = _constant_speed(guard, lag, V=2.0)
+    T = guard.history().tank
+    k0 = int(np.argmin(T))
+    assert T.min() == pytest.approx(-1e-2, abs=5e-4)
+    assert np.all(g[k0:k0 + 20] == pytest.approx(-0.1 * 2.0))  # beta = max_damping, torque -beta v
+    assert int(np.argmax(T[k0:] > -1e-9)) == pytest.approx(25, abs=2)
+
+
+class _SplitFree:
+    """A feedforward without ``split``: p(theta) = 0.3 N m, residual ``beta`` theta_dot."""
+    name, has_residual = "split-free", True
+
+    def __init__(self, beta):
+        self.beta = beta
+
+    def position_part(self, theta):
+        return 0.3
+
+    def __call__(self, theta, theta_dot):
+        return 0.3 + self.beta * theta_dot
+
+
+def test_a_feedforward_without_split_is_split_into_position_part_and_the_rest():
+    guard = EnergyTank(_SplitFree(0.1), dt=DT, load_inertia=J, mgr=0.0, capacity=0.02, efficiency=0.0)
+    assert guard(0.0, 1.0) == pytest.approx(0.4, rel=1e-12)  # full tank: p + r
+    empty = EnergyTank(_SplitFree(0.1), dt=DT, load_inertia=J, mgr=0.0, capacity=0.02, initial=0.0, efficiency=0.0)
+    assert empty(0.0, 1.0) == pytest.approx(0.3, rel=1e-12)  # empty: p only
+
+
+def test_an_empty_tank_passes_a_braking_residual_in_full():
+    """r theta_dot < 0 takes energy out: nothing to pay for, so alpha = 1 even with T = 0."""
+    empty = EnergyTank(_SplitFree(-0.2), dt=DT, load_inertia=J, mgr=0.0, capacity=0.02, initial=0.0, efficiency=0.0)
+    assert empty(0.0, 1.0) == pytest.approx(0.3 - 0.2, rel=1e-12) and empty.history().scale[0] == 1.0
+
+
+def test_more_refusals_and_immutable_history_and_keyword_only_settings():
+    from controllers.errors import GainError
+    ff = ViscousOvercompensation(0.4)
+    for bad in (dict(initial=-0.5), dict(initial=-1e-9), dict(efficiency=-0.5), dict(efficiency=-1e-9)):
+        with pytest.raises(GainError):
+            EnergyTank(ff, dt=DT, load_inertia=J, mgr=0.0, **bad)
+    EnergyTank(ff, dt=DT, load_inertia=J, mgr=0.0, initial=0.0, efficiency=0.0)
+    with pytest.raises(TypeError):
+        EnergyTank(ff, DT, J, 0.0)
+    guard = EnergyTank(ff, dt=DT, load_inertia=J, mgr=0.0)
+    guard(0.0, 1.0)
+    import dataclasses
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        guard.history().tank = np.zeros(1)
