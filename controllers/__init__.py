@@ -15,6 +15,7 @@ from .momentum import MomentumObserver
 from .guard import GUARD_NAMES, EnergyTank, TankHistory
 from .passivity import (IntervalVerdict, PassivityVerdict, RingDownVerdict, interval_check, ring_down_check,
                         step_energy, step_power, storage_check)
+from .passivity import LoopDamping, Saturation, lagged_damping_work, loop_damping, release_decay_check, saturation
 from .potential import (erf_potential, expansion_potential, expansion_torque,
                         paper_potential_as_printed, potential_lower_bound,
                         validate_expansion)
@@ -29,6 +30,7 @@ __all__ = [
     "GUARD_NAMES", "EnergyTank", "TankHistory",
     "IntervalVerdict", "PassivityVerdict", "RingDownVerdict", "interval_check", "ring_down_check",
     "step_energy", "step_power", "storage_check",
+    "LoopDamping", "Saturation", "lagged_damping_work", "loop_damping", "release_decay_check", "saturation",
     "erf_potential", "expansion_potential", "expansion_torque",
     "paper_potential_as_printed", "potential_lower_bound", "validate_expansion",
 ]

@@ -96,7 +96,7 @@ class PortEnergy:
 
 def port_energy_check(t, tau_ext, theta_dot, physical_energy, controller_potential, tau_spring,
                       *, tol: float, storage_lower_bound: float | None = None, damping: float = 0.0,
-                      extra_storage=None) -> PortEnergy:
+                      extra_storage=None, damping_work=None) -> PortEnergy:
     """Storage-based passivity checks of one run.
 
     The energy stored can only grow by what the port supplied: E(t2) - E(t1) >=
@@ -108,7 +108,8 @@ def port_energy_check(t, tau_ext, theta_dot, physical_energy, controller_potenti
     the controller injects shows up as a negative margin.  ``extra_storage`` (J per
     sample) adds a controller state's energy, e.g. an energy tank's level.
     ``storage_lower_bound`` (J) is a bound of S over the state space for the
-    textbook form E(t) >= -(S(0) - bound).
+    textbook form E(t) >= -(S(0) - bound).  ``damping_work`` (J per N m s/rad) replaces
+    integral theta_dot^2 in ``strict`` (:func:`controllers.lagged_damping_work`).
     """
     t = np.asarray(t, float)
     P = step_power(tau_ext, theta_dot)
@@ -122,5 +123,5 @@ def port_energy_check(t, tau_ext, theta_dot, physical_energy, controller_potenti
     Pa = step_power(tau_spring, theta_dot)
     verdict = storage_check(t, E, S, tol, storage_lower_bound=storage_lower_bound)
     interval = interval_check(t, E, S, tol)
-    strict = interval_check(t, E, S, tol, damping=damping, theta_dot=theta_dot)
+    strict = interval_check(t, E, S, tol, damping=damping, theta_dot=theta_dot, damping_work=damping_work)
     return PortEnergy(P, E, S, margin, Pa, step_energy(t, Pa), verdict, interval, strict)

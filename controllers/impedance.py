@@ -123,6 +123,33 @@ class ImpedanceController(_Saturating):
             return None
         return self.potential(theta) + np.asarray(ff_potential(theta), dtype=float)
 
+    def saturation_correction(self, theta: np.ndarray, n: int = 4001) -> np.ndarray:
+        """What saturation changes in the controller's potential (J), along ``theta`` (rad).
+
+        The position part of the command, f(theta) = K_imp (theta_0 - theta) + p(theta)
+        (p the feedforward's position part when it has a potential, else 0), is clipped
+        to +-tau_max; the clipped law sat(f) is still conservative, with potential
+        -integral_theta_0^theta sat(f).  Returned: -integral_theta_0^theta (sat(f) - f),
+        to add to ``total_potential`` (or ``potential``); 0 wherever |f| stays below
+        tau_max between theta_0 and theta.  The rest of the command, d = -B_imp
+        theta_dot + residual, adds sat(f + d) - sat(f), whose work is not stored: for the
+        damper it has d's sign, so it dissipates, and what a residual makes shows.
+        Trapezoid rule on ``n`` points over the run's range (error ~1e-7 J).
+        """
+        theta = np.asarray(theta, dtype=float)
+        lo, hi = min(float(theta.min()), self.theta_0), max(float(theta.max()), self.theta_0)
+        grid = np.linspace(lo, hi, n) if hi > lo else np.array([lo, lo + 1e-9])
+        has_potential = getattr(self.feedforward, "potential", None) is not None
+        p = np.array([self.feedforward.position_part(float(x)) for x in grid]) if has_potential else 0.0
+        f = self.K_imp * (self.theta_0 - grid) + p
+        excess = np.clip(f, -self.tau_max, self.tau_max) - f
+        if not excess.any():
+            return np.zeros_like(theta)
+        from scipy.integrate import cumulative_trapezoid
+
+        c = -cumulative_trapezoid(excess, grid, initial=0.0)
+        return np.interp(theta, grid, c) - np.interp(self.theta_0, grid, c)
+
     def __repr__(self) -> str:
         return (f"ImpedanceController(K_imp={self.K_imp}, B_imp={self.B_imp}, "
                 f"theta_0={self.theta_0}, feedforward={self.feedforward!r}, "

@@ -22,6 +22,7 @@ from typing import Optional
 
 import numpy as np
 from scipy.integrate import cumulative_trapezoid
+from scipy.signal import lfilter
 
 from .errors import SignalError
 
@@ -34,6 +35,12 @@ __all__ = [
     "interval_check",
     "RingDownVerdict",
     "ring_down_check",
+    "LoopDamping",
+    "loop_damping",
+    "Saturation",
+    "saturation",
+    "lagged_damping_work",
+    "release_decay_check",
 ]
 
 
@@ -185,7 +192,8 @@ class IntervalVerdict:
 
 
 def interval_check(t: np.ndarray, port_energy: np.ndarray, storage: np.ndarray, tol: float, *,
-                   damping: float = 0.0, theta_dot: Optional[np.ndarray] = None) -> IntervalVerdict:
+                   damping: float = 0.0, theta_dot: Optional[np.ndarray] = None,
+                   damping_work: Optional[np.ndarray] = None) -> IntervalVerdict:
     """Dissipation inequality over every interval, in O(n).
 
     Passive on the run iff for all t1 <= t2
@@ -209,7 +217,10 @@ def interval_check(t: np.ndarray, port_energy: np.ndarray, storage: np.ndarray, 
     The violation is the largest drop of the margin m(t) = E(t) - (S(t) - S(0)) -
     delta integral_0^t theta_dot^2: max_{t1 <= t2} m(t1) - m(t2), a running maximum.
     ``theta_dot`` (rad/s) is needed when ``damping`` > 0; its integral uses the
-    trapezoid rule.
+    trapezoid rule.  ``damping_work`` (J per unit damping, per sample, from 0) replaces
+    integral_0^t theta_dot^2 when given: :func:`lagged_damping_work`, the work of a
+    damper on the velocity as the torque loop delivers it, counted where it is not
+    saturated.
     """
     t = _time(t)
     port_energy = _series(port_energy, "port_energy (J)")
@@ -222,7 +233,11 @@ def interval_check(t: np.ndarray, port_energy: np.ndarray, storage: np.ndarray, 
     if not (math.isfinite(damping) and damping >= 0.0):
         raise SignalError(f"damping must be a finite N m s/rad >= 0, got {damping}")
     margin = port_energy - (storage - storage[0])
-    if damping > 0.0:
+    if damping > 0.0 and damping_work is not None:
+        work = _series(damping_work, "damping_work (J s/rad / N m)")
+        _same_length(t, work, "damping_work")
+        margin = margin - damping * work
+    elif damping > 0.0:
         if theta_dot is None:
             raise SignalError("an output-strict check (damping > 0) needs theta_dot (rad/s)")
         theta_dot = _series(theta_dot, "theta_dot (rad/s)")
@@ -261,7 +276,8 @@ class RingDownVerdict:
 
 def ring_down_check(t: np.ndarray, port_energy: np.ndarray, storage: np.ndarray, kinetic: np.ndarray,
                     theta_dot: np.ndarray, *, damping: float, tol: float, floor: float,
-                    window: float) -> RingDownVerdict:
+                    window: float, damping_work: Optional[np.ndarray] = None,
+                    start: float = 0.0) -> RingDownVerdict:
     """Verdict on a free ring-down from a displaced state.
 
     Active when energy is made over some interval beyond the promised damping
@@ -270,14 +286,20 @@ def ring_down_check(t: np.ndarray, port_energy: np.ndarray, storage: np.ndarray,
     stay over the last ``window`` s: a law with delta > 0 cannot keep a free load
     moving (integral theta_dot^2 would grow without bound), so motion that does not
     decay is energy the loop makes.  A lossless system (damping 0, S constant)
-    keeps moving and is not active.
+    keeps moving and is not active.  ``damping_work``: see :func:`interval_check`.
+    ``start`` (s): the interval checks begin this long after t[0]; the first steps of a
+    ring-down from a state the torque loop did not make (the rotor started at the
+    load's speed: 0.56 J at 15 rad/s) are the initial condition's, not the law's.
     """
     kinetic = _series(kinetic, "kinetic energy (J)")
     t = _time(t)
     _same_length(t, kinetic, "kinetic energy (J)")
     if not (math.isfinite(floor) and floor > 0.0 and math.isfinite(window) and 0.0 < window < t[-1] - t[0]):
         raise SignalError(f"floor must be > 0 J and window inside the run, got floor={floor}, window={window}")
-    diss = interval_check(t, port_energy, storage, tol, damping=damping, theta_dot=theta_dot)
+    k = t >= t[0] + start
+    pick = (lambda a: None if a is None else np.asarray(a, float)[k])
+    diss = interval_check(t[k], pick(port_energy), pick(storage), tol, damping=damping, theta_dot=pick(theta_dot),
+                          damping_work=pick(damping_work))
     above = np.flatnonzero(kinetic >= floor)
     settle = None if above.size and above[-1] == t.size - 1 else (
         float(t[above[-1] + 1]) if above.size else float(t[0]))
@@ -287,3 +309,117 @@ def ring_down_check(t: np.ndarray, port_energy: np.ndarray, storage: np.ndarray,
     return RingDownVerdict(passive=bool(diss.passive and (decayed or diss.damping == 0.0)), decayed=bool(decayed),
                            settle_time=settle, final_kinetic=final, dissipation=diss, floor=float(floor),
                            window=float(window))
+
+
+@dataclass(frozen=True)
+class LoopDamping:
+    """The damping an impedance law K_imp, B_imp delivers through the SEA's torque loop.
+
+    damping: N m s/rad, B_imp - K_imp lag (>= 0): the virtual spring acts on an angle
+      ``lag`` old, -K_imp theta(t - lag) ~ -K_imp theta + K_imp lag theta_dot, a negative
+      damping K_imp lag beside the promised B_imp;
+    lag: s, the low-frequency group delay of the spring torque behind tau_des;
+    velocity_lag: s, ``lag`` plus the velocity estimate's filter, the age of the
+      velocity the damping term acts on.
+    """
+
+    damping: float
+    lag: float
+    velocity_lag: float
+
+
+def loop_damping(K_imp: float, B_imp: float, *, Kp: float, Kd: float, dt: float,
+                 velocity_cutoff_hz: float) -> LoopDamping:
+    """Model of the damping delivered at the load by u = tau_des + Kp (tau_des - tau_s)
+    - Kd d(tau_s)/dt (testbed/torque_loop.py).
+
+    With the load held, tau_s / tau_des = (1 + Kp) / (J_m / k_s s^2 + (b_m / k_s + Kd) s
+    + 1 + Kp), whose group delay at low frequency is Kd / (1 + Kp) (b_m / k_s is three
+    orders smaller); the command is computed from the step's sensors and held one
+    control step dt.  Defaults (Kp 8, Kd 0.06 s, 1 kHz): lag 7.7 ms, so K_imp 3.5
+    costs 0.027 N m s/rad and K_imp 3.5, B_imp 0 is negatively damped, as the linear
+    analysis of docs/design.md says.  The damping term acts on the velocity estimate,
+    a first-order filter of ``velocity_cutoff_hz``, 1 / (2 pi f_c) older still.
+    """
+    lag = float(Kd) / (1.0 + float(Kp)) + float(dt)
+    return LoopDamping(damping=max(0.0, float(B_imp) - float(K_imp) * lag), lag=lag,
+                       velocity_lag=lag + 1.0 / (2.0 * math.pi * float(velocity_cutoff_hz)))
+
+
+@dataclass(frozen=True)
+class Saturation:
+    """Where a run's command saturated.
+
+    mask: per sample, tau_des or the motor command at its limit; steps: their count;
+    longest_steps / longest_s: the longest unbroken stretch (samples, s).
+    """
+
+    mask: np.ndarray
+    steps: int
+    longest_steps: int
+    longest_s: float
+
+
+def saturation(tau_des: np.ndarray, u: np.ndarray, tau_max: float, dt: float) -> Saturation:
+    """Saturated samples: |tau_des| or |u| (N m) at ``tau_max`` (both are clipped to it exactly)."""
+    tau_des, u = _series(tau_des, "tau_des (N m)"), _series(u, "u (N m)")
+    mask = (np.abs(tau_des) >= tau_max) | (np.abs(u) >= tau_max)
+    edges = np.diff(np.concatenate([[0], mask.astype(np.int8), [0]]))
+    starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
+    longest = int((ends - starts).max()) if starts.size else 0
+    mask.setflags(write=False)
+    return Saturation(mask, int(mask.sum()), longest, longest * float(dt))
+
+
+def lagged_damping_work(t: np.ndarray, theta_dot: np.ndarray, lag: float, *,
+                        saturated: Optional[np.ndarray] = None, settle: float = 0.0) -> np.ndarray:
+    """integral_0^t w v theta_dot (J per N m s/rad): the work a unit damper does on the
+    load when it acts on v, the velocity ``lag`` s old (a first-order lag, v' = (theta_dot
+    - v) / lag), and only while the command is not saturated (w = 0 on ``saturated``
+    samples and ``settle`` s after each).
+
+    v theta_dot = v^2 + lag v v': the work is integral v^2 plus the lag state's energy
+    lag / 2 v^2, so a loop that renders the damper with that lag meets the bound exactly,
+    and a loop that stops dissipating (a self-oscillation) fails it as it fails the
+    plain one.  A saturated command delivers less damping than promised
+    (sat(f + d) - sat(f) is smaller than d), none when clipped outright.
+    """
+    t, theta_dot = _time(t), _series(theta_dot, "theta_dot (rad/s)")
+    _same_length(t, theta_dot, "theta_dot (rad/s)")
+    dt = np.diff(t)
+    v = np.empty_like(theta_dot)
+    if lag > 0.0:
+        a = 1.0 - math.exp(-float(np.median(dt)) / lag) if dt.size else 1.0
+        v = lfilter([a], [1.0, -(1.0 - a)], theta_dot)
+    else:
+        v[:] = theta_dot
+    w = np.ones_like(theta_dot)
+    if saturated is not None:
+        sat = np.asarray(saturated, bool)
+        n = int(round(settle / float(np.median(dt)))) if dt.size else 0
+        w[np.convolve(sat.astype(float), np.ones(n + 1))[: sat.size] > 0] = 0.0
+    return np.concatenate([[0.0], np.cumsum((w * v * theta_dot)[:-1] * dt)])
+
+
+def release_decay_check(t: np.ndarray, kinetic: np.ndarray, contact: np.ndarray, *, floor: float,
+                        window: float, ratio: float = 0.1) -> list[tuple[float, float, float, bool]]:
+    """After each release from a contact: does the motion decay before the next one?
+
+    For every free stretch (``contact`` false) that follows a contact and lasts more
+    than 2 ``window`` s: (release time s, max kinetic energy J over the stretch's first
+    and last ``window`` s, decayed).  Decayed: the last is below ``floor`` J, or below
+    ``ratio`` times the first (an overdamped load still creeping home is decaying; a
+    ring that keeps its amplitude is not).
+    """
+    t, kinetic = _time(t), _series(kinetic, "kinetic energy (J)")
+    contact = np.asarray(contact, bool)
+    edges = np.diff(np.concatenate([[1], contact.astype(np.int8), [1]]))
+    out = []
+    for a, b in zip(np.flatnonzero(edges == -1), np.flatnonzero(edges == 1)):
+        if a == 0 or t[b - 1] - t[a] <= 2.0 * window:
+            continue
+        span = np.arange(a, b)
+        first = float(kinetic[span[t[span] <= t[a] + window]].max())
+        last = float(kinetic[span[t[span] >= t[b - 1] - window]].max())
+        out.append((float(t[a]), first, last, bool(last < floor or last < ratio * first)))
+    return out

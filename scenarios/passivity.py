@@ -47,21 +47,24 @@ from .experiments import (COULOMB_C, PASSIVITY_FEEDFORWARDS, TANK_CAPACITY, TANK
 NAME = "passivity"
 __all__ = ["NAME", "PassivityConfig", "PassivityResult", "run_passivity", "present", "config_from_args",
            "add_arguments", "RUN", "main", "passivity_run", "wall_schedule", "ring_down",
-           "c7_check", "verdict", "PassivityRun", "TOL", "RING_DOWN_STATES", "STRICT_SHARE"]
+           "c7_check", "verdict", "PassivityRun", "TOL", "RING_DOWN_STATES", "STRICT_SHARE", "delivered"]
 
 K_IMP, B_IMP = 3.5, 0.1
 #: J. Absorbs the torque loop's lag behind tau_des during a strike (the controller's
 #: potential assumes tau_des is applied exactly) and the integration error.
 TOL = 0.01
-#: The output-strict checks ask for this share of B_imp: the SEA's torque loop lags
-#: tau_des by a few ms, which costs about 0.02 N m s/rad of the promised 0.1 at the
-#: 3.4 Hz mode and more at impact speeds (measured: with no feedforward, released
-#: by the wall from 1 rad at 15 rad/s, the loop falls 0.04 J short of the full
-#: B_imp over 65 ms and has 0.53 J to spare at half of it; docs/passivity.md).
+#: The output-strict checks ask for this share of the damping the loop delivers,
+#: B_imp - K_imp lag (``controllers.loop_damping``: the torque loop's lag makes the
+#: virtual spring a negative damper), on the velocity as the loop delivers it (lagged)
+#: and only where the command is not saturated (``controllers.lagged_damping_work``).
+#: The other half is the model's margin (docs/passivity.md, "The envelope").
 STRICT_SHARE = 0.5
-#: Free ring-downs: (theta_0 rad, theta_dot_0 rad/s), each RING_DOWN_S long.
-RING_DOWN_STATES = ((0.2, 0.0), (0.5, 0.0), (-0.3, 1.5), (0.0, -3.0))
-RING_DOWN_S = 6.0
+#: s: after a saturated step the torque loop needs about this long to track again.
+SATURATION_SETTLE = 0.02
+#: Free ring-downs: (theta_0 rad, theta_dot_0 rad/s), each RING_DOWN_S long; the
+#: interval checks start RING_START s in (the rotor starts at the load's speed).
+RING_DOWN_STATES = ((0.2, 0.0), (0.5, 0.0), (-0.3, 1.5), (0.0, -3.0), (0.0, 10.0), (0.6, -12.0), (-0.4, 15.0))
+RING_DOWN_S, RING_START = 6.0, 0.05
 #: A ring-down has decayed when the load's kinetic energy stays below RING_FLOOR J
 #: over the last RING_WINDOW s (1e-5 J: 0.05 rad/s; a self-oscillation here carries
 #: 1e-3 J or more).
@@ -73,12 +76,17 @@ WALL_DEPTH, WALL_SPEED = 1.0, 0.3
 @dataclass(frozen=True)
 class PassivityRun:
     """One run: trajectory, port energy with its verdicts, the guard's history (or
-    None), and the number of saturated steps."""
+    None), the number of saturated steps and the longest saturated stretch (s); the
+    output-strict damping (N m s/rad) and the damper work it multiplies (J s/rad / N m
+    per sample, ``controllers.lagged_damping_work``)."""
 
     traj: Trajectory
     energy: PortEnergy
     tank: TankHistory | None
     saturated: int
+    longest_saturated_s: float = 0.0
+    strict_damping: float = 0.0
+    damping_work: np.ndarray | None = field(default=None, repr=False)
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -91,39 +99,61 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--sequences", type=int, default=None,
                    help="independent random strike sequences per feedforward (default 10, --quick 3)")
     p.add_argument("--tol", type=float, default=TOL, help=f"passivity tolerance in J (default {TOL})")
+    p.add_argument("--k-imp", type=float, default=K_IMP, help=f"rendered stiffness in N m/rad (default {K_IMP})")
+    p.add_argument("--b-imp", type=float, default=B_IMP, help=f"rendered damping in N m s/rad (default {B_IMP})")
+
+
+def delivered(rig: Rig, K_imp: float, B_imp: float):
+    """``controllers.loop_damping`` with the rig's torque loop, control period and velocity filter."""
+    from controllers import loop_damping
+
+    cfg = rig.config
+    return loop_damping(K_imp, B_imp, Kp=cfg.torque_loop.Kp, Kd=cfg.torque_loop.Kd, dt=rig.dt,
+                        velocity_cutoff_hz=cfg.sensors.velocity_cutoff_hz)
 
 
 def passivity_run(rig: Rig, ff, duration: float, *, strikes=(), wall: Wall | None = None, theta_init: float = 0.0,
                   theta_dot_init: float = 0.0, seed: int = 0, tol: float = TOL, K_imp: float = K_IMP,
                   B_imp: float = B_IMP) -> PassivityRun:
-    """One run under impedance control with ``ff`` and its passivity checks."""
-    from controllers import port_energy_check
+    """One run under impedance control with ``ff`` and its passivity checks.
+
+    The storage's controller potential is that of the saturated law
+    (``ImpedanceController.saturation_correction``); the output-strict check asks for
+    STRICT_SHARE of the delivered damping (:func:`delivered`) where not saturated."""
+    from controllers import lagged_damping_work, port_energy_check, saturation
     from testbed import run
 
     ctrl = impedance(rig, K_imp, B_imp, 0.0, ff)
     traj = run(rig, ctrl, duration, seed=seed, mallet=strikes, wall=wall, theta_init=theta_init, theta_dot_init=theta_dot_init)
     U, _ = controller_potential(ctrl, traj.theta)
+    U = U + ctrl.saturation_correction(traj.theta)
+    sat = saturation(traj.tau_des, traj.u, rig.tau_max, rig.dt)
+    loop = delivered(rig, K_imp, B_imp)
+    work = lagged_damping_work(traj.t, traj.theta_dot, loop.velocity_lag, saturated=sat.mask, settle=SATURATION_SETTLE)
     history = ff.history() if hasattr(ff, "history") else None
     tank = None if history is None else history.tank
     # S >= min of the controller's potential over the joint range (the physical part is >= 0)
     lo, hi = rig.theta_limits
-    U_range, _ = controller_potential(ctrl, np.linspace(lo, hi, 2001))
+    U_range, _ = controller_potential(ctrl, grid := np.linspace(lo, hi, 2001))
+    U_range = U_range + ctrl.saturation_correction(grid)
     bound = min(0.0, float(U_range.min()))  # the tank's part is >= 0 by design, which the verdict checks
     if tank is not None and tank.min() < bound - tol:
         bound = None  # an overdrawn tank: the textbook form falls back to the recorded minimum
     pe = port_energy_check(traj.t, traj.tau_ext, traj.theta_dot, physical_energy(rig, traj), U, traj.tau_spring,
-                           tol=tol, storage_lower_bound=bound, damping=STRICT_SHARE * B_imp, extra_storage=tank)
-    saturated = int(np.count_nonzero(np.abs(traj.u) >= rig.tau_max)) + ctrl.n_saturated
-    return PassivityRun(traj, pe, history, saturated)
+                           tol=tol, storage_lower_bound=bound, damping=STRICT_SHARE * loop.damping, extra_storage=tank,
+                           damping_work=work)
+    return PassivityRun(traj, pe, history, sat.steps, sat.longest_s, STRICT_SHARE * loop.damping, work)
 
 
 def wall_schedule(rig: Rig) -> Wall:
-    """Push to +WALL_DEPTH, release, push to -WALL_DEPTH, release (12 s)."""
+    """Push to +WALL_DEPTH, release, push to -WALL_DEPTH, release (15.7 s).  The second
+    wall comes from beyond +WALL_DEPTH, so it meets the load wherever the first left it
+    (with K_imp 0 the load need not be back at 0)."""
     from testbed import Wall
 
     leg = dict(speed=WALL_SPEED, hold=0.3, after=2.0)
     return (Wall.push_and_release(rig.dt, side=-1.0, start=-0.1, depth=WALL_DEPTH, **leg)
-            + Wall.push_and_release(rig.dt, side=1.0, start=0.1, depth=-WALL_DEPTH, **leg))
+            + Wall.push_and_release(rig.dt, side=1.0, start=WALL_DEPTH + 0.1, depth=-WALL_DEPTH, **leg))
 
 
 def ring_down(rig: Rig, ff, theta_init: float, theta_dot_init: float, *, tol: float = TOL, K_imp: float = K_IMP,
@@ -136,8 +166,22 @@ def ring_down(rig: Rig, ff, theta_init: float, theta_dot_init: float, *, tol: fl
     tr = pr.traj
     kinetic = 0.5 * rig.load_inertia * tr.theta_dot ** 2
     v = ring_down_check(tr.t, pr.energy.energy, pr.energy.storage, kinetic, tr.theta_dot,
-                        damping=STRICT_SHARE * B_imp, tol=tol, floor=RING_FLOOR, window=RING_WINDOW)
+                        damping=pr.strict_damping, tol=tol, floor=RING_FLOOR, window=RING_WINDOW,
+                        damping_work=pr.damping_work, start=RING_START)
     return pr, v
+
+
+def release_decays(rig: Rig, wall_run: PassivityRun) -> list:
+    """``controllers.release_decay_check`` on the wall run: after each release the motion
+    must decay before the wall comes back, when the loop delivers damping (> 0)."""
+    damping = wall_run.strict_damping
+    from controllers import release_decay_check
+
+    tr = wall_run.traj
+    found = release_decay_check(tr.t, 0.5 * rig.load_inertia * tr.theta_dot ** 2, tr.tau_wall != 0.0,
+                                floor=RING_FLOOR, window=RING_WINDOW)
+    return [dict(release_s=t, first_kinetic_J=k0, final_kinetic_J=k, decayed=bool(ok or damping == 0.0))
+            for t, k0, k, ok in found]
 
 
 def c7_check(ff, pr: PassivityRun, gp, tol: float) -> dict:
@@ -170,15 +214,18 @@ def _tank_floor(strike_runs, wall_run, rings) -> float | None:
     return min(float(t.min()) for t in tanks) if tanks else None
 
 
-def verdict(strike_runs, wall_run, rings, tol: float) -> dict:
-    """passive, decided_by (the failed checks) and every check, over a feedforward's runs."""
+def verdict(strike_runs, wall_run, rings, tol: float, releases=None) -> dict:
+    """passive, decided_by (the failed checks) and every check, over a feedforward's runs;
+    ``releases``: :func:`release_decays` of the wall run (None: not checked)."""
     checks = {
         "strikes: dissipation over every interval": all(r.energy.interval.passive for r in strike_runs),
-        "strikes: output-strict with B_imp / 2": all(r.energy.strict.passive for r in strike_runs),
+        "strikes: output-strict with half the delivered damping": all(r.energy.strict.passive for r in strike_runs),
         "wall: dissipation over every interval": wall_run.energy.interval.passive,
-        "wall: output-strict with B_imp / 2": wall_run.energy.strict.passive,
+        "wall: output-strict with half the delivered damping": wall_run.energy.strict.passive,
         "ring-down: decays, no energy made": all(v.passive for _, v in rings),
     }
+    if releases is not None:
+        checks["wall: motion decays after each release"] = all(r["decayed"] for r in releases)
     floor = _tank_floor(strike_runs, wall_run, rings)
     if floor is not None:
         # S + T is a storage only while T >= 0: a guard that lets its tank run into debt
@@ -188,9 +235,14 @@ def verdict(strike_runs, wall_run, rings, tol: float) -> dict:
     return dict(passive=not failed, decided_by=failed or ["every check passed"], checks=checks)
 
 
-def _metrics(strike_runs, wall_run, rings, tol: float) -> dict:
+def _saturation(runs) -> dict:
+    return dict(saturated_steps=[r.saturated for r in runs],
+                longest_saturated_s=max(r.longest_saturated_s for r in runs))
+
+
+def _metrics(strike_runs, wall_run, rings, tol: float, releases) -> dict:
     verdicts = [r.energy.verdict for r in strike_runs]
-    out = verdict(strike_runs, wall_run, rings, tol)
+    out = verdict(strike_runs, wall_run, rings, tol, releases)
     out.update(
         max_interval_violation=max(r.energy.interval.max_violation for r in strike_runs),
         max_strict_violation=max(r.energy.strict.max_violation for r in strike_runs),
@@ -207,13 +259,14 @@ def _metrics(strike_runs, wall_run, rings, tol: float) -> dict:
                            worst_interval_s=[r.energy.strict.t1, r.energy.strict.t2]) for r in strike_runs],
         wall=dict(interval_violation=wall_run.energy.interval.max_violation,
                   strict_violation=wall_run.energy.strict.max_violation,
-                  max_abs_theta=float(np.max(np.abs(wall_run.traj.theta)))),
+                  max_abs_theta=float(np.max(np.abs(wall_run.traj.theta))), releases=releases,
+                  **_saturation([wall_run])),
         ring_down=[dict(theta_0=th0, theta_dot_0=thd0, passive=v.passive, decayed=v.decayed,
                         settle_time_s=v.settle_time, final_kinetic_J=v.final_kinetic,
-                        strict_violation=v.dissipation.max_violation,
+                        strict_violation=v.dissipation.max_violation, saturated_steps=pr.saturated,
                         rms_theta_dot_last_s=float(np.sqrt(np.mean(pr.traj.theta_dot[pr.traj.t >= RING_DOWN_S - 1] ** 2))))
                    for (th0, thd0), (pr, v) in zip(RING_DOWN_STATES, rings)],
-        saturated_steps=[r.saturated for r in strike_runs],
+        **_saturation(strike_runs),
         max_abs_theta=max(float(np.max(np.abs(r.traj.theta))) for r in strike_runs),
         warnings=[r.traj.meta["warnings"] for r in strike_runs])
     tanks = [r.tank for r in strike_runs if r.tank is not None]
@@ -270,14 +323,14 @@ def _fig_margins(runs, out):
     for i, (n, seqs) in enumerate(runs.items()):
         r = seqs[0]
         tr = r.traj
-        m = r.energy.margin - STRICT_SHARE * B_IMP * np.concatenate([[0.0], np.cumsum(0.5 * (tr.theta_dot[1:] ** 2 + tr.theta_dot[:-1] ** 2) * np.diff(tr.t))])
+        m = r.energy.margin - r.strict_damping * r.damping_work
         ax.plot(tr.t, m - np.maximum.accumulate(m), lw=1, color=f"C{i % 10}",
                 ls="-" if "+" not in n else "--", label=f"{n}: worst {r.energy.strict.max_violation:.3f} J")
     ax.axhline(-TOL, color="r", ls=":", lw=1, label="-tol")
     ax.set_yscale("symlog", linthresh=0.01)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("margin below its running max [J]")
-    ax.set_title("Output-strict margin E - dS - B_imp/2 int theta_dot^2, first strike sequence (below -tol = active)")
+    ax.set_title("Output-strict margin E - dS - delta int w v theta_dot, first strike sequence (below -tol = active)")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, ncol=2)
     save_figure(fig, out / "passivity_margins.png")
@@ -391,7 +444,7 @@ def _record(path, runs, walls):
 
 @dataclass(frozen=True)
 class PassivityConfig(ExperimentConfig):
-    """Impedance K_IMP, B_IMP with each feedforward (and guard) under ``sequences``
+    """Impedance K_imp, B_imp (default K_IMP, B_IMP) with each feedforward (and guard) under ``sequences``
     random strike sequences of ``strikes`` strikes (None: 10 x 24, --quick 3 x 8), the
     wall run and the free ring-downs; ``overcomp`` is c (N m) of coulomb-overcomp and
     beta_hat (N m s/rad) of viscous-overcomp; ``tol`` J."""
@@ -401,6 +454,8 @@ class PassivityConfig(ExperimentConfig):
     strikes: int | None = None
     sequences: int | None = None
     tol: float = TOL
+    K_imp: float = K_IMP
+    B_imp: float = B_IMP
 
     def __post_init__(self):
         super().__post_init__()
@@ -410,10 +465,14 @@ class PassivityConfig(ExperimentConfig):
         if not self.tol >= 0:
             raise UsageError(f"--tol must be >= 0 J, got {self.tol}")
         self.check_size()
+        if (self.K_imp, self.B_imp) != (K_IMP, B_IMP):
+            from testbed import Rig  # the spring stiffness is the model's: this check loads it
+
+            impedance(Rig(self.model), self.K_imp, self.B_imp, 0.0, None)  # refuses K_imp >= k_s, negative gains
 
     def simulated_seconds(self) -> float:
-        """Per run: the strike sequences, the wall (its schedule's 12 s) and the ring-downs."""
-        wall_s = 12.0
+        """Per run: the strike sequences, the wall (its schedule's 15.7 s) and the ring-downs."""
+        wall_s = 15.7
         return self.n_runs * (self.n_sequences * self.duration + wall_s + len(RING_DOWN_STATES) * RING_DOWN_S)
 
     @property
@@ -458,13 +517,14 @@ def run_passivity(config: PassivityConfig, progress: Progress | None = None) -> 
     sequences = [random_strikes(config.duration, np.random.default_rng(rng.integers(2**31)), n=config.n_strikes)
                  for _ in range(config.n_sequences)]
     wall, tol = wall_schedule(rig), config.tol
+    gains = dict(tol=tol, K_imp=config.K_imp, B_imp=config.B_imp)
     runs, walls, rings, metrics = {}, {}, {}, {}
     for label, make in configs.items():
-        runs[label] = [passivity_run(rig, make(), config.duration, strikes=strikes, seed=config.seed + k, tol=tol)
+        runs[label] = [passivity_run(rig, make(), config.duration, strikes=strikes, seed=config.seed + k, **gains)
                        for k, strikes in enumerate(sequences)]
-        walls[label] = passivity_run(rig, make(), len(wall.theta) * rig.dt, wall=wall, seed=config.seed, tol=tol)
-        rings[label] = [ring_down(rig, make(), th0, thd0, tol=tol) for th0, thd0 in RING_DOWN_STATES]
-        metrics[label] = m = _metrics(runs[label], walls[label], rings[label], tol)
+        walls[label] = passivity_run(rig, make(), len(wall.theta) * rig.dt, wall=wall, seed=config.seed, **gains)
+        rings[label] = [ring_down(rig, make(), th0, thd0, **gains) for th0, thd0 in RING_DOWN_STATES]
+        metrics[label] = m = _metrics(runs[label], walls[label], rings[label], tol, release_decays(rig, walls[label]))
         if progress is not None:
             progress.note(f"passivity {label:>22}: {'passive' if m['passive'] else 'ACTIVE'} "
                           f"({'; '.join(m['decided_by'])})")
@@ -483,7 +543,8 @@ def present(result: PassivityResult, out: Path, progress: Progress | None = None
     figures += ["tank.png"] if any(r[0].tank is not None for r in runs.values()) else []
     figures += ["c7_wall.png"] if c7 is not None else []
     summary = dict(scenario=NAME, seed=cfg.seed, feedforward=metrics, tol_J=cfg.tol, c7=c7,
-                   protocol=dict(K_imp=K_IMP, B_imp=B_IMP, theta_0=0.0, strikes_per_sequence=cfg.n_strikes,
+                   protocol=dict(K_imp=cfg.K_imp, B_imp=cfg.B_imp, theta_0=0.0,
+                                 delivered_damping=_delivered_summary(cfg), strikes_per_sequence=cfg.n_strikes,
                                  sequences=cfg.n_sequences, duration_s=cfg.duration, mallet_speed_m_s=[1.0, 3.0],
                                  viscous_beta_hat=VISCOUS_BETA_HAT if overcomp is None else overcomp,
                                  coulomb_c=COULOMB_C if overcomp is None else overcomp, guards=list(cfg.guards),
@@ -493,10 +554,13 @@ def present(result: PassivityResult, out: Path, progress: Progress | None = None
                                                 floor_J=RING_FLOOR, window_s=RING_WINDOW),
                                  verdict="passive iff, on every strike sequence and the wall run, "
                                          "S(t2) - S(t1) <= E(t2) - E(t1) + tol and S(t2) - S(t1) <= E(t2) - E(t1) "
-                                         "- B_imp / 2 int theta_dot^2 + tol for all t1 < t2, and every free ring-down "
-                                         "decays with no energy made (docs/passivity.md)",
+                                         "- delta int w v theta_dot + tol for all t1 < t2 (delta half the damping the "
+                                         "loop delivers, v the velocity as the loop delivers it, w 0 where saturated), "
+                                         "every free ring-down decays with no energy made, and so does the motion after "
+                                         "each wall release (docs/passivity.md)",
                                  storage="load kinetic + gravity + virtual spring + potential of the feedforward's "
-                                         "position part (erf form for gp and gp-sgn) + the guard's tank level",
+                                         "position part (erf form for gp and gp-sgn), both as clipped at tau_max, + the "
+                                         "guard's tank level",
                                  strikes=[[dict(t=s.t, speed=s.speed, side=s.side) for s in seq] for seq in sequences]),
                    models=models,
                    units=dict(energy="J", power="W", torque="N m"),
@@ -510,7 +574,17 @@ def present(result: PassivityResult, out: Path, progress: Progress | None = None
 
 def config_from_args(args: argparse.Namespace) -> PassivityConfig:
     return PassivityConfig(**experiment_config_from_args(args), overcomp=overcomp_value(getattr(args, "overcomp", None)),
-                           strikes=args.strikes, sequences=args.sequences, tol=args.tol)
+                           strikes=args.strikes, sequences=args.sequences, tol=args.tol,
+                           K_imp=getattr(args, "k_imp", K_IMP), B_imp=getattr(args, "b_imp", B_IMP))
+
+
+def _delivered_summary(cfg: PassivityConfig) -> dict:
+    from testbed import Rig
+
+    loop = delivered(Rig(cfg.model), cfg.K_imp, cfg.B_imp)
+    return dict(damping=loop.damping, strict_damping=STRICT_SHARE * loop.damping, lag_s=loop.lag,
+                velocity_lag_s=loop.velocity_lag, share=STRICT_SHARE, saturation_settle_s=SATURATION_SETTLE,
+                ring_down_start_s=RING_START)
 
 
 RUN = run_passivity
