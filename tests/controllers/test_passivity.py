@@ -97,3 +97,62 @@ def test_bad_signals_raise():
         storage_check(t, np.zeros(5), np.zeros(5), tol=-1.0)
     with pytest.raises(SignalError, match="not a lower bound"):
         storage_check(t, np.zeros(5), np.zeros(5), tol=0.0, storage_lower_bound=1.0)
+
+
+def test_release_decay_check_on_planted_signals():
+    """After a contact: a ring that keeps its amplitude has not decayed; an exponential
+    decay, and an overdamped creep falling 10x in energy, have."""
+    from controllers import release_decay_check
+
+    t = np.arange(0.0, 8.0, 1e-3)
+    contact = t < 1.0
+    s = np.where(contact, 0.0, 1.0)
+    ring = 0.05 * (s * np.sin(20 * (t - 1))) ** 2
+    decay = ring * np.exp(-3 * np.clip(t - 1, 0, None))
+    creep = 0.01 * s * np.exp(-1.0 * np.clip(t - 1, 0, None))  # kinetic energy e^-6 after 6 s
+    for kinetic, ok in ((ring, False), (decay, True), (creep, True)):
+        (rel,) = release_decay_check(t, kinetic, contact, floor=1e-5, window=1.0)
+        assert rel[0] == pytest.approx(1.0) and rel[3] is ok
+    assert release_decay_check(t, ring, np.zeros_like(contact), floor=1e-5, window=1.0) == []  # no contact, no release
+
+
+def test_saturation_counts_and_longest_stretch():
+    from controllers import saturation
+
+    tau_des = np.array([0.0, 5.0, 5.0, 1.0, -5.0, -5.0, -5.0, 0.0])
+    u = np.zeros(8)
+    u[0] = 5.0
+    s = saturation(tau_des, u, 5.0, 1e-3)
+    assert s.steps == 6 and s.longest_steps == 3 and s.longest_s == pytest.approx(3e-3)
+
+
+def test_lagged_damping_work_is_the_lagged_dampers_power():
+    """v theta_dot integrates to integral v^2 + lag/2 v^2 (closed form for the lag), and
+    a saturated stretch counts nothing."""
+    from scipy.signal import lfilter
+
+    from controllers import lagged_damping_work
+
+    t = np.arange(0.0, 2.0, 1e-3)
+    theta_dot = np.sin(7 * t) + 0.3
+    w = lagged_damping_work(t, theta_dot, 0.01)
+    a = 1 - np.exp(-1e-3 / 0.01)
+    v = lfilter([a], [1, -(1 - a)], theta_dot)
+    expected = np.concatenate([[0.0], np.cumsum(v[:-1] ** 2 * 1e-3)]) + 0.01 / 2 * (v ** 2 - v[0] ** 2)
+    assert np.max(np.abs(w - expected)) < 2e-3
+    sat = np.zeros(t.size, bool)
+    sat[500:1000] = True
+    ws = lagged_damping_work(t, theta_dot, 0.01, saturated=sat, settle=0.02)
+    assert np.all(np.diff(ws[500:1020]) == 0.0)  # nothing over the stretch and its settle time
+
+
+def test_loop_damping_of_the_default_torque_loop():
+    """Kp 8, Kd 0.06 s, 1 kHz: lag 7.7 ms; K_imp 3.5 with B_imp 0 is negatively damped
+    (0 delivered, docs/design.md), B_imp 0.1 delivers 0.073."""
+    from controllers import loop_damping
+
+    d = loop_damping(3.5, 0.1, Kp=8.0, Kd=0.06, dt=1e-3, velocity_cutoff_hz=100.0)
+    assert d.lag == pytest.approx(0.06 / 9 + 1e-3)
+    assert d.damping == pytest.approx(0.1 - 3.5 * d.lag)
+    assert loop_damping(3.5, 0.0, Kp=8.0, Kd=0.06, dt=1e-3, velocity_cutoff_hz=100.0).damping == 0.0
+    assert d.velocity_lag == pytest.approx(d.lag + 1 / (2 * np.pi * 100))
