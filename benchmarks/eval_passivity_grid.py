@@ -7,13 +7,17 @@ at every K_imp, B_imp.  The physics check and the verdict's lean protocol are th
 are classify's at seed 0 (made here, in memory) unless a classify out dir is given.
 
 Prints one row per cell (physics, verdict, what decided) and the counts of false active
-and missed active.  Usage: python benchmarks/eval_passivity_grid.py [classify_dir]
+and missed active.  ``--c6``: instead, the beta_hat of viscous-overcomp at K_imp 3.5,
+B_imp 0.1 where each check first calls it active (README C6), by bisection to 0.0025.
+Usage: python benchmarks/eval_passivity_grid.py [classify_dir | --c6]
 """
 import sys
 import time
 from pathlib import Path
 
-from tests.scenarios.test_passivity_grid import cell, factories
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the tests package, for its physics check
+
+from tests.scenarios.test_passivity_grid import cell, factories, physics, project_verdict  # noqa: E402
 
 K_GRID = (0.0, 1.0, 3.5, 5.0, 8.5)
 B_GRID = (0.0, 0.1, 0.3, 1.0)
@@ -32,10 +36,45 @@ def _models(arg):
     return {"gp": (fits["nominal"].gp, None), "gp-sgn": (fits["augmented"].gp, None)}
 
 
+def _first_active(is_active, lo=0.0, hi=0.3, step=0.0025) -> float:
+    """Smallest beta_hat (to ``step``) with is_active(beta_hat), assuming one flip in [lo, hi]."""
+    assert not is_active(lo) and is_active(hi)
+    while hi - lo > step:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if is_active(mid) else (mid, hi)
+    return hi
+
+
+def c6(rig) -> None:
+    from controllers import ViscousOvercompensation
+
+    def make(b):
+        return lambda: ViscousOvercompensation(b)
+
+    def checks(b):
+        v = project_verdict(rig, make(b), 3.5, 0.1)
+        return v
+
+    rows = {
+        "physics check": lambda b: physics(rig, make(b), 3.5, 0.1)["active"],
+        "verdict (every check)": lambda b: not checks(b)["passive"],
+        "dissipation inequality (strikes, wall)": lambda b: not (
+            checks(b)["checks"]["strikes: dissipation over every interval"]
+            and checks(b)["checks"]["wall: dissipation over every interval"]),
+        "output-strict (strikes, wall)": lambda b: not all(
+            v for k, v in checks(b)["checks"].items() if "output-strict" in k),
+    }
+    for name, f in rows.items():
+        print(f"{name}: active from beta_hat {_first_active(f):.4f} N m s/rad", flush=True)
+
+
 def main(argv):
     from testbed import Rig
 
     rig = Rig()
+    if "--c6" in argv:
+        c6(rig)
+        return 0
     made = factories(rig, _models(argv[1] if len(argv) > 1 else None))
     false_active, missed, rows = [], [], 0
     t0 = time.perf_counter()

@@ -221,3 +221,35 @@ def test_verdict_agrees_with_physics(rig, models, name, K_imp, B_imp):
         f"{name} K_imp {K_imp} B_imp {B_imp}: verdict {'active' if c['verdict_active'] else 'passive'} "
         f"({c['verdict']['decided_by']}), physics {'active' if c['physics_active'] else 'passive'} "
         f"({c['physics']['why']})")
+
+
+def _sea(*args, cwd):
+    import subprocess
+    import sys
+
+    return subprocess.run([sys.executable, "-m", "scenarios.cli", *args], cwd=cwd, capture_output=True, text=True)
+
+
+def test_cli_takes_the_gains_and_records_them_with_saturation(tmp_path):
+    """K_imp 8.5 clips the wall push (8.5 N m wanted at 1 rad, 5 available): reported,
+    and, with the clipped law's potential, not called active."""
+    import json
+
+    r = _sea("run", "passivity", "--feedforward", "none", "--k-imp", "8.5", "--b-imp", "0.3", "--sequences", "1",
+             "--strikes", "2", "--out", str(tmp_path / "o"), cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    s = json.loads((tmp_path / "o" / "summary.json").read_text())
+    p, f = s["protocol"], s["feedforward"]["none"]
+    assert (p["K_imp"], p["B_imp"]) == (8.5, 0.3)
+    assert p["delivered_damping"]["damping"] == pytest.approx(0.3 - 8.5 * (0.06 / 9 + 1e-3))
+    assert f["wall"]["longest_saturated_s"] > 1.0 and sum(f["wall"]["saturated_steps"]) > 1000
+    assert f["passive"], f["decided_by"]
+    assert len(f["ring_down"]) == 7 and max(abs(r["theta_dot_0"]) for r in f["ring_down"]) >= 10
+
+
+@pytest.mark.parametrize("args, message", [(["--k-imp", "30"], "not below the series spring"),
+                                           (["--b-imp", "-0.1"], "B_imp (N m s/rad) must be >= 0")])
+def test_cli_refuses_gains_it_cannot_render(tmp_path, args, message):
+    r = _sea("run", "passivity", "--feedforward", "none", *args, "--out", str(tmp_path / "o"), cwd=tmp_path)
+    assert r.returncode == 2 and message in r.stderr, r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1 and not (tmp_path / "o").exists()
