@@ -7,9 +7,10 @@ at every K_imp, B_imp.  The physics check and the verdict's lean protocol are th
 are classify's at seed 0 (made here, in memory) unless a classify out dir is given.
 
 Prints one row per cell (physics, verdict, what decided) and the counts of false active
-and missed active.  ``--c6``: instead, the beta_hat of viscous-overcomp at K_imp 3.5,
-B_imp 0.1 where each check first calls it active (README C6), by bisection to 0.0025.
-Usage: python benchmarks/eval_passivity_grid.py [classify_dir | --c6]
+and missed active.  ``--c6``: instead, viscous-overcomp at K_imp 3.5, B_imp 0.1 over
+beta_hat 0.06-0.14: which checks call it active (README C6).
+Usage: python benchmarks/eval_passivity_grid.py [classify_dir or - [first words of feedforwards, comma-separated]]
+| --c6
 """
 import sys
 import time
@@ -36,36 +37,30 @@ def _models(arg):
     return {"gp": (fits["nominal"].gp, None), "gp-sgn": (fits["augmented"].gp, None)}
 
 
-def _first_active(is_active, lo=0.0, hi=0.3, step=0.0025) -> float:
-    """Smallest beta_hat (to ``step``) with is_active(beta_hat), assuming one flip in [lo, hi]."""
-    assert not is_active(lo) and is_active(hi)
-    while hi - lo > step:
-        mid = 0.5 * (lo + hi)
-        lo, hi = (lo, mid) if is_active(mid) else (mid, hi)
-    return hi
+#: beta_hat (N m s/rad) of viscous-overcomp scanned for README C6.
+C6_BETAS = (0.06, 0.07, 0.08, 0.09, 0.095, 0.10, 0.105, 0.11, 0.12, 0.14)
 
 
 def c6(rig) -> None:
+    """Per beta_hat: the physics check and each of the verdict's checks at K_imp 3.5, B_imp 0.1."""
     from controllers import ViscousOvercompensation
 
-    def make(b):
-        return lambda: ViscousOvercompensation(b)
+    print("| beta_hat | physics | verdict | dissipation inequality | output-strict | ring-downs, releases |")
+    print("|---|---|---|---|---|---|")
+    for b in C6_BETAS:
+        def make(b=b):
+            return ViscousOvercompensation(b)
 
-    def checks(b):
-        v = project_verdict(rig, make(b), 3.5, 0.1)
-        return v
+        phys = physics(rig, make, 3.5, 0.1)["active"]
+        v = project_verdict(rig, make, 3.5, 0.1)
+        fails = [k for k, ok in v["checks"].items() if not ok]
 
-    rows = {
-        "physics check": lambda b: physics(rig, make(b), 3.5, 0.1)["active"],
-        "verdict (every check)": lambda b: not checks(b)["passive"],
-        "dissipation inequality (strikes, wall)": lambda b: not (
-            checks(b)["checks"]["strikes: dissipation over every interval"]
-            and checks(b)["checks"]["wall: dissipation over every interval"]),
-        "output-strict (strikes, wall)": lambda b: not all(
-            v for k, v in checks(b)["checks"].items() if "output-strict" in k),
-    }
-    for name, f in rows.items():
-        print(f"{name}: active from beta_hat {_first_active(f):.4f} N m s/rad", flush=True)
+        def word(active):
+            return "active" if active else "passive"
+
+        print(f"| {b:g} | {word(phys)} | {word(not v['passive'])} | {word(any('dissipation' in k for k in fails))} | "
+              f"{word(any('output-strict' in k for k in fails))} | "
+              f"{word(any('ring-down' in k or 'release' in k for k in fails))} |", flush=True)
 
 
 def main(argv):
@@ -75,12 +70,13 @@ def main(argv):
     if "--c6" in argv:
         c6(rig)
         return 0
-    made = factories(rig, _models(argv[1] if len(argv) > 1 else None))
+    names = [n for n in NAMES if n.split()[0] in argv[2].split(",")] if len(argv) > 2 else NAMES
+    made = factories(rig, _models(argv[1] if len(argv) > 1 and argv[1] != "-" else None))
     false_active, missed, rows = [], [], 0
     t0 = time.perf_counter()
     print("| feedforward | K_imp | B_imp | physics | verdict | decided by / physics |")
     print("|---|---|---|---|---|---|")
-    for name in NAMES:
+    for name in names:
         for K in K_GRID:
             for B in B_GRID:
                 c = cell(rig, made[name], K, B)

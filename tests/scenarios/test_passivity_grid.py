@@ -5,8 +5,10 @@ The physics check (``physics``) runs its own experiments on the simulated rig an
 only at motion and port energy:
 
 * free ring-downs from 8 states (up to 15 rad/s), 8 s each: active when the load has
-  not come to rest (RMS theta_dot over the last second above 0.05 rad/s), or when it
-  moves faster over the last 2 s than over the first 2 s (growing motion);
+  not come to rest (RMS theta_dot over the last second above 0.05 rad/s).  The load's
+  dry friction (0.05 N m, 0.065 static) stops a passive loop's motion within a few
+  seconds whatever the gains (a ring of 2 rad/s in 0.3 s without a restoring field), so
+  motion after 8 s is motion the loop keeps up;
 * 3 repeated wall cycles (push to 0.8 rad at 0.3 rad/s, hold 0.3 s, release, 4 s free):
   active when a cycle returns more energy to the wall than it took (port energy over
   the cycle below -PHYS_TOL J; the load starts each cycle at rest, where a passive
@@ -87,12 +89,9 @@ def physics(rig, make, K_imp, B_imp) -> dict:
         tr = run(rig, impedance(rig, K_imp, B_imp, 0.0, make()), PHYS_RING_S, theta_init=th0, theta_dot_init=thd0)
         v, t = tr.theta_dot, tr.t
         last = float(np.sqrt(np.mean(v[t >= PHYS_RING_S - 1.0] ** 2)))
-        grow = float(np.abs(v[t >= PHYS_RING_S - 2.0]).max()) > float(np.abs(v[t < 2.0]).max())
         figures[f"ring {th0:+.1f},{thd0:+.0f}"] = last
         if last > 0.05:
             why.append(f"ring-down from ({th0}, {thd0}) still moving: RMS {last:.3f} rad/s")
-        if grow:
-            why.append(f"ring-down from ({th0}, {thd0}) grows")
     wall, n_leg = _wall_cycles(rig)
     tr = run(rig, impedance(rig, K_imp, B_imp, 0.0, make()), len(wall.theta) * rig.dt, wall=wall)
     v_next = np.append(tr.theta_dot[1:], tr.theta_dot[-1])
