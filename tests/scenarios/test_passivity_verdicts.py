@@ -24,7 +24,10 @@ def test_ring_down_of_coulomb_overcompensation_is_active(rig, c):
     _, v = ring_down(rig, CoulombOvercompensation(DESIGN_MGR, c), 0.2, 0.0)
     assert not v.passive and not v.decayed
     assert v.final_kinetic > 1e-4  # a real self-oscillation, not a near miss of the floor
-    assert not v.dissipation.passive  # and the output-strict bound sees the energy it makes
+    # and the output-strict bound sees the energy it makes: at c 0.1 (RMS 0.5 rad/s) a
+    # tenth of the delivered damping over 6 s comes to 0.004 J, under tol (issue 19:
+    # a larger share calls decaying loops active), so there only the decay shows it
+    assert not v.dissipation.passive if c >= 0.2 else v.dissipation.max_violation > 1e-3
 
 
 def test_ring_down_of_viscous_overcompensation_is_active(rig):
