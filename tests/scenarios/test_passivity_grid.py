@@ -156,11 +156,20 @@ SUBSET = [
     ("viscous-overcomp 0.2", 3.5, 0.1), ("viscous-overcomp 0.2", 8.5, 0.3),
     ("gp", 8.5, 1.0), ("gp", 5.0, 0.0), ("gp-sgn+tank", 3.5, 0.1), ("gp-sgn+tank", 8.5, 0.0),
 ]
-#: Cells where the grid found them apart, the target (agreement) not met: the guard's
-#: tank dips below -tol at B_imp >= 0.3 or K_imp >= 5 (the guard's horizon and credit,
-#: issue 19 item 2), and the delayed field, whose delay line has a storage the verdict
-#: cannot know (docs/passivity.md, "The envelope").
-KNOWN_APART = [("gp-sgn+tank", 5.0, 0.3), ("delayed field -2 theta, 50 ms", 3.5, 0.1)]
+#: Cells where the grid found them apart, the target (agreement) not met: the delayed
+#: field, whose delay line has a storage the verdict cannot know (docs/passivity.md,
+#: "The envelope").
+KNOWN_APART = [("delayed field -2 theta, 50 ms", 3.5, 0.1)]
+#: Apart with the tank of main (its floor dips below -tol at B_imp >= 0.3 or K_imp >= 5),
+#: together with the guard whose horizon follows the gains (``bind_impedance``, issue 19
+#: item 2: this cell measured passive by both with it).
+GUARD_CELL = ("gp-sgn+tank", 5.0, 0.3)
+
+
+def _old_guard() -> bool:
+    from controllers import EnergyTank
+
+    return not hasattr(EnergyTank, "bind_impedance")
 
 
 @pytest.fixture(scope="module")
@@ -214,7 +223,8 @@ def test_only_the_release_check_sees_a_field_that_wakes_at_the_wall(rig):
 
 @pytest.mark.parametrize("name, K_imp, B_imp", SUBSET + [
     pytest.param(*c, marks=pytest.mark.xfail(strict=True, reason="verdict and physics apart (docs/passivity.md)"))
-    for c in KNOWN_APART])
+    for c in KNOWN_APART] + [pytest.param(*GUARD_CELL, marks=pytest.mark.xfail(
+        _old_guard(), strict=True, reason="the tank of main dips below -tol here (docs/passivity.md)"))])
 def test_verdict_agrees_with_physics(rig, models, name, K_imp, B_imp):
     make = factories(rig, models)[name]
     c = cell(rig, make, K_imp, B_imp)
