@@ -12,7 +12,8 @@ from .feedforward import (FEEDFORWARD_NAMES, AnalyticGravity, CoulombOvercompens
                           evaluate_feedforward, make_feedforward)
 from .impedance import ImpedanceController, PDPositionController
 from .momentum import MomentumObserver
-from .guard import GUARD_NAMES, EnergyTank, TankHistory
+from .guard import BIAS, GAIN_ERROR, GUARD_NAMES, EnergyTank, TankHistory
+from .field import DelayedField, FieldFeedforward
 from .passivity import (IntervalVerdict, PassivityVerdict, RingDownVerdict, interval_check, ring_down_check,
                         step_energy, step_power, storage_check)
 from .potential import (erf_potential, expansion_potential, expansion_torque,
@@ -26,7 +27,7 @@ __all__ = [
     "NoFeedforward", "ViscousOvercompensation", "evaluate_feedforward",
     "make_feedforward",
     "ImpedanceController", "PDPositionController", "MomentumObserver",
-    "GUARD_NAMES", "EnergyTank", "TankHistory",
+    "BIAS", "GAIN_ERROR", "GUARD_NAMES", "EnergyTank", "TankHistory", "DelayedField", "FieldFeedforward",
     "IntervalVerdict", "PassivityVerdict", "RingDownVerdict", "interval_check", "ring_down_check",
     "step_energy", "step_power", "storage_check",
     "erf_potential", "expansion_potential", "expansion_torque",

@@ -2,46 +2,64 @@
 
 A feedforward splits into a position part p(theta), which has a potential and is
 passive in the loop (paper Sec. VI), and a residual r(theta, theta_dot), the
-friction compensation, which injects r theta_dot W and has no potential
-(``controllers.feedforward``).  The guard passes p through and lets the residual
-spend only energy a tank holds (Ferraguti, Secchi and Fantuzzi 2013, "A tank-based
-approach to impedance control with variable stiffness", ICRA; Dietrich and Ott
-2019, "Hierarchical impedance-based tracking control of kinematically redundant
-robots", IEEE T-RO, for the impedance-control form):
+friction compensation (or any user field's part without a potential), which
+injects r theta_dot W (``controllers.feedforward``).  The guard passes p through
+and lets the residual spend only energy a tank holds (Ferraguti, Secchi and
+Fantuzzi 2013, "A tank-based approach to impedance control with variable
+stiffness", ICRA; Dietrich and Ott 2019, IEEE T-RO, for the impedance-control form):
 
     tau_ff = p(theta) + alpha r(theta, theta_dot),     alpha in [0, 1],
-    T_k = min(T_max, T_{k-1} + eta D_k^+ - D_k^- - alpha_{k-1} r_{k-1} (theta_k - theta_{k-1})),
+    T_k = min(T_max, T_{k-1} + Delta C_k - g_{k-1} Delta s_k),    g = alpha r - damper,
 
-with T_0 = ``initial`` (J, the stated budget) and alpha chosen so that the step's
-predicted spend alpha r theta_dot dt never exceeds T.  D_k is the energy the load
-side dissipated over the last step, measured at run time from the load's energy
-balance, as a time-domain passivity observer measures its port (Ryu and Hannaford
-2002, IEEE T-RA 18(1)):
+with T_0 = ``initial`` (J, the stated budget), Delta s_k the step's distance
+(encoder, mean of the end velocities) and alpha chosen so that ``horizon`` steps
+of the predicted spend never exceed T.  The credit rests on what the load side
+dissipated, measured at run time from the load's energy balance as a time-domain
+passivity observer measures its port (Ryu and Hannaford 2002, IEEE T-RA 18(1)):
 
-    D_k = (tau_s + tau_ext)_{k-1} (v_{k-1} + v_k) dt / 2 - [H_k - H_{k-1}],
-    H = 1/2 J v^2 + mgr (1 - cos theta),    v_k = (theta_k - theta_{k-1}) / dt,
+    (1)  P_k = P_{k-1} + (tau_des + tau_ext)_{k-1} Delta s_k - [H_k - H_{k-1}],
+         H = 1/2 J v^2 + mgr (1 - cos theta),    v_k = (theta_k - theta_{k-1}) / dt,
 
-tau_s the measured spring torque, tau_ext the contact-site sensor over the step,
-J and mgr the load's nominal inertia and gravity moment.  The tank is credited with only a
-share ``efficiency`` = eta < 1 of a positive D (and debited all of a negative one),
-so with S the load's energy plus the controller's potentials,
+tau_des the command applied over the step, tau_ext the contact-site sensor, J and
+mgr the load's nominal values.  With tau_s the torque the loop delivered, P is the
+load's dissipation less the torque loop's lag work (tau_s - tau_des) Delta s: the
+spring sensor cancels, and a lag is a debt against later credit, not a withdrawal,
+so T >= 0 at any gains (docs/passivity.md, "Horizon and tolerance").
 
-    d(S + T)/dt <= tau_ext theta_dot - B_imp theta_dot^2 - (1 - eta) (plant dissipation):
+(2)  Robust credit.  The contact sensor reads (1 + g) tau_ext + b with |g| <=
+``gain_error`` and |b| <= ``bias`` N m, constant over a run.  Over any interval its
+port work is then off by at most gw |Delta W| + gb |Delta theta| (W the measured
+port work, gw = gain_error / (1 - gain_error), gb = bias / (1 - gain_error)), so
+the least the load can have dissipated over (t1, t] is
 
-passive with storage S + T by construction, the promised damping B_imp untouched,
-and a ring-down decays, since at least (1 - eta) of the plant's own dissipation is
-never handed back.  Nothing about the plant's friction is assumed; what the tank
-credits is what the sensors saw it dissipate.  What it rests on, stated: the
-contact-site torque sensor (a port sensor, as in any time-domain passivity
-scheme), the nominal J and mgr (an error in them is an error in a state function,
-bounded, not a drift), and the torque loop delivering tau_des (its lag is what the
-verdict's tolerance absorbs).  With eta = 0 the residual spends only the initial
-budget: passive with any passive plant.
+    L(t1, t) = min over s1, s2 in {-1, +1} of A_s(t) - A_s(t1),
+    A_s = P - s1 gw W - s2 gb (theta - theta_start),
+
+and the cumulative credit C is the largest that keeps C(t) - C(t1) <= eta L(t1, t)
+for every t1 < t: C(t) = max(C(t-1), min_s [eta A_s(t) + M_s]), with M_s the
+running minimum of C - eta A_s (four numbers, O(1) per step).  With exact
+sensors (gw = gb = 0) this is the running maximum of eta P.  A credit is given
+once, so over any interval the tank gets at most eta x (the true dissipation less
+lag) up to the last credit, and with S the load's energy plus the controller's
+potentials,
+
+    S + T rises over any interval by at most the port work less B_imp int theta_dot^2
+    (the damping the law renders on the filtered velocity) and the lag debt not yet
+    repaid, which the unguarded impedance law has too:
+
+passive with storage S + T, the promised damping untouched, and a ring-down
+decays, since at least (1 - eta) of the plant's own dissipation is never handed
+back.  Nothing about the plant's friction is assumed.  What it rests on, stated:
+the contact-site sensor within its bound, the command reaching the torque loop,
+and the nominal J and mgr (an error in them is an error in a state function,
+bounded, not a drift).  With eta = 0 the residual spends only the initial budget:
+passive with any passive plant.
 
 The guarded feedforward is itself a feedforward (``name`` NAME+tank, the wrapped
-``potential``, no residual left unguarded) with ``observe_port(tau_s, tau_ext)``,
-which ``testbed.run`` calls before each control step.  ``history()`` returns the
-tank level and the scale alpha per call, for the verdict (S + T) and the recording.
+``potential``, no residual left unguarded) with ``observe_port(tau_s, tau_ext,
+tau_des)``, which ``testbed.run`` calls before each control step.  ``history()``
+returns the tank level and the scale alpha per call, for the verdict (S + T) and
+the recording.
 """
 from __future__ import annotations
 
@@ -53,10 +71,13 @@ import numpy as np
 from .errors import GainError
 from .feedforward import _finite
 
-__all__ = ["GUARD_NAMES", "EnergyTank", "TankHistory"]
+__all__ = ["GUARD_NAMES", "GAIN_ERROR", "BIAS", "EnergyTank", "TankHistory"]
 
 #: Guards the scenarios offer (``--guard``).
 GUARD_NAMES = ("none", "tank")
+#: The contact sensor's stated error bound: reading = (1 + g) tau_ext + b with |g| <=
+#: GAIN_ERROR and |b| <= BIAS (N m), g and b constant over a run (a calibration error).
+GAIN_ERROR, BIAS = 0.1, 0.02
 
 
 @dataclass(frozen=True)
@@ -83,23 +104,30 @@ class EnergyTank:
     dissipation nor injection.
     """
 
-    #: Steps of residual spending the tank must hold before it lets a step's worth
-    #: through: the SEA torque loop settles in about 8 ms, so a command cut now still
-    #: acts for several steps (measured on viscous-overcomp+tank: with 1 step an impact
-    #: overdrew the tank by 0.16 J, with 10 by 0.0075 J, with 20 by 0.0064 J).
-    HORIZON = 20
+    #: The torque loop's settling time (s): a command cut now still acts for about
+    #: this long (docs/design.md, the SEA torque loop).
+    LOOP_SETTLE = 0.008
+    #: Design values the horizon assumes until ``bind_impedance`` tells the gains:
+    #: the paper's K_imp (N m/rad).
+    K_NOMINAL = 3.5
 
     def __init__(self, feedforward, *, dt: float, load_inertia: float, mgr: float,
                  capacity: float = 0.02, initial: float | None = None, efficiency: float = 0.9,
-                 reserve: float = 0.005, max_damping: float = 0.1, plant=None) -> None:
+                 reserve: float = 0.005, max_damping: float = 0.1, plant=None,
+                 gain_error: float = GAIN_ERROR, bias: float = BIAS) -> None:
+        if callable(feedforward) and not hasattr(feedforward, "position_part"):
+            # a user's field: all of it is residual, rationed by the tank (controllers.field)
+            from .field import FieldFeedforward
+
+            feedforward = FieldFeedforward(feedforward, name=getattr(feedforward, "name", "field"))
         if not (callable(feedforward) and hasattr(feedforward, "position_part")
                 and hasattr(feedforward, "has_residual")):
-            raise GainError("the tank guard wraps a feedforward with position_part() and has_residual "
-                            "(see controllers.feedforward)")
+            raise GainError("the tank guard wraps a callable field (theta, theta_dot) -> N m or a feedforward with "
+                            "position_part() and has_residual (see controllers.feedforward, controllers.field)")
         if not feedforward.has_residual:
             raise GainError(f"feedforward {feedforward.name!r} is position-only: it has a potential and "
                             "nothing for a tank to guard; guard a feedforward with a residual "
-                            "(gp-sgn, coulomb-overcomp, viscous-overcomp)")
+                            "(gp-sgn, coulomb-overcomp, viscous-overcomp, a FieldFeedforward)")
         self.feedforward = feedforward
         self._inner_observe = getattr(feedforward, "observe_port", None)
         split = getattr(feedforward, "split", None)
@@ -127,6 +155,15 @@ class EnergyTank:
                             f"leaves nothing to make a ring-down decay; got {self.efficiency}")
         if not 0.0 < self.reserve <= self.capacity:
             raise GainError(f"tank reserve must be in (0, capacity], got {self.reserve}")
+        self.gain_error = _finite(gain_error, "gain_error (1)")
+        self.bias = _finite(bias, "bias (N m)")
+        if not (0.0 <= self.gain_error < 1.0 and self.bias >= 0.0):
+            raise GainError(f"the contact sensor's error bound needs 0 <= gain_error < 1 and bias >= 0 N m, "
+                            f"got gain_error={self.gain_error}, bias={self.bias}")
+        # |measured - true| port work over any interval <= gw |measured work| + gb |distance| (eq. (2))
+        self._gw = self.gain_error / (1.0 - self.gain_error)
+        self._gb = self.bias / (1.0 - self.gain_error)
+        self.bind_impedance(self.K_NOMINAL, 0.0)
         if plant is not None and not callable(plant):
             raise GainError("plant must be a callable () -> (J kg m^2, m g r N m), or None for the fixed values")
         self._plant = plant
@@ -138,13 +175,41 @@ class EnergyTank:
         self._theta = None
         self._v = 0.0
         self._H = 0.0
-        self._tau_s = 0.0                      # spring torque at the last call (N m)
         self._obs = (0.0, 0.0, 0.0)            # (tau_s, tau_ext, tau_des) from observe_port
-        self._pending = 0.0                    # measured dissipation not yet credited (J; < 0: a debt)
+        self._theta_start = 0.0                # rad, the first sample's angle
+        self._P = 0.0                          # J, measured dissipation less lag since the start
+        self._W = 0.0                          # J, port work the contact sensor measured
+        self._C = 0.0                          # J, credit offered to the tank so far
+        self._P_max = 0.0                      # J, the running maximum of P
+        self._M = [0.0, 0.0, 0.0, 0.0]         # J, running minima of C - eta A_sigma
         self._guard_torque = 0.0               # alpha r + passivity damping applied last step (N m)
         self._log_T: list[float] = []
         self._log_a: list[float] = []
         self._log_r: list[float] = []
+
+    @classmethod
+    def horizon_steps(cls, K_imp: float, dt: float, load_inertia: float, mgr: float) -> int:
+        """Steps of spend the tank must hold (docs/passivity.md, "Horizon and tolerance"):
+        N = ceil(2 t_s (1 + omega_n t_s) / dt), t_s = ``LOOP_SETTLE``, omega_n =
+        sqrt((K_imp + mgr) / J) the load's mode under the law: a cut command acts for
+        t_s, over which the residual's power grows by about omega_n t_s; twice that."""
+        omega = math.sqrt(max(K_imp + mgr, 0.0) / load_inertia)
+        t_s = cls.LOOP_SETTLE
+        return max(1, math.ceil(2.0 * t_s * (1.0 + omega * t_s) / dt - 1e-9))
+
+    def bind_impedance(self, K_imp: float, B_imp: float) -> None:
+        """The impedance law's gains (N m/rad, N m s/rad), from ``ImpedanceController``:
+        set the horizon for them.  The tank's floor needs no tolerance that grows with
+        them: the loop's lag is a debt against credit (eq. (1)), never a withdrawal."""
+        self.K_imp, self.B_imp = _finite(K_imp, "K_imp (N m/rad)"), _finite(B_imp, "B_imp (N m s/rad)")
+        self.horizon = self.horizon_steps(self.K_imp, self.dt, self.load_inertia, self.mgr)
+
+    @property
+    def debt(self) -> float:
+        """J by which P (eq. (1)) lies below its running maximum: the torque loop's lag work
+        (the law's and the guard's own cut commands) and estimate errors not yet repaid
+        by dissipation; the tank is credited nothing until they are."""
+        return self._P_max - self._P
 
     def observe_port(self, tau_spring: float, tau_ext: float, tau_des: float) -> None:
         """Measurements for the coming step (N m): spring torque now, the contact-site
@@ -182,6 +247,7 @@ class EnergyTank:
         if self._theta is None:
             v = theta_dot
             H = 0.5 * J * v * v + mgr * (1.0 - math.cos(theta))
+            self._theta_start = theta
         else:
             # velocity at this sample from the encoder difference (a filtered estimate
             # lags an impact and would book its kinetic energy as dissipation); work over
@@ -189,45 +255,76 @@ class EnergyTank:
             v = (theta - self._theta) / dt
             H = 0.5 * J * v * v + mgr * (1.0 - math.cos(theta))
             ds = 0.5 * (self._v + v) * dt
-            # energy the load side dissipated over the last step (work in, less stored);
-            # errors of the estimate (nominal J and mgr, encoder steps) are a state
-            # function and telescope: a negative estimate is carried as a debt
-            pending = self._pending + (self._tau_s + tau_ext) * ds - (H - self._H)
-            if pending > 0.0:
-                T += self.efficiency * pending
-                pending = 0.0
-            self._pending = pending
-            # the actuator's work beyond the conservative, damped part of the command:
-            # the guarded residual, the passivity damping, and the torque loop's lag
-            T -= (self._tau_s - tau_des + self._guard_torque) * ds
+            # what the load dissipated less what the torque loop's lag put in, from the
+            # command and the contact sensor (module docstring, eq. (1)); the spring
+            # sensor cancels, and a lag is carried as a debt like any estimate's error
+            P = self._P = self._P + (tau_des + tau_ext) * ds - (H - self._H)
+            if P > self._P_max:
+                self._P_max = P
+            self._W += tau_ext * ds
+            T += self._credit(theta)
+            # the guard's own spend: the residual it let through and the damper
+            T -= self._guard_torque * ds
             if T > self.capacity:
                 T = self.capacity
-        self._theta, self._v, self._H, self._tau_s = theta, v, H, tau_s
+        self._theta, self._v, self._H = theta, v, H
         p, r = self._split(theta, theta_dot)
-        # J this step's residual would inject; the encoder's step velocity v leads the
-        # filtered theta_dot through an impact, so take whichever predicts more
-        # filtered theta_dot through an impact, so take whichever predicts more; and the
-        # torque loop takes HORIZON steps to deliver a command, so budget that many
-        spend = r * (theta_dot if r * theta_dot > r * v else v) * dt * self.HORIZON
-        a = 1.0
-        if spend > 0.0:
-            if T < self.reserve:
-                a = T / self.reserve if T > 0.0 else 0.0
-            if a * spend > T:
-                a = T / spend if T > 0.0 else 0.0
-        g = a * r
+        g = self._scale(T, r, theta_dot, v) * r
         if T < 0.0:
             # Ryu-Hannaford passivity controller: a damper that drains the deficit
-            # (what the torque loop's lag put in while the tank was empty)
+            # (a spend mispredicted within a step)
             w = theta_dot * theta_dot * dt
             beta = self.max_damping if self.max_damping * w <= -T else -T / w
             g -= beta * theta_dot
         self.tank = T
         self._guard_torque = g
         self._log_T.append(T)
-        self._log_a.append(a)
         self._log_r.append(g)
         return p + g
+
+    def _credit(self, theta: float) -> float:
+        """J the tank may be credited this step: the robust running bound (eq. (2)),
+        the largest credit C with C(t) - C(t1) <= eta x (the least the load can have
+        dissipated over (t1, t] under the sensor-error bound) for every earlier t1."""
+        eta = self.efficiency
+        a = eta * self._P
+        b = self._gw * eta * self._W
+        c = self._gb * eta * (theta - self._theta_start)
+        M = self._M
+        cap = min(a - b - c + M[0], a - b + c + M[1], a + b - c + M[2], a + b + c + M[3])
+        C = self._C
+        credit = cap - C if cap > C else 0.0
+        C += credit
+        self._C = C
+        # the running minima of C(t1) - eta A_sigma(t1) over the four sign choices
+        m = C - a + b + c
+        if m < M[0]:
+            M[0] = m
+        m = C - a + b - c
+        if m < M[1]:
+            M[1] = m
+        m = C - a - b + c
+        if m < M[2]:
+            M[2] = m
+        m = C - a - b - c
+        if m < M[3]:
+            M[3] = m
+        return credit
+
+    def _scale(self, T: float, r: float, theta_dot: float, v: float) -> float:
+        """alpha in [0, 1]: the share of the residual the tank can pay for over the horizon."""
+        # J this step's residual would inject; the encoder's step velocity v leads the
+        # filtered theta_dot through an impact, so take whichever predicts more; and the
+        # torque loop takes ``horizon`` steps to deliver a command, so budget that many
+        spend = r * (theta_dot if r * theta_dot > r * v else v) * self.dt * self.horizon
+        a = 1.0
+        if spend > 0.0:
+            if T < self.reserve:
+                a = T / self.reserve if T > 0.0 else 0.0
+            if a * spend > T:
+                a = T / spend if T > 0.0 else 0.0
+        self._log_a.append(a)
+        return a
 
     def history(self) -> TankHistory:
         """Tank level (J), scale and applied residual (N m) per call so far, read-only arrays."""

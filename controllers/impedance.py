@@ -87,6 +87,10 @@ class ImpedanceController(_Saturating):
                 "feedforward must be a callable ff(theta, theta_dot) -> N m with a "
                 "`name` attribute (see controllers.feedforward)")
         self.feedforward = feedforward
+        # a guard sizes its horizon for the law's gains (controllers.guard)
+        bind = getattr(feedforward, "bind_impedance", None)
+        if bind is not None:
+            bind(self.K_imp, self.B_imp)
         # a guard that watches the port (controllers.guard) gets the loop's measurements
         observe = getattr(feedforward, "observe_port", None)
         if observe is not None:

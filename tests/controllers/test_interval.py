@@ -102,7 +102,10 @@ def test_tank_lets_the_residual_spend_only_its_budget(ff):
     unguarded it would do 0.3 N m x 8+ rad or grow the speed without bound."""
     guard = EnergyTank(ff, dt=1e-3, load_inertia=7.8e-3, mgr=0.0, capacity=0.05)
     spent, _ = _load(guard)
-    assert spent <= 0.05 + 1e-3
+    # the budget, and the lag of the guard's own cut command (the source applies each
+    # command a step late), which the tank books as a debt against later credit
+    assert guard.debt < 0.003
+    assert spent <= 0.05 + guard.debt + 1e-3
     assert spent > 0.04  # and it does use the budget: transparency while it lasts
     h = guard.history()
     assert h.scale[0] == 1.0 and h.scale[-1000:].mean() < 0.15
@@ -132,18 +135,38 @@ def test_tank_spends_at_most_its_budget_and_its_share_of_what_friction_took(eta)
     assert spent > 0.03 + 0.8 * eta * dissipated  # and it does pass that share on
 
 
-def test_tank_credits_measured_dissipation_at_its_efficiency():
-    """A probe keeps the load at 1 rad/s against 0.1 N m of friction (tau_ext = 0.1 - tau_s):
-    0.1 W dissipated, and the tank passes on 90 % of it to a 0.3 N m residual."""
-    ff = CoulombOvercompensation(0.0, 0.3)
-    guard = EnergyTank(ff, dt=1e-3, load_inertia=7.8e-3, mgr=0.0, capacity=0.05, initial=0.0, efficiency=0.9)
-    spent, tau_des, v, dt = 0.0, 0.0, 1.0, 1e-3
-    for k in range(4000):
+def _probe_at_1_rad_s(guard, steps=4000, dt=1e-3):
+    """The load held at 1 rad/s by a probe against 0.1 N m of friction (tau_ext = 0.1 - tau_s):
+    returns the residual's work and the port work the contact sensor saw (J)."""
+    spent, port, tau_des, v = 0.0, 0.0, 0.0, 1.0
+    for k in range(steps):
         theta = v * k * dt
         guard.observe_port(tau_des, 0.1 - tau_des, tau_des)
+        port += (0.1 - tau_des) * v * dt
         tau_des = guard(theta, v)
         spent += (tau_des - guard.position_part(theta)) * v * dt
+    return spent, port
+
+
+def test_tank_credits_measured_dissipation_at_its_efficiency():
+    """0.1 W dissipated for 4 s, and with exact sensors the tank passes on 90 % of it to a
+    0.3 N m residual."""
+    ff = CoulombOvercompensation(0.0, 0.3)
+    guard = EnergyTank(ff, dt=1e-3, load_inertia=7.8e-3, mgr=0.0, capacity=0.05, initial=0.0, efficiency=0.9,
+                       gain_error=0.0, bias=0.0)
+    spent, _ = _probe_at_1_rad_s(guard)
     assert spent == pytest.approx(0.9 * 0.1 * 4.0, abs=0.005)
+
+
+def test_the_robust_credit_is_the_least_dissipation_the_sensor_error_allows():
+    """The same run under the stated bound (gain 10 %, bias 0.02 N m): the tank passes on
+    90 % of the least the load can have dissipated, 0.4 J - (0.1/0.9) |W| - (0.02/0.9) 4 rad,
+    W the port work the sensor saw (eq. (2) of controllers.guard), and no more."""
+    ff = CoulombOvercompensation(0.0, 0.3)
+    guard = EnergyTank(ff, dt=1e-3, load_inertia=7.8e-3, mgr=0.0, capacity=0.05, initial=0.0, efficiency=0.9)
+    spent, port = _probe_at_1_rad_s(guard)
+    least = 0.4 - 0.1 / 0.9 * abs(port) - 0.02 / 0.9 * 4.0
+    assert spent == pytest.approx(0.9 * least, abs=0.005)
 
 
 def test_tank_refuses_what_it_cannot_guard():
