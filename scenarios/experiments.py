@@ -24,7 +24,7 @@ from .common import UsageError, check_seed, prepare_out_dir
 from .outdir import final_path
 
 __all__ = ["RENDER_FEEDFORWARDS", "PASSIVITY_FEEDFORWARDS", "DESIGN_MGR", "ANALYTIC_MASS_ERROR",
-           "VISCOUS_BETA_HAT", "COULOMB_C", "DESIGN_INERTIA", "TANK_CAPACITY", "TANK_EFFICIENCY",
+           "VISCOUS_BETA_HAT", "COULOMB_C", "DESIGN_INERTIA", "TANK_CAPACITY", "TANK_EFFICIENCY", "TANK_SENSOR_BOUND",
            "add_feedforward_arguments", "add_guard_argument", "feedforward_names", "guard_names",
            "configurations", "check_guards", "RESIDUAL_FEEDFORWARDS", "learned_models", "make_feedforward_for", "guarded", "controller_potential",
            "physical_energy", "overcomp_value", "note_guard", "ExperimentConfig", "experiment_config_from_args",
@@ -48,6 +48,11 @@ COULOMB_C = 0.2
 #: ring-down settle within 3 s (docs/passivity.md).
 TANK_CAPACITY = 0.05
 TANK_EFFICIENCY = 0.9
+#: The contact-site sensor's error bound the scenarios' tank credits under (gain, bias N m):
+#: the simulated sensor is exact (testbed: the contact force itself), so none.  A real
+#: rig states its own; EnergyTank's default is 10 % and 0.02 N m, and docs/passivity.md
+#: ("Sensor errors") gives what that bound costs in transparency.
+TANK_SENSOR_BOUND = (0.0, 0.0)
 #: A realistic parameter error of the hand-made model: 10 % on the mass.
 ANALYTIC_MASS_ERROR = 0.10
 #: Over-compensated viscous friction, N m s/rad: far above the true 0.01 + B_imp, so
@@ -154,7 +159,7 @@ def guarded(ff, rig: Rig) -> EnergyTank:
 
     """The energy-tank guard around ``ff`` with the load's design values."""
     return EnergyTank(ff, dt=rig.dt, load_inertia=DESIGN_INERTIA, mgr=DESIGN_MGR, capacity=TANK_CAPACITY,
-                      efficiency=TANK_EFFICIENCY)
+                      efficiency=TANK_EFFICIENCY, gain_error=TANK_SENSOR_BOUND[0], bias=TANK_SENSOR_BOUND[1])
 
 
 def feedforward_names(arg: str, allowed: tuple[str, ...]) -> tuple[str, ...]:

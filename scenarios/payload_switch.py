@@ -10,17 +10,20 @@ same identification data, modes pooled), ``analytic`` (the nominal mass, as in t
 other experiments) and ``none``.  The learned models come from ``identify
 --payloads`` + ``classify --modes 3`` run in memory, or from a ``modes.json`` index.
 
-``switching+tank`` is ``switching`` guarded twice: the energy tank (its load values
-following the estimated payload) rations the feedforwards' residual, and a switch that
-would raise the controller's storage by more than ``MAX_STORAGE_STEP`` waits until it
-would not; its verdict counts the tank's level in the storage (S + T).
+``switching+tank`` is ``switching`` behind the energy tank (its load values following
+the estimated payload), ``oracle+tank`` the oracle behind a tank that knows the
+mounted payload; a guarded run's verdict counts the tank's level in the storage (S + T).
 
 Reported: RMS interaction torque per feedforward; the estimator's detection latency
 after each switch (ms) and its false switches per minute; and the passivity of the
-switching controller by the interval dissipation inequality of
-``controllers.passivity`` with the storage S = 1/2 J_k theta_dot^2 + m_k g r (1 - cos
-theta) + U_ff(theta, mode in use): the physical jump of a mount is the hand's work and
-is booked as port input, the controller's jump at a switch (U_new - U_old) is not.
+judged runs by the interval dissipation inequality of ``controllers.passivity``
+over the whole run, by a stated storage rule: S = 1/2 J_k theta_dot^2 + m_k g r (1 -
+cos theta) + U_k(theta) with k the payload mounted, i.e. a payload's compensation
+potential travels with the payload.  A mount is a port of its own: the jump of S at
+the link's state when the payload is welded on or taken off (the hand's work) is
+booked as port input and reported.  A controller still running another payload's
+model (detection latency) applies p_in_use - p_k, which S does not store: its work
+shows as injection.
 """
 from __future__ import annotations
 
@@ -52,20 +55,15 @@ DETECTION_WINDOW = 2.0
 #: issue's latency target is for these switches).
 SIN_VISIBLE = 0.3
 TOL_J = 0.01  # J, as the passivity experiment
-#: J: the guarded switching's largest storage step per switch (switching+tank): a switch
-#: to a lighter payload's model at angle theta raises the storage by the m g r gap
-#: (1 - cos theta) and waits until the load is near hanging; half the verdict's tolerance
-#: (measured on the quick run with the tank: a 0.01 J step fails by 0.0101 J, 0.005 J passes, 0.0051 J).
-MAX_STORAGE_STEP = 0.5 * TOL_J
 #: N m: the estimator's emission sigma.  Its per-mode models are the rigid-body fits
 #: (controllers.RigidBodyModel), which err alike; measured on the full run, seed 0:
 #: sigma 0.03 / 0.05 / 0.08 N m gave 0.94 false switches per minute each and a median
 #: (max) latency of 13 (17) / 17 (43) / 27 (93) ms; with the per-mode GPs as its models
 #: it made 13-26 false switches per minute (docs/modes.md).
 ESTIMATOR_SIGMA = 0.05
-FEEDFORWARDS = ("switching", "switching+tank", "oracle", "pooled", "analytic", "none")
+FEEDFORWARDS = ("switching", "switching+tank", "oracle", "oracle+tank", "pooled", "analytic", "none")
 #: The runs whose passivity is judged (the others have no mode-dependent potential).
-JUDGED = ("switching", "switching+tank", "oracle")
+JUDGED = ("switching", "switching+tank", "oracle", "oracle+tank")
 
 
 @dataclass(frozen=True)
@@ -77,15 +75,30 @@ class PayloadSwitchConfig:
     quick: bool = False
     modes_index: Path | None = None
     model: Path | None = None
+    masses: tuple = MASSES
+    #: the feedforwards to run (the judged ones always; the others for the comparison)
+    feedforwards: tuple = FEEDFORWARDS
 
     def __post_init__(self):
         check_seed(self.seed)
+        if not set(JUDGED) <= set(self.feedforwards) <= set(FEEDFORWARDS):
+            raise UsageError(f"payload-switch feedforwards must include {', '.join(JUDGED)} and be among "
+                             f"{', '.join(FEEDFORWARDS)}, got {self.feedforwards}")
+        from testbed.payloads import PayloadError, check_masses
+
+        try:
+            masses = check_masses(self.masses)
+        except PayloadError as e:
+            raise UsageError(str(e)) from None
+        if masses[0] != 0.0 or list(masses) != sorted(masses):
+            raise UsageError(f"payload-switch masses must start at 0 kg and ascend, got {list(masses)}")
+        object.__setattr__(self, "masses", masses)
         if self.modes_index is not None:
             from learning import load_mode_index
 
             models = load_mode_index(self.modes_index)  # ModelError (exit 2) before anything runs
-            if models.feature_set != "augmented" or len(models.gps) != len(MASSES) or models.coefficients is None:
-                raise UsageError(f"--modes-index {self.modes_index}: needs {len(MASSES)} modes on the augmented "
+            if models.feature_set != "augmented" or len(models.gps) != len(masses) or models.coefficients is None:
+                raise UsageError(f"--modes-index {self.modes_index}: needs {len(masses)} modes on the augmented "
                                  f"state with their rigid-body coefficients (classify --modes 3), got "
                                  f"{len(models.gps)} on {models.feature_set!r}")
 
@@ -117,20 +130,22 @@ def _learn(config: PayloadSwitchConfig, progress):
 
     ident = run_identify(IdentifyConfig(seed=config.seed + 1, duration=PAYLOAD_DURATION,
                                         passes=round(PAYLOAD_DURATION / PAYLOAD_PERIOD), perturb=False,
-                                        payloads=MASSES, model=config.model),
+                                        payloads=config.masses, model=config.model),
                          progress.stage("payload-switch: identification") if progress else None)
     ds = ident.dataset
     X = make_features(ds, "augmented")
-    pooled = GaussianProcess(feature_names=FEATURE_SETS["augmented"]).fit(X, ds.tau)
+    pooled = (GaussianProcess(feature_names=FEATURE_SETS["augmented"]).fit(X, ds.tau)
+              if "pooled" in config.feedforwards else None)
     if config.modes_index is not None:
         m = load_mode_index(config.modes_index)
         return (list(m.gps), list(m.coefficients), pooled,
                 dict(source=str(config.modes_index), gravity_gains_Nm=list(m.gravity_gains)))
-    res = classify_modes(ds, len(MASSES), seed=config.seed)
+    res = classify_modes(ds, len(config.masses), seed=config.seed)
     if progress is not None:
         progress.note(f"payload-switch: modes learned, accuracy {res.accuracy:.3f}")
     return (list(res.gps), list(res.coefficients), pooled,
-            dict(source="identify --payloads 0,0.3,0.6 + classify --modes 3 (in memory)",
+            dict(source=f"identify --payloads {','.join(f'{m:g}' for m in config.masses)} + classify --modes "
+                        f"{len(config.masses)} (in memory)",
                  mode_accuracy=res.accuracy, gravity_gains_Nm=list(res.gravity_gains)))
 
 
@@ -154,7 +169,7 @@ def _schedule(config: PayloadSwitchConfig, duration: float):
     from testbed import PayloadSchedule
 
     switches = max(2, int(duration // SWITCH_EVERY))
-    return PayloadSchedule.random(MASSES, switches, duration, np.random.default_rng([config.seed, 11]),
+    return PayloadSchedule.random(config.masses, switches, duration, np.random.default_rng([config.seed, 11]),
                                   min_dwell=MIN_DWELL, margin=3.0)
 
 
@@ -171,22 +186,35 @@ def _feedforwards(name: str, per_mode, coefficients, pooled, rig):
     ffs = [make_feedforward_for("gp-sgn", {"gp-sgn": (gp, None)}) for gp in per_mode]
     if name == "oracle":
         return _Oracle(ffs, rig.payloads), None
+    if name == "oracle+tank":
+        # the oracle's residual behind a tank that knows the mounted payload's values
+        rack = rig.payloads
+        return _tank(_Oracle(ffs, rack), rig, lambda: (rack.inertia(rack.mode), rack.mgr(rack.mode))), None
     models = [RigidBodyModel(c) for c in coefficients]
     est = ModeEstimator(models, sigma=[ESTIMATOR_SIGMA] * len(models), sigma_floor=ESTIMATOR_SIGMA, dt=rig.dt)
     if name == "switching+tank":
-        from controllers import EnergyTank
+        from .experiments import DESIGN_INERTIA
 
-        from .experiments import DESIGN_INERTIA, TANK_CAPACITY, TANK_EFFICIENCY
-
-        ff = SwitchingFeedforward(est, ffs, name="switching", max_storage_step=MAX_STORAGE_STEP)
+        # switches at once: by the storage rule (module doc) a switch steps no storage, and a
+        # switch put off renders the wrong payload's model until it is made
+        ff = SwitchingFeedforward(est, ffs, name="switching")
         # the tank's load values follow the estimated payload: m g r the mode's gravity gain,
         # J the design inertia plus the payload's m r^2 at the mount radius (m = delta mgr / g r)
         gains = [c[1] for c in coefficients]
         values = [(DESIGN_INERTIA + (g - gains[0]) * MOUNT_RADIUS / 9.81, g) for g in gains]
-        tank = EnergyTank(ff, dt=rig.dt, load_inertia=values[0][0], mgr=values[0][1], capacity=TANK_CAPACITY,
-                          efficiency=TANK_EFFICIENCY, plant=lambda: values[est.mode])
-        return tank, est
+        return _tank(ff, rig, lambda: values[est.mode]), est
     return SwitchingFeedforward(est, ffs, name="switching"), est
+
+
+def _tank(ff, rig, plant):
+    """The scenarios' energy tank around ``ff``, its load values (J, m g r) from ``plant``."""
+    from controllers import EnergyTank
+
+    from .experiments import TANK_CAPACITY, TANK_EFFICIENCY, TANK_SENSOR_BOUND
+
+    J, mgr = plant()
+    return EnergyTank(ff, dt=rig.dt, load_inertia=J, mgr=mgr, capacity=TANK_CAPACITY, efficiency=TANK_EFFICIENCY,
+                      plant=plant, gain_error=TANK_SENSOR_BOUND[0], bias=TANK_SENSOR_BOUND[1])
 
 
 def _one_run(rig, ff, schedule, probe, seed):
@@ -208,7 +236,7 @@ def run_payload_switch(config: PayloadSwitchConfig, progress: Progress | None = 
     probe = ProbeDrive.sweep((-RANGE,) + (RANGE, -RANGE) * config.cycles, SPEED, rig.dt)
     schedule = _schedule(config, len(probe.theta) * rig.dt)
     runs, rms, histories, in_use, ffs = {}, {}, {}, {}, {}
-    for name in FEEDFORWARDS:
+    for name in config.feedforwards:
         ff, est = _feedforwards(name, per_mode, coefficients, pooled, rig)
         traj = _one_run(rig, ff, schedule, probe, config.seed)
         mask = probe.cruise[: len(traj)].copy()
@@ -217,7 +245,7 @@ def run_payload_switch(config: PayloadSwitchConfig, progress: Progress | None = 
             histories[name] = est.history()
             inner = getattr(ff, "feedforward", ff)  # the switching feedforward inside a tank
             in_use[name] = inner.modes_in_use()[: len(traj)]
-        elif name == "oracle":
+        elif name in ("oracle", "oracle+tank"):
             in_use[name] = traj.mode
         if progress is not None:
             progress.note(f"payload-switch {name:>14}: RMS interaction torque {rms[name]:.4f} N m")
@@ -227,7 +255,6 @@ def run_payload_switch(config: PayloadSwitchConfig, progress: Progress | None = 
     tanks = {n: np.asarray(ffs[n].history().tank) for n in JUDGED if hasattr(ffs[n], "history")}
     passivity = {n: _passivity(runs[n][0], in_use[n], potentials, rig, tanks.get(n)) for n in JUDGED}
     jumps = ffs["switching"].storage_jumps()
-    passivity["switching+tank"]["deferred_switch_steps"] = int(ffs["switching+tank"].feedforward.n_deferred)
     passivity["switching"].update(controller_storage_jumps_J=float(jumps.total), controller_switches=int(len(jumps.jump)),
                                   largest_storage_jump_J=float(np.max(np.abs(jumps.jump))) if len(jumps.jump) else 0.0)
     return PayloadSwitchResult(config, runs, rms, schedule, histories["switching"], detection, passivity, learning_info)
@@ -267,37 +294,50 @@ def _detection(history, schedule, traj) -> dict:
 
 
 def _passivity(traj, mode_in_use, potentials, rig, tank=None) -> dict:
-    """Interval dissipation inequality of one run (module doc), on every stretch of
-    constant payload: storage with that payload's J and m g r plus the potential of
-    the feedforward mode in use (and the tank's level ``tank``, J per step, for a
-    guarded run).  A mount changes the plant (the hand does work on it)
-    and is not judged; a switch of the controller inside a stretch is."""
+    """Interval dissipation inequality over the whole run by the storage rule of the
+    module doc: S = 1/2 J_k theta_dot^2 + m_k g r (1 - cos theta) + U_k(theta) (+ the
+    tank's level T, J per step, for a guarded run), k the payload mounted: a payload's
+    compensation potential travels with it.  A mount is a port of its own: the hand's
+    work, the jump of S at the link's state when the payload is welded on (or taken
+    off: negative), is booked as port input and reported (``mount_energy_J``).  A
+    controller running another mode's model (detection latency, a deferred switch)
+    applies p_in_use - p_k, which has no place in S: its work shows as injection."""
     from controllers import interval_check, step_energy, step_power
 
-    t, th, thd, K = traj.t, traj.theta, traj.theta_dot, len(MASSES)
-    J = np.array([rig.payloads.inertia(k) for k in range(K)])[traj.mode]
-    mgr = np.array([rig.payloads.mgr(k) for k in range(K)])[traj.mode]
-    U = np.zeros_like(t)
-    for k in range(K):
-        sel = mode_in_use == k
-        if np.any(sel):
-            U[sel] = potentials[k](th[sel])
-    storage = 0.5 * J * thd ** 2 + mgr * (1.0 - np.cos(th)) + U
+    t, th, thd, K = traj.t, traj.theta, traj.theta_dot, len(potentials)
+    Jk = np.array([rig.payloads.inertia(k) for k in range(K)])
+    mgrk = np.array([rig.payloads.mgr(k) for k in range(K)])
+    Uk = np.array([potentials[k](th) for k in range(K)])  # (K, n) J
+    mode = traj.mode
+    storage = 0.5 * Jk[mode] * thd ** 2 + mgrk[mode] * (1.0 - np.cos(th)) + Uk[mode, np.arange(len(t))]
     if tank is not None:  # J per control step, the level after the step's update
         storage = storage + tank[: len(t)]
-    port = step_energy(t, step_power(traj.tau_ext, thd))
-    edges = [0, *np.flatnonzero(np.diff(traj.mode)) + 1, len(t)]
-    worst, where = 0.0, [0.0, 0.0]
-    for a, b in zip(edges[:-1], edges[1:]):
-        if b - a < 2:
-            continue
-        v = interval_check(t[a:b], port[a:b] - port[a], storage[a:b], TOL_J)
-        if v.max_violation > worst:
-            worst, where = float(v.max_violation), [float(v.t1), float(v.t2)]
-    return dict(passive=bool(worst <= TOL_J), worst_violation_J=worst, tolerance_J=TOL_J, worst_interval_s=where,
-                stretches=len(edges) - 1,
-                rule="interval dissipation inequality (controllers.passivity.interval_check) on each stretch of "
-                     "constant payload; the controller's potential steps at its switches count, mounts are not judged")
+    mounts = np.flatnonzero(np.diff(mode)) + 1
+    new, old, x, v = mode[mounts], mode[mounts - 1], th[mounts], thd[mounts]
+    # the payload and its compensation potential, at the mount state (same theta, theta_dot)
+    mount = (0.5 * (Jk[new] - Jk[old]) * v ** 2 + (mgrk[new] - mgrk[old]) * (1.0 - np.cos(x))
+             + Uk[new, mounts] - Uk[old, mounts])
+    booked = np.zeros_like(t)
+    booked[mounts] = mount
+    port = step_energy(t, step_power(traj.tau_ext, thd)) + np.cumsum(booked)
+    verdict = interval_check(t, port, storage, TOL_J)
+    wrong = mode_in_use[: len(t)] != mode
+    return dict(passive=bool(verdict.passive), worst_violation_J=float(verdict.max_violation), tolerance_J=TOL_J,
+                worst_interval_s=[float(verdict.t1), float(verdict.t2)], mounts=int(len(mounts)),
+                mount_energy_J=float(mount.sum()), mount_energies_J=[float(e) for e in mount],
+                wrong_model_s=float(np.count_nonzero(wrong) * traj.dt), longest_wrong_model_s=_longest(wrong) * traj.dt,
+                rule="interval dissipation inequality (controllers.passivity.interval_check) over the whole run, "
+                     "storage with the mounted payload's values and model potential (it travels with the payload); "
+                     "each mount is a port of its own (the jump of that storage at the mount, booked as input); "
+                     "a wrong model in use (latency, deferral) is injection")
+
+
+def _longest(mask: np.ndarray) -> int:
+    """Length of the longest run of True (steps)."""
+    if not mask.any():
+        return 0
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], mask.astype(np.int8), [0]])))
+    return int(np.max(edges[1::2] - edges[::2]))
 
 
 def _figure(result: PayloadSwitchResult):
@@ -306,14 +346,14 @@ def _figure(result: PayloadSwitchResult):
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(3, 1, figsize=(12, 8.5), sharex=True)
-    for name in FEEDFORWARDS:
+    for name in result.runs:
         traj, _ = result.runs[name]
         ax[0].plot(traj.t, traj.tau_ext, lw=0.7, label=f"{name}: RMS {result.rms[name]:.3f} N m")
     ax[0].set_ylabel("interaction torque [N m]")
     ax[0].set_title("Zero impedance while the payload changes")
     h = result.history
     for k in range(h.posterior.shape[1]):
-        ax[1].plot(h.t, h.posterior[:, k], lw=1, label=f"P(mode {k} = {MASSES[k]:g} kg)")
+        ax[1].plot(h.t, h.posterior[:, k], lw=1, label=f"P(mode {k} = {result.config.masses[k]:g} kg)")
     ax[1].set_ylabel("mode posterior")
     traj = result.runs["switching"][0]
     ax[2].step(traj.t, traj.mode, where="post", color="k", lw=1.5, label="true mode")
@@ -332,7 +372,7 @@ def _record(path: Path, result: PayloadSwitchResult, seed: int) -> None:
     rec = Recording("sea-payload-switch", key=f"seed={seed}")
     traj = result.runs["switching"][0]
     rec.scalars("/theta", traj.t, traj.theta, name="theta")
-    for name in FEEDFORWARDS:
+    for name in result.runs:
         t, _ = result.runs[name]
         rec.scalars(f"/interaction/{name}", t.t, t.tau_ext, name=f"tau_ext, {name}")
     rec.scalars("/mode/true", traj.t, traj.mode.astype(float), name="true mode")
@@ -353,12 +393,13 @@ def present(result: PayloadSwitchResult, out: Path, progress: Progress | None = 
     r = result.rms
     summary = dict(
         scenario=NAME, seed=cfg.seed, quick=cfg.quick,
-        feedforward={n: dict(rms_interaction_torque=r[n]) for n in FEEDFORWARDS},
-        ratios=dict(switching_over_oracle=r["switching"] / r["oracle"], switching_over_pooled=r["switching"] / r["pooled"]),
+        feedforward={n: dict(rms_interaction_torque=r[n]) for n in r},
+        ratios=dict(switching_over_oracle=r["switching"] / r["oracle"],
+                    switching_over_pooled=r["switching"] / r["pooled"] if "pooled" in r else None),
         detection_latency_ms=det["detection_latency_ms"], detection_latency_all_ms=det["detection_latency_all_ms"],
         false_switches_per_minute=det["false_switches_per_minute"], detection=det,
         passive=result.passivity["switching"]["passive"], passivity=result.passivity,
-        schedule=dict(masses_kg=list(MASSES), switch_times_s=list(result.schedule.times),
+        schedule=dict(masses_kg=list(cfg.masses), switch_times_s=list(result.schedule.times),
                       modes=[result.schedule.initial, *result.schedule.modes]),
         learning=result.learning,
         protocol=dict(K_imp=0.0, B_imp=0.0, probe_speed_rad_s=SPEED, range_rad=[-RANGE, RANGE], cycles=cfg.cycles,
