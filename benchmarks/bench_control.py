@@ -64,6 +64,16 @@ def ff_cost_us(ff, n: int = 50_000) -> float:
     return 1e6 * (time.perf_counter() - t0) / n
 
 
+def guard_cost_us(guard, n: int = 50_000) -> float:
+    """us per observe_port + call of a guard (what testbed.run does each step), alone."""
+    observe = guard.observe_port
+    t0 = time.perf_counter()
+    for i in range(n):
+        observe(0.2, 0.01, 0.2)
+        guard(0.001 * (i % 1000) - 0.5, 0.3)
+    return 1e6 * (time.perf_counter() - t0) / n
+
+
 def main() -> None:
     gp, gp_sgn = fitted_gps()
     rig = Rig()
@@ -77,7 +87,7 @@ def main() -> None:
         return guarded(ff_sgn, rig)  # what the scenarios run
 
     bare, none, with_gp, with_exact, cost_gp, cost_exact, cost_none = [], [], [], [], [], [], []
-    with_sgn, with_tank = [], []
+    with_sgn, with_tank, cost_sgn, cost_tank = [], [], [], []
     for _ in range(REPEATS):
         bare.append(bare_rate(rig))
         none.append(loop_rate(rig, NoFeedforward()))
@@ -88,6 +98,8 @@ def main() -> None:
         cost_gp.append(ff_cost_us(ff_gp))
         cost_exact.append(ff_cost_us(exact))
         cost_none.append(ff_cost_us(NoFeedforward()))
+        cost_sgn.append(ff_cost_us(ff_sgn))
+        cost_tank.append(guard_cost_us(tank()))
     b, n0, g, ge = (statistics.median(x) for x in (bare, none, with_gp, with_exact))
     gs, gt = statistics.median(with_sgn), statistics.median(with_tank)
     per_step_us = 1e6 * (1 / g - 1 / n0)
@@ -105,6 +117,9 @@ def main() -> None:
     paired = sorted(1e6 * (1 / t_ - 1 / s_) for s_, t_ in zip(with_sgn, with_tank))  # interleaved pairs
     print(f"guard: ratio guarded / unguarded loop = {gt / gs:.2f}; added per control step "
           f"{1e6 * (1 / gt - 1 / gs):.2f} us (target < 2 us); paired repeats {paired[0]:.2f} to {paired[-1]:.2f} us")
+    cs, ct = statistics.median(cost_sgn), statistics.median(cost_tank)
+    print(f"guard call alone (observe_port + call), median: {ct:.2f} us against the gp-sgn table call "
+          f"{cs:.2f} us: adds {ct - cs:.2f} us (ratio {ct / cs:.2f})")
     print(f"call alone, median: table {statistics.median(cost_gp):.2f} us, exact GPFeedforward "
           f"{statistics.median(cost_exact):.2f} us, NoFeedforward {statistics.median(cost_none):.2f} us")
     if "--no-reproduce" not in sys.argv:

@@ -12,7 +12,7 @@ seeds (seed 0 is the scenario's default, on which MAX_STORAGE_STEP and
 ESTIMATOR_SIGMA were set); the others were not looked at before this evaluation.
 
 Usage: python benchmarks/eval_payload_switch.py [--quick] [--seeds 0,5,11,1,2,3]
-       [--masses 0,0.3,0.6 --masses 0,0.45,0.9]
+       [--masses 0,0.3,0.6 --masses 0,0.45,0.9] [--skip N]   (runs seed by seed, both mass sets)
 """
 import argparse
 import time
@@ -38,21 +38,21 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true", help="3 sweeps per run instead of 6")
     ap.add_argument("--seeds", default="0,5,11,1,2,3")
     ap.add_argument("--masses", action="append", default=None, help="comma-separated kg, repeatable")
+    ap.add_argument("--skip", type=int, default=0, help="leave out the first N runs (seed-major order)")
     a = ap.parse_args()
     seeds = [int(s) for s in a.seeds.split(",")]
     sets = [tuple(float(m) for m in s.split(",")) for s in (a.masses or ["0,0.3,0.6", "0,0.45,0.9"])]
     rows = []
-    for masses in sets:
-        for seed in seeds:
-            row = one(seed, masses, a.quick)
-            rows.append(row)
-            ratio = row["rms"]["switching+tank"] / row["rms"]["oracle"]
-            print(f"seed {seed:3d} masses {masses}: RMS oracle {row['rms']['oracle']:.4f} +tank "
-                  f"{row['rms']['oracle+tank']:.4f} switching {row['rms']['switching']:.4f} +tank "
-                  f"{row['rms']['switching+tank']:.4f} N m (x{ratio:.2f} the oracle's); "
-                  f"passive {row['passive']} worst {({k: round(v, 4) for k, v in row['worst_J'].items()})} J; "
-                  f"mounts {row['mount_J']:+.3f} J; latency median {row['latency_ms']} ms; "
-                  f"longest wrong model {row['longest_wrong_s']:.2f} s ({row['seconds']:.0f} s)", flush=True)
+    for seed, masses in [(seed, masses) for seed in seeds for masses in sets][a.skip:]:
+        row = one(seed, masses, a.quick)
+        rows.append(row)
+        ratio = row["rms"]["switching+tank"] / row["rms"]["oracle"]
+        print(f"seed {seed:3d} masses {masses}: RMS oracle {row['rms']['oracle']:.4f} +tank "
+              f"{row['rms']['oracle+tank']:.4f} switching {row['rms']['switching']:.4f} +tank "
+              f"{row['rms']['switching+tank']:.4f} N m (x{ratio:.2f} the oracle's); "
+              f"passive {row['passive']} worst {({k: round(v, 4) for k, v in row['worst_J'].items()})} J; "
+              f"mounts {row['mount_J']:+.3f} J; latency median {row['latency_ms']} ms; "
+              f"longest wrong model {row['longest_wrong_s']:.2f} s ({row['seconds']:.0f} s)", flush=True)
     ratios = [r["rms"]["switching+tank"] / r["rms"]["oracle"] for r in rows]
     ratios_t = [r["rms"]["switching+tank"] / r["rms"]["oracle+tank"] for r in rows]
     lat = [r["latency_ms"] for r in rows if r["latency_ms"] is not None]

@@ -86,3 +86,25 @@ def test_a_guard_that_trusts_its_contact_sensor_is_caught():
     exact = _guard(rig, gain_error=0.0, bias=0.0)  # and with exact sensors it is passive
     traj = _probe(rig, exact)
     assert _true_violation(rig, traj, exact.history().tank) <= TOL
+
+
+def test_the_robust_credit_keeps_gp_sgn_transparent_in_zero_impedance(reproduced):
+    """gp-sgn+tank under the stated bound (EnergyTank's default) renders zero impedance with
+    <= 0.05 N m RMS (issue 19; 0.044 on the full run's model), where the position-only gp
+    is above 0.1: the bound costs transparency, not all of it."""
+    from learning import load_model
+    from scenarios.experiments import make_feedforward_for
+    from scenarios.zero_impedance import zero_impedance_run
+    from testbed import Rig
+
+    from controllers import rms_over
+
+    out, summaries = reproduced
+    rig = Rig()
+    gp = load_model(out / "classify" / "model_sgn.npz")
+    ff = EnergyTank(make_feedforward_for("gp-sgn", {"gp-sgn": (gp, None)}), dt=rig.dt, load_inertia=DESIGN_INERTIA,
+                    mgr=DESIGN_MGR, capacity=TANK_CAPACITY, efficiency=TANK_EFFICIENCY)
+    assert (ff.gain_error, ff.bias) == (0.1, 0.02)
+    traj, mask, _ = zero_impedance_run(rig, ff)
+    assert rms_over(traj.tau_ext, mask) <= 0.05
+    assert summaries["zero-impedance"]["feedforward"]["gp"]["rms_interaction_torque"] > 0.1

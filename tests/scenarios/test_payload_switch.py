@@ -1,6 +1,9 @@
 """sea run payload-switch (in `sea reproduce --quick`): the issue-8 claims on the quick run."""
 import json
 
+import numpy as np
+import pytest
+
 
 def _summary(reproduced):
     out, _ = reproduced
@@ -30,7 +33,7 @@ def test_detection_is_fast_and_false_switches_are_rare(reproduced):
 def test_the_passivity_verdict_is_reported_per_judged_run(reproduced):
     s = _summary(reproduced)
     p = s["passivity"]
-    assert set(p) == {"switching", "switching+tank", "oracle"} and s["passive"] == p["switching"]["passive"]
+    assert set(p) == {"switching", "switching+tank", "oracle", "oracle+tank"} and s["passive"] == p["switching"]["passive"]
     for v in p.values():
         assert v["passive"] == (v["worst_violation_J"] <= v["tolerance_J"])
     # a switch's storage step is energy the verdict must see: the worst violation is at least
@@ -54,3 +57,33 @@ def test_the_guarded_switching_controller_is_passive_and_stays_transparent(repro
     p, ff = s["passivity"], s["feedforward"]
     assert p["switching+tank"]["passive"] and p["oracle"]["passive"]
     assert ff["switching+tank"]["rms_interaction_torque"] <= 2.5 * ff["switching"]["rms_interaction_torque"]
+
+
+def test_a_mount_is_booked_as_a_port_of_its_own():
+    """The storage rule of scenarios.payload_switch._passivity on a synthetic run: a payload
+    (0 -> 0.6 kg at 0.1 m) welded on while the link swings at 2 rad/s through 0.8 rad, exact
+    compensation models, no port work.  The mount's energy is the payload's kinetic energy
+    1/2 m r^2 theta_dot^2 (its potential and the model's cancel), booked as input: passive.
+    It moves 0.012 J, more than the tolerance: booked as nothing it would be a false alarm."""
+    from types import SimpleNamespace
+
+    from scenarios.payload_switch import _passivity
+
+    m, r, g, J0, mgr0 = 0.6, 0.1, 9.81, 7.8e-3, 0.716
+    J = [J0, J0 + m * r * r]
+    mgr = [mgr0, mgr0 + m * g * r]
+    rig = SimpleNamespace(payloads=SimpleNamespace(inertia=lambda k: J[k], mgr=lambda k: mgr[k]))
+    n, dt = 2001, 1e-3
+    t = np.arange(n) * dt
+    theta = 0.8 + 2.0 * (t - 1.0)  # a constant swing (the controller cancels gravity exactly)
+    mode = np.where(t >= 1.0, 1, 0)
+    traj = SimpleNamespace(t=t, theta=theta, theta_dot=np.full(n, 2.0), tau_ext=np.zeros(n), mode=mode, dt=dt)
+    potentials = [lambda th, k=k: -mgr[k] * (1 - np.cos(th)) for k in range(2)]
+    p = _passivity(traj, mode, potentials, rig)
+    assert p["mounts"] == 1 and p["mount_energy_J"] == pytest.approx(0.5 * m * r * r * 4.0, rel=1e-9)
+    assert p["passive"] and p["worst_violation_J"] < 1e-9 and p["mount_energy_J"] > p["tolerance_J"]
+    assert p["wrong_model_s"] == 0.0
+    # the controller left on the empty link's model: its storage no longer matches, and
+    # what S = H_1 + U_1 sees of it is the mismatch, not a step at a switch
+    late = _passivity(traj, np.zeros(n, int), potentials, rig)
+    assert late["wrong_model_s"] == pytest.approx(1.0, abs=2e-3) and late["worst_violation_J"] < 1e-9
