@@ -8,8 +8,9 @@ violations and the mounts' energy (booked as a port of their own), the median
 detection latency and the longest deferred switch; then the worst over all runs
 against the targets (oracle and switching+tank passive, switching+tank RMS <= 1.2 x
 the oracle's, median latency <= 100 ms).  Seeds 0, 5 and 11 are the issue's audit
-seeds (seed 0 is the scenario's default, on which MAX_STORAGE_STEP and
-ESTIMATOR_SIGMA were set); the others were not looked at before this evaluation.
+seeds (seed 0 is the scenario's default, on which the old deferral step and
+ESTIMATOR_SIGMA were set; seed 5, quick, decided that switching+tank switches at
+once); the others were not looked at before this evaluation.
 
 Usage: python benchmarks/eval_payload_switch.py [--quick] [--seeds 0,5,11,1,2,3]
        [--masses 0,0.3,0.6 --masses 0,0.45,0.9] [--skip N]   (runs seed by seed, both mass sets)

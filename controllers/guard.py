@@ -93,7 +93,8 @@ class TankHistory:
 class EnergyTank:
     """Energy-tank guard around a feedforward with a residual (module docstring).
 
-    Parameters (units): ``feedforward`` with ``position_part`` and ``has_residual``;
+    Parameters (units): ``feedforward`` with ``position_part`` and ``has_residual``
+    (or a bare callable field, then all residual: ``controllers.field``);
     ``dt`` control period (s); ``load_inertia`` J (kg m^2) and ``mgr`` (N m), the
     load's nominal values; ``capacity`` T_max (J); ``initial`` T_0 (J, default the
     capacity); ``efficiency`` eta in [0, 1); ``reserve`` (J): below it alpha falls
@@ -101,12 +102,19 @@ class EnergyTank:
     optional callable () -> (J kg m^2, m g r N m), the load's values now (a payload's
     estimate, ``scenarios.payload_switch``); when they change, the last step's storage
     is re-expressed with the new values, so that a payload change is booked as neither
-    dissipation nor injection.
+    dissipation nor injection.  ``gain_error`` (1) and ``bias`` (N m): the contact
+    sensor's stated error bound (eq. (2); 0 and 0 for an exact sensor).  ``horizon``
+    (steps) follows the impedance gains (``bind_impedance``); ``debt`` (J) is what the
+    credit waits to see repaid.
     """
 
     #: The torque loop's settling time (s): a command cut now still acts for about
     #: this long (docs/design.md, the SEA torque loop).
     LOOP_SETTLE = 0.008
+    #: Where the guard's numbers were set (docs/passivity.md, "Tuned on"): the horizon
+    #: rule's factor 2 on viscous-overcomp+tank at K_imp 0 / 3.5 / 8.5, B_imp 0.1 / 1.0,
+    #: strike sequences of passivity seed 0, the wall and 6 ring-downs; the sensor bound
+    #: is the issue's (not tuned); checked on other protocols (probe, 5 walls, gp-sgn).
     #: Design values the horizon assumes until ``bind_impedance`` tells the gains:
     #: the paper's K_imp (N m/rad).
     K_NOMINAL = 3.5

@@ -236,10 +236,11 @@ def _payload_modes(s: dict) -> list[str]:
                   f"{lat['median']:.0f} ms, worst {lat['max']:.0f} ms over {lat['switches_counted']} changes made "
                   f"where |sin theta| > 0.3 (target median <= 300 ms); false switches "
                   f"{p['false_switches_per_minute']:.2f} per minute (target <= 1).",
-              "", "Passivity per stretch of constant payload (interval check, tol 0.01 J): "
+              "", "Passivity over the whole run, a payload's compensation potential travelling with it and each "
+                  "mount booked as a port of its own (interval check, tol 0.01 J; docs/modes.md): "
               + ", ".join(f"{n} {'passive' if v['passive'] else 'ACTIVE'} ({v['worst_violation_J']:.3f} J)"
                           for n, v in ps.items())
-              + f". The estimator's largest storage step at a switch: {ps['switching']['largest_storage_jump_J']:.3f} J.",
+              + f". The mounts moved {ps['oracle']['mount_energy_J']:+.3f} J.",
               "", "![payload switch](payload-switch/payload_switch.png)"]
     return lines
 
