@@ -171,6 +171,7 @@ class EnergyTank:
         # |measured - true| port work over any interval <= gw |measured work| + gb |distance| (eq. (2))
         self._gw = self.gain_error / (1.0 - self.gain_error)
         self._gb = self.bias / (1.0 - self.gain_error)
+        self._robust = self._gw > 0.0 or self._gb > 0.0
         self.bind_impedance(self.K_NOMINAL, 0.0)
         if plant is not None and not callable(plant):
             raise GainError("plant must be a callable () -> (J kg m^2, m g r N m), or None for the fixed values")
@@ -251,7 +252,7 @@ class EnergyTank:
         tau_s, tau_ext, tau_des = self._obs
         T = self.tank
         dt = self.dt
-        J, mgr = self._load_values()
+        J, mgr = self._load_values() if self._plant is not None else (self.load_inertia, self.mgr)
         if self._theta is None:
             v = theta_dot
             H = 0.5 * J * v * v + mgr * (1.0 - math.cos(theta))
@@ -267,17 +268,32 @@ class EnergyTank:
             # command and the contact sensor (module docstring, eq. (1)); the spring
             # sensor cancels, and a lag is carried as a debt like any estimate's error
             P = self._P = self._P + (tau_des + tau_ext) * ds - (H - self._H)
-            if P > self._P_max:
+            if self._robust:
+                self._W += tau_ext * ds
+                if P > self._P_max:
+                    self._P_max = P
+                T += self._credit(theta)
+            elif P > self._P_max:
+                # exact sensor: the credit is eta x the running maximum of P (eq. (2))
+                T += self.efficiency * (P - self._P_max)
                 self._P_max = P
-            self._W += tau_ext * ds
-            T += self._credit(theta)
             # the guard's own spend: the residual it let through and the damper
             T -= self._guard_torque * ds
             if T > self.capacity:
                 T = self.capacity
         self._theta, self._v, self._H = theta, v, H
         p, r = self._split(theta, theta_dot)
-        g = self._scale(T, r, theta_dot, v) * r
+        # alpha: J this step's residual would inject; the encoder's step velocity v leads the
+        # filtered theta_dot through an impact, so take whichever predicts more; and the
+        # torque loop takes ``horizon`` steps to deliver a command, so budget that many
+        spend = r * (theta_dot if r * theta_dot > r * v else v) * dt * self.horizon
+        a = 1.0
+        if spend > 0.0:
+            if T < self.reserve:
+                a = T / self.reserve if T > 0.0 else 0.0
+            if a * spend > T:
+                a = T / spend if T > 0.0 else 0.0
+        g = a * r
         if T < 0.0:
             # Ryu-Hannaford passivity controller: a damper that drains the deficit
             # (a spend mispredicted within a step)
@@ -287,6 +303,7 @@ class EnergyTank:
         self.tank = T
         self._guard_torque = g
         self._log_T.append(T)
+        self._log_a.append(a)
         self._log_r.append(g)
         return p + g
 
@@ -299,7 +316,16 @@ class EnergyTank:
         b = self._gw * eta * self._W
         c = self._gb * eta * (theta - self._theta_start)
         M = self._M
-        cap = min(a - b - c + M[0], a - b + c + M[1], a + b - c + M[2], a + b + c + M[3])
+        cap = a - b - c + M[0]
+        x = a - b + c + M[1]
+        if x < cap:
+            cap = x
+        x = a + b - c + M[2]
+        if x < cap:
+            cap = x
+        x = a + b + c + M[3]
+        if x < cap:
+            cap = x
         C = self._C
         credit = cap - C if cap > C else 0.0
         C += credit
@@ -318,21 +344,6 @@ class EnergyTank:
         if m < M[3]:
             M[3] = m
         return credit
-
-    def _scale(self, T: float, r: float, theta_dot: float, v: float) -> float:
-        """alpha in [0, 1]: the share of the residual the tank can pay for over the horizon."""
-        # J this step's residual would inject; the encoder's step velocity v leads the
-        # filtered theta_dot through an impact, so take whichever predicts more; and the
-        # torque loop takes ``horizon`` steps to deliver a command, so budget that many
-        spend = r * (theta_dot if r * theta_dot > r * v else v) * self.dt * self.horizon
-        a = 1.0
-        if spend > 0.0:
-            if T < self.reserve:
-                a = T / self.reserve if T > 0.0 else 0.0
-            if a * spend > T:
-                a = T / spend if T > 0.0 else 0.0
-        self._log_a.append(a)
-        return a
 
     def history(self) -> TankHistory:
         """Tank level (J), scale and applied residual (N m) per call so far, read-only arrays."""
