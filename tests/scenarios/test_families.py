@@ -36,7 +36,7 @@ def test_every_family_is_a_valid_identify_config():
 
 def test_the_example_spec_runs_the_evaluation_families_on_the_evaluation_seeds():
     spec = parse_spec(load_spec(ROOT / "examples" / "sweep-families.toml"))
-    assert spec.seeds == EVALUATION_SEEDS and "oracle" in spec.methods and "sem" in spec.methods
+    assert tuple(spec.seeds) == tuple(EVALUATION_SEEDS) and "oracle" in spec.methods and "sem" in spec.methods
     tasks = expand(spec, "v")
     names = {t.params["family"] for t in tasks}
     assert names == set(EVALUATION_FAMILIES)
