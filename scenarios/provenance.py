@@ -41,18 +41,19 @@ def _digest(body: dict) -> str:
     return hashlib.sha256(json.dumps(body, sort_keys=True).encode()).hexdigest()
 
 
-def _walk(root: Path):
-    """(relative path, lstat result) of every entry below ``root``, links not followed."""
+def _walk(root: Path, descend=lambda rel, path: True):
+    """(relative path, lstat result, path) of every entry below ``root``, links not
+    followed; a directory is entered when ``descend(rel, path)`` says so."""
     stack = [("", root)]
     while stack:
         rel, d = stack.pop()
         with os.scandir(d) as it:
             for e in it:
-                r = f"{rel}{e.name}"
+                r, p = f"{rel}{e.name}", Path(e.path)
                 st = e.stat(follow_symlinks=False)
-                yield r, st
-                if stat.S_ISDIR(st.st_mode):
-                    stack.append((r + "/", Path(e.path)))
+                yield r, st, p
+                if stat.S_ISDIR(st.st_mode) and descend(r, p):
+                    stack.append((r + "/", p))
 
 
 def write_record(directory: Path, what: str, *, kind: str = "run", append: tuple[str, ...] = (),
@@ -60,7 +61,7 @@ def write_record(directory: Path, what: str, *, kind: str = "run", append: tuple
     """Record every file and directory now below ``directory`` into its marker (written
     atomically); ``append`` names files proven by name only.  Returns the record."""
     files, dirs = {}, []
-    for rel, st in sorted(_walk(directory)):
+    for rel, st, _ in sorted(_walk(directory), key=lambda x: x[0]):
         if rel in (MARKER, _LOCK) or rel.startswith(MARKER + ".tmp"):
             continue
         if stat.S_ISDIR(st.st_mode):
@@ -124,23 +125,23 @@ def foreign_paths(directory: Path) -> list[str]:
 
 def _check(root: Path, record: dict, prefix: str) -> list[str]:
     files, dirs = record["files"], set(record.get("dirs", ()))
-    bad, stack = [], [("", root)]
-    while stack:
-        rel, d = stack.pop()
-        with os.scandir(d) as it:
-            for e in it:
-                r = f"{rel}{e.name}"
-                st = e.stat(follow_symlinks=False)
-                if stat.S_ISDIR(st.st_mode):
-                    sub = read_record(Path(e.path))
-                    if sub is not None:  # a later run into this folder: proven by its own record
-                        bad += [f"{r}/{x}" for x in _check(Path(e.path), sub, "")]
-                    elif prefix + r in dirs:
-                        stack.append((r + "/", Path(e.path)))
-                    else:
-                        bad.append(r + "/")
-                elif not (r == MARKER and not prefix) and not _proven(Path(e.path), st, files.get(prefix + r)):
-                    bad.append(r)
+    bad = []
+
+    def descend(r: str, path: Path) -> bool:
+        sub = read_record(path)
+        if sub is not None:  # a later run into this folder: proven by its own record
+            bad.extend(f"{r}/{x}" for x in _check(path, sub, ""))
+            return False
+        if prefix + r in dirs:
+            return True
+        bad.append(r + "/")
+        return False
+
+    for r, st, path in _walk(root, descend):
+        if stat.S_ISDIR(st.st_mode) or (r == MARKER and not prefix):
+            continue
+        if not _proven(path, st, files.get(prefix + r)):
+            bad.append(r)
     return bad
 
 

@@ -26,17 +26,22 @@ def _constant_speed(guard, lag: np.ndarray, V=V):
     return np.array(g)
 
 
+def _planted_deficit(lag_Nm: float):
+    """A guard at 1 rad/s with one step of ``lag_Nm`` loop lag at step 10: (guard, its torques, T)."""
+    guard = EnergyTank(ViscousOvercompensation(0.4), dt=DT, load_inertia=J, mgr=0.0, capacity=0.02,
+                       initial=0.0, efficiency=0.0, max_damping=0.1)
+    lag = np.zeros(200)
+    lag[10] = lag_Nm
+    g = _constant_speed(guard, lag)
+    return guard, g, guard.history().tank
+
+
 def test_a_deficit_is_drained_by_the_damper_and_the_tank_refills_to_zero():
     """One step of 5 N m loop lag at 1 rad/s puts 5 mJ into the load that no tank
     held: T = -5 mJ.  The passivity damper beta <= max_damping = 0.1 N m s/rad then takes
     beta v^2 = 0.1 W out of the load until the deficit is paid: 5 mJ / 0.1 W = 50 steps.
     Without it the tank would stay at -5 mJ and the injected energy would stay in the loop."""
-    guard = EnergyTank(ViscousOvercompensation(0.4), dt=DT, load_inertia=J, mgr=0.0, capacity=0.02,
-                       initial=0.0, efficiency=0.0, max_damping=0.1)
-    lag = np.zeros(200)
-    lag[10] = 5.0
-    g = _constant_speed(guard, lag)
-    T = guard.history().tank
+    guard, g, T = _planted_deficit(5.0)
     assert T.min() == pytest.approx(-5e-3, abs=2e-4)  # the planted deficit
     k0 = int(np.argmin(T))
     # while in deficit the guard's torque is a damper: it opposes the motion, at most max_damping
@@ -158,12 +163,7 @@ def test_an_empty_tank_passes_no_residual_and_no_negative_one():
 def test_a_deficit_between_whole_damper_steps_is_drained_exactly():
     """5.05 mJ at 0.1 W: 50 full damper steps and one of beta = -T / (v^2 dt) = 0.05 N m s/rad,
     after which the tank is at 0 (not left at -0.05 mJ)."""
-    guard = EnergyTank(ViscousOvercompensation(0.4), dt=DT, load_inertia=J, mgr=0.0, capacity=0.02,
-                       initial=0.0, efficiency=0.0, max_damping=0.1)
-    lag = np.zeros(200)
-    lag[10] = 5.05
-    g = _constant_speed(guard, lag)
-    T = guard.history().tank
+    guard, g, T = _planted_deficit(5.05)
     k0 = int(np.argmin(T))
     assert T.min() == pytest.approx(-5.05e-3, abs=2e-4)
     assert -np.sum(g[k0:k0 + 60] * V * DT) == pytest.approx(-T.min(), abs=2e-4)

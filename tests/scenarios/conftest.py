@@ -1,4 +1,31 @@
+import os
+import shutil
+import subprocess
+
 import pytest
+
+
+@pytest.fixture
+def tmpfs(tmp_path):
+    """``tmpfs(size)``: a tmpfs of that size ("300k") mounted under tmp_path, unmounted
+    after the test; skipped only where mounting is not permitted (it needs root)."""
+    mounted = []
+
+    def mount(size: str):
+        mnt = tmp_path / f"mnt{len(mounted)}"
+        mnt.mkdir()
+        if os.geteuid() != 0 or shutil.which("mount") is None:
+            pytest.skip("mounting a tmpfs needs root and mount(8)")
+        r = subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", str(mnt)], capture_output=True,
+                           text=True)
+        if r.returncode != 0:
+            pytest.skip(f"mounting a tmpfs is not permitted here: {r.stderr.strip()}")
+        mounted.append(mnt)
+        return mnt
+
+    yield mount
+    for mnt in mounted:
+        subprocess.run(["umount", "-l", str(mnt)], check=False)
 
 
 @pytest.fixture(scope="session")

@@ -10,8 +10,6 @@ from __future__ import annotations
 import errno
 import json
 import os
-import shutil
-import subprocess
 from pathlib import Path
 
 import pytest
@@ -112,27 +110,18 @@ def test_the_first_failed_journal_write_stops_the_sweep(tmp_path, spec, capsys, 
 
 
 @pytest.fixture
-def full_tmpfs(tmp_path):
-    """A 64 kB tmpfs, filled but for a few bytes."""
-    mnt = tmp_path / "mnt"
-    mnt.mkdir()
-    if os.geteuid() != 0 or shutil.which("mount") is None:
-        pytest.skip("mounting a tmpfs needs root and mount(8)")
-    r = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs", str(mnt)], capture_output=True, text=True)
-    if r.returncode != 0:
-        pytest.skip(f"mounting a tmpfs is not permitted here: {r.stderr.strip()}")
+def full_tmpfs(tmpfs):
+    """A 64 kB tmpfs, filled up."""
+    mnt = tmpfs("64k")
+    fd = os.open(mnt / "filler", os.O_WRONLY | os.O_CREAT, 0o644)
     try:
-        fd = os.open(mnt / "filler", os.O_WRONLY | os.O_CREAT, 0o644)
-        try:
-            while True:
-                os.write(fd, b"\0" * 4096)
-        except OSError:
-            pass
-        finally:
-            os.close(fd)
-        yield mnt
+        while True:
+            os.write(fd, b"\0" * 4096)
+    except OSError:
+        pass
     finally:
-        subprocess.run(["umount", "-l", str(mnt)], check=False)
+        os.close(fd)
+    return mnt
 
 
 def test_a_full_disk_ends_the_sweep_at_its_first_task(full_tmpfs, spec, capsys):
