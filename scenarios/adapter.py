@@ -73,7 +73,12 @@ def guarded(label: str, body: Callable[[], object], *, left: Callable[[], str] =
     _signal_seen = 0
     previous = signal.signal(signal.SIGTERM, terminate)
     try:
-        body()
+        try:
+            body()
+        except Exception:
+            if _signal_seen:  # the interrupt surfaced as another error: an extension's init it broke
+                raise KeyboardInterrupt from None
+            raise
     except KeyboardInterrupt:
         _forget_interrupt()
         print(f"{label}: interrupted, {left()}", file=sys.stderr)

@@ -4,8 +4,9 @@
 the process at once with one line, ``sea: interrupted, nothing written``, and status
 130 / 143 while the command's modules load: nothing has been written yet, and an
 interrupt raised inside an import would print a traceback.  :func:`handoff` then gives
-the signals to the commands' own handling (SIGINT a ``KeyboardInterrupt``, SIGTERM one
-flagged as such, ``scenarios.adapter.terminate``), which removes what a run staged.  A
+the signals to the commands' own handling (a ``KeyboardInterrupt`` flagged with the
+signal, ``scenarios.adapter.terminate``: an interrupt that a C extension's module init
+turns into ``ImportError: initialization failed`` is still an interrupt), which removes what a run staged.  A
 SIGINT that arrives ignored (a shell's background job) stays ignored.  A library user
 imports neither.
 """
@@ -35,6 +36,6 @@ def handoff() -> None:
     """From here on a signal is an interrupt the running command handles."""
     from .adapter import terminate
 
-    if not _sigint_ignored:
-        signal.signal(signal.SIGINT, signal.default_int_handler)
+    if not _sigint_ignored:  # flagged like SIGTERM: a C extension's init may turn it into ImportError
+        signal.signal(signal.SIGINT, terminate)
     signal.signal(signal.SIGTERM, terminate)
