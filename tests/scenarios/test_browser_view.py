@@ -39,7 +39,7 @@ def _env():
 def browser_ready():
     pytest.importorskip("playwright.sync_api", reason="the [browser] extra (playwright) is not installed")
     if not os.access(CHROMIUM, os.X_OK) or shutil.which("tesseract") is None:
-        pytest.skip("needs Debian's chromium and tesseract-ocr (.ci/run installs both)")
+        pytest.skip("needs Debian's chromium and tesseract-ocr (make test installs both as root)")
 
 
 @pytest.fixture(scope="module")
