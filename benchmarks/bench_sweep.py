@@ -17,7 +17,8 @@ import statistics
 import sys
 import time
 
-from scenarios.sweeps import expand, parse_spec, run_local, run_ray, run_serial
+from scenarios.sweep_engines import run_local, run_ray, run_serial
+from scenarios.sweeps import expand, parse_spec
 
 
 def _timed(engine, tasks) -> tuple[float, dict, float]:

@@ -16,8 +16,9 @@ from pathlib import Path
 
 import numpy as np
 
+from scenarios.sweep_engines import run_local
 from scenarios.sweeps import (PARAMETERS, append_journal, code_version, expand, load_spec, parse_spec,
-                              read_journal, run_local)
+                              read_journal)
 
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -31,9 +31,9 @@ from pathlib import Path
 
 from .common import add_allow_large_argument, add_overwrite_argument, atomic_write, versions, write_json
 from .sweepdir import JOURNAL, SweepDir
+from .sweep_engines import ray_module, run_local, run_ray
 from .sweeps import (ENGINES, PARAMETERS, ROW_FIELDS, SpecError, Task, aggregate, append_journal, candidates,
-                     code_version, count_tasks, expand, load_spec, parse_spec, ray_module, read_journal,
-                     run_local, run_ray, spec_key)
+                     code_version, count_tasks, expand, load_spec, parse_spec, read_journal, spec_key)
 
 __all__ = ["add_arguments", "build_spec", "sweep", "main", "results_table", "EPILOG"]
 
