@@ -15,7 +15,8 @@ pool, one BLAS thread per worker) or ``--engine ray``.  Writes into OUT:
 * figures: ``heatmap.png`` (kept and caught over two swept parameters),
   ``caught_vs_push.png`` (caught vs push amplitude per method), ``roc.png``.
 
-Numerics: scenarios/sweeps.py (spec, tasks, engines), scenarios/detection.py (methods).
+Numerics: scenarios/sweeps.py (spec, tasks, journal), scenarios/sweep_engines.py (engines),
+scenarios/detection.py (methods).
 """
 from __future__ import annotations
 
