@@ -17,7 +17,7 @@ from .field import DelayedField, FieldFeedforward
 from .passivity import (IntervalVerdict, PassivityVerdict, RingDownVerdict, interval_check, ring_down_check,
                         step_energy, step_power, storage_check)
 from .passivity import LoopDamping, Saturation, lagged_damping_work, loop_damping, release_decay_check, saturation
-from .potential import (erf_potential, expansion_potential, expansion_torque,
+from learning.potential import (erf_potential, expansion_potential, expansion_torque,
                         paper_potential_as_printed, potential_lower_bound,
                         validate_expansion)
 
@@ -43,6 +43,6 @@ from .modes import (DEFAULT_DECIMATION, DEFAULT_MIN_SPEED, DEFAULT_PI, DEFAULT_S
 
 __all__ += ["DEFAULT_DECIMATION", "DEFAULT_MIN_SPEED", "DEFAULT_PI", "DEFAULT_SIGMA_FLOOR", "SWITCHING_RULES",
             "ModeEstimator", "ModeHistory", "StorageJumps", "SwitchingFeedforward", "filter_update"]
-from .rigid_body import N_BASIS, V_SMOOTH, RigidBodyModel, rigid_body_basis  # noqa: E402
+from learning.rigid_body import N_BASIS, V_SMOOTH, RigidBodyModel, rigid_body_basis  # noqa: E402
 
 __all__ += ["N_BASIS", "V_SMOOTH", "RigidBodyModel", "rigid_body_basis"]

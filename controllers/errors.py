@@ -6,6 +6,8 @@ fix it.
 """
 from __future__ import annotations
 
+from learning import errors as _model
+
 __all__ = [
     "ControllerError",
     "GainError",
@@ -28,11 +30,11 @@ class UnknownFeedforwardError(ControllerError):
     """``make_feedforward`` was given a name that is not in ``FEEDFORWARD_NAMES``."""
 
 
-class FeatureMismatchError(ControllerError):
+class FeatureMismatchError(ControllerError, _model.FeatureMismatchError):
     """The GP model's input dimension does not match the requested feedforward."""
 
 
-class ExpansionMismatchError(ControllerError):
+class ExpansionMismatchError(ControllerError, _model.ExpansionMismatchError):
     """A kernel expansion does not reproduce the predictor it claims to describe."""
 
 

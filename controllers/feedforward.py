@@ -38,7 +38,8 @@ import numpy as np
 
 from .errors import (ExpansionMismatchError, FeatureMismatchError, GainError,
                      UnknownFeedforwardError)
-from .potential import erf_potential, expansion_torque, validate_expansion
+from learning.errors import ModelStructureError
+from learning.potential import erf_potential, expansion_torque, validate_expansion
 
 __all__ = [
     "Feedforward",
@@ -245,7 +246,7 @@ class GPFeedforward:
     ``expansion`` (optional, duck-typed: ``centers`` rad, ``weights`` N m,
     ``lengthscale`` rad, ``offset`` N m) describes the position-only mean as
     offset + sum_i w_i exp(-(theta - c_i)^2 / (2 l^2)); it provides ``potential``
-    (erf form, ``controllers.potential``) of the position part. With ``check_expansion`` the
+    (erf form, ``learning.potential``) of the position part. With ``check_expansion`` the
     constructor verifies at a few angles in +-1.5 rad that the expansion reproduces
     ``predict_one`` to ``expansion_atol`` N m, so a storage function can never be
     built from a model other than the one being run.
@@ -310,7 +311,10 @@ class GPFeedforward:
         self._expansion_params = None
         self.potential: Optional[Callable[[np.ndarray], np.ndarray]] = None
         if expansion is not None:
-            self._expansion_params = validate_expansion(expansion)
+            try:
+                self._expansion_params = validate_expansion(expansion)
+            except ModelStructureError as e:  # learning's error, re-raised as the controllers' own
+                raise ExpansionMismatchError(str(e)) from None
             if check_expansion:
                 self._check_expansion(float(expansion_atol))
             self.potential = self._potential

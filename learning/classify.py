@@ -153,7 +153,7 @@ class ModeClassification:
     p_perturbed: np.ndarray | None
     gps: tuple
     gravity_gains: tuple
-    coefficients: tuple  # per mode, the 6 rigid-body betas (controllers.rigid_body), N m per basis unit
+    coefficients: tuple  # per mode, the 6 rigid-body betas (learning.rigid_body), N m per basis unit
     feature_set: str
     selection: list | None
     accuracy: float | None

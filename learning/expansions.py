@@ -6,28 +6,42 @@ Along x = (theta, others fixed) the posterior mean of an SE-ARD GP is
 
 with centres c_i (rad), weights w_i (N m), one length scale l (rad) and an offset
 (N m). ``PositionExpansion`` holds those four; its evaluation is the controllers'
-own ``controllers.potential.expansion_torque`` (numpy only), so the formula the
-feedforward and the storage potential rest on exists once. ``controllers`` does not
-import ``learning``: it reads any object with these four attributes.
+``learning.potential.expansion_torque`` (numpy only), so the formula the
+feedforward and the storage potential rest on exists once. The functions read a fitted
+GP through the attributes of ``FittedGP`` (a protocol), so this module does not import the
+GP class, and ``controllers`` may import it (numpy only).
 
 1-DOF: on a single joint every function of theta is conservative, so the erf
-potential of ``controllers.potential`` exists; this does not carry over to several
+potential of ``learning.potential`` exists; this does not carry over to several
 joints.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 
-from controllers.potential import expansion_torque
+from .potential import expansion_torque
 
-if TYPE_CHECKING:  # pragma: no cover
-    from .gp import GaussianProcess
-
-__all__ = ["PositionExpansion", "position_expansion", "branch_average_expansion",
+__all__ = ["FittedGP", "PositionExpansion", "position_expansion", "branch_average_expansion",
            "branch_speed"]
+
+
+class FittedGP(Protocol):
+    """What the expansions read of a fitted SE-ARD GP (``learning.gp.GaussianProcess``):
+    training inputs (physical units), their scaling, the ARD length scales (scaled units),
+    the signal scale, the dual weights and the output scaling."""
+
+    n_features_in_: int
+    X_train_: np.ndarray
+    x_mean_: np.ndarray
+    x_scale_: np.ndarray
+    lengthscale_: np.ndarray
+    sigma_y_: float
+    alpha_: np.ndarray
+    y_mean_: float
+    y_scale_: float
 
 
 @dataclass(frozen=True)
@@ -51,7 +65,7 @@ class PositionExpansion:
         return expansion_torque(theta, self.centers, self.weights, self.lengthscale, self.offset)
 
 
-def position_expansion(gp: "GaussianProcess", position_index: int = 0, at=None) -> PositionExpansion:
+def position_expansion(gp: FittedGP, position_index: int = 0, at=None) -> PositionExpansion:
     """The mean of fitted ``gp`` at x = (theta, others) as a 1-D SE expansion in theta.
 
     ``at`` gives the other features' values in physical units (a full-length
@@ -80,7 +94,7 @@ def position_expansion(gp: "GaussianProcess", position_index: int = 0, at=None) 
     )
 
 
-def branch_average_expansion(gp: "GaussianProcess", speed: float) -> PositionExpansion:
+def branch_average_expansion(gp: FittedGP, speed: float) -> PositionExpansion:
     """Mean of the two motion branches, 1/2 [f(theta, +v, 0[, +1]) + f(theta, -v, 0[, -1])].
 
     Features must be (theta, theta_dot, theta_ddot[, sgn(theta_dot)]); ``speed`` v
@@ -98,6 +112,6 @@ def branch_average_expansion(gp: "GaussianProcess", speed: float) -> PositionExp
                              lengthscale=ep.lengthscale, offset=ep.offset)
 
 
-def branch_speed(gp: "GaussianProcess") -> float:
+def branch_speed(gp: FittedGP) -> float:
     """Median |theta_dot| of the training inputs (rad/s): where the data's branches lie."""
     return float(np.median(np.abs(gp.X_train_[:, 1])))

@@ -41,7 +41,7 @@ class ModeModels:
     gravity_gains: tuple[float, ...]
     payload_masses: tuple[float, ...] | None
     path: str
-    coefficients: tuple | None = None  # per mode, controllers.RigidBodyModel's 6 betas
+    coefficients: tuple | None = None  # per mode, learning.rigid_body.RigidBodyModel's 6 betas
 
 
 def save_mode_index(path: str | os.PathLike, model_files, *, feature_set: str, gravity_gains,

@@ -327,12 +327,12 @@ class NominalDisturbanceEmissions:
 
 def mean_basis(theta, theta_dot, theta_ddot) -> np.ndarray:
     """(n, 8) basis of the explicit mean ``mean="rigid-body"``: the load's rigid-body
-    model ``controllers.rigid_body_basis`` [1, sin theta, theta_dot, s, theta_ddot,
+    model ``learning.rigid_body.rigid_body_basis`` [1, sin theta, theta_dot, s, theta_ddot,
     |sin theta| s] (s the smoothed sign) and its Stribeck terms s e, |sin theta| s e,
     e = exp(-(theta_dot / STRIBECK_SPEED)^2): the dry-friction law of docs/design.md
     section 2, static level above the Coulomb level near zero speed. Inputs rad,
     rad/s, rad/s^2."""
-    from controllers.rigid_body import rigid_body_basis  # numpy only
+    from .rigid_body import rigid_body_basis  # numpy only
     H = rigid_body_basis(theta, theta_dot, theta_ddot)
     e = np.exp(-(np.asarray(theta_dot, dtype=float) / STRIBECK_SPEED) ** 2)
     return np.column_stack([H, H[:, 3] * e, H[:, 5] * e])

@@ -38,8 +38,8 @@ import math
 
 import numpy as np
 
-from controllers.rigid_body import V_SMOOTH as _V_SMOOTH
-from controllers.rigid_body import rigid_body_basis
+from .rigid_body import V_SMOOTH as _V_SMOOTH
+from .rigid_body import rigid_body_basis
 
 from . import sem
 
@@ -76,7 +76,7 @@ MASKED_ROUNDS = 2
 
 
 #: rad/s: the velocity scale of the smooth sign in the basis and of the standstill
-#: variance (controllers.rigid_body; the rig's Stribeck velocity is 0.1 rad/s).
+#: variance (learning.rigid_body; the rig's Stribeck velocity is 0.1 rad/s).
 V_SMOOTH = _V_SMOOTH
 #: How much wider (in variance) the emission is at standstill, where the load sticks
 #: and the spring torque lies anywhere in the friction band.
@@ -85,7 +85,7 @@ STANDSTILL_VARIANCE = 25.0
 
 def physical_basis(X: np.ndarray) -> np.ndarray:
     """phi(x) of the module doc, (n, 6), from the first three feature columns
-    (sgn theta_dot smoothed as tanh(theta_dot / V_SMOOTH)): ``controllers.rigid_body``'s
+    (sgn theta_dot smoothed as tanh(theta_dot / V_SMOOTH)): ``learning.rigid_body``'s
     basis, the one the online mode estimator evaluates."""
     return rigid_body_basis(X[:, 0], X[:, 1], X[:, 2])
 

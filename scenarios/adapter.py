@@ -40,7 +40,8 @@ def user_errors() -> tuple[type[BaseException], ...]:
     rejection must not import MuJoCo or scipy to classify itself (docs/cli.md)."""
     found = [UsageError, FileNotFoundError]
     for module, name in (("learning.dataset", "DatasetError"), ("learning.model_io", "ModelError"),
-                         ("controllers.errors", "ControllerError"), ("testbed.model", "ModelError"),
+                         ("controllers.errors", "ControllerError"), ("learning.errors", "ModelStructureError"),
+                         ("testbed.model", "ModelError"),
                          ("testbed.payloads", "PayloadError")):
         if module in sys.modules:
             found.append(getattr(sys.modules[module], name))

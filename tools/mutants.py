@@ -36,7 +36,7 @@ MODULE_TESTS = {
     "controllers/guard.py": ["tests/controllers/test_interval.py", "tests/controllers/test_guard_mutants.py"],
     "controllers/passivity.py": ["tests/controllers/test_passivity.py", "tests/controllers/test_passivity_mutants.py"],
     "controllers/momentum.py": ["tests/controllers/test_momentum.py", "tests/controllers/test_momentum_mutants.py"],
-    "controllers/potential.py": ["tests/controllers/test_potential.py", "tests/controllers/test_potential_mutants.py"],
+    "learning/potential.py": ["tests/controllers/test_potential.py", "tests/controllers/test_potential_mutants.py"],
     "testbed/torque_loop.py": ["tests/testbed/test_torque_loop.py", "tests/testbed/test_torque_loop_mutants.py"],
     "testbed/sensors.py": ["tests/testbed/test_physics.py", "tests/testbed/test_control_rate.py",
                            "tests/testbed/test_sensors_mutants.py"],
@@ -49,7 +49,7 @@ MODULE_TESTS = {
     "scenarios/provenance.py": ["tests/scenarios/test_overwrite_safety.py"],
 }
 #: The order `make mutants` runs them in when no module is named.
-CRITICAL = ["controllers/guard.py", "controllers/passivity.py", "controllers/momentum.py", "controllers/potential.py",
+CRITICAL = ["controllers/guard.py", "controllers/passivity.py", "controllers/momentum.py", "learning/potential.py",
             "testbed/torque_loop.py", "testbed/sensors.py", "testbed/identification.py", "scenarios/outdir.py",
             "scenarios/provenance.py", "learning/sem.py", "learning/gp.py"]
 

@@ -60,13 +60,16 @@ def test_paper_formula_as_printed_is_not_an_antiderivative(expansion):
     assert abs(float(dE0[()])) < 1e-6
 
 
-def test_controllers_import_neither_learning_nor_mujoco():
-    """The controllers read a duck-typed expansion; learning evaluates its
-    PositionExpansion with controllers.expansion_torque, not the other way round."""
+def test_controllers_load_neither_the_gp_nor_mujoco():
+    """At run time, too (docs/design.md section 6): importing the controllers loads, of
+    learning, only the structures it hands on (the potential, the rigid-body basis, the
+    errors), and neither the GP (learning.gp) nor MuJoCo nor the testbed."""
     import subprocess
     import sys
     code = ("import sys, controllers; "
-            "bad = [m for m in sys.modules if m.split('.')[0] in ('learning', 'mujoco', 'testbed')]; "
+            "ok = {'learning', 'learning.potential', 'learning.rigid_body', 'learning.errors'}; "
+            "bad = [m for m in sys.modules if (m.split('.')[0] == 'learning' and m not in ok) "
+            "or m.split('.')[0] in ('mujoco', 'testbed')]; "
             "print(bad); sys.exit(1 if bad else 0)")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert r.returncode == 0, r.stdout + r.stderr

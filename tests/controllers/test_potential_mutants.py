@@ -7,7 +7,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from controllers.potential import erf_potential, potential_lower_bound
+from learning.potential import erf_potential, potential_lower_bound
 
 
 def _exp(centers, weights, lengthscale, offset):
@@ -48,8 +48,8 @@ GOOD = dict(centers=[0.1, -0.4], weights=[0.3, -0.2], lengthscale=0.5, offset=0.
     ("lengthscale", 0.0), ("lengthscale", -0.5), ("lengthscale", np.inf), ("lengthscale", np.nan),
 ])
 def test_each_bad_field_alone_is_refused(field, value):
-    from controllers.errors import ExpansionMismatchError
-    from controllers.potential import validate_expansion
+    from learning.errors import ExpansionMismatchError
+    from learning.potential import validate_expansion
     validate_expansion(_exp(**GOOD))  # the others are fine
     with pytest.raises(ExpansionMismatchError):
         validate_expansion(_exp(**(GOOD | {field: value})))
@@ -57,13 +57,13 @@ def test_each_bad_field_alone_is_refused(field, value):
 
 @pytest.mark.parametrize("lengthscale", [0.5, 1e-3, 3.0])
 def test_any_positive_lengthscale_is_accepted(lengthscale):
-    from controllers.potential import validate_expansion
+    from learning.potential import validate_expansion
     assert validate_expansion(_exp(**(GOOD | {"lengthscale": lengthscale})))[2] == lengthscale
 
 
 def test_the_bound_at_zero_range_and_its_refusals():
     """theta_max = 0: U(0) = 0, the bound -sum |w| l sqrt(2 pi) (the offset term vanishes)."""
-    from controllers.errors import ExpansionMismatchError
+    from learning.errors import ExpansionMismatchError
     e = _exp(**GOOD)
     assert potential_lower_bound(e, 0.0) == pytest.approx(-0.5 * 0.5 * np.sqrt(2 * np.pi), rel=1e-12)
     assert potential_lower_bound(e, 0.5) == pytest.approx(-0.05 * 0.5 - 0.5 * 0.5 * np.sqrt(2 * np.pi), rel=1e-12)
@@ -77,7 +77,7 @@ def test_paper_potential_is_the_printed_formula_and_flat_at_its_centres():
     evaluated here term by term with math.erf; each term is even about x_i (dE/dx = 0 there)."""
     import math
 
-    from controllers.potential import paper_potential_as_printed
+    from learning.potential import paper_potential_as_printed
     c, w, l, sy = np.array([0.2, -0.7]), np.array([0.9, -0.4]), 0.3, 1.7
     x = np.array([-1.0, -0.7, 0.0, 0.2, 0.65])
     expected = [sum(wi * math.sqrt(2 * math.pi) / sy * l ** 2 * math.erf(-(xx - ci) ** 2 / (l ** 2 * math.sqrt(2)))

@@ -1,6 +1,5 @@
 """Every scenario as a typed run: ``run_NAME(NAMEConfig) -> result`` with no files written,
 configs that refuse bad input when built, and no import circle between modules."""
-import ast
 from pathlib import Path
 
 import numpy as np
@@ -76,71 +75,6 @@ def test_configs_refuse_bad_input_when_built(make, message):
 
     with pytest.raises((UsageError, ControllerError), match=message):
         make()
-
-
-def _imports(path: Path, package: str) -> set[str]:
-    """Modules of the four packages that ``path`` imports anywhere (also inside functions),
-    leaving out ``if TYPE_CHECKING:`` blocks."""
-    tree = ast.parse(path.read_text())
-    me = f"{package}.{path.stem}"
-    typing_only = {id(n) for block in ast.walk(tree) if isinstance(block, ast.If)
-                   and getattr(block.test, "id", None) == "TYPE_CHECKING" for n in ast.walk(block)}
-    out = set()
-    for node in ast.walk(tree):
-        if id(node) in typing_only:  # annotations only: no import at run time
-            continue
-        if isinstance(node, ast.Import):
-            out |= {a.name for a in node.names}
-        elif isinstance(node, ast.ImportFrom):
-            if node.level:  # relative: from . import x, from .x import y
-                base = package if node.module is None else f"{package}.{node.module}"
-                out |= {f"{base}.{a.name}" for a in node.names} if node.module is None else {base}
-            elif node.module:
-                out.add(node.module)
-                out |= {f"{node.module}.{a.name}" for a in node.names}
-    return {m for m in out if m.split(".")[0] in ("testbed", "learning", "controllers", "scenarios") and m != me}
-
-
-def test_no_import_circle_anywhere():
-    modules = {}
-    for pkg in ("testbed", "learning", "controllers", "scenarios"):
-        for f in (ROOT / pkg).glob("*.py"):
-            name = pkg if f.stem == "__init__" else f"{pkg}.{f.stem}"
-            modules[name] = f
-    graph = {m: {d for d in _imports(f, m.split(".")[0]) if d in modules} for m, f in modules.items()}
-    # a package's __init__ importing its own modules is how packages work; every other edge counts
-    for m in graph:
-        if "." not in m:
-            graph[m] = {d for d in graph[m] if not d.startswith(m + ".")}
-    state, cycle = {}, []
-
-    def visit(m, stack):
-        state[m] = 1
-        for d in graph[m]:
-            if state.get(d) == 1:
-                cycle.append(stack[stack.index(d):] + [d] if d in stack else stack + [d])
-            elif d not in state:
-                visit(d, stack + [d])
-        state[m] = 2
-
-    for m in graph:
-        if m not in state:
-            visit(m, [m])
-    assert not cycle, f"import circle: {' -> '.join(cycle[0])}"
-    # the CLI loads scenarios by name (importlib), so no scenario may import it back (the
-    # executable's entry, which only starts it, is not a scenario)
-    assert not [m for m in graph if "scenarios.cli" in graph[m] and m != "scenarios.entry"]
-    # the adapter knows no scenario: it uses the shared infrastructure only (common, and outdir,
-    # which itself knows only common and provenance, which knows nothing of ours)
-    infra = {"scenarios.common", "scenarios.outdir", "scenarios.provenance"}
-    assert not [d for d in graph["scenarios.adapter"] if d.startswith("scenarios.") and d not in infra]
-    assert not [d for d in graph["scenarios.outdir"] if d.startswith("scenarios.") and d not in infra]
-    assert not [d for d in graph["scenarios.provenance"] if d.startswith("scenarios.")]
-    # and the layers: controllers know neither MuJoCo nor the GP class
-    for m, f in modules.items():
-        if m.startswith("controllers"):
-            text = f.read_text()
-            assert "import mujoco" not in text and "GaussianProcess" not in text, m
 
 
 def test_size_limits_refuse_before_running(tmp_path):

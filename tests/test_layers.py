@@ -1,0 +1,182 @@
+"""The packages' layers, one way (docs/design.md section 6):
+
+    testbed    learning          nothing of ours below them
+        \\         |
+         \\    controllers        may import learning's modules that do not reach the GP class
+          \\       |
+           scenarios             on top: may import everything
+
+and no import circle anywhere, counting every import: module level, inside functions and
+in ``if TYPE_CHECKING:`` blocks (a type-only circle is still a circle a reader must untangle).
+The checker is tried on planted trees first, so that a passing verdict on the real tree means
+something."""
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+PACKAGES = ("testbed", "learning", "controllers", "scenarios")
+#: what each package may import of ours, besides itself
+ALLOWED = {"testbed": set(), "learning": set(), "controllers": {"learning"},
+           "scenarios": {"testbed", "learning", "controllers"}}
+#: the learning module controllers must never reach, directly or through another module
+GP_MODULE = "learning.gp"
+
+
+def _imports(path: Path, package: str) -> set[str]:
+    """Modules of the four packages that ``path`` imports anywhere (type-only ones too)."""
+    tree = ast.parse(path.read_text())
+    me = package if path.stem == "__init__" else f"{package}.{path.stem}"
+    out = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            out |= {a.name for a in node.names}
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:  # relative: from . import x, from .x import y
+                base = package if node.module is None else f"{package}.{node.module}"
+                out |= {f"{base}.{a.name}" for a in node.names} if node.module is None else {base}
+            elif node.module:
+                out.add(node.module)
+                out |= {f"{node.module}.{a.name}" for a in node.names}
+    return {m for m in out if m.split(".")[0] in PACKAGES and m != me}
+
+
+def import_graph(root: Path) -> dict[str, set[str]]:
+    """module -> the modules of ours it imports (names that are attributes, not modules,
+    dropped); a package's ``__init__`` importing its own modules is how packages work."""
+    files = {}
+    for pkg in PACKAGES:
+        for f in sorted((root / pkg).glob("*.py")):
+            files[pkg if f.stem == "__init__" else f"{pkg}.{f.stem}"] = f
+    graph = {m: {d for d in _imports(f, m.split(".")[0]) if d in files} for m, f in files.items()}
+    for m in graph:
+        if "." not in m:
+            graph[m] = {d for d in graph[m] if not d.startswith(m + ".")}
+    return graph
+
+
+def circles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """Every back edge's circle found by a depth-first walk (empty: no circle)."""
+    state, found = {}, []
+
+    def visit(m, stack):
+        state[m] = 1
+        for d in sorted(graph[m]):
+            if state.get(d) == 1:
+                found.append(stack[stack.index(d):] + [d])
+            elif d not in state:
+                visit(d, stack + [d])
+        state[m] = 2
+
+    for m in sorted(graph):
+        if m not in state:
+            visit(m, [m])
+    return found
+
+
+def reaches(graph: dict[str, set[str]], start: str, target: str) -> bool:
+    seen, todo = set(), [start]
+    while todo:
+        m = todo.pop()
+        if m == target:
+            return True
+        if m not in seen:
+            seen.add(m)
+            todo.extend(graph.get(m, ()))
+    return False
+
+
+def layer_violations(root: Path) -> list[str]:
+    """One line per broken rule of the module doc."""
+    graph = import_graph(root)
+    out = [f"import circle: {' -> '.join(c)}" for c in circles(graph)]
+    for m, deps in sorted(graph.items()):
+        pkg = m.split(".")[0]
+        for d in sorted(deps):
+            other = d.split(".")[0]
+            if other != pkg and other not in ALLOWED[pkg]:
+                out.append(f"{m} imports {d}: {pkg} may not import {other}")
+            elif pkg == "controllers" and other == "learning" and reaches(graph, d, GP_MODULE):
+                out.append(f"{m} imports {d}, which reaches the GP class ({GP_MODULE})")
+    return out
+
+
+def _plant(tmp_path: Path, files: dict[str, str]) -> Path:
+    for pkg in PACKAGES:
+        (tmp_path / pkg).mkdir()
+        (tmp_path / pkg / "__init__.py").write_text("")
+    for name, text in files.items():
+        (tmp_path / name).write_text(text)
+    return tmp_path
+
+
+CLEAN = {"learning/potential.py": "import numpy\n",
+         "learning/gp.py": "from .potential import x\n",
+         "controllers/feedforward.py": "from learning.potential import x\n",
+         "scenarios/run.py": "import controllers.feedforward\nfrom learning import gp\nimport testbed\n"}
+
+
+def test_a_planted_clean_tree_passes(tmp_path):
+    assert layer_violations(_plant(tmp_path, CLEAN)) == []
+
+
+@pytest.mark.parametrize("name, text, rule", [
+    ("learning/potential.py", "def f():\n    from controllers.feedforward import g\n", "learning may not import controllers"),
+    ("testbed/rig.py", "import learning.potential\n", "testbed may not import learning"),
+    ("controllers/guard.py", "from scenarios.run import main\n", "controllers may not import scenarios"),
+    ("controllers/guard.py", "from learning.gp import GaussianProcess\n", "reaches the GP class"),
+    ("controllers/guard.py", "from learning import gp\n", "reaches the GP class"),
+])
+def test_a_planted_reverse_import_is_caught(tmp_path, name, text, rule):
+    files = dict(CLEAN, **{name: text})
+    found = layer_violations(_plant(tmp_path, files))
+    assert any(rule in line for line in found), found
+
+
+def test_a_numpy_module_that_imports_the_gp_is_caught_through_it(tmp_path):
+    files = dict(CLEAN, **{"learning/potential.py": "from .gp import GaussianProcess\n",
+                           "learning/gp.py": "import numpy\n"})
+    found = layer_violations(_plant(tmp_path, files))
+    assert found == ["controllers.feedforward imports learning.potential, which reaches the GP class (learning.gp)"]
+
+
+def test_a_planted_type_only_circle_is_caught(tmp_path):
+    files = dict(CLEAN, **{"learning/expansions.py": "from typing import TYPE_CHECKING\n"
+                                                     "if TYPE_CHECKING:\n    from .gp import GaussianProcess\n",
+                           "learning/gp.py": "from .expansions import PositionExpansion\n"})
+    found = layer_violations(_plant(tmp_path, files))
+    assert found and all("import circle" in line for line in found)
+    assert "learning.expansions" in found[0] and "learning.gp" in found[0]
+
+
+def test_the_real_tree_keeps_its_layers():
+    assert layer_violations(ROOT) == []
+
+
+def test_the_real_tree_has_every_package_and_the_gp():
+    """Guards the guard: the checker sees the real modules (a wrong root would pass empty)."""
+    graph = import_graph(ROOT)
+    assert GP_MODULE in graph and "controllers.feedforward" in graph and "learning.potential" in graph
+    assert "learning.potential" in graph["controllers.feedforward"]
+
+
+def test_scenarios_infrastructure_knows_no_experiment():
+    graph = import_graph(ROOT)
+    # the CLI loads scenarios by name (importlib), so no scenario may import it back (the
+    # executable's entry, which only starts it, is not a scenario)
+    assert not [m for m in graph if "scenarios.cli" in graph[m] and m != "scenarios.entry"]
+    # the adapter knows no scenario: it uses the shared infrastructure only (common, and outdir,
+    # which itself knows only common and provenance, which knows nothing of ours)
+    infra = {"scenarios.common", "scenarios.outdir", "scenarios.provenance"}
+    assert not [d for d in graph["scenarios.adapter"] if d.startswith("scenarios.") and d not in infra]
+    assert not [d for d in graph["scenarios.outdir"] if d.startswith("scenarios.") and d not in infra]
+    assert not [d for d in graph["scenarios.provenance"] if d.startswith("scenarios.")]
+
+
+def test_controllers_know_neither_mujoco_nor_the_gp_class():
+    for f in sorted((ROOT / "controllers").glob("*.py")):
+        text = f.read_text()
+        assert "import mujoco" not in text and "GaussianProcess" not in text, f.name
