@@ -21,8 +21,9 @@ import numpy as np
 
 from learning import classify_modes
 from scenarios.identify import IdentifyConfig, run_identify
+from scenarios.tuning import MODE_SEEDS
 
-TUNING_SEEDS = tuple(range(200, 213)) + tuple(range(7600, 7610))
+TUNING_SEEDS = MODE_SEEDS
 EVALUATION_FIRST = 7700
 
 

@@ -7,7 +7,7 @@ P = tau_ext theta_dot in W flowing into the actuator system, energies in J.
 """
 from .errors import (ControllerError, ExpansionMismatchError, FeatureMismatchError,
                      GainError, SignalError, UnknownFeedforwardError)
-from .feedforward import (FEEDFORWARD_NAMES, AnalyticGravity, CoulombOvercompensation, Feedforward, FeedforwardTable,
+from .feedforward import (ANALYTIC_MASS_ERROR, FEEDFORWARD_NAMES, AnalyticGravity, CoulombOvercompensation, Feedforward, FeedforwardTable,
                           GPFeedforward, NoFeedforward, TabulatedFeedforward, ViscousOvercompensation,
                           evaluate_feedforward, make_feedforward)
 from .impedance import ImpedanceController, PDPositionController
@@ -24,7 +24,7 @@ from learning.potential import (erf_potential, expansion_potential, expansion_to
 __all__ = [
     "ControllerError", "ExpansionMismatchError", "FeatureMismatchError", "GainError",
     "SignalError", "UnknownFeedforwardError",
-    "FEEDFORWARD_NAMES", "AnalyticGravity", "CoulombOvercompensation", "Feedforward", "FeedforwardTable", "GPFeedforward", "TabulatedFeedforward",
+    "ANALYTIC_MASS_ERROR", "FEEDFORWARD_NAMES", "AnalyticGravity", "CoulombOvercompensation", "Feedforward", "FeedforwardTable", "GPFeedforward", "TabulatedFeedforward",
     "NoFeedforward", "ViscousOvercompensation", "evaluate_feedforward",
     "make_feedforward",
     "ImpedanceController", "PDPositionController", "MomentumObserver",

@@ -42,6 +42,7 @@ from learning.errors import ModelStructureError
 from learning.potential import erf_potential, expansion_torque, validate_expansion
 
 __all__ = [
+    "ANALYTIC_MASS_ERROR",
     "Feedforward",
     "NoFeedforward",
     "AnalyticGravity",
@@ -107,6 +108,10 @@ class NoFeedforward:
         return "NoFeedforward()"
 
 
+#: The hand-made model's parameter error: 10 % on the mass (a realistic data-sheet error;
+#: the analytic baseline of the rendering experiments and of the momentum-analytic detector).
+ANALYTIC_MASS_ERROR = 0.10
+
 class AnalyticGravity:
     """Nominal gravity model tau_ff = (1 + mass_error) mgr sin(theta) (name ``"analytic"``).
 
@@ -122,7 +127,7 @@ class AnalyticGravity:
     name = "analytic"
     has_residual = False
 
-    def __init__(self, mgr: float, mass_error: float = 0.10) -> None:
+    def __init__(self, mgr: float, mass_error: float = ANALYTIC_MASS_ERROR) -> None:
         self.mgr = _finite(mgr, "AnalyticGravity mgr (N m)")
         if self.mgr < 0.0:
             raise GainError(

@@ -8,7 +8,7 @@ residuals above ``multimodal.EXACT_MAX_SAMPLES`` come from the projected process
   comparing its held-out error with the separated model's says what separation buys.
 * ``ResidualThresholdBaseline``: one GP on all samples; a sample is flagged perturbed
   when its leave-window-out residual exceeds ``c`` robust standard deviations
-  (1.4826 x MAD of the residuals); the returned GP is refitted on the kept samples.
+  (``learning.robust.robust_scale`` of the residuals); the returned GP is refitted on the kept samples.
 * ``StudentTGPBaseline``: a robust GP, Student-t noise written as a scale mixture of
   Gaussians, y_i = f(x_i) + e_i, e_i ~ N(0, s^2 / w_i), w_i ~ Gamma(nu/2, nu/2);
   EM on the per-sample precisions w_i with the kernel held at a Gaussian fit's
@@ -37,7 +37,8 @@ from scipy.linalg import cho_factor, cho_solve
 from .gp import GaussianProcess
 from .kernels import se_ard
 from .multimodal import HYPER_MAX_SAMPLES as SEM_HYPER_MAX_SAMPLES
-from .multimodal import STANDSTILL_SPEED, _fit_sigma_d, fit_on_subset, leave_window_out, robust_scale, standstill_mask
+from .multimodal import STANDSTILL_SPEED, _fit_sigma_d, fit_on_subset, leave_window_out, standstill_mask
+from .robust import robust_scale
 from .sem import gauss_loglik
 
 __all__ = ["SingleGPBaseline", "ResidualThresholdBaseline", "StudentTGPBaseline", "OracleBaseline",

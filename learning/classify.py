@@ -10,6 +10,7 @@ from .features import FEATURE_SETS, make_features
 from .gp import GaussianProcess
 from .metrics import Confusion, confusion
 from .multimodal import LABEL_THRESHOLD, DisturbanceSEM, SEMIteration
+from .rates import prior_per_sample
 
 __all__ = ["ClassificationResult", "classify", "EXPLICIT_MEAN_OPTIONS", "CLASSIFY_HYPER_MAX_SAMPLES", "sem_hyperparameters", "ModeClassification", "classify_modes",
            "mode_accuracy", "MODE_PI_20HZ"]
@@ -204,7 +205,7 @@ def classify_modes(dataset: Dataset, n_modes: int | str = 3, *, perturbed: bool 
     X = make_features(dataset, feature_set)
     y = dataset.tau
     h = float(np.median(np.diff(dataset.t)))
-    pi = float(MODE_PI_20HZ ** (20.0 * h)) if pi is None else float(pi)
+    pi = prior_per_sample(MODE_PI_20HZ, h) if pi is None else float(pi)
     with blas_limit(blas_threads):
         fit, choices = _mode_fit(X, y, n_modes, perturbed, pi, seed)
         K = fit.n_modes

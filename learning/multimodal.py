@@ -82,12 +82,12 @@ from typing import Sequence
 
 import numpy as np
 from scipy.optimize import minimize, minimize_scalar
-from scipy.stats import median_abs_deviation
 
 from . import sem
 from .gp import GaussianProcess
 from .hyperparameters import Hyperparameters
 from .inducing import ProjectedProcess
+from .robust import robust_scale
 from .sem import (ChainSummary, SEMIteration, ffbs_k_state, ffbs_two_state,
                   gauss_loglik, gibbs_two_state)
 
@@ -114,7 +114,6 @@ __all__ = [
     "ffbs_k_state",
     "ffbs_two_state",
     "gibbs_two_state",
-    "robust_scale",
     "INITIALISATIONS",
     "INITS",
 ]
@@ -143,17 +142,6 @@ FEATURE_ORDER = ("theta", "theta_dot", "theta_ddot")
 INITS = ("residual", "linear", "both")
 #: The K-mode iteration record is the engine's one record.
 KModeIteration = SEMIteration
-
-#: MAD -> standard deviation of a normal distribution, rounded as the results were
-#: computed; scipy's scale="normal" (1/Phi^-1(3/4)) would move them (docs/learning.md).
-MAD_TO_STD = 1.4826
-
-
-def robust_scale(r: np.ndarray) -> float:
-    """``MAD_TO_STD`` x median absolute deviation (``scipy.stats.median_abs_deviation``):
-    a standard-deviation estimate robust to outliers, in the unit of ``r``."""
-    return float(MAD_TO_STD * median_abs_deviation(np.asarray(r, dtype=float)))
-
 
 def window_exclusions(nominal: np.ndarray, window: int) -> np.ndarray:
     """For each sample t, the indices *into the nominal subset* of the nominal

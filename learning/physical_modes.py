@@ -40,6 +40,7 @@ import numpy as np
 
 from .rigid_body import V_SMOOTH as _V_SMOOTH
 from .rigid_body import rigid_body_basis
+from .robust import MAD_TO_STD
 
 from . import sem
 
@@ -208,7 +209,7 @@ def _huber_fits(A: np.ndarray, y: np.ndarray, c: float = 1.345, n_iter: int = 8)
     for _ in range(n_iter):
         r = y - np.einsum("wlp,wp->wl", A, beta)
         dev = np.abs(r - np.median(r, axis=1, keepdims=True))
-        scale = np.maximum(1.4826 * np.median(dev, axis=1, keepdims=True), 1e-6)
+        scale = np.maximum(MAD_TO_STD * np.median(dev, axis=1, keepdims=True), 1e-6)
         beta = solve(np.minimum(1.0, c * scale / np.maximum(np.abs(r), 1e-12)))
     return beta
 
@@ -247,7 +248,7 @@ def _perturbed_start(X, y, K: int, modes: np.ndarray, threshold: float = 3.0) ->
             r[m] = y[m] - Phi[m] @ _huber_fit(Phi[m], y[m])
         else:
             r[m] = 0.0
-    scale = max(1.4826 * float(np.median(np.abs(r))), 1e-6)
+    scale = max(MAD_TO_STD * float(np.median(np.abs(r))), 1e-6)
     return np.where(np.abs(r) > threshold * scale, modes + K, modes).astype(np.int64)
 
 

@@ -154,7 +154,7 @@ def _heldout_set(ds: Dataset, config: ClassifyConfig, progress) -> tuple[Dataset
 def unseen_datasets(seeds, *, features: str = "augmented", model=None, progress=None) -> dict:
     """Claim C1 on identification runs the learner's defaults were not tuned on.
 
-    The defaults were tuned on identify seeds 0-7; pass seeds outside that range.
+    The defaults were tuned on ``scenarios.tuning.CLASSIFIER_SEEDS``; pass seeds outside them.
     Returns per-seed confusion counts and the mean, min and max of both rates.
     """
     from learning import classify

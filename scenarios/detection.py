@@ -16,7 +16,7 @@ operating point:
   ``AnalyticGravity``), or the SEM's learned GP at theta_ddot = 0 with the inertia
   read off the GP's slope in theta_ddot.  Score = mean |r| over each sample's window
   (as the labels use mean |tau_ext|); labels: score above ``momentum_threshold``
-  N m when given, else above median + 2.5 robust sigmas (1.4826 MAD) of the scores
+  N m when given, else above median + 2.5 robust sigmas (``learning.robust.MAD_TO_STD`` x MAD) of the scores
   (a fixed 0.035 N m, midway between the label thresholds, flags all but 1-2 % of
   the samples with the analytic model: its friction and mass errors alone exceed it).
 """
@@ -26,11 +26,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from controllers import ANALYTIC_MASS_ERROR as MASS_ERROR
 from controllers import MomentumObserver
 from learning import (FEATURE_SETS, OracleBaseline, ResidualThresholdBaseline, SingleGPBaseline, StudentTGPBaseline,
                       classify, make_features)
-
-from .classify import PI_20HZ, WINDOW_S
+from learning.rates import PI_20HZ, WINDOW_S, prior_per_sample, window_samples
+from learning.robust import MAD_TO_STD
 
 __all__ = ["METHODS", "Detection", "detect", "SEM_OPTIONS"]
 
@@ -38,7 +39,6 @@ METHODS = ("sem", "oracle", "residual-threshold", "single-gp", "student-t", "mom
 #: Task options passed on to DisturbanceSEM when present.
 SEM_OPTIONS = ("n_iter", "burn_in", "threshold_c", "sigma_n_floor", "hyper_max_iter", "standstill_speed",
                "disturbance", "mean", "label_threshold", "select")
-MASS_ERROR = 0.10
 #: Robust sigmas of the observers' automatic threshold.
 AUTO_C = 2.5
 
@@ -53,8 +53,8 @@ class Detection:
 
 def _rate(ds, options: dict) -> tuple[int, float]:
     h = float(np.median(np.diff(ds.t)))
-    window = max(1, int(round(float(options.get("window_s", WINDOW_S)) / h)))
-    pi = float(options.get("pi", PI_20HZ)) ** (20.0 * h)
+    window = window_samples(options.get("window_s", WINDOW_S), h)
+    pi = prior_per_sample(options.get("pi", PI_20HZ), h)
     return window, pi
 
 
@@ -87,7 +87,7 @@ def _momentum(ident, options: dict, model, inertia) -> Detection:
     thr = options.get("momentum_threshold")
     if thr is None:
         med = float(np.median(score))
-        thr = med + AUTO_C * 1.4826 * float(np.median(np.abs(score - med)))
+        thr = med + AUTO_C * MAD_TO_STD * float(np.median(np.abs(score - med)))
     return Detection(score, (score > float(thr)).astype(np.int8))
 
 

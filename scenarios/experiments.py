@@ -23,7 +23,7 @@ if TYPE_CHECKING:  # annotations only; imported where used, so that parsing inpu
 from .common import UsageError, check_seed, prepare_out_dir
 from .outdir import final_path
 
-__all__ = ["RENDER_FEEDFORWARDS", "PASSIVITY_FEEDFORWARDS", "DESIGN_MGR", "ANALYTIC_MASS_ERROR",
+__all__ = ["RENDER_FEEDFORWARDS", "PASSIVITY_FEEDFORWARDS", "DESIGN_MGR",
            "VISCOUS_BETA_HAT", "COULOMB_C", "DESIGN_INERTIA", "TANK_CAPACITY", "TANK_EFFICIENCY", "TANK_SENSOR_BOUND",
            "add_feedforward_arguments", "add_guard_argument", "feedforward_names", "guard_names",
            "configurations", "check_guards", "RESIDUAL_FEEDFORWARDS", "learned_models", "make_feedforward_for", "guarded", "controller_potential",
@@ -53,8 +53,6 @@ TANK_EFFICIENCY = 0.9
 #: rig states its own; EnergyTank's default is 10 % and 0.02 N m, and docs/passivity.md
 #: ("Sensor errors") gives what that bound costs in transparency.
 TANK_SENSOR_BOUND = (0.0, 0.0)
-#: A realistic parameter error of the hand-made model: 10 % on the mass.
-ANALYTIC_MASS_ERROR = 0.10
 #: Over-compensated viscous friction, N m s/rad: far above the true 0.01 + B_imp, so
 #: clearly active (docs/design.md section 2: use 0.3-0.5).
 VISCOUS_BETA_HAT = 0.4
@@ -410,7 +408,7 @@ def make_feedforward_for(name: str, models: dict, *, branch_evaluation: bool = T
     if name == "none":
         return ctl.NoFeedforward()
     if name == "analytic":
-        return ctl.AnalyticGravity(DESIGN_MGR, mass_error=ANALYTIC_MASS_ERROR)
+        return ctl.AnalyticGravity(DESIGN_MGR)  # ctl.ANALYTIC_MASS_ERROR, 10 % on the mass
     if name == "viscous-overcomp":
         return ctl.ViscousOvercompensation(VISCOUS_BETA_HAT if overcomp is None else overcomp)
     if name == "coulomb-overcomp":

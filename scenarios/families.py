@@ -19,6 +19,8 @@ pushes and the noise.
 """
 from __future__ import annotations
 
+from .tuning import FAMILY_SEEDS
+
 __all__ = ["HARD_REGIME", "TUNING_BOX", "EVALUATION_BOX", "TUNING_FAMILIES", "EVALUATION_FAMILIES", "FAMILIES",
            "TUNING_SEEDS", "EVALUATION_SEEDS", "family_knobs", "outside_tuning_box"]
 
@@ -60,7 +62,7 @@ EVALUATION_FAMILIES = {
 }
 FAMILIES = {**TUNING_FAMILIES, **EVALUATION_FAMILIES}
 #: Identification seeds: tuning and evaluation never overlap (nor the project's earlier tuning seeds 0-59, 700-719, 900-919).
-TUNING_SEEDS = tuple(range(2000, 2020))
+TUNING_SEEDS = FAMILY_SEEDS
 EVALUATION_SEEDS = tuple(range(3100, 3120))  # 3000-3002 were looked at while the families were set up
 
 

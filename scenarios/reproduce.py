@@ -11,11 +11,12 @@ from pathlib import Path
 
 from . import classify, identify, passivity, payload_switch, stiffness, zero_impedance
 from .common import Progress, atomic_write, prepare_out_dir, versions, write_json
+from .tuning import CLASSIFIER_SEEDS, describe
 
 __all__ = ["reproduce", "report_markdown", "UNSEEN_SEEDS"]
 
 ORDER = ("identify", "classify", "zero-impedance", "stiffness", "passivity")
-#: Identification seeds the classifier's defaults were not tuned on (tuning used 0-7).
+#: Identification seeds the classifier's defaults were not tuned on (``scenarios.tuning``).
 UNSEEN_SEEDS, QUICK_UNSEEN_SEEDS = range(100, 110), range(100, 102)
 
 
@@ -143,7 +144,7 @@ def _c1_rows(s: dict, seed: int) -> list[str]:
         kept = c["unperturbed_kept"] / c["unperturbed_total"]
         caught = (c["perturbed_total"] - c["perturbed_kept"]) / c["perturbed_total"]
         lines.append(
-            f"| C1 | the same, on this run's dataset (seed {seed}; seeds 0-7 and 20-59 were used for tuning) | "
+            f"| C1 | the same, on this run's dataset (seed {seed}; seeds {describe(CLASSIFIER_SEEDS)} were used for tuning) | "
             f"{PAPER['unperturbed_kept']}/{PAPER['unperturbed_total']} kept ({_pct(PAPER['unperturbed_kept_rate'])}), "
             f"{PAPER['perturbed_kept']}/{PAPER['perturbed_total']} perturbed kept ({_pct(PAPER['perturbed_caught_rate'])} caught) | "
             f"{c['unperturbed_kept']}/{c['unperturbed_total']} kept ({_pct(kept)}), "

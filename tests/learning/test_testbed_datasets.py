@@ -1,7 +1,7 @@
 """Claim C1 on the simulator's own data: both rates beat the paper on unseen seeds.
 
-The learner's defaults were tuned on identification seeds 0-7; these seeds were not
-used.  benchmarks/eval_classification.py runs the same check over 20 seeds.
+The learner's defaults were tuned on ``scenarios.tuning.CLASSIFIER_SEEDS``; these seeds
+are not among them (checked below).  benchmarks/eval_classification.py runs the same check over 20 seeds.
 """
 import numpy as np
 import pytest

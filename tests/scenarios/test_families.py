@@ -65,3 +65,26 @@ def test_classify_records_its_choice_in_the_summary(tmp_path):
     assert result.head.sem.standstill_speed == sel["chosen"]["standstill_speed"]
     with pytest.raises(Exception, match="--select"):
         classify.ClassifyConfig(select="sometimes")
+
+
+
+def test_no_evaluation_seed_set_meets_a_tuning_seed():
+    """Every evaluation set named in code lies outside every set a default was tuned on
+    (``scenarios.tuning``); the checker itself finds a planted overlap."""
+    from scenarios import tuning
+    from scenarios.reproduce import QUICK_UNSEEN_SEEDS, UNSEEN_SEEDS
+    from tests.learning.test_testbed_datasets import SEEDS as DATASET_TEST_SEEDS
+
+    def overlaps(evaluations):
+        return {k: sorted(set(v) & set(tuning.TUNING_SEEDS)) for k, v in evaluations.items()
+                if set(v) & set(tuning.TUNING_SEEDS)}
+
+    evaluations = {"reproduce C1": UNSEEN_SEEDS, "reproduce --quick C1": QUICK_UNSEEN_SEEDS,
+                   "families": EVALUATION_SEEDS, "C1 40 seeds": list(range(100, 120)) + list(range(300, 320)),
+                   "C1 200 seeds": range(1000, 1200), "modes": range(7700, 7710)}
+    assert overlaps(evaluations) == {}
+    # the separation test's datasets (no payloads) share numbers with the modes' tuning seeds only
+    assert not set(DATASET_TEST_SEEDS) & set(tuning.CLASSIFIER_SEEDS + tuning.HARD_REGIME_SEEDS + tuning.FAMILY_SEEDS)
+    assert overlaps({"planted": range(5, 12)}) == {"planted": [5, 6, 7]}
+    assert set(TUNING_SEEDS) <= set(tuning.TUNING_SEEDS)  # the families' box is one of the sets
+    assert tuning.describe(tuning.CLASSIFIER_SEEDS) == "0-7, 20-59"

@@ -1,0 +1,42 @@
+"""Where each default was tuned: the identification seeds, plants and gains, in one place.
+
+A figure counts where it was not tuned, so every evaluation draws its seeds outside these
+sets, and a test checks that the evaluation sets named in code never meet them
+(``tests/scenarios/test_families.py``).  The measurements behind each choice are in
+docs/learning.md, docs/sweeps.md, docs/modes.md and docs/passivity.md.
+"""
+from __future__ import annotations
+
+__all__ = ["CLASSIFIER_SEEDS", "HARD_REGIME_SEEDS", "FAMILY_SEEDS", "MODE_SEEDS", "TUNING_SEEDS",
+           "PASSIVITY_GAINS", "describe"]
+
+#: The classifier's defaults in the reference regime (identify's defaults).
+CLASSIFIER_SEEDS = tuple(range(0, 8)) + tuple(range(20, 60))
+#: The hard-regime options (docs/sweeps.md, "The hard regime").
+HARD_REGIME_SEEDS = tuple(range(700, 720)) + tuple(range(900, 920))
+#: The plant families' tuning box (scenarios.families.TUNING_BOX: the rig only).
+FAMILY_SEEDS = tuple(range(2000, 2020))
+#: The payload modes' defaults, with pushes and without (docs/learning.md, "K modes on the rig").
+MODE_SEEDS = tuple(range(200, 213)) + tuple(range(7600, 7610))
+#: Every identification seed any default was tuned on.
+TUNING_SEEDS = tuple(sorted(set(CLASSIFIER_SEEDS + HARD_REGIME_SEEDS + FAMILY_SEEDS + MODE_SEEDS)))
+#: (K_imp N m/rad, B_imp N m s/rad) at which the passivity verdict's thresholds were first set;
+#: the envelope grid (docs/passivity.md, "The envelope") is judged at every other gain too.
+PASSIVITY_GAINS = (3.5, 0.1)
+
+
+def _ranges(seeds) -> str:
+    out, run = [], [seeds[0]]
+    for s in seeds[1:]:
+        if s == run[-1] + 1:
+            run.append(s)
+        else:
+            out.append(run)
+            run = [s]
+    out.append(run)
+    return ", ".join(f"{r[0]}-{r[-1]}" if len(r) > 1 else str(r[0]) for r in out)
+
+
+def describe(seeds) -> str:
+    """'0-7, 20-59': a seed set as ranges, for messages and reports."""
+    return _ranges(sorted(seeds))
