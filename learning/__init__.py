@@ -4,8 +4,9 @@ Modules: ``dataset`` (file contract), ``features``, ``kernels`` (SE-ARD kernel a
 gradient, R&W convention), ``hyperparameters`` (the kernel's value object), ``gp``
 (exact GP), ``expansions`` (the GP mean as a 1-D expansion for the controllers),
 ``model_io`` (model file), ``sem`` (the stochastic-EM engine: chain runner, K-state
-FFBS, iteration record, best-chain rule), ``multimodal`` (its two estimators:
-perturbation separation and K modes; ``kmodes`` re-exports the latter),
+FFBS, iteration record, best-chain rule), ``multimodal`` (perturbation separation),
+``physical_modes`` and ``mode_selection`` (payload modes), ``potential`` and
+``rigid_body`` (the structures the controllers reuse), ``rates``, ``robust``, ``starts``,
 ``baselines``, ``metrics``, ``roc`` (AUC, caught at a kept rate), ``classify`` (one-call front end). The measurements
 behind the defaults: docs/learning.md.
 
@@ -33,7 +34,7 @@ _EXPORTS = {
     "hyperparameters": ("Hyperparameters",),
     "metrics": ("Confusion", "confusion", "heldout_rmse"),
     "model_io": ("MODEL_FORMAT", "MODEL_FORMAT_VERSION", "ModelError", "load_model", "save_model"),
-    "multimodal": ("INITIALISATIONS", "DisturbanceSEM", "MultimodalSEM", "leave_window_out", "window_exclusions"),
+    "multimodal": ("INITIALISATIONS", "DisturbanceSEM", "leave_window_out", "window_exclusions"),
     "sem": ("ChainSummary", "EmissionModel", "SEMIteration", "ffbs_k_state", "ffbs_two_state", "gibbs_two_state"),
 }
 _WHERE = {name: mod for mod, names in _EXPORTS.items() for name in names}
@@ -46,7 +47,7 @@ __all__ = [
     "GaussianProcess", "PositionExpansion", "CholeskyError", "DEFAULT_LENGTHSCALE_BOUNDS",
     "Hyperparameters",
     "save_model", "load_model", "ModelError", "MODEL_FORMAT", "MODEL_FORMAT_VERSION",
-    "DisturbanceSEM", "MultimodalSEM", "SEMIteration", "ChainSummary", "EmissionModel",
+    "DisturbanceSEM", "SEMIteration", "ChainSummary", "EmissionModel",
     "INITIALISATIONS", "ffbs_k_state", "ffbs_two_state", "gibbs_two_state",
     "leave_window_out", "window_exclusions",
     "classify", "ClassificationResult", "sem_hyperparameters", "ModeClassification", "classify_modes",

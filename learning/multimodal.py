@@ -1,8 +1,11 @@
-"""The multimodal estimators: perturbation separation and K modes (paper Sec. IV-V).
+"""Perturbation separation: the disturbance form of the multimodal GP (paper Sec. V).
 
-Both are thin estimators on the stochastic-EM engine of ``learning.sem`` (chain
-runner, K-state forward filtering backward sampling, iteration record, best-chain
-rule); each contributes one emission model (the ``sem.EmissionModel`` protocol).
+A thin estimator on the stochastic-EM engine of ``learning.sem`` (chain runner,
+forward filtering backward sampling, iteration record, best-chain rule); it contributes
+the emission models (the ``sem.EmissionModel`` protocol). Payload modes (paper Sec. IV-A,
+K modes) are ``learning.physical_modes``: a switching regression on the rigid-body basis,
+then one GP per mode (docs/learning.md, "K modes on the rig", which also records why the
+paper's literal one-GP-per-mode sampler was dropped: 68-72 % label accuracy on the rig).
 
 ``DisturbanceSEM`` (paper Sec. V, eq. (22)): each sample t has a label w_t (0
 nominal, 1 perturbed) and
@@ -14,23 +17,15 @@ where mu_t, Sigma_t are the predictive mean and variance (noise included) of the
 *nominal* GP (emission model ``NominalDisturbanceEmissions``); two-state time prior
 of paper Sec. IV-B, eq. (16), p(w_0) = 1/2.
 
-``MultimodalSEM`` (paper Sec. IV-A, eqs. (8)-(9)): the load switches between K
-modes, tau = f_k(theta_ddot, theta_dot, theta); each mode has its OWN GP fitted on
-its partition D_k = {(tau_t, x_t) : w_t = k} with its own hyperparameters Theta_k,
-p(tau_t | x_t, w_t = k) = N(mu_t^k, Sigma_t^k) (emission model ``ModeEmissions``);
-K-state time prior (``learning.sem``), ``pi`` > 1/K.
-
 Deviations from the paper, with reasons (docs/design.md section 4):
 
 * Emission by leave-window-out: mu_t, Sigma_t come from a GP trained on its samples
   *outside* t - window .. t + window (``window`` samples each side, default 5 at 20
   Hz), not on all other samples; with plain leave-one-out a block predicts itself
   from its neighbours in time. All windows come from one factorisation per GP
-  (``GaussianProcess.predict_excluding``, block-inverse formula). ``MultimodalSEM``
-  excludes the window only for a mode's own members (``exclude_all=True``: for
-  every sample).
+  (``GaussianProcess.predict_excluding``, block-inverse formula).
 * Labels are drawn as a whole sequence per sweep by FFBS (``learning.sem``); single-
-  site Gibbs (``sampler="gibbs"``, disturbance model) is kept to compare mixing.
+  site Gibbs (``sampler="gibbs"``) is kept to compare mixing.
 * GP hyperparameters maximise the log marginal likelihood of the partition (R&W eq.
   5.8; paper Sec. IV-C uses leave-one-out, ``objective="loo"`` or ``gp_options``),
   warm-started, re-optimised during the first ``hyper_refit_iters`` iterations
@@ -57,18 +52,8 @@ Deviations from the paper, with reasons (docs/design.md section 4):
   ``sigma_n_floor`` stays in units of std(tau). ``mean=None`` is the paper's model.
 * Labels: P(perturbed) > ``label_threshold`` (default 1/2, the MAP label; 0.9 with the mean).
 * Several chains from different labels; the engine keeps the one with the highest
-  mean complete-data objective. Disturbance starts: all nominal, a residual
-  threshold, random blocks. K-mode starts (``init="both"``): (1) "residual", a 1-D
-  k-means of the leave-window-out residuals of one all-data GP (fails when the
-  residual changes sign with the state, e.g. a gravity difference on a sweep through
-  theta = 0); (2) "linear", a sticky mixture of K linear regressions on [1, z] run by
-  the same engine (``LinearModeEmissions``), best of 8 random-segment starts; a
-  linear model cannot fit the wrong partitions a GP can. ``n_restarts`` adds chains
-  from random time segments.
-* K modes: a mode whose partition drops below ``min_mode_samples`` keeps its previous
-  GP; after fitting, modes are ordered by ascending mean of y over the final
-  partition (labels_, membership_, gps_ and trace_ use that order); final labels are
-  the argmax of ``membership_`` and the GPs are refitted on that partition.
+  mean complete-data objective. Starts: all nominal, a residual threshold, random
+  blocks (``INITIALISATIONS``).
 
 Samples are assumed consecutive in time at a uniform rate (the time prior and the
 window are in samples). Measured separation rates, recoveries, the cases that still
@@ -93,7 +78,6 @@ from .sem import (ChainSummary, SEMIteration, ffbs_k_state, ffbs_two_state,
 
 __all__ = [
     "DisturbanceSEM",
-    "MultimodalSEM",
     "NominalDisturbanceEmissions",
     "WalkDisturbanceEmissions",
     "standstill_mask",
@@ -104,10 +88,7 @@ __all__ = [
     "DISTURBANCES",
     "STANDSTILL_SPEED",
     "LABEL_THRESHOLD",
-    "ModeEmissions",
-    "LinearModeEmissions",
     "SEMIteration",
-    "KModeIteration",
     "ChainSummary",
     "window_exclusions",
     "leave_window_out",
@@ -115,7 +96,6 @@ __all__ = [
     "ffbs_two_state",
     "gibbs_two_state",
     "INITIALISATIONS",
-    "INITS",
 ]
 
 INITIALISATIONS = ("all_nominal", "threshold", "random_blocks")
@@ -138,10 +118,6 @@ MEANS = (None, "rigid-body")
 STRIBECK_SPEED = 0.1
 #: The inputs the explicit mean reads, by feature name.
 FEATURE_ORDER = ("theta", "theta_dot", "theta_ddot")
-#: K-mode initialisations: residual k-means, sticky linear-regression mixture, or both.
-INITS = ("residual", "linear", "both")
-#: The K-mode iteration record is the engine's one record.
-KModeIteration = SEMIteration
 
 def window_exclusions(nominal: np.ndarray, window: int) -> np.ndarray:
     """For each sample t, the indices *into the nominal subset* of the nominal
@@ -663,316 +639,3 @@ class DisturbanceSEM:
         self.gp_ = gp
         self.sigma_d_ = float(sd)
         self.trace_ = tuple(it for r in results for it in r.trace)
-
-
-# ------------------------------------------------------------------ K modes
-class ModeEmissions:
-    """Emission model of paper Sec. IV-A, eqs. (8)-(9): one GP per mode on its
-    partition, log N(tau_t; mu_t^k, Sigma_t^k) leave-window-out for mode members
-    (``exclude_all``: for every sample). Hyperparameters are re-optimised while
-    ``iteration < refit_iters`` (``fit_gp(X, y, start, optimise)``); a mode with fewer
-    than ``min_mode`` samples keeps its previous GP and training mask.
-    """
-
-    perturbed_state = None
-
-    def __init__(self, X, y, K: int, fit_gp, hyper: Hyperparameters, *, window: int,
-                 refit_iters: int, min_mode: int, exclude_all: bool = False) -> None:
-        self.X, self.y, self.n_states, self.fit_gp = X, y, int(K), fit_gp
-        self.gps, self.masks = [None] * self.n_states, [None] * self.n_states
-        self.hps = [hyper] * self.n_states  # immutable: shared until a mode is refitted
-        self.window, self.refit_iters = int(window), int(refit_iters)
-        self.min_mode, self.exclude_all = int(min_mode), bool(exclude_all)
-
-    def fit(self, labels, iteration, rng):
-        for k in range(self.n_states):
-            m = labels == k
-            if np.count_nonzero(m) >= self.min_mode or self.gps[k] is None:
-                if np.count_nonzero(m) < 2:  # cannot happen after a valid init
-                    raise RuntimeError("mode without samples and without a previous GP")
-                self.gps[k] = self.fit_gp(self.X[m], self.y[m], self.hps[k],
-                                          iteration < self.refit_iters)
-                self.masks[k] = m
-                self.hps[k] = self.gps[k].hyperparameters_
-        return self.loglik()
-
-    def loglik(self) -> np.ndarray:
-        """(n, K) log emission densities of the current GPs."""
-        ll = np.empty((self.X.shape[0], self.n_states))
-        for k, (gp, m) in enumerate(zip(self.gps, self.masks)):
-            ex = window_exclusions(m, self.window)
-            if not self.exclude_all:
-                ex[~m] = -1
-            mu, var = gp.predict_excluding(self.X, ex, include_noise=True)
-            ll[:, k] = gauss_loglik(self.y - mu, var)
-        return ll
-
-    def accept(self, labels) -> bool:
-        return True
-
-    def parameters(self) -> dict:
-        return {"hyperparameters": tuple(_gp_record(g) for g in self.gps)}
-
-
-class LinearModeEmissions:
-    """K linear regressions tau ~ N(beta_k^T [1, z], v_k) (z the standardised inputs),
-    OLS per mode on its partition (all samples for a mode too small to fit): the
-    emission model of the "linear" K-mode start."""
-
-    perturbed_state = None
-
-    def __init__(self, X, y, K: int) -> None:
-        n = X.shape[0]
-        sd = X.std(axis=0)
-        sd[sd <= 0] = 1.0
-        self.Phi = np.column_stack([np.ones(n), (X - X.mean(axis=0)) / sd])
-        self.y, self.n_states = y, int(K)
-
-    def fit(self, labels, iteration, rng):
-        n, p = self.Phi.shape
-        ll = np.empty((n, self.n_states))
-        for k in range(self.n_states):
-            m = labels == k
-            if np.count_nonzero(m) < p + 2:
-                m = np.ones(n, bool)
-            beta = np.linalg.lstsq(self.Phi[m], self.y[m], rcond=None)[0]
-            r = self.y - self.Phi @ beta
-            v = max(float(np.mean(r[m] ** 2)), 1e-12 * max(float(np.var(self.y)), 1e-300))
-            ll[:, k] = gauss_loglik(r, v)
-        return ll
-
-    def accept(self, labels) -> bool:
-        return True
-
-    def parameters(self) -> dict:
-        return {"hyperparameters": ()}
-
-
-def _kmeans_1d(r: np.ndarray, K: int, n_iter: int = 50) -> np.ndarray:
-    """Lloyd's k-means on a 1-D array from quantile centres (deterministic)."""
-    c = np.quantile(r, (np.arange(K) + 0.5) / K)
-    lab = np.zeros(r.shape[0], dtype=np.int64)
-    for _ in range(n_iter):
-        lab_new = np.argmin(np.abs(r[:, None] - c[None, :]), axis=1)
-        for k in range(K):
-            if np.any(lab_new == k):
-                c[k] = r[lab_new == k].mean()
-        if np.array_equal(lab_new, lab):
-            break
-        lab = lab_new
-    return lab
-
-
-def _random_segments(n: int, K: int, window: int, rng: np.random.Generator) -> np.ndarray:
-    """Random contiguous segments of 4-16 windows, each given a mode different from
-    the previous segment's (restart initialisation)."""
-    lab = np.empty(n, dtype=np.int64)
-    t, k = 0, int(rng.integers(0, K))
-    while t < n:
-        L = int(rng.integers(4 * window, 16 * window + 1))
-        lab[t:t + L] = k
-        t += L
-        k = (k + 1 + int(rng.integers(0, K - 1))) % K
-    return lab
-
-
-def _linear_mixture_labels(X, y, K, pi, rng, min_mode, window, n_starts=8, n_iter=15):
-    """Labels of the sticky linear-regression mixture (``LinearModeEmissions``) run by
-    the engine for ``n_iter`` iterations from each of ``n_starts`` random-segment
-    starts: the last draw of the start with the best last objective (each mode at
-    least ``min_mode`` samples), or None."""
-    best_obj, best = -np.inf, None
-    for s in range(int(n_starts)):
-        res = sem.run_chain(LinearModeEmissions(X, y, K), _random_segments(len(y), K, window, rng),
-                            chain=s, init="linear", n_iter=n_iter, burn_in=n_iter - 1,
-                            pi=pi, rng=rng)
-        obj = res.trace[-1].log_likelihood
-        if obj > best_obj and np.min(np.bincount(res.labels, minlength=K)) >= min_mode:
-            best_obj, best = obj, res.labels.copy()
-    return best
-
-
-@dataclass(eq=False)
-class MultimodalSEM:
-    """K-mode inverse-dynamics model with one GP per mode (paper Sec. IV), see module doc.
-
-    Parameters
-    ----------
-    n_modes : int >= 2
-        Number of dynamic modes K (the only positional parameter).
-    pi : float in (1/K, 1)
-        Stay probability of the time prior (paper Sec. IV-B).
-    window : int >= 0
-        Leave-window-out half width in samples.
-    n_iter, burn_in : int
-        SEM iterations and how many are discarded before ``membership_`` is averaged.
-    random_state : int or numpy.random.Generator
-    gp_options : dict, optional
-        Extra keyword arguments of ``GaussianProcess`` (bounds, objective, ...). A
-        lower bound sigma_n >= 0.02 (standardised) is used unless
-        ``sigma_n_bounds`` is given (as in DisturbanceSEM).
-    hyper_refit_iters : int or None
-        Iterations in which hyperparameters are re-optimised (None: ``burn_in``).
-    feature_names : sequence of str, optional
-        Input column names (default length-scale bounds by name).
-    min_mode_samples : int >= 2
-        A mode with fewer samples keeps its previous GP.
-    hyper_max_iter : int
-        L-BFGS-B iterations per warm-started refit.
-    init : "residual", "linear" or "both"
-        Start chain(s): 1-D k-means on the residual of an all-data GP, the labels of
-        a sticky mixture of linear regressions, or one chain from each (default).
-    n_restarts : int >= 0
-        Extra chains started from random time blocks.
-    exclude_all : bool
-        Apply the window exclusion to every sample, not only mode members.
-    blas_threads : int or None
-        BLAS threads during ``fit`` (``sem.blas_limit``; None leaves the setting).
-    """
-
-    n_modes: int = 2
-    _: KW_ONLY
-    pi: float = 0.95
-    window: int = 5
-    n_iter: int = 24
-    burn_in: int = 12
-    random_state: object = 0
-    gp_options: dict | None = None
-    hyper_refit_iters: int | None = None
-    feature_names: Sequence[str] | None = None
-    min_mode_samples: int = 10
-    hyper_max_iter: int = 15
-    init: str = "both"
-    n_restarts: int = 0
-    exclude_all: bool = False
-    blas_threads: int | None = 1
-
-    def _validate(self, X, y):
-        K = self.n_modes
-        if isinstance(K, bool) or not isinstance(K, (int, np.integer)) or K < 2:
-            raise ValueError(f"n_modes must be an integer >= 2, got {K!r}")
-        K = int(K)
-        sem.check_pi(self.pi, K)
-        sem.check_chain_settings(self.window, self.n_iter, self.burn_in)
-        if int(self.min_mode_samples) < 2:
-            raise ValueError(f"min_mode_samples must be >= 2, got {self.min_mode_samples!r}")
-        if self.init not in INITS:
-            raise ValueError(f"init must be one of {INITS}, got {self.init!r}")
-        if int(self.n_restarts) < 0:
-            raise ValueError(f"n_restarts must be >= 0, got {self.n_restarts!r}")
-        X, y = sem.check_data(X, y, "X must be (n, d) and y (n,) with the same n")
-        per_mode = max(int(self.min_mode_samples), 2 * (2 * int(self.window) + 1))
-        if X.shape[0] < K * per_mode:
-            raise ValueError(
-                f"{X.shape[0]} samples are too few for n_modes={K}, window={self.window}, "
-                f"min_mode_samples={self.min_mode_samples}; need at least {K * per_mode} "
-                "(n_modes x max(min_mode_samples, 2 (2 window + 1)))"
-            )
-        return X, y, K
-
-    def _fit_gp(self, X, y, start: Hyperparameters | None, optimise: bool,
-                max_iter: int) -> GaussianProcess:
-        """GP on (X, y) from hyperparameters ``start`` (None: the GP defaults),
-        optimised when ``optimise`` else kept."""
-        opts = dict(self.gp_options or {}, optimizer="L-BFGS-B" if optimise else None,
-                    max_iter=int(max_iter))
-        return _make_gp(opts, self.feature_names, 0.02, start).fit(X, y)
-
-    def fit(self, X, y) -> "MultimodalSEM":
-        """Fit K modes to time-ordered ``X`` (n, d) (feature units) and ``y`` = tau (n,)
-        (N m). Returns self.
-
-        Fitted attributes: ``labels_`` (n,) in 0..K-1 (modes ordered by ascending mean
-        of y), ``membership_`` (n, K) label frequencies of the post-burn-in draws of
-        the kept chain, ``gps_`` (tuple of GaussianProcess, one per mode, fitted on the
-        final partition), ``trace_`` (tuple of SEMIteration, all chains), ``chains_``
-        (tuple of ChainSummary), ``n_modes_``, ``best_chain_``, ``chain_objectives_``
-        (mean post-burn-in objective per chain), ``mode_means_`` (mean y per mode),
-        ``initial_gp_``.
-        """
-        X, y, K = self._validate(X, y)
-        with sem.blas_limit(self.blas_threads):
-            return self._fit(X, y, K)
-
-    def _initial_labels(self, X, y, K):
-        n = X.shape[0]
-        gp_all = self._fit_gp(X, y, None, True, 200)
-        mu, _ = leave_window_out(gp_all, X, np.ones(n, bool), int(self.window))
-        r = y - mu
-        lab = _kmeans_1d(r, K)
-        if np.min(np.bincount(lab, minlength=K)) < int(self.min_mode_samples):
-            lab = np.minimum((np.argsort(np.argsort(r)) * K) // n, K - 1)
-        return gp_all, lab
-
-    def _starts(self, X, y, K, init, rng) -> list:
-        n, minm, w = X.shape[0], int(self.min_mode_samples), max(int(self.window), 1)
-        starts = [] if self.init == "linear" else [("residual", init)]
-        if self.init in ("linear", "both"):
-            lin = _linear_mixture_labels(X, y, K, float(self.pi), rng, minm, w)
-            starts.append(("linear", init if lin is None else lin))
-        for _ in range(int(self.n_restarts)):
-            lab = _random_segments(n, K, w, rng)
-            if np.min(np.bincount(lab, minlength=K)) < minm:
-                lab = np.minimum((np.arange(n) * K) // n, K - 1)
-            starts.append(("restart", lab.astype(np.int64)))
-        return starts
-
-    def _fit(self, X, y, K):
-        rng = np.random.default_rng(self.random_state)
-        gp_all, init = self._initial_labels(X, y, K)
-        refit = int(self.burn_in if self.hyper_refit_iters is None else self.hyper_refit_iters)
-
-        def fit_gp(Xs, ys, start, optimise):
-            return self._fit_gp(Xs, ys, start, optimise, int(self.hyper_max_iter))
-
-        def make_model(chain):
-            return ModeEmissions(X, y, K, fit_gp, gp_all.hyperparameters_, window=self.window,
-                                 refit_iters=refit, min_mode=self.min_mode_samples,
-                                 exclude_all=self.exclude_all)
-        results = sem.run_chains(self._starts(X, y, K, init, rng), make_model,
-                                 n_iter=self.n_iter, burn_in=self.burn_in,
-                                 pi=float(self.pi), rng=rng)
-        self._finish(X, y, K, results)
-        self.initial_gp_ = gp_all
-        return self
-
-    def _finish(self, X, y, K, results) -> None:
-        """Fitted state from the best chain: labels by argmax membership, GPs refitted
-        on that partition (a too-small mode keeps its chain GP), modes ordered by
-        ascending mean of y (label switching) everywhere."""
-        best = sem.best_chain(results)
-        res = results[best]
-        labels = np.argmax(res.membership, axis=1)
-        final = []
-        for k in range(K):
-            m = labels == k
-            if np.count_nonzero(m) >= int(self.min_mode_samples):
-                final.append(self._fit_gp(X[m], y[m], res.model.hps[k], True, 200))
-            else:
-                final.append(res.model.gps[k])
-        means = [float(np.mean(y[labels == k])) if np.any(labels == k)
-                 else float(np.mean(final[k].y_train_)) for k in range(K)]
-        order = np.argsort(means, kind="stable")  # order[new] = old
-        inv = np.empty(K, dtype=np.int64)
-        inv[order] = np.arange(K)  # inv[old] = new
-        self.trace_ = tuple(
-            replace(r, labels=inv[r.labels], counts=tuple(r.counts[o] for o in order),
-                    hyperparameters=tuple(r.hyperparameters[o] for o in order))
-            for res_c in results for r in res_c.trace)
-        self.chains_ = sem.summarise_chains(results, best, self.burn_in)
-        self.n_modes_ = K
-        self.labels_ = inv[labels]
-        self.membership_ = res.membership[:, order]
-        self.gps_ = tuple(final[o] for o in order)
-        self.best_chain_ = best
-        self.chain_objectives_ = tuple(r.objective for r in results)
-        self.mode_means_ = tuple(means[o] for o in order)
-
-    def predict(self, X, mode: int, return_var: bool = False):
-        """Posterior mean (N m) of mode ``mode``'s GP at ``X``; with ``return_var=True``
-        the tuple (mean, variance (N m^2))."""
-        if not hasattr(self, "gps_"):
-            raise ValueError("this MultimodalSEM is not fitted yet; call fit(X, y) first")
-        if not (0 <= int(mode) < self.n_modes_):
-            raise ValueError(f"mode must be in 0..{self.n_modes_ - 1}, got {mode!r}")
-        return self.gps_[int(mode)].predict(X, return_var=return_var)

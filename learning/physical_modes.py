@@ -41,6 +41,7 @@ import numpy as np
 from .rigid_body import V_SMOOTH as _V_SMOOTH
 from .rigid_body import rigid_body_basis
 from .robust import MAD_TO_STD
+from .starts import kmeans_1d, random_segments
 
 from . import sem
 
@@ -223,7 +224,6 @@ def _huber_fit(A: np.ndarray, y: np.ndarray) -> np.ndarray:
 
 def _windowed_start(X, y, K: int, span: int) -> np.ndarray:
     """Labels from the k-means of the windowed gravity gains (gaps: the nearest)."""
-    from .multimodal import _kmeans_1d
 
     n = len(y)
     gains = _window_gains(X, y, span)
@@ -231,7 +231,7 @@ def _windowed_start(X, y, K: int, span: int) -> np.ndarray:
     if len(ok) < K:
         return np.minimum((np.arange(n) * K) // n, K - 1)
     labels = np.zeros(n, dtype=np.int64)
-    labels[ok] = _kmeans_1d(gains[ok], K)
+    labels[ok] = kmeans_1d(gains[ok], K)
     gaps = np.flatnonzero(~np.isfinite(gains))
     labels[gaps] = labels[ok[np.clip(np.searchsorted(ok, gaps), 0, len(ok) - 1)]]
     return labels
@@ -268,7 +268,6 @@ def physical_mode_labels(X, y, K: int, *, pi: float, rng: np.random.Generator, p
     (``_masked_starts``).  The best of all by the engine's rule
     (``sem.best_chain``); labels the argmax of its post-burn-in membership; modes ordered
     by ascending gravity gain (the lightest payload first)."""
-    from .multimodal import _random_segments
 
     X, y = np.asarray(X, float), np.asarray(y, float)
     if K == 1 and not perturbed:  # one regression: nothing to sample
@@ -281,7 +280,7 @@ def physical_mode_labels(X, y, K: int, *, pi: float, rng: np.random.Generator, p
     # depends on how the changes fall in the sweeps (seed 404: 61 % at 40, 87 % at 80)
     spans = (max(span // 2, 8), span, 2 * span)
     starts = [_windowed_start(X, y, K, w) for w in spans]
-    starts += [_random_segments(len(y), K, seg, rng) for _ in range(int(n_restarts))]
+    starts += [random_segments(len(y), K, seg, rng) for _ in range(int(n_restarts))]
     if perturbed:
         starts = [_perturbed_start(X, y, K, s) for s in starts]
         prior = sem.product_transition(pi, K, pi_perturbed, 2) if K > 1 else float(pi_perturbed)

@@ -22,7 +22,7 @@ log p(w) over its post-burn-in iterations is kept (``best_chain``). No ground tr
 is used.
 
 An emission model is any object with the ``EmissionModel`` protocol; the estimators
-in ``learning.multimodal`` (``DisturbanceSEM``, ``MultimodalSEM``) are built from
+(``learning.multimodal.DisturbanceSEM``, ``learning.physical_modes``) are built from
 one each. Measurements behind the defaults: docs/learning.md.
 """
 from __future__ import annotations

@@ -1,7 +1,6 @@
 """The shared stochastic-EM engine (learning.sem, paper Sec. IV-A/IV-B): the K-state
 FFBS against the two-state recursion it replaced and against enumeration, the
-complete-data objective, the chain runner with a toy emission model, and that both
-estimators run on the engine through the emission-model protocol."""
+complete-data objective, and the chain runner with a toy emission model."""
 import dataclasses
 import itertools
 import math
@@ -9,44 +8,29 @@ import math
 import numpy as np
 import pytest
 
-from learning import DisturbanceSEM, MultimodalSEM, sem
-from learning.multimodal import (LinearModeEmissions, ModeEmissions,
-                                 NominalDisturbanceEmissions)
+from learning import DisturbanceSEM, sem
 
 
-def _two_state_reference(ll0, ll1, pi, rng):
-    """The two-state FFBS as it stood before the engine (scaled forward recursion,
-    state 1 takes the low slice of each uniform): DisturbanceSEM's draws depend on it."""
-    m = np.maximum(ll0, ll1)
-    e0, e1 = np.exp(ll0 - m).tolist(), np.exp(ll1 - m).tolist()
-    n, q = len(e0), 1.0 - pi
-    f0, f1 = [0.0] * n, [0.0] * n
-    a, b = 0.5 * e0[0], 0.5 * e1[0]
-    f0[0], f1[0] = a / (a + b), b / (a + b)
-    for t in range(1, n):
-        a = e0[t] * (pi * f0[t - 1] + q * f1[t - 1])
-        b = e1[t] * (q * f0[t - 1] + pi * f1[t - 1])
-        f0[t], f1[t] = a / (a + b), b / (a + b)
-    u = rng.random(n).tolist()
-    w = [0] * n
-    w[n - 1] = 1 if u[n - 1] < f1[n - 1] else 0
-    for t in range(n - 2, -1, -1):
-        a, b = (f0[t] * q, f1[t] * pi) if w[t + 1] == 1 else (f0[t] * pi, f1[t] * q)
-        w[t] = 1 if u[t] * (a + b) < b else 0
-    return np.array(w, dtype=np.int8)
-
-
-def test_k2_ffbs_equals_two_state_recursion():
+def test_the_two_samplers_draw_the_same_posterior(exact_marginals):
+    """K = 2: the K-state FFBS and the two-state one both draw from the exact posterior
+    (marginals and the joint of neighbours, against enumeration of all 2^n paths)."""
     rng = np.random.default_rng(5)
-    for trial in range(50):
-        n = int(rng.integers(1, 300))
-        ll = np.column_stack([rng.normal(0, 3, n), rng.normal(-1, 3, n)])
-        pi = float(rng.uniform(0.51, 0.999))
-        ref = _two_state_reference(ll[:, 0], ll[:, 1], pi, np.random.default_rng(trial))
-        k = sem.ffbs_k_state(ll, pi, np.random.default_rng(trial))
-        two = sem.ffbs_two_state(ll[:, 0], ll[:, 1], pi, np.random.default_rng(trial))
-        np.testing.assert_array_equal(k, ref)
-        np.testing.assert_array_equal(two, ref)
+    for trial in range(3):
+        n = 6
+        ll = np.column_stack([rng.normal(0, 2, n), rng.normal(-0.5, 2, n)])
+        pi = float(rng.uniform(0.55, 0.95))
+        marg, _ = exact_marginals(ll, pi)
+        paths = np.array(list(itertools.product((0, 1), repeat=n)))
+        logp = np.array([sem.complete_data_objective(ll, w, pi) for w in paths])
+        p = np.exp(logp - logp.max())
+        p /= p.sum()
+        pair = np.array([p[(paths[:, t] == 1) & (paths[:, t + 1] == 1)].sum() for t in range(n - 1)])
+        k = sem.ffbs_k_state(ll, pi, np.random.default_rng(trial), size=20000)
+        two = np.array([sem.ffbs_two_state(ll[:, 0], ll[:, 1], pi, g) for g in
+                        (np.random.default_rng(100 * trial + i) for i in range(4000))])
+        for W, tol in ((k, 0.02), (two, 0.035)):
+            np.testing.assert_allclose(np.mean(W == 1, axis=0), marg[:, 1], atol=tol)
+            np.testing.assert_allclose(np.mean((W[:, :-1] == 1) & (W[:, 1:] == 1), axis=0), pair, atol=tol)
         assert two.dtype == np.int8 and k.dtype.kind == "i"
 
 
@@ -122,52 +106,10 @@ def test_gibbs_needs_two_states():
                       burn_in=1, pi=0.9, rng=np.random.default_rng(0), sampler="gibbs")
 
 
-@pytest.fixture
-def spy(monkeypatch):
-    """Every emission model the engine's chain runner is given."""
-    seen = []
-    run = sem.run_chain
-
-    def record(model, labels, **kw):
-        seen.append(model)
-        return run(model, labels, **kw)
-    monkeypatch.setattr(sem, "run_chain", record)
-    return seen
-
-
-def _check_models(models, cls, n, K):
-    assert models and all(isinstance(m, cls) for m in models)
-    for m in models:
-        assert isinstance(m, sem.EmissionModel) and m.n_states == K
-        ll = m.fit(np.arange(n) * K // n, 0, np.random.default_rng(0))
-        assert ll.shape == (n, K) and np.all(np.isfinite(ll))
-
-
-def test_both_estimators_run_on_the_engine(spy):
-    t = np.arange(240) / 20.0
-    X = np.column_stack([np.sin(t), np.cos(t)])
-    y = np.sin(t) + 0.01 * np.random.default_rng(0).standard_normal(240)
-    y[100:140] += 0.5
-    d = DisturbanceSEM(n_iter=3, burn_in=1, inits=("all_nominal", "threshold")).fit(X, y)
-    assert len(d.chains_) == 2 and len(d.trace_) == 6
-    _check_models(spy, NominalDisturbanceEmissions, 240, 2)
-    spy.clear()
-    m = MultimodalSEM(2, n_iter=3, burn_in=1).fit(X, y)
-    assert len(m.chains_) == len(m.chain_objectives_) == 2
-    assert [c.objective for c in m.chains_] == list(m.chain_objectives_)
-    # the linear-mixture start runs 8 short chains on the engine, then the 2 GP chains
-    _check_models([s for s in spy if isinstance(s, LinearModeEmissions)],
-                  LinearModeEmissions, 240, 2)
-    _check_models(spy[-2:], ModeEmissions, 240, 2)
-    assert len(spy) == 10
-
-
 def test_estimators_are_keyword_configured():
     with pytest.raises(TypeError):
         DisturbanceSEM(0.9)
-    with pytest.raises(TypeError):
-        MultimodalSEM(2, 0.9)
-    assert MultimodalSEM(3).n_modes == 3 and DisturbanceSEM(pi=0.9).pi == 0.9
+    assert DisturbanceSEM(pi=0.9).pi == 0.9
 
 
 def test_k_state_labels_are_all_states():
