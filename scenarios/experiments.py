@@ -153,9 +153,8 @@ def note_guard(name: str, ff, t: np.ndarray, metrics: dict, logs: dict) -> None:
 
 
 def guarded(ff, rig: Rig) -> EnergyTank:
-    from controllers import EnergyTank
-
     """The energy-tank guard around ``ff`` with the load's design values."""
+    from controllers import EnergyTank
     return EnergyTank(ff, dt=rig.dt, load_inertia=DESIGN_INERTIA, mgr=DESIGN_MGR, capacity=TANK_CAPACITY,
                       efficiency=TANK_EFFICIENCY, gain_error=TANK_SENSOR_BOUND[0], bias=TANK_SENSOR_BOUND[1])
 

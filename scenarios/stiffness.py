@@ -79,9 +79,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def stiffness_run(rig: Rig, ff, *, K_imp=K_IMP, B_imp=B_IMP, theta_0=0.0, cycles=SweepConfig.CYCLES, seed=0):
-    from testbed import ProbeDrive, run
-
     """One run; returns (trajectory, samples used for the fit, controller)."""
+    from testbed import ProbeDrive, run
     lo, hi = theta_0 - AMPLITUDE, theta_0 + AMPLITUDE
     ctrl = impedance(rig, K_imp, B_imp, theta_0, ff)  # refuses K_imp >= k_s before anything runs
     probe = ProbeDrive.sweep((theta_0, hi) + (lo, hi) * cycles + (theta_0,), SPEED, rig.dt, ramp=0.3)
@@ -94,9 +93,9 @@ def stiffness_run(rig: Rig, ff, *, K_imp=K_IMP, B_imp=B_IMP, theta_0=0.0, cycles
 
 
 def run_stiffness(config: StiffnessConfig, progress: Progress | None = None) -> RenderResult:
+    """Every feedforward (and guard) rendering the stiffness; no files written."""
     from controllers import rendered_stiffness
 
-    """Every feedforward (and guard) rendering the stiffness; no files written."""
     def one(rig, ff):
         traj, use, _ = stiffness_run(rig, ff, K_imp=config.K_imp, B_imp=config.B_imp, theta_0=config.theta_0,
                                      cycles=config.n_cycles, seed=config.seed)

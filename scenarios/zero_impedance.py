@@ -64,9 +64,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def zero_impedance_run(rig: Rig, ff, *, speed: float = SPEED, cycles: int = SweepConfig.CYCLES, seed: int = 0):
-    from testbed import ProbeDrive, run
-
     """One run; returns (trajectory, metric mask, controller)."""
+    from testbed import ProbeDrive, run
     waypoints = (-RANGE,) + (RANGE, -RANGE) * cycles
     probe = ProbeDrive.sweep(waypoints, speed, rig.dt)
     ctrl = impedance(rig, 0.0, 0.0, 0.0, ff)
