@@ -23,10 +23,10 @@ import numpy as np
 import pytest
 
 from learning import Dataset
-from scenarios.experiments import DESIGN_MGR
 
+#: the reference load (docs/design.md section 2): inertia kg m^2 and m g r = 0.73 kg x 9.81 x 0.10 m, N m
 J = 7.8e-3
-MGR = DESIGN_MGR
+MGR = 0.73 * 9.81 * 0.10
 UNPERTURBED_BELOW = 0.01  # N m
 PERTURBED_ABOVE = 0.05  # N m
 FS = 20.0

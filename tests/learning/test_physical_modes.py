@@ -99,18 +99,6 @@ def test_the_basis_is_the_rigid_body_one():
     assert phi[1] == pytest.approx(math.sin(0.5)) and phi[4] == 2.0 and phi[3] == pytest.approx(math.tanh(20.0))
 
 
-def test_modes_on_rig_data_are_recovered():
-    from scenarios.identify import IdentifyConfig, run_identify
-
-    ds = run_identify(IdentifyConfig(seed=300, duration=50.0, passes=6, perturb=False,
-                                     payloads=(0.0, 0.3, 0.6))).dataset
-    res = classify_modes(ds, 3, seed=0)
-    assert res.accuracy >= 0.95 and res.permutation == (0, 1, 2)
-    mgr = ds.meta["payload_mgr_Nm"]
-    assert np.allclose(res.gravity_gains, mgr, rtol=0.03)
-    assert len(res.gps) == 3 and res.confusion.shape == (3, 3)
-
-
 def test_a_dataset_without_mode_gets_no_accuracy():
     X, y, mode, _ = _planted(7)
     t = np.arange(len(y)) / 20.0

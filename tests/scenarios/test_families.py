@@ -73,7 +73,7 @@ def test_no_evaluation_seed_set_meets_a_tuning_seed():
     (``scenarios.tuning``); the checker itself finds a planted overlap."""
     from scenarios import tuning
     from scenarios.reproduce import QUICK_UNSEEN_SEEDS, UNSEEN_SEEDS
-    from tests.learning.test_testbed_datasets import SEEDS as DATASET_TEST_SEEDS
+    from tests.scenarios.test_learning_on_rig import SEEDS as DATASET_TEST_SEEDS
 
     def overlaps(evaluations):
         return {k: sorted(set(v) & set(tuning.TUNING_SEEDS)) for k, v in evaluations.items()

@@ -1,5 +1,6 @@
 """End-to-end: `sea reproduce --quick`, the paper's verdicts, files and recordings."""
 import json
+import pathlib
 
 import numpy as np
 import pytest
@@ -9,36 +10,56 @@ from scenarios.recording import entity_paths, read_scalars
 SCENARIOS = ("identify", "classify", "zero-impedance", "stiffness", "passivity")
 
 
-def test_every_scenario_wrote_its_files(reproduced):
-    out, _ = reproduced
-    assert (out / "REPORT.md").is_file()
-    for name in SCENARIOS:
-        d = out / name
-        assert (d / "summary.json").is_file() and (d / "recording.rrd").is_file(), name
-        assert list(d.glob("*.png")), name
-        assert not list(d.glob(".*.tmp")), name  # no temporary leftovers
-    assert (out / "identify" / "dataset.npz").is_file()
-    assert (out / "classify" / "model.npz").is_file() and (out / "classify" / "model_sgn.npz").is_file()
+def test_the_files_agree_with_each_other_and_with_the_physics(reproduced):
+    """What reproduce wrote is read back with the project's own readers and checked against
+    what it must be: the dataset at 20 Hz with its ground truth, the summary's confusion
+    counted from that truth, the model predicting the nominal samples, figures that are
+    images, a report naming only figures that exist, and no temporary leftovers."""
+    import re
+
+    from matplotlib.image import imread
+
+    from learning import load_dataset, load_model, make_features
+
+    out, s = reproduced
+    ds = load_dataset(out / "identify" / "dataset.npz")
+    assert np.allclose(np.diff(ds.t), 0.05, atol=1e-9)  # 20 Hz
+    label = ds.label
+    c = json.loads((out / "classify" / "summary.json").read_text())["confusion"]
+    assert c["unperturbed_total"] == int(np.sum(label == 0)) and c["perturbed_total"] == int(np.sum(label == 1))
+    assert 0 <= c["unperturbed_kept"] <= c["unperturbed_total"] and 0 <= c["perturbed_kept"] <= c["perturbed_total"]
+    # the nominal model predicts the unperturbed samples' torque far better than their spread
+    gp = load_model(out / "classify" / "model.npz")
+    X = make_features(ds, "nominal")
+    r = ds.tau[label == 0] - gp.predict(X[label == 0])
+    assert np.sqrt(np.mean(r ** 2)) < 0.25 * np.std(ds.tau[label == 0])
     report = (out / "REPORT.md").read_text()
-    for fig in ("fig5_classification.png", "zero_impedance.png", "stiffness.png", "passivity.png"):
-        assert fig in report
+    named = set(re.findall(r"\(([\w/.-]+\.png)\)", report))
+    assert {"fig5_classification.png", "zero_impedance.png", "stiffness.png", "passivity.png"} <= {
+        pathlib.Path(n).name for n in named}
+    for n in named:
+        img = imread(out / n)
+        assert img.ndim == 3 and min(img.shape[:2]) > 100, n
+    for name in SCENARIOS:
+        assert not list((out / name).glob(".*.tmp")), name
 
 
-def test_summary_contract_keys(reproduced):
+def test_summaries_agree_with_their_own_runs(reproduced):
+    """Every feedforward the experiments promise is in each summary, each verdict agrees
+    with the checks it names, and the rendered figures lie in their physical ranges."""
     out, _ = reproduced
-    c = json.loads((out / "classify" / "summary.json").read_text())
-    assert set(c["confusion"]) >= {"unperturbed_kept", "unperturbed_total", "perturbed_kept", "perturbed_total"}
-    assert all(isinstance(c["confusion"][k], int) for k in ("unperturbed_kept", "perturbed_total"))
-    assert set(c["hyperparameters"]) >= {"lengthscale", "sigma_y", "sigma_n", "sigma_d"}
     z = json.loads((out / "zero-impedance" / "summary.json").read_text())["feedforward"]
     s = json.loads((out / "stiffness" / "summary.json").read_text())["feedforward"]
     p = json.loads((out / "passivity" / "summary.json").read_text())["feedforward"]
     assert set(z) == set(s) == {"none", "analytic", "gp", "gp-sgn", "gp-sgn+tank"}
     assert set(p) == {"none", "analytic", "gp", "gp-sgn", "viscous-overcomp", "coulomb-overcomp",
                       "gp-sgn+tank", "viscous-overcomp+tank", "coulomb-overcomp+tank"}
-    assert all("rms_interaction_torque" in v for v in z.values())
-    assert all({"stiffness_slope", "rms_line_error"} <= set(v) for v in s.values())
-    assert all(isinstance(v["passive"], bool) and "min_energy" in v and v["decided_by"] for v in p.values())
+    # a passive verdict says every check passed; an active one names the checks that failed
+    for v in p.values():
+        assert (v["decided_by"] == ["every check passed"]) == v["passive"], v["decided_by"]
+    slopes = [v["stiffness_slope"] for v in s.values()]
+    assert all(2.5 < k < 5.0 for k in slopes), slopes  # around the commanded 3.5 N m/rad
+    assert all(0.0 < v["rms_interaction_torque"] < 1.0 for v in z.values())
 
 
 def test_gp_lowers_zero_impedance_torque(reproduced):
