@@ -62,7 +62,7 @@ fail and the alternatives tried: docs/learning.md.
 from __future__ import annotations
 
 import math
-from dataclasses import KW_ONLY, dataclass, replace
+from dataclasses import KW_ONLY, dataclass
 from typing import Sequence
 
 import numpy as np

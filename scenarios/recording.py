@@ -2,8 +2,8 @@
 
 This module only *presents* results that were computed elsewhere: it writes
 time series and a 3D view of the series-elastic actuator into a Rerun
-``.rrd`` file, builds a default viewer layout (blueprint), and reads scalar
-series back for CI checks.  It performs no numerics beyond converting times to
+``.rrd`` file, with the default viewer layout of ``scenarios.blueprint``; reading
+the files back is ``scenarios.rrd_format``.  It performs no numerics beyond converting times to
 integer nanoseconds and decimating arrays for the 3D view.
 
 Conventions
@@ -27,10 +27,6 @@ Rerun 0.41 notes (checked against the installed SDK)
   set; ``RecordingStream.binary_stream()`` takes the buffer, so the layout can be
   decided at save time.  We do not use ``RecordingStream.save``: on a full disk its
   file sink logs the error and its flush then never returns, not even on SIGINT.
-* Reading back: ``rerun.chunk.RrdReader(path).stream()`` yields ``Chunk`` objects
-  (``entity_path``, ``is_static``, ``to_record_batch()``); the record batch has
-  a ``"sim_time"`` ``duration[ns]`` column and a ``"Scalars:scalars"``
-  ``list<double>`` column.
 """
 
 from __future__ import annotations
@@ -44,19 +40,15 @@ from typing import Any
 
 import numpy as np
 import rerun as rr
-import rerun.blueprint as rrb
 
 from learning.files import atomic_write
 
+from .blueprint import default_blueprint
+from .rrd_format import TIMELINE
+
 __all__ = [
-    "TIMELINE",
     "FLUSH_TIMEOUT_S",
     "Recording",
-    "default_blueprint",
-    "view_titles",
-    "scalar_paths",
-    "read_scalars",
-    "entity_paths",
     "decimation_indices",
     "to_ns",
 ]
@@ -67,10 +59,6 @@ _ID_NAMESPACE = uuid.UUID("6b1f3c2e-9d3a-5e0f-8a57-5ea7e57bed00")
 #: s: the longest wait for Rerun to encode a recording into memory (a quick run takes < 0.1 s).
 FLUSH_TIMEOUT_S = 60.0
 
-TIMELINE = "sim_time"
-"""Name of the Rerun duration timeline all data is logged on."""
-
-_SCALARS_COMPONENT = "Scalars:scalars"
 
 # Geometry of the drawing (metres).
 _ROTOR_RADIUS = 0.04
@@ -424,158 +412,3 @@ class Recording:
 # ---------------------------------------------------------------------------
 # Blueprint
 # ---------------------------------------------------------------------------
-
-_GROUP_TITLES = {
-    "theta": "Angles θ [rad]",
-    "tau": "Torques τ [N·m]",
-    "power": "Power [W]",
-    "energy": "Energy [J]",
-}
-
-
-def _group_key(path: str) -> str:
-    """Group key of a scalar entity path (see :func:`default_blueprint`)."""
-    parts = [p for p in path.split("/") if p]
-    if not parts:
-        return "/"
-    leaf = parts[-1].lower()
-    for key in ("theta", "tau", "power", "energy"):
-        if leaf.startswith(key):
-            return key
-    return parts[0]
-
-
-def _series_groups(scalar_paths: Sequence[str]) -> dict[str, list[str]]:
-    """Time-series view title -> its scalar paths, in the order of :func:`default_blueprint`."""
-    groups: dict[str, list[str]] = {}
-    for p in scalar_paths:
-        groups.setdefault(_group_key(p), []).append(p)
-    order = [k for k in ("theta", "tau", "power", "energy") if k in groups]
-    order += [k for k in groups if k not in order]
-    return {_GROUP_TITLES.get(k, k): groups[k] for k in order}
-
-
-def view_titles(scalar_paths: Sequence[str], *, has_world: bool = True) -> list[str]:
-    """The names of the views :func:`default_blueprint` makes (3D view first)."""
-    return (["Actuator"] if has_world else []) + list(_series_groups(scalar_paths))
-
-
-def scalar_paths(path: str | os.PathLike) -> list[str]:
-    """Sorted entity paths of the recording at ``path`` that hold a Scalars series."""
-    out = set()
-    for chunk in _chunks(path):
-        if not chunk.is_static and _SCALARS_COMPONENT in chunk.to_record_batch().schema.names:
-            out.add(chunk.entity_path)
-    return sorted(out)
-
-
-def default_blueprint(
-    scalar_paths: list[str],
-    *,
-    has_world: bool = True,
-    text_paths: Sequence[str] = (),
-) -> rrb.Blueprint:
-    """Default viewer layout: 3D ``/world`` on the left, stacked time series on the right.
-
-    Scalar paths are grouped by their last segment: ``theta*`` (angles),
-    ``tau*`` (torques incl. ``/tau_ext``), ``power*`` and ``energy*`` each get
-    one TimeSeriesView (so ``/energy`` and ``/passivity/gp/energy`` are
-    compared in one view); other paths are grouped by their first segment.
-    Views appear in the order theta, tau, power, energy, then others by first
-    appearance.  The time panel shows the ``sim_time`` timeline.
-    """
-    series = [
-        rrb.TimeSeriesView(origin="/", contents=list(paths), name=title)
-        for title, paths in _series_groups(scalar_paths).items()
-    ]
-    left: list[Any] = []
-    if has_world:
-        left.append(rrb.Spatial3DView(origin="/world", name="Actuator"))
-    left += [rrb.TextDocumentView(origin=p, name=p.rsplit("/", 1)[-1] or p) for p in text_paths]
-    panes: list[Any] = []
-    if left:
-        panes.append(left[0] if len(left) == 1 else rrb.Vertical(*left, row_shares=[3] + [1] * (len(left) - 1)))
-    if series:
-        panes.append(rrb.Vertical(*series))
-    if not panes:
-        root: Any = rrb.Spatial3DView(origin="/")
-    elif len(panes) == 1:
-        root = panes[0]
-    else:
-        root = rrb.Horizontal(*panes, column_shares=[2, 3])
-    return rrb.Blueprint(root, rrb.TimePanel(timeline=TIMELINE), collapse_panels=False)
-
-
-# ---------------------------------------------------------------------------
-# Reading back
-# ---------------------------------------------------------------------------
-
-
-def _chunks(path: str | os.PathLike) -> Any:
-    """Iterate the chunks of the first recording store of ``path``."""
-    from rerun.chunk import RrdReader
-
-    p = pathlib.Path(path)
-    if not p.is_file():
-        raise FileNotFoundError(f"no recording at {p}")
-    return RrdReader(p).stream()
-
-
-def entity_paths(path: str | os.PathLike) -> list[str]:
-    """Sorted entity paths present in the recording at ``path`` (excluding ``/__properties``)."""
-    out = {c.entity_path for c in _chunks(path)}
-    return sorted(e for e in out if not e.startswith("/__properties"))
-
-
-def _normalize_entity(entity: str) -> str:
-    return "/" + entity.strip("/")
-
-
-def read_scalars(path: str | os.PathLike, entity: str) -> tuple[np.ndarray, np.ndarray]:
-    """Read back the ``Scalars`` series of ``entity`` from the ``.rrd`` at ``path``.
-
-    Returns
-    -------
-    (t_ns, values):
-        ``t_ns`` int64 nanoseconds on ``sim_time``, sorted ascending; ``values``
-        float64 of shape ``(n,)``, or ``(n, k)`` if ``k > 1`` lines were logged.
-
-    Raises
-    ------
-    KeyError
-        If ``entity`` has no Scalars data; the message lists the available
-        entity paths.
-    """
-    want = _normalize_entity(entity)
-    ts: list[np.ndarray] = []
-    vals: list[np.ndarray] = []
-    lens: list[np.ndarray] = []
-    seen: set[str] = set()
-    for chunk in _chunks(path):
-        ep = chunk.entity_path
-        seen.add(ep)
-        if ep != want or chunk.is_static:
-            continue
-        rb = chunk.to_record_batch()
-        names = rb.schema.names
-        if _SCALARS_COMPONENT not in names or TIMELINE not in names:
-            continue
-        tcol = rb.column(TIMELINE)
-        ts.append(np.asarray(tcol.cast("int64").to_numpy(zero_copy_only=False), dtype=np.int64))
-        scol = rb.column(_SCALARS_COMPONENT)
-        offsets = scol.offsets.to_numpy()
-        lens.append(np.diff(offsets))
-        flat = scol.values.to_numpy(zero_copy_only=False)
-        vals.append(np.asarray(flat[offsets[0] : offsets[-1]], dtype=np.float64))
-    if not ts:
-        avail = sorted(e for e in seen if not e.startswith("/__properties"))
-        raise KeyError(f"no Scalars for entity {want!r} in {path}; available entity paths: {avail}")
-    t_ns = np.concatenate(ts)
-    row_len = np.concatenate(lens)
-    flat_v = np.concatenate(vals)
-    k = int(row_len[0]) if row_len.size else 1
-    if not np.all(row_len == k):
-        raise ValueError(f"{want}: ragged Scalars rows (lengths {np.unique(row_len)})")
-    v = flat_v.reshape(-1, k) if k != 1 else flat_v
-    order = np.argsort(t_ns, kind="stable")
-    return t_ns[order], v[order]

@@ -12,8 +12,11 @@ import numpy as np
 import pytest
 import rerun as rr
 
+from scenarios import blueprint
 from scenarios import recording as recmod
-from scenarios.recording import Recording, default_blueprint, entity_paths, read_scalars
+from scenarios.blueprint import default_blueprint
+from scenarios.recording import Recording
+from scenarios.rrd_format import entity_paths, read_scalars
 
 FS = 1000.0  # Hz
 N = 20_000
@@ -224,7 +227,7 @@ def test_default_blueprint_embedded(scalar_file):
 def test_default_blueprint_grouping():
     groups = {}
     for p in ["/theta", "/theta_motor", "/tau", "/tau_ext", "/power", "/energy", "/passivity/gp/energy", "/foo/x"]:
-        groups.setdefault(recmod._group_key(p), []).append(p)
+        groups.setdefault(blueprint._group_key(p), []).append(p)
     assert groups == {
         "theta": ["/theta", "/theta_motor"],
         "tau": ["/tau", "/tau_ext"],
