@@ -26,18 +26,27 @@ ALLOWED = {"testbed": set(), "learning": set(), "controllers": {"learning"},
 GP_MODULE = "learning.gp"
 
 
-def _imports(path: Path, package: str) -> set[str]:
+def _module_name(root: Path, path: Path) -> str:
+    parts = list(path.relative_to(root).with_suffix("").parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _imports(root: Path, path: Path) -> set[str]:
     """Modules of the four packages that ``path`` imports anywhere (type-only ones too)."""
     tree = ast.parse(path.read_text())
-    me = package if path.stem == "__init__" else f"{package}.{path.stem}"
+    me = _module_name(root, path)
+    # the package a relative import starts from: the module's own for an __init__
+    here = me.split(".") if path.stem == "__init__" else me.split(".")[:-1]
     out = set()
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
             out |= {a.name for a in node.names}
         elif isinstance(node, ast.ImportFrom):
-            if node.level:  # relative: from . import x, from .x import y
-                base = package if node.module is None else f"{package}.{node.module}"
-                out |= {f"{base}.{a.name}" for a in node.names} if node.module is None else {base}
+            if node.level:  # relative: from . import x, from ..x import y
+                base = ".".join(here[:len(here) - (node.level - 1)])
+                mod = base if node.module is None else f"{base}.{node.module}"
+                out.add(mod)
+                out |= {f"{mod}.{a.name}" for a in node.names}
             elif node.module:
                 out.add(node.module)
                 out |= {f"{node.module}.{a.name}" for a in node.names}
@@ -49,11 +58,11 @@ def import_graph(root: Path) -> dict[str, set[str]]:
     dropped); a package's ``__init__`` importing its own modules is how packages work."""
     files = {}
     for pkg in PACKAGES:
-        for f in sorted((root / pkg).glob("*.py")):
-            files[pkg if f.stem == "__init__" else f"{pkg}.{f.stem}"] = f
-    graph = {m: {d for d in _imports(f, m.split(".")[0]) if d in files} for m, f in files.items()}
-    for m in graph:
-        if "." not in m:
+        for f in sorted((root / pkg).rglob("*.py")):
+            files[_module_name(root, f)] = f
+    graph = {m: {d for d in _imports(root, f) if d in files} for m, f in files.items()}
+    for m, f in files.items():
+        if f.stem == "__init__":
             graph[m] = {d for d in graph[m] if not d.startswith(m + ".")}
     return graph
 
@@ -109,6 +118,7 @@ def _plant(tmp_path: Path, files: dict[str, str]) -> Path:
         (tmp_path / pkg).mkdir()
         (tmp_path / pkg / "__init__.py").write_text("")
     for name, text in files.items():
+        (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
         (tmp_path / name).write_text(text)
     return tmp_path
 
@@ -129,6 +139,8 @@ def test_a_planted_clean_tree_passes(tmp_path):
     ("controllers/guard.py", "from scenarios.run import main\n", "controllers may not import scenarios"),
     ("controllers/guard.py", "from learning.gp import GaussianProcess\n", "reaches the GP class"),
     ("controllers/guard.py", "from learning import gp\n", "reaches the GP class"),
+    ("learning/sem/engine.py", "from controllers.feedforward import g\n", "learning may not import controllers"),
+    ("controllers/tank/credit.py", "from learning.gp import GaussianProcess\n", "reaches the GP class"),
 ])
 def test_a_planted_reverse_import_is_caught(tmp_path, name, text, rule):
     files = dict(CLEAN, **{name: text})
@@ -150,6 +162,14 @@ def test_a_planted_type_only_circle_is_caught(tmp_path):
     found = layer_violations(_plant(tmp_path, files))
     assert found and all("import circle" in line for line in found)
     assert "learning.expansions" in found[0] and "learning.gp" in found[0]
+
+
+def test_a_planted_circle_through_a_subpackage_is_caught(tmp_path):
+    """Relative imports two levels up resolve: learning/sem/engine.py's ``from ..gp`` is learning.gp."""
+    files = dict(CLEAN, **{"learning/sem/__init__.py": "", "learning/sem/engine.py": "from ..gp import x\n",
+                           "learning/gp.py": "from .sem.engine import y\n"})
+    found = layer_violations(_plant(tmp_path, files))
+    assert found and "learning.sem.engine" in found[0] and "learning.gp" in found[0], found
 
 
 def test_the_real_tree_keeps_its_layers():
