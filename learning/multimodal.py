@@ -78,6 +78,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import KW_ONLY, dataclass, replace
+from functools import partial
 from typing import Sequence
 
 import numpy as np
@@ -104,6 +105,7 @@ __all__ = [
     "DISTURBANCES",
     "STANDSTILL_SPEED",
     "LABEL_THRESHOLD",
+    "CHAIN_CHOICES",
     "ModeEmissions",
     "LinearModeEmissions",
     "SEMIteration",
@@ -119,7 +121,9 @@ __all__ = [
     "INITS",
 ]
 
-INITIALISATIONS = ("all_nominal", "threshold", "random_blocks")
+INITIALISATIONS = ("all_nominal", "threshold", "random_blocks", "physics")
+#: The default chains; "physics" (``chain_choice.physics_start``) is an option (docs/learning.md).
+DEFAULT_INITS = ("all_nominal", "threshold", "random_blocks")
 #: Perturbed-state models of DisturbanceSEM: white extra noise (paper eq. (22)) or a
 #: random-walk offset per block (``WalkDisturbanceEmissions``).
 DISTURBANCES = ("white", "walk")
@@ -132,6 +136,8 @@ STANDSTILL_SPEED = 0.017
 #: Bayes decision for a false alarm costing nine misses (chosen on hard-regime tuning
 #: seeds 700-719 and 900-919, docs/sweeps.md "The hard regime"; 0.5 = the MAP label).
 LABEL_THRESHOLD = 0.9
+#: How DisturbanceSEM keeps one chain: ``learning.chain_choice`` or the mean objective.
+CHAIN_CHOICES = ("heldout", "objective")
 #: Explicit means of DisturbanceSEM's nominal GP (``mean``): none (paper eq. (22)) or the
 #: rigid-body-and-friction basis ``mean_basis``.
 MEANS = (None, "rigid-body")
@@ -469,6 +475,11 @@ class DisturbanceSEM:
     label_threshold : float in (0, 1)
         ``labels_`` = ``membership_`` > this (0.5, the MAP label, by default;
         ``LABEL_THRESHOLD`` with the explicit mean).
+    chain_choice : "heldout" or "objective"
+        Which chain is kept (``CHAIN_CHOICES``): the held-out predictive likelihood of
+        each chain's split under common hyperparameters (``learning.chain_choice``;
+        ``chain_choice_`` records it), or the highest mean complete-data objective
+        (``sem.best_chain``, the rule before issue 18).
     """
 
     _: KW_ONLY
@@ -476,7 +487,7 @@ class DisturbanceSEM:
     window: int = 5
     n_iter: int = 24
     burn_in: int = 12
-    inits: Sequence[str] = INITIALISATIONS
+    inits: Sequence[str] = DEFAULT_INITS
     sampler: str = "ffbs"
     threshold_c: float = 2.5
     sigma_d_bounds: tuple[float, float] | None = None
@@ -495,6 +506,7 @@ class DisturbanceSEM:
     disturbance: str = "white"
     mean: str | None = None
     label_threshold: float = 0.5
+    chain_choice: str = "heldout"
 
     def _basis(self, X):
         """The explicit mean's basis (n, p) (``mean_basis``), None without ``mean``."""
@@ -521,6 +533,8 @@ class DisturbanceSEM:
             raise ValueError(f"mean must be one of {MEANS}, got {self.mean!r}")
         if not 0.0 < float(self.label_threshold) < 1.0:
             raise ValueError(f"label_threshold must lie in (0, 1), got {self.label_threshold!r}; 0.5 is the MAP label")
+        if self.chain_choice not in CHAIN_CHOICES:
+            raise ValueError(f"chain_choice must be one of {CHAIN_CHOICES}, got {self.chain_choice!r}")
         if self.disturbance not in DISTURBANCES:
             raise ValueError(f"disturbance must be one of {DISTURBANCES}, got {self.disturbance!r}")
         if self.standstill_speed is not None and not float(self.standstill_speed) > 0:
@@ -587,12 +601,14 @@ class DisturbanceSEM:
             )
         return sd_bounds
 
-    def _starts(self, n, thr, rng):
+    def _starts(self, n, thr, rng, physics=None):
         for name in self.inits:  # lazily: random blocks draw after the previous chain
             if name == "all_nominal":
                 yield name, np.zeros(n, np.int8)
             elif name == "threshold":
                 yield name, thr
+            elif name == "physics":
+                yield name, physics()
             else:
                 yield name, _random_blocks(n, max(int(self.window), 1), rng)
 
@@ -635,7 +651,9 @@ class DisturbanceSEM:
                                                 q=max(s_rob, q_bounds[0]), q_bounds=q_bounds, **common)
             return NominalDisturbanceEmissions(X, y, fit_gp, gp_all.hyperparameters_, sd0,
                                                moving=moving, **common)
-        results = sem.run_chains(self._starts(n, thr, rng), make_model, n_iter=self.n_iter,
+        from .chain_choice import physics_labels
+        physics = partial(physics_labels, X, y, self.feature_names, moving, float(self.threshold_c), thr)
+        results = sem.run_chains(self._starts(n, thr, rng, physics), make_model, n_iter=self.n_iter,
                                  burn_in=self.burn_in, pi=float(self.pi), rng=rng,
                                  sampler=self.sampler)
         self._finish(X, y, results, rng, min_nominal, sd_bounds, moving, H)
@@ -648,7 +666,8 @@ class DisturbanceSEM:
     def _finish(self, X, y, results, rng, min_nominal, sd_bounds, moving, H) -> None:
         """Fitted state from the best chain: labels by membership > ``label_threshold`` (all nominal
         if too few nominal), nominal GP and sigma_d refitted on them (moving samples)."""
-        best = sem.best_chain(results)
+        from .chain_choice import kept_chain
+        best, scores, self.chain_choice_ = kept_chain(self, X, y, results, rng, min_nominal, sd_bounds, moving, H)
         res = results[best]
         memb = np.ascontiguousarray(res.membership[:, 1])
         labels = (memb > float(self.label_threshold)).astype(np.int8)
@@ -668,7 +687,7 @@ class DisturbanceSEM:
         if H is not None:  # gp_ predicts tau itself (its users know no explicit mean)
             gp = self._fit_gp(X[nom], y[nom], None, True, 200, rng,
                               max_samples=int(self.final_max_samples))
-        self.chains_ = sem.summarise_chains(results, best, self.burn_in)
+        self.chains_ = sem.summarise_chains(results, best, self.burn_in, scores)
         self.best_chain_ = best
         self.labels_ = labels
         self.membership_ = memb

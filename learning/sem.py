@@ -121,7 +121,9 @@ class SEMIteration:
 @dataclass(frozen=True)
 class ChainSummary:
     """One chain: its initialisation, mean post-burn-in objective and mixing;
-    ``n_perturbed`` (samples with P(perturbed) > 1/2) is None without a perturbed state."""
+    ``n_perturbed`` (samples with P(perturbed) > 1/2) is None without a perturbed state;
+    ``choice_score`` the criterion the chain was kept by when not its objective
+    (``learning.chain_choice``), else None."""
 
     chain: int
     init: str
@@ -129,6 +131,7 @@ class ChainSummary:
     n_perturbed: int | None
     mean_flip_rate: float
     selected: bool
+    choice_score: float | None = None
 
 
 @dataclass(frozen=True)
@@ -567,14 +570,14 @@ def best_chain(results: Iterable[ChainResult]) -> int:
     return int(np.argmax([res.objective for res in results]))
 
 
-def summarise_chains(results, best: int, burn_in: int) -> tuple[ChainSummary, ...]:
-    """One ``ChainSummary`` per chain result."""
+def summarise_chains(results, best: int, burn_in: int, scores=None) -> tuple[ChainSummary, ...]:
+    """One ``ChainSummary`` per chain result (``scores``: each chain's ``choice_score``)."""
     out = []
-    for res in results:
+    for i, res in enumerate(results):
         ps = res.model.perturbed_state
         n_pert = None if ps is None else int(np.count_nonzero(res.membership[:, ps] > 0.5))
         out.append(ChainSummary(
             chain=res.chain, init=res.init, objective=res.objective, n_perturbed=n_pert,
             mean_flip_rate=float(np.mean([it.flip_rate for it in res.trace[int(burn_in):]])),
-            selected=(res.chain == best)))
+            selected=(res.chain == best), choice_score=None if scores is None else float(scores[i])))
     return tuple(out)

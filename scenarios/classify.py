@@ -378,7 +378,7 @@ def present(result: ClassifyResult, out: Path, progress: Progress | None = None)
         baselines={n: dict(confusion=conf_dict(b.labels_)) for n, b in result.baselines.items()},
         heldout_torque_rmse_Nm=result.heldout,
         sampler=dict(chains=[vars(c) if hasattr(c, "__dict__") else c for c in head.sem.chains_],
-                     iterations=len(head.trace)),
+                     iterations=len(head.trace), chain_choice=_chain_choice(head.sem)),
         fit_time_s=result.timing, paper=PAPER,
         files=dict(models=FEATURES, figures=["fig5_classification.png", "fig6_model_nominal.png",
                                              "fig7_model_augmented.png"], recording="recording.rrd",
@@ -386,6 +386,15 @@ def present(result: ClassifyResult, out: Path, progress: Progress | None = None)
         versions=versions())
     write_json(out / "summary.json", summary)
     return summary
+
+
+def _chain_choice(sem) -> dict:
+    """How the kept chain was chosen (learning/chain_choice.py), JSON-ready."""
+    c = getattr(sem, "chain_choice_", None)
+    if c is None:
+        return dict(chosen=int(sem.best_chain_), criterion="the highest mean complete-data objective")
+    return dict(chosen=c.chosen, criterion=c.criterion, scores_nats=[float(v) for v in c.scores],
+                common_samples=c.common_samples)
 
 
 def _modes(text: str):

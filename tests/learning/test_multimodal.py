@@ -66,8 +66,12 @@ def test_fitted_state(fits, two_mode_dataset):
     assert sem.gp_.X_train_.shape[0] == int(np.count_nonzero((sem.labels_ == 0) & moving))
     assert sem.sigma_d_bounds_[0] <= sem.sigma_d_ <= sem.sigma_d_bounds_[1]
     assert len(sem.chains_) == 3 and sum(c.selected for c in sem.chains_) == 1
-    best = max(sem.chains_, key=lambda c: c.objective)
-    assert best.selected and best.chain == sem.best_chain_
+    # the kept chain is the one of highest held-out score under common hyperparameters (learning/chain_choice.py)
+    # (a tie, chains with the same split, goes to the highest objective)
+    kept = sem.chains_[sem.best_chain_]
+    assert kept.selected and sem.best_chain_ == sem.chain_choice_.chosen
+    assert kept.choice_score >= max(c.choice_score for c in sem.chains_) - 1e-9
+    assert kept.objective == max(c.objective for c in sem.chains_ if c.choice_score >= kept.choice_score - 1e-9)
     assert {it.chain for it in sem.trace_} == {0, 1, 2}
     # true perturbations are 0.1-0.8 N m: sigma_d must be of that order
     assert 0.1 < sem.sigma_d_ < 1.0

@@ -59,7 +59,12 @@ def test_classify_records_its_choice_in_the_summary(tmp_path):
     result = classify.run_classify(classify.ClassifyConfig(dataset=tmp_path / "ode.npz", select="standstill"))
     (tmp_path / "o").mkdir()
     classify.present(result, tmp_path / "o")
-    sel = json.loads((tmp_path / "o" / "summary.json").read_text())["selection"]
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
+    sel = summary["selection"]
+    # the kept chain and the criterion it was kept by (learning/chain_choice.py)
+    cc = summary["sampler"]["chain_choice"]
+    assert "held-out" in cc["criterion"] and cc["scores_nats"][cc["chosen"]] == max(cc["scores_nats"])
+    assert [c["selected"] for c in summary["sampler"]["chains"]].index(True) == cc["chosen"]
     vals = [c["heldout_loglik"] for c in sel["candidates"]]
     assert sel["chosen"] == sel["candidates"][int(np.argmax(vals))]["options"] and "held-out" in sel["criterion"]
     assert result.head.sem.standstill_speed == sel["chosen"]["standstill_speed"]

@@ -1,0 +1,95 @@
+"""The chain DisturbanceSEM keeps (learning/chain_choice.py): planted cases for both alternatives.
+
+The failure it addresses: every region of a back-and-forth run is visited twice in each
+direction, and a push on one visit can be explained the other way round, the pushed visit
+nominal (absorbed by the GP) and its unpushed twin flagged.  The planted data put one push
+on the first or on the second visit; two chains carry the true split and the swapped one
+(each with the hyperparameters of a GP fitted on its own nominal set, as a chain has them);
+the criterion must keep the true split both ways.
+"""
+from __future__ import annotations
+
+import types
+
+import numpy as np
+import pytest
+
+from learning import DisturbanceSEM
+from learning.chain_choice import CHAIN_CRITERION, choose_chain, kept_chain, physics_start
+from learning.multimodal import mean_basis, standstill_mask
+from learning.sem import ChainResult
+
+FS, N, PERIOD = 20.0, 320, 160  # 16 s, two periods of 8 s: each state visited twice per direction
+NAMES = ("theta", "theta_dot", "theta_ddot", "sgn(theta_dot)")
+
+
+def _run(push_period: int, seed: int):
+    """(X, tau, push indices, twin indices): one 0.25 N m push of 1 s on the rising visit
+    of theta ~ 0.3-0.9 rad in period ``push_period`` (0 or 1); the twin is the same stretch
+    of the other period."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(N) / FS
+    w = 2 * np.pi / (PERIOD / FS)
+    th, thd, thdd = 1.2 * np.sin(w * t), 1.2 * w * np.cos(w * t), -1.2 * w * w * np.sin(w * t)
+    tau = 7.8e-3 * thdd + 0.72 * np.sin(th) + (0.05 + 0.1 * np.abs(np.sin(th))) * np.tanh(thd / 0.05) \
+        + 0.02 * thd + rng.normal(0, 0.005, N)
+    start = 6 + PERIOD * push_period
+    push = np.arange(start, start + 20)
+    twin = push - PERIOD if push_period else push + PERIOD
+    tau[push] += 0.25 * np.sin(np.pi * np.arange(20) / 19) ** 0.5
+    thd_m = thd + rng.normal(0, 0.01, N)
+    X = np.column_stack([th, thd_m, thdd + rng.normal(0, 0.05, N), np.sign(thd_m)])
+    return X, tau, push, twin
+
+
+def _chains(sem, X, y, splits, rng):
+    """ChainResults carrying ``splits``, each with its own GP's hyperparameters."""
+    out = []
+    for c, lab in enumerate(splits):
+        gp = sem._fit_gp(X[lab == 0], y[lab == 0], None, True, 200, rng)
+        memb = np.column_stack([1.0 - lab, lab]).astype(float)
+        model = types.SimpleNamespace(hyper=gp.hyperparameters_, sigma_d=0.1)
+        out.append(ChainResult(chain=c, init=f"planted-{c}", trace=(), membership=memb, objective=0.0,
+                               labels=lab, model=model))
+    return out
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+@pytest.mark.parametrize("push_period", [0, 1])
+def test_the_true_split_is_kept_whichever_visit_was_pushed(push_period, seed):
+    X, y, push, twin = _run(push_period, seed)
+    sem = DisturbanceSEM(feature_names=NAMES, random_state=seed)
+    sem._tau_sd = float(np.std(y))
+    true, swapped = np.zeros(N, np.int8), np.zeros(N, np.int8)
+    true[push], swapped[twin] = 1, 1
+    moving = standstill_mask(X[:, 1], sem.standstill_speed)
+    rng = np.random.default_rng(seed)
+    for order in ((true, swapped), (swapped, true)):  # the order of the chains does not decide
+        results = _chains(sem, X, y, order, rng)
+        best, scores, choice = kept_chain(sem, X, y, results, rng, 40, (0.01, 1.0), moving, None)
+        assert np.array_equal(order[best], true), (scores, push_period)
+        assert scores[best] > max(s for i, s in enumerate(scores) if i != best)
+        assert choice.criterion == CHAIN_CRITERION and choice.chosen == best
+
+
+def test_identical_splits_fall_back_to_the_objective():
+    X, y, push, _ = _run(1, 0)
+    lab = np.zeros(N, np.int8)
+    lab[push] = 1
+    rng = np.random.default_rng(0)
+    sem = DisturbanceSEM(feature_names=NAMES)
+    sem._tau_sd = float(np.std(y))
+    results = _chains(sem, X, y, (lab, lab), rng)
+    results[1] = results[1].__class__(**{**results[1].__dict__, "objective": 5.0})
+    moving = np.ones(N, bool)
+    choice = choose_chain(results, lambda a, b, h: sem._fit_gp(a, b, h, True, 15, rng),
+                          lambda a, b, h: sem._fit_gp(a, b, h, False, 0, rng), X, y, moving, 5, 0.95,
+                          (0.01, 1.0), 40)
+    assert choice.scores[0] == pytest.approx(choice.scores[1]) and choice.chosen == 1
+
+
+def test_physics_start_flags_the_push_and_not_its_twin():
+    X, y, push, twin = _run(1, 0)
+    moving = np.ones(N, bool)
+    lab = physics_start(mean_basis(X[:, 0], X[:, 1], X[:, 2]), y, moving, 2.5)
+    assert lab[push].mean() > 0.5 and lab[twin].mean() < 0.1
