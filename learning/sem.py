@@ -309,6 +309,9 @@ def _forward(ll: np.ndarray, pi: float):
     m = ll.max(axis=1)
     e = np.exp(ll - m[:, None]).tolist()
     move = (1.0 - pi) / (K - 1)
+    if K == 2:
+        f, log_s = _forward_two(e, pi, move)
+        return f, float(np.sum(m) + math.fsum(log_s))
     A = [[pi if j == k else move for j in range(K)] for k in range(K)]  # A[k][j]: j -> k
     a = [(1.0 / K) * v for v in e[0]]
     f, log_s = [], []
@@ -327,6 +330,24 @@ def _forward(ll: np.ndarray, pi: float):
         f.append([v / s for v in a])
         log_s.append(math.log(s))
     return f, float(np.sum(m) + math.fsum(log_s))
+
+
+def _forward_two(e, pi: float, move: float) -> list:
+    """``_forward``'s recursion for K = 2 unrolled, the same floating-point operations in
+    the same order (so the same filtered probabilities to the last bit), without the inner
+    loops: 0.0 + x is x, and sums run j = 0, 1 as there. Returns (filtered, log scales)."""
+    f, log_s = [], []
+    a0, a1 = 0.5 * e[0][0], 0.5 * e[0][1]
+    for t in range(len(e)):
+        if t:
+            p0, p1 = f[t - 1]
+            et = e[t]
+            a0 = et[0] * (p0 * pi + p1 * move)
+            a1 = et[1] * (p0 * move + p1 * pi)
+        s = a0 + a1
+        f.append([a0 / s, a1 / s])
+        log_s.append(math.log(s))
+    return f, log_s
 
 
 def _backward(f, pi: float, u) -> list:
