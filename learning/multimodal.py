@@ -56,9 +56,12 @@ Deviations from the paper, with reasons (docs/design.md section 4):
   four visits and the GP on what they leave has a small signal variance.
   ``sigma_n_floor`` stays in units of std(tau). ``mean=None`` is the paper's model.
 * Labels: P(perturbed) > ``label_threshold`` (default 1/2, the MAP label; 0.9 with the mean).
-* Several chains from different labels; the engine keeps the one with the highest
+* Several chains from different labels. ``DisturbanceSEM`` keeps the chain whose split
+  has the highest held-out predictive likelihood under common hyperparameters
+  (``learning.chain_choice``; each chain's own objective let a chain that absorbed a
+  push win, docs/learning.md "Which chain is kept"); ``MultimodalSEM`` the one of highest
   mean complete-data objective. Disturbance starts: all nominal, a residual
-  threshold, random blocks. K-mode starts (``init="both"``): (1) "residual", a 1-D
+  threshold, random blocks (and, as an option, "physics"). K-mode starts (``init="both"``): (1) "residual", a 1-D
   k-means of the leave-window-out residuals of one all-data GP (fails when the
   residual changes sign with the state, e.g. a gravity difference on a sweep through
   theta = 0); (2) "linear", a sticky mixture of K linear regressions on [1, z] run by
