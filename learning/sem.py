@@ -121,7 +121,9 @@ class SEMIteration:
 @dataclass(frozen=True)
 class ChainSummary:
     """One chain: its initialisation, mean post-burn-in objective and mixing;
-    ``n_perturbed`` (samples with P(perturbed) > 1/2) is None without a perturbed state."""
+    ``n_perturbed`` (samples with P(perturbed) > 1/2) is None without a perturbed state;
+    ``choice_score`` the criterion the chain was kept by when not its objective
+    (``learning.chain_choice``), else None."""
 
     chain: int
     init: str
@@ -129,6 +131,7 @@ class ChainSummary:
     n_perturbed: int | None
     mean_flip_rate: float
     selected: bool
+    choice_score: float | None = None
 
 
 @dataclass(frozen=True)
@@ -306,6 +309,9 @@ def _forward(ll: np.ndarray, pi: float):
     m = ll.max(axis=1)
     e = np.exp(ll - m[:, None]).tolist()
     move = (1.0 - pi) / (K - 1)
+    if K == 2:
+        f, log_s = _forward_two(e, pi, move)
+        return f, float(np.sum(m) + math.fsum(log_s))
     A = [[pi if j == k else move for j in range(K)] for k in range(K)]  # A[k][j]: j -> k
     a = [(1.0 / K) * v for v in e[0]]
     f, log_s = [], []
@@ -324,6 +330,24 @@ def _forward(ll: np.ndarray, pi: float):
         f.append([v / s for v in a])
         log_s.append(math.log(s))
     return f, float(np.sum(m) + math.fsum(log_s))
+
+
+def _forward_two(e, pi: float, move: float) -> list:
+    """``_forward``'s recursion for K = 2 unrolled, the same floating-point operations in
+    the same order (so the same filtered probabilities to the last bit), without the inner
+    loops: 0.0 + x is x, and sums run j = 0, 1 as there. Returns (filtered, log scales)."""
+    f, log_s = [], []
+    a0, a1 = 0.5 * e[0][0], 0.5 * e[0][1]
+    for t in range(len(e)):
+        if t:
+            p0, p1 = f[t - 1]
+            et = e[t]
+            a0 = et[0] * (p0 * pi + p1 * move)
+            a1 = et[1] * (p0 * move + p1 * pi)
+        s = a0 + a1
+        f.append([a0 / s, a1 / s])
+        log_s.append(math.log(s))
+    return f, log_s
 
 
 def _backward(f, pi: float, u) -> list:
@@ -567,14 +591,14 @@ def best_chain(results: Iterable[ChainResult]) -> int:
     return int(np.argmax([res.objective for res in results]))
 
 
-def summarise_chains(results, best: int, burn_in: int) -> tuple[ChainSummary, ...]:
-    """One ``ChainSummary`` per chain result."""
+def summarise_chains(results, best: int, burn_in: int, scores=None) -> tuple[ChainSummary, ...]:
+    """One ``ChainSummary`` per chain result (``scores``: each chain's ``choice_score``)."""
     out = []
-    for res in results:
+    for i, res in enumerate(results):
         ps = res.model.perturbed_state
         n_pert = None if ps is None else int(np.count_nonzero(res.membership[:, ps] > 0.5))
         out.append(ChainSummary(
             chain=res.chain, init=res.init, objective=res.objective, n_perturbed=n_pert,
             mean_flip_rate=float(np.mean([it.flip_rate for it in res.trace[int(burn_in):]])),
-            selected=(res.chain == best)))
+            selected=(res.chain == best), choice_score=None if scores is None else float(scores[i])))
     return tuple(out)
