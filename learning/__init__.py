@@ -34,7 +34,8 @@ _EXPORTS = {
     "hyperparameters": ("Hyperparameters",),
     "metrics": ("Confusion", "confusion", "heldout_rmse"),
     "model_io": ("MODEL_FORMAT", "MODEL_FORMAT_VERSION", "ModelError", "load_model", "save_model"),
-    "multimodal": ("INITIALISATIONS", "DisturbanceSEM", "leave_window_out", "window_exclusions"),
+    "multimodal": ("INITIALISATIONS", "DisturbanceSEM"),
+    "leave_out": ("leave_window_out", "window_exclusions"),
     "sem": ("ChainSummary", "EmissionModel", "SEMIteration", "ffbs_k_state", "ffbs_two_state", "gibbs_two_state"),
 }
 _WHERE = {name: mod for mod, names in _EXPORTS.items() for name in names}

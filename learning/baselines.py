@@ -2,7 +2,7 @@
 
 Each baseline's GP is fitted as ``DisturbanceSEM``'s final GP: hyperparameters on at
 most ``HYPER_MAX_SAMPLES`` samples (a seeded subset), factorised on all; leave-window-out
-residuals above ``multimodal.EXACT_MAX_SAMPLES`` come from the projected process.
+residuals above ``leave_out.EXACT_MAX_SAMPLES`` come from the projected process.
 
 * ``SingleGPBaseline``: one GP on all samples, no perturbed mode (labels all 0);
   comparing its held-out error with the separated model's says what separation buys.
@@ -36,8 +36,10 @@ from scipy.linalg import cho_factor, cho_solve
 
 from .gp import GaussianProcess
 from .kernels import se_ard
-from .multimodal import HYPER_MAX_SAMPLES as SEM_HYPER_MAX_SAMPLES
-from .multimodal import STANDSTILL_SPEED, _fit_sigma_d, fit_on_subset, leave_window_out, standstill_mask
+from .disturbance import fit_sigma_d
+from .leave_out import HYPER_MAX_SAMPLES as SEM_HYPER_MAX_SAMPLES
+from .leave_out import fit_on_subset, leave_window_out
+from .mean_model import STANDSTILL_SPEED, standstill_mask
 from .robust import robust_scale
 from .sem import gauss_loglik
 
@@ -47,8 +49,8 @@ __all__ = ["SingleGPBaseline", "ResidualThresholdBaseline", "StudentTGPBaseline"
 
 #: Above this many samples a baseline's GP hyperparameters are optimised on a seeded
 #: random subset of this many and the GP is then factorised on all samples, as the
-#: final GP of ``DisturbanceSEM`` (``multimodal.FINAL_MAX_SAMPLES``,
-#: ``multimodal.fit_on_subset``); at or below it nothing changes.
+#: final GP of ``DisturbanceSEM`` (``leave_out.FINAL_MAX_SAMPLES``,
+#: ``leave_out.fit_on_subset``); at or below it nothing changes.
 HYPER_MAX_SAMPLES = 400
 #: The SEM's default sigma_n floor (standardised; ``DisturbanceSEM.sigma_n_floor``), for the oracle.
 SIGMA_N_FLOOR = 0.02
@@ -233,14 +235,14 @@ class OracleBaseline:
 
     The nominal GP is fitted on the label-0 samples (hyperparameters on at most
     ``HYPER_MAX_SAMPLES``), every sample's residual and variance come from it without the
-    nominal samples within +-``window`` (``multimodal.leave_window_out``), sigma_d (N m)
+    nominal samples within +-``window`` (``leave_out.leave_window_out``), sigma_d (N m)
     maximises sum log N(r_t; 0, var_t + sigma_d^2) over the label-1 samples, and
     ``membership_`` is the exact marginal P(perturbed) of the sticky chain with stay ``pi``
     (``sticky_marginals``). ``score_`` = ``membership_``, ``labels_`` = membership > 1/2.
     Samples below ``standstill_speed`` (rad/s) carry no label evidence and are not in the
     GP, as in ``DisturbanceSEM`` (the same model class; None: every sample counts); the GP
     is fitted as the SEM's chains fit theirs: hyperparameters on a seeded subset of at most
-    ``hyper_max_samples`` (``multimodal.HYPER_MAX_SAMPLES``), sigma_n >= 0.02 std(tau).
+    ``hyper_max_samples`` (``leave_out.HYPER_MAX_SAMPLES``), sigma_n >= 0.02 std(tau).
     """
 
     def __init__(self, *, window: int = 5, pi: float = 0.95, feature_names: Sequence[str] | None = None,
@@ -271,7 +273,7 @@ class OracleBaseline:
         r = np.where(moving, y - mu, 0.0)
         pert = (label == 1) & moving
         y_sd = max(float(np.std(y)), 1e-12)
-        sd = _fit_sigma_d(r[pert], var[pert], (1e-4 * y_sd, 10.0 * y_sd), y_sd)
+        sd = fit_sigma_d(r[pert], var[pert], (1e-4 * y_sd, 10.0 * y_sd), y_sd)
         ll = np.zeros((y.shape[0], 2))
         ll[moving] = np.column_stack([gauss_loglik(r[moving], var[moving]),
                                       gauss_loglik(r[moving], var[moving] + sd * sd)])

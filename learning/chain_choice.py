@@ -56,7 +56,8 @@ def split_score(fit_gp, X, y, labels, moving, window: int, pi: float, sd_bounds,
     hyperparameters) on the moving nominal samples, sigma_d fitted on the moving
     perturbed ones, leave-window-out emissions of every moving sample, forward recursion.
     ``mean(train)`` is the explicit mean h' beta fitted on ``train`` (None: zero)."""
-    from .multimodal import _fit_sigma_d, leave_window_out
+    from .disturbance import fit_sigma_d
+    from .leave_out import leave_window_out
     from .selection import heldout_loglik
     from .sem import gauss_loglik
 
@@ -66,7 +67,7 @@ def split_score(fit_gp, X, y, labels, moving, window: int, pi: float, sd_bounds,
     gp = fit_gp(X[nom], yd[nom])
     mu, var = leave_window_out(gp, X, nom, int(window))
     r = yd - mu
-    sd = _fit_sigma_d(r[pert], var[pert], sd_bounds, sd_start)
+    sd = fit_sigma_d(r[pert], var[pert], sd_bounds, sd_start)
     ll = np.zeros((len(y), 2))
     ll[moving, 0] = gauss_loglik(r[moving], var[moving])
     ll[moving, 1] = gauss_loglik(r[moving], var[moving] + sd * sd)
@@ -102,12 +103,12 @@ def choose_chain(results, fit_common, fit_fixed, X, y, moving, window: int, pi: 
 
 def physics_start(H, y, moving, c: float, rounds: int = 3) -> np.ndarray:
     """Start labels (0/1 int8) from the load's physics alone: tau regressed on the basis
-    ``H`` (n, p) (``multimodal.mean_basis``: gravity, inertia, viscous, Coulomb and
+    ``H`` (n, p) (``mean_model.mean_basis``: gravity, inertia, viscous, Coulomb and
     Stribeck terms) by least squares trimmed ``rounds`` times at ``c`` robust sigmas
     over the moving samples; a moving sample whose residual exceeds ``c`` robust sigmas
     starts perturbed.  A linear model of a few physical terms cannot bend through a push
     the way a GP fitted on all samples can, so this chain starts from another basin."""
-    from .multimodal import robust_scale
+    from .robust import robust_scale
 
     moving = np.asarray(moving, bool)
     keep = moving.copy()
@@ -125,7 +126,7 @@ def physics_start(H, y, moving, c: float, rounds: int = 3) -> np.ndarray:
 def physics_labels(X, y, feature_names, moving, c: float, fallback) -> np.ndarray:
     """``physics_start`` on the basis of the inputs theta, theta_dot, theta_ddot of ``X``
     (by ``feature_names``); ``fallback`` (labels) when they are not among the inputs."""
-    from .multimodal import FEATURE_ORDER, mean_basis
+    from .mean_model import FEATURE_ORDER, mean_basis
 
     names = list(feature_names or FEATURE_ORDER)
     if any(k not in names for k in FEATURE_ORDER):
@@ -137,7 +138,7 @@ def kept_chain(est, X, y, results, rng, min_nominal, sd_bounds, moving, H):
     """(index, scores, ChainChoice) of the chain a fitted ``DisturbanceSEM`` ``est`` keeps by
     its ``chain_choice``: ``choose_chain`` with its GP fits ("heldout"), or the highest mean
     objective ("objective": scores and ChainChoice None)."""
-    from .multimodal import explicit_mean
+    from .mean_model import explicit_mean
     from .sem import best_chain
 
     if est.chain_choice == "objective":

@@ -9,7 +9,8 @@ from .dataset import Dataset
 from .features import FEATURE_SETS, make_features
 from .gp import GaussianProcess
 from .metrics import Confusion, confusion
-from .multimodal import LABEL_THRESHOLD, DisturbanceSEM, SEMIteration
+from .multimodal import LABEL_THRESHOLD, DisturbanceSEM
+from .sem import SEMIteration
 from .rates import prior_per_sample
 
 __all__ = ["ClassificationResult", "classify", "EXPLICIT_MEAN_OPTIONS", "CLASSIFY_HYPER_MAX_SAMPLES", "sem_hyperparameters", "ModeClassification", "classify_modes",

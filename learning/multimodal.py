@@ -63,44 +63,23 @@ fail and the alternatives tried: docs/learning.md.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import KW_ONLY, dataclass
 from functools import partial
 from typing import Sequence
 
 import numpy as np
-from scipy.optimize import minimize, minimize_scalar
 
 from . import sem
+from .disturbance import NominalDisturbanceEmissions, WalkDisturbanceEmissions, fit_sigma_d
 from .gp import GaussianProcess
 from .hyperparameters import Hyperparameters
-from .inducing import ProjectedProcess
+from .leave_out import EXACT_MAX_SAMPLES, FINAL_MAX_SAMPLES, HYPER_MAX_SAMPLES, fit_on_subset, leave_window_out
+from .mean_model import FEATURE_ORDER, MEANS, STANDSTILL_SPEED, explicit_mean, mean_basis, standstill_mask
 from .robust import robust_scale
-from .sem import (ChainSummary, SEMIteration, ffbs_k_state, ffbs_two_state,
-                  gauss_loglik, gibbs_two_state)
+from .sem import gauss_loglik
 
-__all__ = [
-    "DisturbanceSEM",
-    "NominalDisturbanceEmissions",
-    "WalkDisturbanceEmissions",
-    "standstill_mask",
-    "explicit_mean",
-    "mean_basis",
-    "MEANS",
-    "STRIBECK_SPEED",
-    "DISTURBANCES",
-    "STANDSTILL_SPEED",
-    "LABEL_THRESHOLD",
-    "CHAIN_CHOICES",
-    "SEMIteration",
-    "ChainSummary",
-    "window_exclusions",
-    "leave_window_out",
-    "ffbs_k_state",
-    "ffbs_two_state",
-    "gibbs_two_state",
-    "INITIALISATIONS",
-]
+__all__ = ["DisturbanceSEM", "DISTURBANCES", "LABEL_THRESHOLD", "CHAIN_CHOICES", "INITIALISATIONS",
+           "DEFAULT_INITS"]
 
 INITIALISATIONS = ("all_nominal", "threshold", "random_blocks", "physics")
 #: The default chains; "physics" (``chain_choice.physics_start``) is an option (docs/learning.md).
@@ -108,91 +87,12 @@ DEFAULT_INITS = ("all_nominal", "threshold", "random_blocks")
 #: Perturbed-state models of DisturbanceSEM: white extra noise (paper eq. (22)) or a
 #: random-walk offset per block (``WalkDisturbanceEmissions``).
 DISTURBANCES = ("white", "walk")
-#: rad/s: below this |theta_dot| a 20 Hz sample counts as standstill (the load stuck in
-#: its friction band; the stuck samples of the simulated rig read |theta_dot| < 0.001,
-#: moving ones near a reversal 0.03 and up; with the explicit mean 0.05 measured best,
-#: ``learning.classify.EXPLICIT_MEAN_OPTIONS``; docs/sweeps.md "The hard regime").
-STANDSTILL_SPEED = 0.017
 #: P(perturbed) above which a sample is labelled perturbed with the explicit mean: the
 #: Bayes decision for a false alarm costing nine misses (chosen on hard-regime tuning
 #: seeds 700-719 and 900-919, docs/sweeps.md "The hard regime"; 0.5 = the MAP label).
 LABEL_THRESHOLD = 0.9
 #: How DisturbanceSEM keeps one chain: ``learning.chain_choice`` or the mean objective.
 CHAIN_CHOICES = ("heldout", "objective")
-#: Explicit means of DisturbanceSEM's nominal GP (``mean``): none (paper eq. (22)) or the
-#: rigid-body-and-friction basis ``mean_basis``.
-MEANS = (None, "rigid-body")
-#: rad/s: the Stribeck velocity of the explicit mean's friction terms (the rig's, docs/design.md 2).
-STRIBECK_SPEED = 0.1
-#: The inputs the explicit mean reads, by feature name.
-FEATURE_ORDER = ("theta", "theta_dot", "theta_ddot")
-
-def window_exclusions(nominal: np.ndarray, window: int) -> np.ndarray:
-    """For each sample t, the indices *into the nominal subset* of the nominal
-    samples in t - window .. t + window, padded with -1; shape (n, 2 window + 1)."""
-    nominal = np.asarray(nominal, dtype=bool)
-    n = nominal.shape[0]
-    pos = np.cumsum(nominal) - 1
-    J = np.arange(n)[:, None] + np.arange(-window, window + 1)[None, :]
-    valid = (J >= 0) & (J < n)
-    Jc = np.clip(J, 0, n - 1)
-    valid &= nominal[Jc]
-    return np.where(valid, pos[Jc], -1)
-
-
-#: Training sets larger than this get their leave-window-out emissions from the
-#: projected process (``learning.inducing``) instead of the exact GP's n x n precision
-#: matrix: O(n m^2) instead of O(n^3) per SEM iteration (docs/learning.md, scaling).
-#: At or below it every result is the exact GP's.
-EXACT_MAX_SAMPLES = 1000
-#: Samples the chains' hyperparameter refits use at most, and the final nominal GP's
-#: (``DisturbanceSEM.hyper_max_samples``, ``final_max_samples``; docs/learning.md).
-HYPER_MAX_SAMPLES = 100
-FINAL_MAX_SAMPLES = 400
-
-
-def projected(gp: GaussianProcess) -> ProjectedProcess:
-    """The projected process with ``gp``'s hyperparameters on its training set (same
-    scalers, hence the same standardised units)."""
-    return ProjectedProcess(gp.hyperparameters_).fit(gp.X_train_, gp.y_train_)
-
-
-def leave_window_out(gp, X: np.ndarray, nominal: np.ndarray, window: int,
-                     exact_max: int = EXACT_MAX_SAMPLES):
-    """Predictive mean (N m) and variance (N m^2, noise included) of every sample
-    from ``gp`` (fitted on ``X[nominal]``) without the nominal samples within
-    +-``window`` of it.  An exact GP with more than ``exact_max`` training samples
-    answers through its projected process (``projected``)."""
-    if isinstance(gp, GaussianProcess) and gp.X_train_.shape[0] > int(exact_max):
-        gp = projected(gp)
-    ex = window_exclusions(nominal, window)
-    if isinstance(gp, ProjectedProcess):  # it reuses the training rows' features
-        nominal = np.asarray(nominal, dtype=bool)
-        return gp.predict_excluding(X, ex, include_noise=True,
-                                    train_index=np.where(nominal, np.cumsum(nominal) - 1, -1))
-    return gp.predict_excluding(X, ex, include_noise=True)
-
-
-def fit_on_subset(make, X, y, start: Hyperparameters | None, optimise: bool, max_samples: int,
-                  rng: np.random.Generator, project: bool = False):
-    """A GP on (X, y): ``make(start, optimise)`` gives the unfitted GaussianProcess.
-    With ``optimise`` and more than ``max_samples`` samples the hyperparameters are
-    optimised on a seeded random subset of that many and carried over to the whole
-    set's scalers; else optimised (or kept) on all.  ``project``: the kept
-    hyperparameters are used by a ``ProjectedProcess`` instead of an exact GP."""
-    n, cap = X.shape[0], int(max_samples)
-    if optimise and n > cap:
-        sub = np.sort(rng.choice(n, size=cap, replace=False))
-        g = make(start, True).fit(X[sub], y[sub])
-        # carry the physical hyperparameters over to the full set's scalers
-        xs = X.std(axis=0)
-        xs[xs <= 0] = 1.0
-        ys = float(y.std()) or 1.0
-        start, optimise = g.hyperparameters_.rescaled(g.x_scale_ / xs, g.y_scale_ / ys), False
-    if project and not optimise and start is not None:
-        return ProjectedProcess(start).fit(X, y)
-    return make(start, optimise).fit(X, y)
-
 
 def _make_gp(options: dict | None, feature_names, sigma_n_floor: float,
              start: Hyperparameters | None, **fixed) -> GaussianProcess:
@@ -206,25 +106,6 @@ def _make_gp(options: dict | None, feature_names, sigma_n_floor: float,
     return GaussianProcess(**fixed, **opts)
 
 
-def _gp_record(gp: GaussianProcess) -> tuple:
-    return tuple(float(v) for v in gp.lengthscale_), gp.sigma_y_, gp.sigma_n_
-
-
-# ------------------------------------------------------------- disturbance
-def _fit_sigma_d(r, var, bounds, current):
-    """sigma_d (N m) maximising sum_t log N(r_t; 0, var_t + sigma_d^2) in ``bounds``
-    (paper Sec. V-A, with the log-determinant term); ``current`` without residuals."""
-    if r.shape[0] == 0:
-        return current
-    lo, hi = math.log(bounds[0]), math.log(bounds[1])
-
-    def nll(log_sd):
-        return -float(np.sum(gauss_loglik(r, var + math.exp(2.0 * log_sd))))
-
-    res = minimize_scalar(nll, bounds=(lo, hi), method="bounded", options={"xatol": 1e-3})
-    return float(math.exp(res.x))
-
-
 def _random_blocks(n: int, window: int, rng: np.random.Generator) -> np.ndarray:
     w = np.zeros(n, dtype=np.int8)
     t = int(rng.integers(0, 4 * window + 1))
@@ -233,137 +114,6 @@ def _random_blocks(n: int, window: int, rng: np.random.Generator) -> np.ndarray:
         w[t:t + L] = 1
         t += L + int(rng.integers(2 * window, 8 * window + 1))
     return w
-
-
-class NominalDisturbanceEmissions:
-    """Emission model of paper Sec. V, eq. (22): one nominal GP on the label-0
-    samples, the perturbed state (1) adds sigma_d^2 to its leave-window-out variance.
-
-    ``fit_gp(X, y, start, optimise, rng)`` fits the nominal GP; hyperparameters are
-    re-optimised while ``iteration < refit_iters``; sigma_d is refitted every
-    iteration in ``sd_bounds``. A draw leaving fewer than ``min_nominal`` nominal
-    samples is refused.
-
-    Standstill (``moving`` False: |theta_dot| below the standstill speed): the spring
-    torque lies anywhere in the static-friction band (the motor winds through it while
-    the load is stuck; residuals of 0.3-0.7 N m were seen in the hard regime), not on a
-    function of the state. Such a sample says nothing about its label, so the nominal
-    GP is trained on the moving nominal samples only, both log-likelihoods of a
-    standstill sample are 0 (eq. (22) replaced by a constant: the time prior labels it
-    from its neighbours), and sigma_d is fitted on the moving perturbed samples.
-    ``moving`` None (every sample moves) is the paper's model.
-    """
-
-    n_states = 2
-    perturbed_state = 1
-
-    def __init__(self, X, y, fit_gp, hyper: Hyperparameters, sigma_d: float, *,
-                 sd_bounds, window: int, refit_iters: int, min_nominal: int, moving=None,
-                 basis=None) -> None:
-        self.X, self.y, self.fit_gp = X, y, fit_gp
-        self.H = None if basis is None else np.asarray(basis, dtype=float)
-        self.hyper, self.sigma_d, self.gp = hyper, float(sigma_d), None
-        self.sd_bounds, self.window = sd_bounds, int(window)
-        self.refit_iters, self.min_nominal = int(refit_iters), int(min_nominal)
-        self.moving = np.ones(len(y), bool) if moving is None else np.asarray(moving, dtype=bool)
-
-    def _residuals(self, labels, iteration, rng):
-        """(r, var) of the moving-nominal GP (leave-window-out), var = inf at standstill."""
-        train = (labels == 0) & self.moving
-        m0 = explicit_mean(self.H, self.y, train)
-        y = self.y - m0
-        self.gp = self.fit_gp(self.X[train], y[train], self.hyper,
-                              iteration < self.refit_iters, rng)
-        self.hyper = self.gp.hyperparameters_
-        mu, var = leave_window_out(self.gp, self.X, train, self.window)
-        return y - mu, np.where(self.moving, var, np.inf)
-
-    def fit(self, labels, iteration, rng):
-        r, var = self._residuals(labels, iteration, rng)
-        pert = (labels != 0) & self.moving
-        sd = self.sigma_d = _fit_sigma_d(r[pert], var[pert], self.sd_bounds, self.sigma_d)
-        m = self.moving
-        ll = np.zeros((r.shape[0], 2))
-        ll[m, 0] = gauss_loglik(r[m], var[m])
-        ll[m, 1] = gauss_loglik(r[m], var[m] + sd * sd)
-        return ll
-
-    def accept(self, labels) -> bool:
-        return int(np.count_nonzero(labels == 0)) >= self.min_nominal
-
-    def parameters(self) -> dict:
-        ls, sy, sn = _gp_record(self.gp)
-        return {"hyperparameters": {"lengthscale": ls, "sigma_y": sy, "sigma_n": sn},
-                "sigma_d": self.sigma_d}
-
-
-def mean_basis(theta, theta_dot, theta_ddot) -> np.ndarray:
-    """(n, 8) basis of the explicit mean ``mean="rigid-body"``: the load's rigid-body
-    model ``learning.rigid_body.rigid_body_basis`` [1, sin theta, theta_dot, s, theta_ddot,
-    |sin theta| s] (s the smoothed sign) and its Stribeck terms s e, |sin theta| s e,
-    e = exp(-(theta_dot / STRIBECK_SPEED)^2): the dry-friction law of docs/design.md
-    section 2, static level above the Coulomb level near zero speed. Inputs rad,
-    rad/s, rad/s^2."""
-    from .rigid_body import rigid_body_basis  # numpy only
-    H = rigid_body_basis(theta, theta_dot, theta_ddot)
-    e = np.exp(-(np.asarray(theta_dot, dtype=float) / STRIBECK_SPEED) ** 2)
-    return np.column_stack([H, H[:, 3] * e, H[:, 5] * e])
-
-
-def explicit_mean(H, y, train):
-    """h(x_t)' beta (N m) with beta the least-squares fit of y on the basis H over
-    ``train``: the explicit basis functions of R&W Sec. 2.7 with a vague prior on beta
-    (its posterior mean; the O(p/n) variance term is left out). 0 for H None."""
-    if H is None:
-        return np.zeros(len(y))
-    beta = np.linalg.lstsq(H[train], y[train], rcond=None)[0]
-    return H @ beta
-
-
-def standstill_mask(theta_dot: np.ndarray, speed: float | None) -> np.ndarray:
-    """True where the load moves: |theta_dot| >= ``speed`` (rad/s); all True for None."""
-    v = np.asarray(theta_dot, dtype=float)
-    return np.ones(v.shape[0], bool) if speed is None else np.abs(v) >= float(speed)
-
-
-class WalkDisturbanceEmissions(NominalDisturbanceEmissions):
-    """The perturbed state as a time-correlated offset instead of white noise: inside a
-    perturbed block starting at s, r_t = tau_t - mu_t = d_t + e_t with e_t ~ N(0,
-    Sigma_t), d_s ~ N(0, sigma_d^2) and d_t = d_{t-1} + N(0, q^2) (a random walk), d
-    integrated out per block (``sem.walk_block_loglik``); labels drawn exactly by
-    ``sem.ffbs_walk_blocks`` (the model's ``draw``). sigma_d and q maximise the
-    perturbed blocks' marginal likelihood (Nelder-Mead in log space, clipped to
-    ``sd_bounds`` and ``q_bounds``). Standstill samples as in the parent class."""
-
-    def __init__(self, X, y, fit_gp, hyper, sigma_d, *, q, q_bounds, **kw) -> None:
-        super().__init__(X, y, fit_gp, hyper, sigma_d, **kw)
-        self.q, self.q_bounds = float(q), q_bounds
-        self.r = self.var = None
-
-    def fit(self, labels, iteration, rng):
-        self.r, self.var = self._residuals(labels, iteration, rng)
-        if np.any(labels == 1):
-            self.sigma_d, self.q = self._fit_walk(labels)
-        ll0 = np.zeros(self.r.shape[0])
-        m = self.moving
-        ll0[m] = gauss_loglik(self.r[m], self.var[m])
-        ll1 = sem.walk_block_loglik(self.r, self.var, labels, self.sigma_d, self.q)
-        return np.column_stack([ll0, ll1])
-
-    def _fit_walk(self, labels):
-        lo = np.log([self.sd_bounds[0], self.q_bounds[0]])
-        hi = np.log([self.sd_bounds[1], self.q_bounds[1]])
-
-        def nll(z):
-            s0, q = np.exp(np.clip(z, lo, hi))
-            return -float(np.sum(sem.walk_block_loglik(self.r, self.var, labels, s0, q)))
-        res = minimize(nll, np.log([self.sigma_d, self.q]), method="Nelder-Mead",
-                       options={"xatol": 1e-2, "fatol": 1e-3, "maxiter": 80})
-        s0, q = np.exp(np.clip(res.x, lo, hi))
-        return float(s0), float(q)
-
-    def draw(self, labels, pi, rng):
-        return sem.ffbs_walk_blocks(self.r, self.var, self.sigma_d, pi, self.q, rng)
 
 
 @dataclass(eq=False)
@@ -645,7 +395,7 @@ class DisturbanceSEM:
                           max_samples=int(self.final_max_samples))
         mu, var = leave_window_out(gp, X, nom, int(self.window), int(self.exact_max_samples))
         pert = (labels != 0) & moving
-        sd = _fit_sigma_d((yd - mu)[pert], var[pert], sd_bounds, res.model.sigma_d)
+        sd = fit_sigma_d((yd - mu)[pert], var[pert], sd_bounds, res.model.sigma_d)
         r = yd - mu
         self.emissions_ = np.zeros((X.shape[0], 2))  # eq. (22) with the final GP and sigma_d; 0 at standstill
         self.emissions_[moving, 0] = gauss_loglik(r[moving], var[moving])

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .multimodal import STANDSTILL_SPEED, standstill_mask
+from .mean_model import STANDSTILL_SPEED, standstill_mask
 
 __all__ = ["CANDIDATES", "MEAN_CANDIDATES", "CRITERION", "Selection", "heldout_loglik", "select_fit"]
 

@@ -16,7 +16,7 @@ import pytest
 
 from learning import DisturbanceSEM
 from learning.chain_choice import CHAIN_CRITERION, choose_chain, kept_chain, physics_start
-from learning.multimodal import mean_basis, standstill_mask
+from learning.mean_model import mean_basis, standstill_mask
 from learning.sem import ChainResult
 
 FS, N, PERIOD = 20.0, 320, 160  # 16 s, two periods of 8 s: each state visited twice per direction

@@ -6,7 +6,8 @@ import pytest
 
 from learning import FEATURE_SETS, GaussianProcess, make_features
 from learning.inducing import ProjectedProcess, pivoted_inducing
-from learning.multimodal import DisturbanceSEM, leave_window_out, window_exclusions
+from learning.leave_out import leave_window_out, window_exclusions
+from learning.multimodal import DisturbanceSEM
 
 from .conftest import make_two_mode_dataset
 

@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from learning.classify import CLASSIFY_HYPER_MAX_SAMPLES, EXPLICIT_MEAN_OPTIONS
-from learning.multimodal import LABEL_THRESHOLD, STRIBECK_SPEED, explicit_mean, mean_basis
+from learning.mean_model import STRIBECK_SPEED, explicit_mean, mean_basis
+from learning.multimodal import LABEL_THRESHOLD
 from learning import (FEATURE_SETS, Dataset, DisturbanceSEM, SingleGPBaseline, classify, confusion,
                       ffbs_two_state, gibbs_two_state, heldout_rmse, make_features,
                       window_exclusions)

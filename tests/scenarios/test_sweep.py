@@ -196,7 +196,7 @@ def test_random_sample_is_seeded(tmp_path):
 
 def test_sem_options_reach_the_classifier_only_when_set():
     from learning.classify import EXPLICIT_MEAN_OPTIONS
-    from learning.multimodal import STANDSTILL_SPEED
+    from learning.mean_model import STANDSTILL_SPEED
     from scenarios.sweeps import PARAMETERS, _options
 
     defaults = {k: v[1] for k, v in PARAMETERS.items()}
