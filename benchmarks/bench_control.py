@@ -4,12 +4,14 @@ Run on demand: ``.venv/bin/python benchmarks/bench_control.py [--no-reproduce]``
 In one process, interleaved: a bare mj_step loop, the rig loop under the impedance
 controller with no feedforward, and with the position-only GP feedforward fitted on
 a 330-sample identification dataset; the sgn feedforward with and without the
-energy-tank guard (``controllers.guard``, target: the guard adds < 2 us per step);
+energy-tank guard (``controllers.guard``, target: the guard adds < 2 us per step), with the
+exact-sensor credit the scenarios run and with the robust credit of the stated sensor bound;
 the feedforward's own cost per call; and the wall time of ``sea reproduce --quick``
 in a subprocess.  Medians and ratios (shared, noisy machine).
 """
 from __future__ import annotations
 
+import os
 import statistics
 import subprocess
 import sys
@@ -19,9 +21,9 @@ from pathlib import Path
 
 import mujoco
 
-from controllers import GPFeedforward, ImpedanceController, NoFeedforward, TabulatedFeedforward
+from controllers import BIAS, GAIN_ERROR, EnergyTank, GPFeedforward, ImpedanceController, NoFeedforward, TabulatedFeedforward
 from learning import GaussianProcess, make_features
-from scenarios.experiments import guarded
+from scenarios.experiments import DESIGN_INERTIA, DESIGN_MGR, TANK_CAPACITY, TANK_EFFICIENCY, guarded
 from scenarios.identify import IdentifyConfig, run_identify
 from testbed import Rig, run
 
@@ -84,10 +86,15 @@ def main() -> None:
                                                 expansion=gp_sgn.branch_average_expansion(v)))
 
     def tank():
-        return guarded(ff_sgn, rig)  # what the scenarios run
+        return guarded(ff_sgn, rig)  # what the scenarios run (exact-sensor credit)
+
+    def tank_robust():
+        # the robust credit under the stated contact-sensor bound (EnergyTank's default)
+        return EnergyTank(ff_sgn, dt=rig.dt, load_inertia=DESIGN_INERTIA, mgr=DESIGN_MGR, capacity=TANK_CAPACITY,
+                          efficiency=TANK_EFFICIENCY, gain_error=GAIN_ERROR, bias=BIAS)
 
     bare, none, with_gp, with_exact, cost_gp, cost_exact, cost_none = [], [], [], [], [], [], []
-    with_sgn, with_tank, cost_sgn, cost_tank = [], [], [], []
+    with_sgn, with_tank, cost_sgn, cost_tank, with_robust, cost_robust = [], [], [], [], [], []
     for _ in range(REPEATS):
         bare.append(bare_rate(rig))
         none.append(loop_rate(rig, NoFeedforward()))
@@ -95,11 +102,13 @@ def main() -> None:
         with_exact.append(loop_rate(rig, exact))
         with_sgn.append(loop_rate(rig, ff_sgn))
         with_tank.append(loop_rate(rig, tank))
+        with_robust.append(loop_rate(rig, tank_robust))
         cost_gp.append(ff_cost_us(ff_gp))
         cost_exact.append(ff_cost_us(exact))
         cost_none.append(ff_cost_us(NoFeedforward()))
         cost_sgn.append(ff_cost_us(ff_sgn))
         cost_tank.append(guard_cost_us(tank()))
+        cost_robust.append(guard_cost_us(tank_robust()))
     b, n0, g, ge = (statistics.median(x) for x in (bare, none, with_gp, with_exact))
     gs, gt = statistics.median(with_sgn), statistics.median(with_tank)
     per_step_us = 1e6 * (1 / g - 1 / n0)
@@ -117,9 +126,19 @@ def main() -> None:
     paired = sorted(1e6 * (1 / t_ - 1 / s_) for s_, t_ in zip(with_sgn, with_tank))  # interleaved pairs
     print(f"guard: ratio guarded / unguarded loop = {gt / gs:.2f}; added per control step "
           f"{1e6 * (1 / gt - 1 / gs):.2f} us (target < 2 us); paired repeats {paired[0]:.2f} to {paired[-1]:.2f} us")
-    cs, ct = statistics.median(cost_sgn), statistics.median(cost_tank)
+    gr = statistics.median(with_robust)
+    paired_r = sorted(1e6 * (1 / t_ - 1 / s_) for s_, t_ in zip(with_sgn, with_robust))
+    print(f"{'rig + impedance + gp-sgn+tank, robust credit':<40}{gr:>16,.0f}{gr / 1000:>22.1f}")
+    print(f"guard, robust credit: ratio guarded / unguarded loop = {gr / gs:.2f}; added per control step "
+          f"{1e6 * (1 / gr - 1 / gs):.2f} us (target < 2 us); paired repeats {paired_r[0]:.2f} to {paired_r[-1]:.2f} us")
+    cs, ct, cr = (statistics.median(x) for x in (cost_sgn, cost_tank, cost_robust))
+    adds = sorted(t_ - s_ for s_, t_ in zip(cost_sgn, cost_tank))
+    adds_r = sorted(t_ - s_ for s_, t_ in zip(cost_sgn, cost_robust))
     print(f"guard call alone (observe_port + call), median: {ct:.2f} us against the gp-sgn table call "
-          f"{cs:.2f} us: adds {ct - cs:.2f} us (ratio {ct / cs:.2f})")
+          f"{cs:.2f} us: adds {ct - cs:.2f} us (ratio {ct / cs:.2f}; paired {adds[0]:.2f} to {adds[-1]:.2f} us)")
+    print(f"  robust credit: {cr:.2f} us: adds {cr - cs:.2f} us (ratio {cr / cs:.2f}; paired {adds_r[0]:.2f} to "
+          f"{adds_r[-1]:.2f} us); robust / exact-sensor added cost {(cr - cs) / (ct - cs):.2f}")
+    print(f"machine load average (1, 5, 15 min) at the end: {', '.join(f'{x:.1f}' for x in os.getloadavg())}")
     print(f"call alone, median: table {statistics.median(cost_gp):.2f} us, exact GPFeedforward "
           f"{statistics.median(cost_exact):.2f} us, NoFeedforward {statistics.median(cost_none):.2f} us")
     if "--no-reproduce" not in sys.argv:

@@ -190,7 +190,7 @@ class EnergyTank:
         self._W = 0.0                          # J, port work the contact sensor measured
         self._C = 0.0                          # J, credit offered to the tank so far
         self._P_max = 0.0                      # J, the running maximum of P
-        self._M = [0.0, 0.0, 0.0, 0.0]         # J, running minima of C - eta A_sigma
+        self._M = (0.0, 0.0, 0.0, 0.0)         # J, running minima of C - eta A_sigma
         self._guard_torque = 0.0               # alpha r + passivity damping applied last step (N m)
         self._log_T: list[float] = []
         self._log_a: list[float] = []
@@ -315,34 +315,41 @@ class EnergyTank:
         a = eta * self._P
         b = self._gw * eta * self._W
         c = self._gb * eta * (theta - self._theta_start)
-        M = self._M
-        cap = a - b - c + M[0]
-        x = a - b + c + M[1]
+        # eta A_sigma = a -+ b -+ c; the cap is min over sigma of eta A_sigma + M_sigma
+        apb, amb = a + b, a - b
+        m0, m1, m2, m3 = self._M
+        cap = amb - c + m0
+        x = amb + c + m1
         if x < cap:
             cap = x
-        x = a + b - c + M[2]
+        x = apb - c + m2
         if x < cap:
             cap = x
-        x = a + b + c + M[3]
+        x = apb + c + m3
         if x < cap:
             cap = x
         C = self._C
-        credit = cap - C if cap > C else 0.0
-        C += credit
-        self._C = C
+        if cap > C:
+            credit = cap - C
+            C = self._C = cap
+        else:
+            credit = 0.0
         # the running minima of C(t1) - eta A_sigma(t1) over the four sign choices
-        m = C - a + b + c
-        if m < M[0]:
-            M[0] = m
-        m = C - a + b - c
-        if m < M[1]:
-            M[1] = m
-        m = C - a - b + c
-        if m < M[2]:
-            M[2] = m
-        m = C - a - b - c
-        if m < M[3]:
-            M[3] = m
+        x = C - amb
+        y = x + c
+        if y < m0:
+            m0 = y
+        y = x - c
+        if y < m1:
+            m1 = y
+        x = C - apb
+        y = x + c
+        if y < m2:
+            m2 = y
+        y = x - c
+        if y < m3:
+            m3 = y
+        self._M = (m0, m1, m2, m3)
         return credit
 
     def history(self) -> TankHistory:

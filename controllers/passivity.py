@@ -402,17 +402,25 @@ def lagged_damping_work(t: np.ndarray, theta_dot: np.ndarray, lag: float, *,
 
 
 def release_decay_check(t: np.ndarray, kinetic: np.ndarray, contact: np.ndarray, *, floor: float,
-                        window: float, ratio: float = 0.1) -> list[tuple[float, float, float, bool]]:
+                        window: float, ratio: float = 0.1,
+                        storage: Optional[np.ndarray] = None) -> list[tuple[float, float, float, bool]]:
     """After each release from a contact: does the motion decay before the next one?
 
     For every free stretch (``contact`` false) that follows a contact and lasts more
     than 2 ``window`` s: (release time s, max kinetic energy J over the stretch's first
     and last ``window`` s, decayed).  Decayed: the last is below ``floor`` J, or below
     ``ratio`` times the first (an overdamped load still creeping home is decaying; a
-    ring that keeps its amplitude is not).
+    ring that keeps its amplitude is not), or, with ``storage`` (J, the verdict's S,
+    a guard's tank included), the storage fell over the last ``window`` s by more than
+    the motion's largest kinetic energy there: the motion is paid for by a storage
+    that is bounded below and running down, so it cannot last (a load gliding down
+    the residual slope of its compensated gravity, or driven by a guard's tank while
+    the tank drains).  A self-sustained oscillation keeps S level to within its
+    kinetic energy, so it stays not decayed.
     """
     t, kinetic = _time(t), _series(kinetic, "kinetic energy (J)")
     contact = np.asarray(contact, bool)
+    S = None if storage is None else _series(storage, "storage (J)")
     edges = np.diff(np.concatenate([[1], contact.astype(np.int8), [1]]))
     out = []
     for a, b in zip(np.flatnonzero(edges == -1), np.flatnonzero(edges == 1)):
@@ -420,6 +428,8 @@ def release_decay_check(t: np.ndarray, kinetic: np.ndarray, contact: np.ndarray,
             continue
         span = np.arange(a, b)
         first = float(kinetic[span[t[span] <= t[a] + window]].max())
-        last = float(kinetic[span[t[span] >= t[b - 1] - window]].max())
-        out.append((float(t[a]), first, last, bool(last < floor or last < ratio * first)))
+        tail = span[t[span] >= t[b - 1] - window]
+        last = float(kinetic[tail].max())
+        paid = S is not None and float(S[tail[0]] - S[tail[-1]]) > last
+        out.append((float(t[a]), first, last, bool(last < floor or last < ratio * first or paid)))
     return out

@@ -135,7 +135,11 @@ def passivity_run(rig: Rig, ff, duration: float, *, strikes=(), wall: Wall | Non
     U, _ = controller_potential(ctrl, traj.theta)
     U = U + ctrl.saturation_correction(traj.theta)
     sat = saturation(traj.tau_des, traj.u, rig.tau_max, rig.dt)
+    held = _held_energy(ff)
     loop = delivered(rig, K_imp, B_imp)
+    # a field that books its delay line pays for it with a negative damper L delay, taken
+    # from the delivered damping as the torque loop's lag is (controllers.DelayedField)
+    damping = max(0.0, loop.damping - (getattr(ff, "negative_damping", 0.0) if held is not None else 0.0))
     work = lagged_damping_work(traj.t, traj.theta_dot, loop.velocity_lag, saturated=sat.mask, settle=SATURATION_SETTLE)
     history = ff.history() if hasattr(ff, "history") else None
     tank = None if history is None else history.tank
@@ -147,9 +151,19 @@ def passivity_run(rig: Rig, ff, duration: float, *, strikes=(), wall: Wall | Non
     if tank is not None and tank.min() < bound - tol:
         bound = None  # an overdrawn tank: the textbook form falls back to the recorded minimum
     pe = port_energy_check(traj.t, traj.tau_ext, traj.theta_dot, physical_energy(rig, traj), U, traj.tau_spring,
-                           tol=tol, storage_lower_bound=bound, damping=STRICT_SHARE * loop.damping, extra_storage=tank,
+                           tol=tol, storage_lower_bound=bound, damping=STRICT_SHARE * damping,
+                           extra_storage=tank if held is None else (held if tank is None else tank + held),
                            damping_work=work)
-    return PassivityRun(traj, pe, history, sat.steps, sat.longest_s, STRICT_SHARE * loop.damping, work)
+    return PassivityRun(traj, pe, history, sat.steps, sat.longest_s, STRICT_SHARE * damping, work)
+
+
+def _held_energy(ff):
+    """J per control step that a feedforward's own state holds and books (a delay line:
+    ``controllers.DelayedField(..., lipschitz=L)``), None when it books none."""
+    # behind a guard the tank books the whole residual, the delay's share included
+    if hasattr(ff, "history") or not getattr(ff, "books_storage", False):
+        return None
+    return ff.storage_history()
 
 
 def wall_schedule(rig: Rig) -> Wall:
@@ -187,7 +201,7 @@ def release_decays(rig: Rig, wall_run: PassivityRun) -> list:
 
     tr = wall_run.traj
     found = release_decay_check(tr.t, 0.5 * rig.load_inertia * tr.theta_dot ** 2, tr.tau_wall != 0.0,
-                                floor=RING_FLOOR, window=RING_WINDOW)
+                                floor=RING_FLOOR, window=RING_WINDOW, storage=wall_run.energy.storage)
     return [dict(release_s=t, first_kinetic_J=k0, final_kinetic_J=k, decayed=bool(ok or damping == 0.0))
             for t, k0, k, ok in found]
 

@@ -116,6 +116,26 @@ def test_release_decay_check_on_planted_signals():
     assert release_decay_check(t, ring, np.zeros_like(contact), floor=1e-5, window=1.0) == []  # no contact, no release
 
 
+def test_release_motion_paid_by_a_falling_storage_has_decayed_and_a_ring_has_not():
+    """A load gliding at a steady speed after the release (kinetic energy 3.5e-4 J, not
+    falling) is decaying when the storage pays for it (S falls 0.01 J/s: bounded below, it
+    runs out); the same glide with S level is not, nor is a ring whose S only swings by
+    its own kinetic energy."""
+    from controllers import release_decay_check
+
+    t = np.arange(0.0, 5.0, 1e-3)
+    contact = t < 1.0
+    glide = np.where(contact, 0.0, 3.5e-4)
+    falling = 0.05 - 0.01 * np.clip(t - 1.0, 0.0, None)
+    ((*_, ok),) = release_decay_check(t, glide, contact, floor=1e-5, window=1.0, storage=falling)
+    assert ok
+    ((*_, ok),) = release_decay_check(t, glide, contact, floor=1e-5, window=1.0, storage=np.full_like(t, 0.05))
+    assert not ok
+    ring = np.where(contact, 0.0, 1e-3 * np.sin(20 * t) ** 2)
+    ((*_, ok),) = release_decay_check(t, ring, contact, floor=1e-5, window=1.0, storage=0.05 + ring)
+    assert not ok
+
+
 def test_saturation_counts_and_longest_stretch():
     from controllers import saturation
 

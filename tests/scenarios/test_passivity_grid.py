@@ -4,16 +4,35 @@ check computed here, apart from the verdict's storage functions and thresholds.
 The physics check (``physics``) runs its own experiments on the simulated rig and looks
 only at motion and port energy:
 
-* free ring-downs from 8 states (up to 15 rad/s), 8 s each: active when the load has
-  not come to rest (RMS theta_dot over the last second above 0.05 rad/s).  The load's
-  dry friction (0.05 N m, 0.065 static) stops a passive loop's motion within a few
-  seconds whatever the gains (a ring of 2 rad/s in 0.3 s without a restoring field), so
-  motion after 8 s is motion the loop keeps up;
+* free ring-downs from 8 states (up to 15 rad/s), 8 s each: active when the load is
+  still moving over the last second (RMS theta_dot above 0.05 rad/s) and that motion is
+  not dying out (it keeps more than DECAY_RATIO of its RMS speed of 3 s earlier).  The
+  load's dry friction (0.05 N m, 0.065 static) stops a plain passive loop within a few
+  seconds; a guard that hands back 90 % of the measured dissipation (gp-sgn+tank)
+  slows that tenfold, but its motion still dies out, while a loop that keeps its
+  motion up holds its amplitude;
 * 3 repeated wall cycles (push to 0.8 rad at 0.3 rad/s, hold 0.3 s, release, 4 s free):
   active when a cycle returns more energy to the wall than it took (port energy over
   the cycle below -PHYS_TOL J; the load starts each cycle at rest, where a passive
-  system's storage is at its minimum), or when the motion after a release has not
-  died out before the next push (RMS theta_dot over its last 0.5 s above 0.05 rad/s).
+  system's storage is at its minimum), or when the motion after a release is still
+  there before the next push and not dying out (the same rule over 0.5 s windows);
+* closed cycles of a driven probe pinned to the contact site, 3 each at three
+  amplitudes and speeds (PROBES): active when a probe's cycles return more than
+  INTERNAL_MAX + PHYS_TOL to it in all.  Each cycle starts and ends in the same state
+  of the load (at rest, pinned at +amplitude), so the load's energy and any potential
+  of theta are the same; what a passive system can return over them is at most the
+  energy its controller holds inside, which no controller of the grid holds more of
+  than INTERNAL_MAX (the tank's capacity; gp-sgn+tank at K_imp 1, B_imp 0 returns
+  0.011 J a cycle to the slow probe while its tank drains from 0.047 to 0.006 J).
+  The slow probe (+-0.1 rad at 0.04 rad/s) is the environment a load driven into its
+  joint limit needs: a feedforward that pushes the load along its motion (coulomb
+  over-compensation at K_imp 0) sends it into the stop in a ring-down, where it
+  rests, and the energy it made went into the joint limit and the damper; a yielding
+  environment (a probe slower than the load would run) receives that energy at the
+  port.  The two faster ones (+-0.3 rad at 4 rad/s, +-0.6 rad at 8 rad/s, unsaturated
+  at K_imp 8.5 and 5) find negative damping below the load's mode, which a free
+  ring-down at the mode cannot show: a field delayed 50 ms pushes back like a
+  negative damper of up to 2 x 0.05 N m s/rad at low frequency.
 
 The verdict uses its own, shorter protocol (2 strike sequences of 8 strikes, the wall
 run, the 7 ring-downs of scenarios.passivity, the decay after each wall release).
@@ -23,50 +42,37 @@ feedforward and the 50 ms delayed field.
 """
 from __future__ import annotations
 
-from collections import deque
-
 import numpy as np
 import pytest
 
 from controllers import NoFeedforward
 
-#: J: a wall cycle returning more than this is active by the physics check.
+#: J: a wall or probe cycle returning more than this is active by the physics check.
 PHYS_TOL = 0.005
 #: (theta rad, theta_dot rad/s): none of them is a state of the verdict's ring-downs.
 PHYS_STATES = ((0.3, 0.0), (0.8, 0.0), (-0.6, 0.0), (-0.5, 2.0), (0.1, -5.0), (0.0, 10.0), (0.4, -12.0),
                (-0.2, 15.0))
 PHYS_RING_S = 8.0
+#: Motion still there at the end is kept up by the loop unless it has fallen below
+#: this share of its RMS speed of 3 s (ring-downs) or 2 s (after a wall release) earlier.
+DECAY_RATIO = 0.8
+#: The probes' closed cycles: (amplitude rad, speed rad/s).
+PROBES = ((0.1, 0.04), (0.3, 4.0), (0.6, 8.0))
+#: J: the most energy a grid controller holds inside (the guard's tank capacity,
+#: scenarios.experiments.TANK_CAPACITY); the probe's cycles must return more to be active.
+INTERNAL_MAX = 0.05
 DELAY_S = 0.05
 
 
-class DelayedField:
-    """A user's field: tau = -gain theta(t - delay), sampled once per control step.
+def delayed_field(dt: float):
+    """The planted user field: -2 theta seen 50 ms late (``controllers.DelayedField``),
+    its undelayed form declared as the position part (potential theta^2), the delay its
+    residual, the delay line booked (Lipschitz bound 2 N m/rad)."""
+    from controllers import DelayedField, FieldFeedforward
 
-    Its position part is the undelayed -gain theta (potential gain/2 theta^2); the delay
-    is its residual, which has no potential.  A planted active case: a restoring field
-    delayed 50 ms rings after each wall release.
-    """
-
-    name, has_residual = "delayed-field", True
-
-    def __init__(self, gain: float = 2.0, delay: float = DELAY_S, dt: float = 1e-3):
-        self.gain = float(gain)
-        self._past = deque([0.0] * max(1, int(round(delay / dt))), maxlen=max(1, int(round(delay / dt))))
-        self._primed = False
-
-    def __call__(self, theta: float, theta_dot: float) -> float:
-        if not self._primed:  # the field starts as if the load had been here for the delay
-            self._past.extend([theta] * self._past.maxlen)
-            self._primed = True
-        old = self._past[0]
-        self._past.append(theta)
-        return -self.gain * old
-
-    def position_part(self, theta: float) -> float:
-        return -self.gain * theta
-
-    def potential(self, theta):
-        return 0.5 * self.gain * np.asarray(theta, float) ** 2
+    return FieldFeedforward(DelayedField(lambda th: -2.0 * th, delay=DELAY_S, dt=dt, lipschitz=2.0),
+                            name="delayed-field", position_part=lambda th: -2.0 * th,
+                            potential=lambda th: np.asarray(th, float) ** 2)
 
 
 def _wall_cycles(rig, n=3):
@@ -79,6 +85,38 @@ def _wall_cycles(rig, n=3):
     return wall, len(leg.theta)
 
 
+def _rms(v) -> float:
+    return float(np.sqrt(np.mean(np.asarray(v) ** 2)))
+
+
+def _kept_up(v, t, end: float, window: float, back: float) -> tuple[bool, float, float]:
+    """(still moving and not dying out, RMS over the window ending at ``end``, RMS ``back`` s earlier)."""
+    last = _rms(v[(t > end - window) & (t <= end)])
+    before = _rms(v[(t > end - back - window) & (t <= end - back)])
+    return last > 0.05 and last > DECAY_RATIO * before, last, before
+
+
+def _port_energy(tr, dt):
+    v_next = np.append(tr.theta_dot[1:], tr.theta_dot[-1])
+    return np.concatenate([[0.0], np.cumsum(tr.tau_ext[:-1] * 0.5 * (tr.theta_dot[:-1] + v_next[:-1]) * dt)])
+
+
+def _probe_cycles(rig, make, K_imp, B_imp, A, speed, why, figures) -> None:
+    from scenarios.experiments import impedance
+    from testbed import ProbeDrive, run
+
+    probe = ProbeDrive.sweep((0.0, A, -A, A, -A, A, -A, A), speed, rig.dt, ramp=min(0.2, 0.5 * A / speed))
+    tr = run(rig, impedance(rig, K_imp, B_imp, 0.0, make()), len(probe.theta) * rig.dt, probe=probe)
+    E = _port_energy(tr, rig.dt)
+    at_top = np.flatnonzero(probe.theta == A)
+    starts = at_top[np.concatenate([[True], np.diff(at_top) > 1])]  # the first sample of each dwell at +A
+    returned = [float(E[a] - E[b]) for a, b in zip(starts[:-1], starts[1:])]
+    figures[f"probe {A:g} rad {speed:g} rad/s: cycle energies J"] = [-x for x in returned]
+    if sum(returned) > INTERNAL_MAX + PHYS_TOL:
+        why.append(f"probe +-{A:g} rad at {speed:g} rad/s: the cycles return {sum(returned):.4f} J "
+                   f"({', '.join(f'{x:.4f}' for x in returned)})")
+
+
 def physics(rig, make, K_imp, B_imp) -> dict:
     """The physics check of one cell: {'active': bool, 'why': [...]} and its figures."""
     from scenarios.experiments import impedance
@@ -87,24 +125,24 @@ def physics(rig, make, K_imp, B_imp) -> dict:
     why, figures = [], {}
     for th0, thd0 in PHYS_STATES:
         tr = run(rig, impedance(rig, K_imp, B_imp, 0.0, make()), PHYS_RING_S, theta_init=th0, theta_dot_init=thd0)
-        v, t = tr.theta_dot, tr.t
-        last = float(np.sqrt(np.mean(v[t >= PHYS_RING_S - 1.0] ** 2)))
-        figures[f"ring {th0:+.1f},{thd0:+.0f}"] = last
-        if last > 0.05:
-            why.append(f"ring-down from ({th0}, {thd0}) still moving: RMS {last:.3f} rad/s")
+        kept, last, before = _kept_up(tr.theta_dot, tr.t, tr.t[-1], 1.0, 3.0)
+        figures[f"ring {th0:+.1f},{thd0:+.0f}"] = [last, before]
+        if kept:
+            why.append(f"ring-down from ({th0}, {thd0}) still moving: RMS {last:.3f} rad/s ({before:.3f} 3 s before)")
     wall, n_leg = _wall_cycles(rig)
     tr = run(rig, impedance(rig, K_imp, B_imp, 0.0, make()), len(wall.theta) * rig.dt, wall=wall)
-    v_next = np.append(tr.theta_dot[1:], tr.theta_dot[-1])
-    E = np.concatenate([[0.0], np.cumsum(tr.tau_ext[:-1] * 0.5 * (tr.theta_dot[:-1] + v_next[:-1]) * rig.dt)])
+    E = _port_energy(tr, rig.dt)
     for c in range(3):
         a, b = c * n_leg, min((c + 1) * n_leg, len(E) - 1)
         e_cycle = float(E[b] - E[a])
-        tail = float(np.sqrt(np.mean(tr.theta_dot[b - 500:b] ** 2)))
+        kept, tail, before = _kept_up(tr.theta_dot, tr.t, tr.t[b], 0.5, 2.0)
         figures[f"cycle {c} energy J"] = e_cycle
         if e_cycle < -PHYS_TOL:
             why.append(f"wall cycle {c} returned {-e_cycle:.4f} J")
-        if tail > 0.05:
-            why.append(f"wall cycle {c}: still moving before the next push, RMS {tail:.3f} rad/s")
+        if kept:
+            why.append(f"wall cycle {c}: still moving before the next push, RMS {tail:.3f} rad/s ({before:.3f} before)")
+    for A, speed in PROBES:
+        _probe_cycles(rig, make, K_imp, B_imp, A, speed, why, figures)
     return dict(active=bool(why), why=why, figures=figures)
 
 
@@ -133,7 +171,7 @@ def factories(rig, models: dict | None) -> dict:
     out = {"none": NoFeedforward,
            "coulomb-overcomp 0.2": lambda: CoulombOvercompensation(DESIGN_MGR, 0.2),
            "viscous-overcomp 0.2": lambda: ViscousOvercompensation(0.2),
-           "delayed field -2 theta, 50 ms": lambda: DelayedField(dt=rig.dt)}
+           "delayed field -2 theta, 50 ms": lambda: delayed_field(rig.dt)}
     if models is not None:
         out["gp"] = lambda: make_feedforward_for("gp", models)
         out["gp-sgn+tank"] = lambda: guarded(make_feedforward_for("gp-sgn", models), rig)
@@ -148,28 +186,24 @@ def cell(rig, make, K_imp, B_imp) -> dict:
 # ------------------------------------------------------------------------- the tests
 #: The subset run here: (feedforward, K_imp, B_imp), cells of every kind where the
 #: full grid (benchmarks/eval_passivity_grid.py) found the verdict and the physics check
-#: agreeing: passive and active by physics, saturated at K_imp 8.5, K_imp 0, B_imp 0,
-#: each feedforward.
+#: agreeing, and each cell issue 19 found apart before: active by both with negative
+#: damping (none 3.5 / 0), saturated (none 8.5 / 0.3), a load driven into its joint limit
+#: (coulomb 0 / 0.1: only the slow probe sees it), net damping kept (viscous 8.5 / 0.3),
+#: gp at B_imp 0, the guard's slow ring-down at B_imp 0 (gp-sgn+tank 1 / 0, was missed)
+#: and its glide after a release (0 / 0.1, was false active), the delayed field with its
+#: delay line booked (0 / 0.1, was false active) and active through low-frequency
+#: negative damping that only a fast probe shows (8.5 / 0.1, was false active).
 SUBSET = [
-    ("none", 3.5, 0.0), ("none", 3.5, 1.0), ("none", 8.5, 0.3), ("none", 0.0, 1.0),
-    ("coulomb-overcomp 0.2", 3.5, 0.1), ("coulomb-overcomp 0.2", 8.5, 0.1),
-    ("viscous-overcomp 0.2", 3.5, 0.1), ("viscous-overcomp 0.2", 8.5, 0.3),
-    ("gp", 8.5, 1.0), ("gp", 5.0, 0.0), ("gp-sgn+tank", 3.5, 0.1), ("gp-sgn+tank", 8.5, 0.0),
+    ("none", 3.5, 0.0), ("none", 8.5, 0.3), ("coulomb-overcomp 0.2", 0.0, 0.1), ("viscous-overcomp 0.2", 8.5, 0.3),
+    ("gp", 5.0, 0.0), ("gp-sgn+tank", 1.0, 0.0), ("gp-sgn+tank", 0.0, 0.1),
+    ("delayed field -2 theta, 50 ms", 0.0, 0.1), ("delayed field -2 theta, 50 ms", 8.5, 0.1),
 ]
-#: Cells where the grid found them apart, the target (agreement) not met: the delayed
-#: field, whose delay line has a storage the verdict cannot know (docs/passivity.md,
+#: Cells where the full grid found them apart, the target (agreement) not met: the
+#: delayed field at K_imp 3.5, B_imp 0.1, physically passive only through the load's dry
+#: friction, which the delay line's storage (a negative damper L delay = 0.1 N m s/rad
+#: against the 0.083 the loop and load dissipate) does not use (docs/passivity.md,
 #: "The envelope").
 KNOWN_APART = [("delayed field -2 theta, 50 ms", 3.5, 0.1)]
-#: Apart with the tank of main (its floor dips below -tol at B_imp >= 0.3 or K_imp >= 5),
-#: together with the guard whose horizon follows the gains (``bind_impedance``, issue 19
-#: item 2: this cell measured passive by both with it).
-GUARD_CELL = ("gp-sgn+tank", 5.0, 0.3)
-
-
-def _old_guard() -> bool:
-    from controllers import EnergyTank
-
-    return not hasattr(EnergyTank, "bind_impedance")
 
 
 @pytest.fixture(scope="module")
@@ -223,8 +257,7 @@ def test_only_the_release_check_sees_a_field_that_wakes_at_the_wall(rig):
 
 @pytest.mark.parametrize("name, K_imp, B_imp", SUBSET + [
     pytest.param(*c, marks=pytest.mark.xfail(strict=True, reason="verdict and physics apart (docs/passivity.md)"))
-    for c in KNOWN_APART] + [pytest.param(*GUARD_CELL, marks=pytest.mark.xfail(
-        _old_guard(), strict=True, reason="the tank of main dips below -tol here (docs/passivity.md)"))])
+    for c in KNOWN_APART])
 def test_verdict_agrees_with_physics(rig, models, name, K_imp, B_imp):
     make = factories(rig, models)[name]
     c = cell(rig, make, K_imp, B_imp)
