@@ -172,6 +172,7 @@ class EnergyTank:
         self._gw = self.gain_error / (1.0 - self.gain_error)
         self._gb = self.bias / (1.0 - self.gain_error)
         self._robust = self._gw > 0.0 or self._gb > 0.0
+        self._egw, self._egb = self.efficiency * self._gw, self.efficiency * self._gb  # eq. (2)'s eta gw, eta gb
         self.bind_impedance(self.K_NOMINAL, 0.0)
         if plant is not None and not callable(plant):
             raise GainError("plant must be a callable () -> (J kg m^2, m g r N m), or None for the fixed values")
@@ -269,10 +270,10 @@ class EnergyTank:
             # sensor cancels, and a lag is carried as a debt like any estimate's error
             P = self._P = self._P + (tau_des + tau_ext) * ds - (H - self._H)
             if self._robust:
-                self._W += tau_ext * ds
+                W = self._W = self._W + tau_ext * ds
                 if P > self._P_max:
                     self._P_max = P
-                T += self._credit(theta)
+                T += self._credit(P, W, theta)
             elif P > self._P_max:
                 # exact sensor: the credit is eta x the running maximum of P (eq. (2))
                 T += self.efficiency * (P - self._P_max)
@@ -307,14 +308,14 @@ class EnergyTank:
         self._log_r.append(g)
         return p + g
 
-    def _credit(self, theta: float) -> float:
+    def _credit(self, P: float, W: float, theta: float) -> float:
         """J the tank may be credited this step: the robust running bound (eq. (2)),
         the largest credit C with C(t) - C(t1) <= eta x (the least the load can have
-        dissipated over (t1, t] under the sensor-error bound) for every earlier t1."""
-        eta = self.efficiency
-        a = eta * self._P
-        b = self._gw * eta * self._W
-        c = self._gb * eta * (theta - self._theta_start)
+        dissipated over (t1, t] under the sensor-error bound) for every earlier t1;
+        P, W (J) the running dissipation estimate and measured port work, theta (rad)."""
+        a = self.efficiency * P
+        b = self._egw * W
+        c = self._egb * (theta - self._theta_start)
         # eta A_sigma = a -+ b -+ c; the cap is min over sigma of eta A_sigma + M_sigma
         apb, amb = a + b, a - b
         m0, m1, m2, m3 = self._M

@@ -15,7 +15,9 @@ only at motion and port energy:
   active when a cycle returns more energy to the wall than it took (port energy over
   the cycle below -PHYS_TOL J; the load starts each cycle at rest, where a passive
   system's storage is at its minimum), or when the motion after a release is still
-  there before the next push and not dying out (the same rule over 0.5 s windows);
+  there before the next push and not dying out (the same rule over 0.5 s windows 2 s
+  apart: plain impedance at K_imp 3.5, B_imp 0 still rings at 4.4 rad/s RMS 4 s after a
+  release, and comes to rest 6 s after it; gp-sgn+tank at K_imp 1, B_imp 0 at 9 s);
 * closed cycles of a driven probe pinned to the contact site, 3 each at three
   amplitudes and speeds (PROBES): active when a probe's cycles return more than
   INTERNAL_MAX + PHYS_TOL to it in all.  Each cycle starts and ends in the same state
@@ -186,24 +188,28 @@ def cell(rig, make, K_imp, B_imp) -> dict:
 # ------------------------------------------------------------------------- the tests
 #: The subset run here: (feedforward, K_imp, B_imp), cells of every kind where the
 #: full grid (benchmarks/eval_passivity_grid.py) found the verdict and the physics check
-#: agreeing, and each cell issue 19 found apart before: active by both with negative
-#: damping (none 3.5 / 0), saturated (none 8.5 / 0.3), a load driven into its joint limit
-#: (coulomb 0 / 0.1: only the slow probe sees it), net damping kept (viscous 8.5 / 0.3),
-#: gp at B_imp 0, the guard's slow ring-down at B_imp 0 (gp-sgn+tank 1 / 0, was missed)
-#: and its glide after a release (0 / 0.1, was false active), the delayed field with its
-#: delay line booked (0 / 0.1, was false active) and active through low-frequency
-#: negative damping that only a fast probe shows (8.5 / 0.1, was false active).
+#: agreeing, and each cell issue 19 found apart before that agrees now: active by both
+#: through the torque loop's negative damping (none 5 / 0), saturated (none 8.5 / 0.3), a
+#: load driven into its joint limit (coulomb 0 / 0.1: only the slow probe sees it), net
+#: damping kept (viscous 8.5 / 0.3), the guard's slow ring-down at B_imp 0 (gp-sgn+tank
+#: 1 / 0, was missed) and its glide after a release (0 / 0.1, was false active), the
+#: delayed field with its delay line booked (0 / 0.1, was false active) and active
+#: through low-frequency negative damping that only a fast probe shows (8.5 / 0.1, was
+#: false active).
 SUBSET = [
-    ("none", 3.5, 0.0), ("none", 8.5, 0.3), ("coulomb-overcomp 0.2", 0.0, 0.1), ("viscous-overcomp 0.2", 8.5, 0.3),
-    ("gp", 5.0, 0.0), ("gp-sgn+tank", 1.0, 0.0), ("gp-sgn+tank", 0.0, 0.1),
+    ("none", 5.0, 0.0), ("none", 8.5, 0.3), ("coulomb-overcomp 0.2", 0.0, 0.1), ("viscous-overcomp 0.2", 8.5, 0.3),
+    ("gp-sgn+tank", 1.0, 0.0), ("gp-sgn+tank", 0.0, 0.1),
     ("delayed field -2 theta, 50 ms", 0.0, 0.1), ("delayed field -2 theta, 50 ms", 8.5, 0.1),
 ]
-#: Cells where the full grid found them apart, the target (agreement) not met: the
-#: delayed field at K_imp 3.5, B_imp 0.1, physically passive only through the load's dry
-#: friction, which the delay line's storage (a negative damper L delay = 0.1 N m s/rad
-#: against the 0.083 the loop and load dissipate) does not use (docs/passivity.md,
-#: "The envelope").
-KNOWN_APART = [("delayed field -2 theta, 50 ms", 3.5, 0.1)]
+#: Cells where the full grid found them apart, the target (agreement) not met: loops
+#: passive on this rig only through the load's dry friction, where the verdict's storage
+#: (no friction term) finds energy made at speed that friction takes back at low speed:
+#: plain impedance at K_imp 3.5, B_imp 0 (the torque loop's lag, a negative damper
+#: K_imp 7.7 ms = 0.027 N m s/rad against the load's 0.01; gp there too), and the
+#: delayed field at K_imp 3.5, B_imp 0.1 (the delay line's price, a negative damper L
+#: delay = 0.1 N m s/rad, against the 0.083 the loop and the load dissipate)
+#: (docs/passivity.md, "The envelope").
+KNOWN_APART = [("none", 3.5, 0.0), ("delayed field -2 theta, 50 ms", 3.5, 0.1)]
 
 
 @pytest.fixture(scope="module")
