@@ -76,6 +76,29 @@ def guard_cost_us(guard, n: int = 50_000) -> float:
     return 1e6 * (time.perf_counter() - t0) / n
 
 
+def _report_guard(with_sgn, with_tank, with_robust, cost_sgn, cost_tank, cost_robust) -> None:
+    """The guard's cost: loops with and without it (exact-sensor and robust credit), and its call alone."""
+    gs, gt = statistics.median(with_sgn), statistics.median(with_tank)
+    print(f"{'rig + impedance + gp-sgn':<40}{gs:>16,.0f}{gs / 1000:>22.1f}")
+    print(f"{'rig + impedance + gp-sgn+tank (guard)':<40}{gt:>16,.0f}{gt / 1000:>22.1f}")
+    paired = sorted(1e6 * (1 / t_ - 1 / s_) for s_, t_ in zip(with_sgn, with_tank))  # interleaved pairs
+    print(f"guard: ratio guarded / unguarded loop = {gt / gs:.2f}; added per control step "
+          f"{1e6 * (1 / gt - 1 / gs):.2f} us (target < 2 us); paired repeats {paired[0]:.2f} to {paired[-1]:.2f} us")
+    gr = statistics.median(with_robust)
+    paired_r = sorted(1e6 * (1 / t_ - 1 / s_) for s_, t_ in zip(with_sgn, with_robust))
+    print(f"{'rig + impedance + gp-sgn+tank, robust credit':<40}{gr:>16,.0f}{gr / 1000:>22.1f}")
+    print(f"guard, robust credit: ratio guarded / unguarded loop = {gr / gs:.2f}; added per control step "
+          f"{1e6 * (1 / gr - 1 / gs):.2f} us (target < 2 us); paired repeats {paired_r[0]:.2f} to {paired_r[-1]:.2f} us")
+    cs, ct, cr = (statistics.median(x) for x in (cost_sgn, cost_tank, cost_robust))
+    adds = sorted(t_ - s_ for s_, t_ in zip(cost_sgn, cost_tank))
+    adds_r = sorted(t_ - s_ for s_, t_ in zip(cost_sgn, cost_robust))
+    print(f"guard call alone (observe_port + call), median: {ct:.2f} us against the gp-sgn table call "
+          f"{cs:.2f} us: adds {ct - cs:.2f} us (ratio {ct / cs:.2f}; paired {adds[0]:.2f} to {adds[-1]:.2f} us)")
+    print(f"  robust credit: {cr:.2f} us: adds {cr - cs:.2f} us (ratio {cr / cs:.2f}; paired {adds_r[0]:.2f} to "
+          f"{adds_r[-1]:.2f} us); robust / exact-sensor added cost {(cr - cs) / (ct - cs):.2f}")
+    print(f"machine load average (1, 5, 15 min) at the end: {', '.join(f'{x:.1f}' for x in os.getloadavg())}")
+
+
 def main() -> None:
     gp, gp_sgn = fitted_gps()
     rig = Rig()
@@ -110,7 +133,6 @@ def main() -> None:
         cost_tank.append(guard_cost_us(tank()))
         cost_robust.append(guard_cost_us(tank_robust()))
     b, n0, g, ge = (statistics.median(x) for x in (bare, none, with_gp, with_exact))
-    gs, gt = statistics.median(with_sgn), statistics.median(with_tank)
     per_step_us = 1e6 * (1 / g - 1 / n0)
     print(f"GP: n = {len(gp.y_train_)} training samples, 3 features")
     print(f"{'loop':<40}{'median steps/s':>16}{'x real time (1 kHz)':>22}")
@@ -121,24 +143,7 @@ def main() -> None:
     print(f"ratio GP loop / bare = {g / b:.2f}; GP loop / no-feedforward loop = {g / n0:.2f}")
     print(f"feedforward added per control step (loop difference): {per_step_us:.2f} us   (target < 5 us)")
     print(f"  (exact kernel sum: {1e6 * (1 / ge - 1 / n0):.2f} us; spline table error {ff_gp.max_table_error:.1e} N m)")
-    print(f"{'rig + impedance + gp-sgn':<40}{gs:>16,.0f}{gs / 1000:>22.1f}")
-    print(f"{'rig + impedance + gp-sgn+tank (guard)':<40}{gt:>16,.0f}{gt / 1000:>22.1f}")
-    paired = sorted(1e6 * (1 / t_ - 1 / s_) for s_, t_ in zip(with_sgn, with_tank))  # interleaved pairs
-    print(f"guard: ratio guarded / unguarded loop = {gt / gs:.2f}; added per control step "
-          f"{1e6 * (1 / gt - 1 / gs):.2f} us (target < 2 us); paired repeats {paired[0]:.2f} to {paired[-1]:.2f} us")
-    gr = statistics.median(with_robust)
-    paired_r = sorted(1e6 * (1 / t_ - 1 / s_) for s_, t_ in zip(with_sgn, with_robust))
-    print(f"{'rig + impedance + gp-sgn+tank, robust credit':<40}{gr:>16,.0f}{gr / 1000:>22.1f}")
-    print(f"guard, robust credit: ratio guarded / unguarded loop = {gr / gs:.2f}; added per control step "
-          f"{1e6 * (1 / gr - 1 / gs):.2f} us (target < 2 us); paired repeats {paired_r[0]:.2f} to {paired_r[-1]:.2f} us")
-    cs, ct, cr = (statistics.median(x) for x in (cost_sgn, cost_tank, cost_robust))
-    adds = sorted(t_ - s_ for s_, t_ in zip(cost_sgn, cost_tank))
-    adds_r = sorted(t_ - s_ for s_, t_ in zip(cost_sgn, cost_robust))
-    print(f"guard call alone (observe_port + call), median: {ct:.2f} us against the gp-sgn table call "
-          f"{cs:.2f} us: adds {ct - cs:.2f} us (ratio {ct / cs:.2f}; paired {adds[0]:.2f} to {adds[-1]:.2f} us)")
-    print(f"  robust credit: {cr:.2f} us: adds {cr - cs:.2f} us (ratio {cr / cs:.2f}; paired {adds_r[0]:.2f} to "
-          f"{adds_r[-1]:.2f} us); robust / exact-sensor added cost {(cr - cs) / (ct - cs):.2f}")
-    print(f"machine load average (1, 5, 15 min) at the end: {', '.join(f'{x:.1f}' for x in os.getloadavg())}")
+    _report_guard(with_sgn, with_tank, with_robust, cost_sgn, cost_tank, cost_robust)
     print(f"call alone, median: table {statistics.median(cost_gp):.2f} us, exact GPFeedforward "
           f"{statistics.median(cost_exact):.2f} us, NoFeedforward {statistics.median(cost_none):.2f} us")
     if "--no-reproduce" not in sys.argv:
