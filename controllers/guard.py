@@ -172,6 +172,7 @@ class EnergyTank:
         self._gw = self.gain_error / (1.0 - self.gain_error)
         self._gb = self.bias / (1.0 - self.gain_error)
         self._robust = self._gw > 0.0 or self._gb > 0.0
+        self._egw, self._egb = self.efficiency * self._gw, self.efficiency * self._gb  # eq. (2)'s eta gw, eta gb
         self.bind_impedance(self.K_NOMINAL, 0.0)
         if plant is not None and not callable(plant):
             raise GainError("plant must be a callable () -> (J kg m^2, m g r N m), or None for the fixed values")
@@ -190,7 +191,7 @@ class EnergyTank:
         self._W = 0.0                          # J, port work the contact sensor measured
         self._C = 0.0                          # J, credit offered to the tank so far
         self._P_max = 0.0                      # J, the running maximum of P
-        self._M = [0.0, 0.0, 0.0, 0.0]         # J, running minima of C - eta A_sigma
+        self._M = (0.0, 0.0, 0.0, 0.0)         # J, running minima of C - eta A_sigma
         self._guard_torque = 0.0               # alpha r + passivity damping applied last step (N m)
         self._log_T: list[float] = []
         self._log_a: list[float] = []
@@ -269,10 +270,10 @@ class EnergyTank:
             # sensor cancels, and a lag is carried as a debt like any estimate's error
             P = self._P = self._P + (tau_des + tau_ext) * ds - (H - self._H)
             if self._robust:
-                self._W += tau_ext * ds
+                W = self._W = self._W + tau_ext * ds
                 if P > self._P_max:
                     self._P_max = P
-                T += self._credit(theta)
+                T += self._credit(P, W, theta)
             elif P > self._P_max:
                 # exact sensor: the credit is eta x the running maximum of P (eq. (2))
                 T += self.efficiency * (P - self._P_max)
@@ -307,42 +308,49 @@ class EnergyTank:
         self._log_r.append(g)
         return p + g
 
-    def _credit(self, theta: float) -> float:
+    def _credit(self, P: float, W: float, theta: float) -> float:
         """J the tank may be credited this step: the robust running bound (eq. (2)),
         the largest credit C with C(t) - C(t1) <= eta x (the least the load can have
-        dissipated over (t1, t] under the sensor-error bound) for every earlier t1."""
-        eta = self.efficiency
-        a = eta * self._P
-        b = self._gw * eta * self._W
-        c = self._gb * eta * (theta - self._theta_start)
-        M = self._M
-        cap = a - b - c + M[0]
-        x = a - b + c + M[1]
+        dissipated over (t1, t] under the sensor-error bound) for every earlier t1;
+        P, W (J) the running dissipation estimate and measured port work, theta (rad)."""
+        a = self.efficiency * P
+        b = self._egw * W
+        c = self._egb * (theta - self._theta_start)
+        # eta A_sigma = a -+ b -+ c; the cap is min over sigma of eta A_sigma + M_sigma
+        apb, amb = a + b, a - b
+        m0, m1, m2, m3 = self._M
+        cap = amb - c + m0
+        x = amb + c + m1
         if x < cap:
             cap = x
-        x = a + b - c + M[2]
+        x = apb - c + m2
         if x < cap:
             cap = x
-        x = a + b + c + M[3]
+        x = apb + c + m3
         if x < cap:
             cap = x
         C = self._C
-        credit = cap - C if cap > C else 0.0
-        C += credit
-        self._C = C
+        if cap > C:
+            credit = cap - C
+            C = self._C = cap
+        else:
+            credit = 0.0
         # the running minima of C(t1) - eta A_sigma(t1) over the four sign choices
-        m = C - a + b + c
-        if m < M[0]:
-            M[0] = m
-        m = C - a + b - c
-        if m < M[1]:
-            M[1] = m
-        m = C - a - b + c
-        if m < M[2]:
-            M[2] = m
-        m = C - a - b - c
-        if m < M[3]:
-            M[3] = m
+        x = C - amb
+        y = x + c
+        if y < m0:
+            m0 = y
+        y = x - c
+        if y < m1:
+            m1 = y
+        x = C - apb
+        y = x + c
+        if y < m2:
+            m2 = y
+        y = x - c
+        if y < m3:
+            m3 = y
+        self._M = (m0, m1, m2, m3)
         return credit
 
     def history(self) -> TankHistory:
