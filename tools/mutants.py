@@ -17,8 +17,10 @@ Not part of CI (slow: 3-6 s per mutant on the shared 2-core machine).
 from __future__ import annotations
 
 import argparse
+import ast
 import json
 import os
+import random
 import shutil
 import sqlite3
 import subprocess
@@ -32,26 +34,37 @@ OUT = ROOT / "results" / "mutants"  # results/ is git-ignored
 WORK = OUT / "work"
 
 #: The tests of each critical module (the unit tests that exercise it, and its *_mutants file).
-MODULE_TESTS = {
-    "controllers/guard.py": ["tests/controllers/test_interval.py", "tests/controllers/test_guard_mutants.py"],
-    "controllers/passivity.py": ["tests/controllers/test_passivity.py", "tests/controllers/test_passivity_mutants.py"],
-    "controllers/momentum.py": ["tests/controllers/test_momentum.py", "tests/controllers/test_momentum_mutants.py"],
-    "controllers/potential.py": ["tests/controllers/test_potential.py", "tests/controllers/test_potential_mutants.py"],
-    "testbed/torque_loop.py": ["tests/testbed/test_torque_loop.py", "tests/testbed/test_torque_loop_mutants.py"],
-    "testbed/sensors.py": ["tests/testbed/test_physics.py", "tests/testbed/test_control_rate.py",
-                           "tests/testbed/test_sensors_mutants.py"],
-    "testbed/identification.py": ["tests/testbed/test_identification.py",
-                                  "tests/testbed/test_identification_mutants.py"],
-    "learning/sem.py": ["tests/learning/test_sem.py", "tests/learning/test_sem_mutants.py"],
-    "learning/gp.py": ["tests/learning/test_gp.py"],
-    "scenarios/outdir.py": ["tests/scenarios/test_out_dirs.py", "tests/scenarios/test_overwrite_safety.py",
-                            "tests/scenarios/test_outdir_mutants.py"],
-    "scenarios/provenance.py": ["tests/scenarios/test_overwrite_safety.py"],
+MODULE_TESTS = {  # the aimed *_mutants file first: with -x most kills end in its first, fast tests
+    "controllers/guard.py": ["tests/controllers/test_guard_mutants.py", "tests/controllers/test_interval.py"],
+    "controllers/passivity.py": ["tests/controllers/test_passivity_mutants.py", "tests/controllers/test_passivity.py"],
+    "controllers/momentum.py": ["tests/controllers/test_momentum_mutants.py", "tests/controllers/test_momentum.py"],
+    "controllers/potential.py": ["tests/controllers/test_potential_mutants.py", "tests/controllers/test_potential.py"],
+    "testbed/torque_loop.py": ["tests/testbed/test_torque_loop_mutants.py", "tests/testbed/test_torque_loop.py"],
+    "testbed/sensors.py": ["tests/testbed/test_sensors_mutants.py", "tests/testbed/test_physics.py",
+                           "tests/testbed/test_control_rate.py"],
+    "testbed/identification.py": ["tests/testbed/test_identification_mutants.py",
+                                  "tests/testbed/test_identification.py"],
+    "learning/sem.py": ["tests/learning/test_sem_mutants.py", "tests/learning/test_sem.py"],
+    "learning/gp.py": ["tests/learning/test_gp_mutants.py", "tests/learning/test_gp.py"],
+    "learning/multimodal.py": ["tests/learning/test_disturbance_mutants.py"],
+    "scenarios/outdir.py": ["tests/scenarios/test_outdir_mutants.py", "tests/scenarios/test_overwrite_safety.py",
+                            "tests/scenarios/test_out_dirs.py"],
+    "scenarios/provenance.py": ["tests/scenarios/test_provenance_mutants.py",
+                                "tests/scenarios/test_overwrite_safety.py"],
+}
+#: Modules mutated only in some of their definitions (top-level functions and classes, by name; a
+#: class includes its methods): the line filter (``cr-filter-lines``) skips every other mutant.
+#: ``learning/multimodal.py`` holds the disturbance model of ``DisturbanceSEM`` (its emission
+#: models and their helpers) beside the mode SEM and the estimators' plumbing.
+MODULE_FUNCTIONS = {
+    "learning/multimodal.py": ["robust_scale", "window_exclusions", "leave_window_out", "_fit_sigma_d",
+                               "NominalDisturbanceEmissions", "explicit_mean", "standstill_mask",
+                               "WalkDisturbanceEmissions"],
 }
 #: The order `make mutants` runs them in when no module is named.
 CRITICAL = ["controllers/guard.py", "controllers/passivity.py", "controllers/momentum.py", "controllers/potential.py",
             "testbed/torque_loop.py", "testbed/sensors.py", "testbed/identification.py", "scenarios/outdir.py",
-            "scenarios/provenance.py", "learning/sem.py", "learning/gp.py"]
+            "scenarios/provenance.py", "learning/sem.py", "learning/gp.py", "learning/multimodal.py"]
 
 #: Operators left out (regexes on cosmic-ray's operator names): of the binary and comparison
 #: replacements only the plausible slips are kept (+/-, * and /, a boundary < vs <=, == vs !=,
@@ -68,6 +81,38 @@ EXCLUDE_OPERATORS = [
 def tests_of(module: str) -> list[str]:
     tests = MODULE_TESTS.get(module) or [f"tests/{module.split('/')[0]}"]
     return [t for t in tests if (ROOT / t).exists()]
+
+
+def line_ranges(module: str) -> list[str] | None:
+    """``"first-last"`` line ranges of the module's MODULE_FUNCTIONS definitions (None: the whole module)."""
+    names = MODULE_FUNCTIONS.get(module)
+    if names is None:
+        return None
+    tree = ast.parse((ROOT / module).read_text())
+    found = {n.name: n for n in tree.body if isinstance(n, (ast.FunctionDef, ast.ClassDef, ast.AsyncFunctionDef))}
+    missing = [n for n in names if n not in found]
+    if missing:
+        raise SystemExit(f"mutants: {module} has no definition {', '.join(missing)} (update MODULE_FUNCTIONS)")
+    return [f"{min([found[n].lineno, *(d.lineno for d in found[n].decorator_list)])}-{found[n].end_lineno}"
+            for n in names]
+
+
+def sample(db: Path, n: int, seed: int = 0) -> tuple[int, int]:
+    """Keep a seeded random ``n`` of the pending mutants, mark the others skipped ("Filtered sample").
+
+    The draw is over the mutants sorted by (line, column, operator, occurrence), so the same
+    module source and seed give the same sample.  Returns (kept, pending before)."""
+    from cosmic_ray.work_db import WorkDB, use_db
+    from cosmic_ray.work_item import WorkerOutcome, WorkResult
+    with use_db(str(db), WorkDB.Mode.open) as wdb:
+        items = sorted(wdb.pending_work_items, key=lambda it: (tuple(it.mutations[0].start_pos),
+                       it.mutations[0].operator_name, it.mutations[0].occurrence))
+        if len(items) <= n:
+            return len(items), len(items)
+        keep = set(random.Random(seed).sample(range(len(items)), n))
+        drop = [it.job_id for i, it in enumerate(items) if i not in keep]
+        wdb.set_multiple_results(drop, WorkResult(output="Filtered sample", worker_outcome=WorkerOutcome.SKIPPED))
+        return n, len(items)
 
 
 def fresh_copy() -> None:
@@ -93,6 +138,10 @@ name = "local"
 [cosmic-ray.filters.operators-filter]
 exclude-operators = [{exclude}]
 """)
+    ranges = line_ranges(module)
+    if ranges is not None:
+        with path.open("a") as f:
+            f.write(f"\n[cosmic-ray.filters.line-filter.lines]\n{json.dumps(module)} = {json.dumps(ranges)}\n")
     return path
 
 
@@ -110,7 +159,7 @@ def _cr(*args: str, deadline: float | None = None) -> int:
 
 
 def results(db: Path) -> list[tuple[dict, dict | None]]:
-    dump = subprocess.run([str(Path(sys.executable).parent / "cosmic-ray"), "dump", str(db)], cwd=WORK,
+    dump = subprocess.run([str(Path(sys.executable).parent / "cosmic-ray"), "dump", str(db)], cwd=OUT,
                           capture_output=True, text=True, check=True).stdout
     return [tuple(json.loads(line)) for line in dump.splitlines() if line.strip()]
 
@@ -122,7 +171,7 @@ def summarise(module: str, rows) -> tuple[Counter, list[str]]:
         if res is None:
             count["pending"] += 1
         elif res["worker_outcome"] == "skipped":
-            count["filtered"] += 1
+            count["unsampled" if res.get("output") == "Filtered sample" else "filtered"] += 1
         elif res["worker_outcome"] != "normal":
             count["killed"] += 1  # a crash or a timeout is noticed
         elif res["test_outcome"] == "survived":
@@ -134,19 +183,53 @@ def summarise(module: str, rows) -> tuple[Counter, list[str]]:
     return count, sorted(survivors, key=lambda s: int(s.split(":")[1]))
 
 
+def block_of(module: str, count: Counter, survivors: list[str], wall: float | None = None,
+             ran: int = 0) -> list[str]:
+    """The report's lines of one module: killed of run, score, sample, wall time, survivors."""
+    done = count["killed"] + count["survived"]
+    score = f"{100.0 * count['killed'] / done:.1f} %" if done else "-"
+    head = (f"## {module}: {count['killed']} of {done} killed ({score}); {count['pending']} not run, "
+            f"{count['filtered']} filtered out"
+            + (f", a seeded sample of {done + count['pending']} of {done + count['pending'] + count['unsampled']}"
+               if count["unsampled"] else ""))
+    if wall is not None:
+        head += f"; {wall:.0f} s" + (f" ({wall / ran:.1f} s a mutant)" if ran > 0 else "")
+    return [head, *(f"- {s}" for s in survivors)]
+
+
+def report_only(modules: list[str]) -> int:
+    lines = []
+    for module in modules:
+        db = OUT / (module.replace("/", "_").removesuffix(".py") + ".sqlite")
+        if db.is_file():
+            lines += block_of(module, *summarise(module, results(db)))
+        else:
+            lines.append(f"## {module}: not run")
+    print(*lines, sep="\n")
+    (OUT / "report.md").write_text("# Survivors by file:line (tools/mutants.py)\n\n" + "\n".join(lines) + "\n")
+    return 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("modules", nargs="*", help=f"paths of modules to mutate (default: {' '.join(CRITICAL)})")
     ap.add_argument("--minutes", type=float, default=60.0, help="wall-time budget of the whole run")
     ap.add_argument("--timeout", type=float, default=60.0, help="s a mutant's tests may take (then it is killed)")
+    ap.add_argument("--sample", type=int, default=None, metavar="N",
+                    help="run a seeded random N of each module's mutants (the score of a sample; default: all)")
+    ap.add_argument("--seed", type=int, default=0, help="seed of --sample's draw")
     ap.add_argument("--recheck", action="store_true",
                     help="run only the survivors of the last run again (after new tests: killed ones stay killed)")
+    ap.add_argument("--report-only", action="store_true",
+                    help="run nothing: the report of the modules' last results (results/mutants/*.sqlite)")
     args = ap.parse_args(argv)
     modules = args.modules or CRITICAL
     bad = [m for m in modules if not (ROOT / m).is_file()]
     if bad:
         ap.error(f"no such module: {', '.join(bad)} (give paths such as controllers/guard.py)")
     OUT.mkdir(parents=True, exist_ok=True)
+    if args.report_only:
+        return report_only(modules)
     fresh_copy()
     deadline = time.time() + 60.0 * args.minutes
     lines, stopped = [], None
@@ -163,6 +246,12 @@ def main(argv=None) -> int:
             db.unlink(missing_ok=True)
             _cr("cosmic-ray", "init", str(cfg), str(db))
             _cr("cr-filter-operators", str(db), str(cfg))
+            if line_ranges(module) is not None:
+                _cr("cr-filter-lines", "--config", str(cfg), str(db))
+            if args.sample is not None:
+                sample(db, args.sample, args.seed)
+        before = 0 if not db.is_file() else sum(
+            1 for _, r in results(db) if r is not None and r["worker_outcome"] != "skipped")
         if _cr("cosmic-ray", "baseline", str(cfg)) != 0:
             lines.append(f"## {module}: its tests fail without a mutant ({' '.join(tests_of(module))}); skipped")
             continue
@@ -171,9 +260,7 @@ def main(argv=None) -> int:
             fresh_copy()  # a mutant may be left on disk in the copy
         count, survivors = summarise(module, results(db))
         done = count["killed"] + count["survived"]
-        score = f"{100.0 * count['killed'] / done:.1f} %" if done else "-"
-        block = [f"## {module}: {count['killed']} of {done} killed ({score}); {count['pending']} not run, "
-                 f"{count['filtered']} filtered out; {time.time() - t0:.0f} s", *(f"- {s}" for s in survivors)]
+        block = block_of(module, count, survivors, time.time() - t0, done - before)
         print(*block, sep="\n", flush=True)
         lines += block
         if stopped:

@@ -65,3 +65,141 @@ def test_a_single_transition_forbidden_one_way_is_never_drawn_that_way():
     p_mid2 = post[(0, 2, 1)]
     assert p_mid2 > 0.99  # the enumeration: 0 -> 2 -> 1 carries nearly all the mass
     assert np.mean(w[:, 1] == 2) > 0.98
+
+
+# ------------------------------------------------ tool survivors (tools/mutants.py)
+import math  # noqa: E402
+
+import pytest  # noqa: E402
+
+from learning import sem  # noqa: E402
+
+
+@pytest.mark.parametrize("K", [2, 3, 5])
+def test_pi_is_refused_outside_the_open_interval_one_over_k_to_one(K):
+    """Kills the bounds of ``check_pi`` ((1/K, 1), open at both ends: its docstring): 1/K and
+    1 are refused, just inside is accepted and returned as is."""
+    for bad in (1.0 / K, 1.0, 0.0, 1.5):
+        with pytest.raises(ValueError, match=r"\(1/K, 1\)"):
+            sem.check_pi(bad, K)
+    for ok in (1.0 / K + 1e-9, 1.0 - 1e-9):
+        assert sem.check_pi(ok, K) == ok
+
+
+def test_a_transition_matrix_must_be_square_positive_and_stochastic_and_comes_back_read_only():
+    """Kills ``check_transition``'s checks: shape (K, K), every entry > 0 (0 refused), rows
+    summing to one within 1e-9 (1e-8 off refused, 1e-10 off accepted); the result is read-only."""
+    good = np.array([[0.7, 0.3], [0.4, 0.6]])
+    A = sem.check_transition(good, 2)
+    assert np.array_equal(A, good) and not A.flags.writeable
+    near = good + np.array([[1e-10, 0.0], [0.0, 0.0]])
+    sem.check_transition(near, 2)
+    for bad in (good + np.array([[1e-8, 0.0], [0.0, 0.0]]), np.array([[1.0, 0.0], [0.4, 0.6]]),
+                np.array([[0.7, 0.3]]), np.full((3, 3), 1 / 3)):
+        with pytest.raises(ValueError, match="transition matrix"):
+            sem.check_transition(bad, 2)
+    assert sem.check_pi(good, 2).shape == (2, 2)  # a matrix is checked as a matrix
+
+
+def test_product_transition_is_the_kronecker_product_of_two_sticky_chains():
+    """Kills slips in ``product_transition``: entry (b K_a + a, b' K_a + a') is
+    P_a(a -> a') P_b(b -> b') with P(i -> i) = pi, else (1 - pi) / (K - 1), enumerated."""
+    pa, Ka, pb, Kb = 0.8, 3, 0.9, 2
+    T = sem.product_transition(pa, Ka, pb, Kb)
+
+    def p(pi, K, i, j):
+        return pi if i == j else (1 - pi) / (K - 1)
+    for s, s2 in itertools.product(range(Ka * Kb), repeat=2):
+        a, b, a2, b2 = s % Ka, s // Ka, s2 % Ka, s2 // Ka
+        assert T[s, s2] == pytest.approx(p(pa, Ka, a, a2) * p(pb, Kb, b, b2), rel=1e-12)
+
+
+def test_chain_settings_bounds():
+    """Kills ``check_chain_settings``' bounds: window 0 and burn_in 0 allowed, window -1 and
+    burn_in = n_iter refused, burn_in = n_iter - 1 allowed."""
+    sem.check_chain_settings(0, 5, 0)
+    sem.check_chain_settings(3, 5, 4)
+    for args in ((-1, 5, 0), (0, 5, 5), (0, 5, -1)):
+        with pytest.raises(ValueError):
+            sem.check_chain_settings(*args)
+
+
+def test_data_checks():
+    """Kills ``check_data``: (n, d) and (n,) with equal n, finite; anything else refused."""
+    X, y = sem.check_data([[1.0], [2.0]], [0.0, 1.0], "shape")
+    assert X.shape == (2, 1) and y.shape == (2,)
+    for Xb, yb in (([1.0, 2.0], [0.0, 1.0]), ([[1.0], [2.0]], [[0.0], [1.0]]), ([[1.0], [2.0]], [0.0]),
+                   ([[1.0], [np.nan]], [0.0, 1.0]), ([[1.0], [2.0]], [0.0, np.inf])):
+        with pytest.raises(ValueError):
+            sem.check_data(Xb, yb, "shape")
+
+
+def _enumerate_log_prior(w, K, A):
+    return -math.log(K) + sum(math.log(A[w[t - 1], w[t]]) for t in range(1, len(w)))
+
+
+def test_log_prior_and_objective_against_enumeration_for_sticky_and_matrix_chains():
+    """Kills slips in ``log_prior`` (the switch term log((1 - pi) / (K - 1)), p(w_0) = 1/K, the
+    matrix branch) and ``complete_data_objective``: against the product of transition
+    probabilities, for every path of length 4 over 3 states; and the objective is the sum of
+    the labelled emissions plus that prior."""
+    K, pi = 3, 0.7
+    S = np.full((K, K), (1 - pi) / (K - 1)) + (pi - (1 - pi) / (K - 1)) * np.eye(K)
+    ll = np.random.default_rng(4).normal(size=(4, K))
+    for w in itertools.product(range(K), repeat=4):
+        w = np.array(w)
+        assert sem.log_prior(w, K, pi) == pytest.approx(_enumerate_log_prior(w, K, S), abs=1e-12)
+        assert sem.log_prior(w, K, A) == pytest.approx(_enumerate_log_prior(w, K, A), abs=1e-12)
+        want = sum(ll[t, w[t]] for t in range(4)) + _enumerate_log_prior(w, K, A)
+        assert sem.complete_data_objective(ll, w, A) == pytest.approx(want, abs=1e-12)
+
+
+@pytest.mark.parametrize("pi", [0.7, A])
+def test_the_log_normaliser_is_the_enumerated_evidence(pi):
+    """Kills slips in the forward recursions (``_forward``, ``_forward_matrix``: the 1/K start,
+    the transition, the scaling by the per-sample maximum): log Z = log sum_w p(tau | w) p(w)
+    by enumeration of the 3^5 paths, with emissions on a large log scale."""
+    rng = np.random.default_rng(8)
+    ll = rng.normal(-300.0, 2.0, (5, 3))
+    M = pi if isinstance(pi, np.ndarray) else (np.full((3, 3), 0.15) + 0.55 * np.eye(3))
+    logs = [sum(ll[t, w[t]] for t in range(5)) + _enumerate_log_prior(w, 3, M)
+            for w in itertools.product(range(3), repeat=5)]
+    want = float(np.logaddexp.reduce(logs))
+    _, logZ = sem.ffbs_k_state(ll, pi, np.random.default_rng(0), return_logZ=True)
+    assert logZ == pytest.approx(want, abs=1e-9)
+
+
+def test_ffbs_input_checks():
+    """Kills ``ffbs_k_state``'s checks: (n >= 1, K >= 2) finite emissions, size >= 1; n = 1
+    and size = 1 are valid (a (1, n) draw)."""
+    assert sem.ffbs_k_state(np.zeros((1, 2)), 0.9, 0).shape == (1,)
+    assert sem.ffbs_k_state(np.zeros((3, 2)), 0.9, 0, size=1).shape == (1, 3)
+    for ll in (np.zeros((0, 2)), np.zeros((3, 1)), np.zeros(3), np.array([[0.0, np.inf]])):
+        with pytest.raises(ValueError):
+            sem.ffbs_k_state(ll, 0.9, 0)
+    with pytest.raises(ValueError, match="size"):
+        sem.ffbs_k_state(np.zeros((3, 2)), 0.9, 0, size=0)
+
+
+def test_a_gibbs_sweep_leaves_the_enumerated_posterior_invariant():
+    """Kills slips in ``gibbs_two_state`` (the neighbours' log-odds log pi - log(1 - pi), their
+    sign, the ends): paths drawn from the exact posterior (enumerated over 2^4 paths), after one
+    sweep each, still follow it (total variation < 0.03 with 20,000 paths); and a sweep with
+    overwhelming emissions returns them."""
+    rng = np.random.default_rng(11)
+    n, pi = 4, 0.8
+    ll = rng.normal(0.0, 1.0, (n, 2))
+    paths = list(itertools.product((0, 1), repeat=n))
+    logp = np.array([sum(ll[t, w[t]] for t in range(n)) + math.log(0.5)
+                     + sum(math.log(pi if w[t] == w[t - 1] else 1 - pi) for t in range(1, n)) for w in paths])
+    post = np.exp(logp - np.logaddexp.reduce(logp))
+    S = 20000
+    start = rng.choice(len(paths), size=S, p=post)
+    g = np.random.default_rng(12)
+    after = [tuple(sem.gibbs_two_state(np.array(paths[i]), ll[:, 0], ll[:, 1], pi, g).tolist()) for i in start]
+    index = {p: i for i, p in enumerate(paths)}
+    freq = np.bincount([index[a] for a in after], minlength=len(paths)) / S
+    assert 0.5 * np.abs(freq - post).sum() < 0.03
+    forced = np.array([0, 1, 1, 0])
+    big = np.where(forced[:, None] == np.arange(2)[None, :], 0.0, -800.0)
+    assert sem.gibbs_two_state(1 - forced, big[:, 0], big[:, 1], pi, g).tolist() == forced.tolist()

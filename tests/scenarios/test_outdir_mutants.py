@@ -47,3 +47,108 @@ def test_a_run_with_out_dotdot_leaves_everything_in_place(tmp_path, monkeypatch,
     assert len(err) == 1 and "--out" in err[0], err
     assert _tree(tmp_path) == before  # nothing replaced, nothing staged beside it
     assert Path.cwd() == (out / "figures").resolve() and Path.cwd().is_dir()
+
+
+# ------------------------------------------------ tool survivors (tools/mutants.py), in-process
+import fcntl  # noqa: E402
+import os  # noqa: E402
+import time  # noqa: E402
+
+from scenarios.outdir import clean_stale, final_path, replace_dir  # noqa: E402
+from scenarios.provenance import MARKER  # noqa: E402
+
+
+def test_check_target_refuses_a_file_and_a_non_empty_dir_and_uses_an_empty_one(tmp_path, monkeypatch):
+    """Kills the first checks of ``check_target`` (docs/cli.md section 2): a file is refused,
+    a missing or empty directory is used, a non-empty one is refused naming --overwrite, the
+    working directory itself is refused even with --overwrite, a proven run inside it is not."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "f").write_text("x")
+    with pytest.raises(UsageError, match="not a directory"):
+        check_target(tmp_path / "f", overwrite=True)
+    check_target(tmp_path / "missing", overwrite=False)
+    (tmp_path / "empty").mkdir()
+    check_target(tmp_path / "empty", overwrite=False)
+    run = _proven_run_with_a_folder(tmp_path)
+    with pytest.raises(UsageError, match="--overwrite"):
+        check_target(run, overwrite=False)
+    check_target(run, overwrite=True)  # a proven run below the working directory: replaceable
+    monkeypatch.chdir(run)
+    with pytest.raises(UsageError, match="current directory"):
+        check_target(Path("."), overwrite=True)
+
+
+def test_staged_dir_commits_whole_with_its_record_and_no_lock(tmp_path):
+    """Kills the commit path: the target appears with the written files and a marker, without
+    the staging lock, no staging or .old directory is left beside it, and while staging the
+    written paths' final names are the target's (``final_path``)."""
+    out = tmp_path / "a" / "b"
+    with StagedDir(out, what="test") as staged:
+        (staged / "x.txt").write_text("1")
+        assert final_path(staged / "x.txt") == str(out / "x.txt")
+        assert final_path(tmp_path / "y") == str(tmp_path / "y")
+        assert staged.parent == out.parent and staged.name.startswith(".b.tmp-")
+        assert not out.exists()
+    assert sorted(p.name for p in out.iterdir()) == [MARKER, "x.txt"]
+    assert sorted(p.name for p in out.parent.iterdir()) == ["b"]
+
+
+def test_a_failed_staged_run_removes_its_staging_dir_and_the_parents_it_made(tmp_path):
+    """Kills ``_discard``'s removals: after an exception nothing is left, not even the two
+    parent directories the run created, while a parent that existed before stays."""
+    with pytest.raises(RuntimeError):
+        with StagedDir(tmp_path / "p" / "q" / "out") as staged:
+            (staged / "x").write_text("1")
+            raise RuntimeError("boom")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_overwrite_replaces_whole_and_a_non_empty_target_without_it_is_refused(tmp_path):
+    """Kills ``replace_dir``'s branches: without --overwrite a non-empty target is refused and
+    both stay; an empty target is replaced; with --overwrite a proven run is replaced whole
+    (no file of the old run left, no .old directory left)."""
+    run = _proven_run_with_a_folder(tmp_path)
+    src = tmp_path / "src"
+    src.mkdir()
+    (src / "new.txt").write_text("n")
+    with pytest.raises(UsageError, match="meanwhile"):
+        replace_dir(src, run, overwrite=False, meanwhile="m")
+    assert (src / "new.txt").is_file() and (run / "summary.json").is_file()
+    replace_dir(src, run, overwrite=True, meanwhile="m")
+    assert sorted(p.name for p in run.iterdir()) == ["new.txt"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
+    empty, src2 = tmp_path / "empty", tmp_path / "src2"
+    empty.mkdir()
+    src2.mkdir()
+    (src2 / "z").write_text("z")
+    replace_dir(src2, empty, overwrite=False, meanwhile="m")
+    assert [p.name for p in empty.iterdir()] == ["z"]
+
+
+def test_stale_staging_dirs_are_those_without_a_held_lock(tmp_path):
+    """Kills ``_stale``/``clean_stale``: a staging dir whose lock nobody holds goes, one whose
+    lock is held stays, one without a lock file goes only after 60 s (docs/cli.md), and a
+    directory of another target's name is never touched."""
+    def staging(name, lock=True, age=0.0):
+        d = tmp_path / name
+        d.mkdir()
+        if lock:
+            (d / ".lock").write_text("")
+        if age:
+            t = time.time() - age
+            os.utime(d, (t, t))
+        return d
+    dead = staging(".out.tmp-dead")
+    live = staging(".out.tmp-live")
+    fd = os.open(live / ".lock", os.O_RDWR)
+    fcntl.flock(fd, fcntl.LOCK_EX)
+    young = staging(".out.tmp-young", lock=False, age=30.0)
+    old = staging(".out.tmp-old", lock=False, age=90.0)
+    other = staging(".other.tmp-dead")
+    try:
+        removed = clean_stale(tmp_path, "out")
+    finally:
+        os.close(fd)
+    assert sorted(p.name for p in removed) == [".out.tmp-dead", ".out.tmp-old"]
+    assert not dead.exists() and not old.exists()
+    assert live.is_dir() and young.is_dir() and other.is_dir()
