@@ -123,7 +123,8 @@ def fresh_copy() -> None:
 
 
 def config(module: str, timeout: float) -> Path:
-    tests = " ".join(tests_of(module))
+    # the copy's tests: a test file written after the run started is not in it
+    tests = " ".join(t for t in tests_of(module) if (WORK / t).exists())
     exclude = ", ".join(json.dumps(e) for e in EXCLUDE_OPERATORS)
     path = OUT / (module.replace("/", "_").removesuffix(".py") + ".toml")
     path.write_text(f"""[cosmic-ray]
@@ -254,6 +255,7 @@ def main(argv=None) -> int:
             1 for _, r in results(db) if r is not None and r["worker_outcome"] != "skipped")
         if _cr("cosmic-ray", "baseline", str(cfg)) != 0:
             lines.append(f"## {module}: its tests fail without a mutant ({' '.join(tests_of(module))}); skipped")
+            print(lines[-1], flush=True)
             continue
         if _cr("cosmic-ray", "exec", str(cfg), str(db), deadline=deadline) == -15:
             stopped = module

@@ -203,3 +203,60 @@ def test_a_gibbs_sweep_leaves_the_enumerated_posterior_invariant():
     forced = np.array([0, 1, 1, 0])
     big = np.where(forced[:, None] == np.arange(2)[None, :], 0.0, -800.0)
     assert sem.gibbs_two_state(1 - forced, big[:, 0], big[:, 1], pi, g).tolist() == forced.tolist()
+
+
+def _log_n(r, mean, var):
+    return -0.5 * (math.log(2 * math.pi * var) + (r - mean) ** 2 / var)
+
+
+@pytest.mark.parametrize("q, qw", [(0.01, None), ([0.0004, 0.04], [0.7, 0.3])])
+def test_ar_disturbance_second_sample_is_exact_bayes_over_the_first_label(q, qw):
+    """Kills slips in ``ar_disturbance_loglik``'s filter over the label (the nominal state's
+    weight an / ap, prior_n, the branch weights wc, we, the Kalman update m, P) and in its
+    q mixture: with nominal before the record (as the existing first-sample test has it), the
+    second sample's log p(r_1 | perturbed at 1, r_0) is the mixture, enumerated over w_0, of
+    "continued" (d_1 = a d_0 + u, d_0 | r_0 Gaussian) and "entered" (d_1 ~ N(0, s0^2)), each
+    weighted by p(w_0 | r_0) p(w_1 = perturbed | w_0); GPB1 is exact up to t = 1."""
+    s0, a, pi = 0.09, 0.8, 0.9
+    r, v = np.array([0.35, 0.3]), np.array([0.01, 0.02])
+    qs = np.atleast_1d(q)
+    ws = np.full(len(qs), 1 / len(qs)) if qw is None else np.asarray(qw)
+    ll = sem.ar_disturbance_loglik(r, v, s0, a, q, pi, q_weights=qw)
+    # t = 0: perturbed only by entering from nominal; p(w_0 = nominal) = pi
+    assert ll[0] == pytest.approx(_log_n(r[0], 0.0, s0 + v[0]), abs=1e-12)
+    pn = pi * math.exp(_log_n(r[0], 0, v[0]))
+    pp = (1 - pi) * math.exp(_log_n(r[0], 0, s0 + v[0]))
+    pn, pp = pn / (pn + pp), pp / (pn + pp)
+    m0, P0 = s0 / (s0 + v[0]) * r[0], s0 * v[0] / (s0 + v[0])
+    wc, we = pp * pi, pn * (1 - pi)
+    cont = sum(w * math.exp(_log_n(r[1], a * m0, a * a * P0 + qi + v[1])) for qi, w in zip(qs, ws))
+    ent = math.exp(_log_n(r[1], 0.0, s0 + v[1]))
+    assert ll[1] == pytest.approx(math.log((wc * cont + we * ent) / (wc + we)), abs=1e-10)
+
+
+class _Overwhelming:
+    """Two-state toy emission model whose emissions force planted labels."""
+
+    n_states, perturbed_state = 2, 1
+
+    def __init__(self, truth):
+        self.truth = truth
+
+    def fit(self, labels, iteration, rng):
+        return np.where(self.truth[:, None] == np.arange(2)[None, :], 0.0, -50.0)
+
+    def accept(self, labels):
+        return True
+
+    def parameters(self):
+        return {"hyperparameters": ()}
+
+
+def test_the_gibbs_sampler_of_the_chain_runner_reads_both_emission_columns():
+    """Kills ``_draw``'s Gibbs branch reading the wrong column: a chain with sampler="gibbs"
+    on emissions that force a planted two-state path recovers it from all-nominal labels."""
+    truth = np.array([0] * 5 + [1] * 6 + [0] * 4)
+    res = sem.run_chain(_Overwhelming(truth), np.zeros(15, int), chain=0, init="zeros", n_iter=3, burn_in=1,
+                        pi=0.9, rng=np.random.default_rng(0), sampler="gibbs")
+    assert res.labels.tolist() == truth.tolist()
+    assert res.trace[-1].n_perturbed == 6

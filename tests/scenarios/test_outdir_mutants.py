@@ -152,3 +152,38 @@ def test_stale_staging_dirs_are_those_without_a_held_lock(tmp_path):
     assert sorted(p.name for p in removed) == [".out.tmp-dead", ".out.tmp-old"]
     assert not dead.exists() and not old.exists()
     assert live.is_dir() and young.is_dir() and other.is_dir()
+
+
+def test_the_out_dir_has_the_permissions_of_a_plain_mkdir(tmp_path):
+    """Kills the staging directory's mode changed (``0o777 & ~umask``): a run's out dir gets
+    what ``mkdir`` would give it under the same umask (not ``mkdtemp``'s private 0o700), here
+    with umask 0o022 and 0o002."""
+    import stat
+    for mask in (0o022, 0o002):
+        old = os.umask(mask)
+        try:
+            peer = tmp_path / f"peer{mask:o}"
+            peer.mkdir()
+            with StagedDir(tmp_path / f"out{mask:o}") as staged:
+                (staged / "x").write_text("1")
+        finally:
+            os.umask(old)
+        assert stat.S_IMODE((tmp_path / f"out{mask:o}").stat().st_mode) == stat.S_IMODE(peer.stat().st_mode)
+
+
+def test_a_staging_dir_whose_lock_cannot_be_opened_is_kept(tmp_path):
+    """Kills ``_stale``'s ``except OSError`` replaced: a lock that cannot be opened for another
+    reason than being absent (here a directory) leaves its staging dir alone, without error."""
+    d = tmp_path / ".out.tmp-odd"
+    (d / ".lock").mkdir(parents=True)
+    assert clean_stale(tmp_path, "out") == [] and d.is_dir()
+
+
+def test_the_staging_lock_is_readable_and_writable_by_its_owner(tmp_path):
+    """Kills the lock file's mode changed (0o600): the next run opens a staging dir's
+    ``.lock`` read-write to test it (``_stale``), so its owner must be able to; no one else
+    needs to."""
+    import stat
+    with StagedDir(tmp_path / "out") as staged:
+        mode = stat.S_IMODE((staged / ".lock").stat().st_mode)
+        assert mode & 0o600 == 0o600 and mode & 0o177 == 0
