@@ -360,3 +360,62 @@ def test_more_refusals_and_immutable_history_and_keyword_only_settings():
     import dataclasses
     with pytest.raises(dataclasses.FrozenInstanceError):
         guard.history().tank = np.zeros(1)
+
+
+# ------------------------------------------------ tool survivors (tools/mutants.py)
+def _credit_by_definition(theta, tau_ext, tau_des, v0, *, J_, mgr, eta, gw, gb, dt):
+    """The robust credit C_k of the module docstring, eq. (2), by its definition, O(n^2):
+    C_k = max(C_{k-1}, min over j < k and s1, s2 of C_j + eta (A_s(k) - A_s(j))), with
+    A_s = P - s1 gw W - s2 gb (theta - theta_0), P and W from eq. (1) (encoder velocity, the
+    mean of the end velocities over a step, held torques), C_0 = 0 and A_s(0) = 0."""
+    n = len(theta)
+    v = np.empty(n)
+    v[0] = v0
+    v[1:] = np.diff(theta) / dt
+    H = 0.5 * J_ * v * v + mgr * (1 - np.cos(theta))
+    P, W, C = np.zeros(n), np.zeros(n), np.zeros(n)
+    A = np.zeros((n, 4))
+    signs = [(s1, s2) for s1 in (1, -1) for s2 in (1, -1)]
+    for k in range(1, n):
+        ds = 0.5 * (v[k - 1] + v[k]) * dt
+        P[k] = P[k - 1] + (tau_des[k] + tau_ext[k]) * ds - (H[k] - H[k - 1])
+        W[k] = W[k - 1] + tau_ext[k] * ds
+        A[k] = [P[k] - s1 * gw * W[k] - s2 * gb * (theta[k] - theta[0]) for s1, s2 in signs]
+        cap = min(C[j] + eta * (A[k, i] - A[j, i]) for j in range(k) for i in range(4))
+        C[k] = max(C[k - 1], cap)
+    return C
+
+
+def _planted_port_run(case):
+    rng = np.random.default_rng(19)
+    n = 400
+    t = DT * np.arange(n)
+    if case == "reversals":  # contact of both signs, motion both ways, a command paying for it
+        theta = 0.3 * np.sin(2 * np.pi * 1.5 * t) + 0.05 * np.sin(2 * np.pi * 7 * t)
+        tau_ext = 0.3 * np.sin(2 * np.pi * 2.3 * t + 1.0) + 0.02 * rng.standard_normal(n)
+        tau_des = 0.5 * np.gradient(theta, DT) + 0.05 * rng.standard_normal(n)  # pushing against friction
+        return theta, tau_ext, tau_des, 0.3 * 2 * np.pi * 1.5 + 0.05 * 2 * np.pi * 7
+    # "debt first": moving at 1 rad/s from rest (the first step's kinetic energy is a debt, A < 0),
+    # contact along the motion (W > 0) or against it (W < 0), the command paying for the rest:
+    # each of the four (direction, sign of W) makes a different sign choice s the least at the start
+    d, c = {"down, along": (-1, 1), "down, against": (-1, -1), "up, along": (1, 1), "up, against": (1, -1)}[case]
+    return d * t, np.full(n, 0.2 * d * c), np.full(n, 0.6 * d), 0.0
+
+
+@pytest.mark.parametrize("case", ["reversals", "down, along", "down, against", "up, along", "up, against"])
+def test_the_robust_credit_is_its_definition_over_every_earlier_interval(case):
+    """Kills slips in ``_credit``'s O(1) running minima (the four sign choices' terms, their
+    initial values at the start, the minimum's update): on planted runs the tank (zero
+    residual, so T = T_0 + C) follows the credit's definition, a minimum over every earlier
+    sample and all four sign choices (eq. (2))."""
+    ge, b, eta = 0.1, 0.02, 0.9
+    theta, tau_ext, tau_des, v0 = _planted_port_run(case)
+    guard = EnergyTank(ViscousOvercompensation(0.0), dt=DT, load_inertia=J, mgr=0.7, capacity=10.0, initial=1.0,
+                       efficiency=eta, gain_error=ge, bias=b)
+    for k in range(len(theta)):
+        guard.observe_port(0.0, tau_ext[k], tau_des[k])
+        guard(theta[k], v0 if k == 0 else (theta[k] - theta[k - 1]) / DT)
+    C = _credit_by_definition(theta, tau_ext, tau_des, v0, J_=J, mgr=0.7, eta=eta, gw=ge / (1 - ge), gb=b / (1 - ge),
+                              dt=DT)
+    assert C[-1] > 0.01  # the run earns credit
+    assert np.allclose(guard.history().tank, 1.0 + C, rtol=0, atol=1e-12)

@@ -199,3 +199,36 @@ def test_from_state_refuses_non_positive_scales_and_a_foreign_hyperparameter_obj
             GaussianProcess.from_state(X, y, **{**kw, **bad})
     with pytest.raises(TypeError, match="Hyperparameters"):
         GaussianProcess.from_state(X, y, **{**kw, "hyperparameters": {"lengthscale": 1.0}})
+
+
+def test_a_factor_without_jitter_reports_zero_jitter():
+    """Kills ``jitter_`` set to non-zero when the plain Cholesky factor works (module doc:
+    ``jitter_`` is the value used)."""
+    X, y = np.linspace(0, 1, 6)[:, None], np.sin(np.arange(6.0))
+    assert GaussianProcess(lengthscale=0.5, sigma_n=0.3, optimizer=None).fit(X, y).jitter_ == 0.0
+
+
+def test_leaving_one_training_sample_out_is_the_refit_without_it():
+    """Kills ``if w > 0`` changed to ``w > 1`` in ``predict_excluding``: a one-wide exclusion
+    (S = {i}, R&W eq. 5.12) gives the closed-form posterior of the GP on the other samples
+    (same scalers and hyperparameters), noise included."""
+    rng = np.random.default_rng(4)
+    X = np.sort(rng.uniform(-1, 1, 9))[:, None]
+    y = np.cos(3 * X[:, 0]) + 0.1 * rng.standard_normal(9)
+    gp = GaussianProcess(lengthscale=0.4, sigma_y=1.1, sigma_n=0.2, optimizer=None).fit(X, y)
+    m, v = gp.predict_excluding(X, np.arange(9)[:, None])
+    Z, ys = (X - gp.x_mean_) / gp.x_scale_, (y - gp.y_mean_) / gp.y_scale_
+    for i in range(9):
+        keep = np.arange(9) != i
+        K = 1.21 * np.exp(-0.5 * (Z[keep] - Z[keep].T) ** 2 / 0.16) + 0.04 * np.eye(8)
+        k = 1.21 * np.exp(-0.5 * (Z[keep, 0] - Z[i, 0]) ** 2 / 0.16)
+        assert m[i] == pytest.approx(gp.y_mean_ + gp.y_scale_ * k @ np.linalg.solve(K, ys[keep]), abs=1e-10)
+        assert v[i] == pytest.approx(gp.y_scale_ ** 2 * (1.21 - k @ np.linalg.solve(K, k) + 0.04), rel=1e-9)
+
+
+def test_from_state_takes_its_state_by_keyword():
+    """Kills the keyword-only ``*`` of ``from_state`` turned into ``/``."""
+    X, y = np.linspace(0, 1, 5)[:, None], np.sin(np.arange(5.0))
+    gp = GaussianProcess(lengthscale=0.5, optimizer=None).fit(X, y)
+    with pytest.raises(TypeError):
+        GaussianProcess.from_state(X, y, gp.x_mean_, gp.x_scale_, gp.y_mean_, gp.y_scale_, gp.hyperparameters_)

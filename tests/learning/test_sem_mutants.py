@@ -209,16 +209,17 @@ def _log_n(r, mean, var):
     return -0.5 * (math.log(2 * math.pi * var) + (r - mean) ** 2 / var)
 
 
-@pytest.mark.parametrize("q, qw", [(0.01, None), ([0.0004, 0.04], [0.7, 0.3])])
-def test_ar_disturbance_second_sample_is_exact_bayes_over_the_first_label(q, qw):
+@pytest.mark.parametrize("q, qw, r0", [(0.01, None, 0.35), ([0.0004, 0.04], [0.7, 0.3], 0.35), (0.01, None, 0.05)])
+def test_ar_disturbance_second_sample_is_exact_bayes_over_the_first_label(q, qw, r0):
     """Kills slips in ``ar_disturbance_loglik``'s filter over the label (the nominal state's
     weight an / ap, prior_n, the branch weights wc, we, the Kalman update m, P) and in its
     q mixture: with nominal before the record (as the existing first-sample test has it), the
     second sample's log p(r_1 | perturbed at 1, r_0) is the mixture, enumerated over w_0, of
     "continued" (d_1 = a d_0 + u, d_0 | r_0 Gaussian) and "entered" (d_1 ~ N(0, s0^2)), each
-    weighted by p(w_0 | r_0) p(w_1 = perturbed | w_0); GPB1 is exact up to t = 1."""
+    weighted by p(w_0 | r_0) p(w_1 = perturbed | w_0); GPB1 is exact up to t = 1.  r_0 = 0.35
+    is likelier perturbed, r_0 = 0.05 likelier nominal (each scaling of the filter's weights seen)."""
     s0, a, pi = 0.09, 0.8, 0.9
-    r, v = np.array([0.35, 0.3]), np.array([0.01, 0.02])
+    r, v = np.array([r0, 0.3]), np.array([0.01, 0.02])
     qs = np.atleast_1d(q)
     ws = np.full(len(qs), 1 / len(qs)) if qw is None else np.asarray(qw)
     ll = sem.ar_disturbance_loglik(r, v, s0, a, q, pi, q_weights=qw)
