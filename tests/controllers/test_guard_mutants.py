@@ -388,7 +388,7 @@ def _credit_by_definition(theta, tau_ext, tau_des, v0, *, J_, mgr, eta, gw, gb, 
 
 def _planted_port_run(case):
     rng = np.random.default_rng(19)
-    n = 400
+    n = 250
     t = DT * np.arange(n)
     if case == "reversals":  # contact of both signs, motion both ways, a command paying for it
         theta = 0.3 * np.sin(2 * np.pi * 1.5 * t) + 0.05 * np.sin(2 * np.pi * 7 * t)

@@ -118,3 +118,53 @@ def test_ring_down_settings_are_keyword_only():
     t, E, S, kin, thd = _oscillator(decay=1.0)
     with pytest.raises(TypeError):
         ring_down_check(t, E, S, kin, thd, 0.0, 1e-6, 1e-4, 1.0)
+
+
+# ------------------------------------------------ tool survivors (tools/mutants.py, 2026-12-23)
+def test_a_single_sample_is_a_valid_record_and_the_default_shift_is_zero_for_positive_storage():
+    """Kills ``t.size < 1`` to ``<= 1`` (one sample is enough: "pass at least one sample")
+    and the default storage shift min(0, min S) (storage_check's docstring) changed: with S
+    between 0.2 and 0.5 J the textbook form's shift is 0, so its margin is E + S(0)."""
+    from controllers.passivity import storage_check
+    v = storage_check(np.array([0.0]), np.array([0.0]), np.array([0.3]), tol=0.0)
+    assert v.passive and v.min_margin == 0.0
+    t = np.linspace(0.0, 1.0, 5)
+    S = np.array([0.3, 0.5, 0.2, 0.4, 0.3])
+    E = np.array([0.0, 0.2, -0.1, 0.1, 0.0])
+    v = storage_check(t, E, S, tol=1e-12)
+    assert v.storage_lower_bound == 0.0
+    assert v.textbook_min_margin == pytest.approx(-0.1 + 0.3)
+
+
+def test_by_default_only_the_saturated_samples_do_no_damping_work():
+    """Kills the default ``settle`` of ``lagged_damping_work`` changed from 0 s: with no lag,
+    a unit damper's work is the sum of theta_dot_i^2 dt over the unsaturated steps only."""
+    from controllers.passivity import lagged_damping_work
+    t = 0.001 * np.arange(200)
+    v = np.cos(20 * t)
+    sat = np.zeros(200, bool)
+    sat[50] = True
+    w = lagged_damping_work(t, v, 0.0, saturated=sat)
+    terms = v[:-1] ** 2 * 0.001
+    terms[50] = 0.0
+    assert w[-1] == pytest.approx(terms.sum(), rel=1e-12)
+
+
+@pytest.mark.parametrize("mask, longest", [([1, 1, 1, 0, 0, 1, 1, 0], 3), ([0, 1, 1, 1, 1, 0, 1], 4),
+                                           ([0, 0, 0], 0), ([1, 1, 0, 1, 1, 1], 3)])
+def test_saturation_counts_its_longest_stretch_by_enumeration(mask, longest):
+    """Kills the padding of ``saturation``'s run-length edges: stretches at the start or the end
+    of the record count, checked against the longest run of consecutive saturated samples."""
+    from controllers.passivity import saturation
+    m = np.array(mask, bool)
+    tau_des = np.where(m, 2.0, 0.5)
+    s = saturation(tau_des, np.zeros(m.size), 2.0, 0.001)
+    assert s.mask.tolist() == m.tolist() and s.steps == int(m.sum())
+    assert s.longest_steps == longest and s.longest_s == pytest.approx(longest * 0.001)
+
+
+def test_loop_damping_gains_are_keyword_only():
+    """Kills the keyword-only ``*`` of ``loop_damping`` turned into ``/``."""
+    from controllers.passivity import loop_damping
+    with pytest.raises(TypeError):
+        loop_damping(3.5, 0.1, 8.0, 0.06, 0.001, 100.0)

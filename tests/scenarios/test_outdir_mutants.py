@@ -187,3 +187,38 @@ def test_the_staging_lock_is_readable_and_writable_by_its_owner(tmp_path):
     with StagedDir(tmp_path / "out") as staged:
         mode = stat.S_IMODE((staged / ".lock").stat().st_mode)
         assert mode & 0o600 == 0o600 and mode & 0o177 == 0
+
+
+def test_a_failed_rename_puts_the_old_run_back(tmp_path):
+    """Kills the rollback of ``replace_dir`` (its ``except OSError`` and the path of the
+    renamed-aside run): when the new directory cannot be renamed into place (here it is
+    gone), the previous run is back under its name, whole, and the error is raised."""
+    run = _proven_run_with_a_folder(tmp_path)
+    before = _tree(run)
+    with pytest.raises(FileNotFoundError):
+        replace_dir(tmp_path / "vanished", run, overwrite=True, meanwhile="m")
+    assert _tree(run) == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]  # no .old directory left
+
+
+def test_an_out_dir_that_cannot_be_made_is_one_usage_error_and_leaves_nothing(tmp_path):
+    """Kills ``__enter__``'s ``except OSError`` replaced: a target below a regular file cannot
+    be created; the run refuses in one UsageError naming the directory, and leaves nothing."""
+    (tmp_path / "file").write_text("x")
+    target = tmp_path / "file" / "sub" / "out"
+    with pytest.raises(UsageError, match="cannot write to output directory"):
+        with StagedDir(target):
+            pass
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["file"]
+
+
+def test_a_run_closes_its_lock_and_takes_its_settings_by_keyword(tmp_path):
+    """Kills ``_release`` not closing the staging lock (the process's open files are the same
+    before and after a run) and the keyword-only ``*`` of ``StagedDir`` turned into ``/``."""
+    fds = len(os.listdir("/proc/self/fd"))
+    for i in range(3):
+        with StagedDir(tmp_path / f"out{i}") as staged:
+            (staged / "x").write_text("1")
+    assert len(os.listdir("/proc/self/fd")) == fds
+    with pytest.raises(TypeError):
+        StagedDir(tmp_path / "o", True)
