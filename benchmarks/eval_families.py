@@ -1,80 +1,168 @@
-"""The learner on the plant families of issue 18 (scenarios/families.py), one table per family.
+"""The learner and every baseline on the plant families of issue 18 (scenarios/families.py), one table per family.
 
-Run on demand: ``.venv/bin/python benchmarks/eval_families.py [SWEEP_OUT_DIR] [--set KEY=V ...]``.
-Runs ``examples/sweep-families.toml`` (the evaluation families on the evaluation seeds,
-SEM, oracle and momentum-gp; ``--set select=auto`` e.g. for the SEM's options chosen from
-the data) through the sweep engine into SWEEP_OUT_DIR (default results/sweep-families;
-finished tasks are reused from its journal) and prints per family and method the mean
-kept, caught and caught at 95 % kept, its worst seed, and the SEM's ratio to the oracle
+Run on demand: ``nice -n 10 .venv/bin/python benchmarks/eval_families.py [OUT_DIR] [--methods a,b,..]
+[--set KEY=V ...] [--any-version] [--report]``.
+
+The tasks are ``examples/sweep-families.toml``'s points and seeds (the evaluation families
+on the evaluation seeds 3100-3119, hard regime) with ``--methods`` (default: every method
+of ``scenarios.detection.METHODS``: the SEM, the oracle and the baselines), and
+``--set select=auto`` e.g. for the SEM's options chosen from the data.  Each
+identification run is simulated once and every method still missing for it is run on
+it, one BLAS thread, as the sweep's ``run_task`` does (the same row, the same resume
+key); rows go to OUT_DIR/journal.jsonl (default results/sweep-families) as they finish,
+so the run can be stopped and resumed, and ``--methods sem`` alone re-runs the SEM
+column after a change of its defaults.  A row whose code version differs from the
+current one is not reused; with ``--any-version`` the tables take the latest row of
+each (family, method, seed) whatever its version (the baselines' rows do not depend on
+the SEM's defaults: every method but ``sem`` and ``momentum-gp``, whose model is the
+SEM's GP).
+
+Prints, per family, a markdown table: each method's kept, caught (its own labels) and
+caught at 95 % kept (c95, from its score) mean, its worst seed, and c95 / oracle's c95
 on the same datasets; then the family mean and the worst family against issue 18's
-targets (caught at 95 % kept >= 0.90 mean, >= 0.80 worst family, >= 0.95 x oracle).
+targets (c95 >= 0.90 mean, >= 0.80 worst family, SEM >= 0.95 x oracle).
 """
 from __future__ import annotations
 
+import json
+import math
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
 
-from scenarios.sweep_engines import run_local
-from scenarios.sweeps import (PARAMETERS, append_journal, code_version, expand, load_spec, parse_spec,
-                              read_journal)
+from scenarios.detection import METHODS
+from scenarios.sweeps import PARAMETERS, append_journal, code_version, expand, load_spec, parse_spec, read_journal
 
 ROOT = Path(__file__).resolve().parent.parent
+#: Methods whose result does not depend on the SEM's defaults.
+SEM_FREE = tuple(m for m in METHODS if m not in ("sem", "momentum-gp"))
 
 
-def _spec(overrides: dict):
+def _spec(overrides: dict, methods: list[str]):
     raw = load_spec(ROOT / "examples" / "sweep-families.toml")
     raw.setdefault("fixed", {}).update(overrides)
+    raw["methods"] = list(methods)
     return parse_spec(raw)
 
 
-def _tables(tasks, rows) -> None:
-    by = {}
+def _row(task, ident) -> dict:
+    """The sweep's result row of ``task`` on the identification run ``ident`` (scenarios.sweeps.run_task)."""
+    from learning import auc, caught_at_kept, confusion, roc_on_grid
+    from scenarios.detection import detect
+    from scenarios.sweeps import _options
+
+    t0 = time.perf_counter()
+    row = dict(key=task.key, kept=None, caught=None, auc=None, caught_at_95_kept=None, unperturbed=None,
+               perturbed=None, roc=None, status="ok", error="")
+    try:
+        det = detect(ident, task.method, _options(task.params))
+        label = ident.dataset.label
+        c = confusion(det.labels, label)
+        row.update(kept=c.unperturbed_kept_rate, caught=c.perturbed_caught_rate, auc=auc(det.score, label),
+                   caught_at_95_kept=caught_at_kept(det.score, label, 0.95),
+                   unperturbed=c.unperturbed_total, perturbed=c.perturbed_total)
+        if c.unperturbed_total and c.perturbed_total:
+            row["roc"] = [float(x) for x in roc_on_grid(det.score, label)]
+    except Exception as exc:  # noqa: BLE001 - a failing task is a row
+        row.update(status="error", error=f"{type(exc).__name__}: {exc}".replace("\n", " ")[:500])
+    for k in ("kept", "caught", "auc", "caught_at_95_kept"):
+        if row[k] is not None and not math.isfinite(row[k]):
+            row[k] = None
+    row["seconds"] = time.perf_counter() - t0
+    row.update(family=task.params["family"], seed=task.seed, method=task.method)
+    return row
+
+
+def run_grouped(todo, journal: Path, rows: dict) -> None:
+    """Every task of ``todo``, one identification run per (point, seed), rows appended as they finish."""
+    from threadpoolctl import threadpool_limits
+
+    from scenarios.identify import run_identify
+    from scenarios.sweeps import _identify_config
+
+    groups: dict = {}
+    for t in todo:
+        groups.setdefault((json.dumps(t.params, sort_keys=True), t.seed), []).append(t)
+    with threadpool_limits(1):
+        for i, ((_, seed), tasks) in enumerate(groups.items()):
+            t0 = time.perf_counter()
+            ident = run_identify(_identify_config(tasks[0].params, seed))
+            sim = time.perf_counter() - t0
+            for t in tasks:
+                r = _row(t, ident)
+                rows[t.key] = r
+                append_journal(journal, r)
+            print(f"[{i + 1}/{len(groups)}] {tasks[0].params['family']} seed {seed}: identify {sim:.1f} s, "
+                  + ", ".join(f"{t.method} {rows[t.key]['caught_at_95_kept'] if rows[t.key]['status'] == 'ok' else 'ERR'}"
+                              for t in tasks), flush=True)
+
+
+def _collect(tasks, rows: dict, any_version: bool) -> dict:
+    """family -> method -> seed -> row (current version's rows; with any_version the latest of any)."""
+    by: dict = {}
+    if any_version:
+        for r in rows.values():
+            if r.get("status") == "ok" and "family" in r:
+                by.setdefault(r["family"], {}).setdefault(r["method"], {})[r["seed"]] = r
     for t in tasks:
         r = rows.get(t.key)
         if r is not None and r["status"] == "ok":
             by.setdefault(t.params["family"], {}).setdefault(t.method, {})[t.seed] = r
+    return by
+
+
+def _tables(by: dict) -> None:
     fam_c95, fam_ratio = [], []
     for fam, methods in by.items():
-        print(f"\n{fam}  ({len(next(iter(methods.values())))} seeds)")
-        print(f"{'method':>12} {'kept':>7} {'caught':>7} {'c@95%kept':>10} {'worst':>7}")
-        for m, rs in methods.items():
-            v = np.array([[r["kept"], r["caught"], r["caught_at_95_kept"]] for r in rs.values()], float)
-            print(f"{m:>12} {v[:, 0].mean():7.3f} {v[:, 1].mean():7.3f} {v[:, 2].mean():10.3f} {v[:, 2].min():7.3f}")
-        if "sem" in methods and "oracle" in methods:
-            seeds = sorted(set(methods["sem"]) & set(methods["oracle"]))
-            s = np.mean([methods["sem"][k]["caught_at_95_kept"] for k in seeds])
-            o = np.mean([methods["oracle"][k]["caught_at_95_kept"] for k in seeds])
-            fam_c95.append(s)
-            fam_ratio.append(s / o)
-            print(f"{'sem/oracle':>12} {s / o:26.3f}")
+        n = max(len(v) for v in methods.values())
+        print(f"\n**{fam}** ({n} seeds)\n")
+        print("| method | kept | caught | c95 mean | c95 worst (seed) | c95 / oracle |")
+        print("|---|---|---|---|---|---|")
+        orc = methods.get("oracle", {})
+        for m in [m for m in METHODS if m in methods]:
+            rs = methods[m]
+            seeds = sorted(rs)
+            v = np.array([[np.nan if rs[s][k] is None else rs[s][k] for k in ("kept", "caught", "caught_at_95_kept")]
+                          for s in seeds], float)
+            w = int(np.nanargmin(v[:, 2]))
+            common = [s for s in seeds if s in orc]
+            ratio = (np.nanmean([rs[s]["caught_at_95_kept"] for s in common])
+                     / np.nanmean([orc[s]["caught_at_95_kept"] for s in common])) if common else float("nan")
+            name = m if len(seeds) == n else f"{m} ({len(seeds)} seeds)"
+            print(f"| {name} | {np.nanmean(v[:, 0]):.3f} | {np.nanmean(v[:, 1]):.3f} | {np.nanmean(v[:, 2]):.3f} | "
+                  f"{v[w, 2]:.3f} ({seeds[w]}) | {ratio:.3f} |")
+            if m == "sem" and common:
+                fam_c95.append(np.nanmean(v[:, 2]))
+                fam_ratio.append(ratio)
     if fam_c95:
-        print(f"\nfamily mean caught at 95 % kept {np.mean(fam_c95):.3f} (target >= 0.90), worst family "
-              f"{np.min(fam_c95):.3f} (>= 0.80), worst SEM/oracle {np.min(fam_ratio):.3f} (>= 0.95)")
+        print(f"\nSEM: family mean c95 {np.mean(fam_c95):.3f} (target >= 0.90), worst family {np.min(fam_c95):.3f} "
+              f"(>= 0.80), worst SEM / oracle {np.min(fam_ratio):.3f} (>= 0.95)")
 
 
 def main() -> None:
     args = sys.argv[1:]
     out = Path(args[0]) if args and not args[0].startswith("--") else ROOT / "results" / "sweep-families"
-    overrides = {}
+    overrides, methods = {}, list(METHODS)
     for i, a in enumerate(args):
         if a == "--set":
             k, _, v = args[i + 1].partition("=")
             overrides[k] = type(PARAMETERS[k][1])(v) if not isinstance(PARAMETERS[k][1], str) else v
-    tasks = expand(_spec(overrides), code_version())
+        if a == "--methods":
+            methods = args[i + 1].split(",")
+            bad = [m for m in methods if m not in METHODS]
+            if bad:
+                raise SystemExit(f"--methods: unknown {bad}; known: {', '.join(METHODS)}")
+    tasks = expand(_spec(overrides, methods), code_version())
     out.mkdir(parents=True, exist_ok=True)
     journal = out / "journal.jsonl"
     rows = read_journal(journal)
     todo = [t for t in tasks if t.key not in rows]
-
-    def on_row(task, row):
-        rows[task.key] = row
-        append_journal(journal, row)
-    if todo:
-        print(f"{len(todo)} of {len(tasks)} tasks to run", flush=True)
-        run_local(todo, 2, on_row)
-    _tables(tasks, rows)
+    if todo and "--report" not in args:
+        print(f"{len(todo)} of {len(tasks)} tasks to run (code {code_version()})", flush=True)
+        run_grouped(todo, journal, rows)
+    _tables(_collect(tasks, rows, "--any-version" in args))
 
 
 if __name__ == "__main__":

@@ -10,10 +10,14 @@ added, mode accuracy (best permutation), perturbed samples caught / kept, second
 
 Tuning seeds (named once here and in docs/learning.md, "K modes on the rig"): the
 modes' defaults 200-212 (issue 8); issue 18's selection, evidence test and speed-ups
-7600-7609.  Evaluation: 7700-7709 (the default).  An independent plant simulator
-(issue 18, item 1) was not in main when this was written: not evaluated on it.
-Usage: python benchmarks/eval_modes.py [first_seed] [count] [--clean]
+7600-7609.  Evaluation: 7700-7709 (the default).  With ``--plant ode`` the runs are
+``identify --plant ode --payloads 0,0.3,0.6`` (the independent ODE plant, point masses at
+0.10 m; testbed/ode_plant.py): seed 7800 was looked at while its payloads were added,
+evaluation seeds 7810-7819 (``ODE_EVALUATION_FIRST``), nothing tuned on that plant.
+``--rows FILE`` appends each seed's result as a JSON line.
+Usage: python benchmarks/eval_modes.py [first_seed] [count] [--clean] [--plant ode] [--rows FILE]
 """
+import json
 import sys
 import time
 
@@ -24,6 +28,8 @@ from scenarios.identify import IdentifyConfig, run_identify
 
 TUNING_SEEDS = tuple(range(200, 213)) + tuple(range(7600, 7610))
 EVALUATION_FIRST = 7700
+#: The ODE plant: 7800 was run while its payloads were written; evaluation from here.
+ODE_EVALUATION_FIRST = 7810
 
 
 def _row(ds, res, seconds: float) -> dict:
@@ -37,10 +43,10 @@ def _row(ds, res, seconds: float) -> dict:
     return row
 
 
-def one(seed: int, perturb: bool) -> dict:
+def one(seed: int, perturb: bool, plant: str = "rig") -> dict:
     ds = run_identify(IdentifyConfig(seed=seed, duration=50.0, passes=6, perturb=perturb,
-                                     payloads=(0.0, 0.3, 0.6))).dataset
-    out = dict(seed=seed, pushes=perturb)
+                                     payloads=(0.0, 0.3, 0.6), plant=plant)).dataset
+    out = dict(seed=seed, pushes=perturb, plant=plant)
     t0 = time.perf_counter()
     out["auto"] = _row(ds, classify_modes(ds, "auto", perturbed="auto", seed=seed, fit_gps=False),
                        time.perf_counter() - t0)
@@ -70,16 +76,22 @@ def _summary(rows, key: str, what: str) -> str:
             f"median {np.median([r[key]['seconds'] for r in rows]):.1f} s")
 
 
-def main(first: int = EVALUATION_FIRST, count: int = 10, clean: bool = False) -> None:
+def main(first: int | None = None, count: int = 10, clean: bool = False, plant: str = "rig",
+         rows_file: str | None = None) -> None:
     t0 = time.perf_counter()
+    first = (ODE_EVALUATION_FIRST if plant == "ode" else EVALUATION_FIRST) if first is None else first
     seeds = range(first, first + count)
-    tuned = sorted(set(seeds) & set(TUNING_SEEDS))
+    tuned = sorted(set(seeds) & set(TUNING_SEEDS if plant == "rig" else (7800,)))
     if tuned:
         print(f"note: seeds {tuned} are tuning seeds; the numbers on them are not an evaluation")
+    print(f"plant {plant}, seeds {first}-{first + count - 1}", flush=True)
     for perturb in (True, False) if clean else (True,):
         rows = []
         for s in seeds:
-            rows.append(one(s, perturb))
+            rows.append(one(s, perturb, plant))
+            if rows_file:
+                with open(rows_file, "a") as f:
+                    f.write(json.dumps(rows[-1]) + "\n")
             print(f"seed {s} pushes {'on ' if perturb else 'off'}: auto: {_fmt(rows[-1]['auto'])}"
                   + (f" | --modes 3 --perturbed: {_fmt(rows[-1]['k3'])}" if perturb else ""), flush=True)
         print(_summary(rows, "auto", f"pushes {'on' if perturb else 'off'}, --modes auto"), flush=True)
@@ -89,5 +101,14 @@ def main(first: int = EVALUATION_FIRST, count: int = 10, clean: bool = False) ->
 
 
 if __name__ == "__main__":
-    flags = [a for a in sys.argv[1:] if a.startswith("--")]
-    main(*(int(a) for a in sys.argv[1:3] if not a.startswith("--")), clean="--clean" in flags)
+    argv = sys.argv[1:]
+    opts = {}
+    for name in ("--plant", "--rows"):
+        if name in argv:
+            i = argv.index(name)
+            opts[name] = argv[i + 1]
+            del argv[i:i + 2]
+    if opts.get("--plant", "rig") not in ("rig", "ode"):
+        raise SystemExit("--plant: use rig or ode")
+    main(*(int(a) for a in argv[:2] if not a.startswith("--")), clean="--clean" in argv,
+         plant=opts.get("--plant", "rig"), rows_file=opts.get("--rows"))

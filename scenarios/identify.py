@@ -240,8 +240,6 @@ def run_identify(config: IdentifyConfig, progress=None) -> IdentifyResult:
 
     if config.plant == "ode":
         from .ode_identify import run_ode
-        if config.payloads is not None:
-            raise UsageError("--payloads needs plant 'rig' (the ODE plant carries no payloads)")
         return IdentifyResult(config, *run_ode(config, _family_meta(config)))
     rig = _rig(config)
     ref = ExplorationReference(amplitude=config.amplitude, period=config.duration / config.passes)

@@ -16,7 +16,11 @@ RIG_AMPLITUDE = 1.3
 def run_ode(config, family_meta: dict) -> tuple:
     """The identification run on the independent ODE plant with ``config``'s family knobs
     (scenarios.identify.IdentifyConfig): the fields of IdentifyResult after the config
-    (traj an OdeTrajectory, samples, pushes, dataset, plant, torque_loop)."""
+    (traj an OdeTrajectory, samples, pushes, dataset, plant, torque_loop, payloads).
+    With ``config.payloads`` the payload changes come from their own stream (seed, 8),
+    ``config.switches`` of them (default one per 12 s), so the pushes' draws stay."""
+    import numpy as np
+
     from learning import Dataset
     from testbed import IdentificationSamples
     from testbed import ode_plant as op
@@ -35,9 +39,13 @@ def run_ode(config, family_meta: dict) -> tuple:
               torque_kd=d.torque_kd * c.torque_kd_scale,
               rate_hz=c.rate_hz, filter_cutoff_hz=d.filter_cutoff_hz / c.velocity_filter_scale,
               pushes=dict(amplitude=tuple(c.push_amplitude), duty=c.push_duty, shapes=shapes) if c.perturb else None)
-    run = op.simulate_identification(plant, sensors, ident, seed=c.seed)
+    payloads = None
+    if c.payloads is not None:
+        rng = np.random.default_rng([c.seed, 8])
+        payloads = op.OdePayloads.random(c.payloads, c.duration, rng, switches=c.switches)
+    run = op.simulate_identification(plant, sensors, ident, seed=c.seed, payloads=payloads)
     a = run.arrays()
     samples = IdentificationSamples(**a, tau_ext_abs=run.tau_ext_abs, meta=run.meta)
     meta = dict(run.meta, duration_s=c.duration, passes=c.passes, perturbed=c.perturb, rig=family_meta)
     return (run.traj, samples, run.pushes, Dataset(meta=meta, **a), run.plant,
-            dict(Kp=ident.torque_kp, Kd=ident.torque_kd))
+            dict(Kp=ident.torque_kp, Kd=ident.torque_kd), payloads)

@@ -17,7 +17,10 @@ differs from the MuJoCo rig's (docs/design.md section 2) on purpose:
 * dataset filter: zero-phase Butterworth low-pass (``scipy.signal.filtfilt``) and
   central differences (the rig: Savitzky-Golay);
 * exploration: a rounded triangle wave (the rig: a sine), pushes of four shapes
-  (smooth sin^2 bump, trapezoid, ramp-release, step).
+  (smooth sin^2 bump, trapezoid, ramp-release, step);
+* payloads (``OdePayloads``): a point mass at ``PAYLOAD_RADIUS`` on the load, changed at
+  seeded times, adds m g r to the gravity load and m r^2 to the inertia (the rig mounts
+  MuJoCo bodies by welds).
 
 :func:`simulate_identification` returns the dataset contract's arrays (docs/design.md
 section 5) as plain numpy; ``learning.Dataset(**run.arrays(), meta=run.meta)`` checks them.
@@ -31,13 +34,18 @@ import numpy as np
 from scipy.signal import butter, filtfilt
 
 __all__ = ["SmoothFriction", "OdePlant", "OdeSensors", "Push", "PushSchedule", "PUSH_SHAPES", "OdeIdentification",
-           "OdeTrajectory", "OdeRun", "simulate_identification", "rk4_step", "scaled", "LABEL_THRESHOLDS_NM"]
+           "OdeTrajectory", "OdeRun", "simulate_identification", "rk4_step", "scaled", "LABEL_THRESHOLDS_NM",
+           "OdePayloads", "with_payload", "PAYLOAD_RADIUS"]
 
 #: Shapes of a push: sin^2 bump over the whole push, linear ramps and a flat top,
 #: a slow ramp let go at once, a flat push switched on and off at once.
 PUSH_SHAPES = ("smooth", "trapezoid", "ramp-release", "step")
 #: N m: ground truth of a sample by its window mean |tau_ext| (the contract's meaning).
 LABEL_THRESHOLDS_NM = (0.02, 0.05)
+#: m: where a payload's point mass sits on the load (the CLI's masses are "kg at 0.10 m").
+PAYLOAD_RADIUS = 0.10
+#: m/s^2
+GRAVITY = 9.81
 
 
 @dataclass(frozen=True)
@@ -222,6 +230,57 @@ class PushSchedule:
         return out
 
 
+def with_payload(plant: "OdePlant", mass: float, radius: float = PAYLOAD_RADIUS) -> "OdePlant":
+    """``plant`` carrying a point mass of ``mass`` kg at ``radius`` m on the load."""
+    return replace(plant, load_inertia=plant.load_inertia + mass * radius ** 2, mgr=plant.mgr + mass * GRAVITY * radius)
+
+
+@dataclass(frozen=True)
+class OdePayloads:
+    """Payload changes: masses (kg, one per mode), the initial mode, switch times (s) and the
+    mode after each switch."""
+
+    masses: tuple
+    initial: int
+    times: tuple
+    modes: tuple
+
+    def __post_init__(self):
+        K = len(self.masses)
+        if not (K >= 1 and all(math.isfinite(m) and m >= 0 for m in self.masses)):
+            raise ValueError(f"payload masses must be >= 0 kg, got {self.masses}")
+        if len(self.times) != len(self.modes) or any(not 0 <= k < K for k in (self.initial, *self.modes)):
+            raise ValueError("need one mode in 0..K-1 per switch time, and an initial mode")
+        if any(b <= a for a, b in zip(self.times, self.times[1:])):
+            raise ValueError(f"payload switch times must increase, got {self.times}")
+
+    @classmethod
+    def random(cls, masses, duration: float, rng: np.random.Generator, *, switches: int | None = None,
+               every: float = 12.0, dwell: float = 8.25) -> "OdePayloads":
+        """``switches`` changes (None: one per ``every`` s, at least one), each stretch at least
+        ``dwell`` s (shrunk to fit), switch times uniform in what is left; modes cycle through
+        shuffled orders of all masses, never the same twice in a row."""
+        K = len(masses)
+        n_sw = max(1, int(duration // every)) if switches is None else int(switches)
+        if K < 2 and n_sw > 0:
+            raise ValueError("payload changes need at least 2 masses")
+        dwell = min(dwell, duration / (n_sw + 2))
+        slack = duration - (n_sw + 1) * dwell
+        cuts = np.sort(rng.uniform(0.0, slack, n_sw))
+        times = tuple(float(c + (i + 1) * dwell) for i, c in enumerate(cuts))
+        seq = []
+        while len(seq) < n_sw + 1:
+            order = [int(k) for k in rng.permutation(K)]
+            if seq and order[0] == seq[-1]:
+                order.reverse()
+            seq += order
+        return cls(tuple(float(m) for m in masses), seq[0], times, tuple(seq[1:n_sw + 1]))
+
+    def mode_at(self, t: np.ndarray) -> np.ndarray:
+        """Mode (int) at times ``t`` (s)."""
+        return np.array((self.initial, *self.modes), dtype=np.int64)[np.searchsorted(self.times, t, side="right")]
+
+
 @dataclass(frozen=True)
 class OdeIdentification:
     """The identification run of this plant (SI): duration s, passes (sweeps of the range),
@@ -276,6 +335,7 @@ class OdeTrajectory:
     theta_dot_meas: np.ndarray
     tau_meas: np.ndarray
     tau_ext: np.ndarray
+    mode: np.ndarray | None = None  # payload mode per step (index into meta["payload_masses_kg"]); None: none
 
 
 @dataclass(frozen=True)
@@ -294,13 +354,15 @@ class OdeRun:
         return dict(self.samples)
 
 
-def _run_loop(plant: OdePlant, sensors: OdeSensors, ident: OdeIdentification, tau_push: np.ndarray,
-              noise: np.ndarray) -> dict:
+def _run_loop(plants: tuple, sensors: OdeSensors, ident: OdeIdentification, tau_push: np.ndarray,
+              noise: np.ndarray, mode: np.ndarray) -> dict:
     """The 1 kHz loop: PD on the encoder (dirty-derivative velocity) -> torque loop on the
-    measured spring torque -> motor; the plant integrated by RK4 between control steps."""
+    measured spring torque -> motor; the plant ``plants[mode[i]]`` integrated by RK4 between
+    control steps."""
     dt = 1.0 / ident.control_hz
     n = tau_push.shape[0]
-    sub = plant.stable_substeps(dt)
+    plant = plants[int(mode[0])]
+    sub = max(p.stable_substeps(dt) for p in plants)
     h = dt / sub
     av = 1.0 - math.exp(-2.0 * math.pi * sensors.velocity_cutoff_hz * dt)
     ad = 1.0 - math.exp(-2.0 * math.pi * ident.derivative_cutoff_hz * dt)
@@ -322,17 +384,19 @@ def _run_loop(plant: OdePlant, sensors: OdeSensors, ident: OdeIdentification, ta
         for key, val in (("theta", s[2]), ("theta_dot", s[3]), ("theta_motor", s[0]), ("theta_meas", th_q),
                          ("theta_dot_meas", v_est), ("tau_meas", tau_s)):
             out[key][i] = val
+        p = plants[mode[i]]
         for _ in range(sub):
-            s = rk4_step(plant, s, u, float(tau_push[i]), h)
+            s = rk4_step(p, s, u, float(tau_push[i]), h)
         if not all(math.isfinite(x) for x in s):
             raise FloatingPointError(f"the ODE plant diverged at t = {i * dt:.3f} s")
     return out
 
 
-def _samples(ident: OdeIdentification, loop: dict, tau_ext: np.ndarray, dt: float):
+def _samples(ident: OdeIdentification, loop: dict, tau_ext: np.ndarray, dt: float, mode: np.ndarray | None):
     """Dataset arrays at ``rate_hz``: Butterworth zero-phase low-pass of the encoder and the
     torque sensor, central differences for the derivatives, each sample at its window's
-    centre; tau_ext the window's signed mean, labels from its mean |tau_ext|."""
+    centre; tau_ext the window's signed mean, labels from its mean |tau_ext|; with payloads
+    ``mode`` at the centre, -1 where it changes within 1 / (2 cutoff) s (the filter's reach)."""
     per = int(round(ident.control_hz / ident.rate_hz))
     n_win = tau_ext.shape[0] // per
     b, a = butter(2, ident.filter_cutoff_hz, fs=ident.control_hz)
@@ -346,13 +410,21 @@ def _samples(ident: OdeIdentification, loop: dict, tau_ext: np.ndarray, dt: floa
     lo, hi = LABEL_THRESHOLDS_NM
     label = np.where(ext_abs < lo, 0.0, np.where(ext_abs > hi, 1.0, -1.0))
     t = np.arange(tau_ext.shape[0]) * dt
-    return dict(t=t[idx], theta=th[idx], theta_dot=thd[idx], theta_ddot=thdd[idx], tau=tau[idx],
-                tau_ext=win.mean(axis=1), label=label), ext_abs
+    out = dict(t=t[idx], theta=th[idx], theta_dot=thd[idx], theta_ddot=thdd[idx], tau=tau[idx],
+               tau_ext=win.mean(axis=1), label=label)
+    if mode is not None:
+        half = int(round(0.5 * ident.control_hz / ident.filter_cutoff_hz))
+        changes = np.concatenate([[0], np.cumsum(np.diff(mode) != 0)])
+        lo, hi = np.clip(idx - half, 0, len(mode) - 1), np.clip(idx + half, 0, len(mode) - 1)
+        out["mode"] = np.where(changes[lo] == changes[hi], mode[idx], -1).astype(np.int64)
+    return out, ext_abs
 
 
 def simulate_identification(plant: OdePlant = OdePlant(), sensors: OdeSensors = OdeSensors(),
-                            ident: OdeIdentification = OdeIdentification(), seed: int = 0) -> OdeRun:
-    """Run the identification protocol on the ODE plant with seed ``seed`` (pushes, noise)."""
+                            ident: OdeIdentification = OdeIdentification(), seed: int = 0,
+                            payloads: OdePayloads | None = None) -> OdeRun:
+    """Run the identification protocol on the ODE plant with seed ``seed`` (pushes, noise),
+    with ``payloads`` changed on the load when given (``plant`` is the load without one)."""
     rng = np.random.default_rng([seed, 18])
     dt = 1.0 / ident.control_hz
     n = int(round(ident.duration * ident.control_hz))
@@ -360,10 +432,13 @@ def simulate_identification(plant: OdePlant = OdePlant(), sensors: OdeSensors = 
     t = np.arange(n) * dt
     tau_push = pushes.torque(t) if pushes is not None else np.zeros(n)
     noise = rng.normal(0.0, sensors.torque_noise, n) if sensors.torque_noise > 0 else np.zeros(n)
-    loop = _run_loop(plant, sensors, ident, tau_push, noise)
-    samples, ext_abs = _samples(ident, loop, tau_push, dt)
-    traj = OdeTrajectory(t=t, dt=dt, tau_ext=tau_push, **loop)
-    for a in (*samples.values(), ext_abs, *(getattr(traj, k) for k in loop), t, tau_push):
+    plants = (plant,) if payloads is None else tuple(with_payload(plant, m) for m in payloads.masses)
+    mode = None if payloads is None else payloads.mode_at(t)
+    loop = _run_loop(plants, sensors, ident, tau_push, noise, np.zeros(n, np.int64) if mode is None else mode)
+    samples, ext_abs = _samples(ident, loop, tau_push, dt, mode)
+    traj = OdeTrajectory(t=t, dt=dt, tau_ext=tau_push, mode=mode, **loop)
+    for a in (*samples.values(), ext_abs, *(getattr(traj, k) for k in loop), t, tau_push,
+              *(() if mode is None else (mode,))):
         a.setflags(write=False)
     info = dict(mgr_Nm=plant.mgr, k_spring_Nm_per_rad=plant.spring, load_inertia_kgm2=plant.load_inertia,
                 contact_radius_m=plant.contact_radius)
@@ -373,6 +448,10 @@ def simulate_identification(plant: OdePlant = OdePlant(), sensors: OdeSensors = 
                                                                  perturbed=LABEL_THRESHOLDS_NM[1]),
                 tau_ext="signed mean of the push torque over each sample window (N m)", plant=info,
                 ode_plant=_as_json(plant), ode_sensors=asdict(sensors), ode_identification=_as_json(ident))
+    if payloads is not None:
+        meta.update(payload_masses_kg=list(payloads.masses), payload_switch_times_s=list(payloads.times),
+                    payload_modes=[payloads.initial, *payloads.modes], payload_radius_m=PAYLOAD_RADIUS,
+                    payload_mgr_Nm=[p.mgr for p in plants], payload_inertia_kgm2=[p.load_inertia for p in plants])
     return OdeRun(traj=traj, samples=samples, tau_ext_abs=ext_abs, pushes=pushes, meta=meta, plant=info)
 
 
