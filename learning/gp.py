@@ -36,13 +36,14 @@ from dataclasses import KW_ONLY, dataclass
 from typing import Sequence
 
 import numpy as np
-from scipy.linalg import cho_solve, cholesky, solve_triangular
+from scipy.linalg import cholesky, solve_triangular
 from scipy.linalg.lapack import dpotri
 from scipy.optimize import minimize
 
 from .expansions import (PositionExpansion, branch_average_expansion, branch_speed,
                          position_expansion)
 from .hyperparameters import Hyperparameters, split_log_params
+from .linalg import cho_solve_lower, cholesky_lower
 from .kernels import (pairwise_sq_diffs, se_ard, se_ard_gradients, se_ard_gram,
                       se_ard_half_trace_gradient)
 
@@ -201,7 +202,7 @@ class GaussianProcess:
     def _factor(self, K: np.ndarray) -> tuple[np.ndarray, float]:
         """Lower Cholesky factor of K with the jitter policy; returns (L, jitter)."""
         try:
-            return cholesky(K, lower=True, check_finite=False), 0.0
+            return cholesky_lower(K), 0.0
         except np.linalg.LinAlgError:
             pass
         if self.jitter:
@@ -209,7 +210,7 @@ class GaussianProcess:
             for eps in JITTER_STEPS:
                 try:
                     Kj = K + (eps * scale) * np.eye(K.shape[0])
-                    return cholesky(Kj, lower=True, check_finite=False), eps * scale
+                    return cholesky_lower(Kj), eps * scale
                 except np.linalg.LinAlgError:
                     continue
         raise CholeskyError(
@@ -231,7 +232,7 @@ class GaussianProcess:
             )
         # dpotri fills the lower triangle; the input's strict upper triangle is 0
         full = inv + inv.T
-        full[np.diag_indices_from(full)] *= 0.5
+        full.flat[:: full.shape[0] + 1] *= 0.5
         return full
 
     def _objective(self, log_params: np.ndarray, Xs: np.ndarray, ys: np.ndarray,
@@ -247,9 +248,9 @@ class GaussianProcess:
             diff2 = pairwise_sq_diffs(Xs)
         Kf = se_ard_gram(diff2, ls, sf)
         K = Kf.copy()
-        K[np.diag_indices_from(K)] += sn * sn
+        K.flat[:: n + 1] += sn * sn
         L, _ = self._factor(K)
-        alpha = cho_solve((L, True), ys, check_finite=False)
+        alpha = cho_solve_lower(L, ys)
         if objective == "marginal":
             # R&W eq. 5.8 (Algorithm 2.1): -1/2 y^T K^-1 y - 1/2 log|K| - n/2 log 2pi
             value = -0.5 * ys @ alpha - np.sum(np.log(np.diag(L))) - 0.5 * n * _LOG_2PI
@@ -392,7 +393,7 @@ class GaussianProcess:
         """Cholesky factor, alpha = K^-1 y and the predict_one buffers."""
         def gram():
             K = se_ard(self._Xs, self._Xs, self.lengthscale_, self.sigma_y_)
-            K[np.diag_indices_from(K)] += self.sigma_n_ ** 2
+            K.flat[:: K.shape[0] + 1] += self.sigma_n_ ** 2
             return K
         if self._Xs.shape[0] <= IN_PLACE_ABOVE:
             self.L_, self.jitter_ = self._factor(gram())
@@ -402,7 +403,7 @@ class GaussianProcess:
                                                  overwrite_a=True).T, 0.0
             except np.linalg.LinAlgError:  # the attempt spoiled its K: the jitter policy on a new one
                 self.L_, self.jitter_ = self._factor(gram())
-        self.alpha_ = cho_solve((self.L_, True), self._ys, check_finite=False)
+        self.alpha_ = cho_solve_lower(self.L_, self._ys)
         self._Kinv = None
         # predict_one precomputation: exponent a_i.b - |a_i|^2/2 - |b|^2/2 as one
         # mat-vec with A_aug = [a_i, -|a_i|^2/2, 1], b_aug = [b, 1, -|b|^2/2].

@@ -34,6 +34,8 @@ from typing import Callable, Iterable, Protocol, runtime_checkable
 
 import numpy as np
 
+from .sem_two_state import backward_two, forward_two
+
 try:  # optional: installed with scikit-learn, not a hard dependency
     from threadpoolctl import threadpool_limits as _threadpool_limits
 except ImportError:  # pragma: no cover
@@ -297,12 +299,14 @@ def _forward_matrix(ll: np.ndarray, A: np.ndarray):
     return f.tolist(), float(np.sum(m) + math.fsum(log_s.tolist()))
 
 
-def _forward(ll: np.ndarray, pi: float):
+def _forward(ll: np.ndarray, pi: float, unrolled: bool = True):
     """Scaled forward recursion (Rabiner 1989): filtered p(w_t | tau_0..t) as lists,
-    and the log normaliser log sum_w p(tau | w) p(w)."""
+    and the log normaliser log sum_w p(tau | w) p(w); ``unrolled``: K = 2 by forward_two."""
     if is_matrix(pi):
         return _forward_matrix(ll, pi)
     n, K = ll.shape
+    if K == 2 and unrolled:  # the same recursion unrolled (learning/sem_two_state.py)
+        return forward_two(ll, pi)
     m = ll.max(axis=1)
     e = np.exp(ll - m[:, None]).tolist()
     move = (1.0 - pi) / (K - 1)
@@ -326,11 +330,14 @@ def _forward(ll: np.ndarray, pi: float):
     return f, float(np.sum(m) + math.fsum(log_s))
 
 
-def _backward(f, pi: float, u) -> list:
+def _backward(f, pi: float, u, unrolled: bool = True) -> list:
     """One backward-sampling pass: w_t ~ f_t(j) A[j, w_{t+1}], from the uniforms
-    ``u`` (n,); state K-1 takes the lowest slice of each draw, state 0 the rest."""
+    ``u`` (n,); state K-1 takes the lowest slice of each draw, state 0 the rest;
+    ``unrolled``: K = 2 by backward_two."""
     n, K = len(f), len(f[0])
     matrix = is_matrix(pi)
+    if K == 2 and unrolled and not matrix:  # the same draw unrolled (learning/sem_two_state.py)
+        return backward_two(f, pi, u)
     move = 0.0 if matrix else (1.0 - pi) / (K - 1)
     cols = pi.T.tolist() if matrix else None  # cols[k][j] = A[j, k]
     w = [0] * n

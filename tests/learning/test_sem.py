@@ -268,3 +268,22 @@ def test_ar_disturbance_first_sample_and_a_smooth_push():
     push = slice(20, 40)
     white = _gauss(r[push], var[push] + np.mean(r[push] ** 2)).sum()
     assert ll[push].sum() > white + 5.0
+
+
+def test_unrolled_two_state_loops_equal_the_k_state_loops_bit_for_bit():
+    """learning/sem_two_state.py is a speed change only: the same filtered probabilities,
+    log normaliser and draws as the K-state loops, to the last bit (standstill rows of
+    log-likelihood 0 in both states included)."""
+    from learning.sem_two_state import backward_two, forward_two
+
+    rng = np.random.default_rng(11)
+    for _ in range(40):
+        n = int(rng.integers(1, 400))
+        ll = np.column_stack([rng.normal(0, 3, n), rng.normal(-1, 3, n)])
+        ll[rng.random(n) < 0.1] = 0.0
+        pi = float(rng.uniform(0.51, 0.999))
+        f, z = sem._forward(ll, pi, unrolled=False)
+        assert forward_two(ll, pi) == (f, z)
+        for _ in range(3):
+            u = rng.random(n).tolist()
+            assert backward_two(f, pi, u) == sem._backward(f, pi, u, unrolled=False)

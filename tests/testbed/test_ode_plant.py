@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from testbed.ode_plant import (OdeIdentification, OdePlant, OdeSensors, Push, PushSchedule, SmoothFriction, rk4_step,
-                               scaled, simulate_identification)
+from testbed.ode_plant import (OdeIdentification, OdePayloads, OdePlant, OdeSensors, Push, PushSchedule, SmoothFriction,
+                               rk4_step, scaled, simulate_identification, with_payload)
 
 FRICTIONLESS = SmoothFriction(coulomb=0.0, load_dependence=0.0, stribeck_excess=0.0, viscous=0.0)
 
@@ -132,3 +132,49 @@ def test_no_pushes_and_family_knobs():
                                      ident=OdeIdentification(pushes=None, duration=10.0), seed=0)
     # the bias shifts the reading; the torque loop then holds the measured torque, not the true one
     assert np.mean(biased.samples["tau"]) - np.mean(run.samples["tau"]) == pytest.approx(0.1, abs=0.02)
+
+
+def test_payload_adds_its_gravity_and_inertia():
+    """A point mass m at 0.10 m: m g r more gravity and m r^2 more inertia, hence the
+    small-oscillation period of sqrt((k + mgr') / J') (closed form, as above)."""
+    p = with_payload(OdePlant(rotor_inertia=1e9, rotor_coulomb=0.0, rotor_viscous=0.0, friction=FRICTIONLESS), 0.6)
+    assert (p.mgr, p.load_inertia) == pytest.approx((0.88 + 0.6 * 9.81 * 0.1, 0.0105 + 0.6 * 0.01))
+    x = _free(p, (0.0, 0.0, 0.01, 0.0), 1.0)[:, 2]
+    up = np.where((x[:-1] < 0) & (x[1:] >= 0))[0]
+    assert np.mean(np.diff(up)) * 2.5e-4 == pytest.approx(2 * math.pi / math.sqrt((p.spring + p.mgr) / p.load_inertia),
+                                                          rel=2e-3)
+    assert with_payload(OdePlant(), 0.0) == OdePlant()
+
+
+def test_payload_schedule_dwells_and_visits_every_mode():
+    for seed in range(20):
+        pl = OdePayloads.random((0.0, 0.3, 0.6), 50.0, np.random.default_rng(seed))
+        edges = np.diff([0.0, *pl.times, 50.0])
+        seq = [pl.initial, *pl.modes]
+        assert len(pl.times) == 4 and edges.min() >= 8.25 - 1e-9
+        assert set(seq) == {0, 1, 2} and all(a != b for a, b in zip(seq, seq[1:]))
+    assert list(pl.mode_at(np.array([0.0, pl.times[0] - 1e-6, pl.times[0]]))) == [pl.initial, pl.initial, pl.modes[0]]
+    with pytest.raises(ValueError, match="one mode in 0..K-1"):
+        OdePayloads((0.0, 0.3), 0, (1.0,), (2,))
+
+
+def test_identify_ode_with_payloads_writes_the_modes_and_their_gravity():
+    """``identify --plant ode --payloads 0,0.6``: the dataset's mode array, -1 around the
+    change, and per mode a least-squares gravity gain (sin theta beside the inertia and
+    friction terms) of the planted m g r to 3 %; the two modes' gains differ by the payload's."""
+    from scenarios.identify import IdentifyConfig, run_identify
+
+    r = run_identify(IdentifyConfig(seed=5, duration=20.0, passes=3, perturb=False, payloads=(0.0, 0.6), switches=1,
+                                    plant="ode"))
+    ds, meta = r.dataset, r.dataset.meta
+    (sw,) = meta["payload_switch_times_s"]
+    assert meta["payload_modes"] == [r.payloads.initial, *r.payloads.modes] and len(set(meta["payload_modes"])) == 2
+    assert np.all(ds.mode[np.abs(ds.t - sw) < 0.09] == -1) and np.all(ds.mode[np.abs(ds.t - sw) > 0.2] >= 0)
+    gains = []
+    for k in (0, 1):
+        m = (ds.mode == k) & (np.abs(ds.theta_dot) > 0.1)
+        s, sg = np.sin(ds.theta[m]), np.sign(ds.theta_dot[m])
+        B = np.column_stack([s, ds.theta_ddot[m], sg, np.abs(s) * sg, ds.theta_dot[m]])
+        gains.append(np.linalg.lstsq(B, ds.tau[m], rcond=None)[0][0])
+        assert gains[-1] == pytest.approx(meta["payload_mgr_Nm"][k], rel=0.03)
+    assert gains[1] - gains[0] == pytest.approx(0.6 * 9.81 * 0.1, rel=0.05)
