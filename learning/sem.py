@@ -34,6 +34,8 @@ from typing import Callable, Iterable, Protocol, runtime_checkable
 
 import numpy as np
 
+from .sem_two_state import backward_two, forward_two
+
 try:  # optional: installed with scikit-learn, not a hard dependency
     from threadpoolctl import threadpool_limits as _threadpool_limits
 except ImportError:  # pragma: no cover
@@ -300,18 +302,17 @@ def _forward_matrix(ll: np.ndarray, A: np.ndarray):
     return f.tolist(), float(np.sum(m) + math.fsum(log_s.tolist()))
 
 
-def _forward(ll: np.ndarray, pi: float):
+def _forward(ll: np.ndarray, pi: float, unrolled: bool = True):
     """Scaled forward recursion (Rabiner 1989): filtered p(w_t | tau_0..t) as lists,
-    and the log normaliser log sum_w p(tau | w) p(w)."""
+    and the log normaliser log sum_w p(tau | w) p(w); ``unrolled``: K = 2 by forward_two."""
     if is_matrix(pi):
         return _forward_matrix(ll, pi)
     n, K = ll.shape
+    if K == 2 and unrolled:  # the same recursion unrolled (learning/sem_two_state.py)
+        return forward_two(ll, pi)
     m = ll.max(axis=1)
     e = np.exp(ll - m[:, None]).tolist()
     move = (1.0 - pi) / (K - 1)
-    if K == 2:
-        f, log_s = _forward_two(e, pi, move)
-        return f, float(np.sum(m) + math.fsum(log_s))
     A = [[pi if j == k else move for j in range(K)] for k in range(K)]  # A[k][j]: j -> k
     a = [(1.0 / K) * v for v in e[0]]
     f, log_s = [], []
@@ -332,29 +333,14 @@ def _forward(ll: np.ndarray, pi: float):
     return f, float(np.sum(m) + math.fsum(log_s))
 
 
-def _forward_two(e, pi: float, move: float) -> list:
-    """``_forward``'s recursion for K = 2 unrolled, the same floating-point operations in
-    the same order (so the same filtered probabilities to the last bit), without the inner
-    loops: 0.0 + x is x, and sums run j = 0, 1 as there. Returns (filtered, log scales)."""
-    f, log_s = [], []
-    a0, a1 = 0.5 * e[0][0], 0.5 * e[0][1]
-    for t in range(len(e)):
-        if t:
-            p0, p1 = f[t - 1]
-            et = e[t]
-            a0 = et[0] * (p0 * pi + p1 * move)
-            a1 = et[1] * (p0 * move + p1 * pi)
-        s = a0 + a1
-        f.append([a0 / s, a1 / s])
-        log_s.append(math.log(s))
-    return f, log_s
-
-
-def _backward(f, pi: float, u) -> list:
+def _backward(f, pi: float, u, unrolled: bool = True) -> list:
     """One backward-sampling pass: w_t ~ f_t(j) A[j, w_{t+1}], from the uniforms
-    ``u`` (n,); state K-1 takes the lowest slice of each draw, state 0 the rest."""
+    ``u`` (n,); state K-1 takes the lowest slice of each draw, state 0 the rest;
+    ``unrolled``: K = 2 by backward_two."""
     n, K = len(f), len(f[0])
     matrix = is_matrix(pi)
+    if K == 2 and unrolled and not matrix:  # the same draw unrolled (learning/sem_two_state.py)
+        return backward_two(f, pi, u)
     move = 0.0 if matrix else (1.0 - pi) / (K - 1)
     cols = pi.T.tolist() if matrix else None  # cols[k][j] = A[j, k]
     w = [0] * n
