@@ -23,7 +23,8 @@ import mujoco
 
 from controllers import BIAS, GAIN_ERROR, EnergyTank, GPFeedforward, ImpedanceController, NoFeedforward, TabulatedFeedforward
 from learning import GaussianProcess, make_features
-from scenarios.experiments import DESIGN_INERTIA, DESIGN_MGR, TANK_CAPACITY, TANK_EFFICIENCY, guarded
+from scenarios.experiments import DESIGN_INERTIA, DESIGN_MGR, TANK_CAPACITY, TANK_EFFICIENCY
+from scenarios.experiments import with_tank as scenario_tank
 from scenarios.identify import IdentifyConfig, run_identify
 from testbed import Rig, run
 
@@ -109,7 +110,7 @@ def main() -> None:
                                                 expansion=gp_sgn.branch_average_expansion(v)))
 
     def tank():
-        return guarded(ff_sgn, rig)  # what the scenarios run (exact-sensor credit)
+        return scenario_tank(ff_sgn, rig)  # what the scenarios run (exact-sensor credit)
 
     def tank_robust():
         # the robust credit under the stated contact-sensor bound (EnergyTank's default)

@@ -17,8 +17,9 @@ import statistics
 import sys
 import time
 
-from scenarios.sweep_engines import run_local, run_ray, run_serial
-from scenarios.sweeps import expand, parse_spec
+from scenarios.sweep.engines import run_local, run_ray, run_serial
+from scenarios.sweep.tasks import expand
+from scenarios.sweep.spec import parse_spec
 
 
 def _timed(engine, tasks) -> tuple[float, dict, float]:

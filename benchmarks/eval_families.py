@@ -5,7 +5,7 @@ Run on demand: ``nice -n 10 .venv/bin/python benchmarks/eval_families.py [OUT_DI
 
 The tasks are ``examples/sweep-families.toml``'s points and seeds (the evaluation families
 on the evaluation seeds 3100-3119, hard regime) with ``--methods`` (default: every method
-of ``scenarios.detection.METHODS``: the SEM, the oracle and the baselines), and
+of ``scenarios.sweep.spec.METHODS``: the SEM, the oracle and the baselines), and
 ``--set select=auto`` e.g. for the SEM's options chosen from the data.  Each
 identification run is simulated once and every method still missing for it is run on
 it, one BLAS thread, as the sweep's ``run_task`` does (the same row, the same resume
@@ -32,8 +32,10 @@ from pathlib import Path
 
 import numpy as np
 
-from scenarios.detection import METHODS
-from scenarios.sweeps import PARAMETERS, append_journal, code_version, expand, load_spec, parse_spec, read_journal
+from scenarios.sweep.detection import METHODS
+from scenarios.sweep.spec import PARAMETERS, load_spec, parse_spec
+from scenarios.sweep.journal import append_journal, read_journal
+from scenarios.sweep.tasks import code_version, expand
 
 ROOT = Path(__file__).resolve().parent.parent
 #: Methods whose result does not depend on the SEM's defaults.
@@ -48,10 +50,10 @@ def _spec(overrides: dict, methods: list[str]):
 
 
 def _row(task, ident) -> dict:
-    """The sweep's result row of ``task`` on the identification run ``ident`` (scenarios.sweeps.run_task)."""
+    """The sweep's result row of ``task`` on the identification run ``ident`` (scenarios.sweep.tasks.run_task)."""
     from learning import auc, caught_at_kept, confusion, roc_on_grid
-    from scenarios.detection import detect
-    from scenarios.sweeps import _options
+    from scenarios.sweep.detection import detect
+    from scenarios.sweep.tasks import _options
 
     t0 = time.perf_counter()
     row = dict(key=task.key, kept=None, caught=None, auc=None, caught_at_95_kept=None, unperturbed=None,
@@ -80,7 +82,7 @@ def run_grouped(todo, journal: Path, rows: dict) -> None:
     from threadpoolctl import threadpool_limits
 
     from scenarios.identify import run_identify
-    from scenarios.sweeps import _identify_config
+    from scenarios.sweep.tasks import _identify_config
 
     groups: dict = {}
     for t in todo:

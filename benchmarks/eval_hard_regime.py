@@ -18,7 +18,7 @@ import time
 import numpy as np
 
 from learning import auc, caught_at_kept, confusion
-from scenarios.detection import detect
+from scenarios.sweep.detection import detect
 from scenarios.identify import IdentifyConfig, run_identify
 
 HARD = dict(push_amplitude=(0.06, 0.3), release_share=0.4, torque_noise=0.012, friction_scale=2.0)

@@ -26,7 +26,7 @@ from .outdir import final_path
 __all__ = ["RENDER_FEEDFORWARDS", "PASSIVITY_FEEDFORWARDS", "DESIGN_MGR",
            "VISCOUS_BETA_HAT", "COULOMB_C", "DESIGN_INERTIA", "TANK_CAPACITY", "TANK_EFFICIENCY", "TANK_SENSOR_BOUND",
            "add_feedforward_arguments", "add_guard_argument", "feedforward_names", "guard_names",
-           "configurations", "check_guards", "RESIDUAL_FEEDFORWARDS", "learned_models", "make_feedforward_for", "guarded", "controller_potential",
+           "configurations", "check_guards", "RESIDUAL_FEEDFORWARDS", "learned_models", "make_feedforward_for", "with_tank", "controller_potential",
            "physical_energy", "overcomp_value", "note_guard", "ExperimentConfig", "experiment_config_from_args",
            "write_models", "RenderRun", "RenderResult", "render_all", "guard_extra", "present_rendering",
            "SweepConfig", "add_sweep_arguments", "rendering_presenter"]
@@ -134,7 +134,7 @@ def configurations(names: tuple[str, ...], guards: tuple[str, ...], models: dict
         if "none" in guards or n not in RESIDUAL_FEEDFORWARDS:
             out[n] = lambda n=n: make_feedforward_for(n, models, overcomp=overcomp)
         if "tank" in guards and n in RESIDUAL_FEEDFORWARDS:
-            out[f"{n}+tank"] = lambda n=n: guarded(make_feedforward_for(n, models, overcomp=overcomp), rig)
+            out[f"{n}+tank"] = lambda n=n: with_tank(make_feedforward_for(n, models, overcomp=overcomp), rig)
     return out
 
 
@@ -152,7 +152,7 @@ def note_guard(name: str, ff, t: np.ndarray, metrics: dict, logs: dict) -> None:
         metrics[name]["unguarded"] = {k: v for k, v in metrics[plain].items() if k.startswith(("rms", "stiff"))}
 
 
-def guarded(ff, rig: Rig) -> EnergyTank:
+def with_tank(ff, rig: Rig) -> EnergyTank:
     """The energy-tank guard around ``ff`` with the load's design values."""
     from controllers import EnergyTank
     return EnergyTank(ff, dt=rig.dt, load_inertia=DESIGN_INERTIA, mgr=DESIGN_MGR, capacity=TANK_CAPACITY,

@@ -1,7 +1,7 @@
 """Plant families, the tuning box and the evaluation box: named once, here (issue 18).
 
 A family is a point of the identify knobs (scenarios.identify.IdentifyConfig, the
-sweep keys of scenarios.sweeps) in the hard regime: pushes of 0.06-0.3 N m, 40 % of
+sweep keys of scenarios.sweep.spec) in the hard regime: pushes of 0.06-0.3 N m, 40 % of
 them slow ramps released at once, torque-sensor noise 0.012 N m.  Seeds vary the
 pushes and the noise.
 

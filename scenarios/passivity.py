@@ -50,7 +50,7 @@ from .experiments import (COULOMB_C, PASSIVITY_FEEDFORWARDS, TANK_CAPACITY, TANK
 
 NAME = "passivity"
 __all__ = ["NAME", "PassivityConfig", "PassivityResult", "run_passivity", "present", "config_from_args",
-           "add_arguments", "RUN", "main", "passivity_run", "wall_schedule", "ring_down",
+           "add_arguments", "RUN", "main", "simulate_passivity", "wall_schedule", "ring_down",
            "c7_check", "verdict", "PassivityRun", "TOL", "RING_DOWN_STATES", "STRICT_SHARE", "delivered"]
 
 K_IMP, B_IMP = 3.5, 0.1
@@ -119,7 +119,7 @@ def delivered(rig: Rig, K_imp: float, B_imp: float):
                         velocity_cutoff_hz=cfg.sensors.velocity_cutoff_hz)
 
 
-def passivity_run(rig: Rig, ff, duration: float, *, strikes=(), wall: Wall | None = None, theta_init: float = 0.0,
+def simulate_passivity(rig: Rig, ff, duration: float, *, strikes=(), wall: Wall | None = None, theta_init: float = 0.0,
                   theta_dot_init: float = 0.0, seed: int = 0, tol: float = TOL, K_imp: float = K_IMP,
                   B_imp: float = B_IMP) -> PassivityRun:
     """One run under impedance control with ``ff`` and its passivity checks.
@@ -183,7 +183,7 @@ def ring_down(rig: Rig, ff, theta_init: float, theta_dot_init: float, *, tol: fl
     """A free ring-down; returns (PassivityRun, RingDownVerdict)."""
     from controllers import ring_down_check
 
-    pr = passivity_run(rig, ff, RING_DOWN_S, theta_init=theta_init, theta_dot_init=theta_dot_init, tol=tol, K_imp=K_imp,
+    pr = simulate_passivity(rig, ff, RING_DOWN_S, theta_init=theta_init, theta_dot_init=theta_dot_init, tol=tol, K_imp=K_imp,
                        B_imp=B_imp)
     tr = pr.traj
     kinetic = 0.5 * rig.load_inertia * tr.theta_dot ** 2
@@ -379,9 +379,9 @@ def run_passivity(config: PassivityConfig, progress: Progress | None = None) -> 
     gains = dict(tol=tol, K_imp=config.K_imp, B_imp=config.B_imp)
     runs, walls, rings, metrics = {}, {}, {}, {}
     for label, make in configs.items():
-        runs[label] = [passivity_run(rig, make(), config.duration, strikes=strikes, seed=config.seed + k, **gains)
+        runs[label] = [simulate_passivity(rig, make(), config.duration, strikes=strikes, seed=config.seed + k, **gains)
                        for k, strikes in enumerate(sequences)]
-        walls[label] = passivity_run(rig, make(), len(wall.theta) * rig.dt, wall=wall, seed=config.seed, **gains)
+        walls[label] = simulate_passivity(rig, make(), len(wall.theta) * rig.dt, wall=wall, seed=config.seed, **gains)
         rings[label] = [ring_down(rig, make(), th0, thd0, **gains) for th0, thd0 in RING_DOWN_STATES]
         metrics[label] = m = _metrics(runs[label], walls[label], rings[label], tol, release_decays(rig, walls[label]))
         if progress is not None:

@@ -23,7 +23,7 @@ from .experiments import (RenderResult, SweepConfig, add_sweep_arguments, experi
 
 NAME = "stiffness"
 __all__ = ["NAME", "StiffnessConfig", "run_stiffness", "present", "config_from_args", "add_arguments", "RUN",
-           "main", "stiffness_run"]
+           "main", "simulate_stiffness"]
 
 K_IMP = 3.5  # N m/rad, the paper's Fig. 9
 B_IMP = 0.1  # N m s/rad: K_imp = 3.5 with B_imp = 0 is linearly unstable (docs/design.md section 2)
@@ -78,7 +78,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--theta-0", type=float, default=0.0, help="rest angle in rad (default 0)")
 
 
-def stiffness_run(rig: Rig, ff, *, K_imp=K_IMP, B_imp=B_IMP, theta_0=0.0, cycles=SweepConfig.CYCLES, seed=0):
+def simulate_stiffness(rig: Rig, ff, *, K_imp=K_IMP, B_imp=B_IMP, theta_0=0.0, cycles=SweepConfig.CYCLES, seed=0):
     """One run; returns (trajectory, samples used for the fit, controller)."""
     from testbed import ProbeDrive, run
     lo, hi = theta_0 - AMPLITUDE, theta_0 + AMPLITUDE
@@ -97,7 +97,7 @@ def run_stiffness(config: StiffnessConfig, progress: Progress | None = None) -> 
     from controllers import rendered_stiffness
 
     def one(rig, ff):
-        traj, use, _ = stiffness_run(rig, ff, K_imp=config.K_imp, B_imp=config.B_imp, theta_0=config.theta_0,
+        traj, use, _ = simulate_stiffness(rig, ff, K_imp=config.K_imp, B_imp=config.B_imp, theta_0=config.theta_0,
                                      cycles=config.n_cycles, seed=config.seed)
         fit = rendered_stiffness(traj.theta, traj.tau_ext, traj.theta_dot, K_ideal=config.K_imp,
                                  theta_0=config.theta_0, use=use)

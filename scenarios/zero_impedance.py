@@ -24,7 +24,7 @@ from .experiments import (RenderResult, SweepConfig, add_sweep_arguments, experi
 
 NAME = "zero-impedance"
 __all__ = ["NAME", "ZeroImpedanceConfig", "run_zero_impedance", "present", "config_from_args", "add_arguments",
-           "RUN", "main", "zero_impedance_run"]
+           "RUN", "main", "simulate_zero_impedance"]
 
 SPEED = 0.5  # rad/s, docs/design.md section 3 (+-0.5 rad/s)
 RANGE = 1.2  # rad: sweeps over +-1.2, inside the +-1.5 range of motion
@@ -63,7 +63,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--speed", type=float, default=SPEED, help=f"probe speed in rad/s (default {SPEED})")
 
 
-def zero_impedance_run(rig: Rig, ff, *, speed: float = SPEED, cycles: int = SweepConfig.CYCLES, seed: int = 0):
+def simulate_zero_impedance(rig: Rig, ff, *, speed: float = SPEED, cycles: int = SweepConfig.CYCLES, seed: int = 0):
     """One run; returns (trajectory, metric mask, controller)."""
     from testbed import ProbeDrive, run
     waypoints = (-RANGE,) + (RANGE, -RANGE) * cycles
@@ -92,7 +92,7 @@ def _metrics(traj, mask) -> dict:
 def run_zero_impedance(config: ZeroImpedanceConfig, progress: Progress | None = None) -> RenderResult:
     """Every feedforward (and guard) rendering zero impedance; no files written."""
     def one(rig, ff):
-        traj, mask, _ = zero_impedance_run(rig, ff, speed=config.speed, cycles=config.n_cycles, seed=config.seed)
+        traj, mask, _ = simulate_zero_impedance(rig, ff, speed=config.speed, cycles=config.n_cycles, seed=config.seed)
         return traj, mask, _metrics(traj, mask)
 
     return render_all(config, one, ("rms_interaction_torque",), progress,

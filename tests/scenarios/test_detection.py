@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from learning import auc
-from scenarios.detection import METHODS, detect
+from scenarios.sweep.detection import METHODS, detect
 from scenarios.identify import IdentifyConfig, run_identify
 
 

@@ -7,7 +7,8 @@ import pytest
 from scenarios.families import (EVALUATION_BOX, EVALUATION_FAMILIES, EVALUATION_SEEDS, FAMILIES, TUNING_BOX,
                                 TUNING_FAMILIES, TUNING_SEEDS, family_knobs, outside_tuning_box)
 from scenarios.identify import IdentifyConfig
-from scenarios.sweeps import _identify_config, expand, load_spec, parse_spec
+from scenarios.sweep.tasks import _identify_config, expand
+from scenarios.sweep.spec import load_spec, parse_spec
 
 ROOT = Path(__file__).resolve().parents[2]
 

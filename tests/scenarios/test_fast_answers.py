@@ -110,9 +110,8 @@ def test_the_slow_rejections_import_no_numerics(tmp_path, argv, status, named, n
 def test_the_repeated_names_match_their_sources():
     import controllers
     import testbed
-    from scenarios import detection, experiments, identify, sweeps
+    from scenarios import experiments, identify
 
-    assert sweeps.METHODS == detection.METHODS
     assert experiments.GUARD_NAMES == controllers.GUARD_NAMES
     assert experiments.FEEDFORWARD_NAMES == controllers.FEEDFORWARD_NAMES
     assert identify.AMPLITUDE == testbed.ExplorationReference.amplitude

@@ -94,7 +94,7 @@ def test_the_robust_credit_keeps_gp_sgn_transparent_in_zero_impedance(reproduced
     is above 0.1: the bound costs transparency, not all of it."""
     from learning import load_model
     from scenarios.experiments import make_feedforward_for
-    from scenarios.zero_impedance import zero_impedance_run
+    from scenarios.zero_impedance import simulate_zero_impedance
     from testbed import Rig
 
     from controllers import rms_over
@@ -105,6 +105,6 @@ def test_the_robust_credit_keeps_gp_sgn_transparent_in_zero_impedance(reproduced
     ff = EnergyTank(make_feedforward_for("gp-sgn", {"gp-sgn": (gp, None)}), dt=rig.dt, load_inertia=DESIGN_INERTIA,
                     mgr=DESIGN_MGR, capacity=TANK_CAPACITY, efficiency=TANK_EFFICIENCY)
     assert (ff.gain_error, ff.bias) == (0.1, 0.02)
-    traj, mask, _ = zero_impedance_run(rig, ff)
+    traj, mask, _ = simulate_zero_impedance(rig, ff)
     assert rms_over(traj.tau_ext, mask) <= 0.05
     assert summaries["zero-impedance"]["feedforward"]["gp"]["rms_interaction_torque"] > 0.1

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from controllers import ViscousOvercompensation
-from scenarios.passivity import TOL, passivity_run
+from scenarios.passivity import TOL, simulate_passivity
 from testbed import Rig, random_strikes
 
 
@@ -20,7 +20,7 @@ def strikes():
 
 @pytest.mark.parametrize("beta_hat, passive", [(0.08, True), (0.14, False)])
 def test_verdict_at_the_damping_boundary(strikes, beta_hat, passive):
-    pe = passivity_run(Rig(), ViscousOvercompensation(beta_hat), 12.0, strikes=strikes).energy
+    pe = simulate_passivity(Rig(), ViscousOvercompensation(beta_hat), 12.0, strikes=strikes).energy
     assert pe.interval.passive is passive
     assert pe.verdict.passive is passive  # the t = 0 form agrees here: the injection grows without bound
     if passive:

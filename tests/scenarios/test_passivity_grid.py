@@ -150,14 +150,14 @@ def physics(rig, make, K_imp, B_imp) -> dict:
 
 def project_verdict(rig, make, K_imp, B_imp) -> dict:
     """The project's verdict on a lean protocol (the checks of ``sea run passivity``)."""
-    from scenarios.passivity import RING_DOWN_STATES, TOL, passivity_run, release_decays, ring_down, verdict, wall_schedule
+    from scenarios.passivity import RING_DOWN_STATES, TOL, simulate_passivity, release_decays, ring_down, verdict, wall_schedule
     from testbed import random_strikes
 
     gains = dict(K_imp=K_imp, B_imp=B_imp)
-    strikes = [passivity_run(rig, make(), 10.6, strikes=random_strikes(10.6, np.random.default_rng(k), n=8), seed=k,
+    strikes = [simulate_passivity(rig, make(), 10.6, strikes=random_strikes(10.6, np.random.default_rng(k), n=8), seed=k,
                              **gains) for k in range(2)]
     wall = wall_schedule(rig)
-    w = passivity_run(rig, make(), len(wall.theta) * rig.dt, wall=wall, **gains)
+    w = simulate_passivity(rig, make(), len(wall.theta) * rig.dt, wall=wall, **gains)
     rings = [ring_down(rig, make(), *s, **gains) for s in RING_DOWN_STATES]
     out = verdict(strikes, w, rings, TOL, release_decays(rig, w))
     out["saturated_steps"] = sum(r.saturated for r in strikes) + w.saturated
@@ -168,7 +168,7 @@ def project_verdict(rig, make, K_imp, B_imp) -> dict:
 def factories(rig, models: dict | None) -> dict:
     """Feedforward label -> factory, the grid's five and the delayed field."""
     from controllers import CoulombOvercompensation, NoFeedforward, ViscousOvercompensation
-    from scenarios.experiments import DESIGN_MGR, guarded, make_feedforward_for
+    from scenarios.experiments import DESIGN_MGR, with_tank, make_feedforward_for
 
     out = {"none": NoFeedforward,
            "coulomb-overcomp 0.2": lambda: CoulombOvercompensation(DESIGN_MGR, 0.2),
@@ -176,7 +176,7 @@ def factories(rig, models: dict | None) -> dict:
            "delayed field -2 theta, 50 ms": lambda: delayed_field(rig.dt)}
     if models is not None:
         out["gp"] = lambda: make_feedforward_for("gp", models)
-        out["gp-sgn+tank"] = lambda: guarded(make_feedforward_for("gp-sgn", models), rig)
+        out["gp-sgn+tank"] = lambda: with_tank(make_feedforward_for("gp-sgn", models), rig)
     return out
 
 
@@ -250,14 +250,14 @@ class ExcitedAfterWall:
 
 
 def test_only_the_release_check_sees_a_field_that_wakes_at_the_wall(rig):
-    from scenarios.passivity import RING_DOWN_STATES, passivity_run, release_decays, ring_down, wall_schedule
+    from scenarios.passivity import RING_DOWN_STATES, simulate_passivity, release_decays, ring_down, wall_schedule
 
     rings = [ring_down(rig, ExcitedAfterWall(), *s)[1] for s in RING_DOWN_STATES]
     assert all(v.passive for v in rings)  # it never wakes in a free ring-down
     wall = wall_schedule(rig)
-    rel = release_decays(rig, passivity_run(rig, ExcitedAfterWall(), len(wall.theta) * rig.dt, wall=wall))
+    rel = release_decays(rig, simulate_passivity(rig, ExcitedAfterWall(), len(wall.theta) * rig.dt, wall=wall))
     assert len(rel) == 2 and not any(r["decayed"] for r in rel), rel
-    rel = release_decays(rig, passivity_run(rig, NoFeedforward(), len(wall.theta) * rig.dt, wall=wall))
+    rel = release_decays(rig, simulate_passivity(rig, NoFeedforward(), len(wall.theta) * rig.dt, wall=wall))
     assert len(rel) == 2 and all(r["decayed"] for r in rel), rel
 
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from controllers import CoulombOvercompensation, NoFeedforward, ViscousOvercompensation
-from scenarios.experiments import DESIGN_MGR, guarded, make_feedforward_for
+from scenarios.experiments import DESIGN_MGR, with_tank, make_feedforward_for
 from scenarios.passivity import RING_DOWN_STATES, ring_down
 from testbed import Rig
 
@@ -52,14 +52,14 @@ def test_ring_down_with_the_learned_gp_passes_and_gp_sgn_does_not(rig, reproduce
         assert v.passive and v.decayed, state
     _, v = ring_down(rig, make_feedforward_for("gp-sgn", models), 0.2, 0.0)
     assert not v.passive and not v.decayed
-    pr, v = ring_down(rig, guarded(make_feedforward_for("gp-sgn", models), rig), 0.2, 0.0)
+    pr, v = ring_down(rig, with_tank(make_feedforward_for("gp-sgn", models), rig), 0.2, 0.0)
     assert v.passive and v.decayed
     assert pr.tank is not None and pr.tank.tank.max() <= 0.05 + 1e-12
 
 
 def test_guarded_coulomb_overcompensation_decays(rig):
     for state in RING_DOWN_STATES:
-        pr, v = ring_down(rig, guarded(CoulombOvercompensation(DESIGN_MGR, 0.3), rig), *state)
+        pr, v = ring_down(rig, with_tank(CoulombOvercompensation(DESIGN_MGR, 0.3), rig), *state)
         assert v.passive and v.decayed and v.settle_time < 3.0, state
         assert pr.tank.scale.min() < 1.0  # the guard did act
 
@@ -156,7 +156,7 @@ def test_a_tank_that_only_keeps_books_is_caught(rig):
     with no capacity.  S + T then balances whatever it does, so the strike and wall checks
     pass; the tank running into debt is what shows it (and the ring-down)."""
     from controllers import EnergyTank
-    from scenarios.passivity import RING_DOWN_STATES, TOL, passivity_run, verdict, wall_schedule
+    from scenarios.passivity import RING_DOWN_STATES, TOL, simulate_passivity, verdict, wall_schedule
     from testbed import random_strikes
 
     class BookkeepingOnly(EnergyTank):
@@ -171,10 +171,10 @@ def test_a_tank_that_only_keeps_books_is_caught(rig):
         return BookkeepingOnly(CoulombOvercompensation(DESIGN_MGR, 0.2), dt=rig.dt, load_inertia=7.8e-3,
                                mgr=DESIGN_MGR, capacity=1e9, initial=0.05)
 
-    strikes = [passivity_run(rig, fake(), 10.6, strikes=random_strikes(10.6, np.random.default_rng(k), n=8))
+    strikes = [simulate_passivity(rig, fake(), 10.6, strikes=random_strikes(10.6, np.random.default_rng(k), n=8))
                for k in range(2)]
     wall = wall_schedule(rig)
-    w = passivity_run(rig, fake(), len(wall.theta) * rig.dt, wall=wall)
+    w = simulate_passivity(rig, fake(), len(wall.theta) * rig.dt, wall=wall)
     rings = [ring_down(rig, fake(), *s) for s in RING_DOWN_STATES[:2]]
     v = verdict(strikes, w, rings, TOL)
     assert not v["passive"]
@@ -182,6 +182,6 @@ def test_a_tank_that_only_keeps_books_is_caught(rig):
     assert v["checks"]["strikes: dissipation over every interval"]  # the books alone balance
     assert min(float(r.tank.tank.min()) for r in strikes) < -0.5
     # the real guard on the same runs keeps its tank
-    real = [passivity_run(rig, guarded(CoulombOvercompensation(DESIGN_MGR, 0.2), rig), 10.6,
+    real = [simulate_passivity(rig, with_tank(CoulombOvercompensation(DESIGN_MGR, 0.2), rig), 10.6,
                           strikes=random_strikes(10.6, np.random.default_rng(k), n=8)) for k in range(2)]
     assert min(float(r.tank.tank.min()) for r in real) > -TOL

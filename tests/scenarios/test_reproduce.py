@@ -118,7 +118,7 @@ def test_passivity_recording_equals_computed_arrays(reproduced):
     proto = s["passivity"]["protocol"]
     strikes = tuple(MalletThrow(d["t"], d["speed"], d["side"]) for d in proto["strikes"][0])
     models = {"gp": (load_model(out / "classify" / "model.npz"), None)}
-    pr = passivity.passivity_run(Rig(), make_feedforward_for("gp", models), proto["duration_s"], strikes=strikes,
+    pr = passivity.simulate_passivity(Rig(), make_feedforward_for("gp", models), proto["duration_s"], strikes=strikes,
                                  seed=0, tol=s["passivity"]["tol_J"])
     traj, pe = pr.traj, pr.energy
     for entity, values in (("/power", pe.power), ("/energy", pe.energy)):

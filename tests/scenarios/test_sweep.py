@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from scenarios.sweep import main
+from scenarios.sweep.command import main
 
 #: 4 tasks: 2 seeds x 2 methods, short runs (10 s, 200 samples at 20 Hz), the cheap methods.
 SPEC = """\
@@ -183,7 +183,8 @@ def test_help_documents_the_spec_and_every_parameter(capsys):
 
 
 def test_random_sample_is_seeded(tmp_path):
-    from scenarios.sweeps import expand, parse_spec
+    from scenarios.sweep.tasks import expand
+    from scenarios.sweep.spec import parse_spec
     raw = dict(seeds=[1], methods=["sem"], random=dict(samples=5, seed=3, friction_scale=[1.0, 3.0],
                                                           encoder_bits=[12, 18]))
     a, b = expand(parse_spec(raw), "v"), expand(parse_spec(raw), "v")
@@ -197,7 +198,8 @@ def test_random_sample_is_seeded(tmp_path):
 def test_sem_options_reach_the_classifier_only_when_set():
     from learning.classify import EXPLICIT_MEAN_OPTIONS
     from learning.mean_model import STANDSTILL_SPEED
-    from scenarios.sweeps import PARAMETERS, _options
+    from scenarios.sweep.spec import PARAMETERS
+    from scenarios.sweep.tasks import _options
 
     defaults = {k: v[1] for k, v in PARAMETERS.items()}
     assert defaults["standstill_speed"] == STANDSTILL_SPEED  # the sweep's default is the SEM's
@@ -207,7 +209,8 @@ def test_sem_options_reach_the_classifier_only_when_set():
 
 
 def test_plant_family_keys_reach_identify():
-    from scenarios.sweeps import PARAMETERS, SpecError, _identify_config, expand, parse_spec
+    from scenarios.sweep.spec import PARAMETERS, SpecError, parse_spec
+    from scenarios.sweep.tasks import _identify_config, expand
 
     raw = dict(seeds=[1], methods=["sem"], fixed=dict(plant="ode", mgr_scale=1.4, push_shape="step", torque_bias=0.02),
                grid=dict(stribeck_scale=[0.0, 2.0]))

@@ -14,9 +14,11 @@ from pathlib import Path
 
 import pytest
 
-import scenarios.sweeps
+import scenarios.sweep.command
+import scenarios.sweep.journal
+import scenarios.sweep.spec
 from scenarios.outdir import StagedDir
-from scenarios.sweep import main
+from scenarios.sweep.command import main
 
 SPEC = """\
 methods = ["residual-threshold"]
@@ -87,7 +89,7 @@ def test_a_finished_sweep_can_then_be_overwritten_by_a_run(tmp_path, spec, capsy
 
 
 def test_the_first_failed_journal_write_stops_the_sweep(tmp_path, spec, capsys, monkeypatch):
-    real, calls = scenarios.sweeps.append_journal, []
+    real, calls = scenarios.sweep.journal.append_journal, []
 
     def full_on_second(path, row):
         calls.append(row["key"])
@@ -95,7 +97,7 @@ def test_the_first_failed_journal_write_stops_the_sweep(tmp_path, spec, capsys, 
             raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(path))
         real(path, row)
 
-    monkeypatch.setattr(scenarios.sweep, "append_journal", full_on_second)
+    monkeypatch.setattr(scenarios.sweep.command, "append_journal", full_on_second)
     four = spec.read_text().replace("seeds = [500, 501]", "seeds = [500, 501, 502, 503]")
     spec.write_text(four)
     rc, _, err = _sweep(capsys, spec, "--out", tmp_path / "sw", "--jobs", "1")
@@ -147,8 +149,8 @@ def test_a_thirty_million_task_dry_run_counts_without_listing(tmp_path, capsys, 
     def no_listing(*a, **k):
         raise AssertionError("the dry run listed the tasks")
 
-    monkeypatch.setattr(scenarios.sweep, "expand", no_listing)
-    monkeypatch.setattr(scenarios.sweeps, "_points", no_listing)
+    monkeypatch.setattr(scenarios.sweep.command, "expand", no_listing)
+    monkeypatch.setattr(scenarios.sweep.spec, "_points", no_listing)
     spec = tmp_path / "huge.toml"
     spec.write_text('methods = ["sem", "student-t", "momentum-gp"]\nseeds = {first = 0, count = 1000}\n'
                     "[grid]\npush_amplitude = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0]\n"

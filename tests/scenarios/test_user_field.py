@@ -6,7 +6,7 @@ import pytest
 
 from controllers import DelayedField, EnergyTank, FieldFeedforward
 from scenarios.experiments import DESIGN_INERTIA, DESIGN_MGR, TANK_CAPACITY, TANK_EFFICIENCY
-from scenarios.passivity import TOL, passivity_run, ring_down, wall_schedule
+from scenarios.passivity import TOL, simulate_passivity, ring_down, wall_schedule
 
 
 @pytest.fixture(scope="module")
@@ -37,7 +37,7 @@ def _after_release(pr):
 
 def test_the_delayed_field_unguarded_is_caught_by_the_wall_run(rig):
     w = wall_schedule(rig)
-    pr = passivity_run(rig, _field(rig, True), len(w.theta) * rig.dt, wall=w)
+    pr = simulate_passivity(rig, _field(rig, True), len(w.theta) * rig.dt, wall=w)
     assert not pr.energy.interval.passive and pr.energy.interval.max_violation > 10 * TOL
     assert _after_release(pr) > 1.0  # it rings after the wall lets go (3.0 rad/s measured)
 
@@ -45,7 +45,7 @@ def test_the_delayed_field_unguarded_is_caught_by_the_wall_run(rig):
 @pytest.mark.parametrize("declared", [True, False], ids=["residual of -2 theta", "all residual"])
 def test_the_delayed_field_guarded_is_passive(rig, declared):
     w = wall_schedule(rig)
-    pr = passivity_run(rig, _tank(rig, _field(rig, declared)), len(w.theta) * rig.dt, wall=w)
+    pr = simulate_passivity(rig, _tank(rig, _field(rig, declared)), len(w.theta) * rig.dt, wall=w)
     assert pr.energy.interval.passive and pr.energy.strict.passive
     assert pr.tank.tank.min() >= -TOL and _after_release(pr) < 0.05
     pr, v = ring_down(rig, _tank(rig, _field(rig, declared)), 0.2, 0.0)

@@ -25,9 +25,9 @@ import os
 import shutil
 from pathlib import Path
 
-from .common import UsageError
-from .outdir import check_target, replace_dir
-from .provenance import read_record, write_record
+from ..common import UsageError
+from ..outdir import check_target, replace_dir
+from ..provenance import read_record, write_record
 
 __all__ = ["SweepDir", "JOURNAL"]
 

@@ -7,7 +7,7 @@ pool, one BLAS thread per worker) or ``--engine ray``.  Writes into OUT:
 
 * ``journal.jsonl``: one JSON line per finished task, appended as it finishes (the
   resume record: a rerun skips every task whose key it holds; error rows are retried);
-  the first write that fails stops the sweep (scenarios/sweepdir.py has the out-dir rules);
+  the first write that fails stops the sweep (scenarios/sweep/workdir.py has the out-dir rules);
 * ``results.csv``: one row per task (parameters, seed, method, kept, caught, auc,
   caught_at_95_kept, unperturbed, perturbed, seconds, status, error), in task order;
 * ``summary.json``: per cell (swept values x method) mean, 10th percentile and worst
@@ -15,8 +15,8 @@ pool, one BLAS thread per worker) or ``--engine ray``.  Writes into OUT:
 * figures: ``heatmap.png`` (kept and caught over two swept parameters),
   ``caught_vs_push.png`` (caught vs push amplitude per method), ``roc.png``.
 
-Numerics: scenarios/sweeps.py (spec, tasks, journal), scenarios/sweep_engines.py (engines),
-scenarios/detection.py (methods).
+Numerics: scenarios/sweep/spec.py (spec, tasks, journal), scenarios/sweep/engines.py (engines),
+scenarios/sweep/detection.py (methods).
 """
 from __future__ import annotations
 
@@ -30,11 +30,13 @@ import sys
 import time
 from pathlib import Path
 
-from .common import add_allow_large_argument, add_overwrite_argument, atomic_write, versions, write_json
-from .sweepdir import JOURNAL, SweepDir
-from .sweep_engines import ray_module, run_local, run_ray
-from .sweeps import (ENGINES, PARAMETERS, ROW_FIELDS, SpecError, Task, aggregate, append_journal, candidates,
-                     code_version, count_tasks, expand, load_spec, parse_spec, read_journal, spec_key)
+from ..common import add_allow_large_argument, add_overwrite_argument, atomic_write, versions, write_json
+from .aggregate import aggregate
+from .engines import ray_module, run_local, run_ray
+from .journal import append_journal, read_journal
+from .spec import ENGINES, PARAMETERS, SpecError, candidates, count_tasks, load_spec, parse_spec
+from .tasks import ROW_FIELDS, Task, code_version, expand, spec_key
+from .workdir import JOURNAL, SweepDir
 
 __all__ = ["add_arguments", "build_spec", "sweep", "main", "results_table", "EPILOG"]
 
@@ -189,7 +191,7 @@ class _Progress:
 
 
 def _estimate(spec, args):
-    from .estimate import sweep_estimate
+    from ..estimate import sweep_estimate
 
     duration = max(float(v) for v in candidates(spec, "duration"))
     rate = max(float(v) for v in candidates(spec, "sample_rate"))
@@ -199,7 +201,7 @@ def _estimate(spec, args):
 def sweep(args: argparse.Namespace, where: dict | None = None) -> dict:
     """Validate everything, then run the tasks not in the journal and write the outputs.
     ``where["journal"]`` names the journal once the sweep has one (for the last line)."""
-    from .estimate import check
+    from ..estimate import check
 
     spec = build_spec(args)
     if args.engine == "ray":
@@ -256,7 +258,7 @@ def _write_outputs(out: Path, spec, tasks, rows, args) -> None:
                 "per-sample score; caught_at_95_kept: caught at the score threshold that keeps 95 %; p10 the "
                 "10th percentile over the seeds (linear interpolation), worst the minimum",
         versions=versions()))
-    from .sweep_figures import figures
+    from .figures import figures
     figures(out, tasks, rows, swept, args.heatmap.split(",") if args.heatmap else None)
 
 
@@ -270,7 +272,7 @@ def main(argv: list[str] | None = None) -> int:
 def run(args: argparse.Namespace) -> int:
     """Run a parsed ``sea sweep``: one-line errors (exit 2 bad input, 1 a failure or a write
     error), SIGINT 130 and SIGTERM 143 with the journal kept for the resume."""
-    from .adapter import guarded
+    from ..adapter import guarded
 
     where: dict = {}
     summary: dict = {}

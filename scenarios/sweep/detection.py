@@ -33,9 +33,10 @@ from learning import (FEATURE_SETS, OracleBaseline, ResidualThresholdBaseline, S
 from learning.rates import PI_20HZ, WINDOW_S, prior_per_sample, window_samples
 from learning.robust import MAD_TO_STD
 
+from .spec import METHODS
+
 __all__ = ["METHODS", "Detection", "detect", "SEM_OPTIONS"]
 
-METHODS = ("sem", "oracle", "residual-threshold", "single-gp", "student-t", "momentum-analytic", "momentum-gp")
 #: Task options passed on to DisturbanceSEM when present.
 SEM_OPTIONS = ("n_iter", "burn_in", "threshold_c", "sigma_n_floor", "hyper_max_iter", "standstill_speed",
                "disturbance", "mean", "label_threshold", "select")

@@ -1,6 +1,6 @@
 """The engines of ``sea sweep``: serial, a local process pool, Ray; workers that end with the sweep.
 
-Each runs :func:`scenarios.sweeps.run_task` on every task and hands each row to
+Each runs :func:`scenarios.sweep.tasks.run_task` on every task and hands each row to
 ``on_row`` as it finishes (the sweep appends it to its journal; an exception there
 stops the engine at once).  Pool workers ignore SIGINT (the sweep handles it), are
 killed at once when the sweep is interrupted, and end themselves within
@@ -13,8 +13,8 @@ import time
 from pathlib import Path
 from typing import Callable
 
-from .common import UsageError
-from .sweeps import Task, run_task
+from ..common import UsageError
+from .tasks import Task, run_task
 
 __all__ = ["run_serial", "run_local", "run_ray", "ray_module", "WATCHDOG_S"]
 
@@ -41,7 +41,7 @@ def run_local(tasks: list[Task], jobs: int, on_row: Callable[[Task, dict], None]
     method = "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
     ctx = mp.get_context(method)
     if method == "forkserver":
-        ctx.set_forkserver_preload(["scenarios.sweeps", "scenarios.detection"])
+        ctx.set_forkserver_preload(["scenarios.sweep.tasks", "scenarios.sweep.detection"])
     pool = ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=_worker_start,
                                initargs=(os.getpid(),))
     try:
@@ -160,7 +160,7 @@ def run_ray(tasks: list[Task], jobs: int | None, address: str | None, on_row: Ca
         runtime_env = {"env_vars": env}
         if not address:  # workers on this machine: they end with the sweep
             env["SEA_SWEEP_PID"] = str(os.getpid())
-            runtime_env["worker_process_setup_hook"] = "scenarios.sweep_engines._ray_worker_start"
+            runtime_env["worker_process_setup_hook"] = "scenarios.sweep.engines._ray_worker_start"
         ray.init(**kw, include_dashboard=False, log_to_driver=False, runtime_env=runtime_env)
     remote = ray.remote(num_cpus=1, max_retries=0)(run_task)
     pending = {remote.remote(t.as_dict()): t for t in tasks}

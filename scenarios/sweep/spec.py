@@ -1,12 +1,14 @@
-"""Sweep numerics: the spec, its tasks, one task's run, the journal, the engines, the aggregates.
+"""A sweep's spec: the sweepable parameters, parsing and checking a spec, its points.
 
 A sweep is a grid (or a seeded random sample) over named parameters of the
 identification run and the detection methods, times seeds, times methods.  Each task
-is one ``run_identify`` and one detection method (scenarios/detection.py) with its
+is one ``run_identify`` and one detection method (scenarios/sweep/detection.py) with its
 seed; it is a pure function of its parameters, run with one BLAS thread, so the
 same task gives the same numbers bit for bit in any process and on any engine.
-The engines that run the tasks are scenarios/sweep_engines.py; presentation (files,
-figures, progress) is scenarios/sweep.py.
+The tasks and one task's run are ``scenarios.sweep.tasks``, the journal
+``scenarios.sweep.journal``, the aggregates ``scenarios.sweep.aggregate``, the engines
+``scenarios.sweep.engines``; presentation (files, figures, progress) is
+``scenarios.sweep.command``.
 
 Tasks are keyed by a SHA-256 of their full parameters, seed, method and the code
 version (the package version and a hash of the numerics' source files, no git), so
@@ -15,30 +17,24 @@ row; it does not stop the sweep.
 """
 from __future__ import annotations
 
-import errno
-import hashlib
 import itertools
 import json
 import math
-import os
 import re
-import time
 import tomllib
 from dataclasses import dataclass
-from importlib import metadata
 from pathlib import Path
 from typing import Callable
 
-from .common import UsageError
+from ..common import UsageError
 
-#: scenarios.detection.METHODS, repeated so that a spec is refused before the detectors (scipy,
-#: the controllers) are imported; tests/scenarios/test_fast_answers.py keeps the two equal.
+#: The detection methods (``scenarios.sweep.detection`` runs them; it takes this tuple, so that
+#: a spec is refused before the detectors, scipy and the controllers, are imported).
 METHODS = ("sem", "oracle", "residual-threshold", "single-gp", "student-t", "momentum-analytic", "momentum-gp")
-from .families import FAMILIES, family_knobs  # noqa: E402  (numpy-free)
+from ..families import FAMILIES  # noqa: E402  (numpy-free)
 
-__all__ = ["SpecError", "PARAMETERS", "SweepSpec", "load_spec", "parse_spec", "expand", "Task", "run_task",
-           "code_version", "read_journal", "append_journal", "count_tasks", "candidates", "spec_key",
-           "aggregate", "ROW_FIELDS", "ENGINES"]
+__all__ = ["SpecError", "PARAMETERS", "SweepSpec", "load_spec", "parse_spec", "count_tasks", "candidates",
+           "METHODS", "ENGINES"]
 
 ENGINES = ("local", "ray")
 
@@ -339,197 +335,3 @@ def _check_combinations(spec: SweepSpec) -> None:
         for n_iter in candidates(spec, "n_iter"):
             if burn_in >= n_iter:
                 raise SpecError(f"burn_in: {burn_in} must be below n_iter {n_iter}")
-
-
-@dataclass(frozen=True)
-class Task:
-    """One identify + one detection method: index in the sweep, params (all of
-    PARAMETERS), seed, method, and key (the SHA-256 resume key)."""
-
-    index: int
-    params: dict
-    seed: int
-    method: str
-    key: str
-
-    def as_dict(self) -> dict:
-        return dict(index=self.index, params=self.params, seed=self.seed, method=self.method, key=self.key)
-
-
-def expand(spec: SweepSpec, version: str | None = None) -> list[Task]:
-    """Every task of the spec: points x seeds x methods, in that order."""
-    version = version or code_version()
-    tasks = []
-    for p in _points(spec):
-        for seed in spec.seeds:
-            for m in spec.methods:
-                blob = json.dumps(dict(params=p, seed=seed, method=m, code=version), sort_keys=True)
-                tasks.append(Task(len(tasks), p, seed, m, hashlib.sha256(blob.encode()).hexdigest()[:20]))
-    return tasks
-
-
-def spec_key(tasks: list[Task]) -> str:
-    """What a sweep asks, apart from the code that answers: the hash of its tasks' keys
-    without the code version (a resume across a code change is still the same sweep)."""
-    h = hashlib.sha256()
-    for t in tasks:
-        h.update(json.dumps(dict(params=t.params, seed=t.seed, method=t.method), sort_keys=True).encode())
-    return h.hexdigest()[:32]
-
-
-_SOURCES = ("testbed", "learning", "controllers", "models")
-_SCENARIO_SOURCES = ("identify.py", "ode_identify.py", "families.py", "classify.py", "detection.py", "sweeps.py", "common.py")
-
-
-def code_version() -> str:
-    """Package version + SHA-256 of the numerics' source files (git-free)."""
-    root = Path(__file__).resolve().parent.parent
-    h = hashlib.sha256()
-    files = [f for d in _SOURCES for f in sorted((root / d).glob("*")) if f.suffix in (".py", ".xml")]
-    import testbed
-    models = Path(testbed.__file__).parent / "models"
-    files += sorted(models.glob("*.xml")) if models.is_dir() else []
-    files += [root / "scenarios" / n for n in _SCENARIO_SOURCES]
-    for f in files:
-        h.update(f.name.encode() + b"\0" + f.read_bytes())
-    try:
-        v = metadata.version("sea-testbed")
-    except metadata.PackageNotFoundError:
-        v = "0"
-    return f"{v}+{h.hexdigest()[:16]}"
-
-
-ROW_FIELDS = ("kept", "caught", "auc", "caught_at_95_kept", "unperturbed", "perturbed", "seconds", "status", "error")
-
-
-def _identify_config(params: dict, seed: int):
-    from .identify import IdentifyConfig
-
-    if params.get("family"):
-        knobs = family_knobs(params["family"])
-        params = dict(params, **{("sample_rate" if k == "rate_hz" else k): v for k, v in knobs.items()})
-    return IdentifyConfig(seed=seed, duration=params["duration"], passes=params["passes"],
-                          model=Path(params["model"]) if params["model"] else None,
-                          push_amplitude=tuple(params["push_amplitude"]), release_share=params["release_share"],
-                          torque_noise=params["torque_noise"], encoder_bits=params["encoder_bits"],
-                          rate_hz=params["sample_rate"], friction_scale=params["friction_scale"],
-                          **{k: params[k] for k in _FAMILY if k in params})
-
-
-def _options(params: dict) -> dict:
-    opts = {k: params[k] for k in ("features", "window_s", "pi", "n_iter", "burn_in", "threshold_c",
-                                   "sigma_n_floor", "sampler_seed", "momentum_gain")}
-    if params["momentum_threshold"] > 0:
-        opts["momentum_threshold"] = params["momentum_threshold"]
-    # the SEM's defaults are left out, so that a spec without them runs DisturbanceSEM's own
-    for key in ("label_threshold", "standstill_speed", "mean", "select"):
-        if params.get(key, PARAMETERS[key][1]) != PARAMETERS[key][1]:
-            opts[key] = params[key]
-    return opts
-
-
-def run_task(task: dict) -> dict:
-    """One task (``Task.as_dict()``) -> its result row (ROW_FIELDS plus key and ``roc``,
-    the true-positive rate on learning.roc.FPR_GRID).  Never raises for a failing
-    task: the row says status "error" and the exception in one line."""
-    from threadpoolctl import threadpool_limits
-
-    from learning import auc, caught_at_kept, confusion, roc_on_grid
-    from .detection import detect
-    from .identify import run_identify
-
-    t0 = time.perf_counter()
-    row = dict(key=task["key"], kept=None, caught=None, auc=None, caught_at_95_kept=None, unperturbed=None,
-               perturbed=None, roc=None, status="ok", error="")
-    try:
-        with threadpool_limits(1):
-            ident = run_identify(_identify_config(task["params"], task["seed"]))
-            det = detect(ident, task["method"], _options(task["params"]))
-            label = ident.dataset.label
-            c = confusion(det.labels, label)
-            row.update(kept=c.unperturbed_kept_rate, caught=c.perturbed_caught_rate, auc=auc(det.score, label),
-                       caught_at_95_kept=caught_at_kept(det.score, label, 0.95),
-                       unperturbed=c.unperturbed_total, perturbed=c.perturbed_total)
-            if c.unperturbed_total and c.perturbed_total:
-                row["roc"] = [float(x) for x in roc_on_grid(det.score, label)]
-    except KeyboardInterrupt:
-        raise
-    except Exception as exc:  # noqa: BLE001 - a failing task is a row, the sweep goes on
-        row.update(status="error", error=f"{type(exc).__name__}: {exc}".replace("\n", " ")[:500])
-    for k in ("kept", "caught", "auc", "caught_at_95_kept"):
-        if row[k] is not None and not math.isfinite(row[k]):
-            row[k] = None
-    row["seconds"] = time.perf_counter() - t0
-    return row
-
-
-def read_journal(path: Path) -> dict[str, dict]:
-    """key -> row of a journal file (JSON lines); a torn last line (an interrupted
-    write) is ignored."""
-    rows = {}
-    if not Path(path).is_file():
-        return rows
-    for line in Path(path).read_text().splitlines():
-        try:
-            row = json.loads(line)
-        except json.JSONDecodeError:
-            continue
-        if isinstance(row, dict) and "key" in row:
-            rows[row["key"]] = row
-    return rows
-
-
-def append_journal(path: Path, row: dict) -> None:
-    """Append one row as one write of one line, flushed to disk (O_APPEND); after a
-    torn last line (an interrupted write) the row starts on a new line."""
-    data = (json.dumps(row, sort_keys=True, allow_nan=False) + "\n").encode()
-    try:
-        fd = os.open(path, os.O_RDWR | os.O_APPEND | os.O_CREAT, 0o666)
-        try:
-            size = os.fstat(fd).st_size
-            if size and os.pread(fd, 1, size - 1) != b"\n":
-                data = b"\n" + data
-            if os.write(fd, data) != len(data):  # a short write: the disk filled up on this line
-                raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
-            os.fsync(fd)
-        finally:
-            os.close(fd)
-    except OSError as exc:  # named, for the one-line message
-        raise OSError(exc.errno, exc.strerror, str(path)) from None
-
-
-def _stats(values: list) -> dict:
-    import numpy as np
-
-    v = np.array([x for x in values if x is not None], dtype=float)
-    if v.size == 0:
-        return dict(mean=None, p10=None, worst=None, n=0)
-    return dict(mean=float(v.mean()), p10=float(np.percentile(v, 10)), worst=float(v.min()), n=int(v.size))
-
-
-def aggregate(tasks: list[Task], rows: dict[str, dict], swept: list[str]) -> list[dict]:
-    """Per cell (the swept parameters' values x method): mean, 10th percentile and
-    worst of kept, caught, AUC and caught at 95 % kept over the seeds, the three
-    worst seeds by caught, task and error counts."""
-    cells: dict[str, dict] = {}
-    for t in tasks:
-        point = {k: t.params[k] for k in swept}
-        name = json.dumps(dict(point, method=t.method), sort_keys=True)
-        cell = cells.setdefault(name, dict(parameters=point, method=t.method, tasks=0, errors=0, done=0, rows=[]))
-        cell["tasks"] += 1
-        row = rows.get(t.key)
-        if row is None:
-            continue
-        cell["done"] += 1
-        cell["errors"] += row["status"] != "ok"
-        if row["status"] == "ok":
-            cell["rows"].append((t.seed, row))
-    out = []
-    for cell in cells.values():
-        rs = cell.pop("rows")
-        for m in ("kept", "caught", "auc", "caught_at_95_kept"):
-            cell[m] = _stats([r[m] for _, r in rs])
-        worst = sorted((r["caught"] if r["caught"] is not None else 2.0, s) for s, r in rs)[:3]
-        cell["worst_seeds_by_caught"] = [dict(seed=s, caught=c if c <= 1 else None) for c, s in worst]
-        out.append(cell)
-    return out

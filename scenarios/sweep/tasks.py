@@ -1,0 +1,146 @@
+"""A sweep's tasks: one identify run and one detection method per seed, keyed for resume.
+
+Each task is a pure function of its parameters, run with one BLAS thread, so the same
+task gives the same numbers bit for bit in any process and on any engine.  Tasks are
+keyed by a SHA-256 of their full parameters, seed, method and the code version (the
+package version and a hash of the numerics' source files, no git), so a rerun skips
+what a journal already holds.  A task that raises becomes an error row; it does not
+stop the sweep.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import time
+from dataclasses import dataclass
+from importlib import metadata
+from pathlib import Path
+
+from ..families import family_knobs
+from .spec import _FAMILY, PARAMETERS, SweepSpec, _points
+
+__all__ = ["Task", "expand", "spec_key", "code_version", "run_task", "ROW_FIELDS"]
+
+
+@dataclass(frozen=True)
+class Task:
+    """One identify + one detection method: index in the sweep, params (all of
+    PARAMETERS), seed, method, and key (the SHA-256 resume key)."""
+
+    index: int
+    params: dict
+    seed: int
+    method: str
+    key: str
+
+    def as_dict(self) -> dict:
+        return dict(index=self.index, params=self.params, seed=self.seed, method=self.method, key=self.key)
+
+
+def expand(spec: SweepSpec, version: str | None = None) -> list[Task]:
+    """Every task of the spec: points x seeds x methods, in that order."""
+    version = version or code_version()
+    tasks = []
+    for p in _points(spec):
+        for seed in spec.seeds:
+            for m in spec.methods:
+                blob = json.dumps(dict(params=p, seed=seed, method=m, code=version), sort_keys=True)
+                tasks.append(Task(len(tasks), p, seed, m, hashlib.sha256(blob.encode()).hexdigest()[:20]))
+    return tasks
+
+
+def spec_key(tasks: list[Task]) -> str:
+    """What a sweep asks, apart from the code that answers: the hash of its tasks' keys
+    without the code version (a resume across a code change is still the same sweep)."""
+    h = hashlib.sha256()
+    for t in tasks:
+        h.update(json.dumps(dict(params=t.params, seed=t.seed, method=t.method), sort_keys=True).encode())
+    return h.hexdigest()[:32]
+
+
+_SOURCES = ("testbed", "learning", "controllers", "models")
+_SCENARIO_SOURCES = ("identify.py", "ode_identify.py", "families.py", "classify.py", "sweep/detection.py",
+                     "sweep/spec.py", "sweep/tasks.py", "common.py")
+
+
+def code_version() -> str:
+    """Package version + SHA-256 of the numerics' source files (git-free)."""
+    root = Path(__file__).resolve().parents[2]
+    h = hashlib.sha256()
+    files = [f for d in _SOURCES for f in sorted((root / d).rglob("*")) if f.suffix in (".py", ".xml")]
+    import testbed
+    models = Path(testbed.__file__).parent / "models"
+    files += sorted(models.glob("*.xml")) if models.is_dir() else []
+    files += [root / "scenarios" / n for n in _SCENARIO_SOURCES]
+    for f in files:
+        h.update(f.relative_to(root).as_posix().encode() + b"\0" + f.read_bytes())
+    try:
+        v = metadata.version("sea-testbed")
+    except metadata.PackageNotFoundError:
+        v = "0"
+    return f"{v}+{h.hexdigest()[:16]}"
+
+
+ROW_FIELDS = ("kept", "caught", "auc", "caught_at_95_kept", "unperturbed", "perturbed", "seconds", "status", "error")
+
+
+def _identify_config(params: dict, seed: int):
+    from ..identify import IdentifyConfig
+
+    if params.get("family"):
+        knobs = family_knobs(params["family"])
+        params = dict(params, **{("sample_rate" if k == "rate_hz" else k): v for k, v in knobs.items()})
+    return IdentifyConfig(seed=seed, duration=params["duration"], passes=params["passes"],
+                          model=Path(params["model"]) if params["model"] else None,
+                          push_amplitude=tuple(params["push_amplitude"]), release_share=params["release_share"],
+                          torque_noise=params["torque_noise"], encoder_bits=params["encoder_bits"],
+                          rate_hz=params["sample_rate"], friction_scale=params["friction_scale"],
+                          **{k: params[k] for k in _FAMILY if k in params})
+
+
+def _options(params: dict) -> dict:
+    opts = {k: params[k] for k in ("features", "window_s", "pi", "n_iter", "burn_in", "threshold_c",
+                                   "sigma_n_floor", "sampler_seed", "momentum_gain")}
+    if params["momentum_threshold"] > 0:
+        opts["momentum_threshold"] = params["momentum_threshold"]
+    # the SEM's defaults are left out, so that a spec without them runs DisturbanceSEM's own
+    for key in ("label_threshold", "standstill_speed", "mean", "select"):
+        if params.get(key, PARAMETERS[key][1]) != PARAMETERS[key][1]:
+            opts[key] = params[key]
+    return opts
+
+
+def run_task(task: dict) -> dict:
+    """One task (``Task.as_dict()``) -> its result row (ROW_FIELDS plus key and ``roc``,
+    the true-positive rate on learning.roc.FPR_GRID).  Never raises for a failing
+    task: the row says status "error" and the exception in one line."""
+    from threadpoolctl import threadpool_limits
+
+    from learning import auc, caught_at_kept, confusion, roc_on_grid
+    from .detection import detect
+    from ..identify import run_identify
+
+    t0 = time.perf_counter()
+    row = dict(key=task["key"], kept=None, caught=None, auc=None, caught_at_95_kept=None, unperturbed=None,
+               perturbed=None, roc=None, status="ok", error="")
+    try:
+        with threadpool_limits(1):
+            ident = run_identify(_identify_config(task["params"], task["seed"]))
+            det = detect(ident, task["method"], _options(task["params"]))
+            label = ident.dataset.label
+            c = confusion(det.labels, label)
+            row.update(kept=c.unperturbed_kept_rate, caught=c.perturbed_caught_rate, auc=auc(det.score, label),
+                       caught_at_95_kept=caught_at_kept(det.score, label, 0.95),
+                       unperturbed=c.unperturbed_total, perturbed=c.perturbed_total)
+            if c.unperturbed_total and c.perturbed_total:
+                row["roc"] = [float(x) for x in roc_on_grid(det.score, label)]
+    except KeyboardInterrupt:
+        raise
+    except Exception as exc:  # noqa: BLE001 - a failing task is a row, the sweep goes on
+        row.update(status="error", error=f"{type(exc).__name__}: {exc}".replace("\n", " ")[:500])
+    for k in ("kept", "caught", "auc", "caught_at_95_kept"):
+        if row[k] is not None and not math.isfinite(row[k]):
+            row[k] = None
+    row["seconds"] = time.perf_counter() - t0
+    return row
