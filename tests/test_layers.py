@@ -200,3 +200,24 @@ def test_controllers_know_neither_mujoco_nor_the_gp_class():
     for f in sorted((ROOT / "controllers").glob("*.py")):
         text = f.read_text()
         assert "import mujoco" not in text and "GaussianProcess" not in text, f.name
+
+
+def long_functions(root: Path, limit: int = 60) -> list[str]:
+    """'module:function (lines)' for every function of the four packages longer than ``limit``."""
+    out = []
+    for pkg in PACKAGES:
+        for f in sorted((root / pkg).rglob("*.py")):
+            for node in ast.walk(ast.parse(f.read_text())):
+                if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                    n = node.end_lineno - node.lineno + 1
+                    if n > limit:
+                        out.append(f"{f.relative_to(root)}:{node.name} ({n} lines)")
+    return out
+
+
+def test_no_function_is_over_60_lines(tmp_path):
+    """One concept a function (issue 20): a planted 61-line function is found, the tree has none."""
+    body = "def long():\n" + "    x = 1\n" * 60
+    files = dict(CLEAN, **{"learning/potential.py": body})
+    assert long_functions(_plant(tmp_path, files)) == ["learning/potential.py:long (61 lines)"]
+    assert long_functions(ROOT) == []
