@@ -25,7 +25,6 @@ targets (c95 >= 0.90 mean, >= 0.80 worst family, SEM >= 0.95 x oracle).
 from __future__ import annotations
 
 import json
-import math
 import sys
 import time
 from pathlib import Path
@@ -50,29 +49,10 @@ def _spec(overrides: dict, methods: list[str]):
 
 
 def _row(task, ident) -> dict:
-    """The sweep's result row of ``task`` on the identification run ``ident`` (scenarios.sweep.tasks.run_task)."""
-    from learning import auc, caught_at_kept, confusion, roc_on_grid
-    from scenarios.sweep.detection import detect
-    from scenarios.sweep.tasks import _options
+    """The sweep's result row of ``task`` on the identification run ``ident`` (scenarios.sweep.tasks.task_row)."""
+    from scenarios.sweep.tasks import task_row
 
-    t0 = time.perf_counter()
-    row = dict(key=task.key, kept=None, caught=None, auc=None, caught_at_95_kept=None, unperturbed=None,
-               perturbed=None, roc=None, status="ok", error="")
-    try:
-        det = detect(ident, task.method, _options(task.params))
-        label = ident.dataset.label
-        c = confusion(det.labels, label)
-        row.update(kept=c.unperturbed_kept_rate, caught=c.perturbed_caught_rate, auc=auc(det.score, label),
-                   caught_at_95_kept=caught_at_kept(det.score, label, 0.95),
-                   unperturbed=c.unperturbed_total, perturbed=c.perturbed_total)
-        if c.unperturbed_total and c.perturbed_total:
-            row["roc"] = [float(x) for x in roc_on_grid(det.score, label)]
-    except Exception as exc:  # noqa: BLE001 - a failing task is a row
-        row.update(status="error", error=f"{type(exc).__name__}: {exc}".replace("\n", " ")[:500])
-    for k in ("kept", "caught", "auc", "caught_at_95_kept"):
-        if row[k] is not None and not math.isfinite(row[k]):
-            row[k] = None
-    row["seconds"] = time.perf_counter() - t0
+    row = task_row(task.key, task.method, task.params, ident)
     row.update(family=task.params["family"], seed=task.seed, method=task.method)
     return row
 

@@ -20,7 +20,7 @@ from pathlib import Path
 from ..families import family_knobs
 from .spec import _FAMILY, PARAMETERS, SweepSpec, _points
 
-__all__ = ["Task", "expand", "spec_key", "code_version", "run_task", "ROW_FIELDS"]
+__all__ = ["Task", "expand", "spec_key", "code_version", "run_task", "task_row", "ROW_FIELDS"]
 
 
 @dataclass(frozen=True)
@@ -115,6 +115,13 @@ def run_task(task: dict) -> dict:
     """One task (``Task.as_dict()``) -> its result row (ROW_FIELDS plus key and ``roc``,
     the true-positive rate on learning.roc.FPR_GRID).  Never raises for a failing
     task: the row says status "error" and the exception in one line."""
+    return task_row(task["key"], task["method"], task["params"], seed=task["seed"])
+
+
+def task_row(key: str, method: str, params: dict, ident=None, *, seed: int | None = None) -> dict:
+    """The result row of one detection ``method`` on the identification run ``ident``
+    (run here from ``params`` and ``seed`` when None), with one BLAS thread; a failure is
+    a row with status "error"."""
     from threadpoolctl import threadpool_limits
 
     from learning import auc, caught_at_kept, confusion, roc_on_grid
@@ -122,12 +129,13 @@ def run_task(task: dict) -> dict:
     from ..identify import run_identify
 
     t0 = time.perf_counter()
-    row = dict(key=task["key"], kept=None, caught=None, auc=None, caught_at_95_kept=None, unperturbed=None,
+    row = dict(key=key, kept=None, caught=None, auc=None, caught_at_95_kept=None, unperturbed=None,
                perturbed=None, roc=None, status="ok", error="")
     try:
         with threadpool_limits(1):
-            ident = run_identify(_identify_config(task["params"], task["seed"]))
-            det = detect(ident, task["method"], _options(task["params"]))
+            if ident is None:
+                ident = run_identify(_identify_config(params, seed))
+            det = detect(ident, method, _options(params))
             label = ident.dataset.label
             c = confusion(det.labels, label)
             row.update(kept=c.unperturbed_kept_rate, caught=c.perturbed_caught_rate, auc=auc(det.score, label),
