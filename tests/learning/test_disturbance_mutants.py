@@ -83,16 +83,22 @@ def test_window_exclusions_enumerate_the_nominal_neighbours(window):
         assert ex[t].tolist() == want, t
 
 
-def test_leave_window_out_is_the_gp_refitted_without_the_window():
-    """Kills the exclusion set and the noise flag of ``leave_window_out`` (and its exact-GP
-    threshold, "more than exact_max"): each sample's mean and variance equal those of the same
-    GP (fixed hyperparameters, same scalers) fitted on the nominal samples outside t +- window."""
+def _two_gap_data(n: int):
+    """(X, y, nominal): a sine on n sorted inputs with two samples (4, 9) not nominal, seed 3."""
     rng = np.random.default_rng(3)
-    n, window = 14, 1
     X = np.sort(rng.uniform(-2, 2, n))[:, None]
     y = np.sin(2 * X[:, 0]) + 0.1 * rng.standard_normal(n)
     nominal = np.ones(n, bool)
     nominal[[4, 9]] = False
+    return X, y, nominal
+
+
+def test_leave_window_out_is_the_gp_refitted_without_the_window():
+    """Kills the exclusion set and the noise flag of ``leave_window_out`` (and its exact-GP
+    threshold, "more than exact_max"): each sample's mean and variance equal those of the same
+    GP (fixed hyperparameters, same scalers) fitted on the nominal samples outside t +- window."""
+    n, window = 14, 1
+    X, y, nominal = _two_gap_data(n)
     kw = dict(lengthscale=0.7, sigma_y=1.0, sigma_n=0.2, optimizer=None)
     gp = GaussianProcess(**kw).fit(X[nominal], y[nominal])
     for exact_max in (n, int(nominal.sum())):  # at exact_max training samples: still the exact GP
@@ -250,12 +256,8 @@ def test_above_exact_max_training_samples_the_projected_process_answers():
     projected process's on the same hyperparameters (``learning.inducing``, docs/learning.md
     "scaling"), which differs from the exact GP's by its approximation (~1e-8 here)."""
     from learning.inducing import ProjectedProcess
-    rng = np.random.default_rng(3)
     n, window = 14, 1
-    X = np.sort(rng.uniform(-2, 2, n))[:, None]
-    y = np.sin(2 * X[:, 0]) + 0.1 * rng.standard_normal(n)
-    nominal = np.ones(n, bool)
-    nominal[[4, 9]] = False
+    X, y, nominal = _two_gap_data(n)
     gp = GaussianProcess(lengthscale=0.7, sigma_y=1.0, sigma_n=0.2, optimizer=None).fit(X[nominal], y[nominal])
     pp = ProjectedProcess(gp.hyperparameters_).fit(gp.X_train_, gp.y_train_)
     want = pp.predict_excluding(X, window_exclusions(nominal, window), include_noise=True,
