@@ -7,9 +7,9 @@ P = tau_ext theta_dot in W flowing into the actuator system, energies in J.
 """
 from .errors import (ControllerError, ExpansionMismatchError, FeatureMismatchError,
                      GainError, SignalError, UnknownFeedforwardError)
-from .feedforward import (ANALYTIC_MASS_ERROR, FEEDFORWARD_NAMES, AnalyticGravity, CoulombOvercompensation, Feedforward, FeedforwardTable,
-                          GPFeedforward, NoFeedforward, TabulatedFeedforward, ViscousOvercompensation,
-                          evaluate_feedforward, make_feedforward)
+from .feedforward import (ANALYTIC_MASS_ERROR, FEEDFORWARD_NAMES, AnalyticGravity, CoulombOvercompensation, Feedforward,
+                          GPFeedforward, NoFeedforward, ViscousOvercompensation, evaluate_feedforward, make_feedforward)
+from .tabulated import FeedforwardTable, TabulatedFeedforward
 from .impedance import ImpedanceController, PDPositionController
 from .momentum import MomentumObserver
 from .guard import BIAS, GAIN_ERROR, GUARD_NAMES, EnergyTank, TankHistory

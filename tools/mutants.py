@@ -40,6 +40,7 @@ MODULE_TESTS = {  # the aimed *_mutants file first: with -x most kills end in it
     "controllers/momentum.py": ["tests/controllers/test_momentum_mutants.py", "tests/controllers/test_momentum.py"],
     "learning/potential.py": ["tests/controllers/test_potential_mutants.py", "tests/controllers/test_potential.py"],
     "controllers/feedforward.py": ["tests/controllers/test_feedforward_mutants.py", "tests/controllers/test_feedforward.py"],
+    "controllers/tabulated.py": ["tests/controllers/test_feedforward_mutants.py", "tests/controllers/test_feedforward.py"],
     "controllers/impedance.py": ["tests/controllers/test_impedance_mutants.py", "tests/controllers/test_impedance.py"],
     "controllers/field.py": ["tests/controllers/test_field_mutants.py", "tests/controllers/test_field.py"],
     "controllers/modes.py": ["tests/controllers/test_modes_mutants.py", "tests/controllers/test_modes.py"],
