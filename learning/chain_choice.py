@@ -32,6 +32,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .disturbance import fit_sigma_d
+from .leave_out import leave_window_out
+from .mean_model import FEATURE_ORDER, explicit_mean, mean_basis
+from .robust import robust_scale
+from .selection import heldout_loglik
+from .sem import best_chain, gauss_loglik
+
 __all__ = ["CHAIN_CRITERION", "ChainChoice", "choose_chain", "split_score", "physics_start", "physics_labels",
            "kept_chain"]
 
@@ -44,7 +51,6 @@ CHAIN_CRITERION = ("held-out predictive log-likelihood of the moving samples (le
 class ChainChoice:
     """``chosen`` (chain index), ``scores`` (nats per chain, ``CHAIN_CRITERION``),
     ``common_samples`` (the samples Theta_0 was fitted on), ``criterion``."""
-
     chosen: int
     scores: tuple
     common_samples: int
@@ -56,11 +62,6 @@ def split_score(fit_gp, X, y, labels, moving, window: int, pi: float, sd_bounds,
     hyperparameters) on the moving nominal samples, sigma_d fitted on the moving
     perturbed ones, leave-window-out emissions of every moving sample, forward recursion.
     ``mean(train)`` is the explicit mean h' beta fitted on ``train`` (None: zero)."""
-    from .disturbance import fit_sigma_d
-    from .leave_out import leave_window_out
-    from .selection import heldout_loglik
-    from .sem import gauss_loglik
-
     nom = (labels == 0) & moving
     pert = (labels != 0) & moving
     yd = y if mean is None else y - mean(nom)
@@ -80,8 +81,6 @@ def choose_chain(results, fit_common, fit_fixed, X, y, moving, window: int, pi: 
     ``fit_common(X, y, start)`` optimises hyperparameters from ``start``;
     ``fit_fixed(X, y, hyper)`` keeps ``hyper``. With fewer than ``min_common`` undisputed
     samples, Theta_0 is the hyperparameters of the chain of highest objective."""
-    from .sem import best_chain
-
     results = list(results)
     splits = [(np.asarray(r.membership)[:, 1] > 0.5).astype(np.int8) for r in results]
     if len(results) == 1:
@@ -108,8 +107,6 @@ def physics_start(H, y, moving, c: float, rounds: int = 3) -> np.ndarray:
     over the moving samples; a moving sample whose residual exceeds ``c`` robust sigmas
     starts perturbed.  A linear model of a few physical terms cannot bend through a push
     the way a GP fitted on all samples can, so this chain starts from another basin."""
-    from .robust import robust_scale
-
     moving = np.asarray(moving, bool)
     keep = moving.copy()
     out = np.zeros(len(y), bool)
@@ -126,8 +123,6 @@ def physics_start(H, y, moving, c: float, rounds: int = 3) -> np.ndarray:
 def physics_labels(X, y, feature_names, moving, c: float, fallback) -> np.ndarray:
     """``physics_start`` on the basis of the inputs theta, theta_dot, theta_ddot of ``X``
     (by ``feature_names``); ``fallback`` (labels) when they are not among the inputs."""
-    from .mean_model import FEATURE_ORDER, mean_basis
-
     names = list(feature_names or FEATURE_ORDER)
     if any(k not in names for k in FEATURE_ORDER):
         return fallback
@@ -138,8 +133,6 @@ def kept_chain(est, X, y, results, rng, min_nominal, sd_bounds, moving, H):
     """(index, scores, ChainChoice) of the chain a fitted ``DisturbanceSEM`` ``est`` keeps by
     its ``chain_choice``: ``choose_chain`` with its GP fits ("heldout"), or the highest mean
     objective ("objective": scores and ChainChoice None)."""
-    from .mean_model import explicit_mean
-    from .sem import best_chain
 
     if est.chain_choice == "objective":
         return best_chain(results), None, None

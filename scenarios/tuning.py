@@ -25,7 +25,9 @@ TUNING_SEEDS = tuple(sorted(set(CLASSIFIER_SEEDS + HARD_REGIME_SEEDS + FAMILY_SE
 PASSIVITY_GAINS = (3.5, 0.1)
 
 
-def _ranges(seeds) -> str:
+def describe(seeds) -> str:
+    """'0-7, 20-59': a seed set as ranges, for messages and reports."""
+    seeds = sorted(seeds)
     out, run = [], [seeds[0]]
     for s in seeds[1:]:
         if s == run[-1] + 1:
@@ -35,8 +37,3 @@ def _ranges(seeds) -> str:
             run = [s]
     out.append(run)
     return ", ".join(f"{r[0]}-{r[-1]}" if len(r) > 1 else str(r[0]) for r in out)
-
-
-def describe(seeds) -> str:
-    """'0-7, 20-59': a seed set as ranges, for messages and reports."""
-    return _ranges(sorted(seeds))
