@@ -53,7 +53,7 @@ def _row(task, ident) -> dict:
     from scenarios.sweep.tasks import task_row
 
     row = task_row(task.key, task.method, task.params, ident)
-    row.update(family=task.params["family"], seed=task.seed, method=task.method)
+    row.update(family=task.params["task.family"], seed=task.seed, method=task.method)
     return row
 
 
@@ -91,7 +91,7 @@ def _collect(tasks, rows: dict, any_version: bool) -> dict:
     for t in tasks:
         r = rows.get(t.key)
         if r is not None and r["status"] == "ok":
-            by.setdefault(t.params["family"], {}).setdefault(t.method, {})[t.seed] = r
+            by.setdefault(t.params["task.family"], {}).setdefault(t.method, {})[t.seed] = r
     return by
 
 

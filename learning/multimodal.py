@@ -76,6 +76,7 @@ from .hyperparameters import Hyperparameters
 from .leave_out import EXACT_MAX_SAMPLES, FINAL_MAX_SAMPLES, HYPER_MAX_SAMPLES, fit_on_subset, leave_window_out
 from .mean_model import FEATURE_ORDER, MEANS, STANDSTILL_SPEED, explicit_mean, mean_basis, standstill_mask
 from .robust import robust_scale
+from .sem_defaults import BURN_IN, MAP_THRESHOLD, N_ITER, SIGMA_N_FLOOR, THRESHOLD_C
 from .sem import gauss_loglik
 
 __all__ = ["DisturbanceSEM", "DISTURBANCES", "LABEL_THRESHOLD", "CHAIN_CHOICES", "INITIALISATIONS",
@@ -201,11 +202,11 @@ class DisturbanceSEM:
     _: KW_ONLY
     pi: float = 0.95
     window: int = 5
-    n_iter: int = 24
-    burn_in: int = 12
+    n_iter: int = N_ITER
+    burn_in: int = BURN_IN
     inits: Sequence[str] = DEFAULT_INITS
     sampler: str = "ffbs"
-    threshold_c: float = 2.5
+    threshold_c: float = THRESHOLD_C
     sigma_d_bounds: tuple[float, float] | None = None
     objective: str = "marginal"
     gp_options: dict | None = None
@@ -215,13 +216,13 @@ class DisturbanceSEM:
     final_max_samples: int = FINAL_MAX_SAMPLES
     exact_max_samples: int = EXACT_MAX_SAMPLES
     blas_threads: int | None = 1
-    sigma_n_floor: float = 0.02
+    sigma_n_floor: float = SIGMA_N_FLOOR
     feature_names: Sequence[str] | None = None
     random_state: object = 0
     standstill_speed: float | None = STANDSTILL_SPEED
     disturbance: str = "white"
     mean: str | None = None
-    label_threshold: float = 0.5
+    label_threshold: float = MAP_THRESHOLD
     chain_choice: str = "heldout"
 
     def _basis(self, X):

@@ -28,6 +28,8 @@ from . import estimate
 from .adapter import scenario_main
 from .common import Progress, UsageError, add_allow_large_argument, check_seed, save_figure, versions, write_json
 from .outdir import final_path
+from .sweepable import (amplitude_range, check_knobs, choice, divides_rate, knobs, model_file, number, path_to_spec,
+                        sweepable)
 
 NAME = "identify"
 __all__ = ["NAME", "IdentifyConfig", "IdentifyResult", "run_identify", "present", "config_from_args",
@@ -59,11 +61,17 @@ PUSH_DUTY = 0.30
 PLANTS = ("rig", "ode")
 #: testbed.HAND_SHAPES (a literal: parsing must not import the rig); testbed.ode_plant has the same four.
 PUSH_SHAPES = ("smooth", "ramp-release", "trapezoid", "step")
-#: The plant family's factors (IdentifyConfig); those in ZERO_OK may be 0 (the term switched off).
+#: The plant family's factors (IdentifyConfig fields, ``_scale``).
 FAMILY_SCALES = ("inertia_scale", "mgr_scale", "coulomb_scale", "load_friction_scale", "stribeck_scale",
                  "stribeck_speed_scale", "viscous_scale", "torque_kp_scale", "torque_kd_scale",
                  "velocity_filter_scale")
-ZERO_OK = ("load_friction_scale", "stribeck_scale", "viscous_scale", "torque_kd_scale")
+
+
+def _scale(meaning: str, *, zero_ok: bool = False):
+    """A plant-family factor, 1 by default (0 switches the term off where ``zero_ok``)."""
+    return sweepable(1.0, number(0.0, 20.0, lo_open=not zero_ok), f"factor on the plant's {meaning}")
+
+
 #: s: the rig's dataset filter window (testbed.downsample's default).
 FILTER_WINDOW = 0.101
 
@@ -102,34 +110,39 @@ class IdentifyConfig:
     """
 
     seed: int = 0
-    duration: float = DEFAULT_DURATION
-    passes: int = PASSES
+    duration: float = sweepable(DEFAULT_DURATION, number(0.0, lo_open=True), "identification run, s")
+    passes: int = sweepable(PASSES, number(1, integer=True), "full sweeps of the range of motion")
     amplitude: float = AMPLITUDE
     perturb: bool = True
-    model: Path | None = None
+    model: Path | None = sweepable(None, model_file, "MJCF scene file ('' = the default model)",
+                                   to_spec=path_to_spec)
     payloads: tuple[float, ...] | None = None
     switches: int | None = None
     allow_large: bool = False
-    push_amplitude: tuple[float, float] = PUSH_AMPLITUDE
-    release_share: float = 0.0
-    torque_noise: float = SensorModel.tau_noise
-    encoder_bits: int = SensorModel.encoder_bits
-    rate_hz: float = 20.0
-    friction_scale: float = 1.0
-    plant: str = "rig"
-    inertia_scale: float = 1.0
-    mgr_scale: float = 1.0
-    coulomb_scale: float = 1.0
-    load_friction_scale: float = 1.0
-    stribeck_scale: float = 1.0
-    stribeck_speed_scale: float = 1.0
-    viscous_scale: float = 1.0
-    torque_bias: float = 0.0
-    torque_kp_scale: float = 1.0
-    torque_kd_scale: float = 1.0
-    velocity_filter_scale: float = 1.0
-    push_shape: str = "smooth"
-    push_duty: float = PUSH_DUTY
+    push_amplitude: tuple[float, float] = sweepable(
+        PUSH_AMPLITUDE, amplitude_range, "hand push |amplitude|, N m: a number (every push) or [low, high]",
+        to_spec=list)
+    release_share: float = sweepable(0.0, number(0.0, 1.0), "share of pushes that are slow ramps released at once, 0-1")
+    torque_noise: float = sweepable(SensorModel.tau_noise, number(0.0, 1.0), "spring-torque sensor noise std, N m")
+    encoder_bits: int = sweepable(SensorModel.encoder_bits, number(8, 32, integer=True),
+                                  "encoder resolution, bits per revolution")
+    rate_hz: float = sweepable(20.0, divides_rate, "dataset sample rate, Hz (divides 1000)")
+    friction_scale: float = sweepable(1.0, number(0.0, 20.0, lo_open=True),
+                                      "factor on the load's dry and viscous friction")
+    plant: str = sweepable("rig", choice(*PLANTS), "rig (MuJoCo) or ode (the independent ODE plant, testbed/ode_plant.py)")
+    inertia_scale: float = _scale("load inertia (plant ode)")
+    mgr_scale: float = _scale("m g r (plant ode)")
+    coulomb_scale: float = _scale("Coulomb base")
+    load_friction_scale: float = _scale("friction growth with the gravity load", zero_ok=True)
+    stribeck_scale: float = _scale("Stribeck excess", zero_ok=True)
+    stribeck_speed_scale: float = _scale("Stribeck speed")
+    viscous_scale: float = _scale("viscous friction", zero_ok=True)
+    torque_bias: float = sweepable(0.0, number(-1.0, 1.0), "constant offset of the spring-torque reading, N m")
+    torque_kp_scale: float = _scale("torque-loop Kp")
+    torque_kd_scale: float = _scale("torque-loop Kd", zero_ok=True)
+    velocity_filter_scale: float = _scale("velocity filters' time constants")
+    push_shape: str = sweepable("smooth", choice(*PUSH_SHAPES), "shape of the pushes that are not ramp-release")
+    push_duty: float = sweepable(PUSH_DUTY, number(0.05, 0.8), "share of the time pushed")
 
     def __post_init__(self):
         from learning import MIN_SAMPLES
@@ -156,40 +169,10 @@ class IdentifyConfig:
         self._check_rig_knobs()
 
     def _check_rig_knobs(self) -> None:
-        lo, hi = self.push_amplitude
-        if not (0 < lo <= hi <= 5.0):
-            raise UsageError(f"push_amplitude must satisfy 0 < low <= high <= 5 N m, got {self.push_amplitude}")
-        if not 0.0 <= self.release_share <= 1.0:
-            raise UsageError(f"release_share must be in [0, 1], got {self.release_share}")
-        if not (math.isfinite(self.torque_noise) and self.torque_noise >= 0):
-            raise UsageError(f"torque_noise must be >= 0 N m, got {self.torque_noise}")
-        if isinstance(self.encoder_bits, bool) or not isinstance(self.encoder_bits, int) \
-                or not 8 <= self.encoder_bits <= 32:
-            raise UsageError(f"encoder_bits must be an integer in [8, 32], got {self.encoder_bits!r}")
-        per = 1000.0 / self.rate_hz if self.rate_hz > 0 else 0.0
-        if not (self.rate_hz > 0 and abs(per - round(per)) < 1e-9 and round(per) >= 1):
-            raise UsageError(f"rate_hz must divide the 1000 Hz control rate (e.g. 10, 20, 25, 40, 50), "
-                             f"got {self.rate_hz}")
-        if not (math.isfinite(self.friction_scale) and self.friction_scale > 0):
-            raise UsageError(f"friction_scale must be positive, got {self.friction_scale}")
-        self._check_family()
-
-    def _check_family(self) -> None:
-        if self.plant not in PLANTS:
-            raise UsageError(f"plant must be one of {', '.join(PLANTS)}, got {self.plant!r}")
-        for k in FAMILY_SCALES:
-            v = getattr(self, k)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and (v > 0 or (v == 0 and k in ZERO_OK))):
-                raise UsageError(f"{k} must be a positive factor, got {v!r}")
+        check_knobs(self)  # every sweepable field against its own range (scenarios.sweepable)
         if self.plant == "rig" and (self.inertia_scale, self.mgr_scale) != (1.0, 1.0):
             raise UsageError("inertia_scale and mgr_scale scale plant 'ode' only; the rig's load comes from "
                              "its model file (--model)")
-        if not math.isfinite(self.torque_bias) or abs(self.torque_bias) > 1.0:
-            raise UsageError(f"torque_bias must be in [-1, 1] N m, got {self.torque_bias}")
-        if self.push_shape not in PUSH_SHAPES:
-            raise UsageError(f"push_shape must be one of {', '.join(PUSH_SHAPES)}, got {self.push_shape!r}")
-        if not 0.05 <= self.push_duty <= 0.8:
-            raise UsageError(f"push_duty must be in [0.05, 0.8] (share of time pushed), got {self.push_duty}")
 
 
 @dataclass(frozen=True)
@@ -314,14 +297,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="rig: the MuJoCo rig (default); ode: the independent ODE plant (testbed.ode_plant)")
     p.add_argument("--family", type=_family, default={}, metavar="KEY=V,..",
                    help="plant-family knobs of IdentifyConfig, e.g. mgr_scale=1.3,torque_bias=0.02,push_shape=step "
-                        f"(keys: {', '.join(FAMILY_SCALES)}, torque_bias, torque_noise, encoder_bits, rate_hz, "
-                        "friction_scale, release_share, push_shape, push_duty)")
+                        f"(keys: {', '.join(FAMILY_KEYS)})")
     add_allow_large_argument(p)
 
 
-#: --family keys and their types (the IdentifyConfig fields of the plant family).
-FAMILY_KEYS = dict({k: float for k in FAMILY_SCALES}, torque_bias=float, torque_noise=float, encoder_bits=int,
-                   rate_hz=float, friction_scale=float, release_share=float, push_shape=str, push_duty=float)
+#: --family keys and their types: the sweepable IdentifyConfig fields but the run's length, its
+#: pushes' range and the model file (flags of their own).
+FAMILY_KEYS = {k: type(default) for k, (_, default) in knobs(IdentifyConfig).items()
+               if k not in ("duration", "passes", "model", "push_amplitude", "plant")}
 
 
 def _family(text: str) -> dict:

@@ -34,7 +34,7 @@ from ..common import add_allow_large_argument, add_overwrite_argument, atomic_wr
 from .aggregate import aggregate
 from .engines import ray_module, run_local, run_ray
 from .journal import append_journal, read_journal
-from .spec import ENGINES, PARAMETERS, SpecError, candidates, count_tasks, load_spec, parse_spec
+from .spec import ENGINES, PARAMETERS, SpecError, candidates, count_tasks, flatten, load_spec, parse_spec
 from .tasks import ROW_FIELDS, Task, code_version, expand, spec_key
 from .workdir import JOURNAL, SweepDir
 
@@ -46,18 +46,23 @@ spec file (TOML):
   methods = ["sem", "student-t", "momentum-gp"]   # default ["sem"]
   seeds = [500, 501]                 # or seeds = {first = 1000, count = 200}
   [grid]                             # the product of these lists
-  push_amplitude = [0.1, 0.3]        # one number = every push at that |amplitude|
-  torque_noise = [0.005, 0.012]
+  identify.push_amplitude = [0.1, 0.3]   # one number = every push at that |amplitude|
+  identify.torque_noise = [0.005, 0.012]
   [fixed]                            # one value each
-  push_amplitude = [0.06, 0.3]       # (in [fixed]: a [low, high] range)
+  identify.push_amplitude = [0.06, 0.3]  # (in [fixed]: a [low, high] range)
+  sem.pi = 0.9
   [random]                           # instead of or times the grid: seeded samples
   samples = 20
   seed = 0
-  friction_scale = [1.0, 3.0]        # uniform in [low, high]; integers stay integers
-  features = {choices = ["nominal", "augmented"]}
+  identify.friction_scale = [1.0, 3.0]   # uniform in [low, high]; integers stay integers
+  sem.features = {choices = ["nominal", "augmented"]}
+
+A key is a dotted path into a config: identify.* the identification run
+(scenarios.identify.IdentifyConfig), sem.* the classifier, momentum.* the observers,
+task.* the preset (scenarios/sweep/options.py); ranges and defaults are the fields'.
 
 parameters:
-""" + "\n".join(f"  {k:<19} {v[2]} (default {v[1]!r})" for k, v in PARAMETERS.items()) + """
+""" + "\n".join(f"  {k:<30} {v[2]} (default {v[1]!r})" for k, v in PARAMETERS.items()) + """
 
 methods: sem, residual-threshold, single-gp, student-t, momentum-analytic, momentum-gp
 
@@ -126,7 +131,7 @@ def build_spec(args: argparse.Namespace):
     raw = load_spec(args.spec) if args.spec is not None else {}
     for name, section in (("grid", "grid"), ("set", "fixed")):
         extra = _flag_pairs(getattr(args, name), name)
-        table = raw.setdefault(section, {})
+        table = raw[section] = flatten(raw.get(section, {}), section)
         for k, v in extra.items():
             if k in table:
                 raise SpecError(f"{section}.{k}: duplicated key, in the spec file and the flags")
@@ -193,8 +198,8 @@ class _Progress:
 def _estimate(spec, args):
     from ..estimate import sweep_estimate
 
-    duration = max(float(v) for v in candidates(spec, "duration"))
-    rate = max(float(v) for v in candidates(spec, "sample_rate"))
+    duration = max(float(v) for v in candidates(spec, "identify.duration"))
+    rate = max(float(v) for v in candidates(spec, "identify.rate_hz"))
     return sweep_estimate(count_tasks(spec), duration, rate, args.jobs or os.cpu_count() or 1)
 
 

@@ -82,7 +82,8 @@ def _observer_model_gp(gp, features: str):
 def _momentum(ident, options: dict, model, inertia) -> Detection:
     traj, ds = ident.traj, ident.dataset
     per = int(round(float(np.median(np.diff(ds.t))) / traj.dt))
-    obs = MomentumObserver(inertia, model, gain=float(options.get("momentum_gain", 50.0)), dt=traj.dt)
+    gain = {"gain": float(options["momentum_gain"])} if "momentum_gain" in options else {}  # else the observer's
+    obs = MomentumObserver(inertia, model, dt=traj.dt, **gain)
     r = obs.run(traj.theta_meas, traj.theta_dot_meas, traj.tau_meas)
     score = MomentumObserver.window_mean_abs(r, per)[: ds.n_samples]
     thr = options.get("momentum_threshold")

@@ -19,7 +19,7 @@ def push_level(value) -> float:
 
 
 def _x(name: str, value) -> float:
-    return push_level(value) if name == "push_amplitude" else float(value) if not isinstance(value, str) else value
+    return push_level(value) if name == "identify.push_amplitude" else float(value) if not isinstance(value, str) else value
 
 
 def _ok(tasks, rows):
@@ -51,8 +51,8 @@ def _heatmap(out: Path, done, axes: list[str]) -> None:
                                   color="w" if v < 0.6 else "k", fontsize=8)
             ax[i, j].set_xticks(range(len(xs)), [f"{v:g}" for v in xs])
             ax[i, j].set_yticks(range(len(ys)), [f"{v:g}" for v in ys])
-            ax[i, j].set_xlabel(axes[0] + (" [N m]" if axes[0] == "push_amplitude" else ""))
-            ax[i, j].set_ylabel(axes[1] + (" [N m]" if axes[1] in ("torque_noise", "push_amplitude") else ""))
+            ax[i, j].set_xlabel(axes[0] + (" [N m]" if axes[0] == "identify.push_amplitude" else ""))
+            ax[i, j].set_ylabel(axes[1] + (" [N m]" if axes[1] in ("identify.torque_noise", "identify.push_amplitude") else ""))
             ax[i, j].set_title(f"{m}: {metric} % (mean over seeds)")
             fig.colorbar(im, ax=ax[i, j])
     save_figure(fig, out / "heatmap.png")
@@ -64,13 +64,13 @@ def _caught_vs_push(out: Path, done) -> None:
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(1, 2, figsize=(12, 4.5), sharey=True, layout="constrained")
-    all_levels = sorted({push_level(t.params["push_amplitude"]) for t, _ in done})
+    all_levels = sorted({push_level(t.params["identify.push_amplitude"]) for t, _ in done})
     for m in sorted({t.method for t, _ in done}):
-        levels = sorted({push_level(t.params["push_amplitude"]) for t, _ in done if t.method == m})
+        levels = sorted({push_level(t.params["identify.push_amplitude"]) for t, _ in done if t.method == m})
         for a, metric, title in ((ax[0], "caught", "caught at the method's own threshold"),
                                  (ax[1], "caught_at_95_kept", "caught at the threshold keeping 95 %")):
             mean = [np.mean([r[metric] for t, r in done if t.method == m and r[metric] is not None
-                             and push_level(t.params["push_amplitude"]) == lv] or [np.nan]) for lv in levels]
+                             and push_level(t.params["identify.push_amplitude"]) == lv] or [np.nan]) for lv in levels]
             a.plot(levels, mean, "o-", label=m)
             a.set_title(title)
     for a in ax:
@@ -112,12 +112,12 @@ def figures(out: Path, tasks, rows, swept: list[str], heatmap: list[str] | None)
         return []
     written = []
     multi = [k for k in swept if len({str(t.params[k]) for t, _ in done}) > 1]
-    axes = heatmap or (["push_amplitude", "torque_noise"] if {"push_amplitude", "torque_noise"} <= set(multi)
+    axes = heatmap or (["identify.push_amplitude", "identify.torque_noise"] if {"identify.push_amplitude", "identify.torque_noise"} <= set(multi)
                        else multi[:2])
     if len(axes) == 2 and all(not isinstance(t.params[a], str) for t, _ in done[:1] for a in axes):
         _heatmap(out, done, axes)
         written.append("heatmap.png")
-    if "push_amplitude" in multi:
+    if "identify.push_amplitude" in multi:
         _caught_vs_push(out, done)
         written.append("caught_vs_push.png")
     if any(r.get("roc") for _, r in done):

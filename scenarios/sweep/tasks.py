@@ -18,7 +18,7 @@ from importlib import metadata
 from pathlib import Path
 
 from ..families import family_knobs
-from .spec import _FAMILY, PARAMETERS, SweepSpec, _points
+from .spec import PARAMETERS, SweepSpec, _points
 
 __all__ = ["Task", "expand", "spec_key", "code_version", "run_task", "task_row", "ROW_FIELDS"]
 
@@ -85,29 +85,37 @@ def code_version() -> str:
 ROW_FIELDS = ("kept", "caught", "auc", "caught_at_95_kept", "unperturbed", "perturbed", "seconds", "status", "error")
 
 
+def _section(params: dict, section: str) -> dict:
+    """The ``section.*`` values of a task's params, by field name."""
+    return {k.split(".", 1)[1]: v for k, v in params.items() if k.split(".", 1)[0] == section}
+
+
 def _identify_config(params: dict, seed: int):
+    """The task's IdentifyConfig: its ``identify.*`` values, a family's knobs over them."""
     from ..identify import IdentifyConfig
 
-    if params.get("family"):
-        knobs = family_knobs(params["family"])
-        params = dict(params, **{("sample_rate" if k == "rate_hz" else k): v for k, v in knobs.items()})
-    return IdentifyConfig(seed=seed, duration=params["duration"], passes=params["passes"],
-                          model=Path(params["model"]) if params["model"] else None,
-                          push_amplitude=tuple(params["push_amplitude"]), release_share=params["release_share"],
-                          torque_noise=params["torque_noise"], encoder_bits=params["encoder_bits"],
-                          rate_hz=params["sample_rate"], friction_scale=params["friction_scale"],
-                          **{k: params[k] for k in _FAMILY if k in params})
+    values = _section(params, "identify")
+    if params.get("task.family"):
+        values.update(family_knobs(params["task.family"]))
+    values["model"] = Path(values["model"]) if values.get("model") else None
+    values["push_amplitude"] = tuple(values["push_amplitude"])
+    return IdentifyConfig(seed=seed, **values)
 
 
 def _options(params: dict) -> dict:
-    opts = {k: params[k] for k in ("features", "window_s", "pi", "n_iter", "burn_in", "threshold_c",
-                                   "sigma_n_floor", "sampler_seed", "momentum_gain")}
-    if params["momentum_threshold"] > 0:
-        opts["momentum_threshold"] = params["momentum_threshold"]
-    # the SEM's defaults are left out, so that a spec without them runs DisturbanceSEM's own
+    """The detection options of ``detection.detect``: the ``sem.*`` values (the SEM's own
+    defaults left out, so that a spec without them runs DisturbanceSEM's) and the observers'."""
+    sem = _section(params, "sem")
+    opts = {k: sem[k] for k in ("features", "window_s", "pi", "n_iter", "burn_in", "threshold_c",
+                                "sigma_n_floor", "sampler_seed")}
     for key in ("label_threshold", "standstill_speed", "mean", "select"):
-        if params.get(key, PARAMETERS[key][1]) != PARAMETERS[key][1]:
-            opts[key] = params[key]
+        if sem[key] != PARAMETERS[f"sem.{key}"][1]:
+            opts[key] = sem[key]
+    momentum = _section(params, "momentum")
+    if momentum["gain"] is not None:
+        opts["momentum_gain"] = momentum["gain"]
+    if momentum["threshold"] > 0:
+        opts["momentum_threshold"] = momentum["threshold"]
     return opts
 
 

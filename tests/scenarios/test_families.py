@@ -39,9 +39,9 @@ def test_the_example_spec_runs_the_evaluation_families_on_the_evaluation_seeds()
     spec = parse_spec(load_spec(ROOT / "examples" / "sweep-families.toml"))
     assert tuple(spec.seeds) == tuple(EVALUATION_SEEDS) and "oracle" in spec.methods and "sem" in spec.methods
     tasks = expand(spec, "v")
-    names = {t.params["family"] for t in tasks}
+    names = {t.params["task.family"] for t in tasks}
     assert names == set(EVALUATION_FAMILIES)
-    t = next(t for t in tasks if t.params["family"] == "ode-heavy")
+    t = next(t for t in tasks if t.params["task.family"] == "ode-heavy")
     cfg = _identify_config(t.params, t.seed)
     assert (cfg.plant, cfg.mgr_scale, cfg.push_amplitude, cfg.torque_noise) == ("ode", 1.4, (0.06, 0.3), 0.012)
 

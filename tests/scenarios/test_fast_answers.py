@@ -81,7 +81,9 @@ SLOW_BEFORE = [
     (["run", "payload-switch", "--modes-index", "modes.json"], 2, "gravity_gains_Nm must be a list of numbers", True),
     (["run", "payload-switch", "--modes-index", "other.json"], 2, "is not a mode index", True),
     (["import", "log.csv", "--map", "t=time,theta=pos,tau=torque", "--out", "o"], 2, "no column 'torque'", False),
-    (["sweep", "spec.toml", "--out", "o"], 2, "fixed.bogus_key: unknown parameter", False),
+    # numpy since issue 20: a sweep key's range is read from its config's field (IdentifyConfig's
+    # defaults come from testbed.sensors, which imports numpy)
+    (["sweep", "spec.toml", "--out", "o"], 2, "fixed.identify.bogus_key: unknown parameter", True),
 ]
 INPUTS = {
     "empty.npz": "",
@@ -89,7 +91,7 @@ INPUTS = {
                                   models=[f"model_mode{k}.npz" for k in range(3)], gravity_gains_Nm=["a", "b", "c"])),
     "other.json": json.dumps(dict(format="something else")),
     "log.csv": "time,pos\n" + "".join(f"{k / 1000!r},0.0\n" for k in range(100)),
-    "spec.toml": 'methods = ["sem"]\nseeds = [500]\n\n[fixed]\nbogus_key = 3\n',
+    "spec.toml": 'methods = ["sem"]\nseeds = [500]\n\n[fixed]\nidentify.bogus_key = 3\n',
 }
 
 

@@ -22,8 +22,8 @@ description = "test sweep"
 methods = ["residual-threshold", "student-t"]
 seeds = [500, 501]
 [fixed]
-duration = 10.0
-push_amplitude = [0.2, 0.6]
+identify.duration = 10.0
+identify.push_amplitude = [0.2, 0.6]
 """
 
 
@@ -64,7 +64,7 @@ def test_local_sweep_writes_one_row_per_task(local_run):
     assert all(r["status"] == "ok" and r["error"] == "" for r in table)
     for r in table:
         assert 0.5 < float(r["kept"]) <= 1 and 0 <= float(r["caught"]) <= 1 and 0.5 < float(r["auc"]) <= 1
-        assert r["push_amplitude"] == "0.2-0.6" and r["duration"] == "10.0"
+        assert r["identify.push_amplitude"] == "0.2-0.6" and r["identify.duration"] == "10.0"
     s = json.loads((out / "summary.json").read_text())
     assert s["tasks"] == 4 and s["finished"] == 4 and s["errors"] == 0 and len(s["cells"]) == 2
     cell = next(c for c in s["cells"] if c["method"] == "student-t")
@@ -131,7 +131,7 @@ def test_a_raising_task_is_an_error_row(tmp_path, capsys):
     bad = tmp_path / "broken.xml"
     bad.write_text("<mujoco><worldbody><body></worldbody></mujoco>")
     spec = _write(tmp_path, SPEC.replace('seeds = [500, 501]', 'seeds = [500]')
-                  + f'[grid]\nmodel = ["", "{bad}"]\n')
+                  + f'[grid]\nidentify.model = ["", "{bad}"]\n')
     rc, out, _ = _sweep(capsys, spec, "--out", tmp_path / "out", "--jobs", "2")
     assert rc == 0 and "4 tasks, 4 run, 0 skipped, 2 errors" in out
     table = _table(tmp_path / "out")
@@ -143,15 +143,22 @@ def test_a_raising_task_is_an_error_row(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("text, key", [
-    (SPEC + "[grid]\npushh_amplitude = [0.1]\n", "grid.pushh_amplitude"),
-    (SPEC + "[grid]\ntorque_noise = []\n", "grid.torque_noise"),
-    (SPEC.replace("duration = 10.0", "duration = 10.0\ntorque_noise = -0.01"), "fixed.torque_noise"),
-    (SPEC + "[grid]\ntorque_noise = [0.01]\ntorque_noise = [0.02]\n", "grid.torque_noise"),
-    (SPEC + "[grid]\nduration = [10.0, 12.0]\n", "fixed.duration"),
+    (SPEC + "[grid]\nidentify.pushh_amplitude = [0.1]\n", "grid.identify.pushh_amplitude"),
+    (SPEC + "[grid]\nidentify.torque_noise = []\n", "grid.identify.torque_noise"),
+    (SPEC.replace("identify.duration = 10.0", "identify.duration = 10.0\nidentify.torque_noise = -0.01"),
+     "fixed.identify.torque_noise"),
+    (SPEC + "[grid]\nidentify.torque_noise = [0.01]\nidentify.torque_noise = [0.02]\n", "grid.identify.torque_noise"),
+    (SPEC + "[grid]\nidentify.duration = [10.0, 12.0]\n", "fixed.identify.duration"),
     (SPEC.replace('"student-t"', '"magic"'), "methods"),
     (SPEC.replace("seeds = [500, 501]", "seeds = []"), "seeds"),
-    (SPEC.replace("duration = 10.0", 'duration = 10.0\nmean = "magic"'), "fixed.mean"),
-    (SPEC.replace("duration = 10.0", "duration = 10.0\nlabel_threshold = 1.5"), "fixed.label_threshold"),
+    (SPEC.replace("identify.duration = 10.0", 'identify.duration = 10.0\nsem.mean = "magic"'), "fixed.sem.mean"),
+    (SPEC.replace("identify.duration = 10.0", "identify.duration = 10.0\nsem.label_threshold = 1.5"),
+     "fixed.sem.label_threshold"),
+    # a spec of before issue 20 (undotted keys) is told the new name
+    (SPEC + "[grid]\ntorque_noise = [0.01]\n", "use identify.torque_noise"),
+    (SPEC + "[grid]\nsample_rate = [10.0]\n", "use identify.rate_hz"),
+    # a key of one section under another
+    (SPEC + "[grid]\nsem.torque_noise = [0.01]\n", "grid.sem.torque_noise"),
 ])
 def test_malformed_spec_is_one_line_exit_2_nothing_written(tmp_path, capsys, text, key):
     spec = _write(tmp_path, text)
@@ -162,7 +169,7 @@ def test_malformed_spec_is_one_line_exit_2_nothing_written(tmp_path, capsys, tex
 
 def test_flags_duplicating_the_spec_are_refused(tmp_path, capsys):
     spec = _write(tmp_path, SPEC)
-    rc, _, err = _sweep(capsys, spec, "--grid", "duration=8.5,9", "--out", tmp_path / "out")
+    rc, _, err = _sweep(capsys, spec, "--grid", "identify.duration=8.5,9", "--out", tmp_path / "out")
     assert rc == 2 and "duration" in err and not (tmp_path / "out").exists()
 
 
@@ -174,52 +181,69 @@ def test_ray_missing_says_how_to_install(tmp_path, capsys, monkeypatch):
 
 
 def test_help_documents_the_spec_and_every_parameter(capsys):
+    from scenarios.sweep.spec import PARAMETERS
+
     with pytest.raises(SystemExit):
         main(["--help"])
     text = capsys.readouterr().out
-    for word in ("push_amplitude", "torque_noise", "encoder_bits", "sample_rate", "friction_scale", "duration",
-                 "features", "--engine", "--address", "[grid]", "[random]", "seeds = {first"):
+    for word in (*PARAMETERS, "--engine", "--address", "[grid]", "[random]", "seeds = {first"):
         assert word in text
 
 
 def test_random_sample_is_seeded(tmp_path):
     from scenarios.sweep.tasks import expand
     from scenarios.sweep.spec import parse_spec
-    raw = dict(seeds=[1], methods=["sem"], random=dict(samples=5, seed=3, friction_scale=[1.0, 3.0],
-                                                          encoder_bits=[12, 18]))
+    raw = dict(seeds=[1], methods=["sem"], random={"samples": 5, "seed": 3, "identify.friction_scale": [1.0, 3.0],
+                                                    "identify.encoder_bits": [12, 18]})
     a, b = expand(parse_spec(raw), "v"), expand(parse_spec(raw), "v")
     assert [t.params for t in a] == [t.params for t in b] and len(a) == 5
-    assert all(1.0 <= t.params["friction_scale"] <= 3.0 and isinstance(t.params["encoder_bits"], int) for t in a)
+    assert all(1.0 <= t.params["identify.friction_scale"] <= 3.0 and isinstance(t.params["identify.encoder_bits"], int)
+               for t in a)
     assert len({t.key for t in a}) == 5
     raw["random"]["seed"] = 4
     assert [t.params for t in expand(parse_spec(raw), "v")] != [t.params for t in a]
 
 
-def test_sem_options_reach_the_classifier_only_when_set():
+def test_a_spec_without_keys_runs_the_estimators_defaults():
+    """The sweep's defaults are the configs' (no second schema): the SEM a default task builds
+    is DisturbanceSEM() field for field, and its IdentifyConfig is IdentifyConfig()."""
+    import dataclasses
+
+    from learning import DisturbanceSEM
     from learning.classify import EXPLICIT_MEAN_OPTIONS
-    from learning.mean_model import STANDSTILL_SPEED
+    from learning.rates import prior_per_sample, window_samples
+    from scenarios.identify import IdentifyConfig
     from scenarios.sweep.spec import PARAMETERS
-    from scenarios.sweep.tasks import _options
+    from scenarios.sweep.tasks import _identify_config, _options
 
     defaults = {k: v[1] for k, v in PARAMETERS.items()}
-    assert defaults["standstill_speed"] == STANDSTILL_SPEED  # the sweep's default is the SEM's
-    assert not {"mean", "label_threshold", "standstill_speed"} & set(_options(defaults))
-    hard = _options(dict(defaults, **EXPLICIT_MEAN_OPTIONS))
+    opts = _options(defaults)
+    assert not {"mean", "label_threshold", "standstill_speed", "select", "momentum_gain"} & set(opts)
+    sem = DisturbanceSEM(pi=prior_per_sample(opts.pop("pi"), 0.05), window=window_samples(opts.pop("window_s"), 0.05),
+                         random_state=opts.pop("sampler_seed"),
+                         **{k: v for k, v in opts.items() if k != "features"})
+    assert {f.name: getattr(sem, f.name) for f in dataclasses.fields(sem)} == \
+        {f.name: getattr(DisturbanceSEM(), f.name) for f in dataclasses.fields(sem)}
+    assert _identify_config(defaults, 1) == IdentifyConfig(seed=1)
+    hard = _options(dict(defaults, **{f"sem.{k}": v for k, v in EXPLICIT_MEAN_OPTIONS.items()}))
     assert {k: hard[k] for k in EXPLICIT_MEAN_OPTIONS} == EXPLICIT_MEAN_OPTIONS
 
 
 def test_plant_family_keys_reach_identify():
-    from scenarios.sweep.spec import PARAMETERS, SpecError, parse_spec
+    from scenarios.sweep.spec import SpecError, parse_spec
     from scenarios.sweep.tasks import _identify_config, expand
 
-    raw = dict(seeds=[1], methods=["sem"], fixed=dict(plant="ode", mgr_scale=1.4, push_shape="step", torque_bias=0.02),
-               grid=dict(stribeck_scale=[0.0, 2.0]))
+    raw = dict(seeds=[1], methods=["sem"], fixed={"identify": dict(plant="ode", mgr_scale=1.4, push_shape="step",
+                                                                   torque_bias=0.02)},
+               grid={"identify.stribeck_scale": [0.0, 2.0]})
     tasks = expand(parse_spec(raw), "v")
     cfg = _identify_config(tasks[1].params, 1)
     assert (cfg.plant, cfg.mgr_scale, cfg.push_shape, cfg.torque_bias, cfg.stribeck_scale) == ("ode", 1.4, "step",
                                                                                               0.02, 2.0)
-    defaults = _identify_config({k: v[1] for k, v in PARAMETERS.items()}, 1)
+    with pytest.raises(SpecError, match="identify.push_shape"):
+        parse_spec(dict(seeds=[1], fixed={"identify.push_shape": "kick"}))
+    # the config refuses what the spec refuses: one range, on the field
     from scenarios.identify import IdentifyConfig
-    assert defaults == IdentifyConfig(seed=1)  # the sweep's defaults are identify's
-    with pytest.raises(SpecError, match="push_shape"):
-        parse_spec(dict(seeds=[1], fixed=dict(push_shape="kick")))
+    from scenarios.sweepable import KnobError
+    with pytest.raises(KnobError, match="push_shape"):
+        IdentifyConfig(push_shape="kick")

@@ -24,7 +24,7 @@ SPEC = """\
 methods = ["residual-threshold"]
 seeds = [500, 501]
 [fixed]
-duration = 10.0
+identify.duration = 10.0
 """
 
 
@@ -153,8 +153,8 @@ def test_a_thirty_million_task_dry_run_counts_without_listing(tmp_path, capsys, 
     monkeypatch.setattr(scenarios.sweep.spec, "_points", no_listing)
     spec = tmp_path / "huge.toml"
     spec.write_text('methods = ["sem", "student-t", "momentum-gp"]\nseeds = {first = 0, count = 1000}\n'
-                    "[grid]\npush_amplitude = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0]\n"
-                    "torque_noise = [0.001, 0.002, 0.003, 0.004, 0.005, 0.006, 0.007, 0.008, 0.009, 0.01]\n"
-                    "[random]\nsamples = 10\nfriction_scale = [1.0, 3.0]\n")
+                    "[grid]\nidentify.push_amplitude = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0]\n"
+                    "identify.torque_noise = [0.001, 0.002, 0.003, 0.004, 0.005, 0.006, 0.007, 0.008, 0.009, 0.01]\n"
+                    "[random]\nsamples = 10\nidentify.friction_scale = [1.0, 3.0]\n")
     rc, out, _ = _sweep(capsys, spec, "--dry-run")
     assert rc == 0 and out.startswith(f"sea sweep: {3 * 1000 * 10 * 10 * 10} tasks, estimated ")

@@ -1,0 +1,71 @@
+"""The detection side of a sweep's task as configs: the classifier's options (``sem.*``), the
+momentum observers' (``momentum.*``) and the task's preset (``task.*``).
+
+Their sweepable fields (scenarios.sweepable) are the sweep keys beside ``identify.*``
+(scenarios.identify.IdentifyConfig); the defaults are the estimators' own constants
+(learning.sem_defaults, learning.rates, learning.mean_model), so that a spec without a
+key runs exactly what ``sea run classify`` runs.  Numpy-free apart from
+learning.mean_model's import of numpy.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from learning.mean_model import STANDSTILL_SPEED
+from learning.rates import PI_20HZ, WINDOW_S
+from learning.sem_defaults import BURN_IN, MAP_THRESHOLD, N_ITER, SIGMA_N_FLOOR, THRESHOLD_C
+
+from ..families import FAMILIES
+from ..sweepable import check_knobs, choice, number, sweepable
+
+__all__ = ["SemOptions", "MomentumOptions", "TaskOptions"]
+
+
+@dataclass(frozen=True)
+class SemOptions:
+    """The classifier's options (the SEM's; ``features``, ``window_s`` and ``pi`` also the
+    baselines' and the oracle's), stated per second of data (learning.rates)."""
+
+    features: str = sweepable("augmented", choice("nominal", "augmented"),
+                              "classifier state (augmented adds sgn(theta_dot))")
+    window_s: float = sweepable(WINDOW_S, number(0.0, 2.0, lo_open=True), "leave-window-out half width, s")
+    pi: float = sweepable(PI_20HZ, number(0.5, 1.0, lo_open=True, hi_open=True),
+                          "label prior stay probability per 20 Hz sample")
+    n_iter: int = sweepable(N_ITER, number(2, 500, integer=True), "SEM iterations per chain")
+    burn_in: int = sweepable(BURN_IN, number(1, 499, integer=True), "SEM iterations discarded")
+    threshold_c: float = sweepable(THRESHOLD_C, number(0.0, 20.0, lo_open=True),
+                                   "robust sigmas of the SEM's threshold initialisation")
+    sigma_n_floor: float = sweepable(SIGMA_N_FLOOR, number(0.0, 1.0, lo_open=True),
+                                     "lower bound of the nominal GP's sigma_n, x std(tau)")
+    sampler_seed: int = sweepable(0, number(0, 2**31, integer=True), "seed of the SEM's sampler")
+    mean: str = sweepable("none", choice("none", "rigid-body"),
+                          "the SEM's nominal mean: none (zero-mean GP) or rigid-body (explicit basis, docs/sweeps.md)")
+    label_threshold: float = sweepable(MAP_THRESHOLD, number(0.0, 1.0, lo_open=True, hi_open=True),
+                                       "P(perturbed) above which the SEM labels a sample perturbed")
+    select: str = sweepable("none", choice("none", "standstill", "auto"),
+                            "the SEM's options chosen from the data (learning.selection): none, standstill, auto")
+    standstill_speed: float = sweepable(STANDSTILL_SPEED, number(0.0, 10.0, lo_open=True),
+                                        "rad/s below which a sample is standstill (no say in its label)")
+
+    def __post_init__(self):
+        check_knobs(self)
+        if self.burn_in >= self.n_iter:
+            raise ValueError(f"burn_in: {self.burn_in} must be below n_iter {self.n_iter}")
+
+
+@dataclass(frozen=True)
+class MomentumOptions:
+    """The generalized-momentum observers' options (controllers.MomentumObserver)."""
+
+    gain: float | None = sweepable(None, number(0.0, 999.0, lo_open=True),
+                                   "observer bandwidth K_O, 1/s (default: the observer's own)")
+    threshold: float = sweepable(0.0, number(0.0, 10.0), "threshold, N m (0 = median + 2.5 robust sigmas)")
+
+
+@dataclass(frozen=True)
+class TaskOptions:
+    """The task's preset: a plant family of scenarios/families.py, whose knobs and hard regime
+    replace the task's ``identify.*`` values."""
+
+    family: str = sweepable("", choice("", *FAMILIES), "a plant family of scenarios/families.py ('' = none): "
+                            "its knobs and the hard regime replace those of the task")
