@@ -26,10 +26,10 @@ if TYPE_CHECKING:  # annotations only; imported where used, so that parsing inpu
     from learning import ClassificationResult
 
 from . import identify as identify_scenario
-from . import estimate
-from .adapter import scenario_main
-from .common import Progress, UsageError, add_allow_large_argument, check_seed, prepare_out_dir, save_figure, versions, write_json
-from .outdir import final_path
+from .cli import estimate
+from .cli.adapter import scenario_main
+from .cli.common import Progress, UsageError, add_allow_large_argument, check_seed, prepare_out_dir, save_figure, versions, write_json
+from .cli.outdir import final_path
 from .identify import IdentifyConfig, IdentifyResult, run_identify
 from .rates import PI_20HZ, WINDOW_S, sampling  # noqa: F401 - re-exported
 
@@ -249,7 +249,7 @@ def _fig_model(ds: Dataset, res, title: str, path: Path):
 
 
 def _record(path: Path, ds: Dataset, res, seed: int):
-    from .recording import Recording
+    from .report.recording import Recording
 
     rec = Recording("sea-classify", key=f"seed={seed}:{ds.meta.get('seed')}")
     rec.scalars("/theta", ds.t, ds.theta, name="theta")

@@ -116,7 +116,7 @@ def _figure(ds, m, path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .common import save_figure
+    from .cli.common import save_figure
 
     fig, ax = plt.subplots(3, 1, figsize=(11, 8), sharex=True)
     colors = plt.get_cmap("tab10")
@@ -149,7 +149,7 @@ def _figure(ds, m, path: Path) -> None:
 
 
 def _record(path: Path, ds, m, seed: int) -> None:
-    from .recording import Recording
+    from .report.recording import Recording
 
     rec = Recording("sea-classify", key=f"modes:seed={seed}:{ds.meta.get('seed')}")
     rec.scalars("/theta", ds.t, ds.theta, name="theta")
@@ -170,7 +170,7 @@ def present_modes(result, out: Path, progress=None) -> dict:
     from learning import save_mode_index, save_model
 
     from . import identify as identify_scenario
-    from .common import prepare_out_dir, versions, write_json
+    from .cli.common import prepare_out_dir, versions, write_json
 
     cfg, ds, m = result.config, result.dataset, result.modes
     source = result.source

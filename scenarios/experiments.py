@@ -20,8 +20,8 @@ if TYPE_CHECKING:  # annotations only; imported where used, so that parsing inpu
     from controllers import EnergyTank, ImpedanceController
     from testbed import Rig, Trajectory
 
-from .common import UsageError, check_seed, prepare_out_dir
-from .outdir import final_path
+from .cli.common import UsageError, check_seed, prepare_out_dir
+from .cli.outdir import final_path
 
 __all__ = ["RENDER_FEEDFORWARDS", "PASSIVITY_FEEDFORWARDS", "DESIGN_MGR",
            "VISCOUS_BETA_HAT", "COULOMB_C", "DESIGN_INERTIA", "TANK_CAPACITY", "TANK_EFFICIENCY", "TANK_SENSOR_BOUND",
@@ -216,9 +216,9 @@ class ExperimentConfig:
         raise NotImplementedError
 
     def check_size(self) -> None:
-        """Refuse a run past the size limits (scenarios.estimate) unless --allow-large;
+        """Refuse a run past the size limits (scenarios.cli.estimate) unless --allow-large;
         called last by each subclass's ``__post_init__``, once its own values are checked."""
-        from . import estimate
+        from .cli import estimate
 
         given = {"gp": self.gp_model, "gp-sgn": self.gp_sgn_model}
         first = any(n in given and given[n] is None for n in self.names)
@@ -358,7 +358,7 @@ def present_rendering(result: RenderResult, out: Path, *, name: str, figure, fig
                       units: dict, progress=None) -> dict:
     """The rendering experiments' presenter: models, the figure, recording.rrd (the gp
     run, every run's tau_ext, the guard) and summary.json; returns the summary."""
-    from .common import save_figure, versions, write_json
+    from .cli.common import save_figure, versions, write_json
     from .identify import record
 
     models = write_models(result.models, result.classify, out, progress)

@@ -14,7 +14,7 @@ import argparse
 import json
 from pathlib import Path
 
-from .common import UsageError, add_overwrite_argument, versions
+from .cli.common import UsageError, add_overwrite_argument, versions
 
 __all__ = ["add_arguments", "export", "c_header"]
 
@@ -79,10 +79,10 @@ def c_header(table) -> str:
 
 def export(model: Path, out: Path, name: str | None = None, *, overwrite: bool = False) -> dict:
     """Write feedforward.json and feedforward.h for ``model`` into ``out`` (staged, so
-    both or neither appear: scenarios.outdir); returns the JSON content."""
+    both or neither appear: scenarios.cli.outdir); returns the JSON content."""
     from learning.files import atomic_write
 
-    from .outdir import StagedDir, check_target
+    from .cli.outdir import StagedDir, check_target
 
     check_target(Path(out).absolute(), overwrite)  # refused before the table is built
     table = _table(model, name)

@@ -24,10 +24,10 @@ if TYPE_CHECKING:  # annotations only; imported where used, so that parsing inpu
 from testbed.payloads import PayloadError, check_masses
 from testbed.sensors import SensorModel  # numpy only: the defaults of the sensor knobs
 
-from . import estimate
-from .adapter import scenario_main
-from .common import Progress, UsageError, add_allow_large_argument, check_seed, save_figure, versions, write_json
-from .outdir import final_path
+from .cli import estimate
+from .cli.adapter import scenario_main
+from .cli.common import Progress, UsageError, add_allow_large_argument, check_seed, save_figure, versions, write_json
+from .cli.outdir import final_path
 from .sweepable import (amplitude_range, check_knobs, choice, divides_rate, knobs, model_file, number, path_to_spec,
                         sweepable)
 
@@ -157,7 +157,7 @@ class IdentifyConfig:
             raise UsageError("--switches needs --payloads and a count >= 0")
         if not (math.isfinite(self.duration) and self.duration > 0):
             raise UsageError(f"--duration must be a positive number of seconds, got {self.duration}")
-        # refused past the stated limits unless --allow-large (scenarios.estimate, docs/cli.md)
+        # refused past the stated limits unless --allow-large (scenarios.cli.estimate, docs/cli.md)
         estimate.check(estimate.identify_estimate(self.duration), self.allow_large)
         if self.duration < MIN_SAMPLES / 20.0:
             raise UsageError(f"--duration {self.duration} s gives fewer than {MIN_SAMPLES} samples at 20 Hz, "
@@ -381,7 +381,7 @@ def _figure(traj, samples):
 
 def record(path: Path, traj, samples=None, *, app="sea-identify", extra=None) -> Path:
     """Write recording.rrd: /theta, /tau, /tau_ext time series and the /world view."""
-    from .recording import Recording
+    from .report.recording import Recording
 
     rec = Recording(app, key=f"seed={getattr(traj, 'meta', {}).get('seed')}")
     rec.scalars("/theta", traj.t, traj.theta, name="theta")
@@ -396,7 +396,7 @@ def record(path: Path, traj, samples=None, *, app="sea-identify", extra=None) ->
         return rec.save(path)
     probe_pos = None
     if np.any(np.isfinite(traj.probe_theta)):
-        # the viewer's frame: axis along -y through the origin (scenarios.recording)
+        # the viewer's frame: axis along -y through the origin (scenarios.report.recording)
         r = traj.meta["contact_radius"]
         pt = traj.probe_theta
         probe_pos = np.stack([r * np.sin(pt), np.zeros_like(pt), -r * np.cos(pt)], axis=1)

@@ -39,10 +39,10 @@ if TYPE_CHECKING:  # annotations only; imported where used, so that parsing inpu
     from controllers import PortEnergy, TankHistory
     from testbed import Rig, Trajectory, Wall
 
-from .adapter import scenario_main
-from .passivity_figures import figures as _figures
-from .passivity_figures import record as _record
-from .common import Progress, UsageError, versions, write_json
+from .cli.adapter import scenario_main
+from .report.passivity_figures import figures as _figures
+from .report.passivity_figures import record as _record
+from .cli.common import Progress, UsageError, versions, write_json
 from .experiments import (COULOMB_C, PASSIVITY_FEEDFORWARDS, TANK_CAPACITY, TANK_EFFICIENCY, VISCOUS_BETA_HAT,
                           ExperimentConfig, add_feedforward_arguments, add_guard_argument, configurations,
                           controller_potential, experiment_config_from_args, impedance, learned_models,

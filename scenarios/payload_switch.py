@@ -35,8 +35,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .adapter import scenario_main
-from .common import Progress, UsageError, check_seed
+from .cli.adapter import scenario_main
+from .cli.common import Progress, UsageError, check_seed
 
 NAME = "payload-switch"
 __all__ = ["NAME", "PayloadSwitchConfig", "PayloadSwitchResult", "run_payload_switch", "present",
@@ -367,7 +367,7 @@ def _figure(result: PayloadSwitchResult):
 
 
 def _record(path: Path, result: PayloadSwitchResult, seed: int) -> None:
-    from .recording import Recording
+    from .report.recording import Recording
 
     rec = Recording("sea-payload-switch", key=f"seed={seed}")
     traj = result.runs["switching"][0]
@@ -385,7 +385,7 @@ def _record(path: Path, result: PayloadSwitchResult, seed: int) -> None:
 
 def present(result: PayloadSwitchResult, out: Path, progress: Progress | None = None) -> dict:
     """Write payload_switch.png, recording.rrd and summary.json; returns the summary."""
-    from .common import save_figure, versions, write_json
+    from .cli.common import save_figure, versions, write_json
 
     cfg, det = result.config, result.detection
     save_figure(_figure(result), out / "payload_switch.png")

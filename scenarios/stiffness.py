@@ -16,8 +16,8 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:  # annotations only; imported where used, so that parsing input stays light
     from testbed import Rig
 
-from .adapter import scenario_main
-from .common import Progress, UsageError
+from .cli.adapter import scenario_main
+from .cli.common import Progress, UsageError
 from .experiments import (RenderResult, SweepConfig, add_sweep_arguments, experiment_config_from_args, impedance,
                           rendering_presenter, render_all)
 
@@ -56,7 +56,7 @@ class StiffnessConfig(SweepConfig):
         impedance(Rig(self.model), self.K_imp, self.B_imp, self.theta_0, None)  # refuses K_imp >= k_s
 
     def simulated_seconds(self) -> float:
-        from .estimate import sweep_seconds
+        from .cli.estimate import sweep_seconds
 
         lo, hi = self.theta_0 - AMPLITUDE, self.theta_0 + AMPLITUDE
         return self.n_runs * sweep_seconds((self.theta_0, hi) + (lo, hi) * self.n_cycles + (self.theta_0,), SPEED,

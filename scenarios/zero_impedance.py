@@ -17,8 +17,8 @@ import numpy as np
 if TYPE_CHECKING:  # annotations only; imported where used, so that parsing input stays light
     from testbed import Rig
 
-from .adapter import scenario_main
-from .common import Progress, UsageError
+from .cli.adapter import scenario_main
+from .cli.common import Progress, UsageError
 from .experiments import (RenderResult, SweepConfig, add_sweep_arguments, experiment_config_from_args, impedance,
                           rendering_presenter, render_all)
 
@@ -47,7 +47,7 @@ class ZeroImpedanceConfig(SweepConfig):
         self.check_size()
 
     def simulated_seconds(self) -> float:
-        from .estimate import sweep_seconds
+        from .cli.estimate import sweep_seconds
 
         return self.n_runs * sweep_seconds((-RANGE,) + (RANGE, -RANGE) * self.n_cycles, self.speed, 0.2, 0.3)
 

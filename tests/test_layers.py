@@ -187,13 +187,15 @@ def test_scenarios_infrastructure_knows_no_experiment():
     graph = import_graph(ROOT)
     # the CLI loads scenarios by name (importlib), so no scenario may import it back (the
     # executable's entry, which only starts it, is not a scenario)
-    assert not [m for m in graph if "scenarios.cli" in graph[m] and m != "scenarios.entry"]
+    # the executables (entry, __main__) and the package's lazy attributes only start it
+    starters = {"scenarios.cli.entry", "scenarios.cli.__main__", "scenarios.cli"}
+    assert not [m for m in graph if "scenarios.cli.sea" in graph[m] and m not in starters]
     # the adapter knows no scenario: it uses the shared infrastructure only (common, and outdir,
     # which itself knows only common and provenance, which knows nothing of ours)
-    infra = {"scenarios.common", "scenarios.outdir", "scenarios.provenance"}
-    assert not [d for d in graph["scenarios.adapter"] if d.startswith("scenarios.") and d not in infra]
-    assert not [d for d in graph["scenarios.outdir"] if d.startswith("scenarios.") and d not in infra]
-    assert not [d for d in graph["scenarios.provenance"] if d.startswith("scenarios.")]
+    infra = {"scenarios.cli.common", "scenarios.cli.outdir", "scenarios.cli.provenance"}
+    assert not [d for d in graph["scenarios.cli.adapter"] if d.startswith("scenarios.") and d not in infra]
+    assert not [d for d in graph["scenarios.cli.outdir"] if d.startswith("scenarios.") and d not in infra]
+    assert not [d for d in graph["scenarios.cli.provenance"] if d.startswith("scenarios.")]
 
 
 def test_controllers_know_neither_mujoco_nor_the_gp_class():

@@ -55,9 +55,9 @@ MODULE_TESTS = {  # the aimed *_mutants file first: with -x most kills end in it
     "learning/leave_out.py": ["tests/learning/test_disturbance_mutants.py", "tests/learning/test_inducing.py"],
     "learning/mean_model.py": ["tests/learning/test_disturbance_mutants.py"],
     "learning/robust.py": ["tests/learning/test_disturbance_mutants.py"],
-    "scenarios/outdir.py": ["tests/scenarios/test_outdir_mutants.py", "tests/scenarios/test_overwrite_safety.py",
+    "scenarios/cli/outdir.py": ["tests/scenarios/test_outdir_mutants.py", "tests/scenarios/test_overwrite_safety.py",
                             "tests/scenarios/test_out_dirs.py"],
-    "scenarios/provenance.py": ["tests/scenarios/test_provenance_mutants.py",
+    "scenarios/cli/provenance.py": ["tests/scenarios/test_provenance_mutants.py",
                                 "tests/scenarios/test_overwrite_safety.py"],
 }
 #: Modules mutated only in some of their definitions (top-level functions and classes, by name; a
@@ -69,8 +69,8 @@ MODULE_FUNCTIONS: dict[str, list[str]] = {
 }
 #: The order `make mutants` runs them in when no module is named.
 CRITICAL = ["controllers/guard.py", "controllers/passivity.py", "controllers/momentum.py", "learning/potential.py",
-            "testbed/torque_loop.py", "testbed/sensors.py", "testbed/identification.py", "scenarios/outdir.py",
-            "scenarios/provenance.py", "learning/sem.py", "learning/gp.py", "learning/disturbance.py",
+            "testbed/torque_loop.py", "testbed/sensors.py", "testbed/identification.py", "scenarios/cli/outdir.py",
+            "scenarios/cli/provenance.py", "learning/sem.py", "learning/gp.py", "learning/disturbance.py",
             "learning/leave_out.py", "learning/mean_model.py"]
 
 #: Operators left out (regexes on cosmic-ray's operator names): of the binary and comparison

@@ -30,7 +30,7 @@ import sys
 import time
 from pathlib import Path
 
-from ..common import add_allow_large_argument, add_overwrite_argument, atomic_write, versions, write_json
+from ..cli.common import add_allow_large_argument, add_overwrite_argument, atomic_write, versions, write_json
 from .aggregate import aggregate
 from .engines import ray_module, run_local, run_ray
 from .journal import append_journal, read_journal
@@ -196,7 +196,7 @@ class _Progress:
 
 
 def _estimate(spec, args):
-    from ..estimate import sweep_estimate
+    from ..cli.estimate import sweep_estimate
 
     duration = max(float(v) for v in candidates(spec, "identify.duration"))
     rate = max(float(v) for v in candidates(spec, "identify.rate_hz"))
@@ -206,7 +206,7 @@ def _estimate(spec, args):
 def sweep(args: argparse.Namespace, where: dict | None = None) -> dict:
     """Validate everything, then run the tasks not in the journal and write the outputs.
     ``where["journal"]`` names the journal once the sweep has one (for the last line)."""
-    from ..estimate import check
+    from ..cli.estimate import check
 
     spec = build_spec(args)
     if args.engine == "ray":
@@ -277,7 +277,7 @@ def main(argv: list[str] | None = None) -> int:
 def run(args: argparse.Namespace) -> int:
     """Run a parsed ``sea sweep``: one-line errors (exit 2 bad input, 1 a failure or a write
     error), SIGINT 130 and SIGTERM 143 with the journal kept for the resume."""
-    from ..adapter import guarded
+    from ..cli.adapter import guarded
 
     where: dict = {}
     summary: dict = {}

@@ -13,7 +13,7 @@ import time
 from pathlib import Path
 from typing import Callable
 
-from ..common import UsageError
+from ..cli.common import UsageError
 from .tasks import Task, run_task
 
 __all__ = ["run_serial", "run_local", "run_ray", "ray_module", "WATCHDOG_S"]

@@ -8,7 +8,7 @@ import numpy as np
 
 from learning.roc import FPR_GRID
 
-from ..common import save_figure
+from ..cli.common import save_figure
 
 __all__ = ["figures", "push_level"]
 

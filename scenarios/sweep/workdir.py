@@ -12,7 +12,7 @@
   tables written again);
 * NAME anything else that is not empty: refused, or with ``--overwrite`` replaced
   whole at the end, only when every path in it is proven sea output
-  (:mod:`scenarios.provenance`); when NAME is a sweep of another spec (more seeds, a
+  (:mod:`scenarios.cli.provenance`); when NAME is a sweep of another spec (more seeds, a
   wider grid), its journal seeds the new one, so the tasks both ask for are not run
   again (a task's key holds all its parameters and the code version).
 
@@ -25,9 +25,9 @@ import os
 import shutil
 from pathlib import Path
 
-from ..common import UsageError
-from ..outdir import check_target, replace_dir
-from ..provenance import read_record, write_record
+from ..cli.common import UsageError
+from ..cli.outdir import check_target, replace_dir
+from ..cli.provenance import read_record, write_record
 
 __all__ = ["SweepDir", "JOURNAL"]
 

@@ -196,12 +196,16 @@ def test_walk_disturbance_recovers_labels(two_mode_dataset):
     assert c.unperturbed_kept_rate >= 0.90 and c.perturbed_caught_rate >= 0.85
 
 
-def test_disturbance_options_are_checked():
+@pytest.mark.parametrize("options, message", [
+    (dict(disturbance="pink"), "disturbance must be one of"),
+    (dict(standstill_speed=0.0), "standstill_speed must be > 0"),
+    (dict(mean="quadratic"), "mean must be one of"),
+    (dict(label_threshold=1.0), "label_threshold must lie in"),
+])
+def test_bad_options_are_refused_naming_the_option(options, message):
     X, y = np.zeros((60, 3)), np.zeros(60)
-    with pytest.raises(ValueError, match="disturbance must be one of"):
-        DisturbanceSEM(disturbance="pink").fit(X, y)
-    with pytest.raises(ValueError, match="standstill_speed must be > 0"):
-        DisturbanceSEM(standstill_speed=0.0).fit(X, y)
+    with pytest.raises(ValueError, match=message):
+        DisturbanceSEM(**options).fit(X, y)
 
 
 def test_hyperparameter_subset_caps(two_mode_dataset):
@@ -284,12 +288,7 @@ def test_label_threshold_sets_the_labels(two_mode_dataset):
     np.testing.assert_array_equal(res.labels, (res.membership > 0.9).astype(np.int8))
 
 
-def test_mean_options_are_checked():
-    X, y = np.zeros((60, 3)), np.zeros(60)
-    with pytest.raises(ValueError, match="mean must be one of"):
-        DisturbanceSEM(mean="quadratic").fit(X, y)
-    with pytest.raises(ValueError, match="label_threshold must lie in"):
-        DisturbanceSEM(label_threshold=1.0).fit(X, y)
+def test_the_explicit_mean_needs_its_inputs():
     Xr = np.random.default_rng(0).normal(size=(60, 2))
     with pytest.raises(ValueError, match="needs the inputs"):
         DisturbanceSEM(mean="rigid-body", feature_names=("a", "b")).fit(Xr, Xr[:, 0])

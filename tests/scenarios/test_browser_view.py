@@ -127,8 +127,8 @@ def _complete(found: dict, counts: dict, titles) -> bool:
 def test_the_web_viewer_draws_every_view_of_the_blueprint(passivity_recording, tmp_path):
     from playwright.sync_api import sync_playwright
 
-    from scenarios.blueprint import view_titles
-    from scenarios.rrd_format import scalar_paths
+    from scenarios.report.blueprint import view_titles
+    from scenarios.report.rrd_format import scalar_paths
 
     titles = view_titles(scalar_paths(passivity_recording / "recording.rrd"))
     assert len(titles) == 8  # Actuator, the four physical groups, storage, actuator_power, feedforward

@@ -85,7 +85,7 @@ def test_view_without_a_display_serves_on_localhost_only(tmp_path, monkeypatch):
     seen = []
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
-    monkeypatch.setattr("scenarios.viewer.serve", lambda cmd, env=None: seen.append(cmd) or 0)
+    monkeypatch.setattr("scenarios.cli.viewer.serve", lambda cmd, env=None: seen.append(cmd) or 0)
     assert cli.main(["view", str(tmp_path)]) == 0
     assert seen[0][-3:] == ["--web-viewer", "--bind", "127.0.0.1"]
     monkeypatch.setenv("DISPLAY", ":0")

@@ -17,7 +17,7 @@ import pytest
 
 import learning.files
 from scenarios import identify
-from scenarios.adapter import run_scenario
+from scenarios.cli.adapter import run_scenario
 
 ROOT = Path(__file__).resolve().parents[2]
 QUICK = ["--duration", "4", "--passes", "1"]
@@ -58,7 +58,7 @@ def _fail_nth_write(monkeypatch, n: int, code: int) -> list:
             return real(path, broken)
         return real(path, write)
 
-    for mod in ("learning.dataset", "scenarios.common", "scenarios.recording"):
+    for mod in ("learning.dataset", "scenarios.cli.common", "scenarios.report.recording"):
         monkeypatch.setattr(f"{mod}.atomic_write", failing)
     return calls
 

@@ -10,7 +10,7 @@ import pytest
 from learning import Dataset, DatasetError, save_dataset
 from scenarios import estimate
 from scenarios.classify import ClassifyConfig
-from scenarios.common import UsageError
+from scenarios.cli.common import UsageError
 from scenarios.identify import IdentifyConfig
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -78,7 +78,7 @@ def test_no_evaluation_seed_set_meets_a_tuning_seed():
     """Every evaluation set named in code lies outside every set a default was tuned on
     (``scenarios.tuning``); the checker itself finds a planted overlap."""
     from scenarios import tuning
-    from scenarios.reproduce import QUICK_UNSEEN_SEEDS, UNSEEN_SEEDS
+    from scenarios.report.reproduce import QUICK_UNSEEN_SEEDS, UNSEEN_SEEDS
     from tests.scenarios.test_learning_on_rig import SEEDS as DATASET_TEST_SEEDS
 
     def overlaps(evaluations):

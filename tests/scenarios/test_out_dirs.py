@@ -12,9 +12,9 @@ from pathlib import Path
 import pytest
 
 from scenarios import identify
-from scenarios.adapter import run_scenario
-from scenarios.common import UsageError
-from scenarios.outdir import MARKER, StagedDir, clean_stale
+from scenarios.cli.adapter import run_scenario
+from scenarios.cli.common import UsageError
+from scenarios.cli.outdir import MARKER, StagedDir, clean_stale
 
 ROOT = Path(__file__).resolve().parents[2]
 QUICK = ["--duration", "4", "--passes", "1"]

@@ -8,9 +8,9 @@ from pathlib import Path
 import pytest
 
 from scenarios import identify
-from scenarios.adapter import run_scenario
-from scenarios.common import UsageError
-from scenarios.outdir import StagedDir, check_target
+from scenarios.cli.adapter import run_scenario
+from scenarios.cli.common import UsageError
+from scenarios.cli.outdir import StagedDir, check_target
 
 
 def _proven_run_with_a_folder(tmp_path: Path) -> Path:
@@ -54,8 +54,8 @@ import fcntl  # noqa: E402
 import os  # noqa: E402
 import time  # noqa: E402
 
-from scenarios.outdir import clean_stale, final_path, replace_dir  # noqa: E402
-from scenarios.provenance import MARKER  # noqa: E402
+from scenarios.cli.outdir import clean_stale, final_path, replace_dir  # noqa: E402
+from scenarios.cli.provenance import MARKER  # noqa: E402
 
 
 def test_check_target_refuses_a_file_and_a_non_empty_dir_and_uses_an_empty_one(tmp_path, monkeypatch):

@@ -15,9 +15,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from scenarios.common import UsageError
-from scenarios.outdir import MARKER, StagedDir
-from scenarios.provenance import foreign_paths, read_record
+from scenarios.cli.common import UsageError
+from scenarios.cli.outdir import MARKER, StagedDir
+from scenarios.cli.provenance import foreign_paths, read_record
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -1,8 +1,8 @@
-"""Tests of ``scenarios/provenance.py`` written against mutants that survived (issue 22,
+"""Tests of ``scenarios/cli/provenance.py`` written against mutants that survived (issue 22,
 docs/testing.md): planted directories, checked against docs/cli.md section 2."""
 from __future__ import annotations
 
-from scenarios.provenance import describe_foreign, foreign_paths, read_record, write_record
+from scenarios.cli.provenance import describe_foreign, foreign_paths, read_record, write_record
 
 
 def test_append_files_are_proven_by_name_whether_or_not_they_existed_when_recorded(tmp_path):

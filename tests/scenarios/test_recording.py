@@ -1,4 +1,4 @@
-"""Tests for scenarios.recording (Rerun presentation layer)."""
+"""Tests for scenarios.report.recording (Rerun presentation layer)."""
 from __future__ import annotations
 
 import os
@@ -14,9 +14,9 @@ import rerun as rr
 
 from scenarios import blueprint
 from scenarios import recording as recmod
-from scenarios.blueprint import default_blueprint
-from scenarios.recording import Recording
-from scenarios.rrd_format import entity_paths, read_scalars
+from scenarios.report.blueprint import default_blueprint
+from scenarios.report.recording import Recording
+from scenarios.report.rrd_format import entity_paths, read_scalars
 
 FS = 1000.0  # Hz
 N = 20_000

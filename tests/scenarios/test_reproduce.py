@@ -5,7 +5,7 @@ import pathlib
 import numpy as np
 import pytest
 
-from scenarios.rrd_format import entity_paths, read_scalars
+from scenarios.report.rrd_format import entity_paths, read_scalars
 
 SCENARIOS = ("identify", "classify", "zero-impedance", "stiffness", "passivity")
 

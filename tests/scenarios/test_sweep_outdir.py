@@ -17,7 +17,7 @@ import pytest
 import scenarios.sweep.command
 import scenarios.sweep.journal
 import scenarios.sweep.spec
-from scenarios.outdir import StagedDir
+from scenarios.cli.outdir import StagedDir
 from scenarios.sweep.command import main
 
 SPEC = """\

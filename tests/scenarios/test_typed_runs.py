@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from scenarios.classify import ClassifyConfig, run_classify
-from scenarios.common import UsageError
+from scenarios.cli.common import UsageError
 from scenarios.identify import IdentifyConfig, run_identify
 from scenarios.passivity import PassivityConfig, run_passivity
 from scenarios.stiffness import StiffnessConfig, run_stiffness
@@ -79,7 +79,7 @@ def test_configs_refuse_bad_input_when_built(make, message):
 
 def test_size_limits_refuse_before_running(tmp_path):
     """--duration 1e9 and an 8000-sample dataset are refused with the estimate and the flag
-    that allows them (issue 11; the limits are scenarios.estimate's, docs/cli.md)."""
+    that allows them (issue 11; the limits are scenarios.cli.estimate's, docs/cli.md)."""
     from learning import Dataset, save_dataset
     from scenarios.classify import ClassifyConfig
 

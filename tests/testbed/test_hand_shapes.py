@@ -49,7 +49,7 @@ def test_trapezoid_and_step_shapes():
 
 
 def test_family_knobs_reach_both_plants():
-    from scenarios.common import UsageError
+    from scenarios.cli.common import UsageError
     from scenarios.identify import IdentifyConfig, run_identify
 
     ref = run_identify(IdentifyConfig(seed=4, duration=10.0)).dataset

@@ -9,7 +9,7 @@ written (docs/cli.md, "Output directories").  So:
 * a target that is not empty is refused unless ``--overwrite``, which replaces it
   whole (never a mix of two runs' files), and only when every path in it is proven
   sea output by the file record of a run's ``.sea-output`` marker
-  (:mod:`scenarios.provenance`); anything else is refused naming the foreign files,
+  (:mod:`scenarios.cli.provenance`); anything else is refused naming the foreign files,
   checked when the run starts and again just before the old directory goes;
 * the temporary directory holds an ``flock``-ed ``.lock`` while its run lives; a
   temporary directory of a killed run (no lock held) is removed by the next run

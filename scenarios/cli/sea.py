@@ -1,14 +1,10 @@
-"""The ``sea`` command: ``sea run SCENARIO``, ``sea reproduce``, ``sea view``, ``sea sweep``.
+"""The ``sea`` command: ``sea run SCENARIO``, ``sea reproduce``, ``sea view``, ``sea sweep``
+(``python -m scenarios.cli`` is ``scenarios/cli/__main__.py``).
 
 Bad input ends with a one-line message on stderr and exit status 2, never a
 traceback; an unexpected failure exits 1 with its message.
 """
 from __future__ import annotations
-
-if __name__ == "__main__":  # python -m scenarios.cli: the signal contract before the imports below
-    from scenarios.signals import install_early
-
-    install_early()
 
 import argparse
 import importlib
@@ -41,7 +37,7 @@ def load(name: str) -> ModuleType:
 def _view(path: Path, *, web: bool, port: int = 9090) -> int:
     """The Rerun viewer on a recording: a window, or the web viewer bound to this machine
     (never 0.0.0.0) when asked or when there is no display to open a window on; the
-    viewer dies with ``sea`` (scenarios.viewer)."""
+    viewer dies with ``sea`` (scenarios.cli.viewer)."""
     from .viewer import check_port, serve, viewer_command
 
     cmd, env, note = viewer_command(path, web=web, port=port)
@@ -90,11 +86,11 @@ def _parser() -> argparse.ArgumentParser:
     sub.add_parser("sweep", help="robustness sweeps of identify + detection on a process pool or Ray "
                                  "('sea sweep --help')", add_help=False)
     ex = sub.add_parser("export", help="write a learned feedforward as JSON and a C header for a real-time controller")
-    from .export import add_arguments as add_export_arguments
+    from ..export import add_arguments as add_export_arguments
 
     add_export_arguments(ex)
     im = sub.add_parser("import", help="turn a CSV or ROS 2 MCAP log of a real rig into a dataset")
-    from .import_log import add_arguments as add_import_arguments
+    from ..import_log import add_arguments as add_import_arguments
 
     add_import_arguments(im)
     return p
@@ -115,7 +111,7 @@ def _run(argv: list[str]) -> int:
 
 def _reproduce(args) -> int:
     def body():
-        from .reproduce import reproduce
+        from ..report.reproduce import reproduce
         reproduce(args.out, quick=args.quick, seed=args.seed, overwrite=args.overwrite)
 
     return guarded("sea reproduce", body)
@@ -131,7 +127,7 @@ def _view_command(args) -> int:
 
 def _export(args) -> int:
     def body():
-        from .export import export
+        from ..export import export
         doc = export(args.model, args.out, args.feedforward, overwrite=args.overwrite)
         print(f"sea export: '{doc['name']}' -> {args.out / 'feedforward.json'}, {args.out / 'feedforward.h'}")
 
@@ -140,7 +136,7 @@ def _export(args) -> int:
 
 def _import(args) -> int:
     def body():
-        from .import_log import import_log
+        from ..import_log import import_log
         s = import_log(args.log, args.out, args.mapping, fmt=args.format, gaps=args.gaps, overwrite=args.overwrite)
         print(f"sea import: {sum(s['samples'])} samples in {len(s['files'])} dataset(s) -> {args.out}")
 
@@ -164,7 +160,7 @@ def _main(argv: list[str]) -> int:
     if argv[:1] == ["run"]:  # a scenario parses its own options
         return _run(argv[1:])
     if argv[:1] == ["sweep"]:  # so does a sweep (scenarios/sweep/command.py)
-        from .sweep.command import main as sweep_main
+        from ..sweep.command import main as sweep_main
         return sweep_main(argv[1:])
     p = _parser()
     args = p.parse_args(argv)
@@ -174,10 +170,3 @@ def _main(argv: list[str]) -> int:
         return handlers[args.command](args)
     p.print_help()
     return 0 if argv else 2
-
-
-if __name__ == "__main__":
-    from scenarios.signals import handoff
-
-    handoff()
-    sys.exit(main())

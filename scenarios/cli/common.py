@@ -53,7 +53,7 @@ def base_parser(name: str, description: str) -> argparse.ArgumentParser:
 
 
 def add_allow_large_argument(p: argparse.ArgumentParser) -> None:
-    """--allow-large: run past the size limits of scenarios.estimate (docs/cli.md)."""
+    """--allow-large: run past the size limits of scenarios.cli.estimate (docs/cli.md)."""
     p.add_argument("--allow-large", action="store_true",
                    help="run even when the estimated time or memory is past the limit (10 min, 2 GB or half "
                         "the RAM; docs/cli.md)")

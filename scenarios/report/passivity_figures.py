@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .common import save_figure
-from .experiments import TANK_CAPACITY
+from ..cli.common import save_figure
+from ..experiments import TANK_CAPACITY
 
 __all__ = ["figures", "record"]
 

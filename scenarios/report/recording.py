@@ -2,8 +2,8 @@
 
 This module only *presents* results that were computed elsewhere: it writes
 time series and a 3D view of the series-elastic actuator into a Rerun
-``.rrd`` file, with the default viewer layout of ``scenarios.blueprint``; reading
-the files back is ``scenarios.rrd_format``.  It performs no numerics beyond converting times to
+``.rrd`` file, with the default viewer layout of ``scenarios.report.blueprint``; reading
+the files back is ``scenarios.report.rrd_format``.  It performs no numerics beyond converting times to
 integer nanoseconds and decimating arrays for the 3D view.
 
 Conventions

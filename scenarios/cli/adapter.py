@@ -10,7 +10,7 @@ modules import it and ``scenarios.cli`` imports both, with no import circle.
 Every command ends in one line on stderr when it does not succeed (docs/cli.md):
 bad input exit 2, a write error (disk full, read-only, I/O error) or another
 failure exit 1, SIGINT exit 130 and SIGTERM exit 143 ("interrupted, nothing
-written"); the output directory is staged (:mod:`scenarios.outdir`), so none of
+written"); the output directory is staged (:mod:`scenarios.cli.outdir`), so none of
 these leaves a part of it.
 """
 from __future__ import annotations

@@ -9,9 +9,14 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from . import classify, identify, passivity, payload_switch, stiffness, zero_impedance
-from .common import Progress, atomic_write, prepare_out_dir, versions, write_json
-from .tuning import CLASSIFIER_SEEDS, describe
+from .. import classify
+from .. import identify
+from .. import passivity
+from .. import payload_switch
+from .. import stiffness
+from .. import zero_impedance
+from ..cli.common import Progress, atomic_write, prepare_out_dir, versions, write_json
+from ..tuning import CLASSIFIER_SEEDS, describe
 
 __all__ = ["reproduce", "report_markdown", "UNSEEN_SEEDS"]
 
@@ -23,9 +28,9 @@ UNSEEN_SEEDS, QUICK_UNSEEN_SEEDS = range(100, 110), range(100, 102)
 def reproduce(out: Path, *, quick: bool = False, seed: int = 0, progress: Progress | None = None,
               overwrite: bool = False) -> dict:
     """Run every scenario; returns {name: summary}; writes ``REPORT.md``.  ``out`` is one
-    unit (:mod:`scenarios.outdir`): it appears, whole, only when everything is written."""
-    from .common import check_seed
-    from .outdir import StagedDir
+    unit (:mod:`scenarios.cli.outdir`): it appears, whole, only when everything is written."""
+    from ..cli.common import check_seed
+    from ..cli.outdir import StagedDir
 
     check_seed(seed)
     progress = progress or Progress("reproduce")
@@ -127,7 +132,7 @@ def _claims(s: dict, wall: dict, *, quick: bool, seed: int) -> list[str]:
 
 def _c1_rows(s: dict, seed: int) -> list[str]:
     """Claim C1 on unseen identification runs and on this run's dataset."""
-    from .classify import PAPER
+    from ..classify import PAPER
 
     c = s["classify"]["confusion"]
     lines = []

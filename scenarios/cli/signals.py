@@ -5,7 +5,7 @@ the process at once with one line, ``sea: interrupted, nothing written``, and st
 130 / 143 while the command's modules load: nothing has been written yet, and an
 interrupt raised inside an import would print a traceback.  :func:`handoff` then gives
 the signals to the commands' own handling (a ``KeyboardInterrupt`` flagged with the
-signal, ``scenarios.adapter.terminate``: an interrupt that a C extension's module init
+signal, ``scenarios.cli.adapter.terminate``: an interrupt that a C extension's module init
 turns into ``ImportError: initialization failed`` is still an interrupt), which removes what a run staged.  A
 SIGINT that arrives ignored (a shell's background job) stays ignored.  A library user
 imports neither.

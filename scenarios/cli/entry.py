@@ -1,5 +1,5 @@
 """The ``sea`` executable: the signal contract from its first instruction
-(:mod:`scenarios.signals`, docs/cli.md section 1), then the command line."""
+(:mod:`scenarios.cli.signals`, docs/cli.md section 1), then the command line."""
 from .signals import handoff, install_early
 
 install_early()
@@ -8,7 +8,7 @@ __all__ = ["main"]
 
 
 def main() -> int:
-    from .cli import main as cli_main
+    from .sea import main as cli_main
 
     handoff()
     return cli_main()
