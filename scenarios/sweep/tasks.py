@@ -61,7 +61,7 @@ def spec_key(tasks: list[Task]) -> str:
 
 _SOURCES = ("testbed", "learning", "controllers", "models")
 _SCENARIO_SOURCES = ("identify.py", "ode_identify.py", "families.py", "classify.py", "sweep/detection.py",
-                     "sweep/spec.py", "sweep/tasks.py", "common.py")
+                     "sweep/spec.py", "sweep/tasks.py", "sweep/options.py", "sweepable.py", "cli/common.py")
 
 
 def code_version() -> str:
