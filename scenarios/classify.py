@@ -26,6 +26,7 @@ if TYPE_CHECKING:  # annotations only; imported where used, so that parsing inpu
     from learning import ClassificationResult
 
 from . import identify as identify_scenario
+from . import modes as modes_scenario
 from .cli import estimate
 from .cli.adapter import scenario_main
 from .cli.common import Progress, UsageError, add_allow_large_argument, check_seed, prepare_out_dir, save_figure, versions, write_json
@@ -42,8 +43,6 @@ PAPER = dict(unperturbed_kept=192, unperturbed_total=235, perturbed_kept=14, per
              unperturbed_kept_rate=192 / 235, perturbed_caught_rate=78 / 92,
              table_I=dict(lengthscale=0.42, sigma_y=0.05, sigma_n=0.14, sigma_d=0.07))
 FEATURES = {"nominal": "model.npz", "augmented": "model_sgn.npz"}
-#: The most payload modes ``--modes`` takes.
-MAX_MODES = 8
 #: The held-out run's seed is the dataset's plus this, so it never repeats a training run.
 HELDOUT_SEED_OFFSET = 10_000
 
@@ -59,8 +58,6 @@ class ClassifyConfig:
     dataset: Path | None = None
     features: str = "augmented"
     model: Path | None = None
-    modes: int | str | None = None  # K payload modes, "auto", or None: the disturbance model only
-    perturbed: bool = False  # with modes: a perturbed state beside them
     allow_large: bool = False
     select: str | None = None  # learning.classify.SELECT: options chosen from the data (learning.selection)
 
@@ -68,14 +65,8 @@ class ClassifyConfig:
         check_seed(self.seed)
         if self.features not in FEATURES:
             raise UsageError(f"--features must be one of {', '.join(FEATURES)}, got {self.features!r}")
-        if self.modes is not None and self.modes != "auto" and not (
-                isinstance(self.modes, int) and 1 <= self.modes <= MAX_MODES):
-            raise UsageError(f"--modes must be an integer in 1..{MAX_MODES} or 'auto', got {self.modes!r}")
         if self.select not in (None, "standstill", "auto"):
             raise UsageError(f"--select must be standstill or auto, got {self.select!r}")
-        if self.perturbed and self.modes is None:
-            raise UsageError("--perturbed adds a perturbed state to --modes; without --modes the classifier "
-                             "separates perturbed samples anyway")
         if self.dataset is not None:
             ds = load_dataset(self.dataset)  # a bad dataset is refused before anything runs (DatasetError)
             check_features(ds, f"--dataset {str(self.dataset)!r}")
@@ -97,7 +88,6 @@ class ClassifyResult:
     baselines: dict = field(repr=False)
     heldout: dict | None
     timing: dict
-    modes: object = None  # learning.ModeClassification with --modes
 
     @property
     def head(self) -> ClassificationResult:
@@ -123,12 +113,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--features", choices=tuple(FEATURES), default="augmented",
                    help="state whose classification is the headline result (default augmented: "
                         "sgn(theta_dot) lets the GP follow Coulomb friction, paper VI-B)")
-    p.add_argument("--modes", type=_modes, default=None, metavar="K|auto",
-                   help="learn K payload modes (1-8), or 'auto' to choose K in 1-4; without --dataset an identify "
-                        "run with payloads 0,0.3,0.6 kg comes first (docs/learning.md, K modes on the rig)")
-    p.add_argument("--perturbed", action="store_true",
-                   help="with --modes: a perturbed state beside the modes (and hand pushes in the identify run); "
-                        "without it the state is added when the data's evidence calls for it")
+    # the payload-mode experiment under this command's name (scenarios.modes: sea run modes)
+    modes_scenario.add_mode_arguments(p, default=None)
     p.add_argument("--select", choices=("standstill", "auto"), default=None,
                    help="choose the SEM's options from the data by their held-out predictive likelihood "
                         "(learning.selection; summary.json 'selection'): standstill, or auto (also the explicit mean)")
@@ -267,13 +253,7 @@ def _record(path: Path, ds: Dataset, res, seed: int):
 
 
 def run_classify(config: ClassifyConfig, progress: Progress | None = None) -> ClassifyResult:
-    """Classify (and fit) on both feature sets, with baselines and held-out errors; with
-    ``modes``, the K payload modes instead (``scenarios.classify_modes``); no files."""
-    if config.modes is not None:
-        from .classify_modes import run_modes
-
-        ds, source, ident, rate, modes, elapsed = run_modes(config, progress)
-        return ClassifyResult(config, ds, source, ident, rate, {}, {}, None, dict(modes=elapsed), modes)
+    """Classify (and fit) on both feature sets, with baselines and held-out errors; no files."""
     from learning import classify, heldout_rmse
 
     ident = None
@@ -336,10 +316,8 @@ def _hyperparameter_summary(head: ClassificationResult, features: str) -> dict:
 def present(result: ClassifyResult, out: Path, progress: Progress | None = None) -> dict:
     """Write the model files, Figs. 5-7, recording.rrd and summary.json (and, when
     identify ran first, its files under ``out/identify``); returns the summary."""
-    if result.modes is not None:
-        from .classify_modes import present_modes
-
-        return present_modes(result, out, progress)
+    if isinstance(result, modes_scenario.ModesResult):  # classify --modes
+        return modes_scenario.present(result, out, progress)
     from learning import confusion, save_model
 
     cfg, ds, head = result.config, result.dataset, result.head
@@ -357,9 +335,7 @@ def present(result: ClassifyResult, out: Path, progress: Progress | None = None)
                "Regressed model, augmented state x = [theta, theta_dot, theta_ddot, sgn(theta_dot)] (paper Fig. 7)",
                out / "fig7_model_augmented.png")
     _record(out / "recording.rrd", ds, head, cfg.seed)
-    from .classify_modes import write_labels
-
-    write_labels(out / "labels.npz", head.labels, head.membership)
+    modes_scenario.write_labels(out / "labels.npz", head.labels, head.membership)
 
     def conf_dict(labels):
         return None if ds.label is None else confusion(labels, ds.label).as_dict()
@@ -397,27 +373,28 @@ def _chain_choice(sem) -> dict:
                 common_samples=c.common_samples)
 
 
-def _modes(text: str):
-    """argparse type of --modes: an integer 1..MAX_MODES or 'auto'."""
-    if text == "auto":
-        return text
-    try:
-        k = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is neither an integer nor 'auto'") from None
-    if not 1 <= k <= MAX_MODES:
-        raise argparse.ArgumentTypeError(f"{k} modes: use 1..{MAX_MODES} or 'auto'")
-    return k
-
-
-def config_from_args(args: argparse.Namespace) -> ClassifyConfig:
+def config_from_args(args: argparse.Namespace) -> ClassifyConfig | modes_scenario.ModesConfig:
+    """ClassifyConfig; with --modes the payload-mode experiment's config (``sea run modes``)."""
+    if getattr(args, "modes", None) is not None:
+        if getattr(args, "select", None) is not None:
+            raise UsageError("--select chooses the SEM's options; the payload modes (--modes) have none to choose")
+        return modes_scenario.config_from_args(args)
+    if getattr(args, "perturbed", False):
+        raise UsageError("--perturbed adds a perturbed state to --modes; without --modes the classifier "
+                         "separates perturbed samples anyway")
     return ClassifyConfig(seed=args.seed, dataset=args.dataset, features=getattr(args, "features", "augmented"),
-                          model=args.model, modes=getattr(args, "modes", None),
-                          perturbed=getattr(args, "perturbed", False), allow_large=getattr(args, "allow_large", False),
+                          model=args.model, allow_large=getattr(args, "allow_large", False),
                           select=getattr(args, "select", None))
 
 
-RUN = run_classify
+def _run(config, progress: Progress | None = None):
+    """The run ``sea run classify`` asks for: the classification, or with --modes the modes'."""
+    if isinstance(config, modes_scenario.ModesConfig):
+        return modes_scenario.run_modes(config, progress)
+    return run_classify(config, progress)
+
+
+RUN = _run
 
 
 main = scenario_main(__name__)

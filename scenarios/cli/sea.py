@@ -21,6 +21,7 @@ __all__ = ["SCENARIOS", "main", "run_scenario", "scenario_main"]
 SCENARIOS = {
     "identify": "identify",
     "classify": "classify",
+    "modes": "modes",
     "zero-impedance": "zero_impedance",
     "stiffness": "stiffness",
     "passivity": "passivity",

@@ -1,4 +1,4 @@
-"""sea run identify --payloads and classify --modes: outputs and one-line refusals."""
+"""sea run identify --payloads and sea run modes (classify --modes): outputs and one-line refusals."""
 import json
 import subprocess
 import sys
@@ -58,13 +58,35 @@ def test_identify_with_payloads_writes_the_mode_array(tmp_path):
     assert summary["payloads"]["samples_during_change"] == int(np.sum(mode == -1))
 
 
-def test_classify_modes_writes_models_an_index_and_labels(tmp_path):
+def test_classify_with_modes_is_the_modes_experiment():
+    """``sea run classify --modes K`` runs ``sea run modes`` (one typed experiment): the same
+    config, and a classify-only option is refused with it."""
+    import argparse
+
+    from scenarios import classify, modes
+    from scenarios.cli.common import UsageError
+
+    def parse(module, argv):
+        p = argparse.ArgumentParser()
+        p.add_argument("--seed", type=int, default=0)
+        p.add_argument("--model", default=None)
+        module.add_arguments(p)
+        return p.parse_args(argv)
+
+    argv = ["--modes", "3", "--perturbed", "--seed", "4"]
+    assert classify.config_from_args(parse(classify, argv)) == modes.config_from_args(parse(modes, argv))
+    assert isinstance(classify.config_from_args(parse(classify, ["--seed", "4"])), classify.ClassifyConfig)
+    with pytest.raises(UsageError, match="--select"):
+        classify.config_from_args(parse(classify, argv + ["--select", "auto"]))
+
+
+def test_modes_writes_models_an_index_and_labels(tmp_path):
     ident = tmp_path / "id"
     r = _sea("run", "identify", "--payloads", "0,0.3,0.6", "--no-perturbation", "--seed", "301",
              "--out", str(ident), cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     out = tmp_path / "cl"
-    r = _sea("run", "classify", "--modes", "3", "--dataset", str(ident / "dataset.npz"), "--out", str(out), cwd=tmp_path)
+    r = _sea("run", "modes", "--modes", "3", "--dataset", str(ident / "dataset.npz"), "--out", str(out), cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     s = json.loads((out / "summary.json").read_text())["modes"]
     assert s["n_modes"] == 3 and s["accuracy"] >= 0.95 and len(s["per_mode"]) == 3

@@ -1,34 +1,94 @@
-"""``sea run classify --modes K|auto [--perturbed]``: payload modes learned without labels.
+"""``sea run modes``: payload modes learned without labels (also ``sea run classify --modes K|auto``).
 
 Run: the dataset (``--dataset``, or an identify run with payloads 0, 0.3, 0.6 kg
 first, hand pushes on with ``--perturbed``) -> ``learning.classify_modes`` (the
 sticky switching regression on the rigid-body basis for the labels, one GP per mode
 on its samples; a perturbed state with ``--perturbed``, else when the data's evidence
-calls for one, said in one line either way).  Present: one model file per mode plus ``modes.json`` (the index of
-``learning.mode_index``), ``labels.npz``, Fig. 5 with the mode labels, the
-recording (``/mode/...``) and ``summary.json`` ``modes``.  docs/learning.md, "K
-modes on the rig", has the measurements.
+calls for one, said in one line either way).  Present: one model file per mode plus
+``modes.json`` (the index of ``learning.mode_index``), ``labels.npz``, Fig. 5 with the
+mode labels, the recording (``/mode/...``) and ``summary.json`` ``modes``.
+docs/modes.md has the measurements.
 """
 from __future__ import annotations
 
+import argparse
 import sys
 import time
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-__all__ = ["DEFAULT_PAYLOADS", "run_modes", "present_modes", "write_labels", "perturbed_line"]
+from learning import Dataset, load_dataset
+
+if TYPE_CHECKING:  # annotations only; imported where used, so that parsing input stays light
+    from learning import ModeClassification
+
+from . import identify as identify_scenario
+from .cli import estimate
+from .cli.adapter import scenario_main
+from .cli.common import Progress, UsageError, add_allow_large_argument, check_seed, prepare_out_dir, versions, write_json
+from .identify import PAYLOAD_DURATION, PAYLOAD_PERIOD, IdentifyConfig, IdentifyResult, run_identify
+from .rates import sampling
+
+NAME = "modes"
+__all__ = ["NAME", "ModesConfig", "ModesResult", "run_modes", "present", "config_from_args", "add_arguments",
+           "add_mode_arguments", "mode_count", "RUN", "main", "DEFAULT_PAYLOADS", "MAX_MODES", "write_labels",
+           "perturbed_line"]
 
 #: kg: the payload modes of the identify run made when no --dataset is given.
 DEFAULT_PAYLOADS = (0.0, 0.3, 0.6)
+#: The most payload modes ``--modes`` takes.
+MAX_MODES = 8
+FEATURES = ("nominal", "augmented")
 
 
-def run_modes(config, progress=None):
-    """(dataset, source, identify result or None, rate, ModeClassification, fit seconds)
-    of a ``--modes`` run; ``scenarios.classify`` makes its ClassifyResult of them."""
-    from learning import classify_modes, load_dataset
+@dataclass(frozen=True)
+class ModesConfig:
+    """seed : the sampler's (and, without a dataset, the identification run's) seed;
+    dataset : a dataset file of docs/design.md section 5, or None to run identify with
+    payloads first; features : the state of the per-mode GPs; model : MJCF file (None:
+    default); modes : K payload modes, or "auto" (K in 1-4 by the evidence); perturbed :
+    a perturbed state beside the modes (and pushes in the identify run)."""
 
-    from .identify import PAYLOAD_DURATION, PAYLOAD_PERIOD, IdentifyConfig, run_identify
+    seed: int = 0
+    dataset: Path | None = None
+    features: str = "augmented"
+    model: Path | None = None
+    modes: int | str = "auto"
+    perturbed: bool = False
+    allow_large: bool = False
+
+    def __post_init__(self):
+        check_seed(self.seed)
+        if self.features not in FEATURES:
+            raise UsageError(f"--features must be one of {', '.join(FEATURES)}, got {self.features!r}")
+        if self.modes != "auto" and not (isinstance(self.modes, int) and 1 <= self.modes <= MAX_MODES):
+            raise UsageError(f"--modes must be an integer in 1..{MAX_MODES} or 'auto', got {self.modes!r}")
+        if self.dataset is not None:
+            ds = load_dataset(self.dataset)  # a bad dataset is refused before anything runs (DatasetError)
+            estimate.check(estimate.classify_estimate(len(ds.t), f"--dataset {str(self.dataset)!r}"),
+                           self.allow_large)
+
+
+@dataclass(frozen=True)
+class ModesResult:
+    """The modes found on one dataset: the dataset and where it came from, the identify run
+    when one was made first, the sampling rules, the classification, the fit's seconds."""
+
+    config: ModesConfig
+    dataset: Dataset = field(repr=False)
+    source: str
+    identify: IdentifyResult | None = field(repr=False)
+    rate: dict
+    modes: ModeClassification = field(repr=False)
+    timing: dict
+
+
+def run_modes(config: ModesConfig, progress: Progress | None = None) -> ModesResult:
+    """Learn the payload modes (and, with ``perturbed``, the pushes); no files."""
+    from learning import classify_modes
 
     ident = None
     if config.dataset is not None:
@@ -41,8 +101,6 @@ def run_modes(config, progress=None):
                              payloads=DEFAULT_PAYLOADS, model=config.model)
         ident = run_identify(cfg, progress.stage("identify: simulating") if progress is not None else None)
         ds, source = ident.dataset, "identify/dataset.npz"
-    from .rates import sampling
-
     rate = sampling(ds)
     t0 = time.perf_counter()
     # without --perturbed the perturbed state is the evidence's call (learning.mode_selection)
@@ -51,11 +109,51 @@ def run_modes(config, progress=None):
     elapsed = time.perf_counter() - t0
     line = perturbed_line(modes.choices["perturbed"])
     if line:  # said also when piped (Progress is silent then): it changes what the run found
-        sys.stderr.write(f"sea run classify: {line}\n")
+        sys.stderr.write(f"sea run {NAME}: {line}\n")
     if progress is not None:
         acc = "" if modes.accuracy is None else f", mode accuracy {modes.accuracy:.3f}"
-        progress.note(f"classify --modes: K = {modes.n_modes}{acc} ({elapsed:.1f} s)")
-    return ds, source, ident, rate, modes, elapsed
+        progress.note(f"modes: K = {modes.n_modes}{acc} ({elapsed:.1f} s)")
+    return ModesResult(config, ds, source, ident, rate, modes, dict(modes=elapsed))
+
+
+def mode_count(text: str):
+    """argparse type of --modes: an integer 1..MAX_MODES or 'auto'."""
+    if text == "auto":
+        return text
+    try:
+        k = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is neither an integer nor 'auto'") from None
+    if not 1 <= k <= MAX_MODES:
+        raise argparse.ArgumentTypeError(f"{k} modes: use 1..{MAX_MODES} or 'auto'")
+    return k
+
+
+def add_mode_arguments(p: argparse.ArgumentParser, *, default) -> None:
+    """--modes and --perturbed (shared with ``classify --modes``)."""
+    p.add_argument("--modes", type=mode_count, default=default, metavar="K|auto",
+                   help=f"learn K payload modes (1-{MAX_MODES}), or 'auto' to choose K in 1-4"
+                        f"{' (default)' if default == 'auto' else ''}; without --dataset an identify run with "
+                        "payloads 0,0.3,0.6 kg comes first (docs/modes.md)")
+    p.add_argument("--perturbed", action="store_true",
+                   help="a perturbed state beside the modes (and hand pushes in the identify run); "
+                        "without it the state is added when the data's evidence calls for it")
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--dataset", type=Path, default=None,
+                   help="a dataset .npz of the contract in docs/design.md section 5 (default: run identify with "
+                        "payloads first)")
+    p.add_argument("--features", choices=FEATURES, default="augmented",
+                   help="state of the per-mode GPs (default augmented)")
+    add_mode_arguments(p, default="auto")
+    add_allow_large_argument(p)
+
+
+def config_from_args(args: argparse.Namespace) -> ModesConfig:
+    return ModesConfig(seed=args.seed, dataset=args.dataset, features=getattr(args, "features", "augmented"),
+                       model=args.model, modes=args.modes, perturbed=getattr(args, "perturbed", False),
+                       allow_large=getattr(args, "allow_large", False))
 
 
 def perturbed_line(choice: dict) -> str:
@@ -164,13 +262,10 @@ def _record(path: Path, ds, m, seed: int) -> None:
     rec.save(path)
 
 
-def present_modes(result, out: Path, progress=None) -> dict:
+def present(result: ModesResult, out: Path, progress: Progress | None = None) -> dict:
     """Write the per-mode models, modes.json, labels.npz, the figure, the recording and
     summary.json; returns the summary."""
     from learning import save_mode_index, save_model
-
-    from . import identify as identify_scenario
-    from .cli.common import prepare_out_dir, versions, write_json
 
     cfg, ds, m = result.config, result.dataset, result.modes
     source = result.source
@@ -188,10 +283,20 @@ def present_modes(result, out: Path, progress=None) -> dict:
     write_labels(out / "labels.npz", m.perturbed, m.p_perturbed, m.labels, m.membership)
     _figure(ds, m, out / "fig5_modes.png")
     _record(out / "recording.rrd", ds, m, cfg.seed)
-    summary = dict(scenario="classify", seed=cfg.seed, dataset=source, samples=len(ds.t), features=cfg.features,
+    summary = dict(scenario=NAME, seed=cfg.seed, dataset=source, samples=len(ds.t), features=cfg.features,
                    sampling=result.rate, modes=_mode_summary(ds, m), fit_time_s=result.timing,
                    files=dict(models=names, index="modes.json", labels="labels.npz", figures=["fig5_modes.png"],
                               recording="recording.rrd"),
                    versions=versions())
     write_json(out / "summary.json", summary)
     return summary
+
+
+RUN = run_modes
+
+
+main = scenario_main(__name__)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
