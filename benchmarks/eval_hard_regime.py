@@ -3,7 +3,7 @@
 Run on demand: ``.venv/bin/python benchmarks/eval_hard_regime.py [N_SEEDS] [FIRST_SEED] [METHOD] [OPTIONS]``
 (default 20 seeds from 600, the SEM; OPTIONS a JSON object of detection options, e.g.
 ``'{"mean": "rigid-body", "label_threshold": 0.75, "standstill_speed": 0.05}'``, the
-explicit-mean options ``learning.classify.EXPLICIT_MEAN_OPTIONS``).  Identify runs with pushes of 0.06-0.3 N m, 40 %
+explicit-mean options ``learning.separation.EXPLICIT_MEAN_OPTIONS``).  Identify runs with pushes of 0.06-0.3 N m, 40 %
 of them slow ramps with a sudden release, torque noise 0.012 N m and twice the load
 friction; each perturbed sample (ground truth) is attributed to the push it falls in,
 and the caught rate is broken down by the push's shape and by the sample's window

@@ -7,22 +7,21 @@ gradient, R&W convention), ``hyperparameters`` (the kernel's value object), ``gp
 FFBS, iteration record, best-chain rule), ``multimodal`` (perturbation separation),
 ``physical_modes`` and ``mode_selection`` (payload modes), ``potential`` and
 ``rigid_body`` (the structures the controllers reuse), ``rates``, ``robust``, ``starts``,
-``baselines``, ``metrics``, ``roc`` (AUC, caught at a kept rate), ``classify`` (one-call front end). The measurements
+``baselines``, ``metrics``, ``roc`` (AUC, caught at a kept rate), ``separation`` (the one-call front ends
+``classify`` and ``classify_modes``). The measurements
 behind the defaults: docs/learning.md.
 
 The names below are loaded on first use (PEP 562): ``import learning.files`` or
 ``from learning import Dataset`` does not import scipy, so ``sea`` can refuse bad
 input in well under a second (docs/cli.md, "Fast answers").
 """
-import sys
-import types
 from importlib import import_module
 
 #: submodule -> the public names it provides here
 _EXPORTS = {
     "baselines": ("OracleBaseline", "ResidualThresholdBaseline", "SingleGPBaseline", "StudentTGPBaseline"),
     "roc": ("auc", "caught_at_kept", "roc_curve", "roc_on_grid"),
-    "classify": ("ClassificationResult", "classify", "sem_hyperparameters", "ModeClassification", "classify_modes",
+    "separation": ("ClassificationResult", "classify", "sem_hyperparameters", "ModeClassification", "classify_modes",
                  "mode_accuracy"),
     "mode_index": ("MODE_INDEX_FORMAT", "ModeModels", "load_mode_index", "save_mode_index"),
     "dataset": ("MIN_SAMPLES", "OPTIONAL_ARRAYS", "REQUIRED_ARRAYS", "Dataset", "DatasetError", "load_dataset",
@@ -59,17 +58,6 @@ __all__ = [
 ]
 
 
-class _Package(types.ModuleType):
-    """``learning.classify`` is the function (as with the eager imports before): importing
-    the submodule ``learning.classify`` must not rebind it to the module."""
-
-    def __setattr__(self, name, value):
-        if name == "classify" and isinstance(value, types.ModuleType):
-            return
-        super().__setattr__(name, value)
-
-
-sys.modules[__name__].__class__ = _Package
 
 
 def __getattr__(name: str):

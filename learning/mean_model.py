@@ -18,7 +18,7 @@ FEATURE_ORDER = ("theta", "theta_dot", "theta_ddot")
 #: rad/s: below this |theta_dot| a 20 Hz sample counts as standstill (the load stuck in
 #: its friction band; the stuck samples of the simulated rig read |theta_dot| < 0.001,
 #: moving ones near a reversal 0.03 and up; with the explicit mean 0.05 measured best,
-#: ``learning.classify.EXPLICIT_MEAN_OPTIONS``; docs/sweeps.md "The hard regime").
+#: ``learning.separation.EXPLICIT_MEAN_OPTIONS``; docs/sweeps.md "The hard regime").
 STANDSTILL_SPEED = 0.017
 
 

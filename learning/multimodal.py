@@ -43,7 +43,7 @@ Deviations from the paper, with reasons (docs/design.md section 4):
   sigma_d of eq. (22) by a random-walk offset per perturbed block, integrated out
   exactly (``WalkDisturbanceEmissions``, ``sem.ffbs_walk_blocks``); measured worse
   in the hard regime, kept as an option (docs/sweeps.md "The hard regime").
-* Explicit mean (``mean="rigid-body"``, an option; ``learning.classify.EXPLICIT_MEAN_OPTIONS``): the nominal model is tau = h(x)'
+* Explicit mean (``mean="rigid-body"``, an option; ``learning.separation.EXPLICIT_MEAN_OPTIONS``): the nominal model is tau = h(x)'
   beta + GP (R&W Sec. 2.7, explicit basis functions, beta at its least-squares value:
   ``explicit_mean``), h the load's rigid-body and friction basis (``mean_basis``).
   The zero-mean GP could bend through a small push on one of two same-direction

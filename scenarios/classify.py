@@ -59,7 +59,7 @@ class ClassifyConfig:
     features: str = "augmented"
     model: Path | None = None
     allow_large: bool = False
-    select: str | None = None  # learning.classify.SELECT: options chosen from the data (learning.selection)
+    select: str | None = None  # learning.separation.SELECT: options chosen from the data (learning.selection)
 
     def __post_init__(self):
         check_seed(self.seed)

@@ -9,7 +9,7 @@ one period; sampler seed 0): dataset seeds 0-9 kept 0.985 mean / 0.949 min, caug
 import numpy as np
 import pytest
 
-from learning.classify import CLASSIFY_HYPER_MAX_SAMPLES, EXPLICIT_MEAN_OPTIONS
+from learning.separation import CLASSIFY_HYPER_MAX_SAMPLES, EXPLICIT_MEAN_OPTIONS
 from learning.mean_model import STRIBECK_SPEED, explicit_mean, mean_basis
 from learning.multimodal import LABEL_THRESHOLD
 from learning import (FEATURE_SETS, Dataset, DisturbanceSEM, SingleGPBaseline, classify, confusion,

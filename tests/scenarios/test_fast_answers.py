@@ -121,11 +121,10 @@ def test_the_repeated_names_match_their_sources():
 
 def test_the_lazy_packages_give_the_same_objects():
     import learning
-    import learning.classify as classify_module  # the submodule must not shadow the function
+    import learning.separation  # the front ends' module: its name is no function's
     from learning.gp import GaussianProcess
 
-    assert callable(learning.classify) and learning.classify is sys.modules["learning.classify"].classify
-    assert classify_module is learning.classify  # as with the eager imports of before
+    assert callable(learning.classify) and learning.classify is learning.separation.classify
     assert learning.GaussianProcess is GaussianProcess and "GaussianProcess" in dir(learning)
     with pytest.raises(AttributeError):
         learning.no_such_name  # noqa: B018

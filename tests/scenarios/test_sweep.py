@@ -210,7 +210,7 @@ def test_a_spec_without_keys_runs_the_estimators_defaults():
     import dataclasses
 
     from learning import DisturbanceSEM
-    from learning.classify import EXPLICIT_MEAN_OPTIONS
+    from learning.separation import EXPLICIT_MEAN_OPTIONS
     from learning.rates import prior_per_sample, window_samples
     from scenarios.identify import IdentifyConfig
     from scenarios.sweep.spec import PARAMETERS
