@@ -12,7 +12,8 @@ from importlib import import_module
 _EXPORTS = {
     "friction": ("LoadFriction",),
     "loop": ("CHANNELS", "Controller", "PhysicsError", "SimulationError", "Trajectory", "run"),
-    "model": ("DEFAULT_MODEL_PATH", "REQUIRED", "ModelError", "ModelIds", "load_model"),
+    "model": ("ARM2_MODEL_PATH", "DEFAULT_MODEL_PATH", "REQUIRED", "ModelError", "ModelIds", "compile_model",
+              "load_model"),
     "perturbation": ("HandEpisode", "HandPerturbation", "MalletThrow", "ProbeDrive", "Wall", "random_strikes"),
     "rig": ("Rig", "RigConfig"),
     "sensors": ("SensorModel", "lowpass_coefficient"),
@@ -25,10 +26,10 @@ _EXPORTS = {
 _WHERE = {name: mod for mod, names in _EXPORTS.items() for name in names}
 
 __all__ = [
-    "CHANNELS", "Controller", "DEFAULT_MODEL_PATH", "HandEpisode", "HandPerturbation",
+    "ARM2_MODEL_PATH", "CHANNELS", "Controller", "DEFAULT_MODEL_PATH", "HandEpisode", "HandPerturbation",
     "LoadFriction", "MalletThrow", "ModelError", "ModelIds", "ProbeDrive", "REQUIRED", "Rig",
     "RigConfig", "SensorModel", "PhysicsError", "SimulationError", "TorqueLoop", "TorqueLoopGains", "Trajectory", "Wall",
-    "load_model", "lowpass_coefficient", "random_strikes", "run",
+    "compile_model", "load_model", "lowpass_coefficient", "random_strikes", "run",
     "MOUNT_RADIUS", "PayloadError", "PayloadRack", "PayloadSchedule",
     "ExplorationReference", "IdentificationSamples", "LabelThresholds", "downsample", "samples_from_signals",
     "LogError", "LogChannel", "resample_log",

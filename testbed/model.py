@@ -14,7 +14,8 @@ from pathlib import Path
 
 import mujoco
 
-__all__ = ["DEFAULT_MODEL_PATH", "REQUIRED", "ModelError", "ModelIds", "load_model"]
+__all__ = ["ARM2_MODEL_PATH", "DEFAULT_MODEL_PATH", "REQUIRED", "ModelError", "ModelIds", "compile_model",
+           "load_model"]
 
 def _default_model_path() -> Path:
     """models/scene.xml: inside the installed package (testbed.models), or beside the
@@ -28,6 +29,10 @@ def _default_model_path() -> Path:
 
 
 DEFAULT_MODEL_PATH = _default_model_path()
+
+#: models/arm2_scene.xml: the two-joint series-elastic arm (models/arm2.xml) on its bench
+#: (docs/arm.md).  The rig does not load it yet (issue 21: testbed for n joints).
+ARM2_MODEL_PATH = DEFAULT_MODEL_PATH.parent / "arm2_scene.xml"
 
 #: Elements the rig resolves by name, by MuJoCo object type.
 REQUIRED: dict[str, tuple[str, ...]] = {
@@ -87,6 +92,25 @@ def _id(model: mujoco.MjModel, kind: str, name: str, path: str) -> int:
     return i
 
 
+def compile_model(path: str | os.PathLike) -> mujoco.MjModel:
+    """Compile any MJCF file, with the one-line errors of :func:`load_model` and no
+    check of the rig's elements (the arm, models/arm2_scene.xml, has others).
+
+    Raises
+    ------
+    ModelError : the file is missing or unreadable, or does not compile (the MuJoCo
+        message is included).
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise ModelError(f"model file not found: {str(p)!r}")
+    try:
+        return mujoco.MjModel.from_xml_path(str(p))
+    except ValueError as exc:  # MuJoCo reports XML and compile errors as ValueError
+        msg = " ".join(str(exc).split())
+        raise ModelError(f"model file {str(p)!r} does not compile: {msg}") from None
+
+
 def load_model(path: str | os.PathLike | None = None) -> tuple[mujoco.MjModel, ModelIds]:
     """Compile a scene MJCF file and resolve the rig's element ids.
 
@@ -100,13 +124,7 @@ def load_model(path: str | os.PathLike | None = None) -> tuple[mujoco.MjModel, M
         message is included), or lacks an element of :data:`REQUIRED`.
     """
     p = Path(path) if path is not None else DEFAULT_MODEL_PATH
-    if not p.is_file():
-        raise ModelError(f"model file not found: {str(p)!r}")
-    try:
-        model = mujoco.MjModel.from_xml_path(str(p))
-    except ValueError as exc:  # MuJoCo reports XML and compile errors as ValueError
-        msg = " ".join(str(exc).split())
-        raise ModelError(f"model file {str(p)!r} does not compile: {msg}") from None
+    model = compile_model(p)
     s = str(p)
     for kind, names in REQUIRED.items():
         for name in names:
