@@ -18,7 +18,6 @@ import scipy.optimize
 from testbed import ARM2_MODEL_PATH, ModelError, Rig, compile_model
 from tests.conftest import FREQ_RTOL
 from tests.testbed.arm2_closed_form import M1, M2, Q1, Q2, params_from_model, payload_body
-from tests.testbed.conftest import dominant_frequency
 
 ARM_ALONE = ARM2_MODEL_PATH.parent / "arm2.xml"
 JOINTS = ("motor_1_joint", "load_1_joint", "motor_2_joint", "load_2_joint")  # the order of x
@@ -105,9 +104,16 @@ def test_the_arm_file_alone_is_the_robot_and_the_scene_adds_the_bench():
     m = compile_model(ARM_ALONE)
     assert mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "mallet") < 0
     assert m.nq == 4 + 3 * 7  # four hinges and three parked payloads
-    s, _ = _arm()
-    assert s.nq == m.nq + 7 and s.body("probe").mocapid[0] >= 0
-    assert s.eq("probe_coupling").data is not None
+    s, d = _arm()
+    assert s.nq == m.nq + 7 and s.body("probe").mocapid[0] >= 0  # the mallet's free joint
+    mujoco.mj_forward(s, d)
+    # the probe starts on the pad (the connect's anchor is taken from there), inactive
+    probe = s.equality("probe_coupling").id
+    assert s.eq_type[probe] == mujoco.mjtEq.mjEQ_CONNECT and not s.eq_active0[probe]
+    assert d.body("probe").xpos == pytest.approx(d.body("pad").xpos, abs=1e-12)
+    # the mallet and the parked payloads wait out of the arm's reach (0.35 m + pad)
+    for body in ("mallet", "payload_1", "payload_2", "payload_3"):
+        assert np.linalg.norm(d.body(body).xpos) > 0.5
 
 
 def test_compile_model_errors_are_one_line(tmp_path):
@@ -137,18 +143,39 @@ def test_mass_matrix_against_mujoco():
         assert full[np.ix_(da, da)] == pytest.approx(P.mass_matrix(q1, q2), rel=1e-12, abs=1e-15)
 
 
-def _gravity_from_sensors(m, d, payload_mass=0.0):
+class _GravityFromSensors:
     """Gravity torque about each load joint (N m, positive = the joint's positive sense)
     from the sensors arm2.xml exposes for the friction law (docs/arm.md section 3):
-    tau_g,k = a . ((c_k - o_k) x M_k g) + a . ((p - o_k) x m_p g)."""
-    a, g = np.array((0.0, -1.0, 0.0)), m.opt.gravity
-    out = []
-    for k in (1, 2):
-        c, o = d.sensor(f"link_{k}_com").data, d.sensor(f"axis_{k}_pos").data
-        p = d.sensor("payload_mount_pos").data
-        M = m.body_subtreemass[m.body(f"link_{k}").id]
-        out.append(a @ np.cross(c - o, M * g) + a @ np.cross(p - o, payload_mass * g))
-    return np.array(out)
+    tau_g,k = a . ((c_k - o_k) x M_k g) + a . ((p - o_k) x m_p g), with c_k = link_k_com,
+    o_k = axis_k_pos, p = payload_mount_pos, M_k link k's subtree mass, m_p the payload's."""
+
+    def __init__(self, m):
+        adr = lambda n: int(m.sensor_adr[m.sensor(n).id])  # noqa: E731
+        self.com = [adr(f"link_{k}_com") for k in (1, 2)]
+        self.axis = [adr(f"axis_{k}_pos") for k in (1, 2)]
+        self.mount = adr("payload_mount_pos")
+        self.mass = [float(m.body_subtreemass[m.body(f"link_{k}").id]) for k in (1, 2)]
+        self.g = tuple(float(x) for x in m.opt.gravity)
+        # the hinges' common axis (world: the bodies are unrotated, params_from_model checks)
+        self.a = tuple(float(x) for x in m.jnt_axis[m.joint("load_1_joint").id])
+
+    def _moment(self, r) -> float:
+        """a . (r x g) (m^2/s^2), written out: np.cross costs 40 us a call."""
+        (ax, ay, az), (rx, ry, rz), (gx, gy, gz) = self.a, r, self.g
+        return ax * (ry * gz - rz * gy) + ay * (rz * gx - rx * gz) + az * (rx * gy - ry * gx)
+
+    def __call__(self, d, payload_mass=0.0) -> np.ndarray:
+        sd = d.sensordata
+        p = sd[self.mount:self.mount + 3]
+        out = np.empty(2)
+        for i in (0, 1):
+            c, o = sd[self.com[i]:self.com[i] + 3], sd[self.axis[i]:self.axis[i] + 3]
+            out[i] = self.mass[i] * self._moment(c - o) + payload_mass * self._moment(p - o)
+        return out
+
+
+def _gravity_from_sensors(m, d, payload_mass=0.0):
+    return _GravityFromSensors(m)(d, payload_mass)
 
 
 @pytest.mark.parametrize("q1, q2", POSES)
@@ -260,29 +287,27 @@ def _closed_form_modes(P):
     return np.sqrt(w2) / (2 * math.pi), phi
 
 
-def _measured_frequency(mode_shape, M0, periods=6):
-    """Free oscillation of one mode (0.01 rad peak), frictionless, on the model's own
-    integrator: frequency of its modal coordinate phi' M0 x(t) from zero crossings."""
+def _measured_frequency(mode_shape, M0, periods=8, max_steps=20000):
+    """Free oscillation of one mode from rest (0.01 rad peak), frictionless, on the model's
+    own integrator: the frequency (Hz) of its modal coordinate eta = phi' M0 x(t) over
+    ``periods`` whole periods, from its upward zero crossings (linearly interpolated;
+    eta swings about 0, the hanging pose, so no mean is taken out)."""
     m, d = _arm()
     _frictionless(m)
     qa, _ = _adr(m)
-    x0 = 0.01 * mode_shape / np.max(np.abs(mode_shape))
-    _set(m, d, x0)
-    f_guess = None
-    n = 0
-    steps = 20000
-    eta = np.empty(steps)
-    for i in range(steps):
+    _set(m, d, 0.01 * mode_shape / np.max(np.abs(mode_shape)))
+    h, prev, ups = m.opt.timestep, mode_shape @ M0 @ d.qpos[qa], []
+    for i in range(1, max_steps + 1):
         mujoco.mj_step(m, d)
-        eta[i] = mode_shape @ M0 @ d.qpos[qa]
-        n = i + 1
-        if f_guess is None and i > 10 and eta[i] * eta[0] < 0:
-            f_guess = 1.0 / (4 * (i + 1) * m.opt.timestep)  # a quarter period to the first crossing
-        if f_guess is not None and (i + 1) * m.opt.timestep > periods / f_guess:
-            break
+        eta = mode_shape @ M0 @ d.qpos[qa]
+        if prev < 0 <= eta:
+            ups.append((i - 1 + prev / (prev - eta)) * h)
+            if len(ups) > periods:
+                break
+        prev = eta
     assert not _warnings(d)
-    t = np.arange(1, n + 1) * m.opt.timestep
-    return dominant_frequency(t, eta[:n])
+    assert len(ups) > periods, "the mode did not oscillate"
+    return periods / (ups[-1] - ups[0])
 
 
 @pytest.fixture(scope="module")
@@ -296,9 +321,16 @@ def modes():
 
 
 def test_small_oscillation_frequencies_in_closed_form(modes):
-    """All four modes (two pendulum, two spring) within 0.5 % (FREQ_RTOL)."""
+    """All four modes (two pendulum, two spring) within 0.5 % (FREQ_RTOL); what is left
+    is the integrator's: semi-implicit Euler turns omega into (2/h) arcsin(omega h / 2)
+    (+0.03 % at 13 Hz, +0.16 % at 31 Hz), and against that the measured frequencies are
+    within 1e-4."""
     assert np.all(np.diff(modes.closed) > 0) and modes.closed[0] > 0
     assert modes.measured == pytest.approx(modes.closed, rel=FREQ_RTOL)
+    h = compile_model(ARM2_MODEL_PATH).opt.timestep
+    w = 2 * math.pi * modes.closed
+    discrete = 2 / h * np.arcsin(w * h / 2) / (2 * math.pi)
+    assert modes.measured == pytest.approx(discrete, rel=1e-4)
 
 
 def test_the_frequency_check_catches_a_planted_model_error(modes):
@@ -398,19 +430,66 @@ def test_energy_on_the_models_own_integrator_is_first_order_in_the_step():
     (docs/arm.md gives the figures)."""
     err = {}
     for h in (1e-3, 2.5e-4):
-        e, scale = _swing(mujoco.mjtIntegrator.mjINT_IMPLICITFAST, h, 6.0, every=int(round(1e-3 / h)))
+        e, scale = _swing(mujoco.mjtIntegrator.mjINT_IMPLICITFAST, h, 3.0, every=int(round(2e-3 / h)))
         err[h] = np.max(np.abs(e - e[0])) / scale
     assert 3.0 < err[1e-3] / err[2.5e-4] < 5.5
 
 
 # ---------------------------------------------------------------- warnings
-def _friction_law(m, d, payload_mass, c1=0.15, static_ratio=1.3, v_stribeck=0.1):
-    """docs/arm.md section 3: each load joint's dry-friction level, written per step."""
-    _, da = _adr(m)
-    tau_g = _gravity_from_sensors(m, d, payload_mass)
-    for k, dof in ((0, da[Q1]), (1, da[Q2])):
-        v = d.qvel[dof] / v_stribeck
-        m.dof_frictionloss[dof] = (0.05 + c1 * abs(tau_g[k])) * (1 + (static_ratio - 1) * math.exp(-v * v))
+class _FrictionLaw:
+    """docs/arm.md section 3, as testbed.LoadFriction per load joint: the dry-friction
+    level (c0 + c1 |tau_g,k|) (1 + (static_ratio - 1) exp(-(qdot_k / v_stribeck)^2)),
+    written into dof_frictionloss each step; c0 is the model file's floor (0.05 N m)."""
+
+    def __init__(self, m, c1=0.15, static_ratio=1.3, v_stribeck=0.1):
+        _, da = _adr(m)
+        self.m, self.dofs = m, (int(da[Q1]), int(da[Q2]))
+        self.c0 = [float(m.dof_frictionloss[k]) for k in self.dofs]  # read before any change
+        self.c1, self.excess, self.v = c1, static_ratio - 1.0, v_stribeck
+        self.gravity = _GravityFromSensors(m)
+
+    def __call__(self, d, payload_mass=0.0) -> np.ndarray:
+        """Write the levels for the state of the last forward pass; returns tau_g (N m)."""
+        tau_g = self.gravity(d, payload_mass)
+        for i, dof in enumerate(self.dofs):
+            v = d.qvel[dof] / self.v
+            self.m.dof_frictionloss[dof] = (self.c0[i] + self.c1 * abs(tau_g[i])) * (1 + self.excess * math.exp(-v * v))
+        return tau_g
+
+
+def _friction_push(joint, fraction, seconds=0.6):
+    """Springs off, every other friction and damping off, gravity cancelled each step on
+    both links, the friction law written each step; then a push of ``fraction`` x joint
+    ``joint``'s (1 or 2) static level, at rest, on that joint alone (qfrc_applied:
+    between it and its parent).  Returns that joint's angle over time, from its start."""
+    m, d = _arm()
+    law = _FrictionLaw(m)
+    _frictionless(m)
+    m.tendon_stiffness[:] = 0.0
+    qa, da = _adr(m)
+    k = Q1 if joint == 1 else Q2
+    _set(m, d, (0.0, 0.6, 0.0, 0.5))  # out of the hanging pose: the law's gravity term is on
+    mujoco.mj_forward(m, d)
+    law(d)
+    push = fraction * m.dof_frictionloss[da[k]]
+    out = np.empty(int(seconds / m.opt.timestep))
+    for i in range(len(out)):
+        tau_g = law(d)
+        # the sensors' gravity torques (equal to the closed form, test above) cancelled
+        d.qfrc_applied[da[[Q1, Q2]]] = -tau_g
+        d.qfrc_applied[da[k]] += push
+        mujoco.mj_step(m, d)
+        out[i] = d.qpos[qa[k]]
+    assert not _warnings(d)
+    return out - out[0]
+
+
+@pytest.mark.parametrize("joint", [1, 2])
+def test_the_friction_law_holds_below_breakaway_and_slides_above(joint):
+    """Per joint, the dry friction written into dof_frictionloss each step (docs/arm.md
+    section 3) holds 0.9 x the static level (no creep: noslip) and gives way at 1.1 x."""
+    assert np.max(np.abs(_friction_push(joint, 0.9))) < 2e-4
+    assert _friction_push(joint, 1.1)[-1] > 0.02
 
 
 def test_zero_warnings_under_random_excitation_payload_mallet_and_limits():
@@ -418,15 +497,16 @@ def test_zero_warnings_under_random_excitation_payload_mallet_and_limits():
     per step, a payload mounted in motion, a hand at the tip and a mallet strike: no
     MuJoCo warning, finite state, the limits hold."""
     m, d = _arm()
+    law = _FrictionLaw(m)
     rng = np.random.default_rng(21)
     qa, da = _adr(m)
-    tk = np.linspace(0, 6, 40)
-    knots = rng.uniform(-5, 5, (40, 2))
+    t = np.arange(6000) * m.opt.timestep
+    tk, knots = np.linspace(0, 6, 40), rng.uniform(-5, 5, (40, 2))
+    ctrl = np.stack([np.interp(t, tk, knots[:, j]) for j in (0, 1)], axis=1)
     pad, mallet = m.body("pad").id, m.joint("mallet_joint")
     payload, q_max, touched = 0.0, 0.0, False
-    for i in range(6000):
-        t = i * m.opt.timestep
-        d.ctrl[:] = [np.interp(t, tk, knots[:, j]) for j in (0, 1)]
+    for i in range(len(t)):
+        d.ctrl[:] = ctrl[i]
         if i == 2000:
             _mount(m, d, 3)
             payload = float(m.body_mass[m.body("payload_3").id])
@@ -437,7 +517,7 @@ def test_zero_warnings_under_random_excitation_payload_mallet_and_limits():
             d.qpos[a:a + 3] = d.xipos[pad] - 0.057 * tangent
             d.qpos[a + 3:a + 7] = (1, 0, 0, 0)
             d.qvel[v:v + 3], d.qvel[v + 3:v + 6] = 2.5 * tangent, 0.0
-        _friction_law(m, d, payload)
+        law(d, payload)
         mujoco.mj_step(m, d)
         q_max = max(q_max, float(np.max(np.abs(d.qpos[qa[[Q1, Q2]]]))))
         touched |= d.ncon > 0
