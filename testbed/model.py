@@ -5,6 +5,9 @@ actuator alone (``models/actuator.xml``) and adds the bench (mallet, probe).  Th
 needs a handful of named elements; a model file from elsewhere (another actuator, a
 modified copy) is accepted as long as it has them.  Errors name the file and the
 missing element so the user can fix the model, not read a traceback.
+
+The two-joint arm (``models/arm2_scene.xml`` around ``models/arm2.xml``, docs/arm.md)
+has other names; :func:`compile_model` compiles it (or any file) with the same errors.
 """
 from __future__ import annotations
 

@@ -24,6 +24,7 @@ def wheel(tmp_path_factory):
 def test_the_wheel_carries_the_models(wheel):
     names = zipfile.ZipFile(wheel).namelist()
     assert "testbed/models/actuator.xml" in names and "testbed/models/scene.xml" in names
+    assert "testbed/models/arm2.xml" in names and "testbed/models/arm2_scene.xml" in names
 
 
 def test_an_installed_sea_runs_from_another_directory(wheel, tmp_path):
