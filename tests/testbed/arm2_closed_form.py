@@ -91,8 +91,6 @@ class ArmParams:
             Jw[Q2] = 1.0
         if b.spin is not None:
             Jw[b.spin] = 1.0  # rotor k turns with its link plus its motor angle
-        if b.link == 0 and b.spin is None:
-            Jw[:] = 0.0
         return Jp, Jw
 
     # --------------------------------------------------------------- dynamics

@@ -372,13 +372,15 @@ def test_linearisation_against_mujoco():
 SWING = (0.9, 0.8, -0.5, -0.6)  # x at rest: both links well out, both springs loaded 0.1 rad
 
 
-def _swing(integrator, timestep, seconds, every=10):
-    """Frictionless, undamped (friction and damping set to 0 in the test), sleep off: a
-    large swing of both links from rest at SWING.  Returns the hand-derived energy (J) at
-    every ``every``-th step and the swing's energy above the hanging rest (J)."""
+def _swing(integrator, timestep, seconds, every=10, spring_damping=0.0):
+    """Frictionless, undamped (friction and damping set to 0 in the test; the springs'
+    damping ``spring_damping``, N m s/rad), sleep off: a large swing of both links from
+    rest at SWING.  Returns the hand-derived energy (J) at every ``every``-th step and the
+    swing's energy above the hanging rest (J)."""
     m, d = _arm()
     P = params_from_model(m)
     _frictionless(m)
+    m.tendon_damping[:] = spring_damping
     m.opt.enableflags &= ~int(mujoco.mjtEnableBit.mjENBL_SLEEP)
     m.opt.integrator, m.opt.timestep = integrator, timestep
     qa, da = _adr(m)
@@ -406,6 +408,9 @@ def test_energy_conserved_without_friction_and_damping():
         drift[h] = np.max(np.abs(e - e[0])) / scale
     assert drift[2.5e-4] < 1e-6
     assert drift[1e-3] / drift[2.5e-4] > 4 ** 3
+    # planted: the springs' own damping (the model's 0.005 N m s/rad) is caught at once
+    e, scale = _swing(mujoco.mjtIntegrator.mjINT_RK4, 2.5e-4, 0.5, every=40, spring_damping=0.005)
+    assert (e[0] - e[-1]) / scale > 100 * 1e-6
 
 
 def test_mujoco_energy_is_the_closed_form_energy():
@@ -525,6 +530,14 @@ def test_zero_warnings_under_random_excitation_payload_mallet_and_limits():
     assert np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))
     assert 1.7 < q_max < 1.85  # the excitation reached the limits and they held
     assert touched
+
+
+def test_the_warnings_readout_catches_a_planted_bad_state():
+    m, d = _arm()
+    assert _warnings(d) == {}
+    d.qvel[0] = float("nan")
+    mujoco.mj_step(m, d)
+    assert "mjWARN_BADQVEL" in _warnings(d)
 
 
 def test_a_runaway_at_full_torque_is_held_by_the_limits():
