@@ -12,6 +12,7 @@ import numpy as np
 
 from .gp import GaussianProcess
 from .hyperparameters import Hyperparameters
+from .block_leave_out import leave_window_out_exact
 from .inducing import ProjectedProcess
 
 __all__ = ["window_exclusions", "leave_window_out", "fit_on_subset", "projected", "EXACT_MAX_SAMPLES",
@@ -61,6 +62,8 @@ def leave_window_out(gp, X: np.ndarray, nominal: np.ndarray, window: int,
         nominal = np.asarray(nominal, dtype=bool)
         return gp.predict_excluding(X, ex, include_noise=True,
                                     train_index=np.where(nominal, np.cumsum(nominal) - 1, -1))
+    if isinstance(gp, GaussianProcess):  # the block form at the training samples (learning.block_leave_out)
+        return leave_window_out_exact(gp, X, nominal, ex)
     return gp.predict_excluding(X, ex, include_noise=True)
 
 
