@@ -38,11 +38,11 @@ from typing import Sequence
 import numpy as np
 from scipy.linalg import cholesky, solve_triangular
 from scipy.linalg.lapack import dpotri
-from scipy.optimize import minimize
 
 from .expansions import (PositionExpansion, branch_average_expansion, branch_speed,
                          position_expansion)
 from .hyperparameters import Hyperparameters, split_log_params
+from .lbfgsb import minimize_lbfgsb
 from .linalg import cho_solve_lower, cholesky_lower
 from .kernels import (pairwise_sq_diffs, se_ard, se_ard_gradients, se_ard_gram,
                       se_ard_half_trace_gradient)
@@ -327,8 +327,7 @@ class GaussianProcess:
                 return -v, -g
 
             for s in starts:
-                res = minimize(neg, s, jac=True, method="L-BFGS-B",
-                               bounds=log_bounds, options={"maxiter": int(self.max_iter)})
+                res = minimize_lbfgsb(neg, s, log_bounds, int(self.max_iter))  # = scipy's L-BFGS-B
                 n_evals += int(res.nfev)
                 if -res.fun > best_val:
                     best, best_val, converged = res.x, -res.fun, bool(res.success)
