@@ -59,9 +59,10 @@ def pairwise_sq_diffs(Xs: np.ndarray) -> np.ndarray:
 
 def se_ard_gram(diff2: np.ndarray, lengthscale: np.ndarray, sigma_y: float) -> np.ndarray:
     """Noise-free Gram matrix Kf (n, n) of R&W eq. 5.1 from ``pairwise_sq_diffs``."""
-    inv_l2 = 1.0 / (lengthscale * lengthscale)
-    Kf = np.tensordot(inv_l2, diff2, axes=1)
-    Kf *= -0.5
+    d, n = diff2.shape[0], diff2.shape[1]
+    # np.tensordot(-0.5 / l^2, diff2, axes=1) as the one dot it makes, without its
+    # Python set-up (a hot loop: 700 calls per SEM fit); -0.5 scales exactly
+    Kf = np.dot((-0.5 / (lengthscale * lengthscale)).reshape(1, d), diff2.reshape(d, n * n)).reshape(n, n)
     np.exp(Kf, out=Kf)
     Kf *= sigma_y * sigma_y
     return Kf
@@ -94,7 +95,8 @@ def se_ard_half_trace_gradient(W: np.ndarray, Kf: np.ndarray, diff2: np.ndarray,
     trace_w = float(np.trace(W))
     WK = W * Kf
     grad = np.empty(d + 2)
-    grad[:d] = 0.5 * inv_l2 * np.tensordot(diff2, WK, axes=([1, 2], [0, 1]))
+    n2 = WK.size  # np.tensordot(diff2, WK, axes=([1, 2], [0, 1])) as its one dot
+    grad[:d] = 0.5 * inv_l2 * np.dot(diff2.reshape(d, n2), WK.reshape(n2, 1)).reshape(d)
     grad[d] = np.sum(WK)  # dK/dlog sigma_y = 2 Kf
     grad[d + 1] = sigma_n * sigma_n * trace_w  # dK/dlog sigma_n = 2 sigma_n^2 I
     return grad
