@@ -65,10 +65,12 @@ def _elsewhere(gp, P, Zs, ex_o):
     return mean, np.maximum(var, 0.0) + gp.sigma_n_ ** 2
 
 
-def leave_window_out_exact(gp, X: np.ndarray, nominal: np.ndarray, ex: np.ndarray):
+def leave_window_out_exact(gp, X: np.ndarray, nominal: np.ndarray, ex: np.ndarray, query=None):
     """Mean (N m) and variance (N m^2, noise included) of every row of ``X`` from the exact
     ``gp`` fitted on ``X[nominal]`` (in order) without the training samples of the matching row
-    of ``ex`` (``leave_out.window_exclusions``, whose middle column is the sample itself)."""
+    of ``ex`` (``leave_out.window_exclusions``, whose middle column is the sample itself).
+    ``query`` (bool (n,), None: all): rows off the training set and outside it are not
+    predicted (mean NaN, variance inf), e.g. the standstill samples whose emission is 0."""
     nominal = np.asarray(nominal, dtype=bool)
     ex = np.asarray(ex, dtype=np.int64)
     if ex.ndim != 2 or ex.shape[0] != nominal.shape[0] or ex.shape[1] % 2 != 1:
@@ -80,7 +82,8 @@ def leave_window_out_exact(gp, X: np.ndarray, nominal: np.ndarray, ex: np.ndarra
     mean = np.empty(nominal.shape[0])
     var = np.empty(nominal.shape[0])
     mean[nominal], var[nominal] = _at_training_samples(gp, P, ex[nominal], ex.shape[1] // 2)
-    other = ~nominal
+    other = ~nominal if query is None else ~nominal & np.asarray(query, dtype=bool)
+    mean[~nominal & ~other], var[~nominal & ~other] = np.nan, np.inf
     if np.any(other):
         mean[other], var[other] = _elsewhere(gp, P, gp._scale_x(X[other]), ex[other])
     return gp.y_mean_ + gp.y_scale_ * mean, var * gp.y_scale_ ** 2

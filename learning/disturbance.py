@@ -75,7 +75,8 @@ class NominalDisturbanceEmissions:
         self.gp = self.fit_gp(self.X[train], y[train], self.hyper,
                               iteration < self.refit_iters, rng)
         self.hyper = self.gp.hyperparameters_
-        mu, var = leave_window_out(self.gp, self.X, train, self.window)
+        # standstill samples have emission 0: not predicted (query)
+        mu, var = leave_window_out(self.gp, self.X, train, self.window, query=self.moving)
         return y - mu, np.where(self.moving, var, np.inf)
 
     def fit(self, labels, iteration, rng):

@@ -50,11 +50,13 @@ def projected(gp: GaussianProcess) -> ProjectedProcess:
 
 
 def leave_window_out(gp, X: np.ndarray, nominal: np.ndarray, window: int,
-                     exact_max: int = EXACT_MAX_SAMPLES):
+                     exact_max: int = EXACT_MAX_SAMPLES, query=None):
     """Predictive mean (N m) and variance (N m^2, noise included) of every sample
     from ``gp`` (fitted on ``X[nominal]``) without the nominal samples within
     +-``window`` of it.  An exact GP with more than ``exact_max`` training samples
-    answers through its projected process (``projected``)."""
+    answers through its projected process (``projected``).  ``query`` (bool (n,)): the
+    exact GP may leave the non-nominal samples outside it unpredicted (mean NaN, variance
+    inf; ``block_leave_out.leave_window_out_exact``)."""
     if isinstance(gp, GaussianProcess) and gp.X_train_.shape[0] > int(exact_max):
         gp = projected(gp)
     ex = window_exclusions(nominal, window)
@@ -63,7 +65,7 @@ def leave_window_out(gp, X: np.ndarray, nominal: np.ndarray, window: int,
         return gp.predict_excluding(X, ex, include_noise=True,
                                     train_index=np.where(nominal, np.cumsum(nominal) - 1, -1))
     if isinstance(gp, GaussianProcess):  # the block form at the training samples (learning.block_leave_out)
-        return leave_window_out_exact(gp, X, nominal, ex)
+        return leave_window_out_exact(gp, X, nominal, ex, query)
     return gp.predict_excluding(X, ex, include_noise=True)
 
 
