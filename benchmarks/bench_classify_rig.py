@@ -11,7 +11,8 @@ wall time of ``classify(ds, "augmented", seed=0)`` (what ``sea run classify`` fi
 headline) and of one ``GaussianProcessRegressor`` fit with its optimiser on the same X and
 tau (bench_learning._sklearn_fit), both with one BLAS thread (threadpoolctl), interleaved,
 median and range of ``repeats``; the ratio classify / sklearn is printed against the
-target <= 1.  ``--labels-out`` saves each n's labels (npz) to compare two code versions
+target <= 1, then the same for the CPU time of the process (``time.process_time``: on the
+shared machine less moved by other jobs than the wall time).  ``--labels-out`` saves each n's labels (npz) to compare two code versions
 label for label: a speed change must leave them identical.
 """
 from __future__ import annotations
@@ -66,15 +67,17 @@ def main(argv: list[str]) -> None:
     for n in sizes:
         ds = dataset(n, cache)
         X = make_features(ds, "augmented")
-        t_c, t_s = [], []
+        t_c, t_s, cpu_c, cpu_s = [], [], [], []
         with threadpool_limits(1):
             for _ in range(repeats):
-                t0 = time.perf_counter()
+                t0, c0 = time.perf_counter(), time.process_time()
                 res = classify(ds, "augmented", seed=0)
                 t_c.append(time.perf_counter() - t0)
-                t0 = time.perf_counter()
+                cpu_c.append(time.process_time() - c0)
+                t0, c0 = time.perf_counter(), time.process_time()
                 _sklearn_fit(X, ds.tau)
                 t_s.append(time.perf_counter() - t0)
+                cpu_s.append(time.process_time() - c0)
         saved[f"labels_{n}"] = res.labels
         saved[f"membership_{n}"] = res.membership
         mc, ms = statistics.median(t_c), statistics.median(t_s)
@@ -83,6 +86,9 @@ def main(argv: list[str]) -> None:
               f"{mc / ms:6.2f}  {'ok' if mc <= ms else 'MISSED'}   (kept {c.unperturbed_kept}/{c.unperturbed_total}, "
               f"caught {c.perturbed_total - c.perturbed_kept}/{c.perturbed_total}; load {os.getloadavg()[0]:.1f})",
               flush=True)
+        cc, cs = statistics.median(cpu_c), statistics.median(cpu_s)  # CPU time: less moved by the other jobs
+        print(f"{'':5} CPU {cc:8.2f} [{min(cpu_c):.2f}, {max(cpu_c):.2f}] {cs:8.2f} [{min(cpu_s):.2f}, {max(cpu_s):.2f}] "
+              f"{cc / cs:6.2f}", flush=True)
     if labels_out:
         np.savez(labels_out, **saved)
 

@@ -45,7 +45,7 @@ from .hyperparameters import Hyperparameters, split_log_params
 from .lbfgsb import minimize_lbfgsb
 from .linalg import cho_solve_lower, cholesky_lower
 from .kernels import (pairwise_sq_diffs, se_ard, se_ard_gradients, se_ard_gram,
-                      se_ard_half_trace_gradient)
+                      se_ard_half_trace_gradient, se_ard_self)
 
 __all__ = [
     "GaussianProcess",
@@ -391,7 +391,7 @@ class GaussianProcess:
     def _set_factorisation(self, d: int) -> None:
         """Cholesky factor, alpha = K^-1 y and the predict_one buffers."""
         def gram():
-            K = se_ard(self._Xs, self._Xs, self.lengthscale_, self.sigma_y_)
+            K = se_ard_self(self._Xs, self.lengthscale_, self.sigma_y_)
             K.flat[:: K.shape[0] + 1] += self.sigma_n_ ** 2
             return K
         if self._Xs.shape[0] <= IN_PLACE_ABOVE:

@@ -23,10 +23,11 @@ from __future__ import annotations
 from typing import Iterator
 
 import numpy as np
-from scipy.spatial.distance import cdist
+from scipy.spatial.distance import cdist, pdist, squareform
 
 __all__ = [
     "se_ard",
+    "se_ard_self",
     "pairwise_sq_diffs",
     "se_ard_gram",
     "se_ard_gradients",
@@ -43,6 +44,16 @@ def se_ard(A: np.ndarray, B: np.ndarray, lengthscale: np.ndarray, sigma_y: float
     ls = lengthscale
     K = cdist(A / ls, B / ls, "sqeuclidean")
     K *= -0.5  # in place: one (m, q) array at a time, not three
+    np.exp(K, out=K)
+    K *= sigma_y * sigma_y
+    return K
+
+
+def se_ard_self(A: np.ndarray, lengthscale: np.ndarray, sigma_y: float) -> np.ndarray:
+    """``se_ard(A, A, ...)``, each pair's distance computed once (``pdist``, the same sum per pair
+    as ``cdist``, hence the same numbers bit for bit) and mirrored (``squareform``)."""
+    K = squareform(pdist(A / lengthscale, "sqeuclidean"))
+    K *= -0.5
     np.exp(K, out=K)
     K *= sigma_y * sigma_y
     return K

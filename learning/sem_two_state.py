@@ -26,13 +26,14 @@ def forward_two(ll: np.ndarray, pi: float):
     s = a0 + a1
     f, log_s = [[a0 / s, a1 / s]], [math.log(s)]
     p0, p1 = f[0]
+    push_f, push_s, log = f.append, log_s.append, math.log  # local names: a hot loop
     for e0, e1 in e[1:]:
         a0 = e0 * (p0 * pi + p1 * move)
         a1 = e1 * (p0 * move + p1 * pi)
         s = a0 + a1
         p0, p1 = a0 / s, a1 / s
-        f.append([p0, p1])
-        log_s.append(math.log(s))
+        push_f([p0, p1])
+        push_s(log(s))
     return f, float(np.sum(m) + math.fsum(log_s))
 
 
