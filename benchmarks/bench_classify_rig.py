@@ -1,7 +1,7 @@
 """The whole ``learning.classify`` against one scikit-learn GP fit on rig datasets (issue 18).
 
 Run on demand: ``.venv/bin/python benchmarks/bench_classify_rig.py [--sizes 330,1000,3000]
-[--repeats 3] [--cache DIR] [--labels-out FILE]``.
+[--repeats 3] [--sklearn-repeats N] [--cache DIR] [--labels-out FILE]``.
 
 The datasets are the ones ``sea run identify`` writes (run once through the CLI and cached
 in DIR, default /tmp/sea-bench-rig): n = 330 ``identify --seed 3`` (the issue's example, 16.5 s
@@ -10,10 +10,11 @@ at 20 Hz); n = 1000 ``identify --seed 3 --duration 50 --passes 6``; n = 3000 ``i
 wall time of ``classify(ds, "augmented", seed=0)`` (what ``sea run classify`` fits for its
 headline) and of one ``GaussianProcessRegressor`` fit with its optimiser on the same X and
 tau (bench_learning._sklearn_fit), both with one BLAS thread (threadpoolctl), interleaved,
-median and range of ``repeats``; the ratio classify / sklearn is printed against the
-target <= 1, then the same for the CPU time of the process (``time.process_time``: on the
-shared machine less moved by other jobs than the wall time).  ``--labels-out`` saves each n's labels (npz) to compare two code versions
-label for label: a speed change must leave them identical.
+median and range of ``repeats`` (scikit-learn in the first ``--sklearn-repeats`` of them
+only, default all); the ratio classify / sklearn is printed against the target <= 1, then
+the same for the CPU time of the process (``time.process_time``: on the shared machine less
+moved by other jobs than the wall time).  ``--labels-out`` saves each n's labels (npz) to
+compare two code versions label for label: a speed change must leave them identical.
 """
 from __future__ import annotations
 
@@ -58,6 +59,7 @@ def main(argv: list[str]) -> None:
         return argv[argv.index(name) + 1] if name in argv else default
     sizes = [int(s) for s in opt("--sizes", "330,1000,3000").split(",")]
     repeats = int(opt("--repeats", "3"))
+    sk_repeats = int(opt("--sklearn-repeats", str(repeats)))  # at n = 3000 one sklearn fit takes ~9 min
     cache = Path(opt("--cache", "/tmp/sea-bench-rig"))
     labels_out = opt("--labels-out", None)
     saved = {}
@@ -69,11 +71,13 @@ def main(argv: list[str]) -> None:
         X = make_features(ds, "augmented")
         t_c, t_s, cpu_c, cpu_s = [], [], [], []
         with threadpool_limits(1):
-            for _ in range(repeats):
+            for i in range(repeats):
                 t0, c0 = time.perf_counter(), time.process_time()
                 res = classify(ds, "augmented", seed=0)
                 t_c.append(time.perf_counter() - t0)
                 cpu_c.append(time.process_time() - c0)
+                if i >= sk_repeats:
+                    continue
                 t0, c0 = time.perf_counter(), time.process_time()
                 _sklearn_fit(X, ds.tau)
                 t_s.append(time.perf_counter() - t0)
