@@ -38,14 +38,14 @@ from typing import Sequence
 import numpy as np
 from scipy.linalg import cholesky, solve_triangular
 from scipy.linalg.lapack import dpotri
-from scipy.optimize import minimize
 
 from .expansions import (PositionExpansion, branch_average_expansion, branch_speed,
                          position_expansion)
 from .hyperparameters import Hyperparameters, split_log_params
+from .lbfgsb import minimize_lbfgsb
 from .linalg import cho_solve_lower, cholesky_lower
 from .kernels import (pairwise_sq_diffs, se_ard, se_ard_gradients, se_ard_gram,
-                      se_ard_half_trace_gradient)
+                      se_ard_half_trace_gradient, se_ard_self)
 
 __all__ = [
     "GaussianProcess",
@@ -327,8 +327,7 @@ class GaussianProcess:
                 return -v, -g
 
             for s in starts:
-                res = minimize(neg, s, jac=True, method="L-BFGS-B",
-                               bounds=log_bounds, options={"maxiter": int(self.max_iter)})
+                res = minimize_lbfgsb(neg, s, log_bounds, int(self.max_iter))  # = scipy's L-BFGS-B
                 n_evals += int(res.nfev)
                 if -res.fun > best_val:
                     best, best_val, converged = res.x, -res.fun, bool(res.success)
@@ -392,7 +391,7 @@ class GaussianProcess:
     def _set_factorisation(self, d: int) -> None:
         """Cholesky factor, alpha = K^-1 y and the predict_one buffers."""
         def gram():
-            K = se_ard(self._Xs, self._Xs, self.lengthscale_, self.sigma_y_)
+            K = se_ard_self(self._Xs, self.lengthscale_, self.sigma_y_)
             K.flat[:: K.shape[0] + 1] += self.sigma_n_ ** 2
             return K
         if self._Xs.shape[0] <= IN_PLACE_ABOVE:
