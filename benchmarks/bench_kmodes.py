@@ -24,7 +24,8 @@ sys.path.insert(0, ROOT)
 
 from bench_learning import _sklearn_fit  # noqa: E402
 
-from learning import classify_modes, make_features, sem  # noqa: E402
+from learning import classify_modes, make_features
+from learning.sem import engine as sem  # noqa: E402
 from scenarios.identify import IdentifyConfig, run_identify  # noqa: E402
 
 SEED = 7601

@@ -15,7 +15,7 @@ mode k is
     r_k = tau + tau_ext - m_k(theta, theta_dot) - J_k theta_ddot      (N m).
 
 ``ModeEstimator`` runs the forward filter of the K-state sticky hidden Markov chain of
-``learning.sem`` (paper Sec. IV-B, eq. (16): p(w_t | w_{t-1}) = pi if equal else
+``learning.sem.engine`` (paper Sec. IV-B, eq. (16): p(w_t | w_{t-1}) = pi if equal else
 (1 - pi)/(K - 1), p(w_0) = 1/K) on Gaussian emissions r_k ~ N(0, sigma_k^2) of the
 window-mean residual (paper Sec. IV-A, eqs. (8)-(9) with the GP's mean as the model).
 Per control step ``observe`` only adds to running sums; every ``decimation`` steps

@@ -1,15 +1,15 @@
 """learning: GP inverse-dynamics models with perturbation separation (paper Sec. IV-V).
 
-Modules: ``dataset`` (file contract), ``features``, ``kernels`` (SE-ARD kernel and
-gradient, R&W convention), ``hyperparameters`` (the kernel's value object), ``gp``
-(exact GP), ``expansions`` (the GP mean as a 1-D expansion for the controllers),
-``model_io`` (model file), ``sem`` (the stochastic-EM engine: chain runner, K-state
-FFBS, iteration record, best-chain rule), ``multimodal`` (perturbation separation),
-``physical_modes`` and ``mode_selection`` (payload modes), ``potential`` and
-``rigid_body`` (the structures the controllers reuse), ``rates``, ``robust``, ``starts``,
-``baselines``, ``metrics``, ``roc`` (AUC, caught at a kept rate), ``separation`` (the one-call front ends
-``classify`` and ``classify_modes``). The measurements
-behind the defaults: docs/learning.md.
+Rooms: ``learning.gp`` (the Gaussian process: regressor, kernels, hyperparameters,
+Cholesky helpers, projected process, held-out predictions), ``learning.sem`` (stochastic
+EM separation: the engine, DisturbanceSEM, the disturbance emissions, the explicit mean,
+the chains' starts and which is kept, options chosen from the data, payload modes).
+Beside them: ``dataset`` (file contract), ``features``, ``expansions`` (the GP mean as a
+1-D expansion for the controllers), ``potential`` and ``rigid_body`` (the structures the
+controllers reuse), ``model_io`` and ``mode_index`` (model files), ``rates``, ``robust``,
+``baselines``, ``metrics``, ``roc`` (AUC, caught at a kept rate) and ``separation`` (the
+one-call front ends ``classify`` and ``classify_modes``). The measurements behind the
+defaults: docs/learning.md.
 
 The names below are loaded on first use (PEP 562): ``import learning.files`` or
 ``from learning import Dataset`` does not import scipy, so ``sea`` can refuse bad
@@ -29,13 +29,14 @@ _EXPORTS = {
     "features": ("FEATURE_SETS", "FEATURE_UNITS", "augmented_features", "degenerate_features", "make_features",
                  "nominal_features"),
     "expansions": ("PositionExpansion",),
-    "gp": ("DEFAULT_LENGTHSCALE_BOUNDS", "CholeskyError", "GaussianProcess"),
-    "hyperparameters": ("Hyperparameters",),
+    "gp.regressor": ("DEFAULT_LENGTHSCALE_BOUNDS", "CholeskyError", "GaussianProcess"),
+    "gp.hyperparameters": ("Hyperparameters",),
     "metrics": ("Confusion", "confusion", "heldout_rmse"),
     "model_io": ("MODEL_FORMAT", "MODEL_FORMAT_VERSION", "ModelError", "load_model", "save_model"),
-    "multimodal": ("INITIALISATIONS", "DisturbanceSEM"),
-    "leave_out": ("leave_window_out", "window_exclusions"),
-    "sem": ("ChainSummary", "EmissionModel", "SEMIteration", "ffbs_k_state", "ffbs_two_state", "gibbs_two_state"),
+    "sem.multimodal": ("INITIALISATIONS", "DisturbanceSEM"),
+    "gp.leave_out": ("leave_window_out", "window_exclusions"),
+    "sem.engine": ("ChainSummary", "EmissionModel", "SEMIteration"),
+    "sem.sampler": ("ffbs_k_state", "ffbs_two_state", "gibbs_two_state"),
 }
 _WHERE = {name: mod for mod, names in _EXPORTS.items() for name in names}
 

@@ -34,14 +34,14 @@ import numpy as np
 
 from scipy.linalg import cho_factor, cho_solve
 
-from .gp import GaussianProcess
-from .kernels import se_ard
-from .disturbance import fit_sigma_d
-from .leave_out import HYPER_MAX_SAMPLES as SEM_HYPER_MAX_SAMPLES
-from .leave_out import fit_on_subset, leave_window_out
-from .mean_model import STANDSTILL_SPEED, standstill_mask
+from .gp.regressor import GaussianProcess
+from .gp.kernels import se_ard
+from .sem.disturbance import fit_sigma_d
+from .gp.leave_out import HYPER_MAX_SAMPLES as SEM_HYPER_MAX_SAMPLES
+from .gp.leave_out import fit_on_subset, leave_window_out
+from .sem.mean_model import STANDSTILL_SPEED, standstill_mask
 from .robust import robust_scale
-from .sem import gauss_loglik
+from .sem.engine import gauss_loglik
 
 __all__ = ["SingleGPBaseline", "ResidualThresholdBaseline", "StudentTGPBaseline", "OracleBaseline",
            "sticky_marginals"]

@@ -29,7 +29,7 @@ __all__ = ["FittedGP", "PositionExpansion", "position_expansion", "branch_averag
 
 
 class FittedGP(Protocol):
-    """What the expansions read of a fitted SE-ARD GP (``learning.gp.GaussianProcess``):
+    """What the expansions read of a fitted SE-ARD GP (``learning.gp.regressor.GaussianProcess``):
     training inputs (physical units), their scaling, the ARD length scales (scaled units),
     the signal scale, the dual weights and the output scaling."""
 

@@ -7,7 +7,7 @@ import numpy as np
 
 from .dataset import Dataset
 from .features import make_features
-from .gp import GaussianProcess
+from .gp.regressor import GaussianProcess
 
 __all__ = ["Confusion", "confusion", "heldout_rmse"]
 

@@ -23,7 +23,7 @@ from .files import atomic_write
 from .model_io import ModelError, load_model
 
 if TYPE_CHECKING:  # the GP (scipy) comes with the first model loaded: a bad index is refused fast
-    from .gp import GaussianProcess
+    from .gp.regressor import GaussianProcess
 
 __all__ = ["MODE_INDEX_FORMAT", "ModeModels", "save_mode_index", "load_mode_index"]
 

@@ -7,7 +7,7 @@ Format (``MODEL_FORMAT``, version ``MODEL_FORMAT_VERSION``): one ``.npz`` read w
 * ``y_train`` (n,) float64: training targets, N m;
 * ``x_mean``, ``x_scale`` (d,) and ``y_mean``, ``y_scale`` (0-d): the scalers;
 * ``log_params`` (d + 2,): [log l_1..log l_d, log sigma_y, log sigma_n] in
-  standardised units (R&W kernel convention, see ``learning.kernels``; read with
+  standardised units (R&W kernel convention, see ``learning.gp.kernels``; read with
   ``Hyperparameters.from_log_params``);
 * ``meta``: 0-d string, a JSON object with ``format`` (= ``MODEL_FORMAT``),
   ``version``, ``feature_names``, ``hyperparameters`` (human-readable, both units),
@@ -24,7 +24,7 @@ import zipfile
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:  # numpy and the GP (scipy) are imported once the file is known to be a zip: a rejection
-    from .gp import GaussianProcess  # stays fast (docs/cli.md section 5)
+    from .gp.regressor import GaussianProcess  # stays fast (docs/cli.md section 5)
 
 __all__ = ["save_model", "load_model", "ModelError", "MODEL_FORMAT", "MODEL_FORMAT_VERSION"]
 
@@ -48,7 +48,7 @@ def save_model(path: str | os.PathLike, gp: GaussianProcess, extra: dict | None 
     import numpy as np
 
     from .dataset import atomic_savez
-    from .gp import GaussianProcess
+    from .gp.regressor import GaussianProcess
 
     if not isinstance(gp, GaussianProcess) or not hasattr(gp, "alpha_"):
         raise ModelError("save_model needs a fitted learning.GaussianProcess; call fit first")
@@ -90,8 +90,8 @@ def load_model(path: str | os.PathLike) -> GaussianProcess:
     raw, meta = _read(path)
     names = meta.get("feature_names", [])
     arr = _checked(path, raw, names)
-    from .gp import GaussianProcess
-    from .hyperparameters import Hyperparameters
+    from .gp.regressor import GaussianProcess
+    from .gp.hyperparameters import Hyperparameters
 
     try:
         hp = Hyperparameters.from_log_params(arr["log_params"], feature_names=names)

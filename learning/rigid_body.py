@@ -5,7 +5,7 @@
 
 (N m; rad, rad/s, rad/s^2): offset, gravity m g r, viscous friction, Coulomb friction
 (smoothed sign), inertia and the load-dependent Coulomb level of docs/design.md section
-2.  ``learning.physical_modes`` fits one beta per payload mode; a ``RigidBodyModel``
+2.  ``learning.sem.physical_modes`` fits one beta per payload mode; a ``RigidBodyModel``
 evaluates one at the control rate (theta_ddot = 0, the quasi-static part), as the
 mode estimator's per-mode model: models that share this structure err alike, so
 their errors cancel in the estimator's likelihood ratios where per-mode GPs, each

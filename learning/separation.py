@@ -7,10 +7,10 @@ import numpy as np
 
 from .dataset import Dataset
 from .features import FEATURE_SETS, make_features
-from .gp import GaussianProcess
+from .gp.regressor import GaussianProcess
 from .metrics import Confusion, confusion
-from .multimodal import LABEL_THRESHOLD, DisturbanceSEM
-from .sem import SEMIteration
+from .sem.multimodal import LABEL_THRESHOLD, DisturbanceSEM
+from .sem.engine import SEMIteration
 from .rates import prior_per_sample
 
 __all__ = ["ClassificationResult", "classify", "EXPLICIT_MEAN_OPTIONS", "CLASSIFY_HYPER_MAX_SAMPLES", "sem_hyperparameters", "ModeClassification", "classify_modes",
@@ -35,7 +35,7 @@ class ClassificationResult:
     feature_set: str
     confusion: Confusion | None
     sem: DisturbanceSEM
-    selection: object = None  # learning.selection.Selection with select="auto", else None
+    selection: object = None  # learning.sem.selection.Selection with select="auto", else None
 
 
 def sem_hyperparameters(sem: DisturbanceSEM) -> dict:
@@ -75,7 +75,7 @@ CLASSIFY_HYPER_MAX_SAMPLES = 400
 
 #: ``classify(select=...)``: None (the options as given), "standstill" (the standstill rule
 #: chosen from the data) or "auto" (the standstill rule and the explicit mean), by the
-#: held-out predictive likelihood of ``learning.selection``.
+#: held-out predictive likelihood of ``learning.sem.selection``.
 SELECT = (None, "standstill", "auto")
 
 
@@ -89,7 +89,7 @@ def classify(dataset: Dataset, feature_set: str = "nominal", seed: int = 0, sele
     constructor in ``learning`` uses); ``config`` goes to ``DisturbanceSEM``; with an
     explicit ``mean`` (e.g. ``**EXPLICIT_MEAN_OPTIONS``) ``hyper_max_samples`` defaults
     to ``CLASSIFY_HYPER_MAX_SAMPLES`` and ``label_threshold`` to ``LABEL_THRESHOLD``.
-    ``select`` (``SELECT``): fit every candidate of ``learning.selection`` and keep the one
+    ``select`` (``SELECT``): fit every candidate of ``learning.sem.selection`` and keep the one
     the held-out predictive likelihood prefers (``selection`` of the result records it).
     """
     if select not in SELECT:
@@ -115,7 +115,7 @@ def classify(dataset: Dataset, feature_set: str = "nominal", seed: int = 0, sele
     if select is None:
         sem = fit({})
     else:
-        from .selection import CANDIDATES, MEAN_CANDIDATES, select_fit
+        from .sem.selection import CANDIDATES, MEAN_CANDIDATES, select_fit
         cands = CANDIDATES if select == "standstill" else MEAN_CANDIDATES
         clash = sorted({k for c in cands for k in c} & set(config))
         if clash:
@@ -195,11 +195,11 @@ def classify_modes(dataset: Dataset, n_modes: int | str = 3, *, perturbed: bool 
     paper Sec. IV-C, eq. (19), on the final labels).
 
     Labels come from the sticky switching regression on the rigid-body basis
-    (``learning.physical_modes``) run by the SEM engine; ``pi`` defaults to
+    (``learning.sem.physical_modes``) run by the SEM engine; ``pi`` defaults to
     ``MODE_PI_20HZ`` at the dataset's rate.  ``fit_gps=False`` leaves ``gps`` empty
     (evaluations of the labels only).  ``choices`` records both decisions.
     """
-    from .sem import blas_limit
+    from .sem.engine import blas_limit
 
     if perturbed not in (True, False, "auto"):
         raise ValueError(f"perturbed must be True, False or 'auto', got {perturbed!r}")
@@ -234,7 +234,7 @@ def _mode_fit(X, y, n_modes, perturbed, pi: float, seed: int):
     """(ModeFit, choices) for ``classify_modes``: the perturbed state decided first
     (given, or ``perturbed_evidence`` on the nominal fit: of ``n_modes``, or the one
     ``select_modes`` picks), then K (given, or ``select_modes``)."""
-    from .mode_selection import PERTURBED_RULE, SELECTION_RULE, fit_modes, perturbed_evidence, select_modes
+    from .sem.mode_selection import PERTURBED_RULE, SELECTION_RULE, fit_modes, perturbed_evidence, select_modes
 
     def fit(with_pert):
         if n_modes == "auto":
@@ -264,7 +264,7 @@ def _transported(X, y, labels, coefs, k: int) -> np.ndarray:
     only its own third of it (a GP on one mode's 200-400 samples fitted length scales
     of 0.3-89 in the feature units and rendered zero impedance with 0.24 N m RMS where
     the transported one gives 0.07, docs/learning.md)."""
-    from .physical_modes import physical_basis
+    from .sem.physical_modes import physical_basis
 
     B = np.asarray(coefs, dtype=float)
     return y - np.einsum("ij,ij->i", physical_basis(X), B[labels] - B[k])

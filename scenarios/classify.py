@@ -59,7 +59,7 @@ class ClassifyConfig:
     features: str = "augmented"
     model: Path | None = None
     allow_large: bool = False
-    select: str | None = None  # learning.separation.SELECT: options chosen from the data (learning.selection)
+    select: str | None = None  # learning.separation.SELECT: options chosen from the data (learning.sem.selection)
 
     def __post_init__(self):
         check_seed(self.seed)
@@ -117,7 +117,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     modes_scenario.add_mode_arguments(p, default=None)
     p.add_argument("--select", choices=("standstill", "auto"), default=None,
                    help="choose the SEM's options from the data by their held-out predictive likelihood "
-                        "(learning.selection; summary.json 'selection'): standstill, or auto (also the explicit mean)")
+                        "(learning.sem.selection; summary.json 'selection'): standstill, or auto (also the explicit mean)")
     add_allow_large_argument(p)
 
 
@@ -365,7 +365,7 @@ def present(result: ClassifyResult, out: Path, progress: Progress | None = None)
 
 
 def _chain_choice(sem) -> dict:
-    """How the kept chain was chosen (learning/chain_choice.py), JSON-ready."""
+    """How the kept chain was chosen (learning/sem/chain_choice.py), JSON-ready."""
     c = getattr(sem, "chain_choice_", None)
     if c is None:
         return dict(chosen=int(sem.best_chain_), criterion="the highest mean complete-data objective")

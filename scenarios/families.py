@@ -7,7 +7,7 @@ pushes and the noise.
 
 * **Tuning box** (``TUNING_BOX``, ``TUNING_FAMILIES``, ``TUNING_SEEDS``): the MuJoCo
   rig only, its friction and noise between the reference and the hard regime.  Every
-  default the learner chooses by a rule (learning.selection) was chosen on these
+  default the learner chooses by a rule (learning.sem.selection) was chosen on these
   families and seeds and nothing else.
 * **Evaluation box** (``EVALUATION_BOX``, ``EVALUATION_FAMILIES``, ``EVALUATION_SEEDS``):
   wider on every axis, and the independent ODE plant (testbed/ode_plant.py); each

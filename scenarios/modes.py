@@ -103,7 +103,7 @@ def run_modes(config: ModesConfig, progress: Progress | None = None) -> ModesRes
         ds, source = ident.dataset, "identify/dataset.npz"
     rate = sampling(ds)
     t0 = time.perf_counter()
-    # without --perturbed the perturbed state is the evidence's call (learning.mode_selection)
+    # without --perturbed the perturbed state is the evidence's call (learning.sem.mode_selection)
     modes = classify_modes(ds, config.modes, perturbed=True if config.perturbed else "auto",
                            feature_set=config.features, seed=config.seed)
     elapsed = time.perf_counter() - t0

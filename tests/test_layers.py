@@ -23,7 +23,7 @@ PACKAGES = ("testbed", "learning", "controllers", "scenarios")
 ALLOWED = {"testbed": set(), "learning": set(), "controllers": {"learning"},
            "scenarios": {"testbed", "learning", "controllers"}}
 #: the learning module controllers must never reach, directly or through another module
-GP_MODULE = "learning.gp"
+GP_MODULE = "learning.gp.regressor"
 
 
 def _module_name(root: Path, path: Path) -> str:
@@ -124,9 +124,10 @@ def _plant(tmp_path: Path, files: dict[str, str]) -> Path:
 
 
 CLEAN = {"learning/potential.py": "import numpy\n",
-         "learning/gp.py": "from .potential import x\n",
+         "learning/gp/__init__.py": "",
+         "learning/gp/regressor.py": "from ..potential import x\n",
          "controllers/feedforward.py": "from learning.potential import x\n",
-         "scenarios/run.py": "import controllers.feedforward\nfrom learning import gp\nimport testbed\n"}
+         "scenarios/run.py": "import controllers.feedforward\nfrom learning.gp import regressor\nimport testbed\n"}
 
 
 def test_a_planted_clean_tree_passes(tmp_path):
@@ -137,10 +138,10 @@ def test_a_planted_clean_tree_passes(tmp_path):
     ("learning/potential.py", "def f():\n    from controllers.feedforward import g\n", "learning may not import controllers"),
     ("testbed/rig.py", "import learning.potential\n", "testbed may not import learning"),
     ("controllers/guard.py", "from scenarios.run import main\n", "controllers may not import scenarios"),
-    ("controllers/guard.py", "from learning.gp import GaussianProcess\n", "reaches the GP class"),
-    ("controllers/guard.py", "from learning import gp\n", "reaches the GP class"),
+    ("controllers/guard.py", "from learning.gp.regressor import GaussianProcess\n", "reaches the GP class"),
+    ("controllers/guard.py", "from learning.gp import regressor\n", "reaches the GP class"),
     ("learning/sem/engine.py", "from controllers.feedforward import g\n", "learning may not import controllers"),
-    ("controllers/tank/credit.py", "from learning.gp import GaussianProcess\n", "reaches the GP class"),
+    ("controllers/tank/credit.py", "from learning.gp.regressor import GaussianProcess\n", "reaches the GP class"),
 ])
 def test_a_planted_reverse_import_is_caught(tmp_path, name, text, rule):
     files = dict(CLEAN, **{name: text})
@@ -149,27 +150,27 @@ def test_a_planted_reverse_import_is_caught(tmp_path, name, text, rule):
 
 
 def test_a_numpy_module_that_imports_the_gp_is_caught_through_it(tmp_path):
-    files = dict(CLEAN, **{"learning/potential.py": "from .gp import GaussianProcess\n",
-                           "learning/gp.py": "import numpy\n"})
+    files = dict(CLEAN, **{"learning/potential.py": "from .gp.regressor import GaussianProcess\n",
+                           "learning/gp/regressor.py": "import numpy\n"})
     found = layer_violations(_plant(tmp_path, files))
-    assert found == ["controllers.feedforward imports learning.potential, which reaches the GP class (learning.gp)"]
+    assert found == ["controllers.feedforward imports learning.potential, which reaches the GP class (learning.gp.regressor)"]
 
 
 def test_a_planted_type_only_circle_is_caught(tmp_path):
     files = dict(CLEAN, **{"learning/expansions.py": "from typing import TYPE_CHECKING\n"
-                                                     "if TYPE_CHECKING:\n    from .gp import GaussianProcess\n",
-                           "learning/gp.py": "from .expansions import PositionExpansion\n"})
+                                                     "if TYPE_CHECKING:\n    from .gp.regressor import GaussianProcess\n",
+                           "learning/gp/regressor.py": "from ..expansions import PositionExpansion\n"})
     found = layer_violations(_plant(tmp_path, files))
     assert found and all("import circle" in line for line in found)
-    assert "learning.expansions" in found[0] and "learning.gp" in found[0]
+    assert "learning.expansions" in found[0] and "learning.gp.regressor" in found[0]
 
 
 def test_a_planted_circle_through_a_subpackage_is_caught(tmp_path):
-    """Relative imports two levels up resolve: learning/sem/engine.py's ``from ..gp`` is learning.gp."""
-    files = dict(CLEAN, **{"learning/sem/__init__.py": "", "learning/sem/engine.py": "from ..gp import x\n",
-                           "learning/gp.py": "from .sem.engine import y\n"})
+    """Relative imports two levels up resolve: learning/sem/engine.py's ``from ..gp.regressor`` resolves."""
+    files = dict(CLEAN, **{"learning/sem/__init__.py": "", "learning/sem/engine.py": "from ..gp.regressor import x\n",
+                           "learning/gp/regressor.py": "from ..sem.engine import y\n"})
     found = layer_violations(_plant(tmp_path, files))
-    assert found and "learning.sem.engine" in found[0] and "learning.gp" in found[0], found
+    assert found and "learning.sem.engine" in found[0] and "learning.gp.regressor" in found[0], found
 
 
 def test_the_real_tree_keeps_its_layers():

@@ -49,11 +49,11 @@ MODULE_TESTS = {  # the aimed *_mutants file first: with -x most kills end in it
                            "tests/testbed/test_control_rate.py"],
     "testbed/identification.py": ["tests/testbed/test_identification_mutants.py",
                                   "tests/testbed/test_identification.py"],
-    "learning/sem.py": ["tests/learning/test_sem_mutants.py", "tests/learning/test_sem.py"],
-    "learning/gp.py": ["tests/learning/test_gp_mutants.py", "tests/learning/test_gp.py"],
-    "learning/disturbance.py": ["tests/learning/test_disturbance_mutants.py"],
-    "learning/leave_out.py": ["tests/learning/test_disturbance_mutants.py", "tests/learning/test_inducing.py"],
-    "learning/mean_model.py": ["tests/learning/test_disturbance_mutants.py"],
+    "learning/sem/engine.py": ["tests/learning/test_sem_mutants.py", "tests/learning/test_sem.py"],
+    "learning/gp/regressor.py": ["tests/learning/test_gp_mutants.py", "tests/learning/test_gp.py"],
+    "learning/sem/disturbance.py": ["tests/learning/test_disturbance_mutants.py"],
+    "learning/gp/leave_out.py": ["tests/learning/test_disturbance_mutants.py", "tests/learning/test_inducing.py"],
+    "learning/sem/mean_model.py": ["tests/learning/test_disturbance_mutants.py"],
     "learning/robust.py": ["tests/learning/test_disturbance_mutants.py"],
     "scenarios/cli/outdir.py": ["tests/scenarios/test_outdir_mutants.py", "tests/scenarios/test_overwrite_safety.py",
                             "tests/scenarios/test_out_dirs.py"],
@@ -62,16 +62,16 @@ MODULE_TESTS = {  # the aimed *_mutants file first: with -x most kills end in it
 }
 #: Modules mutated only in some of their definitions (top-level functions and classes, by name; a
 #: class includes its methods): the line filter (``cr-filter-lines``) skips every other mutant.
-#: (None since the disturbance model has modules of its own: learning/disturbance.py, leave_out.py,
+#: (None since the disturbance model has modules of its own: learning/sem/disturbance.py, leave_out.py,
 #: mean_model.py, robust.py; the 2026-12-23 scores of "the disturbance model" were measured on
-#: those same definitions inside learning/multimodal.py.)
+#: those same definitions inside learning/sem/multimodal.py.)
 MODULE_FUNCTIONS: dict[str, list[str]] = {
 }
 #: The order `make mutants` runs them in when no module is named.
 CRITICAL = ["controllers/guard.py", "controllers/passivity.py", "controllers/momentum.py", "learning/potential.py",
             "testbed/torque_loop.py", "testbed/sensors.py", "testbed/identification.py", "scenarios/cli/outdir.py",
-            "scenarios/cli/provenance.py", "learning/sem.py", "learning/gp.py", "learning/disturbance.py",
-            "learning/leave_out.py", "learning/mean_model.py"]
+            "scenarios/cli/provenance.py", "learning/sem/engine.py", "learning/gp/regressor.py", "learning/sem/disturbance.py",
+            "learning/gp/leave_out.py", "learning/sem/mean_model.py"]
 
 #: Operators left out (regexes on cosmic-ray's operator names): of the binary and comparison
 #: replacements only the plausible slips are kept (+/-, * and /, a boundary < vs <=, == vs !=,

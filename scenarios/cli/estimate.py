@@ -34,7 +34,7 @@ IDENTIFY_FIXED_S, IDENTIFY_S_PER_S = 3.5, 0.02
 #: n = 330, 660, 1000: 3.7, 19.0, 32.6 s and 20, 61, 151 MB above the base.
 CLASSIFY_BASE_BYTES, CLASSIFY_BYTES_PER_N2 = 220 * MB, 150.0
 CLASSIFY_FIXED_S, CLASSIFY_S_PER_N2 = 3.5, 4.4e-5
-#: Above it the SEM iterations use the projected process (learning.leave_out.EXACT_MAX_SAMPLES)
+#: Above it the SEM iterations use the projected process (learning.gp.leave_out.EXACT_MAX_SAMPLES)
 #: and what grows is the five exact factorisations of the final models: + 35 B (n^2 - 1000^2)
 #: and + 2.5e-10 s (n^3 - 1000^3).  Measured (CPU s, peak MB; 2-core machine, load 2-3.5):
 #: n = 1000, 2000, 3000, 6000: 23, 26, 27, 60 s and 316, 362, 517-531, 1295 MB.

@@ -3,17 +3,17 @@ momentum observers' (``momentum.*``) and the task's preset (``task.*``).
 
 Their sweepable fields (scenarios.sweepable) are the sweep keys beside ``identify.*``
 (scenarios.identify.IdentifyConfig); the defaults are the estimators' own constants
-(learning.sem_defaults, learning.rates, learning.mean_model), so that a spec without a
+(learning.sem.defaults, learning.rates, learning.sem.mean_model), so that a spec without a
 key runs exactly what ``sea run classify`` runs.  Numpy-free apart from
-learning.mean_model's import of numpy.
+learning.sem.mean_model's import of numpy.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-from learning.mean_model import STANDSTILL_SPEED
+from learning.sem.mean_model import STANDSTILL_SPEED
 from learning.rates import PI_20HZ, WINDOW_S
-from learning.sem_defaults import BURN_IN, MAP_THRESHOLD, N_ITER, SIGMA_N_FLOOR, THRESHOLD_C
+from learning.sem.defaults import BURN_IN, MAP_THRESHOLD, N_ITER, SIGMA_N_FLOOR, THRESHOLD_C
 
 from ..families import FAMILIES
 from ..sweepable import check_knobs, choice, number, sweepable
@@ -43,7 +43,7 @@ class SemOptions:
     label_threshold: float = sweepable(MAP_THRESHOLD, number(0.0, 1.0, lo_open=True, hi_open=True),
                                        "P(perturbed) above which the SEM labels a sample perturbed")
     select: str = sweepable("none", choice("none", "standstill", "auto"),
-                            "the SEM's options chosen from the data (learning.selection): none, standstill, auto")
+                            "the SEM's options chosen from the data (learning.sem.selection): none, standstill, auto")
     standstill_speed: float = sweepable(STANDSTILL_SPEED, number(0.0, 10.0, lo_open=True),
                                         "rad/s below which a sample is standstill (no say in its label)")
 

@@ -63,7 +63,7 @@ def test_paper_formula_as_printed_is_not_an_antiderivative(expansion):
 def test_controllers_load_neither_the_gp_nor_mujoco():
     """At run time, too (docs/design.md section 6): importing the controllers loads, of
     learning, only the structures it hands on (the potential, the rigid-body basis, the
-    errors), and neither the GP (learning.gp) nor MuJoCo nor the testbed."""
+    errors), and neither the GP (learning.gp.regressor) nor MuJoCo nor the testbed."""
     import subprocess
     import sys
     code = ("import sys, controllers; "

@@ -1,4 +1,4 @@
-"""The block form of the leave-window-out predictions (learning/block_leave_out.py).
+"""The block form of the leave-window-out predictions (learning/gp/block_leave_out.py).
 
 Checked against a peer (the general block-inverse formula of ``GaussianProcess.predict_excluding``)
 and against the brute-force GP refitted without each window, on data with gaps (perturbed
@@ -9,9 +9,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from learning.block_leave_out import leave_window_out_exact
-from learning.gp import GaussianProcess
-from learning.leave_out import leave_window_out, window_exclusions
+from learning.gp.block_leave_out import leave_window_out_exact
+from learning.gp.regressor import GaussianProcess
+from learning.gp.leave_out import leave_window_out, window_exclusions
 
 
 def _data(n=90, seed=4):

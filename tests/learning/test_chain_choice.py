@@ -1,4 +1,4 @@
-"""The chain DisturbanceSEM keeps (learning/chain_choice.py): planted cases for both alternatives.
+"""The chain DisturbanceSEM keeps (learning/sem/chain_choice.py): planted cases for both alternatives.
 
 The failure it addresses: every region of a back-and-forth run is visited twice in each
 direction, and a push on one visit can be explained the other way round, the pushed visit
@@ -15,9 +15,9 @@ import numpy as np
 import pytest
 
 from learning import DisturbanceSEM
-from learning.chain_choice import CHAIN_CRITERION, choose_chain, kept_chain, physics_start
-from learning.mean_model import mean_basis, standstill_mask
-from learning.sem import ChainResult
+from learning.sem.chain_choice import CHAIN_CRITERION, choose_chain, kept_chain, physics_start
+from learning.sem.mean_model import mean_basis, standstill_mask
+from learning.sem.engine import ChainResult
 
 FS, N, PERIOD = 20.0, 320, 160  # 16 s, two periods of 8 s: each state visited twice per direction
 NAMES = ("theta", "theta_dot", "theta_ddot", "sgn(theta_dot)")

@@ -1,6 +1,6 @@
 """Tests of the disturbance model of ``DisturbanceSEM`` written against mutants that survived
-(issue 22, docs/testing.md): the emission models (``learning/disturbance.py``) and their helpers
-(``learning/leave_out.py``, ``mean_model.py``, ``robust.py``; they sat in ``learning/multimodal.py``).
+(issue 22, docs/testing.md): the emission models (``learning/sem/disturbance.py``) and their helpers
+(``learning/gp/leave_out.py``, ``mean_model.py``, ``robust.py``; they sat in ``learning/sem/multimodal.py``).
 
 Each test asserts a closed form, an enumeration or a planted case, never the code's own
 earlier output; each names the mutants it kills.  The emission models are driven through a
@@ -15,12 +15,12 @@ import numpy as np
 import pytest
 
 from learning import GaussianProcess
-from learning.disturbance import NominalDisturbanceEmissions, WalkDisturbanceEmissions
-from learning.disturbance import fit_sigma_d as _fit_sigma_d
-from learning.leave_out import leave_window_out, window_exclusions
-from learning.mean_model import explicit_mean, standstill_mask
+from learning.sem.disturbance import NominalDisturbanceEmissions, WalkDisturbanceEmissions
+from learning.sem.disturbance import fit_sigma_d as _fit_sigma_d
+from learning.gp.leave_out import leave_window_out, window_exclusions
+from learning.sem.mean_model import explicit_mean, standstill_mask
 from learning.robust import MAD_TO_STD, robust_scale
-from learning.sem import walk_block_loglik
+from learning.sem.sampler import walk_block_loglik
 
 V = 0.01  # N m^2, the stand-in GP's predictive variance (noise included)
 
@@ -253,9 +253,9 @@ def test_walk_emissions_are_gaussian_nominal_and_block_marginal_perturbed():
 def test_above_exact_max_training_samples_the_projected_process_answers():
     """Kills the size test of ``leave_window_out`` (the training-set size ``X_train_.shape[0]``,
     "more than exact_max"): with 12 training samples and exact_max = 11 the answer is the
-    projected process's on the same hyperparameters (``learning.inducing``, docs/learning.md
+    projected process's on the same hyperparameters (``learning.gp.inducing``, docs/learning.md
     "scaling"), which differs from the exact GP's by its approximation (~1e-8 here)."""
-    from learning.inducing import ProjectedProcess
+    from learning.gp.inducing import ProjectedProcess
     n, window = 14, 1
     X, y, nominal = _two_gap_data(n)
     gp = GaussianProcess(lengthscale=0.7, sigma_y=1.0, sigma_n=0.2, optimizer=None).fit(X[nominal], y[nominal])
@@ -288,7 +288,7 @@ def test_the_engine_counts_label_one_as_perturbed():
     """Kills ``perturbed_state = 1`` changed (paper eq. (22): state 1 is the perturbed one): a
     chain on the white model reports, per iteration, the number of label-1 samples as
     ``n_perturbed``, and summarises the perturbed membership of state 1."""
-    from learning import sem
+    from learning.sem import engine as sem
     y = np.array([0.0, 0.01, 0.5, 0.45, -0.6, 0.02, -0.01, 0.0, 0.01, 0.55])
     labels = np.array([0, 0, 1, 1, 1, 0, 0, 0, 0, 1])
     res = sem.run_chain(_model(y), labels, chain=0, init="test", n_iter=2, burn_in=1, pi=0.9,

@@ -1,4 +1,4 @@
-"""Tests of ``learning/gp.py`` written against mutants that survived (issue 22, docs/testing.md).
+"""Tests of ``learning/gp/regressor.py`` written against mutants that survived (issue 22, docs/testing.md).
 
 Each asserts a closed form (numpy's linear algebra on the kernel of the module docstring), a
 documented policy (scaling, jitter, bounds) or a planted case, never the GP's own earlier
@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from learning import CholeskyError, GaussianProcess
-from learning.gp import IN_PLACE_ABOVE, JITTER_STEPS
+from learning.gp.regressor import IN_PLACE_ABOVE, JITTER_STEPS
 
 
 def _closed_form(X, y, Xq, ls, sy, sn):

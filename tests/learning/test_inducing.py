@@ -1,13 +1,13 @@
-"""The projected process (learning/inducing.py) against the exact GP it approximates."""
+"""The projected process (learning/gp/inducing.py) against the exact GP it approximates."""
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
 from learning import FEATURE_SETS, GaussianProcess, make_features
-from learning.inducing import ProjectedProcess, pivoted_inducing
-from learning.leave_out import leave_window_out, window_exclusions
-from learning.multimodal import DisturbanceSEM
+from learning.gp.inducing import ProjectedProcess, pivoted_inducing
+from learning.gp.leave_out import leave_window_out, window_exclusions
+from learning.sem.multimodal import DisturbanceSEM
 
 from .conftest import make_two_mode_dataset
 

@@ -1,4 +1,4 @@
-"""``learning.lbfgsb.minimize_lbfgsb`` against scipy's ``minimize(method="L-BFGS-B")`` (the peer it
+"""``learning.gp.lbfgsb.minimize_lbfgsb`` against scipy's ``minimize(method="L-BFGS-B")`` (the peer it
 replaces in the GP's fit): the same iterates bit for bit, the same evaluation count and verdict."""
 from __future__ import annotations
 
@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize, rosen, rosen_der
 
-from learning import lbfgsb
-from learning.gp import GaussianProcess
-from learning.kernels import pairwise_sq_diffs
+from learning.gp import lbfgsb
+from learning.gp.regressor import GaussianProcess
+from learning.gp.kernels import pairwise_sq_diffs
 
 
 def _marginal(seed):

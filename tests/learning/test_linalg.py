@@ -1,9 +1,9 @@
-"""learning/linalg.py: the LAPACK calls without scipy's wrappers give scipy's numbers."""
+"""learning/gp/linalg.py: the LAPACK calls without scipy's wrappers give scipy's numbers."""
 import numpy as np
 import pytest
 from scipy.linalg import cho_solve, cholesky
 
-from learning.linalg import cho_solve_lower, cholesky_lower
+from learning.gp.linalg import cho_solve_lower, cholesky_lower
 
 
 def test_same_numbers_as_scipy_bit_for_bit():

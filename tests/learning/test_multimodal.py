@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from learning.separation import CLASSIFY_HYPER_MAX_SAMPLES, EXPLICIT_MEAN_OPTIONS
-from learning.mean_model import STRIBECK_SPEED, explicit_mean, mean_basis
-from learning.multimodal import LABEL_THRESHOLD
+from learning.sem.mean_model import STRIBECK_SPEED, explicit_mean, mean_basis
+from learning.sem.multimodal import LABEL_THRESHOLD
 from learning import (FEATURE_SETS, Dataset, DisturbanceSEM, SingleGPBaseline, classify, confusion,
                       ffbs_two_state, gibbs_two_state, heldout_rmse, make_features,
                       window_exclusions)
@@ -67,7 +67,7 @@ def test_fitted_state(fits, two_mode_dataset):
     assert sem.gp_.X_train_.shape[0] == int(np.count_nonzero((sem.labels_ == 0) & moving))
     assert sem.sigma_d_bounds_[0] <= sem.sigma_d_ <= sem.sigma_d_bounds_[1]
     assert len(sem.chains_) == 3 and sum(c.selected for c in sem.chains_) == 1
-    # the kept chain is the one of highest held-out score under common hyperparameters (learning/chain_choice.py)
+    # the kept chain is the one of highest held-out score under common hyperparameters (learning/sem/chain_choice.py)
     # (a tie, chains with the same split, goes to the highest objective)
     kept = sem.chains_[sem.best_chain_]
     assert kept.selected and sem.best_chain_ == sem.chain_choice_.chosen

@@ -1,4 +1,4 @@
-"""K payload modes (learning/physical_modes.py, classify_modes) against enumeration,
+"""K payload modes (learning/sem/physical_modes.py, classify_modes) against enumeration,
 closed form and planted cases."""
 import itertools
 import math
@@ -6,15 +6,17 @@ import math
 import numpy as np
 import pytest
 
-from learning import Dataset, classify_modes, mode_accuracy, sem
-from learning.mode_selection import long_run_share, select_modes
-from learning.physical_modes import PhysicalModeEmissions, physical_basis, physical_mode_labels
+from learning import Dataset, classify_modes, mode_accuracy
+from learning.sem import engine as sem
+from learning.sem import sampler
+from learning.sem.mode_selection import long_run_share, select_modes
+from learning.sem.physical_modes import PhysicalModeEmissions, physical_basis, physical_mode_labels
 
 
 def test_ffbs_with_a_transition_matrix_equals_enumeration():
     rng = np.random.default_rng(0)
     K, T = 4, 5
-    A = sem.product_transition(0.9, 2, 0.8, 2)
+    A = sampler.product_transition(0.9, 2, 0.8, 2)
     assert np.allclose(A.sum(axis=1), 1) and A[0, 0] == pytest.approx(0.72)
     ll = rng.normal(size=(T, K))
     post = np.zeros((T, K))
@@ -24,7 +26,7 @@ def test_ffbs_with_a_transition_matrix_equals_enumeration():
         lp = sem.complete_data_objective(ll, w, A)
         logZ = np.logaddexp(logZ, lp)
         post[np.arange(T), w] += math.exp(lp)
-    draws, lz = sem.ffbs_k_state(ll, A, np.random.default_rng(1), return_logZ=True, size=40000)
+    draws, lz = sampler.ffbs_k_state(ll, A, np.random.default_rng(1), return_logZ=True, size=40000)
     assert lz == pytest.approx(logZ, abs=1e-12)
     freq = np.stack([np.mean(draws == k, axis=0) for k in range(K)], axis=1)
     assert np.max(np.abs(freq - post / post.sum(axis=1, keepdims=True))) < 0.012  # 40k draws: 3 sd ~ 0.0075
@@ -34,7 +36,7 @@ def test_a_sticky_float_and_its_matrix_give_the_same_prior():
     lab = np.array([0, 0, 1, 1, 1, 2, 0])
     K, pi = 3, 0.9
     A = np.full((K, K), (1 - pi) / (K - 1)) + (pi - (1 - pi) / (K - 1)) * np.eye(K)
-    assert sem.log_prior(lab, K, pi) == pytest.approx(sem.log_prior(lab, K, A), abs=1e-12)
+    assert sampler.log_prior(lab, K, pi) == pytest.approx(sampler.log_prior(lab, K, A), abs=1e-12)
 
 
 def _planted(seed: int, gains=(0.72, 1.01, 1.31), n=900, dwell=150, push=False):
@@ -185,7 +187,7 @@ def test_auto_with_pushes_fits_its_candidates_with_the_perturbed_state():
 def test_the_perturbed_state_is_added_for_pushes_and_not_without(noise):
     # planted both ways: smooth pushes -> added; the same record without them -> not, also
     # when the sensor noise (0.05 N m) is above the perturbed model's nominal floor
-    from learning.mode_selection import fit_modes, perturbed_evidence
+    from learning.sem.mode_selection import fit_modes, perturbed_evidence
 
     X, y, mode, _ = _planted(13)
     y = y + np.random.default_rng(14).normal(0, noise, len(y))

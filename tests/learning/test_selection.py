@@ -1,4 +1,4 @@
-"""learning.selection: the options chosen from the data by the held-out predictive likelihood,
+"""learning.sem.selection: the options chosen from the data by the held-out predictive likelihood,
 each alternative planted where it is the right one."""
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from learning import Dataset, classify
-from learning.selection import CANDIDATES, heldout_loglik
+from learning.sem.selection import CANDIDATES, heldout_loglik
 
 
 def _creeping(seed: int, junk: bool) -> Dataset:

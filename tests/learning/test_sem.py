@@ -1,4 +1,4 @@
-"""The shared stochastic-EM engine (learning.sem, paper Sec. IV-A/IV-B): the K-state
+"""The shared stochastic-EM engine (learning.sem.engine, paper Sec. IV-A/IV-B): the K-state
 FFBS against the two-state recursion it replaced and against enumeration, the
 complete-data objective, and the chain runner with a toy emission model."""
 import dataclasses
@@ -8,7 +8,9 @@ import math
 import numpy as np
 import pytest
 
-from learning import DisturbanceSEM, sem
+from learning import DisturbanceSEM
+from learning.sem import engine as sem
+from learning.sem import sampler
 
 
 def test_the_two_samplers_draw_the_same_posterior(exact_marginals):
@@ -25,8 +27,8 @@ def test_the_two_samplers_draw_the_same_posterior(exact_marginals):
         p = np.exp(logp - logp.max())
         p /= p.sum()
         pair = np.array([p[(paths[:, t] == 1) & (paths[:, t + 1] == 1)].sum() for t in range(n - 1)])
-        k = sem.ffbs_k_state(ll, pi, np.random.default_rng(trial), size=20000)
-        two = np.array([sem.ffbs_two_state(ll[:, 0], ll[:, 1], pi, g) for g in
+        k = sampler.ffbs_k_state(ll, pi, np.random.default_rng(trial), size=20000)
+        two = np.array([sampler.ffbs_two_state(ll[:, 0], ll[:, 1], pi, g) for g in
                         (np.random.default_rng(100 * trial + i) for i in range(4000))])
         for W, tol in ((k, 0.02), (two, 0.035)):
             np.testing.assert_allclose(np.mean(W == 1, axis=0), marg[:, 1], atol=tol)
@@ -38,7 +40,7 @@ def test_k2_ffbs_matches_enumeration(exact_marginals):
     rng = np.random.default_rng(2)
     ll = rng.normal(0.0, 1.5, size=(7, 2))
     marg, logZ = exact_marginals(ll, 0.8)
-    W, lz = sem.ffbs_k_state(ll, 0.8, np.random.default_rng(0), size=20000,
+    W, lz = sampler.ffbs_k_state(ll, 0.8, np.random.default_rng(0), size=20000,
                              return_logZ=True)
     assert lz == pytest.approx(logZ, abs=1e-9)
     np.testing.assert_allclose(np.mean(W == 1, axis=0), marg[:, 1], atol=0.02)
@@ -56,7 +58,7 @@ def test_objective_matches_direct_sum():
     # K = 2 is the paper's two-state prior: log 1/2 + same log pi + switches log(1 - pi)
     w2 = w % 2
     same = int(np.sum(w2[1:] == w2[:-1]))
-    assert sem.log_prior(w2, 2, 0.9) == (math.log(0.5) + same * math.log(0.9)
+    assert sampler.log_prior(w2, 2, 0.9) == (math.log(0.5) + same * math.log(0.9)
                                          + (n - 1 - same) * math.log1p(-0.9))
 
 
@@ -114,7 +116,7 @@ def test_estimators_are_keyword_configured():
 
 def test_k_state_labels_are_all_states():
     ll = np.log(np.full((5, 4), 0.25))
-    W = sem.ffbs_k_state(ll, 0.3, np.random.default_rng(0), size=4000)
+    W = sampler.ffbs_k_state(ll, 0.3, np.random.default_rng(0), size=4000)
     assert set(np.unique(W)) == set(range(4))
     assert W.shape == (4000, 5)
 
@@ -129,8 +131,8 @@ def _walk_enumeration(r, var, s0, q, pi):
     fin = np.isfinite(var)
     ll0 = np.where(fin, sem.gauss_loglik(r, np.where(fin, var, 1.0)), 0.0)
     for w in seqs:
-        lj.append(np.sum(np.where(w == 0, ll0, 0.0)) + np.sum(sem.walk_block_loglik(r, var, w, s0, q))
-                  + sem.log_prior(w, 2, pi))
+        lj.append(np.sum(np.where(w == 0, ll0, 0.0)) + np.sum(sampler.walk_block_loglik(r, var, w, s0, q))
+                  + sampler.log_prior(w, 2, pi))
     lj = np.array(lj)
     logZ = np.logaddexp.reduce(lj)
     return (seqs * np.exp(lj - logZ)[:, None]).sum(axis=0), logZ
@@ -142,10 +144,10 @@ def test_walk_block_loglik_is_the_gaussian_marginal_of_a_block():
     C = s0 ** 2 + q ** 2 * np.minimum.outer(np.arange(3), np.arange(3)) + np.diag(var)
     _, logdet = np.linalg.slogdet(C)
     exact = -0.5 * (3 * np.log(2 * np.pi) + logdet + r @ np.linalg.solve(C, r))
-    got = sem.walk_block_loglik(r, var, np.ones(3, int), s0, q)
+    got = sampler.walk_block_loglik(r, var, np.ones(3, int), s0, q)
     assert got.sum() == pytest.approx(exact, rel=1e-12)
     # a nominal sample splits it into two independent blocks; nominal samples give 0
-    split = sem.walk_block_loglik(r, var, np.array([1, 0, 1]), s0, q)
+    split = sampler.walk_block_loglik(r, var, np.array([1, 0, 1]), s0, q)
     assert split[1] == 0.0
     assert split[2] == pytest.approx(-0.5 * (np.log(2 * np.pi * (s0 ** 2 + var[2])) + r[2] ** 2 / (s0 ** 2 + var[2])))
 
@@ -159,9 +161,9 @@ def test_walk_ffbs_matches_enumeration():
     var[3] = np.inf  # an uninformative (standstill) sample
     s0, q, pi = 0.8, 0.2, 0.8
     marg, logZ = _walk_enumeration(r, var, s0, q, pi)
-    _, lz = sem.ffbs_walk_blocks(r, var, s0, pi, q, rng, return_logZ=True)
+    _, lz = sampler.ffbs_walk_blocks(r, var, s0, pi, q, rng, return_logZ=True)
     assert lz == pytest.approx(logZ, rel=1e-12)
-    draws = np.array([sem.ffbs_walk_blocks(r, var, s0, pi, q, rng) for _ in range(8000)])
+    draws = np.array([sampler.ffbs_walk_blocks(r, var, s0, pi, q, rng) for _ in range(8000)])
     # 8000 draws: standard error <= 0.0056 per marginal
     np.testing.assert_allclose(draws.mean(axis=0), marg, atol=0.025)
 
@@ -213,10 +215,10 @@ def test_ar_disturbance_first_sample_and_a_smooth_push():
 
 
 def test_unrolled_two_state_loops_equal_the_k_state_loops_bit_for_bit():
-    """learning/sem_two_state.py is a speed change only: the same filtered probabilities,
+    """learning/sem/two_state.py is a speed change only: the same filtered probabilities,
     log normaliser and draws as the K-state loops, to the last bit (standstill rows of
     log-likelihood 0 in both states included)."""
-    from learning.sem_two_state import backward_two, forward_two
+    from learning.sem.two_state import backward_two, forward_two
 
     rng = np.random.default_rng(11)
     for _ in range(40):
@@ -224,8 +226,8 @@ def test_unrolled_two_state_loops_equal_the_k_state_loops_bit_for_bit():
         ll = np.column_stack([rng.normal(0, 3, n), rng.normal(-1, 3, n)])
         ll[rng.random(n) < 0.1] = 0.0
         pi = float(rng.uniform(0.51, 0.999))
-        f, z = sem._forward(ll, pi, unrolled=False)
+        f, z = sampler._forward(ll, pi, unrolled=False)
         assert forward_two(ll, pi) == (f, z)
         for _ in range(3):
             u = rng.random(n).tolist()
-            assert backward_two(f, pi, u) == sem._backward(f, pi, u, unrolled=False)
+            assert backward_two(f, pi, u) == sampler._backward(f, pi, u, unrolled=False)

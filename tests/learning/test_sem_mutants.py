@@ -6,7 +6,7 @@ import itertools
 
 import numpy as np
 
-from learning.sem import ffbs_k_state
+from learning.sem.sampler import ffbs_k_state
 
 # A[i, j] = p(w_t = j | w_{t-1} = i): far from symmetric, so A and A.T differ a lot
 A = np.array([[0.80, 0.15, 0.05],
@@ -72,7 +72,8 @@ import math  # noqa: E402
 
 import pytest  # noqa: E402
 
-from learning import sem  # noqa: E402
+from learning.sem import engine as sem  # noqa: E402
+from learning.sem import sampler
 
 
 @pytest.mark.parametrize("K", [2, 3, 5])
@@ -81,31 +82,31 @@ def test_pi_is_refused_outside_the_open_interval_one_over_k_to_one(K):
     1 are refused, just inside is accepted and returned as is."""
     for bad in (1.0 / K, 1.0, 0.0, 1.5):
         with pytest.raises(ValueError, match=r"\(1/K, 1\)"):
-            sem.check_pi(bad, K)
+            sampler.check_pi(bad, K)
     for ok in (1.0 / K + 1e-9, 1.0 - 1e-9):
-        assert sem.check_pi(ok, K) == ok
+        assert sampler.check_pi(ok, K) == ok
 
 
 def test_a_transition_matrix_must_be_square_positive_and_stochastic_and_comes_back_read_only():
     """Kills ``check_transition``'s checks: shape (K, K), every entry > 0 (0 refused), rows
     summing to one within 1e-9 (1e-8 off refused, 1e-10 off accepted); the result is read-only."""
     good = np.array([[0.7, 0.3], [0.4, 0.6]])
-    A = sem.check_transition(good, 2)
+    A = sampler.check_transition(good, 2)
     assert np.array_equal(A, good) and not A.flags.writeable
     near = good + np.array([[1e-10, 0.0], [0.0, 0.0]])
-    sem.check_transition(near, 2)
+    sampler.check_transition(near, 2)
     for bad in (good + np.array([[1e-8, 0.0], [0.0, 0.0]]), np.array([[1.0, 0.0], [0.4, 0.6]]),
                 np.array([[0.7, 0.3]]), np.full((3, 3), 1 / 3)):
         with pytest.raises(ValueError, match="transition matrix"):
-            sem.check_transition(bad, 2)
-    assert sem.check_pi(good, 2).shape == (2, 2)  # a matrix is checked as a matrix
+            sampler.check_transition(bad, 2)
+    assert sampler.check_pi(good, 2).shape == (2, 2)  # a matrix is checked as a matrix
 
 
 def test_product_transition_is_the_kronecker_product_of_two_sticky_chains():
     """Kills slips in ``product_transition``: entry (b K_a + a, b' K_a + a') is
     P_a(a -> a') P_b(b -> b') with P(i -> i) = pi, else (1 - pi) / (K - 1), enumerated."""
     pa, Ka, pb, Kb = 0.8, 3, 0.9, 2
-    T = sem.product_transition(pa, Ka, pb, Kb)
+    T = sampler.product_transition(pa, Ka, pb, Kb)
 
     def p(pi, K, i, j):
         return pi if i == j else (1 - pi) / (K - 1)
@@ -148,8 +149,8 @@ def test_log_prior_and_objective_against_enumeration_for_sticky_and_matrix_chain
     ll = np.random.default_rng(4).normal(size=(4, K))
     for w in itertools.product(range(K), repeat=4):
         w = np.array(w)
-        assert sem.log_prior(w, K, pi) == pytest.approx(_enumerate_log_prior(w, K, S), abs=1e-12)
-        assert sem.log_prior(w, K, A) == pytest.approx(_enumerate_log_prior(w, K, A), abs=1e-12)
+        assert sampler.log_prior(w, K, pi) == pytest.approx(_enumerate_log_prior(w, K, S), abs=1e-12)
+        assert sampler.log_prior(w, K, A) == pytest.approx(_enumerate_log_prior(w, K, A), abs=1e-12)
         want = sum(ll[t, w[t]] for t in range(4)) + _enumerate_log_prior(w, K, A)
         assert sem.complete_data_objective(ll, w, A) == pytest.approx(want, abs=1e-12)
 
@@ -165,20 +166,20 @@ def test_the_log_normaliser_is_the_enumerated_evidence(pi):
     logs = [sum(ll[t, w[t]] for t in range(5)) + _enumerate_log_prior(w, 3, M)
             for w in itertools.product(range(3), repeat=5)]
     want = float(np.logaddexp.reduce(logs))
-    _, logZ = sem.ffbs_k_state(ll, pi, np.random.default_rng(0), return_logZ=True)
+    _, logZ = sampler.ffbs_k_state(ll, pi, np.random.default_rng(0), return_logZ=True)
     assert logZ == pytest.approx(want, abs=1e-9)
 
 
 def test_ffbs_input_checks():
     """Kills ``ffbs_k_state``'s checks: (n >= 1, K >= 2) finite emissions, size >= 1; n = 1
     and size = 1 are valid (a (1, n) draw)."""
-    assert sem.ffbs_k_state(np.zeros((1, 2)), 0.9, 0).shape == (1,)
-    assert sem.ffbs_k_state(np.zeros((3, 2)), 0.9, 0, size=1).shape == (1, 3)
+    assert sampler.ffbs_k_state(np.zeros((1, 2)), 0.9, 0).shape == (1,)
+    assert sampler.ffbs_k_state(np.zeros((3, 2)), 0.9, 0, size=1).shape == (1, 3)
     for ll in (np.zeros((0, 2)), np.zeros((3, 1)), np.zeros(3), np.array([[0.0, np.inf]])):
         with pytest.raises(ValueError):
-            sem.ffbs_k_state(ll, 0.9, 0)
+            sampler.ffbs_k_state(ll, 0.9, 0)
     with pytest.raises(ValueError, match="size"):
-        sem.ffbs_k_state(np.zeros((3, 2)), 0.9, 0, size=0)
+        sampler.ffbs_k_state(np.zeros((3, 2)), 0.9, 0, size=0)
 
 
 def test_a_gibbs_sweep_leaves_the_enumerated_posterior_invariant():
@@ -196,13 +197,13 @@ def test_a_gibbs_sweep_leaves_the_enumerated_posterior_invariant():
     S = 20000
     start = rng.choice(len(paths), size=S, p=post)
     g = np.random.default_rng(12)
-    after = [tuple(sem.gibbs_two_state(np.array(paths[i]), ll[:, 0], ll[:, 1], pi, g).tolist()) for i in start]
+    after = [tuple(sampler.gibbs_two_state(np.array(paths[i]), ll[:, 0], ll[:, 1], pi, g).tolist()) for i in start]
     index = {p: i for i, p in enumerate(paths)}
     freq = np.bincount([index[a] for a in after], minlength=len(paths)) / S
     assert 0.5 * np.abs(freq - post).sum() < 0.03
     forced = np.array([0, 1, 1, 0])
     big = np.where(forced[:, None] == np.arange(2)[None, :], 0.0, -800.0)
-    assert sem.gibbs_two_state(1 - forced, big[:, 0], big[:, 1], pi, g).tolist() == forced.tolist()
+    assert sampler.gibbs_two_state(1 - forced, big[:, 0], big[:, 1], pi, g).tolist() == forced.tolist()
 
 
 def _log_n(r, mean, var):

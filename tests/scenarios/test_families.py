@@ -62,7 +62,7 @@ def test_classify_records_its_choice_in_the_summary(tmp_path):
     classify.present(result, tmp_path / "o")
     summary = json.loads((tmp_path / "o" / "summary.json").read_text())
     sel = summary["selection"]
-    # the kept chain and the criterion it was kept by (learning/chain_choice.py)
+    # the kept chain and the criterion it was kept by (learning/sem/chain_choice.py)
     cc = summary["sampler"]["chain_choice"]
     assert "held-out" in cc["criterion"] and cc["scores_nats"][cc["chosen"]] == max(cc["scores_nats"])
     assert [c["selected"] for c in summary["sampler"]["chains"]].index(True) == cc["chosen"]

@@ -122,7 +122,7 @@ def test_the_repeated_names_match_their_sources():
 def test_the_lazy_packages_give_the_same_objects():
     import learning
     import learning.separation  # the front ends' module: its name is no function's
-    from learning.gp import GaussianProcess
+    from learning.gp.regressor import GaussianProcess
 
     assert callable(learning.classify) and learning.classify is learning.separation.classify
     assert learning.GaussianProcess is GaussianProcess and "GaussianProcess" in dir(learning)

@@ -1,5 +1,5 @@
 """DisturbanceSEM's scalar defaults, importable without numpy or scipy: the one source that
-the estimator (learning.multimodal) and the sweep's ``sem.*`` keys (scenarios/sweep/options.py)
+the estimator (learning.sem.multimodal) and the sweep's ``sem.*`` keys (scenarios/sweep/options.py)
 read.  Why these values: docs/learning.md."""
 from __future__ import annotations
 

@@ -7,12 +7,12 @@ import math
 import numpy as np
 from scipy.optimize import minimize, minimize_scalar
 
-from . import sem
-from .gp import GaussianProcess
-from .hyperparameters import Hyperparameters
-from .leave_out import leave_window_out
+from . import sampler
+from ..gp.regressor import GaussianProcess
+from ..gp.hyperparameters import Hyperparameters
+from ..gp.leave_out import leave_window_out
 from .mean_model import explicit_mean
-from .sem import gauss_loglik
+from .engine import gauss_loglik
 
 __all__ = ["NominalDisturbanceEmissions", "WalkDisturbanceEmissions", "fit_sigma_d"]
 
@@ -102,8 +102,8 @@ class WalkDisturbanceEmissions(NominalDisturbanceEmissions):
     """The perturbed state as a time-correlated offset instead of white noise: inside a
     perturbed block starting at s, r_t = tau_t - mu_t = d_t + e_t with e_t ~ N(0,
     Sigma_t), d_s ~ N(0, sigma_d^2) and d_t = d_{t-1} + N(0, q^2) (a random walk), d
-    integrated out per block (``sem.walk_block_loglik``); labels drawn exactly by
-    ``sem.ffbs_walk_blocks`` (the model's ``draw``). sigma_d and q maximise the
+    integrated out per block (``sampler.walk_block_loglik``); labels drawn exactly by
+    ``sampler.ffbs_walk_blocks`` (the model's ``draw``). sigma_d and q maximise the
     perturbed blocks' marginal likelihood (Nelder-Mead in log space, clipped to
     ``sd_bounds`` and ``q_bounds``). Standstill samples as in the parent class."""
 
@@ -119,7 +119,7 @@ class WalkDisturbanceEmissions(NominalDisturbanceEmissions):
         ll0 = np.zeros(self.r.shape[0])
         m = self.moving
         ll0[m] = gauss_loglik(self.r[m], self.var[m])
-        ll1 = sem.walk_block_loglik(self.r, self.var, labels, self.sigma_d, self.q)
+        ll1 = sampler.walk_block_loglik(self.r, self.var, labels, self.sigma_d, self.q)
         return np.column_stack([ll0, ll1])
 
     def _fit_walk(self, labels):
@@ -128,11 +128,11 @@ class WalkDisturbanceEmissions(NominalDisturbanceEmissions):
 
         def nll(z):
             s0, q = np.exp(np.clip(z, lo, hi))
-            return -float(np.sum(sem.walk_block_loglik(self.r, self.var, labels, s0, q)))
+            return -float(np.sum(sampler.walk_block_loglik(self.r, self.var, labels, s0, q)))
         res = minimize(nll, np.log([self.sigma_d, self.q]), method="Nelder-Mead",
                        options={"xatol": 1e-2, "fatol": 1e-3, "maxiter": 80})
         s0, q = np.exp(np.clip(res.x, lo, hi))
         return float(s0), float(q)
 
     def draw(self, labels, pi, rng):
-        return sem.ffbs_walk_blocks(self.r, self.var, self.sigma_d, pi, self.q, rng)
+        return sampler.ffbs_walk_blocks(self.r, self.var, self.sigma_d, pi, self.q, rng)

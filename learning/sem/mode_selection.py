@@ -12,7 +12,7 @@ its candidates and keeps the best by a stated rule:
 
 BIC = -2 log p(tau | Theta_hat) + p log n, the marginal likelihood over all label
 sequences from the forward pass of the fitted emissions under the fitted chain's
-prior (``sem.ffbs_k_state``), p = 6 K coefficients + 1 variance (+ 1 stay
+prior (``sampler.ffbs_k_state``), p = 6 K coefficients + 1 variance (+ 1 stay
 probability for K > 1, + 1 sigma_d with the perturbed state).  BIC alone keeps
 adding modes that split one payload by the phase of the motion (the basis is not
 exact at reversals), hence the distinctness rule; distinctness alone cannot tell a
@@ -32,7 +32,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import sem
+
+from . import sampler
 from .physical_modes import NOISE_FLOOR, PhysicalModeEmissions, physical_mode_labels
 
 __all__ = ["ModeFit", "fit_modes", "select_modes", "perturbed_evidence", "mode_bic", "long_run_share",
@@ -91,14 +92,14 @@ class ModeFit:
 def _prior(K: int, perturbed: bool, pi: float, pi_perturbed: float):
     if not perturbed:
         return float(pi)
-    return sem.product_transition(pi, K, pi_perturbed, 2) if K > 1 else float(pi_perturbed)
+    return sampler.product_transition(pi, K, pi_perturbed, 2) if K > 1 else float(pi_perturbed)
 
 
 def _log_evidence(ll: np.ndarray, prior) -> float:
     """log sum_w p(tau | w) p(w) of emissions ``ll`` (n, S) (forward pass)."""
     if ll.shape[1] == 1:
         return float(np.sum(ll))
-    return float(sem.ffbs_k_state(ll, prior, np.random.default_rng(0), return_logZ=True)[1])
+    return float(sampler.ffbs_k_state(ll, prior, np.random.default_rng(0), return_logZ=True)[1])
 
 
 def mode_bic(X, y, labels: np.ndarray, K: int, *, perturbed: bool, pi: float, pi_perturbed: float = 0.95,

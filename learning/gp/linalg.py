@@ -2,16 +2,16 @@
 
 ``scipy.linalg.cholesky(K, lower=True)`` and ``cho_solve((L, True), b)`` reach LAPACK's
 dpotrf / dpotrs through a batch dispatcher, ``asarray`` and shape checks.  The GP's
-objective (learning/gp.py) runs them about 700 times per SEM fit at n = 100, where that
+objective (learning/gp/regressor.py) runs them about 700 times per SEM fit at n = 100, where that
 overhead cost about as much as the factorisation (cProfile, benchmarks/bench_classify_rig.py,
 issue 18).  Same routines, same arguments as scipy passes: the same numbers, bit for bit.
 """
 from __future__ import annotations
 
 import numpy as np
-from scipy.linalg.lapack import dpotrf, dpotrs
+from scipy.linalg.lapack import dpotrf, dpotri, dpotrs
 
-__all__ = ["cholesky_lower", "cho_solve_lower"]
+__all__ = ["cholesky_lower", "cho_solve_lower", "inverse_from_cholesky"]
 
 
 def cholesky_lower(K: np.ndarray) -> np.ndarray:
@@ -31,3 +31,17 @@ def cho_solve_lower(L: np.ndarray, b: np.ndarray) -> np.ndarray:
     if info != 0:
         raise ValueError(f"LAPACK dpotrs: illegal value in argument {-info}")
     return x
+
+
+def inverse_from_cholesky(L: np.ndarray) -> np.ndarray:
+    """K^-1 from its lower Cholesky factor (LAPACK dpotri), symmetrised."""
+    inv, info = dpotri(L, lower=1)
+    if info != 0:
+        raise np.linalg.LinAlgError(
+            f"LAPACK dpotri failed (info={info}); the kernel matrix is singular: "
+            "raise sigma_n or remove duplicate samples"
+        )
+    # dpotri fills the lower triangle; the input's strict upper triangle is 0
+    full = inv + inv.T
+    full.flat[:: full.shape[0] + 1] *= 0.5
+    return full

@@ -3,14 +3,14 @@
 A sample's emission comes from a GP trained on the nominal samples *outside* its window
 t - window .. t + window (with plain leave-one-out a block predicts itself from its
 neighbours in time).  Which solver: one rule, ``EXACT_MAX_SAMPLES`` (the exact GP's
-block-inverse formula at or below it, the projected process of ``learning.inducing``
+block-inverse formula at or below it, the projected process of ``learning.gp.inducing``
 above).  Used by the SEM, the chain choice and the baselines.
 """
 from __future__ import annotations
 
 import numpy as np
 
-from .gp import GaussianProcess
+from .regressor import GaussianProcess
 from .hyperparameters import Hyperparameters
 from .block_leave_out import leave_window_out_exact
 from .inducing import ProjectedProcess
@@ -33,7 +33,7 @@ def window_exclusions(nominal: np.ndarray, window: int) -> np.ndarray:
 
 
 #: Training sets larger than this get their leave-window-out emissions from the
-#: projected process (``learning.inducing``) instead of the exact GP's n x n precision
+#: projected process (``learning.gp.inducing``) instead of the exact GP's n x n precision
 #: matrix: O(n m^2) instead of O(n^3) per SEM iteration (docs/learning.md, scaling).
 #: At or below it every result is the exact GP's.
 EXACT_MAX_SAMPLES = 1000
@@ -64,7 +64,7 @@ def leave_window_out(gp, X: np.ndarray, nominal: np.ndarray, window: int,
         nominal = np.asarray(nominal, dtype=bool)
         return gp.predict_excluding(X, ex, include_noise=True,
                                     train_index=np.where(nominal, np.cumsum(nominal) - 1, -1))
-    if isinstance(gp, GaussianProcess):  # the block form at the training samples (learning.block_leave_out)
+    if isinstance(gp, GaussianProcess):  # the block form at the training samples (learning.gp.block_leave_out)
         return leave_window_out_exact(gp, X, nominal, ex, query)
     return gp.predict_excluding(X, ex, include_noise=True)
 

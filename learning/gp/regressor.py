@@ -1,6 +1,6 @@
 """Exact Gaussian-process regression with a squared-exponential ARD kernel.
 
-Kernel: ``learning.kernels`` (Rasmussen & Williams, "Gaussian Processes for Machine
+Kernel: ``learning.gp.kernels`` (Rasmussen & Williams, "Gaussian Processes for Machine
 Learning" (R&W), eq. 5.1 with eq. 2.31's noise), in *standardised* inputs z and
 outputs:
 
@@ -37,15 +37,16 @@ from typing import Sequence
 
 import numpy as np
 from scipy.linalg import cholesky, solve_triangular
-from scipy.linalg.lapack import dpotri
 
-from .expansions import (PositionExpansion, branch_average_expansion, branch_speed,
+from ..expansions import (PositionExpansion, branch_average_expansion, branch_speed,
                          position_expansion)
-from .hyperparameters import Hyperparameters, split_log_params
+from .exclusion import predict_excluding
+from .hyperparameters import Hyperparameters
+from .hyperparameters import summary as hyperparameter_summary
 from .lbfgsb import minimize_lbfgsb
-from .linalg import cho_solve_lower, cholesky_lower
-from .kernels import (pairwise_sq_diffs, se_ard, se_ard_gradients, se_ard_gram,
-                      se_ard_half_trace_gradient, se_ard_self)
+from .linalg import cho_solve_lower, cholesky_lower, inverse_from_cholesky
+from .objective import objective as objective_value
+from .kernels import pairwise_sq_diffs, se_ard, se_ard_self
 
 __all__ = [
     "GaussianProcess",
@@ -221,65 +222,11 @@ class GaussianProcess:
             "samples, or enable jitter=True"
         )
 
-    @staticmethod
-    def _inverse_from_cholesky(L: np.ndarray) -> np.ndarray:
-        """K^-1 from its lower Cholesky factor (LAPACK dpotri), symmetrised."""
-        inv, info = dpotri(L, lower=1)
-        if info != 0:
-            raise CholeskyError(
-                f"LAPACK dpotri failed (info={info}); the kernel matrix is singular: "
-                "raise sigma_n or remove duplicate samples"
-            )
-        # dpotri fills the lower triangle; the input's strict upper triangle is 0
-        full = inv + inv.T
-        full.flat[:: full.shape[0] + 1] *= 0.5
-        return full
-
     def _objective(self, log_params: np.ndarray, Xs: np.ndarray, ys: np.ndarray,
                    objective: str, eval_gradient: bool, diff2: np.ndarray | None = None):
-        """Objective value [and gradient w.r.t. the log hyperparameters], standardised units."""
-        d = Xs.shape[1]
-        log_l, log_sy, log_sn = split_log_params(log_params)
-        ls = np.exp(log_l)
-        sf = math.exp(log_sy)
-        sn = math.exp(log_sn)
-        n = Xs.shape[0]
-        if diff2 is None:
-            diff2 = pairwise_sq_diffs(Xs)
-        Kf = se_ard_gram(diff2, ls, sf)
-        K = Kf.copy()
-        K.flat[:: n + 1] += sn * sn
-        L, _ = self._factor(K)
-        alpha = cho_solve_lower(L, ys)
-        if objective == "marginal":
-            # R&W eq. 5.8 (Algorithm 2.1): -1/2 y^T K^-1 y - 1/2 log|K| - n/2 log 2pi
-            value = -0.5 * ys @ alpha - np.sum(np.log(np.diag(L))) - 0.5 * n * _LOG_2PI
-            if not eval_gradient:
-                return value
-            Kinv = self._inverse_from_cholesky(L)
-            W = np.outer(alpha, alpha)
-            W -= Kinv  # R&W eq. 5.9: dL/dtheta_j = 1/2 tr((aa^T - K^-1) dK/dtheta_j)
-            return value, se_ard_half_trace_gradient(W, Kf, diff2, ls, sn)
-        if objective == "loo":
-            Kinv = self._inverse_from_cholesky(L)
-            kd = np.diag(Kinv).copy()
-            # R&W eq. 5.12: mu_i = y_i - alpha_i / Kinv_ii, s2_i = 1 / Kinv_ii
-            # R&W eq. 5.10-5.11: sum_i log p(y_i | X, y_-i)
-            value = np.sum(0.5 * np.log(kd) - 0.5 * alpha * alpha / kd) - 0.5 * n * _LOG_2PI
-            if not eval_gradient:
-                return value
-            grad = np.empty(d + 2)
-
-            def _g(dK: np.ndarray) -> float:
-                # R&W eq. 5.13 with Z_j = K^-1 dK/dtheta_j
-                Za = Kinv @ (dK @ alpha)
-                ZK_diag = np.sum((Kinv @ dK) * Kinv, axis=1)
-                return float(np.sum((alpha * Za - 0.5 * (1.0 + alpha * alpha / kd) * ZK_diag) / kd))
-
-            for j, dK in enumerate(se_ard_gradients(Kf, diff2, ls, sn)):
-                grad[j] = _g(dK)
-            return value, grad
-        raise ValueError(f"objective must be 'marginal' or 'loo', got {objective!r}")
+        """Objective value [and gradient w.r.t. the log hyperparameters], standardised units
+        (``learning.gp.objective``)."""
+        return objective_value(log_params, Xs, ys, objective, eval_gradient, diff2, self._factor)
 
     # --------------------------------------------------------------------- fit
     def fit(self, X, y) -> "GaussianProcess":
@@ -472,7 +419,7 @@ class GaussianProcess:
         """K^-1 of the training set, standardised output units (cached)."""
         self._check_fitted()
         if self._Kinv is None:
-            self._Kinv = self._inverse_from_cholesky(self.L_)
+            self._Kinv = inverse_from_cholesky(self.L_)
         return self._Kinv
 
     def predict_excluding(self, X, exclude, include_noise: bool = True):
@@ -487,39 +434,7 @@ class GaussianProcess:
         With S = {i} and x = x_i this is R&W eq. 5.12.
         """
         self._check_fitted()
-        Zs = self._scale_x(X)
-        ex = np.asarray(exclude, dtype=np.int64)
-        if ex.ndim != 2 or ex.shape[0] != Zs.shape[0]:
-            raise ValueError(
-                f"exclude must have shape (n_queries={Zs.shape[0]}, w), got {ex.shape}"
-            )
-        n = self.alpha_.shape[0]
-        if np.any(ex >= n) or np.any(ex < -1):
-            raise ValueError(f"exclude indices must lie in [0, {n}) or be -1 (padding)")
-        P = self.precision_matrix()
-        Ks = se_ard(self._Xs, Zs, self.lengthscale_, self.sigma_y_)  # (n, q)
-        U = P @ Ks
-        mean = Ks.T @ self.alpha_
-        var = self.sigma_y_ ** 2 - np.sum(Ks * U, axis=0)
-        w = ex.shape[1]
-        if w > 0:
-            valid = ex >= 0
-            idx = np.where(valid, ex, 0)
-            qi = np.arange(Zs.shape[0])[:, None]
-            M = P[idx[:, :, None], idx[:, None, :]]
-            vv = valid[:, :, None] & valid[:, None, :]
-            eye = np.broadcast_to(np.eye(w, dtype=bool), M.shape)
-            M = np.where(vv, M, eye.astype(float))
-            a_S = np.where(valid, self.alpha_[idx], 0.0)
-            u_S = np.where(valid, U[idx, qi], 0.0)
-            rhs = np.stack([a_S, u_S], axis=2)
-            sol = np.linalg.solve(M, rhs)  # batched P_SS^-1 [alpha_S, u_S]
-            mean = mean - np.sum(u_S * sol[:, :, 0], axis=1)
-            var = var + np.sum(u_S * sol[:, :, 1], axis=1)
-        var = np.maximum(var, 0.0)
-        if include_noise:
-            var = var + self.sigma_n_ ** 2
-        return self.y_mean_ + self.y_scale_ * mean, var * self.y_scale_ ** 2
+        return predict_excluding(self, X, exclude, include_noise)
 
     def loo_mean_var(self):
         """Closed-form leave-one-out predictive mean (N m) and variance (N m^2) of
@@ -549,40 +464,9 @@ class GaussianProcess:
 
     # ------------------------------------------------------------- reporting
     def hyperparameters(self) -> dict:
-        """Fitted hyperparameters in standardised and physical units."""
+        """Fitted hyperparameters in standardised and physical units (``learning.gp.hyperparameters.summary``)."""
         self._check_fitted()
-        ls_phys = self.lengthscale_ * self.x_scale_
-        return {
-            "convention": (
-                "k = sigma_y^2 exp(-1/2 sum_j (x_j - x'_j)^2 / l_j^2) + sigma_n^2 delta "
-                "(R&W); sigma_y, sigma_n are standard deviations; 'standardised' is in "
-                "units of the training std of each input / of tau; paper l = sqrt(2) l"
-            ),
-            "lengthscale": [
-                {
-                    "feature": name,
-                    "standardised": float(self.lengthscale_[j]),
-                    "physical": float(ls_phys[j]),
-                    "paper_convention_physical": float(math.sqrt(2.0) * ls_phys[j]),
-                    "unit": self.hyperparameters_.units[j],
-                }
-                for j, name in enumerate(self.feature_names_)
-            ],
-            "sigma_y": {
-                "standardised": self.sigma_y_,
-                "physical": self.sigma_y_ * self.y_scale_,
-                "unit": "N m",
-            },
-            "sigma_n": {
-                "standardised": self.sigma_n_,
-                "physical": self.sigma_n_ * self.y_scale_,
-                "unit": "N m",
-            },
-            "x_mean": self.x_mean_.tolist(),
-            "x_scale": self.x_scale_.tolist(),
-            "y_mean": self.y_mean_,
-            "y_scale": self.y_scale_,
-        }
+        return hyperparameter_summary(self)
 
     # ------------------------------------------------------------ expansions
     def branch_average_expansion(self, speed: float) -> PositionExpansion:

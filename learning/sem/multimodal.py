@@ -1,9 +1,9 @@
 """Perturbation separation: the disturbance form of the multimodal GP (paper Sec. V).
 
-A thin estimator on the stochastic-EM engine of ``learning.sem`` (chain runner,
+A thin estimator on the stochastic-EM engine of ``learning.sem.engine`` (chain runner,
 forward filtering backward sampling, iteration record, best-chain rule); it contributes
 the emission models (the ``sem.EmissionModel`` protocol). Payload modes (paper Sec. IV-A,
-K modes) are ``learning.physical_modes``: a switching regression on the rigid-body basis,
+K modes) are ``learning.sem.physical_modes``: a switching regression on the rigid-body basis,
 then one GP per mode (docs/learning.md, "K modes on the rig", which also records why the
 paper's literal one-GP-per-mode sampler was dropped: 68-72 % label accuracy on the rig).
 
@@ -24,7 +24,7 @@ Deviations from the paper, with reasons (docs/design.md section 4):
   Hz), not on all other samples; with plain leave-one-out a block predicts itself
   from its neighbours in time. All windows come from one factorisation per GP
   (``GaussianProcess.predict_excluding``, block-inverse formula).
-* Labels are drawn as a whole sequence per sweep by FFBS (``learning.sem``); single-
+* Labels are drawn as a whole sequence per sweep by FFBS (``learning.sem.engine``); single-
   site Gibbs (``sampler="gibbs"``) is kept to compare mixing.
 * GP hyperparameters maximise the log marginal likelihood of the partition (R&W eq.
   5.8; paper Sec. IV-C uses leave-one-out, ``objective="loo"`` or ``gp_options``),
@@ -41,7 +41,7 @@ Deviations from the paper, with reasons (docs/design.md section 4):
   anywhere in the static-friction band, not on a function of the state
   (``NominalDisturbanceEmissions``, ``moving``). ``disturbance="walk"`` replaces the white
   sigma_d of eq. (22) by a random-walk offset per perturbed block, integrated out
-  exactly (``WalkDisturbanceEmissions``, ``sem.ffbs_walk_blocks``); measured worse
+  exactly (``WalkDisturbanceEmissions``, ``sampler.ffbs_walk_blocks``); measured worse
   in the hard regime, kept as an option (docs/sweeps.md "The hard regime").
 * Explicit mean (``mean="rigid-body"``, an option; ``learning.separation.EXPLICIT_MEAN_OPTIONS``): the nominal model is tau = h(x)'
   beta + GP (R&W Sec. 2.7, explicit basis functions, beta at its least-squares value:
@@ -53,7 +53,7 @@ Deviations from the paper, with reasons (docs/design.md section 4):
 * Labels: P(perturbed) > ``label_threshold`` (default 1/2, the MAP label; 0.9 with the mean).
 * Several chains from different labels. ``DisturbanceSEM`` keeps the chain whose split
   has the highest held-out predictive likelihood under common hyperparameters
-  (``learning.chain_choice``; each chain's own objective let a chain that absorbed a
+  (``learning.sem.chain_choice``; each chain's own objective let a chain that absorbed a
   push win, docs/learning.md "Which chain is kept"). Starts: all nominal, a residual
   threshold, random blocks (and, as an option, "physics"; ``INITIALISATIONS``).
 
@@ -69,15 +69,16 @@ from typing import Sequence
 
 import numpy as np
 
-from . import sem
+from . import engine as sem
+from . import sampler
 from .disturbance import NominalDisturbanceEmissions, WalkDisturbanceEmissions, fit_sigma_d
-from .gp import GaussianProcess
-from .hyperparameters import Hyperparameters
-from .leave_out import EXACT_MAX_SAMPLES, FINAL_MAX_SAMPLES, HYPER_MAX_SAMPLES, fit_on_subset, leave_window_out
+from ..gp.regressor import GaussianProcess
+from ..gp.hyperparameters import Hyperparameters
+from ..gp.leave_out import EXACT_MAX_SAMPLES, FINAL_MAX_SAMPLES, HYPER_MAX_SAMPLES, fit_on_subset, leave_window_out
 from .mean_model import FEATURE_ORDER, MEANS, STANDSTILL_SPEED, explicit_mean, mean_basis, standstill_mask
-from .robust import robust_scale
-from .sem_defaults import BURN_IN, MAP_THRESHOLD, N_ITER, SIGMA_N_FLOOR, THRESHOLD_C
-from .sem import gauss_loglik
+from ..robust import robust_scale
+from .defaults import BURN_IN, MAP_THRESHOLD, N_ITER, SIGMA_N_FLOOR, THRESHOLD_C
+from .engine import gauss_loglik
 
 __all__ = ["DisturbanceSEM", "DISTURBANCES", "LABEL_THRESHOLD", "CHAIN_CHOICES", "INITIALISATIONS",
            "DEFAULT_INITS"]
@@ -92,7 +93,7 @@ DISTURBANCES = ("white", "walk")
 #: Bayes decision for a false alarm costing nine misses (chosen on hard-regime tuning
 #: seeds 700-719 and 900-919, docs/sweeps.md "The hard regime"; 0.5 = the MAP label).
 LABEL_THRESHOLD = 0.9
-#: How DisturbanceSEM keeps one chain: ``learning.chain_choice`` or the mean objective.
+#: How DisturbanceSEM keeps one chain: ``learning.sem.chain_choice`` or the mean objective.
 CHAIN_CHOICES = ("heldout", "objective")
 
 def _make_gp(options: dict | None, feature_names, sigma_n_floor: float,
@@ -160,7 +161,7 @@ class DisturbanceSEM:
         where fitting detail is wanted; it does not change ``labels_``).
     exact_max_samples : int
         Above this many samples the SEM iterations' emissions come from the projected
-        process (``learning.inducing``, O(n m^2)) and not from the exact GP (O(n^3));
+        process (``learning.gp.inducing``, O(n m^2)) and not from the exact GP (O(n^3));
         the final ``gp_`` is always exact (``EXACT_MAX_SAMPLES``, docs/learning.md).
     blas_threads : int or None
         BLAS threads during ``fit`` (``sem.blas_limit``; None leaves the setting).
@@ -194,7 +195,7 @@ class DisturbanceSEM:
         ``LABEL_THRESHOLD`` with the explicit mean).
     chain_choice : "heldout" or "objective"
         Which chain is kept (``CHAIN_CHOICES``): the held-out predictive likelihood of
-        each chain's split under common hyperparameters (``learning.chain_choice``;
+        each chain's split under common hyperparameters (``learning.sem.chain_choice``;
         ``chain_choice_`` records it), or the highest mean complete-data objective
         (``sem.best_chain``, the rule before issue 18).
     """
@@ -257,7 +258,7 @@ class DisturbanceSEM:
         if self.standstill_speed is not None and not float(self.standstill_speed) > 0:
             raise ValueError(f"standstill_speed must be > 0 rad/s or None (no standstill rule), "
                              f"got {self.standstill_speed!r}")
-        if self.sampler not in sem.SAMPLERS:
+        if self.sampler not in sampler.SAMPLERS:
             raise ValueError(f"sampler must be 'ffbs' or 'gibbs', got {self.sampler!r}")
         bad = [s for s in self.inits if s not in INITIALISATIONS]
         if bad or len(self.inits) == 0:

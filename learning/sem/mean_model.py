@@ -29,7 +29,7 @@ def mean_basis(theta, theta_dot, theta_ddot) -> np.ndarray:
     e = exp(-(theta_dot / STRIBECK_SPEED)^2): the dry-friction law of docs/design.md
     section 2, static level above the Coulomb level near zero speed. Inputs rad,
     rad/s, rad/s^2."""
-    from .rigid_body import rigid_body_basis  # numpy only
+    from ..rigid_body import rigid_body_basis  # numpy only
     H = rigid_body_basis(theta, theta_dot, theta_ddot)
     e = np.exp(-(np.asarray(theta_dot, dtype=float) / STRIBECK_SPEED) ** 2)
     return np.column_stack([H, H[:, 3] * e, H[:, 5] * e])

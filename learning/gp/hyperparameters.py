@@ -1,7 +1,7 @@
 """The SE-ARD kernel hyperparameters as one immutable value (``Hyperparameters``).
 
 The optimiser works on the log vector theta = [log l_1 .. log l_d, log sigma_y,
-log sigma_n] (standardised units, R&W convention, see ``learning.kernels``); this
+log sigma_n] (standardised units, R&W convention, see ``learning.gp.kernels``); this
 module is the only place that knows that layout. Everything else converts with
 ``Hyperparameters.from_log_params`` / ``to_log_params`` or ``split_log_params``.
 """
@@ -13,7 +13,7 @@ from typing import Sequence
 
 import numpy as np
 
-from .features import FEATURE_UNITS
+from ..features import FEATURE_UNITS
 
 __all__ = ["Hyperparameters", "split_log_params"]
 
@@ -129,3 +129,40 @@ class Hyperparameters:
     def as_kwargs(self) -> dict:
         """``lengthscale``, ``sigma_y``, ``sigma_n`` as ``GaussianProcess`` keyword arguments."""
         return {"lengthscale": self.lengthscale, "sigma_y": self.sigma_y, "sigma_n": self.sigma_n}
+
+
+def summary(gp) -> dict:
+    """A fitted GP's hyperparameters in standardised and physical units, JSON-ready, with the
+    convention spelled out (R&W's l; the paper's l = sqrt(2) l)."""
+    ls_phys = gp.lengthscale_ * gp.x_scale_
+    return {
+        "convention": (
+            "k = sigma_y^2 exp(-1/2 sum_j (x_j - x'_j)^2 / l_j^2) + sigma_n^2 delta "
+            "(R&W); sigma_y, sigma_n are standard deviations; 'standardised' is in "
+            "units of the training std of each input / of tau; paper l = sqrt(2) l"
+        ),
+        "lengthscale": [
+            {
+                "feature": name,
+                "standardised": float(gp.lengthscale_[j]),
+                "physical": float(ls_phys[j]),
+                "paper_convention_physical": float(math.sqrt(2.0) * ls_phys[j]),
+                "unit": gp.hyperparameters_.units[j],
+            }
+            for j, name in enumerate(gp.feature_names_)
+        ],
+        "sigma_y": {
+            "standardised": gp.sigma_y_,
+            "physical": gp.sigma_y_ * gp.y_scale_,
+            "unit": "N m",
+        },
+        "sigma_n": {
+            "standardised": gp.sigma_n_,
+            "physical": gp.sigma_n_ * gp.y_scale_,
+            "unit": "N m",
+        },
+        "x_mean": gp.x_mean_.tolist(),
+        "x_scale": gp.x_scale_.tolist(),
+        "y_mean": gp.y_mean_,
+        "y_scale": gp.y_scale_,
+    }

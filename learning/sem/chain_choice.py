@@ -33,11 +33,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from .disturbance import fit_sigma_d
-from .leave_out import leave_window_out
+from ..gp.leave_out import leave_window_out
 from .mean_model import FEATURE_ORDER, explicit_mean, mean_basis
-from .robust import robust_scale
+from ..robust import robust_scale
 from .selection import heldout_loglik
-from .sem import best_chain, gauss_loglik
+from .engine import best_chain, gauss_loglik
 
 __all__ = ["CHAIN_CRITERION", "ChainChoice", "choose_chain", "split_score", "physics_start", "physics_labels",
            "kept_chain"]

@@ -1,6 +1,6 @@
 """The two-state sticky chain's forward filter and backward sampler, unrolled (speed only).
 
-``learning.sem._forward`` / ``_backward`` loop over the K states in Python; the
+``learning.sem.sampler._forward`` / ``_backward`` loop over the K states in Python; the
 disturbance SEM (K = 2) runs them 72 times per fit at n = 330, about 0.45 s of a
 3 s profile (issue 18, benchmarks/bench_classify_rig.py).  These are the same
 recursions for K = 2 with the state loops written out, the floating-point operations in
@@ -17,7 +17,7 @@ __all__ = ["forward_two", "backward_two"]
 
 
 def forward_two(ll: np.ndarray, pi: float):
-    """``sem._forward`` for K = 2 and a stay probability ``pi``: filtered p(w_t | tau_0..t)
+    """``sampler._forward`` for K = 2 and a stay probability ``pi``: filtered p(w_t | tau_0..t)
     (lists) and the log normaliser."""
     m = ll.max(axis=1)
     e = np.exp(ll - m[:, None]).tolist()
@@ -38,7 +38,7 @@ def forward_two(ll: np.ndarray, pi: float):
 
 
 def backward_two(f, pi: float, u) -> list:
-    """``sem._backward`` for K = 2 and a stay probability ``pi``: state 1 takes the lowest
+    """``sampler._backward`` for K = 2 and a stay probability ``pi``: state 1 takes the lowest
     slice of each uniform of ``u``."""
     n = len(f)
     move = 1.0 - pi

@@ -9,7 +9,7 @@ sensor noise, linear in the rigid-body basis
 (x = [theta rad, theta_dot rad/s, theta_ddot rad/s^2, ...], the columns of
 ``learning.features``; the last term is the load-dependent Coulomb level of
 docs/design.md section 2).  ``PhysicalModeEmissions`` is a sticky switching
-regression on it for the SEM engine of ``learning.sem``: K regressions with one
+regression on it for the SEM engine of ``learning.sem.engine``: K regressions with one
 shared noise variance (tied, so that no mode can become a wide "garbage" mode that
 takes the other modes' outliers; measured, untied variances cost 20-40 points of
 mode accuracy on rig data), and with ``perturbed=True`` product states (mode k,
@@ -38,12 +38,13 @@ import math
 
 import numpy as np
 
-from .rigid_body import V_SMOOTH as _V_SMOOTH
-from .rigid_body import rigid_body_basis
-from .robust import MAD_TO_STD
+from ..rigid_body import V_SMOOTH as _V_SMOOTH
+from ..rigid_body import rigid_body_basis
+from ..robust import MAD_TO_STD
 from .starts import kmeans_1d, random_segments
 
-from . import sem
+from . import engine as sem
+from . import sampler
 
 __all__ = ["PhysicalModeEmissions", "physical_basis", "physical_mode_labels",
            "standstill_weight", "SIGMA_D_FLOOR", "V_SMOOTH", "STANDSTILL_VARIANCE", "AR_COEF", "AR_STEP_SD",
@@ -260,7 +261,7 @@ def physical_mode_labels(X, y, K: int, *, pi: float, rng: np.random.Generator, p
     on the engine, and its emissions.  S = K states (modes), or with ``perturbed`` S =
     2K product states s = p K + k (mode k, perturbed p) under two independent sticky
     chains, ``pi`` for the mode and ``pi_perturbed`` for the perturbation
-    (``sem.product_transition``), the perturbed emission by ``disturbance``.  Chains start
+    (``sampler.product_transition``), the perturbed emission by ``disturbance``.  Chains start
     from the windowed (Huber) starts at span / 2, span and 2 span samples and
     ``n_restarts`` random time segments; with ``perturbed``, ``masked_rounds`` more
     rounds start from the samples the best chain so far left unperturbed (its pushes kept):
@@ -283,7 +284,7 @@ def physical_mode_labels(X, y, K: int, *, pi: float, rng: np.random.Generator, p
     starts += [random_segments(len(y), K, seg, rng) for _ in range(int(n_restarts))]
     if perturbed:
         starts = [_perturbed_start(X, y, K, s) for s in starts]
-        prior = sem.product_transition(pi, K, pi_perturbed, 2) if K > 1 else float(pi_perturbed)
+        prior = sampler.product_transition(pi, K, pi_perturbed, 2) if K > 1 else float(pi_perturbed)
     else:
         prior = pi
     named = [("physical" if i < len(spans) else "restart", s) for i, s in enumerate(starts)]
