@@ -16,7 +16,8 @@ from .guard import BIAS, GAIN_ERROR, GUARD_NAMES, EnergyTank, TankHistory
 from .field import DelayedField, FieldFeedforward
 from .passivity import (IntervalVerdict, PassivityVerdict, RingDownVerdict, interval_check, ring_down_check,
                         step_energy, step_power, storage_check)
-from .passivity import LoopDamping, Saturation, lagged_damping_work, loop_damping, release_decay_check, saturation
+from .passivity import (LoopDamping, Saturation, lagged_damping_work, loop_damping, release_decay_check, saturation,
+                        settled)
 from learning.potential import (erf_potential, expansion_potential, expansion_torque,
                         paper_potential_as_printed, potential_lower_bound,
                         validate_expansion)
@@ -31,7 +32,7 @@ __all__ = [
     "BIAS", "GAIN_ERROR", "GUARD_NAMES", "EnergyTank", "TankHistory", "DelayedField", "FieldFeedforward",
     "IntervalVerdict", "PassivityVerdict", "RingDownVerdict", "interval_check", "ring_down_check",
     "step_energy", "step_power", "storage_check",
-    "LoopDamping", "Saturation", "lagged_damping_work", "loop_damping", "release_decay_check", "saturation",
+    "LoopDamping", "Saturation", "lagged_damping_work", "loop_damping", "release_decay_check", "saturation", "settled",
     "erf_potential", "expansion_potential", "expansion_torque",
     "paper_potential_as_printed", "potential_lower_bound", "validate_expansion",
 ]

@@ -96,7 +96,7 @@ class PortEnergy:
 
 def port_energy_check(t, tau_ext, theta_dot, physical_energy, controller_potential, tau_spring,
                       *, tol: float, storage_lower_bound: float | None = None, damping: float = 0.0,
-                      extra_storage=None, damping_work=None) -> PortEnergy:
+                      extra_storage=None, damping_work=None, start_ok=None) -> PortEnergy:
     """Storage-based passivity checks of one run.
 
     The energy stored can only grow by what the port supplied: E(t2) - E(t1) >=
@@ -109,7 +109,8 @@ def port_energy_check(t, tau_ext, theta_dot, physical_energy, controller_potenti
     sample) adds a controller state's energy, e.g. an energy tank's level.
     ``storage_lower_bound`` (J) is a bound of S over the state space for the
     textbook form E(t) >= -(S(0) - bound).  ``damping_work`` (J per N m s/rad) replaces
-    integral theta_dot^2 in ``strict`` (:func:`controllers.lagged_damping_work`).
+    integral theta_dot^2 in ``strict`` (:func:`controllers.lagged_damping_work`);
+    ``start_ok`` limits where the intervals of both begin (:func:`controllers.settled`).
     """
     t = np.asarray(t, float)
     P = step_power(tau_ext, theta_dot)
@@ -122,6 +123,7 @@ def port_energy_check(t, tau_ext, theta_dot, physical_energy, controller_potenti
     margin = E - (S - S[0])
     Pa = step_power(tau_spring, theta_dot)
     verdict = storage_check(t, E, S, tol, storage_lower_bound=storage_lower_bound)
-    interval = interval_check(t, E, S, tol)
-    strict = interval_check(t, E, S, tol, damping=damping, theta_dot=theta_dot, damping_work=damping_work)
+    interval = interval_check(t, E, S, tol, start_ok=start_ok)
+    strict = interval_check(t, E, S, tol, damping=damping, theta_dot=theta_dot, damping_work=damping_work,
+                            start_ok=start_ok)
     return PortEnergy(P, E, S, margin, Pa, step_energy(t, Pa), verdict, interval, strict)

@@ -41,6 +41,7 @@ __all__ = [
     "saturation",
     "lagged_damping_work",
     "release_decay_check",
+    "settled",
 ]
 
 
@@ -193,7 +194,8 @@ class IntervalVerdict:
 
 def interval_check(t: np.ndarray, port_energy: np.ndarray, storage: np.ndarray, tol: float, *,
                    damping: float = 0.0, theta_dot: Optional[np.ndarray] = None,
-                   damping_work: Optional[np.ndarray] = None) -> IntervalVerdict:
+                   damping_work: Optional[np.ndarray] = None,
+                   start_ok: Optional[np.ndarray] = None) -> IntervalVerdict:
     """Dissipation inequality over every interval, in O(n).
 
     Passive on the run iff for all t1 <= t2
@@ -220,11 +222,9 @@ def interval_check(t: np.ndarray, port_energy: np.ndarray, storage: np.ndarray, 
     trapezoid rule.  ``damping_work`` (J per unit damping, per sample, from 0) replaces
     integral_0^t theta_dot^2 when given: :func:`lagged_damping_work`, the work of a
     damper on the velocity as the torque loop delivers it, counted where it is not
-    saturated.
+    saturated.  ``start_ok`` (bool per sample): t1 only where true (:func:`settled`, why).
     """
-    t = _time(t)
-    port_energy = _series(port_energy, "port_energy (J)")
-    storage = _series(storage, "storage (J)")
+    t, port_energy, storage = _time(t), _series(port_energy, "port_energy (J)"), _series(storage, "storage (J)")
     _same_length(t, port_energy, "port_energy (J)")
     _same_length(t, storage, "storage (J)")
     tol, damping = float(tol), float(damping)
@@ -233,6 +233,8 @@ def interval_check(t: np.ndarray, port_energy: np.ndarray, storage: np.ndarray, 
     if not (math.isfinite(damping) and damping >= 0.0):
         raise SignalError(f"damping must be a finite N m s/rad >= 0, got {damping}")
     margin = port_energy - (storage - storage[0])
+    ok = np.ones(t.shape, bool) if start_ok is None else np.asarray(start_ok, bool)
+    _same_length(t, ok, "start_ok")
     if damping > 0.0 and damping_work is not None:
         work = _series(damping_work, "damping_work (J s/rad / N m)")
         _same_length(t, work, "damping_work")
@@ -243,11 +245,11 @@ def interval_check(t: np.ndarray, port_energy: np.ndarray, storage: np.ndarray, 
         theta_dot = _series(theta_dot, "theta_dot (rad/s)")
         _same_length(t, theta_dot, "theta_dot (rad/s)")
         margin = margin - damping * cumulative_trapezoid(theta_dot * theta_dot, t, initial=0.0)
-    peak = np.maximum.accumulate(margin)
-    drop = peak - margin
+    starts = np.where(ok, margin, -np.inf)
+    peak = np.maximum.accumulate(starts)
+    drop = np.where(np.isfinite(peak), peak - margin, 0.0)
     k2 = int(np.argmax(drop))
-    k1 = int(np.argmax(margin[: k2 + 1]))
-    worst = float(drop[k2])
+    k1, worst = int(np.argmax(starts[: k2 + 1])), float(drop[k2])
     return IntervalVerdict(passive=bool(worst <= tol), max_violation=worst, t1=float(t[k1]),
                            t2=float(t[k2]), damping=damping, tol=tol)
 
@@ -277,7 +279,7 @@ class RingDownVerdict:
 def ring_down_check(t: np.ndarray, port_energy: np.ndarray, storage: np.ndarray, kinetic: np.ndarray,
                     theta_dot: np.ndarray, *, damping: float, tol: float, floor: float,
                     window: float, damping_work: Optional[np.ndarray] = None,
-                    start: float = 0.0) -> RingDownVerdict:
+                    start: float = 0.0, start_ok: Optional[np.ndarray] = None) -> RingDownVerdict:
     """Verdict on a free ring-down from a displaced state.
 
     Active when energy is made over some interval beyond the promised damping
@@ -290,6 +292,7 @@ def ring_down_check(t: np.ndarray, port_energy: np.ndarray, storage: np.ndarray,
     ``start`` (s): the interval checks begin this long after t[0]; the first steps of a
     ring-down from a state the torque loop did not make (the rotor started at the
     load's speed: 0.56 J at 15 rad/s) are the initial condition's, not the law's.
+    ``start_ok``: where the intervals may begin (see :func:`interval_check`).
     """
     kinetic = _series(kinetic, "kinetic energy (J)")
     t = _time(t)
@@ -299,7 +302,7 @@ def ring_down_check(t: np.ndarray, port_energy: np.ndarray, storage: np.ndarray,
     k = t >= t[0] + start
     pick = (lambda a: None if a is None else np.asarray(a, float)[k])
     diss = interval_check(t[k], pick(port_energy), pick(storage), tol, damping=damping, theta_dot=pick(theta_dot),
-                          damping_work=pick(damping_work))
+                          damping_work=pick(damping_work), start_ok=pick(start_ok))
     above = np.flatnonzero(kinetic >= floor)
     settle = None if above.size and above[-1] == t.size - 1 else (
         float(t[above[-1] + 1]) if above.size else float(t[0]))
@@ -433,3 +436,28 @@ def release_decay_check(t: np.ndarray, kinetic: np.ndarray, contact: np.ndarray,
         paid = S is not None and float(S[tail[0]] - S[tail[-1]]) > last
         out.append((float(t[a]), first, last, bool(last < floor or last < ratio * first or paid)))
     return out
+
+
+def settled(t: np.ndarray, theta_dot: np.ndarray, *, speed: float, hold: float) -> np.ndarray:
+    """Samples where the load has been at rest, |theta_dot| < ``speed`` rad/s, for the
+    last ``hold`` s (the first sample: at rest then); ``interval_check``'s ``start_ok``.
+
+    The storage S books the load and the controller's potentials, not what the SEA holds
+    while it moves (the rotor, the spring's swing, the torque loop's lag, a delay line).
+    At rest, ``hold`` s after the last motion (longer than those memories), that
+    unbooked energy is at its floor, so a passive loop obeys the dissipation inequality
+    from every rest to any later time, whatever it holds on the way; from a state at
+    speed it may give back what it held (issue 19: plain impedance at K_imp 3.5, B_imp 0
+    gains 0.14 J over 75 ms after a wall release at 20 rad/s, and yet every closed cycle
+    takes energy).  A loop that makes energy still fails from the last rest before it,
+    unless what the plant dissipated since that rest paid for it
+    (``tests/controllers/test_rest_intervals.py``; docs/passivity.md).
+    """
+    t, theta_dot = _time(t), _series(theta_dot, "theta_dot (rad/s)")
+    _same_length(t, theta_dot, "theta_dot (rad/s)")
+    moving = np.abs(theta_dot) >= speed
+    n = int(round(hold / float(np.median(np.diff(t))))) if t.size > 1 else 0
+    ok = np.convolve(moving.astype(float), np.ones(n + 1))[: t.size] == 0.0
+    ok[0] = not moving[0]
+    ok.setflags(write=False)
+    return ok

@@ -40,6 +40,7 @@ if TYPE_CHECKING:  # annotations only; imported where used, so that parsing inpu
     from testbed import Rig, Trajectory, Wall
 
 from .adapter import scenario_main
+from .passivity_probes import PROBE_CYCLES, probe_schedule
 from .passivity_figures import figures as _figures
 from .passivity_figures import record as _record
 from .common import Progress, UsageError, versions, write_json
@@ -51,7 +52,8 @@ from .experiments import (COULOMB_C, PASSIVITY_FEEDFORWARDS, TANK_CAPACITY, TANK
 NAME = "passivity"
 __all__ = ["NAME", "PassivityConfig", "PassivityResult", "run_passivity", "present", "config_from_args",
            "add_arguments", "RUN", "main", "simulate_passivity", "wall_schedule", "ring_down",
-           "c7_check", "verdict", "PassivityRun", "TOL", "RING_DOWN_STATES", "STRICT_SHARE", "delivered"]
+           "c7_check", "verdict", "PassivityRun", "TOL", "RING_DOWN_STATES", "STRICT_SHARE", "delivered", "probe_runs",
+           "REST_SPEED", "REST_HOLD"]
 
 K_IMP, B_IMP = 3.5, 0.1
 #: J. Absorbs the torque loop's lag behind tau_des during a strike (the controller's
@@ -76,6 +78,10 @@ RING_DOWN_S, RING_START = 6.0, 0.05
 #: over the last RING_WINDOW s (1e-5 J: 0.05 rad/s; a self-oscillation here carries
 #: 1e-3 J or more).
 RING_FLOOR, RING_WINDOW = 1e-5, 1.0
+#: The interval checks begin only at rest: |theta_dot| < REST_SPEED rad/s for REST_HOLD s
+#: (``controllers.settled``; longer than the torque loop's 7.7 ms lag, the velocity filter
+#: and the 50 ms delay line of the grid's delayed field).
+REST_SPEED, REST_HOLD = 0.05, 0.1
 #: The wall: 200 N m/rad, 0.5 N m s/rad, pushing at 0.3 rad/s to +-1 rad.
 WALL_DEPTH, WALL_SPEED = 1.0, 0.3
 
@@ -85,7 +91,8 @@ class PassivityRun:
     """One run: trajectory, port energy with its verdicts, the guard's history (or
     None), the number of saturated steps and the longest saturated stretch (s); the
     output-strict damping (N m s/rad) and the damper work it multiplies (J s/rad / N m
-    per sample, ``controllers.lagged_damping_work``)."""
+    per sample, ``controllers.lagged_damping_work``); where the interval checks may
+    begin (``controllers.settled``)."""
 
     traj: Trajectory
     energy: PortEnergy
@@ -94,6 +101,7 @@ class PassivityRun:
     longest_saturated_s: float = 0.0
     strict_damping: float = 0.0
     damping_work: np.ndarray | None = field(default=None, repr=False)
+    start_ok: np.ndarray | None = field(default=None, repr=False)
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -121,17 +129,20 @@ def delivered(rig: Rig, K_imp: float, B_imp: float):
 
 def simulate_passivity(rig: Rig, ff, duration: float, *, strikes=(), wall: Wall | None = None, theta_init: float = 0.0,
                   theta_dot_init: float = 0.0, seed: int = 0, tol: float = TOL, K_imp: float = K_IMP,
-                  B_imp: float = B_IMP) -> PassivityRun:
+                  B_imp: float = B_IMP, probe=None) -> PassivityRun:
     """One run under impedance control with ``ff`` and its passivity checks.
 
     The storage's controller potential is that of the saturated law
     (``ImpedanceController.saturation_correction``); the output-strict check asks for
-    STRICT_SHARE of the delivered damping (:func:`delivered`) where not saturated."""
-    from controllers import lagged_damping_work, port_energy_check, saturation
+    STRICT_SHARE of the delivered damping (:func:`delivered`) where not saturated; both
+    interval checks begin only where the load is at rest (REST_SPEED, REST_HOLD).
+    ``probe``: a ``testbed.ProbeDrive`` pinned to the contact site."""
+    from controllers import lagged_damping_work, port_energy_check, saturation, settled
     from testbed import run
 
     ctrl = impedance(rig, K_imp, B_imp, 0.0, ff)
-    traj = run(rig, ctrl, duration, seed=seed, mallet=strikes, wall=wall, theta_init=theta_init, theta_dot_init=theta_dot_init)
+    traj = run(rig, ctrl, duration, seed=seed, mallet=strikes, wall=wall, theta_init=theta_init, theta_dot_init=theta_dot_init,
+                probe=probe)
     U, _ = controller_potential(ctrl, traj.theta)
     U = U + ctrl.saturation_correction(traj.theta)
     sat = saturation(traj.tau_des, traj.u, rig.tau_max, rig.dt)
@@ -141,6 +152,7 @@ def simulate_passivity(rig: Rig, ff, duration: float, *, strikes=(), wall: Wall 
     # from the delivered damping as the torque loop's lag is (controllers.DelayedField)
     damping = max(0.0, loop.damping - (getattr(ff, "negative_damping", 0.0) if held is not None else 0.0))
     work = lagged_damping_work(traj.t, traj.theta_dot, loop.velocity_lag, saturated=sat.mask, settle=SATURATION_SETTLE)
+    rest = settled(traj.t, traj.theta_dot, speed=REST_SPEED, hold=REST_HOLD)
     history = ff.history() if hasattr(ff, "history") else None
     tank = None if history is None else history.tank
     # S >= min of the controller's potential over the joint range (the physical part is >= 0)
@@ -153,8 +165,8 @@ def simulate_passivity(rig: Rig, ff, duration: float, *, strikes=(), wall: Wall 
     pe = port_energy_check(traj.t, traj.tau_ext, traj.theta_dot, physical_energy(rig, traj), U, traj.tau_spring,
                            tol=tol, storage_lower_bound=bound, damping=STRICT_SHARE * damping,
                            extra_storage=tank if held is None else (held if tank is None else tank + held),
-                           damping_work=work)
-    return PassivityRun(traj, pe, history, sat.steps, sat.longest_s, STRICT_SHARE * damping, work)
+                           damping_work=work, start_ok=rest)
+    return PassivityRun(traj, pe, history, sat.steps, sat.longest_s, STRICT_SHARE * damping, work, rest)
 
 
 def _held_energy(ff):
@@ -189,8 +201,19 @@ def ring_down(rig: Rig, ff, theta_init: float, theta_dot_init: float, *, tol: fl
     kinetic = 0.5 * rig.load_inertia * tr.theta_dot ** 2
     v = ring_down_check(tr.t, pr.energy.energy, pr.energy.storage, kinetic, tr.theta_dot,
                         damping=pr.strict_damping, tol=tol, floor=RING_FLOOR, window=RING_WINDOW,
-                        damping_work=pr.damping_work, start=RING_START)
+                        damping_work=pr.damping_work, start=RING_START if theta_dot_init else 0.0,
+                        start_ok=pr.start_ok)
     return pr, v
+
+
+def probe_runs(rig: Rig, ff_factory, *, tol: float = TOL, K_imp: float = K_IMP, B_imp: float = B_IMP) -> list:
+    """:func:`simulate_passivity` on each closed probe cycle (``scenarios.passivity_probes``), a fresh feedforward each."""
+    runs = []
+    for A, speed in PROBE_CYCLES:
+        probe = probe_schedule(rig, A, speed)
+        runs.append(simulate_passivity(rig, ff_factory(), len(probe.theta) * rig.dt, probe=probe, tol=tol, K_imp=K_imp,
+                                       B_imp=B_imp))
+    return runs
 
 
 def release_decays(rig: Rig, wall_run: PassivityRun) -> list:
@@ -230,27 +253,31 @@ def c7_check(ff, pr: PassivityRun, gp, tol: float) -> dict:
     return out
 
 
-def _tank_floor(strike_runs, wall_run, rings) -> float | None:
+def _tank_floor(strike_runs, wall_run, rings, probes=None) -> float | None:
     """The lowest tank level over every run (J; ring-downs after RING_START), None when unguarded."""
-    tanks = [r.tank.tank for r in [*strike_runs, wall_run] if r.tank is not None]
+    tanks = [r.tank.tank for r in [*strike_runs, wall_run, *(probes or ())] if r.tank is not None]
     # a ring-down's first RING_START s are its initial condition's, as in its interval checks
     tanks += [pr.tank.tank[pr.traj.t >= RING_START] for pr, _ in rings if pr.tank is not None]
     return min(float(t.min()) for t in tanks) if tanks else None
 
 
-def verdict(strike_runs, wall_run, rings, tol: float, releases=None) -> dict:
+def verdict(strike_runs, wall_run, rings, tol: float, releases=None, probes=None) -> dict:
     """passive, decided_by (the failed checks) and every check, over a feedforward's runs;
-    ``releases``: :func:`release_decays` of the wall run (None: not checked)."""
+    ``releases``: :func:`release_decays` of the wall run, ``probes``: the closed probe
+    cycles (``scenarios.passivity_probes.probe_runs``) (None: not checked)."""
     checks = {
-        "strikes: dissipation over every interval": all(r.energy.interval.passive for r in strike_runs),
+        "strikes: dissipation from every rest": all(r.energy.interval.passive for r in strike_runs),
         "strikes: output-strict with a tenth of the delivered damping": all(r.energy.strict.passive for r in strike_runs),
-        "wall: dissipation over every interval": wall_run.energy.interval.passive,
+        "wall: dissipation from every rest": wall_run.energy.interval.passive,
         "wall: output-strict with a tenth of the delivered damping": wall_run.energy.strict.passive,
         "ring-down: decays, no energy made": all(v.passive for _, v in rings),
     }
     if releases is not None:
         checks["wall: motion decays after each release"] = all(r["decayed"] for r in releases)
-    floor = _tank_floor(strike_runs, wall_run, rings)
+    if probes is not None:
+        checks["probe cycles: dissipation from every rest"] = all(r.energy.interval.passive for r in probes)
+        checks["probe cycles: output-strict from every rest"] = all(r.energy.strict.passive for r in probes)
+    floor = _tank_floor(strike_runs, wall_run, rings, probes)
     if floor is not None:
         # S + T is a storage only while T >= 0: a guard that lets its tank run into debt
         # balances its books whatever it lets through
@@ -264,9 +291,9 @@ def _saturation(runs) -> dict:
                 longest_saturated_s=max(r.longest_saturated_s for r in runs))
 
 
-def _metrics(strike_runs, wall_run, rings, tol: float, releases) -> dict:
+def _metrics(strike_runs, wall_run, rings, tol: float, releases, probes) -> dict:
     verdicts = [r.energy.verdict for r in strike_runs]
-    out = verdict(strike_runs, wall_run, rings, tol, releases)
+    out = verdict(strike_runs, wall_run, rings, tol, releases, probes)
     out.update(
         max_interval_violation=max(r.energy.interval.max_violation for r in strike_runs),
         max_strict_violation=max(r.energy.strict.max_violation for r in strike_runs),
@@ -290,13 +317,16 @@ def _metrics(strike_runs, wall_run, rings, tol: float, releases) -> dict:
                         strict_violation=v.dissipation.max_violation, saturated_steps=pr.saturated,
                         rms_theta_dot_last_s=float(np.sqrt(np.mean(pr.traj.theta_dot[pr.traj.t >= RING_DOWN_S - 1] ** 2))))
                    for (th0, thd0), (pr, v) in zip(RING_DOWN_STATES, rings)],
+        probe_cycles=[dict(amplitude_rad=A, speed_rad_s=v, interval_violation=r.energy.interval.max_violation,
+                           strict_violation=r.energy.strict.max_violation, saturated_steps=r.saturated)
+                      for (A, v), r in zip(PROBE_CYCLES, probes)],
         **_saturation(strike_runs),
         max_abs_theta=max(float(np.max(np.abs(r.traj.theta))) for r in strike_runs),
         warnings=[r.traj.meta["warnings"] for r in strike_runs])
     tanks = [r.tank for r in strike_runs if r.tank is not None]
     if tanks:
         out["guard"] = dict(kind="tank", capacity_J=TANK_CAPACITY, efficiency=TANK_EFFICIENCY,
-                            min_tank_J=_tank_floor(strike_runs, wall_run, rings),
+                            min_tank_J=_tank_floor(strike_runs, wall_run, rings, probes),
                             mean_scale_strikes=float(np.mean([h.scale.mean() for h in tanks])))
     return out
 
@@ -330,9 +360,9 @@ class PassivityConfig(ExperimentConfig):
             impedance(Rig(self.model), self.K_imp, self.B_imp, 0.0, None)  # refuses K_imp >= k_s, negative gains
 
     def simulated_seconds(self) -> float:
-        """Per run: the strike sequences, the wall (its schedule's 16.7 s) and the ring-downs."""
-        wall_s = 16.7
-        return self.n_runs * (self.n_sequences * self.duration + wall_s + len(RING_DOWN_STATES) * RING_DOWN_S)
+        """Per run: the strike sequences, the wall (its schedule's 16.7 s), the ring-downs, the probe cycles (11.6 s)."""
+        wall_s, probes_s = 16.7, 11.6
+        return self.n_runs * (self.n_sequences * self.duration + wall_s + len(RING_DOWN_STATES) * RING_DOWN_S + probes_s)
 
     @property
     def n_strikes(self) -> int:
@@ -377,13 +407,15 @@ def run_passivity(config: PassivityConfig, progress: Progress | None = None) -> 
                  for _ in range(config.n_sequences)]
     wall, tol = wall_schedule(rig), config.tol
     gains = dict(tol=tol, K_imp=config.K_imp, B_imp=config.B_imp)
-    runs, walls, rings, metrics = {}, {}, {}, {}
+    runs, walls, rings, probes, metrics = {}, {}, {}, {}, {}
     for label, make in configs.items():
         runs[label] = [simulate_passivity(rig, make(), config.duration, strikes=strikes, seed=config.seed + k, **gains)
                        for k, strikes in enumerate(sequences)]
         walls[label] = simulate_passivity(rig, make(), len(wall.theta) * rig.dt, wall=wall, seed=config.seed, **gains)
         rings[label] = [ring_down(rig, make(), th0, thd0, **gains) for th0, thd0 in RING_DOWN_STATES]
-        metrics[label] = m = _metrics(runs[label], walls[label], rings[label], tol, release_decays(rig, walls[label]))
+        probes[label] = probe_runs(rig, make, **gains)
+        metrics[label] = m = _metrics(runs[label], walls[label], rings[label], tol, release_decays(rig, walls[label]),
+                                      probes[label])
         if progress is not None:
             progress.note(f"passivity {label:>22}: {'passive' if m['passive'] else 'ACTIVE'} "
                           f"({'; '.join(m['decided_by'])})")
@@ -412,9 +444,12 @@ def present(result: PassivityResult, out: Path, progress: Progress | None = None
                                  wall=dict(depth_rad=WALL_DEPTH, speed_rad_s=WALL_SPEED, k=wall.k, b=wall.b),
                                  ring_down=dict(states=[list(s) for s in RING_DOWN_STATES], duration_s=RING_DOWN_S,
                                                 floor_J=RING_FLOOR, window_s=RING_WINDOW),
-                                 verdict="passive iff, on every strike sequence and the wall run, "
+                                 probe_cycles=[dict(amplitude_rad=A, speed_rad_s=v, cycles=3) for A, v in PROBE_CYCLES],
+                                 rest=dict(speed_rad_s=REST_SPEED, hold_s=REST_HOLD),
+                                 verdict="passive iff, on every strike sequence, the wall run and the closed probe cycles, "
                                          "S(t2) - S(t1) <= E(t2) - E(t1) + tol and S(t2) - S(t1) <= E(t2) - E(t1) "
-                                         "- delta int w v theta_dot + tol for all t1 < t2 (delta a tenth of the damping the "
+                                         "- delta int w v theta_dot + tol for all t1 < t2 with the load at rest at t1 "
+                                         "(delta a tenth of the damping the "
                                          "loop delivers, v the velocity as the loop delivers it, w 0 where saturated), "
                                          "every free ring-down decays with no energy made, and so does the motion after "
                                          "each wall release (docs/passivity.md)",

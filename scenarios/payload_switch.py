@@ -301,8 +301,13 @@ def _passivity(traj, mode_in_use, potentials, rig, tank=None) -> dict:
     work, the jump of S at the link's state when the payload is welded on (or taken
     off: negative), is booked as port input and reported (``mount_energy_J``).  A
     controller running another mode's model (detection latency, a deferred switch)
-    applies p_in_use - p_k, which has no place in S: its work shows as injection."""
-    from controllers import interval_check, step_energy, step_power
+    applies p_in_use - p_k, which has no place in S: its work shows as injection.
+    The intervals begin where the load is at rest (the probe's dwell at each turn), as
+    in ``sea run passivity`` (``controllers.settled``: S does not book what the SEA holds
+    at speed); ``worst_violation_any_start_J`` is the every-interval figure."""
+    from controllers import interval_check, settled, step_energy, step_power
+
+    from .passivity import REST_HOLD, REST_SPEED
 
     t, th, thd, K = traj.t, traj.theta, traj.theta_dot, len(potentials)
     Jk = np.array([rig.payloads.inertia(k) for k in range(K)])
@@ -320,13 +325,16 @@ def _passivity(traj, mode_in_use, potentials, rig, tank=None) -> dict:
     booked = np.zeros_like(t)
     booked[mounts] = mount
     port = step_energy(t, step_power(traj.tau_ext, thd)) + np.cumsum(booked)
-    verdict = interval_check(t, port, storage, TOL_J)
+    rest = settled(t, thd, speed=REST_SPEED, hold=REST_HOLD)
+    verdict = interval_check(t, port, storage, TOL_J, start_ok=rest)
     wrong = mode_in_use[: len(t)] != mode
     return dict(passive=bool(verdict.passive), worst_violation_J=float(verdict.max_violation), tolerance_J=TOL_J,
+                worst_violation_any_start_J=float(interval_check(t, port, storage, TOL_J).max_violation),
                 worst_interval_s=[float(verdict.t1), float(verdict.t2)], mounts=int(len(mounts)),
                 mount_energy_J=float(mount.sum()), mount_energies_J=[float(e) for e in mount],
                 wrong_model_s=float(np.count_nonzero(wrong) * traj.dt), longest_wrong_model_s=_longest(wrong) * traj.dt,
-                rule="interval dissipation inequality (controllers.passivity.interval_check) over the whole run, "
+                rule="interval dissipation inequality (controllers.passivity.interval_check) over the whole run "
+                     "from every rest, "
                      "storage with the mounted payload's values and model potential (it travels with the payload); "
                      "each mount is a port of its own (the jump of that storage at the mount, booked as input); "
                      "a wrong model in use (latency, deferral) is injection")

@@ -37,7 +37,9 @@ only at motion and port energy:
   negative damper of up to 2 x 0.05 N m s/rad at low frequency.
 
 The verdict uses its own, shorter protocol (2 strike sequences of 8 strikes, the wall
-run, the 7 ring-downs of scenarios.passivity, the decay after each wall release).
+run, the 7 ring-downs of scenarios.passivity, the decay after each wall release, and its
+own closed probe cycles, scenarios.passivity_probes, at other amplitudes and speeds than
+PROBES), with its interval checks beginning at rest.
 The full grid is ``benchmarks/eval_passivity_grid.py``; here a subset that holds
 every kind of cell: passive and active by physics, saturated, K_imp 0, B_imp 0, each
 feedforward and the 50 ms delayed field.
@@ -151,6 +153,7 @@ def physics(rig, make, K_imp, B_imp) -> dict:
 def project_verdict(rig, make, K_imp, B_imp) -> dict:
     """The project's verdict on a lean protocol (the checks of ``sea run passivity``)."""
     from scenarios.passivity import RING_DOWN_STATES, TOL, simulate_passivity, release_decays, ring_down, verdict, wall_schedule
+    from scenarios.passivity import probe_runs
     from testbed import random_strikes
 
     gains = dict(K_imp=K_imp, B_imp=B_imp)
@@ -159,7 +162,8 @@ def project_verdict(rig, make, K_imp, B_imp) -> dict:
     wall = wall_schedule(rig)
     w = simulate_passivity(rig, make(), len(wall.theta) * rig.dt, wall=wall, **gains)
     rings = [ring_down(rig, make(), *s, **gains) for s in RING_DOWN_STATES]
-    out = verdict(strikes, w, rings, TOL, release_decays(rig, w))
+    probes = probe_runs(rig, make, tol=TOL, **gains)
+    out = verdict(strikes, w, rings, TOL, release_decays(rig, w), probes)
     out["saturated_steps"] = sum(r.saturated for r in strikes) + w.saturated
     out["worst_wall_DI"] = w.energy.interval.max_violation
     return out
@@ -188,28 +192,27 @@ def cell(rig, make, K_imp, B_imp) -> dict:
 # ------------------------------------------------------------------------- the tests
 #: The subset run here: (feedforward, K_imp, B_imp), cells of every kind where the
 #: full grid (benchmarks/eval_passivity_grid.py) found the verdict and the physics check
-#: agreeing, and each cell issue 19 found apart before that agrees now: active by both
-#: through the torque loop's negative damping (none 5 / 0), saturated (none 8.5 / 0.3), a
-#: load driven into its joint limit (coulomb 0 / 0.1: only the slow probe sees it), net
-#: damping kept (viscous 8.5 / 0.3), the guard's slow ring-down at B_imp 0 (gp-sgn+tank
-#: 1 / 0, was missed) and its glide after a release (0 / 0.1, was false active), the
-#: delayed field with its delay line booked (0 / 0.1, was false active) and active
-#: through low-frequency negative damping that only a fast probe shows (8.5 / 0.1, was
-#: false active).
+#: agreeing: active by both through the torque loop's negative damping (none 5 / 0),
+#: saturated (none 8.5 / 0.3), a load driven into its joint limit (coulomb 0 / 0.1: only
+#: the slow probe sees it), net damping kept (viscous 8.5 / 0.3), the guard's slow
+#: ring-down at B_imp 0 (gp-sgn+tank 1 / 0) and its glide after a release (0 / 0.1), the
+#: delayed field with its delay line booked (0 / 0.1); and the cells that decide the
+#: rule "interval checks begin at rest" (docs/passivity.md, "Closed cycles from rest"):
+#: passive only through the plant's own losses, which the verdict called active while
+#: its intervals could begin at speed (none 3.5 / 0: the torque loop's lag a negative
+#: damper of 0.027 N m s/rad against the load's 0.01; the delayed field 3.5 / 0.1, the
+#: delay line's price 0.1 against the 0.083 the loop and load deliver), and the planted
+#: active case that rule must not hide, the delayed field 5 / 0.1, active through
+#: negative damping below the load's mode (ONLY_PROBES).
 SUBSET = [
     ("none", 5.0, 0.0), ("none", 8.5, 0.3), ("coulomb-overcomp 0.2", 0.0, 0.1), ("viscous-overcomp 0.2", 8.5, 0.3),
     ("gp-sgn+tank", 1.0, 0.0), ("gp-sgn+tank", 0.0, 0.1),
-    ("delayed field -2 theta, 50 ms", 0.0, 0.1), ("delayed field -2 theta, 50 ms", 8.5, 0.1),
+    ("delayed field -2 theta, 50 ms", 0.0, 0.1),
+    ("none", 3.5, 0.0), ("delayed field -2 theta, 50 ms", 3.5, 0.1), ("delayed field -2 theta, 50 ms", 5.0, 0.1),
 ]
-#: Cells where the full grid found them apart, the target (agreement) not met: loops
-#: passive on this rig only through the load's dry friction, where the verdict's storage
-#: (no friction term) finds energy made at speed that friction takes back at low speed:
-#: plain impedance at K_imp 3.5, B_imp 0 (the torque loop's lag, a negative damper
-#: K_imp 7.7 ms = 0.027 N m s/rad against the load's 0.01; gp there too), and the
-#: delayed field at K_imp 3.5, B_imp 0.1 (the delay line's price, a negative damper L
-#: delay = 0.1 N m s/rad, against the 0.083 the loop and the load dissipate)
-#: (docs/passivity.md, "The envelope").
-KNOWN_APART = [("none", 3.5, 0.0), ("delayed field -2 theta, 50 ms", 3.5, 0.1)]
+#: Cells that only the verdict's closed probe cycles find active: every run that begins
+#: at rest without a probe passes them.
+ONLY_PROBES = [("delayed field -2 theta, 50 ms", 5.0, 0.1)]
 
 
 @pytest.fixture(scope="module")
@@ -261,9 +264,7 @@ def test_only_the_release_check_sees_a_field_that_wakes_at_the_wall(rig):
     assert len(rel) == 2 and all(r["decayed"] for r in rel), rel
 
 
-@pytest.mark.parametrize("name, K_imp, B_imp", SUBSET + [
-    pytest.param(*c, marks=pytest.mark.xfail(strict=True, reason="verdict and physics apart (docs/passivity.md)"))
-    for c in KNOWN_APART])
+@pytest.mark.parametrize("name, K_imp, B_imp", SUBSET)
 def test_verdict_agrees_with_physics(rig, models, name, K_imp, B_imp):
     make = factories(rig, models)[name]
     c = cell(rig, make, K_imp, B_imp)
@@ -271,6 +272,8 @@ def test_verdict_agrees_with_physics(rig, models, name, K_imp, B_imp):
         f"{name} K_imp {K_imp} B_imp {B_imp}: verdict {'active' if c['verdict_active'] else 'passive'} "
         f"({c['verdict']['decided_by']}), physics {'active' if c['physics_active'] else 'passive'} "
         f"({c['physics']['why']})")
+    if (name, K_imp, B_imp) in ONLY_PROBES:  # the rest rule alone would have hidden it
+        assert c["verdict_active"] and all(k.startswith("probe cycles") for k in c["verdict"]["decided_by"]), c["verdict"]
 
 
 def _sea(*args, cwd):

@@ -179,7 +179,7 @@ def test_a_tank_that_only_keeps_books_is_caught(rig):
     v = verdict(strikes, w, rings, TOL)
     assert not v["passive"]
     assert "guard: tank never below -tol" in v["decided_by"]
-    assert v["checks"]["strikes: dissipation over every interval"]  # the books alone balance
+    assert v["checks"]["strikes: dissipation from every rest"]  # the books alone balance
     assert min(float(r.tank.tank.min()) for r in strikes) < -0.5
     # the real guard on the same runs keeps its tank
     real = [simulate_passivity(rig, with_tank(CoulombOvercompensation(DESIGN_MGR, 0.2), rig), 10.6,

@@ -67,7 +67,9 @@ def test_a_mount_is_booked_as_a_port_of_its_own():
     (0 -> 0.6 kg at 0.1 m) welded on while the link swings at 2 rad/s through 0.8 rad, exact
     compensation models, no port work.  The mount's energy is the payload's kinetic energy
     1/2 m r^2 theta_dot^2 (its potential and the model's cancel), booked as input: passive.
-    It moves 0.012 J, more than the tolerance: booked as nothing it would be a false alarm."""
+    It moves 0.012 J, more than the tolerance: booked as nothing it would be a false alarm.
+    The link rests for 0.2 s first and is set swinging by a port impulse (the verdict's
+    intervals begin at rest), so the mount lies inside the intervals checked."""
     from types import SimpleNamespace
 
     from scenarios.payload_switch import _passivity
@@ -78,14 +80,22 @@ def test_a_mount_is_booked_as_a_port_of_its_own():
     rig = SimpleNamespace(payloads=SimpleNamespace(inertia=lambda k: J[k], mgr=lambda k: mgr[k]))
     n, dt = 2001, 1e-3
     t = np.arange(n) * dt
-    theta = 0.8 + 2.0 * (t - 1.0)  # a constant swing (the controller cancels gravity exactly)
+    go = 200  # at rest until 0.2 s, then a constant swing (the controller cancels gravity exactly)
+    theta = 0.8 + 2.0 * (np.maximum(t, t[go]) - 1.0)
+    theta_dot = np.where(np.arange(n) >= go, 2.0, 0.0)
+    tau_ext = np.zeros(n)
+    tau_ext[go - 1] = J0 * 2.0 / dt  # the port's impulse: 1/2 J0 theta_dot^2 over one step (step_power)
     mode = np.where(t >= 1.0, 1, 0)
-    traj = SimpleNamespace(t=t, theta=theta, theta_dot=np.full(n, 2.0), tau_ext=np.zeros(n), mode=mode, dt=dt)
+    traj = SimpleNamespace(t=t, theta=theta, theta_dot=theta_dot, tau_ext=tau_ext, mode=mode, dt=dt)
     potentials = [lambda th, k=k: -mgr[k] * (1 - np.cos(th)) for k in range(2)]
     p = _passivity(traj, mode, potentials, rig)
     assert p["mounts"] == 1 and p["mount_energy_J"] == pytest.approx(0.5 * m * r * r * 4.0, rel=1e-9)
     assert p["passive"] and p["worst_violation_J"] < 1e-9 and p["mount_energy_J"] > p["tolerance_J"]
     assert p["wrong_model_s"] == 0.0
+    # planted: the same swing with no impulse to start it, its kinetic energy from nothing
+    free = SimpleNamespace(**{**vars(traj), "tau_ext": np.zeros(n)})
+    made = _passivity(free, mode, potentials, rig)
+    assert not made["passive"] and made["worst_violation_J"] == pytest.approx(0.5 * J0 * 4.0, rel=1e-6)
     # the controller left on the empty link's model: its storage no longer matches, and
     # what S = H_1 + U_1 sees of it is the mismatch, not a step at a switch
     late = _passivity(traj, np.zeros(n, int), potentials, rig)
