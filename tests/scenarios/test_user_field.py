@@ -36,10 +36,18 @@ def _after_release(pr):
 
 
 def test_the_delayed_field_unguarded_is_caught_by_the_wall_run(rig):
+    """At B_imp 0 (K_imp 3.5) the field is active (the grid's physics check: every
+    ring-down keeps ringing): the wall run finds it from rest (19.8 J) and it rings at
+    22.6 rad/s after the release.  At the default B_imp 0.1 the same field is passive on
+    this rig through the plant's losses (the grid's delayed-field cell 3.5 / 0.1, whose
+    physics does not depend on booking the delay line), and the wall run from rest
+    says so, though the load still rings at about 2 rad/s a second after the release."""
     w = wall_schedule(rig)
-    pr = simulate_passivity(rig, _field(rig, True), len(w.theta) * rig.dt, wall=w)
+    pr = simulate_passivity(rig, _field(rig, True), len(w.theta) * rig.dt, wall=w, B_imp=0.0)
     assert not pr.energy.interval.passive and pr.energy.interval.max_violation > 10 * TOL
-    assert _after_release(pr) > 1.0  # it rings after the wall lets go (3.0 rad/s measured)
+    assert _after_release(pr) > 10.0
+    pr = simulate_passivity(rig, _field(rig, True), len(w.theta) * rig.dt, wall=w)
+    assert pr.energy.interval.passive and _after_release(pr) > 1.0
 
 
 @pytest.mark.parametrize("declared", [True, False], ids=["residual of -2 theta", "all residual"])
