@@ -12,6 +12,12 @@ seeds (seed 0 is the scenario's default, on which the old deferral step and
 ESTIMATOR_SIGMA were set; seed 5, quick, decided that switching+tank switches at
 once); the others were not looked at before this evaluation.
 
+The verdicts begin their intervals at rest (the probe's dwell at each turn), as ``sea
+run passivity`` does since issue 19's third pass; ``any start`` is the every-interval
+figure beside it.  The oracle the passivity claim is about is ``oracle+tank`` (the true
+mode's model under the same guarantee as switching+tank); the unguarded ``oracle`` is
+reported too, with no guarantee of its own (its per-mode gp-sgn residual).
+
 Usage: python benchmarks/eval_payload_switch.py [--quick] [--seeds 0,5,11,1,2,3]
        [--masses 0,0.3,0.6 --masses 0,0.45,0.9] [--skip N]   (runs seed by seed, both mass sets)
 """
@@ -29,6 +35,7 @@ def one(seed: int, masses: tuple, quick: bool) -> dict:
     p, det = r.passivity, r.detection
     return dict(seed=seed, masses=masses, rms={n: r.rms[n] for n in JUDGED},
                 passive={n: p[n]["passive"] for n in p}, worst_J={n: p[n]["worst_violation_J"] for n in p},
+                any_start_J={n: p[n]["worst_violation_any_start_J"] for n in p},
                 mount_J=p["oracle"]["mount_energy_J"], latency_ms=det["detection_latency_ms"]["median"],
                 longest_wrong_s=p["switching+tank"]["longest_wrong_model_s"],
                 seconds=time.perf_counter() - t0)
@@ -51,7 +58,8 @@ def main() -> None:
         print(f"seed {seed:3d} masses {masses}: RMS oracle {row['rms']['oracle']:.4f} +tank "
               f"{row['rms']['oracle+tank']:.4f} switching {row['rms']['switching']:.4f} +tank "
               f"{row['rms']['switching+tank']:.4f} N m (x{ratio:.2f} the oracle's); "
-              f"passive {row['passive']} worst {({k: round(v, 4) for k, v in row['worst_J'].items()})} J; "
+              f"passive {row['passive']} worst {({k: round(v, 4) for k, v in row['worst_J'].items()})} J "
+              f"(any start {({k: round(v, 4) for k, v in row['any_start_J'].items()})}); "
               f"mounts {row['mount_J']:+.3f} J; latency median {row['latency_ms']} ms; "
               f"longest wrong model {row['longest_wrong_s']:.2f} s ({row['seconds']:.0f} s)", flush=True)
     ratios = [r["rms"]["switching+tank"] / r["rms"]["oracle"] for r in rows]

@@ -52,10 +52,10 @@ def test_the_recording_has_the_mode_posterior(reproduced):
 def test_the_guarded_switching_controller_is_passive_and_stays_transparent(reproduced):
     """switching+tank: the tank (its load values following the estimated payload, S + T in
     the verdict); passive, as the oracle inside the same tank is, at no more than 2.5x the
-    unguarded interaction torque.  The unguarded oracle is not asserted either way: its
-    per-mode gp-sgn residual does inject energy (active on 11 of 12 seed x mass runs of
-    benchmarks/eval_payload_switch.py, docs/modes.md), and on seed 0's quick run it sits
-    at the tolerance, so its verdict there moves with the machine's rounding."""
+    unguarded interaction torque.  The oracle the claim is about is oracle+tank (docs/passivity.md,
+    "Payload switching: which oracle is judged"); the unguarded oracle is not asserted
+    either way: its per-mode gp-sgn residual does inject energy (active from rest on 5 of
+    12 seed x mass runs of benchmarks/eval_payload_switch.py)."""
     s = _summary(reproduced)
     p, ff = s["passivity"], s["feedforward"]
     assert p["switching+tank"]["passive"] and p["oracle+tank"]["passive"]
