@@ -7,13 +7,16 @@ three kinds of run (docs/passivity.md):
 * mallet strikes: many random strike sequences (speeds 1-3 m/s);
 * a wall: a stiff one-sided spring-damper pushes the load slowly to +1 rad, lets go,
   then to -1 rad, lets go; the port energy is measured at the contact;
-* free ring-downs from displaced states and speeds, nothing touching the load.
+* free ring-downs from displaced states and speeds, nothing touching the load;
+* closed probe cycles: a probe pinned to the contact site drives the load around
+  +A -> -A -> +A from rest, three times, at three amplitudes and speeds.
 
 On each run, with E(t) the port energy (tau_ext theta_dot integrated) and S(t) the
 storage (the load's kinetic and gravity energy behind an ideal torque source, the
 virtual spring, the potential of the feedforward's position part, and a guard's
 tank), two interval checks (``controllers.interval_check``): the dissipation
-inequality S(t2) - S(t1) <= E(t2) - E(t1) + tol over every interval, and its
+inequality S(t2) - S(t1) <= E(t2) - E(t1) + tol over every interval that begins with
+the load at rest (S does not book what the SEA holds at speed), and its
 output-strict form with STRICT_SHARE of the damping the loop delivers through its
 torque loop (B_imp - K_imp lag), acting on the lagged velocity and off where the
 command saturates.  The storage uses the clipped law's potential.  A ring-down, and the
@@ -264,7 +267,7 @@ def _tank_floor(strike_runs, wall_run, rings, probes=None) -> float | None:
 def verdict(strike_runs, wall_run, rings, tol: float, releases=None, probes=None) -> dict:
     """passive, decided_by (the failed checks) and every check, over a feedforward's runs;
     ``releases``: :func:`release_decays` of the wall run, ``probes``: the closed probe
-    cycles (``scenarios.passivity_probes.probe_runs``) (None: not checked)."""
+    cycles of :func:`probe_runs` (None: not checked)."""
     checks = {
         "strikes: dissipation from every rest": all(r.energy.interval.passive for r in strike_runs),
         "strikes: output-strict with a tenth of the delivered damping": all(r.energy.strict.passive for r in strike_runs),
