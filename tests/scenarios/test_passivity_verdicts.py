@@ -24,10 +24,13 @@ def test_ring_down_of_coulomb_overcompensation_is_active(rig, c):
     _, v = ring_down(rig, CoulombOvercompensation(DESIGN_MGR, c), 0.2, 0.0)
     assert not v.passive and not v.decayed
     assert v.final_kinetic > 1e-4  # a real self-oscillation, not a near miss of the floor
-    # and the output-strict bound sees the energy it makes: at c 0.1 (RMS 0.5 rad/s) a
-    # tenth of the delivered damping over 6 s comes to 0.004 J, under tol (issue 19:
-    # a larger share calls decaying loops active), so there only the decay shows it
-    assert not v.dissipation.passive if c >= 0.2 else v.dissipation.max_violation > 1e-3
+    # The energy checks begin at rest, here at t = 0 (issue 19, third pass): the ring's
+    # initial spring and gravity energy pays for what the loop makes over 6 s at c 0.1
+    # and 0.2 (output-strict 0 / 0.0066 J, under tol), so there the decay decides; at
+    # c 0.3 the output-strict check sees it too (0.148 J).  (Every interval, before:
+    # c 0.2 and 0.3 failed it, c 0.1 by 0.004 J.)
+    if c >= 0.3:
+        assert not v.dissipation.passive
 
 
 def test_ring_down_of_viscous_overcompensation_is_active(rig):
