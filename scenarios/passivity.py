@@ -383,7 +383,7 @@ class PassivityConfig(ExperimentConfig):
 @dataclass(frozen=True)
 class PassivityResult:
     """Per feedforward label: the strike runs, the wall run, the ring-downs and the
-    metrics with the verdict; the strike sequences; C7 on the wall run of ``gp``."""
+    metrics with the verdict; the strike sequences; C7 on the wall run of ``gp``; the probe cycles."""
 
     config: PassivityConfig
     runs: dict = field(repr=False)
@@ -395,6 +395,7 @@ class PassivityResult:
     c7: dict | None
     models: dict = field(repr=False)
     classify: object = field(repr=False)
+    probes: dict = field(default_factory=dict, repr=False)
 
 
 def run_passivity(config: PassivityConfig, progress: Progress | None = None) -> PassivityResult:
@@ -423,7 +424,7 @@ def run_passivity(config: PassivityConfig, progress: Progress | None = None) -> 
             progress.note(f"passivity {label:>22}: {'passive' if m['passive'] else 'ACTIVE'} "
                           f"({'; '.join(m['decided_by'])})")
     c7 = c7_check(configs["gp"](), walls["gp"], models["gp"][0], tol) if "gp" in walls else None
-    return PassivityResult(config, runs, walls, rings, metrics, sequences, wall, c7, models, made)
+    return PassivityResult(config, runs, walls, rings, metrics, sequences, wall, c7, models, made, probes)
 
 
 def present(result: PassivityResult, out: Path, progress: Progress | None = None) -> dict:

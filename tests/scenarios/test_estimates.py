@@ -104,7 +104,8 @@ def test_the_experiments_simulated_seconds_are_what_they_simulate():
     pr = run_passivity(p)
     simulated = (sum(len(x.traj.t) for runs in pr.runs.values() for x in runs)
                  + sum(len(w.traj.t) for w in pr.walls.values())
-                 + sum(len(rr[0].traj.t) for rings in pr.rings.values() for rr in rings)) * 1e-3
+                 + sum(len(rr[0].traj.t) for rings in pr.rings.values() for rr in rings)
+                 + sum(len(x.traj.t) for probes in pr.probes.values() for x in probes)) * 1e-3
     assert simulated == pytest.approx(p.simulated_seconds(), rel=0.02)
 
 
