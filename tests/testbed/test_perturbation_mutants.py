@@ -35,3 +35,45 @@ def test_random_strikes_fit_their_window_and_gaps(seed):
     with pytest.raises(ValueError, match="cannot fit 5 strikes"):
         random_strikes(3.4, rng, n=5, start=0.5, min_gap=0.6)  # 3.4 - 0.5 - 0.5 - 4 x 0.6 = 0
     assert len(random_strikes(3.7, rng, n=5, start=0.5, min_gap=0.6)) == 5  # span 0.3 s < one gap
+
+
+def test_a_probe_sweep_visits_every_waypoint_at_its_speed():
+    """Kills slips in ProbeDrive.sweep: the direction `sign(b - a) * s` made `/ s`, the last leg
+    dropped (`waypoints[:-1]` made `[:-2]` or `[:0]`), and the speed check `> 0` made `> 1` (a
+    sweep at 0.5 rad/s is refused) or `> -1` (speed 0 accepted).  Closed form: dwell at the
+    start, each leg ends on its waypoint, the speed never exceeds `speed` and is `speed` on the
+    cruise stretches, and the sweep ends on the last waypoint."""
+    from testbed.perturbation import ProbeDrive
+    dt, dwell = 1e-3, 0.3
+    p = ProbeDrive.sweep((0.0, 0.5, -0.2), 0.5, dt, ramp=0.2, dwell=dwell)
+    th = p.theta
+    assert np.all(th[:300] == 0.0)
+    v = np.diff(th) / dt
+    assert np.max(np.abs(v)) <= 0.5 + 1e-9
+    cruise = p.cruise[1:] & p.cruise[:-1]
+    np.testing.assert_allclose(np.abs(v[cruise]), 0.5, rtol=1e-9)
+    assert th.max() == pytest.approx(0.5, abs=1e-12) and th[-1] == pytest.approx(-0.2, abs=1e-12)
+    assert np.all(th[-300:] == th[-1])  # the dwell on the last waypoint
+    # leg 2 moves down: sign(b - a) = -1
+    assert v[np.argmax(th):].min() == pytest.approx(-0.5, rel=1e-9)
+    for bad in (0.0, -0.5):
+        with pytest.raises(ValueError, match="probe speed must be positive"):
+            ProbeDrive.sweep((0.0, 0.5), bad, dt)
+
+
+def test_a_sweep_needs_two_waypoints_and_two_suffice():
+    """Kills the waypoint check `< 2` made `< 3` or `< 1`."""
+    from testbed.perturbation import ProbeDrive
+    assert ProbeDrive.sweep((0.0, 0.4), 0.5, 1e-3).theta[-1] == pytest.approx(0.4, abs=1e-12)
+    with pytest.raises(ValueError, match="at least two waypoints"):
+        ProbeDrive.sweep((0.3,), 0.5, 1e-3)
+
+
+def test_random_strike_speeds_span_the_documented_range():
+    """Kills the default speed range (1.0, 3.0) m/s (docs/design.md section 2) changed at its
+    lower end (to 0 or 2): 40 strikes' speeds lie in [1, 3] and reach below 1.5 m/s; both
+    sides occur and each is +1 or -1."""
+    strikes = random_strikes(40 * 0.7 + 1.0, np.random.default_rng(7), n=40, min_gap=0.6)
+    speeds = np.array([s.speed for s in strikes])
+    assert speeds.min() >= 1.0 and speeds.max() <= 3.0 and speeds.min() < 1.5
+    assert {s.side for s in strikes} == {-1.0, 1.0}
