@@ -168,3 +168,19 @@ def test_loop_damping_gains_are_keyword_only():
     from controllers.passivity import loop_damping
     with pytest.raises(TypeError):
         loop_damping(3.5, 0.1, 8.0, 0.06, 0.001, 100.0)
+
+
+def test_release_decay_check_skips_a_leading_or_short_free_stretch_and_goes_on():
+    """Kills the skip of a free stretch (one that starts the record, or lasts <= 2 window s)
+    turned from `continue` into `break`: the later releases are still examined.  Planted: free
+    from 0 to 1 s (no release before it), contact to 2 s, free 0.5 s (short), contact to 3 s,
+    then free 5 s with a decaying ring (decayed) - one row, at the 3 s release."""
+    from controllers.passivity import release_decay_check
+    t = np.arange(0.0, 8.0, 0.01)
+    contact = ((t >= 1.0) & (t < 2.0)) | ((t >= 2.5) & (t < 3.0))
+    kinetic = np.where(t >= 3.0, 0.01 * np.exp(-(t - 3.0)), 0.0)
+    rows = release_decay_check(t, kinetic, contact, floor=1e-5, window=1.0)
+    assert len(rows) == 1
+    (t_rel, first, last, decayed), = rows
+    assert t_rel == pytest.approx(3.0) and decayed
+    assert first == pytest.approx(0.01) and last == pytest.approx(0.01 * np.exp(-(7.99 - 3.0 - 1.0)), rel=1e-9)
