@@ -34,3 +34,15 @@ def test_an_expansion_wrong_only_near_zero_is_refused(expansion):
     with pytest.raises(ExpansionMismatchError, match="does not reproduce"):
         GPFeedforward(bumped, 3, expansion=expansion)
     assert isinstance(expansion, Expansion)
+
+
+def test_evaluate_feedforward_defaults_to_rest_and_broadcasts_a_speed():
+    """Kills evaluate_feedforward's default theta_dot 0 (the feedforward at rest, "for
+    analysis") changed to +-1 rad/s: beta theta_dot is 0 at rest and beta v at a given v."""
+    import numpy as np
+
+    from controllers.feedforward import ViscousOvercompensation, evaluate_feedforward
+    ff = ViscousOvercompensation(0.4)
+    theta = np.array([[-0.5, 0.0], [0.3, 1.2]])
+    np.testing.assert_array_equal(evaluate_feedforward(ff, theta), np.zeros((2, 2)))
+    np.testing.assert_allclose(evaluate_feedforward(ff, theta, -2.0), np.full((2, 2), -0.8), rtol=1e-15)
