@@ -232,3 +232,17 @@ def test_from_state_takes_its_state_by_keyword():
     gp = GaussianProcess(lengthscale=0.5, optimizer=None).fit(X, y)
     with pytest.raises(TypeError):
         GaussianProcess.from_state(X, y, gp.x_mean_, gp.x_scale_, gp.y_mean_, gp.y_scale_, gp.hyperparameters_)
+
+
+def test_a_model_that_needed_jitter_loads_from_its_state_by_default():
+    """Kills from_state's default jitter=True made False: a GP fitted on a repeated input
+    (K singular to rounding, jitter 1e-10 x mean diag) is rebuilt from its stored state with the
+    defaults, and predicts as it did (model files store no jitter flag)."""
+    X = np.array([[0.0], [0.0], [1.0]])
+    y = np.array([0.1, 0.1, -0.2])
+    gp = GaussianProcess(lengthscale=1.0, sigma_y=2.0, sigma_n=1e-9, optimizer=None).fit(X, y)
+    assert gp.jitter_ > 0
+    back = GaussianProcess.from_state(gp.X_train_, gp.y_train_, x_mean=gp.x_mean_, x_scale=gp.x_scale_,
+                                      y_mean=gp.y_mean_, y_scale=gp.y_scale_, hyperparameters=gp.hyperparameters_)
+    Xs = np.array([[0.3], [-0.4]])
+    np.testing.assert_allclose(back.predict(Xs), gp.predict(Xs), rtol=1e-9, atol=1e-12)
