@@ -93,3 +93,26 @@ def test_physics_start_flags_the_push_and_not_its_twin():
     moving = np.ones(N, bool)
     lab = physics_start(mean_basis(X[:, 0], X[:, 1], X[:, 2]), y, moving, 2.5)
     assert lab[push].mean() > 0.5 and lab[twin].mean() < 0.1
+
+
+def test_theta_0_is_fitted_on_the_samples_every_chain_calls_nominal():
+    """Kills the loop that removes each chain's disturbed samples from the common set emptied
+    (issue 22, tools/mutants.py on learning/chain_choice.py): with two planted splits and all
+    samples moving, Theta_0 is fitted on the samples neither flags, and only on them."""
+    X, y, push, twin = _run(1, 0)
+    sem = DisturbanceSEM(feature_names=NAMES)
+    sem._tau_sd = float(np.std(y))
+    rng = np.random.default_rng(0)
+    a, b = np.zeros(N, np.int8), np.zeros(N, np.int8)
+    a[push], b[twin] = 1, 1
+    results = _chains(sem, X, y, (a, b), rng)
+    seen = []
+
+    def fit_common(Xs, ys, h):
+        seen.append(len(ys))
+        return sem._fit_gp(Xs, ys, h, True, 15, rng)
+    choice = choose_chain(results, fit_common, lambda Xs, ys, h: sem._fit_gp(Xs, ys, h, False, 0, rng), X, y,
+                          np.ones(N, bool), 5, 0.95, (0.01, 1.0), 40)
+    undisputed = int(np.sum((a == 0) & (b == 0)))
+    assert 40 <= undisputed < N - 10
+    assert choice.common_samples == undisputed and seen == [undisputed]
