@@ -45,8 +45,8 @@ MODULE_TESTS = {  # the aimed *_mutants file first: with -x most kills end in it
     "controllers/impedance.py": ["tests/controllers/test_impedance_mutants.py", "tests/controllers/test_impedance.py"],
     "controllers/field.py": ["tests/controllers/test_field_mutants.py", "tests/controllers/test_field.py"],
     "controllers/modes.py": ["tests/controllers/test_modes_mutants.py", "tests/controllers/test_modes.py"],
-    "controllers/evaluation.py": ["tests/controllers/test_evaluation_mutants.py",
-                                  "tests/scenarios/test_guard_sensor_errors.py"],
+    # its scenario tests (tests/scenarios/test_guard_sensor_errors.py, ~5 min) exceed the timeout
+    "controllers/evaluation.py": ["tests/controllers/test_evaluation_mutants.py"],
     "controllers/errors.py": ["tests/controllers"],
     "testbed/torque_loop.py": ["tests/testbed/test_torque_loop_mutants.py", "tests/testbed/test_torque_loop.py"],
     # the physics: short MuJoCo runs against closed form (0.05-0.6 s a test); the CLI's subprocess
