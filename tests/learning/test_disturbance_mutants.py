@@ -296,3 +296,25 @@ def test_the_engine_counts_label_one_as_perturbed():
     assert res.trace[0].n_perturbed == 4 and res.trace[0].counts == (6, 4)
     (summary,) = sem.summarise_chains([res], 0, 1)
     assert summary.n_perturbed == int(np.count_nonzero(res.membership[:, 1] > 0.5))
+
+
+def test_fit_on_subset_carries_hyperparameters_over_for_constant_targets():
+    """Kills fit_on_subset's scale of constant targets `y.std() or 1.0` made `or 0.0` (the
+    carried-over hyperparameters divided by 0; issue 22, tools/mutants.py on learning/leave_out.py):
+    a GP optimised on a seeded subset of a constant torque and carried to the whole set keeps
+    the subset's physical hyperparameters (both have scale 1: "a constant column has scale 1")
+    and predicts the constant."""
+    from learning import GaussianProcess
+    from learning.leave_out import fit_on_subset
+    rng = np.random.default_rng(3)
+    X = rng.normal(size=(60, 2))
+    y = np.full(60, 0.5)  # exact in binary: std 0 (0.37 has a rounding std of 1e-16)
+    def make(start, opt):
+        kw = {} if start is None else start.as_kwargs()
+        return GaussianProcess(**kw, optimizer="L-BFGS-B" if opt else None, max_iter=5)
+    gp = fit_on_subset(make, X, y, None, True, 20, np.random.default_rng(0))
+    sub = np.sort(np.random.default_rng(0).choice(60, size=20, replace=False))
+    g = make(None, True).fit(X[sub], y[sub])
+    assert gp.y_scale_ == g.y_scale_ == 1.0
+    np.testing.assert_allclose(gp.hyperparameters_.sigma_y, g.hyperparameters_.sigma_y, rtol=1e-12)
+    np.testing.assert_allclose(gp.predict(rng.normal(size=(5, 2))), 0.5, atol=1e-12)
