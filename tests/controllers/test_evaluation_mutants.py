@@ -65,11 +65,31 @@ def test_rendered_stiffness_refuses_a_branch_it_cannot_fit():
     tiny = (theta - 0.2) * 0.09 + 0.2  # 0.09 rad: refused
     with pytest.raises(ValueError, match="too few moving samples"):
         rendered_stiffness(tiny, tau, v, K_ideal=2.0, theta_0=0.2)
+    up = np.flatnonzero(v > 0.02)[:900:90]  # 10 upward samples spread over 0.8 rad: fitted
     use = np.zeros(len(theta), bool)
-    use[np.flatnonzero(v > 0.02)[:9]] = True
+    use[up] = True
     use[np.flatnonzero(v < -0.02)] = True
-    with pytest.raises(ValueError, match="too few moving samples"):  # 9 upward samples
+    assert rendered_stiffness(theta, tau, v, K_ideal=2.0, theta_0=0.2, use=use).slope_up == pytest.approx(3.0)
+    use[up[0]] = False  # 9: refused
+    with pytest.raises(ValueError, match="too few moving samples"):
         rendered_stiffness(theta, tau, v, K_ideal=2.0, theta_0=0.2, use=use)
+    # a branch spanning exactly 0.1 rad (0 to 0.1, both exact) is fitted: the bound is "under 0.1"
+    x = np.concatenate([np.linspace(0.0, 0.1, 50), np.linspace(0.1, 0.0, 50)])
+    vx = np.concatenate([np.full(50, 1.0), np.full(50, -1.0)])
+    assert rendered_stiffness(x, 2.0 * x, vx, K_ideal=2.0).slope == pytest.approx(2.0)
+
+
+def test_samples_at_exactly_min_speed_are_left_out_on_both_branches():
+    """Kills the downward branch's `theta_dot < -min_speed` made `<=`: the upward one keeps only
+    samples faster than min_speed (`>`), so a sample at exactly -min_speed is left out as one at
+    +min_speed is; planted junk torque at exactly +-0.02 rad/s leaves both fits exact."""
+    theta, tau, v = _hysteresis()
+    junk = np.arange(3000, 3200)
+    v, tau = v.copy(), tau.copy()
+    v[junk[:100]], v[junk[100:]] = 0.02, -0.02
+    tau[junk] = 9.0
+    r = rendered_stiffness(theta, tau, v, K_ideal=2.4, theta_0=0.2)
+    assert r.slope_up == pytest.approx(3.0, abs=1e-6) and r.slope_down == pytest.approx(2.0, abs=1e-6)
 
 
 def test_port_energy_of_planted_lossless_and_active_runs():
