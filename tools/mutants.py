@@ -96,7 +96,12 @@ MODULE_FUNCTIONS: dict[str, list[str]] = {
 CRITICAL = ["controllers/guard.py", "controllers/passivity.py", "controllers/momentum.py", "learning/potential.py",
             "testbed/torque_loop.py", "testbed/sensors.py", "testbed/identification.py", "scenarios/outdir.py",
             "scenarios/provenance.py", "learning/sem.py", "learning/gp.py", "learning/disturbance.py",
-            "learning/leave_out.py", "learning/mean_model.py"]
+            "learning/leave_out.py", "learning/mean_model.py",
+            # issue 22's other critical modules (docs/testing.md, 2026-12-23/24)
+            "controllers/feedforward.py", "controllers/tabulated.py", "controllers/modes.py", "controllers/field.py",
+            "controllers/impedance.py", "controllers/evaluation.py", "learning/sem_two_state.py", "learning/linalg.py",
+            "learning/robust.py", "learning/chain_choice.py", "testbed/loop.py", "testbed/rig.py", "testbed/model.py",
+            "testbed/friction.py", "testbed/perturbation.py", "testbed/payloads.py", "testbed/ode_plant.py"]
 
 #: Operators left out (regexes on cosmic-ray's operator names): of the binary and comparison
 #: replacements only the plausible slips are kept (+/-, * and /, a boundary < vs <=, == vs !=,
