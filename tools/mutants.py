@@ -71,6 +71,14 @@ MODULE_TESTS = {  # the aimed *_mutants file first: with -x most kills end in it
     "learning/sem/engine.py": ["tests/learning/test_sem_mutants.py", "tests/learning/test_sem.py"],
     "learning/gp/regressor.py": ["tests/learning/test_gp_mutants.py", "tests/learning/test_gp.py"],
     "learning/sem/two_state.py": ["tests/learning/test_sem_mutants.py", "tests/learning/test_sem.py"],
+    # the parts split off learning/sem.py and learning/gp.py in issue 20 run the tests they had there
+    "learning/sem/sampler.py": ["tests/learning/test_sem_mutants.py", "tests/learning/test_sem.py",
+                                "tests/learning/test_physical_modes.py"],
+    "learning/gp/objective.py": ["tests/learning/test_gp_mutants.py", "tests/learning/test_gp.py"],
+    "learning/gp/exclusion.py": ["tests/learning/test_gp_mutants.py", "tests/learning/test_gp.py",
+                                 "tests/learning/test_block_leave_out.py"],
+    "learning/gp/block_leave_out.py": ["tests/learning/test_block_leave_out.py", "tests/learning/test_gp.py"],
+    "learning/gp/lbfgsb.py": ["tests/learning/test_lbfgsb.py", "tests/learning/test_gp.py"],
     "learning/sem/chain_choice.py": ["tests/learning/test_chain_choice_mutants.py", "tests/learning/test_chain_choice.py",
                                  "tests/learning/test_multimodal.py"],
     "learning/gp/linalg.py": ["tests/learning/test_linalg_mutants.py", "tests/learning/test_linalg.py",
@@ -95,7 +103,8 @@ MODULE_FUNCTIONS: dict[str, list[str]] = {
 #: The order `make mutants` runs them in when no module is named.
 CRITICAL = ["controllers/guard.py", "controllers/passivity.py", "controllers/momentum.py", "learning/potential.py",
             "testbed/torque_loop.py", "testbed/sensors.py", "testbed/identification.py", "scenarios/cli/outdir.py",
-            "scenarios/cli/provenance.py", "learning/sem/engine.py", "learning/gp/regressor.py", "learning/sem/disturbance.py",
+            "scenarios/cli/provenance.py", "learning/sem/engine.py", "learning/sem/sampler.py", "learning/gp/regressor.py",
+            "learning/gp/objective.py", "learning/gp/exclusion.py", "learning/sem/disturbance.py",
             "learning/gp/leave_out.py", "learning/sem/mean_model.py",
             # issue 22's other critical modules (docs/testing.md, 2026-12-23/24)
             "controllers/feedforward.py", "controllers/tabulated.py", "controllers/modes.py", "controllers/field.py",
