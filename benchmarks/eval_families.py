@@ -76,7 +76,7 @@ def run_grouped(todo, journal: Path, rows: dict) -> None:
                 r = _row(t, ident)
                 rows[t.key] = r
                 append_journal(journal, r)
-            print(f"[{i + 1}/{len(groups)}] {tasks[0].params['family']} seed {seed}: identify {sim:.1f} s, "
+            print(f"[{i + 1}/{len(groups)}] {tasks[0].params['task.family']} seed {seed}: identify {sim:.1f} s, "
                   + ", ".join(f"{t.method} {rows[t.key]['caught_at_95_kept'] if rows[t.key]['status'] == 'ok' else 'ERR'}"
                               for t in tasks), flush=True)
 

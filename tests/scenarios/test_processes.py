@@ -22,7 +22,7 @@ SPEC = """\
 methods = ["residual-threshold"]
 seeds = {first = 500, count = 40}
 [fixed]
-duration = 10.0
+identify.duration = 10.0
 """
 
 
