@@ -6,7 +6,7 @@ Run on demand: ``nice -n 10 .venv/bin/python benchmarks/eval_families.py [OUT_DI
 The tasks are ``examples/sweep-families.toml``'s points and seeds (the evaluation families
 on the evaluation seeds 3100-3119, hard regime) with ``--methods`` (default: every method
 of ``scenarios.sweep.spec.METHODS``: the SEM, the oracle and the baselines), and
-``--set select=auto`` e.g. for the SEM's options chosen from the data.  Each
+``--set sem.select=auto`` e.g. for the SEM's options chosen from the data.  Each
 identification run is simulated once and every method still missing for it is run on
 it, one BLAS thread, as the sweep's ``run_task`` does (the same row, the same resume
 key); rows go to OUT_DIR/journal.jsonl (default results/sweep-families) as they finish,
