@@ -222,3 +222,50 @@ def test_a_run_closes_its_lock_and_takes_its_settings_by_keyword(tmp_path):
     assert len(os.listdir("/proc/self/fd")) == fds
     with pytest.raises(TypeError):
         StagedDir(tmp_path / "o", True)
+
+
+# ------------------------------------ survivors of the 2026-12-24 sample (seed 1, tools/mutants.py)
+@pytest.mark.parametrize("age_s, stale", [(59.5, False), (60.5, True)])
+def test_an_unlocked_staging_dir_is_stale_only_after_its_60_s_grace(tmp_path, age_s, stale):
+    """Kills the grace's number (``_UNLOCKED_GRACE_S`` = 60 s, its comment: a run killed between
+    creating its staging dir and locking it): a lock-less ``.NAME.tmp-*`` dir 59.5 s old is a run
+    still starting and stays; one 60.5 s old is removed (ages set by the dir's mtime)."""
+    import os
+    import time
+
+    from scenarios.cli.outdir import clean_stale
+
+    d = tmp_path / ".run.tmp-abc"
+    d.mkdir()
+    (d / "partial.npz").write_bytes(b"x")
+    t = time.time() - age_s
+    os.utime(d, (t, t))
+    removed = clean_stale(tmp_path, "run")
+    assert (removed == [d]) is stale and d.exists() is not stale
+
+
+def test_the_refusal_names_what_the_non_empty_out_dir_holds(tmp_path):
+    """Kills a dropped/added ``not`` in check_target's message: a proven earlier run is
+    'another sea run', a folder with a file of one's own is 'other files'."""
+    run = _proven_run_with_a_folder(tmp_path)
+    with pytest.raises(UsageError, match="another sea run"):
+        check_target(run, overwrite=False)
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "notes.txt").write_text("my notes")
+    with pytest.raises(UsageError, match="other files"):
+        check_target(mine, overwrite=False)
+
+
+def test_an_unwritable_parent_is_one_line_with_the_reason_not_the_exception(tmp_path):
+    """Kills ``exc.strerror or exc`` -> ``and`` in StagedDir.__enter__: the message carries the
+    OS's reason, not the exception's repr ('[Errno 17] ...')."""
+    blocker = tmp_path / "file"  # a parent that is a file: no user, root included, can write under it
+    blocker.write_text("not a directory")
+    with pytest.raises(UsageError) as info:
+        with StagedDir(blocker / "out", what="a test"):
+            pass
+    msg = str(info.value)
+    assert msg.startswith("cannot write to output directory") and "\n" not in msg
+    reason = msg.rsplit(": ", 1)[1]
+    assert reason and "[Errno" not in msg and not reason.startswith("[")  # the OS's words, e.g. "File exists"
