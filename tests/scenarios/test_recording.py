@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 import rerun as rr
 
-from scenarios import blueprint
-from scenarios import recording as recmod
+from scenarios.report import blueprint
+from scenarios.report import recording as recmod
 from scenarios.report.blueprint import default_blueprint
 from scenarios.report.recording import Recording
 from scenarios.report.rrd_format import entity_paths, read_scalars
