@@ -79,7 +79,7 @@ MODULE_TESTS = {  # the aimed *_mutants file first: with -x most kills end in it
                                  "tests/learning/test_block_leave_out.py"],
     "learning/gp/block_leave_out.py": ["tests/learning/test_block_leave_out.py", "tests/learning/test_gp.py"],
     "learning/gp/lbfgsb.py": ["tests/learning/test_lbfgsb.py", "tests/learning/test_gp.py"],
-    "learning/sem/chain_choice.py": ["tests/learning/test_chain_choice_mutants.py", "tests/learning/test_chain_choice.py",
+    "learning/sem/chain_choice.py": ["tests/learning/test_chain_choice.py",
                                  "tests/learning/test_multimodal.py"],
     "learning/gp/linalg.py": ["tests/learning/test_linalg_mutants.py", "tests/learning/test_linalg.py",
                            "tests/learning/test_gp_mutants.py"],
@@ -97,7 +97,7 @@ MODULE_TESTS = {  # the aimed *_mutants file first: with -x most kills end in it
 #: class includes its methods): the line filter (``cr-filter-lines``) skips every other mutant.
 #: (None since the disturbance model has modules of its own: learning/sem/disturbance.py, leave_out.py,
 #: mean_model.py, robust.py; the 2026-12-23 scores of "the disturbance model" were measured on
-#: those same definitions inside learning/sem/multimodal.py.)
+#: those same definitions inside learning/multimodal.py, now learning/sem/multimodal.py.)
 MODULE_FUNCTIONS: dict[str, list[str]] = {
 }
 #: The order `make mutants` runs them in when no module is named.

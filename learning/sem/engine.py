@@ -7,10 +7,10 @@ with a latent label w_t in 0..K-1 per sample alternates, in one chain,
    partition the labels induce (paper Sec. IV-C, eq. (19); Sec. V for the
    disturbance model) and returns the per-sample log-likelihoods
    log p(tau_t | w_t = k, Theta), an (n, K) array;
-2. labels by forward filtering, backward sampling (``ffbs_k_state``) under those
+2. labels by forward filtering, backward sampling (``sampler.ffbs_k_state``) under those
    emissions: an exact draw of the whole sequence from p(w | tau, Theta) (paper Sec.
    IV-A, eq. (11)) instead of the single-site Gibbs sweep of Sec. IV-B, eq. (15),
-   which is kept (``gibbs_two_state``, K = 2) to compare mixing;
+   which is kept (``sampler.gibbs_two_state``, K = 2) to compare mixing;
 3. the parameters are refitted on the drawn labels in the next iteration.
 
 The time prior is the sticky chain of paper Sec. IV-B, eq. (16), generalised to K

@@ -20,7 +20,7 @@ from learning.sem.disturbance import fit_sigma_d as _fit_sigma_d
 from learning.gp.leave_out import leave_window_out, window_exclusions
 from learning.sem.mean_model import explicit_mean, standstill_mask
 from learning.robust import MAD_TO_STD, robust_scale
-from learning.sem.engine.sampler import walk_block_loglik
+from learning.sem.sampler import walk_block_loglik
 
 V = 0.01  # N m^2, the stand-in GP's predictive variance (noise included)
 
