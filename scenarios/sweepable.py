@@ -28,6 +28,10 @@ class KnobError(UsageError):
     """A value outside a knob's range: one line naming the key (exit status 2)."""
 
 
+def _as_is(value):
+    return value
+
+
 @dataclasses.dataclass(frozen=True)
 class Knob:
     """check(key, value) -> value; meaning: what it is, with unit; to_spec: the config's
@@ -35,13 +39,12 @@ class Knob:
 
     check: Callable
     meaning: str
-    to_spec: Callable = staticmethod(lambda v: v)
+    to_spec: Callable = _as_is
 
 
-def sweepable(default, check: Callable, meaning: str, *, to_spec: Callable | None = None):
+def sweepable(default, check: Callable, meaning: str, *, to_spec: Callable = _as_is):
     """A dataclass field with ``default`` that a sweep may turn (``Knob`` in its metadata)."""
-    knob = Knob(check, meaning) if to_spec is None else Knob(check, meaning, to_spec)
-    return dataclasses.field(default=default, metadata={"knob": knob})
+    return dataclasses.field(default=default, metadata={"knob": Knob(check, meaning, to_spec)})
 
 
 def knobs(cls) -> dict[str, tuple[Knob, object]]:

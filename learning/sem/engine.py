@@ -34,8 +34,7 @@ from typing import Callable, Iterable, Protocol, runtime_checkable
 
 import numpy as np
 
-from .sampler import draw as draw_labels
-from .sampler import log_prior
+from .sampler import draw as draw_labels, log_prior
 
 try:  # optional: installed with scikit-learn, not a hard dependency
     from threadpoolctl import threadpool_limits as _threadpool_limits

@@ -1,7 +1,7 @@
 """The detection side of a sweep's task as configs: the classifier's options (``sem.*``), the
 momentum observers' (``momentum.*``) and the task's preset (``task.*``).
 
-Their sweepable fields (scenarios.sweepable) are the sweep keys beside ``identify.*``
+Schemas, not instantiated: their sweepable fields (scenarios.sweepable) are the sweep keys beside ``identify.*``
 (scenarios.identify.IdentifyConfig); the defaults are the estimators' own constants
 (learning.sem.defaults, learning.rates, learning.sem.mean_model), so that a spec without a
 key runs exactly what ``sea run classify`` runs.  Numpy-free apart from
@@ -16,7 +16,7 @@ from learning.rates import PI_20HZ, WINDOW_S
 from learning.sem.defaults import BURN_IN, MAP_THRESHOLD, N_ITER, SIGMA_N_FLOOR, THRESHOLD_C
 
 from ..families import FAMILIES
-from ..sweepable import check_knobs, choice, number, sweepable
+from ..sweepable import choice, number, sweepable
 
 __all__ = ["SemOptions", "MomentumOptions", "TaskOptions"]
 
@@ -46,11 +46,6 @@ class SemOptions:
                             "the SEM's options chosen from the data (learning.sem.selection): none, standstill, auto")
     standstill_speed: float = sweepable(STANDSTILL_SPEED, number(0.0, 10.0, lo_open=True),
                                         "rad/s below which a sample is standstill (no say in its label)")
-
-    def __post_init__(self):
-        check_knobs(self)
-        if self.burn_in >= self.n_iter:
-            raise ValueError(f"burn_in: {self.burn_in} must be below n_iter {self.n_iter}")
 
 
 @dataclass(frozen=True)
