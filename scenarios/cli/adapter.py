@@ -26,7 +26,7 @@ from typing import Callable
 
 from .common import Progress, UsageError, base_parser
 
-__all__ = ["user_errors", "execute", "run_scenario", "scenario_main", "guarded", "terminate", "interrupt_status",
+__all__ = ["quiet_swallowed_interrupt", "user_errors", "execute", "run_scenario", "scenario_main", "guarded", "terminate", "interrupt_status",
            "WRITE_ERRNOS"]
 
 #: errno values that mean the output could not be written (reported as such, exit 1).
@@ -141,6 +141,17 @@ def terminate(signum, frame):
     global _signal_seen
     _signal_seen = signum
     raise KeyboardInterrupt
+
+
+def quiet_swallowed_interrupt(unraisable, *, fallback=None) -> None:
+    """``sys.unraisablehook`` while the signals are ours: the KeyboardInterrupt that
+    ``terminate`` raised inside a finaliser or an import lock's callback is swallowed by
+    the interpreter, which would print its traceback beside the one line (seen once in
+    30 interrupts 0.5 s into a run); the flag already ends the run as that interrupt, so
+    it is not printed.  Anything else goes to ``fallback`` (the interpreter's hook)."""
+    if _signal_seen and issubclass(unraisable.exc_type, KeyboardInterrupt):
+        return
+    (fallback or sys.__unraisablehook__)(unraisable)
 
 
 def interrupt_status() -> int:

@@ -12,6 +12,7 @@ imports neither.
 """
 import os
 import signal
+import sys
 
 __all__ = ["install_early", "handoff"]
 
@@ -34,8 +35,9 @@ def install_early() -> None:
 
 def handoff() -> None:
     """From here on a signal is an interrupt the running command handles."""
-    from .adapter import terminate
+    from .adapter import quiet_swallowed_interrupt, terminate
 
+    sys.unraisablehook = quiet_swallowed_interrupt
     if not _sigint_ignored:  # flagged like SIGTERM: a C extension's init may turn it into ImportError
         signal.signal(signal.SIGINT, terminate)
     signal.signal(signal.SIGTERM, terminate)

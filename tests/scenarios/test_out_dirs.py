@@ -198,3 +198,28 @@ def test_a_signal_during_start_up_is_one_line_and_its_status(tmp_path, sig, stat
     assert p.returncode == status, err
     assert len(err.strip().splitlines()) == 1 and err.strip().endswith("interrupted, nothing written"), err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_an_interrupt_the_interpreter_swallows_prints_nothing_else_goes_on(monkeypatch):
+    """The unraisable hook sea installs with its signal handlers: after a flagged signal, a
+    KeyboardInterrupt raised inside a finaliser or an import lock's callback (which the
+    interpreter swallows and would print as 'Exception ignored in ...') is not printed;
+    before a signal, and any other exception at any time, reaches the interpreter's hook."""
+    import types
+
+    from scenarios.cli import adapter
+
+    seen = []
+
+    def unraisable(exc_type):
+        return types.SimpleNamespace(exc_type=exc_type, exc_value=exc_type(), exc_traceback=None,
+                                     err_msg=None, object=None)
+
+    monkeypatch.setattr(adapter, "_signal_seen", 0)
+    adapter.quiet_swallowed_interrupt(unraisable(KeyboardInterrupt), fallback=seen.append)
+    assert len(seen) == 1  # no signal flagged: not ours to hide
+    monkeypatch.setattr(adapter, "_signal_seen", signal.SIGINT)
+    adapter.quiet_swallowed_interrupt(unraisable(KeyboardInterrupt), fallback=seen.append)
+    assert len(seen) == 1  # the flagged interrupt: silent
+    adapter.quiet_swallowed_interrupt(unraisable(ValueError), fallback=seen.append)
+    assert len(seen) == 2 and seen[-1].exc_type is ValueError
