@@ -337,19 +337,11 @@ class EnergyTank:
             credit = 0.0
         # the running minima of C(t1) - eta A_sigma(t1) over the four sign choices
         x = C - amb
-        y = x + c
-        if y < m0:
-            m0 = y
-        y = x - c
-        if y < m1:
-            m1 = y
+        m0 = y if (y := x + c) < m0 else m0
+        m1 = y if (y := x - c) < m1 else m1
         x = C - apb
-        y = x + c
-        if y < m2:
-            m2 = y
-        y = x - c
-        if y < m3:
-            m3 = y
+        m2 = y if (y := x + c) < m2 else m2
+        m3 = y if (y := x - c) < m3 else m3
         self._M = (m0, m1, m2, m3)
         return credit
 

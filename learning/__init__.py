@@ -11,11 +11,11 @@ controllers reuse), ``model_io`` and ``mode_index`` (model files), ``rates``, ``
 one-call front ends ``classify`` and ``classify_modes``). The measurements behind the
 defaults: docs/learning.md.
 
-The names below are loaded on first use (PEP 562): ``import learning.files`` or
+The names below are loaded on first use (PEP 562, by ``lazy_loader``): ``import learning.files`` or
 ``from learning import Dataset`` does not import scipy, so ``sea`` can refuse bad
 input in well under a second (docs/cli.md, "Fast answers").
 """
-from importlib import import_module
+import lazy_loader
 
 #: submodule -> the public names it provides here
 _EXPORTS = {
@@ -38,37 +38,5 @@ _EXPORTS = {
     "sem.engine": ("ChainSummary", "EmissionModel", "SEMIteration"),
     "sem.sampler": ("ffbs_k_state", "ffbs_two_state", "gibbs_two_state"),
 }
-_WHERE = {name: mod for mod, names in _EXPORTS.items() for name in names}
-
-__all__ = [
-    "Dataset", "DatasetError", "load_dataset", "save_dataset", "REQUIRED_ARRAYS",
-    "OPTIONAL_ARRAYS", "MIN_SAMPLES",
-    "FEATURE_SETS", "FEATURE_UNITS", "nominal_features", "augmented_features",
-    "make_features", "degenerate_features",
-    "GaussianProcess", "PositionExpansion", "CholeskyError", "DEFAULT_LENGTHSCALE_BOUNDS",
-    "Hyperparameters",
-    "save_model", "load_model", "ModelError", "MODEL_FORMAT", "MODEL_FORMAT_VERSION",
-    "DisturbanceSEM", "SEMIteration", "ChainSummary", "EmissionModel",
-    "INITIALISATIONS", "ffbs_k_state", "ffbs_two_state", "gibbs_two_state",
-    "leave_window_out", "window_exclusions",
-    "classify", "ClassificationResult", "sem_hyperparameters", "ModeClassification", "classify_modes",
-    "mode_accuracy", "MODE_INDEX_FORMAT", "ModeModels", "load_mode_index", "save_mode_index",
-    "SingleGPBaseline", "ResidualThresholdBaseline", "StudentTGPBaseline", "OracleBaseline",
-    "auc", "caught_at_kept", "roc_curve", "roc_on_grid",
-    "confusion", "Confusion", "heldout_rmse",
-]
-
-
-
-
-def __getattr__(name: str):
-    mod = _WHERE.get(name)
-    if mod is None:
-        raise AttributeError(f"module 'learning' has no attribute {name!r}")
-    value = getattr(import_module(f".{mod}", __name__), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+# the scientific-Python convention (SPEC 1): __all__ from _EXPORTS, each name imported on first use
+__getattr__, __dir__, __all__ = lazy_loader.attach(__name__, submod_attrs=_EXPORTS)

@@ -3,10 +3,10 @@
 Data flow: model file -> :class:`Rig` -> :func:`run` (with a controller and the
 environment's perturbations) -> :class:`Trajectory`.  Knows nothing about learning.
 
-The names below are loaded on first use (PEP 562), so importing ``testbed`` does
+The names below are loaded on first use (PEP 562, by ``lazy_loader``), so importing ``testbed`` does
 not import MuJoCo: ``sea`` refuses bad input without it (docs/cli.md, "Fast answers").
 """
-from importlib import import_module
+import lazy_loader
 
 #: submodule -> the public names it provides here
 _EXPORTS = {
@@ -23,27 +23,5 @@ _EXPORTS = {
                        "samples_from_signals"),
     "logs": ("LogError", "LogChannel", "resample_log"),
 }
-_WHERE = {name: mod for mod, names in _EXPORTS.items() for name in names}
-
-__all__ = [
-    "ARM2_MODEL_PATH", "CHANNELS", "Controller", "DEFAULT_MODEL_PATH", "HandEpisode", "HandPerturbation",
-    "LoadFriction", "MalletThrow", "ModelError", "ModelIds", "ProbeDrive", "REQUIRED", "Rig",
-    "RigConfig", "SensorModel", "PhysicsError", "SimulationError", "TorqueLoop", "TorqueLoopGains", "Trajectory", "Wall",
-    "compile_model", "load_model", "lowpass_coefficient", "random_strikes", "run",
-    "MOUNT_RADIUS", "PayloadError", "PayloadRack", "PayloadSchedule",
-    "ExplorationReference", "IdentificationSamples", "LabelThresholds", "downsample", "samples_from_signals",
-    "LogError", "LogChannel", "resample_log",
-]
-
-
-def __getattr__(name: str):
-    mod = _WHERE.get(name)
-    if mod is None:
-        raise AttributeError(f"module 'testbed' has no attribute {name!r}")
-    value = getattr(import_module(f".{mod}", __name__), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+# the scientific-Python convention (SPEC 1): __all__ from _EXPORTS, each name imported on first use
+__getattr__, __dir__, __all__ = lazy_loader.attach(__name__, submod_attrs=_EXPORTS)
