@@ -43,20 +43,20 @@ PD_KP, PD_KD = 20.0, 0.5  # N m/rad, N m s/rad: "high gain" against 0.8 N m push
 
 #: Sweep amplitude (rad) of the exploration reference: inside the +-1.5 rad range.
 AMPLITUDE = 1.3  # testbed.ExplorationReference.amplitude (a literal: parsing must not import MuJoCo)
-PASSES = 2
+PASSES = 2  # sweeps of the range
 #: With payload changes: a longer run (about 1000 samples) and one pass per 8.25 s,
 #: the paper run's period; one change per 12 s, at least one period apart, so that
 #: every mode stays on for a whole sweep of the range both ways (its GP then covers
 #: the range; with 5 s dwells a mode's GP missed directions and the payload-switch
 #: oracle did worse than the estimator that avoided it).
-PAYLOAD_DURATION = 50.0
-PAYLOAD_PERIOD = 8.25
-PAYLOAD_SWITCH_EVERY = 12.0
-PAYLOAD_MIN_DWELL = 8.25
+PAYLOAD_DURATION = 50.0  # s
+PAYLOAD_PERIOD = 8.25  # s per pass
+PAYLOAD_SWITCH_EVERY = 12.0  # s
+PAYLOAD_MIN_DWELL = 8.25  # s
 #: N m: the range of the hand's |amplitude| (docs/design.md section 3).
 PUSH_AMPLITUDE = (0.1, 0.8)
 #: Share of time pushed: the protocol's 25-35 % (docs/design.md section 3).
-PUSH_DUTY = 0.30
+PUSH_DUTY = 0.30  # -
 #: The plants identify runs: the MuJoCo rig, or the independent ODE plant (testbed.ode_plant).
 PLANTS = ("rig", "ode")
 #: testbed.HAND_SHAPES (a literal: parsing must not import the rig); testbed.ode_plant has the same four.

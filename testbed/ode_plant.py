@@ -59,12 +59,12 @@ class SmoothFriction:
     stribeck_speed rad/s; viscous N m s/rad; smoothing_speed rad/s.
     """
 
-    coulomb: float = 0.04
-    load_dependence: float = 0.2
-    stribeck_excess: float = 0.4
-    stribeck_speed: float = 0.05
-    viscous: float = 0.015
-    smoothing_speed: float = 0.02
+    coulomb: float = 0.04  # N m
+    load_dependence: float = 0.2  # - (share of |m g r sin theta|)
+    stribeck_excess: float = 0.4  # - (static over Coulomb, minus 1)
+    stribeck_speed: float = 0.05  # rad/s
+    viscous: float = 0.015  # N m s/rad
+    smoothing_speed: float = 0.02  # rad/s (the tanh's width)
 
     def __post_init__(self):
         for k, v in asdict(self).items():
@@ -91,15 +91,15 @@ class OdePlant:
     (about the axis), mgr N m, rotor_viscous N m s/rad, rotor_coulomb N m (tanh at
     ``friction.smoothing_speed``), friction the load's law, contact_radius m, torque_max N m."""
 
-    rotor_inertia: float = 0.004
-    spring: float = 25.0
-    load_inertia: float = 0.0105
-    mgr: float = 0.88
-    rotor_viscous: float = 0.04
-    rotor_coulomb: float = 0.06
+    rotor_inertia: float = 0.004  # kg m^2 (reflected)
+    spring: float = 25.0  # N m/rad
+    load_inertia: float = 0.0105  # kg m^2 about the axis
+    mgr: float = 0.88  # N m (m g r)
+    rotor_viscous: float = 0.04  # N m s/rad
+    rotor_coulomb: float = 0.06  # N m
     friction: SmoothFriction = field(default_factory=SmoothFriction)
-    contact_radius: float = 0.11
-    torque_max: float = 5.0
+    contact_radius: float = 0.11  # m
+    torque_max: float = 5.0  # N m
 
     def __post_init__(self):
         for k in ("rotor_inertia", "spring", "load_inertia", "contact_radius", "torque_max"):
@@ -150,10 +150,10 @@ class OdeSensors:
     std); torque_bias N m (constant offset of the spring-torque reading);
     velocity_cutoff_hz: the PD's dirty derivative of the load encoder."""
 
-    encoder_bits: int = 16
-    torque_noise: float = 0.005
-    torque_bias: float = 0.0
-    velocity_cutoff_hz: float = 40.0
+    encoder_bits: int = 16  # 2**bits counts per revolution
+    torque_noise: float = 0.005  # N m (white, std)
+    torque_bias: float = 0.0  # N m
+    velocity_cutoff_hz: float = 40.0  # Hz
 
     def __post_init__(self):
         if isinstance(self.encoder_bits, bool) or not 8 <= int(self.encoder_bits) <= 32:
@@ -290,17 +290,17 @@ class OdeIdentification:
     filter_cutoff_hz (Butterworth, order 2, zero phase), pushes (None: no pushes) as the
     keyword arguments of PushSchedule.random."""
 
-    duration: float = 20.0
-    passes: int = 2
-    amplitude: float = 1.25
-    pd_kp: float = 25.0
-    pd_kd: float = 0.6
-    torque_kp: float = 6.0
-    torque_kd: float = 0.04
-    derivative_cutoff_hz: float = 80.0
-    control_hz: float = 1000.0
-    rate_hz: float = 20.0
-    filter_cutoff_hz: float = 5.0
+    duration: float = 20.0  # s
+    passes: int = 2  # sweeps of the range
+    amplitude: float = 1.25  # rad
+    pd_kp: float = 25.0  # N m/rad
+    pd_kd: float = 0.6  # N m s/rad
+    torque_kp: float = 6.0  # -
+    torque_kd: float = 0.04  # s
+    derivative_cutoff_hz: float = 80.0  # Hz
+    control_hz: float = 1000.0  # Hz
+    rate_hz: float = 20.0  # Hz (dataset)
+    filter_cutoff_hz: float = 5.0  # Hz
     pushes: dict | None = field(default_factory=dict)
 
     def __post_init__(self):
@@ -326,15 +326,15 @@ class OdeTrajectory:
     rad), theta_dot (true, rad/s), theta_meas (encoder), theta_dot_meas (the PD's estimate),
     tau_meas (spring-torque sensor), tau_ext (the pushes, N m)."""
 
-    t: np.ndarray
-    dt: float
-    theta: np.ndarray
-    theta_dot: np.ndarray
-    theta_motor: np.ndarray
-    theta_meas: np.ndarray
-    theta_dot_meas: np.ndarray
-    tau_meas: np.ndarray
-    tau_ext: np.ndarray
+    t: np.ndarray  # s
+    dt: float  # s
+    theta: np.ndarray  # rad (true)
+    theta_dot: np.ndarray  # rad/s (true)
+    theta_motor: np.ndarray  # rad (true)
+    theta_meas: np.ndarray  # rad (encoder)
+    theta_dot_meas: np.ndarray  # rad/s (the PD's estimate)
+    tau_meas: np.ndarray  # N m (spring-torque sensor)
+    tau_ext: np.ndarray  # N m (the pushes)
     mode: np.ndarray | None = None  # payload mode per step (index into meta["payload_masses_kg"]); None: none
 
 

@@ -5,6 +5,7 @@ Asserted on *which modules are imported* (times depend on the machine; they are
 measured by benchmarks/bench_startup.py and stated in docs/cli.md)."""
 import json
 import os
+import shlex
 import subprocess
 import sys
 from pathlib import Path
@@ -35,28 +36,31 @@ def _probe(argv, cwd, heavy=HEAVY):
     return json.loads(r.stdout)
 
 
-CASES = [
-    (["--help"], 0, None),
-    (["run", "--help"], 0, None),
-    (["run", "identify", "--help"], 0, None),
-    (["run", "identify", "--duration", "-3"], 2, "--duration"),
-    (["run", "identify", "--duration", "1e9"], 2, "--allow-large"),
-    (["run", "identify", "--seed", "-5"], 2, "--seed"),
-    (["run", "identify", "--amplitude", "2"], 2, "--amplitude"),
-    (["run", "identify", "--out", "full"], 2, "--overwrite"),
-    (["run", "classify", "--dataset", "missing.npz"], 2, "missing.npz"),
-    (["run", "classify", "--features", "bogus"], 2, "--features"),
-    (["run", "zero-impedance", "--feedforward", "magic"], 2, "magic"),
-    (["run", "stiffness", "--guard", "moat"], 2, "moat"),
-    (["run", "passivity", "--overcomp", "-1"], 2, "--overcomp"),
-    (["run", "passivity", "--gp-model", "missing.npz"], 2, "--gp-model"),
-    (["export", "missing.npz", "--out", "o"], 2, "no model file"),
-    (["reproduce", "--seed", "-1"], 2, "--seed"),
-    (["run", "nosuch"], 2, "unknown scenario"),
-    (["import", "missing.csv", "--map", "theta=pos,tau=torque", "--out", "o"], 2, "no log file"),
-    (["import", "log.txt", "--map", "theta=pos,tau=torque", "--out", "o"], 2, "--format"),
-    (["import", "missing.csv", "--map", "theta=pos", "--out", "o"], 2, "--map needs tau"),
-]
+#: argv | exit status | what the one error line must name (blank: nothing asserted)
+CASES_TABLE = """
+--help                                                | 0 |
+run --help                                            | 0 |
+run identify --help                                   | 0 |
+run identify --duration -3                            | 2 | --duration
+run identify --duration 1e9                           | 2 | --allow-large
+run identify --seed -5                                | 2 | --seed
+run identify --amplitude 2                            | 2 | --amplitude
+run identify --out full                               | 2 | --overwrite
+run classify --dataset missing.npz                    | 2 | missing.npz
+run classify --features bogus                         | 2 | --features
+run zero-impedance --feedforward magic                | 2 | magic
+run stiffness --guard moat                            | 2 | moat
+run passivity --overcomp -1                           | 2 | --overcomp
+run passivity --gp-model missing.npz                  | 2 | --gp-model
+export missing.npz --out o                            | 2 | no model file
+reproduce --seed -1                                   | 2 | --seed
+run nosuch                                            | 2 | unknown scenario
+import missing.csv --map theta=pos,tau=torque --out o | 2 | no log file
+import log.txt --map theta=pos,tau=torque --out o     | 2 | --format
+import missing.csv --map theta=pos --out o            | 2 | --map needs tau
+"""
+CASES = [(shlex.split(argv), int(status), named.strip() or None)
+         for argv, status, named in (row.split("|") for row in CASES_TABLE.strip("\n").splitlines())]
 
 
 @pytest.mark.parametrize("argv, status, named", CASES, ids=[" ".join(c[0]) for c in CASES])
