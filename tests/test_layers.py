@@ -224,3 +224,16 @@ def test_no_function_is_over_60_lines(tmp_path):
     files = dict(CLEAN, **{"learning/potential.py": body})
     assert long_functions(_plant(tmp_path, files)) == ["learning/potential.py:long (61 lines)"]
     assert long_functions(ROOT) == []
+
+
+def long_modules(root: Path, limit: int = 500) -> list[str]:
+    """'module (lines)' for every module of the four packages longer than ``limit`` lines."""
+    return [f"{f.relative_to(root)} ({n} lines)" for pkg in PACKAGES for f in sorted((root / pkg).rglob("*.py"))
+            if (n := len(f.read_text().splitlines())) > limit]
+
+
+def test_no_module_is_over_500_lines(tmp_path):
+    """One concept a file (issue 20): a planted 501-line module is found, the tree has none."""
+    files = dict(CLEAN, **{"learning/potential.py": "x = 1\n" * 501})
+    assert long_modules(_plant(tmp_path, files)) == ["learning/potential.py (501 lines)"]
+    assert long_modules(ROOT) == []
