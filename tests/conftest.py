@@ -19,3 +19,13 @@ def rig():
     from testbed import Rig
 
     return Rig()
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_collection_modifyitems(config, items):
+    """Under ``--dist loadgroup`` (``make test``), a file is one group, as with loadfile (its
+    module fixtures are made once), and every file that uses the session's ``sea reproduce
+    --quick`` (``reproduced``) joins one group, so that it runs once, not once per worker."""
+    shared = {item.path for item in items if "reproduced" in getattr(item, "fixturenames", ())}
+    for item in items:
+        item.add_marker(pytest.mark.xdist_group("reproduced" if item.path in shared else str(item.path)))
