@@ -31,6 +31,7 @@ _EXPORTS = {
     "expansions": ("PositionExpansion",),
     "gp.regressor": ("DEFAULT_LENGTHSCALE_BOUNDS", "CholeskyError", "GaussianProcess"),
     "gp.hyperparameters": ("Hyperparameters",),
+    "gp.gradient_field": ("GradientFieldGP",),
     "metrics": ("Confusion", "confusion", "heldout_rmse"),
     "model_io": ("MODEL_FORMAT", "MODEL_FORMAT_VERSION", "ModelError", "load_model", "save_model"),
     "sem.multimodal": ("INITIALISATIONS", "DisturbanceSEM"),
