@@ -14,6 +14,9 @@ from .impedance import ImpedanceController, PDPositionController
 from .momentum import MomentumObserver
 from .guard import BIAS, GAIN_ERROR, GUARD_NAMES, EnergyTank, TankHistory
 from .field import DelayedField, FieldFeedforward
+from .planar_chain import PlanarChain
+from .vector_impedance import CartesianImpedance, JointImpedance, PotentialFeedforward
+from .vector_ports import joint_step_power, tip_step_power
 from .passivity import (IntervalVerdict, PassivityVerdict, RingDownVerdict, interval_check, ring_down_check,
                         step_energy, step_power, storage_check)
 from .passivity import (LoopDamping, Saturation, lagged_damping_work, loop_damping, release_decay_check, saturation,
@@ -23,6 +26,7 @@ from learning.potential import (erf_potential, expansion_potential, expansion_to
                         validate_expansion)
 
 __all__ = [
+    "PlanarChain", "CartesianImpedance", "JointImpedance", "PotentialFeedforward", "joint_step_power", "tip_step_power",
     "ControllerError", "ExpansionMismatchError", "FeatureMismatchError", "GainError",
     "SignalError", "UnknownFeedforwardError",
     "ANALYTIC_MASS_ERROR", "FEEDFORWARD_NAMES", "AnalyticGravity", "CoulombOvercompensation", "Feedforward", "FeedforwardTable", "GPFeedforward", "TabulatedFeedforward",

@@ -1,0 +1,57 @@
+"""Forward kinematics and Jacobian of a planar serial chain's tip (issue 21, item 4).
+
+The arm moves in a vertical plane; points are (x, z) in m, angles relative (each joint's
+angle adds to the one before), a positive angle turning (x, z) by
+R(a) = [[cos a, -sin a], [sin a, cos a]]; q = 0 is the pose the link offsets are given in
+(for models/arm2.xml: hanging, docs/arm.md section 1).  The numbers come from the model
+(the scenario reads them); the controllers never read MuJoCo.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import GainError
+
+__all__ = ["PlanarChain"]
+
+
+def _rot(a: float) -> np.ndarray:
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[c, -s], [s, c]])
+
+
+@dataclass(frozen=True)
+class PlanarChain:
+    """Joint k's next joint (or the tip, for the last) at ``offsets[k]`` (x, z) m in link
+    k's frame; the first joint at the origin."""
+
+    offsets: tuple  # ((x, z) m per link)
+
+    def __post_init__(self):
+        off = np.asarray(self.offsets, dtype=float)
+        if off.ndim != 2 or off.shape[1] != 2 or len(off) < 1 or not np.isfinite(off).all():
+            raise GainError(f"offsets must be one finite (x, z) pair in m per link, got {self.offsets!r}")
+        object.__setattr__(self, "offsets", tuple(tuple(float(v) for v in row) for row in off))
+
+    @property
+    def n_joints(self) -> int:
+        return len(self.offsets)
+
+    def _frames(self, q):
+        q = np.asarray(q, dtype=float)
+        if q.shape != (self.n_joints,):
+            raise GainError(f"need {self.n_joints} joint angles (rad), got shape {q.shape}")
+        angles = np.cumsum(q)
+        return [_rot(a) @ np.array(o) for a, o in zip(angles, self.offsets)]
+
+    def tip(self, q) -> np.ndarray:
+        """(x, z) of the tip, m, at joint angles q (rad)."""
+        return np.sum(self._frames(q), axis=0)
+
+    def jacobian(self, q) -> np.ndarray:
+        """d tip / dq, (2, n) m/rad: joint k turns every link from k on."""
+        # d/da R(a) p = R(a + pi/2) p = (-p_z, p_x) for p = R(a) offset
+        segs = [np.array([-p[1], p[0]]) for p in self._frames(q)]
+        return np.stack([np.sum(segs[k:], axis=0) for k in range(self.n_joints)], axis=1)
