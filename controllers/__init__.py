@@ -17,6 +17,7 @@ from .field import DelayedField, FieldFeedforward
 from .planar_chain import PlanarChain
 from .vector_impedance import CartesianImpedance, JointImpedance, PotentialFeedforward
 from .vector_ports import joint_step_power, tip_step_power
+from .vector_tank import VectorEnergyTank, VectorTankHistory
 from .passivity import (IntervalVerdict, PassivityVerdict, RingDownVerdict, interval_check, ring_down_check,
                         step_energy, step_power, storage_check)
 from .passivity import (LoopDamping, Saturation, lagged_damping_work, loop_damping, release_decay_check, saturation,
@@ -27,6 +28,7 @@ from learning.potential import (erf_potential, expansion_potential, expansion_to
 
 __all__ = [
     "PlanarChain", "CartesianImpedance", "JointImpedance", "PotentialFeedforward", "joint_step_power", "tip_step_power",
+    "VectorEnergyTank", "VectorTankHistory",
     "ControllerError", "ExpansionMismatchError", "FeatureMismatchError", "GainError",
     "SignalError", "UnknownFeedforwardError",
     "ANALYTIC_MASS_ERROR", "FEEDFORWARD_NAMES", "AnalyticGravity", "CoulombOvercompensation", "Feedforward", "FeedforwardTable", "GPFeedforward", "TabulatedFeedforward",

@@ -93,11 +93,10 @@ def _curl(k):
     return ff
 
 
-def _hand_loops(law, *, radius=0.4, period=1.0, loops=2, dt=2e-4, sense=1.0):
+def drive(law, *, radius=0.4, period=1.0, loops=2, dt=2e-4, sense=1.0):
     """The plant driven by a hand (stiff spring to q_ref on a circle through 0, counter-
-    clockwise in (q1, q2) for sense 1, clockwise for -1); returns
-    the verdict of the interval check on joint_step_power and the storage
-    1/2 v' M v + the law's total potential."""
+    clockwise in (q1, q2) for sense 1, clockwise for -1): t s, q rad, v rad/s and the
+    hand's tau_ext N m per step, semi-implicit Euler."""
     n = int(loops * period / dt)
     w = 2 * np.pi / period
     q, v = np.zeros(2), np.zeros(2)
@@ -111,10 +110,20 @@ def _hand_loops(law, *, radius=0.4, period=1.0, loops=2, dt=2e-4, sense=1.0):
         Q[i], V[i], T[i] = q, v, tau_ext
         v = v + dt * Minv @ (law(t, q, v) + tau_ext - DAMPING * v)
         q = q + dt * v
-    t = dt * np.arange(n)
+    return dt * np.arange(n), Q, V, T
+
+
+def verdict(law, run, extra_storage=0.0):
+    """The interval check on joint_step_power, storage 1/2 v' M v + the law's total
+    potential (+ ``extra_storage``, J per sample: a tank)."""
+    t, Q, V, T = run
     E = step_energy(t, joint_step_power(T, V))
-    S = 0.5 * np.einsum("ni,ij,nj->n", V, M, V) + law.total_potential(Q)
+    S = 0.5 * np.einsum("ni,ij,nj->n", V, M, V) + law.total_potential(Q) + extra_storage
     return interval_check(t, E, S, tol=5e-3)
+
+
+def _hand_loops(law, **kw):
+    return verdict(law, drive(law, **kw))
 
 
 def test_a_gradient_field_feedforward_passes_and_a_curl_is_caught():

@@ -1,0 +1,84 @@
+"""An energy tank for an n-joint feedforward's residual (issue 21, item 4).
+
+The n-joint form of ``controllers.guard.EnergyTank``'s rule, without its dissipation
+credit: the feedforward's position part has a potential and is stored by the verdict;
+its residual r(theta, theta_dot) (N m, (n,)) has none, so each step it draws on a tank
+of ``capacity`` J (Franken et al. 2011, "Bilateral telemanipulation with time delays: a
+two-layer approach combining passivity and transparency", IEEE T-RO 27(4)): the
+residual's work over the last step, booked with ``step_power``'s rule (the torque held,
+the velocity's mean), is taken out of the tank, and the next residual is scaled by
+a in [0, 1] so that its predicted work, a r . theta_dot dt, does not exceed what is left.
+A tank that a misprediction has taken below 0 is drained by a damper (Ryu and
+Hannaford's passivity controller, as in EnergyTank).  Storage for the verdict: the
+loop's storage plus ``history().tank``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import GainError
+
+__all__ = ["VectorEnergyTank", "VectorTankHistory"]
+
+
+@dataclass(frozen=True)
+class VectorTankHistory:
+    """Per call: tank level before the call (J) and the residual's scale a (-)."""
+
+    tank: np.ndarray
+    scale: np.ndarray
+
+
+class VectorEnergyTank:
+    """tau_ff = position(theta, theta_dot) + a r(theta, theta_dot) (N m, (n,)).
+
+    position: a feedforward with ``potential(theta (M, n)) -> (M,)`` J; residual: a callable
+    of (theta, theta_dot) -> (n,) N m with no potential; dt s the control period; capacity J
+    the tank's initial budget; max_damping N m s/rad the drain's ceiling.
+    """
+
+    name = "tank"
+    has_residual = True
+
+    def __init__(self, position, residual, *, dt: float, capacity: float = 0.05, max_damping: float = 1.0):
+        if getattr(position, "potential", None) is None:
+            raise GainError("the tank's position part needs a potential (J); pass the residual separately")
+        for what, v in (("dt (s)", dt), ("capacity (J)", capacity), ("max_damping (N m s/rad)", max_damping)):
+            if not (np.isfinite(v) and v > 0):
+                raise GainError(f"{what} must be > 0, got {v}")
+        self.position, self.residual = position, residual
+        self.dt, self.max_damping = float(dt), float(max_damping)
+        self.tank = float(capacity)
+        self._last = None
+        self._log_T, self._log_a = [], []
+
+    def __call__(self, theta, theta_dot) -> np.ndarray:
+        v = np.asarray(theta_dot, dtype=float)
+        if self._last is not None:
+            g, v_prev = self._last
+            self.tank -= float(g @ (0.5 * (v_prev + v))) * self.dt  # the step_power rule
+        T = self.tank
+        r = np.asarray(self.residual(theta, theta_dot), dtype=float)
+        spend = float(r @ v) * self.dt
+        a = 1.0 if spend <= 0.0 or spend <= T else max(T, 0.0) / spend
+        g = a * r
+        if T < 0.0:
+            w = float(v @ v) * self.dt
+            g = g - (self.max_damping if self.max_damping * w <= -T else -T / w) * v
+        self._last = (g, v)
+        self._log_T.append(T)
+        self._log_a.append(a)
+        return np.asarray(self.position(theta, theta_dot), dtype=float) + g
+
+    def potential(self, theta) -> np.ndarray:
+        """The position part's potential, J, for poses theta (M, n) rad."""
+        return self.position.potential(theta)
+
+    def history(self) -> VectorTankHistory:
+        """Tank level (J) and scale per call so far, read-only arrays."""
+        arrays = [np.array(x, dtype=float) for x in (self._log_T, self._log_a)]
+        for x in arrays:
+            x.setflags(write=False)
+        return VectorTankHistory(*arrays)
