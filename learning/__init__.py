@@ -32,6 +32,7 @@ _EXPORTS = {
     "gp.regressor": ("DEFAULT_LENGTHSCALE_BOUNDS", "CholeskyError", "GaussianProcess"),
     "gp.hyperparameters": ("Hyperparameters",),
     "gp.gradient_field": ("GradientFieldGP",),
+    "vector_dynamics": ("VectorInverseDynamics",),
     "metrics": ("Confusion", "confusion", "heldout_rmse"),
     "model_io": ("MODEL_FORMAT", "MODEL_FORMAT_VERSION", "ModelError", "load_model", "save_model"),
     "sem.multimodal": ("INITIALISATIONS", "DisturbanceSEM"),
