@@ -10,7 +10,8 @@ BLAS thread (threadpoolctl), median and range of ``repeats``:
 
 * ``GradientFieldGP().fit(q, g)`` (the scalar potential observed through its gradient, a
   2n x 2n Gram; hyperparameters from 200 evenly spaced samples, the default), and once
-  with ``hyper_max_samples=None`` (every sample) for its accuracy;
+  with ``hyper_max_samples=None`` (every sample) for its accuracy and its time (scikit-learn
+  fits one shared kernel on a 330 x 330 Gram; ML-II on all samples here is on 660 x 660);
 * one ``GaussianProcessRegressor`` fit with its optimiser on the same q and both joints'
   torques as two outputs (bench_learning._sklearn_fit: constant x ARD RBF + white noise,
   normalize_y), the target's baseline: ratio <= 1.
@@ -105,7 +106,7 @@ def main() -> None:
     print(f"sklearn GPR fit (2 outputs) {b:.3f} s [{min(theirs):.3f}, {max(theirs):.3f}]")
     print(f"ratio gradient field / sklearn = {a / b:.2f} (target <= 1)")
     print(f"hyperparameters from {field.hyper_samples_} of {n} samples: l = {np.round(field.lengthscale_, 3)} rad; "
-          f"from all (once, {t_full:.2f} s): l = {np.round(full.lengthscale_, 3)} rad")
+          f"from all (once, {t_full:.2f} s, {t_full / b:.2f}x sklearn): l = {np.round(full.lengthscale_, 3)} rad")
     grid = np.stack(np.meshgrid(np.linspace(-1.1, 1.1, 21), np.linspace(-1.1, 1.1, 21)), -1).reshape(-1, 2)
     truth = torques(grid)
     for name, f in (("gradient field", field.gradient), ("  ML-II on all", full.gradient),

@@ -1,8 +1,9 @@
 """Port power of an n-joint rig, for the passivity verdicts (issue 21, item 4).
 
 The verdicts (``controllers.passivity``) take a port energy E(t) and a storage S(t); for
-n joints the port is tau_ext . theta_dot in joint space or the tip's wrench . twist, the
-same power when the wrench enters as tau_ext = J' f (J' f . theta_dot = f . J theta_dot).
+n joints the port is tau_ext . theta_dot in joint space or the tip's force . velocity, the
+same power when the force enters as tau_ext = J' f (J' f . theta_dot = f . J theta_dot); a
+moment at the tip is left out of the tip form (the planar chain's J is the position's).
 Each joint's torque is held over its step, as in ``step_power``.
 """
 from __future__ import annotations
@@ -30,8 +31,8 @@ def joint_step_power(tau_ext, theta_dot) -> np.ndarray:
     return sum(step_power(tau_ext[:, a], theta_dot[:, a]) for a in range(tau_ext.shape[1]))
 
 
-def tip_step_power(wrench, twist) -> np.ndarray:
+def tip_step_power(force, velocity) -> np.ndarray:
     """W per sample: the tip's force (N, (samples, 2)) held over each step times its
     velocity (m/s, (samples, 2)), as ``step_power`` per axis."""
-    wrench, twist = _pair(wrench, twist, "wrench (N)", "twist (m/s)")
-    return sum(step_power(wrench[:, c], twist[:, c]) for c in range(wrench.shape[1]))
+    force, velocity = _pair(force, velocity, "force (N)", "velocity (m/s)")
+    return sum(step_power(force[:, c], velocity[:, c]) for c in range(force.shape[1]))

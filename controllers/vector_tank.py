@@ -3,14 +3,16 @@
 The n-joint form of ``controllers.guard.EnergyTank``'s rule, without its dissipation
 credit: the feedforward's position part has a potential and is stored by the verdict;
 its residual r(theta, theta_dot) (N m, (n,)) has none, so each step it draws on a tank
-of ``capacity`` J (Franken et al. 2011, "Bilateral telemanipulation with time delays: a
-two-layer approach combining passivity and transparency", IEEE T-RO 27(4)): the
-residual's work over the last step, booked with ``step_power``'s rule (the torque held,
-the velocity's mean), is taken out of the tank, and the next residual is scaled by
-a in [0, 1] so that its predicted work, a r . theta_dot dt, does not exceed what is left.
-A tank that a misprediction has taken below 0 is drained by a damper (Ryu and
-Hannaford's passivity controller, as in EnergyTank).  Storage for the verdict: the
-loop's storage plus ``history().tank``.
+of at most ``capacity`` J (Franken et al. 2011, "Bilateral telemanipulation with time
+delays: a two-layer approach combining passivity and transparency", IEEE T-RO 27(4)):
+the residual's work over the last step, booked with ``step_power``'s rule (the torque
+held, the velocity's mean, the velocity the tank is given), is taken out of the tank,
+what it gives back is kept up to ``capacity``, and the next residual is scaled by a in
+[0, 1] so that its predicted work, a r . theta_dot dt, does not exceed what is left.  A
+tank that a misprediction has taken below 0 is drained by a damper (Ryu and Hannaford's
+passivity controller, as in EnergyTank).  Storage for the verdict: the loop's storage
+plus ``history().tank``.  It books the residual it asked for, not what a saturated
+command delivered.
 """
 from __future__ import annotations
 
@@ -25,10 +27,12 @@ __all__ = ["VectorEnergyTank", "VectorTankHistory"]
 
 @dataclass(frozen=True)
 class VectorTankHistory:
-    """Per call: tank level before the call (J) and the residual's scale a (-)."""
+    """Per call: tank level before the call (J), the residual's scale a (-) and the applied
+    residual torque g (N m, (calls, n))."""
 
     tank: np.ndarray
     scale: np.ndarray
+    applied: np.ndarray
 
 
 class VectorEnergyTank:
@@ -36,7 +40,8 @@ class VectorEnergyTank:
 
     position: a feedforward with ``potential(theta (M, n)) -> (M,)`` J; residual: a callable
     of (theta, theta_dot) -> (n,) N m with no potential; dt s the control period; capacity J
-    the tank's initial budget; max_damping N m s/rad the drain's ceiling.
+    the tank's initial budget and its ceiling (what the residual gives back beyond it is
+    not kept, as in EnergyTank); max_damping N m s/rad the drain's ceiling.
     """
 
     name = "tank"
@@ -50,15 +55,15 @@ class VectorEnergyTank:
                 raise GainError(f"{what} must be > 0, got {v}")
         self.position, self.residual = position, residual
         self.dt, self.max_damping = float(dt), float(max_damping)
-        self.tank = float(capacity)
+        self.capacity = self.tank = float(capacity)
         self._last = None
-        self._log_T, self._log_a = [], []
+        self._log_T, self._log_a, self._log_g = [], [], []
 
     def __call__(self, theta, theta_dot) -> np.ndarray:
         v = np.asarray(theta_dot, dtype=float)
         if self._last is not None:
             g, v_prev = self._last
-            self.tank -= float(g @ (0.5 * (v_prev + v))) * self.dt  # the step_power rule
+            self.tank = min(self.tank - float(g @ (0.5 * (v_prev + v))) * self.dt, self.capacity)  # step_power's rule
         T = self.tank
         r = np.asarray(self.residual(theta, theta_dot), dtype=float)
         spend = float(r @ v) * self.dt
@@ -70,6 +75,7 @@ class VectorEnergyTank:
         self._last = (g, v)
         self._log_T.append(T)
         self._log_a.append(a)
+        self._log_g.append(g)
         return np.asarray(self.position(theta, theta_dot), dtype=float) + g
 
     def potential(self, theta) -> np.ndarray:
@@ -77,8 +83,8 @@ class VectorEnergyTank:
         return self.position.potential(theta)
 
     def history(self) -> VectorTankHistory:
-        """Tank level (J) and scale per call so far, read-only arrays."""
-        arrays = [np.array(x, dtype=float) for x in (self._log_T, self._log_a)]
+        """Tank level (J), scale and applied residual (N m) per call so far, read-only arrays."""
+        arrays = [np.array(x, dtype=float) for x in (self._log_T, self._log_a, self._log_g)]
         for x in arrays:
             x.setflags(write=False)
         return VectorTankHistory(*arrays)

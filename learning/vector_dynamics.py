@@ -6,10 +6,10 @@ tau(q, q_dot) = grad V(q) + r(q, q_dot): the position-only part is a
 rest one GP per joint on (q, q_dot_a) (friction, and what is not a gradient).  The two
 are fitted by backfitting (Hastie and Tibshirani 1990, "Generalized Additive Models",
 section 4.4): V on tau - r, then r on tau - grad V, ``n_backfit`` times, starting from
-r = 0.  Friction is odd in the joint's own speed and gravity does not depend on it,
-so the split is identified by data that move both ways through each pose.
-
-Quasi-static data (|q_dot| small everywhere) leave r near 0 and V the whole model.
+r = 0.  The residual GPs see q too (friction that depends on the load), so the data
+alone do not fix the split: the order (V first, on everything) and the priors do, and
+a gradient in the data goes to V because V fits it first and r then sees only what V
+left.  ``tests/learning/test_vector_dynamics.py`` measures the split on a planted plant.
 """
 from __future__ import annotations
 
@@ -53,23 +53,28 @@ class VectorInverseDynamics:
             self.residuals_ = [GaussianProcess(**self.residual).fit(self._features(q, q_dot, a), tau[:, a] - g[:, a])
                                for a in range(n)]
             r = self.residual_torque(q, q_dot)
-        self.n_joints_ = n
         return self
+
+    def _fitted(self):
+        if not hasattr(self, "residuals_"):
+            raise RuntimeError("VectorInverseDynamics is not fitted: call fit(q, q_dot, tau) first")
+        return self.field_
 
     def position_part(self, q) -> np.ndarray:
         """grad V(q), N m, (M, n): the feedforward's conservative part."""
-        return self.field_.gradient(q)
+        return self._fitted().gradient(q)
 
     def potential(self, q) -> np.ndarray:
         """V(q), J, (M,), up to a constant."""
-        return self.field_.potential(q)
+        return self._fitted().potential(q)
 
     def gradient(self, q) -> np.ndarray:
         """grad V(q) (the name ``controllers.PotentialFeedforward`` asks for)."""
-        return self.field_.gradient(q)
+        return self._fitted().gradient(q)
 
     def residual_torque(self, q, q_dot) -> np.ndarray:
         """r(q, q_dot), N m, (M, n): the per-joint GPs, no potential."""
+        self._fitted()
         q, q_dot = np.atleast_2d(np.asarray(q, dtype=float)), np.atleast_2d(np.asarray(q_dot, dtype=float))
         return np.column_stack([m.predict(self._features(q, q_dot, a)) for a, m in enumerate(self.residuals_)])
 

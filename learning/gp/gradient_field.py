@@ -44,6 +44,9 @@ class GradientFieldGP:
         self.noise_bounds = noise_bounds
         self.max_iter = max_iter
         self.optimize = optimize
+        if hyper_max_samples is not None and (isinstance(hyper_max_samples, bool) or not isinstance(hyper_max_samples, int)
+                                              or hyper_max_samples < 2):
+            raise ValueError(f"hyper_max_samples must be None (every sample) or an integer >= 2, got {hyper_max_samples!r}")
         self.hyper_max_samples = hyper_max_samples
 
     # ------------------------------------------------------------------ fit

@@ -15,9 +15,9 @@ CHAIN = PlanarChain(((0.0, -L1), (0.0, -L2)))
 def test_the_tip_and_its_jacobian_are_the_two_link_closed_form():
     for q in np.random.default_rng(0).uniform(-2, 2, size=(10, 2)):
         s1, c1, s12, c12 = np.sin(q[0]), np.cos(q[0]), np.sin(q.sum()), np.cos(q.sum())
-        assert np.allclose(CHAIN.tip(q), [L1 * s1 + L2 * s12, -L1 * c1 - L2 * c12], atol=1e-15)
+        assert np.allclose(CHAIN.tip(q), [L1 * s1 + L2 * s12, -L1 * c1 - L2 * c12], rtol=0, atol=1e-15)
         J = [[L1 * c1 + L2 * c12, L2 * c12], [L1 * s1 + L2 * s12, L2 * s12]]
-        assert np.allclose(CHAIN.jacobian(q), J, atol=1e-15)
+        assert np.allclose(CHAIN.jacobian(q), J, rtol=0, atol=1e-15)
 
 
 def test_one_joint_in_joint_space_is_the_1dof_impedance_law():
@@ -43,6 +43,16 @@ def test_the_cartesian_spring_is_minus_the_gradient_of_its_potential_and_renders
     assert np.allclose(-dtau, J.T @ K @ J, rtol=1e-6)
 
 
+def test_the_cartesian_damper_is_jt_b_j_and_takes_energy():
+    B = np.array([[20.0, 5.0], [5.0, 8.0]])
+    law = CartesianImpedance(CHAIN, np.zeros((2, 2)), B, (0.0, -0.55), tau_max=1e9)
+    for q, v in zip(*np.random.default_rng(5).normal(size=(2, 10, 2))):
+        J = CHAIN.jacobian(q)
+        tau = law(0.0, q, v)
+        assert np.allclose(tau, -J.T @ B @ J @ v, rtol=0, atol=1e-12)
+        assert tau @ v <= 0.0
+
+
 @pytest.mark.parametrize("K, B, named", [
     ([[3.0, 1.0], [0.0, 3.0]], np.eye(2), "symmetric"),
     ([[3.0, 0.0], [0.0, -1.0]], np.eye(2), "positive semi-definite"),
@@ -60,14 +70,12 @@ def test_the_command_is_clipped_per_joint_and_counted():
 
 
 def test_the_two_port_powers_agree_through_the_jacobian():
+    """At a fixed pose, J' f . q_dot = f . J q_dot at every step (held torque, mean velocity)."""
     rng = np.random.default_rng(3)
-    q, qd, f = rng.normal(size=(50, 2)), rng.normal(size=(50, 2)), rng.normal(size=(50, 2))
-    tau = np.stack([CHAIN.jacobian(x).T @ fx for x, fx in zip(q, f)])
-    twist = np.stack([CHAIN.jacobian(x) @ v for x, v in zip(q, qd)])
-    # the tip's velocity at the next sample is J(q_i+1) qd_i+1, so compare step by step where they coincide:
-    p_joint = joint_step_power(tau, qd)
-    assert np.allclose(p_joint[-1], tau[-1] @ qd[-1]) and np.allclose(tip_step_power(f, twist)[-1], f[-1] @ twist[-1])
-    assert p_joint[-1] == pytest.approx(tip_step_power(f, twist)[-1])
+    q, qd, f = rng.normal(size=2), rng.normal(size=(50, 2)), rng.normal(size=(50, 2))
+    J = CHAIN.jacobian(q)
+    assert np.allclose(joint_step_power(f @ J, qd), tip_step_power(f, qd @ J.T), rtol=0, atol=1e-12)
+    assert joint_step_power(f @ J, qd)[0] == pytest.approx(f[0] @ J @ (0.5 * (qd[0] + qd[1])), abs=1e-12)
 
 
 # ------------------------------------------------ the planted two-joint plant

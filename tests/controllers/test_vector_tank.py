@@ -50,3 +50,25 @@ def test_the_tank_refuses_a_position_part_without_potential_and_bad_numbers():
         VectorEnergyTank(_curl(1.0), _curl(1.0), dt=DT)
     with pytest.raises(GainError, match="capacity"):
         VectorEnergyTank(PotentialFeedforward(_Gravity()), _curl(1.0), dt=DT, capacity=-1.0)
+
+
+def test_the_tank_books_the_residual_by_the_step_power_rule_and_keeps_at_most_its_capacity():
+    """Level i = min(level i-1 - dt g_i-1 . (v_i-1 + v_i) / 2, capacity), to rounding: the
+    left- or right-point velocity would be off by the residual's work on the velocity's change."""
+    from controllers import joint_step_power
+
+    for sense in (1.0, -1.0):  # counter-clockwise the curl draws on the tank, clockwise it pays in
+        tank = _tanked()
+        law = JointImpedance(**GAINS, feedforward=tank)
+        _, _, V, _ = drive(law, dt=DT, sense=sense, loops=1)
+        h = tank.history()
+        booked = DT * joint_step_power(h.applied, V)
+        level = [tank.capacity]
+        for b in booked[:-1]:
+            level.append(min(level[-1] - b, tank.capacity))
+        assert np.allclose(h.tank, level, rtol=0, atol=1e-12)
+        assert h.tank.max() <= tank.capacity
+    # and the rule matters here: the left-point booking drifts from it by more than rounding
+    left = np.concatenate([[0.0], np.cumsum(DT * np.sum(h.applied * V, axis=1))[:-1]])
+    mid = np.concatenate([[0.0], np.cumsum(booked)[:-1]])
+    assert np.max(np.abs(left - mid)) > 1e-6

@@ -114,9 +114,9 @@ def test_its_field_is_the_gradient_of_its_potential():
     q, g = _data(80)
     gp = GradientFieldGP().fit(q, g)
     x = np.random.default_rng(4).uniform(-1, 1, size=(20, 2))
-    h = 1e-6
+    h = 1e-5  # central differences: truncation ~1e-10, rounding of V's weighted sum ~1e-8
     fd = np.stack([(gp.potential(x + h * e) - gp.potential(x - h * e)) / (2 * h) for e in np.eye(2)], axis=1)
-    assert np.allclose(gp.gradient(x), fd, atol=1e-7)
+    assert np.allclose(gp.gradient(x), fd, rtol=0, atol=1e-6)  # N m, of 2.6
 
 
 def test_its_loop_work_is_zero_where_per_joint_gps_and_a_planted_curl_are_not():
@@ -166,3 +166,19 @@ def test_the_hyperparameters_come_from_an_evenly_spaced_subset_and_agree_with_al
     assert len(sub.alpha_) == len(full.alpha_) == 660  # both condition on every sample
     grid = np.random.default_rng(5).uniform(-1, 1, size=(50, 2))
     assert np.sqrt(np.mean((sub.gradient(grid) - full.gradient(grid)) ** 2)) < 0.005  # N m
+
+
+def test_each_joint_gets_its_own_noise():
+    """Unequal noise per joint (0.005 and 0.03 N m): a layout slip between the Gram's noise
+    and its gradient would give both joints one level."""
+    rng = np.random.default_rng(6)
+    q = rng.uniform(-1.2, 1.2, size=(200, 2))
+    g = gravity(q) + np.array([0.005, 0.03]) * rng.standard_normal((200, 2))
+    gp = GradientFieldGP(hyper_max_samples=None).fit(q, g)
+    assert np.allclose(gp.noise_std_ * gp.scale_, [0.005, 0.03], rtol=0.3)
+
+
+@pytest.mark.parametrize("m", [0, 1, -3, 2.5, True])
+def test_a_bad_subset_size_is_refused(m):
+    with pytest.raises(ValueError, match="hyper_max_samples"):
+        GradientFieldGP(hyper_max_samples=m)

@@ -33,10 +33,10 @@ def test_gravity_goes_to_the_potential_and_friction_to_the_residuals(fitted):
     rng = np.random.default_rng(1)
     q, q_dot = rng.uniform(-1, 1, size=(200, 2)), rng.uniform(-0.8, 0.8, size=(200, 2))
     moving = np.all(np.abs(q_dot) > 0.2, axis=1)  # away from the friction's sign change
-    assert np.sqrt(np.mean((fitted.position_part(q) - gravity(q)) ** 2)) < 0.03  # N m, of 2.4
+    assert np.sqrt(np.mean((fitted.position_part(q) - gravity(q)) ** 2)) < 0.02  # N m, of 2.4 (0.0151 measured)
     err = fitted.residual_torque(q, q_dot) - friction(q_dot)
-    assert np.sqrt(np.mean(err[moving] ** 2)) < 0.03  # N m, of 0.15
-    assert np.sqrt(np.mean((fitted.predict(q, q_dot) - gravity(q) - friction(q_dot))[moving] ** 2)) < 0.03
+    assert np.sqrt(np.mean(err[moving] ** 2)) < 0.02  # N m, of 0.15 (0.0150 measured)
+    assert np.sqrt(np.mean((fitted.predict(q, q_dot) - gravity(q) - friction(q_dot))[moving] ** 2)) < 0.02
     dv = fitted.potential(q) - potential(q)
     assert np.ptp(dv) < 0.05  # J: V up to its constant
 
@@ -48,7 +48,7 @@ def test_one_round_leaves_more_friction_in_the_field_than_three(fitted):
     grid = np.random.default_rng(2).uniform(-1, 1, size=(200, 2))
     e1 = np.sqrt(np.mean((once.position_part(grid) - gravity(grid)) ** 2))
     e3 = np.sqrt(np.mean((fitted.position_part(grid) - gravity(grid)) ** 2))
-    assert e3 <= e1 + 1e-9
+    assert e3 < 0.9 * e1  # 0.0148 against 0.0173 on this grid
 
 
 def test_the_position_part_does_no_work_around_loops(fitted):
@@ -60,3 +60,5 @@ def test_bad_shapes_are_refused():
         VectorInverseDynamics().fit(np.zeros((5, 2)), np.zeros((5, 1)), np.zeros((5, 2)))
     with pytest.raises(ValueError, match="n_backfit"):
         VectorInverseDynamics(n_backfit=0)
+    with pytest.raises(RuntimeError, match="call fit"):
+        VectorInverseDynamics().predict(np.zeros((1, 2)), np.zeros((1, 2)))
