@@ -1,4 +1,7 @@
-"""The simulated series-elastic actuator: model file, rig, sensors, loop.
+"""The simulated series-elastic actuator and arm: model file, rig, sensors, loop.
+
+The rig reads its number of joints n from the model (testbed.joints): the actuator is
+n = 1, models/arm2.xml n = 2, through the same rig and loop.
 
 Data flow: model file -> :class:`Rig` -> :func:`run` (with a controller and the
 environment's perturbations) -> :class:`Trajectory`.  Knows nothing about learning.
@@ -22,6 +25,9 @@ _EXPORTS = {
     "identification": ("ExplorationReference", "IdentificationSamples", "LabelThresholds", "downsample",
                        "samples_from_signals"),
     "logs": ("LogError", "LogChannel", "resample_log"),
+    "joints": ("JointIds",),
+    "tip_hand": ("TipHand",),
+    "exploration": ("PathReference",),
 }
 _WHERE = {name: mod for mod, names in _EXPORTS.items() for name in names}
 
@@ -33,6 +39,7 @@ __all__ = [
     "MOUNT_RADIUS", "PayloadError", "PayloadRack", "PayloadSchedule",
     "ExplorationReference", "IdentificationSamples", "LabelThresholds", "downsample", "samples_from_signals",
     "LogError", "LogChannel", "resample_log",
+    "JointIds", "TipHand", "PathReference",
 ]
 
 

@@ -70,7 +70,11 @@ class LabelThresholds:
 
 @dataclass(frozen=True)
 class IdentificationSamples:
-    """20 Hz samples: the arrays of the dataset contract (docs/design.md section 5), SI units."""
+    """20 Hz samples: the arrays of the dataset contract (docs/design.md section 5), SI units.
+
+    From an n-joint rig every per-joint array has shape (N, n) and ``label`` stays (N,):
+    one label per sample, shared by the joints (the largest joint's mean |tau_ext|).
+    """
 
     t: np.ndarray
     theta: np.ndarray
@@ -118,7 +122,9 @@ def samples_from_signals(t: np.ndarray, theta_meas: np.ndarray, tau_meas: np.nda
                          thresholds: LabelThresholds = LabelThresholds()) -> IdentificationSamples:
     """:func:`downsample` on plain arrays sampled every ``dt`` s (the rig's log, or a
     real rig's log resampled onto such a grid: ``testbed.logs``).  Without ``tau_ext``
-    (no force sensor) the samples have no ``tau_ext`` and no ``label``."""
+    (no force sensor) the samples have no ``tau_ext`` and no ``label``.  Arrays of shape
+    (N, n) (an n-joint rig) are filtered per column; each sample's label follows the
+    largest of its joints' mean |tau_ext|."""
     per = int(round(1.0 / (rate_hz * dt)))
     if per < 1 or abs(per * dt * rate_hz - 1.0) > 1e-9:
         raise ValueError(f"rate {rate_hz} Hz is not an integer division of the {1 / dt:.0f} Hz control rate")
@@ -126,19 +132,22 @@ def samples_from_signals(t: np.ndarray, theta_meas: np.ndarray, tau_meas: np.nda
     if n_win < 2:
         raise ValueError(f"trajectory of {len(t) * dt:.2f} s gives fewer than 2 samples at {rate_hz} Hz")
     w = int(round(filter_window / dt)) | 1
-    th = savgol_filter(theta_meas, w, 3, deriv=0)
-    thd = savgol_filter(theta_meas, w, 3, deriv=1, delta=dt)
-    thdd = savgol_filter(theta_meas, w, 3, deriv=2, delta=dt)
-    tau = savgol_filter(tau_meas, w, 3, deriv=0)
+    # along time (axis 0): a 1-D log as before, an (N, n) log per joint
+    th = savgol_filter(theta_meas, w, 3, deriv=0, axis=0)
+    thd = savgol_filter(theta_meas, w, 3, deriv=1, delta=dt, axis=0)
+    thdd = savgol_filter(theta_meas, w, 3, deriv=2, delta=dt, axis=0)
+    tau = savgol_filter(tau_meas, w, 3, deriv=0, axis=0)
     idx = np.arange(n_win) * per + per // 2
     meta = dict(rate_hz=rate_hz, filter="savgol cubic", filter_window_s=w * dt,
                 label_thresholds_Nm=dict(unperturbed=thresholds.unperturbed, perturbed=thresholds.perturbed),
                 tau_ext="signed mean of tau_ext over each sample window (N m); labels follow the mean |tau_ext|")
     ext = dict(tau_ext=None, label=None, tau_ext_abs=None)
     if tau_ext is not None:
-        windows = np.asarray(tau_ext)[: n_win * per].reshape(n_win, per)
+        tau_ext = np.asarray(tau_ext)
+        windows = tau_ext[: n_win * per].reshape(n_win, per, *tau_ext.shape[1:])
         ext_abs = np.abs(windows).mean(axis=1)
-        ext = dict(tau_ext=windows.mean(axis=1), label=thresholds.label(ext_abs), tau_ext_abs=ext_abs)
+        shared = ext_abs if ext_abs.ndim == 1 else ext_abs.max(axis=1)  # one label for all joints
+        ext = dict(tau_ext=windows.mean(axis=1), label=thresholds.label(shared), tau_ext_abs=ext_abs)
     else:
         meta.pop("label_thresholds_Nm")
         meta["tau_ext"] = "none: the log has no force sensor"

@@ -20,17 +20,21 @@ from typing import Callable, Protocol, Sequence
 import mujoco
 import numpy as np
 
+from .chain import gravity_loads
+from .environment import Environment, environment
 from .payloads import PayloadSchedule
 from .perturbation import HandPerturbation, MalletThrow, ProbeDrive, Wall
 from .rig import Rig
 from .sensors import lowpass_coefficient
+from .tip_hand import TipHand
 from .torque_loop import TorqueLoop
 
 __all__ = ["Controller", "Trajectory", "SimulationError", "PhysicsError", "run", "compute_n_steps", "CHANNELS"]
 
 
 class Controller(Protocol):
-    """Anything that maps (t s, theta rad, theta_dot rad/s) to tau_des (N m on the load)."""
+    """Anything that maps (t s, theta rad, theta_dot rad/s) to tau_des (N m on the load);
+    on an n-joint rig theta, theta_dot and tau_des have shape (n,)."""
 
     def __call__(self, t: float, theta: float, theta_dot: float) -> float: ...
 
@@ -68,6 +72,10 @@ CHANNELS = (
 @dataclass(frozen=True)
 class Trajectory:
     """A run of the rig at the control rate; arrays are read-only, time at each step's start.
+
+    On an n-joint rig (``meta["n_joints"]``) every per-joint channel has shape (N, n),
+    column k joint k + 1; tau_wall and probe_theta stay (N,), and ``f_hand`` (N, 3) is a
+    tip hand's world force on the pad (N) with ``tau_hand`` = J(q)^T f per joint.
 
     With a control period of several physics steps (``run``'s ``control_dt``), the
     state and the plant channels (tau_hand, tau_wall, friction_level) are those at the
@@ -107,6 +115,12 @@ class Trajectory:
     mallet_pos: np.ndarray
     meta: dict = field(default_factory=dict)
     mode: np.ndarray | None = None
+    f_hand: np.ndarray | None = None
+
+    @property
+    def n_joints(self) -> int:
+        """Number of joints of the rig that ran (per-joint channels are (N, n) for n > 1)."""
+        return int(self.meta.get("n_joints", 1))
 
     @property
     def dt(self) -> float:
@@ -147,9 +161,13 @@ def run(rig: Rig, controller: Controller, duration: float, *, seed: int = 0,
     the contact-site sensor's reading over the previous control step (its mean over
     the physics steps of that step) and the previous command (N m).
 
+    On an n-joint rig ``theta_init`` and ``theta_dot_init`` take n values (or one for
+    all) and the controller gets and returns arrays of shape (n,).
+
     Parameters
     ----------
-    hand : a simulated hand pushing the contact site (ground truth in ``tau_hand``).
+    hand : a simulated hand pushing the contact site (ground truth in ``tau_hand``); a
+        ``TipHand`` pushes with a world force (any n; the only hand for n > 1).
     mallet : strikes, in any order.
     probe : a probe pinned to the contact site, driven along ``probe.theta``
         (one angle per control step; must have at least ``duration / dt`` entries).
@@ -174,247 +192,180 @@ def run(rig: Rig, controller: Controller, duration: float, *, seed: int = 0,
     dt = n_sub * rig.dt
     n = int(round(duration / dt))
     _check_schedules(n, probe, wall, theta_dot_init)
-    noise = rig.config.sensors.torque_noise(n, np.random.default_rng(seed)).tolist()  # floats index fast
+    # one draw per joint and step, joints fastest (n = 1: the 1-DOF rig's draw); floats index fast
+    noise = rig.config.sensors.torque_noise(n * rig.n, np.random.default_rng(seed)).reshape(n, rig.n).tolist()
     if payloads is not None:
         rig.payloads.configure(payloads.masses)
         rig.payloads.mode = payloads.initial
-    env = _environment(rig, n, n_sub, hand, mallet, probe, wall, payloads)
+    env = environment(rig, n, n_sub, hand, mallet, probe, wall, payloads)
 
     rig.reset(theta_init, theta_dot=theta_dot_init)
     if probe is not None:
         rig.place_probe(float(probe.theta[0]))
         rig.data.eq_active[rig.ids.probe_eq] = 1
     mujoco.mj_forward(rig.model, rig.data)
-    rows, mallet_pos = _loop(rig, controller, n, n_sub, noise, env, progress)
-    meta = dict(seed=int(seed), theta_init=float(theta_init), theta_dot_init=float(theta_dot_init),
+    rows, mallet_pos, hand_log = _loop(rig, controller, n, n_sub, noise, env, progress)
+    meta = dict(seed=int(seed), theta_init=_meta_value(rig, theta_init), theta_dot_init=_meta_value(rig, theta_dot_init),
                 payload_masses_kg=list(rig.payloads.masses))
-    trajectory = _trajectory(rig, rows, mallet_pos, env, dt, meta)
+    trajectory = _trajectory(rig, rows, mallet_pos, env, dt, meta, hand_log)
     if progress is not None:
         progress(1.0)
     return trajectory
 
 
-def _check_schedules(n: int, probe, wall, theta_dot_init: float) -> None:
+def _meta_value(rig: Rig, value):
+    """A per-joint start value for the meta: a float for n = 1, a list of n floats."""
+    return float(value) if rig.n == 1 else [float(x) for x in np.broadcast_to(np.asarray(value, float), (rig.n,))]
+
+
+def _check_schedules(n: int, probe, wall, theta_dot_init) -> None:
     """ValueError unless the probe and wall schedules cover the run's ``n`` steps and
     the initial speed is finite."""
     if probe is not None and len(probe.theta) < n:
         raise ValueError(f"probe trajectory has {len(probe.theta)} steps, the run needs {n}")
     if wall is not None and len(wall.theta) < n:
         raise ValueError(f"wall trajectory has {len(wall.theta)} steps, the run needs {n}")
-    if not math.isfinite(theta_dot_init):
+    if not np.all(np.isfinite(theta_dot_init)):
         raise ValueError(f"theta_dot_init must be finite, got {theta_dot_init!r}")
 
 
-# ---------------------------------------------------------------- environment hooks
-@dataclass(frozen=True)
-class _Environment:
-    """What acts on the rig besides its motor, as hooks the loop calls with their data
-    precomputed per step; a hook is None where the run has no such source."""
-
-    push: Callable[[int, int, float, float], float] | None  # (physics step, control step, theta, theta_dot) -> tau_wall
-    place_probe: Callable[[int], None] | None  # control step -> probe moved
-    mallet_events: list | None  # per control step: a throw or a park (callables) or None
-    mallet_flying: list | None  # per control step: the mallet is out after it
-    tau_hand: np.ndarray  # N m per control step (the first physics step's)
-    probe_theta: np.ndarray  # rad per control step, NaN without a probe
-    mode: np.ndarray  # payload mode per control step
-    friction_mgr: list  # [N m]: the friction law's m g r now (a payload change sets it)
-
-
-def _environment(rig: Rig, n: int, n_sub: int, hand, mallet, probe, wall, payloads=None) -> _Environment:
-    t_physics = np.arange(n * n_sub) * rig.dt
-    hand_tau = hand.torque(t_physics) if hand is not None else np.zeros(n * n_sub)
-    wall_torque = _wall_hook(wall, n, n_sub * rig.dt) if wall is not None else None
-    push = _pad_hook(rig, hand_tau.tolist(), wall_torque) if hand is not None or wall is not None else None
-    events, flying = _mallet_schedule(rig, mallet, n, n_sub * rig.dt)
-    rack = rig.payloads
-    friction_mgr = [rig.config.friction.mgr + rack.added_mgr()]
-    if payloads is not None:
-        mode = payloads.mode_at(np.arange(n) * (n_sub * rig.dt))
-        events = _payload_events(rig, mode, friction_mgr, events)
-    else:
-        mode = np.full(n, rack.mode, dtype=np.int64)
-    return _Environment(push=push, place_probe=_probe_hook(rig, probe, n) if probe is not None else None,
-                        mallet_events=events, mallet_flying=flying, tau_hand=hand_tau[::n_sub][:n],
-                        probe_theta=probe.theta[:n].astype(float) if probe is not None else np.full(n, np.nan),
-                        mode=mode, friction_mgr=friction_mgr)
-
-
-def _payload_events(rig: Rig, mode: np.ndarray, friction_mgr: list, events: list | None) -> list | None:
-    """The mallet's per-step events with a payload change added where ``mode`` changes
-    (both at one step: the mallet's first); the change also sets the friction's m g r."""
-    changes = np.flatnonzero(np.diff(mode)) + 1
-    if len(changes) == 0:
-        return events
-    events = list(events) if events is not None else [None] * len(mode)
-    rack, link_mgr = rig.payloads, rig.config.friction.mgr
-
-    def change(k: int, before) -> None:
-        if before is not None:
-            before()
-        rack.select(k)
-        friction_mgr[0] = link_mgr + rack.added_mgr(k)
-    for i in changes.tolist():
-        events[i] = functools.partial(change, int(mode[i]), events[i])
-    return events
-
-
-def _wall_hook(wall: Wall, n: int, dt: float) -> Callable[[int, float, float], float]:
-    """Wall.torque at control step i as a closure over per-step lists (the same law)."""
-    wall_theta, wall_side = wall.theta[:n].tolist(), wall.side[:n].tolist()
-    # the wall's speed (rad/s); 0 where it (re)appears, as in Wall.torque
-    speed = np.diff(wall.theta[:n], prepend=wall.theta[0]) * (1.0 / dt)
-    speed[~np.isfinite(speed)] = 0.0
-    speed = speed.tolist()
-    stiffness, damping = float(wall.k), float(wall.b)
-
-    def wall_torque(i: int, theta: float, theta_dot: float) -> float:
-        side = wall_side[i]
-        if side != 0.0:
-            depth = side * (theta - wall_theta[i])
-            if depth > 0.0:
-                push = stiffness * depth + damping * side * (theta_dot - speed[i])
-                if push > 0.0:
-                    return -side * push
-        return 0.0
-    return wall_torque
-
-
-def _pad_hook(rig: Rig, hand_tau: list, wall_torque) -> Callable[[int, int, float, float], float]:
-    """Hand (per physics step k) and wall (per control step i) push the pad; returns tau_wall."""
-    push_pad = rig.push_pad
-    if wall_torque is None:
-        def hand_push(k: int, i: int, theta: float, theta_dot: float) -> float:
-            push_pad(hand_tau[k])
-            return 0.0
-        return hand_push
-
-    def hand_and_wall_push(k: int, i: int, theta: float, theta_dot: float) -> float:
-        tau_wall = wall_torque(i, theta, theta_dot)
-        push_pad(hand_tau[k] + tau_wall)
-        return tau_wall
-    return hand_and_wall_push
-
-
-def _probe_hook(rig: Rig, probe: ProbeDrive, n: int) -> Callable[[int], None]:
-    """Moves the probe to its target of control step i (targets computed up front)."""
-    targets = rig.contact_points(probe.theta[:n])
-    mocap = rig.data.mocap_pos[rig.ids.probe_mocap]
-
-    def place_probe(i: int) -> None:
-        mocap[:] = targets[i]
-    return place_probe
-
-
-def _mallet_schedule(rig: Rig, mallet: Sequence[MalletThrow], n: int, dt: float):
-    """Per control step: the throw or park due then (one per step, a late throw waits a
-    step) and whether the mallet is in flight after it; (None, None) without throws."""
-    throws = sorted(mallet, key=lambda s: s.t)
-    if not throws:
-        return None, None
-    events, flying = [None] * n, [False] * n
-    next_throw, park_at = 0, math.inf
-    for i in range(n):
-        t = i * dt
-        if next_throw < len(throws) and t >= throws[next_throw].t:
-            s = throws[next_throw]
-            events[i] = functools.partial(rig.throw_mallet, s.speed, s.side, s.standoff)
-            park_at = t + s.flight
-            next_throw += 1
-        elif t >= park_at:
-            events[i] = rig.park_mallet
-            park_at = math.inf
-        flying[i] = park_at != math.inf
-    return events, flying
-
-
 # ---------------------------------------------------------------- the loop
-def _plant(rig: Rig, push, n_sub: int, friction_mgr: list) -> Callable[[int, int, float, float], tuple[float, float, float]]:
+def _plant(rig: Rig, push, n_sub: int, moments: list, f_hand: list | None) -> Callable:
     """One control step of physics: ``n_sub`` mj_steps under the held command, each with
-    the load's friction level and the environment's push set from the state before it.
+    every load joint's friction level and the environment's push set from the state
+    before it.  Per-joint values are lists of n floats.
 
-    Returns (friction level, tau_wall) of the first physics step and the contact-site
-    torque (N m) averaged over all of them.
+    Returns (friction levels, tau_wall) of the first physics step, the contact-site
+    torques (N m) averaged over all of them, and a tip hand's J(q)^T f of the first
+    (None without one).
     """
     m, d = rig.model, rig.data
     qpos, qvel, sensordata, frictionloss = d.qpos, d.qvel, d.sensordata, m.dof_frictionloss
-    load_q, load_v = rig.ids.load_qpos, rig.ids.load_dof
-    law = rig.config.friction
-    base, load_gain = law.c0, law.c1
-    static_excess, per_v_stribeck = law.static_ratio - 1.0, 1.0 / law.v_stribeck
+    J = range(rig.n)
+    load_q, load_v = [j.load_qpos for j in rig.joints], [j.load_dof for j in rig.joints]
+    laws = rig.frictions
+    base, load_gain = [law.c0 for law in laws], [law.c1 for law in laws]
+    static_excess, per_v_stribeck = [law.static_ratio - 1.0 for law in laws], [1.0 / law.v_stribeck for law in laws]
+    # the last joint's tau_ext from constant coefficients (the pad is rigid on its link);
+    # the joints before it see the pad through a lever that moves: from the pose (n > 1)
     (adr0, coef0), rest = rig.tau_ext_terms[0], rig.tau_ext_terms[1:]
     (adr1, coef1), more = (rest[0], rest[1:]) if rest else ((adr0, 0.0), ())
+    moving_levers, external = rig.n > 1, rig.external_torques
+    hand_torques = _hand_torques(rig, f_hand) if f_hand is not None else None
     sin, exp, mj_step = math.sin, math.exp, mujoco.mj_step
 
-    def physics_step(k: int, i: int, theta: float, theta_dot: float) -> tuple[float, float, float]:
-        # LoadFriction.level, inlined: a method call per step costs a few % of the rate
-        v = theta_dot * per_v_stribeck
-        level = (base + load_gain * abs(friction_mgr[0] * sin(theta))) * (1.0 + static_excess * exp(-v * v))
-        frictionloss[load_v] = level
-        tau_wall = push(k, i, theta, theta_dot) if push is not None else 0.0
+    def physics_step(k: int, i: int, q: list, q_dot: list) -> tuple:
+        # LoadFriction.level per joint, inlined (a method call per step costs a few % of the
+        # rate), its gravity load |tau_g,k| from the chain's moments (testbed.chain)
+        loads, levels = gravity_loads(moments, q, sin), []
+        for j in J:
+            v = q_dot[j] * per_v_stribeck[j]
+            level = (base[j] + load_gain[j] * abs(loads[j])) * (1.0 + static_excess[j] * exp(-v * v))
+            frictionloss[load_v[j]] = level
+            levels.append(level)
+        tau_wall = push(k, i, q, q_dot) if push is not None else 0.0
         mj_step(m, d)
-        tau_ext = sensordata.item(adr0) * coef0 + sensordata.item(adr1) * coef1
+        last = sensordata.item(adr0) * coef0 + sensordata.item(adr1) * coef1
         for adr, coef in more:
-            tau_ext += sensordata.item(adr) * coef
-        return level, tau_wall, tau_ext
+            last += sensordata.item(adr) * coef
+        tau_ext = [last]
+        if moving_levers:
+            tau_ext = external().tolist()
+            tau_ext[-1] = last
+        return levels, tau_wall, tau_ext, hand_torques(k) if hand_torques is not None else None
     if n_sub == 1:
         return physics_step
 
-    def held_command(k: int, i: int, theta: float, theta_dot: float) -> tuple[float, float, float]:
-        level, tau_wall, tau_ext = physics_step(k, i, theta, theta_dot)
+    def held_command(k: int, i: int, q: list, q_dot: list) -> tuple:
+        levels, tau_wall, tau_ext, hand = physics_step(k, i, q, q_dot)
         for kk in range(k + 1, k + n_sub):
-            tau_ext += physics_step(kk, i, qpos.item(load_q), qvel.item(load_v))[2]
-        return level, tau_wall, tau_ext / n_sub
+            more_ext = physics_step(kk, i, [qpos.item(a) for a in load_q], [qvel.item(a) for a in load_v])[2]
+            tau_ext = [x + y for x, y in zip(tau_ext, more_ext)]
+        return levels, tau_wall, [x / n_sub for x in tau_ext], hand
     return held_command
 
 
-def _loop(rig: Rig, controller: Controller, n: int, n_sub: int, noise: list, env: _Environment,
-          progress) -> tuple[list, np.ndarray]:
-    """The control loop: sensors -> velocity estimate -> controller -> torque loop ->
-    motor, then the environment hooks and the plant.  One row per control step."""
-    d, ids, cfg = rig.data, rig.ids, rig.config
+def _hand_torques(rig: Rig, f_hand: list) -> Callable[[int], list]:
+    """J(q)^T f of physics step k (N m per joint): (a_j x (x_pad - o_j)) . f with the
+    kinematics mj_step computed (the pose before its integration, the sensor's)."""
+    d, pad = rig.data, rig.ids.pad_body
+    jnt = [j.load_joint for j in rig.joints]
+
+    def hand_torques(k: int) -> list:
+        return (np.cross(d.xaxis[jnt], d.xipos[pad] - d.xanchor[jnt]) @ np.asarray(f_hand[k])).tolist()
+    return hand_torques
+
+
+def _ports(n_joints: int) -> tuple[Callable, Callable]:
+    """(pack, unpack) between the loop's per-joint lists and what a controller sees: the
+    one float for n = 1, an array of shape (n,) for n > 1."""
+    if n_joints == 1:
+        return (lambda x: x[0]), (lambda x: [x])
+
+    def unpack(x) -> list:
+        a = np.asarray(x, dtype=float)
+        if a.shape != (n_joints,):
+            raise ValueError(f"the controller returned shape {a.shape}; this rig has {n_joints} joints: "
+                             f"return tau_des of shape ({n_joints},)")
+        return a.tolist()
+    return np.array, unpack
+
+
+def _loop(rig: Rig, controller: Controller, n: int, n_sub: int, noise: list, env: Environment,
+          progress) -> tuple[list, np.ndarray, list | None]:
+    """The control loop: sensors -> velocity estimate -> controller -> torque loops ->
+    motors, then the environment hooks and the plant.  One row per control step."""
+    d, cfg, J = rig.data, rig.config, range(rig.n)
     dt, qpos, qvel, ctrl = n_sub * rig.dt, d.qpos, d.qvel, d.ctrl
-    load_q, motor_q, load_v, motor_v, motor = (ids.load_qpos, ids.motor_qpos, ids.load_dof,
-                                               ids.motor_dof, ids.motor_actuator)
-    k_s, count, per_count, rate = rig.k_spring, cfg.sensors.encoder_step, 1.0 / cfg.sensors.encoder_step, 1.0 / dt
+    load_q, motor_q = [j.load_qpos for j in rig.joints], [j.motor_qpos for j in rig.joints]
+    load_v, motor_v = [j.load_dof for j in rig.joints], [j.motor_dof for j in rig.joints]
+    motors, k_s = [j.motor_actuator for j in rig.joints], rig.k_springs
+    count, per_count, rate = cfg.sensors.encoder_step, 1.0 / cfg.sensors.encoder_step, 1.0 / dt
     velocity_gain = lowpass_coefficient(cfg.sensors.velocity_cutoff_hz, dt)
-    torque_loop = TorqueLoop(cfg.torque_loop, dt, rig.tau_max)
-    plant, floor = _plant(rig, env.push, n_sub, env.friction_mgr), math.floor
+    loops = [TorqueLoop(cfg.torque_loop, dt, tau_max) for tau_max in rig.tau_maxes]
+    plant, floor = _plant(rig, env.push, n_sub, env.friction_moments, env.f_hand), math.floor
     place_probe, events, flying = env.place_probe, env.mallet_events, env.mallet_flying
-    observe_port = getattr(controller, "observe_port", None)
-    rows, mallet_pos, mallet_xpos = [None] * n, np.full((n, 3), np.nan), d.xpos[ids.mallet_body]
-    theta_prev = floor(qpos.item(load_q) * per_count + 0.5) * count
-    torque_loop.reset(k_s * (floor(qpos.item(motor_q) * per_count + 0.5) * count - theta_prev))
-    theta_dot_est, tau_ext, tau_des = 0.0, rig.tau_ext(), 0.0
+    observe_port, (pack, unpack) = getattr(controller, "observe_port", None), _ports(rig.n)
+    rows, mallet_pos, mallet_xpos = [None] * n, np.full((n, 3), np.nan), d.xpos[rig.ids.mallet_body]
+    hand_log = [None] * n if env.f_hand is not None else None
+    theta_prev = [floor(qpos.item(a) * per_count + 0.5) * count for a in load_q]
+    for j in J:
+        loops[j].reset(k_s[j] * (floor(qpos.item(motor_q[j]) * per_count + 0.5) * count - theta_prev[j]))
+    theta_dot_est, tau_ext, tau_des = [0.0] * rig.n, np.atleast_1d(rig.tau_ext()).tolist(), [0.0] * rig.n
     report_every = _report_every(dt)
     for i in range(n):
         t = i * dt
-        theta, theta_dot = qpos.item(load_q), qvel.item(load_v)
-        theta_motor, theta_motor_dot = qpos.item(motor_q), qvel.item(motor_v)
+        theta, theta_dot = [qpos.item(a) for a in load_q], [qvel.item(a) for a in load_v]
+        theta_motor, theta_motor_dot = [qpos.item(a) for a in motor_q], [qvel.item(a) for a in motor_v]
         # sensors: quantised encoders, spring torque from their difference + noise
-        theta_meas = floor(theta * per_count + 0.5) * count
-        tau_meas = k_s * (floor(theta_motor * per_count + 0.5) * count - theta_meas) + noise[i]
-        theta_dot_est += velocity_gain * ((theta_meas - theta_prev) * rate - theta_dot_est)
+        theta_meas = [floor(x * per_count + 0.5) * count for x in theta]
+        noise_i = noise[i]
+        tau_meas = [k_s[j] * (floor(theta_motor[j] * per_count + 0.5) * count - theta_meas[j]) + noise_i[j] for j in J]
+        for j in J:
+            theta_dot_est[j] += velocity_gain * ((theta_meas[j] - theta_prev[j]) * rate - theta_dot_est[j])
         theta_prev = theta_meas
         # control
         if observe_port is not None:
-            observe_port(tau_meas, tau_ext, tau_des)
-        tau_des = controller(t, theta_meas, theta_dot_est)
-        u = torque_loop(tau_des, tau_meas)
-        ctrl[motor] = u
+            observe_port(pack(tau_meas), pack(tau_ext), pack(tau_des))
+        tau_des = unpack(controller(t, pack(theta_meas), pack(theta_dot_est)))
+        u = [loops[j](tau_des[j], tau_meas[j]) for j in J]
+        for j in J:
+            ctrl[motors[j]] = u[j]
         # environment, then physics
         if place_probe is not None:
             place_probe(i)
         if events is not None and events[i] is not None:
             events[i]()
-        level, tau_wall, tau_ext = plant(i * n_sub, i, theta, theta_dot)
+        levels, tau_wall, tau_ext, hand = plant(i * n_sub, i, theta, theta_dot)
         if flying is not None and flying[i]:
             mallet_pos[i] = mallet_xpos  # after the step: the teleport is visible in xpos
-        rows[i] = (theta, theta_dot, theta_motor, theta_motor_dot, theta_meas, theta_dot_est,
-                   tau_meas, tau_des, u, tau_ext, level, tau_wall)
+        if hand_log is not None:
+            hand_log[i] = hand
+        rows[i] = (*theta, *theta_dot, *theta_motor, *theta_motor_dot, *theta_meas, *theta_dot_est,
+                   *tau_meas, *tau_des, *u, *tau_ext, *levels, tau_wall)
         if i % report_every == 0:
             _check_step(rig, t, theta, i / n, progress)
-    return rows, mallet_pos
+    return rows, mallet_pos, hand_log
 
 
 def _report_every(dt: float) -> int:
@@ -422,40 +373,53 @@ def _report_every(dt: float) -> int:
     return max(1, round(1.0 / dt))
 
 
-def _check_step(rig: Rig, t: float, theta: float, done: float, progress) -> None:
+def _check_step(rig: Rig, t: float, theta: list, done: float, progress) -> None:
     """About once a simulated second: divergence, MuJoCo warnings, progress."""
-    if not math.isfinite(theta):
-        raise SimulationError(f"simulation diverged at t = {t:.3f} s (theta = {theta})")
+    if not all(map(math.isfinite, theta)):
+        shown = theta[0] if len(theta) == 1 else theta
+        raise SimulationError(f"simulation diverged at t = {t:.3f} s (theta = {shown})")
     _check_warnings(rig, max(0.0, t - 1.0), t)
     if progress is not None:
         progress(done)
 
 
-#: The loop's row, in order; tau_spring, tau_hand and probe_theta are filled in after.
+#: The loop's row, in order, each channel n wide but tau_wall; tau_spring, tau_hand and
+#: probe_theta are filled in after.
 _ROW = ("theta", "theta_dot", "theta_motor", "theta_motor_dot", "theta_meas", "theta_dot_meas",
         "tau_meas", "tau_des", "u", "tau_ext", "friction_level", "tau_wall")
-_STATE = 10  # the first 10 row entries must stay finite
+_STATE = 10  # the first 10 channels must stay finite
 
 
-def _trajectory(rig: Rig, rows: list, mallet_pos: np.ndarray, env: _Environment, dt: float,
-                run_meta: dict) -> Trajectory:
+def _trajectory(rig: Rig, rows: list, mallet_pos: np.ndarray, env: Environment, dt: float,
+                run_meta: dict, hand_log: list | None) -> Trajectory:
     """Checks the finished run and freezes it into a :class:`Trajectory`."""
-    n = len(rows)
-    log = np.array(rows, dtype=float).reshape(n, len(_ROW))
-    finite = np.all(np.isfinite(log[:, :_STATE]), axis=1)
+    n, nj = len(rows), rig.n
+    log = np.array(rows, dtype=float).reshape(n, (len(_ROW) - 1) * nj + 1)
+    finite = np.all(np.isfinite(log[:, :_STATE * nj]), axis=1)
     if not np.all(finite):
         raise SimulationError(f"simulation diverged at t = {int(np.argmax(~finite)) * dt:.3f} s")
     _check_warnings(rig, max(0.0, (n - _report_every(dt)) * dt), n * dt)
-    cols = {name: log[:, j].copy() for j, name in enumerate(_ROW)}
+    cols = {name: (log[:, c * nj] if nj == 1 else log[:, c * nj:(c + 1) * nj]).copy()
+            for c, name in enumerate(_ROW[:-1])}
+    cols["tau_wall"] = log[:, -1].copy()
     cols["tau_spring"] = rig.k_spring * (cols["theta_motor"] - cols["theta"])
-    cols["tau_hand"] = env.tau_hand.copy()
+    if hand_log is not None:  # a tip hand: J(q)^T f per joint, and its force
+        cols["tau_hand"] = np.array(hand_log, dtype=float).reshape(n, nj)
+        cols["f_hand"] = np.array(env.f_hand, dtype=float)[::len(env.f_hand) // n][:n]
+        if nj == 1:
+            cols["tau_hand"] = cols["tau_hand"][:, 0].copy()
+    else:
+        cols["tau_hand"] = env.tau_hand.copy()
     cols["probe_theta"] = env.probe_theta.copy()
     cols["t"] = np.arange(n) * dt
     cols["mallet_pos"] = mallet_pos
     cols["mode"] = env.mode.copy()
     for a in cols.values():
         a.flags.writeable = False
-    meta = dict(dt=dt, physics_dt=rig.dt, k_spring=rig.k_spring, mgr=rig.mgr, load_inertia=rig.load_inertia,
-                contact_radius=rig.contact_radius, **run_meta, warnings=rig.warnings(),
-                model_path=rig.model_path)
+    plain = (lambda x: x) if nj == 1 else (lambda x: np.asarray(x).tolist())
+    meta = dict(dt=dt, physics_dt=rig.dt, k_spring=plain(rig.k_spring), mgr=plain(rig.mgr),
+                load_inertia=plain(rig.load_inertia), contact_radius=plain(rig.contact_radius), **run_meta,
+                warnings=rig.warnings(), model_path=rig.model_path)
+    if nj > 1:  # absent for n = 1, so the actuator's results stay as they were
+        meta["n_joints"] = nj
     return Trajectory(meta=meta, **cols)

@@ -17,6 +17,8 @@ from pathlib import Path
 
 import mujoco
 
+from .joints import JointIds, joint_names
+
 __all__ = ["ARM2_MODEL_PATH", "DEFAULT_MODEL_PATH", "REQUIRED", "ModelError", "ModelIds", "compile_model",
            "load_model"]
 
@@ -34,7 +36,7 @@ def _default_model_path() -> Path:
 DEFAULT_MODEL_PATH = _default_model_path()
 
 #: models/arm2_scene.xml: the two-joint series-elastic arm (models/arm2.xml) on its bench
-#: (docs/arm.md).  The rig does not load it yet (issue 21: testbed for n joints).
+#: (docs/arm.md); the rig reads n = 2 from its names (testbed.joints).
 ARM2_MODEL_PATH = DEFAULT_MODEL_PATH.parent / "arm2_scene.xml"
 
 #: Elements the rig resolves by name, by MuJoCo object type.
@@ -80,9 +82,27 @@ class ModelIds:
     probe_eq: int
     mallet_head_geom: int
     striker_geom: int
+    #: every joint, 1 .. n (the scalar fields above are joint 1's: the only one for n = 1)
+    joints: tuple[JointIds, ...] = ()
+
+    @property
+    def n(self) -> int:
+        """Number of series-elastic joints."""
+        return len(self.joints)
 
 
-def _id(model: mujoco.MjModel, kind: str, name: str, path: str) -> int:
+def required(names: list[dict[str, str]]) -> dict[str, tuple[str, ...]]:
+    """The elements the rig resolves for the joints ``names`` (testbed.joints.joint_names):
+    :data:`REQUIRED` for the actuator; per-joint names and no ``load`` body for n > 1."""
+    if len(names) == 1 and names[0]["load"] == "load_joint":
+        return REQUIRED
+    return dict(REQUIRED, joint=tuple(j[r] for j in names for r in ("motor", "load")) + ("mallet_joint",),
+                body=tuple(b for b in REQUIRED["body"] if b != "load"),
+                tendon=tuple(j["tendon"] for j in names), actuator=tuple(j["actuator"] for j in names))
+
+
+def _id(model: mujoco.MjModel, kind: str, name: str, path: str,
+        req: dict[str, tuple[str, ...]] = REQUIRED) -> int:
     obj = getattr(mujoco.mjtObj, f"mjOBJ_{kind.upper()}")
     i = mujoco.mj_name2id(model, obj, name)
     if i < 0:
@@ -90,7 +110,7 @@ def _id(model: mujoco.MjModel, kind: str, name: str, path: str) -> int:
                 "like models/scene.xml" if (kind, name) in _BENCH else "")
         raise ModelError(
             f"model {path!r} lacks the {kind} {name!r}; the rig needs "
-            + ", ".join(f"{k} {n!r}" for k, ns in REQUIRED.items() for n in ns) + hint
+            + ", ".join(f"{k} {n!r}" for k, ns in req.items() for n in ns) + hint
         )
     return i
 
@@ -129,41 +149,60 @@ def load_model(path: str | os.PathLike | None = None) -> tuple[mujoco.MjModel, M
     p = Path(path) if path is not None else DEFAULT_MODEL_PATH
     model = compile_model(p)
     s = str(p)
-    for kind, names in REQUIRED.items():
-        for name in names:
-            _id(model, kind, name, s)
-    joint = lambda n: _id(model, "joint", n, s)  # noqa: E731
-    for n in ("motor_joint", "load_joint"):
+    names = joint_names(model)
+    req = required(names)
+    for kind, kind_names in req.items():
+        for name in kind_names:
+            _id(model, kind, name, s, req)
+    joint = lambda n: _id(model, "joint", n, s, req)  # noqa: E731
+    for n in [j[r] for j in names for r in ("motor", "load")]:
         if model.jnt_type[joint(n)] != mujoco.mjtJoint.mjJNT_HINGE:
             raise ModelError(f"model {s!r}: joint {n!r} must be a hinge")
-    if model.jnt_type[joint("mallet_joint")] != mujoco.mjtJoint.mjJNT_FREE:
+    _check_bench(model, s)
+    joints = tuple(_joint_ids(model, j, s, req) for j in names)
+    first = joints[0]
+    load_body = _id(model, "body", "load", s) if len(joints) == 1 else joints[-1].load_body
+    force = _id(model, "sensor", "contact_force", s)
+    torque = _id(model, "sensor", "contact_torque", s)
+    ids = ModelIds(
+        motor_qpos=first.motor_qpos, load_qpos=first.load_qpos, motor_dof=first.motor_dof, load_dof=first.load_dof,
+        mallet_qpos=int(model.jnt_qposadr[joint("mallet_joint")]),
+        mallet_dof=int(model.jnt_dofadr[joint("mallet_joint")]),
+        load_body=load_body,
+        pad_body=_id(model, "body", "pad", s),
+        mallet_body=_id(model, "body", "mallet", s),
+        probe_mocap=int(model.body_mocapid[_id(model, "body", "probe", s)]),
+        contact_site=_id(model, "site", "contact", s),
+        force_adr=int(model.sensor_adr[force]),
+        torque_adr=int(model.sensor_adr[torque]),
+        spring_tendon=first.spring_tendon,
+        motor_actuator=first.motor_actuator,
+        probe_eq=_id(model, "equality", "probe_coupling", s),
+        mallet_head_geom=_id(model, "geom", "mallet_head", s),
+        striker_geom=_id(model, "geom", "striker", s),
+        joints=joints,
+    )
+    return model, ids
+
+
+def _joint_ids(model: mujoco.MjModel, names: dict[str, str], s: str, req) -> JointIds:
+    """One joint's ids and addresses (its names: testbed.joints.joint_names)."""
+    motor, load = (_id(model, "joint", names[r], s, req) for r in ("motor", "load"))
+    return JointIds(motor_qpos=int(model.jnt_qposadr[motor]), load_qpos=int(model.jnt_qposadr[load]),
+                    motor_dof=int(model.jnt_dofadr[motor]), load_dof=int(model.jnt_dofadr[load]),
+                    load_joint=load, load_body=int(model.jnt_bodyid[load]),
+                    spring_tendon=_id(model, "tendon", names["tendon"], s, req),
+                    motor_actuator=_id(model, "actuator", names["actuator"], s, req))
+
+
+def _check_bench(model: mujoco.MjModel, s: str) -> None:
+    """The mallet is free, the probe a mocap body, the contact sensors force and torque."""
+    if model.jnt_type[_id(model, "joint", "mallet_joint", s)] != mujoco.mjtJoint.mjJNT_FREE:
         raise ModelError(f"model {s!r}: joint 'mallet_joint' must be a free joint")
-    probe = _id(model, "body", "probe", s)
-    if model.body_mocapid[probe] < 0:
+    if model.body_mocapid[_id(model, "body", "probe", s)] < 0:
         raise ModelError(f"model {s!r}: body 'probe' must be a mocap body (mocap=\"true\")")
     force = _id(model, "sensor", "contact_force", s)
     torque = _id(model, "sensor", "contact_torque", s)
     if model.sensor_type[force] != mujoco.mjtSensor.mjSENS_FORCE or \
             model.sensor_type[torque] != mujoco.mjtSensor.mjSENS_TORQUE:
         raise ModelError(f"model {s!r}: 'contact_force'/'contact_torque' must be force/torque sensors")
-    ids = ModelIds(
-        motor_qpos=int(model.jnt_qposadr[joint("motor_joint")]),
-        load_qpos=int(model.jnt_qposadr[joint("load_joint")]),
-        motor_dof=int(model.jnt_dofadr[joint("motor_joint")]),
-        load_dof=int(model.jnt_dofadr[joint("load_joint")]),
-        mallet_qpos=int(model.jnt_qposadr[joint("mallet_joint")]),
-        mallet_dof=int(model.jnt_dofadr[joint("mallet_joint")]),
-        load_body=_id(model, "body", "load", s),
-        pad_body=_id(model, "body", "pad", s),
-        mallet_body=_id(model, "body", "mallet", s),
-        probe_mocap=int(model.body_mocapid[probe]),
-        contact_site=_id(model, "site", "contact", s),
-        force_adr=int(model.sensor_adr[force]),
-        torque_adr=int(model.sensor_adr[torque]),
-        spring_tendon=_id(model, "tendon", "spring", s),
-        motor_actuator=_id(model, "actuator", "motor", s),
-        probe_eq=_id(model, "equality", "probe_coupling", s),
-        mallet_head_geom=_id(model, "geom", "mallet_head", s),
-        striker_geom=_id(model, "geom", "striker", s),
-    )
-    return model, ids

@@ -2,8 +2,9 @@
 
 The model file holds payload bodies ``payload_1`` .. ``payload_N`` (models/actuator.xml:
 steel discs on free joints, parked on a shelf by gravity compensation) and, for each,
-a weld ``payload_k_mount`` that holds it on the link with its centre at 0.10 m from
-the axis.  A *mode* is an index into a list of masses (kg); mass 0 means nothing
+a weld ``payload_k_mount`` that holds it on the link with its centre at the model's
+``payload_mount`` site (models/arm2.xml: the tip flange of link 2), or, without that
+site, at 0.10 m from the axis along the link (models/actuator.xml).  A *mode* is an index into a list of masses (kg); mass 0 means nothing
 mounted, any other mass takes the next payload body, whose mass is set to it (its
 inertia scaled with it).  Mounting a payload puts it on the link's mount point
 moving with the link (position, orientation, velocity), switches its gravity
@@ -28,8 +29,11 @@ if TYPE_CHECKING:
 
 __all__ = ["MOUNT_RADIUS", "PayloadError", "PayloadRack", "PayloadSchedule", "check_masses"]
 
-#: m: where a mounted payload's centre sits, from the axis along the link (actuator.xml).
+#: m: where a mounted payload's centre sits, from the axis along the link, in a model
+#: without a ``payload_mount`` site (actuator.xml).
 MOUNT_RADIUS = 0.10
+#: The site where a mounted payload's centre sits, when the model has it (arm2.xml).
+MOUNT_SITE = "payload_mount"
 
 
 class PayloadError(ValueError):
@@ -78,10 +82,19 @@ class PayloadRack:
     """
 
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, load_body: int,
-                 link_mgr: float, link_inertia: float) -> None:
+                 link_mgr, link_inertia, joints=None) -> None:
+        import mujoco
+
         self._m, self._d, self._load = model, data, load_body
-        self._link_mgr, self._link_inertia = float(link_mgr), float(link_inertia)
+        self._link_mgrs = tuple(float(x) for x in np.atleast_1d(link_mgr))
+        self._link_mgr, self._link_inertia = self._link_mgrs[0], link_inertia
         self._g = float(np.linalg.norm(model.opt.gravity))
+        self._site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, MOUNT_SITE)
+        #: m: the mount's distance from each joint's axis with the data's pose (qpos0 when
+        #: the rig builds the rack), one per (load joint id, body) of ``joints``
+        self.arms = self._mount_arms(joints) if self._site >= 0 else (MOUNT_RADIUS,)
+        if len(self.arms) != len(self._link_mgrs):
+            raise PayloadError(f"{len(self._link_mgrs)} joints' m g r for {len(self.arms)} mount levers")
         self._slots = tuple(self._find_slots(model))
         self.masses: tuple[float, ...] = (0.0,)
         self._slot_of: tuple[int | None, ...] = (None,)
@@ -102,6 +115,18 @@ class PayloadRack:
             yield _Slot(body, qpos, int(m.jnt_dofadr[joint]), eq, float(m.body_mass[body]),
                         tuple(float(x) for x in m.body_inertia[body]), tuple(float(x) for x in m.qpos0[qpos:qpos + 7]))
             k += 1
+
+    def _mount_arms(self, joints) -> tuple[float, ...]:
+        """Distance (m) of the mount site from each joint's axis, perpendicular to it."""
+        import mujoco
+
+        m, d = self._m, self._d
+        mujoco.mj_kinematics(m, d)
+        out = []
+        for jnt, _body in joints:
+            a, r = d.xaxis[jnt], d.site_xpos[self._site] - d.xanchor[jnt]
+            out.append(float(np.linalg.norm(r - np.dot(r, a) * a)))
+        return tuple(out)
 
     @property
     def slots(self) -> int:
@@ -133,17 +158,33 @@ class PayloadRack:
         self.take_off_all()
         self.mode = 0
 
-    def mgr(self, mode: int | None = None) -> float:
-        """m g r of link and payload, N m (``mode`` None: the mounted one)."""
+    def mgrs(self, mode: int | None = None) -> list[float]:
+        """m g r about each joint of everything it carries, payload included, N m
+        (``mode`` None: the mounted one); one per joint."""
         mass = self.masses[self.mode if mode is None else mode]
-        return self._link_mgr + mass * self._g * MOUNT_RADIUS
+        return [link + mass * self._g * arm for link, arm in zip(self._link_mgrs, self.arms)]
 
-    def added_mgr(self, mode: int | None = None) -> float:
-        """The payload's own m g r, N m (0 for a mass of 0)."""
-        return self.masses[self.mode if mode is None else mode] * self._g * MOUNT_RADIUS
+    def added_mgrs(self, mode: int | None = None) -> list[float]:
+        """The payload's own m g r about each joint, N m (0 for a mass of 0)."""
+        mass = self.masses[self.mode if mode is None else mode]
+        return [mass * self._g * arm for arm in self.arms]
+
+    def mgr(self, mode: int | None = None):
+        """m g r of link and payload, N m (``mode`` None: the mounted one); per joint
+        (shape (n,)) for n > 1."""
+        out = self.mgrs(mode)
+        return out[0] if len(out) == 1 else np.array(out)
+
+    def added_mgr(self, mode: int | None = None):
+        """The payload's own m g r, N m (0 for a mass of 0); per joint for n > 1."""
+        out = self.added_mgrs(mode)
+        return out[0] if len(out) == 1 else np.array(out)
 
     def inertia(self, mode: int | None = None) -> float:
         """Load inertia about the axis with the payload, kg m^2 (parallel axes)."""
+        if len(self.arms) != 1 or self._site >= 0:
+            raise PayloadError("PayloadRack.inertia is the 1-DOF load's inertia about its axis; an n-joint "
+                               "load's inertia depends on the pose (use mujoco.mj_fullM)")
         k = self.mode if mode is None else mode
         slot = self._slot_of[k]
         if slot is None:
@@ -176,7 +217,10 @@ class PayloadRack:
         mujoco.mj_kinematics(m, d)
         R = d.xmat[self._load].reshape(3, 3)
         origin = d.xpos[self._load]
-        p = origin + R[:, 2] * -MOUNT_RADIUS  # the link's -z, as the weld's relpose
+        if self._site >= 0:  # the weld's relpose puts the payload's centre on the site
+            p = d.site_xpos[self._site].copy()
+        else:
+            p = origin + R[:, 2] * -MOUNT_RADIUS  # the link's -z, as the weld's relpose
         d.qpos[s.qpos:s.qpos + 3] = p
         d.qpos[s.qpos + 3:s.qpos + 7] = d.xquat[self._load]
         omega = np.zeros(6)

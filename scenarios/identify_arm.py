@@ -1,0 +1,96 @@
+"""The identification protocol on an n-joint rig (issue 21 item 2; no CLI yet: item 5).
+
+As ``sea run identify`` for the actuator (docs/design.md section 3): high-gain PD
+position control per joint follows a quasi-static path that covers the workspace
+(testbed.PathReference: two incommensurate sines per joint) while a simulated hand
+pushes the tip's contact pad in random directions (testbed.TipHand); the measured
+signals are filtered and downsampled to 20 Hz with per-joint columns (N, n), one
+perturbed label per sample, and the per-joint ground truth tau_ext = J(q)^T f.
+Computation only: no files are written (the vector dataset file is the learning item's).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from testbed import IdentificationSamples, Rig, Trajectory
+    from testbed.exploration import PathReference
+    from testbed.tip_hand import TipHand
+
+__all__ = ["ArmIdentifyConfig", "ArmIdentifyResult", "run_identify_arm"]
+
+#: N m/rad, N m s/rad per joint: the actuator protocol's PD (scenarios.identify: 20, 0.5 on
+#: its 7.8e-3 kg m^2 load) at the shoulder; at the elbow scaled to its smaller inertia
+#: (3.0e-3 kg m^2 at rest): 0.5 N m s/rad there made the elbow ring against its spring
+#: (3000 rad/s^2 in a 3 s trial, seed 1).  Chosen by trial, not tuned further.
+PD_KP, PD_KD = (20.0, 8.0), (0.5, 0.2)
+
+
+@dataclass(frozen=True)
+class ArmIdentifyConfig:
+    """seed : every random draw (pushes, their directions, sensor noise); duration : s;
+    period : s, the path's base period; amplitude : rad per joint (the path's two sines
+    together); perturb : tip pushes on or off; push_amplitude : (low, high) N of a
+    push; model : MJCF scene (None: models/arm2_scene.xml)."""
+
+    seed: int = 0
+    duration: float = 33.0
+    period: float = 8.25
+    amplitude: float = 1.3
+    perturb: bool = True
+    push_amplitude: tuple[float, float] = (0.3, 2.5)
+    model: Path | None = None
+
+    def __post_init__(self):
+        if not (isinstance(self.seed, int) and self.seed >= 0):
+            raise ValueError(f"seed must be an integer >= 0, got {self.seed!r}")
+        if not self.duration > 0:
+            raise ValueError(f"duration must be a positive number of seconds, got {self.duration!r}")
+
+
+@dataclass(frozen=True)
+class ArmIdentifyResult:
+    """The 1 kHz trajectory, the 20 Hz samples ((N, n) columns), the hand (None without
+    pushes) and the path followed."""
+
+    config: ArmIdentifyConfig
+    traj: Trajectory = field(repr=False)
+    samples: IdentificationSamples = field(repr=False)
+    hand: TipHand | None
+    reference: PathReference
+
+
+class _JointPD:
+    """tau_des = Kp (q_ref(t) - q) + Kd (q_dot_ref(t) - q_dot) per joint, saturated at
+    each drive's limit; no feedforward (the data must show the raw joint torques)."""
+
+    def __init__(self, kp, kd, reference, tau_max: np.ndarray):
+        self.kp, self.kd = np.asarray(kp, float), np.asarray(kd, float)
+        self.ref, self.tau_max = reference, np.asarray(tau_max, float)
+
+    def __call__(self, t: float, q: np.ndarray, q_dot: np.ndarray) -> np.ndarray:
+        tau = self.kp * (self.ref(t) - q) + self.kd * (self.ref.velocity(t) - q_dot)
+        return np.clip(tau, -self.tau_max, self.tau_max)
+
+
+def run_identify_arm(config: ArmIdentifyConfig, rig: Rig | None = None) -> ArmIdentifyResult:
+    """Run the protocol on ``rig`` (default: a fresh rig of ``config.model``)."""
+    from testbed import ARM2_MODEL_PATH, LabelThresholds, Rig, downsample, run
+    from testbed.exploration import PathReference
+    from testbed.tip_hand import TipHand
+
+    rig = rig if rig is not None else Rig(config.model or ARM2_MODEL_PATH)
+    ref = PathReference.covering(rig.n, config.period, config.amplitude)
+    rng = np.random.default_rng(config.seed)
+    hand = TipHand.random(config.duration, rng, amplitude=tuple(config.push_amplitude)) if config.perturb else None
+    noise_seed = int(rng.integers(2**31))
+    if rig.n != len(PD_KP):
+        raise ValueError(f"run_identify_arm has PD gains for {len(PD_KP)} joints; the rig has {rig.n}")
+    pd = _JointPD(PD_KP, PD_KD, ref, np.atleast_1d(rig.tau_max))
+    traj = run(rig, pd, config.duration, seed=noise_seed, hand=hand)
+    samples = downsample(traj, thresholds=LabelThresholds())
+    return ArmIdentifyResult(config, traj, samples, hand, ref)
