@@ -1,10 +1,19 @@
-"""Closed-loop step rate of the full rig loop against a bare mj_step loop (issue: testbed).
+"""Closed-loop step rate of the full rig loop against a bare mj_step loop, for the
+actuator (n = 1) and the two-joint arm (n = 2) (issues: testbed, 21).
 
-Run on demand: ``.venv/bin/python benchmarks/bench_rig.py``.  Both loops run on the
-same model in the same process, interleaved, several times; medians and their ratio
-are printed (this machine is shared and noisy, so only the ratio is meaningful).
-The rig loop is sensors + load friction + SEA torque loop + a PD controller + hand
-perturbation + logging, i.e. exactly what every scenario runs.
+Run on demand: ``.venv/bin/python benchmarks/bench_rig.py``.  On each model the loops
+run in the same process, interleaved, several times; medians, ranges and the ratios to
+bare mj_step on the same model are printed (this machine is shared and noisy, so only
+the ratios are meaningful).  Loops, per model:
+  bare       mj_step, replaying the motor commands of a rig run (the same motion: a
+             model left alone comes to rest and sleeps, which would flatter mj_step);
+  minimal    bare plus the least a closed loop in Python does per step: read the
+             joint angles and rates and call a controller (it returns the command);
+  rig, zero  testbed.run with that zero controller (sensors, friction law, torque
+             loops, logging, no hand);
+  rig        testbed.run with what identify runs: a PD on a reference and the hand
+             (actuator: PDPositionController + HandPerturbation; arm: the joint PD of
+             scenarios.identify_arm + TipHand).
 """
 from __future__ import annotations
 
@@ -15,41 +24,100 @@ import mujoco
 import numpy as np
 
 from controllers import PDPositionController
-from testbed import ExplorationReference, HandPerturbation, Rig, run
+from scenarios.identify_arm import PD_KD, PD_KP, _JointPD
+from testbed import ARM2_MODEL_PATH, ExplorationReference, HandPerturbation, PathReference, Rig, TipHand, run
 
 STEPS = 10_000
 REPEATS = 7
 
 
+def _commands(rig: Rig) -> list:
+    """The motor commands (N m, per step, per joint) of one rig run with the PD and the
+    hand: the bare loops replay them, so that MuJoCo integrates the same motion (a model
+    left alone comes to rest and its trees fall asleep, which would flatter mj_step)."""
+    if not hasattr(rig, "_bench_u"):
+        controller, hand = _pd_and_hand(rig)
+        rig._bench_u = np.asarray(run(rig, controller, STEPS * rig.dt, hand=hand).u).reshape(STEPS, rig.n).tolist()
+    return rig._bench_u
+
+
 def bare_rate(rig: Rig) -> float:
-    m, d = rig.model, rig.data
-    rig.reset(0.3)
+    """mj_step with the recorded commands written to ctrl: MuJoCo's share."""
+    m, d, u = rig.model, rig.data, _commands(rig)
+    act, ctrl, step = [j.motor_actuator for j in rig.joints], d.ctrl, mujoco.mj_step
+    rig.reset(0.0)
     t0 = time.perf_counter()
-    for _ in range(STEPS):
-        mujoco.mj_step(m, d)
+    for i in range(STEPS):
+        for a, x in zip(act, u[i]):
+            ctrl[a] = x
+        step(m, d)
     return STEPS / (time.perf_counter() - t0)
+
+
+def minimal_rate(rig: Rig) -> float:
+    """As bare, plus the least a closed loop in Python adds: read q and q_dot, call a
+    controller (it returns the recorded command)."""
+    m, d, u = rig.model, rig.data, _commands(rig)
+    qa, va, act = [j.load_qpos for j in rig.joints], [j.load_dof for j in rig.joints], [j.motor_actuator
+                                                                                       for j in rig.joints]
+    item_q, item_v, ctrl, step = d.qpos.item, d.qvel.item, d.ctrl, mujoco.mj_step
+
+    def controller(i, q, v):
+        return u[i]
+    rig.reset(0.0)
+    t0 = time.perf_counter()
+    for i in range(STEPS):
+        for a, x in zip(act, controller(i, [item_q(a) for a in qa], [item_v(a) for a in va])):
+            ctrl[a] = x
+        step(m, d)
+    return STEPS / (time.perf_counter() - t0)
+
+
+def zero_rate(rig: Rig) -> float:
+    zero = 0.0 if rig.n == 1 else np.zeros(rig.n)
+    t0 = time.perf_counter()
+    run(rig, lambda t, q, v: zero, STEPS * rig.dt)
+    return STEPS / (time.perf_counter() - t0)
+
+
+def _pd_and_hand(rig: Rig) -> tuple:
+    rng = np.random.default_rng(0)
+    if rig.n == 1:
+        ref = ExplorationReference(1.3, 8.0)
+        return PDPositionController(20.0, 0.5, ref, ref.velocity), HandPerturbation.random(STEPS * rig.dt, rng)
+    return _JointPD(PD_KP, PD_KD, PathReference.covering(rig.n), rig.tau_max), TipHand.random(STEPS * rig.dt, rng)
 
 
 def rig_rate(rig: Rig) -> float:
-    ref = ExplorationReference(1.3, 8.0)
-    pd = PDPositionController(20.0, 0.5, ref, ref.velocity)
-    hand = HandPerturbation.random(STEPS * rig.dt, np.random.default_rng(0))
+    controller, hand = _pd_and_hand(rig)
     t0 = time.perf_counter()
-    run(rig, pd, STEPS * rig.dt, hand=hand)
+    run(rig, controller, STEPS * rig.dt, hand=hand)
     return STEPS / (time.perf_counter() - t0)
 
 
-def main() -> None:
-    rig = Rig()
-    bare, full = [], []
+LOOPS = (("bare mj_step", bare_rate), ("minimal Python loop", minimal_rate), ("rig, zero controller", zero_rate),
+         ("rig (PD + hand)", rig_rate))
+
+
+def measure(rig: Rig) -> dict[str, list[float]]:
+    rates = {name: [] for name, _ in LOOPS}
     for _ in range(REPEATS):
-        bare.append(bare_rate(rig))
-        full.append(rig_rate(rig))
-    b, f = statistics.median(bare), statistics.median(full)
-    print(f"{'loop':<34}{'median steps/s':>16}{'x real time (1 kHz)':>22}")
-    print(f"{'bare mj_step':<34}{b:>16,.0f}{b / 1000:>22.1f}")
-    print(f"{'rig loop (sensors+friction+SEA+PD)':<34}{f:>16,.0f}{f / 1000:>22.1f}")
-    print(f"ratio rig / bare = {f / b:.2f}   (target >= 0.50; {REPEATS} interleaved repeats of {STEPS} steps)")
+        for name, rate in LOOPS:
+            rates[name].append(rate(rig))
+    return rates
+
+
+def main() -> None:
+    print(f"{STEPS} steps x {REPEATS} interleaved repeats; steps/s median [min, max], ratio of medians to bare")
+    for label, path in (("actuator (n = 1)", None), ("arm2 (n = 2)", ARM2_MODEL_PATH)):
+        rates = measure(Rig(path))
+        bare = statistics.median(rates["bare mj_step"])
+        print(label)
+        for name, values in rates.items():
+            med = statistics.median(values)
+            print(f"  {name:<24}{med:>10,.0f}  [{min(values):>8,.0f}, {max(values):>8,.0f}]  ratio {med / bare:.2f}"
+                  f"  ({1e6 / med:.1f} us/step)")
+    print("target (issue 21): rig / bare >= 0.8 on both models")
 
 
 if __name__ == "__main__":

@@ -12,8 +12,8 @@ the same inputs give the same trajectory bit for bit.
 """
 from __future__ import annotations
 
-import functools
 import math
+import operator
 from dataclasses import dataclass, field
 from typing import Callable, Protocol, Sequence
 
@@ -149,7 +149,7 @@ def compute_n_steps(control_dt: float, physics_dt: float) -> int:
 
 
 def run(rig: Rig, controller: Controller, duration: float, *, seed: int = 0,
-        theta_init: float = 0.0, theta_dot_init: float = 0.0, hand: HandPerturbation | None = None,
+        theta_init=0.0, theta_dot_init=0.0, hand: HandPerturbation | TipHand | None = None,
         mallet: Sequence[MalletThrow] = (), probe: ProbeDrive | None = None, wall: Wall | None = None,
         payloads: PayloadSchedule | None = None, progress: Callable[[float], None] | None = None,
         control_dt: float | None = None) -> Trajectory:
@@ -193,7 +193,7 @@ def run(rig: Rig, controller: Controller, duration: float, *, seed: int = 0,
     n = int(round(duration / dt))
     _check_schedules(n, probe, wall, theta_dot_init)
     # one draw per joint and step, joints fastest (n = 1: the 1-DOF rig's draw); floats index fast
-    noise = rig.config.sensors.torque_noise(n * rig.n, np.random.default_rng(seed)).reshape(n, rig.n).tolist()
+    noise = rig.config.sensors.torque_noise(n * rig.n, np.random.default_rng(seed)).tolist()
     if payloads is not None:
         rig.payloads.configure(payloads.masses)
         rig.payloads.mode = payloads.initial
@@ -250,8 +250,7 @@ def _plant(rig: Rig, push, n_sub: int, moments: list, f_hand: list | None) -> Ca
     # the joints before it see the pad through a lever that moves: from the pose (n > 1)
     (adr0, coef0), rest = rig.tau_ext_terms[0], rig.tau_ext_terms[1:]
     (adr1, coef1), more = (rest[0], rest[1:]) if rest else ((adr0, 0.0), ())
-    moving_levers, external = rig.n > 1, rig.external_torques
-    hand_torques = _hand_torques(rig, f_hand) if f_hand is not None else None
+    moving_levers, read = rig.n > 1, rig.moment_reader()
     sin, exp, mj_step = math.sin, math.exp, mujoco.mj_step
 
     def physics_step(k: int, i: int, q: list, q_dot: list) -> tuple:
@@ -268,11 +267,13 @@ def _plant(rig: Rig, push, n_sub: int, moments: list, f_hand: list | None) -> Ca
         last = sensordata.item(adr0) * coef0 + sensordata.item(adr1) * coef1
         for adr, coef in more:
             last += sensordata.item(adr) * coef
-        tau_ext = [last]
-        if moving_levers:
-            tau_ext = external().tolist()
-            tau_ext[-1] = last
-        return levels, tau_wall, tau_ext, hand_torques(k) if hand_torques is not None else None
+        tau_ext, hand = [last], None
+        if moving_levers or f_hand is not None:  # with the pose mj_step computed (the sensor's)
+            ext, hand = read(f_hand[k] if f_hand is not None else None)
+            if moving_levers:
+                tau_ext = ext
+                tau_ext[-1] = last
+        return levels, tau_wall, tau_ext, hand
     if n_sub == 1:
         return physics_step
 
@@ -285,22 +286,11 @@ def _plant(rig: Rig, push, n_sub: int, moments: list, f_hand: list | None) -> Ca
     return held_command
 
 
-def _hand_torques(rig: Rig, f_hand: list) -> Callable[[int], list]:
-    """J(q)^T f of physics step k (N m per joint): (a_j x (x_pad - o_j)) . f with the
-    kinematics mj_step computed (the pose before its integration, the sensor's)."""
-    d, pad = rig.data, rig.ids.pad_body
-    jnt = [j.load_joint for j in rig.joints]
-
-    def hand_torques(k: int) -> list:
-        return (np.cross(d.xaxis[jnt], d.xipos[pad] - d.xanchor[jnt]) @ np.asarray(f_hand[k])).tolist()
-    return hand_torques
-
-
 def _ports(n_joints: int) -> tuple[Callable, Callable]:
     """(pack, unpack) between the loop's per-joint lists and what a controller sees: the
     one float for n = 1, an array of shape (n,) for n > 1."""
     if n_joints == 1:
-        return (lambda x: x[0]), (lambda x: [x])
+        return operator.itemgetter(0), (lambda x: [x])
 
     def unpack(x) -> list:
         a = np.asarray(x, dtype=float)
@@ -328,29 +318,32 @@ def _loop(rig: Rig, controller: Controller, n: int, n_sub: int, noise: list, env
     observe_port, (pack, unpack) = getattr(controller, "observe_port", None), _ports(rig.n)
     rows, mallet_pos, mallet_xpos = [None] * n, np.full((n, 3), np.nan), d.xpos[rig.ids.mallet_body]
     hand_log = [None] * n if env.f_hand is not None else None
-    theta_prev = [floor(qpos.item(a) * per_count + 0.5) * count for a in load_q]
+    nj, item_q, item_v = rig.n, qpos.item, qvel.item
+    theta_prev = [floor(item_q(a) * per_count + 0.5) * count for a in load_q]
     for j in J:
-        loops[j].reset(k_s[j] * (floor(qpos.item(motor_q[j]) * per_count + 0.5) * count - theta_prev[j]))
-    theta_dot_est, tau_ext, tau_des = [0.0] * rig.n, np.atleast_1d(rig.tau_ext()).tolist(), [0.0] * rig.n
+        loops[j].reset(k_s[j] * (floor(item_q(motor_q[j]) * per_count + 0.5) * count - theta_prev[j]))
+    theta_dot_est, tau_ext, tau_des = [0.0] * nj, np.atleast_1d(rig.tau_ext()).tolist(), [0.0] * nj
+    # per-joint values of the step, overwritten in place (every consumer copies: rows, pack)
+    theta, theta_dot, theta_motor, theta_motor_dot, theta_meas, tau_meas, u = ([0.0] * nj for _ in range(7))
     report_every = _report_every(dt)
     for i in range(n):
-        t = i * dt
-        theta, theta_dot = [qpos.item(a) for a in load_q], [qvel.item(a) for a in load_v]
-        theta_motor, theta_motor_dot = [qpos.item(a) for a in motor_q], [qvel.item(a) for a in motor_v]
-        # sensors: quantised encoders, spring torque from their difference + noise
-        theta_meas = [floor(x * per_count + 0.5) * count for x in theta]
-        noise_i = noise[i]
-        tau_meas = [k_s[j] * (floor(theta_motor[j] * per_count + 0.5) * count - theta_meas[j]) + noise_i[j] for j in J]
+        t, first = i * dt, i * nj
         for j in J:
-            theta_dot_est[j] += velocity_gain * ((theta_meas[j] - theta_prev[j]) * rate - theta_dot_est[j])
-        theta_prev = theta_meas
+            x = theta[j] = item_q(load_q[j])
+            theta_dot[j], theta_motor_dot[j] = item_v(load_v[j]), item_v(motor_v[j])
+            theta_motor[j] = item_q(motor_q[j])
+            # sensors: quantised encoders, spring torque from their difference + noise
+            theta_meas[j] = meas = floor(x * per_count + 0.5) * count
+            tau_meas[j] = k_s[j] * (floor(theta_motor[j] * per_count + 0.5) * count - meas) + noise[first + j]
+            theta_dot_est[j] += velocity_gain * ((meas - theta_prev[j]) * rate - theta_dot_est[j])
+            theta_prev[j] = meas
         # control
         if observe_port is not None:
             observe_port(pack(tau_meas), pack(tau_ext), pack(tau_des))
         tau_des = unpack(controller(t, pack(theta_meas), pack(theta_dot_est)))
-        u = [loops[j](tau_des[j], tau_meas[j]) for j in J]
         for j in J:
-            ctrl[motors[j]] = u[j]
+            u[j] = uj = loops[j](tau_des[j], tau_meas[j])
+            ctrl[motors[j]] = uj
         # environment, then physics
         if place_probe is not None:
             place_probe(i)

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass, field
+from typing import Callable
 
 import mujoco
 import numpy as np
@@ -383,15 +384,40 @@ class Rig:
     def external_torques(self) -> np.ndarray:
         """tau_ext_k = (a_k x (p - o_k)) . F + a_k . T (N m, shape (n,)): J(q)^T of the
         wrench F, T that the outside exerts on the pad (the contact sensor's reading turned
-        to world, negated: it reads what the pad exerts on the link), p the site, a_k and o_k joint k's axis and anchor, all of the last
-        ``mj_forward``/``mj_step`` (the pose the sensor was read at)."""
+        to world, negated: it reads what the pad exerts on the link), p the site, a_k and
+        o_k joint k's axis and anchor, all of the last ``mj_forward``/``mj_step`` (the
+        pose the sensor was read at).  The loop's per-step reader (:meth:`moment_reader`)."""
+        return np.array(self.moment_reader()()[0])
+
+    def moment_reader(self) -> Callable:
+        """``read(f=None) -> (tau_ext, tau_f)``: per joint (lists of n floats, N m) the
+        external torques of :meth:`external_torques` and, given a world force ``f`` (3,
+        N) on the pad's centre of mass, its J(q)^T f; in floats (numpy's cross on 3-vectors
+        costs 40 us a call, this 3 us for two joints)."""
         d, ids = self.data, self.ids
-        R = d.site_xmat[ids.contact_site].reshape(3, 3)
-        F = -(R @ d.sensordata[ids.force_adr:ids.force_adr + 3])
-        T = -(R @ d.sensordata[ids.torque_adr:ids.torque_adr + 3])
-        jnt = [j.load_joint for j in self.joints]
-        a, p = d.xaxis[jnt], d.site_xpos[ids.contact_site] - d.xanchor[jnt]
-        return np.cross(a, p) @ F + a @ T
+        sd, fa, ta, site, pad = d.sensordata, ids.force_adr, ids.torque_adr, ids.contact_site, ids.pad_body
+        jnt, xmat, spos, xaxis, xanchor, xipos = ([j.load_joint for j in self.joints], d.site_xmat, d.site_xpos,
+                                                  d.xaxis, d.xanchor, d.xipos)
+
+        def moments(px, py, pz, Fx, Fy, Fz, Tx, Ty, Tz) -> list:
+            out = []
+            for jt in jnt:
+                (ax, ay, az), (ox, oy, oz) = xaxis[jt].tolist(), xanchor[jt].tolist()
+                rx, ry, rz = px - ox, py - oy, pz - oz
+                out.append((ay * rz - az * ry) * Fx + (az * rx - ax * rz) * Fy + (ax * ry - ay * rx) * Fz
+                           + ax * Tx + ay * Ty + az * Tz)
+            return out
+
+        def read(f=None) -> tuple[list, list | None]:
+            r = xmat[site].tolist()  # site -> world, row-major
+            fx, fy, fz = sd[fa:fa + 3].tolist()
+            tx, ty, tz = sd[ta:ta + 3].tolist()
+            ext = moments(*spos[site].tolist(), -(r[0] * fx + r[1] * fy + r[2] * fz),
+                          -(r[3] * fx + r[4] * fy + r[5] * fz), -(r[6] * fx + r[7] * fy + r[8] * fz),
+                          -(r[0] * tx + r[1] * ty + r[2] * tz), -(r[3] * tx + r[4] * ty + r[5] * tz),
+                          -(r[6] * tx + r[7] * ty + r[8] * tz))
+            return ext, (moments(*xipos[pad].tolist(), *f, 0.0, 0.0, 0.0) if f is not None else None)
+        return read
 
     def gravity_torque(self, theta):
         """Gravity torque on the load, -m g r sin(theta), N m; n > 1: on each joint,

@@ -10,13 +10,12 @@ scenarios/identify_arm.py were chosen by trial on seed 1.
 """
 from dataclasses import replace
 
-import mujoco
 import numpy as np
 import pytest
 
 from scenarios.identify_arm import ArmIdentifyConfig, run_identify_arm
 from testbed import ARM2_MODEL_PATH, DEFAULT_MODEL_PATH, LoadFriction, ModelError, Rig, RigConfig, run
-from testbed.chain import gravity_loads
+from testbed.chain import gravity_loads, link_moments
 from testbed.exploration import PathReference
 from tests.testbed.arm2_closed_form import Body, Q1, Q2, params_from_model, payload_body
 
@@ -88,7 +87,6 @@ def test_gravity_law_is_the_closed_form_in_every_pose_with_and_without_payload()
     rig.payloads.configure((0.0, 0.3))
     Pp = P.with_body(payload_body(rig.model, 1))
     for q in poses:
-        from testbed.chain import link_moments
         held = gravity_loads(link_moments(rig.payloads.mgrs(1)), list(q))
         assert np.max(np.abs(np.array(held) - Pp.gravity_torque(*q)[Q])) < 1e-12
 
@@ -193,4 +191,4 @@ def test_the_same_seed_gives_the_same_arm_run_bit_for_bit():
     for name in ("theta", "tau_meas", "tau_ext", "tau_hand", "f_hand", "u"):
         assert np.array_equal(getattr(a.traj, name), getattr(b.traj, name))
     assert a.traj.meta["n_joints"] == 2 and "n_joints" not in run(Rig(), lambda t, x, v: 0.0, 0.01).meta
-    assert not a.traj.meta["warnings"] and mujoco.mj_name2id  # zero MuJoCo warnings on the arm
+    assert not a.traj.meta["warnings"]  # zero MuJoCo warnings on the arm (the loop raises on one)
