@@ -159,10 +159,8 @@ def run(rig: Rig, controller: Controller, duration: float, *, seed: int = 0,
     spring is unloaded dynamically.  A controller with an ``observe_port(tau_meas,
     tau_ext, tau_des)`` method gets, before each call, the measured spring torque,
     the contact-site sensor's reading over the previous control step (its mean over
-    the physics steps of that step) and the previous command (N m).
-
-    On an n-joint rig ``theta_init`` and ``theta_dot_init`` take n values (or one for
-    all) and the controller gets and returns arrays of shape (n,).
+    the physics steps of that step) and the previous command (N m).  On an n-joint rig
+    the start values take n numbers (or one) and every per-joint argument is (n,).
 
     Parameters
     ----------
@@ -198,7 +196,6 @@ def run(rig: Rig, controller: Controller, duration: float, *, seed: int = 0,
         rig.payloads.configure(payloads.masses)
         rig.payloads.mode = payloads.initial
     env = environment(rig, n, n_sub, hand, mallet, probe, wall, payloads)
-
     rig.reset(theta_init, theta_dot=theta_dot_init)
     if probe is not None:
         rig.place_probe(float(probe.theta[0]))

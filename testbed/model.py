@@ -135,7 +135,8 @@ def compile_model(path: str | os.PathLike) -> mujoco.MjModel:
 
 
 def load_model(path: str | os.PathLike | None = None) -> tuple[mujoco.MjModel, ModelIds]:
-    """Compile a scene MJCF file and resolve the rig's element ids.
+    """Compile a scene MJCF file and resolve the rig's element ids, for the n joints its
+    names give (testbed.joints: the actuator's ``load_joint`` .., or ``load_k_joint`` ..).
 
     Parameters
     ----------

@@ -91,7 +91,7 @@ class PayloadRack:
         self._g = float(np.linalg.norm(model.opt.gravity))
         self._site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, MOUNT_SITE)
         #: m: the mount's distance from each joint's axis with the data's pose (qpos0 when
-        #: the rig builds the rack), one per (load joint id, body) of ``joints``
+        #: the rig builds the rack), one per load-joint id of ``joints``
         self.arms = self._mount_arms(joints) if self._site >= 0 else (MOUNT_RADIUS,)
         if len(self.arms) != len(self._link_mgrs):
             raise PayloadError(f"{len(self._link_mgrs)} joints' m g r for {len(self.arms)} mount levers")
@@ -123,7 +123,7 @@ class PayloadRack:
         m, d = self._m, self._d
         mujoco.mj_kinematics(m, d)
         out = []
-        for jnt, _body in joints:
+        for jnt in joints:
             a, r = d.xaxis[jnt], d.site_xpos[self._site] - d.xanchor[jnt]
             out.append(float(np.linalg.norm(r - np.dot(r, a) * a)))
         return tuple(out)

@@ -37,13 +37,15 @@ class RigConfig:
 
 
 class Rig:
-    """One simulated actuator.
+    """One simulated actuator, or arm of n series-elastic joints (n read from the model,
+    testbed.joints; per-joint values are floats for n = 1 and arrays (n,) for n > 1).
 
     Parameters
     ----------
     model_path : MJCF scene file; default ``models/scene.xml`` (the actuator of
         ``models/actuator.xml`` on its bench).
-    config : friction, sensor and torque-loop parameters.
+    config : friction (one law for every joint, or one per joint), sensor and torque-loop
+        parameters.
     """
 
     def __init__(self, model_path: str | os.PathLike | None = None, config: RigConfig | None = None):
@@ -95,7 +97,7 @@ class Rig:
         self._lever_sq = radii[-1] ** 2
         #: The payloads of the model and the one mounted (testbed/payloads.py).
         self.payloads = PayloadRack(m, d, ids.load_body, self.mgr, self.load_inertia,
-                                    [(j.load_joint, j.load_body) for j in self.joints])
+                                    [j.load_joint for j in self.joints])
         self.reset()
 
     def per_joint(self, values):

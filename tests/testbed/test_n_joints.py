@@ -192,3 +192,19 @@ def test_the_same_seed_gives_the_same_arm_run_bit_for_bit():
         assert np.array_equal(getattr(a.traj, name), getattr(b.traj, name))
     assert a.traj.meta["n_joints"] == 2 and "n_joints" not in run(Rig(), lambda t, x, v: 0.0, 0.01).meta
     assert not a.traj.meta["warnings"]  # zero MuJoCo warnings on the arm (the loop raises on one)
+
+
+def test_a_payload_changed_mid_run_on_the_arm_enters_each_joints_friction_law():
+    from testbed import PayloadSchedule
+
+    rig, P = Rig(ARM2_MODEL_PATH), _closed_form()
+    schedule = PayloadSchedule((0.0, 0.3), initial=0, times=(1.0,), modes=(1,))
+    traj = run(rig, lambda t, q, qd: np.array(P.gravity_torque(*q)[Q]) + [0.3 * np.sin(t), 0.0], 2.0,
+               theta_init=[0.4, 0.3], payloads=schedule)
+    heavy = P.with_body(payload_body(rig.model, 1))
+    for mode, cf in ((0, P), (1, heavy)):
+        on = (traj.mode == mode) & (np.arange(len(traj.t)) % 50 == 0)
+        G = np.abs(np.array([cf.gravity_torque(*q)[Q] for q in traj.theta[on]]))
+        law = (0.05 + 0.15 * G) * (1.0 + 0.3 * np.exp(-(traj.theta_dot[on] / 0.1) ** 2))
+        assert np.max(np.abs(traj.friction_level[on] - law)) < 1e-12
+    assert not traj.meta["warnings"]
