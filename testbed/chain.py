@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 from typing import Sequence
 
-__all__ = ["link_moments", "gravity_loads"]
+__all__ = ["link_moments", "gravity_loads", "gravity_loads_for"]
 
 
 def link_moments(mgr: Sequence[float]) -> list[float]:
@@ -44,3 +44,13 @@ def gravity_loads(G: Sequence[float], q: Sequence[float], sin=math.sin) -> list[
         acc = terms[k] + acc
         out[k] = acc
     return out
+
+
+def _one_link(G: Sequence[float], q: Sequence[float], sin=math.sin) -> list[float]:
+    return [G[0] * sin(q[0])]
+
+
+def gravity_loads_for(n: int):
+    """``gravity_loads`` for an n-joint chain: for n = 1 the same single product without the
+    loops' lists (the 1 kHz loop calls it every step: 3.9 against 0.6 us here)."""
+    return _one_link if n == 1 else gravity_loads

@@ -20,7 +20,7 @@ from typing import Callable, Protocol, Sequence
 import mujoco
 import numpy as np
 
-from .chain import gravity_loads
+from .chain import gravity_loads_for
 from .environment import Environment, environment
 from .payloads import PayloadSchedule
 from .perturbation import HandPerturbation, MalletThrow, ProbeDrive, Wall
@@ -249,6 +249,7 @@ def _plant(rig: Rig, push, n_sub: int, moments: list, f_hand: list | None) -> Ca
     (adr1, coef1), more = (rest[0], rest[1:]) if rest else ((adr0, 0.0), ())
     moving_levers, read = rig.n > 1, rig.moment_reader()
     sin, exp, mj_step = math.sin, math.exp, mujoco.mj_step
+    gravity_loads = gravity_loads_for(rig.n)
 
     def physics_step(k: int, i: int, q: list, q_dot: list) -> tuple:
         # LoadFriction.level per joint, inlined (a method call per step costs a few % of the
