@@ -50,12 +50,15 @@ def se_ard(A: np.ndarray, B: np.ndarray, lengthscale: np.ndarray, sigma_y: float
 
 
 def se_ard_self(A: np.ndarray, lengthscale: np.ndarray, sigma_y: float) -> np.ndarray:
-    """``se_ard(A, A, ...)``, each pair's distance computed once (``pdist``, the same sum per pair
-    as ``cdist``, hence the same numbers bit for bit) and mirrored (``squareform``)."""
-    K = squareform(pdist(A / lengthscale, "sqeuclidean"))
-    K *= -0.5
-    np.exp(K, out=K)
-    K *= sigma_y * sigma_y
+    """``se_ard(A, A, ...)``, each pair's distance and kernel value computed once (``pdist``, the
+    same sum per pair as ``cdist``, hence the same numbers bit for bit) and mirrored
+    (``squareform``); the diagonal is exp(0) sigma_y^2 = sigma_y^2."""
+    k = pdist(A / lengthscale, "sqeuclidean")
+    k *= -0.5
+    np.exp(k, out=k)
+    k *= sigma_y * sigma_y
+    K = squareform(k)
+    K.flat[:: K.shape[0] + 1] = sigma_y * sigma_y
     return K
 
 
