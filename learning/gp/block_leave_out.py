@@ -31,10 +31,9 @@ def _window_blocks(P, ex):
     """The (q, w, w) blocks P_SS of the rows of ``ex`` (-1 padded: identity rows there) and the mask."""
     valid = ex >= 0
     idx = np.where(valid, ex, 0)
-    M = P[idx[:, :, None], idx[:, None, :]]
+    M = np.take(P, idx[:, :, None] * P.shape[0] + idx[:, None, :])  # P[idx_a, idx_b] by flat index: faster
     vv = valid[:, :, None] & valid[:, None, :]
-    eye = np.broadcast_to(np.eye(ex.shape[1], dtype=bool), M.shape)
-    return np.where(vv, M, eye.astype(float)), valid, idx
+    return np.where(vv, M, np.eye(ex.shape[1])), valid, idx
 
 
 def _at_training_samples(gp, P, ex_t, centre: int):

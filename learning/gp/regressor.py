@@ -46,7 +46,7 @@ from .hyperparameters import summary as hyperparameter_summary
 from .lbfgsb import minimize_lbfgsb
 from .linalg import cho_solve_lower, cholesky_lower, inverse_from_cholesky
 from .objective import objective as objective_value
-from .packed import marginal_packed, pair_sq_diffs
+from .packed import marginal_packed
 from .kernels import pairwise_sq_diffs, se_ard, se_ard_self
 
 __all__ = [
@@ -265,11 +265,10 @@ class GaussianProcess:
                 starts.append(rng.uniform(log_bounds[:, 0], log_bounds[:, 1]))
             best, best_val = None, -np.inf
 
-            if self.objective == "marginal":  # each pair of samples once (learning.gp.packed)
-                pair_d2 = pair_sq_diffs(Xs)
-                evaluate = lambda p: marginal_packed(p, ys, pair_d2, self._factor)  # noqa: E731
+            diff2 = pairwise_sq_diffs(Xs)
+            if self.objective == "marginal":  # the same numbers, each pair's kernel once (learning.gp.packed)
+                evaluate = lambda p: marginal_packed(p, ys, diff2, self._factor)  # noqa: E731
             else:
-                diff2 = pairwise_sq_diffs(Xs)
                 evaluate = lambda p: self._objective(p, Xs, ys, self.objective, True, diff2)  # noqa: E731
 
             def neg(p):
