@@ -14,10 +14,11 @@ from scipy.linalg.lapack import dpotrf, dpotri, dpotrs
 __all__ = ["cholesky_lower", "cho_solve_lower", "inverse_from_cholesky"]
 
 
-def cholesky_lower(K: np.ndarray) -> np.ndarray:
+def cholesky_lower(K: np.ndarray, overwrite: bool = False) -> np.ndarray:
     """Lower Cholesky factor of the square float64 matrix ``K`` (dpotrf, the upper
-    triangle zeroed); ``numpy.linalg.LinAlgError`` when K is not positive definite."""
-    L, info = dpotrf(K, lower=1, clean=1)
+    triangle zeroed); ``numpy.linalg.LinAlgError`` when K is not positive definite.
+    ``overwrite``: a Fortran-ordered K is factorised in place (spoiled on failure)."""
+    L, info = dpotrf(K, lower=1, clean=1, overwrite_a=int(overwrite))
     if info > 0:
         raise np.linalg.LinAlgError(f"{info}-th leading minor of the array is not positive definite")
     if info < 0:

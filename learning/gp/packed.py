@@ -83,8 +83,9 @@ def marginal_packed(log_params: np.ndarray, ys: np.ndarray, diff2: np.ndarray, f
         raise np.linalg.LinAlgError(f"LAPACK dpotri failed (info={info}); the kernel matrix is singular: "
                                     "raise sigma_n or remove duplicate samples")
     # R&W eq. 5.9: dL/dtheta_j = 1/2 tr(W dK/dtheta_j), W = alpha alpha^T - K^-1; W o Kf on the pairs, mirrored
-    wk = alpha[i] * alpha[j]
-    wk -= Kinv.ravel(order="F")[low]
+    wk = alpha.take(i)
+    wk *= alpha.take(j)
+    wk -= Kinv.ravel(order="F").take(low)
     wk *= kc
     w_diag = alpha * alpha - Kinv.diagonal()
     WK = squareform(wk, checks=False)

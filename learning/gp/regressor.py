@@ -259,8 +259,8 @@ class GaussianProcess:
         if self.optimizer is None:
             best = p0
         else:
-            rng = np.random.default_rng(self.random_state)
             starts = [np.clip(p0, log_bounds[:, 0], log_bounds[:, 1])]
+            rng = np.random.default_rng(self.random_state) if int(self.n_restarts) > 0 else None
             for _ in range(int(self.n_restarts)):
                 starts.append(rng.uniform(log_bounds[:, 0], log_bounds[:, 1]))
             best, best_val = None, -np.inf
@@ -347,7 +347,10 @@ class GaussianProcess:
             K.flat[:: K.shape[0] + 1] += self.sigma_n_ ** 2
             return K
         if self._Xs.shape[0] <= IN_PLACE_ABOVE:
-            self.L_, self.jitter_ = self._factor(gram())
+            try:  # K' = K is Fortran-ordered: its lower factor in place, the same numbers as from a copy
+                self.L_, self.jitter_ = cholesky_lower(gram().T, overwrite=True), 0.0
+            except np.linalg.LinAlgError:  # the attempt spoiled its K: the jitter policy on a new one
+                self.L_, self.jitter_ = self._factor(gram())
         else:
             try:  # upper factor of K' = K in place (K' is Fortran-ordered): L = U'
                 self.L_, self.jitter_ = cholesky(gram().T, lower=False, check_finite=False,

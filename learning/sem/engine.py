@@ -34,6 +34,7 @@ from typing import Callable, Iterable, Protocol, runtime_checkable
 
 import numpy as np
 
+from .ar_filter import ar_filter_loglik
 from .sampler import draw as draw_labels, log_prior
 
 try:  # optional: installed with scikit-learn, not a hard dependency
@@ -190,30 +191,7 @@ def ar_disturbance_loglik(r, var, s0_sq: float, a: float, q, pi_p: float, q_weig
     qs = np.atleast_1d(np.asarray(q, float)).tolist()
     qw = [1.0 / len(qs)] * len(qs) if q_weights is None else np.asarray(q_weights, float).tolist()
     rl, vl = np.asarray(r, float).tolist(), np.asarray(var, float).tolist()
-    out = [0.0] * len(rl)
-    pn, m, P = 1.0, 0.0, float(s0_sq)  # P(nominal | past); d's collapsed posterior
-    for t, (rt, vt) in enumerate(zip(rl, vl)):
-        wc, we = max((1.0 - pn) * pi_p, 1e-300), max(pn * (1.0 - pi_p), 1e-300)
-        Se = s0_sq + vt  # branches (log weight + log predictive, mean, variance)
-        br = [(math.log(we) - 0.5 * (_LOG_2PI + math.log(Se) + rt * rt / Se), s0_sq / Se * rt, s0_sq * vt / Se)]
-        for qi, wi in zip(qs, qw):
-            mc, Pc = a * m, a * a * P + qi
-            Sc, ec = Pc + vt, rt - a * m
-            br.append((math.log(wc * wi) - 0.5 * (_LOG_2PI + math.log(Sc) + ec * ec / Sc),
-                       mc + Pc / Sc * ec, Pc * vt / Sc))  # Kalman update of the branch
-        top = max(b[0] for b in br)
-        ps = [math.exp(b[0] - top) for b in br]
-        tot = sum(ps)
-        lp = top + math.log(tot) - math.log(wc + we)  # log p(r_t | perturbed, past)
-        out[t] = lp
-        m = sum(p * b[1] for p, b in zip(ps, br)) / tot
-        P = sum(p * (b[2] + (b[1] - m) ** 2) for p, b in zip(ps, br)) / tot
-        ln = -0.5 * (_LOG_2PI + math.log(vt) + rt * rt / vt)  # the nominal state's filter
-        prior_n = pn * pi_p + (1.0 - pn) * (1.0 - pi_p)
-        top = max(ln, lp)
-        an, ap = prior_n * math.exp(ln - top), (1.0 - prior_n) * math.exp(lp - top)
-        pn = an / (an + ap)
-    return np.array(out)
+    return ar_filter_loglik(rl, vl, s0_sq, a, qs, qw, pi_p)  # the GPB1 filter (learning/sem/ar_filter.py)
 
 
 def complete_data_objective(loglik: np.ndarray, labels: np.ndarray, pi: float) -> float:
