@@ -68,7 +68,7 @@ class Hyperparameters:
                 f"length scales, {len(names)} names, {len(units)} units"
             )
         vals = np.concatenate([ls, [float(self.sigma_y), float(self.sigma_n)]])
-        if np.any(~np.isfinite(vals)) or np.any(vals <= 0):
+        if not (np.isfinite(vals).all() and (vals > 0).all()):  # ndarray methods: ~100 per SEM fit
             raise ValueError(
                 f"lengthscale, sigma_y and sigma_n must be positive and finite, got "
                 f"lengthscale={ls.tolist()}, sigma_y={self.sigma_y!r}, sigma_n={self.sigma_n!r}"

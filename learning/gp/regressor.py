@@ -196,7 +196,7 @@ class GaussianProcess:
             )
         if X.shape[0] < 2:
             raise ValueError("a GP needs at least 2 training samples")
-        if not (np.all(np.isfinite(X)) and np.all(np.isfinite(y))):
+        if not (np.isfinite(X).all() and np.isfinite(y).all()):
             raise ValueError("X and y must be finite; remove NaN/inf samples first")
         return X, y
 
