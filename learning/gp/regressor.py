@@ -69,9 +69,9 @@ DEFAULT_LENGTHSCALE_BOUNDS: dict[str, tuple[float, float]] = {
     "sgn_theta_dot": (0.5, 100.0),
 }
 _FALLBACK_BOUNDS = (0.3, 100.0)
-#: Training sets larger than this are factorised in place (one n x n array, not two:
-#: 72 MB less at n = 3000); the in-place factor differs from the copying one by
-#: rounding (1e-13), so at or below it the factor is the one earlier results used.
+#: Training sets larger than this are factorised in place by the upper routine (one n x n
+#: array, not two: 72 MB less at n = 3000), which differs from the lower one by rounding
+#: (1e-13); at or below it the lower factor of K' (in place too), the numbers earlier results used.
 IN_PLACE_ABOVE = 1000
 #: Relative jitter levels tried, times mean(diag K).
 JITTER_STEPS = (1e-10, 1e-9, 1e-8, 1e-7, 1e-6)
