@@ -46,6 +46,7 @@ from .hyperparameters import summary as hyperparameter_summary
 from .lbfgsb import minimize_lbfgsb
 from .linalg import cho_solve_lower, cholesky_lower, inverse_from_cholesky
 from .objective import objective as objective_value
+from .packed import marginal_packed
 from .kernels import pairwise_sq_diffs, se_ard, se_ard_self
 
 __all__ = [
@@ -68,9 +69,9 @@ DEFAULT_LENGTHSCALE_BOUNDS: dict[str, tuple[float, float]] = {
     "sgn_theta_dot": (0.5, 100.0),
 }
 _FALLBACK_BOUNDS = (0.3, 100.0)
-#: Training sets larger than this are factorised in place (one n x n array, not two:
-#: 72 MB less at n = 3000); the in-place factor differs from the copying one by
-#: rounding (1e-13), so at or below it the factor is the one earlier results used.
+#: Training sets larger than this are factorised in place by the upper routine (one n x n
+#: array, not two: 72 MB less at n = 3000), which differs from the lower one by rounding
+#: (1e-13); at or below it the lower factor of K' (in place too), the numbers earlier results used.
 IN_PLACE_ABOVE = 1000
 #: Relative jitter levels tried, times mean(diag K).
 JITTER_STEPS = (1e-10, 1e-9, 1e-8, 1e-7, 1e-6)
@@ -195,7 +196,7 @@ class GaussianProcess:
             )
         if X.shape[0] < 2:
             raise ValueError("a GP needs at least 2 training samples")
-        if not (np.all(np.isfinite(X)) and np.all(np.isfinite(y))):
+        if not (np.isfinite(X).all() and np.isfinite(y).all()):
             raise ValueError("X and y must be finite; remove NaN/inf samples first")
         return X, y
 
@@ -258,17 +259,21 @@ class GaussianProcess:
         if self.optimizer is None:
             best = p0
         else:
-            rng = np.random.default_rng(self.random_state)
             starts = [np.clip(p0, log_bounds[:, 0], log_bounds[:, 1])]
+            rng = np.random.default_rng(self.random_state) if int(self.n_restarts) > 0 else None
             for _ in range(int(self.n_restarts)):
                 starts.append(rng.uniform(log_bounds[:, 0], log_bounds[:, 1]))
             best, best_val = None, -np.inf
 
             diff2 = pairwise_sq_diffs(Xs)
+            if self.objective == "marginal":  # the same numbers, each pair's kernel once (learning.gp.packed)
+                evaluate = lambda p: marginal_packed(p, ys, diff2, self._factor)  # noqa: E731
+            else:
+                evaluate = lambda p: self._objective(p, Xs, ys, self.objective, True, diff2)  # noqa: E731
 
             def neg(p):
                 try:
-                    v, g = self._objective(p, Xs, ys, self.objective, True, diff2)
+                    v, g = evaluate(p)
                 except CholeskyError:
                     return 1e25, np.zeros_like(p)
                 return -v, -g
@@ -342,7 +347,10 @@ class GaussianProcess:
             K.flat[:: K.shape[0] + 1] += self.sigma_n_ ** 2
             return K
         if self._Xs.shape[0] <= IN_PLACE_ABOVE:
-            self.L_, self.jitter_ = self._factor(gram())
+            try:  # K' = K is Fortran-ordered: its lower factor in place, the same numbers as from a copy
+                self.L_, self.jitter_ = cholesky_lower(gram().T, overwrite=True), 0.0
+            except np.linalg.LinAlgError:  # the attempt spoiled its K: the jitter policy on a new one
+                self.L_, self.jitter_ = self._factor(gram())
         else:
             try:  # upper factor of K' = K in place (K' is Fortran-ordered): L = U'
                 self.L_, self.jitter_ = cholesky(gram().T, lower=False, check_finite=False,
