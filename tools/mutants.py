@@ -36,7 +36,8 @@ WORK = OUT / "work"
 #: The tests of each critical module (the unit tests that exercise it, and its *_mutants file).
 MODULE_TESTS = {  # the aimed *_mutants file first: with -x most kills end in its first, fast tests
     "controllers/guard.py": ["tests/controllers/test_guard_mutants.py", "tests/controllers/test_interval.py"],
-    "controllers/passivity.py": ["tests/controllers/test_passivity_mutants.py", "tests/controllers/test_passivity.py"],
+    "controllers/passivity.py": ["tests/controllers/test_passivity_mutants.py", "tests/controllers/test_passivity.py",
+                                 "tests/controllers/test_rest_intervals.py"],
     "controllers/momentum.py": ["tests/controllers/test_momentum_mutants.py", "tests/controllers/test_momentum.py"],
     "learning/potential.py": ["tests/controllers/test_potential_mutants.py", "tests/controllers/test_potential.py"],
     "controllers/feedforward.py": ["tests/controllers/test_feedforward_mutants.py", "tests/controllers/test_feedforward.py"],
@@ -72,8 +73,8 @@ MODULE_TESTS = {  # the aimed *_mutants file first: with -x most kills end in it
     "learning/gp/regressor.py": ["tests/learning/test_gp_mutants.py", "tests/learning/test_gp.py"],
     "learning/sem/two_state.py": ["tests/learning/test_sem_mutants.py", "tests/learning/test_sem.py"],
     # the parts split off learning/sem.py and learning/gp.py in issue 20 run the tests they had there
-    "learning/sem/sampler.py": ["tests/learning/test_sem_mutants.py", "tests/learning/test_sem.py",
-                                "tests/learning/test_physical_modes.py"],
+    # (not test_physical_modes.py: 3 min at load 6, over the mutant timeout, so the tool skipped the module)
+    "learning/sem/sampler.py": ["tests/learning/test_sem_mutants.py", "tests/learning/test_sem.py"],
     "learning/gp/objective.py": ["tests/learning/test_gp_mutants.py", "tests/learning/test_gp.py"],
     "learning/gp/exclusion.py": ["tests/learning/test_gp_mutants.py", "tests/learning/test_gp.py",
                                  "tests/learning/test_block_leave_out.py"],

@@ -184,3 +184,50 @@ def test_release_decay_check_skips_a_leading_or_short_free_stretch_and_goes_on()
     (t_rel, first, last, decayed), = rows
     assert t_rel == pytest.approx(3.0) and decayed
     assert first == pytest.approx(0.01) and last == pytest.approx(0.01 * np.exp(-(7.99 - 3.0 - 1.0)), rel=1e-9)
+
+
+# Survivors of tools/mutants.py on controllers/passivity.py after issue 19 (seed 2, 2026-12-24).
+
+def test_loop_damping_is_immutable():
+    """Kills ``LoopDamping``'s ``frozen=True`` dropped (results are immutable, the guide)."""
+    from controllers.passivity import LoopDamping
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        LoopDamping(0.1, 0.01, 0.02).damping = 0.0
+
+
+def test_lagged_damping_work_options_are_keyword_only():
+    """Kills the keyword-only ``*`` of ``lagged_damping_work`` turned into ``/`` (a mask
+    passed by position where ``lag`` was meant is an error, not a silent swap)."""
+    from controllers.passivity import lagged_damping_work
+    t = np.arange(0.0, 1.0, 1e-3)
+    with pytest.raises(TypeError):
+        lagged_damping_work(t, np.ones_like(t), 0.01, np.zeros(t.size, bool))
+
+
+def test_a_free_stretch_just_over_two_windows_is_examined():
+    """Kills the stretch length ``t[b - 1] - t[a]`` (first to last free sample) read as
+    ``t[b - 2] - t[a]``: on a 0.25 s grid with window 1 s, free samples 1.0 ... 3.25 s last
+    2.25 s > 2 window and are examined (one row at the release, 1 s); one sample shorter,
+    1.0 ... 3.0 s, lasts exactly 2 window and is not ("more than 2 window s")."""
+    from controllers.passivity import release_decay_check
+    t = np.arange(0.0, 6.0, 0.25)
+    kinetic = np.where(t >= 1.0, 0.01 * np.exp(-(t - 1.0)), 0.0)
+    for last_free, rows in ((3.25, 1), (3.0, 0)):
+        contact = (t < 1.0) | (t > last_free)
+        out = release_decay_check(t, kinetic, contact, floor=1e-5, window=1.0)
+        assert len(out) == rows, (last_free, out)
+    assert out == [] and release_decay_check(t, kinetic, (t < 1.0) | (t > 3.25), floor=1e-5,
+                                             window=1.0)[0][0] == 1.0
+
+
+def test_a_sample_at_speed_is_never_settled():
+    """Kills ``settled``'s first-sample rule ``ok[0] = not moving[0]`` written to ``ok[1]``:
+    at rest at t = 0 and moving from the next sample on, every sample at speed is not a
+    rest (|theta_dot| >= speed), the first one is."""
+    from controllers.passivity import settled
+    t = np.arange(0.0, 0.5, 1e-3)
+    v = np.where(t > 0.0, 1.0, 0.0)
+    ok = settled(t, v, speed=0.05, hold=0.1)
+    assert ok[0] and not ok[1:].any()
+    back = settled(t, 1.0 - v, speed=0.05, hold=0.1)  # moving at t = 0 only: settled from 0.1 s on
+    assert not back[0] and not back[1:100].any() and back[101:].all()

@@ -269,3 +269,22 @@ def test_an_unwritable_parent_is_one_line_with_the_reason_not_the_exception(tmp_
     assert msg.startswith("cannot write to output directory") and "\n" not in msg
     reason = msg.rsplit(": ", 1)[1]
     assert reason and "[Errno" not in msg and not reason.startswith("[")  # the OS's words, e.g. "File exists"
+
+
+def test_a_stale_entry_that_cannot_be_removed_neither_stops_the_run_nor_is_followed(tmp_path):
+    """Kills ``clean_stale``'s ``rmtree(d, ignore_errors=True)`` made ``False``: a stale
+    ``.out.tmp-*`` entry that rmtree refuses (a symbolic link to a directory, lock-less and 90 s
+    old through its target) raises nothing, the directory it points to keeps its files (rmtree
+    never follows a link), and the real stale staging dir beside it is still removed."""
+    victim = tmp_path / "victim"
+    victim.mkdir()
+    (victim / "data.txt").write_text("keep")
+    link = tmp_path / ".out.tmp-link"
+    link.symlink_to(victim, target_is_directory=True)
+    dead = tmp_path / ".out.tmp-dead"
+    dead.mkdir()
+    (dead / ".lock").write_text("")
+    t = time.time() - 90.0
+    os.utime(victim, (t, t))
+    clean_stale(tmp_path, "out")
+    assert (victim / "data.txt").read_text() == "keep" and not dead.exists()
