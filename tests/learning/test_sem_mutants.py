@@ -262,3 +262,50 @@ def test_the_gibbs_sampler_of_the_chain_runner_reads_both_emission_columns():
                         pi=0.9, rng=np.random.default_rng(0), sampler="gibbs")
     assert res.labels.tolist() == truth.tolist()
     assert res.trace[-1].n_perturbed == 6
+
+
+# Survivors of tools/mutants.py on learning/sem/engine.py and two_state.py (seed 2, 2026-12-24).
+
+def _planted_chain(c, membership, objective=0.0):
+    import types
+    it = sem.SEMIteration(chain=c, iteration=0, labels=np.zeros(len(membership), np.int8), log_likelihood=0.0,
+                          hyperparameters=(), flip_rate=0.25)
+    memb = np.column_stack([1.0 - np.asarray(membership), membership])
+    return sem.ChainResult(chain=c, init=f"planted-{c}", trace=(it, it), membership=memb, objective=objective,
+                           labels=np.zeros(len(membership), np.int8),
+                           model=types.SimpleNamespace(perturbed_state=1))
+
+
+def test_chain_summaries_mark_the_kept_chain_and_count_only_the_majority_perturbed():
+    """Kills ``selected = (chain == best)`` made ``!=`` and ``P(perturbed) > 1/2`` made ``>=``:
+    of three planted chains the kept one (index 1) alone is selected; a sample perturbed in
+    exactly half of the draws is not counted (ChainSummary: samples with P(perturbed) > 1/2)."""
+    results = [_planted_chain(0, [0.0, 0.5, 1.0, 1.0]), _planted_chain(1, [0.5, 0.5, 0.75, 0.0]),
+               _planted_chain(2, [1.0, 1.0, 1.0, 0.5])]
+    out = sem.summarise_chains(results, best=1, burn_in=1, scores=[0.5, 2.0, 1.0])
+    assert [s.selected for s in out] == [False, True, False]
+    assert [s.n_perturbed for s in out] == [2, 1, 3]
+    assert [s.choice_score for s in out] == [0.5, 2.0, 1.0] and out[0].mean_flip_rate == 0.25
+
+
+def test_blas_limit_none_is_no_limit_and_one_is_one_thread():
+    """Kills ``threads is not None and <threadpoolctl>`` made ``or``: None leaves BLAS as it
+    is (no call of threadpoolctl with None); 1 limits every BLAS library to one thread."""
+    threadpoolctl = pytest.importorskip("threadpoolctl")
+    before = [(i["internal_api"], i["num_threads"]) for i in threadpoolctl.threadpool_info() if i["user_api"] == "blas"]
+    with sem.blas_limit(None):
+        inside = [(i["internal_api"], i["num_threads"]) for i in threadpoolctl.threadpool_info()
+                  if i["user_api"] == "blas"]
+    assert inside == before
+    with sem.blas_limit(1):
+        assert all(i["num_threads"] == 1 for i in threadpoolctl.threadpool_info() if i["user_api"] == "blas")
+
+
+def test_the_two_state_backward_pass_never_draws_an_impossible_state():
+    """Kills ``u (g0 + g1) < g1`` made ``<=`` in ``backward_two``: a state of zero filtered
+    probability has an empty slice of the uniform, so it is not drawn even at u = 0 (a value
+    numpy's ``random()`` in [0, 1) can return)."""
+    from learning.sem.two_state import backward_two
+    assert backward_two([(1.0, 0.0)] * 4, 0.9, [0.0] * 4) == [0, 0, 0, 0]
+    # state 1 possible at t = 1 only: u = 0 there is its slice, and it is drawn nowhere else
+    assert backward_two([(1.0, 0.0), (0.6, 0.4), (1.0, 0.0), (1.0, 0.0)], 0.9, [0.0] * 4) == [0, 1, 0, 0]
