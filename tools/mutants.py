@@ -84,7 +84,7 @@ MODULE_TESTS = {  # the aimed *_mutants file first: with -x most kills end in it
                                  "tests/learning/test_multimodal.py"],
     "learning/gp/linalg.py": ["tests/learning/test_linalg_mutants.py", "tests/learning/test_linalg.py",
                            "tests/learning/test_gp_mutants.py"],
-    "learning/sem/multimodal.py": ["tests/learning/test_multimodal.py"],
+    "learning/sem/multimodal.py": ["tests/learning/test_multimodal_mutants.py", "tests/learning/test_multimodal.py"],
     "learning/sem/disturbance.py": ["tests/learning/test_disturbance_mutants.py", "tests/learning/test_multimodal.py"],
     "learning/gp/leave_out.py": ["tests/learning/test_disturbance_mutants.py", "tests/learning/test_inducing.py"],
     "learning/sem/mean_model.py": ["tests/learning/test_mean_model_mutants.py", "tests/learning/test_disturbance_mutants.py",
