@@ -246,3 +246,52 @@ def test_a_model_that_needed_jitter_loads_from_its_state_by_default():
                                       y_mean=gp.y_mean_, y_scale=gp.y_scale_, hyperparameters=gp.hyperparameters_)
     Xs = np.array([[0.3], [-0.4]])
     np.testing.assert_allclose(back.predict(Xs), gp.predict(Xs), rtol=1e-9, atol=1e-12)
+
+
+# Survivors of tools/mutants.py on learning/gp/regressor.py (seed 2, 2026-12-24).
+
+def test_at_in_place_above_the_factor_is_the_copying_lower_one():
+    """Kills ``n <= IN_PLACE_ABOVE`` made ``<`` (and IN_PLACE_ABOVE 1000 -> 999): at exactly
+    IN_PLACE_ABOVE training samples the factor is the one earlier results used, scipy's lower
+    Cholesky factor of K + sigma_n^2 I bit for bit (the in-place upper one differs by ~1e-14)."""
+    from scipy.linalg import cholesky
+
+    from learning.gp.kernels import se_ard_self
+    rng = np.random.default_rng(0)
+    n = IN_PLACE_ABOVE
+    assert n == 1000
+    X = rng.standard_normal((n, 2))
+    gp = GaussianProcess(lengthscale=[1.0, 1.0], sigma_y=1.0, sigma_n=0.1, optimizer=None).fit(X, np.sin(X[:, 0]))
+    K = se_ard_self(gp._Xs, gp.lengthscale_, gp.sigma_y_)
+    K.flat[:: n + 1] += gp.sigma_n_ ** 2
+    assert gp.jitter_ == 0.0 and np.array_equal(gp.L_, cholesky(K, lower=True))
+
+
+@pytest.mark.parametrize("step", range(5))
+def test_the_jitter_is_the_first_level_that_makes_k_positive_definite(step):
+    """Kills any level of JITTER_STEPS (1e-10 ... 1e-6 x mean diag K) changed: a planted K with
+    one eigenvalue -0.45 eps (eps the level, mean diag K ~0.9) is factorised with jitter eps x mean diag,
+    the first level above it (the one before, eps/10, is not enough); beyond the last level,
+    CholeskyError naming it."""
+    eps = (1e-10, 1e-9, 1e-8, 1e-7, 1e-6)[step]
+    K = np.diag(np.r_[np.ones(9), -0.45 * eps])  # mean diag ~0.9: eps x 0.9 is enough, eps / 10 x 0.9 is not
+    scale = float(np.mean(np.diag(K)))
+    L, jitter = GaussianProcess()._factor(K)
+    assert jitter == pytest.approx(eps * scale, rel=1e-12)
+    assert np.allclose(L @ L.T, K + jitter * np.eye(10), rtol=0, atol=1e-15)
+    if step == 4:
+        K[-1, -1] = -2.0 * eps
+        with pytest.raises(CholeskyError, match="1e-06 x mean diagonal"):
+            GaussianProcess()._factor(K)
+
+
+def test_from_state_refuses_scalers_of_the_wrong_length():
+    """Kills the shape check's ``or`` made ``and`` (a wrong x_mean passed when the length scales
+    fit): x_mean or x_scale of another length than X's columns is refused in one line."""
+    X = np.random.default_rng(1).standard_normal((12, 2))
+    gp = GaussianProcess(lengthscale=[1.0, 1.0], sigma_y=1.0, sigma_n=0.1, optimizer=None).fit(X, X[:, 0])
+    state = dict(x_mean=gp.x_mean_, x_scale=gp.x_scale_, y_mean=gp.y_mean_, y_scale=gp.y_scale_,
+                 hyperparameters=gp.hyperparameters_)
+    for bad in ({"x_mean": np.zeros(3)}, {"x_scale": np.ones(1)}):
+        with pytest.raises(ValueError, match="pass one per column"):
+            GaussianProcess.from_state(X, X[:, 0], **{**state, **bad})
