@@ -295,3 +295,30 @@ def test_from_state_refuses_scalers_of_the_wrong_length():
     for bad in ({"x_mean": np.zeros(3)}, {"x_scale": np.ones(1)}):
         with pytest.raises(ValueError, match="pass one per column"):
             GaussianProcess.from_state(X, X[:, 0], **{**state, **bad})
+
+
+@pytest.mark.parametrize("name", ["loo", "marginal"])
+def test_the_objectives_values_are_the_brute_force_sums(name):
+    """Kills the constant of the leave-one-out objective, ``- n/2 log 2 pi`` made ``- 1/(2n) log
+    2 pi`` or ``- n / (2 log 2 pi)`` (learning/gp/objective.py): on 9 standardised samples the
+    value is, by brute force in scipy.stats, sum_i log N(y_i; mean, var of the GP on the other 8)
+    (R&W eq. 5.10-5.11; noise included), or log N(y; 0, K + sigma_n^2 I) (R&W eq. 5.8)."""
+    from scipy.stats import multivariate_normal, norm
+
+    from learning.gp.linalg import cholesky_lower
+    from learning.gp.objective import objective
+    rng = np.random.default_rng(7)
+    Xs, ys = rng.standard_normal((9, 2)), rng.standard_normal(9)
+    ls, sf, sn = np.array([0.8, 1.3]), 1.1, 0.3
+    d2 = ((Xs[:, None, :] - Xs[None, :, :]) / ls) ** 2
+    K = sf ** 2 * np.exp(-0.5 * d2.sum(axis=2)) + sn ** 2 * np.eye(9)
+    if name == "marginal":
+        ref = multivariate_normal(np.zeros(9), K).logpdf(ys)
+    else:
+        ref = 0.0
+        for i in range(9):
+            o = np.arange(9) != i
+            w = np.linalg.solve(K[np.ix_(o, o)], K[o, i])
+            ref += norm(w @ ys[o], math.sqrt(K[i, i] - w @ K[o, i])).logpdf(ys[i])
+    got = objective(np.log(np.r_[ls, sf, sn]), Xs, ys, name, False, None, lambda A: (cholesky_lower(A), 0.0))
+    assert got == pytest.approx(ref, rel=1e-10)
