@@ -137,8 +137,8 @@ def test_with_an_explicit_mean_theta_0_is_fitted_on_the_residual():
 
 def _est(exact_max_samples, calls):
     def fit_gp(Xs, ys, h, optimise, max_iter, rng, project):
-        calls.append((ys.copy(), project))
-        return types.SimpleNamespace(hyperparameters_="theta-0") if optimise else _gp(Xs, ys)
+        calls.append((ys.copy(), project, optimise))
+        return _gp(Xs, ys)
     return types.SimpleNamespace(chain_choice="heldout", exact_max_samples=exact_max_samples, hyper_max_iter=5,
                                  window=3, pi=0.95, _fit_gp=fit_gp)
 
@@ -147,13 +147,15 @@ def _est(exact_max_samples, calls):
 def test_the_gps_are_projected_only_above_exact_max_samples(exact_max_samples, project):
     """Kills ``n > exact_max_samples`` made ``>=`` and n read from ``X.shape[1]`` (the number
     of inputs, 3): the chain choice's GPs are exact up to ``exact_max_samples`` samples and
-    projected above (``DisturbanceSEM.exact_max_samples``)."""
+    projected above (``DisturbanceSEM.exact_max_samples``).  Also kills the fixed fits'
+    ``optimise=False`` made True: Theta_0 is optimised once (the common fit) and then kept."""
     X, tau, push = _run()
     calls = []
     results = [_chain(0, push, 1.0), _chain(1, np.arange(50, 60), 2.0)]
     kept_chain(_est(exact_max_samples, calls), X, tau, results, np.random.default_rng(0), 20, (0.01, 1.0),
                np.ones(N, bool), None)
-    assert len(calls) == 3 and all(p is project for _, p in calls)
+    assert len(calls) == 3 and all(p is project for _, p, _ in calls)
+    assert [o for *_, o in calls] == [True, False, False]  # Theta_0 optimised once, then kept
 
 
 def test_kept_chain_passes_the_explicit_mean_on():
@@ -164,7 +166,7 @@ def test_kept_chain_passes_the_explicit_mean_on():
     calls = []
     kept_chain(_est(N, calls), X, y, [_chain(0, push, 1.0), _chain(1, np.arange(50, 60), 2.0)],
                np.random.default_rng(0), 20, (0.01, 1.0), np.ones(N, bool), H)
-    assert len(calls) == 3 and all(np.max(np.abs(ys)) < 0.01 for ys, _ in calls)
+    assert len(calls) == 3 and all(np.max(np.abs(ys)) < 0.01 for ys, *_ in calls)
 
 
 @pytest.mark.parametrize("c", [1.0, 2.5])
