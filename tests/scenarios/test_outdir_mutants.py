@@ -288,3 +288,29 @@ def test_a_stale_entry_that_cannot_be_removed_neither_stops_the_run_nor_is_follo
     os.utime(victim, (t, t))
     clean_stale(tmp_path, "out")
     assert (victim / "data.txt").read_text() == "keep" and not dead.exists()
+
+
+def test_an_old_run_that_cannot_be_removed_does_not_fail_the_replacement(tmp_path):
+    """Kills ``replace_dir``'s ``rmtree(old, ignore_errors=True)`` made ``False``: the old run
+    holds a file no one may delete (``chattr +i``, which even root must undo first); once the
+    new output is in place, the leftover old run is no error: the target is the new run and
+    the old files wait in the ``.run.old-*`` directory beside it.  Skipped where the
+    immutable flag cannot be set (not root, or a file system without it)."""
+    import shutil
+    import subprocess
+    run = _proven_run_with_a_folder(tmp_path)
+    pinned = run / "figures" / "a.png"
+    chattr = shutil.which("chattr")
+    if chattr is None or subprocess.run([chattr, "+i", str(pinned)], capture_output=True).returncode != 0:
+        pytest.skip("cannot set the immutable flag here (chattr +i needs root and ext2/3/4, xfs, btrfs)")
+    try:
+        src = tmp_path / "src"
+        src.mkdir()
+        (src / "new.txt").write_text("n")
+        replace_dir(src, run, overwrite=True, meanwhile="m")
+        assert sorted(p.name for p in run.iterdir()) == ["new.txt"]
+        (old,) = tmp_path.glob(".run.old-*")
+        assert (old / "d" / "figures" / "a.png").read_bytes() == b"png"
+    finally:
+        for p in tmp_path.rglob("a.png"):
+            subprocess.run([chattr, "-i", str(p)], capture_output=True)
