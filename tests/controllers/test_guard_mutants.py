@@ -283,8 +283,11 @@ def test_without_port_readings_a_coasting_load_books_nothing_and_history_is_read
 
 
 @pytest.mark.parametrize("kwargs", [dict(max_damping=-0.5), dict(max_damping=-1e-9), dict(dt=0.0), dict(dt=-0.5),
-                                    dict(load_inertia=0.0), dict(load_inertia=-0.5), dict(mgr=-0.5), dict(mgr=-1e-9)])
+                                    dict(load_inertia=0.0), dict(load_inertia=-0.5), dict(mgr=-0.5), dict(mgr=-1e-9),
+                                    dict(bias=-0.01), dict(gain_error=1.0), dict(gain_error=-0.1)])
 def test_the_tank_refuses_each_bad_setting_alone(kwargs):
+    """(The sensor bound's two conditions, ``0 <= gain_error < 1 and bias >= 0``, each alone:
+    kills their ``and`` made ``or``, seed-2 sample of 2026-12-24.)"""
     from controllers.errors import GainError
     args = dict(dt=DT, load_inertia=J, mgr=0.0) | kwargs
     with pytest.raises(GainError):
