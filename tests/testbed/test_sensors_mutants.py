@@ -79,3 +79,12 @@ def test_torque_noise_is_white_with_its_standard_deviation():
     assert e.shape == (40000,) and np.std(e) == pytest.approx(0.005, rel=0.02) and abs(np.mean(e)) < 1e-4
     assert abs(np.corrcoef(e[:-1], e[1:])[0, 1]) < 0.02  # white: no correlation from one step to the next
     assert np.array_equal(SensorModel(tau_noise=0.0).torque_noise(7, np.random.default_rng(0)), np.zeros(7))
+
+
+def test_a_noise_free_sensor_draws_nothing_from_the_generator():
+    """Kills ``tau_noise > 0`` made ``> -1`` (zeros drawn as N(0, 0) samples): with the noise
+    off nothing random is drawn, so whatever the run draws next from the same generator does
+    not depend on how many noise samples the run has."""
+    rng, ref = np.random.default_rng(3), np.random.default_rng(3)
+    assert np.array_equal(SensorModel(tau_noise=0.0).torque_noise(500, rng), np.zeros(500))
+    assert rng.random() == ref.random()
