@@ -269,3 +269,48 @@ def test_an_unwritable_parent_is_one_line_with_the_reason_not_the_exception(tmp_
     assert msg.startswith("cannot write to output directory") and "\n" not in msg
     reason = msg.rsplit(": ", 1)[1]
     assert reason and "[Errno" not in msg and not reason.startswith("[")  # the OS's words, e.g. "File exists"
+
+
+def test_a_stale_entry_that_cannot_be_removed_neither_stops_the_run_nor_is_followed(tmp_path):
+    """Kills ``clean_stale``'s ``rmtree(d, ignore_errors=True)`` made ``False``: a stale
+    ``.out.tmp-*`` entry that rmtree refuses (a symbolic link to a directory, lock-less and 90 s
+    old through its target) raises nothing, the directory it points to keeps its files (rmtree
+    never follows a link), and the real stale staging dir beside it is still removed."""
+    victim = tmp_path / "victim"
+    victim.mkdir()
+    (victim / "data.txt").write_text("keep")
+    link = tmp_path / ".out.tmp-link"
+    link.symlink_to(victim, target_is_directory=True)
+    dead = tmp_path / ".out.tmp-dead"
+    dead.mkdir()
+    (dead / ".lock").write_text("")
+    t = time.time() - 90.0
+    os.utime(victim, (t, t))
+    clean_stale(tmp_path, "out")
+    assert (victim / "data.txt").read_text() == "keep" and not dead.exists()
+
+
+def test_an_old_run_that_cannot_be_removed_does_not_fail_the_replacement(tmp_path):
+    """Kills ``replace_dir``'s ``rmtree(old, ignore_errors=True)`` made ``False``: the old run
+    holds a file no one may delete (``chattr +i``, which even root must undo first); once the
+    new output is in place, the leftover old run is no error: the target is the new run and
+    the old files wait in the ``.run.old-*`` directory beside it.  Skipped where the
+    immutable flag cannot be set (not root, or a file system without it)."""
+    import shutil
+    import subprocess
+    run = _proven_run_with_a_folder(tmp_path)
+    pinned = run / "figures" / "a.png"
+    chattr = shutil.which("chattr")
+    if chattr is None or subprocess.run([chattr, "+i", str(pinned)], capture_output=True).returncode != 0:
+        pytest.skip("cannot set the immutable flag here (chattr +i needs root and ext2/3/4, xfs, btrfs)")
+    try:
+        src = tmp_path / "src"
+        src.mkdir()
+        (src / "new.txt").write_text("n")
+        replace_dir(src, run, overwrite=True, meanwhile="m")
+        assert sorted(p.name for p in run.iterdir()) == ["new.txt"]
+        (old,) = tmp_path.glob(".run.old-*")
+        assert (old / "d" / "figures" / "a.png").read_bytes() == b"png"
+    finally:
+        for p in tmp_path.rglob("a.png"):
+            subprocess.run([chattr, "-i", str(p)], capture_output=True)
