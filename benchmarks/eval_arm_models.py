@@ -27,16 +27,9 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "benchmarks"))
 
-CIRCLES = (((0.0, 0.0), 0.5), ((0.3, -0.4), 0.6), ((-0.5, 0.5), 0.4))
-
-
-def loop_work(field, centre, radius, m=4000) -> float:
-    """J: the work of field(q) around a circle (periodic trapezoid rule)."""
-    phi = 2 * np.pi * np.arange(m) / m
-    q = np.asarray(centre) + radius * np.stack([np.cos(phi), np.sin(phi)], axis=1)
-    dq = radius * np.stack([-np.sin(phi), np.cos(phi)], axis=1)
-    return float(np.sum(field(q) * dq) * 2 * np.pi / m)
+from bench_gradient_field import CIRCLES, loop_work  # noqa: E402
 
 
 def main() -> None:

@@ -26,6 +26,7 @@ import sqlite3
 import subprocess
 import sys
 import time
+import tomllib
 from collections import Counter
 from pathlib import Path
 
@@ -33,86 +34,12 @@ ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "results" / "mutants"  # results/ is git-ignored
 WORK = OUT / "work"
 
-#: The tests of each critical module (the unit tests that exercise it, and its *_mutants file).
-MODULE_TESTS = {  # the aimed *_mutants file first: with -x most kills end in its first, fast tests
-    "controllers/guard.py": ["tests/controllers/test_guard_mutants.py", "tests/controllers/test_interval.py"],
-    "controllers/passivity.py": ["tests/controllers/test_passivity_mutants.py", "tests/controllers/test_passivity.py",
-                                 "tests/controllers/test_rest_intervals.py"],
-    "controllers/momentum.py": ["tests/controllers/test_momentum_mutants.py", "tests/controllers/test_momentum.py"],
-    "learning/potential.py": ["tests/controllers/test_potential_mutants.py", "tests/controllers/test_potential.py"],
-    "controllers/feedforward.py": ["tests/controllers/test_feedforward_mutants.py", "tests/controllers/test_feedforward.py"],
-    "controllers/tabulated.py": ["tests/controllers/test_tabulated_mutants.py", "tests/controllers/test_feedforward_mutants.py",
-                                 "tests/controllers/test_feedforward.py"],
-    "controllers/impedance.py": ["tests/controllers/test_impedance_mutants.py", "tests/controllers/test_impedance.py"],
-    "controllers/field.py": ["tests/controllers/test_field_mutants.py", "tests/controllers/test_field.py"],
-    "controllers/modes.py": ["tests/controllers/test_modes_mutants.py", "tests/controllers/test_modes.py"],
-    # its scenario tests (tests/scenarios/test_guard_sensor_errors.py, ~5 min) exceed the timeout
-    "controllers/evaluation.py": ["tests/controllers/test_evaluation_mutants.py"],
-    "controllers/errors.py": ["tests/controllers"],
-    "testbed/torque_loop.py": ["tests/testbed/test_torque_loop_mutants.py", "tests/testbed/test_torque_loop.py"],
-    # the physics: short MuJoCo runs against closed form (0.05-0.6 s a test); the CLI's subprocess
-    # tests (test_bad_input.py, 3 s) last
-    "testbed/loop.py": ["tests/testbed/test_loop_mutants.py", "tests/testbed/test_physics.py",
-                        "tests/testbed/test_control_rate.py", "tests/testbed/test_payloads.py",
-                        "tests/testbed/test_torque_loop.py", "tests/testbed/test_hand_shapes.py"],
-    "testbed/rig.py": ["tests/testbed/test_rig_mutants.py", "tests/testbed/test_physics.py",
-                       "tests/testbed/test_payloads.py", "tests/testbed/test_control_rate.py",
-                       "tests/testbed/test_bad_input.py"],
-    "testbed/model.py": ["tests/testbed/test_model_mutants.py", "tests/testbed/test_physics.py",
-                         "tests/testbed/test_payloads.py", "tests/testbed/test_bad_input.py"],
-    "testbed/friction.py": ["tests/testbed/test_friction_mutants.py", "tests/testbed/test_physics.py"],
-    "testbed/perturbation.py": ["tests/testbed/test_perturbation_mutants.py", "tests/testbed/test_physics.py",
-                                "tests/testbed/test_hand_shapes.py", "tests/testbed/test_control_rate.py"],
-    "testbed/payloads.py": ["tests/testbed/test_payloads_mutants.py", "tests/testbed/test_payloads.py"],
-    "testbed/ode_plant.py": ["tests/testbed/test_ode_plant_mutants.py", "tests/testbed/test_ode_plant.py"],
-    "testbed/sensors.py": ["tests/testbed/test_sensors_mutants.py", "tests/testbed/test_physics.py",
-                           "tests/testbed/test_control_rate.py"],
-    "testbed/identification.py": ["tests/testbed/test_identification_mutants.py",
-                                  "tests/testbed/test_identification.py"],
-    "learning/sem/engine.py": ["tests/learning/test_sem_mutants.py", "tests/learning/test_sem.py"],
-    "learning/gp/regressor.py": ["tests/learning/test_gp_mutants.py", "tests/learning/test_gp.py"],
-    "learning/sem/two_state.py": ["tests/learning/test_sem_mutants.py", "tests/learning/test_sem.py"],
-    # the parts split off learning/sem.py and learning/gp.py in issue 20 run the tests they had there
-    # (not test_physical_modes.py: 3 min at load 6, over the mutant timeout, so the tool skipped the module)
-    "learning/sem/sampler.py": ["tests/learning/test_sem_mutants.py", "tests/learning/test_sem.py"],
-    "learning/gp/objective.py": ["tests/learning/test_gp_mutants.py", "tests/learning/test_gp.py"],
-    "learning/gp/exclusion.py": ["tests/learning/test_gp_mutants.py", "tests/learning/test_gp.py",
-                                 "tests/learning/test_block_leave_out.py"],
-    "learning/gp/block_leave_out.py": ["tests/learning/test_block_leave_out.py", "tests/learning/test_gp.py"],
-    "learning/gp/lbfgsb.py": ["tests/learning/test_lbfgsb.py", "tests/learning/test_gp.py"],
-    "learning/sem/chain_choice.py": ["tests/learning/test_chain_choice_mutants.py", "tests/learning/test_chain_choice.py",
-                                 "tests/learning/test_multimodal.py"],
-    "learning/gp/linalg.py": ["tests/learning/test_linalg_mutants.py", "tests/learning/test_linalg.py",
-                           "tests/learning/test_gp_mutants.py"],
-    "learning/sem/multimodal.py": ["tests/learning/test_multimodal_mutants.py", "tests/learning/test_multimodal.py"],
-    "learning/sem/disturbance.py": ["tests/learning/test_disturbance_mutants.py", "tests/learning/test_multimodal.py"],
-    "learning/gp/leave_out.py": ["tests/learning/test_disturbance_mutants.py", "tests/learning/test_inducing.py"],
-    "learning/sem/mean_model.py": ["tests/learning/test_mean_model_mutants.py", "tests/learning/test_disturbance_mutants.py",
-                               "tests/learning/test_chain_choice.py"],
-    "learning/robust.py": ["tests/learning/test_disturbance_mutants.py", "tests/learning/test_multimodal.py"],
-    "scenarios/cli/outdir.py": ["tests/scenarios/test_outdir_mutants.py", "tests/scenarios/test_overwrite_safety.py",
-                            "tests/scenarios/test_out_dirs.py"],
-    "scenarios/cli/provenance.py": ["tests/scenarios/test_provenance_mutants.py",
-                                "tests/scenarios/test_overwrite_safety.py"],
-}
-#: Modules mutated only in some of their definitions (top-level functions and classes, by name; a
-#: class includes its methods): the line filter (``cr-filter-lines``) skips every other mutant.
-#: (None since the disturbance model has modules of its own: learning/sem/disturbance.py, leave_out.py,
-#: mean_model.py, robust.py; the 2026-12-23 scores of "the disturbance model" were measured on
-#: those same definitions inside learning/multimodal.py, now learning/sem/multimodal.py.)
-MODULE_FUNCTIONS: dict[str, list[str]] = {
-}
-#: The order `make mutants` runs them in when no module is named.
-CRITICAL = ["controllers/guard.py", "controllers/passivity.py", "controllers/momentum.py", "learning/potential.py",
-            "testbed/torque_loop.py", "testbed/sensors.py", "testbed/identification.py", "scenarios/cli/outdir.py",
-            "scenarios/cli/provenance.py", "learning/sem/engine.py", "learning/sem/sampler.py", "learning/gp/regressor.py",
-            "learning/gp/objective.py", "learning/gp/exclusion.py", "learning/sem/disturbance.py",
-            "learning/gp/leave_out.py", "learning/sem/mean_model.py",
-            # issue 22's other critical modules (docs/testing.md, 2026-12-23/24)
-            "controllers/feedforward.py", "controllers/tabulated.py", "controllers/modes.py", "controllers/field.py",
-            "controllers/impedance.py", "controllers/evaluation.py", "learning/sem/two_state.py", "learning/gp/linalg.py",
-            "learning/robust.py", "learning/sem/chain_choice.py", "testbed/loop.py", "testbed/rig.py", "testbed/model.py",
-            "testbed/friction.py", "testbed/perturbation.py", "testbed/payloads.py", "testbed/ode_plant.py"]
+#: The tables (tools/mutants.toml): the tests of each critical module, the modules mutated only in
+#: some definitions, and the order `make mutants` runs the critical modules in.
+_TABLES = tomllib.loads((ROOT / "tools" / "mutants.toml").read_text())
+MODULE_TESTS: dict[str, list[str]] = _TABLES["tests"]
+MODULE_FUNCTIONS: dict[str, list[str]] = _TABLES["functions"]
+CRITICAL: list[str] = _TABLES["critical"]
 
 #: Operators left out (regexes on cosmic-ray's operator names): of the binary and comparison
 #: replacements only the plausible slips are kept (+/-, * and /, a boundary < vs <=, == vs !=,

@@ -19,6 +19,13 @@ __all__ = ["ar_filter_loglik"]
 _LOG_2PI = math.log(2.0 * math.pi)
 
 
+def _weights(pn: float, pi_p: float) -> tuple[float, float]:
+    """The continued and entered branches' prior weights, each at least 1e-300 (the
+    original's max(w, 1e-300), NaN kept)."""
+    wc, we = (1.0 - pn) * pi_p, pn * (1.0 - pi_p)
+    return (1e-300 if 1e-300 > wc else wc), (1e-300 if 1e-300 > we else we)
+
+
 def ar_filter_loglik(rl: list, vl: list, s0_sq: float, a: float, qs: list, qw: list, pi_p: float) -> np.ndarray:
     """log p(r_t | perturbed at t, r_0..t-1) for residuals ``rl`` and noise variances ``vl``
     (lists), the one-step variances ``qs`` with weights ``qw`` (lists): see
@@ -30,11 +37,7 @@ def ar_filter_loglik(rl: list, vl: list, s0_sq: float, a: float, qs: list, qw: l
     out = [0.0] * len(rl)
     pn, m, P = 1.0, 0.0, float(s0_sq)  # P(nominal | past); d's collapsed posterior
     for t, (rt, vt) in enumerate(zip(rl, vl)):
-        wc, we = (1.0 - pn) * pi_p, pn * (1.0 - pi_p)
-        if 1e-300 > wc:  # max(wc, 1e-300)
-            wc = 1e-300
-        if 1e-300 > we:
-            we = 1e-300
+        wc, we = _weights(pn, pi_p)
         Se = s0_sq + vt  # the "entered" branch: log weight + log predictive, mean, variance
         l0 = log(we) - 0.5 * (_LOG_2PI + log(Se) + rt * rt / Se)
         m0, P0 = s0_sq / Se * rt, s0_sq * vt / Se
@@ -72,11 +75,7 @@ def _two_steps(rl, vl, s0_sq, a, qs, qw, pi_p) -> np.ndarray:
     out = [0.0] * len(rl)
     pn, m, P = 1.0, 0.0, float(s0_sq)
     for t, (rt, vt) in enumerate(zip(rl, vl)):
-        wc, we = (1.0 - pn) * pi_p, pn * (1.0 - pi_p)
-        if 1e-300 > wc:  # max(wc, 1e-300)
-            wc = 1e-300
-        if 1e-300 > we:
-            we = 1e-300
+        wc, we = _weights(pn, pi_p)
         Se = s0_sq + vt
         l0 = log(we) - 0.5 * (_LOG_2PI + log(Se) + rt * rt / Se)
         m0, P0 = s0_sq / Se * rt, s0_sq * vt / Se
