@@ -1,10 +1,11 @@
 """The learner and every baseline on the plant families of issue 18 (scenarios/families.py), one table per family.
 
 Run on demand: ``nice -n 10 .venv/bin/python benchmarks/eval_families.py [OUT_DIR] [--methods a,b,..]
-[--set KEY=V ...] [--any-version] [--report]``.
+[--set KEY=V ...] [--seeds A-B] [--any-version] [--report]``.
 
 The tasks are ``examples/sweep-families.toml``'s points and seeds (the evaluation families
-on the evaluation seeds 3100-3119, hard regime) with ``--methods`` (default: every method
+on the evaluation seeds 3100-3119, hard regime; ``--seeds 3200-3219`` the second set,
+``scenarios.families.EVALUATION_SEEDS_2``) with ``--methods`` (default: every method
 of ``scenarios.sweep.spec.METHODS``: the SEM, the oracle and the baselines), and
 ``--set sem.select=auto`` e.g. for the SEM's options chosen from the data.  Each
 identification run is simulated once and every method still missing for it is run on
@@ -41,11 +42,24 @@ ROOT = Path(__file__).resolve().parent.parent
 SEM_FREE = tuple(m for m in METHODS if m not in ("sem", "momentum-gp"))
 
 
-def _spec(overrides: dict, methods: list[str]):
+def _spec(overrides: dict, methods: list[str], seeds: tuple[int, int] | None = None):
     raw = load_spec(ROOT / "examples" / "sweep-families.toml")
     raw.setdefault("fixed", {}).update(overrides)
     raw["methods"] = list(methods)
+    if seeds is not None:  # --seeds A-B: e.g. the second evaluation set, scenarios.families.EVALUATION_SEEDS_2
+        raw["seeds"] = {"first": seeds[0], "count": seeds[1] - seeds[0] + 1}
     return parse_spec(raw)
+
+
+def _seed_range(text: str) -> tuple[int, int]:
+    a, sep, b = text.partition("-")
+    try:
+        lo, hi = int(a), int(b if sep else a)
+    except ValueError:
+        raise SystemExit(f"--seeds: expected A-B (e.g. 3200-3219), got {text!r}") from None
+    if hi < lo:
+        raise SystemExit(f"--seeds: {text!r} ends before it starts; write A-B with A <= B")
+    return lo, hi
 
 
 def _row(task, ident) -> dict:
@@ -126,8 +140,10 @@ def _tables(by: dict) -> None:
 def main() -> None:
     args = sys.argv[1:]
     out = Path(args[0]) if args and not args[0].startswith("--") else ROOT / "results" / "sweep-families"
-    overrides, methods = {}, list(METHODS)
+    overrides, methods, seeds = {}, list(METHODS), None
     for i, a in enumerate(args):
+        if a == "--seeds":
+            seeds = _seed_range(args[i + 1])
         if a == "--set":
             k, _, v = args[i + 1].partition("=")
             overrides[k] = type(PARAMETERS[k][1])(v) if not isinstance(PARAMETERS[k][1], str) else v
@@ -136,7 +152,7 @@ def main() -> None:
             bad = [m for m in methods if m not in METHODS]
             if bad:
                 raise SystemExit(f"--methods: unknown {bad}; known: {', '.join(METHODS)}")
-    tasks = expand(_spec(overrides, methods), code_version())
+    tasks = expand(_spec(overrides, methods, seeds), code_version())
     out.mkdir(parents=True, exist_ok=True)
     journal = out / "journal.jsonl"
     rows = read_journal(journal)

@@ -349,12 +349,13 @@ def present(result: ClassifyResult, out: Path, progress: Progress | None = None)
         hyperparameters=_hyperparameter_summary(head, cfg.features),
         selection=head.selection.as_json() if head.selection is not None else dict(
             chosen=dict(mean=head.sem.mean, standstill_speed=head.sem.standstill_speed,
-                        label_threshold=head.sem.label_threshold), criterion="none: the defaults (no --select)"),
+                        label_threshold=_label_threshold(head.sem)), criterion="none: the defaults (no --select)"),
         hyperparameters_by_features={fs: r.hyperparameters for fs, r in result.fits.items()},
         baselines={n: dict(confusion=conf_dict(b.labels_)) for n, b in result.baselines.items()},
         heldout_torque_rmse_Nm=result.heldout,
         sampler=dict(chains=[vars(c) if hasattr(c, "__dict__") else c for c in head.sem.chains_],
-                     iterations=len(head.trace), chain_choice=_chain_choice(head.sem)),
+                     iterations=len(head.trace), chain_choice=_chain_choice(head.sem),
+                     threshold_choice=_threshold_choice(head.sem)),
         fit_time_s=result.timing, paper=PAPER,
         files=dict(models=FEATURES, figures=["fig5_classification.png", "fig6_model_nominal.png",
                                              "fig7_model_augmented.png"], recording="recording.rrd",
@@ -362,6 +363,20 @@ def present(result: ClassifyResult, out: Path, progress: Progress | None = None)
         versions=versions())
     write_json(out / "summary.json", summary)
     return summary
+
+
+def _label_threshold(sem) -> float:
+    """The threshold on P(perturbed) the labels were drawn at (given, or chosen: learning/sem/threshold.py)."""
+    c = getattr(sem, "threshold_choice_", None)
+    return float(sem.label_threshold if c is None else c.chosen)
+
+
+def _threshold_choice(sem) -> dict:
+    """How the label threshold was chosen (learning/sem/threshold.py), JSON-ready."""
+    c = getattr(sem, "threshold_choice_", None)
+    if c is None:
+        return dict(chosen=float(sem.label_threshold), criterion="given (label_threshold)")
+    return c.as_json()
 
 
 def _chain_choice(sem) -> dict:

@@ -223,7 +223,7 @@ class DisturbanceSEM:
     standstill_speed: float | None = STANDSTILL_SPEED
     disturbance: str = "white"
     mean: str | None = None
-    label_threshold: float = MAP_THRESHOLD
+    label_threshold: float | None = None
     chain_choice: str = "heldout"
 
     def _basis(self, X):
@@ -249,8 +249,9 @@ class DisturbanceSEM:
                                  f"uses), got {v!r}; the default is {HYPER_MAX_SAMPLES if key[0] == 'h' else FINAL_MAX_SAMPLES}")
         if self.mean not in MEANS:
             raise ValueError(f"mean must be one of {MEANS}, got {self.mean!r}")
-        if not 0.0 < float(self.label_threshold) < 1.0:
-            raise ValueError(f"label_threshold must lie in (0, 1), got {self.label_threshold!r}; 0.5 is the MAP label")
+        if self.label_threshold is not None and not 0.0 < float(self.label_threshold) < 1.0:
+            raise ValueError(f"label_threshold must lie in (0, 1) or be None (chosen from the data), "
+                             f"got {self.label_threshold!r}; 0.5 is the MAP label")
         if self.chain_choice not in CHAIN_CHOICES:
             raise ValueError(f"chain_choice must be one of {CHAIN_CHOICES}, got {self.chain_choice!r}")
         if self.disturbance not in DISTURBANCES:
@@ -381,6 +382,18 @@ class DisturbanceSEM:
         self.residual_scale_ = s_rob
         return self
 
+    def _choose_threshold(self, X, y, memb, res, moving, sd_bounds, min_nominal, H, rng):
+        """``threshold.ThresholdChoice`` of the kept chain's split (``label_threshold`` None), else None."""
+        if self.label_threshold is not None:
+            return None
+        from .threshold import choose_threshold
+        project = X.shape[0] > int(self.exact_max_samples)
+        hyper = res.model.hyper
+        return choose_threshold(
+            memb, lambda Xs, ys: self._fit_gp(Xs, ys, hyper, False, 0, rng, project), X, y, moving,
+            int(self.window), float(self.pi), sd_bounds, res.model.sigma_d, min_nominal,
+            None if H is None else (lambda train: explicit_mean(H, y, train)))
+
     def _finish(self, X, y, results, rng, min_nominal, sd_bounds, moving, H) -> None:
         """Fitted state from the best chain: labels by membership > ``label_threshold`` (all nominal
         if too few nominal), nominal GP and sigma_d refitted on them (moving samples)."""
@@ -388,7 +401,9 @@ class DisturbanceSEM:
         best, scores, self.chain_choice_ = kept_chain(self, X, y, results, rng, min_nominal, sd_bounds, moving, H)
         res = results[best]
         memb = np.ascontiguousarray(res.membership[:, 1])
-        labels = (memb > float(self.label_threshold)).astype(np.int8)
+        self.threshold_choice_ = self._choose_threshold(X, y, memb, res, moving, sd_bounds, min_nominal, H, rng)
+        thr = self.label_threshold if self.threshold_choice_ is None else self.threshold_choice_.chosen
+        labels = (memb > float(thr)).astype(np.int8)
         if np.count_nonzero(labels == 0) < min_nominal:
             labels = np.zeros(X.shape[0], np.int8)
         nom = (labels == 0) & moving
