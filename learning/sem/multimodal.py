@@ -50,7 +50,12 @@ Deviations from the paper, with reasons (docs/design.md section 4):
   visits of a region and flag the other; gravity and friction in h are shared by all
   four visits and the GP on what they leave has a small signal variance.
   ``sigma_n_floor`` stays in units of std(tau). ``mean=None`` is the paper's model.
-* Labels: P(perturbed) > ``label_threshold`` (default 1/2, the MAP label; 0.9 with the mean).
+* Membership and labels (issue 18): the kept chain's split (its draws' P(perturbed) > 1/2)
+  refits the final GP and sigma_d; ``membership_`` is the exact posterior marginal under
+  them (forward-backward; ``posterior="draws"``: the draws' mean, as before); labels are
+  P(perturbed) > a threshold chosen from the data (``learning.sem.threshold``: 0.5, 0.7
+  or 0.9 by the held-out predictive likelihood of each split; a given
+  ``label_threshold``, e.g. 0.9 with the explicit mean, is used as given).
 * Several chains from different labels. ``DisturbanceSEM`` keeps the chain whose split
   has the highest held-out predictive likelihood under common hyperparameters
   (``learning.sem.chain_choice``; each chain's own objective let a chain that absorbed a
@@ -80,7 +85,7 @@ from ..robust import robust_scale
 from .defaults import BURN_IN, MAP_THRESHOLD, N_ITER, SIGMA_N_FLOOR, THRESHOLD_C
 from .engine import gauss_loglik
 
-__all__ = ["DisturbanceSEM", "DISTURBANCES", "LABEL_THRESHOLD", "CHAIN_CHOICES", "INITIALISATIONS",
+__all__ = ["DisturbanceSEM", "DISTURBANCES", "LABEL_THRESHOLD", "CHAIN_CHOICES", "POSTERIORS", "INITIALISATIONS",
            "DEFAULT_INITS"]
 
 INITIALISATIONS = ("all_nominal", "threshold", "random_blocks", "physics")
@@ -93,6 +98,8 @@ DISTURBANCES = ("white", "walk")
 #: Bayes decision for a false alarm costing nine misses (chosen on hard-regime tuning
 #: seeds 700-719 and 900-919, docs/sweeps.md "The hard regime"; 0.5 = the MAP label).
 LABEL_THRESHOLD = 0.9
+#: ``membership_``: the exact marginals under the final GP and sigma_d, or the kept chain's draws.
+POSTERIORS = ("final", "draws")
 #: How DisturbanceSEM keeps one chain: ``learning.sem.chain_choice`` or the mean objective.
 CHAIN_CHOICES = ("heldout", "objective")
 
@@ -106,6 +113,14 @@ def _make_gp(options: dict | None, feature_names, sigma_n_floor: float,
     if start is not None:
         opts.update(start.as_kwargs())
     return GaussianProcess(**fixed, **opts)
+
+
+def _split(memb, threshold: float, min_nominal: int) -> np.ndarray:
+    """Labels memb > threshold (0/1 int8); all nominal when fewer than ``min_nominal`` stay nominal."""
+    labels = (np.asarray(memb) > float(threshold)).astype(np.int8)
+    if np.count_nonzero(labels == 0) < min_nominal:
+        labels = np.zeros(labels.shape[0], np.int8)
+    return labels
 
 
 def _random_blocks(n: int, window: int, rng: np.random.Generator) -> np.ndarray:
@@ -158,7 +173,8 @@ class DisturbanceSEM:
         at 0.36x the CPU (docs/learning.md "The SEM's refits").
     final_max_samples : int
         The same cap for the final nominal GP ``gp_`` (the exported feedforward model,
-        where fitting detail is wanted; it does not change ``labels_``).
+        where fitting detail is wanted; with ``posterior="final"`` its marginals are
+        ``membership_``, so it enters ``labels_`` too).
     exact_max_samples : int
         Above this many samples the SEM iterations' emissions come from the projected
         process (``learning.gp.inducing``, O(n m^2)) and not from the exact GP (O(n^3));
@@ -190,9 +206,17 @@ class DisturbanceSEM:
         "The hard regime"). Needs theta, theta_dot and theta_ddot among the inputs.
         None (default): a zero-mean GP (the paper's model). ``gp_`` is always fitted on tau itself (no explicit
         mean), for its users.
-    label_threshold : float in (0, 1)
-        ``labels_`` = ``membership_`` > this (0.5, the MAP label, by default;
-        ``LABEL_THRESHOLD`` with the explicit mean).
+    label_threshold : float in (0, 1) or None
+        ``labels_`` = ``membership_`` > this; None (default): chosen from the data among
+        ``threshold.THRESHOLD_CANDIDATES`` (0.5, 0.7, 0.9) by the held-out predictive
+        likelihood of each split (``learning.sem.threshold``; ``threshold_choice_``
+        records it, None when given). ``LABEL_THRESHOLD`` with the explicit mean options.
+    posterior : "final" or "draws"
+        ``membership_``: the exact marginals P(w_t = 1 | tau, Theta) of the sticky chain
+        (forward-backward, Rabiner 1989) under the final GP and sigma_d, refitted on the
+        kept chain's split ("final", default: the E-step at the stochastic EM's
+        estimate, as the oracle computes it), or the mean of the kept chain's post-burn-in
+        draws ("draws", the rule before issue 18).
     chain_choice : "heldout" or "objective"
         Which chain is kept (``CHAIN_CHOICES``): the held-out predictive likelihood of
         each chain's split under common hyperparameters (``learning.sem.chain_choice``;
@@ -225,6 +249,7 @@ class DisturbanceSEM:
     mean: str | None = None
     label_threshold: float | None = None
     chain_choice: str = "heldout"
+    posterior: str = "final"
 
     def _basis(self, X):
         """The explicit mean's basis (n, p) (``mean_basis``), None without ``mean``."""
@@ -252,6 +277,8 @@ class DisturbanceSEM:
         if self.label_threshold is not None and not 0.0 < float(self.label_threshold) < 1.0:
             raise ValueError(f"label_threshold must lie in (0, 1) or be None (chosen from the data), "
                              f"got {self.label_threshold!r}; 0.5 is the MAP label")
+        if self.posterior not in POSTERIORS:
+            raise ValueError(f"posterior must be one of {POSTERIORS}, got {self.posterior!r}")
         if self.chain_choice not in CHAIN_CHOICES:
             raise ValueError(f"chain_choice must be one of {CHAIN_CHOICES}, got {self.chain_choice!r}")
         if self.disturbance not in DISTURBANCES:
@@ -382,44 +409,59 @@ class DisturbanceSEM:
         self.residual_scale_ = s_rob
         return self
 
-    def _choose_threshold(self, X, y, memb, res, moving, sd_bounds, min_nominal, H, rng):
-        """``threshold.ThresholdChoice`` of the kept chain's split (``label_threshold`` None), else None."""
+    def _choose_threshold(self, X, y, memb, hyper, sd, moving, sd_bounds, min_nominal, H, rng):
+        """``threshold.ThresholdChoice`` for P(perturbed) ``memb`` with the final GP's
+        hyperparameters ``hyper`` (``label_threshold`` None), else None."""
         if self.label_threshold is not None:
             return None
         from .threshold import choose_threshold
         project = X.shape[0] > int(self.exact_max_samples)
-        hyper = res.model.hyper
         return choose_threshold(
             memb, lambda Xs, ys: self._fit_gp(Xs, ys, hyper, False, 0, rng, project), X, y, moving,
-            int(self.window), float(self.pi), sd_bounds, res.model.sigma_d, min_nominal,
+            int(self.window), float(self.pi), sd_bounds, sd, min_nominal,
             None if H is None else (lambda train: explicit_mean(H, y, train)))
 
-    def _finish(self, X, y, results, rng, min_nominal, sd_bounds, moving, H) -> None:
-        """Fitted state from the best chain: labels by membership > ``label_threshold`` (all nominal
-        if too few nominal), nominal GP and sigma_d refitted on them (moving samples)."""
-        from .chain_choice import kept_chain
-        best, scores, self.chain_choice_ = kept_chain(self, X, y, results, rng, min_nominal, sd_bounds, moving, H)
-        res = results[best]
-        memb = np.ascontiguousarray(res.membership[:, 1])
-        self.threshold_choice_ = self._choose_threshold(X, y, memb, res, moving, sd_bounds, min_nominal, H, rng)
-        thr = self.label_threshold if self.threshold_choice_ is None else self.threshold_choice_.chosen
-        labels = (memb > float(thr)).astype(np.int8)
-        if np.count_nonzero(labels == 0) < min_nominal:
-            labels = np.zeros(X.shape[0], np.int8)
+    def _final_model(self, X, y, labels, res, rng, sd_bounds, moving, H):
+        """(GP, sigma_d) refitted on the split ``labels`` (moving samples), and ``emissions_``:
+        eq. (22) with them, leave-window-out, 0 at standstill."""
         nom = (labels == 0) & moving
         yd = y - explicit_mean(H, y, nom)
         gp = self._fit_gp(X[nom], yd[nom], res.model.hyper, True, 200, rng,
                           max_samples=int(self.final_max_samples))
         mu, var = leave_window_out(gp, X, nom, int(self.window), int(self.exact_max_samples))
         pert = (labels != 0) & moving
-        sd = fit_sigma_d((yd - mu)[pert], var[pert], sd_bounds, res.model.sigma_d)
         r = yd - mu
-        self.emissions_ = np.zeros((X.shape[0], 2))  # eq. (22) with the final GP and sigma_d; 0 at standstill
+        sd = fit_sigma_d(r[pert], var[pert], sd_bounds, res.model.sigma_d)
+        self.emissions_ = np.zeros((X.shape[0], 2))
         self.emissions_[moving, 0] = gauss_loglik(r[moving], var[moving])
         self.emissions_[moving, 1] = gauss_loglik(r[moving], var[moving] + sd * sd)
+        return gp, float(sd)
+
+    def _finish(self, X, y, results, rng, min_nominal, sd_bounds, moving, H) -> None:
+        """Fitted state from the kept chain (module doc): its split (draws' P(perturbed) >
+        1/2, or > a given ``label_threshold``) -> final GP and sigma_d -> ``membership_``
+        (``posterior``) -> the label threshold -> ``labels_`` (all nominal if too few nominal)."""
+        from .chain_choice import kept_chain
+        best, scores, self.chain_choice_ = kept_chain(self, X, y, results, rng, min_nominal, sd_bounds, moving, H)
+        res = results[best]
+        draws = np.ascontiguousarray(res.membership[:, 1])
+        first = MAP_THRESHOLD if self.label_threshold is None else float(self.label_threshold)
+        split = _split(draws, first, min_nominal)
+        gp, sd = self._final_model(X, y, split, res, rng, sd_bounds, moving, H)
+        memb = draws
+        if self.posterior == "final":  # the exact marginals under the final Theta (Rabiner 1989 forward-backward)
+            from ..baselines import sticky_marginals
+            memb = np.ascontiguousarray(sticky_marginals(self.emissions_, float(self.pi))[:, 1])
+        self.threshold_choice_ = self._choose_threshold(X, y, memb, gp.hyperparameters_, sd, moving, sd_bounds,
+                                                        min_nominal, H, rng)
+        thr = first if self.threshold_choice_ is None else self.threshold_choice_.chosen
+        labels = _split(memb, thr, min_nominal)
+        nom = (labels == 0) & moving
         if H is not None:  # gp_ predicts tau itself (its users know no explicit mean)
             gp = self._fit_gp(X[nom], y[nom], None, True, 200, rng,
                               max_samples=int(self.final_max_samples))
+        elif not np.array_equal(nom, (split == 0) & moving):  # gp_ on labels_' nominal set, same hyperparameters
+            gp = self._fit_gp(X[nom], y[nom], gp.hyperparameters_, False, 0, rng)
         self.chains_ = sem.summarise_chains(results, best, self.burn_in, scores)
         self.best_chain_ = best
         self.labels_ = labels

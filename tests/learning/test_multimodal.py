@@ -209,11 +209,13 @@ def test_bad_options_are_refused_naming_the_option(options, message):
 
 
 def test_hyperparameter_subset_caps(two_mode_dataset):
-    # the final cap only re-optimises the exported GP: labels are the chains' (same
-    # seed), the final hyperparameters are not
+    # with the chains' draws as membership and a given threshold the final cap only
+    # re-optimises the exported GP: labels are the chains' (same seed), the final
+    # hyperparameters are not (posterior="final", the default, labels by that GP's marginals)
     X = make_features(two_mode_dataset, "nominal")
     y = two_mode_dataset.tau
-    kw = dict(feature_names=FEATURE_SETS["nominal"], n_iter=8, burn_in=4, random_state=0)
+    kw = dict(feature_names=FEATURE_SETS["nominal"], n_iter=8, burn_in=4, random_state=0, posterior="draws",
+              label_threshold=0.5)
     a = DisturbanceSEM(**kw).fit(X, y)
     b = DisturbanceSEM(final_max_samples=40, **kw).fit(X, y)
     assert np.array_equal(a.labels_, b.labels_)
