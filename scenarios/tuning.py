@@ -14,7 +14,10 @@ __all__ = ["CLASSIFIER_SEEDS", "HARD_REGIME_SEEDS", "FAMILY_SEEDS", "MODE_SEEDS"
 CLASSIFIER_SEEDS = tuple(range(0, 8)) + tuple(range(20, 60))
 #: The hard-regime options (docs/sweeps.md, "The hard regime").
 HARD_REGIME_SEEDS = tuple(range(700, 720)) + tuple(range(900, 920))
-#: The plant families' tuning box (scenarios.families.TUNING_BOX: the rig only).
+#: The plant families' tuning box (scenarios.families.TUNING_BOX: the rig only). The chain choice, and
+#: (issue 18, branch learn3) the SEM's final posterior (``posterior="final"``) and its label-threshold
+#: candidates 0.5 / 0.7 / 0.9 (learning.sem.threshold) were judged on families tune-rig and tune-rig-2x
+#: at these seeds, sampler seed 0, and nothing else (docs/learning.md "The membership and the label threshold").
 FAMILY_SEEDS = tuple(range(2000, 2020))
 #: The payload modes' defaults, with pushes and without (docs/learning.md, "K modes on the rig").
 MODE_SEEDS = tuple(range(200, 213)) + tuple(range(7600, 7610))

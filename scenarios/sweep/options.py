@@ -41,7 +41,8 @@ class SemOptions:
     mean: str = sweepable("none", choice("none", "rigid-body"),
                           "the SEM's nominal mean: none (zero-mean GP) or rigid-body (explicit basis, docs/sweeps.md)")
     label_threshold: float = sweepable(MAP_THRESHOLD, number(0.0, 1.0, lo_open=True, hi_open=True),
-                                       "P(perturbed) above which the SEM labels a sample perturbed")
+                                       "P(perturbed) above which the SEM labels a sample perturbed; the default 0.5 "
+                                       "is not passed on, so the SEM chooses it from the data (learning.sem.threshold)")
     select: str = sweepable("none", choice("none", "standstill", "auto"),
                             "the SEM's options chosen from the data (learning.sem.selection): none, standstill, auto")
     standstill_speed: float = sweepable(STANDSTILL_SPEED, number(0.0, 10.0, lo_open=True),
