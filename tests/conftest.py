@@ -21,11 +21,28 @@ def rig():
     return Rig()
 
 
+#: The order files are handed to the workers in (``make test``: ``--dist loadfile``): one file
+#: that needs the session's ``sea reproduce --quick`` first (its worker computes it, once, for
+#: all: tests/scenarios/conftest.py), then the longest files that need none, so that the other
+#: worker is busy meanwhile, then the other files that need it, then the rest in collection
+#: order (longest first: no worker begins a long file near the end).
+LONG_FILES = ("tests/test_install.py", "tests/scenarios/test_browser_view.py", "tests/scenarios/test_sweep.py",
+              "tests/scenarios/test_processes.py", "tests/learning/test_physical_modes.py")
+
+
 @pytest.hookimpl(tryfirst=True)
 def pytest_collection_modifyitems(config, items):
-    """Under ``--dist loadgroup`` (``make test``), a file is one group, as with loadfile (its
-    module fixtures are made once), and every file that uses the session's ``sea reproduce
-    --quick`` (``reproduced``) joins one group, so that it runs once, not once per worker."""
-    shared = {item.path for item in items if "reproduced" in getattr(item, "fixturenames", ())}
-    for item in items:
-        item.add_marker(pytest.mark.xdist_group("reproduced" if item.path in shared else str(item.path)))
+    """Files in the order of ``LONG_FILES``' comment; each file's tests stay together and in order."""
+    root = config.rootpath
+    needs = {item.path for item in items if "reproduced" in getattr(item, "fixturenames", ())}
+    first = min(needs, default=None)
+
+    def rank(item):
+        name = item.path.relative_to(root).as_posix()
+        if item.path == first:
+            return 0
+        if name in LONG_FILES:
+            return 1 + LONG_FILES.index(name)
+        return 1 + len(LONG_FILES) + (0 if item.path in needs else 1)
+
+    items.sort(key=rank)  # stable

@@ -37,8 +37,11 @@ def test_the_fit_is_equivariant_to_the_torques_unit(disturbance):
     (tau x 1e-3) is the same data, so the labels are the same and every scale (the robust
     residual scale, sigma_d) is 1e-3 times as large."""
     X, y = _run()
-    a = _sem(("threshold",), disturbance=disturbance).fit(X, y)  # one chain: the cost of a test
-    b = _sem(("threshold",), disturbance=disturbance).fit(X, 1e-3 * y)
+    # one chain (the cost of a test), labelled by the draws at 1/2: on this 4-iteration run the
+    # walk model's final posterior flags nothing, and the split is what the test compares
+    opts = dict(disturbance=disturbance, posterior="draws", label_threshold=0.5)
+    a = _sem(("threshold",), **opts).fit(X, y)
+    b = _sem(("threshold",), **opts).fit(X, 1e-3 * y)
     assert 0 < a.labels_.sum() < N and a.labels_[20:28].sum() >= 2  # a split to compare, with part of the push
     assert np.array_equal(a.labels_, b.labels_)
     assert b.residual_scale_ == pytest.approx(1e-3 * a.residual_scale_, rel=1e-9)

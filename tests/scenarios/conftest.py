@@ -29,11 +29,22 @@ def tmpfs(tmp_path):
 
 
 @pytest.fixture(scope="session")
-def reproduced(tmp_path_factory):
-    """One `sea reproduce --quick` for the whole session: (out dir, summaries)."""
-    from scenarios.cli.common import Progress
+def reproduced(tmp_path_factory, worker_id):
+    """One `sea reproduce --quick` for the whole run: (out dir, summaries as their JSON files
+    say).  Under pytest-xdist the first worker that needs it computes it under a file lock in
+    the run's shared temp dir and the others read it (pytest-xdist's documented way to run a
+    session fixture once); without xdist it runs here."""
+    import json
+
+    from filelock import FileLock
+
+    from scenarios.cli.common import Progress, write_json
     from scenarios.report.reproduce import reproduce
 
-    out = tmp_path_factory.mktemp("reproduce")
-    summaries = reproduce(out, quick=True, seed=0, progress=Progress("test", enabled=False))
-    return out, summaries
+    root = tmp_path_factory.getbasetemp()
+    root = root if worker_id == "master" else root.parent
+    out, done = root / "reproduce", root / "reproduce-summaries.json"
+    with FileLock(str(root / "reproduce.lock")):
+        if not done.is_file():
+            write_json(done, reproduce(out, quick=True, seed=0, progress=Progress("test", enabled=False)))
+    return out, json.loads(done.read_text())
