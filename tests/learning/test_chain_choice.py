@@ -19,26 +19,17 @@ from learning.sem.chain_choice import CHAIN_CRITERION, choose_chain, kept_chain,
 from learning.sem.mean_model import mean_basis, standstill_mask
 from learning.sem.engine import ChainResult
 
-FS, N, PERIOD = 20.0, 320, 160  # 16 s, two periods of 8 s: each state visited twice per direction
-NAMES = ("theta", "theta_dot", "theta_ddot", "sgn(theta_dot)")
+from .two_periods import N, NAMES, PERIOD, two_period_run
 
 
 def _run(push_period: int, seed: int):
     """(X, tau, push indices, twin indices): one 0.25 N m push of 1 s on the rising visit
     of theta ~ 0.3-0.9 rad in period ``push_period`` (0 or 1); the twin is the same stretch
     of the other period."""
-    rng = np.random.default_rng(seed)
-    t = np.arange(N) / FS
-    w = 2 * np.pi / (PERIOD / FS)
-    th, thd, thdd = 1.2 * np.sin(w * t), 1.2 * w * np.cos(w * t), -1.2 * w * w * np.sin(w * t)
-    tau = 7.8e-3 * thdd + 0.72 * np.sin(th) + (0.05 + 0.1 * np.abs(np.sin(th))) * np.tanh(thd / 0.05) \
-        + 0.02 * thd + rng.normal(0, 0.005, N)
     start = 6 + PERIOD * push_period
     push = np.arange(start, start + 20)
     twin = push - PERIOD if push_period else push + PERIOD
-    tau[push] += 0.25 * np.sin(np.pi * np.arange(20) / 19) ** 0.5
-    thd_m = thd + rng.normal(0, 0.01, N)
-    X = np.column_stack([th, thd_m, thdd + rng.normal(0, 0.05, N), np.sign(thd_m)])
+    X, tau = two_period_run(seed, [(push, 1.0)])
     return X, tau, push, twin
 
 

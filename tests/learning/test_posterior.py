@@ -11,21 +11,13 @@ import pytest
 from learning import DisturbanceSEM
 from learning.baselines import sticky_marginals
 
-FS, N, PERIOD = 20.0, 320, 160
-NAMES = ("theta", "theta_dot", "theta_ddot", "sgn(theta_dot)")
+from .two_periods import N, NAMES, two_period_run
+
 PUSH = np.arange(6, 26)
 
 
 def _run(seed: int):
-    rng = np.random.default_rng(seed)
-    t = np.arange(N) / FS
-    w = 2 * np.pi / (PERIOD / FS)
-    th, thd, thdd = 1.2 * np.sin(w * t), 1.2 * w * np.cos(w * t), -1.2 * w * w * np.sin(w * t)
-    tau = 7.8e-3 * thdd + 0.72 * np.sin(th) + (0.05 + 0.1 * np.abs(np.sin(th))) * np.tanh(thd / 0.05) \
-        + 0.02 * thd + rng.normal(0, 0.005, N)
-    tau[PUSH] += 0.25 * np.sin(np.pi * np.arange(20) / 19) ** 0.5
-    thd_m = thd + rng.normal(0, 0.01, N)
-    return np.column_stack([th, thd_m, thdd + rng.normal(0, 0.05, N), np.sign(thd_m)]), tau
+    return two_period_run(seed, [(PUSH, 1.0)])
 
 
 def test_sticky_marginals_match_enumeration():

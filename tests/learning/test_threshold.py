@@ -18,27 +18,15 @@ from learning import DisturbanceSEM
 from learning.sem.mean_model import standstill_mask
 from learning.sem.threshold import THRESHOLD_CANDIDATES, THRESHOLD_CRITERION, ThresholdChoice, choose_threshold
 
-FS, N, PERIOD = 20.0, 320, 160  # 16 s, two periods of 8 s
-NAMES = ("theta", "theta_dot", "theta_ddot", "sgn(theta_dot)")
+from .two_periods import N, NAMES, two_period_run
+
 SURE = np.arange(6, 26)            # rising visit of theta ~ 0.3-0.9 rad, period 0
 AMBIGUOUS = np.arange(86, 106)     # falling visit of theta ~ -0.3 to -1 rad, period 0 (its twin: period 1)
 
 
 def _run(push_ambiguous: bool, seed: int):
-    """(X, tau): a 0.25 N m push of 1 s on SURE, and on AMBIGUOUS when ``push_ambiguous``."""
-    rng = np.random.default_rng(seed)
-    t = np.arange(N) / FS
-    w = 2 * np.pi / (PERIOD / FS)
-    th, thd, thdd = 1.2 * np.sin(w * t), 1.2 * w * np.cos(w * t), -1.2 * w * w * np.sin(w * t)
-    tau = 7.8e-3 * thdd + 0.72 * np.sin(th) + (0.05 + 0.1 * np.abs(np.sin(th))) * np.tanh(thd / 0.05) \
-        + 0.02 * thd + rng.normal(0, 0.005, N)
-    bump = 0.25 * np.sin(np.pi * np.arange(20) / 19) ** 0.5
-    tau[SURE] += bump
-    if push_ambiguous:
-        tau[AMBIGUOUS] -= bump
-    thd_m = thd + rng.normal(0, 0.01, N)
-    X = np.column_stack([th, thd_m, thdd + rng.normal(0, 0.05, N), np.sign(thd_m)])
-    return X, tau
+    """(X, tau): a 0.25 N m push of 1 s on SURE, and on AMBIGUOUS (the other way) when ``push_ambiguous``."""
+    return two_period_run(seed, [(SURE, 1.0)] + ([(AMBIGUOUS, -1.0)] if push_ambiguous else []))
 
 
 def _choice(push_ambiguous: bool, seed: int) -> ThresholdChoice:
