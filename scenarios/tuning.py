@@ -7,7 +7,7 @@ docs/learning.md, docs/sweeps.md, docs/modes.md and docs/passivity.md.
 """
 from __future__ import annotations
 
-__all__ = ["CLASSIFIER_SEEDS", "HARD_REGIME_SEEDS", "FAMILY_SEEDS", "MODE_SEEDS", "TUNING_SEEDS",
+__all__ = ["CLASSIFIER_SEEDS", "HARD_REGIME_SEEDS", "FAMILY_SEEDS", "MODE_SEEDS", "ARM_SEPARATION_SEEDS", "TUNING_SEEDS",
            "PASSIVITY_GAINS", "describe"]
 
 #: The classifier's defaults in the reference regime (identify's defaults).
@@ -21,8 +21,12 @@ HARD_REGIME_SEEDS = tuple(range(700, 720)) + tuple(range(900, 920))
 FAMILY_SEEDS = tuple(range(2000, 2020))
 #: The payload modes' defaults, with pushes and without (docs/learning.md, "K modes on the rig").
 MODE_SEEDS = tuple(range(200, 213)) + tuple(range(7600, 7610))
+#: The arm's separation defaults (``learning.sem.vector_separation``: the per-joint standstill rule,
+#: window 10, the rigid-body start, pi 0.95, its band 2.0), on ``scenarios.identify_arm`` seeds (docs/arm.md section 10).
+ARM_SEPARATION_SEEDS = tuple(range(0, 5))
 #: Every identification seed any default was tuned on.
-TUNING_SEEDS = tuple(sorted(set(CLASSIFIER_SEEDS + HARD_REGIME_SEEDS + FAMILY_SEEDS + MODE_SEEDS)))
+TUNING_SEEDS = tuple(sorted(set(CLASSIFIER_SEEDS + HARD_REGIME_SEEDS + FAMILY_SEEDS + MODE_SEEDS
+                                + ARM_SEPARATION_SEEDS)))
 #: (K_imp N m/rad, B_imp N m s/rad) at which the passivity verdict's thresholds were first set;
 #: the envelope grid (docs/passivity.md, "The envelope") is judged at every other gain too.
 PASSIVITY_GAINS = (3.5, 0.1)
