@@ -15,6 +15,8 @@ from .momentum import MomentumObserver
 from .guard import BIAS, GAIN_ERROR, GUARD_NAMES, EnergyTank, TankHistory
 from .field import DelayedField, FieldFeedforward
 from .planar_chain import PlanarChain
+from .chain_gravity import ChainGravity
+from .tip_evaluation import RenderedTipStiffness, angle_difference, principal_axes, rendered_tip_stiffness, tip_forces
 from .vector_impedance import CartesianImpedance, JointImpedance, PotentialFeedforward
 from .vector_ports import joint_step_power, tip_step_power
 from .vector_tank import VectorEnergyTank, VectorTankHistory
@@ -27,7 +29,8 @@ from learning.potential import (erf_potential, expansion_potential, expansion_to
                         validate_expansion)
 
 __all__ = [
-    "PlanarChain", "CartesianImpedance", "JointImpedance", "PotentialFeedforward", "joint_step_power", "tip_step_power",
+    "PlanarChain", "ChainGravity", "RenderedTipStiffness", "angle_difference", "principal_axes",
+    "rendered_tip_stiffness", "tip_forces", "CartesianImpedance", "JointImpedance", "PotentialFeedforward", "joint_step_power", "tip_step_power",
     "VectorEnergyTank", "VectorTankHistory",
     "ControllerError", "ExpansionMismatchError", "FeatureMismatchError", "GainError",
     "SignalError", "UnknownFeedforwardError",

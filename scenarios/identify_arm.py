@@ -18,7 +18,7 @@ import numpy as np
 
 if TYPE_CHECKING:
     from testbed import IdentificationSamples, Rig, Trajectory
-    from testbed.exploration import PathReference
+    from testbed.exploration import PathReference, ThereAndBack
     from testbed.tip_hand import TipHand
 
 __all__ = ["ArmIdentifyConfig", "ArmIdentifyResult", "run_identify_arm"]
@@ -35,7 +35,9 @@ class ArmIdentifyConfig:
     """seed : every random draw (pushes, their directions, sensor noise); duration : s;
     period : s, the path's base period; amplitude : rad per joint (the path's two sines
     together); perturb : tip pushes on or off; push_amplitude : (low, high) N of a
-    push; model : MJCF scene (None: models/arm2_scene.xml)."""
+    push; model : MJCF scene (None: models/arm2_scene.xml); there_and_back : the path
+    to duration / 2 and back the same way (testbed.exploration.ThereAndBack: each pose
+    passed in both directions, docs/arm.md section 9)."""
 
     seed: int = 0
     duration: float = 33.0
@@ -44,6 +46,7 @@ class ArmIdentifyConfig:
     perturb: bool = True
     push_amplitude: tuple[float, float] = (0.3, 2.5)
     model: Path | None = None
+    there_and_back: bool = False
 
     def __post_init__(self):
         if not (isinstance(self.seed, int) and self.seed >= 0):
@@ -61,7 +64,7 @@ class ArmIdentifyResult:
     traj: Trajectory = field(repr=False)
     samples: IdentificationSamples = field(repr=False)
     hand: TipHand | None
-    reference: PathReference
+    reference: PathReference | ThereAndBack
 
 
 class _JointPD:
@@ -80,11 +83,13 @@ class _JointPD:
 def run_identify_arm(config: ArmIdentifyConfig, rig: Rig | None = None) -> ArmIdentifyResult:
     """Run the protocol on ``rig`` (default: a fresh rig of ``config.model``)."""
     from testbed import ARM2_MODEL_PATH, LabelThresholds, Rig, downsample, run
-    from testbed.exploration import PathReference
+    from testbed.exploration import PathReference, ThereAndBack
     from testbed.tip_hand import TipHand
 
     rig = rig if rig is not None else Rig(config.model or ARM2_MODEL_PATH)
     ref = PathReference.covering(rig.n, config.period, config.amplitude)
+    if config.there_and_back:
+        ref = ThereAndBack(ref, 0.5 * config.duration)
     rng = np.random.default_rng(config.seed)
     hand = TipHand.random(config.duration, rng, amplitude=tuple(config.push_amplitude)) if config.perturb else None
     noise_seed = int(rng.integers(2**31))

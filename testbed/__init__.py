@@ -27,6 +27,7 @@ _EXPORTS = {
     "logs": ("LogError", "LogChannel", "resample_log"),
     "joints": ("JointIds",),
     "tip_hand": ("TipHand",),
+    "tip_probe": ("TipProbe",),
     "exploration": ("PathReference",),
 }
 # the scientific-Python convention (SPEC 1): __all__ from _EXPORTS, each name imported on first use

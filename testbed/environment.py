@@ -3,8 +3,9 @@ their data precomputed per step: hand, wall, probe, mallet, payload changes.
 
 A 1-DOF hand (:class:`~testbed.perturbation.HandPerturbation`) pushes with a torque
 about the axis (``Rig.push_pad``); a tip hand (:class:`~testbed.tip_hand.TipHand`, any
-n) pushes the pad with a world force.  Probe, mallet and wall follow the actuator's
-circle and are 1-DOF (the arm's come with issue 21's scenarios item).
+n) pushes the pad with a world force.  The 1-DOF probe (``ProbeDrive``), the mallet and
+the wall follow the actuator's circle; a tip probe (:class:`~testbed.tip_probe.TipProbe`,
+any n) is driven through world points of the arm's plane (docs/arm.md section 9).
 """
 from __future__ import annotations
 
@@ -19,8 +20,9 @@ from .chain import link_moments
 from .perturbation import MalletThrow, ProbeDrive, Wall
 from .rig import Rig
 from .tip_hand import TipHand
+from .tip_probe import TipProbe
 
-__all__ = ["Environment", "environment"]
+__all__ = ["Environment", "environment", "tip_probe_targets"]
 
 
 @dataclass(frozen=True)
@@ -44,10 +46,11 @@ class Environment:
 
 def environment(rig: Rig, n: int, n_sub: int, hand, mallet, probe, wall, payloads=None) -> Environment:
     """The run's hooks for ``n`` control steps of ``n_sub`` physics steps each."""
-    if rig.n != 1 and (mallet or probe is not None or wall is not None or
+    if rig.n != 1 and (mallet or isinstance(probe, ProbeDrive) or wall is not None or
                        (hand is not None and not isinstance(hand, TipHand))):
-        raise ValueError(f"this rig has {rig.n} joints: its hand is a testbed.TipHand, and the mallet, probe and "
-                         "wall follow the 1-DOF actuator's circle (the arm's are issue 21's scenarios item)")
+        raise ValueError(f"this rig has {rig.n} joints: its hand is a testbed.TipHand, its probe a testbed.TipProbe, "
+                         "and the mallet and wall follow the 1-DOF actuator's circle (the arm's are issue 21's "
+                         "scenarios item)")
     t_physics = np.arange(n * n_sub) * rig.dt
     tip = isinstance(hand, TipHand)
     f_hand = hand.force(t_physics).tolist() if tip else None
@@ -64,9 +67,10 @@ def environment(rig: Rig, n: int, n_sub: int, hand, mallet, probe, wall, payload
         events = _payload_events(rig, mode, moments, events)
     else:
         mode = np.full(n, rig.payloads.mode, dtype=np.int64)
+    angle_probe = isinstance(probe, ProbeDrive)
     return Environment(push=push, place_probe=_probe_hook(rig, probe, n) if probe is not None else None,
                        mallet_events=events, mallet_flying=flying, tau_hand=None if tip else hand_tau[::n_sub][:n],
-                       probe_theta=probe.theta[:n].astype(float) if probe is not None else np.full(n, np.nan),
+                       probe_theta=probe.theta[:n].astype(float) if angle_probe else np.full(n, np.nan),
                        mode=mode, friction_moments=moments, f_hand=f_hand)
 
 
@@ -142,14 +146,22 @@ def _pad_hook(rig: Rig, hand_tau: list, wall_torque) -> Callable[[int, int, list
     return hand_and_wall_push
 
 
-def _probe_hook(rig: Rig, probe: ProbeDrive, n: int) -> Callable[[int], None]:
+def _probe_hook(rig: Rig, probe: ProbeDrive | TipProbe, n: int) -> Callable[[int], None]:
     """Moves the probe to its target of control step i (targets computed up front)."""
-    targets = rig.contact_points(probe.theta[:n])
+    targets = tip_probe_targets(rig, probe)[:n] if isinstance(probe, TipProbe) else rig.contact_points(probe.theta[:n])
     mocap = rig.data.mocap_pos[rig.ids.probe_mocap]
 
     def place_probe(i: int) -> None:
         mocap[:] = targets[i]
     return place_probe
+
+
+def tip_probe_targets(rig: Rig, probe: TipProbe) -> np.ndarray:
+    """World points (N, 3) m of a tip probe: its (x, z) in the arm's plane, y the pad's
+    (constant: every hinge turns about the y axis)."""
+    y = float(rig.data.xipos[rig.ids.pad_body][1])
+    p = probe.position
+    return np.column_stack([p[:, 0], np.full(len(p), y), p[:, 1]])
 
 
 def _mallet_schedule(rig: Rig, mallet: Sequence[MalletThrow], n: int, dt: float):

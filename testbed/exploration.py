@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["PathReference", "GOLDEN"]
+__all__ = ["PathReference", "ThereAndBack", "GOLDEN"]
 
 #: The golden ratio: the "most irrational" period ratio (its continued fraction is all 1s).
 GOLDEN = (1.0 + math.sqrt(5.0)) / 2.0
@@ -69,3 +69,26 @@ class PathReference:
         return np.array([a1 * (2 * math.pi / p1) * math.cos(2 * math.pi * t / p1)
                          + a2 * (2 * math.pi / p2) * math.cos(2 * math.pi * t / p2 + ph)
                          for (a1, a2), (p1, p2), ph in zip(self.amplitudes, self.periods, self.phases)])
+
+
+@dataclass(frozen=True)
+class ThereAndBack:
+    """``reference`` until ``turn`` s, then the same path backwards in time: q_ref(2 turn - t)
+    (rad), its velocity negated.  Every pose of the outward path is passed again in the other
+    direction, so a position-only model fitted to the run sees each pose's dry friction with
+    both signs (docs/arm.md section 9); continuous at the turn, where the velocity reverses."""
+
+    reference: PathReference
+    turn: float
+
+    def __post_init__(self):
+        if not self.turn > 0:
+            raise ValueError(f"the turn must be a positive time in s, got {self.turn!r}")
+
+    def __call__(self, t: float) -> np.ndarray:
+        """q_ref(t), rad."""
+        return self.reference(t if t <= self.turn else 2.0 * self.turn - t)
+
+    def velocity(self, t: float) -> np.ndarray:
+        """dq_ref/dt, rad/s."""
+        return self.reference.velocity(t) if t <= self.turn else -self.reference.velocity(2.0 * self.turn - t)

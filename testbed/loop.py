@@ -27,6 +27,7 @@ from .perturbation import HandPerturbation, MalletThrow, ProbeDrive, Wall
 from .rig import Rig
 from .sensors import lowpass_coefficient
 from .tip_hand import TipHand
+from .tip_probe import TipProbe
 from .torque_loop import TorqueLoop
 
 __all__ = ["Controller", "Trajectory", "SimulationError", "PhysicsError", "run", "compute_n_steps", "CHANNELS"]
@@ -150,7 +151,7 @@ def compute_n_steps(control_dt: float, physics_dt: float) -> int:
 
 def run(rig: Rig, controller: Controller, duration: float, *, seed: int = 0,
         theta_init=0.0, theta_dot_init=0.0, hand: HandPerturbation | TipHand | None = None,
-        mallet: Sequence[MalletThrow] = (), probe: ProbeDrive | None = None, wall: Wall | None = None,
+        mallet: Sequence[MalletThrow] = (), probe: ProbeDrive | TipProbe | None = None, wall: Wall | None = None,
         payloads: PayloadSchedule | None = None, progress: Callable[[float], None] | None = None,
         control_dt: float | None = None) -> Trajectory:
     """Run ``controller`` on the rig for ``duration`` s from ``theta_init`` rad, ``theta_dot_init`` rad/s.
@@ -168,7 +169,8 @@ def run(rig: Rig, controller: Controller, duration: float, *, seed: int = 0,
         ``TipHand`` pushes with a world force (any n; the only hand for n > 1).
     mallet : strikes, in any order.
     probe : a probe pinned to the contact site, driven along ``probe.theta``
-        (one angle per control step; must have at least ``duration / dt`` entries).
+        (one angle per control step; must have at least ``duration / dt`` entries);
+        on any rig a ``TipProbe``, driven through (x, z) world points (m) per step.
     wall : a one-sided spring-damper wall at the contact site (``Wall``), one angle
         per control step (NaN: absent); at least ``duration / dt`` entries.
     payloads : payload changes (``testbed.payloads``): the masses are set, the initial
@@ -197,7 +199,10 @@ def run(rig: Rig, controller: Controller, duration: float, *, seed: int = 0,
         rig.payloads.mode = payloads.initial
     env = environment(rig, n, n_sub, hand, mallet, probe, wall, payloads)
     rig.reset(theta_init, theta_dot=theta_dot_init)
-    if probe is not None:
+    if isinstance(probe, TipProbe):
+        env.place_probe(0)
+        rig.data.eq_active[rig.ids.probe_eq] = 1
+    elif probe is not None:
         rig.place_probe(float(probe.theta[0]))
         rig.data.eq_active[rig.ids.probe_eq] = 1
     mujoco.mj_forward(rig.model, rig.data)
@@ -218,8 +223,9 @@ def _meta_value(rig: Rig, value):
 def _check_schedules(n: int, probe, wall, theta_dot_init) -> None:
     """ValueError unless the probe and wall schedules cover the run's ``n`` steps and
     the initial speed is finite."""
-    if probe is not None and len(probe.theta) < n:
-        raise ValueError(f"probe trajectory has {len(probe.theta)} steps, the run needs {n}")
+    steps = None if probe is None else len(probe) if isinstance(probe, TipProbe) else len(probe.theta)
+    if steps is not None and steps < n:
+        raise ValueError(f"probe trajectory has {steps} steps, the run needs {n}")
     if wall is not None and len(wall.theta) < n:
         raise ValueError(f"wall trajectory has {len(wall.theta)} steps, the run needs {n}")
     if not np.all(np.isfinite(theta_dot_init)):
