@@ -4,8 +4,8 @@
   from the per-joint external torques tau_ext = J' f (the contact-site sensor's reading
   on the rig) and the chain's Jacobian (m/rad); a pose near a singularity is refused.
 * ``rendered_tip_stiffness``: the 2 x 2 matrix K_r that the tip renders, from
-  quasi-static samples f = K_r (x - x_0) + f_0 by linear least squares (numpy lstsq,
-  the six unknowns of K_r and f_0 at once), with the eigenvalues and the principal
+  quasi-static samples f = K_r (x - x_0) + f_0,b by linear least squares (numpy lstsq,
+  K_r and an offset per branch at once), with the eigenvalues and the principal
   orientation of its symmetric part.
 * ``principal_axes``: eigenvalues (ascending, N/m) of a symmetric 2 x 2 matrix and the
   angle (degrees in (-90, 90]) of the stiffest direction from +x towards +z.
@@ -56,13 +56,13 @@ def angle_difference(a: float, b: float) -> float:
 
 @dataclass(frozen=True)
 class RenderedTipStiffness:
-    """K : fitted 2 x 2 (N/m, not symmetrised); offset : f_0 (N); eigenvalues : of K's
-    symmetric part, ascending (N/m); angle : its stiffest direction (degrees);
-    asymmetry : |K_12 - K_21| / 2 (N/m); rms_residual : of f - K (x - x_0) - f_0 (N);
-    n_samples : samples fitted."""
+    """K : fitted 2 x 2 (N/m, not symmetrised); offsets : f_0 per branch (N, (B, 2));
+    eigenvalues : of K's symmetric part, ascending (N/m); angle : its stiffest direction
+    (degrees); asymmetry : |K_12 - K_21| / 2 (N/m); rms_residual : of f - K (x - x_0) -
+    f_0 (N); n_samples : samples fitted."""
 
     K: np.ndarray
-    offset: np.ndarray
+    offsets: np.ndarray
     eigenvalues: np.ndarray
     angle: float
     asymmetry: float
@@ -70,22 +70,27 @@ class RenderedTipStiffness:
     n_samples: int
 
 
-def rendered_tip_stiffness(x, f, x_0, use=None) -> RenderedTipStiffness:
-    """Fit f = K (x - x_0) + f_0 over the samples ``use`` (default all): x (M, 2) m the tip,
-    f (M, 2) N the outside's force on it, x_0 (2,) m the rest point.  The samples must span
-    both directions of the plane (a probe moved along one line cannot give a 2 x 2 matrix)."""
+def rendered_tip_stiffness(x, f, x_0, use=None, branches=None) -> RenderedTipStiffness:
+    """Fit f = K (x - x_0) + f_0,b over the samples ``use`` (default all): x (M, 2) m the
+    tip, f (M, 2) N the outside's force on it, x_0 (2,) m the rest point; ``branches`` (M,)
+    integer labels, one offset f_0,b per label (default: one for all).  With a label per
+    line and direction of motion, each branch's dry friction goes into its own offset and
+    K is shared: the 2-D form of the 1-DOF fit's loading and unloading branches
+    (``rendered_stiffness``).  The samples must span both directions of the plane."""
     x, f = np.asarray(x, float), np.asarray(f, float)
     use = np.ones(len(x), bool) if use is None else np.asarray(use, bool)
+    labels = np.zeros(len(x), int) if branches is None else np.asarray(branches)
     dx = x[use] - np.asarray(x_0, float)
     if len(dx) < 6 or np.linalg.matrix_rank(dx - dx.mean(axis=0), tol=1e-6) < 2:
         raise SignalError("too few samples, or displacements along one line only: probe the tip in at least "
                           "two directions about x_0")
-    A = np.column_stack([dx, np.ones(len(dx))])  # f_i' = [dx_i', 1] [K'; f_0']
+    names = np.unique(labels[use])
+    A = np.column_stack([dx] + [(labels[use] == b).astype(float) for b in names])  # f' = [dx', e_b'] [K'; f_0']
     coef, *_ = np.linalg.lstsq(A, f[use], rcond=None)
-    K, f_0 = coef[:2].T.copy(), coef[2].copy()
+    K, offsets = coef[:2].T.copy(), coef[2:].copy()
     w, angle = principal_axes(K)
     residual = f[use] - A @ coef
-    for a in (K, f_0, w):
+    for a in (K, offsets, w):
         a.flags.writeable = False
-    return RenderedTipStiffness(K, f_0, w, angle, 0.5 * abs(K[0, 1] - K[1, 0]),
+    return RenderedTipStiffness(K, offsets, w, angle, 0.5 * abs(K[0, 1] - K[1, 0]),
                                 float(np.sqrt(np.mean(np.sum(residual ** 2, axis=1)))), int(len(dx)))

@@ -11,7 +11,9 @@ scenarios.stiffness), a probe (testbed.TipProbe) pinned to the tip's pad:
 * Cartesian stiffness: a full 2 x 2 K (``commanded_stiffness``: eigenvalues and an angle)
   and B about x_0 with the learned feedforward; the probe displaces the tip quasi-statically
   along lines through x_0 in several directions and back; K is fitted from force against
-  displacement by least squares (controllers.rendered_tip_stiffness) and compared in
+  displacement by least squares over the constant-speed stretches (controllers.
+  rendered_tip_stiffness, one force offset per line and direction of motion: the 1-DOF
+  fit's loading and unloading branches, which take the dry friction) and compared in
   eigenvalues (relative) and principal orientation (degrees).
 
 The learned model: ``GradientFieldGP`` on ``run_identify_arm`` samples (no pushes), the path
@@ -31,7 +33,8 @@ if TYPE_CHECKING:
     from controllers import PlanarChain, RenderedTipStiffness
     from testbed import Rig, Trajectory
 
-__all__ = ["ZERO_FEEDFORWARDS", "arm_chain", "inverse_kinematics", "commanded_stiffness", "learned_potential",
+__all__ = ["ZERO_FEEDFORWARDS", "arm_chain", "inverse_kinematics", "commanded_stiffness", "identification_samples",
+           "learned_potential",
            "ArmZeroConfig", "ArmZeroResult", "run_arm_zero_impedance", "ArmStiffnessConfig", "ArmStiffnessResult",
            "run_arm_stiffness", "feedforwards_for"]
 
@@ -53,7 +56,6 @@ STIFFNESS_B = 3.0  # N s/m, isotropic: J' B J about 0.3 N m s/rad at the shoulde
 PROBE_AMPLITUDE = 0.02  # m about x_0 along each direction
 PROBE_SPEED = 0.025  # m/s: B v = 0.075 N against K a of 1.2-3 N
 PROBE_DIRECTIONS = (0.0, 45.0, 90.0, 135.0)  # degrees: lines through x_0, each out both ways
-MIN_SPEED = 0.005  # m/s: slower samples (reversals, dwells: stiction) are left out of the fit
 
 
 def arm_chain(rig: Rig) -> PlanarChain:
@@ -89,15 +91,22 @@ def commanded_stiffness(eigenvalues, angle_deg: float) -> np.ndarray:
     return R @ np.diag([float(k_stiff), float(k_soft)]) @ R.T
 
 
-def learned_potential(seed: int = 0, duration: float = 33.0, rig: Rig | None = None):
-    """A ``GradientFieldGP`` fitted on a there-and-back identification run of the arm
-    (no pushes; ``duration`` s in all, half each way), wrapped as a ``PotentialFeedforward``."""
-    from controllers import PotentialFeedforward
-    from learning import GradientFieldGP
+def identification_samples(seed: int = 0, duration: float = 33.0, rig: Rig | None = None):
+    """The 20 Hz samples of a there-and-back identification run of the arm (no pushes;
+    ``duration`` s in all, half each way): ``run_identify_arm``'s, theta and tau (N, 2)."""
     from .identify_arm import ArmIdentifyConfig, run_identify_arm
 
-    samples = run_identify_arm(ArmIdentifyConfig(seed=seed, duration=duration, perturb=False,
-                                                 there_and_back=True), rig).samples
+    return run_identify_arm(ArmIdentifyConfig(seed=seed, duration=duration, perturb=False, there_and_back=True),
+                            rig).samples
+
+
+def learned_potential(samples=None, *, seed: int = 0):
+    """A ``GradientFieldGP`` fitted on identification samples (default: those of
+    ``identification_samples(seed)``), as a ``PotentialFeedforward``."""
+    from controllers import PotentialFeedforward
+    from learning import GradientFieldGP
+
+    samples = samples if samples is not None else identification_samples(seed)
     return PotentialFeedforward(GradientFieldGP().fit(samples.theta, samples.tau))
 
 
@@ -240,6 +249,18 @@ def _probe_points(x_0: np.ndarray, amplitude: float, directions) -> list:
     return pts
 
 
+def _branches(probe, directions) -> np.ndarray:
+    """Per step: 2 k for moving along direction k's +d, 2 k + 1 along -d (the probe's own
+    motion; -1 at rest): each line's loading and unloading branch."""
+    v = np.diff(probe.position, axis=0, append=probe.position[-1:])
+    d = np.array([[math.cos(math.radians(a)), math.sin(math.radians(a))] for a in directions])
+    along = v @ d.T  # (N, lines)
+    k = np.argmax(np.abs(along), axis=1)
+    out = 2 * k + (along[np.arange(len(v)), k] < 0)
+    out[np.hypot(v[:, 0], v[:, 1]) == 0] = -1
+    return out
+
+
 def run_arm_stiffness(config: ArmStiffnessConfig, feedforward=None, rig: Rig | None = None) -> ArmStiffnessResult:
     """Render config.K about x_0 with ``feedforward`` (e.g. learned_potential()) and fit it."""
     from controllers import CartesianImpedance, angle_difference, principal_axes, rendered_tip_stiffness
@@ -258,10 +279,9 @@ def run_arm_stiffness(config: ArmStiffnessConfig, feedforward=None, rig: Rig | N
     probe = TipProbe.through(_probe_points(x_0, config.amplitude, config.directions), config.speed, rig.dt)
     ctrl = CartesianImpedance(chain, K, config.B * np.eye(2), x_0, feedforward, tau_max=float(min(rig.tau_max)))
     traj, x, f = _tip_run(rig, ctrl, probe, config.seed, chain)
-    v = np.gradient(x, rig.dt, axis=0)
-    use = np.hypot(v[:, 0], v[:, 1]) > MIN_SPEED
+    use = probe.cruise[: len(traj)].copy()  # constant speed: no reversal, stiction or ramp in the fit
     use[: int(round(0.5 / rig.dt))] = False  # the coupling's start
-    fit = rendered_tip_stiffness(x, f, x_0, use)
+    fit = rendered_tip_stiffness(x, f, x_0, use, _branches(probe, config.directions)[: len(traj)])
     w_cmd, angle_cmd = principal_axes(K)
     return ArmStiffnessResult(config, K, x_0, fit, (fit.eigenvalues - w_cmd) / w_cmd,
                               angle_difference(fit.angle, angle_cmd), joint_k, traj, use)
