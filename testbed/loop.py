@@ -199,12 +199,8 @@ def run(rig: Rig, controller: Controller, duration: float, *, seed: int = 0,
         rig.payloads.mode = payloads.initial
     env = environment(rig, n, n_sub, hand, mallet, probe, wall, payloads)
     rig.reset(theta_init, theta_dot=theta_dot_init)
-    if isinstance(probe, TipProbe):
-        env.place_probe(0)
-        rig.data.eq_active[rig.ids.probe_eq] = 1
-    elif probe is not None:
-        rig.place_probe(float(probe.theta[0]))
-        rig.data.eq_active[rig.ids.probe_eq] = 1
+    if probe is not None:
+        _couple_probe(rig, env, probe)
     mujoco.mj_forward(rig.model, rig.data)
     rows, mallet_pos, hand_log = _loop(rig, controller, n, n_sub, noise, env, progress)
     meta = dict(seed=int(seed), theta_init=_meta_value(rig, theta_init), theta_dot_init=_meta_value(rig, theta_dot_init),
@@ -213,6 +209,15 @@ def run(rig: Rig, controller: Controller, duration: float, *, seed: int = 0,
     if progress is not None:
         progress(1.0)
     return trajectory
+
+
+def _couple_probe(rig: Rig, env: Environment, probe: ProbeDrive | TipProbe) -> None:
+    """The probe at its first target, coupled to the pad."""
+    if isinstance(probe, TipProbe):
+        env.place_probe(0)
+    else:
+        rig.place_probe(float(probe.theta[0]))
+    rig.data.eq_active[rig.ids.probe_eq] = 1
 
 
 def _meta_value(rig: Rig, value):
