@@ -89,3 +89,16 @@ def test_planted_rotation_is_rendered_at_its_angle(rig, learned):
 def test_a_stiffness_the_springs_cannot_render_is_refused(rig):
     with pytest.raises(ValueError, match="lower K"):
         run_arm_stiffness(ArmStiffnessConfig(eigenvalues=(400.0, 60.0)), None, rig)
+
+
+def test_inverse_kinematics_puts_the_tip_there(rig):
+    from scenarios.arm_rendering import arm_chain, inverse_kinematics
+
+    chain = arm_chain(rig)
+    assert chain.offsets == ((0.0, -0.2), (0.0, -0.15))  # models/arm2.xml
+    for q in ([0.6, -1.0], [0.3, -0.8], [-0.4, -1.3]):
+        x = chain.tip(np.array(q))
+        np.testing.assert_allclose(inverse_kinematics(chain, x), q, atol=1e-12)
+        assert inverse_kinematics(chain, x, elbow=1.0)[1] == pytest.approx(-q[1])
+    with pytest.raises(ValueError, match="reach"):
+        inverse_kinematics(chain, (0.0, -0.36))
