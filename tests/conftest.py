@@ -27,7 +27,8 @@ def rig():
 #: worker is busy meanwhile, then the other files that need it, then the rest in collection
 #: order (longest first: no worker begins a long file near the end).
 LONG_FILES = ("tests/test_install.py", "tests/scenarios/test_browser_view.py", "tests/scenarios/test_sweep.py",
-              "tests/scenarios/test_processes.py", "tests/learning/test_physical_modes.py")
+              "tests/scenarios/test_processes.py", "tests/learning/test_physical_modes.py",
+              "tests/scenarios/test_arm_rendering.py")
 
 
 @pytest.hookimpl(tryfirst=True)
