@@ -7,7 +7,7 @@ samples at 20 Hz, pushes 0.3-2.5 N in random directions) gives the data; fitted 
 ``learning.VectorSeparation`` (the defaults) and ``learning.VectorOracle`` (the same model
 told the true nominal set).  Printed per seed and as means: kept (unperturbed samples
 labelled nominal) and caught (perturbed samples flagged), the fit's seconds.  The
-defaults were tuned on seeds ``scenarios.tuning.ARM_SEPARATION_SEEDS`` (0-4); the default
+defaults were tuned on seeds ``scenarios.tuning.ARM_SEPARATION_SEEDS`` (0-4; 5-14 looked at later); the default
 seeds here are not among them (the script refuses a tuning seed without
 ``--allow-tuning-seeds``).
 """

@@ -23,7 +23,7 @@ FAMILY_SEEDS = tuple(range(2000, 2020))
 MODE_SEEDS = tuple(range(200, 213)) + tuple(range(7600, 7610))
 #: The arm's separation defaults (``learning.sem.vector_separation``: the per-joint standstill rule,
 #: window 10, the rigid-body start, pi 0.95, its band 2.0), on ``scenarios.identify_arm`` seeds (docs/arm.md section 10).
-ARM_SEPARATION_SEEDS = tuple(range(0, 5))
+ARM_SEPARATION_SEEDS = tuple(range(0, 15))  # 5-14 looked at after the evaluation, no default changed
 #: Every identification seed any default was tuned on.
 TUNING_SEEDS = tuple(sorted(set(CLASSIFIER_SEEDS + HARD_REGIME_SEEDS + FAMILY_SEEDS + MODE_SEEDS
                                 + ARM_SEPARATION_SEEDS)))
