@@ -24,9 +24,9 @@ MODE_SEEDS = tuple(range(200, 213)) + tuple(range(7600, 7610))
 #: The arm's separation defaults (``learning.sem.vector_separation``: the per-joint standstill rule,
 #: window 10, the rigid-body start, pi 0.95, its band 2.0), on ``scenarios.identify_arm`` seeds (docs/arm.md section 10).
 ARM_SEPARATION_SEEDS = tuple(range(0, 15))  # 5-14 looked at after the evaluation, no default changed
-#: Every identification seed any default was tuned on.
-TUNING_SEEDS = tuple(sorted(set(CLASSIFIER_SEEDS + HARD_REGIME_SEEDS + FAMILY_SEEDS + MODE_SEEDS
-                                + ARM_SEPARATION_SEEDS)))
+#: Every actuator identification seed (``scenarios.identify``) any default was tuned on; the arm's
+#: seeds (``ARM_SEPARATION_SEEDS``) seed another protocol and are checked against the arm's evaluations.
+TUNING_SEEDS = tuple(sorted(set(CLASSIFIER_SEEDS + HARD_REGIME_SEEDS + FAMILY_SEEDS + MODE_SEEDS)))
 #: (K_imp N m/rad, B_imp N m s/rad) at which the passivity verdict's thresholds were first set;
 #: the envelope grid (docs/passivity.md, "The envelope") is judged at every other gain too.
 PASSIVITY_GAINS = (3.5, 0.1)

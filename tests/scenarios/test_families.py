@@ -93,5 +93,11 @@ def test_no_evaluation_seed_set_meets_a_tuning_seed():
     # the separation test's datasets (no payloads) share numbers with the modes' tuning seeds only
     assert not set(DATASET_TEST_SEEDS) & set(tuning.CLASSIFIER_SEEDS + tuning.HARD_REGIME_SEEDS + tuning.FAMILY_SEEDS)
     assert overlaps({"planted": range(5, 12)}) == {"planted": [5, 6, 7]}
+    # the arm's separation (benchmarks/eval_arm_separation.py) against the arm's own tuning seeds
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("eval_arm_separation", ROOT / "benchmarks" / "eval_arm_separation.py")
+    arm = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(arm)
+    assert not set(arm.EVALUATION_SEEDS) & set(tuning.ARM_SEPARATION_SEEDS)
     assert set(TUNING_SEEDS) <= set(tuning.TUNING_SEEDS)  # the families' box is one of the sets
     assert tuning.describe(tuning.CLASSIFIER_SEEDS) == "0-7, 20-59"
