@@ -79,12 +79,13 @@ def fit_on_subset(make, X, y, start: Hyperparameters | None, optimise: bool, max
     n, cap = X.shape[0], int(max_samples)
     if optimise and n > cap:
         sub = np.sort(rng.choice(n, size=cap, replace=False))
-        g = make(start, True).fit(X[sub], y[sub])
+        # the subset's optimum only (its kernel matrix is not factorised: nothing uses it)
+        hp, x_scale, y_scale = make(start, True).fitted_hyperparameters(X[sub], y[sub])
         # carry the physical hyperparameters over to the full set's scalers
         xs = X.std(axis=0)
         xs[xs <= 0] = 1.0
         ys = float(y.std()) or 1.0
-        start, optimise = g.hyperparameters_.rescaled(g.x_scale_ / xs, g.y_scale_ / ys), False
+        start, optimise = hp.rescaled(x_scale / xs, y_scale / ys), False
     if project and not optimise and start is not None:
         return ProjectedProcess(start).fit(X, y)
     return make(start, optimise).fit(X, y)

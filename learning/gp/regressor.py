@@ -236,13 +236,25 @@ class GaussianProcess:
         Standardises X and y, optimises the log hyperparameters (unless
         ``optimizer=None``) and factorises the kernel matrix. Returns self.
         """
+        X, y, scalers, hp, (self.log_bounds_, self.n_evals_, self.converged_) = self._optimise(X, y)
+        self._set_state(X, y, *scalers, hp)
+        return self
+
+    def fitted_hyperparameters(self, X, y) -> tuple[Hyperparameters, np.ndarray, float]:
+        """(``hyperparameters_``, ``x_scale_``, ``y_scale_``) that ``fit(X, y)`` would store, without
+        factorising the kernel matrix at them (what ``leave_out.fit_on_subset`` carries over)."""
+        _, _, (_, x_scale, _, y_scale), hp, _ = self._optimise(X, y)
+        return hp, x_scale, y_scale
+
+    def _optimise(self, X, y):
+        """(X, y, scalers (x_mean, x_scale, y_mean, y_scale), Hyperparameters, (log bounds,
+        evaluations, converged)) of ``fit``: the standardisation and the optimiser."""
         X, y = self._validate_xy(X, y)
         if self.objective not in ("marginal", "loo"):
             raise ValueError(f"objective must be 'marginal' or 'loo', got {self.objective!r}")
         if self.optimizer not in (None, "L-BFGS-B"):
             raise ValueError(f"optimizer must be 'L-BFGS-B' or None, got {self.optimizer!r}")
-        n, d = X.shape
-        names = self._resolve_feature_names(d)
+        names = self._resolve_feature_names(X.shape[1])
         x_mean = X.mean(axis=0)
         x_scale = X.std(axis=0)
         x_scale[x_scale <= 0] = 1.0
@@ -250,21 +262,17 @@ class GaussianProcess:
         y_scale = float(y.std())
         if y_scale <= 0:
             y_scale = 1.0
-        Xs = (X - x_mean) / x_scale
-        ys = (y - y_mean) / y_scale
         log_bounds = self._resolve_bounds(names)
         p0 = self._initial_hyperparameters(names).to_log_params()
-        n_evals = 0
-        converged = True
-        if self.optimizer is None:
-            best = p0
-        else:
+        n_evals, converged, best = 0, True, p0
+        if self.optimizer is not None:
+            Xs = (X - x_mean) / x_scale
+            ys = (y - y_mean) / y_scale
             starts = [np.clip(p0, log_bounds[:, 0], log_bounds[:, 1])]
             rng = np.random.default_rng(self.random_state) if int(self.n_restarts) > 0 else None
             for _ in range(int(self.n_restarts)):
                 starts.append(rng.uniform(log_bounds[:, 0], log_bounds[:, 1]))
             best, best_val = None, -np.inf
-
             diff2 = pairwise_sq_diffs(Xs)
             if self.objective == "marginal":  # the same numbers, each pair's kernel once (learning.gp.packed)
                 evaluate = lambda p: marginal_packed(p, ys, diff2, self._factor)  # noqa: E731
@@ -284,11 +292,7 @@ class GaussianProcess:
                 if -res.fun > best_val:
                     best, best_val, converged = res.x, -res.fun, bool(res.success)
         hp = Hyperparameters.from_log_params(np.asarray(best, float), names)
-        self._set_state(X, y, x_mean, x_scale, y_mean, y_scale, hp)
-        self.log_bounds_ = log_bounds
-        self.n_evals_ = n_evals
-        self.converged_ = converged
-        return self
+        return X, y, (x_mean, x_scale, y_mean, y_scale), hp, (log_bounds, n_evals, converged)
 
     @classmethod
     def from_state(cls, X_train, y_train, *, x_mean, x_scale, y_mean: float, y_scale: float,
@@ -327,15 +331,11 @@ class GaussianProcess:
         self.y_train_ = np.array(y, dtype=float)
         self.x_mean_ = np.array(x_mean, dtype=float)
         self.x_scale_ = np.array(x_scale, dtype=float)
-        self.y_mean_ = float(y_mean)
-        self.y_scale_ = float(y_scale)
-        self.feature_names_ = hp.feature_names
-        self.n_features_in_ = d
+        self.y_mean_, self.y_scale_ = float(y_mean), float(y_scale)
+        self.feature_names_, self.n_features_in_ = hp.feature_names, d
         self.hyperparameters_ = hp
         self.log_params_ = hp.to_log_params()
-        self.lengthscale_ = hp.lengthscale
-        self.sigma_y_ = hp.sigma_y
-        self.sigma_n_ = hp.sigma_n
+        self.lengthscale_, self.sigma_y_, self.sigma_n_ = hp.lengthscale, hp.sigma_y, hp.sigma_n
         self._Xs = (self.X_train_ - self.x_mean_) / self.x_scale_
         self._ys = (self.y_train_ - self.y_mean_) / self.y_scale_
         self._set_factorisation(d)
@@ -359,18 +359,20 @@ class GaussianProcess:
                 self.L_, self.jitter_ = self._factor(gram())
         self.alpha_ = cho_solve_lower(self.L_, self._ys)
         self._Kinv = None
-        # predict_one precomputation: exponent a_i.b - |a_i|^2/2 - |b|^2/2 as one
-        # mat-vec with A_aug = [a_i, -|a_i|^2/2, 1], b_aug = [b, 1, -|b|^2/2].
+        self._A_aug = None  # predict_one's buffers: made at its first call (the SEM's GPs never use them)
+
+    def _predict_one_buffers(self) -> None:
+        """predict_one precomputation: exponent a_i.b - |a_i|^2/2 - |b|^2/2 as one mat-vec with
+        A_aug = [a_i, -|a_i|^2/2, 1], b_aug = [b, 1, -|b|^2/2]."""
+        d = self._d = self._Xs.shape[1]
         A = self._Xs / self.lengthscale_
-        self._A_aug = np.ascontiguousarray(
-            np.column_stack([A, -0.5 * np.sum(A * A, axis=1), np.ones(A.shape[0])]))
-        self._w1 = self.alpha_ * self.sigma_y_ ** 2
-        self._p_inv = 1.0 / (self.x_scale_ * self.lengthscale_)
+        self._w1, self._p_inv = self.alpha_ * self.sigma_y_ ** 2, 1.0 / (self.x_scale_ * self.lengthscale_)
         self._b = np.zeros(d + 2)
         self._b[d] = 1.0
         self._b_head = self._b[:d]
         self._e = np.empty(A.shape[0])
-        self._d = d
+        self._A_aug = np.ascontiguousarray(
+            np.column_stack([A, -0.5 * np.sum(A * A, axis=1), np.ones(A.shape[0])]))
 
     def _check_fitted(self) -> None:
         if not hasattr(self, "alpha_"):
@@ -414,6 +416,8 @@ class GaussianProcess:
         Uses the precomputed weights alpha and pre-scaled training inputs with
         preallocated buffers (not thread-safe).
         """
+        if self._A_aug is None:
+            self._predict_one_buffers()
         b = self._b
         np.subtract(x, self.x_mean_, out=self._b_head)
         np.multiply(self._b_head, self._p_inv, out=self._b_head)
