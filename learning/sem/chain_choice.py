@@ -39,8 +39,8 @@ from ..robust import robust_scale
 from .selection import heldout_loglik
 from .engine import best_chain, gauss_loglik
 
-__all__ = ["CHAIN_CRITERION", "ChainChoice", "choose_chain", "split_score", "physics_start", "physics_labels",
-           "kept_chain"]
+__all__ = ["CHAIN_CRITERION", "ChainChoice", "choose_chain", "split_score", "split_key", "physics_start",
+           "physics_labels", "kept_chain"]
 
 CHAIN_CRITERION = ("held-out predictive log-likelihood of the moving samples (leave-window-out emissions of "
                    "eq. (22), labels summed out) of each chain's split, under common GP hyperparameters fitted on "
@@ -57,15 +57,27 @@ class ChainChoice:
     criterion: str = CHAIN_CRITERION
 
 
-def split_score(fit_gp, X, y, labels, moving, window: int, pi: float, sd_bounds, sd_start, mean=None) -> float:
+def split_key(labels, moving, sd_start) -> bytes:
+    """What ``split_score`` of ``labels`` depends on besides the fixed arguments: the moving perturbed
+    samples (the moving nominal ones are the rest; a standstill sample's label enters nothing) and,
+    when there are none, ``sd_start`` (then sigma_d).  Equal keys, equal scores bit for bit."""
+    pert = (np.asarray(labels) != 0) & moving
+    return pert.tobytes() + (b"" if pert.any() else repr(float(sd_start)).encode())
+
+
+def split_score(fit_gp, X, y, labels, moving, window: int, pi: float, sd_bounds, sd_start, mean=None,
+                fits: dict | None = None) -> float:
     """L (nats) of one split ``labels`` (0/1): the GP ``fit_gp(X_nom, y_nom)`` (fixed
     hyperparameters) on the moving nominal samples, sigma_d fitted on the moving
     perturbed ones, leave-window-out emissions of every moving sample, forward recursion.
-    ``mean(train)`` is the explicit mean h' beta fitted on ``train`` (None: zero)."""
+    ``mean(train)`` is the explicit mean h' beta fitted on ``train`` (None: zero); ``fits``:
+    the GP is stored there under the nominal mask's bytes (for a caller that needs it again)."""
     nom = (labels == 0) & moving
     pert = (labels != 0) & moving
     yd = y if mean is None else y - mean(nom)
     gp = fit_gp(X[nom], yd[nom])
+    if fits is not None:
+        fits[nom.tobytes()] = gp
     mu, var = leave_window_out(gp, X, nom, int(window))
     r = yd - mu
     sd = fit_sigma_d(r[pert], var[pert], sd_bounds, sd_start)
@@ -93,8 +105,13 @@ def choose_chain(results, fit_common, fit_fixed, X, y, moving, window: int, pi: 
     if int(common.sum()) >= int(min_common):
         yc = y if mean is None else y - mean(common)
         hyper = fit_common(X[common], yc[common], hyper).hyperparameters_
-    scores = tuple(split_score(lambda Xs, ys: fit_fixed(Xs, ys, hyper), X, y, s, moving, window, pi, sd_bounds,
-                               r.model.sigma_d, mean) for r, s in zip(results, splits))
+    scored = {}  # chains whose splits differ at standstill samples only score the same: once (split_key)
+    for r, s in zip(results, splits):
+        key = split_key(s, moving, r.model.sigma_d)
+        if key not in scored:
+            scored[key] = split_score(lambda Xs, ys: fit_fixed(Xs, ys, hyper), X, y, s, moving, window, pi,
+                                      sd_bounds, r.model.sigma_d, mean)
+    scores = tuple(scored[split_key(s, moving, r.model.sigma_d)] for r, s in zip(results, splits))
     top = max(scores)  # a tie (the same split) goes to the chain of highest objective
     tied = [c for c, v in enumerate(scores) if v >= top - 1e-9]
     return ChainChoice(max(tied, key=lambda c: results[c].objective), scores, int(common.sum()))

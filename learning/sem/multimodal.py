@@ -409,9 +409,10 @@ class DisturbanceSEM:
         self.residual_scale_ = s_rob
         return self
 
-    def _choose_threshold(self, X, y, memb, hyper, sd, moving, sd_bounds, min_nominal, H, rng):
+    def _choose_threshold(self, X, y, memb, hyper, sd, moving, sd_bounds, min_nominal, H, rng, fits):
         """``threshold.ThresholdChoice`` for P(perturbed) ``memb`` with the final GP's
-        hyperparameters ``hyper`` (``label_threshold`` None), else None."""
+        hyperparameters ``hyper`` (``label_threshold`` None), else None; ``fits`` gets each
+        scored split's GP (``threshold.choose_threshold``)."""
         if self.label_threshold is not None:
             return None
         from .threshold import choose_threshold
@@ -419,7 +420,7 @@ class DisturbanceSEM:
         return choose_threshold(
             memb, lambda Xs, ys: self._fit_gp(Xs, ys, hyper, False, 0, rng, project), X, y, moving,
             int(self.window), float(self.pi), sd_bounds, sd, min_nominal,
-            None if H is None else (lambda train: explicit_mean(H, y, train)))
+            None if H is None else (lambda train: explicit_mean(H, y, train)), fits=fits)
 
     def _final_model(self, X, y, labels, res, rng, sd_bounds, moving, H):
         """(GP, sigma_d) refitted on the split ``labels`` (moving samples), and ``emissions_``:
@@ -452,8 +453,9 @@ class DisturbanceSEM:
         if self.posterior == "final":  # the exact marginals under the final Theta (Rabiner 1989 forward-backward)
             from ..baselines import sticky_marginals
             memb = np.ascontiguousarray(sticky_marginals(self.emissions_, float(self.pi))[:, 1])
+        fits = {}  # the threshold choice's GPs by nominal mask (exact ones when n <= exact_max_samples)
         self.threshold_choice_ = self._choose_threshold(X, y, memb, gp.hyperparameters_, sd, moving, sd_bounds,
-                                                        min_nominal, H, rng)
+                                                        min_nominal, H, rng, fits)
         thr = first if self.threshold_choice_ is None else self.threshold_choice_.chosen
         labels = _split(memb, thr, min_nominal)
         nom = (labels == 0) & moving
@@ -461,7 +463,8 @@ class DisturbanceSEM:
             gp = self._fit_gp(X[nom], y[nom], None, True, 200, rng,
                               max_samples=int(self.final_max_samples))
         elif not np.array_equal(nom, (split == 0) & moving):  # gp_ on labels_' nominal set, same hyperparameters
-            gp = self._fit_gp(X[nom], y[nom], gp.hyperparameters_, False, 0, rng)
+            known = fits.get(nom.tobytes()) if X.shape[0] <= int(self.exact_max_samples) else None
+            gp = known if known is not None else self._fit_gp(X[nom], y[nom], gp.hyperparameters_, False, 0, rng)
         self.chains_ = sem.summarise_chains(results, best, self.burn_in, scores)
         self.best_chain_ = best
         self.labels_ = labels

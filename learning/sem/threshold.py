@@ -33,7 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .chain_choice import split_score
+from .chain_choice import split_key, split_score
 
 __all__ = ["THRESHOLD_CANDIDATES", "THRESHOLD_CRITERION", "TIE_NATS", "ThresholdChoice", "choose_threshold"]
 
@@ -63,11 +63,12 @@ class ThresholdChoice:
 
 
 def choose_threshold(membership, fit_fixed, X, y, moving, window: int, pi: float, sd_bounds, sd_start,
-                     min_nominal: int, mean=None, candidates=THRESHOLD_CANDIDATES) -> ThresholdChoice:
+                     min_nominal: int, mean=None, candidates=THRESHOLD_CANDIDATES, fits=None) -> ThresholdChoice:
     """``ThresholdChoice`` for P(perturbed) ``membership`` (n,) (module doc).
     ``fit_fixed(X, y)`` fits the nominal GP with fixed hyperparameters; ``mean(train)`` is
     the explicit mean fitted on ``train`` (None: zero); a split with fewer than
-    ``min_nominal`` nominal samples is not scored."""
+    ``min_nominal`` nominal samples is not scored; ``fits`` (dict): each scored split's GP
+    under its nominal mask's bytes (``chain_choice.split_score``)."""
     memb = np.asarray(membership, float)
     cands = tuple(float(t) for t in candidates)
     if not cands or not all(0.0 < t < 1.0 for t in cands):
@@ -75,12 +76,12 @@ def choose_threshold(membership, fit_fixed, X, y, moving, window: int, pi: float
     scores, seen = [], {}
     for t in cands:
         labels = (memb > t).astype(np.int8)
-        key = labels.tobytes()
-        if key in seen:  # the same split: the same score
+        ok = np.count_nonzero(labels == 0) >= int(min_nominal)
+        key = (ok, split_key(labels, moving, sd_start))
+        if key in seen:  # the same split where it counts (the moving samples): the same score
             scores.append(seen[key])
             continue
-        ok = np.count_nonzero(labels == 0) >= int(min_nominal)
-        v = (split_score(fit_fixed, X, y, labels, moving, window, pi, sd_bounds, sd_start, mean)
+        v = (split_score(fit_fixed, X, y, labels, moving, window, pi, sd_bounds, sd_start, mean, fits)
              if ok else float("nan"))
         seen[key] = v
         scores.append(v)
