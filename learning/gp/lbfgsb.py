@@ -68,7 +68,7 @@ def minimize_lbfgsb(fun_and_grad, x0, bounds, maxiter: int) -> LbfgsbResult:
         g = g.astype(np.float64)
         _SETULB(_M, x, low, high, nbd, f, g, factr, _GTOL, wa, iwa, task, lsave, isave, dsave, _MAXLS, ln_task)
         if task[0] == 3:  # evaluate f and g at x
-            if last is None or not np.array_equal(x, last[0]):
+            if last is None or not (x == last[0]).all():  # np.array_equal's test (same shapes), cheaper
                 fx, gx = fun_and_grad(x.copy())
                 last = (x.copy(), fx, np.atleast_1d(gx))
                 nfev += 1

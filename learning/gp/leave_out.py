@@ -9,6 +9,7 @@ above).  Used by the SEM, the chain choice and the baselines.
 from __future__ import annotations
 
 import numpy as np
+from numpy.lib.stride_tricks import sliding_window_view
 
 from .regressor import GaussianProcess
 from .hyperparameters import Hyperparameters
@@ -23,13 +24,12 @@ def window_exclusions(nominal: np.ndarray, window: int) -> np.ndarray:
     """For each sample t, the indices *into the nominal subset* of the nominal
     samples in t - window .. t + window, padded with -1; shape (n, 2 window + 1)."""
     nominal = np.asarray(nominal, dtype=bool)
-    n = nominal.shape[0]
-    pos = np.cumsum(nominal) - 1
-    J = np.arange(n)[:, None] + np.arange(-window, window + 1)[None, :]
-    valid = (J >= 0) & (J < n)
-    Jc = np.clip(J, 0, n - 1)
-    valid &= nominal[Jc]
-    return np.where(valid, pos[Jc], -1)
+    n, w = nominal.shape[0], int(window)
+    # row t, column k: sample t - w + k, its place among the nominal samples, -1 if not nominal or
+    # outside 0..n-1 (a -1 margin of w each side), as windows of one padded vector
+    padded = np.full(n + 2 * w, -1, dtype=np.int64)
+    padded[w:w + n] = np.where(nominal, np.cumsum(nominal) - 1, -1)
+    return sliding_window_view(padded, 2 * w + 1).copy()
 
 
 #: Training sets larger than this get their leave-window-out emissions from the

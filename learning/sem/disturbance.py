@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.optimize import minimize, minimize_scalar
+from scipy.optimize import fminbound, minimize
 
 from . import sampler
 from ..gp.regressor import GaussianProcess
@@ -15,6 +15,8 @@ from .mean_model import explicit_mean
 from .engine import gauss_loglik
 
 __all__ = ["NominalDisturbanceEmissions", "WalkDisturbanceEmissions", "fit_sigma_d"]
+
+_LOG_2PI = math.log(2.0 * math.pi)  # as engine.gauss_loglik's
 
 
 def _gp_record(gp: GaussianProcess) -> tuple:
@@ -27,12 +29,18 @@ def fit_sigma_d(r, var, bounds, current):
     if r.shape[0] == 0:
         return current
     lo, hi = math.log(bounds[0]), math.log(bounds[1])
+    rr = r * r
 
-    def nll(log_sd):
-        return -float(np.sum(gauss_loglik(r, var + math.exp(2.0 * log_sd))))
+    def nll(log_sd):  # -sum(gauss_loglik(r, v)), v = var + sigma_d^2: the same operations, in place
+        v = var + math.exp(2.0 * log_sd)
+        t = np.log(v)
+        t += _LOG_2PI
+        t += np.divide(rr, v, out=v)
+        t *= -0.5
+        return -float(t.sum())
 
-    res = minimize_scalar(nll, bounds=(lo, hi), method="bounded", options={"xatol": 1e-3})
-    return float(math.exp(res.x))
+    # minimize_scalar(nll, bounds=(lo, hi), method="bounded", options={"xatol": 1e-3}) without its set-up
+    return float(math.exp(fminbound(nll, lo, hi, xtol=1e-3)))
 
 
 class NominalDisturbanceEmissions:
