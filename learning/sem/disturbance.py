@@ -88,6 +88,14 @@ class NominalDisturbanceEmissions:
         return y - mu, np.where(self.moving, var, np.inf)
 
     def fit(self, labels, iteration, rng):
+        # an iteration without a refit whose labels and hyperparameters are those of the last one
+        # (also without a refit, and whose refactorisation kept the hyperparameters bit for bit) computes
+        # what the last one did: the same GP, residuals, sigma_d and emissions; they are reused
+        refit = iteration < self.refit_iters
+        key = None if refit else (labels.tobytes(), self.hyper.to_log_params().tobytes())
+        last = getattr(self, "_last_fit", None)
+        if key is not None and last is not None and last[0] == key:
+            return last[1].copy()
         r, var = self._residuals(labels, iteration, rng)
         pert = (labels != 0) & self.moving
         sd = self.sigma_d = fit_sigma_d(r[pert], var[pert], self.sd_bounds, self.sigma_d)
@@ -95,6 +103,8 @@ class NominalDisturbanceEmissions:
         ll = np.zeros((r.shape[0], 2))
         ll[m, 0] = gauss_loglik(r[m], var[m])
         ll[m, 1] = gauss_loglik(r[m], var[m] + sd * sd)
+        fixed_point = key is not None and self.hyper.to_log_params().tobytes() == key[1]
+        self._last_fit = (key, ll.copy()) if fixed_point else None
         return ll
 
     def accept(self, labels) -> bool:
