@@ -155,8 +155,11 @@ def _backward(f, pi: float, u, unrolled: bool = True) -> list:
     return w
 
 
-def _ffbs(ll: np.ndarray, pi: float, rng: np.random.Generator, size: int | None):
-    f, logZ = _forward(ll, pi)
+def _ffbs(ll: np.ndarray, pi: float, rng: np.random.Generator, size: int | None, log_normaliser: bool = True):
+    if ll.shape[1] == 2 and not log_normaliser and not is_matrix(pi):  # the draws only (two_state.forward_two)
+        f, logZ = forward_two(ll, pi, False)
+    else:
+        f, logZ = _forward(ll, pi)
     n = ll.shape[0]
     S = 1 if size is None else int(size)
     u = rng.random(n if size is None else (S, n)).tolist()
@@ -186,7 +189,7 @@ def ffbs_k_state(loglik, pi: float, rng, return_logZ: bool = False, size: int | 
     if size is not None and int(size) < 1:
         raise ValueError(f"size must be None or >= 1, got {size!r}")
     rng = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
-    w, logZ = _ffbs(np.ascontiguousarray(ll), pi, rng, size)
+    w, logZ = _ffbs(np.ascontiguousarray(ll), pi, rng, size, bool(return_logZ))
     return (w, logZ) if return_logZ else w
 
 

@@ -16,9 +16,10 @@ import numpy as np
 __all__ = ["forward_two", "backward_two"]
 
 
-def forward_two(ll: np.ndarray, pi: float):
+def forward_two(ll: np.ndarray, pi: float, log_normaliser: bool = True):
     """``sampler._forward`` for K = 2 and a stay probability ``pi``: filtered p(w_t | tau_0..t)
-    (lists) and the log normaliser."""
+    (lists) and the log normaliser (None without ``log_normaliser``: a sampler that only draws
+    skips the n logarithms; the filtered probabilities are the same)."""
     m = ll.max(axis=1)
     e = np.exp(ll - m[:, None]).tolist()
     move = 1.0 - pi  # (1 - pi) / (K - 1)
@@ -27,6 +28,14 @@ def forward_two(ll: np.ndarray, pi: float):
     f, log_s = [[a0 / s, a1 / s]], [math.log(s)]
     p0, p1 = f[0]
     push_f, push_s, log = f.append, log_s.append, math.log  # local names: a hot loop
+    if not log_normaliser:
+        for e0, e1 in e[1:]:
+            a0 = e0 * (p0 * pi + p1 * move)
+            a1 = e1 * (p0 * move + p1 * pi)
+            s = a0 + a1
+            p0, p1 = a0 / s, a1 / s
+            push_f([p0, p1])
+        return f, None
     for e0, e1 in e[1:]:
         a0 = e0 * (p0 * pi + p1 * move)
         a1 = e1 * (p0 * move + p1 * pi)
