@@ -91,7 +91,7 @@ class NominalDisturbanceEmissions:
         # an iteration without a refit whose labels and hyperparameters are those of the last one
         # (also without a refit, and whose refactorisation kept the hyperparameters bit for bit) computes
         # what the last one did: the same GP, residuals, sigma_d and emissions; they are reused
-        refit = iteration < self.refit_iters
+        refit = iteration < self.refit_iters or not isinstance(self.hyper, Hyperparameters)
         key = None if refit else (labels.tobytes(), self.hyper.to_log_params().tobytes())
         last = getattr(self, "_last_fit", None)
         if key is not None and last is not None and last[0] == key:
@@ -103,7 +103,8 @@ class NominalDisturbanceEmissions:
         ll = np.zeros((r.shape[0], 2))
         ll[m, 0] = gauss_loglik(r[m], var[m])
         ll[m, 1] = gauss_loglik(r[m], var[m] + sd * sd)
-        fixed_point = key is not None and self.hyper.to_log_params().tobytes() == key[1]
+        fixed_point = (key is not None and isinstance(self.hyper, Hyperparameters)
+                       and self.hyper.to_log_params().tobytes() == key[1])
         self._last_fit = (key, ll.copy()) if fixed_point else None
         return ll
 
