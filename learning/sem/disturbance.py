@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.optimize import minimize, minimize_scalar
+from scipy.optimize import fminbound, minimize
 
 from . import sampler
 from ..gp.regressor import GaussianProcess
@@ -15,6 +15,8 @@ from .mean_model import explicit_mean
 from .engine import gauss_loglik
 
 __all__ = ["NominalDisturbanceEmissions", "WalkDisturbanceEmissions", "fit_sigma_d"]
+
+_LOG_2PI = math.log(2.0 * math.pi)  # as engine.gauss_loglik's
 
 
 def _gp_record(gp: GaussianProcess) -> tuple:
@@ -27,12 +29,18 @@ def fit_sigma_d(r, var, bounds, current):
     if r.shape[0] == 0:
         return current
     lo, hi = math.log(bounds[0]), math.log(bounds[1])
+    rr = r * r
 
-    def nll(log_sd):
-        return -float(np.sum(gauss_loglik(r, var + math.exp(2.0 * log_sd))))
+    def nll(log_sd):  # -sum(gauss_loglik(r, v)), v = var + sigma_d^2: the same operations, in place
+        v = var + math.exp(2.0 * log_sd)
+        t = np.log(v)
+        t += _LOG_2PI
+        t += np.divide(rr, v, out=v)
+        t *= -0.5
+        return -float(t.sum())
 
-    res = minimize_scalar(nll, bounds=(lo, hi), method="bounded", options={"xatol": 1e-3})
-    return float(math.exp(res.x))
+    # minimize_scalar(nll, bounds=(lo, hi), method="bounded", options={"xatol": 1e-3}) without its set-up
+    return float(math.exp(fminbound(nll, lo, hi, xtol=1e-3)))
 
 
 class NominalDisturbanceEmissions:
@@ -80,6 +88,14 @@ class NominalDisturbanceEmissions:
         return y - mu, np.where(self.moving, var, np.inf)
 
     def fit(self, labels, iteration, rng):
+        # an iteration without a refit whose labels and hyperparameters are those of the last one
+        # (also without a refit, and whose refactorisation kept the hyperparameters bit for bit) computes
+        # what the last one did: the same GP, residuals, sigma_d and emissions; they are reused
+        refit = iteration < self.refit_iters or not isinstance(self.hyper, Hyperparameters)
+        key = None if refit else (labels.tobytes(), self.hyper.to_log_params().tobytes())
+        last = getattr(self, "_last_fit", None)
+        if key is not None and last is not None and last[0] == key:
+            return last[1].copy()
         r, var = self._residuals(labels, iteration, rng)
         pert = (labels != 0) & self.moving
         sd = self.sigma_d = fit_sigma_d(r[pert], var[pert], self.sd_bounds, self.sigma_d)
@@ -87,6 +103,9 @@ class NominalDisturbanceEmissions:
         ll = np.zeros((r.shape[0], 2))
         ll[m, 0] = gauss_loglik(r[m], var[m])
         ll[m, 1] = gauss_loglik(r[m], var[m] + sd * sd)
+        fixed_point = (key is not None and isinstance(self.hyper, Hyperparameters)
+                       and self.hyper.to_log_params().tobytes() == key[1])
+        self._last_fit = (key, ll.copy()) if fixed_point else None
         return ll
 
     def accept(self, labels) -> bool:
