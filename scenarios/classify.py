@@ -28,7 +28,7 @@ if TYPE_CHECKING:  # annotations only; imported where used, so that parsing inpu
 from . import identify as identify_scenario
 from . import modes as modes_scenario
 from .cli import estimate
-from .cli.adapter import scenario_main
+from .cli.registry import scenario_main
 from .cli.common import Progress, UsageError, add_allow_large_argument, check_seed, prepare_out_dir, save_figure, versions, write_json
 from .cli.outdir import final_path
 from .identify import IdentifyConfig, IdentifyResult, run_identify
@@ -412,7 +412,7 @@ def _run(config, progress: Progress | None = None):
 RUN = _run
 
 
-main = scenario_main(__name__)
+main = scenario_main(NAME)
 
 
 if __name__ == "__main__":

@@ -1,5 +1,6 @@
 """What the three impedance experiments share: feedforward choice, learned models,
-the controller, and the storage function of a run.
+the controller, and the storage function of a run (their options:
+scenarios.cli.args.impedance; their files: scenarios.report.rendering).
 
 The learned models come from ``classify`` (``model.npz`` on the nominal state for
 ``gp``, ``model_sgn.npz`` on the augmented state for ``gp-sgn``): given with
@@ -8,7 +9,6 @@ The learned models come from ``classify`` (``model.npz`` on the nominal state fo
 """
 from __future__ import annotations
 
-import argparse
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -20,16 +20,14 @@ if TYPE_CHECKING:  # annotations only; imported where used, so that parsing inpu
     from controllers import EnergyTank, ImpedanceController
     from testbed import Rig, Trajectory
 
-from .cli.common import UsageError, check_seed, prepare_out_dir
-from .cli.outdir import final_path
+from .cli.common import UsageError, check_seed
 
 __all__ = ["RENDER_FEEDFORWARDS", "PASSIVITY_FEEDFORWARDS", "DESIGN_MGR",
            "VISCOUS_BETA_HAT", "COULOMB_C", "DESIGN_INERTIA", "TANK_CAPACITY", "TANK_EFFICIENCY", "TANK_SENSOR_BOUND",
-           "add_feedforward_arguments", "add_guard_argument", "feedforward_names", "guard_names",
+           "feedforward_names", "guard_names", "MODEL_FILES",
            "configurations", "check_guards", "RESIDUAL_FEEDFORWARDS", "learned_models", "make_feedforward_for", "with_tank", "controller_potential",
-           "physical_energy", "overcomp_value", "note_guard", "ExperimentConfig", "experiment_config_from_args",
-           "write_models", "RenderRun", "RenderResult", "render_all", "guard_extra", "present_rendering",
-           "SweepConfig", "add_sweep_arguments", "rendering_presenter"]
+           "physical_energy", "overcomp_value", "note_guard", "ExperimentConfig",
+           "RenderRun", "RenderResult", "render_all", "SweepConfig"]
 
 RENDER_FEEDFORWARDS = ("none", "analytic", "gp", "gp-sgn")
 PASSIVITY_FEEDFORWARDS = RENDER_FEEDFORWARDS + ("viscous-overcomp", "coulomb-overcomp")
@@ -64,24 +62,6 @@ MODEL_FILES = {"gp": "model.npz", "gp-sgn": "model_sgn.npz"}
 MODEL_FEATURES = {"gp": 3, "gp-sgn": 4}
 #: classify's feature set behind each learned feedforward.
 MODEL_SETS = {"gp": "nominal", "gp-sgn": "augmented"}
-
-
-def add_feedforward_arguments(p: argparse.ArgumentParser, allowed: tuple[str, ...]) -> None:
-    p.add_argument("--feedforward", default="all",
-                   help=f"one of {', '.join(allowed)}, a comma-separated list, or 'all' (default)")
-    p.add_argument("--gp-model", type=Path, default=None,
-                   help="learned model on the nominal state (classify's model.npz); default: run classify first")
-    p.add_argument("--gp-sgn-model", type=Path, default=None,
-                   help="learned model on the augmented state (classify's model_sgn.npz)")
-    p.add_argument("--allow-large", action="store_true",
-                   help="run even when the estimated time or memory is past the limit (docs/cli.md section 4)")
-
-
-def add_guard_argument(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--guard", default=None,
-                   help="passivity guard(s) for feedforwards with a velocity-dependent residual: none, tank, "
-                        "or a comma-separated list (default: each such feedforward with and without the energy "
-                        "tank, the guarded one reported as NAME+tank; position-only ones run unguarded)")
 
 
 #: What no --guard means: both, wherever a guard applies.
@@ -249,21 +229,6 @@ class SweepConfig(ExperimentConfig):
         return self.cycles if self.cycles is not None else (self.QUICK_CYCLES if self.quick else self.CYCLES)
 
 
-def add_sweep_arguments(p: argparse.ArgumentParser, allowed: tuple[str, ...], what: str) -> None:
-    """--feedforward, --guard and --cycles of a sweeping rendering experiment."""
-    add_feedforward_arguments(p, allowed)
-    add_guard_argument(p)
-    p.add_argument("--cycles", type=int, default=None,
-                   help=f"{what} (default {SweepConfig.CYCLES}, --quick {SweepConfig.QUICK_CYCLES})")
-
-
-def experiment_config_from_args(args: argparse.Namespace) -> dict:
-    """The ``ExperimentConfig`` fields from parsed arguments, for a subclass to complete."""
-    return dict(feedforward=args.feedforward, guard=getattr(args, "guard", None), gp_model=args.gp_model,
-                gp_sgn_model=args.gp_sgn_model, seed=args.seed, quick=args.quick, model=args.model,
-                allow_large=getattr(args, "allow_large", False))
-
-
 def learned_models(config: ExperimentConfig, progress=None):
     """The GP models the chosen feedforwards need: (models, classify result or None).
 
@@ -296,16 +261,6 @@ def learned_models(config: ExperimentConfig, progress=None):
                 f"pass classify's {MODEL_FILES[n]}")
         models[n] = (gp, Path(given[n]))
     return models, made
-
-
-def write_models(models: dict, made, out: Path, progress=None) -> dict:
-    """Present the classify run an experiment made (into ``out/classify``); returns
-    name -> model file path for the summary."""
-    if made is not None:
-        from . import classify
-
-        classify.present(made, prepare_out_dir(out / "classify"), progress)
-    return {n: final_path(out / "classify" / MODEL_FILES[n] if p is None else p) for n, (_, p) in models.items()}
 
 
 @dataclass(frozen=True)
@@ -352,44 +307,6 @@ def render_all(config: ExperimentConfig, one_run, variant_keys: tuple[str, ...],
         _, _, m = one_run(rig, make_feedforward_for("gp", models, branch_evaluation=False))
         variants["gp-zero-velocity"] = {k: m[k] for k in variant_keys}
     return RenderResult(config, runs, variants, logs, models, made)
-
-
-def present_rendering(result: RenderResult, out: Path, *, name: str, figure, figure_file: str, protocol: dict,
-                      units: dict, progress=None) -> dict:
-    """The rendering experiments' presenter: models, the figure, recording.rrd (the gp
-    run, every run's tau_ext, the guard) and summary.json; returns the summary."""
-    from .cli.common import save_figure, versions, write_json
-    from .identify import record
-
-    models = write_models(result.models, result.classify, out, progress)
-    save_figure(figure, out / figure_file)
-    main_name = "gp" if "gp" in result.runs else next(iter(result.runs))
-    extra = {f"/feedforward/{n}/tau_ext": (r.traj.t, r.traj.tau_ext, f"tau_ext ({n})") for n, r in result.runs.items()}
-    extra.update(guard_extra(result))
-    record(out / "recording.rrd", result.runs[main_name].traj, app=f"sea-{name}", extra=extra)
-    summary = dict(scenario=name, seed=result.config.seed, feedforward={n: r.metrics for n, r in result.runs.items()},
-                   variants=result.variants, recorded_run=main_name, protocol=protocol, models=models, units=units,
-                   files=dict(figure=figure_file, recording="recording.rrd"), versions=versions())
-    write_json(out / "summary.json", summary)
-    return summary
-
-
-def rendering_presenter(name: str, figure_file: str, units: dict, figure):
-    """``present(result, out, progress)`` of a rendering experiment: ``figure(result)``
-    into ``figure_file``, the recording and the summary with the config's protocol."""
-    def present(result: RenderResult, out: Path, progress=None) -> dict:
-        return present_rendering(result, out, name=name, figure=figure(result), figure_file=figure_file,
-                                 protocol=result.config.protocol, units=units, progress=progress)
-
-    present.__doc__ = f"Write {figure_file}, recording.rrd and summary.json; returns the summary."
-    return present
-
-
-def guard_extra(result) -> dict:
-    """The first guarded run's tank and scale for the recording (/guard/tank, /guard/scale)."""
-    for n, (t, h) in list(result.guard_logs.items())[:1]:
-        return {"/guard/tank": (t, h.tank, f"tank level ({n}), J"), "/guard/scale": (t, h.scale, f"residual scale ({n})")}
-    return {}
 
 
 def make_feedforward_for(name: str, models: dict, *, branch_evaluation: bool = True, overcomp: float | None = None):

@@ -25,7 +25,7 @@ from testbed.payloads import PayloadError, check_masses
 from testbed.sensors import SensorModel  # numpy only: the defaults of the sensor knobs
 
 from .cli import estimate
-from .cli.adapter import scenario_main
+from .cli.registry import scenario_main
 from .cli.common import Progress, UsageError, add_allow_large_argument, check_seed, save_figure, versions, write_json
 from .cli.outdir import final_path
 from .sweepable import (amplitude_range, check_knobs, choice, divides_rate, knobs, model_file, number, path_to_spec,
@@ -453,7 +453,7 @@ def present(result: IdentifyResult, out: Path, progress: Progress | None = None)
 RUN = run_identify
 
 
-main = scenario_main(__name__)
+main = scenario_main(NAME)
 
 
 if __name__ == "__main__":

@@ -27,7 +27,7 @@ if TYPE_CHECKING:  # annotations only; imported where used, so that parsing inpu
 
 from . import identify as identify_scenario
 from .cli import estimate
-from .cli.adapter import scenario_main
+from .cli.registry import scenario_main
 from .cli.common import Progress, UsageError, add_allow_large_argument, check_seed, prepare_out_dir, versions, write_json
 from .identify import PAYLOAD_DURATION, PAYLOAD_PERIOD, IdentifyConfig, IdentifyResult, run_identify
 from .rates import sampling
@@ -295,7 +295,7 @@ def present(result: ModesResult, out: Path, progress: Progress | None = None) ->
 RUN = run_modes
 
 
-main = scenario_main(__name__)
+main = scenario_main(NAME)
 
 
 if __name__ == "__main__":

@@ -30,7 +30,6 @@ the correct erf potential must pass and each wrong one fail.
 """
 from __future__ import annotations
 
-import argparse
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -38,23 +37,24 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-if TYPE_CHECKING:  # annotations only; imported where used, so that parsing input stays light
+import testbed  # a lazy package: MuJoCo is imported when the first rig is built
+
+if TYPE_CHECKING:
     from controllers import PortEnergy, TankHistory
     from testbed import Rig, Trajectory, Wall
 
-from .cli.adapter import scenario_main
-from .cli.common import Progress, UsageError, versions, write_json
+from .cli.common import Progress, UsageError
+from .cli.registry import scenario_main
+from .experiments import (PASSIVITY_FEEDFORWARDS, TANK_CAPACITY, TANK_EFFICIENCY, ExperimentConfig, configurations, controller_potential,
+                          impedance, learned_models, overcomp_value, physical_energy)
 from .passivity_probes import PROBE_CYCLES, probe_schedule
-from .report.passivity_figures import figures as _figures
-from .report.passivity_figures import record as _record
-from .experiments import (COULOMB_C, PASSIVITY_FEEDFORWARDS, TANK_CAPACITY, TANK_EFFICIENCY, VISCOUS_BETA_HAT,
-                          ExperimentConfig, add_feedforward_arguments, add_guard_argument, configurations,
-                          controller_potential, experiment_config_from_args, impedance, learned_models,
-                          overcomp_value, physical_energy, write_models)
+
+# The deferred imports (controllers, which imports scipy): `sea run` builds this module's
+# Config to refuse bad input before any numerics (docs/cli.md, "Fast answers").
 
 NAME = "passivity"
-__all__ = ["NAME", "PassivityConfig", "PassivityResult", "run_passivity", "present", "config_from_args",
-           "add_arguments", "RUN", "main", "simulate_passivity", "wall_schedule", "ring_down",
+__all__ = ["NAME", "PassivityConfig", "PassivityResult", "run_passivity", "delivered_summary", "main",
+           "simulate_passivity", "K_IMP", "B_IMP", "wall_schedule", "ring_down",
            "c7_check", "verdict", "PassivityRun", "TOL", "RING_DOWN_STATES", "STRICT_SHARE", "delivered", "probe_runs",
            "REST_SPEED", "REST_HOLD"]
 
@@ -107,20 +107,6 @@ class PassivityRun:
     start_ok: np.ndarray | None = field(default=None, repr=False)
 
 
-def add_arguments(p: argparse.ArgumentParser) -> None:
-    add_feedforward_arguments(p, PASSIVITY_FEEDFORWARDS)
-    add_guard_argument(p)
-    p.add_argument("--overcomp", default=None,
-                   help=f"c in N m for coulomb-overcomp (default {COULOMB_C}) and beta_hat in N m s/rad for "
-                        f"viscous-overcomp (default {VISCOUS_BETA_HAT})")
-    p.add_argument("--strikes", type=int, default=None, help="strikes per sequence (default 24, --quick 8)")
-    p.add_argument("--sequences", type=int, default=None,
-                   help="independent random strike sequences per feedforward (default 10, --quick 3)")
-    p.add_argument("--tol", type=float, default=TOL, help=f"passivity tolerance in J (default {TOL})")
-    p.add_argument("--k-imp", type=float, default=K_IMP, help=f"rendered stiffness in N m/rad (default {K_IMP})")
-    p.add_argument("--b-imp", type=float, default=B_IMP, help=f"rendered damping in N m s/rad (default {B_IMP})")
-
-
 def delivered(rig: Rig, K_imp: float, B_imp: float):
     """``controllers.loop_damping`` with the rig's torque loop, control period and velocity filter."""
     from controllers import loop_damping
@@ -141,10 +127,9 @@ def simulate_passivity(rig: Rig, ff, duration: float, *, strikes=(), wall: Wall 
     interval checks begin only where the load is at rest (REST_SPEED, REST_HOLD).
     ``probe``: a ``testbed.ProbeDrive`` pinned to the contact site."""
     from controllers import lagged_damping_work, port_energy_check, saturation, settled
-    from testbed import run
 
     ctrl = impedance(rig, K_imp, B_imp, 0.0, ff)
-    traj = run(rig, ctrl, duration, seed=seed, mallet=strikes, wall=wall, theta_init=theta_init, theta_dot_init=theta_dot_init,
+    traj = testbed.run(rig, ctrl, duration, seed=seed, mallet=strikes, wall=wall, theta_init=theta_init, theta_dot_init=theta_dot_init,
                 probe=probe)
     U, _ = controller_potential(ctrl, traj.theta)
     U = U + ctrl.saturation_correction(traj.theta)
@@ -186,11 +171,9 @@ def wall_schedule(rig: Rig) -> Wall:
     wall comes from beyond +WALL_DEPTH, so it meets the load wherever the first left it
     (with K_imp 0 the load need not be back at 0), and 3 s follow its release, so that
     the decay after it is checked too."""
-    from testbed import Wall
-
     leg = dict(speed=WALL_SPEED, hold=0.3)
-    return (Wall.push_and_release(rig.dt, side=-1.0, start=-0.1, depth=WALL_DEPTH, after=2.0, **leg)
-            + Wall.push_and_release(rig.dt, side=1.0, start=WALL_DEPTH + 0.1, depth=-WALL_DEPTH, after=3.0, **leg))
+    return (testbed.Wall.push_and_release(rig.dt, side=-1.0, start=-0.1, depth=WALL_DEPTH, after=2.0, **leg)
+            + testbed.Wall.push_and_release(rig.dt, side=1.0, start=WALL_DEPTH + 0.1, depth=-WALL_DEPTH, after=3.0, **leg))
 
 
 def ring_down(rig: Rig, ff, theta_init: float, theta_dot_init: float, *, tol: float = TOL, K_imp: float = K_IMP,
@@ -358,9 +341,8 @@ class PassivityConfig(ExperimentConfig):
             raise UsageError(f"--tol must be >= 0 J, got {self.tol}")
         self.check_size()
         if (self.K_imp, self.B_imp) != (K_IMP, B_IMP):
-            from testbed import Rig  # the spring stiffness is the model's: this check loads it
-
-            impedance(Rig(self.model), self.K_imp, self.B_imp, 0.0, None)  # refuses K_imp >= k_s, negative gains
+            # the spring stiffness is the model's: this check loads it
+            impedance(testbed.Rig(self.model), self.K_imp, self.B_imp, 0.0, None)  # refuses K_imp >= k_s, negative gains
 
     def simulated_seconds(self) -> float:
         """Per run: the strike sequences, the wall (its schedule's 16.7 s), the ring-downs, the probe cycles (11.6 s)."""
@@ -400,14 +382,12 @@ class PassivityResult:
 
 def run_passivity(config: PassivityConfig, progress: Progress | None = None) -> PassivityResult:
     """Every feedforward (and guard) through strikes, the wall and ring-downs; no files."""
-    from testbed import Rig, random_strikes
-
     overcomp = config.overcomp
-    rig = Rig(config.model)
+    rig = testbed.Rig(config.model)
     models, made = learned_models(config, progress)
     configs = configurations(config.names, config.guards, models, rig, overcomp)
     rng = np.random.default_rng(config.seed)
-    sequences = [random_strikes(config.duration, np.random.default_rng(rng.integers(2**31)), n=config.n_strikes)
+    sequences = [testbed.random_strikes(config.duration, np.random.default_rng(rng.integers(2**31)), n=config.n_strikes)
                  for _ in range(config.n_sequences)]
     wall, tol = wall_schedule(rig), config.tol
     gains = dict(tol=tol, K_imp=config.K_imp, B_imp=config.B_imp)
@@ -427,69 +407,15 @@ def run_passivity(config: PassivityConfig, progress: Progress | None = None) -> 
     return PassivityResult(config, runs, walls, rings, metrics, sequences, wall, c7, models, made, probes)
 
 
-def present(result: PassivityResult, out: Path, progress: Progress | None = None) -> dict:
-    """Write the figures, recording.rrd and summary.json; returns the summary."""
-    cfg, runs, walls, c7, wall = result.config, result.runs, result.walls, result.c7, result.wall
-    overcomp, sequences, metrics = cfg.overcomp, result.sequences, result.metrics
-    models = write_models(result.models, result.classify, out, progress)
-    _figures(runs, walls, result.rings, None if c7 is None else (walls["gp"], c7), out, tol=TOL,
-             state=RING_DOWN_STATES[0])
-    _record(out / "recording.rrd", runs, walls)
-    figures = ["passivity.png", "passivity_margins.png", "ringdown.png"]
-    figures += ["tank.png"] if any(r[0].tank is not None for r in runs.values()) else []
-    figures += ["c7_wall.png"] if c7 is not None else []
-    summary = dict(scenario=NAME, seed=cfg.seed, feedforward=metrics, tol_J=cfg.tol, c7=c7,
-                   protocol=dict(K_imp=cfg.K_imp, B_imp=cfg.B_imp, theta_0=0.0,
-                                 delivered_damping=_delivered_summary(cfg), strikes_per_sequence=cfg.n_strikes,
-                                 sequences=cfg.n_sequences, duration_s=cfg.duration, mallet_speed_m_s=[1.0, 3.0],
-                                 viscous_beta_hat=VISCOUS_BETA_HAT if overcomp is None else overcomp,
-                                 coulomb_c=COULOMB_C if overcomp is None else overcomp, guards=list(cfg.guards),
-                                 tank=dict(capacity_J=TANK_CAPACITY, efficiency=TANK_EFFICIENCY),
-                                 wall=dict(depth_rad=WALL_DEPTH, speed_rad_s=WALL_SPEED, k=wall.k, b=wall.b),
-                                 ring_down=dict(states=[list(s) for s in RING_DOWN_STATES], duration_s=RING_DOWN_S,
-                                                floor_J=RING_FLOOR, window_s=RING_WINDOW),
-                                 probe_cycles=[dict(amplitude_rad=A, speed_rad_s=v, cycles=3) for A, v in PROBE_CYCLES],
-                                 rest=dict(speed_rad_s=REST_SPEED, hold_s=REST_HOLD),
-                                 verdict="passive iff, on every strike sequence, the wall run and the closed probe cycles, "
-                                         "S(t2) - S(t1) <= E(t2) - E(t1) + tol and S(t2) - S(t1) <= E(t2) - E(t1) "
-                                         "- delta int w v theta_dot + tol for all t1 < t2 with the load at rest at t1 "
-                                         "(delta a tenth of the damping the "
-                                         "loop delivers, v the velocity as the loop delivers it, w 0 where saturated), "
-                                         "every free ring-down decays with no energy made, and so does the motion after "
-                                         "each wall release (docs/passivity.md)",
-                                 storage="load kinetic + gravity + virtual spring + potential of the feedforward's "
-                                         "position part (erf form for gp and gp-sgn), both as clipped at tau_max, + the "
-                                         "guard's tank level",
-                                 strikes=[[dict(t=s.t, speed=s.speed, side=s.side) for s in seq] for seq in sequences]),
-                   models=models,
-                   units=dict(energy="J", power="W", torque="N m"),
-                   files=dict(figures=figures, recording="recording.rrd"),
-                   versions=versions())
-    write_json(out / "summary.json", summary)
-    return summary
-
-
-
-
-def config_from_args(args: argparse.Namespace) -> PassivityConfig:
-    return PassivityConfig(**experiment_config_from_args(args), overcomp=overcomp_value(getattr(args, "overcomp", None)),
-                           strikes=args.strikes, sequences=args.sequences, tol=args.tol,
-                           K_imp=getattr(args, "k_imp", K_IMP), B_imp=getattr(args, "b_imp", B_IMP))
-
-
-def _delivered_summary(cfg: PassivityConfig) -> dict:
-    from testbed import Rig
-
-    loop = delivered(Rig(cfg.model), cfg.K_imp, cfg.B_imp)
+def delivered_summary(cfg: PassivityConfig) -> dict:
+    """The damping the loop delivers at the config's gains, as the summary states it."""
+    loop = delivered(testbed.Rig(cfg.model), cfg.K_imp, cfg.B_imp)
     return dict(damping=loop.damping, strict_damping=STRICT_SHARE * loop.damping, lag_s=loop.lag,
                 velocity_lag_s=loop.velocity_lag, share=STRICT_SHARE, saturation_settle_s=SATURATION_SETTLE,
                 ring_down_start_s=RING_START)
 
 
-RUN = run_passivity
-
-
-main = scenario_main(__name__)
+main = scenario_main(NAME)
 
 
 if __name__ == "__main__":

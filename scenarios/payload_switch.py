@@ -35,7 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .cli.adapter import scenario_main
+from .cli.registry import scenario_main
 from .cli.common import Progress, UsageError, check_seed
 
 NAME = "payload-switch"
@@ -433,7 +433,7 @@ def config_from_args(args: argparse.Namespace) -> PayloadSwitchConfig:
 RUN = run_payload_switch
 
 
-main = scenario_main(__name__)
+main = scenario_main(NAME)
 
 
 if __name__ == "__main__":

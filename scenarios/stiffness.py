@@ -7,23 +7,27 @@ against 3.5 and the RMS distance from the ideal line, per feedforward.
 """
 from __future__ import annotations
 
-import argparse
 import math
 import sys
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-if TYPE_CHECKING:  # annotations only; imported where used, so that parsing input stays light
+import testbed  # a lazy package: MuJoCo is imported when the first rig is built
+
+if TYPE_CHECKING:
     from testbed import Rig
 
-from .cli.adapter import scenario_main
 from .cli.common import Progress, UsageError
-from .experiments import (RenderResult, SweepConfig, add_sweep_arguments, experiment_config_from_args, impedance,
-                          rendering_presenter, render_all)
+from .cli.estimate import sweep_seconds
+from .cli.registry import scenario_main
+from .experiments import RenderResult, SweepConfig, impedance, render_all
+
+# The deferred imports (numpy in simulate_stiffness, controllers with scipy in run_stiffness):
+# `sea run` builds this module's Config to refuse bad input (--b-imp -5) before numpy
+# (docs/cli.md, "Fast answers").
 
 NAME = "stiffness"
-__all__ = ["NAME", "StiffnessConfig", "run_stiffness", "present", "config_from_args", "add_arguments", "RUN",
-           "main", "simulate_stiffness"]
+__all__ = ["NAME", "StiffnessConfig", "run_stiffness", "main", "simulate_stiffness"]
 
 K_IMP = 3.5  # N m/rad, the paper's Fig. 9
 B_IMP = 0.1  # N m s/rad: K_imp = 3.5 with B_imp = 0 is linearly unstable (docs/design.md section 2)
@@ -51,13 +55,10 @@ class StiffnessConfig(SweepConfig):
                 raise UsageError(f"{flag} {value} {unit}: must be finite and >= 0; a negative gain renders an active "
                                  "(energy-producing) element")
         self.check_size()
-        from testbed import Rig  # the spring stiffness is the model's: this check loads it
-
-        impedance(Rig(self.model), self.K_imp, self.B_imp, self.theta_0, None)  # refuses K_imp >= k_s
+        # the spring stiffness is the model's: this check loads it
+        impedance(testbed.Rig(self.model), self.K_imp, self.B_imp, self.theta_0, None)  # refuses K_imp >= k_s
 
     def simulated_seconds(self) -> float:
-        from .cli.estimate import sweep_seconds
-
         lo, hi = self.theta_0 - AMPLITUDE, self.theta_0 + AMPLITUDE
         return self.n_runs * sweep_seconds((self.theta_0, hi) + (lo, hi) * self.n_cycles + (self.theta_0,), SPEED,
                                            0.3, 0.3)
@@ -71,22 +72,14 @@ class StiffnessConfig(SweepConfig):
                            "and averaged; RMS of tau_ext - K (theta - theta_0)")
 
 
-def add_arguments(p: argparse.ArgumentParser) -> None:
-    add_sweep_arguments(p, StiffnessConfig.ALLOWED, "sweeps -0.6 -> +0.6 -> -0.6")
-    p.add_argument("--k-imp", type=float, default=K_IMP, help=f"rendered stiffness in N m/rad (default {K_IMP})")
-    p.add_argument("--b-imp", type=float, default=B_IMP, help=f"rendered damping in N m s/rad (default {B_IMP})")
-    p.add_argument("--theta-0", type=float, default=0.0, help="rest angle in rad (default 0)")
-
-
 def simulate_stiffness(rig: Rig, ff, *, K_imp=K_IMP, B_imp=B_IMP, theta_0=0.0, cycles=SweepConfig.CYCLES, seed=0):
     """One run; returns (trajectory, samples used for the fit, controller)."""
-    from testbed import ProbeDrive, run
-    lo, hi = theta_0 - AMPLITUDE, theta_0 + AMPLITUDE
-    ctrl = impedance(rig, K_imp, B_imp, theta_0, ff)  # refuses K_imp >= k_s before anything runs
-    probe = ProbeDrive.sweep((theta_0, hi) + (lo, hi) * cycles + (theta_0,), SPEED, rig.dt, ramp=0.3)
-    traj = run(rig, ctrl, len(probe.theta) * rig.dt, seed=seed, theta_init=theta_0, probe=probe)
     import numpy as np
 
+    lo, hi = theta_0 - AMPLITUDE, theta_0 + AMPLITUDE
+    ctrl = impedance(rig, K_imp, B_imp, theta_0, ff)  # refuses K_imp >= k_s before anything runs
+    probe = testbed.ProbeDrive.sweep((theta_0, hi) + (lo, hi) * cycles + (theta_0,), SPEED, rig.dt, ramp=0.3)
+    traj = testbed.run(rig, ctrl, len(probe.theta) * rig.dt, seed=seed, theta_init=theta_0, probe=probe)
     use = np.ones(len(traj), bool)
     use[: int(round(1.0 / rig.dt))] = False  # first second: the coupling settles
     return traj, use, ctrl
@@ -111,40 +104,7 @@ def run_stiffness(config: StiffnessConfig, progress: Progress | None = None) -> 
                                    f"RMS line error {m['rms_line_error']:.4f} N m")
 
 
-def _figure(runs, K_imp, theta_0):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    import numpy as np
-
-    fig, ax = plt.subplots(figsize=(7.5, 6))
-    x = np.linspace(theta_0 - AMPLITUDE, theta_0 + AMPLITUDE, 2)
-    ax.plot(x, K_imp * (x - theta_0), "k--", lw=1.5, label=f"ideal K = {K_imp}")
-    for name, r in runs.items():
-        traj, use, m = r.traj, r.used, r.metrics
-        ax.plot(traj.theta[use], traj.tau_ext[use], lw=0.8,
-                label=f"{name}: slope {m['stiffness_slope']:.2f}, RMS line error {m['rms_line_error']:.3f} N m")
-    ax.set_xlabel("theta [rad]")
-    ax.set_ylabel("interaction torque tau_ext [N m]")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    ax.set_title(f"Rendering a pure stiffness K_imp = {K_imp} N m/rad (paper Fig. 9)")
-    return fig
-
-
-present = rendering_presenter(NAME, "stiffness.png", UNITS, lambda result: _figure(result.runs, result.config.K_imp, result.config.theta_0))
-
-
-def config_from_args(args: argparse.Namespace) -> StiffnessConfig:
-    return StiffnessConfig(**experiment_config_from_args(args), K_imp=args.k_imp, B_imp=args.b_imp,
-                           theta_0=args.theta_0, cycles=args.cycles)
-
-
-RUN = run_stiffness
-
-
-main = scenario_main(__name__)
+main = scenario_main(NAME)
 
 
 if __name__ == "__main__":

@@ -7,24 +7,27 @@ RMS interaction torque over the constant-velocity stretches, per feedforward.
 """
 from __future__ import annotations
 
-import argparse
 import sys
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-if TYPE_CHECKING:  # annotations only; imported where used, so that parsing input stays light
+import testbed  # a lazy package: MuJoCo is imported when the first run starts
+
+if TYPE_CHECKING:
     from testbed import Rig
 
-from .cli.adapter import scenario_main
 from .cli.common import Progress, UsageError
-from .experiments import (RenderResult, SweepConfig, add_sweep_arguments, experiment_config_from_args, impedance,
-                          rendering_presenter, render_all)
+from .cli.estimate import sweep_seconds
+from .cli.registry import scenario_main
+from .experiments import RenderResult, SweepConfig, impedance, render_all
+
+# The one deferred import (controllers, which imports scipy) is in _metrics: `sea run` builds
+# this module's Config to refuse bad input before any numerics (docs/cli.md, "Fast answers").
 
 NAME = "zero-impedance"
-__all__ = ["NAME", "ZeroImpedanceConfig", "run_zero_impedance", "present", "config_from_args", "add_arguments",
-           "RUN", "main", "simulate_zero_impedance"]
+__all__ = ["NAME", "ZeroImpedanceConfig", "run_zero_impedance", "main", "simulate_zero_impedance"]
 
 SPEED = 0.5  # rad/s, docs/design.md section 3 (+-0.5 rad/s)
 RANGE = 1.2  # rad: sweeps over +-1.2, inside the +-1.5 range of motion
@@ -47,8 +50,6 @@ class ZeroImpedanceConfig(SweepConfig):
         self.check_size()
 
     def simulated_seconds(self) -> float:
-        from .cli.estimate import sweep_seconds
-
         return self.n_runs * sweep_seconds((-RANGE,) + (RANGE, -RANGE) * self.n_cycles, self.speed, 0.2, 0.3)
 
     @property
@@ -58,18 +59,12 @@ class ZeroImpedanceConfig(SweepConfig):
                     cycles=self.n_cycles, settle_s=SETTLE, metric="RMS of tau_ext over constant-velocity stretches (N m)")
 
 
-def add_arguments(p: argparse.ArgumentParser) -> None:
-    add_sweep_arguments(p, ZeroImpedanceConfig.ALLOWED, "back-and-forth sweeps")
-    p.add_argument("--speed", type=float, default=SPEED, help=f"probe speed in rad/s (default {SPEED})")
-
-
 def simulate_zero_impedance(rig: Rig, ff, *, speed: float = SPEED, cycles: int = SweepConfig.CYCLES, seed: int = 0):
     """One run; returns (trajectory, metric mask, controller)."""
-    from testbed import ProbeDrive, run
     waypoints = (-RANGE,) + (RANGE, -RANGE) * cycles
-    probe = ProbeDrive.sweep(waypoints, speed, rig.dt)
+    probe = testbed.ProbeDrive.sweep(waypoints, speed, rig.dt)
     ctrl = impedance(rig, 0.0, 0.0, 0.0, ff)
-    traj = run(rig, ctrl, len(probe.theta) * rig.dt, seed=seed, theta_init=-RANGE, probe=probe)
+    traj = testbed.run(rig, ctrl, len(probe.theta) * rig.dt, seed=seed, theta_init=-RANGE, probe=probe)
     # constant-velocity stretches, less a settling time after each reaches cruise
     cruise = probe.cruise[: len(traj)]
     start = np.flatnonzero(np.diff(cruise.astype(int)) == 1) + 1
@@ -99,41 +94,7 @@ def run_zero_impedance(config: ZeroImpedanceConfig, progress: Progress | None = 
                       lambda n, m: f"zero-impedance {n:>12}: RMS interaction torque {m['rms_interaction_torque']:.4f} N m")
 
 
-def _figure(runs, speed):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(1, 2, figsize=(12, 4.5))
-    for name, r in runs.items():
-        traj, mask, rms = r.traj, r.used, r.metrics["rms_interaction_torque"]
-        ax[0].plot(traj.theta[mask], traj.tau_ext[mask], ".", ms=1, label=f"{name}: RMS {rms:.3f} N m")
-        ax[1].plot(traj.t, traj.tau_ext, lw=0.8, label=name)
-    ax[0].axhline(0, color="k", lw=0.8)
-    ax[0].set_xlabel("theta [rad]")
-    ax[0].set_ylabel("interaction torque tau_ext [N m]")
-    ax[0].set_title("constant-velocity stretches")
-    ax[1].set_xlabel("time [s]")
-    ax[1].set_ylabel("tau_ext [N m]")
-    ax[1].set_title("whole run")
-    for a in ax:
-        a.grid(alpha=0.3)
-        a.legend(fontsize=8)
-    fig.suptitle(f"Rendering zero impedance (paper Fig. 8): probe at +-{speed} rad/s")
-    return fig
-
-
-present = rendering_presenter(NAME, "zero_impedance.png", UNITS, lambda result: _figure(result.runs, result.config.speed))
-
-
-def config_from_args(args: argparse.Namespace) -> ZeroImpedanceConfig:
-    return ZeroImpedanceConfig(**experiment_config_from_args(args), speed=args.speed, cycles=args.cycles)
-
-
-RUN = run_zero_impedance
-
-
-main = scenario_main(__name__)
+main = scenario_main(NAME)
 
 
 if __name__ == "__main__":

@@ -1,11 +1,11 @@
 """The thin argparse adapter every scenario module shares, and the one-line error rule.
 
-A scenario module defines ``NAME``, ``add_arguments(parser)``,
-``config_from_args(args) -> config`` (which refuses bad input), ``RUN(config,
-progress) -> result`` (its ``run_NAME``: numerics, no files) and ``present(result,
-out, progress) -> summary`` (files, figures, recording).  :func:`execute` is the one
-way they are put together.  This module knows no scenario by name, so scenario
-modules import it and ``scenarios.cli`` imports both, with no import circle.
+A scenario (:class:`scenarios.cli.registry.Scenario`) offers ``NAME``, ``description``,
+``add_arguments(parser)``, ``config_from_args(args) -> config`` (which refuses bad
+input), ``RUN(config, progress) -> result`` (its ``run_NAME``: numerics, no files) and
+``present(result, out, progress) -> summary`` (files, figures, recording).
+:func:`execute` is the one way they are put together.  This module knows no scenario
+by name: the registry imports it, with no import circle.
 
 Every command ends in one line on stderr when it does not succeed (docs/cli.md):
 bad input exit 2, a write error (disk full, read-only, I/O error) or another
@@ -21,12 +21,11 @@ import os
 import signal
 import sys
 from pathlib import Path
-from types import ModuleType
 from typing import Callable
 
 from .common import Progress, UsageError, base_parser
 
-__all__ = ["quiet_swallowed_interrupt", "user_errors", "execute", "run_scenario", "scenario_main", "guarded", "terminate", "interrupt_status",
+__all__ = ["quiet_swallowed_interrupt", "user_errors", "execute", "run_scenario", "guarded", "terminate", "interrupt_status",
            "WRITE_ERRNOS"]
 
 #: errno values that mean the output could not be written (reported as such, exit 1).
@@ -48,7 +47,7 @@ def user_errors() -> tuple[type[BaseException], ...]:
     return tuple(found)
 
 
-def execute(module: ModuleType, args: argparse.Namespace, progress: Progress) -> dict:
+def execute(module, args: argparse.Namespace, progress: Progress) -> dict:
     """Config from the arguments (bad input refused before any output), the staged out
     dir, the run, the presenter; the out dir appears only when all is written.
     Returns the summary."""
@@ -123,9 +122,9 @@ def _failure(label: str, exc: Exception) -> int:
     return 1
 
 
-def run_scenario(module: ModuleType, argv: list[str] | None, *, progress: Progress | None = None) -> int:
-    """Parse ``argv`` for one scenario module and run it, reporting errors as one line."""
-    parser = base_parser(module.NAME, (module.__doc__ or "").strip().splitlines()[0])
+def run_scenario(module, argv: list[str] | None, *, progress: Progress | None = None) -> int:
+    """Parse ``argv`` for one scenario and run it, reporting errors as one line."""
+    parser = base_parser(module.NAME, module.description)
     module.add_arguments(parser)
     args = parser.parse_args(argv)
     return guarded(f"sea run {module.NAME}", lambda: execute(module, args, progress or Progress(module.NAME)))
@@ -158,10 +157,3 @@ def interrupt_status() -> int:
     """The exit status of the interrupt being handled: 143 after SIGTERM, else 130."""
     return 143 if _signal_seen == signal.SIGTERM else 130
 
-
-def scenario_main(module_name: str):
-    """The ``main(argv)`` of a scenario module, for ``python -m scenarios.NAME``."""
-    def main(argv: list[str] | None = None) -> int:
-        return run_scenario(sys.modules[module_name], argv)
-
-    return main

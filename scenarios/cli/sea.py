@@ -7,32 +7,18 @@ traceback; an unexpected failure exits 1 with its message.
 from __future__ import annotations
 
 import argparse
-import importlib
 import sys
 from pathlib import Path
-from types import ModuleType
 
-from .adapter import guarded, interrupt_status, run_scenario, scenario_main
+from .adapter import guarded, interrupt_status, run_scenario
 from .common import OneLineParser, UsageError, add_overwrite_argument
+from .registry import SCENARIOS, Scenario, scenario, scenario_main
 
 __all__ = ["SCENARIOS", "main", "run_scenario", "scenario_main"]
 
-#: Scenario name -> module under scenarios/ (each is also ``python -m scenarios.NAME``).
-SCENARIOS = {
-    "identify": "identify",
-    "classify": "classify",
-    "modes": "modes",
-    "zero-impedance": "zero_impedance",
-    "stiffness": "stiffness",
-    "passivity": "passivity",
-    "payload-switch": "payload_switch",
-}
-
-
-def load(name: str) -> ModuleType:
-    if name not in SCENARIOS:
-        raise UsageError(f"unknown scenario {name!r}; choose one of: {', '.join(SCENARIOS)}")
-    return importlib.import_module(f"scenarios.{SCENARIOS[name]}")
+def load(name: str) -> Scenario:
+    """The scenario called ``name`` (its modules imported when used; scenarios.cli.registry)."""
+    return scenario(name)
 
 
 def _view(path: Path, *, web: bool, port: int = 9090) -> int:

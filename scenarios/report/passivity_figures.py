@@ -6,6 +6,8 @@ import numpy as np
 
 from ..cli.common import save_figure
 from ..experiments import TANK_CAPACITY
+from .plotting import plt
+from .recording import Recording
 
 __all__ = ["figures", "record"]
 
@@ -13,8 +15,6 @@ __all__ = ["figures", "record"]
 def figures(runs, walls, rings, c7, out, *, tol: float, state: tuple):
     """Every figure of the passivity scenario (presentation only); ``tol`` J, ``state``
     the ring-down (theta_0, theta_dot_0) drawn."""
-    import matplotlib
-    matplotlib.use("Agg")
     _fig_strikes(runs, out)
     _fig_margins(runs, out, tol)
     _fig_ringdown(rings, out, state)
@@ -25,8 +25,6 @@ def figures(runs, walls, rings, c7, out, *, tol: float, state: tuple):
 
 def _fig_strikes(runs, out):
     """One strike sequence of gp (or the first): tau_ext, power, energy (paper Fig. 10)."""
-    import matplotlib.pyplot as plt
-
     name = "gp" if "gp" in runs else next(iter(runs))
     pr = runs[name][0]
     traj, pe = pr.traj, pr.energy
@@ -50,8 +48,6 @@ def _fig_strikes(runs, out):
 
 
 def _fig_margins(runs, out, tol):
-    import matplotlib.pyplot as plt
-
     # the output-strict margin: any drop below its running maximum is energy the loop made
     fig, ax = plt.subplots(figsize=(10, 4.5))
     for i, (n, seqs) in enumerate(runs.items()):
@@ -71,8 +67,6 @@ def _fig_margins(runs, out, tol):
 
 
 def _fig_ringdown(rings, out, state):
-    import matplotlib.pyplot as plt
-
     fig, ax = plt.subplots(2, 1, figsize=(10, 7), sharex=True)
     for i, (n, rr_) in enumerate(rings.items()):
         pr, v = rr_[0]
@@ -95,8 +89,6 @@ def _fig_ringdown(rings, out, state):
 
 
 def _fig_tank(runs, out):
-    import matplotlib.pyplot as plt
-
     guarded = [n for n in runs if runs[n][0].tank is not None]
     if guarded:
         fig, ax = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
@@ -116,8 +108,6 @@ def _fig_tank(runs, out):
 
 
 def _fig_c7(wr, checks, out, tol):
-    import matplotlib.pyplot as plt
-
     fig, ax = plt.subplots(2, 1, figsize=(10, 6))
     ax[0].plot(wr.traj.t, wr.traj.theta, color="k", lw=1, label="theta")
     ax[0].plot(wr.traj.t, np.where(wr.traj.tau_wall != 0, wr.traj.theta, np.nan), color="r", lw=2,
@@ -141,11 +131,7 @@ def _fig_c7(wr, checks, out, tol):
     save_figure(fig, out / "c7_wall.png")
 
 
-
-
 def record(path, runs, walls):
-    from .recording import Recording
-
     rec = Recording("sea-passivity", key=f"seed={next(iter(runs.values()))[0].traj.meta.get('seed')}")
     name = "gp" if "gp" in runs else next(iter(runs))
     r = runs[name][0]

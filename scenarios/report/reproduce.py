@@ -15,7 +15,9 @@ from .. import passivity
 from .. import payload_switch
 from .. import stiffness
 from .. import zero_impedance
-from ..cli.common import Progress, atomic_write, prepare_out_dir, versions, write_json
+from ..cli.common import Progress, atomic_write, check_seed, prepare_out_dir, versions, write_json
+from ..cli.outdir import StagedDir
+from ..cli.registry import scenario
 from ..tuning import CLASSIFIER_SEEDS, describe
 
 __all__ = ["reproduce", "report_markdown", "UNSEEN_SEEDS"]
@@ -29,9 +31,6 @@ def reproduce(out: Path, *, quick: bool = False, seed: int = 0, progress: Progre
               overwrite: bool = False) -> dict:
     """Run every scenario; returns {name: summary}; writes ``REPORT.md``.  ``out`` is one
     unit (:mod:`scenarios.cli.outdir`): it appears, whole, only when everything is written."""
-    from ..cli.common import check_seed
-    from ..cli.outdir import StagedDir
-
     check_seed(seed)
     progress = progress or Progress("reproduce")
     with StagedDir(out, overwrite=overwrite, what="sea reproduce") as staged:
@@ -44,14 +43,15 @@ def _reproduce(out: Path, *, quick: bool, seed: int, progress: Progress) -> dict
     summaries, wall = {}, {}
     t_all = time.perf_counter()
 
-    def step(name, module, config):
+    def step(name, config):
         t0 = time.perf_counter()
         progress.note(f"== {name}")
-        summaries[name] = module.present(module.RUN(config, progress), prepare_out_dir(out / name), progress)
+        s = scenario(name)
+        summaries[name] = s.present(s.RUN(config, progress), prepare_out_dir(out / name), progress)
         wall[name] = time.perf_counter() - t0
 
-    step("identify", identify, identify.IdentifyConfig(seed=seed))
-    step("classify", classify, classify.ClassifyConfig(seed=seed, dataset=out / "identify" / "dataset.npz"))
+    step("identify", identify.IdentifyConfig(seed=seed))
+    step("classify", classify.ClassifyConfig(seed=seed, dataset=out / "identify" / "dataset.npz"))
     t0 = time.perf_counter()
     seeds = QUICK_UNSEEN_SEEDS if quick else UNSEEN_SEEDS
     summaries["classify-unseen"] = classify.unseen_datasets(seeds, progress=progress)
@@ -61,10 +61,10 @@ def _reproduce(out: Path, *, quick: bool, seed: int, progress: Progress) -> dict
     # passivity run; docs/cli.md section 4), so the per-scenario size limits do not apply
     models = dict(gp_model=out / "classify" / "model.npz", gp_sgn_model=out / "classify" / "model_sgn.npz",
                   seed=seed, quick=quick, allow_large=True)
-    step("zero-impedance", zero_impedance, zero_impedance.ZeroImpedanceConfig(**models))
-    step("stiffness", stiffness, stiffness.StiffnessConfig(**models))
-    step("passivity", passivity, passivity.PassivityConfig(**models))
-    step("payload-switch", payload_switch, payload_switch.PayloadSwitchConfig(seed=seed, quick=quick))
+    step("zero-impedance", zero_impedance.ZeroImpedanceConfig(**models))
+    step("stiffness", stiffness.StiffnessConfig(**models))
+    step("passivity", passivity.PassivityConfig(**models))
+    step("payload-switch", payload_switch.PayloadSwitchConfig(seed=seed, quick=quick))
     wall["total"] = time.perf_counter() - t_all
     text = report_markdown(summaries, wall, quick=quick, seed=seed)
     atomic_write(out / "REPORT.md", lambda tmp: Path(tmp).write_text(text))

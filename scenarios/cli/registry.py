@@ -1,0 +1,99 @@
+"""Which modules make up each scenario, found by name without importing any before it is needed.
+
+A scenario ``NAME`` (module name ``MOD``) is three modules:
+
+* ``scenarios.MOD``: its Config, Result and ``run_MOD(config, progress) -> result``
+  (numerics, no files);
+* ``scenarios.cli.args.MOD``: ``DESCRIPTION``, ``add_arguments(parser)`` and
+  ``config_from_args(args) -> config`` (light: ``--help`` and bad input answer fast);
+* ``scenarios.report.MOD``: ``present(result, out, progress) -> summary`` (files,
+  figures, the recording).
+
+:class:`Scenario` puts them together as what :mod:`scenarios.cli.adapter` runs, each
+module imported on first use (``importlib``): the only place besides the command line
+that defers imports for fast answers.
+"""
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass
+from types import ModuleType
+
+from .adapter import run_scenario
+from .common import UsageError
+
+__all__ = ["SCENARIOS", "Scenario", "scenario", "scenario_main"]
+
+#: Scenario name -> module name under scenarios/ (each is also ``python -m scenarios.MOD``).
+MODULES = {
+    "identify": "identify",
+    "classify": "classify",
+    "modes": "modes",
+    "zero-impedance": "zero_impedance",
+    "stiffness": "stiffness",
+    "passivity": "passivity",
+    "payload-switch": "payload_switch",
+}
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One scenario's modules, imported when first asked for."""
+
+    NAME: str
+    module: str
+
+    @property
+    def experiment(self) -> ModuleType:
+        return importlib.import_module(f"scenarios.{self.module}")
+
+    @property
+    def arguments(self) -> ModuleType:
+        return _module_or_legacy(f"scenarios.cli.args.{self.module}", self)
+
+    @property
+    def report(self) -> ModuleType:
+        return _module_or_legacy(f"scenarios.report.{self.module}", self)
+
+    @property
+    def description(self) -> str:
+        return getattr(self.arguments, "DESCRIPTION", None) or self.experiment.__doc__.strip().splitlines()[0]
+
+    def add_arguments(self, parser) -> None:
+        self.arguments.add_arguments(parser)
+
+    def config_from_args(self, args):
+        return self.arguments.config_from_args(args)
+
+    def RUN(self, config, progress=None):
+        return getattr(self.experiment, f"run_{self.module}")(config, progress)
+
+    def present(self, result, out, progress=None) -> dict:
+        return self.report.present(result, out, progress)
+
+
+def _module_or_legacy(name: str, s: Scenario) -> ModuleType:  # LEGACY: until every scenario is split
+    try:
+        return importlib.import_module(name)
+    except ModuleNotFoundError as exc:
+        if exc.name != name:
+            raise
+        return s.experiment
+
+
+SCENARIOS = {name: Scenario(name, module) for name, module in MODULES.items()}
+
+
+def scenario(name: str) -> Scenario:
+    """The scenario called ``name`` (``sea run NAME``); an unknown name is a usage error."""
+    if name not in SCENARIOS:
+        raise UsageError(f"unknown scenario {name!r}; choose one of: {', '.join(SCENARIOS)}")
+    return SCENARIOS[name]
+
+
+def scenario_main(name: str):
+    """The ``main(argv)`` of ``python -m scenarios.MOD``: ``sea run NAME``."""
+    def main(argv: list[str] | None = None) -> int:
+        return run_scenario(scenario(name), argv)
+
+    return main
