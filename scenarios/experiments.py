@@ -14,13 +14,20 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+import learning  # lazy packages: MuJoCo and the GP (scipy) are imported when first used
+import testbed
 
-if TYPE_CHECKING:  # annotations only; imported where used, so that parsing input stays light
+from .cli import estimate
+from .cli.common import UsageError, check_seed
+
+if TYPE_CHECKING:
     import numpy as np
     from controllers import EnergyTank, ImpedanceController
     from testbed import Rig, Trajectory
 
-from .cli.common import UsageError, check_seed
+# The deferred imports: numpy and the controllers (scipy), and classify (numpy) in
+# learned_models: stiffness builds its Config on this module to refuse bad input before numpy
+# (docs/cli.md, "Fast answers").
 
 __all__ = ["RENDER_FEEDFORWARDS", "PASSIVITY_FEEDFORWARDS", "DESIGN_MGR",
            "VISCOUS_BETA_HAT", "COULOMB_C", "DESIGN_INERTIA", "TANK_CAPACITY", "TANK_EFFICIENCY", "TANK_SENSOR_BOUND",
@@ -198,8 +205,6 @@ class ExperimentConfig:
     def check_size(self) -> None:
         """Refuse a run past the size limits (scenarios.cli.estimate) unless --allow-large;
         called last by each subclass's ``__post_init__``, once its own values are checked."""
-        from .cli import estimate
-
         given = {"gp": self.gp_model, "gp-sgn": self.gp_sgn_model}
         first = any(n in given and given[n] is None for n in self.names)
         estimate.check(estimate.experiment_estimate(f"{self.n_runs} runs, {self.simulated_seconds():,.0f} s "
@@ -236,8 +241,6 @@ def learned_models(config: ExperimentConfig, progress=None):
     not given as a file is fitted by running classify in memory (path None; its files
     are written by :func:`write_models`).  No files are written here.
     """
-    from learning import load_model
-
     need = [n for n in config.names if n in MODEL_FILES]
     given = {"gp": config.gp_model, "gp-sgn": config.gp_sgn_model}
     made = None
@@ -252,7 +255,7 @@ def learned_models(config: ExperimentConfig, progress=None):
         if given[n] is None:
             models[n] = (made.fits[MODEL_SETS[n]].gp, None)  # None: made here, written by write_models
             continue
-        gp = load_model(given[n])
+        gp = learning.load_model(given[n])
         if gp.n_features_in_ != MODEL_FEATURES[n]:
             raise UsageError(
                 f"model file {str(given[n])!r} has {gp.n_features_in_} features {gp.feature_names_}, but the "
@@ -290,9 +293,7 @@ def render_all(config: ExperimentConfig, one_run, variant_keys: tuple[str, ...],
     """The rendering skeleton: every feedforward (and guard) through ``one_run(rig, ff)
     -> (trajectory, used mask, metrics)``, then the paper's literal ``gp`` at theta_dot
     = 0 as a variant (its ``variant_keys``)."""
-    from testbed import Rig
-
-    rig = Rig(config.model)
+    rig = testbed.Rig(config.model)
     models, made = learned_models(config, progress)
     runs, metrics, logs = {}, {}, {}
     for name, make in configurations(config.names, config.guards, models, rig).items():

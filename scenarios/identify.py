@@ -8,7 +8,6 @@ the force sensor.  Writes ``dataset.npz`` (the contract of docs/design.md sectio
 """
 from __future__ import annotations
 
-import argparse
 import math
 import sys
 from dataclasses import dataclass, field, replace
@@ -17,23 +16,27 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-if TYPE_CHECKING:  # annotations only; imported where used, so that parsing input stays light
-    from learning import Dataset
-    from testbed import HandPerturbation, IdentificationSamples, PayloadSchedule, Rig, Trajectory
+import testbed  # a lazy package: MuJoCo is imported when the first rig is built
+from learning import MIN_SAMPLES, Dataset  # numpy only (learning.dataset)
 # numpy only (testbed.payloads imports MuJoCo where it needs it): --payloads is checked while parsing
 from testbed.payloads import PayloadError, check_masses
 from testbed.sensors import SensorModel  # numpy only: the defaults of the sensor knobs
 
+if TYPE_CHECKING:
+    from testbed import HandPerturbation, IdentificationSamples, PayloadSchedule, Rig, Trajectory
+
 from .cli import estimate
+from .cli.common import UsageError, check_seed
 from .cli.registry import scenario_main
-from .cli.common import Progress, UsageError, add_allow_large_argument, check_seed, save_figure, versions, write_json
-from .cli.outdir import final_path
 from .sweepable import (amplitude_range, check_knobs, choice, divides_rate, knobs, model_file, number, path_to_spec,
                         sweepable)
 
+# The deferred imports (controllers and the ODE plant, which import scipy) are in run_identify:
+# `sea run` and `sea sweep` build this module's Config to refuse bad input before any numerics
+# (docs/cli.md, "Fast answers").
+
 NAME = "identify"
-__all__ = ["NAME", "IdentifyConfig", "IdentifyResult", "run_identify", "present", "config_from_args",
-           "add_arguments", "RUN", "main", "record"]
+__all__ = ["NAME", "IdentifyConfig", "IdentifyResult", "run_identify", "main"]
 
 #: The paper's length: about 330 samples at 20 Hz (docs/design.md section 3).
 DEFAULT_DURATION = 16.5
@@ -145,8 +148,6 @@ class IdentifyConfig:
     push_duty: float = sweepable(PUSH_DUTY, number(0.05, 0.8), "share of the time pushed")
 
     def __post_init__(self):
-        from learning import MIN_SAMPLES
-
         check_seed(self.seed)
         if self.payloads is not None:
             try:
@@ -193,9 +194,7 @@ class IdentifyResult:
 
 def _rig(config: IdentifyConfig) -> Rig:
     """The rig with the config's sensors, friction and torque loop (the reference rig by default)."""
-    from testbed import Rig, RigConfig, TorqueLoopGains
-
-    rig = Rig(config.model)
+    rig = testbed.Rig(config.model)
     c = config
     sensors = SensorModel(encoder_bits=c.encoder_bits, tau_noise=c.torque_noise,
                           velocity_cutoff_hz=SensorModel.velocity_cutoff_hz / c.velocity_filter_scale)
@@ -208,9 +207,9 @@ def _rig(config: IdentifyConfig) -> Rig:
                        c1=f.c1 * c.friction_scale * c.load_friction_scale,
                        static_ratio=1.0 + (f.static_ratio - 1.0) * c.stribeck_scale,
                        v_stribeck=f.v_stribeck * c.stribeck_speed_scale)
-    loop = TorqueLoopGains(Kp=g.Kp * c.torque_kp_scale, Kd=g.Kd * c.torque_kd_scale,
+    loop = testbed.TorqueLoopGains(Kp=g.Kp * c.torque_kp_scale, Kd=g.Kd * c.torque_kd_scale,
                            derivative_cutoff_hz=g.derivative_cutoff_hz)
-    rig = Rig(c.model, RigConfig(friction=friction, sensors=sensors, torque_loop=loop))
+    rig = testbed.Rig(c.model, testbed.RigConfig(friction=friction, sensors=sensors, torque_loop=loop))
     rig.model.dof_damping[rig.ids.load_dof] *= c.friction_scale * c.viscous_scale  # viscous part, a model value
     return rig
 
@@ -218,25 +217,23 @@ def _rig(config: IdentifyConfig) -> Rig:
 def run_identify(config: IdentifyConfig, progress=None) -> IdentifyResult:
     """Run the identification protocol (no files written)."""
     from controllers import PDPositionController
-    from learning import Dataset
-    from testbed import ExplorationReference, HandPerturbation, LabelThresholds, downsample, run
+    from .ode_identify import run_ode
 
     if config.plant == "ode":
-        from .ode_identify import run_ode
         return IdentifyResult(config, *run_ode(config, _family_meta(config)))
     rig = _rig(config)
-    ref = ExplorationReference(amplitude=config.amplitude, period=config.duration / config.passes)
+    ref = testbed.ExplorationReference(amplitude=config.amplitude, period=config.duration / config.passes)
     pd = PDPositionController(PD_KP, PD_KD, ref, ref.velocity, tau_max=rig.tau_max)
     rng = np.random.default_rng(config.seed)
     duty = config.push_duty
-    hand = HandPerturbation.random(config.duration, rng, amplitude=tuple(config.push_amplitude),
+    hand = testbed.HandPerturbation.random(config.duration, rng, amplitude=tuple(config.push_amplitude),
                                    release_share=config.release_share, shape=config.push_shape,
                                    fraction=(duty - 0.05, duty + 0.05)) if config.perturb else None
     noise_seed = int(rng.integers(2**31))
     schedule = _payload_schedule(config, rig) if config.payloads is not None else None
-    traj = run(rig, pd, config.duration, seed=noise_seed, hand=hand, payloads=schedule, progress=progress)
+    traj = testbed.run(rig, pd, config.duration, seed=noise_seed, hand=hand, payloads=schedule, progress=progress)
     logged = traj if config.torque_bias == 0 else replace(traj, tau_meas=traj.tau_meas + config.torque_bias)
-    samples = downsample(logged, rate_hz=config.rate_hz, thresholds=LabelThresholds(), payloads=schedule is not None,
+    samples = testbed.downsample(logged, rate_hz=config.rate_hz, thresholds=testbed.LabelThresholds(), payloads=schedule is not None,
                          filter_window=FILTER_WINDOW * config.velocity_filter_scale)
     plant = dict(mgr_Nm=rig.mgr, k_spring_Nm_per_rad=rig.k_spring, load_inertia_kgm2=rig.load_inertia,
                  contact_radius_m=rig.contact_radius)
@@ -264,193 +261,16 @@ def _family_meta(config: IdentifyConfig) -> dict:
 
 def _payload_schedule(config: IdentifyConfig, rig: Rig) -> PayloadSchedule:
     """The seeded payload changes of the run (their own stream: the hand's draws stay)."""
-    from testbed import PayloadSchedule
-
     check_masses(config.payloads, rig.payloads.slots)
     switches = config.switches if config.switches is not None else max(1, int(config.duration // PAYLOAD_SWITCH_EVERY))
     rng = np.random.default_rng([config.seed, 8])
     try:
         # every stretch, the first and the last included, lasts at least the dwell
         dwell = min(PAYLOAD_MIN_DWELL, config.duration / (switches + 2))
-        return PayloadSchedule.random(config.payloads, switches, config.duration, rng, min_dwell=dwell,
+        return testbed.PayloadSchedule.random(config.payloads, switches, config.duration, rng, min_dwell=dwell,
                                       margin=dwell)
     except PayloadError as exc:
         raise UsageError(f"--switches: {exc}") from None
-
-
-def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--duration", type=float, default=None,
-                   help=f"identification length in s (default {DEFAULT_DURATION}: about 330 samples at 20 Hz)")
-    p.add_argument("--passes", type=int, default=None,
-                   help=f"full sweeps of the range of motion (default {PASSES}: each region crossed twice each way; "
-                        f"with --payloads one per {PAYLOAD_PERIOD} s)")
-    p.add_argument("--amplitude", type=float, default=AMPLITUDE,
-                   help=f"sweep amplitude in rad (default {AMPLITUDE})")
-    p.add_argument("--no-perturbation", action="store_true", help="no hand pushes (for a clean dataset)")
-    p.add_argument("--payloads", type=_masses, default=None, metavar="KG,KG,..",
-                   help="payload modes, masses in kg at 0.10 m (0: none), e.g. 0,0.3,0.6; the payload is changed "
-                        f"at seeded times and the dataset gains 'mode' (default length then {PAYLOAD_DURATION:g} s, "
-                        f"one pass per {PAYLOAD_PERIOD} s)")
-    p.add_argument("--switches", type=int, default=None,
-                   help=f"payload changes in the run (default: one per {PAYLOAD_SWITCH_EVERY:g} s)")
-    p.add_argument("--plant", choices=PLANTS, default="rig",
-                   help="rig: the MuJoCo rig (default); ode: the independent ODE plant (testbed.ode_plant)")
-    p.add_argument("--family", type=_family, default={}, metavar="KEY=V,..",
-                   help="plant-family knobs of IdentifyConfig, e.g. mgr_scale=1.3,torque_bias=0.02,push_shape=step "
-                        f"(keys: {', '.join(FAMILY_KEYS)})")
-    add_allow_large_argument(p)
-
-
-#: --family keys and their types: the sweepable IdentifyConfig fields but the run's length, its
-#: pushes' range and the model file (flags of their own).
-FAMILY_KEYS = {k: type(default) for k, (_, default) in knobs(IdentifyConfig).items()
-               if k not in ("duration", "passes", "model", "push_amplitude", "plant")}
-
-
-def _family(text: str) -> dict:
-    """argparse type of --family: KEY=V pairs, comma-separated (one line on error)."""
-    out = {}
-    for item in filter(None, text.split(",")):
-        key, sep, value = item.partition("=")
-        if not sep or key.strip() not in FAMILY_KEYS:
-            raise argparse.ArgumentTypeError(f"{item!r}: expected KEY=V with KEY one of {', '.join(FAMILY_KEYS)}")
-        try:
-            out[key.strip()] = FAMILY_KEYS[key.strip()](value.strip())
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{item!r}: {value!r} is not a valid {key.strip()}") from None
-    return out
-
-
-def _masses(text: str) -> tuple[float, ...]:
-    """argparse type of --payloads: comma-separated kg, checked (one line)."""
-    try:
-        masses = [float(x) for x in text.split(",")]
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a comma-separated list of kg") from None
-    try:
-        return check_masses(masses)
-    except PayloadError as exc:
-        raise argparse.ArgumentTypeError(str(exc)) from None
-
-
-def config_from_args(args: argparse.Namespace) -> IdentifyConfig:
-    payloads = args.payloads
-    default = PAYLOAD_DURATION if payloads is not None else (QUICK_DURATION if args.quick else DEFAULT_DURATION)
-    duration = args.duration if args.duration is not None else default
-    passes = args.passes
-    if passes is None:
-        passes = PASSES if payloads is None else max(PASSES, round(duration / PAYLOAD_PERIOD))
-    return IdentifyConfig(seed=args.seed, duration=duration, passes=passes, amplitude=args.amplitude,
-                          perturb=not args.no_perturbation, model=args.model, payloads=payloads,
-                          switches=args.switches, allow_large=args.allow_large, plant=args.plant, **args.family)
-
-
-def _figure(traj, samples):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(3, 1, figsize=(10, 7.5), sharex=True)
-    ax[0].plot(traj.t, traj.theta, lw=1, label="theta (true)")
-    ax[0].plot(samples.t, samples.theta, ".", ms=3, label="theta, 20 Hz samples")
-    ax[0].set_ylabel("theta [rad]")
-    ax[1].plot(traj.t, traj.tau_meas, lw=0.5, alpha=0.5, label="spring torque sensor, 1 kHz")
-    ax[1].plot(samples.t, samples.tau, ".", ms=3, label="tau, 20 Hz samples")
-    ax[1].set_ylabel("tau [N m]")
-    ax[2].plot(traj.t, traj.tau_ext, lw=1, color="k", label="tau_ext (force sensor)")
-    colors = {0: "tab:green", 1: "tab:red", -1: "tab:orange"}
-    names = {0: "unperturbed", 1: "perturbed", -1: "ambiguous"}
-    for v in (0, 1, -1):
-        m = samples.label == v
-        ax[2].plot(samples.t[m], np.zeros(m.sum()) + (0.9 if v == 1 else -0.9 if v == 0 else 0.0),
-                   "|", color=colors[v], label=f"{names[v]} ({m.sum()})")
-    ax[2].set_ylabel("tau_ext [N m]")
-    ax[2].set_xlabel("time [s]")
-    if samples.mode is not None:  # payload mode on a second axis of the torque panel
-        axm = ax[1].twinx()
-        axm.step(traj.t, traj.mode, where="post", color="tab:purple", lw=1.2, label="payload mode (true)")
-        axm.set_ylabel("payload mode")
-        axm.set_yticks(sorted(set(traj.mode.tolist())))
-        axm.legend(loc="lower right", fontsize=8)
-    for a in ax:
-        a.legend(loc="upper right", fontsize=8)
-        a.grid(alpha=0.3)
-    fig.suptitle("Identification run: quasi-static PD sweeps with manual perturbation")
-    return fig
-
-
-def record(path: Path, traj, samples=None, *, app="sea-identify", extra=None) -> Path:
-    """Write recording.rrd: /theta, /tau, /tau_ext time series and the /world view."""
-    from .report.recording import Recording
-
-    rec = Recording(app, key=f"seed={getattr(traj, 'meta', {}).get('seed')}")
-    rec.scalars("/theta", traj.t, traj.theta, name="theta")
-    rec.scalars("/tau", traj.t, traj.tau_meas, name="spring torque (sensor)")
-    rec.scalars("/tau_ext", traj.t, traj.tau_ext, name="tau_ext (force sensor)")
-    if samples is not None:
-        rec.scalars("/samples/tau", samples.t, samples.tau, name="tau, 20 Hz")
-        rec.scalars("/samples/label", samples.t, samples.label, name="label")
-    for p, (t, v, name) in (extra or {}).items():
-        rec.scalars(p, t, v, name=name)
-    if not hasattr(traj, "probe_theta"):  # the ODE plant: no bench, no 3D view
-        return rec.save(path)
-    probe_pos = None
-    if np.any(np.isfinite(traj.probe_theta)):
-        # the viewer's frame: axis along -y through the origin (scenarios.report.recording)
-        r = traj.meta["contact_radius"]
-        pt = traj.probe_theta
-        probe_pos = np.stack([r * np.sin(pt), np.zeros_like(pt), -r * np.cos(pt)], axis=1)
-    rec.actuator_world(traj.t, traj.theta, traj.theta_motor,
-                       mallet_pos=traj.mallet_pos if np.any(np.isfinite(traj.mallet_pos)) else None,
-                       probe_pos=probe_pos, contact_radius=traj.meta["contact_radius"])
-    return rec.save(path)
-
-
-def _payload_summary(result: IdentifyResult) -> dict | None:
-    """Masses, changes and samples per mode (summary.json ``payloads``), None without."""
-    sched, mode = result.payloads, result.samples.mode
-    if sched is None:
-        return None
-    return dict(masses_kg=list(sched.masses), switch_times_s=list(sched.times),
-                modes=[sched.initial, *sched.modes], mgr_Nm=result.dataset.meta["payload_mgr_Nm"],
-                samples_per_mode={str(k): int(np.sum(mode == k)) for k in range(len(sched.masses))},
-                samples_during_change=int(np.sum(mode == -1)))
-
-
-def present(result: IdentifyResult, out: Path, progress: Progress | None = None) -> dict:
-    """Write dataset.npz, identification.png, recording.rrd and summary.json; returns the summary."""
-    from learning import save_dataset
-
-    cfg, traj, samples, hand = result.config, result.traj, result.samples, result.hand
-    labels = {name: int(np.sum(samples.label == v)) for name, v in
-              (("unperturbed", 0), ("perturbed", 1), ("ambiguous", -1))}
-    save_dataset(out / "dataset.npz", result.dataset)
-    save_figure(_figure(traj, samples), out / "identification.png")
-    record(out / "recording.rrd", traj, samples)
-    _ode = result.dataset.meta.get("ode_identification", {})  # the ODE plant's own protocol, if it ran
-    coverage = dict(theta_min=float(traj.theta.min()), theta_max=float(traj.theta.max()),
-                    time_moving_positive=float(np.mean(traj.theta_dot > 0.05)),
-                    time_moving_negative=float(np.mean(traj.theta_dot < -0.05)))
-    summary = dict(
-        scenario=NAME, seed=cfg.seed, samples=len(samples.t), rate_hz=samples.meta["rate_hz"],
-        duration_s=cfg.duration, label_counts=labels, label_thresholds_Nm=samples.meta["label_thresholds_Nm"],
-        perturbation=dict(episodes=len(hand.episodes) if hand else 0,
-                          share_of_time=hand.share_of(cfg.duration) if hand else 0.0,
-                          amplitude_range_Nm=list(cfg.push_amplitude), duration_range_s=[0.3, 1.5]),
-        coverage=coverage,
-        payloads=_payload_summary(result),
-        parameters=dict(pd_kp=_ode.get("pd_kp", PD_KP), pd_kd=_ode.get("pd_kd", PD_KD), passes=cfg.passes,
-                        amplitude_rad=_ode.get("amplitude", cfg.amplitude), plant=cfg.plant,
-                        **result.plant, torque_loop=result.torque_loop),
-        files=dict(dataset="dataset.npz", figure="identification.png", recording="recording.rrd"),
-        versions=versions())
-    write_json(out / "summary.json", summary)
-    if progress is not None:
-        progress.note(f"identify: {len(samples.t)} samples ({labels}) -> {final_path(out)}")
-    return summary
-
-
-RUN = run_identify
 
 
 main = scenario_main(NAME)

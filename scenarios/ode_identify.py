@@ -6,6 +6,12 @@ sensors' noise, bias and resolution, the torque loop, the filters, the pushes) o
 """
 from __future__ import annotations
 
+import numpy as np
+
+from learning import Dataset
+from testbed import IdentificationSamples
+from testbed import ode_plant as op
+
 __all__ = ["run_ode"]
 
 #: rad: the rig's sweep amplitude (scenarios.identify.AMPLITUDE): when the config keeps it,
@@ -19,12 +25,6 @@ def run_ode(config, family_meta: dict) -> tuple:
     (traj an OdeTrajectory, samples, pushes, dataset, plant, torque_loop, payloads).
     With ``config.payloads`` the payload changes come from their own stream (seed, 8),
     ``config.switches`` of them (default one per 12 s), so the pushes' draws stay."""
-    import numpy as np
-
-    from learning import Dataset
-    from testbed import IdentificationSamples
-    from testbed import ode_plant as op
-
     c = config
     f = c.friction_scale
     plant = op.scaled(op.OdePlant(), inertia=c.inertia_scale, mgr=c.mgr_scale, coulomb=f * c.coulomb_scale,

@@ -27,7 +27,6 @@ shows as injection.
 """
 from __future__ import annotations
 
-import argparse
 import math
 import sys
 from dataclasses import dataclass, field
@@ -35,12 +34,23 @@ from pathlib import Path
 
 import numpy as np
 
-from .cli.registry import scenario_main
+import learning  # lazy packages: the GPs (scipy) and MuJoCo are imported when first used
+import testbed
+from testbed.payloads import PayloadError, check_masses  # numpy only: the masses are checked while parsing
+
 from .cli.common import Progress, UsageError, check_seed
+from .cli.registry import scenario_main
+from .experiments import (DESIGN_INERTIA, TANK_CAPACITY, TANK_EFFICIENCY, TANK_SENSOR_BOUND, impedance,
+                          make_feedforward_for)
+from .identify import PAYLOAD_DURATION, PAYLOAD_PERIOD, IdentifyConfig, run_identify
+from .passivity import REST_HOLD, REST_SPEED
+
+# The deferred imports (controllers, which imports scipy): `sea run` builds this module's
+# Config to refuse bad input with numpy only (docs/cli.md, "Fast answers").
 
 NAME = "payload-switch"
-__all__ = ["NAME", "PayloadSwitchConfig", "PayloadSwitchResult", "run_payload_switch", "present",
-           "config_from_args", "add_arguments", "RUN", "main"]
+__all__ = ["NAME", "PayloadSwitchConfig", "PayloadSwitchResult", "run_payload_switch", "main", "MASSES", "SPEED",
+           "RANGE"]
 
 MASSES = (0.0, 0.3, 0.6)  # kg at 0.10 m
 MOUNT_RADIUS = 0.10  # m: where the payloads sit on the link (models/actuator.xml)
@@ -84,8 +94,6 @@ class PayloadSwitchConfig:
         if not set(JUDGED) <= set(self.feedforwards) <= set(FEEDFORWARDS):
             raise UsageError(f"payload-switch feedforwards must include {', '.join(JUDGED)} and be among "
                              f"{', '.join(FEEDFORWARDS)}, got {self.feedforwards}")
-        from testbed.payloads import PayloadError, check_masses
-
         try:
             masses = check_masses(self.masses)
         except PayloadError as e:
@@ -94,9 +102,7 @@ class PayloadSwitchConfig:
             raise UsageError(f"payload-switch masses must start at 0 kg and ascend, got {list(masses)}")
         object.__setattr__(self, "masses", masses)
         if self.modes_index is not None:
-            from learning import load_mode_index
-
-            models = load_mode_index(self.modes_index)  # ModelError (exit 2) before anything runs
+            models = learning.load_mode_index(self.modes_index)  # ModelError (exit 2) before anything runs
             if models.feature_set != "augmented" or len(models.gps) != len(masses) or models.coefficients is None:
                 raise UsageError(f"--modes-index {self.modes_index}: needs {len(masses)} modes on the augmented "
                                  f"state with their rigid-body coefficients (classify --modes 3), got "
@@ -124,23 +130,19 @@ class PayloadSwitchResult:
 
 def _learn(config: PayloadSwitchConfig, progress):
     """Per-mode GPs (ordered by ascending m g r) and the pooled GP, with where they came from."""
-    from learning import FEATURE_SETS, GaussianProcess, classify_modes, load_mode_index, make_features
-
-    from .identify import PAYLOAD_DURATION, PAYLOAD_PERIOD, IdentifyConfig, run_identify
-
     ident = run_identify(IdentifyConfig(seed=config.seed + 1, duration=PAYLOAD_DURATION,
                                         passes=round(PAYLOAD_DURATION / PAYLOAD_PERIOD), perturb=False,
                                         payloads=config.masses, model=config.model),
                          progress.stage("payload-switch: identification") if progress else None)
     ds = ident.dataset
-    X = make_features(ds, "augmented")
-    pooled = (GaussianProcess(feature_names=FEATURE_SETS["augmented"]).fit(X, ds.tau)
+    X = learning.make_features(ds, "augmented")
+    pooled = (learning.GaussianProcess(feature_names=learning.FEATURE_SETS["augmented"]).fit(X, ds.tau)
               if "pooled" in config.feedforwards else None)
     if config.modes_index is not None:
-        m = load_mode_index(config.modes_index)
+        m = learning.load_mode_index(config.modes_index)
         return (list(m.gps), list(m.coefficients), pooled,
                 dict(source=str(config.modes_index), gravity_gains_Nm=list(m.gravity_gains)))
-    res = classify_modes(ds, len(config.masses), seed=config.seed)
+    res = learning.classify_modes(ds, len(config.masses), seed=config.seed)
     if progress is not None:
         progress.note(f"payload-switch: modes learned, accuracy {res.accuracy:.3f}")
     return (list(res.gps), list(res.coefficients), pooled,
@@ -166,18 +168,14 @@ class _Oracle:
 
 
 def _schedule(config: PayloadSwitchConfig, duration: float):
-    from testbed import PayloadSchedule
-
     switches = max(2, int(duration // SWITCH_EVERY))
-    return PayloadSchedule.random(config.masses, switches, duration, np.random.default_rng([config.seed, 11]),
+    return testbed.PayloadSchedule.random(config.masses, switches, duration, np.random.default_rng([config.seed, 11]),
                                   min_dwell=MIN_DWELL, margin=3.0)
 
 
 def _feedforwards(name: str, per_mode, coefficients, pooled, rig):
     """A fresh feedforward (and its estimator, for switching) for one run."""
     from controllers import ModeEstimator, RigidBodyModel, SwitchingFeedforward
-
-    from .experiments import make_feedforward_for
 
     if name in ("none", "analytic"):
         return make_feedforward_for(name, {}), None
@@ -193,8 +191,6 @@ def _feedforwards(name: str, per_mode, coefficients, pooled, rig):
     models = [RigidBodyModel(c) for c in coefficients]
     est = ModeEstimator(models, sigma=[ESTIMATOR_SIGMA] * len(models), sigma_floor=ESTIMATOR_SIGMA, dt=rig.dt)
     if name == "switching+tank":
-        from .experiments import DESIGN_INERTIA
-
         # switches at once: by the storage rule (module doc) a switch steps no storage, and a
         # switch put off renders the wrong payload's model until it is made
         ff = SwitchingFeedforward(est, ffs, name="switching")
@@ -210,30 +206,23 @@ def _tank(ff, rig, plant):
     """The scenarios' energy tank around ``ff``, its load values (J, m g r) from ``plant``."""
     from controllers import EnergyTank
 
-    from .experiments import TANK_CAPACITY, TANK_EFFICIENCY, TANK_SENSOR_BOUND
-
     J, mgr = plant()
     return EnergyTank(ff, dt=rig.dt, load_inertia=J, mgr=mgr, capacity=TANK_CAPACITY, efficiency=TANK_EFFICIENCY,
                       plant=plant, gain_error=TANK_SENSOR_BOUND[0], bias=TANK_SENSOR_BOUND[1])
 
 
 def _one_run(rig, ff, schedule, probe, seed):
-    from testbed import run
-
-    from .experiments import impedance
-
     ctrl = impedance(rig, 0.0, 0.0, 0.0, ff)
-    return run(rig, ctrl, len(probe.theta) * rig.dt, seed=seed, theta_init=-RANGE, probe=probe, payloads=schedule)
+    return testbed.run(rig, ctrl, len(probe.theta) * rig.dt, seed=seed, theta_init=-RANGE, probe=probe, payloads=schedule)
 
 
 def run_payload_switch(config: PayloadSwitchConfig, progress: Progress | None = None) -> PayloadSwitchResult:
     """Learn (or load) the modes, then render zero impedance with every feedforward."""
     from controllers import rms_over
-    from testbed import ProbeDrive, Rig
 
-    rig = Rig(config.model)
+    rig = testbed.Rig(config.model)
     per_mode, coefficients, pooled, learning_info = _learn(config, progress)
-    probe = ProbeDrive.sweep((-RANGE,) + (RANGE, -RANGE) * config.cycles, SPEED, rig.dt)
+    probe = testbed.ProbeDrive.sweep((-RANGE,) + (RANGE, -RANGE) * config.cycles, SPEED, rig.dt)
     schedule = _schedule(config, len(probe.theta) * rig.dt)
     runs, rms, histories, in_use, ffs = {}, {}, {}, {}, {}
     for name in config.feedforwards:
@@ -307,8 +296,6 @@ def _passivity(traj, mode_in_use, potentials, rig, tank=None) -> dict:
     at speed); ``worst_violation_any_start_J`` is the every-interval figure."""
     from controllers import interval_check, settled, step_energy, step_power
 
-    from .passivity import REST_HOLD, REST_SPEED
-
     t, th, thd, K = traj.t, traj.theta, traj.theta_dot, len(potentials)
     Jk = np.array([rig.payloads.inertia(k) for k in range(K)])
     mgrk = np.array([rig.payloads.mgr(k) for k in range(K)])
@@ -346,91 +333,6 @@ def _longest(mask: np.ndarray) -> int:
         return 0
     edges = np.flatnonzero(np.diff(np.concatenate([[0], mask.astype(np.int8), [0]])))
     return int(np.max(edges[1::2] - edges[::2]))
-
-
-def _figure(result: PayloadSwitchResult):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(3, 1, figsize=(12, 8.5), sharex=True)
-    for name in result.runs:
-        traj, _ = result.runs[name]
-        ax[0].plot(traj.t, traj.tau_ext, lw=0.7, label=f"{name}: RMS {result.rms[name]:.3f} N m")
-    ax[0].set_ylabel("interaction torque [N m]")
-    ax[0].set_title("Zero impedance while the payload changes")
-    h = result.history
-    for k in range(h.posterior.shape[1]):
-        ax[1].plot(h.t, h.posterior[:, k], lw=1, label=f"P(mode {k} = {result.config.masses[k]:g} kg)")
-    ax[1].set_ylabel("mode posterior")
-    traj = result.runs["switching"][0]
-    ax[2].step(traj.t, traj.mode, where="post", color="k", lw=1.5, label="true mode")
-    ax[2].step(h.t, h.mode, where="post", color="tab:red", lw=1, label="estimated mode (MAP)")
-    ax[2].set_ylabel("mode")
-    ax[2].set_xlabel("time [s]")
-    for a in ax:
-        a.grid(alpha=0.3)
-        a.legend(fontsize=8, loc="upper right")
-    return fig
-
-
-def _record(path: Path, result: PayloadSwitchResult, seed: int) -> None:
-    from .report.recording import Recording
-
-    rec = Recording("sea-payload-switch", key=f"seed={seed}")
-    traj = result.runs["switching"][0]
-    rec.scalars("/theta", traj.t, traj.theta, name="theta")
-    for name in result.runs:
-        t, _ = result.runs[name]
-        rec.scalars(f"/interaction/{name}", t.t, t.tau_ext, name=f"tau_ext, {name}")
-    rec.scalars("/mode/true", traj.t, traj.mode.astype(float), name="true mode")
-    h = result.history
-    for k in range(h.posterior.shape[1]):
-        rec.scalars(f"/mode/posterior/{k}", h.t, h.posterior[:, k], name=f"P(mode {k})")
-    rec.scalars("/mode/estimated", h.t, h.mode.astype(float), name="estimated mode")
-    rec.save(path)
-
-
-def present(result: PayloadSwitchResult, out: Path, progress: Progress | None = None) -> dict:
-    """Write payload_switch.png, recording.rrd and summary.json; returns the summary."""
-    from .cli.common import save_figure, versions, write_json
-
-    cfg, det = result.config, result.detection
-    save_figure(_figure(result), out / "payload_switch.png")
-    _record(out / "recording.rrd", result, cfg.seed)
-    r = result.rms
-    summary = dict(
-        scenario=NAME, seed=cfg.seed, quick=cfg.quick,
-        feedforward={n: dict(rms_interaction_torque=r[n]) for n in r},
-        ratios=dict(switching_over_oracle=r["switching"] / r["oracle"],
-                    switching_over_pooled=r["switching"] / r["pooled"] if "pooled" in r else None),
-        detection_latency_ms=det["detection_latency_ms"], detection_latency_all_ms=det["detection_latency_all_ms"],
-        false_switches_per_minute=det["false_switches_per_minute"], detection=det,
-        passive=result.passivity["switching"]["passive"], passivity=result.passivity,
-        schedule=dict(masses_kg=list(cfg.masses), switch_times_s=list(result.schedule.times),
-                      modes=[result.schedule.initial, *result.schedule.modes]),
-        learning=result.learning,
-        protocol=dict(K_imp=0.0, B_imp=0.0, probe_speed_rad_s=SPEED, range_rad=[-RANGE, RANGE], cycles=cfg.cycles,
-                      metric="RMS of tau_ext over the constant-velocity stretches (N m)"),
-        units=dict(torque="N m", latency="ms", energy="J"),
-        files=dict(figure="payload_switch.png", recording="recording.rrd"), versions=versions())
-    write_json(out / "summary.json", summary)
-    if progress is not None:
-        progress.note(f"payload-switch: switching/oracle {summary['ratios']['switching_over_oracle']:.2f}, "
-                      f"switching/pooled {summary['ratios']['switching_over_pooled']:.2f} -> {out}")
-    return summary
-
-
-def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--modes-index", type=Path, default=None,
-                   help="modes.json of a classify --modes 3 run (default: learn the modes in memory first)")
-
-
-def config_from_args(args: argparse.Namespace) -> PayloadSwitchConfig:
-    return PayloadSwitchConfig(seed=args.seed, quick=args.quick, modes_index=args.modes_index, model=args.model)
-
-
-RUN = run_payload_switch
 
 
 main = scenario_main(NAME)

@@ -49,15 +49,15 @@ class Scenario:
 
     @property
     def arguments(self) -> ModuleType:
-        return _module_or_legacy(f"scenarios.cli.args.{self.module}", self)
+        return importlib.import_module(f"scenarios.cli.args.{self.module}")
 
     @property
     def report(self) -> ModuleType:
-        return _module_or_legacy(f"scenarios.report.{self.module}", self)
+        return importlib.import_module(f"scenarios.report.{self.module}")
 
     @property
     def description(self) -> str:
-        return getattr(self.arguments, "DESCRIPTION", None) or self.experiment.__doc__.strip().splitlines()[0]
+        return self.arguments.DESCRIPTION
 
     def add_arguments(self, parser) -> None:
         self.arguments.add_arguments(parser)
@@ -70,15 +70,6 @@ class Scenario:
 
     def present(self, result, out, progress=None) -> dict:
         return self.report.present(result, out, progress)
-
-
-def _module_or_legacy(name: str, s: Scenario) -> ModuleType:  # LEGACY: until every scenario is split
-    try:
-        return importlib.import_module(name)
-    except ModuleNotFoundError as exc:
-        if exc.name != name:
-            raise
-        return s.experiment
 
 
 SCENARIOS = {name: Scenario(name, module) for name, module in MODULES.items()}

@@ -8,8 +8,8 @@ from pathlib import Path
 from ..cli.common import prepare_out_dir, save_figure, versions, write_json
 from ..cli.outdir import final_path
 from ..experiments import MODEL_FILES, RenderResult
-from .. import classify  # its presenter moves to report.classify with the classify module
-from ..identify import record
+from . import classify
+from .identify import record
 
 __all__ = ["write_models", "present_rendering", "rendering_presenter", "guard_extra"]
 

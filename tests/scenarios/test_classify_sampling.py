@@ -38,6 +38,7 @@ def test_classify_a_foreign_dataset_end_to_end(reproduced, tmp_path):
 
     from learning import load_dataset, load_model, save_dataset
     from scenarios import classify
+    from scenarios.report import classify as classify_report
 
     out, _ = reproduced
     src = load_dataset(out / "identify" / "dataset.npz")
@@ -47,7 +48,7 @@ def test_classify_a_foreign_dataset_end_to_end(reproduced, tmp_path):
     result = classify.run_classify(classify.ClassifyConfig(dataset=foreign))
     assert result.identify is None and result.heldout is None and result.head.confusion is None
     (tmp_path / "o").mkdir()
-    summary = classify.present(result, tmp_path / "o")
+    summary = classify_report.present(result, tmp_path / "o")
     assert summary["confusion"] is None and summary["heldout_torque_rmse_Nm"] is None
     assert json.loads((tmp_path / "o" / "summary.json").read_text())["samples"] == len(src.t)
     gp = load_model(tmp_path / "o" / "model_sgn.npz")

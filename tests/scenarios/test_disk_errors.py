@@ -16,8 +16,10 @@ from pathlib import Path
 import pytest
 
 import learning.files
-from scenarios import identify
 from scenarios.cli.adapter import run_scenario
+from scenarios.cli.registry import scenario
+
+identify = scenario("identify")  # its experiment, options and presenter (scenarios.cli.registry)
 
 ROOT = Path(__file__).resolve().parents[2]
 QUICK = ["--duration", "4", "--passes", "1"]

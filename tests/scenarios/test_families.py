@@ -54,13 +54,14 @@ def test_classify_records_its_choice_in_the_summary(tmp_path):
 
     from learning import save_dataset
     from scenarios import classify
+    from scenarios.report import classify as classify_report
     from scenarios.identify import run_identify
 
     ds = run_identify(IdentifyConfig(seed=7, plant="ode", duration=12.0)).dataset
     save_dataset(tmp_path / "ode.npz", ds)
     result = classify.run_classify(classify.ClassifyConfig(dataset=tmp_path / "ode.npz", select="standstill"))
     (tmp_path / "o").mkdir()
-    classify.present(result, tmp_path / "o")
+    classify_report.present(result, tmp_path / "o")
     summary = json.loads((tmp_path / "o" / "summary.json").read_text())
     sel = summary["selection"]
     # the kept chain and the criterion it was kept by (learning/sem/chain_choice.py)

@@ -11,10 +11,12 @@ from pathlib import Path
 
 import pytest
 
-from scenarios import identify
 from scenarios.cli.adapter import run_scenario
+from scenarios.cli.registry import scenario
 from scenarios.cli.common import UsageError
 from scenarios.cli.outdir import MARKER, StagedDir, clean_stale
+
+identify = scenario("identify")  # its experiment, options and presenter (scenarios.cli.registry)
 
 ROOT = Path(__file__).resolve().parents[2]
 QUICK = ["--duration", "4", "--passes", "1"]
@@ -81,7 +83,7 @@ def test_a_failed_run_leaves_nothing_not_even_the_parents_it_made(tmp_path, monk
         (out / "dataset.npz").write_bytes(b"half")
         raise RuntimeError("presenter failed")
 
-    monkeypatch.setattr(identify, "present", boom)
+    monkeypatch.setattr(identify.report, "present", boom)
     assert run_scenario(identify, [*QUICK, "--out", str(tmp_path / "new" / "o")]) == 1
     assert capsys.readouterr().err.strip() == "sea run identify: failed: RuntimeError: presenter failed"
     assert list(tmp_path.iterdir()) == []

@@ -7,10 +7,12 @@ from pathlib import Path
 
 import pytest
 
-from scenarios import identify
 from scenarios.cli.adapter import run_scenario
+from scenarios.cli.registry import scenario
 from scenarios.cli.common import UsageError
 from scenarios.cli.outdir import StagedDir, check_target
+
+identify = scenario("identify")  # its experiment, options and presenter (scenarios.cli.registry)
 
 
 def _proven_run_with_a_folder(tmp_path: Path) -> Path:

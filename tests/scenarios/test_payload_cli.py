@@ -63,7 +63,9 @@ def test_classify_with_modes_is_the_modes_experiment():
     config, and a classify-only option is refused with it."""
     import argparse
 
-    from scenarios import classify, modes
+    from scenarios import classify
+    from scenarios.cli.args import classify as classify_args
+    from scenarios.cli.args import modes as modes_args
     from scenarios.cli.common import UsageError
 
     def parse(module, argv):
@@ -74,10 +76,10 @@ def test_classify_with_modes_is_the_modes_experiment():
         return p.parse_args(argv)
 
     argv = ["--modes", "3", "--perturbed", "--seed", "4"]
-    assert classify.config_from_args(parse(classify, argv)) == modes.config_from_args(parse(modes, argv))
-    assert isinstance(classify.config_from_args(parse(classify, ["--seed", "4"])), classify.ClassifyConfig)
+    assert classify_args.config_from_args(parse(classify_args, argv)) == modes_args.config_from_args(parse(modes_args, argv))
+    assert isinstance(classify_args.config_from_args(parse(classify_args, ["--seed", "4"])), classify.ClassifyConfig)
     with pytest.raises(UsageError, match="--select"):
-        classify.config_from_args(parse(classify, argv + ["--select", "auto"]))
+        classify_args.config_from_args(parse(classify_args, argv + ["--select", "auto"]))
 
 
 def test_modes_writes_models_an_index_and_labels(tmp_path):

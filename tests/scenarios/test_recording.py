@@ -338,6 +338,7 @@ def test_same_seed_same_recording_by_rerun_compare(tmp_path):
     (``rerun rrd compare``); a different seed does not.  Byte equality is out of reach: Rerun
     gives blueprints ids of their own and stamps the start time."""
     from scenarios import identify
+    from scenarios.report import identify as identify_report
 
     assert Recording("a", key="seed=1").recording_id == Recording("a", key="seed=1").recording_id
     assert Recording("a", key="seed=1").recording_id != Recording("a", key="seed=2").recording_id
@@ -347,7 +348,7 @@ def test_same_seed_same_recording_by_rerun_compare(tmp_path):
     paths = {}
     for name, seed in (("a", 3), ("b", 3), ("c", 4)):
         (tmp_path / name).mkdir()
-        identify.present(identify.run_identify(identify.IdentifyConfig(seed=seed, duration=4.0, passes=1)),
+        identify_report.present(identify.run_identify(identify.IdentifyConfig(seed=seed, duration=4.0, passes=1)),
                          tmp_path / name)
         paths[name] = str(tmp_path / name / "recording.rrd")
 
