@@ -237,3 +237,75 @@ def test_no_module_is_over_500_lines(tmp_path):
     files = dict(CLEAN, **{"learning/potential.py": "x = 1\n" * 501})
     assert long_modules(_plant(tmp_path, files)) == ["learning/potential.py (501 lines)"]
     assert long_modules(ROOT) == []
+
+
+#: what only a scenario's options (scenarios/cli/args/NAME.py) or presenter (scenarios/report/NAME.py) define
+NOT_IN_EXPERIMENTS = ("present", "add_arguments", "config_from_args", "RUN")
+#: what only presentation imports
+PRESENTATION_IMPORTS = ("matplotlib", "rerun", "scenarios.report")
+
+
+def presentation_in_experiments(root: Path, modules) -> list[str]:
+    """'scenarios/MOD.py: NAME' for every option parser, presenter or presentation import an
+    experiment module has (issue 20: it holds only its Config, Result and run_MOD)."""
+    out = []
+    for mod in modules:
+        path = root / "scenarios" / f"{mod}.py"
+        tree = ast.parse(path.read_text())
+        for node in tree.body:
+            names = []
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+                names = [node.name]
+            elif isinstance(node, (ast.Assign, ast.AnnAssign)):
+                targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+                names = [t.id for t in targets if isinstance(t, ast.Name)]
+            out += [f"scenarios/{mod}.py: {n}" for n in names if n in NOT_IN_EXPERIMENTS or n.startswith("_fig")]
+        out += [f"scenarios/{mod}.py: imports {d}" for d in sorted(_imports_any(root, path))
+                if d.startswith(PRESENTATION_IMPORTS)]
+    return out
+
+
+def _imports_any(root: Path, path: Path) -> set[str]:
+    """Every module ``path`` imports (ours and others'), relative imports resolved."""
+    here = _module_name(root, path).split(".")[:-1]
+    out = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            out |= {a.name for a in node.names}
+        elif isinstance(node, ast.ImportFrom):
+            base = ".".join(here[:len(here) - (node.level - 1)]) if node.level else ""
+            mod = ".".join(p for p in (base, node.module) if p)
+            out.add(mod)
+    return out
+
+
+@pytest.mark.parametrize("text, found", [
+    ("def present(result, out, progress=None):\n    pass\n", "scenarios/planted.py: present"),
+    ("def add_arguments(p):\n    pass\n", "scenarios/planted.py: add_arguments"),
+    ("config_from_args = lambda args: None\n", "scenarios/planted.py: config_from_args"),
+    ("def _figure(runs):\n    pass\n", "scenarios/planted.py: _figure"),
+    ("def run_planted():\n    import matplotlib.pyplot as plt\n", "scenarios/planted.py: imports matplotlib.pyplot"),
+    ("from .report.recording import Recording\n", "scenarios/planted.py: imports scenarios.report.recording"),
+])
+def test_a_planted_experiment_with_presentation_or_options_is_found(tmp_path, text, found):
+    files = dict(CLEAN, **{"scenarios/planted.py": '"""An experiment."""\n' + text})
+    assert presentation_in_experiments(_plant(tmp_path, files), ["planted"]) == [found]
+    clean = dict(CLEAN, **{"scenarios/planted.py": "import numpy\n\n\ndef run_planted(config, progress=None):\n"
+                                                   "    return numpy.zeros(3)\n"})
+    (tmp_path / "clean").mkdir()
+    assert presentation_in_experiments(_plant(tmp_path / "clean", clean), ["planted"]) == []
+
+
+def test_experiments_hold_only_config_result_and_run():
+    """Each scenario's options are scenarios/cli/args/MOD.py, its presenter scenarios/report/MOD.py
+    (scenarios.cli.registry), and the experiment module has neither."""
+    from scenarios.cli.registry import MODULES
+
+    assert presentation_in_experiments(ROOT, MODULES.values()) == []
+    for mod in MODULES.values():
+        assert (ROOT / "scenarios" / "cli" / "args" / f"{mod}.py").is_file(), mod
+        assert (ROOT / "scenarios" / "report" / f"{mod}.py").is_file(), mod
+    graph = import_graph(ROOT)
+    # the registry finds them by name (importlib): it imports no scenario itself
+    assert not [d for d in graph["scenarios.cli.registry"]
+                if d.startswith("scenarios.") and d not in ("scenarios.cli.adapter", "scenarios.cli.common")]

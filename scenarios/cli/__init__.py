@@ -2,8 +2,9 @@
 signal contract (``entry``, ``signals``), how a scenario runs from it (``adapter``: one
 line and an exit status for every failure), output directories that appear whole or not
 at all (``outdir``, ``provenance``), the size estimates that refuse a run too large
-(``estimate``), the argument and file helpers every scenario shares (``common``) and the
-Rerun viewer (``viewer``).
+(``estimate``), the argument and file helpers every scenario shares (``common``), each
+scenario's options (``args``), the table that finds a scenario's modules by name
+(``registry``) and the Rerun viewer (``viewer``).
 
 This is the layer that answers fast: ``sea --help`` and every refusal of bad input are
 decided before MuJoCo, scipy or the controllers are imported (tests/scenarios/

@@ -17,6 +17,7 @@ from .. import stiffness
 from .. import zero_impedance
 from ..cli.common import Progress, atomic_write, check_seed, prepare_out_dir, versions, write_json
 from ..cli.outdir import StagedDir
+from ..classify import PAPER
 from ..cli.registry import scenario
 from ..tuning import CLASSIFIER_SEEDS, describe
 
@@ -132,8 +133,6 @@ def _claims(s: dict, wall: dict, *, quick: bool, seed: int) -> list[str]:
 
 def _c1_rows(s: dict, seed: int) -> list[str]:
     """Claim C1 on unseen identification runs and on this run's dataset."""
-    from ..classify import PAPER
-
     c = s["classify"]["confusion"]
     lines = []
     u = s.get("classify-unseen")
