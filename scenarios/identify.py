@@ -3,7 +3,7 @@
 High-gain PD position control sweeps the load quasi-statically over the range of
 motion in both directions while a simulated hand pushes the contact site now and
 then; the measured signals are filtered and downsampled to 20 Hz and labelled from
-the force sensor.  Writes ``dataset.npz`` (the contract of docs/design.md section 5),
+the force sensor.  ``sea run identify`` writes (scenarios.report.identify) ``dataset.npz`` (the contract of docs/design.md section 5),
 ``summary.json``, ``identification.png`` and ``recording.rrd``.
 """
 from __future__ import annotations

@@ -6,7 +6,7 @@ sticky switching regression on the rigid-body basis for the labels, one GP per m
 on its samples; a perturbed state with ``--perturbed``, else when the data's evidence
 calls for one, said in one line either way).  Present: one model file per mode plus
 ``modes.json`` (the index of ``learning.mode_index``), ``labels.npz``, Fig. 5 with the
-mode labels, the recording (``/mode/...``) and ``summary.json`` ``modes``.
+mode labels, the recording (``/mode/...``) and ``summary.json`` ``modes`` (scenarios.report.modes).
 docs/modes.md has the measurements.
 """
 from __future__ import annotations
