@@ -50,6 +50,10 @@ class PlanarChain:
         """(x, z) of the tip, m, at joint angles q (rad)."""
         return np.sum(self._frames(q), axis=0)
 
+    def points(self, q) -> np.ndarray:
+        """(n + 1, 2) (x, z) m: the first joint (the origin), each next joint, the tip."""
+        return np.vstack([np.zeros(2), np.cumsum(self._frames(q), axis=0)])
+
     def jacobian(self, q) -> np.ndarray:
         """d tip / dq, (2, n) m/rad: joint k turns every link from k on."""
         # d/da R(a) p = R(a + pi/2) p = (-p_z, p_x) for p = R(a) offset

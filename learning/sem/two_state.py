@@ -28,22 +28,15 @@ def forward_two(ll: np.ndarray, pi: float, log_normaliser: bool = True):
     f, log_s = [[a0 / s, a1 / s]], [math.log(s)]
     p0, p1 = f[0]
     push_f, push_s, log = f.append, log_s.append, math.log  # local names: a hot loop
-    if not log_normaliser:
-        for e0, e1 in e[1:]:
-            a0 = e0 * (p0 * pi + p1 * move)
-            a1 = e1 * (p0 * move + p1 * pi)
-            s = a0 + a1
-            p0, p1 = a0 / s, a1 / s
-            push_f([p0, p1])
-        return f, None
     for e0, e1 in e[1:]:
         a0 = e0 * (p0 * pi + p1 * move)
         a1 = e1 * (p0 * move + p1 * pi)
         s = a0 + a1
         p0, p1 = a0 / s, a1 / s
         push_f([p0, p1])
-        push_s(log(s))
-    return f, float(np.sum(m) + math.fsum(log_s))
+        if log_normaliser:
+            push_s(log(s))
+    return f, (float(np.sum(m) + math.fsum(log_s)) if log_normaliser else None)
 
 
 def backward_two(f, pi: float, u) -> list:

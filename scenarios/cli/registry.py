@@ -33,6 +33,7 @@ MODULES = {
     "stiffness": "stiffness",
     "passivity": "passivity",
     "payload-switch": "payload_switch",
+    "arm": "arm",
 }
 
 
@@ -43,17 +44,13 @@ class Scenario:
     NAME: str
     module: str
 
-    @property
-    def experiment(self) -> ModuleType:
-        return importlib.import_module(f"scenarios.{self.module}")
+    def _part(self, package: str) -> ModuleType:
+        return importlib.import_module(f"{package}.{self.module}")
 
-    @property
-    def arguments(self) -> ModuleType:
-        return importlib.import_module(f"scenarios.cli.args.{self.module}")
-
-    @property
-    def report(self) -> ModuleType:
-        return importlib.import_module(f"scenarios.report.{self.module}")
+    #: scenarios.MOD, scenarios.cli.args.MOD, scenarios.report.MOD
+    experiment = property(lambda self: self._part("scenarios"))
+    arguments = property(lambda self: self._part("scenarios.cli.args"))
+    report = property(lambda self: self._part("scenarios.report"))
 
     @property
     def description(self) -> str:

@@ -291,6 +291,22 @@ class Recording:
             self._moving_sphere("/world/probe", t_ns, probe_pos, idx, n, _PROBE_RADIUS, (80, 220, 120))
         self._has_world = True
 
+    def chain_world(self, t: np.ndarray, points: np.ndarray, *, max_rate_hz: float = 30.0) -> None:
+        """Log an animated 3D view of a planar chain under ``/world/chain``: ``points``
+        (n, k, 3) m are the joint axes' and the tip's world positions at times ``t`` (s),
+        drawn as one line strip through them and their points (decimated to ``max_rate_hz``)."""
+        self._check_open()
+        t, points = np.asarray(t, dtype=np.float64), np.asarray(points, dtype=np.float64)
+        if points.ndim != 3 or points.shape[0] != t.shape[0] or points.shape[2] != 3:
+            raise ValueError("chain_world: points must have shape (n, k, 3) for t of shape (n,)")
+        rec = self._rec
+        rec.log("/world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+        for i in decimation_indices(t, max_rate_hz):
+            rec.set_time(TIMELINE, duration=float(t[i]))
+            rec.log("/world/chain/links", rr.LineStrips3D([points[i]], radii=0.006, colors=[(90, 120, 200)]))
+            rec.log("/world/chain/joints", rr.Points3D(points[i], radii=0.012, colors=[(230, 150, 40)]))
+        self._has_world = True
+
     def _static_bench(self, L: float, contact_radius: float) -> None:
         """The parts of /world that do not move: base, axis, and the link's and rotor's
         geometry in their own frames (the transforms animate them)."""

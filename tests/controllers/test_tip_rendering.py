@@ -117,3 +117,14 @@ def test_branch_offsets_are_recovered_per_line_and_direction():
     assert fit.offsets.shape == (8, 2)
     np.testing.assert_allclose(fit.offsets[4] - fit.offsets[5], [0.0, 4.0], atol=0.02)  # the 90-degree line
     assert np.max(np.abs(fit.eigenvalues / [60.0, 150.0] - 1)) < 0.01
+
+
+def test_the_chains_points_are_its_joints_and_its_tip():
+    """PlanarChain.points: the origin, joint 2 at R(q1) offset_1, the tip (two-link closed form)."""
+    chain = PlanarChain(((0.0, -0.20), (0.0, -0.15)))
+    q = np.array([0.7, -1.1])
+    pts = chain.points(q)
+    elbow = 0.20 * np.array([np.sin(q[0]), -np.cos(q[0])])
+    tip = elbow + 0.15 * np.array([np.sin(q.sum()), -np.cos(q.sum())])
+    assert pts.shape == (3, 2) and np.allclose(pts[0], 0) and np.allclose(pts[1], elbow, atol=1e-15)
+    assert np.allclose(pts[2], tip, atol=1e-15) and np.allclose(pts[2], chain.tip(q), atol=1e-15)

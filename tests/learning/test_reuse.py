@@ -122,15 +122,21 @@ def _scorer(X, y, sem, hyper):
     return lambda Xs, ys: sem._fit_gp(Xs, ys, hyper, False, 0, np.random.default_rng(0))
 
 
-def test_split_key_equal_keys_equal_scores():
-    """Two splits that differ at standstill samples only have one key and one score; a split
-    that differs at a moving sample has another key."""
+def _scored_run():
+    """(X, y, moving, sem, fit): the planted run, its moving samples (|theta_dot| > 0.3), a
+    DisturbanceSEM and a split scorer with hyperparameters fitted once on 30 samples."""
     X, y = _run()
     moving = np.abs(X[:, 1]) > 0.3
     sem = DisturbanceSEM(feature_names=NAMES)
     sem._tau_sd = float(np.std(y))
     hyper = sem._fit_gp(X, y, None, True, 30, np.random.default_rng(0)).hyperparameters_
-    fit = _scorer(X, y, sem, hyper)
+    return X, y, moving, sem, _scorer(X, y, sem, hyper)
+
+
+def test_split_key_equal_keys_equal_scores():
+    """Two splits that differ at standstill samples only have one key and one score; a split
+    that differs at a moving sample has another key."""
+    X, y, moving, sem, fit = _scored_run()
     a = np.zeros(len(y), np.int8)
     a[40:60] = 1
     b = a.copy()
@@ -148,12 +154,7 @@ def test_split_key_equal_keys_equal_scores():
 def test_chain_and_threshold_choices_score_each_key_once_as_scoring_all():
     from learning.sem.threshold import choose_threshold
 
-    X, y = _run()
-    moving = np.abs(X[:, 1]) > 0.3
-    sem = DisturbanceSEM(feature_names=NAMES)
-    sem._tau_sd = float(np.std(y))
-    hyper = sem._fit_gp(X, y, None, True, 30, np.random.default_rng(0)).hyperparameters_
-    fit = _scorer(X, y, sem, hyper)
+    X, y, moving, sem, fit = _scored_run()
     memb = np.full(len(y), 0.02)
     memb[40:60], memb[150:165], memb[100:104] = 0.98, 0.95, 0.6
     memb[~moving] = 0.75  # between 0.7 and 0.9 at standstill only: 0.7 and 0.9 split alike where it counts

@@ -52,6 +52,7 @@ run zero-impedance --feedforward magic                | 2 | magic
 run stiffness --guard moat                            | 2 | moat
 run passivity --overcomp -1                           | 2 | --overcomp
 run passivity --gp-model missing.npz                  | 2 | --gp-model
+run arm --help                                        | 0 |
 export missing.npz --out o                            | 2 | no model file
 reproduce --seed -1                                   | 2 | --seed
 run nosuch                                            | 2 | unknown scenario
@@ -88,6 +89,8 @@ SLOW_BEFORE = [
     # numpy since issue 20: a sweep key's range is read from its config's field (IdentifyConfig's
     # defaults come from testbed.sensors, which imports numpy)
     (["sweep", "spec.toml", "--out", "o"], 2, "fixed.identify.bogus_key: unknown parameter", True),
+    # the arm's Config is checked in scenarios.arm, whose numerics are numpy (no scipy, MuJoCo, controllers)
+    (["run", "arm", "--seed", "-1"], 2, "--seed must be a non-negative integer", True),
 ]
 INPUTS = {
     "empty.npz": "",

@@ -1,0 +1,100 @@
+"""The two-joint arm in one run (issue 21 item 5, first part): ``sea run arm``.
+
+On ``models/arm2_scene.xml`` (docs/arm.md): an identification run with tip pushes, whose
+perturbed samples ``learning.VectorSeparation`` separates with one label per sample
+(``VectorOracle`` beside it; section 10); a there-and-back run without pushes, on which
+``GradientFieldGP`` learns the potential; with it, zero impedance at the tip against the
+analytic chain gravity with a 10 % mass error, and the commanded 2 x 2 Cartesian
+stiffness fitted back from the probe (section 9).  Config, Result and ``run_arm`` only:
+the options are ``scenarios/cli/args/arm.py``, the files ``scenarios/report/arm.py``.
+"""
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .arm_rendering import (ArmStiffnessConfig, ArmStiffnessResult, ArmZeroConfig, ArmZeroResult,
+                            identification_samples, learned_potential, run_arm_stiffness, run_arm_zero_impedance)
+from .cli.common import UsageError, check_seed
+from .cli.registry import scenario_main
+from .identify_arm import ArmIdentifyConfig, ArmIdentifyResult, run_identify_arm
+
+__all__ = ["NAME", "ArmConfig", "ArmResult", "run_arm", "separation_rates"]
+
+NAME = "arm"
+#: s of each identification run (660 samples at 20 Hz: the separation's tuning runs, docs/arm.md section 10)
+DURATION = 33.0
+
+
+@dataclass(frozen=True)
+class ArmConfig:
+    """seed : every random draw (pushes, sensor noise); quick : accepted for every scenario's
+    sake, the same run (the whole of it is about 35 s: at 330 samples the separation caught
+    0.65 on seed 0 against 0.94 at 660, so it is not shortened); model : MJCF scene (None:
+    models/arm2_scene.xml)."""
+
+    seed: int = 0
+    quick: bool = False
+    model: object = None
+
+    def __post_init__(self):
+        check_seed(self.seed)
+        if self.model is not None and not Path(self.model).is_file():
+            raise UsageError(f"--model: no MJCF scene at {str(self.model)!r} (default: models/arm2_scene.xml)")
+
+    @property
+    def duration(self) -> float:
+        return DURATION
+
+
+@dataclass(frozen=True)
+class ArmResult:
+    """The pushed identification run, its separation (``separation``: kept, caught of the
+    SEM and the oracle; ``membership`` P(perturbed) per sample; ``sigma_d`` N m^2), and the
+    tip rendering with the learned potential."""
+
+    config: ArmConfig
+    identification: ArmIdentifyResult = field(repr=False)
+    separation: dict
+    membership: np.ndarray = field(repr=False)
+    sigma_d: np.ndarray
+    zero: ArmZeroResult
+    stiffness: ArmStiffnessResult
+
+
+def separation_rates(labels, truth) -> dict:
+    """kept: share of truly unperturbed samples labelled 0; caught: of perturbed labelled 1."""
+    flagged = np.asarray(labels).astype(bool)
+    return dict(kept=float(1.0 - flagged[truth == 0].mean()), caught=float(flagged[truth == 1].mean()))
+
+
+def run_arm(config: ArmConfig, progress=None) -> ArmResult:
+    """Identification with pushes and their separation, then the learned potential's tip rendering."""
+    from learning import VectorOracle, VectorSeparation
+    from learning.sem.vector_separation import joint_features
+    from testbed import ARM2_MODEL_PATH, Rig
+
+    rig = Rig(config.model or ARM2_MODEL_PATH)
+    note = progress.note if progress is not None else (lambda text: None)
+    ident = run_identify_arm(ArmIdentifyConfig(seed=config.seed, duration=config.duration), rig)
+    s = ident.samples
+    X = joint_features(s.theta, s.theta_dot, s.theta_ddot)
+    sem, oracle = VectorSeparation().fit(X, s.tau), VectorOracle().fit(X, s.tau, s.label)
+    sep = dict(sem=separation_rates(sem.labels_, s.label), oracle=separation_rates(oracle.labels_, s.label),
+               samples=int(len(s.t)), perturbed=int(np.sum(s.label == 1)), iterations=int(sem.n_iter_))
+    note(f"arm: separation kept {sep['sem']['kept']:.3f}, caught {sep['sem']['caught']:.3f} "
+         f"(oracle {sep['oracle']['kept']:.3f} / {sep['oracle']['caught']:.3f})")
+    learned = learned_potential(identification_samples(config.seed, config.duration, rig))
+    zero = run_arm_zero_impedance(ArmZeroConfig(seed=config.seed), learned, rig)
+    note("arm: zero impedance at the tip, RMS force " + ", ".join(f"{k} {v:.3f} N" for k, v in zero.rms_force.items()))
+    stiffness = run_arm_stiffness(ArmStiffnessConfig(seed=config.seed), learned, rig)
+    return ArmResult(config, ident, sep, sem.membership_, sem.sigma_d_, zero, stiffness)
+
+
+main = scenario_main(NAME)
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,67 @@
+"""``sea run arm`` (issue 21 item 5, first part): one run of the two-joint arm writes a summary
+that agrees with its own recording and figure, keeps the issue's ordering at the tip, and a
+bad seed or scene is refused in one line with nothing written."""
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from scenarios.report.rrd_format import read_scalars, scalar_paths
+
+
+def _sea(*args, cwd):
+    return subprocess.run([sys.executable, "-m", "scenarios.cli", *args], cwd=cwd, capture_output=True, text=True)
+
+
+@pytest.fixture(scope="module")
+def arm_run(tmp_path_factory):
+    d = tmp_path_factory.mktemp("arm") / "o"
+    r = _sea("run", "arm", "--seed", "0", "--out", str(d), cwd=d.parent)
+    assert r.returncode == 0, r.stderr
+    return d, json.loads((d / "summary.json").read_text())
+
+
+def test_the_separation_in_the_summary_is_the_recordings(arm_run):
+    """kept and caught recomputed from the recorded P(perturbed) and the recorded truth."""
+    d, s = arm_run
+    _, p = read_scalars(d / "recording.rrd", "/separation/p_perturbed")
+    _, truth = read_scalars(d / "recording.rrd", "/separation/truth")
+    flagged = p > 0.5
+    assert s["separation"]["sem"]["kept"] == pytest.approx(1 - flagged[truth == 0].mean(), abs=1e-12)
+    assert s["separation"]["sem"]["caught"] == pytest.approx(flagged[truth == 1].mean(), abs=1e-12)
+    assert s["separation"]["samples"] == len(p) == 660
+    S = np.array(s["separation"]["sigma_d_Nm2"])
+    assert np.allclose(S, S.T) and np.all(np.linalg.eigvalsh(S) > 0)  # a covariance, per direction
+
+
+def test_the_tip_rendering_keeps_the_issues_order_and_its_numbers_agree(arm_run):
+    d, s = arm_run
+    rms = s["zero_impedance"]["rms_force_N"]
+    assert rms["analytic-exact"] <= rms["gradient-field"] < min(rms["analytic+10%"], rms["analytic-10%"]) < rms["none"]
+    k = s["stiffness"]
+    K = np.array(k["K_rendered_N_m"])
+    w = np.linalg.eigvalsh((K + K.T) / 2)
+    assert w == pytest.approx(k["eigenvalues_rendered_N_m"], rel=1e-9)
+    assert np.all(np.abs(k["eigenvalue_errors"]) < 0.05) and abs(k["angle_error_deg"]) < 3.0
+    assert (np.array(k["eigenvalues_rendered_N_m"]) / k["eigenvalues_commanded_N_m"] - 1) == \
+        pytest.approx(k["eigenvalue_errors"], abs=1e-12)
+
+
+def test_the_recording_has_each_joint_and_the_arm_in_3d(arm_run):
+    d, _ = arm_run
+    paths = set(scalar_paths(d / "recording.rrd"))
+    assert {"/joint_1/theta", "/joint_2/theta", "/joint_1/tau", "/joint_2/tau"} <= paths
+    assert {f"/zero_impedance/{n}/tip_force" for n in ("none", "gradient-field")} <= paths
+    from scenarios.report.rrd_format import entity_paths
+    assert "/world/chain/links" in entity_paths(d / "recording.rrd")
+    assert (d / "arm.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize("args, named", [(("--seed", "-1"), "--seed must be a non-negative integer"),
+                                         (("--model", "nowhere.xml"), "--model: no MJCF scene")])
+def test_bad_input_is_one_line_and_writes_nothing(tmp_path, args, named):
+    r = _sea("run", "arm", *args, "--out", str(tmp_path / "o"), cwd=tmp_path)
+    assert r.returncode == 2 and named in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    assert "Traceback" not in r.stderr and not (tmp_path / "o").exists()
