@@ -28,7 +28,7 @@ def rig():
 #: order (longest first: no worker begins a long file near the end).
 LONG_FILES = ("tests/test_install.py", "tests/scenarios/test_browser_view.py", "tests/scenarios/test_sweep.py",
               "tests/scenarios/test_processes.py", "tests/learning/test_physical_modes.py",
-              "tests/scenarios/test_arm_rendering.py", "tests/scenarios/test_arm_run.py")
+              "tests/scenarios/test_arm_rendering.py")
 
 
 @pytest.hookimpl(tryfirst=True)

@@ -1,6 +1,6 @@
 """``sea reproduce``: the whole paper in one command, with a report.
 
-identify -> classify -> zero-impedance, stiffness, passivity, each into
+identify -> classify -> zero-impedance, stiffness, passivity, payload-switch, and the two-joint arm, each into
 ``OUT/NAME/``, then ``OUT/REPORT.md``: every figure and our numbers beside the
 paper's (docs/design.md section 1, claims C1-C7).
 """
@@ -9,6 +9,7 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+from .. import arm
 from .. import classify
 from .. import identify
 from .. import passivity
@@ -66,6 +67,7 @@ def _reproduce(out: Path, *, quick: bool, seed: int, progress: Progress) -> dict
     step("stiffness", stiffness.StiffnessConfig(**models))
     step("passivity", passivity.PassivityConfig(**models))
     step("payload-switch", payload_switch.PayloadSwitchConfig(seed=seed, quick=quick))
+    step("arm", arm.ArmConfig(seed=seed, quick=quick))
     wall["total"] = time.perf_counter() - t_all
     text = report_markdown(summaries, wall, quick=quick, seed=seed)
     atomic_write(out / "REPORT.md", lambda tmp: Path(tmp).write_text(text))
@@ -81,7 +83,7 @@ def _pct(x: float) -> str:
 def report_markdown(s: dict, wall: dict, *, quick: bool, seed: int) -> str:
     """REPORT.md from the scenario summaries (presentation only)."""
     lines = (_claims(s, wall, quick=quick, seed=seed) + _passivity_table(s) + _transparency(s)
-             + _classification(s) + _payload_modes(s) + _figures_and_wall_time(wall))
+             + _classification(s) + _payload_modes(s) + _arm(s) + _figures_and_wall_time(wall))
     return "\n".join(lines)
 
 
@@ -247,6 +249,29 @@ def _payload_modes(s: dict) -> list[str]:
                           for n, v in ps.items())
               + f". The mounts moved {ps['oracle']['mount_energy_J']:+.3f} J.",
               "", "![payload switch](payload-switch/payload_switch.png)"]
+    return lines
+
+
+def _arm(s: dict) -> list[str]:
+    """The two-joint arm (docs/arm.md sections 9-11): separation and rendering at the tip."""
+    a = s.get("arm")
+    if a is None:
+        return []
+    sep, z, k = a["separation"], a["zero_impedance"]["rms_force_N"], a["stiffness"]
+    lines = ["", "## The two-joint arm (beyond the paper: n joints, docs/arm.md)", "",
+             f"Perturbed samples of an identification run with tip pushes ({sep['samples']} samples, "
+             f"{sep['perturbed']} pushed), one label per sample shared by the joints: kept "
+             f"{_pct(sep['sem']['kept'])}, caught {_pct(sep['sem']['caught'])} (the model told the true nominal "
+             f"set: {_pct(sep['oracle']['kept'])}, {_pct(sep['oracle']['caught'])}). Zero impedance at the tip, "
+             "RMS force (N), the learned potential against the analytic gravity with every mass 10 % off:", "",
+             "| feedforward | RMS force at the tip (N) |", "|---|---|"]
+    lines += [f"| {n} | {v:.3f} |" for n, v in z.items()]
+    w_c, w_r = k["eigenvalues_commanded_N_m"], k["eigenvalues_rendered_N_m"]
+    lines += ["", f"Cartesian stiffness commanded with eigenvalues {w_c[1]:.0f} and {w_c[0]:.0f} N/m, stiff axis at "
+                  f"{k['angle_commanded_deg']:.0f} deg: rendered {w_r[1]:.1f} and {w_r[0]:.1f} N/m at "
+                  f"{k['angle_rendered_deg']:.2f} deg (errors {100 * k['eigenvalue_errors'][1]:+.1f} %, "
+                  f"{100 * k['eigenvalue_errors'][0]:+.1f} %, {k['angle_error_deg']:+.2f} deg).",
+              "", "![arm](arm/arm.png)"]
     return lines
 
 

@@ -1,6 +1,7 @@
-"""``sea run arm`` (issue 21 item 5, first part): one run of the two-joint arm writes a summary
-that agrees with its own recording and figure, keeps the issue's ordering at the tip, and a
-bad seed or scene is refused in one line with nothing written."""
+"""``sea run arm`` (issue 21 item 5, first part), as the session's ``sea reproduce --quick`` ran it:
+the summary agrees with its own recording and figure and keeps the issue's ordering at the
+tip, REPORT.md has the arm's section, and a bad seed or scene is refused in one line with
+nothing written."""
 import json
 import subprocess
 import sys
@@ -16,11 +17,18 @@ def _sea(*args, cwd):
 
 
 @pytest.fixture(scope="module")
-def arm_run(tmp_path_factory):
-    d = tmp_path_factory.mktemp("arm") / "o"
-    r = _sea("run", "arm", "--seed", "0", "--out", str(d), cwd=d.parent)
-    assert r.returncode == 0, r.stderr
+def arm_run(reproduced):
+    """The session's `sea reproduce --quick` ran `sea run arm --seed 0` into OUT/arm."""
+    out, _ = reproduced
+    d = out / "arm"
     return d, json.loads((d / "summary.json").read_text())
+
+
+def test_the_report_has_the_arms_section(arm_run):
+    d, s = arm_run
+    text = (d.parent / "REPORT.md").read_text()
+    assert "## The two-joint arm" in text and "![arm](arm/arm.png)" in text
+    assert f"caught {100 * s['separation']['sem']['caught']:.1f} %" in text
 
 
 def test_the_separation_in_the_summary_is_the_recordings(arm_run):
