@@ -17,9 +17,11 @@ anywhere in its friction band and says nothing of the label: its component is le
 that sample's Gaussian (marginalised), as the 1-DOF standstill rule leaves the sample out.
 
 Fitting is EM with hard labels between the M-step (the GPs on the nominal set, Sigma_d by
-maximum likelihood on the perturbed residuals) and the exact E-step, from a residual
-threshold start (``c`` robust sigmas on any moving joint of a GP fitted on all samples),
-until the labels stop changing or ``max_iter``.  Departure from the paper's sampler: no
+maximum likelihood on the perturbed residuals) and the exact E-step, until the labels stop
+changing or ``max_iter`` (``converged_`` says which).  The start flags the samples whose
+residual from a trimmed least-squares fit of the planar chain's rigid-body and friction basis
+(``physics_basis``) exceeds ``c`` robust sigmas on any moving joint: a GP fitted on all
+samples would bend through the pushes.  Departure from the paper's sampler: no
 stochastic draws (the 2-joint model's E-step is exact and cheap).
 
 Tuned on arm identification seeds 0-4, 5-14 looked at later (``scenarios.tuning.ARM_SEPARATION_SEEDS``): the
@@ -29,6 +31,8 @@ start (a GP's residual start caught 0.74 on a planted run where this one catches
 more), ``pi`` and ``c`` (docs/arm.md section 10).
 """
 from __future__ import annotations
+
+import warnings
 
 import numpy as np
 from scipy.optimize import minimize
@@ -46,7 +50,7 @@ WINDOW = 10        # samples left out on each side (20 Hz: +-0.5 s)
 PI = 0.95          # the chain's stay probability at 20 Hz (the 1-DOF default; 0.98 caught 0.939 on the tuning seeds)
 THRESHOLD_C = 2.0  # robust sigmas of the start's band (2.5: kept 0.999, caught 0.947 at pi 0.98)
 MAX_ITER = 15
-HYPER_MAX_SAMPLES = 200  # hyperparameters on a seeded subset of at most this many, as the SEM's chains
+HYPER_MAX_SAMPLES = 200  # hyperparameters on a seeded subset of at most this many (the SEM's chains take 100)
 SIGMA_N_FLOOR = 0.02     # standardised, the SEM's default
 
 
@@ -92,11 +96,14 @@ def fit_disturbance_covariance(R: np.ndarray, V: np.ndarray, scale) -> np.ndarra
 
     p0 = np.where(on_diag, np.log(np.broadcast_to(np.asarray(scale, float), (n,))[rows]), 0.0)
     res = minimize(lambda p: -float(vector_loglik(R, V, unpack(p)).sum()), p0, method="L-BFGS-B")
+    if not res.success:
+        warnings.warn(f"Sigma_d's fit on {R.shape[0]} residuals stopped early ({res.message}); its last iterate is "
+                      "used: check the perturbed samples' residuals", RuntimeWarning, stacklevel=2)
     return unpack(res.x)
 
 
 def physics_basis(X: np.ndarray, n: int) -> np.ndarray:
-    """(N, 4 n + 3) columns that span a planar serial chain's gravity load (sin and cos of
+    """(N, 5 n + 1) columns that span a planar serial chain's gravity load (sin and cos of
     each absolute link angle q_1 + .. + q_k), its inertial and viscous terms to first order
     (q_ddot, q_dot), Coulomb friction (sgn q_dot) and a constant (sensor bias)."""
     phi = np.cumsum(X[:, :n], axis=1)
@@ -108,7 +115,8 @@ class VectorSeparation:
 
     ``fit(X, Y)``: X from ``joint_features`` (N, 4 n), Y = tau (N, n) N m, time-ordered.
     Fitted: ``membership_`` P(perturbed) (N,), ``labels_`` (membership > 1/2), ``score_``,
-    ``sigma_d_`` (n, n) N m^2, ``gps_`` (one per joint), ``moving_`` (N, n), ``n_iter_``.
+    ``sigma_d_`` (n, n) N m^2, ``gps_`` (one per joint), ``moving_`` (N, n), ``n_iter_``,
+    ``converged_`` (the labels stopped changing before ``max_iter``).
     """
 
     def __init__(self, *, window: int = WINDOW, pi: float = PI, c: float = THRESHOLD_C, max_iter: int = MAX_ITER,
@@ -125,6 +133,8 @@ class VectorSeparation:
             raise ValueError("X and Y must be finite: drop or fill the samples with NaN or inf first")
         if not 0.5 < float(self.pi) < 1.0:
             raise ValueError(f"pi must lie in (0.5, 1), got {self.pi!r}")
+        if isinstance(self.max_iter, bool) or not isinstance(self.max_iter, int) or self.max_iter < 1:
+            raise ValueError(f"max_iter must be an integer >= 1, got {self.max_iter!r}")
         n = Y.shape[1]
         speed = np.abs(X[:, n:2 * n])
         moving = speed > self.standstill_speed if self.standstill_speed is not None else np.ones_like(speed, bool)
@@ -194,14 +204,16 @@ class VectorSeparation:
                 break
         self.membership_, self.score_, self.sigma_d_, self.gps_ = membership, membership, S, gps
         self.labels_ = (membership > 0.5).astype(np.int8)
-        self.moving_, self.n_iter_, self.residuals_ = moving, it + 1, R
+        # at convergence every attribute belongs to one fixed point; stopped at max_iter, the
+        # labels are the last E-step's and the GPs, residuals and sigma_d those it was computed from
+        self.moving_, self.n_iter_, self.residuals_, self.converged_ = moving, it + 1, R, not changed
         return self
 
 
 class VectorOracle(VectorSeparation):
     """The same model told the true nominal set: ``fit(X, Y, label)`` with the ground-truth
     labels (0 unperturbed, 1 perturbed, -1 ambiguous): GPs on the label-0 samples, Sigma_d on
-    the rest, the exact marginals once (the 1-DOF ``OracleBaseline`` in vector form)."""
+    the label-1 ones (label -1 is in neither fit and gets the chain's label), the exact marginals once (the 1-DOF ``OracleBaseline`` in vector form)."""
 
     def fit(self, X, Y, label=None) -> "VectorOracle":
         label = None if label is None else np.asarray(label)

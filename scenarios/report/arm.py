@@ -31,8 +31,14 @@ def figure(result: ArmResult):
     fig, ax = plt.subplots(1, 3, figsize=(16, 4.6))
     for j in range(s.tau.shape[1]):
         ax[0].plot(s.t, s.tau[:, j], lw=0.8, label=f"tau joint {j + 1} [N m]")
-    ax[0].fill_between(s.t, -1.5, 1.5, where=s.label == 1, color="tab:red", alpha=0.12, label="pushed (truth)")
-    ax[0].plot(s.t, result.membership, color="k", lw=0.8, label="P(perturbed)")
+    ax[0].fill_between(s.t, 0, 1, where=s.label == 1, color="tab:red", alpha=0.12, label="pushed (truth)",
+                       transform=ax[0].get_xaxis_transform())
+    ax[0].set_ylabel("tau [N m]")
+    axp = ax[0].twinx()
+    axp.plot(s.t, result.membership, color="k", lw=0.8, label="P(perturbed)")
+    axp.set_ylim(-0.05, 1.05)
+    axp.set_ylabel("P(perturbed)")
+    axp.legend(loc="lower right", fontsize=7)
     sem = result.separation["sem"]
     ax[0].set_title(f"separation: kept {sem['kept']:.3f}, caught {sem['caught']:.3f}")
     ax[0].set_xlabel("time [s]")

@@ -88,7 +88,8 @@ def test_planted_pushes_are_caught_and_the_rest_kept(seed):
     assert kept >= 0.95 and caught >= 0.90, (kept, caught)
     oracle = VectorOracle().fit(X, tau, label)
     assert min(_rates(oracle, label)) >= 0.90
-    assert sem.sigma_d_.shape == (2, 2) and np.all(np.linalg.eigvalsh(sem.sigma_d_) > 0)
+    # the pushes' spread: 0.15-0.6 N m peaks along random directions, about 0.25 N m per joint
+    assert np.all((0.08 < np.sqrt(np.diag(sem.sigma_d_))) & (np.sqrt(np.diag(sem.sigma_d_)) < 0.6))
 
 
 def test_a_run_without_pushes_is_left_nominal():
@@ -118,6 +119,8 @@ def test_bad_input_is_refused_in_one_line():
         VectorSeparation().fit(X, bad)
     with pytest.raises(ValueError, match="pi must lie"):
         VectorSeparation(pi=1.0).fit(X, tau)
+    with pytest.raises(ValueError, match="max_iter must be"):
+        VectorSeparation(max_iter=0).fit(X, tau)
     with pytest.raises(ValueError, match="ground-truth label"):
         VectorOracle().fit(X, tau)
     with pytest.raises(ValueError, match="one shape"):

@@ -40,8 +40,9 @@ def test_the_separation_in_the_summary_is_the_recordings(arm_run):
     assert s["separation"]["sem"]["kept"] == pytest.approx(1 - flagged[truth == 0].mean(), abs=1e-12)
     assert s["separation"]["sem"]["caught"] == pytest.approx(flagged[truth == 1].mean(), abs=1e-12)
     assert s["separation"]["samples"] == len(p) == 660
-    S = np.array(s["separation"]["sigma_d_Nm2"])
-    assert np.allclose(S, S.T) and np.all(np.linalg.eigvalsh(S) > 0)  # a covariance, per direction
+    # and it separates: seed 0 is a tuning seed (kept 1.000, caught 0.939 measured; the oracle 0.944)
+    assert s["separation"]["sem"]["kept"] >= 0.95 and s["separation"]["sem"]["caught"] >= 0.85
+    assert s["separation"]["oracle"]["caught"] >= 0.9
 
 
 def test_the_tip_rendering_keeps_the_issues_order_and_its_numbers_agree(arm_run):
@@ -52,9 +53,8 @@ def test_the_tip_rendering_keeps_the_issues_order_and_its_numbers_agree(arm_run)
     K = np.array(k["K_rendered_N_m"])
     w = np.linalg.eigvalsh((K + K.T) / 2)
     assert w == pytest.approx(k["eigenvalues_rendered_N_m"], rel=1e-9)
+    assert np.linalg.eigvalsh(np.array(k["K_commanded_N_m"])) == pytest.approx(k["eigenvalues_commanded_N_m"])
     assert np.all(np.abs(k["eigenvalue_errors"]) < 0.05) and abs(k["angle_error_deg"]) < 3.0
-    assert (np.array(k["eigenvalues_rendered_N_m"]) / k["eigenvalues_commanded_N_m"] - 1) == \
-        pytest.approx(k["eigenvalue_errors"], abs=1e-12)
 
 
 def test_the_recording_has_each_joint_and_the_arm_in_3d(arm_run):
