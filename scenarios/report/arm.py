@@ -28,7 +28,7 @@ def figure(result: ArmResult):
     """Separation (torques per joint, the true pushes and P(perturbed)), zero impedance's
     RMS tip force per feedforward, commanded against rendered stiffness ellipses."""
     s, z, k = result.identification.samples, result.zero, result.stiffness
-    fig, ax = plt.subplots(1, 3, figsize=(16, 4.6))
+    fig, ax = plt.subplots(1, 3, figsize=(17, 4.8), constrained_layout=True)
     for j in range(s.tau.shape[1]):
         ax[0].plot(s.t, s.tau[:, j], lw=0.8, label=f"tau joint {j + 1} [N m]")
     ax[0].fill_between(s.t, 0, 1, where=s.label == 1, color="tab:red", alpha=0.12, label="pushed (truth)",
@@ -54,7 +54,8 @@ def figure(result: ArmResult):
     ax[2].set_aspect("equal")
     ax[2].set_xlabel("force x [N] per m")
     ax[2].set_ylabel("force z [N] per m")
-    ax[2].set_title(f"Cartesian stiffness: eigenvalues {np.round(k.eigenvalue_errors * 100, 1)} %, "
+    soft, stiff = 100 * k.eigenvalue_errors
+    ax[2].set_title(f"Cartesian stiffness: eigenvalues soft {soft:+.1f} %, stiff {stiff:+.1f} %, "
                     f"angle {k.angle_error:+.2f} deg", fontsize=9)
     for a in (ax[0], ax[2]):
         a.legend(fontsize=7)
