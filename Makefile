@@ -37,7 +37,7 @@ system-deps:
 	fi
 
 test: system-deps $(STAMP)
-	MUJOCO_GL=egl $(BIN)/python -m pytest -n auto --dist loadfile --durations=15
+	MUJOCO_GL=egl $(BIN)/python -m pytest -n auto --dist loadfile --no-loadscope-reorder --durations=15
 
 reproduce: $(STAMP)
 	MUJOCO_GL=egl $(BIN)/sea reproduce --out results --overwrite

@@ -21,14 +21,18 @@ def rig():
     return Rig()
 
 
-#: The order files are handed to the workers in (``make test``: ``--dist loadfile``): one file
-#: that needs the session's ``sea reproduce --quick`` first (its worker computes it, once, for
-#: all: tests/scenarios/conftest.py), then the longest files that need none, so that the other
-#: worker is busy meanwhile, then the other files that need it, then the rest in collection
-#: order (longest first: no worker begins a long file near the end).
+#: The order files are handed to the workers in (``make test``: ``--dist loadfile
+#: --no-loadscope-reorder``, so that xdist keeps it instead of sorting files by their number of
+#: tests): one file that needs the session's ``sea reproduce --quick`` first (its worker computes
+#: it, once, for all: tests/scenarios/conftest.py, about 2 min), then the longest files that need
+#: none and a third of the others, so that the other worker is busy meanwhile instead of waiting
+#: on the lock, then the files that need it, then the rest (the long ones early: no worker
+#: begins one near the end).
 LONG_FILES = ("tests/test_install.py", "tests/scenarios/test_browser_view.py", "tests/scenarios/test_sweep.py",
               "tests/scenarios/test_processes.py", "tests/learning/test_physical_modes.py",
               "tests/scenarios/test_arm_rendering.py")
+#: the share of the other files that runs before the files that need the reproduce
+BEFORE_SHARED = 1 / 3
 
 
 @pytest.hookimpl(tryfirst=True)
@@ -37,6 +41,9 @@ def pytest_collection_modifyitems(config, items):
     root = config.rootpath
     needs = {item.path for item in items if "reproduced" in getattr(item, "fixturenames", ())}
     first = min(needs, default=None)
+    others = list(dict.fromkeys(item.path for item in items
+                                if item.path not in needs and item.path.relative_to(root).as_posix() not in LONG_FILES))
+    early = set(others[: int(len(others) * BEFORE_SHARED)])
 
     def rank(item):
         name = item.path.relative_to(root).as_posix()
@@ -44,6 +51,7 @@ def pytest_collection_modifyitems(config, items):
             return 0
         if name in LONG_FILES:
             return 1 + LONG_FILES.index(name)
-        return 1 + len(LONG_FILES) + (0 if item.path in needs else 1)
+        group = 0 if item.path in early else 1 if item.path in needs else 2
+        return 1 + len(LONG_FILES) + group
 
     items.sort(key=rank)  # stable
