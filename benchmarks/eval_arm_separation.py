@@ -35,17 +35,12 @@ def _seeds(text: str) -> tuple[int, ...]:
     return tuple(out)
 
 
-def rates(labels: np.ndarray, truth: np.ndarray) -> tuple[float, float]:
-    """(kept, caught): the share of label-0 samples labelled 0, of label-1 samples labelled 1."""
-    flagged = np.asarray(labels).astype(bool)
-    return float(1.0 - flagged[truth == 0].mean()), float(flagged[truth == 1].mean())
-
-
 def main(argv=None) -> int:
     from threadpoolctl import threadpool_limits
 
     from learning import VectorOracle, VectorSeparation
     from learning.sem.vector_separation import joint_features
+    from scenarios.arm import separation_rates
     from scenarios.identify_arm import ArmIdentifyConfig, run_identify_arm
     from scenarios.tuning import ARM_SEPARATION_SEEDS
 
@@ -66,7 +61,8 @@ def main(argv=None) -> int:
             sem = VectorSeparation().fit(X, s.tau)
             t = time.perf_counter() - t0
             oracle = VectorOracle().fit(X, s.tau, truth)
-            row = rates(sem.labels_, truth) + rates(oracle.labels_, truth) + (t,)
+            rates = [separation_rates(e.labels_, truth) for e in (sem, oracle)]
+            row = (rates[0]["kept"], rates[0]["caught"], rates[1]["kept"], rates[1]["caught"], t)
             rows.append(row)
             print(f"{seed}  {row[0]:.3f} {row[1]:.3f}        {row[2]:.3f} {row[3]:.3f}     {row[4]:.1f}", flush=True)
     m = np.mean(rows, axis=0)

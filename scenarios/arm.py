@@ -13,14 +13,18 @@ from __future__ import annotations
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .arm_rendering import (ArmStiffnessConfig, ArmStiffnessResult, ArmZeroConfig, ArmZeroResult,
+from .arm_rendering import (ArmStiffnessConfig, ArmStiffnessResult, ArmZeroConfig, ArmZeroResult, arm_chain,
                             identification_samples, learned_potential, run_arm_stiffness, run_arm_zero_impedance)
 from .cli.common import UsageError, check_seed
 from .cli.registry import scenario_main
 from .identify_arm import ArmIdentifyConfig, ArmIdentifyResult, run_identify_arm
+
+if TYPE_CHECKING:
+    from controllers import PlanarChain
 
 __all__ = ["NAME", "ArmConfig", "ArmResult", "run_arm", "separation_rates"]
 
@@ -45,18 +49,15 @@ class ArmConfig:
         if self.model is not None and not Path(self.model).is_file():
             raise UsageError(f"--model: no MJCF scene at {str(self.model)!r} (default: models/arm2_scene.xml)")
 
-    @property
-    def duration(self) -> float:
-        return DURATION
-
 
 @dataclass(frozen=True)
 class ArmResult:
     """The pushed identification run, its separation (``separation``: kept, caught of the
-    SEM and the oracle; ``membership`` P(perturbed) per sample; ``sigma_d`` N m^2), and the
-    tip rendering with the learned potential."""
+    SEM and the oracle; ``membership`` P(perturbed) per sample; ``sigma_d`` N m^2), the
+    tip rendering with the learned potential, and the chain's kinematics (``chain``)."""
 
     config: ArmConfig
+    chain: PlanarChain
     identification: ArmIdentifyResult = field(repr=False)
     separation: dict
     membership: np.ndarray = field(repr=False)
@@ -79,7 +80,7 @@ def run_arm(config: ArmConfig, progress=None) -> ArmResult:
 
     rig = Rig(config.model or ARM2_MODEL_PATH)
     note = progress.note if progress is not None else (lambda text: None)
-    ident = run_identify_arm(ArmIdentifyConfig(seed=config.seed, duration=config.duration), rig)
+    ident = run_identify_arm(ArmIdentifyConfig(seed=config.seed, duration=DURATION), rig)
     s = ident.samples
     X = joint_features(s.theta, s.theta_dot, s.theta_ddot)
     sem, oracle = VectorSeparation().fit(X, s.tau), VectorOracle().fit(X, s.tau, s.label)
@@ -87,11 +88,11 @@ def run_arm(config: ArmConfig, progress=None) -> ArmResult:
                samples=int(len(s.t)), perturbed=int(np.sum(s.label == 1)), iterations=int(sem.n_iter_))
     note(f"arm: separation kept {sep['sem']['kept']:.3f}, caught {sep['sem']['caught']:.3f} "
          f"(oracle {sep['oracle']['kept']:.3f} / {sep['oracle']['caught']:.3f})")
-    learned = learned_potential(identification_samples(config.seed, config.duration, rig))
+    learned = learned_potential(identification_samples(config.seed, DURATION, rig))
     zero = run_arm_zero_impedance(ArmZeroConfig(seed=config.seed), learned, rig)
     note("arm: zero impedance at the tip, RMS force " + ", ".join(f"{k} {v:.3f} N" for k, v in zero.rms_force.items()))
     stiffness = run_arm_stiffness(ArmStiffnessConfig(seed=config.seed), learned, rig)
-    return ArmResult(config, ident, sep, sem.membership_, sem.sigma_d_, zero, stiffness)
+    return ArmResult(config, arm_chain(rig), ident, sep, sem.membership_, sem.sigma_d_, zero, stiffness)
 
 
 main = scenario_main(NAME)

@@ -9,7 +9,6 @@ import numpy as np
 from controllers import principal_axes
 
 from ..arm import NAME, ArmResult
-from ..arm_rendering import arm_chain
 from ..cli.common import Progress, save_figure, versions, write_json
 from ..cli.outdir import final_path
 from .plotting import plt
@@ -78,17 +77,9 @@ def record(path: Path, result: ArmResult) -> Path:
     rec.scalars("/separation/truth", s.t, s.label, name="label (truth)")
     for name, (zt, _, f, _) in result.zero.runs.items():
         rec.scalars(f"/zero_impedance/{name}/tip_force", zt.t, np.hypot(f[:, 0], f[:, 1]), name=f"|f| {name} [N]")
-    chain = arm_chain_from(result)
-    pts = np.array([chain.points(q) for q in traj.theta])  # (N, n + 1, 2): x, z in m
+    pts = np.array([result.chain.points(q) for q in traj.theta])  # (N, n + 1, 2): x, z in m
     rec.chain_world(traj.t, np.stack([pts[:, :, 0], np.zeros(pts.shape[:2]), pts[:, :, 1]], axis=2))
     return rec.save(path)
-
-
-def arm_chain_from(result: ArmResult):
-    """The chain's kinematics from the model the run used."""
-    from testbed import ARM2_MODEL_PATH, Rig
-
-    return arm_chain(Rig(result.config.model or ARM2_MODEL_PATH))
 
 
 def summary(result: ArmResult) -> dict:
