@@ -20,6 +20,7 @@ import lazy_loader
 #: submodule -> the public names it provides here
 _EXPORTS = {
     "baselines": ("OracleBaseline", "ResidualThresholdBaseline", "SingleGPBaseline", "StudentTGPBaseline"),
+    "robust": ("MAD_TO_STD", "robust_scale"),
     "roc": ("auc", "caught_at_kept", "roc_curve", "roc_on_grid"),
     "separation": ("ClassificationResult", "classify", "sem_hyperparameters", "ModeClassification", "classify_modes",
                  "mode_accuracy"),

@@ -14,7 +14,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-import learning  # lazy packages: MuJoCo and the GP (scipy) are imported when first used
+import controllers  # lazy packages: scipy, MuJoCo and the GP are imported when first used
+import learning
 import testbed
 
 from .cli import estimate
@@ -25,8 +26,8 @@ if TYPE_CHECKING:
     from controllers import EnergyTank, ImpedanceController
     from testbed import Rig, Trajectory
 
-# The deferred imports: numpy and the controllers (scipy), and classify (numpy) in
-# learned_models: stiffness builds its Config on this module to refuse bad input before numpy
+# The deferred imports: numpy, and classify (numpy) in learned_models: stiffness builds its
+# Config on this module to refuse bad input before numpy
 # (docs/cli.md, "Fast answers").
 
 __all__ = ["RENDER_FEEDFORWARDS", "PASSIVITY_FEEDFORWARDS", "DESIGN_MGR",
@@ -141,9 +142,9 @@ def note_guard(name: str, ff, t: np.ndarray, metrics: dict, logs: dict) -> None:
 
 def with_tank(ff, rig: Rig) -> EnergyTank:
     """The energy-tank guard around ``ff`` with the load's design values."""
-    from controllers import EnergyTank
-    return EnergyTank(ff, dt=rig.dt, load_inertia=DESIGN_INERTIA, mgr=DESIGN_MGR, capacity=TANK_CAPACITY,
-                      efficiency=TANK_EFFICIENCY, gain_error=TANK_SENSOR_BOUND[0], bias=TANK_SENSOR_BOUND[1])
+    return controllers.EnergyTank(ff, dt=rig.dt, load_inertia=DESIGN_INERTIA, mgr=DESIGN_MGR, capacity=TANK_CAPACITY,
+                                  efficiency=TANK_EFFICIENCY, gain_error=TANK_SENSOR_BOUND[0],
+                                  bias=TANK_SENSOR_BOUND[1])
 
 
 def feedforward_names(arg: str, allowed: tuple[str, ...]) -> tuple[str, ...]:
@@ -320,31 +321,27 @@ def make_feedforward_for(name: str, models: dict, *, branch_evaluation: bool = T
     median speed (``controllers.GPFeedforward``, ``branch_speed``) instead of the
     paper's literal theta_dot = 0, which lies between the branches with no data.
     """
-    import controllers as ctl
-
     if name == "none":
-        return ctl.NoFeedforward()
+        return controllers.NoFeedforward()
     if name == "analytic":
-        return ctl.AnalyticGravity(DESIGN_MGR)  # ctl.ANALYTIC_MASS_ERROR, 10 % on the mass
+        return controllers.AnalyticGravity(DESIGN_MGR)  # ANALYTIC_MASS_ERROR, 10 % on the mass
     if name == "viscous-overcomp":
-        return ctl.ViscousOvercompensation(VISCOUS_BETA_HAT if overcomp is None else overcomp)
+        return controllers.ViscousOvercompensation(VISCOUS_BETA_HAT if overcomp is None else overcomp)
     if name == "coulomb-overcomp":
-        return ctl.CoulombOvercompensation(DESIGN_MGR, COULOMB_C if overcomp is None else overcomp)
+        return controllers.CoulombOvercompensation(DESIGN_MGR, COULOMB_C if overcomp is None else overcomp)
     gp = models[name][0]
     v = gp.branch_speed() if branch_evaluation else 0.0
     # the position part: the branch average, or theta_dot = 0 (and sgn = 0) when literal
     expansion = gp.branch_average_expansion(v) if v > 0 else gp.position_expansion()
-    exact = ctl.GPFeedforward(gp.predict_one, gp.n_features_in_, expansion=expansion, use_sgn=name == "gp-sgn",
+    exact = controllers.GPFeedforward(gp.predict_one, gp.n_features_in_, expansion=expansion, use_sgn=name == "gp-sgn",
                               branch_speed=v)
     # 1 kHz fast path: a spline table checked against the exact mean to 1e-9 N m
-    return ctl.TabulatedFeedforward(exact)
+    return controllers.TabulatedFeedforward(exact)
 
 
 def impedance(rig: Rig, K_imp: float, B_imp: float, theta_0: float, ff) -> ImpedanceController:
     """Joint impedance on the rig's spring-torque loop; K_imp >= k_s is refused."""
-    from controllers import ImpedanceController
-
-    return ImpedanceController(K_imp, B_imp, theta_0, ff, k_spring=rig.k_spring, tau_max=rig.tau_max)
+    return controllers.ImpedanceController(K_imp, B_imp, theta_0, ff, k_spring=rig.k_spring, tau_max=rig.tau_max)
 
 
 def controller_potential(ctrl: ImpedanceController, theta: np.ndarray) -> tuple[np.ndarray, bool]:

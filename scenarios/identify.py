@@ -16,7 +16,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-import testbed  # a lazy package: MuJoCo is imported when the first rig is built
+import controllers  # lazy packages: scipy and MuJoCo are imported when first used
+import testbed
 from learning import MIN_SAMPLES, Dataset  # numpy only (learning.dataset)
 # numpy only (testbed.payloads imports MuJoCo where it needs it): --payloads is checked while parsing
 from testbed.payloads import PayloadError, check_masses
@@ -31,7 +32,7 @@ from .cli.registry import scenario_main
 from .sweepable import (amplitude_range, check_knobs, choice, divides_rate, knobs, model_file, number, path_to_spec,
                         sweepable)
 
-# The deferred imports (controllers and the ODE plant, which import scipy) are in run_identify:
+# The deferred import (the ODE plant, which imports scipy) is in run_identify:
 # `sea run` and `sea sweep` build this module's Config to refuse bad input before any numerics
 # (docs/cli.md, "Fast answers").
 
@@ -216,14 +217,13 @@ def _rig(config: IdentifyConfig) -> Rig:
 
 def run_identify(config: IdentifyConfig, progress=None) -> IdentifyResult:
     """Run the identification protocol (no files written)."""
-    from controllers import PDPositionController
     from .ode_identify import run_ode
 
     if config.plant == "ode":
         return IdentifyResult(config, *run_ode(config, _family_meta(config)))
     rig = _rig(config)
     ref = testbed.ExplorationReference(amplitude=config.amplitude, period=config.duration / config.passes)
-    pd = PDPositionController(PD_KP, PD_KD, ref, ref.velocity, tau_max=rig.tau_max)
+    pd = controllers.PDPositionController(PD_KP, PD_KD, ref, ref.velocity, tau_max=rig.tau_max)
     rng = np.random.default_rng(config.seed)
     duty = config.push_duty
     hand = testbed.HandPerturbation.random(config.duration, rng, amplitude=tuple(config.push_amplitude),

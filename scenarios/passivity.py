@@ -37,7 +37,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-import testbed  # a lazy package: MuJoCo is imported when the first rig is built
+import controllers  # lazy packages: scipy and MuJoCo are imported when first used
+import testbed
 
 if TYPE_CHECKING:
     from controllers import PortEnergy, TankHistory
@@ -48,9 +49,6 @@ from .cli.registry import scenario_main
 from .experiments import (PASSIVITY_FEEDFORWARDS, TANK_CAPACITY, TANK_EFFICIENCY, ExperimentConfig, configurations, controller_potential,
                           impedance, learned_models, overcomp_value, physical_energy)
 from .passivity_probes import PROBE_CYCLES, probe_schedule
-
-# The deferred imports (controllers, which imports scipy): `sea run` builds this module's
-# Config to refuse bad input before any numerics (docs/cli.md, "Fast answers").
 
 NAME = "passivity"
 __all__ = ["NAME", "PassivityConfig", "PassivityResult", "run_passivity", "delivered_summary", "main",
@@ -109,11 +107,9 @@ class PassivityRun:
 
 def delivered(rig: Rig, K_imp: float, B_imp: float):
     """``controllers.loop_damping`` with the rig's torque loop, control period and velocity filter."""
-    from controllers import loop_damping
-
     cfg = rig.config
-    return loop_damping(K_imp, B_imp, Kp=cfg.torque_loop.Kp, Kd=cfg.torque_loop.Kd, dt=rig.dt,
-                        velocity_cutoff_hz=cfg.sensors.velocity_cutoff_hz)
+    return controllers.loop_damping(K_imp, B_imp, Kp=cfg.torque_loop.Kp, Kd=cfg.torque_loop.Kd, dt=rig.dt,
+                                    velocity_cutoff_hz=cfg.sensors.velocity_cutoff_hz)
 
 
 def simulate_passivity(rig: Rig, ff, duration: float, *, strikes=(), wall: Wall | None = None, theta_init: float = 0.0,
@@ -126,21 +122,20 @@ def simulate_passivity(rig: Rig, ff, duration: float, *, strikes=(), wall: Wall 
     STRICT_SHARE of the delivered damping (:func:`delivered`) where not saturated; both
     interval checks begin only where the load is at rest (REST_SPEED, REST_HOLD).
     ``probe``: a ``testbed.ProbeDrive`` pinned to the contact site."""
-    from controllers import lagged_damping_work, port_energy_check, saturation, settled
-
     ctrl = impedance(rig, K_imp, B_imp, 0.0, ff)
     traj = testbed.run(rig, ctrl, duration, seed=seed, mallet=strikes, wall=wall, theta_init=theta_init, theta_dot_init=theta_dot_init,
                 probe=probe)
     U, _ = controller_potential(ctrl, traj.theta)
     U = U + ctrl.saturation_correction(traj.theta)
-    sat = saturation(traj.tau_des, traj.u, rig.tau_max, rig.dt)
+    sat = controllers.saturation(traj.tau_des, traj.u, rig.tau_max, rig.dt)
     held = _held_energy(ff)
     loop = delivered(rig, K_imp, B_imp)
     # a field that books its delay line pays for it with a negative damper L delay, taken
     # from the delivered damping as the torque loop's lag is (controllers.DelayedField)
     damping = max(0.0, loop.damping - (getattr(ff, "negative_damping", 0.0) if held is not None else 0.0))
-    work = lagged_damping_work(traj.t, traj.theta_dot, loop.velocity_lag, saturated=sat.mask, settle=SATURATION_SETTLE)
-    rest = settled(traj.t, traj.theta_dot, speed=REST_SPEED, hold=REST_HOLD)
+    work = controllers.lagged_damping_work(traj.t, traj.theta_dot, loop.velocity_lag, saturated=sat.mask,
+                                           settle=SATURATION_SETTLE)
+    rest = controllers.settled(traj.t, traj.theta_dot, speed=REST_SPEED, hold=REST_HOLD)
     history = ff.history() if hasattr(ff, "history") else None
     tank = None if history is None else history.tank
     # S >= min of the controller's potential over the joint range (the physical part is >= 0)
@@ -150,10 +145,11 @@ def simulate_passivity(rig: Rig, ff, duration: float, *, strikes=(), wall: Wall 
     bound = min(0.0, float(U_range.min()))  # the tank's part is >= 0 by design, which the verdict checks
     if tank is not None and tank.min() < bound - tol:
         bound = None  # an overdrawn tank: the textbook form falls back to the recorded minimum
-    pe = port_energy_check(traj.t, traj.tau_ext, traj.theta_dot, physical_energy(rig, traj), U, traj.tau_spring,
-                           tol=tol, storage_lower_bound=bound, damping=STRICT_SHARE * damping,
-                           extra_storage=tank if held is None else (held if tank is None else tank + held),
-                           damping_work=work, start_ok=rest)
+    pe = controllers.port_energy_check(traj.t, traj.tau_ext, traj.theta_dot, physical_energy(rig, traj), U,
+                                       traj.tau_spring, tol=tol, storage_lower_bound=bound,
+                                       damping=STRICT_SHARE * damping,
+                                       extra_storage=tank if held is None else (held if tank is None else tank + held),
+                                       damping_work=work, start_ok=rest)
     return PassivityRun(traj, pe, history, sat.steps, sat.longest_s, STRICT_SHARE * damping, work, rest)
 
 
@@ -179,16 +175,14 @@ def wall_schedule(rig: Rig) -> Wall:
 def ring_down(rig: Rig, ff, theta_init: float, theta_dot_init: float, *, tol: float = TOL, K_imp: float = K_IMP,
               B_imp: float = B_IMP):
     """A free ring-down; returns (PassivityRun, RingDownVerdict)."""
-    from controllers import ring_down_check
-
     pr = simulate_passivity(rig, ff, RING_DOWN_S, theta_init=theta_init, theta_dot_init=theta_dot_init, tol=tol, K_imp=K_imp,
                        B_imp=B_imp)
     tr = pr.traj
     kinetic = 0.5 * rig.load_inertia * tr.theta_dot ** 2
-    v = ring_down_check(tr.t, pr.energy.energy, pr.energy.storage, kinetic, tr.theta_dot,
-                        damping=pr.strict_damping, tol=tol, floor=RING_FLOOR, window=RING_WINDOW,
-                        damping_work=pr.damping_work, start=RING_START if theta_dot_init else 0.0,
-                        start_ok=pr.start_ok)
+    v = controllers.ring_down_check(tr.t, pr.energy.energy, pr.energy.storage, kinetic, tr.theta_dot,
+                                    damping=pr.strict_damping, tol=tol, floor=RING_FLOOR, window=RING_WINDOW,
+                                    damping_work=pr.damping_work, start=RING_START if theta_dot_init else 0.0,
+                                    start_ok=pr.start_ok)
     return pr, v
 
 
@@ -206,11 +200,10 @@ def release_decays(rig: Rig, wall_run: PassivityRun) -> list:
     """``controllers.release_decay_check`` on the wall run: after each release the motion
     must decay before the wall comes back, when the loop delivers damping (> 0)."""
     damping = wall_run.strict_damping
-    from controllers import release_decay_check
 
     tr = wall_run.traj
-    found = release_decay_check(tr.t, 0.5 * rig.load_inertia * tr.theta_dot ** 2, tr.tau_wall != 0.0,
-                                floor=RING_FLOOR, window=RING_WINDOW, storage=wall_run.energy.storage)
+    found = controllers.release_decay_check(tr.t, 0.5 * rig.load_inertia * tr.theta_dot ** 2, tr.tau_wall != 0.0,
+                                            floor=RING_FLOOR, window=RING_WINDOW, storage=wall_run.energy.storage)
     return [dict(release_s=t, first_kinetic_J=k0, final_kinetic_J=k, decayed=bool(ok or damping == 0.0))
             for t, k0, k, ok in found]
 
@@ -219,21 +212,17 @@ def c7_check(ff, pr: PassivityRun, gp, tol: float) -> dict:
     """The wall run of the position-only ``ff`` (built from ``gp``) checked again with its
     storage potential swapped for the paper's printed formula, the sign-flipped erf
     potential, and none; the run's own storage is the correct case."""
-    from controllers import paper_potential_as_printed, validate_expansion
-
-    from controllers import interval_check
-
     th = pr.traj.theta
     correct = ff.potential(th)
     rest = pr.energy.storage - correct  # load, virtual spring: the part that stays
-    centers, weights, ls, _ = validate_expansion(gp.branch_average_expansion(ff.exact.branch_speed)
-                                                 if ff.exact.branch_speed > 0 else gp.position_expansion())
-    printed = paper_potential_as_printed(th, centers, weights, ls, float(gp.sigma_y_ * gp.y_scale_))
+    centers, weights, ls, _ = controllers.validate_expansion(gp.branch_average_expansion(ff.exact.branch_speed)
+                                                             if ff.exact.branch_speed > 0 else gp.position_expansion())
+    printed = controllers.paper_potential_as_printed(th, centers, weights, ls, float(gp.sigma_y_ * gp.y_scale_))
     variants = {"erf (correct)": correct, "paper as printed": printed, "sign-flipped": -correct,
                 "none": np.zeros_like(th)}
     out = {}
     for name, U in variants.items():
-        v = interval_check(pr.traj.t, pr.energy.energy, rest + U, tol)
+        v = controllers.interval_check(pr.traj.t, pr.energy.energy, rest + U, tol)
         out[name] = dict(passive=v.passive, max_violation_J=v.max_violation, worst_interval_s=[v.t1, v.t2],
                          max_abs_potential_J=float(np.max(np.abs(U))))
     return out

@@ -34,7 +34,8 @@ from pathlib import Path
 
 import numpy as np
 
-import learning  # lazy packages: the GPs (scipy) and MuJoCo are imported when first used
+import controllers  # lazy packages: scipy, the GPs and MuJoCo are imported when first used
+import learning
 import testbed
 from testbed.payloads import PayloadError, check_masses  # numpy only: the masses are checked while parsing
 
@@ -175,8 +176,6 @@ def _schedule(config: PayloadSwitchConfig, duration: float):
 
 def _feedforwards(name: str, per_mode, coefficients, pooled, rig):
     """A fresh feedforward (and its estimator, for switching) for one run."""
-    from controllers import ModeEstimator, RigidBodyModel, SwitchingFeedforward
-
     if name in ("none", "analytic"):
         return make_feedforward_for(name, {}), None
     if name == "pooled":
@@ -188,27 +187,27 @@ def _feedforwards(name: str, per_mode, coefficients, pooled, rig):
         # the oracle's residual behind a tank that knows the mounted payload's values
         rack = rig.payloads
         return _tank(_Oracle(ffs, rack), rig, lambda: (rack.inertia(rack.mode), rack.mgr(rack.mode))), None
-    models = [RigidBodyModel(c) for c in coefficients]
-    est = ModeEstimator(models, sigma=[ESTIMATOR_SIGMA] * len(models), sigma_floor=ESTIMATOR_SIGMA, dt=rig.dt)
+    models = [controllers.RigidBodyModel(c) for c in coefficients]
+    est = controllers.ModeEstimator(models, sigma=[ESTIMATOR_SIGMA] * len(models), sigma_floor=ESTIMATOR_SIGMA,
+                                    dt=rig.dt)
     if name == "switching+tank":
         # switches at once: by the storage rule (module doc) a switch steps no storage, and a
         # switch put off renders the wrong payload's model until it is made
-        ff = SwitchingFeedforward(est, ffs, name="switching")
+        ff = controllers.SwitchingFeedforward(est, ffs, name="switching")
         # the tank's load values follow the estimated payload: m g r the mode's gravity gain,
         # J the design inertia plus the payload's m r^2 at the mount radius (m = delta mgr / g r)
         gains = [c[1] for c in coefficients]
         values = [(DESIGN_INERTIA + (g - gains[0]) * MOUNT_RADIUS / 9.81, g) for g in gains]
         return _tank(ff, rig, lambda: values[est.mode]), est
-    return SwitchingFeedforward(est, ffs, name="switching"), est
+    return controllers.SwitchingFeedforward(est, ffs, name="switching"), est
 
 
 def _tank(ff, rig, plant):
     """The scenarios' energy tank around ``ff``, its load values (J, m g r) from ``plant``."""
-    from controllers import EnergyTank
-
     J, mgr = plant()
-    return EnergyTank(ff, dt=rig.dt, load_inertia=J, mgr=mgr, capacity=TANK_CAPACITY, efficiency=TANK_EFFICIENCY,
-                      plant=plant, gain_error=TANK_SENSOR_BOUND[0], bias=TANK_SENSOR_BOUND[1])
+    return controllers.EnergyTank(ff, dt=rig.dt, load_inertia=J, mgr=mgr, capacity=TANK_CAPACITY,
+                                  efficiency=TANK_EFFICIENCY, plant=plant, gain_error=TANK_SENSOR_BOUND[0],
+                                  bias=TANK_SENSOR_BOUND[1])
 
 
 def _one_run(rig, ff, schedule, probe, seed):
@@ -218,8 +217,6 @@ def _one_run(rig, ff, schedule, probe, seed):
 
 def run_payload_switch(config: PayloadSwitchConfig, progress: Progress | None = None) -> PayloadSwitchResult:
     """Learn (or load) the modes, then render zero impedance with every feedforward."""
-    from controllers import rms_over
-
     rig = testbed.Rig(config.model)
     per_mode, coefficients, pooled, learning_info = _learn(config, progress)
     probe = testbed.ProbeDrive.sweep((-RANGE,) + (RANGE, -RANGE) * config.cycles, SPEED, rig.dt)
@@ -229,7 +226,7 @@ def run_payload_switch(config: PayloadSwitchConfig, progress: Progress | None = 
         ff, est = _feedforwards(name, per_mode, coefficients, pooled, rig)
         traj = _one_run(rig, ff, schedule, probe, config.seed)
         mask = probe.cruise[: len(traj)].copy()
-        runs[name], rms[name], ffs[name] = (traj, mask), rms_over(traj.tau_ext, mask), ff
+        runs[name], rms[name], ffs[name] = (traj, mask), controllers.rms_over(traj.tau_ext, mask), ff
         if est is not None:
             histories[name] = est.history()
             inner = getattr(ff, "feedforward", ff)  # the switching feedforward inside a tank
@@ -294,8 +291,6 @@ def _passivity(traj, mode_in_use, potentials, rig, tank=None) -> dict:
     The intervals begin where the load is at rest (the probe's dwell at each turn), as
     in ``sea run passivity`` (``controllers.settled``: S does not book what the SEA holds
     at speed); ``worst_violation_any_start_J`` is the every-interval figure."""
-    from controllers import interval_check, settled, step_energy, step_power
-
     t, th, thd, K = traj.t, traj.theta, traj.theta_dot, len(potentials)
     Jk = np.array([rig.payloads.inertia(k) for k in range(K)])
     mgrk = np.array([rig.payloads.mgr(k) for k in range(K)])
@@ -311,12 +306,12 @@ def _passivity(traj, mode_in_use, potentials, rig, tank=None) -> dict:
              + Uk[new, mounts] - Uk[old, mounts])
     booked = np.zeros_like(t)
     booked[mounts] = mount
-    port = step_energy(t, step_power(traj.tau_ext, thd)) + np.cumsum(booked)
-    rest = settled(t, thd, speed=REST_SPEED, hold=REST_HOLD)
-    verdict = interval_check(t, port, storage, TOL_J, start_ok=rest)
+    port = controllers.step_energy(t, controllers.step_power(traj.tau_ext, thd)) + np.cumsum(booked)
+    rest = controllers.settled(t, thd, speed=REST_SPEED, hold=REST_HOLD)
+    verdict = controllers.interval_check(t, port, storage, TOL_J, start_ok=rest)
     wrong = mode_in_use[: len(t)] != mode
     return dict(passive=bool(verdict.passive), worst_violation_J=float(verdict.max_violation), tolerance_J=TOL_J,
-                worst_violation_any_start_J=float(interval_check(t, port, storage, TOL_J).max_violation),
+                worst_violation_any_start_J=float(controllers.interval_check(t, port, storage, TOL_J).max_violation),
                 worst_interval_s=[float(verdict.t1), float(verdict.t2)], mounts=int(len(mounts)),
                 mount_energy_J=float(mount.sum()), mount_energies_J=[float(e) for e in mount],
                 wrong_model_s=float(np.count_nonzero(wrong) * traj.dt), longest_wrong_model_s=_longest(wrong) * traj.dt,

@@ -12,7 +12,8 @@ import sys
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-import testbed  # a lazy package: MuJoCo is imported when the first rig is built
+import controllers  # lazy packages: scipy and MuJoCo are imported when first used
+import testbed
 
 if TYPE_CHECKING:
     from testbed import Rig
@@ -22,7 +23,7 @@ from .cli.estimate import sweep_seconds
 from .cli.registry import scenario_main
 from .experiments import RenderResult, SweepConfig, impedance, render_all
 
-# The deferred imports (numpy in simulate_stiffness, controllers with scipy in run_stiffness):
+# The deferred import (numpy in simulate_stiffness):
 # `sea run` builds this module's Config to refuse bad input (--b-imp -5) before numpy
 # (docs/cli.md, "Fast answers").
 
@@ -87,13 +88,11 @@ def simulate_stiffness(rig: Rig, ff, *, K_imp=K_IMP, B_imp=B_IMP, theta_0=0.0, c
 
 def run_stiffness(config: StiffnessConfig, progress: Progress | None = None) -> RenderResult:
     """Every feedforward (and guard) rendering the stiffness; no files written."""
-    from controllers import rendered_stiffness
-
     def one(rig, ff):
         traj, use, _ = simulate_stiffness(rig, ff, K_imp=config.K_imp, B_imp=config.B_imp, theta_0=config.theta_0,
                                      cycles=config.n_cycles, seed=config.seed)
-        fit = rendered_stiffness(traj.theta, traj.tau_ext, traj.theta_dot, K_ideal=config.K_imp,
-                                 theta_0=config.theta_0, use=use)
+        fit = controllers.rendered_stiffness(traj.theta, traj.tau_ext, traj.theta_dot, K_ideal=config.K_imp,
+                                             theta_0=config.theta_0, use=use)
         return traj, use, dict(stiffness_slope=fit.slope, stiffness_error=fit.error,
                                stiffness_relative_error=fit.error / config.K_imp, rms_line_error=fit.rms_line_error,
                                slope_loading_up=fit.slope_up, slope_moving_down=fit.slope_down,

@@ -13,7 +13,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-import testbed  # a lazy package: MuJoCo is imported when the first run starts
+import controllers  # lazy packages: scipy and MuJoCo are imported when first used
+import testbed
 
 if TYPE_CHECKING:
     from testbed import Rig
@@ -22,9 +23,6 @@ from .cli.common import Progress, UsageError
 from .cli.estimate import sweep_seconds
 from .cli.registry import scenario_main
 from .experiments import RenderResult, SweepConfig, impedance, render_all
-
-# The one deferred import (controllers, which imports scipy) is in _metrics: `sea run` builds
-# this module's Config to refuse bad input before any numerics (docs/cli.md, "Fast answers").
 
 NAME = "zero-impedance"
 __all__ = ["NAME", "ZeroImpedanceConfig", "run_zero_impedance", "main", "simulate_zero_impedance"]
@@ -75,11 +73,10 @@ def simulate_zero_impedance(rig: Rig, ff, *, speed: float = SPEED, cycles: int =
 
 
 def _metrics(traj, mask) -> dict:
-    from controllers import rms_over
-
     up, down = mask & (traj.theta_dot > 0), mask & (traj.theta_dot < 0)
-    return dict(rms_interaction_torque=rms_over(traj.tau_ext, mask),
-                rms_moving_up=rms_over(traj.tau_ext, up), rms_moving_down=rms_over(traj.tau_ext, down),
+    return dict(rms_interaction_torque=controllers.rms_over(traj.tau_ext, mask),
+                rms_moving_up=controllers.rms_over(traj.tau_ext, up),
+                rms_moving_down=controllers.rms_over(traj.tau_ext, down),
                 max_abs_interaction_torque=float(np.max(np.abs(traj.tau_ext[mask]))),
                 warnings=traj.meta["warnings"])
 

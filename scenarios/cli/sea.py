@@ -146,8 +146,8 @@ def main(argv: list[str] | None = None) -> int:
 def _main(argv: list[str]) -> int:
     if argv[:1] == ["run"]:  # a scenario parses its own options
         return _run(argv[1:])
-    if argv[:1] == ["sweep"]:  # so does a sweep (scenarios/sweep/command.py)
-        from ..sweep.command import main as sweep_main
+    if argv[:1] == ["sweep"]:  # so does a sweep (scenarios/cli/sweep.py)
+        from .sweep import main as sweep_main
         return sweep_main(argv[1:])
     p = _parser()
     args = p.parse_args(argv)

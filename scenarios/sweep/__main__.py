@@ -1,6 +1,6 @@
 """``python -m scenarios.sweep``: the same as ``sea sweep``."""
 import sys
 
-from .command import main
+from ..cli.sweep import main
 
 sys.exit(main())

@@ -26,12 +26,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from controllers import ANALYTIC_MASS_ERROR as MASS_ERROR
-from controllers import MomentumObserver
-from learning import (FEATURE_SETS, OracleBaseline, ResidualThresholdBaseline, SingleGPBaseline, StudentTGPBaseline,
-                      classify, make_features)
+import controllers  # lazy packages: the observer (scipy) and the GPs load when a task runs
+import learning
 from learning.rates import PI_20HZ, WINDOW_S, prior_per_sample, window_samples
-from learning.robust import MAD_TO_STD
 
 from .spec import METHODS
 
@@ -62,8 +59,8 @@ def _rate(ds, options: dict) -> tuple[int, float]:
 def _sem(ds, options: dict):
     window, pi = _rate(ds, options)
     extra = {k: options[k] for k in SEM_OPTIONS if k in options}
-    return classify(ds, options.get("features", "augmented"), seed=int(options.get("sampler_seed", 0)),
-                    window=window, pi=pi, **extra)
+    return learning.classify(ds, options.get("features", "augmented"), seed=int(options.get("sampler_seed", 0)),
+                             window=window, pi=pi, **extra)
 
 
 def _observer_model_gp(gp, features: str):
@@ -83,13 +80,13 @@ def _momentum(ident, options: dict, model, inertia) -> Detection:
     traj, ds = ident.traj, ident.dataset
     per = int(round(float(np.median(np.diff(ds.t))) / traj.dt))
     gain = {"gain": float(options["momentum_gain"])} if "momentum_gain" in options else {}  # else the observer's
-    obs = MomentumObserver(inertia, model, dt=traj.dt, **gain)
+    obs = controllers.MomentumObserver(inertia, model, dt=traj.dt, **gain)
     r = obs.run(traj.theta_meas, traj.theta_dot_meas, traj.tau_meas)
-    score = MomentumObserver.window_mean_abs(r, per)[: ds.n_samples]
+    score = controllers.MomentumObserver.window_mean_abs(r, per)[: ds.n_samples]
     thr = options.get("momentum_threshold")
     if thr is None:
         med = float(np.median(score))
-        thr = med + AUTO_C * MAD_TO_STD * float(np.median(np.abs(score - med)))
+        thr = med + AUTO_C * learning.MAD_TO_STD * float(np.median(np.abs(score - med)))
     return Detection(score, (score > float(thr)).astype(np.int8))
 
 
@@ -97,21 +94,22 @@ def detect(ident, method: str, options: dict) -> Detection:
     """Run ``method`` on identification run ``ident`` (scenarios.identify.IdentifyResult)."""
     ds = ident.dataset
     features = options.get("features", "augmented")
-    names, X = FEATURE_SETS[features], make_features(ds, features)
+    names, X = learning.FEATURE_SETS[features], learning.make_features(ds, features)
     window, _ = _rate(ds, options)
     if method == "sem":
         res = _sem(ds, options)
         return Detection(np.asarray(res.membership, float), np.asarray(res.labels, np.int8))
     if method == "oracle":
-        o = OracleBaseline(window=window, pi=_rate(ds, options)[1], feature_names=names).fit(X, ds.tau, ds.label)
+        o = learning.OracleBaseline(window=window, pi=_rate(ds, options)[1], feature_names=names)
+        o = o.fit(X, ds.tau, ds.label)
         return Detection(np.asarray(o.score_, float), np.asarray(o.labels_, np.int8))
     if method in ("residual-threshold", "single-gp", "student-t"):
-        b = {"residual-threshold": lambda: ResidualThresholdBaseline(feature_names=names, window=window),
-             "single-gp": lambda: SingleGPBaseline(feature_names=names),
-             "student-t": lambda: StudentTGPBaseline(feature_names=names)}[method]().fit(X, ds.tau)
+        b = {"residual-threshold": lambda: learning.ResidualThresholdBaseline(feature_names=names, window=window),
+             "single-gp": lambda: learning.SingleGPBaseline(feature_names=names),
+             "student-t": lambda: learning.StudentTGPBaseline(feature_names=names)}[method]().fit(X, ds.tau)
         return Detection(np.asarray(b.score_, float), np.asarray(b.labels_, np.int8))
     if method == "momentum-analytic":
-        plant, g = ident.plant, 1.0 + MASS_ERROR
+        plant, g = ident.plant, 1.0 + controllers.ANALYTIC_MASS_ERROR
         return _momentum(ident, options, lambda th, thd: g * plant["mgr_Nm"] * np.sin(th),
                          g * plant["load_inertia_kgm2"])
     if method == "momentum-gp":

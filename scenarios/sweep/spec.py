@@ -12,7 +12,7 @@ same task gives the same numbers bit for bit in any process and on any engine.
 The tasks and one task's run are ``scenarios.sweep.tasks``, the journal
 ``scenarios.sweep.journal``, the aggregates ``scenarios.sweep.aggregate``, the engines
 ``scenarios.sweep.engines``; presentation (files, figures, progress) is
-``scenarios.sweep.command``.
+``scenarios.cli.sweep``.
 
 Tasks are keyed by a SHA-256 of their full parameters, seed, method and the code
 version (the package version and a hash of the numerics' source files, no git), so

@@ -17,7 +17,14 @@ from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
 
+from threadpoolctl import threadpool_limits
+
+import learning  # lazy packages: the GPs and MuJoCo load when a task runs
+import testbed
+
 from ..families import family_knobs
+from ..identify import IdentifyConfig, run_identify
+from .detection import detect
 from .spec import PARAMETERS, SweepSpec, _points
 
 __all__ = ["Task", "expand", "spec_key", "code_version", "run_task", "task_row", "ROW_FIELDS"]
@@ -69,7 +76,6 @@ def code_version() -> str:
     root = Path(__file__).resolve().parents[2]
     h = hashlib.sha256()
     files = [f for d in _SOURCES for f in sorted((root / d).rglob("*")) if f.suffix in (".py", ".xml")]
-    import testbed
     models = Path(testbed.__file__).parent / "models"
     files += sorted(models.glob("*.xml")) if models.is_dir() else []
     files += [root / "scenarios" / n for n in _SCENARIO_SOURCES]
@@ -92,8 +98,6 @@ def _section(params: dict, section: str) -> dict:
 
 def _identify_config(params: dict, seed: int):
     """The task's IdentifyConfig: its ``identify.*`` values, a family's knobs over them."""
-    from ..identify import IdentifyConfig
-
     values = _section(params, "identify")
     if params.get("task.family"):
         values.update(family_knobs(params["task.family"]))
@@ -130,12 +134,6 @@ def task_row(key: str, method: str, params: dict, ident=None, *, seed: int | Non
     """The result row of one detection ``method`` on the identification run ``ident``
     (run here from ``params`` and ``seed`` when None), with one BLAS thread; a failure is
     a row with status "error"."""
-    from threadpoolctl import threadpool_limits
-
-    from learning import auc, caught_at_kept, confusion, roc_on_grid
-    from .detection import detect
-    from ..identify import run_identify
-
     t0 = time.perf_counter()
     row = dict(key=key, kept=None, caught=None, auc=None, caught_at_95_kept=None, unperturbed=None,
                perturbed=None, roc=None, status="ok", error="")
@@ -145,12 +143,12 @@ def task_row(key: str, method: str, params: dict, ident=None, *, seed: int | Non
                 ident = run_identify(_identify_config(params, seed))
             det = detect(ident, method, _options(params))
             label = ident.dataset.label
-            c = confusion(det.labels, label)
-            row.update(kept=c.unperturbed_kept_rate, caught=c.perturbed_caught_rate, auc=auc(det.score, label),
-                       caught_at_95_kept=caught_at_kept(det.score, label, 0.95),
+            c = learning.confusion(det.labels, label)
+            row.update(kept=c.unperturbed_kept_rate, caught=c.perturbed_caught_rate, auc=learning.auc(det.score, label),
+                       caught_at_95_kept=learning.caught_at_kept(det.score, label, 0.95),
                        unperturbed=c.unperturbed_total, perturbed=c.perturbed_total)
             if c.unperturbed_total and c.perturbed_total:
-                row["roc"] = [float(x) for x in roc_on_grid(det.score, label)]
+                row["roc"] = [float(x) for x in learning.roc_on_grid(det.score, label)]
     except KeyboardInterrupt:
         raise
     except Exception as exc:  # noqa: BLE001 - a failing task is a row, the sweep goes on

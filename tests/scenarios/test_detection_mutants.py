@@ -9,7 +9,8 @@ from types import SimpleNamespace
 import numpy as np
 
 from learning import Dataset
-from scenarios.sweep.detection import MASS_ERROR, detect
+from controllers import ANALYTIC_MASS_ERROR as MASS_ERROR
+from scenarios.sweep.detection import detect
 from testbed.identification import samples_from_signals
 
 J, MGR, DT = 7.8e-3, 0.7, 1e-3

@@ -14,6 +14,9 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 HEAVY = ("mujoco", "scipy", "matplotlib", "rerun", "controllers", "sklearn")
+#: lazy packages (lazy_loader): the package itself imports none of its modules, so only its
+#: modules count as heavy (a scenario module imports ``controllers`` at its top)
+LAZY_SHELLS = ("controllers",)
 
 PROBE = r"""
 import contextlib, io, json, sys
@@ -25,13 +28,14 @@ with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
     except SystemExit as exc:
         status = exc.code
 print(json.dumps(dict(status=status, err=err.getvalue(),
-                      heavy=sorted(m for m in sys.modules if m.split(".")[0] in json.loads(sys.argv[2])))))
+                      heavy=sorted(m for m in sys.modules
+                                   if m.split(".")[0] in json.loads(sys.argv[2]) and m not in json.loads(sys.argv[3])))))
 """
 
 
 def _probe(argv, cwd, heavy=HEAVY):
-    r = subprocess.run([sys.executable, "-c", PROBE, json.dumps(argv), json.dumps(heavy)], cwd=cwd,
-                       capture_output=True, text=True, env=dict(os.environ, PYTHONPATH=str(ROOT)), timeout=60)
+    r = subprocess.run([sys.executable, "-c", PROBE, json.dumps(argv), json.dumps(heavy), json.dumps(LAZY_SHELLS)],
+                       cwd=cwd, capture_output=True, text=True, env=dict(os.environ, PYTHONPATH=str(ROOT)), timeout=60)
     assert r.returncode == 0, r.stderr
     return json.loads(r.stdout)
 
@@ -135,3 +139,21 @@ def test_the_lazy_packages_give_the_same_objects():
     assert learning.GaussianProcess is GaussianProcess and "GaussianProcess" in dir(learning)
     with pytest.raises(AttributeError):
         learning.no_such_name  # noqa: B018
+
+
+def test_the_controllers_package_loads_its_modules_on_first_use():
+    """``import controllers`` (a scenario module's top) imports none of its modules; each
+    name is the object its module defines, the learning names among them."""
+    code = ("import sys, controllers; loaded = sorted(m for m in sys.modules if m.startswith('controllers.'));"
+            "from controllers import EnergyTank, erf_potential; from controllers.guard import EnergyTank as E;"
+            "from learning.potential import erf_potential as e; print(loaded, EnergyTank is E, erf_potential is e)")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT,
+                       env=dict(os.environ, PYTHONPATH=str(ROOT)), timeout=60)
+    assert r.stdout.split() == ["[]", "True", "True"], r.stderr
+    import controllers
+
+    assert set(controllers.__all__) == set(dir(controllers))
+    for name in controllers.__all__:
+        assert getattr(controllers, name) is not None
+    with pytest.raises(AttributeError):
+        controllers.no_such_name  # noqa: B018

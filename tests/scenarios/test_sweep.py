@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from scenarios.sweep.command import main
+from scenarios.cli.sweep import main
 
 #: 4 tasks: 2 seeds x 2 methods, short runs (10 s, 200 samples at 20 Hz), the cheap methods.
 SPEC = """\

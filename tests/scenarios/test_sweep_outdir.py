@@ -14,11 +14,11 @@ from pathlib import Path
 
 import pytest
 
-import scenarios.sweep.command
+import scenarios.cli.sweep
 import scenarios.sweep.journal
 import scenarios.sweep.spec
 from scenarios.cli.outdir import StagedDir
-from scenarios.sweep.command import main
+from scenarios.cli.sweep import main
 
 SPEC = """\
 methods = ["residual-threshold"]
@@ -97,7 +97,7 @@ def test_the_first_failed_journal_write_stops_the_sweep(tmp_path, spec, capsys, 
             raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(path))
         real(path, row)
 
-    monkeypatch.setattr(scenarios.sweep.command, "append_journal", full_on_second)
+    monkeypatch.setattr(scenarios.cli.sweep, "append_journal", full_on_second)
     four = spec.read_text().replace("seeds = [500, 501]", "seeds = [500, 501, 502, 503]")
     spec.write_text(four)
     rc, _, err = _sweep(capsys, spec, "--out", tmp_path / "sw", "--jobs", "1")
@@ -149,7 +149,7 @@ def test_a_thirty_million_task_dry_run_counts_without_listing(tmp_path, capsys, 
     def no_listing(*a, **k):
         raise AssertionError("the dry run listed the tasks")
 
-    monkeypatch.setattr(scenarios.sweep.command, "expand", no_listing)
+    monkeypatch.setattr(scenarios.cli.sweep, "expand", no_listing)
     monkeypatch.setattr(scenarios.sweep.spec, "_points", no_listing)
     spec = tmp_path / "huge.toml"
     spec.write_text('methods = ["sem", "student-t", "momentum-gp"]\nseeds = {first = 0, count = 1000}\n'

@@ -9,6 +9,7 @@ import numpy as np
 from learning.roc import FPR_GRID
 
 from ..cli.common import save_figure
+from .plotting import plt
 
 __all__ = ["figures", "push_level"]
 
@@ -27,9 +28,6 @@ def _ok(tasks, rows):
 
 
 def _heatmap(out: Path, done, axes: list[str]) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
     xs = sorted({_x(axes[0], t.params[axes[0]]) for t, _ in done})
     ys = sorted({_x(axes[1], t.params[axes[1]]) for t, _ in done})
@@ -59,9 +57,6 @@ def _heatmap(out: Path, done, axes: list[str]) -> None:
 
 
 def _caught_vs_push(out: Path, done) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(1, 2, figsize=(12, 4.5), sharey=True, layout="constrained")
     all_levels = sorted({push_level(t.params["identify.push_amplitude"]) for t, _ in done})
@@ -85,9 +80,6 @@ def _caught_vs_push(out: Path, done) -> None:
 
 
 def _roc(out: Path, done) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(6.5, 6))
     for m in sorted({t.method for t, _ in done}):

@@ -15,8 +15,9 @@ pool, one BLAS thread per worker) or ``--engine ray``.  Writes into OUT:
 * figures: ``heatmap.png`` (kept and caught over two swept parameters),
   ``caught_vs_push.png`` (caught vs push amplitude per method), ``roc.png``.
 
-Numerics: scenarios/sweep/spec.py (spec, tasks, journal), scenarios/sweep/engines.py (engines),
-scenarios/sweep/detection.py (methods).
+The command only (options, the one-line errors, progress, the files); numerics:
+scenarios/sweep/spec.py (spec), tasks.py, journal.py, engines.py (engines), detection.py (methods);
+the figures: scenarios/report/sweep.py.
 """
 from __future__ import annotations
 
@@ -30,13 +31,13 @@ import sys
 import time
 from pathlib import Path
 
-from ..cli.common import add_allow_large_argument, add_overwrite_argument, atomic_write, versions, write_json
-from .aggregate import aggregate
-from .engines import ray_module, run_local, run_ray
-from .journal import append_journal, read_journal
-from .spec import ENGINES, PARAMETERS, SpecError, candidates, count_tasks, flatten, load_spec, parse_spec
-from .tasks import ROW_FIELDS, Task, code_version, expand, spec_key
-from .workdir import JOURNAL, SweepDir
+from .common import add_allow_large_argument, add_overwrite_argument, atomic_write, versions, write_json
+from ..sweep.aggregate import aggregate
+from ..sweep.engines import ray_module, run_local, run_ray
+from ..sweep.journal import append_journal, read_journal
+from ..sweep.spec import ENGINES, PARAMETERS, SpecError, candidates, count_tasks, flatten, load_spec, parse_spec
+from ..sweep.tasks import ROW_FIELDS, Task, code_version, expand, spec_key
+from ..sweep.workdir import JOURNAL, SweepDir
 
 __all__ = ["add_arguments", "build_spec", "sweep", "main", "results_table", "EPILOG"]
 
@@ -196,7 +197,7 @@ class _Progress:
 
 
 def _estimate(spec, args):
-    from ..cli.estimate import sweep_estimate
+    from .estimate import sweep_estimate
 
     duration = max(float(v) for v in candidates(spec, "identify.duration"))
     rate = max(float(v) for v in candidates(spec, "identify.rate_hz"))
@@ -206,7 +207,7 @@ def _estimate(spec, args):
 def sweep(args: argparse.Namespace, where: dict | None = None) -> dict:
     """Validate everything, then run the tasks not in the journal and write the outputs.
     ``where["journal"]`` names the journal once the sweep has one (for the last line)."""
-    from ..cli.estimate import check
+    from .estimate import check
 
     spec = build_spec(args)
     if args.engine == "ray":
@@ -263,7 +264,7 @@ def _write_outputs(out: Path, spec, tasks, rows, args) -> None:
                 "per-sample score; caught_at_95_kept: caught at the score threshold that keeps 95 %; p10 the "
                 "10th percentile over the seeds (linear interpolation), worst the minimum",
         versions=versions()))
-    from .figures import figures
+    from ..report.sweep import figures  # matplotlib: only once a sweep has rows
     figures(out, tasks, rows, swept, args.heatmap.split(",") if args.heatmap else None)
 
 
@@ -277,7 +278,7 @@ def main(argv: list[str] | None = None) -> int:
 def run(args: argparse.Namespace) -> int:
     """Run a parsed ``sea sweep``: one-line errors (exit 2 bad input, 1 a failure or a write
     error), SIGINT 130 and SIGTERM 143 with the journal kept for the resume."""
-    from ..cli.adapter import guarded
+    from .adapter import guarded
 
     where: dict = {}
     summary: dict = {}
