@@ -17,7 +17,9 @@ HARD_REGIME_SEEDS = tuple(range(700, 720)) + tuple(range(900, 920))
 #: The plant families' tuning box (scenarios.families.TUNING_BOX: the rig only). The chain choice, and
 #: (issue 18, branch learn3) the SEM's final posterior (``posterior="final"``) and its label-threshold
 #: candidates 0.5 / 0.7 / 0.9 (learning.sem.threshold) were judged on families tune-rig and tune-rig-2x
-#: at these seeds, sampler seed 0, and nothing else (docs/learning.md "The membership and the label threshold").
+#: at these seeds, sampler seed 0, and nothing else (docs/learning.md "The membership and the label threshold");
+#: so were the AR(1) push variants of branch learn5 (``disturbance="ar"`` etc., not taken: docs/learning.md
+#: "A time-correlated push in the two-state chain").
 FAMILY_SEEDS = tuple(range(2000, 2020))
 #: The payload modes' defaults, with pushes and without (docs/learning.md, "K modes on the rig").
 MODE_SEEDS = tuple(range(200, 213)) + tuple(range(7600, 7610))

@@ -38,6 +38,7 @@ from .mean_model import FEATURE_ORDER, explicit_mean, mean_basis
 from ..robust import robust_scale
 from .selection import heldout_loglik
 from .engine import best_chain, gauss_loglik
+from .correlated import CORRELATED, CORRELATED_SCORES, perturbed_column
 
 __all__ = ["CHAIN_CRITERION", "ChainChoice", "choose_chain", "split_score", "split_key", "physics_start",
            "physics_labels", "kept_chain"]
@@ -66,7 +67,7 @@ def split_key(labels, moving, sd_start) -> bytes:
 
 
 def split_score(fit_gp, X, y, labels, moving, window: int, pi: float, sd_bounds, sd_start, mean=None,
-                fits: dict | None = None) -> float:
+                fits: dict | None = None, correlated: bool = False) -> float:
     """L (nats) of one split ``labels`` (0/1): the GP ``fit_gp(X_nom, y_nom)`` (fixed
     hyperparameters) on the moving nominal samples, sigma_d fitted on the moving
     perturbed ones, leave-window-out emissions of every moving sample, forward recursion.
@@ -83,12 +84,15 @@ def split_score(fit_gp, X, y, labels, moving, window: int, pi: float, sd_bounds,
     sd = fit_sigma_d(r[pert], var[pert], sd_bounds, sd_start)
     ll = np.zeros((len(y), 2))
     ll[moving, 0] = gauss_loglik(r[moving], var[moving])
-    ll[moving, 1] = gauss_loglik(r[moving], var[moving] + sd * sd)
+    if correlated:  # the push as a stationary AR(1), its coefficient fitted on the split
+        ll[:, 1] = perturbed_column(r, np.where(moving, var, np.inf), np.where(moving, labels, 0), sd, pi, True)[0]
+    else:
+        ll[moving, 1] = gauss_loglik(r[moving], var[moving] + sd * sd)
     return heldout_loglik(ll, moving, pi)
 
 
 def choose_chain(results, fit_common, fit_fixed, X, y, moving, window: int, pi: float, sd_bounds,
-                 min_common: int, mean=None) -> ChainChoice:
+                 min_common: int, mean=None, correlated: bool = False) -> ChainChoice:
     """``ChainChoice`` among the ``sem.ChainResult`` s ``results`` (module doc).
     ``fit_common(X, y, start)`` optimises hyperparameters from ``start``;
     ``fit_fixed(X, y, hyper)`` keeps ``hyper``. With fewer than ``min_common`` undisputed
@@ -110,7 +114,7 @@ def choose_chain(results, fit_common, fit_fixed, X, y, moving, window: int, pi: 
         key = split_key(s, moving, r.model.sigma_d)
         if key not in scored:
             scored[key] = split_score(lambda Xs, ys: fit_fixed(Xs, ys, hyper), X, y, s, moving, window, pi,
-                                      sd_bounds, r.model.sigma_d, mean)
+                                      sd_bounds, r.model.sigma_d, mean, correlated=correlated)
     scores = tuple(scored[split_key(s, moving, r.model.sigma_d)] for r, s in zip(results, splits))
     top = max(scores)  # a tie (the same split) goes to the chain of highest objective
     tied = [c for c, v in enumerate(scores) if v >= top - 1e-9]
@@ -157,5 +161,6 @@ def kept_chain(est, X, y, results, rng, min_nominal, sd_bounds, moving, H):
     choice = choose_chain(
         results, lambda Xs, ys, h: est._fit_gp(Xs, ys, h, True, int(est.hyper_max_iter), rng, project),
         lambda Xs, ys, h: est._fit_gp(Xs, ys, h, False, 0, rng, project), X, y, moving, int(est.window),
-        float(est.pi), sd_bounds, min_nominal, None if H is None else (lambda train: explicit_mean(H, y, train)))
+        float(est.pi), sd_bounds, min_nominal, None if H is None else (lambda train: explicit_mean(H, y, train)),
+        correlated=getattr(est, "disturbance", "white") in CORRELATED_SCORES)
     return choice.chosen, choice.scores, choice

@@ -13,6 +13,7 @@ from ..gp.hyperparameters import Hyperparameters
 from ..gp.leave_out import leave_window_out
 from .mean_model import explicit_mean
 from .engine import gauss_loglik
+from .correlated import perturbed_column
 
 __all__ = ["NominalDisturbanceEmissions", "WalkDisturbanceEmissions", "fit_sigma_d"]
 
@@ -67,13 +68,14 @@ class NominalDisturbanceEmissions:
 
     def __init__(self, X, y, fit_gp, hyper: Hyperparameters, sigma_d: float, *,
                  sd_bounds, window: int, refit_iters: int, min_nominal: int, moving=None,
-                 basis=None) -> None:
+                 basis=None, correlated: bool = False, pi: float = 0.95) -> None:
         self.X, self.y, self.fit_gp = X, y, fit_gp
         self.H = None if basis is None else np.asarray(basis, dtype=float)
         self.hyper, self.sigma_d, self.gp = hyper, float(sigma_d), None
         self.sd_bounds, self.window = sd_bounds, int(window)
         self.refit_iters, self.min_nominal = int(refit_iters), int(min_nominal)
         self.moving = np.ones(len(y), bool) if moving is None else np.asarray(moving, dtype=bool)
+        self.correlated, self.pi, self.ar_coef = bool(correlated), float(pi), 0.0
 
     def _residuals(self, labels, iteration, rng):
         """(r, var) of the moving-nominal GP (leave-window-out), var = inf at standstill."""
@@ -102,7 +104,10 @@ class NominalDisturbanceEmissions:
         m = self.moving
         ll = np.zeros((r.shape[0], 2))
         ll[m, 0] = gauss_loglik(r[m], var[m])
-        ll[m, 1] = gauss_loglik(r[m], var[m] + sd * sd)
+        if self.correlated:  # the push as a stationary AR(1) (learning.sem.correlated)
+            ll[:, 1], self.ar_coef = perturbed_column(r, var, labels, sd, self.pi, True)
+        else:
+            ll[m, 1] = gauss_loglik(r[m], var[m] + sd * sd)
         fixed_point = (key is not None and isinstance(self.hyper, Hyperparameters)
                        and self.hyper.to_log_params().tobytes() == key[1])
         self._last_fit = (key, ll.copy()) if fixed_point else None

@@ -84,6 +84,7 @@ from .mean_model import FEATURE_ORDER, MEANS, STANDSTILL_SPEED, explicit_mean, m
 from ..robust import robust_scale
 from .defaults import BURN_IN, MAP_THRESHOLD, N_ITER, SIGMA_N_FLOOR, THRESHOLD_C
 from .engine import gauss_loglik
+from .correlated import CORRELATED, CORRELATED_SCORES, perturbed_column
 
 __all__ = ["DisturbanceSEM", "DISTURBANCES", "LABEL_THRESHOLD", "CHAIN_CHOICES", "POSTERIORS", "INITIALISATIONS",
            "DEFAULT_INITS"]
@@ -91,9 +92,9 @@ __all__ = ["DisturbanceSEM", "DISTURBANCES", "LABEL_THRESHOLD", "CHAIN_CHOICES",
 INITIALISATIONS = ("all_nominal", "threshold", "random_blocks", "physics")
 #: The default chains; "physics" (``chain_choice.physics_start``) is an option (docs/learning.md).
 DEFAULT_INITS = ("all_nominal", "threshold", "random_blocks")
-#: Perturbed-state models of DisturbanceSEM: white extra noise (paper eq. (22)) or a
-#: random-walk offset per block (``WalkDisturbanceEmissions``).
-DISTURBANCES = ("white", "walk")
+#: Perturbed-state models of DisturbanceSEM: white extra noise (paper eq. (22)), a random-walk
+#: offset per block (``WalkDisturbanceEmissions``) or a stationary AR(1) push (``correlated.CORRELATED``).
+DISTURBANCES = ("white", "walk") + CORRELATED
 #: P(perturbed) above which a sample is labelled perturbed with the explicit mean: the
 #: Bayes decision for a false alarm costing nine misses (chosen on hard-regime tuning
 #: seeds 700-719 and 900-919, docs/sweeps.md "The hard regime"; 0.5 = the MAP label).
@@ -193,10 +194,13 @@ class DisturbanceSEM:
         not in the nominal GP (``NominalDisturbanceEmissions``; fitted mask
         ``moving_``). None: every sample counts (the paper's model). Ignored when
         fewer than 2 ``min_nominal`` samples move (quasi-static data).
-    disturbance : "white" or "walk"
-        The perturbed state: extra white noise sigma_d (paper eq. (22)) or a
+    disturbance : "white", "walk", "ar", "ar-final" or "ar-post"
+        The perturbed state: extra white noise sigma_d (paper eq. (22)), a
         random-walk offset per block (``WalkDisturbanceEmissions``; labels drawn by
-        its own exact sampler, ``sampler`` is then unused).
+        its own exact sampler, ``sampler`` is then unused), or a stationary AR(1) push
+        of variance sigma_d^2, its coefficient by maximum likelihood (``learning.sem.correlated``;
+        ``ar_coef_``, 0 when white): in the chains, the choices and the final posterior ("ar"),
+        the latter two only ("ar-final") or the final posterior only ("ar-post").
     mean : "rigid-body" or None
         Explicit mean of the nominal GP (R&W Sec. 2.7): tau = h(x)' beta + GP, h the
         rigid-body and friction basis ``mean_basis``, beta least squares on the
@@ -395,8 +399,8 @@ class DisturbanceSEM:
             if self.disturbance == "walk":
                 return WalkDisturbanceEmissions(X, y, fit_gp, gp_all.hyperparameters_, sd0, moving=moving,
                                                 q=max(s_rob, q_bounds[0]), q_bounds=q_bounds, **common)
-            return NominalDisturbanceEmissions(X, y, fit_gp, gp_all.hyperparameters_, sd0,
-                                               moving=moving, **common)
+            return NominalDisturbanceEmissions(X, y, fit_gp, gp_all.hyperparameters_, sd0, moving=moving,
+                                               correlated=self.disturbance == "ar", pi=float(self.pi), **common)
         from .chain_choice import physics_labels
         physics = partial(physics_labels, X, y, self.feature_names, moving, float(self.threshold_c), thr)
         results = sem.run_chains(self._starts(n, thr, rng, physics), make_model, n_iter=self.n_iter,
@@ -420,7 +424,8 @@ class DisturbanceSEM:
         return choose_threshold(
             memb, lambda Xs, ys: self._fit_gp(Xs, ys, hyper, False, 0, rng, project), X, y, moving,
             int(self.window), float(self.pi), sd_bounds, sd, min_nominal,
-            None if H is None else (lambda train: explicit_mean(H, y, train)), fits=fits)
+            None if H is None else (lambda train: explicit_mean(H, y, train)), fits=fits,
+            correlated=self.disturbance in CORRELATED_SCORES)
 
     def _final_model(self, X, y, labels, res, rng, sd_bounds, moving, H):
         """(GP, sigma_d) refitted on the split ``labels`` (moving samples), and ``emissions_``:
@@ -435,7 +440,12 @@ class DisturbanceSEM:
         sd = fit_sigma_d(r[pert], var[pert], sd_bounds, res.model.sigma_d)
         self.emissions_ = np.zeros((X.shape[0], 2))
         self.emissions_[moving, 0] = gauss_loglik(r[moving], var[moving])
-        self.emissions_[moving, 1] = gauss_loglik(r[moving], var[moving] + sd * sd)
+        if self.disturbance in CORRELATED:  # the push as a stationary AR(1) (learning.sem.correlated)
+            self.emissions_[:, 1], self.ar_coef_ = perturbed_column(
+                r, np.where(moving, var, np.inf), np.where(moving, labels, 0), sd, float(self.pi), True)
+        else:
+            self.emissions_[moving, 1] = gauss_loglik(r[moving], var[moving] + sd * sd)
+            self.ar_coef_ = 0.0
         return gp, float(sd)
 
     def _finish(self, X, y, results, rng, min_nominal, sd_bounds, moving, H) -> None:

@@ -63,7 +63,8 @@ class ThresholdChoice:
 
 
 def choose_threshold(membership, fit_fixed, X, y, moving, window: int, pi: float, sd_bounds, sd_start,
-                     min_nominal: int, mean=None, candidates=THRESHOLD_CANDIDATES, fits=None) -> ThresholdChoice:
+                     min_nominal: int, mean=None, candidates=THRESHOLD_CANDIDATES, fits=None,
+                     correlated: bool = False) -> ThresholdChoice:
     """``ThresholdChoice`` for P(perturbed) ``membership`` (n,) (module doc).
     ``fit_fixed(X, y)`` fits the nominal GP with fixed hyperparameters; ``mean(train)`` is
     the explicit mean fitted on ``train`` (None: zero); a split with fewer than
@@ -81,7 +82,7 @@ def choose_threshold(membership, fit_fixed, X, y, moving, window: int, pi: float
         if key in seen:  # the same split where it counts (the moving samples): the same score
             scores.append(seen[key])
             continue
-        v = (split_score(fit_fixed, X, y, labels, moving, window, pi, sd_bounds, sd_start, mean, fits)
+        v = (split_score(fit_fixed, X, y, labels, moving, window, pi, sd_bounds, sd_start, mean, fits, correlated)
              if ok else float("nan"))
         seen[key] = v
         scores.append(v)
