@@ -33,7 +33,8 @@ def _sem(inits=("all_nominal", "threshold"), **kw):
 @pytest.mark.parametrize("disturbance", ["white", "walk", "ar"])
 def test_the_fit_is_equivariant_to_the_torques_unit(disturbance):
     """Kills the residual scale's floor ``1e-6 x std(tau)`` made ``1e-6 / std(tau)`` and the
-    walk's lower q bound ``0.05 x s_rob`` made ``0.05 / s_rob``; with "ar" the AR(1) push, whose coefficient and emissions are scale-free: torque in N m or in kN m
+    walk's lower q bound ``0.05 x s_rob`` made ``0.05 / s_rob`` ("ar": the AR(1) push, whose
+    coefficient and emissions are scale-free, too): torque in N m or in kN m
     (tau x 1e-3) is the same data, so the labels are the same and every scale (the robust
     residual scale, sigma_d) is 1e-3 times as large."""
     X, y = _run()
