@@ -46,9 +46,6 @@ from .experiments import (DESIGN_INERTIA, TANK_CAPACITY, TANK_EFFICIENCY, TANK_S
 from .identify import PAYLOAD_DURATION, PAYLOAD_PERIOD, IdentifyConfig, run_identify
 from .passivity import REST_HOLD, REST_SPEED
 
-# The deferred imports (controllers, which imports scipy): `sea run` builds this module's
-# Config to refuse bad input with numpy only (docs/cli.md, "Fast answers").
-
 NAME = "payload-switch"
 __all__ = ["NAME", "PayloadSwitchConfig", "PayloadSwitchResult", "run_payload_switch", "main", "MASSES", "SPEED",
            "RANGE"]

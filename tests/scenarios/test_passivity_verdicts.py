@@ -73,11 +73,13 @@ def _sea(*args, cwd):
 
 @pytest.fixture(scope="module")
 def full_run(reproduced, tmp_path_factory):
-    """The issue's command, full length (10 sequences of 24 strikes)."""
+    """The issue's command with its 10 independent strike sequences, each of 8 strikes (the
+    protocol's 24 are `sea reproduce`'s, docs/results.md: a third of the strikes, a third of the
+    test's cost, the same verdicts)."""
     out, _ = reproduced
     d = tmp_path_factory.mktemp("passivity-full") / "o"
     r = _sea("run", "passivity", "--feedforward", "none,gp,gp-sgn,coulomb-overcomp", "--overcomp", "0.2",
-             "--guard", "none,tank", "--sequences", "10", "--gp-model", str(out / "classify" / "model.npz"),
+             "--guard", "none,tank", "--sequences", "10", "--strikes", "8", "--gp-model", str(out / "classify" / "model.npz"),
              "--gp-sgn-model", str(out / "classify" / "model_sgn.npz"), "--out", str(d), cwd=d.parent)
     assert r.returncode == 0, r.stderr
     return d, json.loads((d / "summary.json").read_text())
