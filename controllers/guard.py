@@ -70,6 +70,7 @@ import numpy as np
 
 from .errors import GainError
 from .feedforward import _finite
+from .field import FieldFeedforward
 
 __all__ = ["GUARD_NAMES", "GAIN_ERROR", "BIAS", "EnergyTank", "TankHistory"]
 
@@ -125,8 +126,6 @@ class EnergyTank:
                  gain_error: float = GAIN_ERROR, bias: float = BIAS) -> None:
         if callable(feedforward) and not hasattr(feedforward, "position_part"):
             # a user's field: all of it is residual, rationed by the tank (controllers.field)
-            from .field import FieldFeedforward
-
             feedforward = FieldFeedforward(feedforward, name=getattr(feedforward, "name", "field"))
         if not (callable(feedforward) and hasattr(feedforward, "position_part")
                 and hasattr(feedforward, "has_residual")):

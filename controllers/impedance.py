@@ -11,6 +11,7 @@ import math
 from typing import Callable, Optional
 
 import numpy as np
+from scipy.integrate import cumulative_trapezoid
 
 from .errors import GainError
 from .feedforward import Feedforward, NoFeedforward, _finite
@@ -149,8 +150,6 @@ class ImpedanceController(_Saturating):
         excess = np.clip(f, -self.tau_max, self.tau_max) - f
         if not excess.any():
             return np.zeros_like(theta)
-        from scipy.integrate import cumulative_trapezoid
-
         c = -cumulative_trapezoid(excess, grid, initial=0.0)
         return np.interp(theta, grid, c) - np.interp(self.theta_0, grid, c)
 

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 from typing import Optional
 
 import numpy as np
+from scipy.interpolate import CubicSpline
 
 from .errors import ExpansionMismatchError, FeatureMismatchError, GainError
 from .feedforward import GPFeedforward
@@ -53,8 +54,6 @@ class TabulatedFeedforward:
 
     def __init__(self, exact: GPFeedforward, theta_range: tuple[float, float] = (-2.0, 2.0),
                  step: float = 1e-3, atol: float = 1e-9) -> None:
-        from scipy.interpolate import CubicSpline
-
         if not isinstance(exact, GPFeedforward):
             raise FeatureMismatchError("TabulatedFeedforward tabulates a GPFeedforward")
         lo, hi = float(theta_range[0]), float(theta_range[1])

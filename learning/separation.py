@@ -12,6 +12,11 @@ from .metrics import Confusion, confusion
 from .sem.multimodal import LABEL_THRESHOLD, DisturbanceSEM
 from .sem.engine import SEMIteration
 from .rates import prior_per_sample
+from .sem.selection import CANDIDATES, MEAN_CANDIDATES, select_fit
+from scipy.optimize import linear_sum_assignment
+from .sem.engine import blas_limit
+from .sem.mode_selection import PERTURBED_RULE, SELECTION_RULE, fit_modes, perturbed_evidence, select_modes
+from .sem.physical_modes import physical_basis
 
 __all__ = ["ClassificationResult", "classify", "EXPLICIT_MEAN_OPTIONS", "CLASSIFY_HYPER_MAX_SAMPLES", "sem_hyperparameters", "ModeClassification", "classify_modes",
            "mode_accuracy", "MODE_PI_20HZ"]
@@ -115,7 +120,6 @@ def classify(dataset: Dataset, feature_set: str = "nominal", seed: int = 0, sele
     if select is None:
         sem = fit({})
     else:
-        from .sem.selection import CANDIDATES, MEAN_CANDIDATES, select_fit
         cands = CANDIDATES if select == "standstill" else MEAN_CANDIDATES
         clash = sorted({k for c in cands for k in c} & set(config))
         if clash:
@@ -169,8 +173,6 @@ def mode_accuracy(labels: np.ndarray, truth: np.ndarray, K: int) -> tuple[float,
     relabelling (scipy's linear_sum_assignment on the confusion), the permutation
     (found label -> true mode) and the K x K confusion (rows: true mode, columns:
     found label after the permutation)."""
-    from scipy.optimize import linear_sum_assignment
-
     ok = truth >= 0
     Kt = max(K, int(truth[ok].max()) + 1 if np.any(ok) else K)
     C = np.zeros((Kt, Kt), dtype=np.int64)
@@ -199,8 +201,6 @@ def classify_modes(dataset: Dataset, n_modes: int | str = 3, *, perturbed: bool 
     ``MODE_PI_20HZ`` at the dataset's rate.  ``fit_gps=False`` leaves ``gps`` empty
     (evaluations of the labels only).  ``choices`` records both decisions.
     """
-    from .sem.engine import blas_limit
-
     if perturbed not in (True, False, "auto"):
         raise ValueError(f"perturbed must be True, False or 'auto', got {perturbed!r}")
     X = make_features(dataset, feature_set)
@@ -234,8 +234,6 @@ def _mode_fit(X, y, n_modes, perturbed, pi: float, seed: int):
     """(ModeFit, choices) for ``classify_modes``: the perturbed state decided first
     (given, or ``perturbed_evidence`` on the nominal fit: of ``n_modes``, or the one
     ``select_modes`` picks), then K (given, or ``select_modes``)."""
-    from .sem.mode_selection import PERTURBED_RULE, SELECTION_RULE, fit_modes, perturbed_evidence, select_modes
-
     def fit(with_pert):
         if n_modes == "auto":
             return select_modes(X, y, perturbed=with_pert, pi=pi, seed=seed)
@@ -264,8 +262,6 @@ def _transported(X, y, labels, coefs, k: int) -> np.ndarray:
     only its own third of it (a GP on one mode's 200-400 samples fitted length scales
     of 0.3-89 in the feature units and rendered zero impedance with 0.24 N m RMS where
     the transported one gives 0.07, docs/learning.md)."""
-    from .sem.physical_modes import physical_basis
-
     B = np.asarray(coefs, dtype=float)
     return y - np.einsum("ij,ij->i", physical_basis(X), B[labels] - B[k])
 

@@ -15,6 +15,8 @@ friction takes it fails.
 """
 from __future__ import annotations
 
+import testbed  # a lazy package: MuJoCo is imported when the first rig is built
+
 __all__ = ["PROBE_CYCLES", "probe_schedule"]
 
 #: (amplitude rad, cruise speed rad/s): slow, middle and fast, the fast one at the
@@ -24,8 +26,6 @@ PROBE_CYCLES = ((0.2, 2.0), (0.5, 6.0), (0.8, 10.0))
 
 def probe_schedule(rig, amplitude: float, speed: float):
     """``testbed.ProbeDrive``: 0 -> +A, then 3 cycles +A -> -A -> +A at ``speed``, 0.3 s at rest at each turn."""
-    from testbed import ProbeDrive
-
     A = float(amplitude)
-    return ProbeDrive.sweep((0.0, A, -A, A, -A, A, -A, A), float(speed), rig.dt, ramp=min(0.2, 0.5 * A / speed))
+    return testbed.ProbeDrive.sweep((0.0, A, -A, A, -A, A, -A, A), float(speed), rig.dt, ramp=min(0.2, 0.5 * A / speed))
 

@@ -4,6 +4,7 @@ friction basis, and the samples at standstill that carry no label information.""
 from __future__ import annotations
 
 import numpy as np
+from ..rigid_body import rigid_body_basis
 
 __all__ = ["MEANS", "STRIBECK_SPEED", "FEATURE_ORDER", "STANDSTILL_SPEED", "mean_basis", "explicit_mean",
            "standstill_mask"]
@@ -29,7 +30,6 @@ def mean_basis(theta, theta_dot, theta_ddot) -> np.ndarray:
     e = exp(-(theta_dot / STRIBECK_SPEED)^2): the dry-friction law of docs/design.md
     section 2, static level above the Coulomb level near zero speed. Inputs rad,
     rad/s, rad/s^2."""
-    from ..rigid_body import rigid_body_basis  # numpy only
     H = rigid_body_basis(theta, theta_dot, theta_ddot)
     e = np.exp(-(np.asarray(theta_dot, dtype=float) / STRIBECK_SPEED) ** 2)
     return np.column_stack([H, H[:, 3] * e, H[:, 5] * e])

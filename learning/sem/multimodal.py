@@ -85,6 +85,10 @@ from ..robust import robust_scale
 from .defaults import BURN_IN, MAP_THRESHOLD, N_ITER, SIGMA_N_FLOOR, THRESHOLD_C
 from .engine import gauss_loglik
 from .correlated import CORRELATED, CORRELATED_SCORES, perturbed_column
+from .chain_choice import physics_labels
+from .threshold import choose_threshold
+from .chain_choice import kept_chain
+from ..baselines import sticky_marginals
 
 __all__ = ["DisturbanceSEM", "DISTURBANCES", "LABEL_THRESHOLD", "CHAIN_CHOICES", "POSTERIORS", "INITIALISATIONS",
            "DEFAULT_INITS"]
@@ -401,7 +405,6 @@ class DisturbanceSEM:
                                                 q=max(s_rob, q_bounds[0]), q_bounds=q_bounds, **common)
             return NominalDisturbanceEmissions(X, y, fit_gp, gp_all.hyperparameters_, sd0, moving=moving,
                                                correlated=self.disturbance == "ar", pi=float(self.pi), **common)
-        from .chain_choice import physics_labels
         physics = partial(physics_labels, X, y, self.feature_names, moving, float(self.threshold_c), thr)
         results = sem.run_chains(self._starts(n, thr, rng, physics), make_model, n_iter=self.n_iter,
                                  burn_in=self.burn_in, pi=float(self.pi), rng=rng,
@@ -419,7 +422,6 @@ class DisturbanceSEM:
         scored split's GP (``threshold.choose_threshold``)."""
         if self.label_threshold is not None:
             return None
-        from .threshold import choose_threshold
         project = X.shape[0] > int(self.exact_max_samples)
         return choose_threshold(
             memb, lambda Xs, ys: self._fit_gp(Xs, ys, hyper, False, 0, rng, project), X, y, moving,
@@ -452,7 +454,6 @@ class DisturbanceSEM:
         """Fitted state from the kept chain (module doc): its split (draws' P(perturbed) >
         1/2, or > a given ``label_threshold``) -> final GP and sigma_d -> ``membership_``
         (``posterior``) -> the label threshold -> ``labels_`` (all nominal if too few nominal)."""
-        from .chain_choice import kept_chain
         best, scores, self.chain_choice_ = kept_chain(self, X, y, results, rng, min_nominal, sd_bounds, moving, H)
         res = results[best]
         draws = np.ascontiguousarray(res.membership[:, 1])
@@ -461,7 +462,6 @@ class DisturbanceSEM:
         gp, sd = self._final_model(X, y, split, res, rng, sd_bounds, moving, H)
         memb = draws
         if self.posterior == "final":  # the exact marginals under the final Theta (Rabiner 1989 forward-backward)
-            from ..baselines import sticky_marginals
             memb = np.ascontiguousarray(sticky_marginals(self.emissions_, float(self.pi))[:, 1])
         fits = {}  # the threshold choice's GPs by nominal mask (exact ones when n <= exact_max_samples)
         self.threshold_choice_ = self._choose_threshold(X, y, memb, gp.hyperparameters_, sd, moving, sd_bounds,

@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .mean_model import STANDSTILL_SPEED, standstill_mask
+from .sampler import _forward
 
 __all__ = ["CANDIDATES", "MEAN_CANDIDATES", "CRITERION", "Selection", "heldout_loglik", "select_fit"]
 
@@ -64,8 +65,6 @@ def _jsonable(options: dict) -> dict:
 def heldout_loglik(emissions: np.ndarray, scored: np.ndarray, pi: float) -> float:
     """log sum_w p(w) prod_t p(tau_t | w_t) (nats) of the sticky two-state chain (stay
     ``pi``) with ``emissions`` (n, 2) counted where ``scored`` and 0 elsewhere."""
-    from .sampler import _forward
-
     ll = np.where(np.asarray(scored, bool)[:, None], np.asarray(emissions, float), 0.0)
     return float(_forward(np.ascontiguousarray(ll), float(pi))[1])
 
