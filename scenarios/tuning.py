@@ -19,7 +19,8 @@ HARD_REGIME_SEEDS = tuple(range(700, 720)) + tuple(range(900, 920))
 #: candidates 0.5 / 0.7 / 0.9 (learning.sem.threshold) were judged on families tune-rig and tune-rig-2x
 #: at these seeds, sampler seed 0, and nothing else (docs/learning.md "The membership and the label threshold");
 #: so were the AR(1) push variants of branch learn5 (``disturbance="ar"`` etc., not taken: docs/learning.md
-#: "A time-correlated push in the two-state chain").
+#: "A time-correlated push in the two-state chain"), and the pass-swap diagnosis of branch learn6 (no default
+#: changed: docs/learning.md "The post-release false alarms are a pass swap").
 FAMILY_SEEDS = tuple(range(2000, 2020))
 #: The payload modes' defaults, with pushes and without (docs/learning.md, "K modes on the rig").
 MODE_SEEDS = tuple(range(200, 213)) + tuple(range(7600, 7610))
