@@ -22,8 +22,10 @@ FAMILY_SEEDS = tuple(range(2000, 2020))
 #: The payload modes' defaults, with pushes and without (docs/learning.md, "K modes on the rig").
 MODE_SEEDS = tuple(range(200, 213)) + tuple(range(7600, 7610))
 #: The arm's separation defaults (``learning.sem.vector_separation``: the per-joint standstill rule,
-#: window 10, the rigid-body start, pi 0.95, its band 2.0), on ``scenarios.identify_arm`` seeds (docs/arm.md section 10).
-ARM_SEPARATION_SEEDS = tuple(range(0, 15))  # 5-14 looked at after the evaluation, no default changed
+#: window 10, the rigid-body start, pi 0.95, its band 2.0), on ``scenarios.identify_arm`` seeds (docs/arm.md section 10):
+#: 0-4 tuned, 5-14 looked at after the 4200-4219 evaluation, and 0-29 judged the time-correlated
+#: disturbance's variants and the window (branch armsep; no default changed).
+ARM_SEPARATION_SEEDS = tuple(range(0, 30))
 #: Every actuator identification seed (``scenarios.identify``) any default was tuned on; the arm's
 #: seeds (``ARM_SEPARATION_SEEDS``) seed another protocol and are checked against the arm's evaluations.
 TUNING_SEEDS = tuple(sorted(set(CLASSIFIER_SEEDS + HARD_REGIME_SEEDS + FAMILY_SEEDS + MODE_SEEDS)))

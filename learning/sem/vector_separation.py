@@ -29,12 +29,20 @@ per-joint standstill rule (the all-joints rule kept 0.80-0.87 of the oracle's no
 samples), ``window`` 10 (5 caught 0.79-0.81 on seeds 0-1, 15 no better), the rigid-body
 start (a GP's residual start caught 0.74 on a planted run where this one catches 0.9 or
 more), ``pi`` and ``c`` (docs/arm.md section 10).
+
+``disturbance``: "white" (the above, the default), "ar" (the time-correlated walk of
+``vector_ar`` as the perturbed emission in every E-step) or "ar-edges" (the white EM, then
+each run of flags extended by the walk's flags that meet it, within ``ar_reach`` samples if
+given).  On seeds 0-29 neither beat the white model's own kept / caught trade (docs/arm.md
+section 10), so the default is white.
 """
 from __future__ import annotations
 
 import warnings
 
 import numpy as np
+from scipy.ndimage import binary_dilation
+from scipy.ndimage import label as label_runs
 from scipy.optimize import minimize
 
 from ..baselines import sticky_marginals
@@ -42,9 +50,10 @@ from ..gp.leave_out import fit_on_subset, leave_window_out
 from ..gp.regressor import GaussianProcess
 from ..robust import robust_scale
 from .mean_model import STANDSTILL_SPEED
+from .vector_ar import vector_ar_loglik
 
 __all__ = ["VectorSeparation", "VectorOracle", "joint_features", "physics_basis", "vector_loglik", "fit_disturbance_covariance",
-           "WINDOW", "PI", "THRESHOLD_C", "MAX_ITER"]
+           "WINDOW", "PI", "THRESHOLD_C", "MAX_ITER", "DISTURBANCES", "AR_COEF", "AR_STEPS", "AR_WEIGHTS"]
 
 WINDOW = 10        # samples left out on each side (20 Hz: +-0.5 s)
 PI = 0.95          # the chain's stay probability at 20 Hz (the 1-DOF default; 0.98 caught 0.939 on the tuning seeds)
@@ -52,6 +61,12 @@ THRESHOLD_C = 2.0  # robust sigmas of the start's band (2.5: kept 0.999, caught 
 MAX_ITER = 15
 HYPER_MAX_SAMPLES = 200  # hyperparameters on a seeded subset of at most this many (the SEM's chains take 100)
 SIGMA_N_FLOOR = 0.02     # standardised, the SEM's default
+#: the perturbed state's disturbance: white N(0, Sigma_d) ("white"), time-correlated
+#: (``vector_ar``) in every E-step ("ar"), or white with the flags' runs extended by it ("ar-edges")
+DISTURBANCES = ("white", "ar", "ar-edges")
+AR_COEF = 0.9              # d_t = a d_{t-1} + u_t per 20 Hz sample (the 1-DOF walk model's a)
+AR_STEPS = (0.1, 0.5)      # u_t's covariances as (step)^2 Sigma_d: a push holds, then moves fast
+AR_WEIGHTS = (0.7, 0.3)    # their weights (the 1-DOF walk model's)
 
 
 def joint_features(theta, theta_dot, theta_ddot) -> np.ndarray:
@@ -121,8 +136,12 @@ class VectorSeparation:
 
     def __init__(self, *, window: int = WINDOW, pi: float = PI, c: float = THRESHOLD_C, max_iter: int = MAX_ITER,
                  standstill_speed: float | None = STANDSTILL_SPEED, hyper_max_samples: int = HYPER_MAX_SAMPLES,
-                 random_state: int = 0) -> None:
+                 random_state: int = 0, disturbance: str = "white", ar_coef: float = AR_COEF,
+                 ar_steps=AR_STEPS, ar_weights=AR_WEIGHTS, ar_direction: str = "forward",
+                 ar_reach: int | None = None) -> None:
         self.window, self.pi, self.c, self.max_iter = window, pi, c, max_iter
+        self.disturbance, self.ar_coef, self.ar_steps, self.ar_weights = disturbance, ar_coef, ar_steps, ar_weights
+        self.ar_direction, self.ar_reach = ar_direction, ar_reach
         self.standstill_speed, self.hyper_max_samples, self.random_state = standstill_speed, hyper_max_samples, random_state
 
     def _check(self, X, Y):
@@ -135,6 +154,8 @@ class VectorSeparation:
             raise ValueError(f"pi must lie in (0.5, 1), got {self.pi!r}")
         if isinstance(self.max_iter, bool) or not isinstance(self.max_iter, int) or self.max_iter < 1:
             raise ValueError(f"max_iter must be an integer >= 1, got {self.max_iter!r}")
+        if self.disturbance not in DISTURBANCES:
+            raise ValueError(f"disturbance must be one of {DISTURBANCES}, got {self.disturbance!r}")
         n = Y.shape[1]
         speed = np.abs(X[:, n:2 * n])
         moving = speed > self.standstill_speed if self.standstill_speed is not None else np.ones_like(speed, bool)
@@ -167,8 +188,32 @@ class VectorSeparation:
         scale = np.array([max(robust_scale(R[moving[:, j], j]), 1e-6) for j in range(R.shape[1])])
         S = fit_disturbance_covariance(R[pert], var[pert], 3.0 * scale) if pert.sum() > R.shape[1] \
             else np.diag((3.0 * scale) ** 2)
-        ll = np.column_stack([vector_loglik(R, var, np.zeros_like(S)), vector_loglik(R, var, S)])
+        lp = vector_loglik(R, var, S) if self.disturbance != "ar" else self._ar_loglik(R, var, S)
+        ll = np.column_stack([vector_loglik(R, var, np.zeros_like(S)), lp])
         return sticky_marginals(ll, float(self.pi))[:, 1], S
+
+    def _ar_loglik(self, R, var, S):
+        """The time-correlated disturbance's log p(r_t | perturbed, ...) (``vector_ar``):
+        Sigma_d enters a push, the steps within it are fractions of it (``ar_steps``)."""
+        Qs = [float(c) ** 2 * S for c in self.ar_steps]
+        return vector_ar_loglik(R, var, S, self.ar_coef, Qs, float(self.pi), self.ar_weights, self.ar_direction)
+
+    def _edges(self, R, var, S, membership):
+        """"ar-edges": the white model's flags, each run of them extended by the
+        time-correlated model's: a run that the latter flags is kept only where it meets a
+        run the white model flagged, so a smooth nominal misfit (which the walk explains
+        too) opens no push of its own."""
+        ll = np.column_stack([vector_loglik(R, var, np.zeros_like(S)), self._ar_loglik(R, var, S)])
+        ar = sticky_marginals(ll, float(self.pi))[:, 1]
+        runs, n_runs = label_runs(ar > 0.5)
+        meets = np.zeros(n_runs + 1, bool)
+        meets[np.unique(runs[membership > 0.5])] = True
+        meets[0] = False  # run 0: the samples the walk leaves nominal
+        near = meets[runs]
+        if self.ar_reach is not None:  # and at most ar_reach samples beyond the white flags
+            near &= binary_dilation(membership > 0.5, iterations=int(self.ar_reach)) if self.ar_reach > 0 \
+                else membership > 0.5
+        return np.where(near, np.maximum(membership, ar), membership)
 
     def _start(self, X, Y, moving, label):
         """The nominal set to begin from: the truth (the oracle), or the samples whose
@@ -202,11 +247,14 @@ class VectorSeparation:
             nominal = new
             if not changed:
                 break
+        if self.disturbance == "ar-edges":
+            membership = self._edges(R, var, S, membership)
         self.membership_, self.score_, self.sigma_d_, self.gps_ = membership, membership, S, gps
         self.labels_ = (membership > 0.5).astype(np.int8)
         # at convergence every attribute belongs to one fixed point; stopped at max_iter, the
         # labels are the last E-step's and the GPs, residuals and sigma_d those it was computed from
         self.moving_, self.n_iter_, self.residuals_, self.converged_ = moving, it + 1, R, not changed
+        self.variance_ = var
         return self
 
 

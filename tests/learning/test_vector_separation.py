@@ -121,7 +121,48 @@ def test_bad_input_is_refused_in_one_line():
         VectorSeparation(pi=1.0).fit(X, tau)
     with pytest.raises(ValueError, match="max_iter must be"):
         VectorSeparation(max_iter=0).fit(X, tau)
+    with pytest.raises(ValueError, match="disturbance must be"):
+        VectorSeparation(disturbance="walk").fit(X, tau)
     with pytest.raises(ValueError, match="ground-truth label"):
         VectorOracle().fit(X, tau)
     with pytest.raises(ValueError, match="one shape"):
         joint_features(np.zeros((5, 2)), np.zeros((5, 2)), np.zeros((5, 1)))
+
+
+def test_the_vector_walk_filter_is_the_1dof_filter_on_one_joint():
+    """n = 1: vector_ar_loglik equals the 1-DOF switching Kalman filter
+    (engine.ar_disturbance_loglik, a separate scalar implementation) to 1e-10."""
+    from learning.sem.engine import ar_disturbance_loglik
+    from learning.sem.vector_ar import vector_ar_loglik
+    rng = np.random.default_rng(4)
+    r = np.concatenate([rng.normal(0, 0.02, 30), 0.3 * np.sin(np.linspace(0, np.pi, 25)), rng.normal(0, 0.02, 30)])
+    v = rng.uniform(2e-4, 6e-4, r.size)
+    want = ar_disturbance_loglik(r, v, 0.09, 0.9, [0.03 ** 2, 0.3 ** 2], 0.95, [0.7, 0.3])
+    got = vector_ar_loglik(r[:, None], v[:, None], [[0.09]], 0.9, [[[0.03 ** 2]], [[0.3 ** 2]]], 0.95, [0.7, 0.3])
+    assert got == pytest.approx(want, abs=1e-10)
+
+
+def test_the_walk_filter_takes_no_evidence_where_no_joint_moves():
+    from learning.sem.vector_ar import vector_ar_loglik
+    rng = np.random.default_rng(5)
+    R, V = rng.normal(0, 0.1, (20, 2)), rng.uniform(1e-3, 4e-3, (20, 2))
+    V[7:9] = np.inf
+    got = vector_ar_loglik(R, V, 0.04 * np.eye(2), 0.9, 0.01 * 0.04 * np.eye(2), 0.95)
+    assert np.all(got[7:9] == 0.0) and np.all(np.isfinite(got)) and np.all(got[:7] != 0.0)
+
+
+def test_the_walk_catches_the_slow_edges_the_white_model_misses():
+    """Planted pushes rising and falling as sin^0.5 (slow edges) on seed 1: the white model
+    catches 0.91; extended by the time-correlated disturbance ("ar-edges") it catches at
+    least 2 points more, keeping every unperturbed sample (the planted run has no misfit)."""
+    X, tau, label = _run(1)
+    white = _rates(VectorSeparation().fit(X, tau), label)
+    walk = _rates(VectorSeparation(disturbance="ar-edges").fit(X, tau), label)
+    assert walk[1] >= white[1] + 0.02 and walk[0] >= 0.99, (white, walk)
+
+
+def test_the_walk_leaves_a_run_without_pushes_nominal():
+    """The walk alone explains a smooth nominal misfit too (disturbance "ar" flags most of
+    this run): "ar-edges" only extends the white model's flags, so nothing opens here."""
+    X, tau, label = _run(2, pushes=False)
+    assert VectorSeparation(disturbance="ar-edges").fit(X, tau).labels_.mean() <= 0.02
