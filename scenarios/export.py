@@ -14,7 +14,12 @@ import argparse
 import json
 from pathlib import Path
 
+import learning  # a lazy package: numpy and the GP load when a model is read
+from learning.files import atomic_write
+
 from .cli.common import UsageError, add_overwrite_argument, versions
+from .cli.outdir import StagedDir, check_target
+from .experiments import MODEL_FEATURES, make_feedforward_for
 
 __all__ = ["add_arguments", "export", "c_header"]
 
@@ -30,11 +35,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def _table(model: Path, name: str | None):
     if not model.is_file():
         raise UsageError(f"no model file at {str(model)!r}; pass classify's model.npz or model_sgn.npz")
-    from learning import load_model  # numpy, the GP: imported once the file is checked (learning.model_io)
-
-    from .experiments import MODEL_FEATURES, make_feedforward_for
-
-    gp = load_model(model)
+    gp = learning.load_model(model)  # numpy, the GP: imported once the file is checked (learning.model_io)
     name = name or ("gp-sgn" if gp.n_features_in_ == 4 else "gp")
     if name == "gp-sgn" and gp.n_features_in_ != MODEL_FEATURES["gp-sgn"]:
         raise UsageError(f"{str(model)!r} has no sgn(theta_dot) feature; export it as --feedforward gp")
@@ -80,10 +81,6 @@ def c_header(table) -> str:
 def export(model: Path, out: Path, name: str | None = None, *, overwrite: bool = False) -> dict:
     """Write feedforward.json and feedforward.h for ``model`` into ``out`` (staged, so
     both or neither appear: scenarios.cli.outdir); returns the JSON content."""
-    from learning.files import atomic_write
-
-    from .cli.outdir import StagedDir, check_target
-
     check_target(Path(out).absolute(), overwrite)  # refused before the table is built
     table = _table(model, name)
     doc = dict(name=table.name, lo_rad=table.lo, step_rad=table.step, inv_step=table.inv_step, n=table.n,

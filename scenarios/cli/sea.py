@@ -77,7 +77,7 @@ def _parser() -> argparse.ArgumentParser:
 
     add_export_arguments(ex)
     im = sub.add_parser("import", help="turn a CSV or ROS 2 MCAP log of a real rig into a dataset")
-    from ..import_log import add_arguments as add_import_arguments
+    from .import_log import add_arguments as add_import_arguments
 
     add_import_arguments(im)
     return p
@@ -123,7 +123,7 @@ def _export(args) -> int:
 
 def _import(args) -> int:
     def body():
-        from ..import_log import import_log
+        from .import_log import import_log
         s = import_log(args.log, args.out, args.mapping, fmt=args.format, gaps=args.gaps, overwrite=args.overwrite)
         print(f"sea import: {sum(s['samples'])} samples in {len(s['files'])} dataset(s) -> {args.out}")
 

@@ -19,7 +19,8 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from .cli.common import UsageError, add_overwrite_argument, versions, write_json
+from .common import UsageError, add_overwrite_argument, versions, write_json
+from .outdir import StagedDir, check_target
 
 if TYPE_CHECKING:  # numpy is imported once the log's header is read: a rejection stays light
     import numpy as np
@@ -209,8 +210,6 @@ def _load(log: Path, fmt: str, mapping: dict[str, str]):
 def import_log(log: Path, out: Path, mapping_text: str, *, fmt: str | None = None, gaps: str = "refuse",
                overwrite: bool = False) -> dict:
     """Read, resample, write (staged: all files or none); returns the summary."""
-    from .cli.outdir import StagedDir, check_target
-
     fmt = fmt or {".csv": "csv", ".mcap": "mcap"}.get(log.suffix.lower())
     if fmt is None:
         raise UsageError(f"--format: cannot tell csv or mcap from {log.name!r}; pass --format")
