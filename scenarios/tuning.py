@@ -7,7 +7,8 @@ docs/learning.md, docs/sweeps.md, docs/modes.md and docs/passivity.md.
 """
 from __future__ import annotations
 
-__all__ = ["CLASSIFIER_SEEDS", "HARD_REGIME_SEEDS", "FAMILY_SEEDS", "MODE_SEEDS", "ARM_SEPARATION_SEEDS", "TUNING_SEEDS",
+__all__ = ["CLASSIFIER_SEEDS", "HARD_REGIME_SEEDS", "FAMILY_SEEDS", "MODE_SEEDS", "ARM_SEPARATION_SEEDS", "ARM_PASSIVITY_SEEDS",
+           "TUNING_SEEDS",
            "PASSIVITY_GAINS", "describe"]
 
 #: The classifier's defaults in the reference regime (identify's defaults).
@@ -24,6 +25,9 @@ MODE_SEEDS = tuple(range(200, 213)) + tuple(range(7600, 7610))
 #: The arm's separation defaults (``learning.sem.vector_separation``: the per-joint standstill rule,
 #: window 10, the rigid-body start, pi 0.95, its band 2.0), on ``scenarios.identify_arm`` seeds (docs/arm.md section 10).
 ARM_SEPARATION_SEEDS = tuple(range(0, 15))  # 5-14 looked at after the evaluation, no default changed
+#: The arm's passivity protocol (``scenarios.arm_passivity``: CURL_K, the strikes, the wall's
+#: start and the ring-downs) was set on sensor and identification seed 0 (docs/arm.md section 12).
+ARM_PASSIVITY_SEEDS = (0,)
 #: Every actuator identification seed (``scenarios.identify``) any default was tuned on; the arm's
 #: seeds (``ARM_SEPARATION_SEEDS``) seed another protocol and are checked against the arm's evaluations.
 TUNING_SEEDS = tuple(sorted(set(CLASSIFIER_SEEDS + HARD_REGIME_SEEDS + FAMILY_SEEDS + MODE_SEEDS)))

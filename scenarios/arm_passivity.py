@@ -1,0 +1,200 @@
+"""Passivity on the two-joint MuJoCo arm (issue 21, "Passivity on the arm"; docs/arm.md section 12).
+
+The arm's form of ``scenarios.passivity``: joint impedance (K_JOINT, B_JOINT per joint:
+the 1-DOF scenario's K_imp 3.5 N m/rad, B_imp 0.1 N m s/rad at each joint) about
+SET_POSE with each feedforward of ARM_FEEDFORWARDS, in three kinds of run:
+
+* strikes: short force impulses at the tip's pad (STRIKES: 10 ms raised-cosine pulses
+  through ``testbed.TipHand``, a mallet's impulse without the free mallet body, whose
+  throw follows the actuator's circle);
+* a wall: the impedance pulls the tip from WALL_START into the fixed board of
+  models/arm2_wall_scene.xml (face at x = 0.060 m, short of the set point's tip at
+  0.20 m), the impact and the press that follows;
+* free ring-downs from displaced states (RING_DOWNS), nothing touching the arm.
+
+Per run the port energy E(t) in joint space, tau_ext . theta_dot (``controllers.
+joint_step_power``), and at the tip, f . x_dot (``tip_step_power``: for the strikes f
+the impulse's own world force, for the others J^-T tau_ext; x_dot = J theta_dot), and the
+storage S(t): the links' kinetic and gravity energy (``testbed.chain_storage``), the
+impedance spring's and the feedforward's potential (``total_potential``; a curl has
+none: only its gradient part is booked), and a tank's level.  The verdict is the
+1-DOF's interval check (``controllers.interval_check``, Willems' inequality over every
+interval) at the 1-DOF tolerance TOL; a feedforward is passive when every run passes.
+
+The feedforwards: none; the learned ``GradientFieldGP`` (``PotentialFeedforward``); the
+same plus a planted curl k [-(q2 - q2_0), q1 - q1_0] (CURL_K N m/rad: no potential, it
+makes 2 k A J around a loop of area A rad^2); the curl as the residual of a
+``VectorEnergyTank`` around the learned gradient field.  Computation only: no files.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from controllers import IntervalVerdict, VectorTankHistory
+    from testbed import Rig, Trajectory
+
+__all__ = ["ARM_FEEDFORWARDS", "K_JOINT", "B_JOINT", "SET_POSE", "CURL_K", "TOL", "STRIKES", "WALL_START",
+           "RING_DOWNS", "WALL_MODEL", "CurlFeedforward", "ArmPassivityConfig", "ArmPassivityRun",
+           "ArmPassivityResult", "run_arm_passivity", "arm_passivity_run"]
+
+ARM_FEEDFORWARDS = ("none", "gradient-field", "curl", "curl+tank")
+K_JOINT, B_JOINT = (3.5, 3.5), (0.1, 0.1)  # N m/rad, N m s/rad: scenarios.passivity's K_IMP, B_IMP per joint
+SET_POSE = (0.9, -0.6)  # rad: theta_0, tip at (0.201, -0.268) m; elbow bent, clear of the limits
+#: N m/rad.  Tuned on seed 0 (scenarios/tuning.py): at 2 the damping takes most of it (a
+#: ring-down 0.012 J over), at 5 the ring-down diverges into saturation; 3 is active on
+#: the wall and the ring-downs, still stable.
+CURL_K = 3.0
+TOL = 0.01  # J: scenarios.passivity.TOL
+TANK_CAPACITY = 0.05  # J: VectorEnergyTank's default
+#: (onset s, peak N, direction degrees from +x towards +z) of each 10 ms pulse
+STRIKES = ((0.5, 10.0, 17.0), (2.0, 15.0, 143.0), (3.5, 8.0, 229.0))
+STRIKE_S, STRIKE_RAMP, STRIKE_RUN = 0.01, 0.004, 5.0
+WALL_START, WALL_RUN = (0.3, -0.6), 4.0  # rad (tip at x = 0.015 m), s
+#: (offset from SET_POSE rad, theta_dot_init rad/s) of each ring-down, RING_RUN s long
+RING_DOWNS = (((0.2, -0.2), (0.0, 1.0)), ((-0.3, 0.3), (1.5, -1.0)))
+RING_RUN = 4.0
+WALL_MODEL = "arm2_wall_scene.xml"  # in models/, beside arm2_scene.xml
+
+
+class CurlFeedforward:
+    """tau_ff = position(theta) + k [-(q2 - c2), q1 - c1] (N m): a planted non-conservative
+    field.  ``potential`` books the position part's only: the curl has none."""
+
+    name = "curl"
+    has_residual = True
+
+    def __init__(self, position, k: float, centre):
+        self.position, self.k, self.centre = position, float(k), np.asarray(centre, float)
+
+    def curl(self, theta, theta_dot=None) -> np.ndarray:
+        d = np.asarray(theta, float) - self.centre
+        return self.k * np.array([-d[1], d[0]])
+
+    def __call__(self, theta, theta_dot) -> np.ndarray:
+        return np.asarray(self.position(theta, theta_dot), float) + self.curl(theta)
+
+    def potential(self, theta) -> np.ndarray:
+        return self.position.potential(theta)
+
+
+@dataclass(frozen=True)
+class ArmPassivityConfig:
+    """seed : sensor noise and the learned model's identification run; feedforwards :
+    names (ARM_FEEDFORWARDS); identification_s : s of the there-and-back identification
+    run the gradient field is fitted on (scenarios.arm: 33)."""
+
+    seed: int = 0
+    feedforwards: tuple = ARM_FEEDFORWARDS
+    identification_s: float = 33.0
+
+    def __post_init__(self):
+        bad = [f for f in self.feedforwards if f not in ARM_FEEDFORWARDS]
+        if bad or not self.feedforwards:
+            raise ValueError(f"unknown feedforward(s) {bad}; choose from {', '.join(ARM_FEEDFORWARDS)}")
+        if not 4.0 <= self.identification_s <= 120.0:
+            raise ValueError(f"identification_s must be in [4, 120] s, got {self.identification_s}")
+
+
+@dataclass(frozen=True)
+class ArmPassivityRun:
+    """One run: kind ("strikes", "wall", "ring-down k"); port energy in joint space and at
+    the tip, storage (J per sample); the interval verdict; the tank's history or None;
+    loop_work (J per sample, from 0): the work of the torque loop's tracking error,
+    (tau_spring - tau_des) . theta_dot, which the storage (an ideal torque source) does
+    not book; over the verdict's worst interval it is ``loop_work_worst``."""
+
+    kind: str
+    traj: Trajectory = field(repr=False)
+    energy: np.ndarray = field(repr=False)
+    energy_tip: np.ndarray = field(repr=False)
+    storage: np.ndarray = field(repr=False)
+    verdict: IntervalVerdict
+    tank: VectorTankHistory | None = field(default=None, repr=False)
+    loop_work: np.ndarray | None = field(default=None, repr=False)
+
+    @property
+    def loop_work_worst(self) -> float:
+        """J of tracking-error work over the verdict's worst interval (t1, t2)."""
+        t = self.traj.t
+        i1, i2 = (int(np.searchsorted(t, x - 1e-12)) for x in (self.verdict.t1, self.verdict.t2))
+        return float(self.loop_work[i2] - self.loop_work[i1])
+
+
+@dataclass(frozen=True)
+class ArmPassivityResult:
+    """runs[name] : the runs of each feedforward; passive[name] : every run passed."""
+
+    config: ArmPassivityConfig
+    runs: dict
+    passive: dict
+
+
+def _strikes(dt: float):
+    from testbed import HandEpisode, HandPerturbation, TipHand
+    eps = tuple(HandEpisode(t, STRIKE_S, peak, "smooth") for t, peak, _ in STRIKES)
+    return TipHand(HandPerturbation(eps, STRIKE_RAMP), tuple(math.radians(a) for _, _, a in STRIKES))
+
+
+def arm_passivity_run(rig: Rig, ff, kind: str, *, seed: int = 0, duration: float | None = None,
+                      theta_init=SET_POSE, theta_dot_init=(0.0, 0.0), hand=None) -> ArmPassivityRun:
+    """One run under joint impedance about SET_POSE with ``ff`` and its verdict."""
+    from controllers import JointImpedance, interval_check, joint_step_power, step_energy, tip_step_power, tip_forces
+    from testbed import chain_storage, run
+
+    from .arm_rendering import arm_chain
+
+    chain = arm_chain(rig)
+    ctrl = JointImpedance(np.diag(K_JOINT), np.diag(B_JOINT), SET_POSE, ff, tau_max=float(min(rig.tau_max)))
+    traj = run(rig, ctrl, duration, seed=seed, theta_init=theta_init, theta_dot_init=theta_dot_init, hand=hand)
+    E = step_energy(traj.t, joint_step_power(traj.tau_ext, traj.theta_dot))
+    x_dot = np.einsum("nij,nj->ni", np.array([chain.jacobian(q) for q in traj.theta]), traj.theta_dot)
+    f = traj.f_hand[:, [0, 2]] if hand is not None else tip_forces(chain, traj.theta, traj.tau_ext)
+    E_tip = step_energy(traj.t, tip_step_power(f, x_dot))
+    U = ctrl.total_potential(traj.theta)
+    history = ff.history() if hasattr(ff, "history") else None
+    S = chain_storage(rig, traj.theta, traj.theta_dot) + U + (0.0 if history is None else history.tank)
+    loop = step_energy(traj.t, joint_step_power(traj.tau_spring - traj.tau_des, traj.theta_dot))
+    return ArmPassivityRun(kind, traj, E, E_tip, S, interval_check(traj.t, E, S, TOL), history, loop)
+
+
+def _feedforward(name: str, learned, dt: float):
+    from controllers import VectorEnergyTank
+    if name == "none":
+        return None
+    if name == "gradient-field":
+        return learned
+    if name == "curl":
+        return CurlFeedforward(learned, CURL_K, SET_POSE)
+    return VectorEnergyTank(learned, CurlFeedforward(learned, CURL_K, SET_POSE).curl, dt=dt,
+                            capacity=TANK_CAPACITY)
+
+
+def run_arm_passivity(config: ArmPassivityConfig, learned=None, rigs=None, progress=None) -> ArmPassivityResult:
+    """Every feedforward of ``config`` on strikes, the wall and the ring-downs.  ``learned``:
+    a PotentialFeedforward (default: fitted here); ``rigs``: (plain rig, wall rig)."""
+    from testbed import ARM2_MODEL_PATH, Rig
+
+    from .arm_rendering import identification_samples, learned_potential
+
+    plain, walled = rigs if rigs is not None else (Rig(ARM2_MODEL_PATH), Rig(ARM2_MODEL_PATH.parent / WALL_MODEL))
+    if learned is None and set(config.feedforwards) - {"none"}:
+        learned = learned_potential(identification_samples(config.seed, config.identification_s, plain))
+    note = progress.note if progress is not None else (lambda text: None)
+    runs, passive = {}, {}
+    for name in config.feedforwards:
+        make = lambda: _feedforward(name, learned, plain.dt)  # a fresh tank for every run
+        out = [arm_passivity_run(plain, make(), "strikes", seed=config.seed, duration=STRIKE_RUN,
+                                 hand=_strikes(plain.dt)),
+               arm_passivity_run(walled, make(), "wall", seed=config.seed, duration=WALL_RUN, theta_init=WALL_START)]
+        for k, (offset, speed) in enumerate(RING_DOWNS):
+            out.append(arm_passivity_run(plain, make(), f"ring-down {k + 1}", seed=config.seed, duration=RING_RUN,
+                                         theta_init=np.add(SET_POSE, offset), theta_dot_init=speed))
+        runs[name], passive[name] = tuple(out), all(r.verdict.passive for r in out)
+        note(f"arm passivity: {name} {'passive' if passive[name] else 'ACTIVE'} (worst "
+             f"{max(r.verdict.max_violation for r in out):.4f} J)")
+    return ArmPassivityResult(config, runs, passive)

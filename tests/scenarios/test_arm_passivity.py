@@ -1,0 +1,95 @@
+"""Passivity on the two-joint MuJoCo arm (issue 21, "Passivity on the arm"; docs/arm.md section 12).
+
+One fixture runs scenarios.arm_passivity's protocol (tip strikes, the wall, two ring-downs)
+with each feedforward: none and the learned gradient field must pass on every run, the
+planted curl must be caught, the curl inside VectorEnergyTank passes where the torque
+loop delivers its command; the port energy in joint space, tau_ext . theta_dot, must be the
+tip's f . x_dot with f the strikes' own world force (J' f . theta_dot = f . J theta_dot).
+
+Tuned on: seed 0 (scenarios.tuning.ARM_PASSIVITY_SEEDS: CURL_K and the protocol were set on
+it); the held-out seed 1 is reported once in docs/arm.md section 12.  The gradient field
+is fitted on a 16 s identification run (the scenario's 33 s, halved for the test's time).
+"""
+import numpy as np
+import pytest
+from threadpoolctl import threadpool_limits
+
+from controllers import joint_step_power, step_energy, tip_step_power
+from scenarios.arm_passivity import TOL, ArmPassivityConfig, run_arm_passivity
+from scenarios.arm_rendering import arm_chain
+from testbed import ARM2_MODEL_PATH, Rig, chain_storage
+
+SEED = 0
+
+
+@pytest.fixture(scope="module")
+def result():
+    with threadpool_limits(1):
+        return run_arm_passivity(ArmPassivityConfig(seed=SEED, identification_s=16.0))
+
+
+def test_none_and_the_learned_gradient_field_are_passive_on_every_run(result):
+    for name in ("none", "gradient-field"):
+        assert result.passive[name], [r.verdict for r in result.runs[name]]
+        for r in result.runs[name]:
+            assert r.verdict.max_violation < 0.1 * TOL
+            assert not r.traj.meta["warnings"]
+    # the wall and the strikes are contacts: energy crossed the port
+    wall = result.runs["none"][1]
+    assert wall.kind == "wall" and np.abs(wall.traj.tau_ext).max() > 5.0
+    assert result.runs["none"][0].energy.max() > 0.02  # J the strikes put in
+
+
+
+
+def test_the_planted_curl_is_active_where_the_gradient_field_passes(result):
+    assert not result.passive["curl"]
+    by_kind = {r.kind: r for r in result.runs["curl"]}
+    assert by_kind["wall"].verdict.max_violation > 10 * TOL  # J: the curl's work on the way into the wall
+    assert by_kind["ring-down 1"].verdict.max_violation > TOL
+
+
+def test_the_tank_makes_the_curl_passive_where_the_torque_loop_delivers(result):
+    runs = {r.kind: r for r in result.runs["curl+tank"]}
+    for kind in ("strikes", "ring-down 1", "ring-down 2"):
+        assert runs[kind].verdict.passive, (kind, runs[kind].verdict)
+        assert runs[kind].tank.tank.min() >= -TOL
+    # against the wall the tank runs dry and the motor saturates; what the verdict then
+    # finds is the torque loop's tracking work, which an ideal torque source would not do
+    # (docs/arm.md section 12, "Known limit"): the guard's premise, not its booking, fails
+    wall = runs["wall"]
+    excess = wall.verdict.max_violation
+    if excess > TOL:
+        assert np.abs(wall.traj.u).max() >= 0.999 * 5.0
+        assert wall.loop_work_worst >= excess - TOL
+    # the unguarded curl's worst is several times the guarded one's
+    unguarded = {r.kind: r for r in result.runs["curl"]}["wall"].verdict.max_violation
+    assert excess < 0.5 * unguarded
+
+
+def test_joint_and_tip_port_energies_agree_and_a_wrong_jacobian_does_not(result):
+    strikes = result.runs["none"][0]
+    assert strikes.kind == "strikes"
+    scale = np.abs(strikes.energy).max()
+    right = np.abs(strikes.energy - strikes.energy_tip).max()
+    assert right < 0.02 * scale
+    tr = strikes.traj
+    chain = arm_chain(Rig(ARM2_MODEL_PATH))
+    for wrong_J in (lambda q: chain.jacobian(q).T, lambda q: chain.jacobian(q)[::-1]):  # J', rows swapped
+        x_dot = np.einsum("nij,nj->ni", np.array([wrong_J(q) for q in tr.theta]), tr.theta_dot)
+        E_wrong = step_energy(tr.t, tip_step_power(tr.f_hand[:, [0, 2]], x_dot))
+        assert np.abs(strikes.energy - E_wrong).max() > 10 * right
+    # and the joint-space form is the sum over joints
+    assert np.allclose(strikes.energy, step_energy(tr.t, joint_step_power(tr.tau_ext, tr.theta_dot)), atol=0)
+
+
+def test_the_links_storage_is_the_rigs_inertia_and_the_chain_gravity():
+    rig = Rig(ARM2_MODEL_PATH)
+    v = np.array([[0.7, -1.3]])
+    assert chain_storage(rig, [[0.0, 0.0]], v)[0] == pytest.approx(0.5 * v[0] @ rig.load_inertia @ v[0], rel=1e-12)
+    q = np.array([[0.4, -0.9]])
+    G1, G2 = rig.link_moments
+    assert chain_storage(rig, q, [[0.0, 0.0]])[0] == pytest.approx(G1 * (1 - np.cos(0.4)) + G2 * (1 - np.cos(-0.5)),
+                                                                   rel=1e-12)
+    with pytest.raises(ValueError, match="samples, 2"):
+        chain_storage(rig, [[0.0]], [[0.0]])
