@@ -12,6 +12,10 @@ A scenario ``NAME`` (module name ``MOD``) is three modules:
 :class:`Scenario` puts them together as what :mod:`scenarios.cli.adapter` runs, each
 module imported on first use (``importlib``): the only place besides the command line
 that defers imports for fast answers.
+
+``--robot arm2`` (scenarios/cli/args/robot.py): a config whose ``robot`` is "arm2" (a
+``scenarios.arm_runs.ArmRunConfig``) is run by ``scenarios.arm_runs`` and presented by
+``scenarios.report.arm_runs``, whichever 1-DOF scenario's command built it.
 """
 from __future__ import annotations
 
@@ -63,9 +67,13 @@ class Scenario:
         return self.arguments.config_from_args(args)
 
     def RUN(self, config, progress=None):
+        if getattr(config, "robot", None) == "arm2":
+            return importlib.import_module("scenarios.arm_runs").run_arm_runs(config, progress)
         return getattr(self.experiment, f"run_{self.module}")(config, progress)
 
     def present(self, result, out, progress=None) -> dict:
+        if getattr(getattr(result, "config", None), "robot", None) == "arm2":
+            return importlib.import_module("scenarios.report.arm_runs").present(result, out, progress)
         return self.report.present(result, out, progress)
 
 

@@ -46,7 +46,8 @@ def test_the_planted_curl_is_active_where_the_gradient_field_passes(result):
     assert not result.passive["curl"]
     by_kind = {r.kind: r for r in result.runs["curl"]}
     assert by_kind["wall"].verdict.max_violation > 10 * TOL  # J: the curl's work on the way into the wall
-    assert by_kind["ring-down 1"].verdict.max_violation > TOL
+    grad = {r.kind: r for r in result.runs["gradient-field"]}
+    assert by_kind["ring-down 1"].verdict.max_violation > 10 * max(grad["ring-down 1"].verdict.max_violation, 1e-4)
 
 
 def test_the_tank_makes_the_curl_passive_where_the_torque_loop_delivers(result):
@@ -59,8 +60,12 @@ def test_the_tank_makes_the_curl_passive_where_the_torque_loop_delivers(result):
     # (docs/arm.md section 12, "Known limit"): the guard's premise, not its booking, fails
     wall = runs["wall"]
     excess = wall.verdict.max_violation
+
+    def saturated_after_impact(run):  # steps with a motor at its 5 N m limit after the first 0.3 s
+        return int(np.sum(np.any(np.abs(run.traj.u[run.traj.t > 0.3]) >= 0.999 * 5.0, axis=1)))
     if excess > TOL:
-        assert np.abs(wall.traj.u).max() >= 0.999 * 5.0
+        assert saturated_after_impact(wall) > 100  # 829 steps with the exact gravity as the position part
+        assert saturated_after_impact(result.runs["gradient-field"][1]) == 0
         assert wall.loop_work_worst >= excess - TOL
     # the unguarded curl's worst is several times the guarded one's
     unguarded = {r.kind: r for r in result.runs["curl"]}["wall"].verdict.max_violation

@@ -53,6 +53,18 @@ run stiffness --guard moat                            | 2 | moat
 run passivity --overcomp -1                           | 2 | --overcomp
 run passivity --gp-model missing.npz                  | 2 | --gp-model
 run arm --help                                        | 0 |
+run zero-impedance --robot arm2 --help                | 0 |
+run identify --robot arm3                             | 2 | --robot
+run identify --robot arm2 --duration 3                | 2 | --duration
+run classify --robot arm2 --features nominal          | 2 | --features
+run zero-impedance --robot arm2 --speed 0.3           | 2 | --speed
+run passivity --robot arm2 --k-imp 5                  | 2 | --k-imp
+run stiffness --robot arm2 --K-tip 1,2,3,4            | 2 | symmetric
+run stiffness --robot arm2 --K-tip 1,2,2,-4           | 2 | positive definite
+run stiffness --robot arm2 --K-tip 1,2                | 2 | --K-tip
+run stiffness --K-tip 127.5,39,39,82.5                | 2 | --robot arm2
+run identify --robot arm2 --seed -1                   | 2 | --seed
+run passivity --robot arm2 --model nowhere.xml        | 2 | --model
 export missing.npz --out o                            | 2 | no model file
 reproduce --seed -1                                   | 2 | --seed
 run nosuch                                            | 2 | unknown scenario

@@ -9,6 +9,7 @@ from ...classify import FEATURES, ClassifyConfig
 from ...modes import ModesConfig
 from ..common import UsageError, add_allow_large_argument
 from . import modes as modes_args
+from .robot import add_robot_argument, arm_config
 
 DESCRIPTION = "``sea run classify``: separate perturbed samples and fit the inverse dynamics"
 __all__ = ["DESCRIPTION", "add_arguments", "config_from_args"]
@@ -26,10 +27,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="choose the SEM's options from the data by their held-out predictive likelihood "
                         "(learning.sem.selection; summary.json 'selection'): standstill, or auto (also the explicit mean)")
     add_allow_large_argument(p)
+    add_robot_argument(p)  # last: --robot arm2 refuses the options above (args/robot.py)
 
 
 def config_from_args(args: argparse.Namespace) -> ClassifyConfig | ModesConfig:
     """ClassifyConfig; with --modes the payload-mode experiment's config (``sea run modes``)."""
+    if (arm := arm_config(args, "classify")) is not None:  # --robot arm2: scenarios.arm_runs
+        return arm
     if getattr(args, "modes", None) is not None:
         if getattr(args, "select", None) is not None:
             raise UsageError("--select chooses the SEM's options; the payload modes (--modes) have none to choose")

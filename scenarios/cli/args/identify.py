@@ -9,6 +9,7 @@ from ...identify import (AMPLITUDE, DEFAULT_DURATION, PASSES, PAYLOAD_DURATION, 
                          PLANTS, QUICK_DURATION, IdentifyConfig)
 from ...sweepable import knobs
 from ..common import add_allow_large_argument
+from .robot import add_robot_argument, arm_config
 
 DESCRIPTION = "``sea run identify``: the paper's identification run (Section VII, docs/design.md section 3)."
 __all__ = ["DESCRIPTION", "add_arguments", "config_from_args", "FAMILY_KEYS"]
@@ -35,6 +36,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="plant-family knobs of IdentifyConfig, e.g. mgr_scale=1.3,torque_bias=0.02,push_shape=step "
                         f"(keys: {', '.join(FAMILY_KEYS)})")
     add_allow_large_argument(p)
+    add_robot_argument(p)  # last: --robot arm2 refuses the options above (args/robot.py)
 
 
 #: --family keys and their types: the sweepable IdentifyConfig fields but the run's length, its
@@ -70,6 +72,8 @@ def _masses(text: str) -> tuple[float, ...]:
 
 
 def config_from_args(args: argparse.Namespace) -> IdentifyConfig:
+    if (arm := arm_config(args, "identify")) is not None:  # --robot arm2: scenarios.arm_runs
+        return arm
     payloads = args.payloads
     default = PAYLOAD_DURATION if payloads is not None else (QUICK_DURATION if args.quick else DEFAULT_DURATION)
     duration = args.duration if args.duration is not None else default

@@ -6,6 +6,7 @@ import argparse
 from ...experiments import COULOMB_C, PASSIVITY_FEEDFORWARDS, VISCOUS_BETA_HAT, overcomp_value
 from ...passivity import B_IMP, K_IMP, TOL, PassivityConfig
 from .impedance import add_feedforward_arguments, add_guard_argument, experiment_config_from_args
+from .robot import add_robot_argument, arm_config
 
 DESCRIPTION = "``sea run passivity``: is each impedance controller passive? (paper Fig. 10, Sec. VI)"
 __all__ = ["DESCRIPTION", "add_arguments", "config_from_args"]
@@ -23,9 +24,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--tol", type=float, default=TOL, help=f"passivity tolerance in J (default {TOL})")
     p.add_argument("--k-imp", type=float, default=K_IMP, help=f"rendered stiffness in N m/rad (default {K_IMP})")
     p.add_argument("--b-imp", type=float, default=B_IMP, help=f"rendered damping in N m s/rad (default {B_IMP})")
+    add_robot_argument(p)  # last: --robot arm2 refuses the options above (args/robot.py)
 
 
 def config_from_args(args: argparse.Namespace) -> PassivityConfig:
+    if (arm := arm_config(args, "passivity")) is not None:  # --robot arm2: scenarios.arm_runs
+        return arm
     return PassivityConfig(**experiment_config_from_args(args), overcomp=overcomp_value(getattr(args, "overcomp", None)),
                            strikes=args.strikes, sequences=args.sequences, tol=args.tol,
                            K_imp=getattr(args, "k_imp", K_IMP), B_imp=getattr(args, "b_imp", B_IMP))
