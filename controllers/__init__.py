@@ -20,6 +20,7 @@ from .tip_evaluation import RenderedTipStiffness, angle_difference, principal_ax
 from .vector_impedance import CartesianImpedance, JointImpedance, PotentialFeedforward
 from .vector_ports import joint_step_power, tip_step_power
 from .vector_tank import VectorEnergyTank, VectorTankHistory
+from .vector_credit import VectorCreditTank
 from .passivity import (IntervalVerdict, PassivityVerdict, RingDownVerdict, interval_check, ring_down_check,
                         step_energy, step_power, storage_check)
 from .passivity import (LoopDamping, Saturation, lagged_damping_work, loop_damping, release_decay_check, saturation,
@@ -31,7 +32,7 @@ from learning.potential import (erf_potential, expansion_potential, expansion_to
 __all__ = [
     "PlanarChain", "ChainGravity", "RenderedTipStiffness", "angle_difference", "principal_axes",
     "rendered_tip_stiffness", "tip_forces", "CartesianImpedance", "JointImpedance", "PotentialFeedforward", "joint_step_power", "tip_step_power",
-    "VectorEnergyTank", "VectorTankHistory",
+    "VectorEnergyTank", "VectorTankHistory", "VectorCreditTank",
     "ControllerError", "ExpansionMismatchError", "FeatureMismatchError", "GainError",
     "SignalError", "UnknownFeedforwardError",
     "ANALYTIC_MASS_ERROR", "FEEDFORWARD_NAMES", "AnalyticGravity", "CoulombOvercompensation", "Feedforward", "FeedforwardTable", "GPFeedforward", "TabulatedFeedforward",

@@ -73,6 +73,10 @@ class _VectorLaw:
         if not (np.isfinite(self.tau_max) and self.tau_max > 0):
             raise GainError(f"tau_max (N m) must be > 0, got {tau_max}")
         self.feedforward: Optional[Callable] = feedforward
+        # a tank that watches the port (controllers.vector_credit) gets the loop's measurements
+        observe = getattr(feedforward, "observe_port", None)
+        if observe is not None:
+            self.observe_port = observe
         self.n_saturated = 0
 
     def _finish(self, tau: np.ndarray, theta, theta_dot) -> np.ndarray:

@@ -24,7 +24,9 @@ interval) at the 1-DOF tolerance TOL; a feedforward is passive when every run pa
 The feedforwards: none; the learned ``GradientFieldGP`` (``PotentialFeedforward``); the
 same plus a planted curl k [-(q2 - q2_0), q1 - q1_0] (CURL_K N m/rad: no potential, it
 makes 2 k A J around a loop of area A rad^2); the curl as the residual of a
-``VectorEnergyTank`` around the learned gradient field.  Computation only: no files.
+``VectorEnergyTank`` around the learned gradient field, and of a ``VectorCreditTank`` (the
+same with the dissipation credit, ``testbed.ChainEnergy`` the load's energy).
+Computation only: no files.
 """
 from __future__ import annotations
 
@@ -42,7 +44,7 @@ __all__ = ["ARM_FEEDFORWARDS", "K_JOINT", "B_JOINT", "SET_POSE", "CURL_K", "TOL"
            "RING_DOWNS", "WALL_MODEL", "CurlFeedforward", "ArmPassivityConfig", "ArmPassivityRun",
            "ArmPassivityResult", "run_arm_passivity", "arm_passivity_run"]
 
-ARM_FEEDFORWARDS = ("none", "gradient-field", "curl", "curl+tank")
+ARM_FEEDFORWARDS = ("none", "gradient-field", "curl", "curl+tank", "curl+credit")
 K_JOINT, B_JOINT = (3.5, 3.5), (0.1, 0.1)  # N m/rad, N m s/rad: scenarios.passivity's K_IMP, B_IMP per joint
 SET_POSE = (0.9, -0.6)  # rad: theta_0, tip at (0.201, -0.268) m; elbow bent, clear of the limits
 #: N m/rad.  Tuned on seed 0 (scenarios/tuning.py): at 2 the damping takes most of it (a
@@ -162,16 +164,19 @@ def arm_passivity_run(rig: Rig, ff, kind: str, *, seed: int = 0, duration: float
     return ArmPassivityRun(kind, traj, E, E_tip, S, interval_check(traj.t, E, S, TOL), history, loop)
 
 
-def _feedforward(name: str, learned, dt: float):
-    from controllers import VectorEnergyTank
+def _feedforward(name: str, learned, rig: Rig):
+    from controllers import VectorCreditTank, VectorEnergyTank
+    from testbed import ChainEnergy
     if name == "none":
         return None
     if name == "gradient-field":
         return learned
+    curl = CurlFeedforward(learned, CURL_K, SET_POSE)
     if name == "curl":
-        return CurlFeedforward(learned, CURL_K, SET_POSE)
-    return VectorEnergyTank(learned, CurlFeedforward(learned, CURL_K, SET_POSE).curl, dt=dt,
-                            capacity=TANK_CAPACITY)
+        return curl
+    if name == "curl+tank":
+        return VectorEnergyTank(learned, curl.curl, dt=rig.dt, capacity=TANK_CAPACITY)
+    return VectorCreditTank(learned, curl.curl, dt=rig.dt, capacity=TANK_CAPACITY, energy=ChainEnergy(rig))
 
 
 def run_arm_passivity(config: ArmPassivityConfig, learned=None, rigs=None, progress=None) -> ArmPassivityResult:
@@ -187,12 +192,13 @@ def run_arm_passivity(config: ArmPassivityConfig, learned=None, rigs=None, progr
     note = progress.note if progress is not None else (lambda text: None)
     runs, passive = {}, {}
     for name in config.feedforwards:
-        make = lambda: _feedforward(name, learned, plain.dt)  # a fresh tank for every run
-        out = [arm_passivity_run(plain, make(), "strikes", seed=config.seed, duration=STRIKE_RUN,
-                                 hand=_strikes(plain.dt)),
-               arm_passivity_run(walled, make(), "wall", seed=config.seed, duration=WALL_RUN, theta_init=WALL_START)]
-        for k, (offset, speed) in enumerate(RING_DOWNS):
-            out.append(arm_passivity_run(plain, make(), f"ring-down {k + 1}", seed=config.seed, duration=RING_RUN,
+        out = [arm_passivity_run(plain, _feedforward(name, learned, plain), "strikes", seed=config.seed,
+                                 duration=STRIKE_RUN, hand=_strikes(plain.dt)),
+               arm_passivity_run(walled, _feedforward(name, learned, walled), "wall", seed=config.seed,
+                                 duration=WALL_RUN, theta_init=WALL_START)]
+        for k, (offset, speed) in enumerate(RING_DOWNS):  # a fresh tank for every run
+            out.append(arm_passivity_run(plain, _feedforward(name, learned, plain), f"ring-down {k + 1}",
+                                         seed=config.seed, duration=RING_RUN,
                                          theta_init=np.add(SET_POSE, offset), theta_dot_init=speed))
         runs[name], passive[name] = tuple(out), all(r.verdict.passive for r in out)
         note(f"arm passivity: {name} {'passive' if passive[name] else 'ACTIVE'} (worst "

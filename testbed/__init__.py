@@ -29,7 +29,7 @@ _EXPORTS = {
     "tip_hand": ("TipHand",),
     "tip_probe": ("TipProbe",),
     "exploration": ("PathReference",),
-    "chain_energy": ("chain_storage",),
+    "chain_energy": ("ChainEnergy", "chain_storage"),
 }
 # the scientific-Python convention (SPEC 1): __all__ from _EXPORTS, each name imported on first use
 __getattr__, __dir__, __all__ = lazy_loader.attach(__name__, submod_attrs=_EXPORTS)

@@ -11,7 +11,33 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-__all__ = ["chain_storage"]
+__all__ = ["ChainEnergy", "chain_storage"]
+
+
+class ChainEnergy:
+    """``energy(theta (n,) rad, theta_dot (n,) rad/s) -> J``: the same per state, for a
+    tank's dissipation credit at the loop rate (controllers.VectorCreditTank); a scratch
+    MjData of the rig's model, the rig's own state untouched."""
+
+    def __init__(self, rig):
+        self.model, self.data = rig.model, mujoco.MjData(rig.model)
+        self.qpos, self.loads = [j.load_qpos for j in rig.joints], [j.load_dof for j in rig.joints]
+        self.G = np.asarray(rig.link_moments, dtype=float)
+        self._M = np.zeros((rig.model.nv, rig.model.nv))
+
+    def kinetic(self, q, w) -> float:
+        m, d = self.model, self.data
+        d.qpos[self.qpos] = q
+        # the inertia needs only the kinematics and the composite rigid bodies
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_comPos(m, d)
+        mujoco.mj_crb(m, d)
+        mujoco.mj_fullM(m, d, self._M)
+        return float(0.5 * w @ self._M[np.ix_(self.loads, self.loads)] @ w)
+
+    def __call__(self, theta, theta_dot) -> float:
+        q, w = np.asarray(theta, dtype=float), np.asarray(theta_dot, dtype=float)
+        return self.kinetic(q, w) + float(np.sum(self.G * (1.0 - np.cos(np.cumsum(q)))))
 
 
 def chain_storage(rig, theta, theta_dot) -> np.ndarray:
@@ -20,18 +46,7 @@ def chain_storage(rig, theta, theta_dot) -> np.ndarray:
     if theta.shape != theta_dot.shape or theta.shape[1] != rig.n:
         raise ValueError(f"theta and theta_dot must be (samples, {rig.n}) arrays, got {theta.shape} and "
                          f"{theta_dot.shape}")
-    m = rig.model
-    d = mujoco.MjData(m)  # a scratch copy: the rig's own state is left as it is
-    qpos, loads = [j.load_qpos for j in rig.joints], [j.load_dof for j in rig.joints]
-    M = np.zeros((m.nv, m.nv))
-    kinetic = np.empty(len(theta))
-    for i, (q, w) in enumerate(zip(theta, theta_dot)):
-        d.qpos[qpos] = q
-        # the inertia needs only the kinematics and the composite rigid bodies
-        mujoco.mj_kinematics(m, d)
-        mujoco.mj_comPos(m, d)
-        mujoco.mj_crb(m, d)
-        mujoco.mj_fullM(m, d, M)
-        kinetic[i] = 0.5 * w @ M[np.ix_(loads, loads)] @ w
+    energy = ChainEnergy(rig)
+    kinetic = np.array([energy.kinetic(q, w) for q, w in zip(theta, theta_dot)])
     phi = np.cumsum(theta, axis=1)
     return kinetic + np.sum(np.asarray(rig.link_moments) * (1.0 - np.cos(phi)), axis=1)

@@ -2,8 +2,8 @@
 
 One fixture runs scenarios.arm_passivity's protocol (tip strikes, the wall, two ring-downs)
 with each feedforward: none and the learned gradient field must pass on every run, the
-planted curl must be caught, the curl inside VectorEnergyTank passes where the torque
-loop delivers its command; the port energy in joint space, tau_ext . theta_dot, must be the
+planted curl must be caught, the curl inside VectorEnergyTank (and VectorCreditTank, with
+the dissipation credit) passes where the torque loop delivers its command; the port energy in joint space, tau_ext . theta_dot, must be the
 tip's f . x_dot with f the strikes' own world force (J' f . theta_dot = f . J theta_dot).
 
 Tuned on: seed 0 (scenarios.tuning.ARM_PASSIVITY_SEEDS: CURL_K and the protocol were set on
@@ -50,8 +50,9 @@ def test_the_planted_curl_is_active_where_the_gradient_field_passes(result):
     assert by_kind["ring-down 1"].verdict.max_violation > 10 * max(grad["ring-down 1"].verdict.max_violation, 1e-4)
 
 
-def test_the_tank_makes_the_curl_passive_where_the_torque_loop_delivers(result):
-    runs = {r.kind: r for r in result.runs["curl+tank"]}
+@pytest.mark.parametrize("tank", ["curl+tank", "curl+credit"])
+def test_the_tank_makes_the_curl_passive_where_the_torque_loop_delivers(result, tank):
+    runs = {r.kind: r for r in result.runs[tank]}
     for kind in ("strikes", "ring-down 1", "ring-down 2"):
         assert runs[kind].verdict.passive, (kind, runs[kind].verdict)
         assert runs[kind].tank.tank.min() >= -TOL
@@ -70,6 +71,14 @@ def test_the_tank_makes_the_curl_passive_where_the_torque_loop_delivers(result):
     # the unguarded curl's worst is several times the guarded one's
     unguarded = {r.kind: r for r in result.runs["curl"]}["wall"].verdict.max_violation
     assert excess < 0.5 * unguarded
+
+
+def test_the_credit_pays_the_curl_out_of_what_the_arm_dissipated(result):
+    """ring-down 2: the plain tank's 0.05 J is spent at once (mean scale 0.009 measured), the
+    credited tank refills from the damping and friction the ring-down dissipates."""
+    plain = {r.kind: r for r in result.runs["curl+tank"]}["ring-down 2"].tank.scale.mean()
+    credited = {r.kind: r for r in result.runs["curl+credit"]}["ring-down 2"].tank.scale.mean()
+    assert credited > 0.5 > 0.1 > plain
 
 
 def test_joint_and_tip_port_energies_agree_and_a_wrong_jacobian_does_not(result):
