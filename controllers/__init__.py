@@ -34,6 +34,7 @@ _EXPORTS = {
     "vector_impedance": ("CartesianImpedance", "JointImpedance", "PotentialFeedforward"),
     "vector_ports": ("joint_step_power", "tip_step_power"),
     "vector_tank": ("VectorEnergyTank", "VectorTankHistory"),
+    "vector_credit": ("VectorCreditTank",),
     "passivity": ("IntervalVerdict", "PassivityVerdict", "RingDownVerdict", "interval_check", "ring_down_check",
                   "step_energy", "step_power", "storage_check", "LoopDamping", "Saturation", "lagged_damping_work",
                   "loop_damping", "release_decay_check", "saturation", "settled"),

@@ -7,7 +7,8 @@ docs/learning.md, docs/sweeps.md, docs/modes.md and docs/passivity.md.
 """
 from __future__ import annotations
 
-__all__ = ["CLASSIFIER_SEEDS", "HARD_REGIME_SEEDS", "FAMILY_SEEDS", "MODE_SEEDS", "ARM_SEPARATION_SEEDS", "TUNING_SEEDS",
+__all__ = ["CLASSIFIER_SEEDS", "HARD_REGIME_SEEDS", "FAMILY_SEEDS", "MODE_SEEDS", "ARM_SEPARATION_SEEDS", "ARM_PASSIVITY_SEEDS",
+           "TUNING_SEEDS",
            "PASSIVITY_GAINS", "describe"]
 
 #: The classifier's defaults in the reference regime (identify's defaults).
@@ -29,6 +30,9 @@ MODE_SEEDS = tuple(range(200, 213)) + tuple(range(7600, 7610))
 #: 0-4 tuned, 5-14 looked at after the 4200-4219 evaluation, and 0-29 judged the time-correlated
 #: disturbance's variants and the window (branch armsep; no default changed).
 ARM_SEPARATION_SEEDS = tuple(range(0, 30))
+#: The arm's passivity protocol (``scenarios.arm_passivity``: CURL_K, the strikes, the wall's
+#: start and the ring-downs) was set on sensor and identification seed 0 (docs/arm.md section 12).
+ARM_PASSIVITY_SEEDS = (0,)
 #: Every actuator identification seed (``scenarios.identify``) any default was tuned on; the arm's
 #: seeds (``ARM_SEPARATION_SEEDS``) seed another protocol and are checked against the arm's evaluations.
 TUNING_SEEDS = tuple(sorted(set(CLASSIFIER_SEEDS + HARD_REGIME_SEEDS + FAMILY_SEEDS + MODE_SEEDS)))
