@@ -37,7 +37,7 @@ _EXPORTS = {
     "metrics": ("Confusion", "confusion", "heldout_rmse"),
     "model_io": ("MODEL_FORMAT", "MODEL_FORMAT_VERSION", "ModelError", "load_model", "save_model"),
     "sem.multimodal": ("INITIALISATIONS", "DisturbanceSEM"),
-    "sem.vector_separation": ("VectorOracle", "VectorSeparation"),
+    "sem.vector_separation": ("VectorOracle", "VectorSeparation", "joint_features"),
     "gp.leave_out": ("leave_window_out", "window_exclusions"),
     "sem.engine": ("ChainSummary", "EmissionModel", "SEMIteration"),
     "sem.sampler": ("ffbs_k_state", "ffbs_two_state", "gibbs_two_state"),

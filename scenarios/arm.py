@@ -17,6 +17,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+import learning  # lazy packages: their modules (scipy, MuJoCo, the GPs) load on first use
+import testbed
+
 from .arm_rendering import (ArmStiffnessConfig, ArmStiffnessResult, ArmZeroConfig, ArmZeroResult, arm_chain,
                             identification_samples, learned_potential, run_arm_stiffness, run_arm_zero_impedance)
 from .cli.common import UsageError, check_seed
@@ -74,16 +77,12 @@ def separation_rates(labels, truth) -> dict:
 
 def run_arm(config: ArmConfig, progress=None) -> ArmResult:
     """Identification with pushes and their separation, then the learned potential's tip rendering."""
-    from learning import VectorOracle, VectorSeparation
-    from learning.sem.vector_separation import joint_features
-    from testbed import ARM2_MODEL_PATH, Rig
-
-    rig = Rig(config.model or ARM2_MODEL_PATH)
+    rig = testbed.Rig(config.model or testbed.ARM2_MODEL_PATH)
     note = progress.note if progress is not None else (lambda text: None)
     ident = run_identify_arm(ArmIdentifyConfig(seed=config.seed, duration=DURATION), rig)
     s = ident.samples
-    X = joint_features(s.theta, s.theta_dot, s.theta_ddot)
-    sem, oracle = VectorSeparation().fit(X, s.tau), VectorOracle().fit(X, s.tau, s.label)
+    X = learning.joint_features(s.theta, s.theta_dot, s.theta_ddot)
+    sem, oracle = learning.VectorSeparation().fit(X, s.tau), learning.VectorOracle().fit(X, s.tau, s.label)
     sep = dict(sem=separation_rates(sem.labels_, s.label), oracle=separation_rates(oracle.labels_, s.label),
                samples=int(len(s.t)), perturbed=int(np.sum(s.label == 1)), iterations=int(sem.n_iter_))
     note(f"arm: separation kept {sep['sem']['kept']:.3f}, caught {sep['sem']['caught']:.3f} "

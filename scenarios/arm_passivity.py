@@ -36,6 +36,11 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+import controllers  # lazy packages: their modules (scipy, MuJoCo, the GPs) load on first use
+import testbed
+
+from .arm_rendering import arm_chain, identification_samples, learned_potential
+
 if TYPE_CHECKING:
     from controllers import IntervalVerdict, VectorTankHistory
     from testbed import Rig, Trajectory
@@ -137,36 +142,28 @@ class ArmPassivityResult:
 
 
 def _strikes(dt: float):
-    from testbed import HandEpisode, HandPerturbation, TipHand
-    eps = tuple(HandEpisode(t, STRIKE_S, peak, "smooth") for t, peak, _ in STRIKES)
-    return TipHand(HandPerturbation(eps, STRIKE_RAMP), tuple(math.radians(a) for _, _, a in STRIKES))
+    eps = tuple(testbed.HandEpisode(t, STRIKE_S, peak, "smooth") for t, peak, _ in STRIKES)
+    return testbed.TipHand(testbed.HandPerturbation(eps, STRIKE_RAMP), tuple(math.radians(a) for _, _, a in STRIKES))
 
 
 def arm_passivity_run(rig: Rig, ff, kind: str, *, seed: int = 0, duration: float | None = None,
                       theta_init=SET_POSE, theta_dot_init=(0.0, 0.0), hand=None) -> ArmPassivityRun:
     """One run under joint impedance about SET_POSE with ``ff`` and its verdict."""
-    from controllers import JointImpedance, interval_check, joint_step_power, step_energy, tip_step_power, tip_forces
-    from testbed import chain_storage, run
-
-    from .arm_rendering import arm_chain
-
     chain = arm_chain(rig)
-    ctrl = JointImpedance(np.diag(K_JOINT), np.diag(B_JOINT), SET_POSE, ff, tau_max=float(min(rig.tau_max)))
-    traj = run(rig, ctrl, duration, seed=seed, theta_init=theta_init, theta_dot_init=theta_dot_init, hand=hand)
-    E = step_energy(traj.t, joint_step_power(traj.tau_ext, traj.theta_dot))
+    ctrl = controllers.JointImpedance(np.diag(K_JOINT), np.diag(B_JOINT), SET_POSE, ff, tau_max=float(min(rig.tau_max)))
+    traj = testbed.run(rig, ctrl, duration, seed=seed, theta_init=theta_init, theta_dot_init=theta_dot_init, hand=hand)
+    E = controllers.step_energy(traj.t, controllers.joint_step_power(traj.tau_ext, traj.theta_dot))
     x_dot = np.einsum("nij,nj->ni", np.array([chain.jacobian(q) for q in traj.theta]), traj.theta_dot)
-    f = traj.f_hand[:, [0, 2]] if hand is not None else tip_forces(chain, traj.theta, traj.tau_ext)
-    E_tip = step_energy(traj.t, tip_step_power(f, x_dot))
+    f = traj.f_hand[:, [0, 2]] if hand is not None else controllers.tip_forces(chain, traj.theta, traj.tau_ext)
+    E_tip = controllers.step_energy(traj.t, controllers.tip_step_power(f, x_dot))
     U = ctrl.total_potential(traj.theta)
     history = ff.history() if hasattr(ff, "history") else None
-    S = chain_storage(rig, traj.theta, traj.theta_dot) + U + (0.0 if history is None else history.tank)
-    loop = step_energy(traj.t, joint_step_power(traj.tau_spring - traj.tau_des, traj.theta_dot))
-    return ArmPassivityRun(kind, traj, E, E_tip, S, interval_check(traj.t, E, S, TOL), history, loop)
+    S = testbed.chain_storage(rig, traj.theta, traj.theta_dot) + U + (0.0 if history is None else history.tank)
+    loop = controllers.step_energy(traj.t, controllers.joint_step_power(traj.tau_spring - traj.tau_des, traj.theta_dot))
+    return ArmPassivityRun(kind, traj, E, E_tip, S, controllers.interval_check(traj.t, E, S, TOL), history, loop)
 
 
 def _feedforward(name: str, learned, rig: Rig):
-    from controllers import VectorCreditTank, VectorEnergyTank
-    from testbed import ChainEnergy
     if name == "none":
         return None
     if name == "gradient-field":
@@ -175,18 +172,16 @@ def _feedforward(name: str, learned, rig: Rig):
     if name == "curl":
         return curl
     if name == "curl+tank":
-        return VectorEnergyTank(learned, curl.curl, dt=rig.dt, capacity=TANK_CAPACITY)
-    return VectorCreditTank(learned, curl.curl, dt=rig.dt, capacity=TANK_CAPACITY, energy=ChainEnergy(rig))
+        return controllers.VectorEnergyTank(learned, curl.curl, dt=rig.dt, capacity=TANK_CAPACITY)
+    return controllers.VectorCreditTank(learned, curl.curl, dt=rig.dt, capacity=TANK_CAPACITY,
+                                        energy=testbed.ChainEnergy(rig))
 
 
 def run_arm_passivity(config: ArmPassivityConfig, learned=None, rigs=None, progress=None) -> ArmPassivityResult:
     """Every feedforward of ``config`` on strikes, the wall and the ring-downs.  ``learned``:
     a PotentialFeedforward (default: fitted here); ``rigs``: (plain rig, wall rig)."""
-    from testbed import ARM2_MODEL_PATH, Rig
-
-    from .arm_rendering import identification_samples, learned_potential
-
-    plain, walled = rigs if rigs is not None else (Rig(ARM2_MODEL_PATH), Rig(ARM2_MODEL_PATH.parent / WALL_MODEL))
+    plain, walled = rigs if rigs is not None else (testbed.Rig(testbed.ARM2_MODEL_PATH),
+                                                   testbed.Rig(testbed.ARM2_MODEL_PATH.parent / WALL_MODEL))
     if learned is None and set(config.feedforwards) - {"none"}:
         learned = learned_potential(identification_samples(config.seed, config.identification_s, plain))
     note = progress.note if progress is not None else (lambda text: None)

@@ -29,6 +29,12 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+import controllers  # lazy packages: their modules (scipy, MuJoCo, the GPs) load on first use
+import learning
+import testbed
+
+from .identify_arm import ArmIdentifyConfig, run_identify_arm
+
 if TYPE_CHECKING:
     from controllers import PlanarChain, RenderedTipStiffness
     from testbed import Rig, Trajectory
@@ -61,10 +67,9 @@ PROBE_DIRECTIONS = (0.0, 45.0, 90.0, 135.0)  # degrees: lines through x_0, each 
 def arm_chain(rig: Rig) -> PlanarChain:
     """The tip's kinematics from the model: link k's next joint (the pad for the last) in
     link k's frame, (x, z) m (models/arm2.xml: (0, -0.20), (0, -0.15))."""
-    from controllers import PlanarChain
     m, ids = rig.model, rig.ids
     nxt = [j.load_body for j in rig.joints[1:]] + [ids.pad_body]
-    return PlanarChain(tuple((float(m.body_pos[b][0]), float(m.body_pos[b][2])) for b in nxt))
+    return controllers.PlanarChain(tuple((float(m.body_pos[b][0]), float(m.body_pos[b][2])) for b in nxt))
 
 
 def inverse_kinematics(chain: PlanarChain, x, elbow: float = -1.0) -> np.ndarray:
@@ -94,25 +99,19 @@ def commanded_stiffness(eigenvalues, angle_deg: float) -> np.ndarray:
 def identification_samples(seed: int = 0, duration: float = 33.0, rig: Rig | None = None):
     """The 20 Hz samples of a there-and-back identification run of the arm (no pushes;
     ``duration`` s in all, half each way): ``run_identify_arm``'s, theta and tau (N, 2)."""
-    from .identify_arm import ArmIdentifyConfig, run_identify_arm
-
     return run_identify_arm(ArmIdentifyConfig(seed=seed, duration=duration, perturb=False, there_and_back=True),
                             rig).samples
 
 
 def learned_potential(samples=None, *, seed: int = 0):
-    """A ``GradientFieldGP`` fitted on identification samples (default: those of
-    ``identification_samples(seed)``), as a ``PotentialFeedforward``."""
-    from controllers import PotentialFeedforward
-    from learning import GradientFieldGP
-
+    """A ``learning.GradientFieldGP`` fitted on identification samples (default: those of
+    ``identification_samples(seed)``), as a ``controllers.PotentialFeedforward``."""
     samples = samples if samples is not None else identification_samples(seed)
-    return PotentialFeedforward(GradientFieldGP().fit(samples.theta, samples.tau))
+    return controllers.PotentialFeedforward(learning.GradientFieldGP().fit(samples.theta, samples.tau))
 
 
 def feedforwards_for(rig: Rig, names, learned=None) -> dict:
     """name -> feedforward (None for "none"); "gradient-field" needs ``learned``."""
-    from controllers import ChainGravity
     out = {}
     for name in names:
         if name == "gradient-field":
@@ -120,7 +119,7 @@ def feedforwards_for(rig: Rig, names, learned=None) -> dict:
                 raise ValueError("the gradient-field feedforward needs a fitted model: pass learned_potential(...)")
             out[name] = learned
         elif name in _SCALES:
-            out[name] = ChainGravity(rig.link_moments, _SCALES[name])
+            out[name] = controllers.ChainGravity(rig.link_moments, _SCALES[name])
         elif name == "none":
             out[name] = None
         else:
@@ -131,12 +130,10 @@ def feedforwards_for(rig: Rig, names, learned=None) -> dict:
 def _tip_run(rig: Rig, ctrl, probe, seed: int, chain) -> tuple[Trajectory, np.ndarray, np.ndarray]:
     """One run with the tip probe from rest at its first point: (traj, tip x (N, 2) m,
     the probe's force on the tip (N, 2) N)."""
-    from controllers import tip_forces
-    from testbed import run
     theta_init = inverse_kinematics(chain, probe.position[0])
-    traj = run(rig, ctrl, len(probe) * rig.dt, seed=seed, theta_init=theta_init, probe=probe)
+    traj = testbed.run(rig, ctrl, len(probe) * rig.dt, seed=seed, theta_init=theta_init, probe=probe)
     x = np.array([chain.tip(q) for q in traj.theta])
-    return traj, x, tip_forces(chain, traj.theta, traj.tau_ext)
+    return traj, x, controllers.tip_forces(chain, traj.theta, traj.tau_ext)
 
 
 # ------------------------------------------------------------------ zero impedance
@@ -173,22 +170,20 @@ class ArmZeroResult:
 
 def run_arm_zero_impedance(config: ArmZeroConfig, learned=None, rig: Rig | None = None) -> ArmZeroResult:
     """Every feedforward of ``config`` rendering zero impedance at the tip."""
-    from controllers import CartesianImpedance, rms_over
-    from testbed import ARM2_MODEL_PATH, Rig, TipProbe
-
-    rig = rig if rig is not None else Rig(ARM2_MODEL_PATH)
+    rig = rig if rig is not None else testbed.Rig(testbed.ARM2_MODEL_PATH)
     chain = arm_chain(rig)
     a, b = (chain.tip(np.array(q, float)) for q in config.line_poses)
-    probe = TipProbe.through([a] + [b, a] * config.cycles, config.speed, rig.dt)
+    probe = testbed.TipProbe.through([a] + [b, a] * config.cycles, config.speed, rig.dt)
     mask = probe.cruise.copy()
     for s in np.flatnonzero(np.diff(probe.cruise.astype(int)) == 1) + 1:
         mask[s: s + int(round(SETTLE / rig.dt))] = False
     rms, peak, runs = {}, {}, {}
     for name, ff in feedforwards_for(rig, config.feedforwards, learned).items():
-        ctrl = CartesianImpedance(chain, np.zeros((2, 2)), np.zeros((2, 2)), a, ff, tau_max=float(min(rig.tau_max)))
+        ctrl = controllers.CartesianImpedance(chain, np.zeros((2, 2)), np.zeros((2, 2)), a, ff,
+                                              tau_max=float(min(rig.tau_max)))
         traj, x, f = _tip_run(rig, ctrl, probe, config.seed, chain)
         norm = np.hypot(f[:, 0], f[:, 1])
-        rms[name], peak[name] = rms_over(norm, mask), float(norm[mask].max())
+        rms[name], peak[name] = controllers.rms_over(norm, mask), float(norm[mask].max())
         runs[name] = (traj, x, f, mask)
     return ArmZeroResult(config, rms, peak, (tuple(a), tuple(b)), runs)
 
@@ -263,10 +258,7 @@ def _branches(probe, directions) -> np.ndarray:
 
 def run_arm_stiffness(config: ArmStiffnessConfig, feedforward=None, rig: Rig | None = None) -> ArmStiffnessResult:
     """Render config.K about x_0 with ``feedforward`` (e.g. learned_potential()) and fit it."""
-    from controllers import CartesianImpedance, angle_difference, principal_axes, rendered_tip_stiffness
-    from testbed import ARM2_MODEL_PATH, Rig, TipProbe
-
-    rig = rig if rig is not None else Rig(ARM2_MODEL_PATH)
+    rig = rig if rig is not None else testbed.Rig(testbed.ARM2_MODEL_PATH)
     chain = arm_chain(rig)
     q_0 = np.array(config.pose, float)
     x_0, J = chain.tip(q_0), chain.jacobian(q_0)
@@ -276,12 +268,13 @@ def run_arm_stiffness(config: ArmStiffnessConfig, feedforward=None, rig: Rig | N
     if np.linalg.eigvalsh(joint_k).max() >= k_s:
         raise ValueError(f"J' K J at x_0 reaches {np.linalg.eigvalsh(joint_k).max():.1f} N m/rad, not below the "
                          f"springs' {k_s} N m/rad (an SEA renders stiffness below its spring's): lower K")
-    probe = TipProbe.through(_probe_points(x_0, config.amplitude, config.directions), config.speed, rig.dt)
-    ctrl = CartesianImpedance(chain, K, config.B * np.eye(2), x_0, feedforward, tau_max=float(min(rig.tau_max)))
+    probe = testbed.TipProbe.through(_probe_points(x_0, config.amplitude, config.directions), config.speed, rig.dt)
+    ctrl = controllers.CartesianImpedance(chain, K, config.B * np.eye(2), x_0, feedforward,
+                                          tau_max=float(min(rig.tau_max)))
     traj, x, f = _tip_run(rig, ctrl, probe, config.seed, chain)
     use = probe.cruise[: len(traj)].copy()  # constant speed: no reversal, stiction or ramp in the fit
     use[: int(round(0.5 / rig.dt))] = False  # the coupling's start
-    fit = rendered_tip_stiffness(x, f, x_0, use, _branches(probe, config.directions)[: len(traj)])
-    w_cmd, angle_cmd = principal_axes(K)
+    fit = controllers.rendered_tip_stiffness(x, f, x_0, use, _branches(probe, config.directions)[: len(traj)])
+    w_cmd, angle_cmd = controllers.principal_axes(K)
     return ArmStiffnessResult(config, K, x_0, fit, (fit.eigenvalues - w_cmd) / w_cmd,
-                              angle_difference(fit.angle, angle_cmd), joint_k, traj, use)
+                              controllers.angle_difference(fit.angle, angle_cmd), joint_k, traj, use)

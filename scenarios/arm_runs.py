@@ -21,7 +21,18 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
+import controllers  # lazy packages: their modules (scipy, MuJoCo, the GPs) load on first use
+import learning
+import testbed
+
+from .arm import separation_rates
+from .arm_passivity import WALL_MODEL, ArmPassivityConfig, run_arm_passivity
+from .arm_rendering import (ArmStiffnessConfig, ArmZeroConfig, arm_chain, identification_samples, learned_potential,
+                            run_arm_stiffness, run_arm_zero_impedance)
 from .cli.common import UsageError, check_seed
+from .identify_arm import ArmIdentifyConfig, run_identify_arm
 
 __all__ = ["ARM_SCENARIOS", "DEFAULT_K_TIP", "ArmRunConfig", "ArmRunResult", "run_arm_runs"]
 
@@ -72,14 +83,9 @@ class ArmRunResult:
 
 
 def _separation(ident) -> dict:
-    from learning import VectorOracle, VectorSeparation
-    from learning.sem.vector_separation import joint_features
-
-    from .arm import separation_rates
-
     s = ident.samples
-    X = joint_features(s.theta, s.theta_dot, s.theta_ddot)
-    sem, oracle = VectorSeparation().fit(X, s.tau), VectorOracle().fit(X, s.tau, s.label)
+    X = learning.joint_features(s.theta, s.theta_dot, s.theta_ddot)
+    sem, oracle = learning.VectorSeparation().fit(X, s.tau), learning.VectorOracle().fit(X, s.tau, s.label)
     return dict(sem=separation_rates(sem.labels_, s.label), oracle=separation_rates(oracle.labels_, s.label),
                 samples=int(len(s.t)), perturbed=int((s.label == 1).sum()), iterations=int(sem.n_iter_),
                 membership=sem.membership_, t=s.t, label=s.label)
@@ -88,14 +94,8 @@ def _separation(ident) -> dict:
 def _stiffness_config(config: ArmRunConfig, chain, rig):
     """arm_rendering's config of K_tip (its eigenvalues and stiff axis), refused (UsageError)
     where J' K J at x_0 reaches the springs' stiffness, as ``run_arm_stiffness`` would."""
-    import numpy as np
-
-    from controllers import principal_axes
-
-    from .arm_rendering import ArmStiffnessConfig
-
     K = np.array(config.K_tip or DEFAULT_K_TIP, float).reshape(2, 2)
-    w, angle = principal_axes(K)
+    w, angle = controllers.principal_axes(K)
     cfg = ArmStiffnessConfig(eigenvalues=(float(w[1]), float(w[0])), angle=angle, seed=config.seed)
     J = chain.jacobian(np.array(cfg.pose, float))
     top, k_s = float(np.linalg.eigvalsh(J.T @ K @ J).max()), float(min(rig.k_springs))
@@ -107,13 +107,7 @@ def _stiffness_config(config: ArmRunConfig, chain, rig):
 
 def run_arm_runs(config: ArmRunConfig, progress=None) -> ArmRunResult:
     """Run ``config.scenario`` on the arm."""
-    from testbed import ARM2_MODEL_PATH, Rig
-
-    from .arm_rendering import (ArmZeroConfig, arm_chain, identification_samples, learned_potential,
-                                run_arm_stiffness, run_arm_zero_impedance)
-    from .identify_arm import ArmIdentifyConfig, run_identify_arm
-
-    rig = Rig(config.model or ARM2_MODEL_PATH)
+    rig = testbed.Rig(config.model or testbed.ARM2_MODEL_PATH)
     chain = arm_chain(rig)
     note = progress.note if progress is not None else (lambda text: None)
     name = config.scenario
@@ -122,9 +116,7 @@ def run_arm_runs(config: ArmRunConfig, progress=None) -> ArmRunResult:
         out = ident if name == "identify" else dict(_separation(ident), identification=ident)
         return ArmRunResult(config, chain, ident.traj, out)
     if name == "passivity":
-        from .arm_passivity import ArmPassivityConfig, run_arm_passivity, WALL_MODEL
-
-        walled = Rig(ARM2_MODEL_PATH.parent / WALL_MODEL)
+        walled = testbed.Rig(testbed.ARM2_MODEL_PATH.parent / WALL_MODEL)
         res = run_arm_passivity(ArmPassivityConfig(seed=config.seed, identification_s=config.identification_s),
                                 rigs=(rig, walled), progress=progress)
         return ArmRunResult(config, chain, res.runs[res.config.feedforwards[0]][0].traj, res)

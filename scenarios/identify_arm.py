@@ -16,10 +16,12 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+import testbed  # lazy packages: their modules (scipy, MuJoCo, the GPs) load on first use
+
 if TYPE_CHECKING:
     from testbed import IdentificationSamples, Rig, Trajectory
-    from testbed.exploration import PathReference, ThereAndBack
-    from testbed.tip_hand import TipHand
+    from testbed import PathReference, ThereAndBack
+    from testbed import TipHand
 
 __all__ = ["ArmIdentifyConfig", "ArmIdentifyResult", "run_identify_arm"]
 
@@ -82,20 +84,17 @@ class _JointPD:
 
 def run_identify_arm(config: ArmIdentifyConfig, rig: Rig | None = None) -> ArmIdentifyResult:
     """Run the protocol on ``rig`` (default: a fresh rig of ``config.model``)."""
-    from testbed import ARM2_MODEL_PATH, LabelThresholds, Rig, downsample, run
-    from testbed.exploration import PathReference, ThereAndBack
-    from testbed.tip_hand import TipHand
-
-    rig = rig if rig is not None else Rig(config.model or ARM2_MODEL_PATH)
-    ref = PathReference.covering(rig.n, config.period, config.amplitude)
+    rig = rig if rig is not None else testbed.Rig(config.model or testbed.ARM2_MODEL_PATH)
+    ref = testbed.PathReference.covering(rig.n, config.period, config.amplitude)
     if config.there_and_back:
-        ref = ThereAndBack(ref, 0.5 * config.duration)
+        ref = testbed.ThereAndBack(ref, 0.5 * config.duration)
     rng = np.random.default_rng(config.seed)
-    hand = TipHand.random(config.duration, rng, amplitude=tuple(config.push_amplitude)) if config.perturb else None
+    hand = (testbed.TipHand.random(config.duration, rng, amplitude=tuple(config.push_amplitude)) if config.perturb
+            else None)
     noise_seed = int(rng.integers(2**31))
     if rig.n != len(PD_KP):
         raise ValueError(f"run_identify_arm has PD gains for {len(PD_KP)} joints; the rig has {rig.n}")
     pd = _JointPD(PD_KP, PD_KD, ref, np.atleast_1d(rig.tau_max))
-    traj = run(rig, pd, config.duration, seed=noise_seed, hand=hand)
-    samples = downsample(traj, thresholds=LabelThresholds())
+    traj = testbed.run(rig, pd, config.duration, seed=noise_seed, hand=hand)
+    samples = testbed.downsample(traj, thresholds=testbed.LabelThresholds())
     return ArmIdentifyResult(config, traj, samples, hand, ref)

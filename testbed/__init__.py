@@ -28,7 +28,7 @@ _EXPORTS = {
     "joints": ("JointIds",),
     "tip_hand": ("TipHand",),
     "tip_probe": ("TipProbe",),
-    "exploration": ("PathReference",),
+    "exploration": ("PathReference", "ThereAndBack"),
     "chain_energy": ("ChainEnergy", "chain_storage"),
 }
 # the scientific-Python convention (SPEC 1): __all__ from _EXPORTS, each name imported on first use
