@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass
+from importlib.resources import files
 from pathlib import Path
 
 import mujoco
@@ -26,8 +27,6 @@ def _default_model_path() -> Path:
     """models/scene.xml: inside the installed package (testbed.models), or beside the
     package in a source tree that is on sys.path without being installed."""
     try:
-        from importlib.resources import files
-
         return Path(str(files("testbed.models") / "scene.xml"))
     except ModuleNotFoundError:
         return Path(__file__).resolve().parent.parent / "models" / "scene.xml"

@@ -309,3 +309,58 @@ def test_experiments_hold_only_config_result_and_run():
     # the registry finds them by name (importlib): it imports no scenario itself
     assert not [d for d in graph["scenarios.cli.registry"]
                 if d.startswith("scenarios.") and d not in ("scenarios.cli.adapter", "scenarios.cli.common")]
+
+
+# Issue 20: scenarios/cli/ is the one place that defers imports for fast answers.  Outside it a
+# function-local import is an optional extra's, or in one of these light modules that `sea` imports
+# to check its input, each for the reason given (docs/cli.md section 5).  The one list of them.
+OPTIONAL_EXTRAS = {"ray", "mcap_ros2"}
+DEFERRING = {
+    "learning/model_io.py": "numpy and the GP once the file is known to be a model (sea export refuses without numpy)",
+    "learning/mode_index.py": "numpy and the dataset checks once the index's JSON is read",
+    "testbed/payloads.py": "MuJoCo: check_masses answers --payloads while the options are parsed",
+    "testbed/logs.py": "scipy's filters once a log's rows are checked (sea import)",
+    "scenarios/experiments.py": "numpy and classify: stiffness builds its Config here before numpy",
+    "scenarios/stiffness.py": "numpy: --b-imp -5 is refused before numpy",
+    "scenarios/identify.py": "the ODE plant (scipy) only for --plant ode",
+}
+
+
+def local_imports(root: Path) -> list[tuple[str, int, str]]:
+    """(file, line, module) of every import inside a function of the four packages, cli/ excluded."""
+    found = []
+    for pkg in PACKAGES:
+        for f in sorted((root / pkg).rglob("*.py")):
+            rel = f.relative_to(root).as_posix()
+            if rel.startswith("scenarios/cli/"):
+                continue
+            for fn in ast.walk(ast.parse(f.read_text())):
+                if isinstance(fn, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda)):
+                    for node in ast.walk(fn):
+                        if isinstance(node, ast.Import):
+                            found += [(rel, node.lineno, a.name) for a in node.names]
+                        elif isinstance(node, ast.ImportFrom):
+                            found.append((rel, node.lineno, "." * node.level + (node.module or "")))
+    return sorted(set(found))
+
+
+def stray_local_imports(root: Path) -> list[tuple[str, int, str]]:
+    return [(f, line, m) for f, line, m in local_imports(root)
+            if f not in DEFERRING and m.split(".")[0] not in OPTIONAL_EXTRAS]
+
+
+def test_a_planted_deferred_import_outside_the_cli_is_found(tmp_path):
+    for pkg in PACKAGES:
+        (tmp_path / pkg / "cli").mkdir(parents=True)
+    (tmp_path / "scenarios" / "cli" / "entry.py").write_text("def main():\n    import numpy\n")
+    (tmp_path / "scenarios" / "stiffness.py").write_text("def run():\n    import numpy as np\n")
+    (tmp_path / "scenarios" / "passivity.py").write_text(
+        "import controllers\n\ndef run():\n    from controllers import EnergyTank\n")
+    (tmp_path / "learning" / "ray_pool.py").write_text("def pool():\n    import ray\n    return ray\n")
+    assert stray_local_imports(tmp_path) == [("scenarios/passivity.py", 4, "controllers")]
+
+
+def test_imports_are_deferred_only_in_the_cli_and_the_listed_modules():
+    assert stray_local_imports(ROOT) == []
+    used = {f for f, _, m in local_imports(ROOT) if m.split(".")[0] not in OPTIONAL_EXTRAS}
+    assert used == set(DEFERRING), f"listed but deferring nothing: {sorted(set(DEFERRING) - used)}"

@@ -13,6 +13,7 @@ import pathlib
 from typing import Any
 
 import numpy as np
+from rerun.chunk import RrdReader
 
 __all__ = ["TIMELINE", "SCALARS_COMPONENT", "entity_paths", "read_scalars", "scalar_paths"]
 
@@ -33,8 +34,6 @@ def scalar_paths(path: str | os.PathLike) -> list[str]:
 
 def _chunks(path: str | os.PathLike) -> Any:
     """Iterate the chunks of the first recording store of ``path``."""
-    from rerun.chunk import RrdReader
-
     p = pathlib.Path(path)
     if not p.is_file():
         raise FileNotFoundError(f"no recording at {p}")

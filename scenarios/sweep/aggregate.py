@@ -4,14 +4,14 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
+
 from .tasks import Task
 
 __all__ = ["aggregate"]
 
 
 def _stats(values: list) -> dict:
-    import numpy as np
-
     v = np.array([x for x in values if x is not None], dtype=float)
     if v.size == 0:
         return dict(mean=None, p10=None, worst=None, n=0)

@@ -8,8 +8,12 @@ killed at once when the sweep is interrupted, and end themselves within
 """
 from __future__ import annotations
 
+import multiprocessing as mp
 import os
+import signal
+import threading
 import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 from typing import Callable
 
@@ -33,9 +37,6 @@ def run_serial(tasks: list[Task], on_row: Callable[[Task, dict], None]) -> None:
 
 def run_local(tasks: list[Task], jobs: int, on_row: Callable[[Task, dict], None]) -> None:
     """A process pool of ``jobs`` workers (forkserver where available, else spawn)."""
-    import multiprocessing as mp
-    from concurrent.futures import ProcessPoolExecutor, as_completed
-
     if jobs <= 1:
         return run_serial(tasks, on_row)
     method = "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
@@ -102,8 +103,6 @@ def _worker_start(sweep_pid: int) -> None:
     """In each pool worker: one BLAS thread; Ctrl-C is the sweep's to handle (the terminal
     sends it to the whole group); and the worker ends itself when ``sea sweep`` is gone,
     even after a SIGKILL (its parent may be the forkserver, not the sweep)."""
-    import signal
-
     _one_thread()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     _watch(sweep_pid, os.getppid())
@@ -115,8 +114,6 @@ _watched: set[int] = set()
 def _watch(sweep_pid: int, parent: int | None) -> None:
     """A daemon thread that ends this process when the sweep (or, if given, this process's
     parent: the sweep or the forkserver, which ends with it) is gone; once per process."""
-    import threading
-
     if sweep_pid in _watched:
         return
     _watched.add(sweep_pid)

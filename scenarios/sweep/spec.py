@@ -30,6 +30,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
+import numpy as np
+
 from .. import sweepable
 from ..identify import IdentifyConfig
 from ..sweepable import KnobError
@@ -235,7 +237,6 @@ def _points(spec: SweepSpec) -> list[dict]:
     if spec.random is None:
         return pts
     samples, seed, ranges = spec.random
-    import numpy as np
 
     rng = np.random.default_rng(seed)
     out = []

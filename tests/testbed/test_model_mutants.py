@@ -90,10 +90,8 @@ def test_in_an_installed_wheel_the_default_model_is_the_packages_scene(monkeypat
     """Kills ``files("testbed.models") / "scene.xml"`` made ``*`` (seen only where the wheel
     ships models/ as the package testbed.models, pyproject.toml): with the package's resources
     at the models directory, the default path is its scene.xml and names a file."""
-    import importlib.resources
-
     from testbed import model as model_module
     asked = []
-    monkeypatch.setattr(importlib.resources, "files", lambda pkg: asked.append(pkg) or MODELS)
+    monkeypatch.setattr(model_module, "files", lambda pkg: asked.append(pkg) or MODELS)
     path = model_module._default_model_path()
     assert asked == ["testbed.models"] and path == MODELS / "scene.xml" and path.is_file()
