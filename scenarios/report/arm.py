@@ -14,7 +14,7 @@ from ..cli.outdir import final_path
 from .plotting import plt
 from .recording import Recording
 
-__all__ = ["present", "figure", "record", "summary"]
+__all__ = ["present", "figure", "finish", "record", "summary"]
 
 
 def _ellipse(K: np.ndarray, m: int = 120) -> np.ndarray:
@@ -99,12 +99,16 @@ def summary(result: ArmResult) -> dict:
         files=dict(figure="arm.png", recording="recording.rrd"), versions=versions())
 
 
+def finish(out: Path, doc: dict, progress: Progress | None, label: str) -> dict:
+    """Write ``doc`` as summary.json, say where the run went (``label``: -> OUT); returns ``doc``."""
+    write_json(out / "summary.json", doc)
+    if progress is not None:
+        progress.note(f"{label}: -> {final_path(out)}")
+    return doc
+
+
 def present(result: ArmResult, out: Path, progress: Progress | None = None) -> dict:
     """Write arm.png, recording.rrd and summary.json; returns the summary."""
     save_figure(figure(result), out / "arm.png")
     record(out / "recording.rrd", result)
-    doc = summary(result)
-    write_json(out / "summary.json", doc)
-    if progress is not None:
-        progress.note(f"arm: -> {final_path(out)}")
-    return doc
+    return finish(out, summary(result), progress, "arm")

@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 
 from ..arm_runs import ArmRunResult
-from ..cli.common import Progress, versions, write_json
-from ..cli.outdir import final_path
+from ..cli.common import Progress, versions
+from .arm import finish
 from .recording import Recording
 
 __all__ = ["present", "record", "summary"]
@@ -83,8 +83,4 @@ def record(path: Path, result: ArmRunResult) -> Path:
 def present(result: ArmRunResult, out: Path, progress: Progress | None = None) -> dict:
     """Write recording.rrd and summary.json; returns the summary."""
     record(out / "recording.rrd", result)
-    doc = summary(result)
-    write_json(out / "summary.json", doc)
-    if progress is not None:
-        progress.note(f"{result.config.scenario} --robot arm2: -> {final_path(out)}")
-    return doc
+    return finish(out, summary(result), progress, f"{result.config.scenario} --robot arm2")
