@@ -25,7 +25,8 @@ The feedforwards: none; the learned ``GradientFieldGP`` (``PotentialFeedforward`
 same plus a planted curl k [-(q2 - q2_0), q1 - q1_0] (CURL_K N m/rad: no potential, it
 makes 2 k A J around a loop of area A rad^2); the curl as the residual of a
 ``VectorEnergyTank`` around the learned gradient field, and of a ``VectorCreditTank`` (the
-same with the dissipation credit, ``testbed.ChainEnergy`` the load's energy).
+same with the dissipation credit, ``testbed.ChainEnergy`` the load's energy), both budgeting
+``tank_horizon`` steps of predicted work (the 1-DOF rule for the torque loop's settling).
 Computation only: no files.
 """
 from __future__ import annotations
@@ -46,7 +47,7 @@ if TYPE_CHECKING:
     from testbed import Rig, Trajectory
 
 __all__ = ["ARM_FEEDFORWARDS", "K_JOINT", "B_JOINT", "SET_POSE", "CURL_K", "TOL", "STRIKES", "WALL_START",
-           "RING_DOWNS", "WALL_MODEL", "CurlFeedforward", "ArmPassivityConfig", "ArmPassivityRun",
+           "RING_DOWNS", "WALL_MODEL", "tank_horizon", "CurlFeedforward", "ArmPassivityConfig", "ArmPassivityRun",
            "ArmPassivityResult", "run_arm_passivity", "arm_passivity_run"]
 
 ARM_FEEDFORWARDS = ("none", "gradient-field", "curl", "curl+tank", "curl+credit")
@@ -163,6 +164,17 @@ def arm_passivity_run(rig: Rig, ff, kind: str, *, seed: int = 0, duration: float
     return ArmPassivityRun(kind, traj, E, E_tip, S, controllers.interval_check(traj.t, E, S, TOL), history, loop)
 
 
+def tank_horizon(rig: Rig) -> int:
+    """Steps of predicted work the tanks budget: ``EnergyTank.horizon_steps``'s rule (the loop's
+    settling t_s, a factor 2) for the law's fastest mode about SET_POSE, omega^2 the largest
+    eigenvalue of M^-1 K (M the links' inertia there, from ``testbed.chain_storage``)."""
+    q, e = np.array([SET_POSE] * 3), np.array([[1.0, 0.0], [0.0, 1.0], [1.0, 1.0]])
+    k = testbed.chain_storage(rig, q, e) - testbed.chain_storage(rig, q, 0.0 * e)  # 1/2 e' M e
+    M = np.array([[2 * k[0], k[2] - k[0] - k[1]], [k[2] - k[0] - k[1], 2 * k[1]]])
+    omega2 = float(np.max(np.linalg.eigvals(np.linalg.solve(M, np.diag(K_JOINT))).real))
+    return controllers.EnergyTank.horizon_steps(omega2, rig.dt, 1.0, 0.0)  # sqrt((K + 0) / 1) = omega
+
+
 def _feedforward(name: str, learned, rig: Rig):
     if name == "none":
         return None
@@ -172,9 +184,10 @@ def _feedforward(name: str, learned, rig: Rig):
     if name == "curl":
         return curl
     if name == "curl+tank":
-        return controllers.VectorEnergyTank(learned, curl.curl, dt=rig.dt, capacity=TANK_CAPACITY)
+        return controllers.VectorEnergyTank(learned, curl.curl, dt=rig.dt, capacity=TANK_CAPACITY,
+                                            horizon=tank_horizon(rig))
     return controllers.VectorCreditTank(learned, curl.curl, dt=rig.dt, capacity=TANK_CAPACITY,
-                                        energy=testbed.ChainEnergy(rig))
+                                        horizon=tank_horizon(rig), energy=testbed.ChainEnergy(rig))
 
 
 def run_arm_passivity(config: ArmPassivityConfig, learned=None, rigs=None, progress=None) -> ArmPassivityResult:

@@ -3,7 +3,8 @@
 One fixture runs scenarios.arm_passivity's protocol (tip strikes, the wall, two ring-downs)
 with each feedforward: none and the learned gradient field must pass on every run, the
 planted curl must be caught, the curl inside VectorEnergyTank (and VectorCreditTank, with
-the dissipation credit) passes where the torque loop delivers its command; the port energy in joint space, tau_ext . theta_dot, must be the
+the dissipation credit) must pass on every run, and the tank's old relay scale must fail
+on the wall (docs/arm.md section 12); the port energy in joint space, tau_ext . theta_dot, must be the
 tip's f . x_dot with f the strikes' own world force (J' f . theta_dot = f . J theta_dot).
 
 Tuned on: seed 0 (scenarios.tuning.ARM_PASSIVITY_SEEDS: CURL_K and the protocol were set on
@@ -15,17 +16,30 @@ import pytest
 from threadpoolctl import threadpool_limits
 
 from controllers import joint_step_power, step_energy, tip_step_power
-from scenarios.arm_passivity import TOL, ArmPassivityConfig, run_arm_passivity
-from scenarios.arm_rendering import arm_chain
+from scenarios.arm_passivity import (CURL_K, SET_POSE, TANK_CAPACITY, TOL, WALL_MODEL, WALL_RUN, WALL_START,
+                                     ArmPassivityConfig, CurlFeedforward, arm_passivity_run, run_arm_passivity)
+from scenarios.arm_rendering import arm_chain, identification_samples, learned_potential
 from testbed import ARM2_MODEL_PATH, Rig, chain_storage
+from tests.controllers.test_vector_tank import _Relay
 
 SEED = 0
 
 
 @pytest.fixture(scope="module")
-def result():
+def fitted():
     with threadpool_limits(1):
-        return run_arm_passivity(ArmPassivityConfig(seed=SEED, identification_s=16.0))
+        return learned_potential(identification_samples(SEED, 16.0, Rig(ARM2_MODEL_PATH)))
+
+
+@pytest.fixture(scope="module")
+def result(fitted):
+    with threadpool_limits(1):
+        return run_arm_passivity(ArmPassivityConfig(seed=SEED, identification_s=16.0), learned=fitted)
+
+
+def _saturated_after_impact(run):
+    """Steps with a motor at its 5 N m limit after the first 0.3 s."""
+    return int(np.sum(np.any(np.abs(run.traj.u[run.traj.t > 0.3]) >= 0.999 * 5.0, axis=1)))
 
 
 def test_none_and_the_learned_gradient_field_are_passive_on_every_run(result):
@@ -51,26 +65,27 @@ def test_the_planted_curl_is_active_where_the_gradient_field_passes(result):
 
 
 @pytest.mark.parametrize("tank", ["curl+tank", "curl+credit"])
-def test_the_tank_makes_the_curl_passive_where_the_torque_loop_delivers(result, tank):
-    runs = {r.kind: r for r in result.runs[tank]}
-    for kind in ("strikes", "ring-down 1", "ring-down 2"):
-        assert runs[kind].verdict.passive, (kind, runs[kind].verdict)
-        assert runs[kind].tank.tank.min() >= -TOL
-    # against the wall the tank runs dry and the motor saturates; what the verdict then
-    # finds is the torque loop's tracking work, which an ideal torque source would not do
-    # (docs/arm.md section 12, "Known limit"): the guard's premise, not its booking, fails
-    wall = runs["wall"]
-    excess = wall.verdict.max_violation
+def test_the_tank_makes_the_curl_passive_on_every_run(result, tank):
+    for run in result.runs[tank]:
+        assert run.verdict.passive, (run.kind, run.verdict)
+        assert run.tank.tank.min() >= -TOL
+    assert result.passive[tank]
+    # against the wall the scale fades with the level: the motors stay off their limits
+    wall = {r.kind: r for r in result.runs[tank]}["wall"]
+    assert _saturated_after_impact(wall) == _saturated_after_impact(result.runs["gradient-field"][1]) == 0
 
-    def saturated_after_impact(run):  # steps with a motor at its 5 N m limit after the first 0.3 s
-        return int(np.sum(np.any(np.abs(run.traj.u[run.traj.t > 0.3]) >= 0.999 * 5.0, axis=1)))
-    if excess > TOL:
-        assert saturated_after_impact(wall) > 100  # 829 steps with the exact gravity as the position part
-        assert saturated_after_impact(result.runs["gradient-field"][1]) == 0
-        assert wall.loop_work_worst >= excess - TOL
-    # the unguarded curl's worst is several times the guarded one's
-    unguarded = {r.kind: r for r in result.runs["curl"]}["wall"].verdict.max_violation
-    assert excess < 0.5 * unguarded
+
+def test_the_old_relay_scale_is_caught_on_the_wall(fitted):
+    """The tank before the fade and the horizon (a = 1 whenever the curl pays back, each step's
+    own work): against the board its scale switches at the control rate, the motors saturate
+    and the torque loop's tracking error does the work the tank refused (0.19 J at 33 s)."""
+    rig = Rig(ARM2_MODEL_PATH.parent / WALL_MODEL)
+    relay = _Relay(fitted, CurlFeedforward(fitted, CURL_K, SET_POSE).curl, dt=rig.dt, capacity=TANK_CAPACITY)
+    with threadpool_limits(1):
+        run = arm_passivity_run(rig, relay, "wall", seed=SEED, duration=WALL_RUN, theta_init=WALL_START)
+    assert run.verdict.max_violation > 10 * TOL
+    assert _saturated_after_impact(run) > 100
+    assert run.loop_work_worst >= run.verdict.max_violation - TOL  # the loop's work, not the tank's booking
 
 
 def test_the_credit_pays_the_curl_out_of_what_the_arm_dissipated(result):
