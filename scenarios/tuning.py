@@ -31,7 +31,8 @@ MODE_SEEDS = tuple(range(200, 213)) + tuple(range(7600, 7610))
 #: disturbance's variants and the window (branch armsep; no default changed).
 ARM_SEPARATION_SEEDS = tuple(range(0, 30))
 #: The arm's passivity protocol (``scenarios.arm_passivity``: CURL_K, the strikes, the wall's
-#: start and the ring-downs) was set on sensor and identification seed 0 (docs/arm.md section 12).
+#: start and the ring-downs) was set on sensor and identification seed 0 (docs/arm.md section 12);
+#: so was the vector tank's smooth scale and its horizon (branch armtank; seed 1 held out).
 ARM_PASSIVITY_SEEDS = (0,)
 #: Every actuator identification seed (``scenarios.identify``) any default was tuned on; the arm's
 #: seeds (``ARM_SEPARATION_SEEDS``) seed another protocol and are checked against the arm's evaluations.
