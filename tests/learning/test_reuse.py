@@ -216,6 +216,7 @@ def test_the_fits_gp_is_the_refit_it_replaces(monkeypatch):
     """``gp_`` on ``labels_``' nominal set when they differ from the kept chain's split (here: the
     threshold 0.99 forced, so the final posterior's uncertain samples turn nominal): the threshold
     choice's fit of that set, or (reuse disabled) a refit with the same hyperparameters; equal."""
+    import learning.sem.multimodal as multimodal
     import learning.sem.threshold as threshold
 
     X, y = _run(seed=1)
@@ -227,7 +228,7 @@ def test_the_fits_gp_is_the_refit_it_replaces(monkeypatch):
     for reuse in (True, False):
         def forced(*args, fits=None, **kwargs):
             return original(*args, **dict(kwargs, candidates=(0.99,)), fits=fits if reuse else {})
-        monkeypatch.setattr(threshold, "choose_threshold", forced)
+        monkeypatch.setattr(multimodal, "choose_threshold", forced)  # the name DisturbanceSEM calls
         results.append(DisturbanceSEM(**kw).fit(X, y))
     a, b = results
     assert a.gp_.optimizer is None and b.gp_.optimizer is None  # refitted on labels_' nominal set
