@@ -22,7 +22,8 @@ from __future__ import annotations
 from .tuning import FAMILY_SEEDS
 
 __all__ = ["HARD_REGIME", "TUNING_BOX", "EVALUATION_BOX", "TUNING_FAMILIES", "EVALUATION_FAMILIES", "FAMILIES",
-           "TUNING_SEEDS", "EVALUATION_SEEDS", "EVALUATION_SEEDS_2", "family_knobs", "outside_tuning_box"]
+           "TUNING_SEEDS", "EVALUATION_SEEDS", "EVALUATION_SEEDS_2", "EVALUATION_SEEDS_3",
+           "family_knobs", "outside_tuning_box"]
 
 #: The hard regime of issue 9 / 18 (every family's pushes and noise).
 HARD_REGIME = dict(push_amplitude=[0.06, 0.3], release_share=0.4, torque_noise=0.012)
@@ -67,6 +68,9 @@ EVALUATION_SEEDS = tuple(range(3100, 3120))  # 3000-3002 were looked at while th
 #: A second, fresh evaluation set (issue 18, after the label threshold was chosen from the data; never looked at
 #: before the final evaluation): ``benchmarks/eval_families.py --seeds 3200-3219``.
 EVALUATION_SEEDS_2 = tuple(range(3200, 3220))
+#: A third fresh set, for identify's three-pass default (branch learn7; never looked at before that evaluation):
+#: ``benchmarks/eval_families.py --seeds 3300-3319``.
+EVALUATION_SEEDS_3 = tuple(range(3300, 3320))
 
 
 def family_knobs(name: str) -> dict:

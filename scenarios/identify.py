@@ -39,22 +39,27 @@ from .sweepable import (amplitude_range, check_knobs, choice, divides_rate, knob
 NAME = "identify"
 __all__ = ["NAME", "IdentifyConfig", "IdentifyResult", "run_identify", "main"]
 
-#: The paper's length: about 330 samples at 20 Hz (docs/design.md section 3).
-DEFAULT_DURATION = 16.5
-QUICK_DURATION = 16.5  # the default already runs in seconds; --quick keeps the protocol
+#: s per pass: the paper's period (1.3 sin(2 pi t / 8.25 s), docs/design.md section 3).
+PASS_PERIOD = 8.25
+#: Sweeps of the range: three, so that every (theta, direction) region is crossed three times and one
+#: pushed pass cannot trade places with the clean one (the paper's two: docs/learning.md "The default
+#: protocol: three passes"; scenarios.tuning.FAMILY_SEEDS).
+PASSES = 3
+#: s: PASSES periods, 495 samples at 20 Hz (the paper's run is 16.5 s, 330 samples: ``--passes 2 --duration 16.5``).
+DEFAULT_DURATION = PASSES * PASS_PERIOD
+QUICK_DURATION = DEFAULT_DURATION  # the default already runs in seconds; --quick keeps the protocol
 PD_KP, PD_KD = 20.0, 0.5  # N m/rad, N m s/rad: "high gain" against 0.8 N m pushes (0.04 rad)
 
 
 #: Sweep amplitude (rad) of the exploration reference: inside the +-1.5 rad range.
 AMPLITUDE = 1.3  # testbed.ExplorationReference.amplitude (a literal: parsing must not import MuJoCo)
-PASSES = 2  # sweeps of the range
 #: With payload changes: a longer run (about 1000 samples) and one pass per 8.25 s,
 #: the paper run's period; one change per 12 s, at least one period apart, so that
 #: every mode stays on for a whole sweep of the range both ways (its GP then covers
 #: the range; with 5 s dwells a mode's GP missed directions and the payload-switch
 #: oracle did worse than the estimator that avoided it).
 PAYLOAD_DURATION = 50.0  # s
-PAYLOAD_PERIOD = 8.25  # s per pass
+PAYLOAD_PERIOD = PASS_PERIOD  # s per pass
 PAYLOAD_SWITCH_EVERY = 12.0  # s
 PAYLOAD_MIN_DWELL = 8.25  # s
 #: N m: the range of the hand's |amplitude| (docs/design.md section 3).

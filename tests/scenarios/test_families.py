@@ -4,8 +4,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from scenarios.families import (EVALUATION_BOX, EVALUATION_FAMILIES, EVALUATION_SEEDS, EVALUATION_SEEDS_2, FAMILIES, TUNING_BOX,
-                                TUNING_FAMILIES, TUNING_SEEDS, family_knobs, outside_tuning_box)
+from scenarios.families import (EVALUATION_BOX, EVALUATION_FAMILIES, EVALUATION_SEEDS, EVALUATION_SEEDS_2, EVALUATION_SEEDS_3,
+                                FAMILIES, TUNING_BOX, TUNING_FAMILIES, TUNING_SEEDS, family_knobs, outside_tuning_box)
 from scenarios.identify import IdentifyConfig
 from scenarios.sweep.tasks import _identify_config, expand
 from scenarios.sweep.spec import load_spec, parse_spec
@@ -16,6 +16,8 @@ ROOT = Path(__file__).resolve().parents[2]
 def test_boxes_and_seeds_are_apart():
     assert not set(TUNING_SEEDS) & set(EVALUATION_SEEDS)
     assert not set(TUNING_SEEDS) & set(EVALUATION_SEEDS_2) and not set(EVALUATION_SEEDS) & set(EVALUATION_SEEDS_2)
+    assert not set(TUNING_SEEDS) & set(EVALUATION_SEEDS_3)
+    assert not (set(EVALUATION_SEEDS) | set(EVALUATION_SEEDS_2)) & set(EVALUATION_SEEDS_3)
     assert all(not outside_tuning_box(k) for k in TUNING_FAMILIES.values())
     for name, knobs in EVALUATION_FAMILIES.items():
         assert knobs["plant"] != "rig" or len(outside_tuning_box(knobs)) >= 2, name
@@ -88,7 +90,8 @@ def test_no_evaluation_seed_set_meets_a_tuning_seed():
                 if set(v) & set(tuning.TUNING_SEEDS)}
 
     evaluations = {"reproduce C1": UNSEEN_SEEDS, "reproduce --quick C1": QUICK_UNSEEN_SEEDS,
-                   "families": EVALUATION_SEEDS, "families, second set": EVALUATION_SEEDS_2, "C1 40 seeds": list(range(100, 120)) + list(range(300, 320)),
+                   "families": EVALUATION_SEEDS, "families, second set": EVALUATION_SEEDS_2,
+                   "families, third set": EVALUATION_SEEDS_3, "C1 40 seeds": list(range(100, 120)) + list(range(300, 320)),
                    "C1 200 seeds": range(1000, 1200), "modes": range(7700, 7710)}
     assert overlaps(evaluations) == {}
     # the separation test's datasets (no payloads) share numbers with the modes' tuning seeds only

@@ -16,7 +16,8 @@ __all__ = ["DESCRIPTION", "add_arguments", "config_from_args", "FAMILY_KEYS"]
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--duration", type=float, default=None,
-                   help=f"identification length in s (default {DEFAULT_DURATION}: about 330 samples at 20 Hz)")
+                   help=f"identification length in s (default {DEFAULT_DURATION}: {PASSES} passes, "
+                        f"{round(DEFAULT_DURATION * 20)} samples at 20 Hz)")
     p.add_argument("--passes", type=int, default=None,
                    help=f"full sweeps of the range of motion (default {PASSES}: each region crossed twice each way; "
                         f"with --payloads one per {PAYLOAD_PERIOD} s)")
