@@ -10,7 +10,7 @@ from __future__ import annotations
 __all__ = ["CLASSIFIER_SEEDS", "HARD_REGIME_SEEDS", "FAMILY_SEEDS", "MODE_SEEDS", "ARM_SEPARATION_SEEDS", "TUNING_SEEDS",
            "PASSIVITY_GAINS", "describe"]
 
-#: The classifier's defaults in the reference regime (identify's defaults).
+#: The classifier's defaults in the reference regime (identify's defaults); also identify's three passes (learn7).
 CLASSIFIER_SEEDS = tuple(range(0, 8)) + tuple(range(20, 60))
 #: The hard-regime options (docs/sweeps.md, "The hard regime").
 HARD_REGIME_SEEDS = tuple(range(700, 720)) + tuple(range(900, 920))
@@ -19,8 +19,10 @@ HARD_REGIME_SEEDS = tuple(range(700, 720)) + tuple(range(900, 920))
 #: candidates 0.5 / 0.7 / 0.9 (learning.sem.threshold) were judged on families tune-rig and tune-rig-2x
 #: at these seeds, sampler seed 0, and nothing else (docs/learning.md "The membership and the label threshold");
 #: so were the AR(1) push variants of branch learn5 (``disturbance="ar"`` etc., not taken: docs/learning.md
-#: "A time-correlated push in the two-state chain"), and the pass-swap diagnosis of branch learn6 (no default
-#: changed: docs/learning.md "The post-release false alarms are a pass swap").
+#: "A time-correlated push in the two-state chain"), the pass-swap diagnosis of branch learn6 (no default
+#: changed: docs/learning.md "The post-release false alarms are a pass swap"), and (branch learn7) identify's
+#: protocol: ``scenarios.identify.PASSES`` 3 at the 8.25 s period (``DEFAULT_DURATION`` 24.75 s), against 2 at
+#: 16.5 s and 3 at 16.5 s, judged here and on CLASSIFIER_SEEDS (docs/learning.md "The default protocol: three passes").
 FAMILY_SEEDS = tuple(range(2000, 2020))
 #: The payload modes' defaults, with pushes and without (docs/learning.md, "K modes on the rig").
 MODE_SEEDS = tuple(range(200, 213)) + tuple(range(7600, 7610))

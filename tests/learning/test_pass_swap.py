@@ -7,7 +7,9 @@ flagged at no extra switch if it is called perturbed); pass B carries a slow ram
 the residual cannot see (it rises from zero and ends in the standstill at the reversal). The data then admit two
 splits that differ only in which pass is nominal, and the criterion prefers the wrong one (A perturbed, B
 nominal): this is the mechanism of the tuning box's worst false alarms (tune-rig 2013, tune-rig-2x 2008). With a
-third, clean pass through the region the data decide, and the criterion prefers the truth.
+third, clean pass through the region the data decide, and the criterion prefers the truth. The two-pass test stays
+a known limitation of the criterion (nothing in it changed); identify's default now gives every region the third
+crossing (``scenarios.identify.PASSES`` 3, checked in tests/testbed/test_identification.py).
 """
 import numpy as np
 import pytest

@@ -49,8 +49,8 @@ def test_a_small_machine_lowers_the_memory_limit(monkeypatch):
     monkeypatch.setattr(os, "sysconf", lambda k: {"SC_PHYS_PAGES": 100_000, "SC_PAGE_SIZE": 4096}[k])
     assert estimate.memory_limit() == pytest.approx(100_000 * 4096 / 2)  # 195 MB: half the RAM
     with pytest.raises(UsageError, match="195 MB"):
-        IdentifyConfig()  # even the default run's 266 MB is too much there
-    assert IdentifyConfig(allow_large=True).duration == 16.5
+        IdentifyConfig()  # even the default run's 275 MB is too much there
+    assert IdentifyConfig(allow_large=True).duration == 24.75
 
 
 def test_the_cli_refuses_a_huge_run_in_one_line_writing_nothing(tmp_path):

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from scenarios.identify import IdentifyConfig, run_identify
+from scenarios.identify import DEFAULT_DURATION, IdentifyConfig, run_identify
 
 
 @pytest.fixture(scope="module")
@@ -21,13 +21,23 @@ def test_covers_range_of_motion_both_directions(ident):
     assert traj.meta["warnings"] == {}
 
 
+def test_every_region_is_crossed_three_times_each_way(ident):
+    """Three passes (docs/learning.md "The default protocol: three passes"): with two, a pushed pass and a clean one
+    can trade places in the SEM's split (tests/learning/test_pass_swap.py); a third clean crossing decides."""
+    theta = ident.traj.theta
+    for level in np.linspace(-1.1, 1.1, 9):
+        above = theta > level
+        up, down = np.sum(~above[:-1] & above[1:]), np.sum(above[:-1] & ~above[1:])
+        assert up >= 3 and down >= 3, (level, up, down)
+
+
 def test_paper_sized_dataset_with_labels(ident):
     s, hand = ident.samples, ident.hand
-    assert len(s.t) == 330  # 16.5 s at 20 Hz, as in the paper
+    assert len(s.t) == 495  # three passes of the paper's 8.25 s period at 20 Hz (the paper: two, 330 samples)
     assert np.allclose(np.diff(s.t), 0.05)
     share = np.mean(s.label == 1)
     assert 0.2 < share < 0.4  # docs/design.md section 3: pushed about 25-35 % of the time
-    assert 0.25 <= hand.share_of(16.5) <= 0.35
+    assert 0.25 <= hand.share_of(DEFAULT_DURATION) <= 0.35
     assert np.all(np.isin(s.label, (-1, 0, 1)))
 
 

@@ -19,7 +19,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help=f"identification length in s (default {DEFAULT_DURATION}: {PASSES} passes, "
                         f"{round(DEFAULT_DURATION * 20)} samples at 20 Hz)")
     p.add_argument("--passes", type=int, default=None,
-                   help=f"full sweeps of the range of motion (default {PASSES}: each region crossed twice each way; "
+                   help=f"full sweeps of the range of motion (default {PASSES}: each region crossed {PASSES} times each way; "
                         f"with --payloads one per {PAYLOAD_PERIOD} s)")
     p.add_argument("--amplitude", type=float, default=AMPLITUDE,
                    help=f"sweep amplitude in rad (default {AMPLITUDE})")
