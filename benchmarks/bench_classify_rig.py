@@ -4,8 +4,8 @@ Run on demand: ``.venv/bin/python benchmarks/bench_classify_rig.py [--sizes 330,
 [--repeats 3] [--sklearn-repeats N] [--cache DIR] [--labels-out FILE]``.
 
 The datasets are the ones ``sea run identify`` writes (run once through the CLI and cached
-in DIR, default /tmp/sea-bench-rig): n = 330 ``identify --seed 3`` (the issue's example, 16.5 s
-at 20 Hz); n = 1000 ``identify --seed 3 --duration 50 --passes 6``; n = 3000 ``identify
+in DIR, default /tmp/sea-bench-rig): n = 330 ``identify --seed 3 --duration 16.5 --passes 2`` (the issue's example, 16.5 s
+at 20 Hz: the default until three passes became identify's default); n = 1000 ``identify --seed 3 --duration 50 --passes 6``; n = 3000 ``identify
 --seed 7 --duration 150 --passes 18`` (bench_learning's whole-classify run).  For each n:
 wall time of ``classify(ds, "augmented", seed=0)`` (what ``sea run classify`` fits for its
 headline) and of one ``GaussianProcessRegressor`` fit with its optimiser on the same X and
@@ -33,7 +33,7 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 from bench_learning import _sklearn_fit  # noqa: E402
 
 #: n -> the identify arguments that give it.
-RUNS = {330: ["--seed", "3"], 1000: ["--seed", "3", "--duration", "50", "--passes", "6"],
+RUNS = {330: ["--seed", "3", "--duration", "16.5", "--passes", "2"], 1000: ["--seed", "3", "--duration", "50", "--passes", "6"],
         3000: ["--seed", "7", "--duration", "150", "--passes", "18"]}
 
 
