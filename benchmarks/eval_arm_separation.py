@@ -57,6 +57,7 @@ def main(argv=None) -> int:
     p.add_argument("--ar-coef", type=float, default=None)
     p.add_argument("--window", type=int, default=None)
     p.add_argument("--threshold", type=float, default=0.5, help="P(perturbed) above which a sample is flagged")
+    p.add_argument("--duration", type=float, default=None, help="identification s (default ArmIdentifyConfig's 33)")
     args = p.parse_args(argv)
     kw = {k: v for k, v in dict(disturbance=args.disturbance, ar_reach=args.ar_reach, ar_steps=args.ar_steps,
                                 ar_coef=args.ar_coef, window=args.window).items() if v is not None}
@@ -67,7 +68,8 @@ def main(argv=None) -> int:
     print("seed  SEM kept caught   oracle kept caught   fit s")
     with threadpool_limits(1):
         for seed in args.seeds:
-            s = run_identify_arm(ArmIdentifyConfig(seed=seed)).samples
+            cfg = ArmIdentifyConfig(seed=seed) if args.duration is None else ArmIdentifyConfig(seed=seed, duration=args.duration)
+            s = run_identify_arm(cfg).samples
             X, truth = joint_features(s.theta, s.theta_dot, s.theta_ddot), s.label
             t0 = time.perf_counter()
             sem = VectorSeparation(**kw).fit(X, s.tau)

@@ -6,7 +6,8 @@ only at motion and port energy:
 
 * free ring-downs from 8 states (up to 15 rad/s), 8 s each: active when the load is
   still moving over the last second (RMS theta_dot above 0.05 rad/s) and that motion is
-  not dying out (it keeps more than DECAY_RATIO of its RMS speed of 3 s earlier).  The
+  not dying out (it keeps more than DECAY_RATIO of its RMS speed of 3 s earlier), judged
+  again after PHYS_RING_LONG_S (40 s) when 8 s leave it undecided.  The
   load's dry friction (0.05 N m, 0.065 static) stops a plain passive loop within a few
   seconds; a guard that hands back 90 % of the measured dissipation (gp-sgn+tank)
   slows that tenfold, but its motion still dies out, while a loop that keeps its
@@ -16,7 +17,8 @@ only at motion and port energy:
   the cycle below -PHYS_TOL J; the load starts each cycle at rest, where a passive
   system's storage is at its minimum), or when the motion after a release is still
   there before the next push and not dying out (the same rule over 0.5 s windows 2 s
-  apart: plain impedance at K_imp 3.5, B_imp 0 still rings at 4.4 rad/s RMS 4 s after a
+  apart, and when that leaves it undecided, over 1 s windows 3 s apart at the end of the
+  same cycles with that release followed on for PHYS_RING_LONG_S: plain impedance at K_imp 3.5, B_imp 0 still rings at 4.4 rad/s RMS 4 s after a
   release, and comes to rest 6 s after it; gp-sgn+tank at K_imp 1, B_imp 0 at 9 s);
 * closed cycles of a driven probe pinned to the contact site, 3 each at three
   amplitudes and speeds (PROBES): active when a probe's cycles return more than
@@ -57,6 +59,11 @@ PHYS_TOL = 0.005
 PHYS_STATES = ((0.3, 0.0), (0.8, 0.0), (-0.6, 0.0), (-0.5, 2.0), (0.1, -5.0), (0.0, 10.0), (0.4, -12.0),
                (-0.2, 15.0))
 PHYS_RING_S = 8.0
+#: s: a ring still moving and not dying out at PHYS_RING_S is followed this long, and judged again at its
+#: end: gp-sgn+tank at K_imp 3.5, B_imp 0 (classify's seed-0 models, three passes) from 0.8 rad keeps 0.86
+#: of its RMS speed over 3 s at 8 s, yet its amplitude falls linearly and it rests from 30 s; the same after a
+#: wall release (10.0 against 10.6 rad/s 4 s after it). Followed on, each comes to rest.
+PHYS_RING_LONG_S = 40.0
 #: Motion still there at the end is kept up by the loop unless it has fallen below
 #: this share of its RMS speed of 3 s (ring-downs) or 2 s (after a wall release) earlier.
 DECAY_RATIO = 0.8
@@ -79,14 +86,17 @@ def delayed_field(dt: float):
                             potential=lambda th: np.asarray(th, float) ** 2)
 
 
-def _wall_cycles(rig, n=3):
+def _wall_cycles(rig, n=3, last_after=4.0):
+    """n push-and-release legs with 4 s free after each, the last with ``last_after`` s free."""
     from testbed import Wall
 
-    leg = Wall.push_and_release(rig.dt, side=-1.0, start=-0.1, depth=0.8, speed=0.3, hold=0.3, after=4.0)
-    wall = leg
-    for _ in range(n - 1):
-        wall = wall + leg
-    return wall, len(leg.theta)
+    def leg(after):
+        return Wall.push_and_release(rig.dt, side=-1.0, start=-0.1, depth=0.8, speed=0.3, hold=0.3, after=after)
+
+    wall = leg(4.0) if n > 1 else leg(last_after)
+    for k in range(1, n):
+        wall = wall + (leg(4.0) if k < n - 1 else leg(last_after))
+    return wall, len(leg(4.0).theta)
 
 
 def _rms(v) -> float:
@@ -131,8 +141,14 @@ def physics(rig, make, K_imp, B_imp) -> dict:
         tr = run(rig, impedance(rig, K_imp, B_imp, 0.0, make()), PHYS_RING_S, theta_init=th0, theta_dot_init=thd0)
         kept, last, before = _kept_up(tr.theta_dot, tr.t, tr.t[-1], 1.0, 3.0)
         figures[f"ring {th0:+.1f},{thd0:+.0f}"] = [last, before]
+        if kept:  # undecided at 8 s: a slow decay and a kept-up motion look alike there; follow it on
+            tr = run(rig, impedance(rig, K_imp, B_imp, 0.0, make()), PHYS_RING_LONG_S, theta_init=th0,
+                     theta_dot_init=thd0)
+            kept, last, before = _kept_up(tr.theta_dot, tr.t, tr.t[-1], 1.0, 3.0)
+            figures[f"ring {th0:+.1f},{thd0:+.0f} at {PHYS_RING_LONG_S:g} s"] = [last, before]
         if kept:
-            why.append(f"ring-down from ({th0}, {thd0}) still moving: RMS {last:.3f} rad/s ({before:.3f} 3 s before)")
+            why.append(f"ring-down from ({th0}, {thd0}) still moving at {tr.t[-1]:.0f} s: RMS {last:.3f} rad/s "
+                       f"({before:.3f} 3 s before)")
     wall, n_leg = _wall_cycles(rig)
     tr = run(rig, impedance(rig, K_imp, B_imp, 0.0, make()), len(wall.theta) * rig.dt, wall=wall)
     E = _port_energy(tr, rig.dt)
@@ -143,8 +159,14 @@ def physics(rig, make, K_imp, B_imp) -> dict:
         figures[f"cycle {c} energy J"] = e_cycle
         if e_cycle < -PHYS_TOL:
             why.append(f"wall cycle {c} returned {-e_cycle:.4f} J")
+        if kept:  # undecided 4 s after the release: the same cycles, this release followed on alone
+            w_long, _ = _wall_cycles(rig, c + 1, last_after=PHYS_RING_LONG_S)
+            tl = run(rig, impedance(rig, K_imp, B_imp, 0.0, make()), len(w_long.theta) * rig.dt, wall=w_long)
+            kept, tail, before = _kept_up(tl.theta_dot, tl.t, tl.t[-1], 1.0, 3.0)
+            figures[f"cycle {c} release at {PHYS_RING_LONG_S:g} s"] = [tail, before]
         if kept:
-            why.append(f"wall cycle {c}: still moving before the next push, RMS {tail:.3f} rad/s ({before:.3f} before)")
+            why.append(f"wall cycle {c}: still moving {PHYS_RING_LONG_S:g} s after the release, RMS {tail:.3f} rad/s "
+                       f"({before:.3f} 3 s before)")
     for A, speed in PROBES:
         _probe_cycles(rig, make, K_imp, B_imp, A, speed, why, figures)
     return dict(active=bool(why), why=why, figures=figures)
