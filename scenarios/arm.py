@@ -24,7 +24,7 @@ from .arm_rendering import (ArmStiffnessConfig, ArmStiffnessResult, ArmZeroConfi
                             identification_samples, learned_potential, run_arm_stiffness, run_arm_zero_impedance)
 from .cli.common import UsageError, check_seed
 from .cli.registry import scenario_main
-from .identify_arm import ArmIdentifyConfig, ArmIdentifyResult, run_identify_arm
+from .identify_arm import DURATION, MODEL_DURATION, ArmIdentifyConfig, ArmIdentifyResult, run_identify_arm
 
 if TYPE_CHECKING:
     from controllers import PlanarChain
@@ -32,15 +32,13 @@ if TYPE_CHECKING:
 __all__ = ["NAME", "ArmConfig", "ArmResult", "run_arm", "separation_rates"]
 
 NAME = "arm"
-#: s of each identification run (660 samples at 20 Hz: the separation's tuning runs, docs/arm.md section 10)
-DURATION = 33.0
 
 
 @dataclass(frozen=True)
 class ArmConfig:
     """seed : every random draw (pushes, sensor noise); quick : accepted for every scenario's
-    sake, the same run (the whole of it is about 35 s: at 330 samples the separation caught
-    0.65 on seed 0 against 0.94 at 660, so it is not shortened); model : MJCF scene (None:
+    sake, the same run (the separation needs its whole identification run, docs/arm.md
+    section 10, so it is not shortened); model : MJCF scene (None:
     models/arm2_scene.xml)."""
 
     seed: int = 0
@@ -87,7 +85,7 @@ def run_arm(config: ArmConfig, progress=None) -> ArmResult:
                samples=int(len(s.t)), perturbed=int(np.sum(s.label == 1)), iterations=int(sem.n_iter_))
     note(f"arm: separation kept {sep['sem']['kept']:.3f}, caught {sep['sem']['caught']:.3f} "
          f"(oracle {sep['oracle']['kept']:.3f} / {sep['oracle']['caught']:.3f})")
-    learned = learned_potential(identification_samples(config.seed, DURATION, rig))
+    learned = learned_potential(identification_samples(config.seed, MODEL_DURATION, rig))
     zero = run_arm_zero_impedance(ArmZeroConfig(seed=config.seed), learned, rig)
     note("arm: zero impedance at the tip, RMS force " + ", ".join(f"{k} {v:.3f} N" for k, v in zero.rms_force.items()))
     stiffness = run_arm_stiffness(ArmStiffnessConfig(seed=config.seed), learned, rig)

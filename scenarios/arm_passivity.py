@@ -41,6 +41,7 @@ import controllers  # lazy packages: their modules (scipy, MuJoCo, the GPs) load
 import testbed
 
 from .arm_rendering import arm_chain, identification_samples, learned_potential
+from .identify_arm import MODEL_DURATION
 
 if TYPE_CHECKING:
     from controllers import IntervalVerdict, VectorTankHistory
@@ -94,11 +95,11 @@ class CurlFeedforward:
 class ArmPassivityConfig:
     """seed : sensor noise and the learned model's identification run; feedforwards :
     names (ARM_FEEDFORWARDS); identification_s : s of the there-and-back identification
-    run the gradient field is fitted on (scenarios.arm: 33)."""
+    run the gradient field is fitted on (scenarios.identify_arm.MODEL_DURATION, 33)."""
 
     seed: int = 0
     feedforwards: tuple = ARM_FEEDFORWARDS
-    identification_s: float = 33.0
+    identification_s: float = MODEL_DURATION
 
     def __post_init__(self):
         bad = [f for f in self.feedforwards if f not in ARM_FEEDFORWARDS]

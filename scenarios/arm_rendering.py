@@ -33,7 +33,7 @@ import controllers  # lazy packages: their modules (scipy, MuJoCo, the GPs) load
 import learning
 import testbed
 
-from .identify_arm import ArmIdentifyConfig, run_identify_arm
+from .identify_arm import MODEL_DURATION, ArmIdentifyConfig, run_identify_arm
 
 if TYPE_CHECKING:
     from controllers import PlanarChain, RenderedTipStiffness
@@ -96,7 +96,7 @@ def commanded_stiffness(eigenvalues, angle_deg: float) -> np.ndarray:
     return R @ np.diag([float(k_stiff), float(k_soft)]) @ R.T
 
 
-def identification_samples(seed: int = 0, duration: float = 33.0, rig: Rig | None = None):
+def identification_samples(seed: int = 0, duration: float = MODEL_DURATION, rig: Rig | None = None):
     """The 20 Hz samples of a there-and-back identification run of the arm (no pushes;
     ``duration`` s in all, half each way): ``run_identify_arm``'s, theta and tau (N, 2)."""
     return run_identify_arm(ArmIdentifyConfig(seed=seed, duration=duration, perturb=False, there_and_back=True),

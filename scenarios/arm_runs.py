@@ -11,8 +11,8 @@ robot.py) and the registry runs it here, not in the actuator's module:
 * stiffness: ``run_arm_stiffness`` of the commanded 2 x 2 ``K_tip`` (N/m) with it;
 * passivity: ``scenarios.arm_passivity``.
 
-``quick`` halves the identification run (16.5 s) except for classify, whose separation
-needs its 660 samples (docs/arm.md section 11).  Config, Result and ``run_arm_runs``
+``quick`` halves the identification run (identify 24.75 s, the learned potential's 16.5 s)
+except for classify, whose separation needs its 990 samples (docs/arm.md sections 10, 11).  Config, Result and ``run_arm_runs``
 only; the files are scenarios/report/arm_runs.py.  Importing this module is light (the
 command line builds the Config before any numerics).
 """
@@ -32,14 +32,13 @@ from .arm_passivity import WALL_MODEL, ArmPassivityConfig, run_arm_passivity
 from .arm_rendering import (ArmStiffnessConfig, ArmZeroConfig, arm_chain, identification_samples, learned_potential,
                             run_arm_stiffness, run_arm_zero_impedance)
 from .cli.common import UsageError, check_seed
-from .identify_arm import ArmIdentifyConfig, run_identify_arm
+from .identify_arm import DURATION, MODEL_DURATION, ArmIdentifyConfig, run_identify_arm
 
 __all__ = ["ARM_SCENARIOS", "DEFAULT_K_TIP", "ArmRunConfig", "ArmRunResult", "run_arm_runs"]
 
 ARM_SCENARIOS = ("identify", "classify", "zero-impedance", "stiffness", "passivity")
 #: N/m: arm_rendering's commanded stiffness (eigenvalues 150 and 60, stiff axis at 30 degrees)
 DEFAULT_K_TIP = (127.5, 38.97114317029974, 38.97114317029974, 82.5)
-DURATION = 33.0  # s: scenarios.arm's identification run
 
 
 @dataclass(frozen=True)
@@ -66,8 +65,9 @@ class ArmRunConfig:
 
     @property
     def identification_s(self) -> float:
-        """s of the identification run the learned potential (or the separation) uses."""
-        return DURATION if self.scenario == "classify" or not self.quick else 0.5 * DURATION
+        """s of the identification run the separation (classify, identify) or the learned potential uses."""
+        full = DURATION if self.scenario in ("identify", "classify") else MODEL_DURATION
+        return full if self.scenario == "classify" or not self.quick else 0.5 * full
 
 
 @dataclass(frozen=True)

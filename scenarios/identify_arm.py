@@ -23,7 +23,17 @@ if TYPE_CHECKING:
     from testbed import PathReference, ThereAndBack
     from testbed import TipHand
 
-__all__ = ["ArmIdentifyConfig", "ArmIdentifyResult", "run_identify_arm"]
+__all__ = ["ArmIdentifyConfig", "ArmIdentifyResult", "run_identify_arm", "PERIOD", "DURATION", "MODEL_DURATION"]
+
+#: s: the path's base period, the actuator protocol's (scenarios.identify.PASS_PERIOD).
+PERIOD = 8.25
+#: s of a pushed identification run for the separation: six base periods, 990 samples at 20 Hz.
+#: Four (33 s, 660 samples) until 2026-12-24; six chosen on ARM_SEPARATION_SEEDS as the shortest
+#: whose caught and kept means both clear 0.95 by two points (docs/arm.md section 10).
+DURATION = 6 * PERIOD
+#: s of the unpushed there-and-back runs the arm's learned gradient field is fitted on for the
+#: rendering and passivity scenarios: four base periods, where their checks were set (sections 9, 12).
+MODEL_DURATION = 4 * PERIOD
 
 #: N m/rad, N m s/rad per joint: the actuator protocol's PD (scenarios.identify: 20, 0.5 on
 #: its 7.8e-3 kg m^2 load) at the shoulder; at the elbow scaled to its smaller inertia
@@ -42,8 +52,8 @@ class ArmIdentifyConfig:
     passed in both directions, docs/arm.md section 9)."""
 
     seed: int = 0
-    duration: float = 33.0
-    period: float = 8.25
+    duration: float = DURATION
+    period: float = PERIOD
     amplitude: float = 1.3
     perturb: bool = True
     push_amplitude: tuple[float, float] = (0.3, 2.5)

@@ -19,8 +19,8 @@ def test_identify_on_the_arm_writes_its_summary_and_recording(tmp_path):
     r = _sea("run", "identify", "--robot", "arm2", "--quick", "--out", str(out), cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     s = json.loads((out / "summary.json").read_text())
-    assert s["robot"] == "arm2" and s["scenario"] == "identify" and s["identification_s"] == 16.5
-    assert s["result"]["samples"] == 330 and 0 < s["result"]["perturbed"] < 330  # 20 Hz, pushes on
+    assert s["robot"] == "arm2" and s["scenario"] == "identify" and s["identification_s"] == 24.75
+    assert s["result"]["samples"] == 495 and 0 < s["result"]["perturbed"] < 495  # 20 Hz, pushes on (half of 49.5 s)
     rec = out / "recording.rrd"
     paths = set(scalar_paths(rec))
     assert {f"/joint_{j}/{c}" for j in (1, 2) for c in ("theta", "theta_dot", "tau_meas", "tau_ext")} <= paths

@@ -39,10 +39,10 @@ def test_the_separation_in_the_summary_is_the_recordings(arm_run):
     flagged = p > 0.5
     assert s["separation"]["sem"]["kept"] == pytest.approx(1 - flagged[truth == 0].mean(), abs=1e-12)
     assert s["separation"]["sem"]["caught"] == pytest.approx(flagged[truth == 1].mean(), abs=1e-12)
-    assert s["separation"]["samples"] == len(p) == 660
-    # and it separates: seed 0 is a tuning seed (kept 1.000, caught 0.939 measured; the oracle 0.944)
-    assert s["separation"]["sem"]["kept"] >= 0.95 and s["separation"]["sem"]["caught"] >= 0.85
-    assert s["separation"]["oracle"]["caught"] >= 0.9
+    assert s["separation"]["samples"] == len(p) == 990
+    # and it separates: seed 0 is a tuning seed (at 49.5 s kept 0.997, caught 1.000 measured; the oracle 0.996 / 1.000)
+    assert s["separation"]["sem"]["kept"] >= 0.95 and s["separation"]["sem"]["caught"] >= 0.95
+    assert s["separation"]["oracle"]["caught"] >= 0.95
 
 
 def test_the_tip_rendering_keeps_the_issues_order_and_its_numbers_agree(arm_run):
