@@ -1,4 +1,4 @@
-"""The identification protocol on an n-joint rig (issue 21 item 2; no CLI yet: item 5).
+"""The identification protocol on an n-joint rig (issue 21 item 2; `sea run identify --robot arm2`).
 
 As ``sea run identify`` for the actuator (docs/design.md section 3): high-gain PD
 position control per joint follows a quasi-static path that covers the workspace
