@@ -7,7 +7,7 @@ PD path of two incommensurate sines per joint, 20 Hz, 330 samples at 16.5 s) giv
 training set, and the next seed's run the held-out set.  Fitted on the same samples:
 
 * ``GradientFieldGP`` on (q, tau): the position-only potential;
-* one ``learning.GaussianProcess`` per joint on q: the per-joint baseline of a
+* ``learning.PerJointGP``, one GaussianProcess per joint on q: the per-joint baseline of a
   position-only feedforward;
 * ``VectorInverseDynamics`` on (q, q_dot, tau): the potential plus per-joint residuals.
 
@@ -35,7 +35,7 @@ from bench_gradient_field import CIRCLES, loop_work  # noqa: E402
 def main() -> None:
     from threadpoolctl import threadpool_limits
 
-    from learning import GaussianProcess, GradientFieldGP, VectorInverseDynamics
+    from learning import GradientFieldGP, PerJointGP, VectorInverseDynamics
     from scenarios.identify_arm import ArmIdentifyConfig, run_identify_arm
 
     args = sys.argv[1:]
@@ -51,18 +51,15 @@ def main() -> None:
             field = GradientFieldGP().fit(q, tau)
             t_field = time.perf_counter() - t0
             t0 = time.perf_counter()
-            per_joint = [GaussianProcess().fit(q, tau[:, a]) for a in range(q.shape[1])]
+            per_joint = PerJointGP().fit(q, tau)
             t_joint = time.perf_counter() - t0
             t0 = time.perf_counter()
             vid = VectorInverseDynamics().fit(q, qd, tau)
             t_vid = time.perf_counter() - t0
 
-            def joints(x):
-                return np.stack([m.predict(x) for m in per_joint], axis=1)
-
             print(f"seed {seed} (n = {len(q)}), held out {seed + 1}; fits {t_field:.2f} / {t_joint:.2f} / {t_vid:.2f} s")
             rows = (("gradient field", field.gradient, field.gradient(test.theta)),
-                    ("one GP per joint on q", joints, joints(test.theta)),
+                    ("one GP per joint on q", per_joint.gradient, per_joint.predict(test.theta)),
                     ("VectorInverseDynamics", vid.position_part, vid.predict(test.theta, test.theta_dot)))
             for name, position, pred in rows:
                 works = ", ".join(f"{loop_work(position, c, r):+.1e}" for c, r in CIRCLES)

@@ -34,6 +34,7 @@ _EXPORTS = {
     "gp.hyperparameters": ("Hyperparameters",),
     "gp.gradient_field": ("GradientFieldGP",),
     "vector_dynamics": ("VectorInverseDynamics",),
+    "per_joint": ("PerJointGP",),
     "metrics": ("Confusion", "confusion", "heldout_rmse"),
     "model_io": ("MODEL_FORMAT", "MODEL_FORMAT_VERSION", "ModelError", "load_model", "save_model"),
     "sem.multimodal": ("INITIALISATIONS", "DisturbanceSEM"),

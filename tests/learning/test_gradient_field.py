@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.stats import multivariate_normal
 
-from learning import GaussianProcess
+from learning import PerJointGP
 from learning.gp.gradient_field import GradientFieldGP
 from learning.gp.gradient_kernels import gradient_gram, gradient_gram_half_traces, potential_cross
 
@@ -129,13 +129,12 @@ def test_its_loop_work_is_zero_where_per_joint_gps_and_a_planted_curl_are_not():
         2 * k * np.pi * r ** 2, rel=1e-9)
     field = GradientFieldGP().fit(q, g)
     assert abs(loop_work(field.gradient, radius=r)) <= 1e-9
-    per_joint = [GaussianProcess().fit(q, g[:, a]) for a in range(2)]
-    w = loop_work(lambda x: np.stack([m.predict(x) for m in per_joint], axis=1), radius=r)
+    per_joint = PerJointGP().fit(q, g)
+    w = loop_work(per_joint.gradient, radius=r)
     assert w == pytest.approx(2 * k * np.pi * r ** 2, rel=0.1)
     # without the curl the per-joint GPs' loop work is small but not zero (their errors are not a gradient)
     q0, g0 = _data(150)
-    clean = [GaussianProcess().fit(q0, g0[:, a]) for a in range(2)]
-    assert 1e-9 < abs(loop_work(lambda x: np.stack([m.predict(x) for m in clean], axis=1), radius=r)) < 0.05
+    assert 1e-9 < abs(loop_work(PerJointGP().fit(q0, g0).gradient, radius=r)) < 0.05
     assert abs(loop_work(GradientFieldGP().fit(q0, g0).gradient, radius=r)) <= 1e-9
 
 
