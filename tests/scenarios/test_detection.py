@@ -50,7 +50,8 @@ def test_sem_options_reach_the_classifier(ident):
 
     off = detect(ident, "sem", {"standstill_speed": None})
     ref = classify(ident.dataset, "augmented", seed=0, window=5, pi=0.95, standstill_speed=None)
-    np.testing.assert_array_equal(off.score, ref.membership)
+    # the same fit: the sweep derives pi from the sample times (0.9499999999999993 at n = 495, h = 0.05 + 7e-16)
+    np.testing.assert_allclose(off.score, ref.membership, rtol=1e-9, atol=1e-12)
     on = detect(ident, "sem", {})
     # seed 500 has standstill samples at the reversals: the default rule changes the fit
     assert np.any(np.abs(ident.dataset.theta_dot) < 0.017) and not np.array_equal(on.score, off.score)

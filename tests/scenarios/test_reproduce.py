@@ -88,7 +88,10 @@ def test_passivity_verdicts(reproduced):
         assert not p[name]["passive"], name
         assert p[name]["decided_by"] != ["every check passed"]
     # gp-sgn keeps oscillating after a release: the ring-down decides, not the strikes' t = 0 margin
-    assert not any(r["decayed"] for r in p["gp-sgn"]["ring_down"])
+    # (with the three-pass model 6 of its 7 ring-downs keep oscillating, at two passes all 7)
+    assert any("ring-down" in d for d in p["gp-sgn"]["decided_by"])
+    rings = p["gp-sgn"]["ring_down"]
+    assert sum(not r["decayed"] for r in rings) > len(rings) / 2
     assert p["gp-sgn"]["t0_passive"]  # the old verdict called it passive
 
 
