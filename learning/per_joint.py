@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from .gp.regressor import GaussianProcess
+from .poses import query_poses
 
 __all__ = ["PerJointGP"]
 
@@ -37,9 +38,7 @@ class PerJointGP:
         """tau(q) N m, (M, n): each joint's posterior mean."""
         if not hasattr(self, "models_"):
             raise RuntimeError("PerJointGP is not fitted: call fit(q, tau) first")
-        q = np.atleast_2d(np.asarray(q, dtype=float))
-        if q.shape[1] != self.n_joints_:
-            raise ValueError(f"q has {q.shape[1]} joints; the model was fitted on {self.n_joints_}")
+        q = query_poses(q, self.n_joints_)
         return np.stack([m.predict(q) for m in self.models_], axis=1)
 
     #: The feedforward's name for the same map, as ``GradientFieldGP.gradient``.

@@ -20,6 +20,7 @@ from scipy.optimize import minimize
 
 from .gradient_kernels import gradient_gram, gradient_gram_half_traces, potential_cross
 from .linalg import cho_solve_lower, cholesky_lower, inverse_from_cholesky
+from ..poses import query_poses
 
 __all__ = ["GradientFieldGP"]
 
@@ -141,10 +142,7 @@ class GradientFieldGP:
     def _query(self, q) -> np.ndarray:
         if not hasattr(self, "alpha_"):
             raise RuntimeError("GradientFieldGP is not fitted: call fit(q, g) first")
-        q = np.atleast_2d(np.asarray(q, dtype=float))
-        if q.shape[1] != self.n_joints_:
-            raise ValueError(f"need poses with {self.n_joints_} joint angles, got shape {q.shape}")
-        return q
+        return query_poses(q, self.n_joints_)
 
     def gradient(self, q) -> np.ndarray:
         """tau_ff(q) = grad V(q), N m, (M, n) for poses q (M, n) rad: the posterior mean of g."""

@@ -39,5 +39,5 @@ def test_an_unfitted_model_and_a_wrong_pose_say_how_to_fix():
     with pytest.raises(RuntimeError, match="call fit"):
         PerJointGP().predict(np.zeros((1, 2)))
     q, tau = _data(30)
-    with pytest.raises(ValueError, match="fitted on 2"):
+    with pytest.raises(ValueError, match="2 joint angles"):
         PerJointGP().fit(q, tau).predict(np.zeros((1, 3)))
