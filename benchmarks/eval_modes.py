@@ -27,7 +27,6 @@ from learning import classify_modes
 from scenarios.identify import IdentifyConfig, run_identify
 from scenarios.tuning import MODE_SEEDS
 
-TUNING_SEEDS = MODE_SEEDS
 EVALUATION_FIRST = 7700
 #: The ODE plant: 7800 was run while its payloads were written; evaluation from here.
 ODE_EVALUATION_FIRST = 7810
@@ -82,7 +81,7 @@ def main(first: int | None = None, count: int = 10, clean: bool = False, plant: 
     t0 = time.perf_counter()
     first = (ODE_EVALUATION_FIRST if plant == "ode" else EVALUATION_FIRST) if first is None else first
     seeds = range(first, first + count)
-    tuned = sorted(set(seeds) & set(TUNING_SEEDS if plant == "rig" else (7800,)))
+    tuned = sorted(set(seeds) & set(MODE_SEEDS if plant == "rig" else (7800,)))
     if tuned:
         print(f"note: seeds {tuned} are tuning seeds; the numbers on them are not an evaluation")
     print(f"plant {plant}, seeds {first}-{first + count - 1}", flush=True)

@@ -42,6 +42,7 @@ import testbed
 
 from .arm_rendering import arm_chain, identification_samples, learned_potential
 from .identify_arm import MODEL_DURATION
+from .passivity import TOL  # J: the passivity experiment's tolerance, one source
 
 if TYPE_CHECKING:
     from controllers import IntervalVerdict, VectorTankHistory
@@ -49,7 +50,7 @@ if TYPE_CHECKING:
 
 __all__ = ["ARM_FEEDFORWARDS", "K_JOINT", "B_JOINT", "SET_POSE", "CURL_K", "TOL", "STRIKES", "WALL_START",
            "RING_DOWNS", "WALL_MODEL", "tank_horizon", "CurlFeedforward", "ArmPassivityConfig", "ArmPassivityRun",
-           "ArmPassivityResult", "run_arm_passivity", "arm_passivity_run"]
+           "ArmPassivityResult", "run_arm_passivity", "simulate_arm_passivity"]
 
 ARM_FEEDFORWARDS = ("none", "gradient-field", "curl", "curl+tank", "curl+credit")
 K_JOINT, B_JOINT = (3.5, 3.5), (0.1, 0.1)  # N m/rad, N m s/rad: scenarios.passivity's K_IMP, B_IMP per joint
@@ -58,7 +59,6 @@ SET_POSE = (0.9, -0.6)  # rad: theta_0, tip at (0.201, -0.268) m; elbow bent, cl
 #: ring-down 0.012 J over), at 5 the ring-down diverges into saturation; 3 is active on
 #: the wall and the ring-downs, still stable.
 CURL_K = 3.0
-TOL = 0.01  # J: scenarios.passivity.TOL
 TANK_CAPACITY = 0.05  # J: VectorEnergyTank's default
 #: (onset s, peak N, direction degrees from +x towards +z) of each 10 ms pulse
 STRIKES = ((0.5, 10.0, 17.0), (2.0, 15.0, 143.0), (3.5, 8.0, 229.0))
@@ -148,7 +148,7 @@ def _strikes(dt: float):
     return testbed.TipHand(testbed.HandPerturbation(eps, STRIKE_RAMP), tuple(math.radians(a) for _, _, a in STRIKES))
 
 
-def arm_passivity_run(rig: Rig, ff, kind: str, *, seed: int = 0, duration: float | None = None,
+def simulate_arm_passivity(rig: Rig, ff, kind: str, *, seed: int = 0, duration: float | None = None,
                       theta_init=SET_POSE, theta_dot_init=(0.0, 0.0), hand=None) -> ArmPassivityRun:
     """One run under joint impedance about SET_POSE with ``ff`` and its verdict."""
     chain = arm_chain(rig)
@@ -201,12 +201,12 @@ def run_arm_passivity(config: ArmPassivityConfig, learned=None, rigs=None, progr
     note = progress.note if progress is not None else (lambda text: None)
     runs, passive = {}, {}
     for name in config.feedforwards:
-        out = [arm_passivity_run(plain, _feedforward(name, learned, plain), "strikes", seed=config.seed,
+        out = [simulate_arm_passivity(plain, _feedforward(name, learned, plain), "strikes", seed=config.seed,
                                  duration=STRIKE_RUN, hand=_strikes(plain.dt)),
-               arm_passivity_run(walled, _feedforward(name, learned, walled), "wall", seed=config.seed,
+               simulate_arm_passivity(walled, _feedforward(name, learned, walled), "wall", seed=config.seed,
                                  duration=WALL_RUN, theta_init=WALL_START)]
         for k, (offset, speed) in enumerate(RING_DOWNS):  # a fresh tank for every run
-            out.append(arm_passivity_run(plain, _feedforward(name, learned, plain), f"ring-down {k + 1}",
+            out.append(simulate_arm_passivity(plain, _feedforward(name, learned, plain), f"ring-down {k + 1}",
                                          seed=config.seed, duration=RING_RUN,
                                          theta_init=np.add(SET_POSE, offset), theta_dot_init=speed))
         runs[name], passive[name] = tuple(out), all(r.verdict.passive for r in out)

@@ -5,7 +5,7 @@ sweep keys of scenarios.sweep.spec) in the hard regime: pushes of 0.06-0.3 N m, 
 them slow ramps released at once, torque-sensor noise 0.012 N m.  Seeds vary the
 pushes and the noise.
 
-* **Tuning box** (``TUNING_BOX``, ``TUNING_FAMILIES``, ``TUNING_SEEDS``): the MuJoCo
+* **Tuning box** (``TUNING_BOX``, ``TUNING_FAMILIES``, ``scenarios.tuning.FAMILY_SEEDS``): the MuJoCo
   rig only, its friction and noise between the reference and the hard regime.  Every
   default the learner chooses by a rule (learning.sem.selection) was chosen on these
   families and seeds and nothing else.
@@ -19,10 +19,8 @@ pushes and the noise.
 """
 from __future__ import annotations
 
-from .tuning import FAMILY_SEEDS
-
 __all__ = ["HARD_REGIME", "TUNING_BOX", "EVALUATION_BOX", "TUNING_FAMILIES", "EVALUATION_FAMILIES", "FAMILIES",
-           "TUNING_SEEDS", "EVALUATION_SEEDS", "EVALUATION_SEEDS_2", "EVALUATION_SEEDS_3",
+           "EVALUATION_SEEDS", "EVALUATION_SEEDS_2", "EVALUATION_SEEDS_3",
            "family_knobs", "outside_tuning_box"]
 
 #: The hard regime of issue 9 / 18 (every family's pushes and noise).
@@ -63,7 +61,6 @@ EVALUATION_FAMILIES = {
 }
 FAMILIES = {**TUNING_FAMILIES, **EVALUATION_FAMILIES}
 #: Identification seeds: tuning and evaluation never overlap (nor the project's earlier tuning seeds 0-59, 700-719, 900-919).
-TUNING_SEEDS = FAMILY_SEEDS
 EVALUATION_SEEDS = tuple(range(3100, 3120))  # 3000-3002 were looked at while the families were set up
 #: A second, fresh evaluation set (issue 18, after the label threshold was chosen from the data; never looked at
 #: before the final evaluation): ``benchmarks/eval_families.py --seeds 3200-3219``.

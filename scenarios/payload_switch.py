@@ -44,7 +44,7 @@ from .cli.registry import scenario_main
 from .experiments import (DESIGN_INERTIA, TANK_CAPACITY, TANK_EFFICIENCY, TANK_SENSOR_BOUND, impedance,
                           make_feedforward_for)
 from .identify import PAYLOAD_DURATION, PAYLOAD_PERIOD, IdentifyConfig, run_identify
-from .passivity import REST_HOLD, REST_SPEED
+from .passivity import REST_HOLD, REST_SPEED, TOL  # J: the passivity experiment's tolerance, one source
 
 NAME = "payload-switch"
 __all__ = ["NAME", "PayloadSwitchConfig", "PayloadSwitchResult", "run_payload_switch", "main", "MASSES", "SPEED",
@@ -62,7 +62,6 @@ DETECTION_WINDOW = 2.0
 #: |sin theta| above this at a change: the modes differ by >= 0.09 N m there (the
 #: issue's latency target is for these switches).
 SIN_VISIBLE = 0.3
-TOL_J = 0.01  # J, as the passivity experiment
 #: N m: the estimator's emission sigma.  Its per-mode models are the rigid-body fits
 #: (controllers.RigidBodyModel), which err alike; measured on the full run, seed 0:
 #: sigma 0.03 / 0.05 / 0.08 N m gave 0.94 false switches per minute each and a median
@@ -305,10 +304,10 @@ def _passivity(traj, mode_in_use, potentials, rig, tank=None) -> dict:
     booked[mounts] = mount
     port = controllers.step_energy(t, controllers.step_power(traj.tau_ext, thd)) + np.cumsum(booked)
     rest = controllers.settled(t, thd, speed=REST_SPEED, hold=REST_HOLD)
-    verdict = controllers.interval_check(t, port, storage, TOL_J, start_ok=rest)
+    verdict = controllers.interval_check(t, port, storage, TOL, start_ok=rest)
     wrong = mode_in_use[: len(t)] != mode
-    return dict(passive=bool(verdict.passive), worst_violation_J=float(verdict.max_violation), tolerance_J=TOL_J,
-                worst_violation_any_start_J=float(controllers.interval_check(t, port, storage, TOL_J).max_violation),
+    return dict(passive=bool(verdict.passive), worst_violation_J=float(verdict.max_violation), tolerance_J=TOL,
+                worst_violation_any_start_J=float(controllers.interval_check(t, port, storage, TOL).max_violation),
                 worst_interval_s=[float(verdict.t1), float(verdict.t2)], mounts=int(len(mounts)),
                 mount_energy_J=float(mount.sum()), mount_energies_J=[float(e) for e in mount],
                 wrong_model_s=float(np.count_nonzero(wrong) * traj.dt), longest_wrong_model_s=_longest(wrong) * traj.dt,

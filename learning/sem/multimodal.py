@@ -4,8 +4,8 @@ A thin estimator on the stochastic-EM engine of ``learning.sem.engine`` (chain r
 forward filtering backward sampling, iteration record, best-chain rule); it contributes
 the emission models (the ``sem.EmissionModel`` protocol). Payload modes (paper Sec. IV-A,
 K modes) are ``learning.sem.physical_modes``: a switching regression on the rigid-body basis,
-then one GP per mode (docs/learning.md, "K modes on the rig", which also records why the
-paper's literal one-GP-per-mode sampler was dropped: 68-72 % label accuracy on the rig).
+then one GP per mode (docs/learning.md, "K modes on the rig"; why the paper's literal
+one-GP-per-mode sampler was dropped: docs/learning.md, "MultimodalSEM ... removed").
 
 ``DisturbanceSEM`` (paper Sec. V, eq. (22)): each sample t has a label w_t (0
 nominal, 1 perturbed) and
@@ -173,9 +173,8 @@ class DisturbanceSEM:
         random subset of at most this many samples of the partition (seeded); the
         emissions always use the whole nominal set. 100 (``HYPER_MAX_SAMPLES``):
         fitted on every sample (a 20 Hz run's neighbours share their errors) the
-        nominal GP grows flexible enough to absorb small pushes; on tuning seeds
-        20-59 caught rose from 92.9 % at 400 to 97.8 % at 100, kept 99.2 -> 99.6 %,
-        at 0.36x the CPU (docs/learning.md "The SEM's refits").
+        nominal GP grows flexible enough to absorb small pushes (measured against
+        400 on the tuning seeds: docs/learning.md "The SEM's refits").
     final_max_samples : int
         The same cap for the final nominal GP ``gp_`` (the exported feedforward model,
         where fitting detail is wanted; with ``posterior="final"`` its marginals are

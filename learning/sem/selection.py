@@ -16,9 +16,8 @@ every candidate's standstill rule (the others add 0 to every candidate).
 
 What was measured on the tuning box (scenarios/families.py: tune-rig, tune-rig-2x, seeds
 2000-2005; docs/learning.md "Options chosen from the data"): the criterion prefers the
-explicit rigid-body mean on every dataset, by 250-350 nats, while the zero-mean GP
-separates as well or better there (caught at 95 % kept 0.927 mean against 0.908) and
-keeps more samples in the reference regime (1.000 against 0.97-0.98 on seeds 20-23). A
+explicit rigid-body mean on every dataset, while the zero-mean GP separates as well or
+better there and keeps more samples in the reference regime (the figures: that section). A
 better density model of tau is not a better separator, so the mean is **not** among the
 default candidates (``MEAN_CANDIDATES`` adds it, for comparison); the standstill rule is.
 """

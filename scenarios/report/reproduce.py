@@ -244,7 +244,7 @@ def _payload_modes(s: dict) -> list[str]:
                   f"where |sin theta| > 0.3 (target median <= 300 ms); false switches "
                   f"{p['false_switches_per_minute']:.2f} per minute (target <= 1).",
               "", "Passivity over the whole run, a payload's compensation potential travelling with it and each "
-                  "mount booked as a port of its own (interval check, tol 0.01 J; docs/modes.md): "
+                  f"mount booked as a port of its own (interval check, tol {ps['oracle']['tolerance_J']} J; docs/modes.md): "
               + ", ".join(f"{n} {'passive' if v['passive'] else 'ACTIVE'} ({v['worst_violation_J']:.3f} J)"
                           for n, v in ps.items())
               + f". The mounts moved {ps['oracle']['mount_energy_J']:+.3f} J.",

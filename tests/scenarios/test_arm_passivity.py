@@ -17,7 +17,7 @@ from threadpoolctl import threadpool_limits
 
 from controllers import joint_step_power, step_energy, tip_step_power
 from scenarios.arm_passivity import (CURL_K, SET_POSE, TANK_CAPACITY, TOL, WALL_MODEL, WALL_RUN, WALL_START,
-                                     ArmPassivityConfig, CurlFeedforward, arm_passivity_run, run_arm_passivity)
+                                     ArmPassivityConfig, CurlFeedforward, simulate_arm_passivity, run_arm_passivity)
 from scenarios.arm_rendering import arm_chain, identification_samples, learned_potential
 from testbed import ARM2_MODEL_PATH, Rig, chain_storage
 from tests.controllers.test_vector_tank import _Relay
@@ -82,7 +82,7 @@ def test_the_old_relay_scale_is_caught_on_the_wall(fitted):
     rig = Rig(ARM2_MODEL_PATH.parent / WALL_MODEL)
     relay = _Relay(fitted, CurlFeedforward(fitted, CURL_K, SET_POSE).curl, dt=rig.dt, capacity=TANK_CAPACITY)
     with threadpool_limits(1):
-        run = arm_passivity_run(rig, relay, "wall", seed=SEED, duration=WALL_RUN, theta_init=WALL_START)
+        run = simulate_arm_passivity(rig, relay, "wall", seed=SEED, duration=WALL_RUN, theta_init=WALL_START)
     assert run.verdict.max_violation > 10 * TOL
     assert _saturated_after_impact(run) > 100
     assert run.loop_work_worst >= run.verdict.max_violation - TOL  # the loop's work, not the tank's booking

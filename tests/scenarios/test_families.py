@@ -5,8 +5,9 @@ import numpy as np
 import pytest
 
 from scenarios.families import (EVALUATION_BOX, EVALUATION_FAMILIES, EVALUATION_SEEDS, EVALUATION_SEEDS_2, EVALUATION_SEEDS_3,
-                                FAMILIES, TUNING_BOX, TUNING_FAMILIES, TUNING_SEEDS, family_knobs, outside_tuning_box)
+                                FAMILIES, TUNING_BOX, TUNING_FAMILIES, family_knobs, outside_tuning_box)
 from scenarios.identify import IdentifyConfig
+from scenarios.tuning import FAMILY_SEEDS
 from scenarios.sweep.tasks import _identify_config, expand
 from scenarios.sweep.spec import load_spec, parse_spec
 
@@ -14,9 +15,9 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_boxes_and_seeds_are_apart():
-    assert not set(TUNING_SEEDS) & set(EVALUATION_SEEDS)
-    assert not set(TUNING_SEEDS) & set(EVALUATION_SEEDS_2) and not set(EVALUATION_SEEDS) & set(EVALUATION_SEEDS_2)
-    assert not set(TUNING_SEEDS) & set(EVALUATION_SEEDS_3)
+    assert not set(FAMILY_SEEDS) & set(EVALUATION_SEEDS)
+    assert not set(FAMILY_SEEDS) & set(EVALUATION_SEEDS_2) and not set(EVALUATION_SEEDS) & set(EVALUATION_SEEDS_2)
+    assert not set(FAMILY_SEEDS) & set(EVALUATION_SEEDS_3)
     assert not (set(EVALUATION_SEEDS) | set(EVALUATION_SEEDS_2)) & set(EVALUATION_SEEDS_3)
     assert all(not outside_tuning_box(k) for k in TUNING_FAMILIES.values())
     for name, knobs in EVALUATION_FAMILIES.items():
@@ -103,5 +104,5 @@ def test_no_evaluation_seed_set_meets_a_tuning_seed():
     arm = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(arm)
     assert not set(arm.EVALUATION_SEEDS) & set(tuning.ARM_SEPARATION_SEEDS)
-    assert set(TUNING_SEEDS) <= set(tuning.TUNING_SEEDS)  # the families' box is one of the sets
+    assert set(FAMILY_SEEDS) <= set(tuning.TUNING_SEEDS)  # the families' box is one of the sets
     assert tuning.describe(tuning.CLASSIFIER_SEEDS) == "0-7, 20-59"
