@@ -2,9 +2,9 @@
 
 A sample's emission comes from a GP trained on the nominal samples *outside* its window
 t - window .. t + window (with plain leave-one-out a block predicts itself from its
-neighbours in time).  Which solver: one rule, ``EXACT_MAX_SAMPLES`` (the exact GP's
-block-inverse formula at or below it, the projected process of ``learning.gp.inducing``
-above).  Used by the SEM, the chain choice and the baselines.
+neighbours in time).  Which solver: one rule, ``uses_projection`` at ``EXACT_MAX_SAMPLES``
+(the exact GP's block-inverse formula at or below it, the projected process of
+``learning.gp.inducing`` above).  Used by the SEM, the chain choice and the baselines.
 """
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ from .hyperparameters import Hyperparameters
 from .block_leave_out import leave_window_out_exact
 from .inducing import ProjectedProcess
 
-__all__ = ["window_exclusions", "leave_window_out", "fit_on_subset", "projected", "EXACT_MAX_SAMPLES",
+__all__ = ["window_exclusions", "leave_window_out", "fit_on_subset", "projected", "uses_projection", "EXACT_MAX_SAMPLES",
            "HYPER_MAX_SAMPLES", "FINAL_MAX_SAMPLES"]
 
 
@@ -43,6 +43,13 @@ HYPER_MAX_SAMPLES = 100
 FINAL_MAX_SAMPLES = 400
 
 
+def uses_projection(n_samples: int, exact_max: int = EXACT_MAX_SAMPLES) -> bool:
+    """The one solver rule: a GP on more than ``exact_max`` samples answers through the
+    projected process (learning/gp/inducing.py), on fewer exactly (docs/learning.md,
+    "Scaling to thousands of samples")."""
+    return int(n_samples) > int(exact_max)
+
+
 def projected(gp: GaussianProcess) -> ProjectedProcess:
     """The projected process with ``gp``'s hyperparameters on its training set (same
     scalers, hence the same standardised units)."""
@@ -57,7 +64,7 @@ def leave_window_out(gp, X: np.ndarray, nominal: np.ndarray, window: int,
     answers through its projected process (``projected``).  ``query`` (bool (n,)): the
     exact GP may leave the non-nominal samples outside it unpredicted (mean NaN, variance
     inf; ``block_leave_out.leave_window_out_exact``)."""
-    if isinstance(gp, GaussianProcess) and gp.X_train_.shape[0] > int(exact_max):
+    if isinstance(gp, GaussianProcess) and uses_projection(gp.X_train_.shape[0], exact_max):
         gp = projected(gp)
     ex = window_exclusions(nominal, window)
     if isinstance(gp, ProjectedProcess):  # it reuses the training rows' features

@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .disturbance import fit_sigma_d
-from ..gp.leave_out import leave_window_out
+from ..gp.leave_out import leave_window_out, uses_projection
 from .mean_model import FEATURE_ORDER, explicit_mean, mean_basis
 from ..robust import robust_scale
 from .selection import heldout_loglik
@@ -157,7 +157,7 @@ def kept_chain(est, X, y, results, rng, min_nominal, sd_bounds, moving, H):
 
     if est.chain_choice == "objective":
         return best_chain(results), None, None
-    project = X.shape[0] > int(est.exact_max_samples)
+    project = uses_projection(X.shape[0], est.exact_max_samples)
     choice = choose_chain(
         results, lambda Xs, ys, h: est._fit_gp(Xs, ys, h, True, int(est.hyper_max_iter), rng, project),
         lambda Xs, ys, h: est._fit_gp(Xs, ys, h, False, 0, rng, project), X, y, moving, int(est.window),

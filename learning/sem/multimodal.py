@@ -79,7 +79,8 @@ from . import sampler
 from .disturbance import NominalDisturbanceEmissions, WalkDisturbanceEmissions, fit_sigma_d
 from ..gp.regressor import GaussianProcess
 from ..gp.hyperparameters import Hyperparameters
-from ..gp.leave_out import EXACT_MAX_SAMPLES, FINAL_MAX_SAMPLES, HYPER_MAX_SAMPLES, fit_on_subset, leave_window_out
+from ..gp.leave_out import (EXACT_MAX_SAMPLES, FINAL_MAX_SAMPLES, HYPER_MAX_SAMPLES, fit_on_subset, leave_window_out,
+                             uses_projection)
 from .mean_model import FEATURE_ORDER, MEANS, STANDSTILL_SPEED, explicit_mean, mean_basis, standstill_mask
 from ..robust import robust_scale
 from .defaults import BURN_IN, MAP_THRESHOLD, N_ITER, SIGMA_N_FLOOR, THRESHOLD_C
@@ -374,7 +375,7 @@ class DisturbanceSEM:
         rng = np.random.default_rng(self.random_state)
         window = int(self.window)
         # shared start: one GP on all samples, its leave-window-out residuals
-        project = n > int(self.exact_max_samples)
+        project = uses_projection(n, self.exact_max_samples)
         H = self._basis(X)
         y0 = y - explicit_mean(H, y, np.ones(n, bool))
         gp_all = self._fit_gp(X, y0, None, True, 200, rng, project)
@@ -421,7 +422,7 @@ class DisturbanceSEM:
         scored split's GP (``threshold.choose_threshold``)."""
         if self.label_threshold is not None:
             return None
-        project = X.shape[0] > int(self.exact_max_samples)
+        project = uses_projection(X.shape[0], self.exact_max_samples)
         return choose_threshold(
             memb, lambda Xs, ys: self._fit_gp(Xs, ys, hyper, False, 0, rng, project), X, y, moving,
             int(self.window), float(self.pi), sd_bounds, sd, min_nominal,
@@ -472,7 +473,7 @@ class DisturbanceSEM:
             gp = self._fit_gp(X[nom], y[nom], None, True, 200, rng,
                               max_samples=int(self.final_max_samples))
         elif not np.array_equal(nom, (split == 0) & moving):  # gp_ on labels_' nominal set, same hyperparameters
-            known = fits.get(nom.tobytes()) if X.shape[0] <= int(self.exact_max_samples) else None
+            known = fits.get(nom.tobytes()) if not uses_projection(X.shape[0], self.exact_max_samples) else None
             gp = known if known is not None else self._fit_gp(X[nom], y[nom], gp.hyperparameters_, False, 0, rng)
         self.chains_ = sem.summarise_chains(results, best, self.burn_in, scores)
         self.best_chain_ = best
