@@ -35,7 +35,7 @@ __all__ = ["RENDER_FEEDFORWARDS", "PASSIVITY_FEEDFORWARDS", "DESIGN_MGR",
            "feedforward_names", "guard_names", "MODEL_FILES",
            "configurations", "check_guards", "RESIDUAL_FEEDFORWARDS", "learned_models", "make_feedforward_for", "with_tank", "controller_potential",
            "physical_energy", "overcomp_value", "note_guard", "ExperimentConfig",
-           "RenderRun", "RenderResult", "render_all", "SweepConfig"]
+           "RenderRun", "RenderResult", "render_all", "ProbeCyclesConfig"]
 
 RENDER_FEEDFORWARDS = ("none", "analytic", "gp", "gp-sgn")
 PASSIVITY_FEEDFORWARDS = RENDER_FEEDFORWARDS + ("viscous-overcomp", "coulomb-overcomp")
@@ -217,8 +217,8 @@ class ExperimentConfig:
 
 
 @dataclass(frozen=True)
-class SweepConfig(ExperimentConfig):
-    """A rendering experiment whose probe sweeps back and forth ``cycles`` times
+class ProbeCyclesConfig(ExperimentConfig):
+    """A rendering experiment whose probe goes back and forth ``cycles`` times
     (None: CYCLES, --quick QUICK_CYCLES)."""
 
     cycles: int | None = None

@@ -21,7 +21,7 @@ if TYPE_CHECKING:
 from .cli.common import Progress, UsageError
 from .cli.estimate import sweep_seconds
 from .cli.registry import scenario_main
-from .experiments import RenderResult, SweepConfig, impedance, render_all
+from .experiments import RenderResult, ProbeCyclesConfig, impedance, render_all
 
 # The deferred import (numpy in simulate_stiffness):
 # `sea run` builds this module's Config to refuse bad input (--b-imp -5) before numpy
@@ -39,7 +39,7 @@ UNITS = dict(stiffness="N m/rad", torque="N m", angle="rad")
 
 
 @dataclass(frozen=True)
-class StiffnessConfig(SweepConfig):
+class StiffnessConfig(ProbeCyclesConfig):
     """Impedance K_imp (N m/rad), B_imp (N m s/rad) about theta_0 (rad); the probe at
     SPEED rad/s to +-AMPLITUDE about theta_0 and back, ``cycles`` times."""
 
@@ -73,7 +73,7 @@ class StiffnessConfig(SweepConfig):
                            "and averaged; RMS of tau_ext - K (theta - theta_0)")
 
 
-def simulate_stiffness(rig: Rig, ff, *, K_imp=K_IMP, B_imp=B_IMP, theta_0=0.0, cycles=SweepConfig.CYCLES, seed=0):
+def simulate_stiffness(rig: Rig, ff, *, K_imp=K_IMP, B_imp=B_IMP, theta_0=0.0, cycles=ProbeCyclesConfig.CYCLES, seed=0):
     """One run; returns (trajectory, samples used for the fit, controller)."""
     import numpy as np
 

@@ -22,7 +22,7 @@ if TYPE_CHECKING:
 from .cli.common import Progress, UsageError
 from .cli.estimate import sweep_seconds
 from .cli.registry import scenario_main
-from .experiments import RenderResult, SweepConfig, impedance, render_all
+from .experiments import RenderResult, ProbeCyclesConfig, impedance, render_all
 
 NAME = "zero-impedance"
 __all__ = ["NAME", "ZeroImpedanceConfig", "run_zero_impedance", "main", "simulate_zero_impedance"]
@@ -34,7 +34,7 @@ UNITS = dict(torque="N m", angle="rad")
 
 
 @dataclass(frozen=True)
-class ZeroImpedanceConfig(SweepConfig):
+class ZeroImpedanceConfig(ProbeCyclesConfig):
     """K_imp = B_imp = 0; the probe at +-``speed`` rad/s over +-RANGE rad, ``cycles``
     back-and-forth sweeps."""
 
@@ -57,7 +57,7 @@ class ZeroImpedanceConfig(SweepConfig):
                     cycles=self.n_cycles, settle_s=SETTLE, metric="RMS of tau_ext over constant-velocity stretches (N m)")
 
 
-def simulate_zero_impedance(rig: Rig, ff, *, speed: float = SPEED, cycles: int = SweepConfig.CYCLES, seed: int = 0):
+def simulate_zero_impedance(rig: Rig, ff, *, speed: float = SPEED, cycles: int = ProbeCyclesConfig.CYCLES, seed: int = 0):
     """One run; returns (trajectory, metric mask, controller)."""
     waypoints = (-RANGE,) + (RANGE, -RANGE) * cycles
     probe = testbed.ProbeDrive.sweep(waypoints, speed, rig.dt)

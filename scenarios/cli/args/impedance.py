@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ...experiments import SweepConfig
+from ...experiments import ProbeCyclesConfig
 
 __all__ = ["add_feedforward_arguments", "add_guard_argument", "add_sweep_arguments", "experiment_config_from_args"]
 
@@ -33,7 +33,7 @@ def add_sweep_arguments(p: argparse.ArgumentParser, allowed: tuple[str, ...], wh
     add_feedforward_arguments(p, allowed)
     add_guard_argument(p)
     p.add_argument("--cycles", type=int, default=None,
-                   help=f"{what} (default {SweepConfig.CYCLES}, --quick {SweepConfig.QUICK_CYCLES})")
+                   help=f"{what} (default {ProbeCyclesConfig.CYCLES}, --quick {ProbeCyclesConfig.QUICK_CYCLES})")
 
 
 def experiment_config_from_args(args: argparse.Namespace) -> dict:
