@@ -25,7 +25,7 @@ from typing import Callable
 
 from .common import Progress, UsageError, base_parser
 
-__all__ = ["quiet_swallowed_interrupt", "user_errors", "execute", "run_scenario", "guarded", "terminate", "interrupt_status",
+__all__ = ["quiet_swallowed_interrupt", "user_errors", "execute", "run_scenario", "as_command", "terminate", "interrupt_status",
            "WRITE_ERRNOS"]
 
 #: errno values that mean the output could not be written (reported as such, exit 1).
@@ -65,7 +65,7 @@ def execute(module, args: argparse.Namespace, progress: Progress) -> dict:
     return summary
 
 
-def guarded(label: str, body: Callable[[], object], *, left: Callable[[], str] = lambda: "nothing written") -> int:
+def as_command(label: str, body: Callable[[], object], *, left: Callable[[], str] = lambda: "nothing written") -> int:
     """Run ``body()`` with SIGTERM as an interrupt and every failure as one line on
     stderr prefixed ``label``; returns the exit status.  ``left()`` says what an
     interrupted or failed write leaves (a sweep: its journal)."""
@@ -127,7 +127,7 @@ def run_scenario(module, argv: list[str] | None, *, progress: Progress | None = 
     parser = base_parser(module.NAME, module.description)
     module.add_arguments(parser)
     args = parser.parse_args(argv)
-    return guarded(f"sea run {module.NAME}", lambda: execute(module, args, progress or Progress(module.NAME)))
+    return as_command(f"sea run {module.NAME}", lambda: execute(module, args, progress or Progress(module.NAME)))
 
 
 _signal_seen = 0

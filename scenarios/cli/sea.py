@@ -10,7 +10,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from .adapter import guarded, interrupt_status, run_scenario
+from .adapter import as_command, interrupt_status, run_scenario
 from .common import OneLineParser, UsageError, add_overwrite_argument
 from .registry import SCENARIOS, Scenario, scenario, scenario_main
 
@@ -101,7 +101,7 @@ def _reproduce(args) -> int:
         from ..report.reproduce import reproduce
         reproduce(args.out, quick=args.quick, seed=args.seed, overwrite=args.overwrite)
 
-    return guarded("sea reproduce", body)
+    return as_command("sea reproduce", body)
 
 
 def _view_command(args) -> int:
@@ -118,7 +118,7 @@ def _export(args) -> int:
         doc = export(args.model, args.out, args.feedforward, overwrite=args.overwrite)
         print(f"sea export: '{doc['name']}' -> {args.out / 'feedforward.json'}, {args.out / 'feedforward.h'}")
 
-    return guarded("sea export", body)
+    return as_command("sea export", body)
 
 
 def _import(args) -> int:
@@ -127,7 +127,7 @@ def _import(args) -> int:
         s = import_log(args.log, args.out, args.mapping, fmt=args.format, gaps=args.gaps, overwrite=args.overwrite)
         print(f"sea import: {sum(s['samples'])} samples in {len(s['files'])} dataset(s) -> {args.out}")
 
-    return guarded("sea import", body)
+    return as_command("sea import", body)
 
 
 def _list(args) -> int:

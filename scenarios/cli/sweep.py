@@ -278,7 +278,7 @@ def main(argv: list[str] | None = None) -> int:
 def run(args: argparse.Namespace) -> int:
     """Run a parsed ``sea sweep``: one-line errors (exit 2 bad input, 1 a failure or a write
     error), SIGINT 130 and SIGTERM 143 with the journal kept for the resume."""
-    from .adapter import guarded
+    from .adapter import as_command
 
     where: dict = {}
     summary: dict = {}
@@ -290,7 +290,7 @@ def run(args: argparse.Namespace) -> int:
             return "nothing written"
         return f"{n} finished task{'s' * (n != 1)} kept in {j}: rerun the same command to resume"
 
-    status = guarded("sea sweep", lambda: summary.update(sweep(args, where)), left=left)
+    status = as_command("sea sweep", lambda: summary.update(sweep(args, where)), left=left)
     if status == 0 and summary:
         print(f"sea sweep: {summary['tasks']} tasks, {summary['ran']} run, {summary['skipped']} skipped, "
               f"{summary['errors']} errors -> {args.out}")
