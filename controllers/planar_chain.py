@@ -8,6 +8,7 @@ R(a) = [[cos a, -sin a], [sin a, cos a]]; q = 0 is the pose the link offsets are
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -15,11 +16,6 @@ import numpy as np
 from .errors import GainError
 
 __all__ = ["PlanarChain"]
-
-
-def _rot(a: float) -> np.ndarray:
-    c, s = np.cos(a), np.sin(a)
-    return np.array([[c, -s], [s, c]])
 
 
 @dataclass(frozen=True)
@@ -39,23 +35,38 @@ class PlanarChain:
     def n_joints(self) -> int:
         return len(self.offsets)
 
-    def _frames(self, q):
+    def _segments(self, q) -> tuple[list, list]:
+        """Each link's vector R(q_1 + ... + q_k) offset_k, its x and z components, m.  Plain
+        floats: a controller calls this every step, and for a few links numpy's per-call
+        overhead is most of the cost (benchmarks/bench_rig.py)."""
         q = np.asarray(q, dtype=float)
         if q.shape != (self.n_joints,):
             raise GainError(f"need {self.n_joints} joint angles (rad), got shape {q.shape}")
-        angles = np.cumsum(q)
-        return [_rot(a) @ np.array(o) for a, o in zip(angles, self.offsets)]
+        xs, zs, a = [], [], 0.0
+        for qk, (ox, oz) in zip(q.tolist(), self.offsets):
+            a += qk
+            c, s = math.cos(a), math.sin(a)
+            xs.append(c * ox - s * oz)
+            zs.append(s * ox + c * oz)
+        return xs, zs
 
     def tip(self, q) -> np.ndarray:
         """(x, z) of the tip, m, at joint angles q (rad)."""
-        return np.sum(self._frames(q), axis=0)
+        xs, zs = self._segments(q)
+        return np.array([sum(xs), sum(zs)])
 
     def points(self, q) -> np.ndarray:
         """(n + 1, 2) (x, z) m: the first joint (the origin), each next joint, the tip."""
-        return np.vstack([np.zeros(2), np.cumsum(self._frames(q), axis=0)])
+        xs, zs = self._segments(q)
+        return np.vstack([np.zeros(2), np.column_stack([np.cumsum(xs), np.cumsum(zs)])])
 
     def jacobian(self, q) -> np.ndarray:
         """d tip / dq, (2, n) m/rad: joint k turns every link from k on."""
-        # d/da R(a) p = R(a + pi/2) p = (-p_z, p_x) for p = R(a) offset
-        segs = [np.array([-p[1], p[0]]) for p in self._frames(q)]
-        return np.stack([np.sum(segs[k:], axis=0) for k in range(self.n_joints)], axis=1)
+        # d/da R(a) p = R(a + pi/2) p = (-p_z, p_x) for p = R(a) offset; column k sums links k..n-1
+        xs, zs = self._segments(q)
+        jx, jz, sx, sz = [], [], 0.0, 0.0
+        for x, z in zip(reversed(xs), reversed(zs)):
+            sx, sz = sx + x, sz + z
+            jx.append(-sz)
+            jz.append(sx)
+        return np.array([jx[::-1], jz[::-1]])

@@ -20,6 +20,16 @@ def test_the_tip_and_its_jacobian_are_the_two_link_closed_form():
         assert np.allclose(CHAIN.jacobian(q), J, rtol=0, atol=1e-15)
 
 
+def test_a_three_link_jacobian_is_the_tips_derivative():
+    """n = 3 with offsets off the link axes: each column against a central difference of tip(q)."""
+    chain = PlanarChain(((0.05, -0.3), (-0.02, -0.2), (0.01, -0.15)))
+    h = 1e-6
+    for q in np.random.default_rng(2).uniform(-2, 2, size=(10, 3)):
+        fd = np.stack([(chain.tip(q + h * e) - chain.tip(q - h * e)) / (2 * h) for e in np.eye(3)], axis=1)
+        assert np.allclose(chain.jacobian(q), fd, rtol=0, atol=1e-9)
+        assert np.array_equal(chain.points(q)[-1], chain.tip(q))
+
+
 def test_one_joint_in_joint_space_is_the_1dof_impedance_law():
     one = JointImpedance([[3.5]], [[0.1]], [0.2])
     ref = ImpedanceController(3.5, 0.1, 0.2)
