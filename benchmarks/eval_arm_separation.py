@@ -4,8 +4,8 @@ Run on demand: ``.venv/bin/python benchmarks/eval_arm_separation.py [--seeds 420
 variants of docs/arm.md section 10 with ``--seeds 0-29 --allow-tuning-seeds --disturbance ar-edges
 [--ar-reach 3] [--ar-steps 0.3 1.0] [--threshold 0.3]``.
 
-For each seed, ``scenarios.identify_arm.run_identify_arm`` with tip pushes (33 s, 660
-samples at 20 Hz, pushes 0.3-2.5 N in random directions) gives the data; fitted on it:
+For each seed, ``scenarios.identify_arm.run_identify_arm`` with tip pushes (``DURATION``, 49.5 s,
+990 samples at 20 Hz; ``--duration`` another, pushes 0.3-2.5 N in random directions) gives the data; fitted on it:
 ``learning.VectorSeparation`` (the defaults) and ``learning.VectorOracle`` (the same model
 told the true nominal set).  Printed per seed and as means: kept (unperturbed samples
 labelled nominal) and caught (perturbed samples flagged), the fit's seconds.  The
@@ -45,7 +45,7 @@ def main(argv=None) -> int:
     from learning import VectorOracle, VectorSeparation
     from learning.sem.vector_separation import joint_features
     from scenarios.arm import separation_rates
-    from scenarios.identify_arm import ArmIdentifyConfig, run_identify_arm
+    from scenarios.identify_arm import DURATION, ArmIdentifyConfig, run_identify_arm
     from scenarios.tuning import ARM_SEPARATION_SEEDS
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -57,7 +57,7 @@ def main(argv=None) -> int:
     p.add_argument("--ar-coef", type=float, default=None)
     p.add_argument("--window", type=int, default=None)
     p.add_argument("--threshold", type=float, default=0.5, help="P(perturbed) above which a sample is flagged")
-    p.add_argument("--duration", type=float, default=None, help="identification s (default ArmIdentifyConfig's 33)")
+    p.add_argument("--duration", type=float, default=DURATION, help=f"identification s (default {DURATION})")
     args = p.parse_args(argv)
     kw = {k: v for k, v in dict(disturbance=args.disturbance, ar_reach=args.ar_reach, ar_steps=args.ar_steps,
                                 ar_coef=args.ar_coef, window=args.window).items() if v is not None}
@@ -68,8 +68,7 @@ def main(argv=None) -> int:
     print("seed  SEM kept caught   oracle kept caught   fit s")
     with threadpool_limits(1):
         for seed in args.seeds:
-            cfg = ArmIdentifyConfig(seed=seed) if args.duration is None else ArmIdentifyConfig(seed=seed, duration=args.duration)
-            s = run_identify_arm(cfg).samples
+            s = run_identify_arm(ArmIdentifyConfig(seed=seed, duration=args.duration)).samples
             X, truth = joint_features(s.theta, s.theta_dot, s.theta_ddot), s.label
             t0 = time.perf_counter()
             sem = VectorSeparation(**kw).fit(X, s.tau)
