@@ -21,10 +21,11 @@ from pathlib import Path
 
 import mujoco
 
-from controllers import BIAS, GAIN_ERROR, EnergyTank, GPFeedforward, ImpedanceController, NoFeedforward, TabulatedFeedforward
+from controllers import (BIAS, GAIN_ERROR, EnergyTank, GPFeedforward, ImpedanceController, NoFeedforward,
+                         TabulatedFeedforward)
 from learning import GaussianProcess, make_features
-from scenarios.experiments import DESIGN_INERTIA, DESIGN_MGR, TANK_CAPACITY, TANK_EFFICIENCY
-from scenarios.experiments import with_tank as scenario_tank
+from scenarios.protocols.impedance import DESIGN_INERTIA, DESIGN_MGR, TANK_CAPACITY, TANK_EFFICIENCY
+from scenarios.protocols.impedance import with_tank as scenario_tank
 from scenarios.identify import IdentifyConfig, run_identify
 from testbed import Rig, run
 

@@ -13,7 +13,7 @@ the ratios are meaningful).  Loops, per model:
              loops, logging, no hand);
   rig        testbed.run with what identify runs: a PD on a reference and the hand
              (actuator: PDPositionController + HandPerturbation; arm: the joint PD of
-             scenarios.identify_arm + TipHand).
+             scenarios.protocols.arm_identify + TipHand).
 """
 from __future__ import annotations
 
@@ -24,7 +24,7 @@ import mujoco
 import numpy as np
 
 from controllers import PDPositionController
-from scenarios.identify_arm import PD_KD, PD_KP, _JointPD
+from scenarios.protocols.arm_identify import PD_KD, PD_KP, _JointPD
 from testbed import ARM2_MODEL_PATH, ExplorationReference, HandPerturbation, PathReference, Rig, TipHand, run
 
 STEPS = 10_000

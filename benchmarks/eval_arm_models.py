@@ -2,7 +2,7 @@
 
 Run on demand: ``.venv/bin/python benchmarks/eval_arm_models.py [--seeds 11,12,13] [--duration 16.5]``.
 
-For each seed, ``scenarios.identify_arm.run_identify_arm`` without pushes (the quasi-static
+For each seed, ``scenarios.protocols.arm_identify.run_identify_arm`` without pushes (the quasi-static
 PD path of two incommensurate sines per joint, 20 Hz, 330 samples at 16.5 s) gives the
 training set, and the next seed's run the held-out set.  Fitted on the same samples:
 
@@ -36,7 +36,7 @@ def main() -> None:
     from threadpoolctl import threadpool_limits
 
     from learning import GradientFieldGP, PerJointGP, VectorInverseDynamics
-    from scenarios.identify_arm import ArmIdentifyConfig, run_identify_arm
+    from scenarios.protocols.arm_identify import ArmIdentifyConfig, run_identify_arm
 
     args = sys.argv[1:]
     seeds = [int(s) for s in args[args.index("--seeds") + 1].split(",")] if "--seeds" in args else [11, 13, 15]

@@ -4,12 +4,12 @@ Run on demand: ``.venv/bin/python benchmarks/eval_arm_separation.py [--seeds 420
 variants of docs/arm.md section 10 with ``--seeds 0-29 --allow-tuning-seeds --disturbance ar-edges
 [--ar-reach 3] [--ar-steps 0.3 1.0] [--threshold 0.3]``.
 
-For each seed, ``scenarios.identify_arm.run_identify_arm`` with tip pushes (``DURATION``, 49.5 s,
+For each seed, ``scenarios.protocols.arm_identify.run_identify_arm`` with tip pushes (``DURATION``, 49.5 s,
 990 samples at 20 Hz; ``--duration`` another, pushes 0.3-2.5 N in random directions) gives the data; fitted on it:
 ``learning.VectorSeparation`` (the defaults) and ``learning.VectorOracle`` (the same model
 told the true nominal set).  Printed per seed and as means: kept (unperturbed samples
 labelled nominal) and caught (perturbed samples flagged), the fit's seconds.  The
-defaults were tuned on seeds ``scenarios.tuning.ARM_SEPARATION_SEEDS`` (0-4; 5-29 looked at later); the default
+defaults were tuned on seeds ``scenarios.protocols.tuning.ARM_SEPARATION_SEEDS`` (0-4; 5-29 looked at later); the default
 seeds here are not among them (the script refuses a tuning seed without
 ``--allow-tuning-seeds``).
 """
@@ -44,9 +44,8 @@ def main(argv=None) -> int:
 
     from learning import VectorOracle, VectorSeparation
     from learning.sem.vector_separation import joint_features
-    from scenarios.arm import separation_rates
-    from scenarios.identify_arm import DURATION, ArmIdentifyConfig, run_identify_arm
-    from scenarios.tuning import ARM_SEPARATION_SEEDS
+    from scenarios.protocols.arm_identify import DURATION, ArmIdentifyConfig, run_identify_arm, separation_rates
+    from scenarios.protocols.tuning import ARM_SEPARATION_SEEDS
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--seeds", type=_seeds, default=EVALUATION_SEEDS, help="e.g. 4200-4219 (default)")
@@ -63,7 +62,7 @@ def main(argv=None) -> int:
                                 ar_coef=args.ar_coef, window=args.window).items() if v is not None}
     tuned = sorted(set(args.seeds) & set(ARM_SEPARATION_SEEDS))
     if tuned and not args.allow_tuning_seeds:
-        p.error(f"seeds {tuned} are tuning seeds (scenarios.tuning.ARM_SEPARATION_SEEDS); pass --allow-tuning-seeds")
+        p.error(f"seeds {tuned} are tuning seeds (scenarios.protocols.tuning.ARM_SEPARATION_SEEDS); pass --allow-tuning-seeds")
     rows = []
     print("seed  SEM kept caught   oracle kept caught   fit s")
     with threadpool_limits(1):

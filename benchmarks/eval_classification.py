@@ -2,7 +2,7 @@
 
 Run on demand: ``.venv/bin/python benchmarks/eval_classification.py [N_SEEDS] [FIRST_SEED]``.
 Identification seeds default to 100..119: the learner's defaults were tuned on
-``scenarios.tuning.CLASSIFIER_SEEDS``, so these are datasets it never saw.  Prints each seed's confusion, then
+``scenarios.protocols.tuning.CLASSIFIER_SEEDS``, so these are datasets it never saw.  Prints each seed's confusion, then
 mean, min and max of the two rates per feature set, beside the paper's 81.7 % kept
 and 84.8 % caught, and the baselines on the same data.
 """

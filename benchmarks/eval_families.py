@@ -1,11 +1,11 @@
-"""The learner and every baseline on the plant families of issue 18 (scenarios/families.py), one table per family.
+"""The learner and every baseline on the plant families of issue 18 (scenarios/protocols/families.py), one table per family.
 
 Run on demand: ``nice -n 10 .venv/bin/python benchmarks/eval_families.py [OUT_DIR] [--methods a,b,..]
 [--set KEY=V ...] [--seeds A-B] [--any-version] [--report]``.
 
 The tasks are ``examples/sweep-families.toml``'s points and seeds (the evaluation families
 on the evaluation seeds 3100-3119, hard regime; ``--seeds 3200-3219`` the second set,
-``scenarios.families.EVALUATION_SEEDS_2``) with ``--methods`` (default: every method
+``scenarios.protocols.families.EVALUATION_SEEDS_2``) with ``--methods`` (default: every method
 of ``scenarios.sweep.spec.METHODS``: the SEM, the oracle and the baselines), and
 ``--set sem.select=auto`` e.g. for the SEM's options chosen from the data.  Each
 identification run is simulated once and every method still missing for it is run on
@@ -46,7 +46,7 @@ def _spec(overrides: dict, methods: list[str], seeds: tuple[int, int] | None = N
     raw = load_spec(ROOT / "examples" / "sweep-families.toml")
     raw.setdefault("fixed", {}).update(overrides)
     raw["methods"] = list(methods)
-    if seeds is not None:  # --seeds A-B: e.g. the second evaluation set, scenarios.families.EVALUATION_SEEDS_2
+    if seeds is not None:  # --seeds A-B: e.g. the second evaluation set, scenarios.protocols.families.EVALUATION_SEEDS_2
         raw["seeds"] = {"first": seeds[0], "count": seeds[1] - seeds[0] + 1}
     return parse_spec(raw)
 

@@ -25,7 +25,7 @@ import numpy as np
 
 from learning import classify_modes
 from scenarios.identify import IdentifyConfig, run_identify
-from scenarios.tuning import MODE_SEEDS
+from scenarios.protocols.tuning import MODE_SEEDS
 
 EVALUATION_FIRST = 7700
 #: The ODE plant: 7800 was run while its payloads were written; evaluation from here.

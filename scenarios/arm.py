@@ -20,16 +20,17 @@ import numpy as np
 import learning  # lazy packages: their modules (scipy, MuJoCo, the GPs) load on first use
 import testbed
 
-from .arm_rendering import (ArmStiffnessConfig, ArmStiffnessResult, ArmZeroConfig, ArmZeroResult, arm_chain,
+from .protocols.arm_rendering import (ArmStiffnessConfig, ArmStiffnessResult, ArmZeroConfig, ArmZeroResult, arm_chain,
                             identification_samples, learned_potential, run_arm_stiffness, run_arm_zero_impedance)
 from .cli.common import UsageError, check_seed
 from .cli.registry import scenario_main
-from .identify_arm import DURATION, MODEL_DURATION, ArmIdentifyConfig, ArmIdentifyResult, run_identify_arm
+from .protocols.arm_identify import (DURATION, MODEL_DURATION, ArmIdentifyConfig, ArmIdentifyResult, run_identify_arm,
+                                     separation_rates)
 
 if TYPE_CHECKING:
     from controllers import PlanarChain
 
-__all__ = ["NAME", "ArmConfig", "ArmResult", "run_arm", "separation_rates"]
+__all__ = ["NAME", "ArmConfig", "ArmResult", "run_arm"]
 
 NAME = "arm"
 
@@ -65,12 +66,6 @@ class ArmResult:
     sigma_d: np.ndarray
     zero: ArmZeroResult
     stiffness: ArmStiffnessResult
-
-
-def separation_rates(labels, truth) -> dict:
-    """kept: share of truly unperturbed samples labelled 0; caught: of perturbed labelled 1."""
-    flagged = np.asarray(labels).astype(bool)
-    return dict(kept=float(1.0 - flagged[truth == 0].mean()), caught=float(flagged[truth == 1].mean()))
 
 
 def run_arm(config: ArmConfig, progress=None) -> ArmResult:

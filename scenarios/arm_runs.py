@@ -9,7 +9,7 @@ robot.py) and the registry runs it here, not in the actuator's module:
   sample, with ``VectorOracle`` beside it (docs/arm.md section 10);
 * zero-impedance: ``run_arm_zero_impedance`` with the learned ``GradientFieldGP``;
 * stiffness: ``run_arm_stiffness`` of the commanded 2 x 2 ``K_tip`` (N/m) with it;
-* passivity: ``scenarios.arm_passivity``.
+* passivity: ``scenarios.protocols.arm_passivity``.
 
 ``quick`` halves the identification run (identify 24.75 s, the learned potential's 16.5 s)
 except for classify, whose separation needs its 990 samples (docs/arm.md sections 10, 11).  Config, Result and ``run_arm_runs``
@@ -27,12 +27,11 @@ import controllers  # lazy packages: their modules (scipy, MuJoCo, the GPs) load
 import learning
 import testbed
 
-from .arm import separation_rates
-from .arm_passivity import WALL_MODEL, ArmPassivityConfig, run_arm_passivity
-from .arm_rendering import (ArmStiffnessConfig, ArmZeroConfig, arm_chain, identification_samples, learned_potential,
+from .protocols.arm_passivity import WALL_MODEL, ArmPassivityConfig, run_arm_passivity
+from .protocols.arm_rendering import (ArmStiffnessConfig, ArmZeroConfig, arm_chain, identification_samples, learned_potential,
                             run_arm_stiffness, run_arm_zero_impedance)
 from .cli.common import UsageError, check_seed
-from .identify_arm import DURATION, MODEL_DURATION, ArmIdentifyConfig, run_identify_arm
+from .protocols.arm_identify import DURATION, MODEL_DURATION, ArmIdentifyConfig, run_identify_arm, separation_rates
 
 __all__ = ["ARM_SCENARIOS", "DEFAULT_K_TIP", "ArmRunConfig", "ArmRunResult", "run_arm_runs"]
 

@@ -29,8 +29,8 @@ if TYPE_CHECKING:
 from .cli import estimate
 from .cli.common import UsageError, check_seed
 from .cli.registry import scenario_main
-from .sweepable import (amplitude_range, check_knobs, choice, divides_rate, knobs, model_file, number, path_to_spec,
-                        sweepable)
+from .sweep.knobs import (amplitude_range, check_knobs, choice, divides_rate, model_file, number, path_to_spec,
+                          sweepable)
 
 # The deferred import (the ODE plant, which imports scipy) is in run_identify:
 # `sea run` and `sea sweep` build this module's Config to refuse bad input before any numerics
@@ -43,7 +43,7 @@ __all__ = ["NAME", "IdentifyConfig", "IdentifyResult", "run_identify", "main"]
 PASS_PERIOD = 8.25
 #: Sweeps of the range: three, so that every (theta, direction) region is crossed three times and one
 #: pushed pass cannot trade places with the clean one (the paper's two: docs/learning.md "The default
-#: protocol: three passes"; scenarios.tuning.FAMILY_SEEDS).
+#: protocol: three passes"; scenarios.protocols.tuning.FAMILY_SEEDS).
 PASSES = 3
 #: s: PASSES periods, 495 samples at 20 Hz (the paper's run is 16.5 s, 330 samples: ``--passes 2 --duration 16.5``).
 DEFAULT_DURATION = PASSES * PASS_PERIOD
@@ -176,7 +176,7 @@ class IdentifyConfig:
         self._check_rig_knobs()
 
     def _check_rig_knobs(self) -> None:
-        check_knobs(self)  # every sweepable field against its own range (scenarios.sweepable)
+        check_knobs(self)  # every sweepable field against its own range (scenarios.sweep.knobs)
         if self.plant == "rig" and (self.inertia_scale, self.mgr_scale) != (1.0, 1.0):
             raise UsageError("inertia_scale and mgr_scale scale plant 'ode' only; the rig's load comes from "
                              "its model file (--model)")
@@ -222,7 +222,7 @@ def _rig(config: IdentifyConfig) -> Rig:
 
 def run_identify(config: IdentifyConfig, progress=None) -> IdentifyResult:
     """Run the identification protocol (no files written)."""
-    from .ode_identify import run_ode
+    from .protocols.ode_plant import run_ode
 
     if config.plant == "ode":
         return IdentifyResult(config, *run_ode(config, _family_meta(config)))

@@ -28,11 +28,10 @@ from .cli import estimate
 from .cli.common import Progress, UsageError, check_seed
 from .cli.registry import scenario_main
 from .identify import PAYLOAD_DURATION, PAYLOAD_PERIOD, IdentifyConfig, IdentifyResult, run_identify
-from .rates import sampling
+from .protocols.rates import sampling
 
 NAME = "modes"
-__all__ = ["NAME", "ModesConfig", "ModesResult", "run_modes", "main", "DEFAULT_PAYLOADS", "MAX_MODES", "FEATURES",
-           "perturbed_line"]
+__all__ = ["NAME", "ModesConfig", "ModesResult", "run_modes", "main", "DEFAULT_PAYLOADS", "MAX_MODES", "FEATURES"]
 
 #: kg: the payload modes of the identify run made when no --dataset is given.
 DEFAULT_PAYLOADS = (0.0, 0.3, 0.6)
@@ -102,7 +101,7 @@ def run_modes(config: ModesConfig, progress: Progress | None = None) -> ModesRes
     modes = learning.classify_modes(ds, config.modes, perturbed=True if config.perturbed else "auto",
                            feature_set=config.features, seed=config.seed)
     elapsed = time.perf_counter() - t0
-    line = perturbed_line(modes.choices["perturbed"])
+    line = _perturbed_line(modes.choices["perturbed"])
     if line:  # said also when piped (Progress is silent then): it changes what the run found
         sys.stderr.write(f"sea run {NAME}: {line}\n")
     if progress is not None:
@@ -111,7 +110,7 @@ def run_modes(config: ModesConfig, progress: Progress | None = None) -> ModesRes
     return ModesResult(config, ds, source, ident, rate, modes, dict(modes=elapsed))
 
 
-def perturbed_line(choice: dict) -> str:
+def _perturbed_line(choice: dict) -> str:
     """The one line a run prints about a perturbed state it decided on ('' when given)."""
     if choice["chosen_by"] != "evidence":
         return ""

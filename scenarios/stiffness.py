@@ -10,32 +10,18 @@ from __future__ import annotations
 import math
 import sys
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import controllers  # lazy packages: scipy and MuJoCo are imported when first used
 import testbed
 
-if TYPE_CHECKING:
-    from testbed import Rig
-
 from .cli.common import Progress, UsageError
 from .cli.estimate import sweep_seconds
 from .cli.registry import scenario_main
-from .experiments import RenderResult, ProbeCyclesConfig, impedance, render_all
-
-# The deferred import (numpy in simulate_stiffness):
-# `sea run` builds this module's Config to refuse bad input (--b-imp -5) before numpy
-# (docs/cli.md, "Fast answers").
+from .protocols.impedance import ProbeCyclesConfig, RenderResult, impedance, render_all
+from .protocols.stiffness import AMPLITUDE, B_IMP, K_IMP, RANGE, SPEED, simulate_stiffness
 
 NAME = "stiffness"
-__all__ = ["NAME", "StiffnessConfig", "run_stiffness", "main", "simulate_stiffness"]
-
-K_IMP = 3.5  # N m/rad, the paper's Fig. 9
-B_IMP = 0.1  # N m s/rad: K_imp = 3.5 with B_imp = 0 is linearly unstable (docs/design.md section 2)
-AMPLITUDE = 0.6  # rad about theta_0
-SPEED = 0.2  # rad/s: slow, so inertia and damping stay small against K (theta - theta_0)
-RANGE = 1.5  # rad: the range of motion the sweep must stay inside
-UNITS = dict(stiffness="N m/rad", torque="N m", angle="rad")
+__all__ = ["NAME", "StiffnessConfig", "run_stiffness", "main"]
 
 
 @dataclass(frozen=True)
@@ -71,19 +57,6 @@ class StiffnessConfig(ProbeCyclesConfig):
                     probe_speed_rad_s=SPEED, cycles=self.n_cycles,
                     metric="slope of tau_ext vs theta, branches by direction of motion fitted apart "
                            "and averaged; RMS of tau_ext - K (theta - theta_0)")
-
-
-def simulate_stiffness(rig: Rig, ff, *, K_imp=K_IMP, B_imp=B_IMP, theta_0=0.0, cycles=ProbeCyclesConfig.CYCLES, seed=0):
-    """One run; returns (trajectory, samples used for the fit, controller)."""
-    import numpy as np
-
-    lo, hi = theta_0 - AMPLITUDE, theta_0 + AMPLITUDE
-    ctrl = impedance(rig, K_imp, B_imp, theta_0, ff)  # refuses K_imp >= k_s before anything runs
-    probe = testbed.ProbeDrive.sweep((theta_0, hi) + (lo, hi) * cycles + (theta_0,), SPEED, rig.dt, ramp=0.3)
-    traj = testbed.run(rig, ctrl, len(probe.theta) * rig.dt, seed=seed, theta_init=theta_0, probe=probe)
-    use = np.ones(len(traj), bool)
-    use[: int(round(1.0 / rig.dt))] = False  # first second: the coupling settles
-    return traj, use, ctrl
 
 
 def run_stiffness(config: StiffnessConfig, progress: Progress | None = None) -> RenderResult:

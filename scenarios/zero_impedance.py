@@ -9,28 +9,15 @@ from __future__ import annotations
 
 import sys
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
-
-import numpy as np
-
-import controllers  # lazy packages: scipy and MuJoCo are imported when first used
-import testbed
-
-if TYPE_CHECKING:
-    from testbed import Rig
 
 from .cli.common import Progress, UsageError
 from .cli.estimate import sweep_seconds
 from .cli.registry import scenario_main
-from .experiments import RenderResult, ProbeCyclesConfig, impedance, render_all
+from .protocols.impedance import ProbeCyclesConfig, RenderResult, render_all
+from .protocols.zero_impedance import RANGE, SETTLE, SPEED, simulate_zero_impedance, zero_impedance_metrics
 
 NAME = "zero-impedance"
-__all__ = ["NAME", "ZeroImpedanceConfig", "run_zero_impedance", "main", "simulate_zero_impedance"]
-
-SPEED = 0.5  # rad/s, docs/design.md section 3 (+-0.5 rad/s)
-RANGE = 1.2  # rad: sweeps over +-1.2, inside the +-1.5 range of motion
-SETTLE = 0.3  # s after reaching cruise left out of the metric (the probe coupling's transient)
-UNITS = dict(torque="N m", angle="rad")
+__all__ = ["NAME", "ZeroImpedanceConfig", "run_zero_impedance", "main"]
 
 
 @dataclass(frozen=True)
@@ -57,35 +44,11 @@ class ZeroImpedanceConfig(ProbeCyclesConfig):
                     cycles=self.n_cycles, settle_s=SETTLE, metric="RMS of tau_ext over constant-velocity stretches (N m)")
 
 
-def simulate_zero_impedance(rig: Rig, ff, *, speed: float = SPEED, cycles: int = ProbeCyclesConfig.CYCLES, seed: int = 0):
-    """One run; returns (trajectory, metric mask, controller)."""
-    waypoints = (-RANGE,) + (RANGE, -RANGE) * cycles
-    probe = testbed.ProbeDrive.sweep(waypoints, speed, rig.dt)
-    ctrl = impedance(rig, 0.0, 0.0, 0.0, ff)
-    traj = testbed.run(rig, ctrl, len(probe.theta) * rig.dt, seed=seed, theta_init=-RANGE, probe=probe)
-    # constant-velocity stretches, less a settling time after each reaches cruise
-    cruise = probe.cruise[: len(traj)]
-    start = np.flatnonzero(np.diff(cruise.astype(int)) == 1) + 1
-    mask = cruise.copy()
-    for s in start:
-        mask[s: s + int(round(SETTLE / rig.dt))] = False
-    return traj, mask, ctrl
-
-
-def _metrics(traj, mask) -> dict:
-    up, down = mask & (traj.theta_dot > 0), mask & (traj.theta_dot < 0)
-    return dict(rms_interaction_torque=controllers.rms_over(traj.tau_ext, mask),
-                rms_moving_up=controllers.rms_over(traj.tau_ext, up),
-                rms_moving_down=controllers.rms_over(traj.tau_ext, down),
-                max_abs_interaction_torque=float(np.max(np.abs(traj.tau_ext[mask]))),
-                warnings=traj.meta["warnings"])
-
-
 def run_zero_impedance(config: ZeroImpedanceConfig, progress: Progress | None = None) -> RenderResult:
     """Every feedforward (and guard) rendering zero impedance; no files written."""
     def one(rig, ff):
         traj, mask, _ = simulate_zero_impedance(rig, ff, speed=config.speed, cycles=config.n_cycles, seed=config.seed)
-        return traj, mask, _metrics(traj, mask)
+        return traj, mask, zero_impedance_metrics(traj, mask)
 
     return render_all(config, one, ("rms_interaction_torque",), progress,
                       lambda n, m: f"zero-impedance {n:>12}: RMS interaction torque {m['rms_interaction_torque']:.4f} N m")

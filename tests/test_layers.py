@@ -311,6 +311,53 @@ def test_experiments_hold_only_config_result_and_run():
                 if d.startswith("scenarios.") and d not in ("scenarios.cli.adapter", "scenarios.cli.common")]
 
 
+#: the experiment modules: each registered scenario's, and the arm runner of ``--robot arm2``
+EXPERIMENTS = ("arm_runs",)
+
+
+def helpers_in_experiments(root: Path, modules) -> list[str]:
+    """'scenarios/MOD.py: NAME' for every public function or class of an experiment module that
+    is not its Config, its Result, ``run_MOD`` or ``main`` (issue 20: the rest lives in
+    scenarios/protocols/MOD.py, scenarios/report/MOD.py or scenarios/cli/args/MOD.py; a private
+    helper of the run may stay)."""
+    out = []
+    for mod in modules:
+        path = root / "scenarios" / f"{mod}.py"
+        for node in ast.parse(path.read_text()).body:
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                ok = node.name in (f"run_{mod}", "main") or node.name.startswith("_")
+            elif isinstance(node, ast.ClassDef):
+                ok = node.name.endswith(("Config", "Result")) or node.name.startswith("_")
+            else:
+                continue
+            if not ok:
+                out.append(f"scenarios/{mod}.py: {node.name}")
+    return out
+
+
+@pytest.mark.parametrize("text, found", [
+    ("def simulate_planted(rig, ff):\n    pass\n", "scenarios/planted.py: simulate_planted"),
+    ("def verdict(runs):\n    pass\n", "scenarios/planted.py: verdict"),
+    ("class CurlFeedforward:\n    pass\n", "scenarios/planted.py: CurlFeedforward"),
+])
+def test_a_planted_helper_in_an_experiment_is_found(tmp_path, text, found):
+    clean = ("from dataclasses import dataclass\n\n\n@dataclass(frozen=True)\nclass PlantedConfig:\n    seed: int = 0\n\n\n"
+             "class PlantedResult:\n    pass\n\n\ndef _step(x):\n    return x\n\n\n"
+             "def run_planted(config, progress=None):\n    return PlantedResult()\n\n\nmain = None\n")
+    files = dict(CLEAN, **{"scenarios/planted.py": clean})
+    assert helpers_in_experiments(_plant(tmp_path, files), ["planted"]) == []
+    (tmp_path / "scenarios" / "planted.py").write_text(clean + "\n\n" + text)
+    assert helpers_in_experiments(tmp_path, ["planted"]) == [found]
+
+
+def test_experiments_hold_no_public_helpers():
+    from scenarios.cli.registry import MODULES
+
+    assert helpers_in_experiments(ROOT, (*MODULES.values(), *EXPERIMENTS)) == []
+    flat = sorted(p.stem for p in (ROOT / "scenarios").glob("*.py") if p.stem != "__init__")
+    assert flat == sorted((*MODULES.values(), *EXPERIMENTS)), "a module beside the experiments belongs in a subpackage"
+
+
 # Issue 20: scenarios/cli/ is the one place that defers imports for fast answers.  Outside it a
 # function-local import is an optional extra's, or in one of these light modules that `sea` imports
 # to check its input, each for the reason given (docs/cli.md section 5).  The one list of them.
@@ -320,8 +367,8 @@ DEFERRING = {
     "learning/mode_index.py": "numpy and the dataset checks once the index's JSON is read",
     "testbed/payloads.py": "MuJoCo: check_masses answers --payloads while the options are parsed",
     "testbed/logs.py": "scipy's filters once a log's rows are checked (sea import)",
-    "scenarios/experiments.py": "numpy and classify: stiffness builds its Config here before numpy",
-    "scenarios/stiffness.py": "numpy: --b-imp -5 is refused before numpy",
+    "scenarios/protocols/impedance.py": "numpy and classify: stiffness builds its Config here before numpy",
+    "scenarios/protocols/stiffness.py": "numpy: --b-imp -5 is refused before numpy",
     "scenarios/identify.py": "the ODE plant (scipy) only for --plant ode",
 }
 
@@ -353,7 +400,8 @@ def test_a_planted_deferred_import_outside_the_cli_is_found(tmp_path):
     for pkg in PACKAGES:
         (tmp_path / pkg / "cli").mkdir(parents=True)
     (tmp_path / "scenarios" / "cli" / "entry.py").write_text("def main():\n    import numpy\n")
-    (tmp_path / "scenarios" / "stiffness.py").write_text("def run():\n    import numpy as np\n")
+    (tmp_path / "scenarios" / "protocols").mkdir()
+    (tmp_path / "scenarios" / "protocols" / "stiffness.py").write_text("def run():\n    import numpy as np\n")
     (tmp_path / "scenarios" / "passivity.py").write_text(
         "import controllers\n\ndef run():\n    from controllers import EnergyTank\n")
     (tmp_path / "learning" / "ray_pool.py").write_text("def pool():\n    import ray\n    return ray\n")

@@ -73,7 +73,7 @@ def _parser() -> argparse.ArgumentParser:
     sub.add_parser("sweep", help="robustness sweeps of identify + detection on a process pool or Ray "
                                  "('sea sweep --help')", add_help=False)
     ex = sub.add_parser("export", help="write a learned feedforward as JSON and a C header for a real-time controller")
-    from ..export import add_arguments as add_export_arguments
+    from .export import add_arguments as add_export_arguments
 
     add_export_arguments(ex)
     im = sub.add_parser("import", help="turn a CSV or ROS 2 MCAP log of a real rig into a dataset")
@@ -114,7 +114,7 @@ def _view_command(args) -> int:
 
 def _export(args) -> int:
     def body():
-        from ..export import export
+        from .export import export
         doc = export(args.model, args.out, args.feedforward, overwrite=args.overwrite)
         print(f"sea export: '{doc['name']}' -> {args.out / 'feedforward.json'}, {args.out / 'feedforward.h'}")
 

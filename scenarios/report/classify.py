@@ -9,7 +9,8 @@ import numpy as np
 
 from learning import FEATURE_SETS, Dataset, confusion, make_features, save_model
 
-from ..classify import FEATURES, NAME, PAPER, ClassifyResult
+from ..classify import FEATURES, NAME, ClassifyResult
+from ..protocols.classify import PAPER
 from ..cli.common import Progress, prepare_out_dir, save_figure, versions, write_json
 from ..cli.outdir import final_path
 from ..modes import ModesResult

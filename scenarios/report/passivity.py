@@ -5,10 +5,11 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..cli.common import Progress, versions, write_json
-from ..experiments import COULOMB_C, TANK_CAPACITY, TANK_EFFICIENCY, VISCOUS_BETA_HAT
-from ..passivity import (NAME, REST_HOLD, REST_SPEED, RING_DOWN_S, RING_DOWN_STATES, RING_FLOOR, RING_WINDOW, TOL,
-                         WALL_DEPTH, WALL_SPEED, PassivityResult, delivered_summary)
-from ..passivity_probes import PROBE_CYCLES
+from ..protocols.impedance import COULOMB_C, TANK_CAPACITY, TANK_EFFICIENCY, VISCOUS_BETA_HAT
+from ..passivity import NAME, PassivityResult
+from ..protocols.passivity import (REST_HOLD, REST_SPEED, RING_DOWN_S, RING_DOWN_STATES, RING_FLOOR, RING_WINDOW, TOL,
+                                   WALL_DEPTH, WALL_SPEED, delivered_summary)
+from ..protocols.probe_cycles import PROBE_CYCLES
 from .passivity_figures import figures, record
 from .rendering import write_models
 

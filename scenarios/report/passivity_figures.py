@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..cli.common import save_figure
-from ..experiments import TANK_CAPACITY
+from ..protocols.impedance import TANK_CAPACITY
 from .plotting import plt
 from .recording import Recording
 

@@ -1,13 +1,13 @@
 """What the rendering experiments (zero-impedance, stiffness) and passivity show: the
 learned models' files, the figure, recording.rrd and summary.json of a
-:class:`scenarios.experiments.RenderResult`."""
+:class:`scenarios.protocols.impedance.RenderResult`."""
 from __future__ import annotations
 
 from pathlib import Path
 
 from ..cli.common import prepare_out_dir, save_figure, versions, write_json
 from ..cli.outdir import final_path
-from ..experiments import MODEL_FILES, RenderResult
+from ..protocols.impedance import MODEL_FILES, RenderResult
 from . import classify
 from .identify import record
 

@@ -18,14 +18,14 @@ from .. import stiffness
 from .. import zero_impedance
 from ..cli.common import Progress, atomic_write, check_seed, prepare_out_dir, versions, write_json
 from ..cli.outdir import StagedDir
-from ..classify import PAPER
+from ..protocols.classify import PAPER, unseen_datasets
 from ..cli.registry import scenario
-from ..tuning import CLASSIFIER_SEEDS, describe
+from ..protocols.tuning import CLASSIFIER_SEEDS, describe
 
 __all__ = ["reproduce", "report_markdown", "UNSEEN_SEEDS"]
 
 ORDER = ("identify", "classify", "zero-impedance", "stiffness", "passivity")
-#: Identification seeds the classifier's defaults were not tuned on (``scenarios.tuning``).
+#: Identification seeds the classifier's defaults were not tuned on (``scenarios.protocols.tuning``).
 UNSEEN_SEEDS, QUICK_UNSEEN_SEEDS = range(100, 110), range(100, 102)
 
 
@@ -56,7 +56,7 @@ def _reproduce(out: Path, *, quick: bool, seed: int, progress: Progress) -> dict
     step("classify", classify.ClassifyConfig(seed=seed, dataset=out / "identify" / "dataset.npz"))
     t0 = time.perf_counter()
     seeds = QUICK_UNSEEN_SEEDS if quick else UNSEEN_SEEDS
-    summaries["classify-unseen"] = classify.unseen_datasets(seeds, progress=progress)
+    summaries["classify-unseen"] = unseen_datasets(seeds, progress=progress)
     write_json(out / "classify" / "unseen_datasets.json", summaries["classify-unseen"])
     wall["classify-unseen"] = time.perf_counter() - t0
     # the paper's fixed protocol: its size is known (at most about 1.3 GB and 70 s, the full

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..stiffness import AMPLITUDE, NAME, UNITS
+from ..stiffness import NAME
+from ..protocols.stiffness import AMPLITUDE, UNITS
 from .plotting import plt
 from .rendering import rendering_presenter
 

@@ -2,7 +2,8 @@
 recording.rrd and summary.json."""
 from __future__ import annotations
 
-from ..zero_impedance import NAME, UNITS
+from ..zero_impedance import NAME
+from ..protocols.zero_impedance import UNITS
 from .plotting import plt
 from .rendering import rendering_presenter
 

@@ -1,7 +1,7 @@
 """The detection side of a sweep's task as configs: the classifier's options (``sem.*``), the
 momentum observers' (``momentum.*``) and the task's preset (``task.*``).
 
-Schemas, not instantiated: their sweepable fields (scenarios.sweepable) are the sweep keys beside ``identify.*``
+Schemas, not instantiated: their sweepable fields (scenarios.sweep.knobs) are the sweep keys beside ``identify.*``
 (scenarios.identify.IdentifyConfig); the defaults are the estimators' own constants
 (learning.sem.defaults, learning.rates, learning.sem.mean_model), so that a spec without a
 key runs exactly what ``sea run classify`` runs.  Numpy-free apart from
@@ -15,8 +15,8 @@ from learning.sem.mean_model import STANDSTILL_SPEED
 from learning.rates import PI_20HZ, WINDOW_S
 from learning.sem.defaults import BURN_IN, MAP_THRESHOLD, N_ITER, SIGMA_N_FLOOR, THRESHOLD_C
 
-from ..families import FAMILIES
-from ..sweepable import choice, number, sweepable
+from ..protocols.families import FAMILIES
+from .knobs import choice, number, sweepable
 
 __all__ = ["SemOptions", "MomentumOptions", "TaskOptions"]
 
@@ -60,8 +60,8 @@ class MomentumOptions:
 
 @dataclass(frozen=True)
 class TaskOptions:
-    """The task's preset: a plant family of scenarios/families.py, whose knobs and hard regime
+    """The task's preset: a plant family of scenarios/protocols/families.py, whose knobs and hard regime
     replace the task's ``identify.*`` values."""
 
-    family: str = sweepable("", choice("", *FAMILIES), "a plant family of scenarios/families.py ('' = none): "
+    family: str = sweepable("", choice("", *FAMILIES), "a plant family of scenarios/protocols/families.py ('' = none): "
                             "its knobs and the hard regime replace those of the task")

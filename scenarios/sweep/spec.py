@@ -5,7 +5,7 @@ identification run and the detection methods, times seeds, times methods.  A
 parameter's key is a dotted path into the config that holds it
 (``identify.push_amplitude`` is ``IdentifyConfig.push_amplitude``, ``sem.pi`` is
 ``SemOptions.pi``: ``SECTIONS``); its range, default and meaning are that field's
-(scenarios.sweepable), so nothing is restated here.  Each task
+(scenarios.sweep.knobs), so nothing is restated here.  Each task
 is one ``run_identify`` and one detection method (scenarios/sweep/detection.py) with its
 seed; it is a pure function of its parameters, run with one BLAS thread, so the
 same task gives the same numbers bit for bit in any process and on any engine.
@@ -32,9 +32,9 @@ from typing import Callable
 
 import numpy as np
 
-from .. import sweepable
+from . import knobs as sweepable
 from ..identify import IdentifyConfig
-from ..sweepable import KnobError
+from .knobs import KnobError
 from .options import MomentumOptions, SemOptions, TaskOptions
 
 #: The detection methods (``scenarios.sweep.detection`` runs them; it takes this tuple, so that
@@ -50,7 +50,7 @@ ENGINES = ("local", "ray")
 SECTIONS = {"identify": IdentifyConfig, "sem": SemOptions, "momentum": MomentumOptions, "task": TaskOptions}
 SpecError = KnobError  # a malformed spec: one line naming the key (exit status 2, nothing written)
 #: dotted key -> (check, default as a spec writes it, meaning with unit): read from the configs'
-#: sweepable fields (scenarios.sweepable), nothing restated here.
+#: sweepable fields (scenarios.sweep.knobs), nothing restated here.
 PARAMETERS: dict[str, tuple[Callable, object, str]] = {
     f"{section}.{name}": (knob.check, knob.to_spec(default), knob.meaning)
     for section, cls in SECTIONS.items() for name, (knob, default) in sweepable.knobs(cls).items()}

@@ -22,7 +22,7 @@ from threadpoolctl import threadpool_limits
 import learning  # lazy packages: the GPs and MuJoCo load when a task runs
 import testbed
 
-from ..families import family_knobs
+from ..protocols.families import family_knobs
 from ..identify import IdentifyConfig, run_identify
 from .detection import detect
 from .spec import PARAMETERS, SweepSpec, _points
@@ -67,19 +67,30 @@ def spec_key(tasks: list[Task]) -> str:
 
 
 _SOURCES = ("testbed", "learning", "controllers", "models")
-_SCENARIO_SOURCES = ("identify.py", "ode_identify.py", "families.py", "classify.py", "sweep/detection.py",
-                     "sweep/spec.py", "sweep/tasks.py", "sweep/options.py", "sweepable.py", "cli/common.py")
+#: the scenarios' files a task runs: its experiments, every protocol (the families, the ODE
+#: plant's adapter, the rates), the sweep's own modules and the shared argument checks
+_SCENARIO_SOURCES = ("identify.py", "classify.py", "modes.py", "protocols", "sweep", "cli/common.py")
+
+
+def source_files() -> list[Path]:
+    """The files whose bytes make a task's answer: the numerics' packages, the models, and
+    the scenarios' files a task runs (tests/scenarios/test_sweep.py checks that every module
+    of ours a task imports is among them)."""
+    root = Path(__file__).resolve().parents[2]
+    files = [f for d in _SOURCES for f in sorted((root / d).rglob("*")) if f.suffix in (".py", ".xml")]
+    models = Path(testbed.__file__).parent / "models"
+    files += sorted(models.glob("*.xml")) if models.is_dir() else []
+    for n in _SCENARIO_SOURCES:
+        path = root / "scenarios" / n
+        files += sorted(path.rglob("*.py")) if path.is_dir() else [path]
+    return files
 
 
 def code_version() -> str:
     """Package version + SHA-256 of the numerics' source files (git-free)."""
     root = Path(__file__).resolve().parents[2]
     h = hashlib.sha256()
-    files = [f for d in _SOURCES for f in sorted((root / d).rglob("*")) if f.suffix in (".py", ".xml")]
-    models = Path(testbed.__file__).parent / "models"
-    files += sorted(models.glob("*.xml")) if models.is_dir() else []
-    files += [root / "scenarios" / n for n in _SCENARIO_SOURCES]
-    for f in files:
+    for f in source_files():
         h.update(f.relative_to(root).as_posix().encode() + b"\0" + f.read_bytes())
     try:
         v = metadata.version("sea-testbed")

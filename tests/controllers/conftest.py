@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 import pytest
 
-from scenarios.experiments import DESIGN_MGR
+from scenarios.protocols.impedance import DESIGN_MGR
 
 MGR = DESIGN_MGR           # N m, m g r of the reference load (docs/design.md section 2)
 J_LOAD = 7.8e-3            # kg m^2

@@ -169,7 +169,7 @@ def test_constant_mode_with_noise_has_no_false_switch_over_60_s():
 def rig_run(models, cycles=1):
     """Zero impedance (K_imp = B_imp = 0) with the probe sweeping +-1.2 rad at 0.5 rad/s, the
     switching feedforward over ``models`` in the loop; no payload on the rig."""
-    from scenarios.zero_impedance import simulate_zero_impedance
+    from scenarios.protocols.zero_impedance import simulate_zero_impedance
     from testbed import Rig
 
     rig = Rig()

@@ -1,13 +1,13 @@
 """Passivity on the two-joint MuJoCo arm (issue 21, "Passivity on the arm"; docs/arm.md section 12).
 
-One fixture runs scenarios.arm_passivity's protocol (tip strikes, the wall, two ring-downs)
+One fixture runs scenarios.protocols.arm_passivity's protocol (tip strikes, the wall, two ring-downs)
 with each feedforward: none and the learned gradient field must pass on every run, the
 planted curl must be caught, the curl inside VectorEnergyTank (and VectorCreditTank, with
 the dissipation credit) must pass on every run, and the tank's old relay scale must fail
 on the wall (docs/arm.md section 12); the port energy in joint space, tau_ext . theta_dot, must be the
 tip's f . x_dot with f the strikes' own world force (J' f . theta_dot = f . J theta_dot).
 
-Tuned on: seed 0 (scenarios.tuning.ARM_PASSIVITY_SEEDS: CURL_K and the protocol were set on
+Tuned on: seed 0 (scenarios.protocols.tuning.ARM_PASSIVITY_SEEDS: CURL_K and the protocol were set on
 it); the held-out seed 1 is reported once in docs/arm.md section 12.  The gradient field
 is fitted on a 16 s identification run (the scenario's 33 s, halved for the test's time).
 """
@@ -16,9 +16,9 @@ import pytest
 from threadpoolctl import threadpool_limits
 
 from controllers import joint_step_power, step_energy, tip_step_power
-from scenarios.arm_passivity import (CURL_K, SET_POSE, TANK_CAPACITY, TOL, WALL_MODEL, WALL_RUN, WALL_START,
+from scenarios.protocols.arm_passivity import (CURL_K, SET_POSE, TANK_CAPACITY, TOL, WALL_MODEL, WALL_RUN, WALL_START,
                                      ArmPassivityConfig, CurlFeedforward, simulate_arm_passivity, run_arm_passivity)
-from scenarios.arm_rendering import arm_chain, identification_samples, learned_potential
+from scenarios.protocols.arm_rendering import arm_chain, identification_samples, learned_potential
 from testbed import ARM2_MODEL_PATH, Rig, chain_storage
 from tests.controllers.test_vector_tank import _Relay
 

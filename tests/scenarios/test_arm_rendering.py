@@ -22,7 +22,7 @@ from threadpoolctl import threadpool_limits
 
 from controllers import PotentialFeedforward, angle_difference
 from learning import GradientFieldGP
-from scenarios.arm_rendering import (ArmStiffnessConfig, ArmZeroConfig, identification_samples, learned_potential,
+from scenarios.protocols.arm_rendering import (ArmStiffnessConfig, ArmZeroConfig, identification_samples, learned_potential,
                                      run_arm_stiffness, run_arm_zero_impedance)
 from testbed import ARM2_MODEL_PATH, Rig
 
@@ -92,7 +92,7 @@ def test_a_stiffness_the_springs_cannot_render_is_refused(rig):
 
 
 def test_inverse_kinematics_puts_the_tip_there(rig):
-    from scenarios.arm_rendering import arm_chain, inverse_kinematics
+    from scenarios.protocols.arm_rendering import arm_chain, inverse_kinematics
 
     chain = arm_chain(rig)
     assert chain.offsets == ((0.0, -0.2), (0.0, -0.15))  # models/arm2.xml

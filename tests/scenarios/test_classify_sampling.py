@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from learning import Dataset, DatasetError
-from scenarios.classify import PI_20HZ, sampling
+from scenarios.protocols.rates import PI_20HZ, sampling
 
 
 def _ds(t):

@@ -22,7 +22,7 @@ int main(void) {
 @pytest.mark.parametrize("model_file, name", [("model_sgn.npz", "gp-sgn"), ("model.npz", "gp")])
 def test_the_c_header_evaluates_the_python_table(reproduced, tmp_path, model_file, name):
     from learning import load_model
-    from scenarios.experiments import make_feedforward_for
+    from scenarios.protocols.impedance import make_feedforward_for
 
     cc = shutil.which("cc") or shutil.which("gcc")
     if cc is None:

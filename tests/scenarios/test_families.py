@@ -1,13 +1,13 @@
-"""The plant families and boxes of scenarios/families.py, and the example spec that runs them."""
+"""The plant families and boxes of scenarios/protocols/families.py, and the example spec that runs them."""
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from scenarios.families import (EVALUATION_BOX, EVALUATION_FAMILIES, EVALUATION_SEEDS, EVALUATION_SEEDS_2, EVALUATION_SEEDS_3,
+from scenarios.protocols.families import (EVALUATION_BOX, EVALUATION_FAMILIES, EVALUATION_SEEDS, EVALUATION_SEEDS_2, EVALUATION_SEEDS_3,
                                 FAMILIES, TUNING_BOX, TUNING_FAMILIES, family_knobs, outside_tuning_box)
 from scenarios.identify import IdentifyConfig
-from scenarios.tuning import FAMILY_SEEDS
+from scenarios.protocols.tuning import FAMILY_SEEDS
 from scenarios.sweep.tasks import _identify_config, expand
 from scenarios.sweep.spec import load_spec, parse_spec
 
@@ -81,8 +81,8 @@ def test_classify_records_its_choice_in_the_summary(tmp_path):
 
 def test_no_evaluation_seed_set_meets_a_tuning_seed():
     """Every evaluation set named in code lies outside every set a default was tuned on
-    (``scenarios.tuning``); the checker itself finds a planted overlap."""
-    from scenarios import tuning
+    (``scenarios.protocols.tuning``); the checker itself finds a planted overlap."""
+    from scenarios.protocols import tuning
     from scenarios.report.reproduce import QUICK_UNSEEN_SEEDS, UNSEEN_SEEDS
     from tests.scenarios.test_learning_on_rig import SEEDS as DATASET_TEST_SEEDS
 

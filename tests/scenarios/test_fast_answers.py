@@ -135,10 +135,11 @@ def test_the_slow_rejections_import_no_numerics(tmp_path, argv, status, named, n
 def test_the_repeated_names_match_their_sources():
     import controllers
     import testbed
-    from scenarios import experiments, identify
+    from scenarios import identify
+    from scenarios.protocols import impedance
 
-    assert experiments.GUARD_NAMES == controllers.GUARD_NAMES
-    assert experiments.FEEDFORWARD_NAMES == controllers.FEEDFORWARD_NAMES
+    assert impedance.GUARD_NAMES == controllers.GUARD_NAMES
+    assert impedance.FEEDFORWARD_NAMES == controllers.FEEDFORWARD_NAMES
     assert identify.AMPLITUDE == testbed.ExplorationReference.amplitude
 
 

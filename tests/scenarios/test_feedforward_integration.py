@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from learning import load_model
-from scenarios.experiments import DESIGN_MGR, make_feedforward_for
+from scenarios.protocols.impedance import DESIGN_MGR, make_feedforward_for
 
 
 @pytest.fixture(scope="module")

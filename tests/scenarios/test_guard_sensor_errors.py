@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from controllers import CoulombOvercompensation, EnergyTank
-from scenarios.experiments import DESIGN_INERTIA, DESIGN_MGR, TANK_CAPACITY, TANK_EFFICIENCY, impedance
-from scenarios.passivity import TOL, wall_schedule
+from scenarios.protocols.impedance import DESIGN_INERTIA, DESIGN_MGR, TANK_CAPACITY, TANK_EFFICIENCY, impedance
+from scenarios.protocols.passivity import TOL, wall_schedule
 
 K_IMP, B_IMP, C = 3.5, 0.1, 0.5  # the issue's audit: a 0.5 N m Coulomb residual in the tank
 
@@ -93,8 +93,8 @@ def test_the_robust_credit_keeps_gp_sgn_transparent_in_zero_impedance(reproduced
     <= 0.05 N m RMS (issue 19; 0.044 on the full run's model), where the position-only gp
     is above 0.1: the bound costs transparency, not all of it."""
     from learning import load_model
-    from scenarios.experiments import make_feedforward_for
-    from scenarios.zero_impedance import simulate_zero_impedance
+    from scenarios.protocols.impedance import make_feedforward_for
+    from scenarios.protocols.zero_impedance import simulate_zero_impedance
     from testbed import Rig
 
     from controllers import rms_over

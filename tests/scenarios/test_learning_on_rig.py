@@ -2,7 +2,7 @@
 live with the scenarios): claim C1, both rates beat the paper on unseen seeds, and
 payload modes recovered from a rig run.
 
-The learner's defaults were tuned on ``scenarios.tuning.CLASSIFIER_SEEDS``; these seeds
+The learner's defaults were tuned on ``scenarios.protocols.tuning.CLASSIFIER_SEEDS``; these seeds
 are not among them (tests/scenarios/test_families.py).  benchmarks/eval_classification.py runs the same check over 20 seeds.
 """
 import numpy as np

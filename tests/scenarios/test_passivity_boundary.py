@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from controllers import ViscousOvercompensation
-from scenarios.passivity import TOL, simulate_passivity
+from scenarios.protocols.passivity import TOL, simulate_passivity
 from testbed import Rig, random_strikes
 
 

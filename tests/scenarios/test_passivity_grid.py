@@ -40,7 +40,7 @@ only at motion and port energy:
 
 The verdict uses its own, shorter protocol (2 strike sequences of 8 strikes, the wall
 run, the 7 ring-downs of scenarios.passivity, the decay after each wall release, and its
-own closed probe cycles, scenarios.passivity_probes, at other amplitudes and speeds than
+own closed probe cycles, scenarios.protocols.probe_cycles, at other amplitudes and speeds than
 PROBES), with its interval checks beginning at rest.
 The full grid is ``benchmarks/eval_passivity_grid.py``; here a subset that holds
 every kind of cell: passive and active by physics, saturated, K_imp 0, B_imp 0, each
@@ -70,7 +70,7 @@ DECAY_RATIO = 0.8
 #: The probes' closed cycles: (amplitude rad, speed rad/s).
 PROBES = ((0.1, 0.04), (0.3, 4.0), (0.6, 8.0))
 #: J: the most energy a grid controller holds inside (the guard's tank capacity,
-#: scenarios.experiments.TANK_CAPACITY); the probe's cycles must return more to be active.
+#: scenarios.protocols.impedance.TANK_CAPACITY); the probe's cycles must return more to be active.
 INTERNAL_MAX = 0.05
 DELAY_S = 0.05
 
@@ -116,7 +116,7 @@ def _port_energy(tr, dt):
 
 
 def _probe_cycles(rig, make, K_imp, B_imp, A, speed, why, figures) -> None:
-    from scenarios.experiments import impedance
+    from scenarios.protocols.impedance import impedance
     from testbed import ProbeDrive, run
 
     probe = ProbeDrive.sweep((0.0, A, -A, A, -A, A, -A, A), speed, rig.dt, ramp=min(0.2, 0.5 * A / speed))
@@ -133,7 +133,7 @@ def _probe_cycles(rig, make, K_imp, B_imp, A, speed, why, figures) -> None:
 
 def physics(rig, make, K_imp, B_imp) -> dict:
     """The physics check of one cell: {'active': bool, 'why': [...]} and its figures."""
-    from scenarios.experiments import impedance
+    from scenarios.protocols.impedance import impedance
     from testbed import run
 
     why, figures = [], {}
@@ -174,8 +174,9 @@ def physics(rig, make, K_imp, B_imp) -> dict:
 
 def project_verdict(rig, make, K_imp, B_imp) -> dict:
     """The project's verdict on a lean protocol (the checks of ``sea run passivity``)."""
-    from scenarios.passivity import RING_DOWN_STATES, TOL, simulate_passivity, release_decays, ring_down, verdict, wall_schedule
-    from scenarios.passivity import probe_runs
+    from scenarios.protocols.passivity import (RING_DOWN_STATES, TOL, simulate_passivity, release_decays, ring_down,
+                                               verdict, wall_schedule)
+    from scenarios.protocols.passivity import probe_runs
     from testbed import random_strikes
 
     gains = dict(K_imp=K_imp, B_imp=B_imp)
@@ -194,7 +195,7 @@ def project_verdict(rig, make, K_imp, B_imp) -> dict:
 def factories(rig, models: dict | None) -> dict:
     """Feedforward label -> factory, the grid's five and the delayed field."""
     from controllers import CoulombOvercompensation, NoFeedforward, ViscousOvercompensation
-    from scenarios.experiments import DESIGN_MGR, with_tank, make_feedforward_for
+    from scenarios.protocols.impedance import DESIGN_MGR, with_tank, make_feedforward_for
 
     out = {"none": NoFeedforward,
            "coulomb-overcomp 0.2": lambda: CoulombOvercompensation(DESIGN_MGR, 0.2),
@@ -275,7 +276,8 @@ class ExcitedAfterWall:
 
 
 def test_only_the_release_check_sees_a_field_that_wakes_at_the_wall(rig):
-    from scenarios.passivity import RING_DOWN_STATES, simulate_passivity, release_decays, ring_down, wall_schedule
+    from scenarios.protocols.passivity import (RING_DOWN_STATES, simulate_passivity, release_decays, ring_down,
+                                               wall_schedule)
 
     rings = [ring_down(rig, ExcitedAfterWall(), *s)[1] for s in RING_DOWN_STATES]
     assert all(v.passive for v in rings)  # it never wakes in a free ring-down

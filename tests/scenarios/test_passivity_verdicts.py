@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from controllers import CoulombOvercompensation, NoFeedforward, ViscousOvercompensation
-from scenarios.experiments import DESIGN_MGR, with_tank, make_feedforward_for
-from scenarios.passivity import RING_DOWN_STATES, ring_down
+from scenarios.protocols.impedance import DESIGN_MGR, with_tank, make_feedforward_for
+from scenarios.protocols.passivity import RING_DOWN_STATES, ring_down
 from testbed import Rig
 
 
@@ -161,7 +161,7 @@ def test_a_tank_that_only_keeps_books_is_caught(rig):
     with no capacity.  S + T then balances whatever it does, so the strike and wall checks
     pass; the tank running into debt is what shows it (and the ring-down)."""
     from controllers import EnergyTank
-    from scenarios.passivity import RING_DOWN_STATES, TOL, simulate_passivity, verdict, wall_schedule
+    from scenarios.protocols.passivity import RING_DOWN_STATES, TOL, simulate_passivity, verdict, wall_schedule
     from testbed import random_strikes
 
     class BookkeepingOnly(EnergyTank):

@@ -63,7 +63,7 @@ def test_the_guarded_switching_controller_is_passive_and_stays_transparent(repro
 
 
 def test_a_mount_is_booked_as_a_port_of_its_own():
-    """The storage rule of scenarios.payload_switch._passivity on a synthetic run: a payload
+    """The storage rule of scenarios.protocols.payload_switch.switch_passivity on a synthetic run: a payload
     (0 -> 0.6 kg at 0.1 m) welded on while the link swings at 2 rad/s through 0.8 rad, exact
     compensation models, no port work.  The mount's energy is the payload's kinetic energy
     1/2 m r^2 theta_dot^2 (its potential and the model's cancel), booked as input: passive.
@@ -72,7 +72,7 @@ def test_a_mount_is_booked_as_a_port_of_its_own():
     intervals begin at rest), so the mount lies inside the intervals checked."""
     from types import SimpleNamespace
 
-    from scenarios.payload_switch import _passivity
+    from scenarios.protocols.payload_switch import switch_passivity as _passivity
 
     m, r, g, J0, mgr0 = 0.6, 0.1, 9.81, 7.8e-3, 0.716
     J = [J0, J0 + m * r * r]

@@ -109,8 +109,8 @@ def test_guard_keeps_the_transparency_of_gp_sgn(reproduced):
 def test_passivity_recording_equals_computed_arrays(reproduced):
     """Read /power and /energy back with Rerun's reader; recompute the run in-process."""
     from learning import load_model
-    from scenarios import passivity
-    from scenarios.experiments import make_feedforward_for
+    from scenarios.protocols import passivity
+    from scenarios.protocols.impedance import make_feedforward_for
     from testbed import MalletThrow, Rig
 
     out, s = reproduced
@@ -142,3 +142,12 @@ def test_other_recordings_carry_the_contract_series(reproduced, name):
     assert any(p.startswith("/world") for p in paths)
     t, theta = read_scalars(out / name / "recording.rrd", "/theta")
     assert len(t) == len(theta) > 10 and np.all(np.diff(t) > 0)
+
+
+def test_the_kept_printout_is_what_the_code_prints_now(reproduced):
+    """docs/reproduce/REPORT.md, the printout the README quotes, against this run's REPORT.md:
+    the claims C2-C7 in the same words, each decimal within 5 % (tests/test_readme.py)."""
+    from tests.test_readme import REPORT, drift
+
+    out, _ = reproduced
+    assert drift((out / "REPORT.md").read_text(), REPORT.read_text()) == []

@@ -244,6 +244,41 @@ def test_plant_family_keys_reach_identify():
         parse_spec(dict(seeds=[1], fixed={"identify.push_shape": "kick"}))
     # the config refuses what the spec refuses: one range, on the field
     from scenarios.identify import IdentifyConfig
-    from scenarios.sweepable import KnobError
+    from scenarios.sweep.knobs import KnobError
     with pytest.raises(KnobError, match="push_shape"):
         IdentifyConfig(push_shape="kick")
+
+
+def _reachable(graph: dict, start: str) -> set[str]:
+    seen, todo = set(), [start]
+    while todo:
+        m = todo.pop()
+        if m not in seen:
+            seen.add(m)
+            todo += sorted(graph.get(m, ()))
+    return seen
+
+
+def _unhashed(graph, root, files) -> list[str]:
+    hashed = {f.relative_to(root).with_suffix("").as_posix().replace("/", ".").removesuffix(".__init__")
+              for f in files}
+    reached = _reachable(graph, "scenarios.sweep.tasks") | _reachable(graph, "scenarios.sweep.detection")
+    return sorted(m for m in reached if not m.startswith(("scenarios.cli", "scenarios.report")) and m not in hashed)
+
+
+def test_the_code_version_hashes_every_module_a_task_runs(monkeypatch):
+    """A resumed sweep reuses a row only if the code that made it is unchanged (the journal's
+    code_version): every module of ours that a task reaches, the command line and the
+    presenters apart, must be among the hashed files.  Moving a protocol out of the list
+    (as the layout change of issue 20 first did) fails here, not as a missing file."""
+    from scenarios.sweep.tasks import source_files
+    from tests.test_layers import ROOT, import_graph
+
+    graph = import_graph(ROOT)
+    assert _unhashed(graph, ROOT, source_files()) == []
+    # planted: the protocols left out of the hashed files
+    import scenarios.sweep.tasks as tasks
+
+    monkeypatch.setattr(tasks, "_SCENARIO_SOURCES", tuple(n for n in tasks._SCENARIO_SOURCES if n != "protocols"))
+    assert {"scenarios.protocols.families", "scenarios.protocols.ode_plant"} <= set(
+        _unhashed(graph, ROOT, tasks.source_files()))

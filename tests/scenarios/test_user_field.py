@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from controllers import DelayedField, EnergyTank, FieldFeedforward
-from scenarios.experiments import DESIGN_INERTIA, DESIGN_MGR, TANK_CAPACITY, TANK_EFFICIENCY
-from scenarios.passivity import TOL, simulate_passivity, ring_down, wall_schedule
+from scenarios.protocols.impedance import DESIGN_INERTIA, DESIGN_MGR, TANK_CAPACITY, TANK_EFFICIENCY
+from scenarios.protocols.passivity import TOL, simulate_passivity, ring_down, wall_schedule
 
 
 @pytest.fixture(scope="module")

@@ -6,14 +6,14 @@ testbed/friction.py written out again here, and the hand's applied force.
 
 Tuned on: seed 1 (every tolerance below was set from its numbers, 2026-12-24); evaluated
 on seed 2 here (and seeds 2, 5 in the branch's report).  The elbow's PD gains of
-scenarios/identify_arm.py were chosen by trial on seed 1.
+scenarios/protocols/arm_identify.py were chosen by trial on seed 1.
 """
 from dataclasses import replace
 
 import numpy as np
 import pytest
 
-from scenarios.identify_arm import ArmIdentifyConfig, run_identify_arm
+from scenarios.protocols.arm_identify import ArmIdentifyConfig, run_identify_arm
 from testbed import ARM2_MODEL_PATH, DEFAULT_MODEL_PATH, LoadFriction, ModelError, Rig, RigConfig, run
 from testbed.chain import gravity_loads, link_moments
 from testbed.exploration import PathReference

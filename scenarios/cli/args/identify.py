@@ -7,7 +7,7 @@ from testbed.payloads import PayloadError, check_masses  # numpy only: --payload
 
 from ...identify import (AMPLITUDE, DEFAULT_DURATION, PASSES, PAYLOAD_DURATION, PAYLOAD_PERIOD, PAYLOAD_SWITCH_EVERY,
                          PLANTS, QUICK_DURATION, IdentifyConfig)
-from ...sweepable import knobs
+from ...sweep.knobs import knobs
 from ..common import add_allow_large_argument
 from .robot import add_robot_argument, arm_config
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ...experiments import ProbeCyclesConfig
+from ...protocols.impedance import ProbeCyclesConfig
 
 __all__ = ["add_feedforward_arguments", "add_guard_argument", "add_sweep_arguments", "experiment_config_from_args"]
 

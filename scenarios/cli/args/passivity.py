@@ -3,8 +3,9 @@ from __future__ import annotations
 
 import argparse
 
-from ...experiments import COULOMB_C, PASSIVITY_FEEDFORWARDS, VISCOUS_BETA_HAT, overcomp_value
-from ...passivity import B_IMP, K_IMP, TOL, PassivityConfig
+from ...protocols.impedance import COULOMB_C, PASSIVITY_FEEDFORWARDS, VISCOUS_BETA_HAT, overcomp_value
+from ...passivity import PassivityConfig
+from ...protocols.passivity import B_IMP, K_IMP, TOL
 from .impedance import add_feedforward_arguments, add_guard_argument, experiment_config_from_args
 from .robot import add_robot_argument, arm_config
 

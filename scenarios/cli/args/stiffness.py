@@ -3,7 +3,8 @@ from __future__ import annotations
 
 import argparse
 
-from ...stiffness import B_IMP, K_IMP, StiffnessConfig
+from ...stiffness import StiffnessConfig
+from ...protocols.stiffness import B_IMP, K_IMP
 from .impedance import add_sweep_arguments, experiment_config_from_args
 from .robot import add_robot_argument, arm_config
 

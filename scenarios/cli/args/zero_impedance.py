@@ -3,7 +3,8 @@ from __future__ import annotations
 
 import argparse
 
-from ...zero_impedance import SPEED, ZeroImpedanceConfig
+from ...zero_impedance import ZeroImpedanceConfig
+from ...protocols.zero_impedance import SPEED
 from .impedance import add_sweep_arguments, experiment_config_from_args
 from .robot import add_robot_argument, arm_config
 

@@ -5,7 +5,7 @@ sweep keys of scenarios.sweep.spec) in the hard regime: pushes of 0.06-0.3 N m, 
 them slow ramps released at once, torque-sensor noise 0.012 N m.  Seeds vary the
 pushes and the noise.
 
-* **Tuning box** (``TUNING_BOX``, ``TUNING_FAMILIES``, ``scenarios.tuning.FAMILY_SEEDS``): the MuJoCo
+* **Tuning box** (``TUNING_BOX``, ``TUNING_FAMILIES``, ``scenarios.protocols.tuning.FAMILY_SEEDS``): the MuJoCo
   rig only, its friction and noise between the reference and the hard regime.  Every
   default the learner chooses by a rule (learning.sem.selection) was chosen on these
   families and seeds and nothing else.

@@ -41,7 +41,7 @@ import controllers  # lazy packages: their modules (scipy, MuJoCo, the GPs) load
 import testbed
 
 from .arm_rendering import arm_chain, identification_samples, learned_potential
-from .identify_arm import MODEL_DURATION
+from .arm_identify import MODEL_DURATION
 from .passivity import TOL  # J: the passivity experiment's tolerance, one source
 
 if TYPE_CHECKING:
@@ -55,7 +55,7 @@ __all__ = ["ARM_FEEDFORWARDS", "K_JOINT", "B_JOINT", "SET_POSE", "CURL_K", "TOL"
 ARM_FEEDFORWARDS = ("none", "gradient-field", "curl", "curl+tank", "curl+credit")
 K_JOINT, B_JOINT = (3.5, 3.5), (0.1, 0.1)  # N m/rad, N m s/rad: scenarios.passivity's K_IMP, B_IMP per joint
 SET_POSE = (0.9, -0.6)  # rad: theta_0, tip at (0.201, -0.268) m; elbow bent, clear of the limits
-#: N m/rad.  Tuned on seed 0 (scenarios/tuning.py): at 2 the damping takes most of it (a
+#: N m/rad.  Tuned on seed 0 (scenarios/protocols/tuning.py): at 2 the damping takes most of it (a
 #: ring-down 0.012 J over), at 5 the ring-down diverges into saturation; 3 is active on
 #: the wall and the ring-downs, still stable.
 CURL_K = 3.0
@@ -95,7 +95,7 @@ class CurlFeedforward:
 class ArmPassivityConfig:
     """seed : sensor noise and the learned model's identification run; feedforwards :
     names (ARM_FEEDFORWARDS); identification_s : s of the there-and-back identification
-    run the gradient field is fitted on (scenarios.identify_arm.MODEL_DURATION, 33)."""
+    run the gradient field is fitted on (scenarios.protocols.arm_identify.MODEL_DURATION, 33)."""
 
     seed: int = 0
     feedforwards: tuple = ARM_FEEDFORWARDS

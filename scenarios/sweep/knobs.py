@@ -18,7 +18,7 @@ import math
 from pathlib import Path
 from typing import Callable
 
-from .cli.common import UsageError
+from ..cli.common import UsageError
 
 __all__ = ["KnobError", "Knob", "sweepable", "knobs", "check_knobs", "number", "choice", "amplitude_range",
            "divides_rate", "model_file"]

@@ -17,9 +17,9 @@ from pathlib import Path
 import learning  # a lazy package: numpy and the GP load when a model is read
 from learning.files import atomic_write
 
-from .cli.common import UsageError, add_overwrite_argument, versions
-from .cli.outdir import StagedDir, check_target
-from .experiments import MODEL_FEATURES, make_feedforward_for
+from .common import UsageError, add_overwrite_argument, versions
+from .outdir import StagedDir, check_target
+from ..protocols.impedance import MODEL_FEATURES, make_feedforward_for
 
 __all__ = ["add_arguments", "export", "c_header"]
 

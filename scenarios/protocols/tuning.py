@@ -15,7 +15,7 @@ __all__ = ["CLASSIFIER_SEEDS", "HARD_REGIME_SEEDS", "FAMILY_SEEDS", "MODE_SEEDS"
 CLASSIFIER_SEEDS = tuple(range(0, 8)) + tuple(range(20, 60))
 #: The hard-regime options (docs/sweeps.md, "The hard regime").
 HARD_REGIME_SEEDS = tuple(range(700, 720)) + tuple(range(900, 920))
-#: The plant families' tuning box (scenarios.families.TUNING_BOX: the rig only). The chain choice, and
+#: The plant families' tuning box (scenarios.protocols.families.TUNING_BOX: the rig only). The chain choice, and
 #: (issue 18, branch learn3) the SEM's final posterior (``posterior="final"``) and its label-threshold
 #: candidates 0.5 / 0.7 / 0.9 (learning.sem.threshold) were judged on families tune-rig and tune-rig-2x
 #: at these seeds, sampler seed 0, and nothing else (docs/learning.md "The membership and the label threshold");
@@ -28,11 +28,11 @@ FAMILY_SEEDS = tuple(range(2000, 2020))
 #: The payload modes' defaults, with pushes and without (docs/learning.md, "K modes on the rig").
 MODE_SEEDS = tuple(range(200, 213)) + tuple(range(7600, 7610))
 #: The arm's separation defaults (``learning.sem.vector_separation``: the per-joint standstill rule,
-#: window 10, the rigid-body start, pi 0.95, its band 2.0), on ``scenarios.identify_arm`` seeds (docs/arm.md section 10):
+#: window 10, the rigid-body start, pi 0.95, its band 2.0), on ``scenarios.protocols.arm_identify`` seeds (docs/arm.md section 10):
 #: 0-4 tuned, 5-14 looked at after the 4200-4219 evaluation, and 0-29 judged the time-correlated
 #: disturbance's variants and the window (branch armsep; no default changed).
 ARM_SEPARATION_SEEDS = tuple(range(0, 30))
-#: The arm's passivity protocol (``scenarios.arm_passivity``: CURL_K, the strikes, the wall's
+#: The arm's passivity protocol (``scenarios.protocols.arm_passivity``: CURL_K, the strikes, the wall's
 #: start and the ring-downs) was set on sensor and identification seed 0 (docs/arm.md section 12);
 #: so was the vector tank's smooth scale and its horizon (branch armtank; seed 1 held out).
 ARM_PASSIVITY_SEEDS = (0,)

@@ -23,7 +23,8 @@ if TYPE_CHECKING:
     from testbed import PathReference, ThereAndBack
     from testbed import TipHand
 
-__all__ = ["ArmIdentifyConfig", "ArmIdentifyResult", "run_identify_arm", "PERIOD", "DURATION", "MODEL_DURATION"]
+__all__ = ["ArmIdentifyConfig", "ArmIdentifyResult", "run_identify_arm", "PERIOD", "DURATION", "MODEL_DURATION",
+           "separation_rates"]
 
 #: s: the path's base period, the actuator protocol's (scenarios.identify.PASS_PERIOD).
 PERIOD = 8.25
@@ -108,3 +109,9 @@ def run_identify_arm(config: ArmIdentifyConfig, rig: Rig | None = None) -> ArmId
     traj = testbed.run(rig, pd, config.duration, seed=noise_seed, hand=hand)
     samples = testbed.downsample(traj, thresholds=testbed.LabelThresholds())
     return ArmIdentifyResult(config, traj, samples, hand, ref)
+
+
+def separation_rates(labels, truth) -> dict:
+    """kept: share of truly unperturbed samples labelled 0; caught: of perturbed labelled 1."""
+    flagged = np.asarray(labels).astype(bool)
+    return dict(kept=float(1.0 - flagged[truth == 0].mean()), caught=float(flagged[truth == 1].mean()))

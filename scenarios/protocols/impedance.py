@@ -18,8 +18,8 @@ import controllers  # lazy packages: scipy, MuJoCo and the GP are imported when 
 import learning
 import testbed
 
-from .cli import estimate
-from .cli.common import UsageError, check_seed
+from ..cli import estimate
+from ..cli.common import UsageError, check_seed
 
 if TYPE_CHECKING:
     import numpy as np
@@ -246,7 +246,7 @@ def learned_models(config: ExperimentConfig, progress=None):
     given = {"gp": config.gp_model, "gp-sgn": config.gp_sgn_model}
     made = None
     if any(given[n] is None for n in need):
-        from .classify import ClassifyConfig, run_classify
+        from ..classify import ClassifyConfig, run_classify
 
         if progress is not None:
             progress.note("no learned model given: running classify first")

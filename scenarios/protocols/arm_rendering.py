@@ -33,7 +33,7 @@ import controllers  # lazy packages: their modules (scipy, MuJoCo, the GPs) load
 import learning
 import testbed
 
-from .identify_arm import MODEL_DURATION, ArmIdentifyConfig, run_identify_arm
+from .arm_identify import MODEL_DURATION, ArmIdentifyConfig, run_identify_arm
 
 if TYPE_CHECKING:
     from controllers import PlanarChain, RenderedTipStiffness
