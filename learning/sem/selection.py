@@ -14,7 +14,7 @@ the labels summed out by the forward recursion of the sticky chain.  So that the
 candidates are scored on the same samples, L_c counts only the samples moving under
 every candidate's standstill rule (the others add 0 to every candidate).
 
-What was measured on the tuning box (scenarios/families.py: tune-rig, tune-rig-2x, seeds
+What was measured on the tuning box (scenarios/protocols/families.py: tune-rig, tune-rig-2x, seeds
 2000-2005; docs/learning.md "Options chosen from the data"): the criterion prefers the
 explicit rigid-body mean on every dataset, while the zero-mean GP separates as well or
 better there and keeps more samples in the reference regime (the figures: that section). A

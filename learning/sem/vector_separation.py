@@ -24,7 +24,7 @@ residual from a trimmed least-squares fit of the planar chain's rigid-body and f
 samples would bend through the pushes.  Departure from the paper's sampler: no
 stochastic draws (the 2-joint model's E-step is exact and cheap).
 
-Tuned on arm identification seeds 0-4, 5-14 looked at later (``scenarios.tuning.ARM_SEPARATION_SEEDS``): the
+Tuned on arm identification seeds 0-4, 5-14 looked at later (``scenarios.protocols.tuning.ARM_SEPARATION_SEEDS``): the
 per-joint standstill rule (the all-joints rule kept 0.80-0.87 of the oracle's nominal
 samples), ``window`` 10 (5 caught 0.79-0.81 on seeds 0-1, 15 no better), the rigid-body
 start (a GP's residual start caught 0.74 on a planted run where this one catches 0.9 or
