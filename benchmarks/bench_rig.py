@@ -9,6 +9,15 @@ the ratios are meaningful).  Loops, per model:
              model left alone comes to rest and sleeps, which would flatter mj_step);
   minimal    bare plus the least a closed loop in Python does per step: read the
              joint angles and rates and call a controller (it returns the command);
+  + PD       bare plus identify's own controller (below) on the true state, nothing
+             else: no sensors, torque loop, friction law, hand or log.  If this is
+             under 0.8x, no work on the rig's side can reach 0.8x with a controller
+             written in Python;
+  + sensing  bare plus what a MuJoCo actuator or sensor cannot own, because it acts on
+             measured signals: per joint the quantised encoders, the spring torque from
+             their difference plus noise, the velocity filter, then identify's controller
+             and the torque loop on the measured spring torque (no friction law, hand,
+             log row or checks).  Under 0.8x here means 0.8x needs these in compiled code;
   rig, zero  testbed.run with that zero controller (sensors, friction law, torque
              loops, logging, no hand);
   rig        testbed.run with what identify runs: a PD on a reference and the hand
@@ -17,6 +26,7 @@ the ratios are meaningful).  Loops, per model:
 """
 from __future__ import annotations
 
+import math
 import statistics
 import time
 
@@ -26,6 +36,8 @@ import numpy as np
 from controllers import PDPositionController
 from scenarios.protocols.arm_identify import PD_KD, PD_KP, _JointPD
 from testbed import ARM2_MODEL_PATH, ExplorationReference, HandPerturbation, PathReference, Rig, TipHand, run
+from testbed.sensors import lowpass_coefficient
+from testbed.torque_loop import TorqueLoop
 
 STEPS = 10_000
 REPEATS = 7
@@ -73,6 +85,63 @@ def minimal_rate(rig: Rig) -> float:
     return STEPS / (time.perf_counter() - t0)
 
 
+def controller_rate(rig: Rig) -> float:
+    """As bare, with identify's controller (the PD on its reference) computing the command
+    from the true state each step: the controller's own cost, without the rig."""
+    controller, _ = _pd_and_hand(rig)
+    m, d, dt = rig.model, rig.data, rig.dt
+    qa, va, act = [j.load_qpos for j in rig.joints], [j.load_dof for j in rig.joints], [j.motor_actuator
+                                                                                       for j in rig.joints]
+    item_q, item_v, ctrl, step = d.qpos.item, d.qvel.item, d.ctrl, mujoco.mj_step
+    rig.reset(0.0)
+    t0 = time.perf_counter()
+    if rig.n == 1:
+        (a,), (b,), (c,) = qa, va, act
+        for i in range(STEPS):
+            ctrl[c] = controller(i * dt, item_q(a), item_v(b))
+            step(m, d)
+    else:
+        array = np.array
+        for i in range(STEPS):
+            u = controller(i * dt, array([item_q(a) for a in qa]), array([item_v(b) for b in va]))
+            for c, x in zip(act, u):
+                ctrl[c] = x
+            step(m, d)
+    return STEPS / (time.perf_counter() - t0)
+
+
+def sensing_rate(rig: Rig) -> float:
+    """As bare, with the loop's own sensing, controller and torque loops (testbed.loop's
+    per-step arithmetic, copied) and nothing else of the rig."""
+    controller, _ = _pd_and_hand(rig)
+    m, d, dt, cfg = rig.model, rig.data, rig.dt, rig.config
+    qa, qm, act = [j.load_qpos for j in rig.joints], [j.motor_qpos for j in rig.joints], [j.motor_actuator
+                                                                                          for j in rig.joints]
+    k_s, J, floor = rig.k_springs, range(rig.n), math.floor
+    count, per_count, rate = cfg.sensors.encoder_step, 1.0 / cfg.sensors.encoder_step, 1.0 / dt
+    gain = lowpass_coefficient(cfg.sensors.velocity_cutoff_hz, dt)
+    loops = [TorqueLoop(cfg.torque_loop, dt, tau_max) for tau_max in rig.tau_maxes]
+    noise = (np.random.default_rng(0).standard_normal(STEPS * rig.n) * cfg.sensors.tau_noise).tolist()
+    item_q, ctrl, step = d.qpos.item, d.ctrl, mujoco.mj_step
+    pack = (lambda x: x[0]) if rig.n == 1 else np.array
+    unpack = (lambda x: [x]) if rig.n == 1 else (lambda x: x.tolist())
+    rig.reset(0.0)
+    prev = [floor(item_q(a) * per_count + 0.5) * count for a in qa]
+    meas, tau_meas, vel = [0.0] * rig.n, [0.0] * rig.n, [0.0] * rig.n
+    t0 = time.perf_counter()
+    for i in range(STEPS):
+        for j in J:
+            meas[j] = x = floor(item_q(qa[j]) * per_count + 0.5) * count
+            tau_meas[j] = k_s[j] * (floor(item_q(qm[j]) * per_count + 0.5) * count - x) + noise[i * rig.n + j]
+            vel[j] += gain * ((x - prev[j]) * rate - vel[j])
+            prev[j] = x
+        tau_des = unpack(controller(i * dt, pack(meas), pack(vel)))
+        for j in J:
+            ctrl[act[j]] = loops[j](tau_des[j], tau_meas[j])
+        step(m, d)
+    return STEPS / (time.perf_counter() - t0)
+
+
 def zero_rate(rig: Rig) -> float:
     zero = 0.0 if rig.n == 1 else np.zeros(rig.n)
     t0 = time.perf_counter()
@@ -95,8 +164,9 @@ def rig_rate(rig: Rig) -> float:
     return STEPS / (time.perf_counter() - t0)
 
 
-LOOPS = (("bare mj_step", bare_rate), ("minimal Python loop", minimal_rate), ("rig, zero controller", zero_rate),
-         ("rig (PD + hand)", rig_rate))
+LOOPS = (("bare mj_step", bare_rate), ("minimal Python loop", minimal_rate), ("bare + PD controller", controller_rate),
+         ("bare + sensing, PD, torque loop", sensing_rate),
+         ("rig, zero controller", zero_rate), ("rig (PD + hand)", rig_rate))
 
 
 def measure(rig: Rig) -> dict[str, list[float]]:

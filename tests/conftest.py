@@ -5,6 +5,12 @@ Package-specific fixtures live in tests/<package>/conftest.py.
 import os
 
 os.environ.setdefault("MUJOCO_GL", "egl")
+# One BLAS thread in every worker and every `sea` it starts: `make test` runs two xdist workers
+# on the machine's two cores, and a BLAS pool per worker on top oversubscribes them (the
+# sweep's workers do the same, scenarios/sweep/engines.py).  It is also the thread count of
+# every recorded figure (docs/reproduce/README.md).  Set before numpy is first imported.
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
 
 import pytest
 

@@ -75,10 +75,11 @@ def _sea(*args, cwd):
 def full_run(reproduced, tmp_path_factory):
     """The issue's command with its 10 independent strike sequences, each of 8 strikes (the
     protocol's 24 are `sea reproduce`'s, docs/results.md: a third of the strikes, a third of the
-    test's cost, the same verdicts)."""
+    test's cost, the same verdicts), on the feedforwards whose verdict the tank changes (gp-sgn)
+    and C7's (gp); none and coulomb-overcomp are `sea reproduce`'s (test_reproduce.py)."""
     out, _ = reproduced
     d = tmp_path_factory.mktemp("passivity-full") / "o"
-    r = _sea("run", "passivity", "--feedforward", "none,gp,gp-sgn,coulomb-overcomp", "--overcomp", "0.2",
+    r = _sea("run", "passivity", "--feedforward", "gp,gp-sgn", "--overcomp", "0.2",
              "--guard", "none,tank", "--sequences", "10", "--strikes", "8", "--gp-model", str(out / "classify" / "model.npz"),
              "--gp-sgn-model", str(out / "classify" / "model_sgn.npz"), "--out", str(d), cwd=d.parent)
     assert r.returncode == 0, r.stderr
@@ -88,10 +89,10 @@ def full_run(reproduced, tmp_path_factory):
 def test_full_run_verdicts(full_run):
     d, s = full_run
     f = s["feedforward"]
-    assert set(f) == {"none", "gp", "gp-sgn", "gp-sgn+tank", "coulomb-overcomp", "coulomb-overcomp+tank"}
+    assert set(f) == {"gp", "gp-sgn", "gp-sgn+tank"}
     assert s["protocol"]["sequences"] == 10 and s["protocol"]["coulomb_c"] == 0.2
-    assert not f["coulomb-overcomp"]["passive"] and not f["gp-sgn"]["passive"]
-    for name in ("none", "gp", "gp-sgn+tank", "coulomb-overcomp+tank"):
+    assert not f["gp-sgn"]["passive"]
+    for name in ("gp", "gp-sgn+tank"):
         assert f[name]["passive"], (name, f[name]["decided_by"])
     seqs = f["gp-sgn+tank"]["per_sequence"]
     assert len(seqs) == 10 and all(q["passive"] for q in seqs)
