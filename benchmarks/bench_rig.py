@@ -18,6 +18,9 @@ the ratios are meaningful).  Loops, per model:
              their difference plus noise, the velocity filter, then identify's controller
              and the torque loop on the measured spring torque (no friction law, hand,
              log row or checks).  Under 0.8x here means 0.8x needs these in compiled code;
+  + friction as + sensing, with the rig's physics step: the load's friction law (Coulomb
+             growing with the gravity load, Stribeck; MuJoCo's frictionloss is a constant
+             per step, so the level is set each step) and the contact torque read;
   rig, zero  testbed.run with that zero controller (sensors, friction law, torque
              loops, logging, no hand);
   rig        testbed.run with what identify runs: a PD on a reference and the hand
@@ -36,11 +39,13 @@ import numpy as np
 from controllers import PDPositionController
 from scenarios.protocols.arm_identify import PD_KD, PD_KP, _JointPD
 from testbed import ARM2_MODEL_PATH, ExplorationReference, HandPerturbation, PathReference, Rig, TipHand, run
+from testbed.environment import environment
+from testbed.loop import _plant, _ports
 from testbed.sensors import lowpass_coefficient
 from testbed.torque_loop import TorqueLoop
 
 STEPS = 10_000
-REPEATS = 7
+REPEATS = 11
 
 
 def _commands(rig: Rig) -> list:
@@ -110,9 +115,11 @@ def controller_rate(rig: Rig) -> float:
     return STEPS / (time.perf_counter() - t0)
 
 
-def sensing_rate(rig: Rig) -> float:
+def sensing_rate(rig: Rig, friction: bool = False) -> float:
     """As bare, with the loop's own sensing, controller and torque loops (testbed.loop's
-    per-step arithmetic, copied) and nothing else of the rig."""
+    per-step arithmetic, copied) and nothing else of the rig; with ``friction`` the physics
+    step is the rig's own (``testbed.loop._plant``: the load's friction law set per step,
+    mj_step, the contact torque read), without hand or probe."""
     controller, _ = _pd_and_hand(rig)
     m, d, dt, cfg = rig.model, rig.data, rig.dt, rig.config
     qa, qm, act = [j.load_qpos for j in rig.joints], [j.motor_qpos for j in rig.joints], [j.motor_actuator
@@ -123,9 +130,10 @@ def sensing_rate(rig: Rig) -> float:
     loops = [TorqueLoop(cfg.torque_loop, dt, tau_max) for tau_max in rig.tau_maxes]
     noise = (np.random.default_rng(0).standard_normal(STEPS * rig.n) * cfg.sensors.tau_noise).tolist()
     item_q, ctrl, step = d.qpos.item, d.ctrl, mujoco.mj_step
-    pack = (lambda x: x[0]) if rig.n == 1 else np.array
-    unpack = (lambda x: [x]) if rig.n == 1 else (lambda x: x.tolist())
+    pack, unpack = _ports(rig.n)  # the loop's own: a float for n = 1, arrays of n for n > 1
     rig.reset(0.0)
+    plant = (_plant(rig, None, 1, environment(rig, STEPS, 1, None, (), None, None, None).friction_moments, None)
+             if friction else None)
     prev = [floor(item_q(a) * per_count + 0.5) * count for a in qa]
     meas, tau_meas, vel = [0.0] * rig.n, [0.0] * rig.n, [0.0] * rig.n
     t0 = time.perf_counter()
@@ -138,7 +146,10 @@ def sensing_rate(rig: Rig) -> float:
         tau_des = unpack(controller(i * dt, pack(meas), pack(vel)))
         for j in J:
             ctrl[act[j]] = loops[j](tau_des[j], tau_meas[j])
-        step(m, d)
+        if plant is None:
+            step(m, d)
+        else:
+            plant(i, i, meas, vel)
     return STEPS / (time.perf_counter() - t0)
 
 
@@ -166,6 +177,7 @@ def rig_rate(rig: Rig) -> float:
 
 LOOPS = (("bare mj_step", bare_rate), ("minimal Python loop", minimal_rate), ("bare + PD controller", controller_rate),
          ("bare + sensing, PD, torque loop", sensing_rate),
+         ("... + the friction law", lambda rig: sensing_rate(rig, friction=True)),
          ("rig, zero controller", zero_rate), ("rig (PD + hand)", rig_rate))
 
 

@@ -61,14 +61,20 @@ class PathReference:
 
     def __call__(self, t: float) -> np.ndarray:
         """q_ref(t), rad."""
-        return np.array([a1 * math.sin(2 * math.pi * t / p1) + a2 * math.sin(2 * math.pi * t / p2 + ph)
-                         for (a1, a2), (p1, p2), ph in zip(self.amplitudes, self.periods, self.phases)])
+        return np.array(self.state(t)[0])
 
     def velocity(self, t: float) -> np.ndarray:
         """dq_ref/dt, rad/s."""
-        return np.array([a1 * (2 * math.pi / p1) * math.cos(2 * math.pi * t / p1)
-                         + a2 * (2 * math.pi / p2) * math.cos(2 * math.pi * t / p2 + ph)
-                         for (a1, a2), (p1, p2), ph in zip(self.amplitudes, self.periods, self.phases)])
+        return np.array(self.state(t)[1])
+
+    def state(self, t: float) -> tuple[list, list]:
+        """(q_ref(t) rad, dq_ref/dt rad/s) as lists of floats: what a controller at the control
+        rate reads (no arrays of n values built per step)."""
+        q, v, sin, cos, two_pi = [], [], math.sin, math.cos, 2 * math.pi
+        for (a1, a2), (p1, p2), ph in zip(self.amplitudes, self.periods, self.phases):
+            q.append(a1 * sin(two_pi * t / p1) + a2 * sin(two_pi * t / p2 + ph))
+            v.append(a1 * (two_pi / p1) * cos(two_pi * t / p1) + a2 * (two_pi / p2) * cos(two_pi * t / p2 + ph))
+        return q, v
 
 
 @dataclass(frozen=True)

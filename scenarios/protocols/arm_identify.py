@@ -82,15 +82,19 @@ class ArmIdentifyResult:
 
 class _JointPD:
     """tau_des = Kp (q_ref(t) - q) + Kd (q_dot_ref(t) - q_dot) per joint, saturated at
-    each drive's limit; no feedforward (the data must show the raw joint torques)."""
+    each drive's limit; no feedforward (the data must show the raw joint torques).  In plain
+    floats, joint by joint: the same operations as the arrays' elementwise ones, so the same
+    values, at a fifth of the cost per call (numpy's per-call overhead on arrays of 2)."""
 
-    def __init__(self, kp, kd, reference, tau_max: np.ndarray):
-        self.kp, self.kd = np.asarray(kp, float), np.asarray(kd, float)
-        self.ref, self.tau_max = reference, np.asarray(tau_max, float)
+    def __init__(self, kp, kd, reference, tau_max):
+        n = len(np.atleast_1d(tau_max))
+        self.kp, self.kd = (np.broadcast_to(np.asarray(g, float), (n,)).tolist() for g in (kp, kd))
+        self.ref, self.tau_max = reference, np.broadcast_to(np.asarray(tau_max, float), (n,)).tolist()
 
-    def __call__(self, t: float, q: np.ndarray, q_dot: np.ndarray) -> np.ndarray:
-        tau = self.kp * (self.ref(t) - q) + self.kd * (self.ref.velocity(t) - q_dot)
-        return np.clip(tau, -self.tau_max, self.tau_max)
+    def __call__(self, t: float, q, q_dot) -> list:
+        r, rv = self.ref.state(t)
+        return [min(max(kp * (a - x) + kd * (b - v), -m), m)
+                for kp, kd, a, b, x, v, m in zip(self.kp, self.kd, r, rv, q.tolist(), q_dot.tolist(), self.tau_max)]
 
 
 def run_identify_arm(config: ArmIdentifyConfig, rig: Rig | None = None) -> ArmIdentifyResult:

@@ -208,3 +208,25 @@ def test_a_payload_changed_mid_run_on_the_arm_enters_each_joints_friction_law():
         law = (0.05 + 0.15 * G) * (1.0 + 0.3 * np.exp(-(traj.theta_dot[on] / 0.1) ** 2))
         assert np.max(np.abs(traj.friction_level[on] - law)) < 1e-12
     assert not traj.meta["warnings"]
+
+
+def test_the_joint_pd_in_floats_is_the_array_law_to_the_bit():
+    """scenarios.protocols.arm_identify._JointPD computes joint by joint in floats (the loop's
+    cost): the same values as np.clip(Kp (q_ref - q) + Kd (q_dot_ref - q_dot), -tau_max,
+    tau_max), saturated draws included, and PathReference.state is the reference and its
+    derivative (central difference)."""
+    from scenarios.protocols.arm_identify import PD_KD, PD_KP, _JointPD
+    from testbed import PathReference
+
+    ref, tau_max = PathReference.covering(2), np.array([5.0, 3.0])
+    pd = _JointPD(PD_KP, PD_KD, ref, tau_max)
+    rng = np.random.default_rng(7)
+    saturated = 0
+    for _ in range(2000):
+        t, q, v = rng.uniform(0, 50), rng.normal(size=2), rng.normal(size=2) * 4
+        law = np.clip(np.asarray(PD_KP) * (ref(t) - q) + np.asarray(PD_KD) * (ref.velocity(t) - v), -tau_max, tau_max)
+        assert np.array_equal(np.asarray(pd(t, q, v)), law)
+        saturated += int(np.any(np.abs(law) == tau_max))
+        h = 1e-6
+        assert np.allclose(ref.state(t)[1], (ref(t + h) - ref(t - h)) / (2 * h), atol=1e-6)
+    assert saturated > 100  # the clip was exercised
