@@ -5,7 +5,9 @@ perturbed samples ``learning.VectorSeparation`` separates with one label per sam
 (``VectorOracle`` beside it; section 10); a there-and-back run without pushes, on which
 ``GradientFieldGP`` learns the potential; with it, zero impedance at the tip against the
 analytic chain gravity with a 10 % mass error, and the commanded 2 x 2 Cartesian
-stiffness fitted back from the probe (section 9).  Config, Result and ``run_arm`` only:
+stiffness fitted back from the probe (section 9); and with it the passivity protocol at
+the tip (strikes, a wall, ring-downs; section 12) for none, the gradient field, a planted
+curl and the curl inside each tank.  Config, Result and ``run_arm`` only:
 the options are ``scenarios/cli/args/arm.py``, the files ``scenarios/report/arm.py``.
 """
 from __future__ import annotations
@@ -24,6 +26,7 @@ from .protocols.arm_rendering import (ArmStiffnessConfig, ArmStiffnessResult, Ar
                             identification_samples, learned_potential, run_arm_stiffness, run_arm_zero_impedance)
 from .cli.common import UsageError, check_seed
 from .cli.registry import scenario_main
+from .protocols.arm_passivity import WALL_MODEL, ArmPassivityConfig, ArmPassivityResult, run_arm_passivity
 from .protocols.arm_identify import (DURATION, MODEL_DURATION, ArmIdentifyConfig, ArmIdentifyResult, run_identify_arm,
                                      separation_rates)
 
@@ -56,7 +59,8 @@ class ArmConfig:
 class ArmResult:
     """The pushed identification run, its separation (``separation``: kept, caught of the
     SEM and the oracle; ``membership`` P(perturbed) per sample; ``sigma_d`` N m^2), the
-    tip rendering with the learned potential, and the chain's kinematics (``chain``)."""
+    tip rendering and the passivity runs with the learned potential, and the chain's
+    kinematics (``chain``)."""
 
     config: ArmConfig
     chain: PlanarChain
@@ -66,6 +70,7 @@ class ArmResult:
     sigma_d: np.ndarray
     zero: ArmZeroResult
     stiffness: ArmStiffnessResult
+    passivity: ArmPassivityResult = field(repr=False)
 
 
 def run_arm(config: ArmConfig, progress=None) -> ArmResult:
@@ -84,7 +89,10 @@ def run_arm(config: ArmConfig, progress=None) -> ArmResult:
     zero = run_arm_zero_impedance(ArmZeroConfig(seed=config.seed), learned, rig)
     note("arm: zero impedance at the tip, RMS force " + ", ".join(f"{k} {v:.3f} N" for k, v in zero.rms_force.items()))
     stiffness = run_arm_stiffness(ArmStiffnessConfig(seed=config.seed), learned, rig)
-    return ArmResult(config, arm_chain(rig), ident, sep, sem.membership_, sem.sigma_d_, zero, stiffness)
+    walled = testbed.Rig(testbed.ARM2_MODEL_PATH.parent / WALL_MODEL)  # as `sea run passivity --robot arm2`
+    passivity = run_arm_passivity(ArmPassivityConfig(seed=config.seed), learned=learned, rigs=(rig, walled),
+                                  progress=progress)
+    return ArmResult(config, arm_chain(rig), ident, sep, sem.membership_, sem.sigma_d_, zero, stiffness, passivity)
 
 
 main = scenario_main(NAME)

@@ -98,3 +98,10 @@ class ThereAndBack:
     def velocity(self, t: float) -> np.ndarray:
         """dq_ref/dt, rad/s."""
         return self.reference.velocity(t) if t <= self.turn else -self.reference.velocity(2.0 * self.turn - t)
+
+    def state(self, t: float) -> tuple[list, list]:
+        """(q_ref(t) rad, dq_ref/dt rad/s) as lists of floats (``PathReference.state``)."""
+        if t <= self.turn:
+            return self.reference.state(t)
+        q, v = self.reference.state(2.0 * self.turn - t)
+        return q, [-x for x in v]

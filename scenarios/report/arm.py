@@ -14,7 +14,7 @@ from ..cli.outdir import final_path
 from .plotting import plt
 from .recording import Recording
 
-__all__ = ["present", "figure", "finish", "record", "summary"]
+__all__ = ["present", "figure", "finish", "record", "summary", "passivity_summary"]
 
 
 def _ellipse(K: np.ndarray, m: int = 120) -> np.ndarray:
@@ -82,6 +82,16 @@ def record(path: Path, result: ArmResult) -> Path:
     return rec.save(path)
 
 
+def passivity_summary(out) -> dict:
+    """An ArmPassivityResult as summary.json states it: the verdict per feedforward, and per
+    run its verdict, worst violation, port energies (J) and the torque loop's work."""
+    runs = {name: {r.kind: dict(passive=r.verdict.passive, max_violation_J=r.verdict.max_violation,
+                                port_energy_end_J=float(r.energy[-1]), tip_port_energy_end_J=float(r.energy_tip[-1]),
+                                loop_work_worst_J=r.loop_work_worst) for r in rs}
+            for name, rs in out.runs.items()}
+    return dict(passive=out.passive, runs=runs)
+
+
 def summary(result: ArmResult) -> dict:
     """summary.json's content (units in the keys)."""
     k, z = result.stiffness, result.zero
@@ -96,6 +106,7 @@ def summary(result: ArmResult) -> dict:
                        eigenvalue_errors=k.eigenvalue_errors.tolist(), angle_commanded_deg=float(angle_cmd),
                        angle_rendered_deg=float(k.fit.angle), angle_error_deg=float(k.angle_error),
                        x_0_m=k.x_0.tolist(), joint_stiffness_N_m_rad=k.joint_stiffness.tolist()),
+        passivity=passivity_summary(result.passivity),
         files=dict(figure="arm.png", recording="recording.rrd"), versions=versions())
 
 

@@ -9,7 +9,7 @@ import numpy as np
 
 from ..arm_runs import ArmRunResult
 from ..cli.common import Progress, versions
-from .arm import finish
+from .arm import finish, passivity_summary
 from .recording import Recording
 
 __all__ = ["present", "record", "summary"]
@@ -38,16 +38,8 @@ def _stiffness(out) -> dict:
                 x_0_m=out.x_0.tolist(), joint_stiffness_N_m_rad=out.joint_stiffness.tolist())
 
 
-def _passivity(out) -> dict:
-    runs = {name: {r.kind: dict(passive=r.verdict.passive, max_violation_J=r.verdict.max_violation,
-                                port_energy_end_J=float(r.energy[-1]), tip_port_energy_end_J=float(r.energy_tip[-1]),
-                                loop_work_worst_J=r.loop_work_worst) for r in rs}
-            for name, rs in out.runs.items()}
-    return dict(passive=out.passive, runs=runs)
-
-
 _PARTS = {"identify": _identify, "classify": _classify, "zero-impedance": _zero, "stiffness": _stiffness,
-          "passivity": _passivity}
+          "passivity": passivity_summary}
 
 
 def summary(result: ArmRunResult) -> dict:

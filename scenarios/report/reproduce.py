@@ -253,7 +253,7 @@ def _payload_modes(s: dict) -> list[str]:
 
 
 def _arm(s: dict) -> list[str]:
-    """The two-joint arm (docs/arm.md sections 9-11): separation and rendering at the tip."""
+    """The two-joint arm (docs/arm.md sections 9-12): separation, rendering and passivity at the tip."""
     a = s.get("arm")
     if a is None:
         return []
@@ -271,7 +271,15 @@ def _arm(s: dict) -> list[str]:
                   f"{k['angle_commanded_deg']:.0f} deg: rendered {w_r[1]:.1f} and {w_r[0]:.1f} N/m at "
                   f"{k['angle_rendered_deg']:.2f} deg (errors {100 * k['eigenvalue_errors'][1]:+.1f} %, "
                   f"{100 * k['eigenvalue_errors'][0]:+.1f} %, {k['angle_error_deg']:+.2f} deg).",
-              "", "![arm](arm/arm.png)"]
+              "", "Passivity at the tip (docs/arm.md section 12: joint impedance about a set pose, tip strikes, "
+                  "a wall, two ring-downs; the interval check, tol 0.01 J; `curl` is a planted non-conservative "
+                  "field, the tanks hold it):", "",
+              "| feedforward | verdict | worst interval (J) |", "|---|---|---|"]
+    pa = a.get("passivity", {})
+    for n, ok in pa.get("passive", {}).items():
+        worst = max(r["max_violation_J"] for r in pa["runs"][n].values())
+        lines.append(f"| {n} | {'passive' if ok else 'ACTIVE'} | {worst:.3g} |")
+    lines += ["", "![arm](arm/arm.png)"]
     return lines
 
 

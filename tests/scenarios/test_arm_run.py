@@ -29,6 +29,21 @@ def test_the_report_has_the_arms_section(arm_run):
     text = (d.parent / "REPORT.md").read_text()
     assert "## The two-joint arm" in text and "![arm](arm/arm.png)" in text
     assert f"caught {100 * s['separation']['sem']['caught']:.1f} %" in text
+    for name in ("none", "gradient-field", "curl", "curl+tank", "curl+credit"):
+        verdict = "passive" if s["passivity"]["passive"][name] else "ACTIVE"
+        assert f"| {name} | {verdict} |" in text
+
+
+def test_the_arms_passivity_keeps_its_planted_verdicts(arm_run):
+    """The run's own passivity part (the protocol tests/scenarios/test_arm_passivity.py checks
+    in full): the learned gradient field passes every run, the planted curl fails, each tank
+    makes it pass."""
+    _, s = arm_run
+    p = s["passivity"]
+    assert p["passive"] == {"none": True, "gradient-field": True, "curl": False, "curl+tank": True,
+                            "curl+credit": True}
+    assert set(p["runs"]["curl"]) == {"strikes", "wall", "ring-down 1", "ring-down 2"}
+    assert max(r["max_violation_J"] for r in p["runs"]["curl"].values()) > 0.1  # J, ten times the tolerance
 
 
 def test_the_separation_in_the_summary_is_the_recordings(arm_run):

@@ -216,7 +216,7 @@ def test_the_joint_pd_in_floats_is_the_array_law_to_the_bit():
     tau_max), saturated draws included, and PathReference.state is the reference and its
     derivative (central difference)."""
     from scenarios.protocols.arm_identify import PD_KD, PD_KP, _JointPD
-    from testbed import PathReference
+    from testbed import PathReference, ThereAndBack
 
     ref, tau_max = PathReference.covering(2), np.array([5.0, 3.0])
     pd = _JointPD(PD_KP, PD_KD, ref, tau_max)
@@ -230,3 +230,7 @@ def test_the_joint_pd_in_floats_is_the_array_law_to_the_bit():
         h = 1e-6
         assert np.allclose(ref.state(t)[1], (ref(t + h) - ref(t - h)) / (2 * h), atol=1e-6)
     assert saturated > 100  # the clip was exercised
+    back = ThereAndBack(ref, 10.0)
+    for t in (3.0, 10.0, 14.5, 19.0):
+        q, v = back.state(t)
+        assert np.array_equal(q, back(t)) and np.array_equal(v, back.velocity(t))
