@@ -1,6 +1,6 @@
 <!--
   The arm's bench (models/arm2_scene.xml) with a wall for the passivity experiment on the
-  arm (scenarios/arm_passivity.py, docs/arm.md section 12).  SI units: m, kg, s.
+  arm (scenarios/protocols/arm_passivity.py, docs/arm.md section 12).  SI units: m, kg, s.
 
   A fixed vertical board whose face is the plane x = 0.060 m (normal -x, facing the arm),
   spanning z -0.45 to -0.05 m: the pad's striker (half width 0.012 m along x) touches it

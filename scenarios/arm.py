@@ -19,16 +19,15 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-import learning  # lazy packages: their modules (scipy, MuJoCo, the GPs) load on first use
-import testbed
+import testbed  # a lazy package: MuJoCo loads on first use
 
 from .protocols.arm_rendering import (ArmStiffnessConfig, ArmStiffnessResult, ArmZeroConfig, ArmZeroResult, arm_chain,
                             identification_samples, learned_potential, run_arm_stiffness, run_arm_zero_impedance)
 from .cli.common import UsageError, check_seed
 from .cli.registry import scenario_main
-from .protocols.arm_passivity import WALL_MODEL, ArmPassivityConfig, ArmPassivityResult, run_arm_passivity
+from .protocols.arm_passivity import ArmPassivityConfig, ArmPassivityResult, run_arm_passivity, wall_rig
 from .protocols.arm_identify import (DURATION, MODEL_DURATION, ArmIdentifyConfig, ArmIdentifyResult, run_identify_arm,
-                                     separation_rates)
+                                     separate)
 
 if TYPE_CHECKING:
     from controllers import PlanarChain
@@ -78,19 +77,14 @@ def run_arm(config: ArmConfig, progress=None) -> ArmResult:
     rig = testbed.Rig(config.model or testbed.ARM2_MODEL_PATH)
     note = progress.note if progress is not None else (lambda text: None)
     ident = run_identify_arm(ArmIdentifyConfig(seed=config.seed, duration=DURATION), rig)
-    s = ident.samples
-    X = learning.joint_features(s.theta, s.theta_dot, s.theta_ddot)
-    sem, oracle = learning.VectorSeparation().fit(X, s.tau), learning.VectorOracle().fit(X, s.tau, s.label)
-    sep = dict(sem=separation_rates(sem.labels_, s.label), oracle=separation_rates(oracle.labels_, s.label),
-               samples=int(len(s.t)), perturbed=int(np.sum(s.label == 1)), iterations=int(sem.n_iter_))
+    sep, sem = separate(ident.samples)
     note(f"arm: separation kept {sep['sem']['kept']:.3f}, caught {sep['sem']['caught']:.3f} "
          f"(oracle {sep['oracle']['kept']:.3f} / {sep['oracle']['caught']:.3f})")
     learned = learned_potential(identification_samples(config.seed, MODEL_DURATION, rig))
     zero = run_arm_zero_impedance(ArmZeroConfig(seed=config.seed), learned, rig)
     note("arm: zero impedance at the tip, RMS force " + ", ".join(f"{k} {v:.3f} N" for k, v in zero.rms_force.items()))
     stiffness = run_arm_stiffness(ArmStiffnessConfig(seed=config.seed), learned, rig)
-    walled = testbed.Rig(testbed.ARM2_MODEL_PATH.parent / WALL_MODEL)  # as `sea run passivity --robot arm2`
-    passivity = run_arm_passivity(ArmPassivityConfig(seed=config.seed), learned=learned, rigs=(rig, walled),
+    passivity = run_arm_passivity(ArmPassivityConfig(seed=config.seed), learned=learned, rigs=(rig, wall_rig()),
                                   progress=progress)
     return ArmResult(config, arm_chain(rig), ident, sep, sem.membership_, sem.sigma_d_, zero, stiffness, passivity)
 

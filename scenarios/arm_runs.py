@@ -24,14 +24,13 @@ from pathlib import Path
 import numpy as np
 
 import controllers  # lazy packages: their modules (scipy, MuJoCo, the GPs) load on first use
-import learning
 import testbed
 
-from .protocols.arm_passivity import WALL_MODEL, ArmPassivityConfig, run_arm_passivity
+from .protocols.arm_passivity import ArmPassivityConfig, run_arm_passivity, wall_rig
 from .protocols.arm_rendering import (ArmStiffnessConfig, ArmZeroConfig, arm_chain, identification_samples, learned_potential,
                             run_arm_stiffness, run_arm_zero_impedance)
 from .cli.common import UsageError, check_seed
-from .protocols.arm_identify import DURATION, MODEL_DURATION, ArmIdentifyConfig, run_identify_arm, separation_rates
+from .protocols.arm_identify import DURATION, MODEL_DURATION, ArmIdentifyConfig, run_identify_arm, separate
 
 __all__ = ["ARM_SCENARIOS", "DEFAULT_K_TIP", "ArmRunConfig", "ArmRunResult", "run_arm_runs"]
 
@@ -83,11 +82,8 @@ class ArmRunResult:
 
 def _separation(ident) -> dict:
     s = ident.samples
-    X = learning.joint_features(s.theta, s.theta_dot, s.theta_ddot)
-    sem, oracle = learning.VectorSeparation().fit(X, s.tau), learning.VectorOracle().fit(X, s.tau, s.label)
-    return dict(sem=separation_rates(sem.labels_, s.label), oracle=separation_rates(oracle.labels_, s.label),
-                samples=int(len(s.t)), perturbed=int((s.label == 1).sum()), iterations=int(sem.n_iter_),
-                membership=sem.membership_, t=s.t, label=s.label)
+    sep, sem = separate(s)
+    return dict(sep, membership=sem.membership_, t=s.t, label=s.label)
 
 
 def _stiffness_config(config: ArmRunConfig, chain, rig):
@@ -115,9 +111,8 @@ def run_arm_runs(config: ArmRunConfig, progress=None) -> ArmRunResult:
         out = ident if name == "identify" else dict(_separation(ident), identification=ident)
         return ArmRunResult(config, chain, ident.traj, out)
     if name == "passivity":
-        walled = testbed.Rig(testbed.ARM2_MODEL_PATH.parent / WALL_MODEL)
         res = run_arm_passivity(ArmPassivityConfig(seed=config.seed, identification_s=config.identification_s),
-                                rigs=(rig, walled), progress=progress)
+                                rigs=(rig, wall_rig()), progress=progress)
         return ArmRunResult(config, chain, res.runs[res.config.feedforwards[0]][0].traj, res)
     stiffness = _stiffness_config(config, chain, rig) if name == "stiffness" else None  # refused before the fit
     learned = learned_potential(identification_samples(config.seed, config.identification_s, rig))

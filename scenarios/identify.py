@@ -61,7 +61,7 @@ AMPLITUDE = 1.3  # testbed.ExplorationReference.amplitude (a literal: parsing mu
 PAYLOAD_DURATION = 50.0  # s
 PAYLOAD_PERIOD = PASS_PERIOD  # s per pass
 PAYLOAD_SWITCH_EVERY = 12.0  # s
-PAYLOAD_MIN_DWELL = 8.25  # s
+PAYLOAD_MIN_DWELL = PASS_PERIOD  # s
 #: N m: the range of the hand's |amplitude| (docs/design.md section 3).
 PUSH_AMPLITUDE = (0.1, 0.8)
 #: Share of time pushed: the protocol's 25-35 % (docs/design.md section 3).
@@ -166,9 +166,6 @@ class IdentifyConfig:
             raise UsageError(f"--duration must be a positive number of seconds, got {self.duration}")
         # refused past the stated limits unless --allow-large (scenarios.cli.estimate, docs/cli.md)
         estimate.check(estimate.identify_estimate(self.duration), self.allow_large)
-        if self.duration < MIN_SAMPLES / 20.0:
-            raise UsageError(f"--duration {self.duration} s gives fewer than {MIN_SAMPLES} samples at 20 Hz, "
-                             f"the fewest the classifier accepts; use at least {MIN_SAMPLES / 20.0} s")
         if self.passes < 1:
             raise UsageError(f"--passes must be at least 1, got {self.passes}")
         if not 0 < self.amplitude <= 1.5:
@@ -177,6 +174,10 @@ class IdentifyConfig:
 
     def _check_rig_knobs(self) -> None:
         check_knobs(self)  # every sweepable field against its own range (scenarios.sweep.knobs)
+        if self.duration < MIN_SAMPLES / self.rate_hz:  # at the dataset's own rate (checked just above)
+            raise UsageError(f"--duration {self.duration} s gives fewer than {MIN_SAMPLES} samples at "
+                             f"{self.rate_hz:g} Hz, the fewest the classifier accepts; use at least "
+                             f"{MIN_SAMPLES / self.rate_hz:g} s")
         if self.plant == "rig" and (self.inertia_scale, self.mgr_scale) != (1.0, 1.0):
             raise UsageError("inertia_scale and mgr_scale scale plant 'ode' only; the rig's load comes from "
                              "its model file (--model)")
@@ -222,10 +223,10 @@ def _rig(config: IdentifyConfig) -> Rig:
 
 def run_identify(config: IdentifyConfig, progress=None) -> IdentifyResult:
     """Run the identification protocol (no files written)."""
-    from .protocols.ode_plant import run_ode
+    from .protocols.ode_plant import simulate_ode
 
     if config.plant == "ode":
-        return IdentifyResult(config, *run_ode(config, _family_meta(config)))
+        return IdentifyResult(config, *simulate_ode(config, _family_meta(config), AMPLITUDE))
     rig = _rig(config)
     ref = testbed.ExplorationReference(amplitude=config.amplitude, period=config.duration / config.passes)
     pd = controllers.PDPositionController(PD_KP, PD_KD, ref, ref.velocity, tau_max=rig.tau_max)

@@ -40,15 +40,16 @@ from testbed.payloads import PayloadError, check_masses  # numpy only: the masse
 
 from .cli.common import Progress, UsageError, check_seed
 from .cli.registry import scenario_main
-from .protocols.payload_switch import (detection_metrics, learn_modes, payload_schedule, run_once, switch_feedforward,
+from .modes import DEFAULT_PAYLOADS
+from .protocols.zero_impedance import RANGE, SPEED  # the probe as zero-impedance's
+from .protocols.payload_switch import (detection_metrics, learn_modes, payload_schedule, simulate_payload_switch, switch_feedforward,
                                        switch_passivity)
 
 NAME = "payload-switch"
 __all__ = ["NAME", "PayloadSwitchConfig", "PayloadSwitchResult", "run_payload_switch", "main", "MASSES", "SPEED",
            "RANGE"]
 
-MASSES = (0.0, 0.3, 0.6)  # kg at 0.10 m
-SPEED, RANGE = 0.5, 1.2  # rad/s, rad: as zero-impedance
+MASSES = DEFAULT_PAYLOADS  # kg at 0.10 m: the modes experiment's
 CYCLES, QUICK_CYCLES = 6, 3  # back-and-forth sweeps: 58 s and 29 s
 FEEDFORWARDS = ("switching", "switching+tank", "oracle", "oracle+tank", "pooled", "analytic", "none")
 #: The runs whose passivity is judged (the others have no mode-dependent potential).
@@ -116,7 +117,7 @@ def run_payload_switch(config: PayloadSwitchConfig, progress: Progress | None = 
     runs, rms, histories, in_use, ffs = {}, {}, {}, {}, {}
     for name in config.feedforwards:
         ff, est = switch_feedforward(name, per_mode, coefficients, pooled, rig)
-        traj = run_once(rig, ff, schedule, probe, config.seed, -RANGE)
+        traj = simulate_payload_switch(rig, ff, schedule, probe, config.seed, -RANGE)
         mask = probe.cruise[: len(traj)].copy()
         runs[name], rms[name], ffs[name] = (traj, mask), controllers.rms_over(traj.tau_ext, mask), ff
         if est is not None:

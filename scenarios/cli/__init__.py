@@ -4,7 +4,9 @@ line and an exit status for every failure), output directories that appear whole
 at all (``outdir``, ``provenance``), the size estimates that refuse a run too large
 (``estimate``), the argument and file helpers every scenario shares (``common``), each
 scenario's options (``args``), the table that finds a scenario's modules by name
-(``registry``) and the Rerun viewer (``viewer``).
+(``registry``), the Rerun viewer (``viewer``), and the commands that are no experiment:
+``sea sweep`` (``sweep``), ``sea import`` of a real rig's log (``import_log``) and ``sea
+export`` of a learned feedforward (``export``).
 
 This is the layer that answers fast: ``sea --help`` and every refusal of bad input are
 decided before MuJoCo, scipy or the controllers are imported (tests/scenarios/

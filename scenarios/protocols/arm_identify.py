@@ -16,7 +16,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+import learning  # lazy packages: the GPs load on first use
 import testbed  # lazy packages: their modules (scipy, MuJoCo, the GPs) load on first use
+
+from ..identify import AMPLITUDE, PASS_PERIOD
 
 if TYPE_CHECKING:
     from testbed import IdentificationSamples, Rig, Trajectory
@@ -24,10 +27,10 @@ if TYPE_CHECKING:
     from testbed import TipHand
 
 __all__ = ["ArmIdentifyConfig", "ArmIdentifyResult", "run_identify_arm", "PERIOD", "DURATION", "MODEL_DURATION",
-           "separation_rates"]
+           "separation_rates", "separate"]
 
-#: s: the path's base period, the actuator protocol's (scenarios.identify.PASS_PERIOD).
-PERIOD = 8.25
+#: s: the path's base period, the actuator protocol's.
+PERIOD = PASS_PERIOD
 #: s of a pushed identification run for the separation: six base periods, 990 samples at 20 Hz.
 #: Four (33 s, 660 samples) until 2026-12-24; six chosen on ARM_SEPARATION_SEEDS as the shortest
 #: whose caught and kept means both clear 0.95 by two points (docs/arm.md section 10).
@@ -55,7 +58,7 @@ class ArmIdentifyConfig:
     seed: int = 0
     duration: float = DURATION
     period: float = PERIOD
-    amplitude: float = 1.3
+    amplitude: float = AMPLITUDE  # rad, the actuator protocol's
     perturb: bool = True
     push_amplitude: tuple[float, float] = (0.3, 2.5)
     model: Path | None = None
@@ -119,3 +122,14 @@ def separation_rates(labels, truth) -> dict:
     """kept: share of truly unperturbed samples labelled 0; caught: of perturbed labelled 1."""
     flagged = np.asarray(labels).astype(bool)
     return dict(kept=float(1.0 - flagged[truth == 0].mean()), caught=float(flagged[truth == 1].mean()))
+
+
+def separate(samples) -> tuple[dict, object]:
+    """``learning.VectorSeparation`` on an identification run's samples, ``VectorOracle`` (told
+    the true nominal set) beside it: (kept and caught of both, the samples, the pushed ones,
+    the SEM's iterations; the fitted SEM)."""
+    s = samples
+    X = learning.joint_features(s.theta, s.theta_dot, s.theta_ddot)
+    sem, oracle = learning.VectorSeparation().fit(X, s.tau), learning.VectorOracle().fit(X, s.tau, s.label)
+    return dict(sem=separation_rates(sem.labels_, s.label), oracle=separation_rates(oracle.labels_, s.label),
+                samples=int(len(s.t)), perturbed=int(np.sum(s.label == 1)), iterations=int(sem.n_iter_)), sem

@@ -42,6 +42,7 @@ import testbed
 
 from .arm_rendering import arm_chain, identification_samples, learned_potential
 from .arm_identify import MODEL_DURATION
+from .impedance import B_IMP, K_IMP
 from .passivity import TOL  # J: the passivity experiment's tolerance, one source
 
 if TYPE_CHECKING:
@@ -53,7 +54,7 @@ __all__ = ["ARM_FEEDFORWARDS", "K_JOINT", "B_JOINT", "SET_POSE", "CURL_K", "TOL"
            "ArmPassivityResult", "run_arm_passivity", "simulate_arm_passivity"]
 
 ARM_FEEDFORWARDS = ("none", "gradient-field", "curl", "curl+tank", "curl+credit")
-K_JOINT, B_JOINT = (3.5, 3.5), (0.1, 0.1)  # N m/rad, N m s/rad: scenarios.passivity's K_IMP, B_IMP per joint
+K_JOINT, B_JOINT = (K_IMP, K_IMP), (B_IMP, B_IMP)  # N m/rad, N m s/rad: the 1-DOF passivity test's, per joint
 SET_POSE = (0.9, -0.6)  # rad: theta_0, tip at (0.201, -0.268) m; elbow bent, clear of the limits
 #: N m/rad.  Tuned on seed 0 (scenarios/protocols/tuning.py): at 2 the damping takes most of it (a
 #: ring-down 0.012 J over), at 5 the ring-down diverges into saturation; 3 is active on
@@ -191,11 +192,15 @@ def _feedforward(name: str, learned, rig: Rig):
                                         horizon=tank_horizon(rig), energy=testbed.ChainEnergy(rig))
 
 
+def wall_rig() -> Rig:
+    """The arm before its wall (models/arm2_wall_scene.xml beside models/arm2_scene.xml)."""
+    return testbed.Rig(testbed.ARM2_MODEL_PATH.parent / WALL_MODEL)
+
+
 def run_arm_passivity(config: ArmPassivityConfig, learned=None, rigs=None, progress=None) -> ArmPassivityResult:
     """Every feedforward of ``config`` on strikes, the wall and the ring-downs.  ``learned``:
     a PotentialFeedforward (default: fitted here); ``rigs``: (plain rig, wall rig)."""
-    plain, walled = rigs if rigs is not None else (testbed.Rig(testbed.ARM2_MODEL_PATH),
-                                                   testbed.Rig(testbed.ARM2_MODEL_PATH.parent / WALL_MODEL))
+    plain, walled = rigs if rigs is not None else (testbed.Rig(testbed.ARM2_MODEL_PATH), wall_rig())
     if learned is None and set(config.feedforwards) - {"none"}:
         learned = learned_potential(identification_samples(config.seed, config.identification_s, plain))
     note = progress.note if progress is not None else (lambda text: None)

@@ -37,6 +37,9 @@ __all__ = ["RENDER_FEEDFORWARDS", "PASSIVITY_FEEDFORWARDS", "DESIGN_MGR",
            "physical_energy", "overcomp_value", "note_guard", "ExperimentConfig",
            "RenderRun", "RenderResult", "render_all", "ProbeCyclesConfig"]
 
+#: The impedance of the paper's Fig. 9 stiffness and of the passivity test: N m/rad, N m s/rad
+#: (K_imp = 3.5 with B_imp = 0 is linearly unstable, docs/design.md section 2).
+K_IMP, B_IMP = 3.5, 0.1
 RENDER_FEEDFORWARDS = ("none", "analytic", "gp", "gp-sgn")
 PASSIVITY_FEEDFORWARDS = RENDER_FEEDFORWARDS + ("viscous-overcomp", "coulomb-overcomp")
 #: Feedforwards with a velocity-dependent residual (``has_residual``): what a guard wraps.

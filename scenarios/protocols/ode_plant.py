@@ -12,14 +12,9 @@ from learning import Dataset
 from testbed import IdentificationSamples
 from testbed import ode_plant as op
 
-__all__ = ["run_ode"]
+__all__ = ["simulate_ode"]
 
-#: rad: the rig's sweep amplitude (scenarios.identify.AMPLITUDE): when the config keeps it,
-#: the ODE plant's own path amplitude is used.
-RIG_AMPLITUDE = 1.3
-
-
-def run_ode(config, family_meta: dict) -> tuple:
+def simulate_ode(config, family_meta: dict, rig_amplitude: float) -> tuple:
     """The identification run on the independent ODE plant with ``config``'s family knobs
     (scenarios.identify.IdentifyConfig): the fields of IdentifyResult after the config
     (traj an OdeTrajectory, samples, pushes, dataset, plant, torque_loop, payloads).
@@ -34,7 +29,7 @@ def run_ode(config, family_meta: dict) -> tuple:
                             velocity_cutoff_hz=op.OdeSensors.velocity_cutoff_hz / c.velocity_filter_scale)
     d = op.OdeIdentification
     shapes = ((c.push_shape, 1.0 - c.release_share), ("ramp-release", c.release_share))
-    amplitude = d.amplitude if c.amplitude == RIG_AMPLITUDE else c.amplitude
+    amplitude = d.amplitude if c.amplitude == rig_amplitude else c.amplitude
     ident = d(duration=c.duration, passes=c.passes, amplitude=amplitude, torque_kp=d.torque_kp * c.torque_kp_scale,
               torque_kd=d.torque_kd * c.torque_kd_scale,
               rate_hz=c.rate_hz, filter_cutoff_hz=d.filter_cutoff_hz / c.velocity_filter_scale,

@@ -18,7 +18,7 @@ if TYPE_CHECKING:
     from controllers import PortEnergy, TankHistory
     from testbed import Rig, Trajectory, Wall
 
-from .impedance import TANK_CAPACITY, TANK_EFFICIENCY, controller_potential, impedance, physical_energy
+from .impedance import B_IMP, K_IMP, TANK_CAPACITY, TANK_EFFICIENCY, controller_potential, impedance, physical_energy
 from .probe_cycles import PROBE_CYCLES, probe_schedule
 
 __all__ = ["K_IMP", "B_IMP", "TOL", "STRICT_SHARE", "SATURATION_SETTLE", "RING_DOWN_STATES", "RING_DOWN_S", "RING_START",
@@ -26,7 +26,6 @@ __all__ = ["K_IMP", "B_IMP", "TOL", "STRICT_SHARE", "SATURATION_SETTLE", "RING_D
            "delivered", "simulate_passivity", "wall_schedule", "ring_down", "probe_runs", "release_decays", "c7_check",
            "verdict", "passivity_metrics", "delivered_summary"]
 
-K_IMP, B_IMP = 3.5, 0.1
 #: J. Absorbs the torque loop's lag behind tau_des during a strike (the controller's
 #: potential assumes tau_des is applied exactly) and the integration error.
 TOL = 0.01

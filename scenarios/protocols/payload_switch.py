@@ -19,7 +19,7 @@ from .impedance import DESIGN_INERTIA, TANK_CAPACITY, TANK_EFFICIENCY, TANK_SENS
 from .passivity import REST_HOLD, REST_SPEED, TOL  # J: the passivity experiment's tolerance, one source
 
 __all__ = ["MOUNT_RADIUS", "SWITCH_EVERY", "MIN_DWELL", "DETECTION_WINDOW", "SIN_VISIBLE", "ESTIMATOR_SIGMA",
-           "learn_modes", "OracleFeedforward", "payload_schedule", "switch_feedforward", "switch_tank", "run_once",
+           "learn_modes", "OracleFeedforward", "payload_schedule", "switch_feedforward", "switch_tank", "simulate_payload_switch",
            "detection_metrics", "switch_passivity", "longest_run"]
 
 MOUNT_RADIUS = 0.10  # m: where the payloads sit on the link (models/actuator.xml)
@@ -120,7 +120,7 @@ def switch_tank(ff, rig, plant):
                                   bias=TANK_SENSOR_BOUND[1])
 
 
-def run_once(rig, ff, schedule, probe, seed: int, theta_init: float):
+def simulate_payload_switch(rig, ff, schedule, probe, seed: int, theta_init: float):
     """One zero-impedance run along ``probe`` with the payloads of ``schedule`` switched."""
     ctrl = impedance(rig, 0.0, 0.0, 0.0, ff)
     return testbed.run(rig, ctrl, len(probe.theta) * rig.dt, seed=seed, theta_init=theta_init, probe=probe, payloads=schedule)

@@ -10,7 +10,7 @@ load's mode, which the free load never shows: a loop that makes energy at speed 
 loses it again to friction at low speed passes, one that makes it faster than
 friction takes it fails.
 
-``scenarios.passivity.probe_runs`` runs them.  The amplitudes and speeds are the verdict's own, not the grid test's physics check's
+``scenarios.protocols.passivity.probe_runs`` runs them.  The amplitudes and speeds are the verdict's own, not the grid test's physics check's
 (tests/scenarios/test_passivity_grid.py).
 """
 from __future__ import annotations

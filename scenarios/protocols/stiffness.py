@@ -13,12 +13,10 @@ import testbed  # a lazy package: MuJoCo is imported when first used
 if TYPE_CHECKING:
     from testbed import Rig
 
-from .impedance import ProbeCyclesConfig, impedance
+from .impedance import B_IMP, K_IMP, ProbeCyclesConfig, impedance
 
 __all__ = ["K_IMP", "B_IMP", "AMPLITUDE", "SPEED", "RANGE", "UNITS", "simulate_stiffness"]
 
-K_IMP = 3.5  # N m/rad, the paper's Fig. 9
-B_IMP = 0.1  # N m s/rad: K_imp = 3.5 with B_imp = 0 is linearly unstable (docs/design.md section 2)
 AMPLITUDE = 0.6  # rad about theta_0
 SPEED = 0.2  # rad/s: slow, so inertia and damping stay small against K (theta - theta_0)
 RANGE = 1.5  # rad: the range of motion the sweep must stay inside

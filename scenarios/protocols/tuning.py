@@ -7,6 +7,8 @@ docs/learning.md, docs/sweeps.md, docs/modes.md and docs/passivity.md.
 """
 from __future__ import annotations
 
+from .impedance import B_IMP, K_IMP
+
 __all__ = ["CLASSIFIER_SEEDS", "HARD_REGIME_SEEDS", "FAMILY_SEEDS", "MODE_SEEDS", "ARM_SEPARATION_SEEDS", "ARM_PASSIVITY_SEEDS",
            "TUNING_SEEDS",
            "PASSIVITY_GAINS", "describe"]
@@ -41,7 +43,7 @@ ARM_PASSIVITY_SEEDS = (0,)
 TUNING_SEEDS = tuple(sorted(set(CLASSIFIER_SEEDS + HARD_REGIME_SEEDS + FAMILY_SEEDS + MODE_SEEDS)))
 #: (K_imp N m/rad, B_imp N m s/rad) at which the passivity verdict's thresholds were first set;
 #: the envelope grid (docs/passivity.md, "The envelope") is judged at every other gain too.
-PASSIVITY_GAINS = (3.5, 0.1)
+PASSIVITY_GAINS = (K_IMP, B_IMP)
 
 
 def describe(seeds) -> str:

@@ -28,8 +28,9 @@ import numpy as np
 
 import controllers  # lazy packages: the observer (scipy) and the GPs load when a task runs
 import learning
-from learning.rates import PI_20HZ, WINDOW_S, prior_per_sample, window_samples
+from learning.rates import PI_20HZ, WINDOW_S
 
+from ..protocols.rates import rate_rule
 from .spec import METHODS
 
 __all__ = ["METHODS", "Detection", "detect", "SEM_OPTIONS"]
@@ -50,10 +51,7 @@ class Detection:
 
 
 def _rate(ds, options: dict) -> tuple[int, float]:
-    h = float(np.median(np.diff(ds.t)))
-    window = window_samples(options.get("window_s", WINDOW_S), h)
-    pi = prior_per_sample(options.get("pi", PI_20HZ), h)
-    return window, pi
+    return rate_rule(float(np.median(np.diff(ds.t))), options.get("window_s", WINDOW_S), options.get("pi", PI_20HZ))
 
 
 def _sem(ds, options: dict):

@@ -32,7 +32,7 @@ from typing import Callable
 
 import numpy as np
 
-from . import knobs as sweepable
+from . import knobs
 from ..identify import IdentifyConfig
 from .knobs import KnobError
 from .options import MomentumOptions, SemOptions, TaskOptions
@@ -53,7 +53,7 @@ SpecError = KnobError  # a malformed spec: one line naming the key (exit status 
 #: sweepable fields (scenarios.sweep.knobs), nothing restated here.
 PARAMETERS: dict[str, tuple[Callable, object, str]] = {
     f"{section}.{name}": (knob.check, knob.to_spec(default), knob.meaning)
-    for section, cls in SECTIONS.items() for name, (knob, default) in sweepable.knobs(cls).items()}
+    for section, cls in SECTIONS.items() for name, (knob, default) in knobs.knobs(cls).items()}
 #: Keys of the specs before issue 20 whose field is named otherwise.
 _RENAMED = {"sample_rate": "identify.rate_hz", "momentum_gain": "momentum.gain",
             "momentum_threshold": "momentum.threshold"}
@@ -150,12 +150,12 @@ def _seeds(v) -> tuple[int, ...]:
         first, count = v.get("first"), v.get("count")
         if set(v) != {"first", "count"}:
             raise SpecError(f"seeds: expected {{first = N, count = M}}, got keys {sorted(v)}")
-        first = sweepable.number(0, 2**31, integer=True)("seeds.first", first)
-        count = sweepable.number(1, 10**6, integer=True)("seeds.count", count)
+        first = knobs.number(0, 2**31, integer=True)("seeds.first", first)
+        count = knobs.number(1, 10**6, integer=True)("seeds.count", count)
         return range(first, first + count)  # a range, not a tuple: counted without listing
     if not isinstance(v, list) or not v:
         raise SpecError("seeds: expected a non-empty list of seeds or {first = N, count = M}")
-    out = tuple(sweepable.number(0, 2**31, integer=True)("seeds", s) for s in v)
+    out = tuple(knobs.number(0, 2**31, integer=True)("seeds", s) for s in v)
     if len(set(out)) != len(out):
         raise SpecError("seeds: a seed appears twice")
     return out
@@ -176,8 +176,8 @@ def _random(raw) -> tuple:
     if not isinstance(raw, dict):
         raise SpecError("random: expected a table with samples, seed and parameter ranges")
     raw = flatten(raw, "random")
-    samples = sweepable.number(1, 10**6, integer=True)("random.samples", raw.get("samples"))
-    seed = sweepable.number(0, 2**31, integer=True)("random.seed", raw.get("seed", 0))
+    samples = knobs.number(1, 10**6, integer=True)("random.samples", raw.get("samples"))
+    seed = knobs.number(0, 2**31, integer=True)("random.seed", raw.get("seed", 0))
     ranges = []
     for key, v in raw.items():
         if key in ("samples", "seed"):

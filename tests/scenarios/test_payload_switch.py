@@ -72,7 +72,7 @@ def test_a_mount_is_booked_as_a_port_of_its_own():
     intervals begin at rest), so the mount lies inside the intervals checked."""
     from types import SimpleNamespace
 
-    from scenarios.protocols.payload_switch import switch_passivity as _passivity
+    from scenarios.protocols.payload_switch import switch_passivity
 
     m, r, g, J0, mgr0 = 0.6, 0.1, 9.81, 7.8e-3, 0.716
     J = [J0, J0 + m * r * r]
@@ -88,15 +88,15 @@ def test_a_mount_is_booked_as_a_port_of_its_own():
     mode = np.where(t >= 1.0, 1, 0)
     traj = SimpleNamespace(t=t, theta=theta, theta_dot=theta_dot, tau_ext=tau_ext, mode=mode, dt=dt)
     potentials = [lambda th, k=k: -mgr[k] * (1 - np.cos(th)) for k in range(2)]
-    p = _passivity(traj, mode, potentials, rig)
+    p = switch_passivity(traj, mode, potentials, rig)
     assert p["mounts"] == 1 and p["mount_energy_J"] == pytest.approx(0.5 * m * r * r * 4.0, rel=1e-9)
     assert p["passive"] and p["worst_violation_J"] < 1e-9 and p["mount_energy_J"] > p["tolerance_J"]
     assert p["wrong_model_s"] == 0.0
     # planted: the same swing with no impulse to start it, its kinetic energy from nothing
     free = SimpleNamespace(**{**vars(traj), "tau_ext": np.zeros(n)})
-    made = _passivity(free, mode, potentials, rig)
+    made = switch_passivity(free, mode, potentials, rig)
     assert not made["passive"] and made["worst_violation_J"] == pytest.approx(0.5 * J0 * 4.0, rel=1e-6)
     # the controller left on the empty link's model: its storage no longer matches, and
     # what S = H_1 + U_1 sees of it is the mismatch, not a step at a switch
-    late = _passivity(traj, np.zeros(n, int), potentials, rig)
+    late = switch_passivity(traj, np.zeros(n, int), potentials, rig)
     assert late["wrong_model_s"] == pytest.approx(1.0, abs=2e-3) and late["worst_violation_J"] < 1e-9
