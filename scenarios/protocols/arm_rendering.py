@@ -168,8 +168,10 @@ class ArmZeroResult:
     runs: dict = field(repr=False)
 
 
-def run_arm_zero_impedance(config: ArmZeroConfig, learned=None, rig: Rig | None = None) -> ArmZeroResult:
-    """Every feedforward of ``config`` rendering zero impedance at the tip."""
+def run_arm_zero_impedance(config: ArmZeroConfig, learned=None, rig: Rig | None = None, *,
+                           made: dict | None = None) -> ArmZeroResult:
+    """Every feedforward of ``config`` rendering zero impedance at the tip; ``made``: name ->
+    feedforward built by the caller instead (benchmarks/eval_arm_residuals.py), in its order."""
     rig = rig if rig is not None else testbed.Rig(testbed.ARM2_MODEL_PATH)
     chain = arm_chain(rig)
     a, b = (chain.tip(np.array(q, float)) for q in config.line_poses)
@@ -178,7 +180,7 @@ def run_arm_zero_impedance(config: ArmZeroConfig, learned=None, rig: Rig | None 
     for s in np.flatnonzero(np.diff(probe.cruise.astype(int)) == 1) + 1:
         mask[s: s + int(round(SETTLE / rig.dt))] = False
     rms, peak, runs = {}, {}, {}
-    for name, ff in feedforwards_for(rig, config.feedforwards, learned).items():
+    for name, ff in (made if made is not None else feedforwards_for(rig, config.feedforwards, learned)).items():
         ctrl = controllers.CartesianImpedance(chain, np.zeros((2, 2)), np.zeros((2, 2)), a, ff,
                                               tau_max=float(min(rig.tau_max)))
         traj, x, f = _tip_run(rig, ctrl, probe, config.seed, chain)
