@@ -20,6 +20,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import ClassVar
 
 import numpy as np
 
@@ -44,6 +45,9 @@ class ArmRunConfig:
     """scenario : one of ARM_SCENARIOS; seed : every random draw; quick : see the module;
     model : the arm's MJCF scene (None: models/arm2_scene.xml); K_tip : (K11, K12, K21,
     K22) N/m for stiffness (None: DEFAULT_K_TIP)."""
+
+    #: every ``--robot arm2`` command runs this experiment (scenarios.cli.registry)
+    EXPERIMENT: ClassVar[str] = "arm_runs"
 
     scenario: str
     seed: int = 0

@@ -28,7 +28,6 @@ from .cli.common import Progress, UsageError, check_seed
 from .cli.outdir import final_path
 from .cli.registry import scenario_main
 from .identify import IdentifyConfig, IdentifyResult, run_identify
-from .modes import ModesConfig, ModesResult, run_modes
 from .protocols.classify import check_features, heldout_set, run_baselines
 from .protocols.rates import sampling
 
@@ -86,11 +85,9 @@ class ClassifyResult:
         return self.fits[self.config.features]
 
 
-def run_classify(config: ClassifyConfig | ModesConfig, progress: Progress | None = None) -> ClassifyResult | ModesResult:
+def run_classify(config: ClassifyConfig, progress: Progress | None = None) -> ClassifyResult:
     """Classify (and fit) on both feature sets, with baselines and held-out errors; no files.
-    A ModesConfig (``sea run classify --modes``) is the payload-mode experiment's run."""
-    if isinstance(config, ModesConfig):
-        return run_modes(config, progress)
+    (``sea run classify --modes`` builds a ModesConfig, which the registry runs as ``modes``.)"""
     ident = None
     if config.dataset is not None:
         ds, source = load_dataset(config.dataset), final_path(config.dataset)  # DatasetError names the problem

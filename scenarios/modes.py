@@ -15,7 +15,7 @@ import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, ClassVar
 
 
 import learning  # a lazy package: the GPs (scipy) are imported when the first mode is fitted
@@ -47,6 +47,9 @@ class ModesConfig:
     payloads first; features : the state of the per-mode GPs; model : MJCF file (None:
     default); modes : K payload modes, or "auto" (K in 1-4 by the evidence); perturbed :
     a perturbed state beside the modes (and pushes in the identify run)."""
+
+    #: ``sea run classify --modes`` runs this experiment (scenarios.cli.registry)
+    EXPERIMENT: ClassVar[str] = "modes"
 
     seed: int = 0
     dataset: Path | None = None

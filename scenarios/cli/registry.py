@@ -66,15 +66,19 @@ class Scenario:
     def config_from_args(self, args):
         return self.arguments.config_from_args(args)
 
+    def _target(self, config) -> str:
+        """The experiment module a config belongs to: its class's ``EXPERIMENT`` when another
+        experiment runs under this command's name (``classify --modes``: modes; ``--robot
+        arm2``: arm_runs), else this scenario's."""
+        return getattr(type(config), "EXPERIMENT", self.module)
+
     def RUN(self, config, progress=None):
-        if getattr(config, "robot", None) == "arm2":
-            return importlib.import_module("scenarios.arm_runs").run_arm_runs(config, progress)
-        return getattr(self.experiment, f"run_{self.module}")(config, progress)
+        module = self._target(config)
+        return getattr(importlib.import_module(f"scenarios.{module}"), f"run_{module}")(config, progress)
 
     def present(self, result, out, progress=None) -> dict:
-        if getattr(getattr(result, "config", None), "robot", None) == "arm2":
-            return importlib.import_module("scenarios.report.arm_runs").present(result, out, progress)
-        return self.report.present(result, out, progress)
+        module = self._target(result.config)
+        return importlib.import_module(f"scenarios.report.{module}").present(result, out, progress)
 
 
 SCENARIOS = {name: Scenario(name, module) for name, module in MODULES.items()}

@@ -1,5 +1,5 @@
 """What ``sea run classify`` shows (scenarios.classify): the model files, Figs. 5-7,
-labels.npz, recording.rrd and summary.json (with ``--modes``: scenarios.report.modes)."""
+labels.npz, recording.rrd and summary.json (``--modes`` is the modes experiment: scenarios.report.modes)."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -13,7 +13,6 @@ from ..classify import FEATURES, NAME, ClassifyResult
 from ..protocols.classify import PAPER
 from ..cli.common import Progress, prepare_out_dir, save_figure, versions, write_json
 from ..cli.outdir import final_path
-from ..modes import ModesResult
 from . import identify as identify_report
 from . import modes as modes_report
 from .plotting import plt
@@ -28,8 +27,6 @@ __all__ = ["present", "fig5", "fig_model", "record", "hyperparameter_summary"]
 def present(result: ClassifyResult, out: Path, progress: Progress | None = None) -> dict:
     """Write the model files, Figs. 5-7, recording.rrd and summary.json (and, when
     identify ran first, its files under ``out/identify``); returns the summary."""
-    if isinstance(result, ModesResult):  # classify --modes
-        return modes_report.present(result, out, progress)
     cfg, ds, head = result.config, result.dataset, result.head
     source = result.source
     if result.identify is not None:
