@@ -22,7 +22,8 @@ import numpy as np
 import testbed  # a lazy package: MuJoCo loads on first use
 
 from .protocols.arm_rendering import (ArmStiffnessConfig, ArmStiffnessResult, ArmZeroConfig, ArmZeroResult, arm_chain,
-                            identification_samples, learned_potential, run_arm_stiffness, run_arm_zero_impedance)
+                                      identification_samples, learned_potential, run_arm_stiffness,
+                                      run_arm_zero_impedance)
 from .cli.common import UsageError, check_seed
 from .cli.registry import scenario_main
 from .protocols.arm_passivity import ArmPassivityConfig, ArmPassivityResult, run_arm_passivity, wall_rig

@@ -28,8 +28,8 @@ import controllers  # lazy packages: their modules (scipy, MuJoCo, the GPs) load
 import testbed
 
 from .protocols.arm_passivity import ArmPassivityConfig, run_arm_passivity, wall_rig
-from .protocols.arm_rendering import (ArmStiffnessConfig, ArmZeroConfig, arm_chain, identification_samples, learned_potential,
-                            run_arm_stiffness, run_arm_zero_impedance)
+from .protocols.arm_rendering import (ArmStiffnessConfig, ArmZeroConfig, arm_chain, identification_samples,
+                                      learned_potential, run_arm_stiffness, run_arm_zero_impedance)
 from .cli.common import UsageError, check_seed
 from .protocols.arm_identify import DURATION, MODEL_DURATION, ArmIdentifyConfig, run_identify_arm, separate
 

@@ -42,8 +42,8 @@ from .cli.common import Progress, UsageError, check_seed
 from .cli.registry import scenario_main
 from .modes import DEFAULT_PAYLOADS
 from .protocols.zero_impedance import RANGE, SPEED  # the probe as zero-impedance's
-from .protocols.payload_switch import (detection_metrics, learn_modes, payload_schedule, simulate_payload_switch, switch_feedforward,
-                                       switch_passivity)
+from .protocols.payload_switch import (detection_metrics, learn_modes, payload_schedule, simulate_payload_switch,
+                                       switch_feedforward, switch_passivity)
 
 NAME = "payload-switch"
 __all__ = ["NAME", "PayloadSwitchConfig", "PayloadSwitchResult", "run_payload_switch", "main", "MASSES", "SPEED",

@@ -48,8 +48,8 @@ class Scenario:
     NAME: str
     module: str
 
-    def _part(self, package: str) -> ModuleType:
-        return importlib.import_module(f"{package}.{self.module}")
+    def _part(self, package: str, module: str | None = None) -> ModuleType:
+        return importlib.import_module(f"{package}.{module or self.module}")
 
     #: scenarios.MOD, scenarios.cli.args.MOD, scenarios.report.MOD
     experiment = property(lambda self: self._part("scenarios"))
@@ -74,11 +74,10 @@ class Scenario:
 
     def RUN(self, config, progress=None):
         module = self._target(config)
-        return getattr(importlib.import_module(f"scenarios.{module}"), f"run_{module}")(config, progress)
+        return getattr(self._part("scenarios", module), f"run_{module}")(config, progress)
 
     def present(self, result, out, progress=None) -> dict:
-        module = self._target(result.config)
-        return importlib.import_module(f"scenarios.report.{module}").present(result, out, progress)
+        return self._part("scenarios.report", self._target(result.config)).present(result, out, progress)
 
 
 SCENARIOS = {name: Scenario(name, module) for name, module in MODULES.items()}

@@ -17,7 +17,8 @@ from threadpoolctl import threadpool_limits
 
 from controllers import joint_step_power, step_energy, tip_step_power
 from scenarios.protocols.arm_passivity import (CURL_K, SET_POSE, TANK_CAPACITY, TOL, WALL_MODEL, WALL_RUN, WALL_START,
-                                     ArmPassivityConfig, CurlFeedforward, simulate_arm_passivity, run_arm_passivity)
+                                               ArmPassivityConfig, CurlFeedforward, simulate_arm_passivity,
+                                               run_arm_passivity)
 from scenarios.protocols.arm_rendering import arm_chain, identification_samples, learned_potential
 from testbed import ARM2_MODEL_PATH, Rig, chain_storage
 from tests.controllers.test_vector_tank import _Relay

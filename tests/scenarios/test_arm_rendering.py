@@ -22,8 +22,8 @@ from threadpoolctl import threadpool_limits
 
 from controllers import PotentialFeedforward, angle_difference
 from learning import GradientFieldGP
-from scenarios.protocols.arm_rendering import (ArmStiffnessConfig, ArmZeroConfig, identification_samples, learned_potential,
-                                     run_arm_stiffness, run_arm_zero_impedance)
+from scenarios.protocols.arm_rendering import (ArmStiffnessConfig, ArmZeroConfig, identification_samples,
+                                               learned_potential, run_arm_stiffness, run_arm_zero_impedance)
 from testbed import ARM2_MODEL_PATH, Rig
 
 SEED = 0  # the tuning seed (docs/arm.md section 9)

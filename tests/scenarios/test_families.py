@@ -4,8 +4,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from scenarios.protocols.families import (EVALUATION_BOX, EVALUATION_FAMILIES, EVALUATION_SEEDS, EVALUATION_SEEDS_2, EVALUATION_SEEDS_3,
-                                FAMILIES, TUNING_BOX, TUNING_FAMILIES, family_knobs, outside_tuning_box)
+from scenarios.protocols.families import (EVALUATION_BOX, EVALUATION_FAMILIES, EVALUATION_SEEDS, EVALUATION_SEEDS_2,
+                                          EVALUATION_SEEDS_3, FAMILIES, TUNING_BOX, TUNING_FAMILIES, family_knobs,
+                                          outside_tuning_box)
 from scenarios.identify import IdentifyConfig
 from scenarios.protocols.tuning import FAMILY_SEEDS
 from scenarios.sweep.tasks import _identify_config, expand
